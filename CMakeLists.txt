@@ -1,0 +1,55 @@
+cmake_minimum_required(VERSION 3.25)
+project(interactive_planning_rig LANGUAGES C CXX)
+
+# Interactive Robot Planning rig (Nagata & Tsukamoto, ETL): a planning host and a
+# control host joined by a CAN data channel. See README.md for the two commands.
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+find_package(Threads REQUIRED)
+find_package(GTest REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+
+enable_testing()
+include(GoogleTest)
+
+# Every test carries exactly one of these CTest labels:
+#   unit - needs no CAN interface; runs anywhere.
+#   can  - needs real SocketCAN (vcan/vxcan); tools/check runs these natively where the
+#          kernel has vcan, otherwise inside the tools/canvm QEMU lane.
+# rig_add_gtest(<target> LABEL unit|can SOURCES ... LIBS ...)
+function(rig_add_gtest target)
+  cmake_parse_arguments(ARG "" "LABEL" "SOURCES;LIBS" ${ARGN})
+  if(NOT ARG_LABEL MATCHES "^(unit|can)$")
+    message(FATAL_ERROR "rig_add_gtest(${target}): LABEL must be unit or can")
+  endif()
+  add_executable(${target} ${ARG_SOURCES})
+  target_link_libraries(${target} PRIVATE ${ARG_LIBS} GTest::gtest_main)
+  gtest_discover_tests(${target}
+    PROPERTIES LABELS ${ARG_LABEL}
+    DISCOVERY_TIMEOUT 60)
+endfunction()
+
+# Shared by both hosts: the route domain (map, directions, states, actions, reports).
+add_subdirectory(route)
+add_subdirectory(link)
+add_subdirectory(camera_emu)
+add_subdirectory(firmware_sim)
+add_subdirectory(planning_host)
+add_subdirectory(control_host)
+add_subdirectory(tools)
+add_subdirectory(tests)

@@ -1,0 +1,1 @@
+# camera_emu: targets are added by the subsystem's own work.

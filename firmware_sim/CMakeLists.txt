@@ -1,0 +1,1 @@
+# firmware_sim: targets are added by the subsystem's own work.

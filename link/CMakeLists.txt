@@ -1,0 +1,1 @@
+# link: targets are added by the subsystem's own work.

@@ -1,0 +1,1 @@
+# planning_host: targets are added by the subsystem's own work.

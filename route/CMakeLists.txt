@@ -1,0 +1,8 @@
+# route: the route domain shared by both hosts (see route.hpp, route_map.hpp).
+add_library(rig_route route.cpp route_map.cpp)
+target_include_directories(rig_route PUBLIC ${PROJECT_SOURCE_DIR})
+
+rig_add_gtest(route_test LABEL unit
+  SOURCES tests/route_test.cpp
+  LIBS rig_route)
+target_compile_definitions(route_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")

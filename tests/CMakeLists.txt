@@ -1,0 +1,1 @@
+# tests: targets are added by the subsystem's own work.

@@ -1,0 +1,1 @@
+# tools: targets are added by the subsystem's own work.
