@@ -1,0 +1,196 @@
+#include "link/socketcan_transport.hpp"
+
+#include <linux/can.h>
+#include <linux/can/error.h>
+#include <linux/can/raw.h>
+#include <net/if.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <sys/time.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
+namespace rig::link {
+
+namespace {
+
+std::string errno_text(int err) { return std::strerror(err); }
+
+[[noreturn]] void fail(int fd, const std::string& what) {
+  const int err = errno;
+  if (fd >= 0) ::close(fd);
+  throw SocketCanError("socketcan: " + what + ": " + errno_text(err));
+}
+
+void set_option(int fd, int level, int name, const void* value, socklen_t size,
+                const std::string& iface, const char* option_name) {
+  if (::setsockopt(fd, level, name, value, size) != 0) {
+    fail(fd, "interface '" + iface + "': setsockopt(" + option_name + ")");
+  }
+}
+
+}  // namespace
+
+SocketCanTransport::SocketCanTransport(const SocketCanOptions& options)
+    : interface_(options.interface) {
+  if (interface_.empty() || interface_.size() >= IFNAMSIZ) {
+    throw SocketCanError("socketcan: interface name '" + interface_ + "' is empty or longer than " +
+                         std::to_string(IFNAMSIZ - 1) + " characters");
+  }
+  fd_ = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
+  if (fd_ < 0) {
+    const int err = errno;
+    std::string hint;
+    if (err == EAFNOSUPPORT || err == EPROTONOSUPPORT) {
+      hint = " (this kernel has no SocketCAN: load can and can-raw, or run inside tools/canvm)";
+    }
+    throw SocketCanError("socketcan: interface '" + interface_ +
+                         "': socket(PF_CAN, SOCK_RAW, CAN_RAW): " + errno_text(err) + hint);
+  }
+
+  const unsigned index = ::if_nametoindex(interface_.c_str());
+  if (index == 0) fail(fd_, "interface '" + interface_ + "' not found");
+
+  std::vector<can_filter> kernel_filters;
+  kernel_filters.reserve(options.filters.size());
+  for (const IdFilter& f : options.filters) {
+    can_filter k{};
+    if (f.extended) {
+      k.can_id = (f.id & CAN_EFF_MASK) | CAN_EFF_FLAG;
+      k.can_mask = (f.mask & CAN_EFF_MASK) | CAN_EFF_FLAG | CAN_RTR_FLAG;
+    } else {
+      k.can_id = f.id & CAN_SFF_MASK;
+      // EFF in the mask: an 11-bit filter never matches a 29-bit id with the same low bits.
+      k.can_mask = (f.mask & CAN_SFF_MASK) | CAN_EFF_FLAG;
+    }
+    kernel_filters.push_back(k);
+  }
+  if (!kernel_filters.empty()) {
+    set_option(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, kernel_filters.data(),
+               static_cast<socklen_t>(kernel_filters.size() * sizeof(can_filter)), interface_,
+               "CAN_RAW_FILTER");
+  }
+  const can_err_mask_t err_mask = options.receive_error_frames ? CAN_ERR_MASK : 0;
+  set_option(fd_, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof(err_mask), interface_,
+             "CAN_RAW_ERR_FILTER");
+  const int own = options.receive_own_frames ? 1 : 0;
+  set_option(fd_, SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, &own, sizeof(own), interface_,
+             "CAN_RAW_RECV_OWN_MSGS");
+  const int one = 1;
+  set_option(fd_, SOL_SOCKET, SO_TIMESTAMP, &one, sizeof(one), interface_, "SO_TIMESTAMP");
+  set_option(fd_, SOL_SOCKET, SO_RXQ_OVFL, &one, sizeof(one), interface_, "SO_RXQ_OVFL");
+  if (options.receive_buffer_bytes > 0) {
+    set_option(fd_, SOL_SOCKET, SO_RCVBUF, &options.receive_buffer_bytes,
+               sizeof(options.receive_buffer_bytes), interface_, "SO_RCVBUF");
+  }
+
+  sockaddr_can addr{};
+  addr.can_family = AF_CAN;
+  addr.can_ifindex = static_cast<int>(index);
+  if (::bind(fd_, reinterpret_cast<const sockaddr*>(&addr), sizeof(addr)) != 0) {
+    fail(fd_, "interface '" + interface_ + "': bind");
+  }
+}
+
+SocketCanTransport::~SocketCanTransport() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+SendResult SocketCanTransport::send(const CanFrame& frame) {
+  if (frame.len > CAN_MAX_DLEN) {
+    ++counters_.send_failed;
+    last_error_ = interface_ + ": send: data length " + std::to_string(frame.len) + " > 8";
+    return SendResult::Failed;
+  }
+  can_frame k{};
+  if (frame.extended) {
+    k.can_id = (frame.id & CAN_EFF_MASK) | CAN_EFF_FLAG;
+  } else {
+    k.can_id = frame.id & CAN_SFF_MASK;
+  }
+  if (frame.remote) k.can_id |= CAN_RTR_FLAG;
+  if (frame.error) k.can_id = (frame.id & CAN_ERR_MASK) | CAN_ERR_FLAG;
+  k.len = frame.len;
+  std::memcpy(k.data, frame.data.data(), frame.len);
+
+  for (;;) {
+    const ssize_t n = ::write(fd_, &k, sizeof(k));
+    if (n == static_cast<ssize_t>(sizeof(k))) {
+      ++counters_.frames_sent;
+      return SendResult::Sent;
+    }
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == ENOBUFS)) {
+      ++counters_.send_would_block;
+      return SendResult::WouldBlock;
+    }
+    ++counters_.send_failed;
+    last_error_ = interface_ + ": send: " + (n < 0 ? errno_text(errno) : "short write");
+    return SendResult::Failed;
+  }
+}
+
+bool SocketCanTransport::receive(CanFrame& out) {
+  can_frame k{};
+  iovec iov{&k, sizeof(k)};
+  // Room for SO_TIMESTAMP (timeval) and SO_RXQ_OVFL (u32) control messages.
+  alignas(cmsghdr) unsigned char control[CMSG_SPACE(sizeof(timeval)) +
+                                         CMSG_SPACE(sizeof(std::uint32_t))];
+  for (;;) {
+    msghdr msg{};
+    msg.msg_iov = &iov;
+    msg.msg_iovlen = 1;
+    msg.msg_control = control;
+    msg.msg_controllen = sizeof(control);
+    const ssize_t n = ::recvmsg(fd_, &msg, MSG_DONTWAIT);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      if (errno != EAGAIN && errno != EWOULDBLOCK) {
+        last_error_ = interface_ + ": receive: " + errno_text(errno);
+      }
+      return false;
+    }
+    if (n != static_cast<ssize_t>(sizeof(can_frame))) continue;  // not a classic frame
+
+    out = CanFrame{};
+    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+      if (c->cmsg_level != SOL_SOCKET) continue;
+      if (c->cmsg_type == SO_TIMESTAMP) {
+        timeval tv{};
+        std::memcpy(&tv, CMSG_DATA(c), sizeof(tv));
+        out.timestamp_us = static_cast<std::uint64_t>(tv.tv_sec) * 1000000u +
+                           static_cast<std::uint64_t>(tv.tv_usec);
+      } else if (c->cmsg_type == SO_RXQ_OVFL) {
+        std::uint32_t dropped = 0;
+        std::memcpy(&dropped, CMSG_DATA(c), sizeof(dropped));
+        counters_.dropped_by_kernel = dropped;
+      }
+    }
+    out.len = k.len > CAN_MAX_DLEN ? CAN_MAX_DLEN : k.len;
+    std::memcpy(out.data.data(), k.data, out.len);
+    if (k.can_id & CAN_ERR_FLAG) {
+      out.error = true;
+      out.id = k.can_id & CAN_ERR_MASK;
+      ++counters_.error_frames_received;
+    } else {
+      out.extended = (k.can_id & CAN_EFF_FLAG) != 0;
+      out.remote = (k.can_id & CAN_RTR_FLAG) != 0;
+      out.id = k.can_id & (out.extended ? CAN_EFF_MASK : CAN_SFF_MASK);
+      ++counters_.frames_received;
+    }
+    return true;
+  }
+}
+
+bool SocketCanTransport::wait_readable(int timeout_ms) const {
+  pollfd p{fd_, POLLIN, 0};
+  for (;;) {
+    const int r = ::poll(&p, 1, timeout_ms);
+    if (r < 0 && errno == EINTR) continue;
+    return r > 0 && (p.revents & POLLIN) != 0;
+  }
+}
+
+}  // namespace rig::link

@@ -1,0 +1,89 @@
+// SocketCanTransport: FrameTransport over a Linux CAN_RAW socket bound to one named
+// interface (vcan0, vxcan0, can0, ...). Classic CAN only (8 data bytes).
+//
+// Contract:
+// - Non-blocking. fd() is pollable (POLLIN when receive() may return a frame).
+// - send(): Sent when the kernel took the frame; WouldBlock on EAGAIN/ENOBUFS (socket or
+//   driver queue full; nothing was sent, the caller keeps the frame and backs off);
+//   Failed on anything else (interface down or gone), with last_error() saying why.
+// - receive(): one frame per call; timestamp_us is the kernel's receive time
+//   (SO_TIMESTAMP, CLOCK_REALTIME); error frames (CAN_ERR_FLAG) come out with
+//   CanFrame::error set, id = the CAN_ERR_* class bits, data = the kernel's details.
+// - Receive filters run in the kernel: only ids matching one of the filters (plus error
+//   frames, when enabled) reach the socket; an empty filter list accepts every id.
+// - The constructor throws SocketCanError naming the interface and the errno text when the
+//   socket cannot be made (no CAN in the kernel) or the interface does not exist.
+// - Counters count what the socket saw; dropped_by_kernel is the kernel's count of frames
+//   dropped because this socket's receive buffer was full (SO_RXQ_OVFL).
+// Memory: no allocation after construction; receive()/send() are one syscall each.
+// Not thread-safe: one owner polls and calls it.
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "link/can_frame.hpp"
+
+namespace rig::link {
+
+class SocketCanError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Accept a received id when (received_id & mask) == (id & mask). For 11-bit filters the
+// mask covers bits 0..10; an extended filter matches 29-bit ids only.
+struct IdFilter {
+  std::uint32_t id = 0;
+  std::uint32_t mask = 0;
+  bool extended = false;
+};
+
+struct SocketCanOptions {
+  std::string interface;            // e.g. "vcan0"
+  std::vector<IdFilter> filters;    // empty: accept all ids
+  bool receive_error_frames = true;  // CAN_RAW_ERR_FILTER = CAN_ERR_MASK
+  bool receive_own_frames = false;   // CAN_RAW_RECV_OWN_MSGS (echo of our own sends)
+  int receive_buffer_bytes = 0;      // SO_RCVBUF; 0 keeps the kernel default
+};
+
+struct SocketCanCounters {
+  std::uint64_t frames_sent = 0;
+  std::uint64_t send_would_block = 0;   // EAGAIN/ENOBUFS answers
+  std::uint64_t send_failed = 0;
+  std::uint64_t frames_received = 0;    // data and remote frames
+  std::uint64_t error_frames_received = 0;
+  std::uint64_t dropped_by_kernel = 0;  // SO_RXQ_OVFL: receive-queue overflow, cumulative
+};
+
+class SocketCanTransport final : public FrameTransport {
+ public:
+  explicit SocketCanTransport(const SocketCanOptions& options);
+  explicit SocketCanTransport(const std::string& interface)
+      : SocketCanTransport(SocketCanOptions{.interface = interface}) {}
+  ~SocketCanTransport() override;
+  SocketCanTransport(const SocketCanTransport&) = delete;
+  SocketCanTransport& operator=(const SocketCanTransport&) = delete;
+
+  SendResult send(const CanFrame& frame) override;
+  bool receive(CanFrame& out) override;
+  int fd() const override { return fd_; }
+
+  // Blocks in poll() until a frame is ready or timeout_ms passes; true when ready.
+  bool wait_readable(int timeout_ms) const;
+
+  const std::string& interface() const { return interface_; }
+  const SocketCanCounters& counters() const { return counters_; }
+  // Text of the last Failed send or receive error ("vcan0: send: Network is down").
+  const std::string& last_error() const { return last_error_; }
+
+ private:
+  std::string interface_;
+  int fd_ = -1;
+  SocketCanCounters counters_;
+  std::string last_error_;
+};
+
+}  // namespace rig::link
