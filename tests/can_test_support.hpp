@@ -1,0 +1,156 @@
+// Helpers shared by the `can` tests (real SocketCAN). They run as root where vcan0 exists:
+// natively on a kernel with vcan, or inside tools/canvm. A test that cannot get CAN fails
+// (never skips): require_vcan0() is an ASSERT.
+#pragma once
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "link/candump_log.hpp"
+#include "link/socketcan_transport.hpp"
+
+namespace rig::test {
+
+// Generous: the VM runs ~8x slower on a shared, emulated CPU.
+inline constexpr int kReceiveTimeout_ms = 10000;
+
+inline std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) {
+    if (c == '\'') {
+      q += "'\\''";
+    } else {
+      q += c;
+    }
+  }
+  return q + "'";
+}
+
+// Runs a shell command; returns its exit status (-1 when it did not exit normally).
+inline int sh(const std::string& command) {
+  const int st = std::system(command.c_str());
+  return (st != -1 && WIFEXITED(st)) ? WEXITSTATUS(st) : -1;
+}
+
+inline std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Fails the calling test loudly when vcan0 is not usable.
+#define RIG_REQUIRE_CAN(iface)                                                           \
+  do {                                                                                   \
+    try {                                                                                \
+      ::rig::link::SocketCanTransport probe_(iface);                                     \
+    } catch (const ::rig::link::SocketCanError& e) {                                     \
+      FAIL() << "this `can` test needs real SocketCAN (" << iface << "): " << e.what()   \
+             << "\nrun it inside tools/canvm or on a kernel with vcan";                  \
+    }                                                                                    \
+  } while (0)
+
+// Creates interfaces for one test and removes them afterwards (root only).
+class ScopedLink {
+ public:
+  ScopedLink() = default;
+  ScopedLink(const ScopedLink&) = delete;
+  ScopedLink& operator=(const ScopedLink&) = delete;
+  ~ScopedLink() {
+    for (const std::string& name : names_) sh("ip link del dev " + name + " 2>/dev/null");
+  }
+  // `ip link add dev NAME type vcan`, up unless up=false. false when ip failed.
+  bool add_vcan(const std::string& name, bool up = true) {
+    sh("ip link del dev " + name + " 2>/dev/null");
+    if (sh("ip link add dev " + name + " type vcan") != 0) return false;
+    names_.push_back(name);
+    return !up || sh("ip link set up dev " + name) == 0;
+  }
+  // A vxcan pair (a "cable"): frames sent on one end arrive on the other, after that
+  // end's qdisc, so netem on `a` acts on what `b` receives.
+  bool add_vxcan_pair(const std::string& a, const std::string& b) {
+    sh("ip link del dev " + a + " 2>/dev/null");
+    if (sh("ip link add dev " + a + " type vxcan peer name " + b) != 0) return false;
+    names_.push_back(a);  // deleting one end deletes both
+    return sh("ip link set up dev " + a) == 0 && sh("ip link set up dev " + b) == 0;
+  }
+
+ private:
+  std::vector<std::string> names_;
+};
+
+// `candump -L IFACE...` as a child process writing to a file; stop() ends it with SIGINT
+// (candump flushes and exits) and returns the captured log.
+class CandumpCapture {
+ public:
+  CandumpCapture(const std::vector<std::string>& interfaces, std::string path)
+      : path_(std::move(path)) {
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      std::FILE* out = std::freopen(path_.c_str(), "w", stdout);
+      if (out == nullptr) ::_exit(127);
+      std::vector<std::string> args = {"candump", "-L"};
+      args.insert(args.end(), interfaces.begin(), interfaces.end());
+      std::vector<char*> argv;
+      for (std::string& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      ::execvp("candump", argv.data());
+      ::_exit(127);
+    }
+    // candump opens its sockets right after start; give it time on a slow VM.
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  }
+  ~CandumpCapture() {
+    if (pid_ > 0 && !stopped_) stop();
+  }
+  bool started() const { return pid_ > 0; }
+  std::string stop() {
+    if (pid_ > 0 && !stopped_) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(500));  // let it read the tail
+      ::kill(pid_, SIGINT);
+      int st = 0;
+      ::waitpid(pid_, &st, 0);
+      stopped_ = true;
+    }
+    return read_file(path_);
+  }
+
+ private:
+  std::string path_;
+  pid_t pid_ = -1;
+  bool stopped_ = false;
+};
+
+// Parses a whole candump log; a malformed line fails the test.
+inline std::vector<link::CandumpRecord> parse_log(const std::string& text,
+                                                  std::vector<std::string>& storage) {
+  std::vector<link::CandumpRecord> out;
+  std::istringstream in(text);
+  std::string line;
+  storage.clear();
+  std::vector<std::string> lines;
+  while (std::getline(in, line)) {
+    if (!line.empty()) lines.push_back(line);
+  }
+  storage = std::move(lines);  // records view into these strings
+  for (std::size_t i = 0; i < storage.size(); ++i) {
+    link::CandumpParseError e;
+    auto rec = link::parse_candump_line(storage[i], e);
+    EXPECT_TRUE(rec.has_value()) << "candump line " << i + 1 << " col " << e.column << ": "
+                                 << e.message << ": " << storage[i];
+    if (rec) out.push_back(*rec);
+  }
+  return out;
+}
+
+}  // namespace rig::test
