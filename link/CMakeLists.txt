@@ -1,1 +1,17 @@
-# link: targets are added by the subsystem's own work.
+# link: the data channel between the planning host and the control hosts.
+# Protocol core (codec, segmentation, session, in-process test bus): see PROTOCOL.md.
+add_library(rig_link
+  can_id.cpp
+  crc.cpp
+  describe.cpp
+  messages.cpp
+  segment.cpp
+  session.cpp
+)
+target_include_directories(rig_link PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(rig_link PUBLIC rig_route)
+
+# The in-process bus with seeded faults: for unit tests only (never linked into the hosts).
+add_library(rig_link_inproc inproc_bus.cpp)
+target_link_libraries(rig_link_inproc PUBLIC rig_link)
+

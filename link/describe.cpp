@@ -1,0 +1,107 @@
+#include "link/describe.hpp"
+
+#include <cstdio>
+
+#include "link/messages.hpp"
+
+namespace rig::link {
+
+namespace {
+
+std::string hex_bytes(const CanFrame& f) {
+  std::string s;
+  char b[4];
+  for (int i = 0; i < f.len && i < 8; ++i) {
+    std::snprintf(b, sizeof b, i ? " %02X" : "%02X", f.data[i]);
+    s += b;
+  }
+  return s;
+}
+
+struct AppText {
+  std::string operator()(const ActionRequestMsg& m) const {
+    return "want=" + std::to_string(m.want) + " free=" + std::to_string(m.free_slots);
+  }
+  std::string operator()(const ActionAssignMsg& m) const {
+    return "aid=" + std::to_string(m.action_id) + " " + std::string(route::action_name(m.action)) +
+           " " + route::to_string(m.state);
+  }
+  std::string operator()(const ExecReportMsg& m) const {
+    return "aid=" + std::to_string(m.action_id) + (m.ok() ? " ok" : " fail ") +
+           (m.ok() ? std::string() : std::string(route::fail_reason_name(m.reason))) +
+           " dp=" + (m.dp_dx >= 0 ? "+" : "") + std::to_string(m.dp_dx) +
+           (m.dp_dy >= 0 ? ",+" : ",") + std::to_string(m.dp_dy) + " heading=" +
+           route::dir_letter(m.heading) + " dist=" + std::to_string(m.distance_since_dp_mm) + "mm";
+  }
+  std::string operator()(const CancelMsg& m) const {
+    return "first=" + std::to_string(m.first_action_id) + " count=" + std::to_string(m.count);
+  }
+  std::string operator()(const CancelConfirmMsg& m) const {
+    return "first=" + std::to_string(m.first_action_id) + " count=" + std::to_string(m.count) +
+           " cancelled=" + std::to_string(m.cancelled);
+  }
+  std::string operator()(const ResyncStateMsg& m) const {
+    return "dp=(" + std::to_string(m.last_decision_point.x) + "," +
+           std::to_string(m.last_decision_point.y) + ") heading=" + route::dir_letter(m.heading) +
+           " dist=" + std::to_string(m.distance_since_dp_mm) + "mm";
+  }
+};
+
+struct BodyText {
+  std::string operator()(const AckMsg& m) const {
+    char b[64];
+    std::snprintf(b, sizeof b, "tag=%u next=%u sack=%04X", m.tag, m.next_expected, m.selective);
+    return b;
+  }
+  std::string operator()(const HeartbeatMsg& m) const {
+    return "epoch=" + std::to_string(m.epoch) + " peer=" + std::to_string(m.peer_epoch) +
+           " status=" + std::string(node_status_name(m.status));
+  }
+  std::string operator()(const SegmentMsg& m) const {
+    std::string s = "xfer=" + std::to_string(m.transfer_id) + " idx=" + std::to_string(m.index);
+    if (m.start)
+      s += " start " + std::string(large_kind_name(m.kind)) + " len=" + std::to_string(m.total_len) +
+           " crc16=" + [&] {
+             char b[8];
+             std::snprintf(b, sizeof b, "%04X", m.message_crc);
+             return std::string(b);
+           }();
+    else
+      s += " bytes=" + std::to_string(m.payload_len);
+    if (m.end) s += " end";
+    return s;
+  }
+  std::string operator()(const AppMessage& m) const { return std::visit(AppText{}, m); }
+};
+
+}  // namespace
+
+std::string describe_frame(const CanFrame& f) {
+  char id[16];
+  if (f.extended) std::snprintf(id, sizeof id, "%08X", f.id & 0x1FFFFFFFu);
+  else std::snprintf(id, sizeof id, "%03X", f.id & 0x7FFu);
+  std::string line = id;
+  if (f.error) return line + " error-frame " + std::to_string(f.len) + " bytes " + hex_bytes(f);
+  DecodedFrame d;
+  const FrameError e = decode_frame(f, d);
+  if (e == FrameError::NotRigFrame || e == FrameError::UnknownType) {
+    return line + " MALFORMED " + std::string(frame_error_name(e)) + " " +
+           std::to_string(f.len) + " bytes " + hex_bytes(f);
+  }
+  line += d.direction == Direction::Down ? " down n" : " up   n";
+  line += std::to_string(d.node) + " " + std::string(msg_type_name(d.type));
+  if (e != FrameError::None) {
+    line += " MALFORMED " + std::string(frame_error_name(e));
+    if (e == FrameError::BadCrc) {
+      char b[48];
+      std::snprintf(b, sizeof b, " (crc %02X, expected %02X)", f.data[f.len - 1], frame_crc8(f));
+      line += b;
+    }
+    return line + " " + std::to_string(f.len) + " bytes " + hex_bytes(f);
+  }
+  if (d.type != MsgType::Heartbeat && d.type != MsgType::Ack)
+    line += " tag=" + std::to_string(d.header.tag) + " seq=" + std::to_string(d.header.seq);
+  return line + " " + std::visit(BodyText{}, d.body);
+}
+
+}  // namespace rig::link

@@ -1,0 +1,403 @@
+#include "link/messages.hpp"
+
+#include <cstdlib>
+
+#include "link/crc.hpp"
+
+namespace rig::link {
+
+namespace {
+
+constexpr std::uint8_t kActionAssignLen = 8, kActionRequestLen = 4, kExecReportLen = 8,
+                       kCancelLen = 5, kCancelConfirmLen = 6, kResyncLen = 8,
+                       kHeartbeatLen = 6, kAckLen = 4, kSegmentFullLen = 8;
+
+void put16(CanFrame& f, int at, std::uint16_t v) {
+  f.data[at] = static_cast<std::uint8_t>(v & 0xFF);
+  f.data[at + 1] = static_cast<std::uint8_t>(v >> 8);
+}
+std::uint16_t get16(const CanFrame& f, int at) {
+  return static_cast<std::uint16_t>(f.data[at] | (f.data[at + 1] << 8));
+}
+
+// Starts a frame: id, length, zeroed data.
+void begin(CanFrame& f, MsgType t, Direction d, std::uint8_t node, std::uint8_t len) {
+  f = CanFrame{};
+  f.id = make_can_id(t, d, node);
+  f.len = len;
+}
+void put_header(CanFrame& f, SeqHeader h) {
+  f.data[0] = static_cast<std::uint8_t>(((h.tag & 0x3) << 6) | (h.seq & 0x3F));
+}
+void seal(CanFrame& f) { f.data[f.len - 1] = frame_crc8(f); }
+
+bool node_ok(std::uint8_t node) { return node >= 1 && node <= kMaxNodeId; }
+
+std::uint8_t expected_length(MsgType t) {
+  switch (t) {
+    case MsgType::Ack: return kAckLen;
+    case MsgType::Cancel: return kCancelLen;
+    case MsgType::CancelConfirm: return kCancelConfirmLen;
+    case MsgType::ActionAssign: return kActionAssignLen;
+    case MsgType::ActionRequest: return kActionRequestLen;
+    case MsgType::ExecReport: return kExecReportLen;
+    case MsgType::ResyncState: return kResyncLen;
+    case MsgType::Heartbeat: return kHeartbeatLen;
+    case MsgType::Segment: return 0;  // variable, checked in decode_segment
+  }
+  return 0;
+}
+
+struct AppEncoder {
+  CanFrame& f;
+  Direction d;
+  std::uint8_t node;
+  SeqHeader h;
+
+  EncodeError operator()(const ActionRequestMsg& m) {
+    begin(f, MsgType::ActionRequest, d, node, kActionRequestLen);
+    f.data[1] = m.want;
+    f.data[2] = m.free_slots;
+    return EncodeError::None;
+  }
+  EncodeError operator()(const ActionAssignMsg& m) {
+    if (m.action_id >= kActionIdModulus || static_cast<int>(m.action) >= route::kActionCount ||
+        m.state.x < 0 || m.state.y < 0 || m.state.x > static_cast<int>(kMaxCoord) ||
+        m.state.y > static_cast<int>(kMaxCoord))
+      return EncodeError::OutOfRange;
+    begin(f, MsgType::ActionAssign, d, node, kActionAssignLen);
+    put16(f, 1, static_cast<std::uint16_t>(m.action_id | (static_cast<unsigned>(m.action) << 11) |
+                                           (static_cast<unsigned>(m.state.dir) << 14)));
+    put16(f, 3, static_cast<std::uint16_t>(m.state.x));
+    put16(f, 5, static_cast<std::uint16_t>(m.state.y));
+    return EncodeError::None;
+  }
+  EncodeError operator()(const ExecReportMsg& m) {
+    if (m.action_id >= kActionIdModulus || static_cast<unsigned>(m.reason) > 7)
+      return EncodeError::OutOfRange;
+    begin(f, MsgType::ExecReport, d, node, kExecReportLen);
+    put16(f, 1, static_cast<std::uint16_t>(m.action_id | (static_cast<unsigned>(m.reason) << 11) |
+                                           (static_cast<unsigned>(m.heading) << 14)));
+    f.data[3] = static_cast<std::uint8_t>(m.dp_dx);
+    f.data[4] = static_cast<std::uint8_t>(m.dp_dy);
+    put16(f, 5, m.distance_since_dp_mm);
+    return EncodeError::None;
+  }
+  EncodeError operator()(const CancelMsg& m) {
+    if (m.first_action_id >= kActionIdModulus || m.count == 0) return EncodeError::OutOfRange;
+    begin(f, MsgType::Cancel, d, node, kCancelLen);
+    put16(f, 1, m.first_action_id);
+    f.data[3] = m.count;
+    return EncodeError::None;
+  }
+  EncodeError operator()(const CancelConfirmMsg& m) {
+    if (m.first_action_id >= kActionIdModulus || m.count == 0 || m.cancelled > m.count)
+      return EncodeError::OutOfRange;
+    begin(f, MsgType::CancelConfirm, d, node, kCancelConfirmLen);
+    put16(f, 1, m.first_action_id);
+    f.data[3] = m.count;
+    f.data[4] = m.cancelled;
+    return EncodeError::None;
+  }
+  EncodeError operator()(const ResyncStateMsg& m) {
+    const auto& c = m.last_decision_point;
+    if (c.x < 0 || c.y < 0 || c.x > static_cast<int>(kMaxCoord) ||
+        c.y > static_cast<int>(kMaxCoord) || m.distance_since_dp_mm > kMaxResyncDistance_mm)
+      return EncodeError::OutOfRange;
+    begin(f, MsgType::ResyncState, d, node, kResyncLen);
+    put16(f, 1, static_cast<std::uint16_t>(c.x));
+    put16(f, 3, static_cast<std::uint16_t>(c.y));
+    put16(f, 5, static_cast<std::uint16_t>(m.distance_since_dp_mm |
+                                           (static_cast<unsigned>(m.heading) << 14)));
+    return EncodeError::None;
+  }
+};
+
+FrameError decode_app(MsgType t, const CanFrame& f, AppMessage& out) {
+  switch (t) {
+    case MsgType::ActionRequest:
+      out = ActionRequestMsg{f.data[1], f.data[2]};
+      return FrameError::None;
+    case MsgType::ActionAssign: {
+      const auto w = get16(f, 1);
+      const auto action = (w >> 11) & 0x7;
+      if (action >= route::kActionCount) return FrameError::BadField;
+      ActionAssignMsg m;
+      m.action_id = w & 0x7FF;
+      m.action = static_cast<route::Action>(action);
+      m.state = {get16(f, 3), get16(f, 5), static_cast<route::Dir>(w >> 14)};
+      out = m;
+      return FrameError::None;
+    }
+    case MsgType::ExecReport: {
+      const auto w = get16(f, 1);
+      const auto reason = (w >> 11) & 0x7;
+      if (reason > static_cast<int>(route::FailReason::Cancelled)) return FrameError::BadField;
+      ExecReportMsg m;
+      m.action_id = w & 0x7FF;
+      m.reason = static_cast<route::FailReason>(reason);
+      m.heading = static_cast<route::Dir>(w >> 14);
+      m.dp_dx = static_cast<std::int8_t>(f.data[3]);
+      m.dp_dy = static_cast<std::int8_t>(f.data[4]);
+      m.distance_since_dp_mm = get16(f, 5);
+      out = m;
+      return FrameError::None;
+    }
+    case MsgType::Cancel: {
+      const auto id = get16(f, 1);
+      if (id >= kActionIdModulus || f.data[3] == 0) return FrameError::BadField;
+      out = CancelMsg{id, f.data[3]};
+      return FrameError::None;
+    }
+    case MsgType::CancelConfirm: {
+      const auto id = get16(f, 1);
+      if (id >= kActionIdModulus || f.data[3] == 0 || f.data[4] > f.data[3])
+        return FrameError::BadField;
+      out = CancelConfirmMsg{id, f.data[3], f.data[4]};
+      return FrameError::None;
+    }
+    case MsgType::ResyncState: {
+      const auto w = get16(f, 5);
+      ResyncStateMsg m;
+      m.last_decision_point = {get16(f, 1), get16(f, 3)};
+      m.heading = static_cast<route::Dir>(w >> 14);
+      m.distance_since_dp_mm = w & 0x3FFF;
+      out = m;
+      return FrameError::None;
+    }
+    default:
+      return FrameError::UnknownType;
+  }
+}
+
+FrameError decode_segment(const CanFrame& f, SegmentMsg& s) {
+  if (f.len < 4) return FrameError::WrongLength;
+  const std::uint8_t b = f.data[1];
+  s = SegmentMsg{};
+  s.start = b & 0x80;
+  s.end = b & 0x40;
+  s.transfer_id = (b >> 4) & 0x3;
+  s.index = b & 0x0F;
+  if (s.start) {
+    if (f.len != kSegmentFullLen) return FrameError::WrongLength;
+    if (s.index != 0) return FrameError::BadField;
+    const std::uint8_t kind = f.data[2];
+    if (kind < 1 || kind > 3) return FrameError::BadField;
+    s.kind = static_cast<LargeKind>(kind);
+    s.total_len = get16(f, 3);
+    if (s.total_len > kMaxLargeMessage) return FrameError::BadField;
+    if (s.end != (s.total_len == 0)) return FrameError::BadField;
+    s.message_crc = get16(f, 5);
+    return FrameError::None;
+  }
+  s.payload_len = static_cast<std::uint8_t>(f.len - 3);
+  if (!s.end && s.payload_len != kSegmentPayload) return FrameError::WrongLength;
+  for (std::size_t i = 0; i < s.payload_len; ++i) s.payload[i] = f.data[2 + i];
+  return FrameError::None;
+}
+
+}  // namespace
+
+MsgType type_of(const AppMessage& m) {
+  struct V {
+    MsgType operator()(const ActionRequestMsg&) const { return MsgType::ActionRequest; }
+    MsgType operator()(const ActionAssignMsg&) const { return MsgType::ActionAssign; }
+    MsgType operator()(const ExecReportMsg&) const { return MsgType::ExecReport; }
+    MsgType operator()(const CancelMsg&) const { return MsgType::Cancel; }
+    MsgType operator()(const CancelConfirmMsg&) const { return MsgType::CancelConfirm; }
+    MsgType operator()(const ResyncStateMsg&) const { return MsgType::ResyncState; }
+  };
+  return std::visit(V{}, m);
+}
+
+bool allowed_direction(MsgType t, Direction d) {
+  switch (t) {
+    case MsgType::Ack: case MsgType::Heartbeat: case MsgType::Segment:
+      return true;
+    case MsgType::Cancel: case MsgType::ActionAssign:
+      return d == Direction::Down;
+    case MsgType::CancelConfirm: case MsgType::ActionRequest: case MsgType::ExecReport:
+    case MsgType::ResyncState:
+      return d == Direction::Up;
+  }
+  return false;
+}
+
+bool make_exec_report(ActionId id, const route::ExecReport& r, route::Cell action_cell,
+                      ExecReportMsg& out) {
+  if (r.ok != (r.reason == route::FailReason::None) || id >= kActionIdModulus) return false;
+  const int dx = r.last_decision_point.x - action_cell.x;
+  const int dy = r.last_decision_point.y - action_cell.y;
+  if (dx < -128 || dx > 127 || dy < -128 || dy > 127) return false;
+  const double mm = r.distance_since_dp_m * 1000.0;
+  if (!(mm >= 0.0) || mm > 65535.0) return false;
+  out = ExecReportMsg{id, r.reason, static_cast<std::int8_t>(dx), static_cast<std::int8_t>(dy),
+                      r.heading, static_cast<std::uint16_t>(mm + 0.5 > 65535.0 ? 65535.0 : mm + 0.5)};
+  return true;
+}
+
+route::ExecReport to_route_report(const ExecReportMsg& m, route::Cell action_cell) {
+  route::ExecReport r;
+  r.ok = m.ok();
+  r.reason = m.reason;
+  r.last_decision_point = {action_cell.x + m.dp_dx, action_cell.y + m.dp_dy};
+  r.heading = m.heading;
+  r.distance_since_dp_m = m.distance_since_dp_mm / 1000.0;
+  return r;
+}
+
+std::string_view node_status_name(NodeStatus s) {
+  switch (s) {
+    case NodeStatus::Starting: return "starting";
+    case NodeStatus::Ready: return "ready";
+    case NodeStatus::Executing: return "executing";
+    case NodeStatus::Fault: return "fault";
+  }
+  return "?";
+}
+
+std::string_view large_kind_name(LargeKind k) {
+  switch (k) {
+    case LargeKind::MapUpdate: return "map-update";
+    case LargeKind::PlanUpdate: return "plan-update";
+    case LargeKind::OperatorText: return "operator-text";
+  }
+  return "?";
+}
+
+std::string_view frame_error_name(FrameError e) {
+  switch (e) {
+    case FrameError::None: return "none";
+    case FrameError::NotRigFrame: return "not-rig-frame";
+    case FrameError::UnknownType: return "unknown-type";
+    case FrameError::ReservedNode: return "reserved-node";
+    case FrameError::WrongDirection: return "wrong-direction";
+    case FrameError::WrongLength: return "wrong-length";
+    case FrameError::BadCrc: return "bad-crc";
+    case FrameError::BadField: return "bad-field";
+    case FrameError::NotForMe: return "not-for-me";
+    case FrameError::StaleSession: return "stale-session";
+    case FrameError::NotUp: return "not-up";
+    case FrameError::OutOfWindow: return "out-of-window";
+    case FrameError::BadSegment: return "bad-segment";
+    case FrameError::Count: break;
+  }
+  return "?";
+}
+
+std::uint8_t frame_crc8(const CanFrame& f) {
+  const std::uint8_t id_bytes[2] = {static_cast<std::uint8_t>((f.id >> 8) & 0x07),
+                                    static_cast<std::uint8_t>(f.id & 0xFF)};
+  std::uint8_t s = crc8_update(kCrc8Init, id_bytes);
+  if (f.len > 1) s = crc8_update(s, std::span(f.data.data(), f.len - 1u));
+  return crc8_final(s);
+}
+
+EncodeError encode_app(const AppMessage& m, Direction d, std::uint8_t node, SeqHeader h,
+                       CanFrame& out) {
+  if (!node_ok(node)) return EncodeError::BadNode;
+  if (!allowed_direction(type_of(m), d)) return EncodeError::WrongDirection;
+  CanFrame f;
+  const EncodeError e = std::visit(AppEncoder{f, d, node, h}, m);
+  if (e != EncodeError::None) return e;
+  put_header(f, h);
+  seal(f);
+  out = f;
+  return EncodeError::None;
+}
+
+EncodeError encode_ack(const AckMsg& m, Direction d, std::uint8_t node, CanFrame& out) {
+  if (!node_ok(node)) return EncodeError::BadNode;
+  if (m.tag > 3 || m.next_expected >= kSeqModulus) return EncodeError::OutOfRange;
+  begin(out, MsgType::Ack, d, node, kAckLen);
+  put_header(out, {m.tag, m.next_expected});
+  put16(out, 1, m.selective);
+  seal(out);
+  return EncodeError::None;
+}
+
+EncodeError encode_heartbeat(const HeartbeatMsg& m, Direction d, std::uint8_t node,
+                             CanFrame& out) {
+  if (!node_ok(node)) return EncodeError::BadNode;
+  if (m.epoch == 0 || static_cast<int>(m.status) >= kNodeStatusCount)
+    return EncodeError::OutOfRange;
+  begin(out, MsgType::Heartbeat, d, node, kHeartbeatLen);
+  put16(out, 0, m.epoch);
+  put16(out, 2, m.peer_epoch);
+  out.data[4] = static_cast<std::uint8_t>(m.status);
+  seal(out);
+  return EncodeError::None;
+}
+
+EncodeError encode_segment(const SegmentMsg& m, Direction d, std::uint8_t node, SeqHeader h,
+                           CanFrame& out) {
+  if (!node_ok(node)) return EncodeError::BadNode;
+  if (m.transfer_id > 3 || m.index > 15) return EncodeError::OutOfRange;
+  if (m.start) {
+    if (m.index != 0 || m.total_len > kMaxLargeMessage || m.end != (m.total_len == 0))
+      return EncodeError::OutOfRange;
+  } else if (m.payload_len < 1 || m.payload_len > kSegmentPayload ||
+             (!m.end && m.payload_len != kSegmentPayload)) {
+    return EncodeError::OutOfRange;
+  }
+  begin(out, MsgType::Segment, d, node,
+        m.start ? kSegmentFullLen : static_cast<std::uint8_t>(3 + m.payload_len));
+  put_header(out, h);
+  out.data[1] = static_cast<std::uint8_t>((m.start ? 0x80 : 0) | (m.end ? 0x40 : 0) |
+                                          (m.transfer_id << 4) | m.index);
+  if (m.start) {
+    out.data[2] = static_cast<std::uint8_t>(m.kind);
+    put16(out, 3, m.total_len);
+    put16(out, 5, m.message_crc);
+  } else {
+    for (std::size_t i = 0; i < m.payload_len; ++i) out.data[2 + i] = m.payload[i];
+  }
+  seal(out);
+  return EncodeError::None;
+}
+
+FrameError decode_frame(const CanFrame& f, DecodedFrame& out) {
+  if (f.extended || f.remote || f.error || f.id > kStdIdMask || (f.id & kRigIdBit))
+    return FrameError::NotRigFrame;
+  const auto type = msg_type_from_code(static_cast<std::uint8_t>(f.id >> 5));
+  if (!type) return FrameError::UnknownType;
+  out.type = *type;
+  out.direction = static_cast<Direction>((f.id >> 4) & 1);
+  out.node = static_cast<std::uint8_t>(f.id & 0x0F);
+  if (out.node == kReservedNodeId) return FrameError::ReservedNode;
+  if (!allowed_direction(out.type, out.direction)) return FrameError::WrongDirection;
+  if (f.len > 8) return FrameError::WrongLength;
+  const std::uint8_t want = expected_length(out.type);
+  if (want != 0 ? f.len != want : (f.len < 4)) return FrameError::WrongLength;
+  if (f.data[f.len - 1] != frame_crc8(f)) return FrameError::BadCrc;
+
+  out.header = {static_cast<std::uint8_t>(f.data[0] >> 6), static_cast<std::uint8_t>(f.data[0] & 0x3F)};
+  switch (out.type) {
+    case MsgType::Ack:
+      out.body = AckMsg{out.header.tag, out.header.seq, get16(f, 1)};
+      return FrameError::None;
+    case MsgType::Heartbeat: {
+      HeartbeatMsg hb{get16(f, 0), get16(f, 2), static_cast<NodeStatus>(f.data[4])};
+      if (hb.epoch == 0 || f.data[4] >= kNodeStatusCount) return FrameError::BadField;
+      out.header = {};
+      out.body = hb;
+      return FrameError::None;
+    }
+    case MsgType::Segment: {
+      SegmentMsg s;
+      const FrameError e = decode_segment(f, s);
+      if (e != FrameError::None) return e;
+      out.body = s;
+      return FrameError::None;
+    }
+    default: {
+      AppMessage m;
+      const FrameError e = decode_app(out.type, f, m);
+      if (e != FrameError::None) return e;
+      out.body = m;
+      return FrameError::None;
+    }
+  }
+}
+
+}  // namespace rig::link

@@ -1,0 +1,220 @@
+// messages: the frame codec of the link protocol — every message type, byte for byte as
+// PROTOCOL.md §3 gives it. Stateless and allocation-free: encode_* fill a CanFrame, and
+// decode_frame() checks id, length, CRC-8 and field ranges and returns a typed error for
+// anything else. Session checks (is it for me, is the epoch tag current, is the sequence
+// number in the window) belong to LinkEndpoint (session.hpp), which uses the same error enum.
+//
+// Frame shapes (n = frame length, 1..8):
+//   sequenced  [tag:2|seq:6] [payload ...] [crc8]    ActionAssign, ActionRequest, ExecReport,
+//                                                    Cancel, CancelConfirm, ResyncState, Segment
+//   ack        [tag:2|next:6] [selective lo] [selective hi] [crc8]
+//   heartbeat  [epoch lo hi] [peer epoch lo hi] [status] [crc8]
+// crc8 (crc.hpp) covers the 11-bit id as two bytes (id>>8, id&0xFF) followed by data[0..n-2].
+// Multi-byte fields are little-endian.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string_view>
+#include <variant>
+
+#include "link/can_frame.hpp"
+#include "link/can_id.hpp"
+#include "route/route.hpp"
+
+namespace rig::link {
+
+// ---- sequence header ------------------------------------------------------------------
+constexpr std::uint8_t kSeqModulus = 64;  // 6-bit sequence numbers
+// The session tag: two bits that change whenever either end restarts with a new epoch, so a
+// frame of a previous session is recognised and dropped. Epochs are 16-bit, 0 = unknown.
+constexpr std::uint8_t session_tag(std::uint16_t planner_epoch, std::uint16_t host_epoch) {
+  return static_cast<std::uint8_t>((planner_epoch + host_epoch) & 0x3u);
+}
+struct SeqHeader {
+  std::uint8_t tag = 0;  // 0..3
+  std::uint8_t seq = 0;  // 0..63
+  friend constexpr bool operator==(const SeqHeader&, const SeqHeader&) = default;
+};
+
+// ---- application (control) messages: each one classic frame ---------------------------
+using ActionId = std::uint16_t;                 // 11 bits on the wire
+constexpr ActionId kActionIdModulus = 2048;     // action ids wrap mod 2048
+constexpr std::uint32_t kMaxCoord = 0xFFFF;     // x, y are 16-bit in ActionAssign/ResyncState
+constexpr std::uint16_t kMaxResyncDistance_mm = 0x3FFF;  // 14 bits; larger values saturate
+
+// Control host -> planner: "I can take `want` more actions; my queue has `free_slots`".
+struct ActionRequestMsg {
+  std::uint8_t want = 0;
+  std::uint8_t free_slots = 0;
+  friend bool operator==(const ActionRequestMsg&, const ActionRequestMsg&) = default;
+};
+
+// Planner -> control host: one DEQ_E pair, the planned state S(x, y, dir) and the action to
+// execute from it. Actions are executed in action-id order.
+struct ActionAssignMsg {
+  ActionId action_id = 0;
+  route::Action action = route::Action::Stop;
+  route::State state;  // x, y in 0..65535
+  friend bool operator==(const ActionAssignMsg&, const ActionAssignMsg&) = default;
+};
+
+// Control host -> planner: what happened to action `action_id`. ok() iff reason == None.
+// The last decision point is sent RELATIVE to the cell of the action's assigned state (one
+// frame has no room for two absolute 16-bit coordinates besides everything else); the
+// planner holds that state in DEQ_E until the report arrives. See make_exec_report.
+struct ExecReportMsg {
+  ActionId action_id = 0;
+  route::FailReason reason = route::FailReason::None;
+  std::int8_t dp_dx = 0;  // last decision point - action state cell [cells]
+  std::int8_t dp_dy = 0;
+  route::Dir heading = route::Dir::N;
+  std::uint16_t distance_since_dp_mm = 0;  // [mm], 0..65535
+  bool ok() const { return reason == route::FailReason::None; }
+  friend bool operator==(const ExecReportMsg&, const ExecReportMsg&) = default;
+};
+
+// Planner -> control host: retract actions first_action_id .. first_action_id+count-1
+// (mod 2048; the newest end of DEQ_E after backtracking). count 1..255.
+struct CancelMsg {
+  ActionId first_action_id = 0;
+  std::uint8_t count = 0;
+  friend bool operator==(const CancelMsg&, const CancelMsg&) = default;
+};
+
+// Control host -> planner: answer to a Cancel. The retracted actions are the LAST
+// `cancelled` of the requested range (the earlier ones had started or finished).
+struct CancelConfirmMsg {
+  ActionId first_action_id = 0;
+  std::uint8_t count = 0;
+  std::uint8_t cancelled = 0;  // <= count
+  friend bool operator==(const CancelConfirmMsg&, const CancelConfirmMsg&) = default;
+};
+
+// Control host -> planner, after a session reset (LinkEvent::PeerRestarted or its own
+// restart): where the robot believes it is, so the planner can resume from S(?, y, dir).
+struct ResyncStateMsg {
+  route::Cell last_decision_point;            // x, y in 0..65535
+  route::Dir heading = route::Dir::N;
+  std::uint16_t distance_since_dp_mm = 0;     // [mm], 0..16383
+  friend bool operator==(const ResyncStateMsg&, const ResyncStateMsg&) = default;
+};
+
+using AppMessage = std::variant<ActionRequestMsg, ActionAssignMsg, ExecReportMsg, CancelMsg,
+                                CancelConfirmMsg, ResyncStateMsg>;
+MsgType type_of(const AppMessage& m);
+// The direction a message type travels in; Ack, Heartbeat and Segment go both ways.
+bool allowed_direction(MsgType t, Direction d);
+
+// Builds the wire form of a route::ExecReport for an action assigned at `action_cell`.
+// Returns false (out untouched) when the report cannot be sent: ok with a fail reason (or
+// !ok with None), the decision point more than 127 cells away on an axis, or the distance
+// above 65.535 m. The control host then reports through ResyncStateMsg instead.
+bool make_exec_report(ActionId id, const route::ExecReport& report, route::Cell action_cell,
+                      ExecReportMsg& out);
+route::ExecReport to_route_report(const ExecReportMsg& m, route::Cell action_cell);
+
+// ---- session frames ---------------------------------------------------------------------
+enum class NodeStatus : std::uint8_t { Starting = 0, Ready = 1, Executing = 2, Fault = 3 };
+constexpr int kNodeStatusCount = 4;
+std::string_view node_status_name(NodeStatus s);
+
+struct HeartbeatMsg {
+  std::uint16_t epoch = 0;       // sender's epoch, never 0
+  std::uint16_t peer_epoch = 0;  // the epoch the sender knows of its peer; 0 = none yet
+  NodeStatus status = NodeStatus::Starting;
+  friend bool operator==(const HeartbeatMsg&, const HeartbeatMsg&) = default;
+};
+
+// Acknowledges the peer's stream: every seq before `next_expected` arrived, and bit i of
+// `selective` says seq next_expected+1+i arrived (buffered out of order).
+struct AckMsg {
+  std::uint8_t tag = 0;
+  std::uint8_t next_expected = 0;  // 0..63
+  std::uint16_t selective = 0;
+  friend bool operator==(const AckMsg&, const AckMsg&) = default;
+};
+
+// ---- large (segmented) messages -------------------------------------------------------
+enum class LargeKind : std::uint8_t { MapUpdate = 1, PlanUpdate = 2, OperatorText = 3 };
+std::string_view large_kind_name(LargeKind k);
+constexpr std::size_t kMaxLargeMessage = 4096;   // [bytes]
+constexpr std::size_t kSegmentPayload = 5;       // payload bytes per non-first segment
+// First segment carries kind, total length and CRC-16 (no payload); then ceil(len/5) more.
+constexpr std::size_t segment_count(std::size_t len) {
+  return 1 + (len + kSegmentPayload - 1) / kSegmentPayload;
+}
+
+// One Segment frame's content after the sequence header:
+//   [start:1|end:1|transfer:2|index:4] then, if start: [kind][len lo][len hi][crc16 lo][crc16 hi]
+//   else: 1..5 payload bytes (exactly 5 unless end).
+struct SegmentMsg {
+  bool start = false;
+  bool end = false;
+  std::uint8_t transfer_id = 0;  // 0..3, increments per large message
+  std::uint8_t index = 0;        // segment number mod 16 (first = 0)
+  // start segment only:
+  LargeKind kind = LargeKind::MapUpdate;
+  std::uint16_t total_len = 0;    // [bytes], 0..kMaxLargeMessage
+  std::uint16_t message_crc = 0;  // crc16 over the whole payload
+  // other segments:
+  std::uint8_t payload_len = 0;   // 1..5
+  std::array<std::uint8_t, kSegmentPayload> payload{};
+  friend bool operator==(const SegmentMsg&, const SegmentMsg&) = default;
+};
+
+// ---- errors: why a received frame was dropped -------------------------------------------
+// The first group is found by decode_frame(); the second by LinkEndpoint. LinkCounters keeps
+// one counter per value. Values are stable (tools print them): append only.
+enum class FrameError : std::uint8_t {
+  None = 0,
+  NotRigFrame,     // extended, remote or error frame, or id bit 10 set
+  UnknownType,     // message code not in the table
+  ReservedNode,    // node field 0
+  WrongDirection,  // e.g. an ActionAssign travelling Up
+  WrongLength,     // DLC not what the type requires
+  BadCrc,          // crc8 mismatch (corruption)
+  BadField,        // enum or range out of bounds (action 7, epoch 0, cancelled > count, ...)
+  // endpoint (session) checks:
+  NotForMe,        // another node's id, or our own direction echoed back
+  StaleSession,    // tag (or heartbeat epoch) of a previous session
+  NotUp,           // sequenced frame or ack before the session is up
+  OutOfWindow,     // sequence number / ack outside the window
+  BadSegment,      // reassembly rejected it (see ReassemblyError)
+  Count
+};
+constexpr std::size_t kFrameErrorCount = static_cast<std::size_t>(FrameError::Count);
+std::string_view frame_error_name(FrameError e);  // "bad-crc", ...
+
+enum class EncodeError : std::uint8_t {
+  None = 0,
+  BadNode,         // not 1..15
+  WrongDirection,
+  OutOfRange,      // coordinate, id, count or distance does not fit its field
+};
+
+// ---- codec ------------------------------------------------------------------------------
+struct DecodedFrame {
+  MsgType type = MsgType::Heartbeat;
+  Direction direction = Direction::Down;
+  std::uint8_t node = 0;
+  SeqHeader header;  // sequenced types only
+  std::variant<AckMsg, HeartbeatMsg, SegmentMsg, AppMessage> body;
+};
+
+// All encoders are O(1), write exactly the PROTOCOL.md layout and set the crc8.
+EncodeError encode_app(const AppMessage& m, Direction d, std::uint8_t node, SeqHeader h,
+                       CanFrame& out);
+EncodeError encode_ack(const AckMsg& m, Direction d, std::uint8_t node, CanFrame& out);
+EncodeError encode_heartbeat(const HeartbeatMsg& m, Direction d, std::uint8_t node,
+                             CanFrame& out);
+EncodeError encode_segment(const SegmentMsg& m, Direction d, std::uint8_t node, SeqHeader h,
+                           CanFrame& out);
+
+// O(1). Never trusts the input; on error `out` is unspecified.
+FrameError decode_frame(const CanFrame& f, DecodedFrame& out);
+
+// The crc8 a frame of this id and data should carry (over data[0..len-2]); for tools.
+std::uint8_t frame_crc8(const CanFrame& f);
+
+}  // namespace rig::link

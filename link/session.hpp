@@ -1,0 +1,211 @@
+// session: LinkEndpoint, one end of a reliable session between the planner and one control
+// host over a FrameTransport (PROTOCOL.md §5).
+//
+// What it gives the application: every AppMessage and large message accepted by send() /
+// send_large() is delivered to the peer's listener exactly once and in send order (a large
+// message at the place of its last segment), unless the peer restarts first — then the
+// sender is told how many accepted messages were discarded (LinkEvent::PeerRestarted).
+// Mechanisms: 6-bit sequence numbers per direction, cumulative + selective acks,
+// retransmission with timeout and exponential back-off, duplicate suppression, a reorder
+// buffer, session epochs exchanged in heartbeats, link-down after silence.
+//
+// Concurrency and time: purely reactive and single-threaded. The owner calls on_frame() for
+// each received frame, poll() at least by next_deadline_us(), and send()/send_large()
+// whenever it wants. Time is passed in [us, any monotonic origin]; there is no clock inside,
+// so tests drive it with a fake clock. Listener callbacks run synchronously inside
+// on_frame()/poll(); they may call send()/send_large()/set_status() but never
+// on_frame()/poll() of the same endpoint.
+//
+// Memory: fixed at construction, no allocation ever (about 10 KiB per endpoint):
+//   kTxWindow sequenced frames in flight, kRxWindow out-of-order frames buffered, one
+//   kMaxLargeMessage buffer for the outgoing and one for the incoming large message.
+// A full window is reported to the caller (SendStatus::WindowFull), never grown. A frame the
+// transport refuses (WouldBlock/Failed) stays in the window and is retried with back-off.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <span>
+
+#include "link/can_frame.hpp"
+#include "link/messages.hpp"
+#include "link/segment.hpp"
+
+namespace rig::link {
+
+constexpr std::size_t kTxWindow = 16;            // sequenced frames in flight per direction
+constexpr std::size_t kRxWindow = 16;            // = kTxWindow; 2*16 <= 64 seq numbers
+constexpr std::size_t kReservedControlSlots = 4; // tx slots a large message may not use
+static_assert(kTxWindow + kRxWindow <= kSeqModulus, "selective repeat needs 2W <= 2^bits");
+static_assert(kTxWindow <= 16, "selective ack bitmap has 16 bits");
+
+enum class Role : std::uint8_t { Planner, ControlHost };
+
+struct LinkConfig {
+  Role role = Role::Planner;
+  std::uint8_t control_host_node = 1;  // 1..15: the session is (planner, this control host)
+  // Must differ on every restart of this endpoint and should increase (a boot counter, or
+  // time-derived); never 0. An older epoch than the one known is taken as a restart only
+  // after the link has gone down (so a stray old frame cannot reset a live session).
+  std::uint16_t local_epoch = 1;
+  std::uint32_t heartbeat_interval_us = 100'000;  // [us] as ODrive's default
+  std::uint32_t link_timeout_us = 500'000;        // [us] silence before LinkDown
+  std::uint32_t rto_initial_us = 20'000;          // [us] first retransmission timeout
+  std::uint32_t rto_max_us = 640'000;             // [us] back-off cap (doubling)
+  std::uint32_t tx_retry_initial_us = 1'000;      // [us] first retry after WouldBlock/Failed
+  std::uint32_t tx_retry_max_us = 64'000;         // [us] its back-off cap (doubling)
+};
+
+enum class LinkState : std::uint8_t {
+  Down,       // no peer heard (or silent for link_timeout_us); heartbeats only
+  Handshake,  // peer epoch known, peer has not yet confirmed ours
+  Up,         // both epochs confirmed: data flows
+};
+std::string_view link_state_name(LinkState s);
+
+struct LinkEvent {
+  enum class Kind : std::uint8_t {
+    LinkUp,         // session (re)established; if after PeerRestarted, resynchronise
+    LinkDown,       // peer silent for link_timeout_us; the tx window is kept
+    PeerRestarted,  // peer came back with a new epoch: both streams reset to seq 0, the
+                    // tx window and any outgoing/incoming large message were discarded
+  };
+  Kind kind = Kind::LinkUp;
+  std::uint16_t peer_epoch = 0;
+  // PeerRestarted only: accepted messages dropped unacknowledged (their delivery to the old
+  // peer is unknown) — counts AppMessages, a pending large message counts as one.
+  std::uint32_t discarded_messages = 0;
+};
+
+struct LinkCounters {
+  std::uint64_t frames_sent = 0;            // all frames the transport took
+  std::uint64_t frames_retransmitted = 0;   // sequenced frames sent more than once
+  std::uint64_t tx_would_block = 0;         // transport answered WouldBlock
+  std::uint64_t tx_failed = 0;              // transport answered Failed
+  std::uint64_t frames_received = 0;        // all frames given to on_frame()
+  std::uint64_t messages_accepted = 0;      // send() accepted
+  std::uint64_t large_accepted = 0;         // send_large() accepted
+  std::uint64_t messages_delivered = 0;     // AppMessages handed to the listener
+  std::uint64_t large_delivered = 0;        // large messages handed to the listener
+  std::uint64_t duplicates_dropped = 0;     // sequenced frames already received
+  std::uint64_t acks_sent = 0;
+  std::uint64_t acks_received = 0;
+  std::uint64_t heartbeats_sent = 0;
+  std::uint64_t heartbeats_received = 0;
+  std::uint64_t link_up = 0;
+  std::uint64_t link_down = 0;
+  std::uint64_t peer_restarts = 0;
+  std::uint64_t messages_discarded = 0;     // sum of LinkEvent::discarded_messages
+  std::uint64_t window_full = 0;            // send()/send_large() refused for lack of room
+  std::array<std::uint64_t, kFrameErrorCount> frame_errors{};          // by FrameError
+  std::array<std::uint64_t, kReassemblyResultCount> reassembly{};      // by ReassemblyResult
+  std::uint64_t frame_errors_total() const;
+};
+
+class LinkListener {
+ public:
+  virtual ~LinkListener() = default;
+  virtual void on_message(const AppMessage& m) = 0;
+  // The view is valid only during the call.
+  virtual void on_large_message(LargeKind kind, std::span<const std::uint8_t> bytes) = 0;
+  virtual void on_link_event(const LinkEvent& e) = 0;
+};
+
+enum class SendStatus : std::uint8_t {
+  Accepted,    // will be delivered exactly once (or reported discarded on peer restart)
+  WindowFull,  // no free slot (or a large message already in progress): try again later
+  Invalid,     // wrong direction for this role, or a field out of range; never accepted
+};
+
+class LinkEndpoint {
+ public:
+  // Both references must outlive the endpoint. O(1); sends nothing until poll().
+  LinkEndpoint(FrameTransport& transport, LinkListener& listener, const LinkConfig& config);
+
+  // O(1). Accepted while Down/Handshake too: the frame goes out once the session is up.
+  SendStatus send(const AppMessage& m, std::uint64_t now_us);
+  // O(len) copy; one large message in flight per direction (WindowFull while one is).
+  // Invalid when longer than kMaxLargeMessage.
+  SendStatus send_large(LargeKind kind, std::span<const std::uint8_t> bytes,
+                        std::uint64_t now_us);
+
+  // O(kRxWindow) worst case. Counts and drops anything malformed or stale; may deliver
+  // messages and events to the listener. Never transmits (acks go out at the next poll()).
+  void on_frame(const CanFrame& f, std::uint64_t now_us);
+  // Timers: heartbeat, link timeout, pending acks, (re)transmissions. O(kTxWindow).
+  void poll(std::uint64_t now_us);
+  // The latest time by which poll() must be called again (now_us if work is pending).
+  std::uint64_t next_deadline_us(std::uint64_t now_us) const;
+
+  void set_status(NodeStatus s) { status_ = s; }  // goes out in the next heartbeat
+  LinkState state() const { return state_; }
+  bool is_up() const { return state_ == LinkState::Up; }
+  std::uint16_t local_epoch() const { return config_.local_epoch; }
+  std::uint16_t peer_epoch() const { return peer_epoch_; }
+  std::size_t tx_free_slots() const { return kTxWindow - tx_count_; }
+  bool large_in_progress() const { return segmenter_.active() || large_unacked_; }
+  const LinkCounters& counters() const { return counters_; }
+  const LinkConfig& config() const { return config_; }
+  Direction tx_direction() const;
+  Direction rx_direction() const;
+
+ private:
+  struct TxSlot {
+    CanFrame frame;
+    bool in_use = false;
+    bool acked = false;
+    bool large_last = false;     // last segment of a large message (for discard accounting)
+    bool large_part = false;
+    std::uint32_t sends = 0;     // times the transport took it
+    std::uint32_t rto_us = 0;
+    std::uint64_t due_us = 0;    // next (re)transmission time
+  };
+  struct RxSlot {
+    CanFrame frame;
+    bool filled = false;
+  };
+
+  void handle_heartbeat(const HeartbeatMsg& hb, std::uint64_t now_us);
+  void handle_ack(const AckMsg& ack, std::uint64_t now_us);
+  void handle_sequenced(const CanFrame& f, const DecodedFrame& d, std::uint64_t now_us);
+  void deliver(const CanFrame& f);
+  void reset_session(std::uint16_t new_peer_epoch);
+  void set_state(LinkState s, std::uint64_t now_us);
+  bool transmit(const CanFrame& f, std::uint64_t now_us);
+  SendStatus enqueue(const CanFrame& f, bool large_part, bool large_last, std::uint64_t now_us);
+  void feed_segments(std::uint64_t now_us);
+  void send_heartbeat(std::uint64_t now_us);
+  std::uint8_t current_tag() const;
+  void count(FrameError e) { ++counters_.frame_errors[static_cast<std::size_t>(e)]; }
+
+  FrameTransport& transport_;
+  LinkListener& listener_;
+  LinkConfig config_;
+  NodeStatus status_ = NodeStatus::Starting;
+  LinkState state_ = LinkState::Down;
+  std::uint16_t peer_epoch_ = 0;  // 0 = never heard
+  std::uint64_t last_heard_us_ = 0;
+  std::uint64_t next_heartbeat_us_ = 0;
+  bool heartbeat_now_ = true;
+
+  // tx: slots indexed by seq % kTxWindow; tx_base_ is the oldest unacked seq (unwrapped).
+  std::array<TxSlot, kTxWindow> tx_{};
+  std::uint64_t tx_base_ = 0;
+  std::uint64_t tx_next_ = 0;
+  std::size_t tx_count_ = 0;
+  std::uint64_t tx_blocked_until_us_ = 0;
+  std::uint32_t tx_retry_us_ = 0;
+  Segmenter segmenter_;
+  std::uint8_t next_transfer_id_ = 0;
+  bool large_unacked_ = false;  // segments of the last large message still in the window
+
+  // rx: rx_next_ is the next seq to deliver (unwrapped); slots indexed by seq % kRxWindow.
+  std::array<RxSlot, kRxWindow> rx_{};
+  std::uint64_t rx_next_ = 0;
+  bool ack_pending_ = false;
+  Reassembler reassembler_;
+
+  LinkCounters counters_;
+};
+
+}  // namespace rig::link
