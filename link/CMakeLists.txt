@@ -1,11 +1,22 @@
-# link: targets are added by the subsystem's own work.
+# link: the data channel between the planning host and the control hosts.
+# Protocol core (codec, segmentation, session, in-process test bus): see PROTOCOL.md.
+add_library(rig_link
+  can_id.cpp
+  crc.cpp
+  describe.cpp
+  messages.cpp
+  segment.cpp
+  session.cpp
+)
+target_include_directories(rig_link PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(rig_link PUBLIC rig_route)
 
-# ---- link-can: SocketCAN transport, candump -L log (socketcan_transport.hpp, candump_log.hpp)
-if(NOT TARGET rig_link)  # the protocol core defines rig_link; this keeps the block standalone
-  add_library(rig_link)
-  target_include_directories(rig_link PUBLIC ${PROJECT_SOURCE_DIR})
-endif()
-target_sources(rig_link PRIVATE socketcan_transport.cpp candump_log.cpp)
+# The in-process bus with seeded faults: for unit tests only (never linked into the hosts).
+add_library(rig_link_inproc inproc_bus.cpp)
+target_link_libraries(rig_link_inproc PUBLIC rig_link)
+
+# ---- link-can: SocketCAN transport, candump -L log, endpoint loop
+target_sources(rig_link PRIVATE socketcan_transport.cpp candump_log.cpp endpoint_loop.cpp)
 rig_add_gtest(candump_log_test LABEL unit
   SOURCES tests/candump_log_test.cpp
   LIBS rig_link)
