@@ -57,7 +57,10 @@ SocketCanTransport::SocketCanTransport(const SocketCanOptions& options)
   kernel_filters.reserve(options.filters.size());
   for (const IdFilter& f : options.filters) {
     can_filter k{};
-    if (f.extended) {
+    if (f.kernel_flags) {
+      k.can_id = f.id;
+      k.can_mask = f.mask;
+    } else if (f.extended) {
       k.can_id = (f.id & CAN_EFF_MASK) | CAN_EFF_FLAG;
       k.can_mask = (f.mask & CAN_EFF_MASK) | CAN_EFF_FLAG | CAN_RTR_FLAG;
     } else {

@@ -9,7 +9,7 @@
 // - receive(): one frame per call; timestamp_us is the kernel's receive time
 //   (SO_TIMESTAMP, CLOCK_REALTIME); error frames (CAN_ERR_FLAG) come out with
 //   CanFrame::error set, id = the CAN_ERR_* class bits, data = the kernel's details.
-// - Receive filters run in the kernel: only ids matching one of the filters (plus error
+// - Receive filters run in the kernel (the rig's: to_id_filter(kPlannerRxFilter), ...): only ids matching one of the filters (plus error
 //   frames, when enabled) reach the socket; an empty filter list accepts every id.
 // - The constructor throws SocketCanError naming the interface and the errno text when the
 //   socket cannot be made (no CAN in the kernel) or the interface does not exist.
@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "link/can_frame.hpp"
+#include "link/can_id.hpp"
 
 namespace rig::link {
 
@@ -34,12 +35,20 @@ class SocketCanError : public std::runtime_error {
 };
 
 // Accept a received id when (received_id & mask) == (id & mask). For 11-bit filters the
-// mask covers bits 0..10; an extended filter matches 29-bit ids only.
+// mask covers bits 0..10; an extended filter matches 29-bit ids only. kernel_flags: id and
+// mask are struct can_filter values (CAN_EFF_FLAG/CAN_RTR_FLAG bits included) and go to
+// CAN_RAW_FILTER unchanged, as can_id.hpp's RxFilter constants are written.
 struct IdFilter {
   std::uint32_t id = 0;
   std::uint32_t mask = 0;
   bool extended = false;
+  bool kernel_flags = false;
 };
+
+// The rig's filters (can_id.hpp: kRigRxFilter, kPlannerRxFilter, control_host_rx_filter).
+constexpr IdFilter to_id_filter(RxFilter f) {
+  return IdFilter{.id = f.id, .mask = f.mask, .extended = false, .kernel_flags = true};
+}
 
 struct SocketCanOptions {
   std::string interface{};          // e.g. "vcan0"

@@ -1,1 +1,10 @@
 # tools: targets are added by the subsystem's own work.
+
+# ---- link-can: link_demo, candecode, bench_link (scripts tools/candecode, tools/bench-link)
+add_library(rig_link_tools STATIC link_print.cpp)
+target_link_libraries(rig_link_tools PUBLIC rig_link)
+add_executable(link_demo link_demo.cpp)
+target_link_libraries(link_demo PRIVATE rig_link_tools)
+add_executable(candecode candecode.cpp)
+target_link_libraries(candecode PRIVATE rig_link)
+# ---- end link-can

@@ -1,0 +1,80 @@
+#include "link/endpoint_loop.hpp"
+
+#include <poll.h>
+#include <time.h>
+
+#include <algorithm>
+#include <cerrno>
+
+namespace rig::link {
+
+std::uint64_t monotonic_now_us() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::uint64_t>(ts.tv_sec) * 1'000'000u +
+         static_cast<std::uint64_t>(ts.tv_nsec) / 1'000u;
+}
+
+bool EndpointLoop::add(LinkEndpoint& endpoint, FrameTransport& transport) {
+  if (count_ == kMaxEndpoints) return false;
+  entries_[count_++] = Entry{&endpoint, &transport};
+  return true;
+}
+
+std::size_t EndpointLoop::step(std::uint64_t max_wait_us) {
+  std::uint64_t now = monotonic_now_us();
+  std::uint64_t wait_us = max_wait_us;
+  std::array<pollfd, kMaxEndpoints> fds{};
+  nfds_t nfds = 0;
+  for (std::size_t i = 0; i < count_; ++i) {
+    const std::uint64_t deadline = entries_[i].endpoint->next_deadline_us(now);
+    wait_us = std::min(wait_us, deadline > now ? deadline - now : 0);
+    const int fd = entries_[i].transport->fd();
+    if (fd >= 0) {
+      fds[nfds++] = pollfd{fd, POLLIN, 0};
+    } else {
+      wait_us = std::min(wait_us, kIdlePoll_us);
+    }
+  }
+  // Round up so a deadline 0.4 ms away does not turn into a busy spin of 0 ms waits.
+  const int wait_ms = static_cast<int>((wait_us + 999) / 1000);
+  if (nfds > 0) {
+    while (::poll(fds.data(), nfds, wait_ms) < 0 && errno == EINTR) {
+    }
+  } else if (wait_ms > 0) {
+    const timespec ts{static_cast<time_t>(wait_us / 1'000'000),
+                      static_cast<long>(wait_us % 1'000'000) * 1000};
+    ::nanosleep(&ts, nullptr);
+  }
+
+  std::size_t handled = 0;
+  CanFrame f;
+  for (std::size_t i = 0; i < count_; ++i) {
+    // Bounded per round so one flooded transport cannot starve the others' timers.
+    for (int n = 0; n < 256 && entries_[i].transport->receive(f); ++n) {
+      now = monotonic_now_us();
+      if (hook_) hook_(i, f);
+      entries_[i].endpoint->on_frame(f, now);
+      ++handled;
+    }
+  }
+  now = monotonic_now_us();
+  for (std::size_t i = 0; i < count_; ++i) entries_[i].endpoint->poll(now);
+  return handled;
+}
+
+bool EndpointLoop::run_until(const std::function<bool()>& done, std::uint64_t timeout_us) {
+  const std::uint64_t end = monotonic_now_us() + timeout_us;
+  for (;;) {
+    if (done()) return true;
+    const std::uint64_t now = monotonic_now_us();
+    if (now >= end) return done();
+    step(std::min<std::uint64_t>(end - now, 50'000));
+  }
+}
+
+void EndpointLoop::run_for(std::uint64_t duration_us) {
+  run_until([] { return false; }, duration_us);
+}
+
+}  // namespace rig::link

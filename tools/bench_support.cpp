@@ -1,0 +1,179 @@
+#include "tools/bench_support.hpp"
+
+#include <linux/can.h>
+#include <linux/can/isotp.h>
+#include <net/if.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <numeric>
+#include <stdexcept>
+#include <thread>
+
+namespace rig::bench {
+
+Summary summarize(std::vector<double> v) {
+  Summary s;
+  if (v.empty()) return s;
+  std::sort(v.begin(), v.end());
+  s.n = v.size();
+  s.min = v.front();
+  s.max = v.back();
+  s.median = v.size() % 2 ? v[v.size() / 2] : (v[v.size() / 2 - 1] + v[v.size() / 2]) / 2;
+  const std::size_t p99 = static_cast<std::size_t>(0.99 * static_cast<double>(v.size() - 1) + 0.5);
+  s.p99 = v[std::min(p99, v.size() - 1)];
+  s.mean = std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+  return s;
+}
+
+double now_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+BusMonitor::BusMonitor(const std::string& iface)
+    : link_(link::SocketCanOptions{.interface = iface, .receive_error_frames = false,
+                                   .receive_buffer_bytes = 8 << 20}) {}
+
+void BusMonitor::drain() {
+  link::CanFrame f;
+  while (link_.receive(f)) {
+    ++frames_;
+    payload_ += f.len;
+    bits_nominal_ += 47 + 8u * f.len;
+    bits_worst_ += 55 + 10u * f.len;
+  }
+}
+
+void BusMonitor::reset() {
+  drain();
+  frames_ = payload_ = bits_nominal_ = bits_worst_ = 0;
+  dropped_base_ = link_.counters().dropped_by_kernel;
+}
+
+std::vector<double> raw_ping_pong_us(const std::string& iface, int iterations,
+                                     std::uint32_t ping_id, std::uint32_t pong_id) {
+  using link::CanFrame;
+  using link::SendResult;
+  link::SocketCanTransport pinger(
+      link::SocketCanOptions{.interface = iface, .filters = {{pong_id, 0x7FF, false}}});
+  link::SocketCanTransport ponger(
+      link::SocketCanOptions{.interface = iface, .filters = {{ping_id, 0x7FF, false}}});
+  std::atomic<bool> stop{false};
+  std::thread echo([&] {
+    CanFrame f;
+    while (!stop.load(std::memory_order_relaxed)) {
+      if (!ponger.wait_readable(100)) continue;
+      while (ponger.receive(f)) {
+        f.id = pong_id;
+        while (ponger.send(f) == SendResult::WouldBlock) std::this_thread::yield();
+      }
+    }
+  });
+  std::vector<double> rtt;
+  rtt.reserve(static_cast<std::size_t>(iterations));
+  CanFrame ping;
+  ping.id = ping_id;
+  ping.len = 8;
+  for (int i = 0; i < iterations; ++i) {
+    std::memcpy(ping.data.data(), &i, sizeof i);
+    const double t0 = now_s();
+    while (pinger.send(ping) == SendResult::WouldBlock) std::this_thread::yield();
+    CanFrame pong;
+    bool got = false;
+    while (!got) {
+      if (!pinger.wait_readable(5000)) break;
+      while (pinger.receive(pong)) {
+        int echoed = 0;
+        std::memcpy(&echoed, pong.data.data(), sizeof echoed);
+        if (echoed == i) got = true;
+      }
+    }
+    if (!got) break;  // lost pong on a bus without loss: stop rather than skew the numbers
+    rtt.push_back((now_s() - t0) * 1e6);
+  }
+  stop = true;
+  echo.join();
+  return rtt;
+}
+
+namespace {
+
+class Fd {
+ public:
+  explicit Fd(int fd) : fd_(fd) {}
+  ~Fd() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  Fd(const Fd&) = delete;
+  Fd& operator=(const Fd&) = delete;
+  int get() const { return fd_; }
+
+ private:
+  int fd_;
+};
+
+int open_isotp(const std::string& iface, std::uint32_t tx_id, std::uint32_t rx_id,
+               bool txtime_zero) {
+  const int fd = ::socket(PF_CAN, SOCK_DGRAM | SOCK_CLOEXEC, CAN_ISOTP);
+  if (fd < 0) {
+    throw std::runtime_error("isotp: socket(PF_CAN, SOCK_DGRAM, CAN_ISOTP): " +
+                             std::string(std::strerror(errno)) + " (load can-isotp)");
+  }
+  can_isotp_options opts{};
+  opts.frame_txtime = txtime_zero ? CAN_ISOTP_FRAME_TXTIME_ZERO : CAN_ISOTP_DEFAULT_FRAME_TXTIME;
+  opts.txpad_content = CAN_ISOTP_DEFAULT_PAD_CONTENT;
+  opts.rxpad_content = CAN_ISOTP_DEFAULT_PAD_CONTENT;
+  if (::setsockopt(fd, SOL_CAN_ISOTP, CAN_ISOTP_OPTS, &opts, sizeof opts) != 0) {
+    const int err = errno;
+    ::close(fd);
+    throw std::runtime_error("isotp: CAN_ISOTP_OPTS: " + std::string(std::strerror(err)));
+  }
+  sockaddr_can addr{};
+  addr.can_family = AF_CAN;
+  addr.can_ifindex = static_cast<int>(::if_nametoindex(iface.c_str()));
+  addr.can_addr.tp.tx_id = tx_id;
+  addr.can_addr.tp.rx_id = rx_id;
+  if (addr.can_ifindex == 0 ||
+      ::bind(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) != 0) {
+    const int err = errno;
+    ::close(fd);
+    throw std::runtime_error("isotp: bind " + iface + ": " + std::strerror(err));
+  }
+  return fd;
+}
+
+}  // namespace
+
+std::vector<double> isotp_transfer_s(const std::string& iface, std::size_t size, int rounds,
+                                     bool txtime_zero, std::uint32_t tx_id,
+                                     std::uint32_t rx_id) {
+  Fd tx(open_isotp(iface, tx_id, rx_id, txtime_zero));
+  Fd rx(open_isotp(iface, rx_id, tx_id, txtime_zero));
+  std::vector<std::uint8_t> msg(size), got(size + 16);
+  for (std::size_t i = 0; i < size; ++i) msg[i] = static_cast<std::uint8_t>(i * 7 + 1);
+  std::vector<double> out;
+  for (int r = 0; r < rounds; ++r) {
+    msg[0] = static_cast<std::uint8_t>(r);
+    const double t0 = now_s();
+    // write() returns once the kernel took the PDU; the FF/FC/CF exchange runs in-kernel.
+    if (::write(tx.get(), msg.data(), msg.size()) != static_cast<ssize_t>(msg.size())) {
+      throw std::runtime_error("isotp: write: " + std::string(std::strerror(errno)));
+    }
+    pollfd p{rx.get(), POLLIN, 0};
+    if (::poll(&p, 1, 20000) != 1) throw std::runtime_error("isotp: no PDU within 20 s");
+    const ssize_t n = ::read(rx.get(), got.data(), got.size());
+    const double t1 = now_s();
+    if (n != static_cast<ssize_t>(size) || std::memcmp(got.data(), msg.data(), size) != 0) {
+      throw std::runtime_error("isotp: received PDU differs from the one sent");
+    }
+    out.push_back(t1 - t0);
+  }
+  return out;
+}
+
+}  // namespace rig::bench

@@ -1,0 +1,55 @@
+// Pieces of tools/bench-link that need no link protocol: statistics, the bare CAN_RAW
+// ping-pong baseline, kernel ISO-TP goodput, a bus monitor that counts frames and their
+// bus time. Benchmark code only (threads, vectors); not part of rig_link.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "link/socketcan_transport.hpp"
+
+namespace rig::bench {
+
+struct Summary {
+  std::size_t n = 0;
+  double median = 0, p99 = 0, min = 0, max = 0, mean = 0;
+};
+Summary summarize(std::vector<double> samples);
+
+double now_s();  // steady clock [s]
+
+// Counts every frame on the interface while it is drained; bits follow can-utils'
+// canframelen rules for 11-bit ids (47 + 8n without stuffing, 55 + 10n worst case, 3-bit
+// interframe space included).
+class BusMonitor {
+ public:
+  explicit BusMonitor(const std::string& iface);
+  void drain();   // reads everything queued so far
+  void reset();   // drain, then zero the tallies
+  std::uint64_t frames() const { return frames_; }
+  std::uint64_t payload_bytes() const { return payload_; }
+  std::uint64_t bits_nominal() const { return bits_nominal_; }
+  std::uint64_t bits_worst() const { return bits_worst_; }
+  std::uint64_t dropped() const { return link_.counters().dropped_by_kernel - dropped_base_; }
+
+ private:
+  link::SocketCanTransport link_;
+  std::uint64_t frames_ = 0, payload_ = 0, bits_nominal_ = 0, bits_worst_ = 0;
+  std::uint64_t dropped_base_ = 0;
+};
+
+// Bare CAN_RAW: one socket sends an 8-byte ping (id ping_id), a second thread's socket
+// answers with pong_id; round trip per ping [us].
+std::vector<double> raw_ping_pong_us(const std::string& iface, int iterations,
+                                     std::uint32_t ping_id, std::uint32_t pong_id);
+
+// Kernel ISO-TP: SOCK_DGRAM CAN_ISOTP sockets (tx_id -> rx_id), one PDU of `size` bytes
+// per round, time from write() to the receiver's read() of the whole PDU [s].
+// txtime_zero: CAN_ISOTP_FRAME_TXTIME_ZERO instead of the kernel's default 50 us N_As gap.
+// Throws std::runtime_error with the reason when the sockets cannot be made.
+std::vector<double> isotp_transfer_s(const std::string& iface, std::size_t size, int rounds,
+                                     bool txtime_zero, std::uint32_t tx_id, std::uint32_t rx_id);
+
+}  // namespace rig::bench
