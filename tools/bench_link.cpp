@@ -1,0 +1,343 @@
+// bench_link: the link protocol over real SocketCAN beside kernel baselines measured in the
+// same run, on one interface (default vcan0):
+//   round trip  ActionAssign -> ExecReport through two LinkEndpoints (each on its own thread
+//               and socket)   vs   a bare CAN_RAW 8-byte ping-pong (same thread layout);
+//   goodput     one 4 KiB large message through the link's segmentation (until delivered)
+//               vs   kernel ISO-TP (can-isotp) with its default 50 us frame gap and with
+//               the gap off.
+// A monitor socket counts every frame on the bus per phase, so the report also gives frames
+// and bus time per operation at 500 kbit/s and 1 Mbit/s (can-utils frame lengths) — figures
+// that do not depend on how fast this machine (or the VM) runs.
+// Writes the report to OUT.txt and OUT.json (default out/bench-link).
+#include <atomic>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "link/endpoint_loop.hpp"
+#include "link/session.hpp"
+#include "link/socketcan_transport.hpp"
+#include "tools/bench_support.hpp"
+
+namespace {
+
+using namespace rig::link;
+using rig::bench::BusMonitor;
+using rig::bench::Summary;
+using rig::bench::summarize;
+
+void usage(std::FILE* out) {
+  std::fputs(
+      "usage: tools/bench-link [--iface IF] [--rtt N] [--goodput N] [--size BYTES] [--out PREFIX]\n"
+      "  Benchmarks the rig link over SocketCAN with baselines from the same run:\n"
+      "  request->response round trip (median, p99) beside a bare CAN_RAW ping-pong, and the\n"
+      "  goodput of one BYTES message (default 4096) through the link's segmentation beside\n"
+      "  kernel ISO-TP (can-isotp). Prints a report and writes PREFIX.txt and PREFIX.json\n"
+      "  (default out/bench-link). Runs inside tools/canvm when this kernel has no vcan.\n"
+      "  --rtt N       round trips per method (default 1000)\n"
+      "  --goodput N   transfers per method (default 20)\n",
+      out);
+}
+
+struct Phase {
+  std::string name;
+  Summary s;        // [us] for round trips, [s] for transfers
+  double frames_per_op = 0;
+  double payload_per_op = 0;    // data bytes per op on the bus
+  double bits_worst_per_op = 0;
+  double bits_nominal_per_op = 0;
+  std::uint64_t dropped = 0;    // monitor socket drops (frames not counted)
+};
+
+Phase measured(std::string name, std::vector<double> samples, BusMonitor& mon) {
+  mon.drain();
+  Phase p;
+  p.name = std::move(name);
+  p.s = summarize(std::move(samples));
+  const double n = p.s.n > 0 ? static_cast<double>(p.s.n) : 1.0;
+  p.frames_per_op = static_cast<double>(mon.frames()) / n;
+  p.payload_per_op = static_cast<double>(mon.payload_bytes()) / n;
+  p.bits_worst_per_op = static_cast<double>(mon.bits_worst()) / n;
+  p.bits_nominal_per_op = static_cast<double>(mon.bits_nominal()) / n;
+  p.dropped = mon.dropped();
+  return p;
+}
+
+// The control-host side of the benchmark: its own thread, socket and loop. It answers each
+// ActionAssign with an ExecReport at once and timestamps large-message delivery.
+class HostSide final : public LinkListener {
+ public:
+  explicit HostSide(LinkEndpoint*& self) : self_(self) {}
+  void on_message(const AppMessage& m) override {
+    if (const auto* a = std::get_if<ActionAssignMsg>(&m)) {
+      ExecReportMsg r{.action_id = a->action_id, .heading = a->state.dir};
+      if (self_->send(r, monotonic_now_us()) != SendStatus::Accepted) ++refused;
+    }
+  }
+  void on_large_message(LargeKind, std::span<const std::uint8_t> bytes) override {
+    last_large_len = bytes.size();
+    large_delivered_us.store(monotonic_now_us());
+    large_count.fetch_add(1);
+  }
+  void on_link_event(const LinkEvent&) override {}
+  std::atomic<std::uint64_t> large_delivered_us{0};
+  std::atomic<int> large_count{0};
+  std::size_t last_large_len = 0;
+  int refused = 0;
+
+ private:
+  LinkEndpoint*& self_;
+};
+
+class PlannerSide final : public LinkListener {
+ public:
+  void on_message(const AppMessage& m) override {
+    if (const auto* r = std::get_if<ExecReportMsg>(&m)) last_report = r->action_id;
+  }
+  void on_large_message(LargeKind, std::span<const std::uint8_t>) override {}
+  void on_link_event(const LinkEvent& e) override {
+    if (e.kind == LinkEvent::Kind::LinkDown) ++link_downs;
+  }
+  int last_report = -1;
+  int link_downs = 0;
+};
+
+struct LinkResults {
+  std::vector<double> rtt_us;
+  std::vector<double> transfer_s;
+  std::uint64_t retransmitted = 0;
+  std::string error;
+};
+
+// Runs both link phases; mon is drained/reset between them by the caller's lambdas.
+LinkResults run_link(const std::string& iface, int rtt_rounds, int transfers, std::size_t size,
+                     BusMonitor& mon, Phase& rtt_phase) {
+  LinkResults out;
+  const std::uint8_t node = 3;
+  SocketCanTransport planner_can(SocketCanOptions{
+      .interface = iface, .filters = {to_id_filter(kPlannerRxFilter)},
+      .receive_buffer_bytes = 1 << 20});
+  SocketCanTransport host_can(SocketCanOptions{
+      .interface = iface, .filters = {to_id_filter(control_host_rx_filter(node))},
+      .receive_buffer_bytes = 1 << 20});
+  PlannerSide planner_side;
+  LinkEndpoint* host_ptr = nullptr;
+  HostSide host_side(host_ptr);
+  const auto epoch = static_cast<std::uint16_t>(monotonic_now_us() % 30000 + 1);
+  LinkEndpoint planner(planner_can, planner_side,
+                       LinkConfig{.role = Role::Planner, .control_host_node = node,
+                                  .local_epoch = epoch});
+  LinkEndpoint host(host_can, host_side,
+                    LinkConfig{.role = Role::ControlHost, .control_host_node = node,
+                               .local_epoch = static_cast<std::uint16_t>(epoch + 1)});
+  host_ptr = &host;
+
+  std::atomic<bool> stop{false};
+  std::thread host_thread([&] {
+    EndpointLoop loop;
+    loop.add(host, host_can);
+    while (!stop.load()) loop.step(20'000);
+  });
+  EndpointLoop loop;
+  loop.add(planner, planner_can);
+  if (!loop.run_until([&] { return planner.is_up(); }, 20'000'000)) {
+    out.error = "link did not come up within 20 s";
+  }
+  loop.run_for(200'000);
+  mon.reset();
+  for (int i = 0; out.error.empty() && i < rtt_rounds; ++i) {
+    const ActionId aid = static_cast<ActionId>(i % kActionIdModulus);
+    const double t0 = rig::bench::now_s();
+    const ActionAssignMsg m{.action_id = aid, .action = rig::route::Action::GoAhead,
+                            .state = {1, 1, rig::route::Dir::E}};
+    if (planner.send(m, monotonic_now_us()) != SendStatus::Accepted) {
+      out.error = "send refused during round trip " + std::to_string(i);
+      break;
+    }
+    if (!loop.run_until([&] { return planner_side.last_report == aid; }, 10'000'000)) {
+      out.error = "no report for round trip " + std::to_string(i);
+      break;
+    }
+    out.rtt_us.push_back((rig::bench::now_s() - t0) * 1e6);
+  }
+  // Let the last acks cross before counting; heartbeats during the phase are counted too.
+  loop.run_for(100'000);
+  rtt_phase = measured("link ActionAssign->ExecReport", out.rtt_us, mon);
+
+  std::vector<std::uint8_t> payload(size);
+  for (std::size_t i = 0; i < size; ++i) payload[i] = static_cast<std::uint8_t>(i * 13 + 5);
+  mon.reset();
+  for (int r = 0; out.error.empty() && r < transfers; ++r) {
+    payload[0] = static_cast<std::uint8_t>(r);
+    const int before = host_side.large_count.load();
+    const std::uint64_t t0 = monotonic_now_us();
+    if (planner.send_large(LargeKind::MapUpdate, payload, t0) != SendStatus::Accepted) {
+      out.error = "send_large refused in transfer " + std::to_string(r);
+      break;
+    }
+    if (!loop.run_until([&] { return host_side.large_count.load() > before; }, 60'000'000)) {
+      out.error = "large message " + std::to_string(r) + " not delivered within 60 s";
+      break;
+    }
+    out.transfer_s.push_back(static_cast<double>(host_side.large_delivered_us.load() - t0) / 1e6);
+    // The next transfer starts once this one is fully acknowledged.
+    loop.run_until([&] { return !planner.large_in_progress(); }, 10'000'000);
+  }
+  out.retransmitted = planner.counters().frames_retransmitted + host.counters().frames_retransmitted;
+  stop = true;
+  host_thread.join();
+  if (out.error.empty() && host_side.last_large_len != size) out.error = "large message size wrong";
+  return out;
+}
+
+std::string fmt(double v, int prec = 1) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", prec, v);
+  return b;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string iface = "vcan0", prefix = "out/bench-link";
+  int rtt_rounds = 1000, transfers = 20;
+  std::size_t size = 4096;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "bench-link: %s needs a value (see --help)\n", a.c_str());
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    auto number = [&](long lo, long hi) {
+      const std::string v = value();
+      char* end = nullptr;
+      const long n = std::strtol(v.c_str(), &end, 10);
+      if (end == v.c_str() || *end != '\0' || n < lo || n > hi) {
+        std::fprintf(stderr, "bench-link: %s wants %ld..%ld, not '%s'\n", a.c_str(), lo, hi, v.c_str());
+        std::exit(2);
+      }
+      return n;
+    };
+    if (a == "-h" || a == "--help") {
+      usage(stdout);
+      return 0;
+    } else if (a == "--iface") {
+      iface = value();
+    } else if (a == "--rtt") {
+      rtt_rounds = static_cast<int>(number(1, 1000000));
+    } else if (a == "--goodput") {
+      transfers = static_cast<int>(number(1, 10000));
+    } else if (a == "--size") {
+      size = static_cast<std::size_t>(number(1, static_cast<long>(kMaxLargeMessage)));
+    } else if (a == "--out") {
+      prefix = value();
+    } else {
+      std::fprintf(stderr, "bench-link: unknown argument '%s' (see --help)\n", a.c_str());
+      return 2;
+    }
+  }
+
+  std::vector<Phase> phases;
+  std::string link_error;
+  std::uint64_t retransmitted = 0;
+  try {
+    BusMonitor mon(iface);
+    mon.reset();
+    phases.push_back(measured("raw CAN_RAW ping-pong",
+                              rig::bench::raw_ping_pong_us(iface, rtt_rounds, 0x7A0, 0x7A1), mon));
+    Phase link_rtt;
+    LinkResults lr = run_link(iface, rtt_rounds, transfers, size, mon, link_rtt);
+    phases.push_back(link_rtt);
+    phases.push_back(measured("link large message (" + std::to_string(size) + " B)",
+                              lr.transfer_s, mon));
+    link_error = lr.error;
+    retransmitted = lr.retransmitted;
+    mon.reset();
+    phases.push_back(measured("kernel ISO-TP, default 50 us frame gap",
+                              rig::bench::isotp_transfer_s(iface, size, transfers, false, 0x7B0, 0x7B1),
+                              mon));
+    mon.reset();
+    phases.push_back(measured("kernel ISO-TP, frame gap 0",
+                              rig::bench::isotp_transfer_s(iface, size, transfers, true, 0x7B0, 0x7B1),
+                              mon));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench-link: %s\n", e.what());
+    return 1;
+  }
+
+  const bool in_vm = std::getenv("CANVM") != nullptr;
+  std::ostringstream txt, js;
+  txt << "bench-link on " << iface << (in_vm ? " (inside tools/canvm: QEMU TCG, hpet clock; "
+                                               "compare ratios, not absolute times)" : "")
+      << "\n\nround trip [us]                        n  median     p99     min     max  frames/op\n";
+  js << "{\n  \"interface\": \"" << iface << "\",\n  \"in_vm\": " << (in_vm ? "true" : "false")
+     << ",\n  \"message_bytes\": " << size << ",\n  \"link_retransmissions\": " << retransmitted
+     << ",\n  \"link_error\": \"" << link_error << "\",\n  \"phases\": [\n";
+  for (std::size_t i = 0; i < phases.size(); ++i) {
+    const Phase& p = phases[i];
+    const bool transfer = i >= 2;
+    if (i == 2) {
+      txt << "\ntransfer of " << size
+          << " B                     n  goodput[kB/s] median  p99[ms]  frames/op  bus kB/s @500k (worst..nominal)  @1M\n";
+    }
+    char line[256];
+    if (!transfer) {
+      std::snprintf(line, sizeof line, "%-36s %6zu %7.1f %7.1f %7.1f %7.1f %9.2f\n", p.name.c_str(),
+                    p.s.n, p.s.median, p.s.p99, p.s.min, p.s.max, p.frames_per_op);
+    } else {
+      const double goodput = p.s.median > 0 ? static_cast<double>(size) / p.s.median / 1000 : 0;
+      // Goodput if the bus were the only limit: message bytes / bus time of its frames.
+      auto bus = [&](double bits, double rate) {
+        return bits > 0 ? static_cast<double>(size) / (bits / rate) / 1000 : 0;
+      };
+      std::snprintf(line, sizeof line, "%-36s %6zu %13.1f %8.2f %10.1f %12.1f..%-12.1f %6.1f..%.1f\n",
+                    p.name.c_str(), p.s.n, goodput, p.s.p99 * 1e3, p.frames_per_op,
+                    bus(p.bits_worst_per_op, 500e3), bus(p.bits_nominal_per_op, 500e3),
+                    bus(p.bits_worst_per_op, 1e6), bus(p.bits_nominal_per_op, 1e6));
+    }
+    txt << line;
+    if (p.dropped > 0) txt << "  (monitor dropped " << p.dropped << " frames: frames/op is low)\n";
+    js << "    {\"name\": \"" << p.name << "\", \"unit\": \"" << (transfer ? "s" : "us")
+       << "\", \"n\": " << p.s.n << ", \"median\": " << p.s.median << ", \"p99\": " << p.s.p99
+       << ", \"min\": " << p.s.min << ", \"max\": " << p.s.max << ", \"mean\": " << p.s.mean
+       << ", \"frames_per_op\": " << p.frames_per_op << ", \"payload_bytes_per_op\": "
+       << p.payload_per_op << ", \"bus_bits_worst_per_op\": " << p.bits_worst_per_op
+       << ", \"bus_bits_nominal_per_op\": " << p.bits_nominal_per_op
+       << ", \"monitor_dropped\": " << p.dropped << "}" << (i + 1 < phases.size() ? "," : "") << "\n";
+  }
+  if (phases[0].s.median > 0 && phases[1].s.median > 0) {
+    txt << "\nlink round trip / raw ping-pong (median): " << fmt(phases[1].s.median / phases[0].s.median, 2)
+        << "x\n";
+  }
+  if (phases[2].s.median > 0 && phases[3].s.median > 0 && phases[4].s.median > 0) {
+    txt << "link transfer time / ISO-TP (median): " << fmt(phases[2].s.median / phases[3].s.median, 2)
+        << "x default gap, " << fmt(phases[2].s.median / phases[4].s.median, 2) << "x gap 0\n";
+  }
+  txt << "link retransmissions during the run: " << retransmitted << "\n";
+  if (!link_error.empty()) txt << "LINK ERROR: " << link_error << "\n";
+  js << "  ]\n}\n";
+
+  std::fputs(txt.str().c_str(), stdout);
+  const std::filesystem::path out_prefix(prefix);
+  if (out_prefix.has_parent_path()) {
+    std::error_code ec;
+    std::filesystem::create_directories(out_prefix.parent_path(), ec);
+  }
+  std::ofstream(prefix + ".txt") << txt.str();
+  std::ofstream(prefix + ".json") << js.str();
+  if (!std::ifstream(prefix + ".json")) {
+    std::fprintf(stderr, "bench-link: cannot write %s.json\n", prefix.c_str());
+    return 1;
+  }
+  std::printf("wrote %s.txt and %s.json\n", prefix.c_str(), prefix.c_str());
+  return link_error.empty() ? 0 : 1;
+}
