@@ -9,3 +9,19 @@ target_compile_definitions(python_can_interop_test PRIVATE RIG_TESTS_DIR="${CMAK
 rig_add_gtest(socketcan_transport_test LABEL can
   SOURCES socketcan_transport_test.cpp
   LIBS rig_link)
+
+rig_add_gtest(link_candump_test LABEL can
+  SOURCES link_candump_test.cpp
+  LIBS rig_link)
+
+rig_add_gtest(link_bad_input_test LABEL can
+  SOURCES link_bad_input_test.cpp
+  LIBS rig_link)
+add_dependencies(link_bad_input_test candecode)
+target_compile_definitions(link_bad_input_test PRIVATE RIG_CANDECODE="$<TARGET_FILE:candecode>")
+
+rig_add_gtest(candecode_test LABEL unit
+  SOURCES candecode_test.cpp
+  LIBS rig_link)
+add_dependencies(candecode_test candecode)
+target_compile_definitions(candecode_test PRIVATE RIG_CANDECODE="$<TARGET_FILE:candecode>")

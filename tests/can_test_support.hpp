@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -17,6 +18,7 @@
 #include <vector>
 
 #include "link/candump_log.hpp"
+#include "link/endpoint_loop.hpp"
 #include "link/socketcan_transport.hpp"
 
 namespace rig::test {
@@ -130,6 +132,40 @@ class CandumpCapture {
   pid_t pid_ = -1;
   bool stopped_ = false;
 };
+
+// Starts `sh -c command` and keeps the endpoints running until it exits (or timeout_us
+// passes: the child is killed). Returns its exit status, -1 when killed or not exited.
+inline int run_while_pumping(link::EndpointLoop& loop, const std::string& command,
+                             std::uint64_t timeout_us = 120'000'000) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  if (pid < 0) return -1;
+  int status = 0;
+  bool exited = false;
+  loop.run_until(
+      [&] {
+        if (!exited && ::waitpid(pid, &status, WNOHANG) == pid) exited = true;
+        return exited;
+      },
+      timeout_us);
+  if (!exited) {
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, &status, 0);
+    return -1;
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// "103#0011223344556677" as cansend takes it (11-bit data frames only).
+inline std::string cansend_arg(const link::CanFrame& f) {
+  char b[32];
+  int n = std::snprintf(b, sizeof b, "%03X#", f.id & 0x7FFu);
+  for (int i = 0; i < f.len; ++i) n += std::snprintf(b + n, sizeof b - n, "%02X", f.data[i]);
+  return b;
+}
 
 // Parses a whole candump log; a malformed line fails the test.
 inline std::vector<link::CandumpRecord> parse_log(const std::string& text,

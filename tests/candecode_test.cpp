@@ -1,0 +1,126 @@
+// tools/candecode on a crafted candump log (label unit: no CAN needed): one line per frame,
+// decoded; repeats marked; malformed frames shown as MALFORMED; an unreadable line reported
+// with source:line:col and exit status 1; --help and bad usage.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "link/candump_log.hpp"
+#include "link/messages.hpp"
+
+namespace rig::link {
+namespace {
+
+struct ToolRun {
+  int status = -1;
+  std::string out, err;
+};
+
+ToolRun run_tool(const std::string& args, const std::string& stdin_path = "") {
+  const std::string err_path = "/tmp/rig-candecode-err-" + std::to_string(::getpid());
+  std::string cmd = std::string(RIG_CANDECODE) + " " + args + " 2>" + err_path;
+  if (!stdin_path.empty()) cmd += " <" + stdin_path;
+  ToolRun r;
+  std::FILE* p = ::popen(cmd.c_str(), "r");
+  if (p == nullptr) return r;
+  char buf[512];
+  while (std::fgets(buf, sizeof buf, p)) r.out += buf;
+  const int st = ::pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  std::ifstream e(err_path);
+  std::stringstream ss;
+  ss << e.rdbuf();
+  r.err = ss.str();
+  std::remove(err_path.c_str());
+  return r;
+}
+
+std::vector<std::string> lines_of(const std::string& s) {
+  std::vector<std::string> v;
+  std::istringstream in(s);
+  std::string l;
+  while (std::getline(in, l)) v.push_back(l);
+  return v;
+}
+
+class CandecodeTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    path_ = "/tmp/rig-candecode-" + std::to_string(::getpid()) + ".log";
+    std::FILE* f = std::fopen(path_.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    CandumpRecorder rec(f, "vcan0", /*write_direction=*/false);
+    std::uint64_t ts = 1'700'000'000'000'000;
+    auto put = [&](CanFrame c) {
+      c.timestamp_us = ts += 1000;
+      rec.record(c, FrameDirection::Received);
+    };
+    CanFrame hb, assign, bad;
+    ASSERT_EQ(encode_heartbeat(HeartbeatMsg{.epoch = 7, .peer_epoch = 12, .status = NodeStatus::Ready},
+                               Direction::Up, 3, hb),
+              EncodeError::None);
+    ASSERT_EQ(encode_app(ActionAssignMsg{.action_id = 17, .action = route::Action::GoAhead,
+                                         .state = {3, 3, route::Dir::S}},
+                         Direction::Down, 3, SeqHeader{1, 5}, assign),
+              EncodeError::None);
+    bad = assign;
+    bad.data[7] ^= 0xFF;
+    put(hb);
+    put(assign);
+    put(assign);  // a retransmission
+    put(bad);
+    rec.flush();
+    std::fputs("(1700000000.999999) vcan0 12#00\n", f);  // 2-digit id: unreadable
+    CanFrame foreign;
+    foreign.id = 0x5A5;
+    foreign.len = 1;
+    put(foreign);
+    rec.flush();
+    std::fclose(f);
+  }
+  void TearDown() override { std::remove(path_.c_str()); }
+  std::string path_;
+};
+
+TEST_F(CandecodeTest, OneLinePerFrameWithRepeatsAndMalformedShown) {
+  const ToolRun r = run_tool(path_);
+  EXPECT_EQ(r.status, 1) << "an unreadable line makes the exit status 1";
+  const auto out = lines_of(r.out);
+  ASSERT_EQ(out.size(), 5u) << r.out;
+  EXPECT_EQ(out[0], "(1700000000.001000) vcan0 213 up   n3 heartbeat epoch=7 peer=12 status=ready");
+  EXPECT_EQ(out[1].rfind("(1700000000.002000) vcan0 103 down n3 action-assign tag=1 seq=5 aid=17", 0), 0u)
+      << out[1];
+  EXPECT_EQ(out[1].find("(repeat)"), std::string::npos);
+  EXPECT_NE(out[2].find("(repeat)"), std::string::npos) << out[2];
+  EXPECT_NE(out[3].find("MALFORMED bad-crc"), std::string::npos) << out[3];
+  EXPECT_NE(out[4].find("5A5 MALFORMED not-rig-frame"), std::string::npos) << out[4];
+  EXPECT_NE(r.err.find(path_ + ":5:27: CAN id must be 3 hex digits"), std::string::npos) << r.err;
+}
+
+TEST_F(CandecodeTest, ReadsStdinLikeAFile) {
+  const ToolRun a = run_tool(path_);
+  const ToolRun b = run_tool("-", path_);
+  EXPECT_EQ(a.out, b.out);
+  EXPECT_NE(b.err.find("<stdin>:5:27"), std::string::npos) << b.err;
+}
+
+TEST(Candecode, HelpAndUsageErrors) {
+  const ToolRun help = run_tool("--help");
+  EXPECT_EQ(help.status, 0);
+  EXPECT_NE(help.out.find("usage: tools/candecode"), std::string::npos);
+  const ToolRun bad = run_tool("--bogus");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("unknown option '--bogus'"), std::string::npos) << bad.err;
+  const ToolRun missing = run_tool("/nonexistent/trace.log");
+  EXPECT_EQ(missing.status, 1);
+  EXPECT_NE(missing.err.find("cannot read /nonexistent/trace.log"), std::string::npos) << missing.err;
+}
+
+}  // namespace
+}  // namespace rig::link

@@ -1,0 +1,246 @@
+// Two link endpoints over real SocketCAN, watched by `candump -L` (label can).
+//
+// The planner sits on rigvx0 and the control host on rigvx1, the two ends of a vxcan pair
+// (a cable). netem drops 30% of what rigvx0 transmits, so planner -> control host frames
+// are lost on the way while the reverse direction is clean. candump listens on both ends:
+// a frame the planner sent shows up on rigvx0 (the CAN core's loopback) and, unless netem
+// dropped it, again on rigvx1. The test then asserts on the captured log only:
+//   - every frame decodes, with the id and length PROTOCOL.md gives for its type;
+//   - first transmissions of the planner's sequenced frames carry consecutive sequence
+//     numbers (mod 64), and every one of them eventually arrived at rigvx1;
+//   - some frame was dropped (on rigvx0, not on rigvx1) and its retransmission arrived, and
+//     the log's copies agree with the planner's retransmission counter;
+//   - heartbeats from both ends come at the configured cadence.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <map>
+#include <set>
+
+#include "link/messages.hpp"
+#include "link/session.hpp"
+#include "tests/can_test_support.hpp"
+
+namespace rig::link {
+namespace {
+
+constexpr std::uint8_t kNode = 3;
+constexpr std::uint32_t kHeartbeat_us = 100'000;  // [us] LinkConfig default, as ODrive
+constexpr int kActions = 40;
+constexpr std::size_t kLargeBytes = 300;  // one map update: 1 + 60 segments
+
+// Frame lengths per message type, from PROTOCOL.md §3 (written out here, not taken from the
+// codec, so the test checks the codec against the spec). 0 = Segment, checked separately.
+std::uint8_t spec_length(MsgType t) {
+  switch (t) {
+    case MsgType::Ack: return 4;
+    case MsgType::Cancel: return 5;
+    case MsgType::CancelConfirm: return 6;
+    case MsgType::ActionAssign: return 8;
+    case MsgType::ActionRequest: return 4;
+    case MsgType::ExecReport: return 8;
+    case MsgType::ResyncState: return 8;
+    case MsgType::Heartbeat: return 6;
+    case MsgType::Segment: return 0;
+  }
+  return 0;
+}
+
+struct Collector final : LinkListener {
+  std::vector<AppMessage> messages;
+  std::vector<std::uint8_t> large;
+  int link_downs = 0, restarts = 0;
+  void on_message(const AppMessage& m) override { messages.push_back(m); }
+  void on_large_message(LargeKind, std::span<const std::uint8_t> b) override {
+    large.assign(b.begin(), b.end());
+  }
+  void on_link_event(const LinkEvent& e) override {
+    if (e.kind == LinkEvent::Kind::LinkDown) ++link_downs;
+    if (e.kind == LinkEvent::Kind::PeerRestarted) ++restarts;
+  }
+};
+
+using Bytes = std::array<std::uint8_t, 9>;  // len + data: a frame's identity on the wire
+Bytes key_of(const CanFrame& f) {
+  Bytes k{};
+  k[0] = f.len;
+  std::copy_n(f.data.begin(), 8, k.begin() + 1);
+  return k;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0 : v[v.size() / 2];
+}
+
+TEST(LinkOverSocketCan, CandumpShowsIdsSequencesRetransmissionAndHeartbeats) {
+  RIG_REQUIRE_CAN("vcan0");
+  test::ScopedLink links;
+  ASSERT_TRUE(links.add_vxcan_pair("rigvx0", "rigvx1")) << "cannot make a vxcan pair";
+  ASSERT_EQ(test::sh("tc qdisc add dev rigvx0 root netem loss 30%"), 0);
+
+  const std::string log_path = "/tmp/rig-link-candump-" + std::to_string(::getpid()) + ".log";
+  test::CandumpCapture capture({"rigvx0", "rigvx1"}, log_path);
+  ASSERT_TRUE(capture.started());
+
+  SocketCanTransport planner_can(SocketCanOptions{
+      .interface = "rigvx0", .filters = {to_id_filter(kPlannerRxFilter)}});
+  SocketCanTransport host_can(SocketCanOptions{
+      .interface = "rigvx1", .filters = {to_id_filter(control_host_rx_filter(kNode))}});
+  Collector planner_rx, host_rx;
+  // Link timeout generous for the slow VM; retransmission timers as configured by default.
+  LinkConfig pc{.role = Role::Planner, .control_host_node = kNode, .local_epoch = 100,
+                .heartbeat_interval_us = kHeartbeat_us, .link_timeout_us = 3'000'000};
+  LinkConfig hc = pc;
+  hc.role = Role::ControlHost;
+  hc.local_epoch = 200;
+  LinkEndpoint planner(planner_can, planner_rx, pc);
+  LinkEndpoint host(host_can, host_rx, hc);
+  EndpointLoop loop;
+  loop.add(planner, planner_can);
+  loop.add(host, host_can);
+
+  ASSERT_TRUE(loop.run_until([&] { return planner.is_up() && host.is_up(); }, 30'000'000))
+      << "session did not come up over the lossy vxcan pair";
+
+  std::vector<std::uint8_t> map_update(kLargeBytes);
+  for (std::size_t i = 0; i < kLargeBytes; ++i) map_update[i] = static_cast<std::uint8_t>(i ^ 0x5A);
+  bool large_accepted = false;
+  int assigned = 0;
+  std::size_t answered = 0;
+  const bool all_done = loop.run_until(
+      [&] {
+        const std::uint64_t now = monotonic_now_us();
+        if (!large_accepted) {
+          large_accepted =
+              planner.send_large(LargeKind::MapUpdate, map_update, now) == SendStatus::Accepted;
+        }
+        while (assigned < kActions) {
+          const ActionAssignMsg m{.action_id = static_cast<ActionId>(assigned),
+                                  .action = route::Action::GoAhead,
+                                  .state = {assigned % 50, 2, route::Dir::E}};
+          if (planner.send(m, now) != SendStatus::Accepted) break;
+          ++assigned;
+        }
+        while (answered < host_rx.messages.size()) {
+          const auto& a = std::get<ActionAssignMsg>(host_rx.messages[answered]);
+          if (host.send(ExecReportMsg{.action_id = a.action_id}, now) != SendStatus::Accepted) break;
+          ++answered;
+        }
+        return planner_rx.messages.size() == static_cast<std::size_t>(kActions) &&
+               host_rx.large.size() == kLargeBytes;
+      },
+      120'000'000);
+  // Idle time for a run of heartbeats, then let the last acks settle.
+  loop.run_for(15 * kHeartbeat_us);
+  const std::string log = capture.stop();
+  std::remove(log_path.c_str());
+
+  ASSERT_TRUE(all_done) << "not everything was delivered: " << planner_rx.messages.size()
+                        << " reports, large " << host_rx.large.size() << " bytes";
+  EXPECT_EQ(host_rx.large, map_update);
+  EXPECT_EQ(planner_rx.link_downs + host_rx.link_downs, 0);
+  EXPECT_EQ(planner_rx.restarts + host_rx.restarts, 0);
+
+  std::vector<std::string> storage;
+  const auto records = test::parse_log(log, storage);
+  ASSERT_GT(records.size(), 100u) << "candump captured too little:\n" << log.substr(0, 2000);
+
+  // --- ids and lengths; split by interface and direction --------------------------------
+  struct Seen {
+    std::uint64_t ts_us;
+    bool at_planner_end;  // rigvx0
+    CanFrame frame;
+    DecodedFrame decoded;
+  };
+  std::vector<Seen> seen;
+  for (const CandumpRecord& r : records) {
+    DecodedFrame d;
+    const FrameError e = decode_frame(r.frame, d);
+    ASSERT_EQ(e, FrameError::None) << "undecodable frame in the log: " << to_candump_line(r);
+    EXPECT_EQ(d.node, kNode);
+    EXPECT_EQ(r.frame.id, make_can_id(d.type, d.direction, kNode)) << to_candump_line(r);
+    EXPECT_EQ(r.frame.id & kRigIdBit, 0u) << "rig frames keep id bit 10 clear";
+    if (d.type == MsgType::Segment) {
+      const auto& s = std::get<SegmentMsg>(d.body);
+      if (s.start || !s.end) {
+        EXPECT_EQ(r.frame.len, 8) << to_candump_line(r);
+      } else {
+        EXPECT_GE(r.frame.len, 4) << to_candump_line(r);
+      }
+    } else {
+      EXPECT_EQ(r.frame.len, spec_length(d.type)) << msg_type_name(d.type) << ": " << to_candump_line(r);
+    }
+    seen.push_back(Seen{r.timestamp_us, r.interface == "rigvx0", r.frame, d});
+  }
+  std::sort(seen.begin(), seen.end(), [](const Seen& a, const Seen& b) { return a.ts_us < b.ts_us; });
+
+  // --- planner's sequenced frames: first transmissions in sequence order ------------------
+  auto sequenced = [](const DecodedFrame& d) {
+    return d.type != MsgType::Heartbeat && d.type != MsgType::Ack;
+  };
+  std::map<Bytes, std::vector<const Seen*>> copies_sent, copies_arrived;
+  std::vector<std::uint8_t> first_seqs;
+  for (const Seen& s : seen) {
+    if (s.decoded.direction != Direction::Down || !sequenced(s.decoded)) continue;
+    const Bytes k = key_of(s.frame);
+    if (s.at_planner_end) {
+      if (copies_sent[k].empty()) first_seqs.push_back(s.decoded.header.seq);
+      copies_sent[k].push_back(&s);
+    } else {
+      copies_arrived[k].push_back(&s);
+    }
+  }
+  // kActions assignments + 1 + 60 segments of the map update.
+  EXPECT_EQ(first_seqs.size(), static_cast<std::size_t>(kActions) + 1 + kLargeBytes / 5);
+  for (std::size_t i = 1; i < first_seqs.size(); ++i) {
+    EXPECT_EQ(first_seqs[i], (first_seqs[i - 1] + 1) % kSeqModulus) << "first transmission " << i;
+  }
+  EXPECT_EQ(first_seqs.empty() ? -1 : first_seqs[0], 0) << "a fresh session starts at seq 0";
+
+  // --- drops and retransmissions -----------------------------------------------------------
+  std::size_t extra_copies = 0, dropped_then_delivered = 0, copies_total = 0, arrived_total = 0;
+  for (const auto& [k, sent] : copies_sent) {
+    const auto& arrived = copies_arrived[k];
+    EXPECT_FALSE(arrived.empty()) << "a sequenced frame never reached the control host";
+    extra_copies += sent.size() - 1;
+    copies_total += sent.size();
+    arrived_total += arrived.size();
+    EXPECT_LE(arrived.size(), sent.size()) << "more arrivals than transmissions";
+    // The first copy was dropped when nothing arrived between it and the second copy.
+    if (sent.size() >= 2 && !arrived.empty()) {
+      const bool first_lost = arrived.front()->ts_us >= sent[1]->ts_us;
+      if (first_lost) ++dropped_then_delivered;
+    }
+  }
+  EXPECT_GT(dropped_then_delivered, 0u)
+      << "expected at least one frame dropped by netem and then retransmitted";
+  EXPECT_EQ(extra_copies, planner.counters().frames_retransmitted)
+      << "the log's repeated copies must match the planner's retransmission counter";
+  // netem's 30% loss shows in the log (loose bounds: ~150 frames).
+  const double loss = 1.0 - static_cast<double>(arrived_total) / static_cast<double>(copies_total);
+  EXPECT_GT(loss, 0.10);
+  EXPECT_LT(loss, 0.50);
+
+  // --- heartbeat cadence, per sender, from kernel timestamps -----------------------------
+  for (Direction dir : {Direction::Down, Direction::Up}) {
+    std::vector<double> gaps_ms;
+    std::uint64_t last = 0;
+    for (const Seen& s : seen) {
+      // Count each heartbeat once: where it was sent (Down at rigvx0, Up at rigvx1).
+      if (s.decoded.type != MsgType::Heartbeat || s.decoded.direction != dir) continue;
+      if (s.at_planner_end != (dir == Direction::Down)) continue;
+      if (last != 0) gaps_ms.push_back(static_cast<double>(s.ts_us - last) / 1000.0);
+      last = s.ts_us;
+    }
+    const char* who = dir == Direction::Down ? "planner" : "control host";
+    ASSERT_GE(gaps_ms.size(), 10u) << who << " heartbeats";
+    const double med = median(gaps_ms);
+    EXPECT_GT(med, 0.5 * kHeartbeat_us / 1000.0) << who;
+    EXPECT_LT(med, 2.0 * kHeartbeat_us / 1000.0) << who;
+    EXPECT_LT(*std::max_element(gaps_ms.begin(), gaps_ms.end()), pc.link_timeout_us / 1000.0) << who;
+  }
+}
+
+}  // namespace
+}  // namespace rig::link
