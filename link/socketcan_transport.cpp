@@ -85,8 +85,12 @@ SocketCanTransport::SocketCanTransport(const SocketCanOptions& options)
   set_option(fd_, SOL_SOCKET, SO_TIMESTAMP, &one, sizeof(one), interface_, "SO_TIMESTAMP");
   set_option(fd_, SOL_SOCKET, SO_RXQ_OVFL, &one, sizeof(one), interface_, "SO_RXQ_OVFL");
   if (options.receive_buffer_bytes > 0) {
-    set_option(fd_, SOL_SOCKET, SO_RCVBUF, &options.receive_buffer_bytes,
-               sizeof(options.receive_buffer_bytes), interface_, "SO_RCVBUF");
+    // SO_RCVBUFFORCE (root) may exceed net.core.rmem_max; SO_RCVBUF is capped by it.
+    if (::setsockopt(fd_, SOL_SOCKET, SO_RCVBUFFORCE, &options.receive_buffer_bytes,
+                     sizeof(options.receive_buffer_bytes)) != 0) {
+      set_option(fd_, SOL_SOCKET, SO_RCVBUF, &options.receive_buffer_bytes,
+                 sizeof(options.receive_buffer_bytes), interface_, "SO_RCVBUF");
+    }
   }
 
   sockaddr_can addr{};

@@ -55,7 +55,7 @@ struct SocketCanOptions {
   std::vector<IdFilter> filters{};  // empty: accept all ids
   bool receive_error_frames = true;  // CAN_RAW_ERR_FILTER = CAN_ERR_MASK
   bool receive_own_frames = false;   // CAN_RAW_RECV_OWN_MSGS (echo of our own sends)
-  int receive_buffer_bytes = 0;      // SO_RCVBUF; 0 keeps the kernel default
+  int receive_buffer_bytes = 0;      // SO_RCVBUFFORCE, else SO_RCVBUF (capped by rmem_max); 0: default
 };
 
 struct SocketCanCounters {

@@ -37,22 +37,39 @@ double now_s() {
 
 BusMonitor::BusMonitor(const std::string& iface)
     : link_(link::SocketCanOptions{.interface = iface, .receive_error_frames = false,
-                                   .receive_buffer_bytes = 8 << 20}) {}
+                                   .receive_buffer_bytes = 8 << 20}),
+      thread_([this] { run(); }) {}
+
+BusMonitor::~BusMonitor() {
+  stop_ = true;
+  thread_.join();
+}
+
+void BusMonitor::run() {
+  link::CanFrame f;
+  while (!stop_.load()) {
+    if (!link_.receive(f)) {
+      dropped_.store(link_.counters().dropped_by_kernel);
+      idle_rounds_.fetch_add(1);
+      link_.wait_readable(20);
+      continue;
+    }
+    payload_.fetch_add(f.len);
+    frames_.fetch_add(1);
+  }
+}
 
 void BusMonitor::drain() {
-  link::CanFrame f;
-  while (link_.receive(f)) {
-    ++frames_;
-    payload_ += f.len;
-    bits_nominal_ += 47 + 8u * f.len;
-    bits_worst_ += 55 + 10u * f.len;
-  }
+  // Two idle rounds after the call: the socket was empty at least once since.
+  const std::uint64_t start = idle_rounds_.load();
+  while (idle_rounds_.load() < start + 2) std::this_thread::sleep_for(std::chrono::milliseconds(5));
 }
 
 void BusMonitor::reset() {
   drain();
-  frames_ = payload_ = bits_nominal_ = bits_worst_ = 0;
-  dropped_base_ = link_.counters().dropped_by_kernel;
+  base_frames_ = frames_.load();
+  base_payload_ = payload_.load();
+  base_dropped_ = dropped_.load();
 }
 
 std::vector<double> raw_ping_pong_us(const std::string& iface, int iterations,

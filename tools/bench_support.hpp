@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cstdint>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "link/socketcan_transport.hpp"
@@ -20,24 +21,30 @@ Summary summarize(std::vector<double> samples);
 
 double now_s();  // steady clock [s]
 
-// Counts every frame on the interface while it is drained; bits follow can-utils'
-// canframelen rules for 11-bit ids (47 + 8n without stuffing, 55 + 10n worst case, 3-bit
-// interframe space included).
+// Counts every frame on the interface from its own thread (so its socket never overflows
+// while a phase runs); bits follow can-utils' canframelen rules for 11-bit ids (47 + 8n
+// without stuffing, 55 + 10n worst case, 3-bit interframe space included).
 class BusMonitor {
  public:
   explicit BusMonitor(const std::string& iface);
-  void drain();   // reads everything queued so far
-  void reset();   // drain, then zero the tallies
-  std::uint64_t frames() const { return frames_; }
-  std::uint64_t payload_bytes() const { return payload_; }
-  std::uint64_t bits_nominal() const { return bits_nominal_; }
-  std::uint64_t bits_worst() const { return bits_worst_; }
-  std::uint64_t dropped() const { return link_.counters().dropped_by_kernel - dropped_base_; }
+  ~BusMonitor();
+  BusMonitor(const BusMonitor&) = delete;
+  BusMonitor& operator=(const BusMonitor&) = delete;
+  void drain();  // waits until the thread has read everything queued so far
+  void reset();  // drain, then zero the tallies
+  std::uint64_t frames() const { return frames_ - base_frames_; }
+  std::uint64_t payload_bytes() const { return payload_ - base_payload_; }
+  std::uint64_t bits_nominal() const { return frames() * 47 + 8 * payload_bytes(); }
+  std::uint64_t bits_worst() const { return frames() * 55 + 10 * payload_bytes(); }
+  std::uint64_t dropped() const { return dropped_ - base_dropped_; }
 
  private:
+  void run();
   link::SocketCanTransport link_;
-  std::uint64_t frames_ = 0, payload_ = 0, bits_nominal_ = 0, bits_worst_ = 0;
-  std::uint64_t dropped_base_ = 0;
+  std::atomic<bool> stop_{false};
+  std::atomic<std::uint64_t> frames_{0}, payload_{0}, dropped_{0}, idle_rounds_{0};
+  std::uint64_t base_frames_ = 0, base_payload_ = 0, base_dropped_ = 0;
+  std::thread thread_;
 };
 
 // Bare CAN_RAW: one socket sends an 8-byte ping (id ping_id), a second thread's socket
