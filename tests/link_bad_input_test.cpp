@@ -160,6 +160,9 @@ TEST(LinkBadInput, EndpointCountsEachKindStaysUpAndDeliversNothingCorrupted) {
   // socket's receive buffer was full (SO_RXQ_OVFL) — never accepted.
   const std::uint64_t flood_counted = delta(FrameError::BadCrc) - 1;
   const std::uint64_t kernel_dropped = host_can.counters().dropped_by_kernel - dropped_before;
+  std::printf("flood of %d: %llu counted bad-crc, %llu dropped by the kernel (receive buffer)\n",
+              kFlood, static_cast<unsigned long long>(flood_counted),
+              static_cast<unsigned long long>(kernel_dropped));
   EXPECT_GT(flood_counted, 0u);
   EXPECT_LE(flood_counted, static_cast<std::uint64_t>(kFlood));
   EXPECT_GE(flood_counted + kernel_dropped, static_cast<std::uint64_t>(kFlood))

@@ -219,6 +219,10 @@ TEST(LinkOverSocketCan, CandumpShowsIdsSequencesRetransmissionAndHeartbeats) {
       << "the log's repeated copies must match the planner's retransmission counter";
   // netem's 30% loss shows in the log (loose bounds: ~150 frames).
   const double loss = 1.0 - static_cast<double>(arrived_total) / static_cast<double>(copies_total);
+  std::printf("candump: %zu frames logged; planner sequenced frames %zu, copies %zu, arrived %zu "
+              "(loss %.0f%%), first copy lost then retransmitted: %zu, retransmissions %zu\n",
+              records.size(), copies_sent.size(), copies_total, arrived_total, loss * 100,
+              dropped_then_delivered, extra_copies);
   EXPECT_GT(loss, 0.10);
   EXPECT_LT(loss, 0.50);
 
@@ -236,6 +240,8 @@ TEST(LinkOverSocketCan, CandumpShowsIdsSequencesRetransmissionAndHeartbeats) {
     const char* who = dir == Direction::Down ? "planner" : "control host";
     ASSERT_GE(gaps_ms.size(), 10u) << who << " heartbeats";
     const double med = median(gaps_ms);
+    std::printf("heartbeats from %s: %zu gaps, median %.1f ms, max %.1f ms\n", who, gaps_ms.size(),
+                med, *std::max_element(gaps_ms.begin(), gaps_ms.end()));
     EXPECT_GT(med, 0.5 * kHeartbeat_us / 1000.0) << who;
     EXPECT_LT(med, 2.0 * kHeartbeat_us / 1000.0) << who;
     EXPECT_LT(*std::max_element(gaps_ms.begin(), gaps_ms.end()), pc.link_timeout_us / 1000.0) << who;
