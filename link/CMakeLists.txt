@@ -15,3 +15,9 @@ target_link_libraries(rig_link PUBLIC rig_route)
 add_library(rig_link_inproc inproc_bus.cpp)
 target_link_libraries(rig_link_inproc PUBLIC rig_link)
 
+rig_add_gtest(link_codec_test LABEL unit
+  SOURCES tests/codec_test.cpp tests/segment_test.cpp
+  LIBS rig_link)
+rig_add_gtest(link_session_test LABEL unit
+  SOURCES tests/session_test.cpp tests/inproc_bus_test.cpp
+  LIBS rig_link rig_link_inproc)

@@ -1,8 +1,8 @@
 #include "link/session.hpp"
 
-namespace rig::link {
+#include <algorithm>
 
-// Implementation in progress; the API in session.hpp is fixed.
+namespace rig::link {
 
 std::string_view link_state_name(LinkState s) {
   switch (s) {
@@ -21,7 +21,10 @@ std::uint64_t LinkCounters::frame_errors_total() const {
 
 LinkEndpoint::LinkEndpoint(FrameTransport& transport, LinkListener& listener,
                            const LinkConfig& config)
-    : transport_(transport), listener_(listener), config_(config) {}
+    : transport_(transport), listener_(listener), config_(config) {
+  if (config_.local_epoch == 0) config_.local_epoch = 1;  // 0 means "unknown" on the wire
+  tx_retry_us_ = config_.tx_retry_initial_us;
+}
 
 Direction LinkEndpoint::tx_direction() const {
   return config_.role == Role::Planner ? Direction::Down : Direction::Up;
@@ -30,12 +33,300 @@ Direction LinkEndpoint::rx_direction() const {
   return config_.role == Role::Planner ? Direction::Up : Direction::Down;
 }
 
-SendStatus LinkEndpoint::send(const AppMessage&, std::uint64_t) { return SendStatus::WindowFull; }
-SendStatus LinkEndpoint::send_large(LargeKind, std::span<const std::uint8_t>, std::uint64_t) {
-  return SendStatus::WindowFull;
+std::uint8_t LinkEndpoint::current_tag() const {
+  return config_.role == Role::Planner ? session_tag(config_.local_epoch, peer_epoch_)
+                                       : session_tag(peer_epoch_, config_.local_epoch);
 }
-void LinkEndpoint::on_frame(const CanFrame&, std::uint64_t) {}
-void LinkEndpoint::poll(std::uint64_t) {}
-std::uint64_t LinkEndpoint::next_deadline_us(std::uint64_t now_us) const { return now_us; }
+
+// ---- sending -----------------------------------------------------------------------------
+
+SendStatus LinkEndpoint::send(const AppMessage& m, std::uint64_t now_us) {
+  if (!allowed_direction(type_of(m), tx_direction())) return SendStatus::Invalid;
+  if (tx_count_ == kTxWindow) {
+    ++counters_.window_full;
+    return SendStatus::WindowFull;
+  }
+  CanFrame f;
+  const SeqHeader h{0, static_cast<std::uint8_t>(tx_next_ % kSeqModulus)};
+  if (encode_app(m, tx_direction(), config_.control_host_node, h, f) != EncodeError::None)
+    return SendStatus::Invalid;
+  enqueue(f, false, false);
+  ++counters_.messages_accepted;
+  transmit_window(now_us);
+  return SendStatus::Accepted;
+}
+
+SendStatus LinkEndpoint::send_large(LargeKind kind, std::span<const std::uint8_t> bytes,
+                                    std::uint64_t now_us) {
+  if (bytes.size() > kMaxLargeMessage) return SendStatus::Invalid;
+  if (large_in_progress()) {
+    ++counters_.window_full;
+    return SendStatus::WindowFull;
+  }
+  segmenter_.start(kind, bytes, next_transfer_id_);
+  next_transfer_id_ = (next_transfer_id_ + 1) & 0x3;
+  large_unacked_ = true;
+  ++counters_.large_accepted;
+  feed_segments();
+  transmit_window(now_us);
+  return SendStatus::Accepted;
+}
+
+void LinkEndpoint::enqueue(const CanFrame& f, bool large_part, bool large_last) {
+  TxSlot& s = tx_[tx_next_ % kTxWindow];
+  s = TxSlot{};
+  s.frame = f;
+  s.in_use = true;
+  s.large_part = large_part;
+  s.large_last = large_last;
+  s.rto_us = config_.rto_initial_us;
+  s.due_us = 0;  // as soon as the session is up
+  ++tx_next_;
+  ++tx_count_;
+}
+
+// Segments may fill the window only up to kTxWindow - kReservedControlSlots, so control
+// messages always find room beside a large transfer.
+void LinkEndpoint::feed_segments() {
+  while (segmenter_.active() && tx_count_ < kTxWindow - kReservedControlSlots) {
+    const SegmentMsg seg = segmenter_.next();
+    CanFrame f;
+    const SeqHeader h{0, static_cast<std::uint8_t>(tx_next_ % kSeqModulus)};
+    encode_segment(seg, tx_direction(), config_.control_host_node, h, f);
+    enqueue(f, true, seg.end);
+  }
+}
+
+bool LinkEndpoint::transmit(const CanFrame& f, std::uint64_t now_us) {
+  const SendResult r = transport_.send(f);
+  if (r == SendResult::Sent) {
+    ++counters_.frames_sent;
+    tx_retry_us_ = config_.tx_retry_initial_us;
+    return true;
+  }
+  ++(r == SendResult::WouldBlock ? counters_.tx_would_block : counters_.tx_failed);
+  tx_blocked_until_us_ = now_us + tx_retry_us_;
+  tx_retry_us_ = std::min(tx_retry_us_ * 2, config_.tx_retry_max_us);
+  return false;
+}
+
+// Sends every slot whose time has come, oldest first; stops at the first refusal (the
+// transport is full) and leaves the rest for the retry time. O(kTxWindow).
+void LinkEndpoint::transmit_window(std::uint64_t now_us) {
+  if (state_ != LinkState::Up || now_us < tx_blocked_until_us_) return;
+  const std::uint8_t tag = current_tag();
+  for (std::uint64_t seq = tx_base_; seq < tx_next_; ++seq) {
+    TxSlot& s = tx_[seq % kTxWindow];
+    if (s.acked || now_us < s.due_us) continue;
+    // The tag is set at transmission: the peer's epoch may not have been known at send().
+    s.frame.data[0] = static_cast<std::uint8_t>((tag << 6) | (s.frame.data[0] & 0x3F));
+    s.frame.data[s.frame.len - 1] = frame_crc8(s.frame);
+    if (!transmit(s.frame, now_us)) return;
+    if (s.sends > 0) {
+      ++counters_.frames_retransmitted;
+      s.rto_us = std::min(s.rto_us * 2, config_.rto_max_us);
+    }
+    ++s.sends;
+    s.due_us = now_us + s.rto_us;
+  }
+}
+
+// ---- receiving ---------------------------------------------------------------------------
+
+void LinkEndpoint::on_frame(const CanFrame& f, std::uint64_t now_us) {
+  ++counters_.frames_received;
+  DecodedFrame d;
+  const FrameError e = decode_frame(f, d);
+  if (e != FrameError::None) return count(e);
+  if (d.node != config_.control_host_node || d.direction != rx_direction())
+    return count(FrameError::NotForMe);
+  if (const auto* hb = std::get_if<HeartbeatMsg>(&d.body)) return handle_heartbeat(*hb, now_us);
+  if (state_ != LinkState::Up) return count(FrameError::NotUp);
+  if (d.header.tag != current_tag()) return count(FrameError::StaleSession);
+  if (const auto* ack = std::get_if<AckMsg>(&d.body)) return handle_ack(*ack, now_us);
+  handle_sequenced(f, d.header.seq, now_us);
+}
+
+void LinkEndpoint::handle_heartbeat(const HeartbeatMsg& hb, std::uint64_t now_us) {
+  ++counters_.heartbeats_received;
+  if (peer_epoch_ == 0) {
+    peer_epoch_ = hb.epoch;
+    heartbeat_now_ = true;
+    set_state(LinkState::Handshake, now_us);
+  } else if (hb.epoch != peer_epoch_) {
+    // Serial-number order: only a newer epoch resets a live session; an older one is a stray
+    // frame of a previous incarnation unless the link is already down.
+    const bool newer = static_cast<std::int16_t>(hb.epoch - peer_epoch_) > 0;
+    if (!newer && state_ != LinkState::Down) return count(FrameError::StaleSession);
+    reset_session(hb.epoch);
+    heartbeat_now_ = true;
+    set_state(LinkState::Handshake, now_us);
+  }
+  last_heard_us_ = now_us;
+  if (hb.peer_epoch == config_.local_epoch) {
+    if (state_ != LinkState::Up) {
+      heartbeat_now_ = true;  // so the peer sees our confirmation without waiting a period
+      set_state(LinkState::Up, now_us);
+    }
+  } else if (state_ == LinkState::Up) {
+    count(FrameError::StaleSession);  // sent before the peer learnt our epoch; delayed
+  } else if (state_ == LinkState::Down) {
+    set_state(LinkState::Handshake, now_us);
+  }
+}
+
+void LinkEndpoint::handle_ack(const AckMsg& ack, std::uint64_t now_us) {
+  ++counters_.acks_received;
+  last_heard_us_ = now_us;
+  const std::uint64_t diff = (ack.next_expected + kSeqModulus - tx_base_ % kSeqModulus) % kSeqModulus;
+  if (diff > tx_next_ - tx_base_) {
+    if (diff >= kSeqModulus - kTxWindow) ++counters_.stale_acks;
+    else count(FrameError::OutOfWindow);
+    return;
+  }
+  const std::uint64_t cumulative = tx_base_ + diff;
+  for (std::uint64_t seq = tx_base_; seq < cumulative; ++seq) tx_[seq % kTxWindow].acked = true;
+  for (unsigned i = 0; i < 16; ++i) {
+    const std::uint64_t seq = cumulative + 1 + i;
+    if ((ack.selective >> i & 1u) && seq < tx_next_) tx_[seq % kTxWindow].acked = true;
+  }
+  while (tx_base_ < tx_next_ && tx_[tx_base_ % kTxWindow].acked) {
+    TxSlot& s = tx_[tx_base_ % kTxWindow];
+    if (s.large_last && !segmenter_.active()) large_unacked_ = false;
+    s = TxSlot{};
+    ++tx_base_;
+    --tx_count_;
+  }
+  feed_segments();
+}
+
+// Selective-repeat receive window: seq in [rx_next_, rx_next_+kRxWindow) is new (delivered or
+// buffered), seq in [rx_next_-kRxWindow, rx_next_) was delivered already (re-acked, dropped).
+void LinkEndpoint::handle_sequenced(const CanFrame& f, std::uint8_t seq6, std::uint64_t now_us) {
+  last_heard_us_ = now_us;
+  const std::uint64_t diff = (seq6 + kSeqModulus - rx_next_ % kSeqModulus) % kSeqModulus;
+  if (diff >= kSeqModulus - kRxWindow) {
+    ++counters_.duplicates_dropped;
+    ack_pending_ = true;
+    return;
+  }
+  if (diff >= kRxWindow) return count(FrameError::OutOfWindow);
+  ack_pending_ = true;
+  RxSlot& slot = rx_[(rx_next_ + diff) % kRxWindow];
+  if (diff != 0) {
+    if (slot.filled) ++counters_.duplicates_dropped;
+    else slot = {f, true};
+    return;
+  }
+  ++rx_next_;
+  deliver(f);
+  // Anything buffered behind it that is now in order.
+  for (RxSlot* next = &rx_[rx_next_ % kRxWindow]; next->filled; next = &rx_[rx_next_ % kRxWindow]) {
+    const CanFrame buffered = next->frame;
+    *next = RxSlot{};
+    ++rx_next_;
+    deliver(buffered);
+  }
+}
+
+void LinkEndpoint::deliver(const CanFrame& f) {
+  DecodedFrame d;
+  decode_frame(f, d);  // passed before it was accepted
+  if (const auto* seg = std::get_if<SegmentMsg>(&d.body)) {
+    const ReassemblyResult r = reassembler_.accept(*seg);
+    ++counters_.reassembly[static_cast<std::size_t>(r)];
+    if (is_error(r)) count(FrameError::BadSegment);
+    if (r == ReassemblyResult::Complete) {
+      ++counters_.large_delivered;
+      listener_.on_large_message(reassembler_.kind(), reassembler_.message());
+    }
+    return;
+  }
+  if (const auto* m = std::get_if<AppMessage>(&d.body)) {
+    ++counters_.messages_delivered;
+    listener_.on_message(*m);
+  }
+}
+
+// ---- session state -----------------------------------------------------------------------
+
+void LinkEndpoint::reset_session(std::uint16_t new_peer_epoch) {
+  std::uint32_t discarded = large_in_progress() ? 1 : 0;
+  for (std::uint64_t seq = tx_base_; seq < tx_next_; ++seq)
+    if (!tx_[seq % kTxWindow].large_part) ++discarded;
+  tx_.fill(TxSlot{});
+  tx_base_ = tx_next_ = 0;
+  tx_count_ = 0;
+  segmenter_.clear();
+  large_unacked_ = false;
+  rx_.fill(RxSlot{});
+  rx_next_ = 0;
+  ack_pending_ = false;
+  reassembler_.reset();
+  peer_epoch_ = new_peer_epoch;
+  ++counters_.peer_restarts;
+  counters_.messages_discarded += discarded;
+  LinkEvent ev;
+  ev.kind = LinkEvent::Kind::PeerRestarted;
+  ev.peer_epoch = new_peer_epoch;
+  ev.discarded_messages = discarded;
+  listener_.on_link_event(ev);
+}
+
+void LinkEndpoint::set_state(LinkState s, std::uint64_t now_us) {
+  if (s == state_) return;
+  const LinkState was = state_;
+  state_ = s;
+  if (s == LinkState::Up) {
+    ++counters_.link_up;
+    for (auto& slot : tx_) slot.due_us = std::min(slot.due_us, now_us);
+    tx_blocked_until_us_ = 0;
+    listener_.on_link_event({LinkEvent::Kind::LinkUp, peer_epoch_, 0});
+  } else if (was == LinkState::Up) {
+    ++counters_.link_down;
+    listener_.on_link_event({LinkEvent::Kind::LinkDown, peer_epoch_, 0});
+  }
+}
+
+void LinkEndpoint::poll(std::uint64_t now_us) {
+  if (state_ != LinkState::Down && now_us - last_heard_us_ >= config_.link_timeout_us)
+    set_state(LinkState::Down, now_us);
+  if (now_us < tx_blocked_until_us_) return;
+
+  if (ack_pending_ && state_ == LinkState::Up) {
+    AckMsg ack{current_tag(), static_cast<std::uint8_t>(rx_next_ % kSeqModulus), 0};
+    for (unsigned i = 0; i + 1 < kRxWindow; ++i)
+      if (rx_[(rx_next_ + 1 + i) % kRxWindow].filled) ack.selective |= static_cast<std::uint16_t>(1u << i);
+    CanFrame f;
+    encode_ack(ack, tx_direction(), config_.control_host_node, f);
+    if (!transmit(f, now_us)) return;
+    ack_pending_ = false;
+    ++counters_.acks_sent;
+  }
+
+  if (heartbeat_now_ || now_us >= next_heartbeat_us_) {
+    CanFrame f;
+    encode_heartbeat({config_.local_epoch, peer_epoch_, status_}, tx_direction(),
+                     config_.control_host_node, f);
+    if (!transmit(f, now_us)) return;
+    ++counters_.heartbeats_sent;
+    heartbeat_now_ = false;
+    next_heartbeat_us_ = now_us + config_.heartbeat_interval_us;
+  }
+
+  feed_segments();
+  transmit_window(now_us);
+}
+
+std::uint64_t LinkEndpoint::next_deadline_us(std::uint64_t now_us) const {
+  if (now_us < tx_blocked_until_us_) return tx_blocked_until_us_;
+  if (heartbeat_now_ || (ack_pending_ && state_ == LinkState::Up)) return now_us;
+  std::uint64_t t = next_heartbeat_us_;
+  if (state_ != LinkState::Down) t = std::min(t, last_heard_us_ + config_.link_timeout_us);
+  if (state_ == LinkState::Up)
+    for (std::uint64_t seq = tx_base_; seq < tx_next_; ++seq)
+      if (!tx_[seq % kTxWindow].acked) t = std::min(t, tx_[seq % kTxWindow].due_us);
+  return std::max(t, now_us);
+}
 
 }  // namespace rig::link

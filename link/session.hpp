@@ -97,6 +97,7 @@ struct LinkCounters {
   std::uint64_t peer_restarts = 0;
   std::uint64_t messages_discarded = 0;     // sum of LinkEvent::discarded_messages
   std::uint64_t window_full = 0;            // send()/send_large() refused for lack of room
+  std::uint64_t stale_acks = 0;             // acks older than the window base (harmless)
   std::array<std::uint64_t, kFrameErrorCount> frame_errors{};          // by FrameError
   std::array<std::uint64_t, kReassemblyResultCount> reassembly{};      // by ReassemblyResult
   std::uint64_t frame_errors_total() const;
@@ -167,14 +168,14 @@ class LinkEndpoint {
 
   void handle_heartbeat(const HeartbeatMsg& hb, std::uint64_t now_us);
   void handle_ack(const AckMsg& ack, std::uint64_t now_us);
-  void handle_sequenced(const CanFrame& f, const DecodedFrame& d, std::uint64_t now_us);
+  void handle_sequenced(const CanFrame& f, std::uint8_t seq, std::uint64_t now_us);
   void deliver(const CanFrame& f);
   void reset_session(std::uint16_t new_peer_epoch);
   void set_state(LinkState s, std::uint64_t now_us);
   bool transmit(const CanFrame& f, std::uint64_t now_us);
-  SendStatus enqueue(const CanFrame& f, bool large_part, bool large_last, std::uint64_t now_us);
-  void feed_segments(std::uint64_t now_us);
-  void send_heartbeat(std::uint64_t now_us);
+  void enqueue(const CanFrame& f, bool large_part, bool large_last);
+  void feed_segments();
+  void transmit_window(std::uint64_t now_us);
   std::uint8_t current_tag() const;
   void count(FrameError e) { ++counters_.frame_errors[static_cast<std::size_t>(e)]; }
 

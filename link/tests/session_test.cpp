@@ -1,0 +1,527 @@
+// LinkEndpoint over the in-process bus with a fake clock: handshake, exactly-once in-order
+// delivery under seeded faults (1000 seeds), window and transport back-pressure, peer restart,
+// heartbeat link-down/link-up, and counted rejection of bad input.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <variant>
+#include <vector>
+
+#include "link/inproc_bus.hpp"
+#include "link/session.hpp"
+
+namespace rig::link {
+namespace {
+
+constexpr std::uint8_t kNode = 3;
+
+struct Recorder final : LinkListener {
+  // Delivery log: an AppMessage, or a large message (kind + bytes), in delivery order.
+  struct Item {
+    std::optional<AppMessage> msg;
+    LargeKind kind = LargeKind::MapUpdate;
+    std::vector<std::uint8_t> bytes;
+    friend bool operator==(const Item&, const Item&) = default;
+  };
+  std::vector<Item> log;
+  std::vector<LinkEvent> events;
+  std::vector<std::uint64_t> event_times_us;
+  const std::uint64_t* now_us = nullptr;
+
+  void on_message(const AppMessage& m) override { log.push_back({m, {}, {}}); }
+  void on_large_message(LargeKind k, std::span<const std::uint8_t> b) override {
+    log.push_back({std::nullopt, k, {b.begin(), b.end()}});
+  }
+  void on_link_event(const LinkEvent& e) override {
+    events.push_back(e);
+    event_times_us.push_back(now_us ? *now_us : 0);
+  }
+  int count(LinkEvent::Kind k) const {
+    int n = 0;
+    for (const auto& e : events) n += e.kind == k;
+    return n;
+  }
+};
+
+struct Side {
+  FrameTransport* port = nullptr;
+  Recorder rec;
+  std::unique_ptr<LinkEndpoint> ep;
+};
+
+LinkConfig config(Role role, std::uint16_t epoch) {
+  LinkConfig c;
+  c.role = role;
+  c.control_host_node = kNode;
+  c.local_epoch = epoch;
+  return c;
+}
+
+struct Rig {
+  InprocBus bus;
+  Side planner, host;
+  std::uint64_t now_us = 0;
+
+  Rig(std::uint64_t seed, const BusFaults& faults, std::uint16_t planner_epoch = 100,
+      std::uint16_t host_epoch = 200)
+      : bus(seed, faults) {
+    planner.port = &bus.add_port();
+    host.port = &bus.add_port();
+    planner.rec.now_us = host.rec.now_us = &now_us;
+    planner.ep = std::make_unique<LinkEndpoint>(*planner.port, planner.rec,
+                                                config(Role::Planner, planner_epoch));
+    host.ep = std::make_unique<LinkEndpoint>(*host.port, host.rec,
+                                             config(Role::ControlHost, host_epoch));
+  }
+  void restart_host(std::uint16_t epoch) {
+    host.rec = Recorder{};
+    host.rec.now_us = &now_us;
+    host.ep = std::make_unique<LinkEndpoint>(*host.port, host.rec, config(Role::ControlHost, epoch));
+  }
+  void pump(Side& s) {
+    CanFrame f;
+    while (s.port->receive(f)) s.ep->on_frame(f, now_us);
+    s.ep->poll(now_us);
+  }
+  void step(std::uint64_t dt_us = 1000) {
+    now_us += dt_us;
+    bus.advance_to(now_us);
+    pump(planner);
+    pump(host);
+  }
+  bool run_until_up(std::uint64_t limit_us = 5'000'000) {
+    const std::uint64_t end = now_us + limit_us;
+    while (now_us < end && !(planner.ep->is_up() && host.ep->is_up())) step();
+    return planner.ep->is_up() && host.ep->is_up();
+  }
+};
+
+// Message i of generation g, distinct in every field so any mix-up shows.
+AppMessage assign(int i, int g = 0) {
+  return ActionAssignMsg{static_cast<ActionId>(i % kActionIdModulus),
+                         static_cast<route::Action>(i % route::kActionCount),
+                         {(i * 37 + g * 20000) % 65536, (i * 101 + 7) % 65536,
+                          static_cast<route::Dir>(i % 4)}};
+}
+AppMessage report(int i, int g = 0) {
+  return ExecReportMsg{static_cast<ActionId>((i + 500 * g) % kActionIdModulus),
+                       static_cast<route::FailReason>(i % 6),
+                       static_cast<std::int8_t>(i % 100 - 50),
+                       static_cast<std::int8_t>(g), static_cast<route::Dir>(i % 4),
+                       static_cast<std::uint16_t>(i * 977)};
+}
+std::vector<std::uint8_t> blob(std::size_t n, std::uint32_t seed) {
+  std::vector<std::uint8_t> v(n);
+  for (std::size_t i = 0; i < n; ++i) v[i] = static_cast<std::uint8_t>((i * 131 + seed * 7919) >> 3);
+  return v;
+}
+
+// A sender that pushes a fixed script (messages with one large message in the middle) as
+// fast as the window allows, and logs what the session accepted, in order.
+struct Script {
+  std::vector<AppMessage> messages;
+  std::size_t large_at = 0;
+  LargeKind large_kind = LargeKind::PlanUpdate;
+  std::vector<std::uint8_t> large;
+  std::size_t next = 0;
+  bool large_sent = false;
+  std::vector<Recorder::Item> accepted;
+
+  bool done() const { return next == messages.size() && (large.empty() || large_sent); }
+  void push(LinkEndpoint& ep, std::uint64_t now_us) {
+    while (!done()) {
+      if (!large.empty() && !large_sent && next == large_at) {
+        if (ep.send_large(large_kind, large, now_us) != SendStatus::Accepted) return;
+        large_sent = true;
+        accepted.push_back({std::nullopt, large_kind, large});
+        continue;
+      }
+      if (ep.send(messages[next], now_us) != SendStatus::Accepted) return;
+      accepted.push_back({messages[next], {}, {}});
+      ++next;
+    }
+  }
+};
+
+// Control messages and large messages share one sequence stream but a large message is
+// delivered at its LAST segment, so control messages sent after send_large() may overtake
+// it. Each kind on its own must come out exactly as accepted; and a large message may never
+// be delivered before a control message accepted ahead of it.
+bool same_streams(const std::vector<Recorder::Item>& got, const std::vector<Recorder::Item>& sent,
+                  bool allow_prefix) {
+  auto only = [](const std::vector<Recorder::Item>& v, bool large) {
+    std::vector<Recorder::Item> out;
+    for (const auto& i : v)
+      if (i.msg.has_value() != large) out.push_back(i);
+    return out;
+  };
+  for (bool large : {false, true}) {
+    const auto g = only(got, large), w = only(sent, large);
+    if (allow_prefix ? g.size() > w.size() : g.size() != w.size()) return false;
+    if (!std::equal(g.begin(), g.end(), w.begin())) return false;
+  }
+  // Control messages ahead of each large one (in accept order) are delivered before it.
+  std::size_t got_controls = 0, sent_controls = 0, large_seen = 0;
+  std::vector<std::size_t> controls_before_large;
+  for (const auto& i : sent) {
+    if (i.msg) ++sent_controls;
+    else controls_before_large.push_back(sent_controls);
+  }
+  for (const auto& i : got) {
+    if (i.msg) ++got_controls;
+    else if (got_controls < controls_before_large[large_seen++]) return false;
+  }
+  return true;
+}
+
+TEST(Session, HandshakeBringsBothSidesUp) {
+  Rig rig(1, {});
+  EXPECT_EQ(rig.planner.ep->state(), LinkState::Down);
+  ASSERT_TRUE(rig.run_until_up());
+  EXPECT_LE(rig.now_us, 5'000u);  // immediate heartbeat replies: a few steps, not periods
+  EXPECT_EQ(rig.planner.ep->peer_epoch(), 200);
+  EXPECT_EQ(rig.host.ep->peer_epoch(), 100);
+  EXPECT_EQ(rig.planner.rec.count(LinkEvent::Kind::LinkUp), 1);
+  EXPECT_EQ(rig.host.rec.count(LinkEvent::Kind::LinkUp), 1);
+}
+
+TEST(Session, DeliversInOrderBothWaysWithLargeMessages) {
+  Rig rig(1, {});
+  Script down, up;
+  for (int i = 0; i < 100; ++i) down.messages.push_back(assign(i));
+  for (int i = 0; i < 100; ++i) up.messages.push_back(report(i));
+  down.large_at = 40;
+  down.large = blob(4096, 1);
+  down.large_kind = LargeKind::MapUpdate;
+  up.large_at = 10;
+  up.large = blob(777, 2);
+  up.large_kind = LargeKind::OperatorText;
+  for (int t = 0; t < 20'000 && !(down.done() && up.done() &&
+                                  rig.host.rec.log.size() == down.accepted.size() &&
+                                  rig.planner.rec.log.size() == up.accepted.size());
+       ++t) {
+    down.push(*rig.planner.ep, rig.now_us);
+    up.push(*rig.host.ep, rig.now_us);
+    rig.step();
+  }
+  EXPECT_TRUE(same_streams(rig.host.rec.log, down.accepted, false));
+  EXPECT_TRUE(same_streams(rig.planner.rec.log, up.accepted, false));
+  EXPECT_EQ(rig.host.rec.log.size(), 101u);
+  EXPECT_EQ(rig.planner.rec.log.size(), 101u);
+  EXPECT_EQ(rig.planner.ep->counters().frames_retransmitted, 0u);  // no faults, no timeouts
+  EXPECT_EQ(rig.host.ep->counters().frame_errors_total(), 0u);
+  EXPECT_EQ(rig.host.ep->counters().large_delivered, 1u);
+}
+
+TEST(Session, FullWindowIsReportedNotGrown) {
+  Rig rig(1, {});  // never stepped: the link is down, nothing leaves
+  for (std::size_t i = 0; i < kTxWindow; ++i)
+    EXPECT_EQ(rig.planner.ep->send(assign(static_cast<int>(i)), 0), SendStatus::Accepted);
+  EXPECT_EQ(rig.planner.ep->tx_free_slots(), 0u);
+  EXPECT_EQ(rig.planner.ep->send(assign(99), 0), SendStatus::WindowFull);
+  EXPECT_EQ(rig.planner.ep->counters().window_full, 1u);
+  // Wrong direction for the role is refused outright.
+  EXPECT_EQ(rig.host.ep->send(assign(1), 0), SendStatus::Invalid);
+  EXPECT_EQ(rig.planner.ep->send(report(1), 0), SendStatus::Invalid);
+  // Once up, the 16 queued messages are delivered in order.
+  ASSERT_TRUE(rig.run_until_up());
+  for (int i = 0; i < 50; ++i) rig.step();
+  ASSERT_EQ(rig.host.rec.log.size(), kTxWindow);
+  for (std::size_t i = 0; i < kTxWindow; ++i)
+    EXPECT_EQ(rig.host.rec.log[i].msg, assign(static_cast<int>(i)));
+}
+
+// A transport that refuses every other frame, then everything for a while: the session must
+// keep each accepted message and retry it with back-off.
+struct StubbornTransport final : FrameTransport {
+  FrameTransport& inner;
+  int calls = 0;
+  int refuse_from = 0, refuse_until = 0;
+  explicit StubbornTransport(FrameTransport& t) : inner(t) {}
+  SendResult send(const CanFrame& f) override {
+    ++calls;
+    if (calls % 2 == 0 || (calls >= refuse_from && calls < refuse_until)) return SendResult::WouldBlock;
+    return inner.send(f);
+  }
+  bool receive(CanFrame& out) override { return inner.receive(out); }
+};
+
+TEST(Session, WouldBlockFramesAreKeptAndRetried) {
+  InprocBus bus(3, {});
+  StubbornTransport stubborn(bus.add_port());
+  stubborn.refuse_from = 20;
+  stubborn.refuse_until = 60;
+  FrameTransport& host_port = bus.add_port();
+  Recorder prec, hrec;
+  LinkEndpoint planner(stubborn, prec, config(Role::Planner, 1));
+  LinkEndpoint host(host_port, hrec, config(Role::ControlHost, 2));
+  Script down;
+  for (int i = 0; i < 60; ++i) down.messages.push_back(assign(i));
+  std::uint64_t now = 0;
+  for (int t = 0; t < 30'000 && hrec.log.size() < down.messages.size(); ++t) {
+    now += 500;
+    bus.advance_to(now);
+    down.push(planner, now);
+    CanFrame f;
+    while (stubborn.receive(f)) planner.on_frame(f, now);
+    planner.poll(now);
+    while (host_port.receive(f)) host.on_frame(f, now);
+    host.poll(now);
+  }
+  EXPECT_EQ(hrec.log, down.accepted);
+  EXPECT_EQ(down.accepted.size(), 60u);
+  EXPECT_GT(planner.counters().tx_would_block, 40u);
+  // Back-off: far fewer send attempts than polls while the transport refused everything.
+  EXPECT_LT(stubborn.calls, 2000);
+}
+
+struct SoakResult {
+  bool complete = false;
+  std::uint64_t fake_time_us = 0;
+  std::uint64_t bad_crc = 0, retransmitted = 0, duplicates = 0, link_downs = 0;
+};
+
+SoakResult soak(std::uint64_t seed) {
+  BusFaults f;
+  f.drop = 0.30;
+  f.duplicate = 0.10;
+  f.reorder = 0.10;
+  f.corrupt = 0.01;
+  f.would_block = 0.02;
+  Rig rig(seed, f);
+  Script down, up;
+  for (int i = 0; i < 100; ++i) down.messages.push_back(assign(i + static_cast<int>(seed)));
+  for (int i = 0; i < 100; ++i) up.messages.push_back(report(i + static_cast<int>(seed)));
+  down.large_at = 13;
+  down.large = blob(300 + seed % 400, static_cast<std::uint32_t>(seed));  // 61..141 segments
+  up.large_at = 57;
+  up.large = blob(200, static_cast<std::uint32_t>(seed) + 1);
+  up.large_kind = LargeKind::OperatorText;
+  auto complete = [&] {
+    return down.done() && up.done() && rig.host.rec.log.size() == down.accepted.size() &&
+           rig.planner.rec.log.size() == up.accepted.size();
+  };
+  while (!complete() && rig.now_us < 120'000'000) {
+    down.push(*rig.planner.ep, rig.now_us);
+    up.push(*rig.host.ep, rig.now_us);
+    rig.step();
+  }
+  // Exactly once and in order, payload by payload: the delivered log must be a prefix of
+  // what the other side accepted (and, below, all of it).
+  EXPECT_TRUE(same_streams(rig.host.rec.log, down.accepted, true)) << "seed " << seed;
+  EXPECT_TRUE(same_streams(rig.planner.rec.log, up.accepted, true)) << "seed " << seed;
+  SoakResult r;
+  r.complete = complete();
+  r.fake_time_us = rig.now_us;
+  for (const Side* s : {&rig.planner, &rig.host}) {
+    const auto& c = s->ep->counters();
+    r.bad_crc += c.frame_errors[static_cast<std::size_t>(FrameError::BadCrc)];
+    r.retransmitted += c.frames_retransmitted;
+    r.duplicates += c.duplicates_dropped;
+    r.link_downs += c.link_down;
+    // The peer never restarted: no session reset may have happened.
+    EXPECT_EQ(c.peer_restarts, 0u) << "seed " << seed;
+  }
+  return r;
+}
+
+TEST(Session, ExactlyOnceInOrderUnderSeededFaults_1000Seeds) {
+  SoakResult total;
+  int incomplete = 0;
+  std::uint64_t max_time = 0;
+  for (std::uint64_t seed = 1; seed <= 1000; ++seed) {
+    const SoakResult r = soak(seed);
+    if (!r.complete) {
+      ++incomplete;
+      // Allowed only if the link was declared down (the spec's escape); report it anyway.
+      EXPECT_GT(r.link_downs, 0u) << "seed " << seed << " stalled with the link up";
+    }
+    total.bad_crc += r.bad_crc;
+    total.retransmitted += r.retransmitted;
+    total.duplicates += r.duplicates;
+    total.link_downs += r.link_downs;
+    max_time = std::max(max_time, r.fake_time_us);
+  }
+  EXPECT_EQ(incomplete, 0);
+  // The faults really happened and were handled by the mechanisms meant for them.
+  EXPECT_GT(total.bad_crc, 100u);
+  EXPECT_GT(total.retransmitted, 10'000u);
+  EXPECT_GT(total.duplicates, 1'000u);
+  RecordProperty("link_downs", static_cast<int>(total.link_downs));
+  RecordProperty("max_fake_time_ms", static_cast<int>(max_time / 1000));
+  std::printf("1000 seeds: %d incomplete, %llu bad-crc frames dropped, %llu retransmissions, "
+              "%llu duplicates dropped, %llu link-down events, slowest seed %.1f s fake time\n",
+              incomplete, static_cast<unsigned long long>(total.bad_crc),
+              static_cast<unsigned long long>(total.retransmitted),
+              static_cast<unsigned long long>(total.duplicates),
+              static_cast<unsigned long long>(total.link_downs), max_time / 1e6);
+}
+
+TEST(Session, PeerRestartMidStreamResetsBothStreams) {
+  for (std::uint64_t seed = 1; seed <= 200; ++seed) {
+    BusFaults f;
+    f.drop = 0.2;
+    f.duplicate = 0.1;
+    f.reorder = 0.1;
+    f.corrupt = 0.01;
+    Rig rig(seed, f);
+    Script down1, up1;
+    for (int i = 0; i < 300; ++i) down1.messages.push_back(assign(i, 0));
+    for (int i = 0; i < 300; ++i) up1.messages.push_back(report(i, 0));
+    ASSERT_TRUE(rig.run_until_up());
+    // Part of the stream flows, then the host dies with frames in flight both ways.
+    while (rig.host.rec.log.size() < 40 || rig.planner.rec.log.size() < 40) {
+      down1.push(*rig.planner.ep, rig.now_us);
+      up1.push(*rig.host.ep, rig.now_us);
+      rig.step();
+    }
+    const std::size_t planner_got_before = rig.planner.rec.log.size();
+    const auto host_log_before = rig.host.rec.log;
+    ASSERT_LT(host_log_before.size(), down1.messages.size()) << "restart must be mid-stream";
+    rig.restart_host(201);  // new incarnation, newer epoch; its queue still holds old frames
+
+    // Generation 1 after the restart: the planner starts a new script when told.
+    Script down2, up2;
+    for (int i = 0; i < 30; ++i) down2.messages.push_back(assign(i, 1));
+    for (int i = 0; i < 30; ++i) up2.messages.push_back(report(i, 1));
+    std::size_t planner_log_at_restart = 0;
+    bool planner_told = false;
+    for (int t = 0; t < 60'000; ++t) {
+      if (!planner_told && rig.planner.rec.count(LinkEvent::Kind::PeerRestarted) == 1) {
+        planner_told = true;
+        planner_log_at_restart = rig.planner.rec.log.size();
+      }
+      if (planner_told) down2.push(*rig.planner.ep, rig.now_us);
+      up2.push(*rig.host.ep, rig.now_us);
+      rig.step();
+      if (down2.done() && up2.done() && rig.host.rec.log.size() == down2.accepted.size() &&
+          rig.planner.rec.log.size() == planner_log_at_restart + up2.accepted.size())
+        break;
+    }
+    ASSERT_TRUE(planner_told) << "seed " << seed;
+    EXPECT_EQ(rig.planner.rec.count(LinkEvent::Kind::PeerRestarted), 1) << "seed " << seed;
+    EXPECT_EQ(rig.planner.rec.events.back().kind, LinkEvent::Kind::LinkUp) << "seed " << seed;
+    EXPECT_EQ(rig.planner.rec.events.back().peer_epoch, 201);
+    // The new host incarnation got exactly the new stream: nothing of the old session.
+    EXPECT_EQ(rig.host.rec.log, down2.accepted) << "seed " << seed;
+    EXPECT_EQ(rig.host.rec.count(LinkEvent::Kind::PeerRestarted), 0);
+    // The planner got a prefix of the old host's stream, then exactly the new one.
+    const auto& plog = rig.planner.rec.log;
+    ASSERT_GE(plog.size(), planner_got_before);
+    ASSERT_EQ(plog.size(), planner_log_at_restart + up2.accepted.size()) << "seed " << seed;
+    for (std::size_t i = 0; i < planner_log_at_restart; ++i)
+      EXPECT_EQ(plog[i], up1.accepted[i]) << "seed " << seed << " old item " << i;
+    for (std::size_t i = 0; i < up2.accepted.size(); ++i)
+      EXPECT_EQ(plog[planner_log_at_restart + i], up2.accepted[i]) << "seed " << seed;
+    // What the planner had accepted but not seen acknowledged is reported as discarded: at
+    // least everything the old host never got, at most that plus acks lost in flight.
+    const std::size_t undelivered = down1.accepted.size() - host_log_before.size();
+    for (const auto& e : rig.planner.rec.events) {
+      if (e.kind != LinkEvent::Kind::PeerRestarted) continue;
+      EXPECT_GE(e.discarded_messages, undelivered) << "seed " << seed;
+      EXPECT_LE(e.discarded_messages, undelivered + kTxWindow) << "seed " << seed;
+    }
+  }
+}
+
+TEST(Session, HeartbeatSilenceTakesTheLinkDownAndBackUp) {
+  Rig rig(1, {});
+  ASSERT_TRUE(rig.run_until_up());
+  const std::uint64_t cut = 1'000'000, heal = 2'000'000;
+  rig.bus.partition(cut, heal);
+  Script down;
+  for (int i = 0; i < 10; ++i) down.messages.push_back(assign(i));
+  while (rig.now_us < 3'000'000) {
+    if (rig.now_us > 1'200'000) down.push(*rig.planner.ep, rig.now_us);  // during the cut
+    rig.step();
+  }
+  const LinkConfig c = rig.planner.ep->config();
+  for (Side* s : {&rig.planner, &rig.host}) {
+    const auto& ev = s->rec.events;
+    ASSERT_EQ(ev.size(), 3u);
+    EXPECT_EQ(ev[1].kind, LinkEvent::Kind::LinkDown);
+    // Last frame heard just before the cut (a heartbeat period at most): down at
+    // cut + timeout - period .. cut + timeout (+1 step).
+    EXPECT_GE(s->rec.event_times_us[1], cut + c.link_timeout_us - c.heartbeat_interval_us);
+    EXPECT_LE(s->rec.event_times_us[1], cut + c.link_timeout_us + 1000);
+    EXPECT_EQ(ev[2].kind, LinkEvent::Kind::LinkUp);
+    // Up again within one heartbeat period after the heal.
+    EXPECT_GE(s->rec.event_times_us[2], heal);
+    EXPECT_LE(s->rec.event_times_us[2], heal + c.heartbeat_interval_us + 2000);
+    // Heartbeat cadence: ~10/s over 3 s (plus the few immediate handshake replies).
+    EXPECT_GE(s->ep->counters().heartbeats_sent, 29u);
+    EXPECT_LE(s->ep->counters().heartbeats_sent, 36u);
+  }
+  EXPECT_EQ(rig.host.rec.log, down.accepted);  // sent while down, delivered after the heal
+  EXPECT_EQ(rig.planner.ep->counters().peer_restarts, 0u);
+}
+
+TEST(Session, MalformedAndStaleFramesAreCountedAndDropped) {
+  Rig rig(1, {});
+  ASSERT_TRUE(rig.run_until_up());
+  for (int i = 0; i < 5; ++i) ASSERT_EQ(rig.planner.ep->send(assign(i), rig.now_us), SendStatus::Accepted);
+  for (int i = 0; i < 20; ++i) rig.step();
+  ASSERT_EQ(rig.host.rec.log.size(), 5u);
+  const std::uint8_t tag = session_tag(100, 200);
+  auto inject = [&](CanFrame f, bool reseal = true) {
+    if (reseal) f.data[f.len - 1] = frame_crc8(f);
+    rig.bus.inject(f, rig.planner.port);
+    rig.step();
+  };
+  CanFrame good;
+  ASSERT_EQ(encode_app(assign(5), Direction::Down, kNode, {tag, 5}, good), EncodeError::None);
+  CanFrame f = good;
+  f.id = 0x063;  // unknown type
+  inject(f);
+  f = good;
+  f.len = 6;
+  inject(f);  // wrong length
+  f = good;
+  f.data[7] ^= 0x5A;
+  inject(f, false);  // bad crc
+  f = good;
+  f.id = (f.id & ~0x0Fu) | 4;  // another control host's id
+  inject(f);
+  f = good;
+  f.id |= 0x10;  // an Up frame: the host's own direction
+  f.id = make_can_id(MsgType::ExecReport, Direction::Up, kNode);
+  f.data[2] &= 0x07;  // keep the reason field valid
+  inject(f);
+  ASSERT_EQ(encode_app(assign(77), Direction::Down, kNode, {tag, 40}, f), EncodeError::None);
+  inject(f);  // seq 40 while 5 is expected: out of window
+  ASSERT_EQ(encode_app(assign(78), Direction::Down, kNode, {static_cast<std::uint8_t>(tag ^ 1), 5}, f),
+            EncodeError::None);
+  inject(f);  // a previous session's tag
+  f = CanFrame{};
+  f.id = 0x123;
+  f.extended = true;
+  inject(f, false);
+  for (int i = 0; i < 30; ++i) {  // a flood of garbage at every step
+    f = good;
+    f.data[1 + i % 6] ^= static_cast<std::uint8_t>(1 + i);
+    rig.bus.inject(f, rig.planner.port);
+  }
+  rig.step();
+  const auto& c = rig.host.ep->counters();
+  auto n = [&](FrameError e) { return c.frame_errors[static_cast<std::size_t>(e)]; };
+  EXPECT_EQ(n(FrameError::UnknownType), 1u);
+  EXPECT_EQ(n(FrameError::WrongLength), 1u);
+  EXPECT_EQ(n(FrameError::BadCrc), 31u);
+  EXPECT_EQ(n(FrameError::NotForMe), 2u);
+  EXPECT_EQ(n(FrameError::OutOfWindow), 1u);
+  EXPECT_EQ(n(FrameError::StaleSession), 1u);
+  EXPECT_EQ(n(FrameError::NotRigFrame), 1u);
+  EXPECT_EQ(rig.host.rec.log.size(), 5u);  // nothing delivered from all that
+  // And the session still works.
+  ASSERT_EQ(rig.planner.ep->send(assign(5), rig.now_us), SendStatus::Accepted);
+  for (int i = 0; i < 20; ++i) rig.step();
+  ASSERT_EQ(rig.host.rec.log.size(), 6u);
+  EXPECT_EQ(rig.host.rec.log[5].msg, assign(5));
+  EXPECT_TRUE(rig.host.ep->is_up());
+}
+
+}  // namespace
+}  // namespace rig::link
