@@ -63,6 +63,8 @@ LinkConfig config(Role role, std::uint16_t epoch) {
 struct Rig {
   InprocBus bus;
   Side planner, host;
+  FrameTransport* observer = nullptr;  // sees every frame, like candump
+  std::vector<CanFrame> observed;
   std::uint64_t now_us = 0;
 
   Rig(std::uint64_t seed, const BusFaults& faults, std::uint16_t planner_epoch = 100,
@@ -70,6 +72,7 @@ struct Rig {
       : bus(seed, faults) {
     planner.port = &bus.add_port();
     host.port = &bus.add_port();
+    observer = &bus.add_port();
     planner.rec.now_us = host.rec.now_us = &now_us;
     planner.ep = std::make_unique<LinkEndpoint>(*planner.port, planner.rec,
                                                 config(Role::Planner, planner_epoch));
@@ -91,6 +94,8 @@ struct Rig {
     bus.advance_to(now_us);
     pump(planner);
     pump(host);
+    CanFrame f;
+    while (observer->receive(f)) observed.push_back(f);
   }
   bool run_until_up(std::uint64_t limit_us = 5'000'000) {
     const std::uint64_t end = now_us + limit_us;
@@ -381,6 +386,7 @@ TEST(Session, PeerRestartMidStreamResetsBothStreams) {
     const std::size_t planner_got_before = rig.planner.rec.log.size();
     const auto host_log_before = rig.host.rec.log;
     ASSERT_LT(host_log_before.size(), down1.messages.size()) << "restart must be mid-stream";
+    const std::vector<CanFrame> old_session_frames = rig.observed;
     rig.restart_host(201);  // new incarnation, newer epoch; its queue still holds old frames
 
     // Generation 1 after the restart: the planner starts a new script when told.
@@ -416,6 +422,26 @@ TEST(Session, PeerRestartMidStreamResetsBothStreams) {
       EXPECT_EQ(plog[i], up1.accepted[i]) << "seed " << seed << " old item " << i;
     for (std::size_t i = 0; i < up2.accepted.size(); ++i)
       EXPECT_EQ(plog[planner_log_at_restart + i], up2.accepted[i]) << "seed " << seed;
+    // A frame of the old session replayed now, with exactly the sequence number the new
+    // host expects next, must be refused by its session tag, not delivered.
+    const auto host_expects = static_cast<std::uint8_t>(down2.accepted.size() % kSeqModulus);
+    bool replayed = false;
+    for (const CanFrame& old : old_session_frames) {
+      DecodedFrame d;
+      if (decode_frame(old, d) != FrameError::None || d.type != MsgType::ActionAssign ||
+          d.header.seq != host_expects)
+        continue;
+      const auto stale_before = rig.host.ep->counters().frame_errors[static_cast<std::size_t>(FrameError::StaleSession)];
+      const auto log_before = rig.host.rec.log.size();
+      rig.bus.inject(old, rig.planner.port);
+      rig.step();
+      EXPECT_EQ(rig.host.rec.log.size(), log_before) << "seed " << seed;
+      EXPECT_EQ(rig.host.ep->counters().frame_errors[static_cast<std::size_t>(FrameError::StaleSession)],
+                stale_before + 1);
+      replayed = true;
+      break;
+    }
+    EXPECT_TRUE(replayed) << "seed " << seed << ": no old frame with seq " << int(host_expects);
     // What the planner had accepted but not seen acknowledged is reported as discarded: at
     // least everything the old host never got, at most that plus acks lost in flight.
     const std::size_t undelivered = down1.accepted.size() - host_log_before.size();
