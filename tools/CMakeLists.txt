@@ -8,5 +8,5 @@ target_link_libraries(link_demo PRIVATE rig_link_tools)
 add_executable(candecode candecode.cpp)
 target_link_libraries(candecode PRIVATE rig_link)
 add_executable(bench_link bench_link.cpp bench_support.cpp)
-target_link_libraries(bench_link PRIVATE rig_link Threads::Threads)
+target_link_libraries(bench_link PRIVATE rig_link_tools Threads::Threads)
 # ---- end link-can

@@ -24,6 +24,7 @@
 #include "link/session.hpp"
 #include "link/socketcan_transport.hpp"
 #include "tools/bench_support.hpp"
+#include "tools/link_print.hpp"
 
 namespace {
 
@@ -112,6 +113,8 @@ struct LinkResults {
   std::vector<double> rtt_us;
   std::vector<double> transfer_s;
   std::uint64_t retransmitted = 0;
+  std::uint64_t window_full = 0;
+  std::string planner_counters, host_counters;
   std::string error;
 };
 
@@ -156,8 +159,15 @@ LinkResults run_link(const std::string& iface, int rtt_rounds, int transfers, st
     const double t0 = rig::bench::now_s();
     const ActionAssignMsg m{.action_id = aid, .action = rig::route::Action::GoAhead,
                             .state = {1, 1, rig::route::Dir::E}};
-    if (planner.send(m, monotonic_now_us()) != SendStatus::Accepted) {
-      out.error = "send refused during round trip " + std::to_string(i);
+    // A full window is back-pressure, not an error: wait for acks (counted in the report).
+    bool accepted = false;
+    loop.run_until([&] { return accepted = planner.send(m, monotonic_now_us()) == SendStatus::Accepted; },
+                   10'000'000);
+    if (!accepted) {
+      out.error = "send refused for 10 s during round trip " + std::to_string(i) + "; planner " +
+                  std::string(link_state_name(planner.state())) + ", " +
+                  std::to_string(planner.tx_free_slots()) + " free slots\n" +
+                  format_counters(planner.counters());
       break;
     }
     if (!loop.run_until([&] { return planner_side.last_report == aid; }, 10'000'000)) {
@@ -190,10 +200,28 @@ LinkResults run_link(const std::string& iface, int rtt_rounds, int transfers, st
     loop.run_until([&] { return !planner.large_in_progress(); }, 10'000'000);
   }
   out.retransmitted = planner.counters().frames_retransmitted + host.counters().frames_retransmitted;
+  out.window_full = planner.counters().window_full;
+  out.planner_counters = format_counters(planner.counters());
+  out.host_counters = format_counters(host.counters());
   stop = true;
   host_thread.join();
   if (out.error.empty() && host_side.last_large_len != size) out.error = "large message size wrong";
   return out;
+}
+
+std::string json_escape(const std::string& in) {
+  std::string o;
+  for (char c : in) {
+    if (c == '"' || c == '\\') {
+      o += '\\';
+      o += c;
+    } else if (c == '\n') {
+      o += "\\n";
+    } else if (static_cast<unsigned char>(c) >= 0x20) {
+      o += c;
+    }
+  }
+  return o;
 }
 
 std::string fmt(double v, int prec = 1) {
@@ -248,7 +276,8 @@ int main(int argc, char** argv) {
 
   std::vector<Phase> phases;
   std::string link_error;
-  std::uint64_t retransmitted = 0;
+  std::uint64_t retransmitted = 0, window_full = 0;
+  std::string link_counters;
   try {
     BusMonitor mon(iface);
     mon.reset();
@@ -261,6 +290,8 @@ int main(int argc, char** argv) {
                               lr.transfer_s, mon));
     link_error = lr.error;
     retransmitted = lr.retransmitted;
+    window_full = lr.window_full;
+    link_counters = "planner:\n" + lr.planner_counters + "control host:\n" + lr.host_counters;
     mon.reset();
     phases.push_back(measured("kernel ISO-TP, default 50 us frame gap",
                               rig::bench::isotp_transfer_s(iface, size, transfers, false, 0x7B0, 0x7B1),
@@ -281,7 +312,7 @@ int main(int argc, char** argv) {
       << "\n\nround trip [us]                        n  median     p99     min     max  frames/op\n";
   js << "{\n  \"interface\": \"" << iface << "\",\n  \"in_vm\": " << (in_vm ? "true" : "false")
      << ",\n  \"message_bytes\": " << size << ",\n  \"link_retransmissions\": " << retransmitted
-     << ",\n  \"link_error\": \"" << link_error << "\",\n  \"phases\": [\n";
+     << ",\n  \"link_window_full\": " << window_full << ",\n  \"link_error\": \"" << json_escape(link_error) << "\",\n  \"phases\": [\n";
   for (std::size_t i = 0; i < phases.size(); ++i) {
     const Phase& p = phases[i];
     const bool transfer = i >= 2;
@@ -322,7 +353,9 @@ int main(int argc, char** argv) {
     txt << "link transfer time / ISO-TP (median): " << fmt(phases[2].s.median / phases[3].s.median, 2)
         << "x default gap, " << fmt(phases[2].s.median / phases[4].s.median, 2) << "x gap 0\n";
   }
-  txt << "link retransmissions during the run: " << retransmitted << "\n";
+  txt << "link retransmissions during the run: " << retransmitted
+      << "; planner sends refused (window full): " << window_full << "\n\nlink counters\n"
+      << link_counters;
   if (!link_error.empty()) txt << "LINK ERROR: " << link_error << "\n";
   js << "  ]\n}\n";
 
