@@ -1,4 +1,4 @@
-// Malformed and hostile frames injected with can-utils into a live session on vcan0
+// Malformed and hostile frames injected with can-utils into a live session on a private vcan (rigbad0)
 // (label can). cansend and canplayer inject one frame of each kind — unknown type, wrong
 // length, bad CRC, out-of-window sequence, another node's id, wrong direction, reserved
 // node, stale session tag — and cangen floods bad-CRC frames at full rate. The control
@@ -44,18 +44,21 @@ CanFrame reseal(CanFrame f) {
 
 TEST(LinkBadInput, EndpointCountsEachKindStaysUpAndDeliversNothingCorrupted) {
   RIG_REQUIRE_CAN("vcan0");
+  // A private vcan, so the flood cannot disturb other `can` tests running beside this one.
+  test::ScopedLink links;
+  ASSERT_TRUE(links.add_vcan("rigbad0"));
   const std::string record_path = "/tmp/rig-bad-input-" + std::to_string(::getpid()) + ".log";
   std::FILE* record_file = std::fopen(record_path.c_str(), "w");
   ASSERT_NE(record_file, nullptr);
 
   SocketCanTransport planner_can(SocketCanOptions{
-      .interface = "vcan0", .filters = {to_id_filter(kPlannerRxFilter)}});
+      .interface = "rigbad0", .filters = {to_id_filter(kPlannerRxFilter)}});
   // The whole rig range (not just node 3's Down frames), so that another node's frames
   // reach the session and are counted rather than filtered out in the kernel.
   SocketCanTransport host_can(SocketCanOptions{
-      .interface = "vcan0", .filters = {to_id_filter(kRigRxFilter)},
+      .interface = "rigbad0", .filters = {to_id_filter(kRigRxFilter)},
       .receive_buffer_bytes = 1 << 20});
-  CandumpRecorder recorder(record_file, "vcan0");
+  CandumpRecorder recorder(record_file, "rigbad0");
   RecordingTransport host_recorded(host_can, recorder);
 
   Collector planner_rx, host_rx;
@@ -121,14 +124,14 @@ TEST(LinkBadInput, EndpointCountsEachKindStaysUpAndDeliversNothingCorrupted) {
 
   // cansend: one frame each.
   for (const CanFrame& f : {unknown_type, wrong_length, bad_crc}) {
-    ASSERT_EQ(test::run_while_pumping(loop, "cansend vcan0 " + test::cansend_arg(f)), 0);
+    ASSERT_EQ(test::run_while_pumping(loop, "cansend rigbad0 " + test::cansend_arg(f)), 0);
   }
   // canplayer: the rest, from a candump log written with the rig's own writer.
   const std::string play_path = "/tmp/rig-bad-input-play-" + std::to_string(::getpid()) + ".log";
   {
     std::FILE* play = std::fopen(play_path.c_str(), "w");
     ASSERT_NE(play, nullptr);
-    CandumpRecorder player_log(play, "vcan0", /*write_direction=*/false);
+    CandumpRecorder player_log(play, "rigbad0", /*write_direction=*/false);
     std::uint64_t ts = 1'700'000'000'000'000;
     for (CanFrame f : {out_of_window, other_node, wrong_direction, reserved_node, stale}) {
       f.timestamp_us = ts += 1000;
@@ -140,7 +143,7 @@ TEST(LinkBadInput, EndpointCountsEachKindStaysUpAndDeliversNothingCorrupted) {
   std::remove(play_path.c_str());
   // cangen: a flood of bad-CRC ActionAssign frames at full rate.
   std::string hex = test::cansend_arg(flood_frame).substr(4);
-  ASSERT_EQ(test::run_while_pumping(loop, "cangen vcan0 -g 0 -I 103 -L 8 -D " + hex + " -n " +
+  ASSERT_EQ(test::run_while_pumping(loop, "cangen rigbad0 -g 0 -I 103 -L 8 -D " + hex + " -n " +
                                               std::to_string(kFlood)),
             0);
   loop.run_for(1'000'000);  // drain what is queued

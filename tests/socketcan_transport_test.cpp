@@ -43,20 +43,24 @@ TEST(SocketCanTransport, MissingInterfaceIsAClearError) {
   EXPECT_THROW(SocketCanTransport("a-name-of-sixteen"), SocketCanError);
 }
 
+// Each test's receivers filter on that test's own ids, so the tests may run in parallel
+// on the shared vcan0 (ctest -j) without seeing each other's frames.
 TEST(SocketCanTransport, TwoSocketsOnVcan0ExchangeFramesWithKernelTimestamps) {
   RIG_REQUIRE_CAN("vcan0");
   SocketCanTransport a("vcan0");
-  SocketCanTransport b("vcan0");
+  SocketCanTransport b(SocketCanOptions{
+      .interface = "vcan0",
+      .filters = {{0x623, 0x7FF, false}, {0x1ABCDEF0, 0x1FFFFFFF, true}, {0x7FE, 0x7FF, false}}});
   ASSERT_GE(a.fd(), 0);
   CanFrame none;
   EXPECT_FALSE(b.receive(none));  // non-blocking: nothing there, returns at once
 
   const std::uint64_t before_us = realtime_now_us();
-  ASSERT_EQ(a.send(data_frame(0x123, {0xDE, 0xAD, 0xBE, 0xEF})), SendResult::Sent);
+  ASSERT_EQ(a.send(data_frame(0x623, {0xDE, 0xAD, 0xBE, 0xEF})), SendResult::Sent);
   CanFrame ext = data_frame(0x1ABCDEF0, {1, 2, 3, 4, 5, 6, 7, 8}, true);
   ASSERT_EQ(a.send(ext), SendResult::Sent);
   CanFrame rtr;
-  rtr.id = 0x7FF;
+  rtr.id = 0x7FE;
   rtr.remote = true;
   rtr.len = 2;
   ASSERT_EQ(a.send(rtr), SendResult::Sent);
@@ -64,7 +68,7 @@ TEST(SocketCanTransport, TwoSocketsOnVcan0ExchangeFramesWithKernelTimestamps) {
   CanFrame got;
   ASSERT_TRUE(receive_within(b, got));
   const std::uint64_t after_us = realtime_now_us();
-  EXPECT_EQ(got.id, 0x123u);
+  EXPECT_EQ(got.id, 0x623u);
   EXPECT_FALSE(got.extended);
   EXPECT_FALSE(got.error);
   ASSERT_EQ(got.len, 4);
@@ -83,7 +87,7 @@ TEST(SocketCanTransport, TwoSocketsOnVcan0ExchangeFramesWithKernelTimestamps) {
 
   ASSERT_TRUE(receive_within(b, got));
   EXPECT_TRUE(got.remote);
-  EXPECT_EQ(got.id, 0x7FFu);
+  EXPECT_EQ(got.id, 0x7FEu);
   EXPECT_EQ(got.len, 2);
 
   EXPECT_EQ(a.counters().frames_sent, 3u);
@@ -94,7 +98,8 @@ TEST(SocketCanTransport, TwoSocketsOnVcan0ExchangeFramesWithKernelTimestamps) {
 
 TEST(SocketCanTransport, OwnFramesOnlyWhenAsked) {
   RIG_REQUIRE_CAN("vcan0");
-  SocketCanTransport a(SocketCanOptions{.interface = "vcan0", .receive_own_frames = true});
+  SocketCanTransport a(SocketCanOptions{
+      .interface = "vcan0", .filters = {{0x42, 0x7FF, false}}, .receive_own_frames = true});
   ASSERT_EQ(a.send(data_frame(0x42, {7})), SendResult::Sent);
   CanFrame got;
   ASSERT_TRUE(receive_within(a, got));
@@ -105,9 +110,10 @@ TEST(SocketCanTransport, KernelFiltersKeepForeignIdsOut) {
   RIG_REQUIRE_CAN("vcan0");
   SocketCanTransport sender("vcan0");
   // Accept 0x100..0x1FF (11-bit) only.
-  SocketCanTransport filtered(SocketCanOptions{
-      .interface = "vcan0", .filters = {IdFilter{.id = 0x100, .mask = 0x700}}});
-  const std::uint32_t sent_ids[] = {0x0FF, 0x1FF, 0x200, 0x150, 0x7FF};
+  SocketCanTransport filtered(SocketCanOptions{.interface = "vcan0",
+                                               .filters = {IdFilter{.id = 0x100, .mask = 0x700}},
+                                               .receive_error_frames = false});
+  const std::uint32_t sent_ids[] = {0x0FF, 0x1FF, 0x200, 0x150, 0x7FD};
   for (std::uint32_t id : sent_ids) ASSERT_EQ(sender.send(data_frame(id, {1})), SendResult::Sent);
   // Same low bits, but 29-bit: an 11-bit filter must not match it.
   ASSERT_EQ(sender.send(data_frame(0x150, {2}, true)), SendResult::Sent);
@@ -128,8 +134,11 @@ TEST(SocketCanTransport, KernelFiltersKeepForeignIdsOut) {
 TEST(SocketCanTransport, ErrorFramesAreSurfacedUnlessDisabled) {
   RIG_REQUIRE_CAN("vcan0");
   SocketCanTransport injector("vcan0");
-  SocketCanTransport listener("vcan0");
-  SocketCanTransport deaf(SocketCanOptions{.interface = "vcan0", .receive_error_frames = false});
+  SocketCanTransport listener(
+      SocketCanOptions{.interface = "vcan0", .filters = {{0x321, 0x7FF, false}}});
+  SocketCanTransport deaf(SocketCanOptions{.interface = "vcan0",
+                                           .filters = {{0x321, 0x7FF, false}},
+                                           .receive_error_frames = false});
   // A CAN_ERR_BUSERROR frame as a controller would report it; on vcan a raw socket may
   // inject it, and the kernel routes it by the error mask.
   CanFrame err = data_frame(0x080, {0, 0, 0, 0, 0, 0, 0, 0});
