@@ -286,6 +286,41 @@ TEST(Codec, ExecReportIsRelativeToTheActionCell) {
   EXPECT_FALSE(make_exec_report(99, r, {1003, 2}, untouched));
 }
 
+TEST(Codec, FrameLengthsAndIdsMatchTheIdTable) {
+  // PROTOCOL.md §2.1, node 3: (frame, id, len).
+  CanFrame f;
+  ASSERT_EQ(encode_ack({0, 0, 0}, Direction::Down, 3, f), EncodeError::None);
+  EXPECT_EQ(f.id, 0x003u);
+  EXPECT_EQ(f.len, 4);
+  ASSERT_EQ(encode_app(CancelMsg{1, 1}, Direction::Down, 3, {}, f), EncodeError::None);
+  EXPECT_EQ(f.id, 0x023u);
+  EXPECT_EQ(f.len, 5);
+  ASSERT_EQ(encode_app(CancelConfirmMsg{1, 1, 1}, Direction::Up, 3, {}, f), EncodeError::None);
+  EXPECT_EQ(f.id, 0x053u);
+  EXPECT_EQ(f.len, 6);
+  ASSERT_EQ(encode_app(ActionAssignMsg{}, Direction::Down, 3, {}, f), EncodeError::None);
+  EXPECT_EQ(f.id, 0x103u);
+  EXPECT_EQ(f.len, 8);
+  ASSERT_EQ(encode_app(ActionRequestMsg{}, Direction::Up, 3, {}, f), EncodeError::None);
+  EXPECT_EQ(f.id, 0x133u);
+  EXPECT_EQ(f.len, 4);
+  ASSERT_EQ(encode_app(ExecReportMsg{}, Direction::Up, 3, {}, f), EncodeError::None);
+  EXPECT_EQ(f.id, 0x153u);
+  EXPECT_EQ(f.len, 8);
+  ASSERT_EQ(encode_app(ResyncStateMsg{}, Direction::Up, 3, {}, f), EncodeError::None);
+  EXPECT_EQ(f.id, 0x173u);
+  EXPECT_EQ(f.len, 8);
+  ASSERT_EQ(encode_heartbeat({1, 0, NodeStatus::Starting}, Direction::Up, 3, f), EncodeError::None);
+  EXPECT_EQ(f.id, 0x213u);
+  EXPECT_EQ(f.len, 6);
+  SegmentMsg s;
+  s.start = true;
+  s.total_len = 1;
+  ASSERT_EQ(encode_segment(s, Direction::Down, 3, {}, f), EncodeError::None);
+  EXPECT_EQ(f.id, 0x303u);
+  EXPECT_EQ(f.len, 8);
+}
+
 TEST(Describe, OneReadableLinePerFrame) {
   EXPECT_EQ(describe_frame(assign_frame()),
             "103 down n3 action-assign tag=2 seq=41 aid=1234 turn-right S(65535,1023,W)");
@@ -294,8 +329,27 @@ TEST(Describe, OneReadableLinePerFrame) {
   EXPECT_EQ(describe_frame(hb), "213 up   n3 heartbeat epoch=7 peer=12 status=ready");
   CanFrame bad = assign_frame();
   bad.data[7] ^= 0xFF;
-  EXPECT_EQ(describe_frame(bad).rfind("103 down n3 action-assign MALFORMED bad-crc (crc D6, expected 29)", 0), 0u)
-      << describe_frame(bad);
+  EXPECT_EQ(describe_frame(bad),
+            "103 down n3 action-assign MALFORMED bad-crc (crc D6, expected 29) 8 bytes "
+            "A9 D2 D4 FF FF FF 03 D6");
+  // The remaining examples of PROTOCOL.md §7.
+  CanFrame f;
+  ASSERT_EQ(encode_ack({1, 9, 0x0005}, Direction::Up, 3, f), EncodeError::None);
+  EXPECT_EQ(describe_frame(f), "013 up   n3 ack tag=1 next=9 sack=0005");
+  ASSERT_EQ(encode_app(ExecReportMsg{17, route::FailReason::LineEnded, 0, -1, route::Dir::N, 350},
+                       Direction::Up, 3, {0, 3}, f),
+            EncodeError::None);
+  EXPECT_EQ(describe_frame(f),
+            "153 up   n3 exec-report tag=0 seq=3 aid=17 fail line-ended dp=+0,-1 heading=N dist=350mm");
+  SegmentMsg seg;
+  seg.start = true;
+  seg.transfer_id = 2;
+  seg.kind = LargeKind::MapUpdate;
+  seg.total_len = 4096;
+  seg.message_crc = 0xBEEF;
+  ASSERT_EQ(encode_segment(seg, Direction::Down, 3, {1, 7}, f), EncodeError::None);
+  EXPECT_EQ(describe_frame(f),
+            "303 down n3 segment tag=1 seq=7 xfer=2 idx=0 start map-update len=4096 crc16=BEEF");
   CanFrame foreign;
   foreign.id = 0x7FF;
   foreign.len = 1;
