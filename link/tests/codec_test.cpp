@@ -16,7 +16,7 @@ std::span<const std::uint8_t> bytes_of(std::string_view s) {
   return {reinterpret_cast<const std::uint8_t*>(s.data()), s.size()};
 }
 
-TEST(Crc, CheckValuesOfTheCatalogue) {
+TEST(LinkCrc, CheckValuesOfTheCatalogue) {
   // The standard "check" values of CRC-8/AUTOSAR and CRC-16/CCITT-FALSE over "123456789".
   EXPECT_EQ(crc8(bytes_of("123456789")), 0xDF);
   EXPECT_EQ(crc16(bytes_of("123456789")), 0x29B1);
@@ -56,7 +56,7 @@ void expect_all_small_errors_detected(const CanFrame& good) {
   EXPECT_EQ(undetected, 0) << "frame length " << int(good.len);
 }
 
-TEST(Crc, DetectsEveryOneTwoAndThreeBitError) {
+TEST(LinkCrc, DetectsEveryOneTwoAndThreeBitError) {
   expect_all_small_errors_detected(assign_frame());  // 8 bytes
   CanFrame hb;
   ASSERT_EQ(encode_heartbeat({7, 12, NodeStatus::Ready}, Direction::Up, 3, hb), EncodeError::None);
@@ -66,7 +66,7 @@ TEST(Crc, DetectsEveryOneTwoAndThreeBitError) {
   expect_all_small_errors_detected(ack);  // 4 bytes
 }
 
-TEST(CanId, LayoutAndFilters) {
+TEST(LinkCanId, LayoutAndFilters) {
   // ActionAssign = code 0x08, Down, node 3: 0x08<<5 | 0<<4 | 3.
   EXPECT_EQ(make_can_id(MsgType::ActionAssign, Direction::Down, 3), 0x103u);
   EXPECT_EQ(make_can_id(MsgType::Heartbeat, Direction::Up, 3), 0x213u);
@@ -89,7 +89,7 @@ TEST(CanId, LayoutAndFilters) {
   EXPECT_FALSE(matches(host3, 0x103u | kCanRtrFlag));
 }
 
-TEST(Codec, ActionAssignIsByteExact) {
+TEST(LinkCodec, ActionAssignIsByteExact) {
   // PROTOCOL.md §3.3 example: aid 1234 turn-right S(65535,1023,W), node 3, tag 2, seq 41.
   const CanFrame f = assign_frame();
   EXPECT_EQ(f.id, 0x103u);
@@ -118,7 +118,7 @@ M round_trip(const M& m, Direction d, SeqHeader h = {1, 17}) {
   return back ? *back : M{};
 }
 
-TEST(Codec, RoundTripEveryAppMessage) {
+TEST(LinkCodec, RoundTripEveryAppMessage) {
   const ActionRequestMsg req{3, 7};
   EXPECT_EQ(round_trip(req, Direction::Up), req);
   for (int a = 0; a < route::kActionCount; ++a)
@@ -140,7 +140,7 @@ TEST(Codec, RoundTripEveryAppMessage) {
   EXPECT_EQ(round_trip(rs, Direction::Up), rs);
 }
 
-TEST(Codec, RoundTripSessionFrames) {
+TEST(LinkCodec, RoundTripSessionFrames) {
   CanFrame f;
   DecodedFrame d;
   const AckMsg ack{3, 63, 0x7FFF};
@@ -182,7 +182,7 @@ CanFrame resealed(CanFrame f) {
   return f;
 }
 
-TEST(Codec, EveryKindOfBadInputHasItsError) {
+TEST(LinkCodec, EveryKindOfBadInputHasItsError) {
   DecodedFrame d;
   const CanFrame good = assign_frame();
   CanFrame f = good;
@@ -240,7 +240,7 @@ TEST(Codec, EveryKindOfBadInputHasItsError) {
   EXPECT_EQ(decode_frame(resealed(seg), d), FrameError::WrongLength);
 }
 
-TEST(Codec, EncoderRefusesWhatDoesNotFit) {
+TEST(LinkCodec, EncoderRefusesWhatDoesNotFit) {
   CanFrame f;
   EXPECT_EQ(encode_app(ActionAssignMsg{0, route::Action::GoAhead, {65536, 0, route::Dir::N}},
                        Direction::Down, 3, {}, f),
@@ -257,7 +257,7 @@ TEST(Codec, EncoderRefusesWhatDoesNotFit) {
             EncodeError::OutOfRange);
 }
 
-TEST(Codec, ExecReportIsRelativeToTheActionCell) {
+TEST(LinkCodec, ExecReportIsRelativeToTheActionCell) {
   route::ExecReport r;
   r.ok = false;
   r.reason = route::FailReason::LineEnded;
@@ -286,7 +286,7 @@ TEST(Codec, ExecReportIsRelativeToTheActionCell) {
   EXPECT_FALSE(make_exec_report(99, r, {1003, 2}, untouched));
 }
 
-TEST(Codec, FrameLengthsAndIdsMatchTheIdTable) {
+TEST(LinkCodec, FrameLengthsAndIdsMatchTheIdTable) {
   // PROTOCOL.md §2.1, node 3: (frame, id, len).
   CanFrame f;
   ASSERT_EQ(encode_ack({0, 0, 0}, Direction::Down, 3, f), EncodeError::None);
@@ -321,7 +321,7 @@ TEST(Codec, FrameLengthsAndIdsMatchTheIdTable) {
   EXPECT_EQ(f.len, 8);
 }
 
-TEST(Describe, OneReadableLinePerFrame) {
+TEST(LinkDescribe, OneReadableLinePerFrame) {
   EXPECT_EQ(describe_frame(assign_frame()),
             "103 down n3 action-assign tag=2 seq=41 aid=1234 turn-right S(65535,1023,W)");
   CanFrame hb;

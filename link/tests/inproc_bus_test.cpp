@@ -25,7 +25,7 @@ std::vector<CanFrame> drain(FrameTransport& t) {
   return out;
 }
 
-TEST(InprocBus, BroadcastsToOthersOnly) {
+TEST(LinkInprocBus, BroadcastsToOthersOnly) {
   InprocBus bus(1, {});
   auto& a = bus.add_port();
   auto& b = bus.add_port();
@@ -49,7 +49,7 @@ std::vector<CanFrame> run(std::uint64_t seed, const BusFaults& faults, int n) {
   return drain(b);
 }
 
-TEST(InprocBus, SameSeedSameRunOtherSeedOtherRun) {
+TEST(LinkInprocBus, SameSeedSameRunOtherSeedOtherRun) {
   BusFaults f;
   f.drop = 0.3;
   f.duplicate = 0.1;
@@ -66,7 +66,7 @@ TEST(InprocBus, SameSeedSameRunOtherSeedOtherRun) {
   EXPECT_TRUE(differs);
 }
 
-TEST(InprocBus, EachFaultHookActs) {
+TEST(LinkInprocBus, EachFaultHookActs) {
   const int n = 2000;
   {
     BusFaults f;
@@ -121,7 +121,7 @@ TEST(InprocBus, EachFaultHookActs) {
   }
 }
 
-TEST(InprocBus, PartitionCutsBothWaysForItsWindow) {
+TEST(LinkInprocBus, PartitionCutsBothWaysForItsWindow) {
   InprocBus bus(1, {});
   auto& a = bus.add_port();
   auto& b = bus.add_port();

@@ -53,7 +53,7 @@ bool any_complete(const std::vector<ReassemblyResult>& rs) {
   return false;
 }
 
-TEST(Segment, RoundTripOfEverySizeClass) {
+TEST(LinkSegment, RoundTripOfEverySizeClass) {
   for (std::size_t n : {0u, 1u, 4u, 5u, 6u, 10u, 11u, 333u, 4095u, 4096u}) {
     const auto msg = pattern(n, static_cast<std::uint32_t>(n));
     const auto segs = segments_of(msg, LargeKind::MapUpdate, 3);
@@ -69,7 +69,7 @@ TEST(Segment, RoundTripOfEverySizeClass) {
   EXPECT_EQ(segment_count(4096), 821u);
 }
 
-TEST(Segment, BadMessageCrcDeliversNothing) {
+TEST(LinkSegment, BadMessageCrcDeliversNothing) {
   const auto msg = pattern(100, 1);
   auto segs = segments_of(msg, LargeKind::PlanUpdate, 0);
   segs[7].payload[2] ^= 0x40;  // corruption the frame CRC did not see (e.g. before encoding)
@@ -80,7 +80,7 @@ TEST(Segment, BadMessageCrcDeliversNothing) {
   EXPECT_TRUE(r.message().empty());
 }
 
-TEST(Segment, MissingSegmentIsRejected) {
+TEST(LinkSegment, MissingSegmentIsRejected) {
   const auto msg = pattern(60, 2);
   auto segs = segments_of(msg, LargeKind::MapUpdate, 1);
   segs.erase(segs.begin() + 4);
@@ -91,7 +91,7 @@ TEST(Segment, MissingSegmentIsRejected) {
   EXPECT_FALSE(any_complete(results));
 }
 
-TEST(Segment, SixteenMissingSegmentsAreCaughtByLengthOrCrc) {
+TEST(LinkSegment, SixteenMissingSegmentsAreCaughtByLengthOrCrc) {
   // The 4-bit index wraps: losing exactly 16 segments realigns it. The total length and the
   // message CRC must still refuse the result.
   const auto msg = pattern(200, 3);
@@ -103,7 +103,7 @@ TEST(Segment, SixteenMissingSegmentsAreCaughtByLengthOrCrc) {
   EXPECT_TRUE(is_error(results.back()));
 }
 
-TEST(Segment, DuplicateAndOutOfOrderAreRejected) {
+TEST(LinkSegment, DuplicateAndOutOfOrderAreRejected) {
   const auto msg = pattern(40, 4);
   const auto segs = segments_of(msg, LargeKind::OperatorText, 2);
   {
@@ -124,7 +124,7 @@ TEST(Segment, DuplicateAndOutOfOrderAreRejected) {
   }
 }
 
-TEST(Segment, WrongTransferNoStartTooLongAndEarlyEnd) {
+TEST(LinkSegment, WrongTransferNoStartTooLongAndEarlyEnd) {
   const auto msg = pattern(30, 5);
   auto segs = segments_of(msg, LargeKind::MapUpdate, 1);
   Reassembler r;
@@ -153,7 +153,7 @@ TEST(Segment, WrongTransferNoStartTooLongAndEarlyEnd) {
   }
 }
 
-TEST(Segment, NewStartAbandonsTheOldMessage) {
+TEST(LinkSegment, NewStartAbandonsTheOldMessage) {
   const auto first = pattern(50, 6);
   const auto second = pattern(12, 7);
   const auto a = segments_of(first, LargeKind::MapUpdate, 0);
@@ -169,7 +169,7 @@ TEST(Segment, NewStartAbandonsTheOldMessage) {
   EXPECT_EQ(r.kind(), LargeKind::PlanUpdate);
 }
 
-TEST(Segment, RandomGarbageNeverCompletesWithWrongBytes) {
+TEST(LinkSegment, RandomGarbageNeverCompletesWithWrongBytes) {
   // Random segment streams: whatever the reassembler completes must match its own CRC-16
   // (it can only be a message someone really segmented).
   std::mt19937 rng(42);

@@ -182,7 +182,7 @@ bool same_streams(const std::vector<Recorder::Item>& got, const std::vector<Reco
   return true;
 }
 
-TEST(Session, HandshakeBringsBothSidesUp) {
+TEST(LinkSession, HandshakeBringsBothSidesUp) {
   Rig rig(1, {});
   EXPECT_EQ(rig.planner.ep->state(), LinkState::Down);
   ASSERT_TRUE(rig.run_until_up());
@@ -193,7 +193,7 @@ TEST(Session, HandshakeBringsBothSidesUp) {
   EXPECT_EQ(rig.host.rec.count(LinkEvent::Kind::LinkUp), 1);
 }
 
-TEST(Session, DeliversInOrderBothWaysWithLargeMessages) {
+TEST(LinkSession, DeliversInOrderBothWaysWithLargeMessages) {
   Rig rig(1, {});
   Script down, up;
   for (int i = 0; i < 100; ++i) down.messages.push_back(assign(i));
@@ -221,7 +221,7 @@ TEST(Session, DeliversInOrderBothWaysWithLargeMessages) {
   EXPECT_EQ(rig.host.ep->counters().large_delivered, 1u);
 }
 
-TEST(Session, FullWindowIsReportedNotGrown) {
+TEST(LinkSession, FullWindowIsReportedNotGrown) {
   Rig rig(1, {});  // never stepped: the link is down, nothing leaves
   for (std::size_t i = 0; i < kTxWindow; ++i)
     EXPECT_EQ(rig.planner.ep->send(assign(static_cast<int>(i)), 0), SendStatus::Accepted);
@@ -254,7 +254,7 @@ struct StubbornTransport final : FrameTransport {
   bool receive(CanFrame& out) override { return inner.receive(out); }
 };
 
-TEST(Session, WouldBlockFramesAreKeptAndRetried) {
+TEST(LinkSession, WouldBlockFramesAreKeptAndRetried) {
   InprocBus bus(3, {});
   StubbornTransport stubborn(bus.add_port());
   stubborn.refuse_from = 20;
@@ -333,7 +333,7 @@ SoakResult soak(std::uint64_t seed) {
   return r;
 }
 
-TEST(Session, ExactlyOnceInOrderUnderSeededFaults_1000Seeds) {
+TEST(LinkSession, ExactlyOnceInOrderUnderSeededFaults_1000Seeds) {
   SoakResult total;
   int incomplete = 0;
   std::uint64_t max_time = 0;
@@ -365,7 +365,7 @@ TEST(Session, ExactlyOnceInOrderUnderSeededFaults_1000Seeds) {
               static_cast<unsigned long long>(total.link_downs), max_time / 1e6);
 }
 
-TEST(Session, PeerRestartMidStreamResetsBothStreams) {
+TEST(LinkSession, PeerRestartMidStreamResetsBothStreams) {
   for (std::uint64_t seed = 1; seed <= 200; ++seed) {
     BusFaults f;
     f.drop = 0.2;
@@ -453,7 +453,7 @@ TEST(Session, PeerRestartMidStreamResetsBothStreams) {
   }
 }
 
-TEST(Session, HeartbeatSilenceTakesTheLinkDownAndBackUp) {
+TEST(LinkSession, HeartbeatSilenceTakesTheLinkDownAndBackUp) {
   Rig rig(1, {});
   ASSERT_TRUE(rig.run_until_up());
   const std::uint64_t cut = 1'000'000, heal = 2'000'000;
@@ -485,7 +485,7 @@ TEST(Session, HeartbeatSilenceTakesTheLinkDownAndBackUp) {
   EXPECT_EQ(rig.planner.ep->counters().peer_restarts, 0u);
 }
 
-TEST(Session, MalformedAndStaleFramesAreCountedAndDropped) {
+TEST(LinkSession, MalformedAndStaleFramesAreCountedAndDropped) {
   Rig rig(1, {});
   ASSERT_TRUE(rig.run_until_up());
   for (int i = 0; i < 5; ++i) ASSERT_EQ(rig.planner.ep->send(assign(i), rig.now_us), SendStatus::Accepted);
