@@ -21,3 +21,7 @@ rig_add_gtest(link_codec_test LABEL unit
 rig_add_gtest(link_session_test LABEL unit
   SOURCES tests/session_test.cpp tests/inproc_bus_test.cpp
   LIBS rig_link rig_link_inproc)
+# Own binary: it replaces global operator new to count allocations.
+rig_add_gtest(link_alloc_test LABEL unit
+  SOURCES tests/session_alloc_test.cpp
+  LIBS rig_link)

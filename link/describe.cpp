@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "link/messages.hpp"
+#include "link/session.hpp"
 
 namespace rig::link {
 
@@ -102,6 +103,33 @@ std::string describe_frame(const CanFrame& f) {
   if (d.type != MsgType::Heartbeat && d.type != MsgType::Ack)
     line += " tag=" + std::to_string(d.header.tag) + " seq=" + std::to_string(d.header.seq);
   return line + " " + std::visit(BodyText{}, d.body);
+}
+
+std::string describe_counters(const LinkCounters& c) {
+  auto u = [](std::uint64_t v) { return std::to_string(v); };
+  std::string s = "sent=" + u(c.frames_sent) + " retx=" + u(c.frames_retransmitted) +
+                  " would-block=" + u(c.tx_would_block) + " failed=" + u(c.tx_failed) +
+                  " received=" + u(c.frames_received) + " accepted=" + u(c.messages_accepted) +
+                  " large=" + u(c.large_accepted) + " delivered=" + u(c.messages_delivered) +
+                  " large-delivered=" + u(c.large_delivered) + " dup=" + u(c.duplicates_dropped) +
+                  " acks=" + u(c.acks_sent) + "/" + u(c.acks_received) + " hb=" +
+                  u(c.heartbeats_sent) + "/" + u(c.heartbeats_received) + " up=" + u(c.link_up) +
+                  " down=" + u(c.link_down) + " restarts=" + u(c.peer_restarts) +
+                  " discarded=" + u(c.messages_discarded) + " window-full=" + u(c.window_full) +
+                  " stale-acks=" + u(c.stale_acks) + " errors:";
+  bool any = false;
+  for (std::size_t i = 1; i < kFrameErrorCount; ++i) {
+    if (c.frame_errors[i] == 0) continue;
+    s += " " + std::string(frame_error_name(static_cast<FrameError>(i))) + "=" + u(c.frame_errors[i]);
+    any = true;
+  }
+  for (std::size_t i = static_cast<std::size_t>(ReassemblyResult::NoStart); i < kReassemblyResultCount; ++i) {
+    if (c.reassembly[i] == 0) continue;
+    s += " " + std::string(reassembly_result_name(static_cast<ReassemblyResult>(i))) + "=" + u(c.reassembly[i]);
+    any = true;
+  }
+  if (!any) s += " none";
+  return s;
 }
 
 }  // namespace rig::link

@@ -14,6 +14,15 @@
 
 namespace rig::link {
 
+struct LinkCounters;
+
 std::string describe_frame(const CanFrame& f);
+
+// All counters of an endpoint on one line, errors and reassembly results by name (only the
+// non-zero ones), e.g.
+//   "sent=120 retx=4 would-block=0 failed=0 received=118 accepted=50 large=1 delivered=50
+//    large-delivered=1 dup=3 acks=40/41 hb=12/12 up=1 down=0 restarts=0 discarded=0
+//    window-full=0 stale-acks=0 errors: bad-crc=2 not-for-me=1"
+std::string describe_counters(const LinkCounters& c);
 
 }  // namespace rig::link

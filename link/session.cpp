@@ -124,9 +124,12 @@ void LinkEndpoint::transmit_window(std::uint64_t now_us) {
     if (!transmit(s.frame, now_us)) return;
     if (s.sends > 0) {
       ++counters_.frames_retransmitted;
-      s.rto_us = std::min(s.rto_us * 2, config_.rto_max_us);
+      if (s.fast) ++counters_.fast_retransmits;
+      else s.rto_us = std::min(s.rto_us * 2, config_.rto_max_us);
     }
+    s.fast = false;
     ++s.sends;
+    s.tx_order = ++tx_order_;
     s.due_us = now_us + s.rto_us;
   }
 }
@@ -137,17 +140,18 @@ void LinkEndpoint::on_frame(const CanFrame& f, std::uint64_t now_us) {
   ++counters_.frames_received;
   DecodedFrame d;
   const FrameError e = decode_frame(f, d);
-  if (e != FrameError::None) return count(e);
+  if (e != FrameError::None) return drop(f, e);
   if (d.node != config_.control_host_node || d.direction != rx_direction())
-    return count(FrameError::NotForMe);
-  if (const auto* hb = std::get_if<HeartbeatMsg>(&d.body)) return handle_heartbeat(*hb, now_us);
-  if (state_ != LinkState::Up) return count(FrameError::NotUp);
-  if (d.header.tag != current_tag()) return count(FrameError::StaleSession);
-  if (const auto* ack = std::get_if<AckMsg>(&d.body)) return handle_ack(*ack, now_us);
+    return drop(f, FrameError::NotForMe);
+  if (const auto* hb = std::get_if<HeartbeatMsg>(&d.body)) return handle_heartbeat(f, *hb, now_us);
+  if (state_ != LinkState::Up) return drop(f, FrameError::NotUp);
+  if (d.header.tag != current_tag()) return drop(f, FrameError::StaleSession);
+  if (const auto* ack = std::get_if<AckMsg>(&d.body)) return handle_ack(f, *ack, now_us);
   handle_sequenced(f, d.header.seq, now_us);
 }
 
-void LinkEndpoint::handle_heartbeat(const HeartbeatMsg& hb, std::uint64_t now_us) {
+void LinkEndpoint::handle_heartbeat(const CanFrame& f, const HeartbeatMsg& hb,
+                                    std::uint64_t now_us) {
   ++counters_.heartbeats_received;
   if (peer_epoch_ == 0) {
     peer_epoch_ = hb.epoch;
@@ -157,7 +161,7 @@ void LinkEndpoint::handle_heartbeat(const HeartbeatMsg& hb, std::uint64_t now_us
     // Serial-number order: only a newer epoch resets a live session; an older one is a stray
     // frame of a previous incarnation unless the link is already down.
     const bool newer = static_cast<std::int16_t>(hb.epoch - peer_epoch_) > 0;
-    if (!newer && state_ != LinkState::Down) return count(FrameError::StaleSession);
+    if (!newer && state_ != LinkState::Down) return drop(f, FrameError::StaleSession);
     reset_session(hb.epoch);
     heartbeat_now_ = true;
     set_state(LinkState::Handshake, now_us);
@@ -169,26 +173,42 @@ void LinkEndpoint::handle_heartbeat(const HeartbeatMsg& hb, std::uint64_t now_us
       set_state(LinkState::Up, now_us);
     }
   } else if (state_ == LinkState::Up) {
-    count(FrameError::StaleSession);  // sent before the peer learnt our epoch; delayed
+    drop(f, FrameError::StaleSession);  // sent before the peer learnt our epoch; delayed
   } else if (state_ == LinkState::Down) {
     set_state(LinkState::Handshake, now_us);
   }
 }
 
-void LinkEndpoint::handle_ack(const AckMsg& ack, std::uint64_t now_us) {
+void LinkEndpoint::handle_ack(const CanFrame& f, const AckMsg& ack, std::uint64_t now_us) {
   ++counters_.acks_received;
   last_heard_us_ = now_us;
   const std::uint64_t diff = (ack.next_expected + kSeqModulus - tx_base_ % kSeqModulus) % kSeqModulus;
   if (diff > tx_next_ - tx_base_) {
     if (diff >= kSeqModulus - kTxWindow) ++counters_.stale_acks;
-    else count(FrameError::OutOfWindow);
+    else drop(f, FrameError::OutOfWindow);
     return;
   }
   const std::uint64_t cumulative = tx_base_ + diff;
-  for (std::uint64_t seq = tx_base_; seq < cumulative; ++seq) tx_[seq % kTxWindow].acked = true;
+  // The newest transmission this ack confirms. A slot still missing that was last sent
+  // before it was lost (CAN does not reorder), so it is resent now instead of after its
+  // RTO; once resent its tx_order is newer, so the same ack cannot trigger it twice.
+  std::uint64_t newest_acked = 0;
+  auto mark = [&](std::uint64_t seq) {
+    TxSlot& s = tx_[seq % kTxWindow];
+    if (!s.acked) newest_acked = std::max(newest_acked, s.tx_order);
+    s.acked = true;
+  };
+  for (std::uint64_t seq = tx_base_; seq < cumulative; ++seq) mark(seq);
   for (unsigned i = 0; i < 16; ++i) {
     const std::uint64_t seq = cumulative + 1 + i;
-    if ((ack.selective >> i & 1u) && seq < tx_next_) tx_[seq % kTxWindow].acked = true;
+    if ((ack.selective >> i & 1u) && seq < tx_next_) mark(seq);
+  }
+  for (std::uint64_t seq = cumulative; seq < tx_next_; ++seq) {
+    TxSlot& s = tx_[seq % kTxWindow];
+    if (!s.acked && s.sends > 0 && s.tx_order < newest_acked && !s.fast) {
+      s.fast = true;
+      s.due_us = std::min(s.due_us, now_us);
+    }
   }
   while (tx_base_ < tx_next_ && tx_[tx_base_ % kTxWindow].acked) {
     TxSlot& s = tx_[tx_base_ % kTxWindow];
@@ -210,7 +230,7 @@ void LinkEndpoint::handle_sequenced(const CanFrame& f, std::uint8_t seq6, std::u
     ack_pending_ = true;
     return;
   }
-  if (diff >= kRxWindow) return count(FrameError::OutOfWindow);
+  if (diff >= kRxWindow) return drop(f, FrameError::OutOfWindow);
   ack_pending_ = true;
   RxSlot& slot = rx_[(rx_next_ + diff) % kRxWindow];
   if (diff != 0) {
@@ -235,7 +255,7 @@ void LinkEndpoint::deliver(const CanFrame& f) {
   if (const auto* seg = std::get_if<SegmentMsg>(&d.body)) {
     const ReassemblyResult r = reassembler_.accept(*seg);
     ++counters_.reassembly[static_cast<std::size_t>(r)];
-    if (is_error(r)) count(FrameError::BadSegment);
+    if (is_error(r)) drop(f, FrameError::BadSegment);
     if (r == ReassemblyResult::Complete) {
       ++counters_.large_delivered;
       listener_.on_large_message(reassembler_.kind(), reassembler_.message());

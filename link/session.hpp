@@ -16,7 +16,7 @@
 // on_frame()/poll(); they may call send()/send_large()/set_status() but never
 // on_frame()/poll() of the same endpoint.
 //
-// Memory: fixed at construction, no allocation ever (about 10 KiB per endpoint):
+// Memory: fixed at construction, no allocation ever (under 11 KiB per endpoint):
 //   kTxWindow sequenced frames in flight, kRxWindow out-of-order frames buffered, one
 //   kMaxLargeMessage buffer for the outgoing and one for the incoming large message.
 // A full window is reported to the caller (SendStatus::WindowFull), never grown. A frame the
@@ -80,6 +80,7 @@ struct LinkEvent {
 struct LinkCounters {
   std::uint64_t frames_sent = 0;            // all frames the transport took
   std::uint64_t frames_retransmitted = 0;   // sequenced frames sent more than once
+  std::uint64_t fast_retransmits = 0;       // of those, sent early: a later frame was acked
   std::uint64_t tx_would_block = 0;         // transport answered WouldBlock
   std::uint64_t tx_failed = 0;              // transport answered Failed
   std::uint64_t frames_received = 0;        // all frames given to on_frame()
@@ -110,7 +111,19 @@ class LinkListener {
   // The view is valid only during the call.
   virtual void on_large_message(LargeKind kind, std::span<const std::uint8_t> bytes) = 0;
   virtual void on_link_event(const LinkEvent& e) = 0;
+  // Every frame the endpoint drops as malformed or stale, with the reason (already counted
+  // in LinkCounters::frame_errors). For logging; the default ignores it.
+  virtual void on_frame_dropped(const CanFrame& /*frame*/, FrameError /*why*/) {}
 };
+
+// An epoch for a new incarnation from a wall clock [us since the Unix epoch], at 100 ms
+// granularity, never 0: it increases across restarts (serial-number order) for restarts up to
+// ~54 min apart; beyond that an "older" epoch is still taken once the peer's link times out.
+// Two incarnations must never share an epoch: a restart faster than 100 ms needs a persisted
+// boot counter instead.
+constexpr std::uint16_t epoch_from_clock(std::uint64_t realtime_us) {
+  return static_cast<std::uint16_t>((realtime_us / 100'000) % 65535 + 1);
+}
 
 enum class SendStatus : std::uint8_t {
   Accepted,    // will be delivered exactly once (or reported discarded on peer restart)
@@ -157,7 +170,9 @@ class LinkEndpoint {
     bool acked = false;
     bool large_last = false;     // last segment of a large message (for discard accounting)
     bool large_part = false;
+    bool fast = false;           // retransmit now, without back-off (a later frame got through)
     std::uint32_t sends = 0;     // times the transport took it
+    std::uint64_t tx_order = 0;  // transmission counter at its last send
     std::uint32_t rto_us = 0;
     std::uint64_t due_us = 0;    // next (re)transmission time
   };
@@ -166,8 +181,8 @@ class LinkEndpoint {
     bool filled = false;
   };
 
-  void handle_heartbeat(const HeartbeatMsg& hb, std::uint64_t now_us);
-  void handle_ack(const AckMsg& ack, std::uint64_t now_us);
+  void handle_heartbeat(const CanFrame& f, const HeartbeatMsg& hb, std::uint64_t now_us);
+  void handle_ack(const CanFrame& f, const AckMsg& ack, std::uint64_t now_us);
   void handle_sequenced(const CanFrame& f, std::uint8_t seq, std::uint64_t now_us);
   void deliver(const CanFrame& f);
   void reset_session(std::uint16_t new_peer_epoch);
@@ -177,7 +192,10 @@ class LinkEndpoint {
   void feed_segments();
   void transmit_window(std::uint64_t now_us);
   std::uint8_t current_tag() const;
-  void count(FrameError e) { ++counters_.frame_errors[static_cast<std::size_t>(e)]; }
+  void drop(const CanFrame& f, FrameError e) {
+    ++counters_.frame_errors[static_cast<std::size_t>(e)];
+    listener_.on_frame_dropped(f, e);
+  }
 
   FrameTransport& transport_;
   LinkListener& listener_;
@@ -195,6 +213,7 @@ class LinkEndpoint {
   std::uint64_t tx_next_ = 0;
   std::size_t tx_count_ = 0;
   std::uint64_t tx_blocked_until_us_ = 0;
+  std::uint64_t tx_order_ = 0;  // counts transmissions of sequenced frames
   std::uint32_t tx_retry_us_ = 0;
   Segmenter segmenter_;
   std::uint8_t next_transfer_id_ = 0;

@@ -10,6 +10,7 @@
 #include <variant>
 #include <vector>
 
+#include "link/describe.hpp"
 #include "link/inproc_bus.hpp"
 #include "link/session.hpp"
 
@@ -29,6 +30,7 @@ struct Recorder final : LinkListener {
   std::vector<Item> log;
   std::vector<LinkEvent> events;
   std::vector<std::uint64_t> event_times_us;
+  std::vector<FrameError> dropped;
   const std::uint64_t* now_us = nullptr;
 
   void on_message(const AppMessage& m) override { log.push_back({m, {}, {}}); }
@@ -39,6 +41,7 @@ struct Recorder final : LinkListener {
     events.push_back(e);
     event_times_us.push_back(now_us ? *now_us : 0);
   }
+  void on_frame_dropped(const CanFrame&, FrameError why) override { dropped.push_back(why); }
   int count(LinkEvent::Kind k) const {
     int n = 0;
     for (const auto& e : events) n += e.kind == k;
@@ -378,14 +381,17 @@ TEST(LinkSession, PeerRestartMidStreamResetsBothStreams) {
     for (int i = 0; i < 300; ++i) up1.messages.push_back(report(i, 0));
     ASSERT_TRUE(rig.run_until_up());
     // Part of the stream flows, then the host dies with frames in flight both ways.
-    while (rig.host.rec.log.size() < 40 || rig.planner.rec.log.size() < 40) {
+    while (rig.host.rec.log.size() < 40 && rig.planner.rec.log.size() < 40) {
       down1.push(*rig.planner.ep, rig.now_us);
       up1.push(*rig.host.ep, rig.now_us);
       rig.step();
     }
     const std::size_t planner_got_before = rig.planner.rec.log.size();
     const auto host_log_before = rig.host.rec.log;
-    ASSERT_LT(host_log_before.size(), down1.messages.size()) << "restart must be mid-stream";
+    ASSERT_LT(host_log_before.size(), down1.messages.size())
+        << "restart must be mid-stream; seed " << seed << " t=" << rig.now_us << " planner got "
+        << planner_got_before << "\nplanner: " << describe_counters(rig.planner.ep->counters())
+        << "\nhost: " << describe_counters(rig.host.ep->counters());
     const std::vector<CanFrame> old_session_frames = rig.observed;
     rig.restart_host(201);  // new incarnation, newer epoch; its queue still holds old frames
 
@@ -422,15 +428,16 @@ TEST(LinkSession, PeerRestartMidStreamResetsBothStreams) {
       EXPECT_EQ(plog[i], up1.accepted[i]) << "seed " << seed << " old item " << i;
     for (std::size_t i = 0; i < up2.accepted.size(); ++i)
       EXPECT_EQ(plog[planner_log_at_restart + i], up2.accepted[i]) << "seed " << seed;
-    // A frame of the old session replayed now, with exactly the sequence number the new
-    // host expects next, must be refused by its session tag, not delivered.
+    // A frame of the old session replayed now, given exactly the sequence number the new
+    // host expects next (as if the old stream had got that far), must be refused by its
+    // session tag, not delivered.
     const auto host_expects = static_cast<std::uint8_t>(down2.accepted.size() % kSeqModulus);
     bool replayed = false;
-    for (const CanFrame& old : old_session_frames) {
+    for (CanFrame old : old_session_frames) {
       DecodedFrame d;
-      if (decode_frame(old, d) != FrameError::None || d.type != MsgType::ActionAssign ||
-          d.header.seq != host_expects)
-        continue;
+      if (decode_frame(old, d) != FrameError::None || d.type != MsgType::ActionAssign) continue;
+      old.data[0] = static_cast<std::uint8_t>((old.data[0] & 0xC0) | host_expects);
+      old.data[old.len - 1] = frame_crc8(old);
       const auto stale_before = rig.host.ep->counters().frame_errors[static_cast<std::size_t>(FrameError::StaleSession)];
       const auto log_before = rig.host.rec.log.size();
       rig.bus.inject(old, rig.planner.port);
@@ -441,7 +448,7 @@ TEST(LinkSession, PeerRestartMidStreamResetsBothStreams) {
       replayed = true;
       break;
     }
-    EXPECT_TRUE(replayed) << "seed " << seed << ": no old frame with seq " << int(host_expects);
+    EXPECT_TRUE(replayed) << "seed " << seed;
     // What the planner had accepted but not seen acknowledged is reported as discarded: at
     // least everything the old host never got, at most that plus acks lost in flight.
     const std::size_t undelivered = down1.accepted.size() - host_log_before.size();
@@ -541,6 +548,14 @@ TEST(LinkSession, MalformedAndStaleFramesAreCountedAndDropped) {
   EXPECT_EQ(n(FrameError::StaleSession), 1u);
   EXPECT_EQ(n(FrameError::NotRigFrame), 1u);
   EXPECT_EQ(rig.host.rec.log.size(), 5u);  // nothing delivered from all that
+  // Each drop was also reported to the listener, in arrival order, for logging.
+  ASSERT_GE(rig.host.rec.dropped.size(), 8u);
+  const std::vector<FrameError> first_eight(rig.host.rec.dropped.begin(), rig.host.rec.dropped.begin() + 8);
+  EXPECT_EQ(first_eight, (std::vector<FrameError>{
+                             FrameError::UnknownType, FrameError::WrongLength, FrameError::BadCrc,
+                             FrameError::NotForMe, FrameError::NotForMe, FrameError::OutOfWindow,
+                             FrameError::StaleSession, FrameError::NotRigFrame}));
+  EXPECT_NE(describe_counters(c).find("bad-crc=31"), std::string::npos) << describe_counters(c);
   // And the session still works.
   ASSERT_EQ(rig.planner.ep->send(assign(5), rig.now_us), SendStatus::Accepted);
   for (int i = 0; i < 20; ++i) rig.step();
