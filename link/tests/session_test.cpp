@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <memory>
 #include <optional>
+#include <random>
 #include <variant>
 #include <vector>
 
@@ -562,6 +563,52 @@ TEST(LinkSession, MalformedAndStaleFramesAreCountedAndDropped) {
   ASSERT_EQ(rig.host.rec.log.size(), 6u);
   EXPECT_EQ(rig.host.rec.log[5].msg, assign(5));
   EXPECT_TRUE(rig.host.ep->is_up());
+}
+
+}  // namespace
+}  // namespace rig::link
+
+namespace rig::link {
+namespace {
+
+// Random frames at an up endpoint: it must count every one (dropped with a reason, or used
+// as a heartbeat, ack or sequenced frame), never crash, and keep working afterwards. Frames
+// that are well-formed AND carry the current tag and an in-window sequence number are
+// indistinguishable from the peer's (there is no authentication), so they may be delivered;
+// everything else must not be.
+TEST(LinkSession, RandomFramesAreCountedAndNeverBreakTheSession) {
+  Rig rig(5, {});
+  ASSERT_TRUE(rig.run_until_up());
+  std::mt19937_64 rng(99);
+  const std::uint8_t tag = session_tag(100, 200);
+  std::uint64_t wellformed_current = 0;
+  const std::size_t n = 50'000;
+  for (std::size_t i = 0; i < n; ++i) {
+    CanFrame f;
+    f.id = static_cast<std::uint32_t>(rng() % 0x800);
+    if (i % 3 == 0) f.id = (f.id & ~0x1Fu) | kNode;  // often addressed to us, Down
+    f.len = static_cast<std::uint8_t>(rng() % 9);
+    for (auto& b : f.data) b = static_cast<std::uint8_t>(rng());
+    if (i % 2 == 0 && f.len > 0) f.data[f.len - 1] = frame_crc8(f);  // half with a valid crc8
+    DecodedFrame d;
+    if (decode_frame(f, d) == FrameError::None && d.node == kNode && d.direction == Direction::Down &&
+        d.type != MsgType::Heartbeat && d.header.tag == tag)
+      ++wellformed_current;
+    rig.host.ep->on_frame(f, rig.now_us);
+  }
+  const auto& c = rig.host.ep->counters();
+  // Every random frame was either dropped with a reason or was a well-formed frame of ours.
+  EXPECT_GE(c.frame_errors_total(), n - wellformed_current - c.heartbeats_received);
+  std::printf("random frames: %s (well-formed and current: %llu)\n", describe_counters(c).c_str(),
+              static_cast<unsigned long long>(wellformed_current));
+  for (FrameError e : {FrameError::NotRigFrame, FrameError::UnknownType, FrameError::WrongLength,
+                       FrameError::BadCrc, FrameError::NotForMe, FrameError::WrongDirection})
+    EXPECT_GT(c.frame_errors[static_cast<std::size_t>(e)], 100u) << frame_error_name(e);
+  EXPECT_LE(c.messages_delivered, wellformed_current);
+  // The session keeps working (the random heartbeats may have reset or stalled it: a
+  // random epoch newer than ours is a "restart"; the link must come back up either way).
+  for (int i = 0; i < 3000 && !(rig.planner.ep->is_up() && rig.host.ep->is_up()); ++i) rig.step();
+  ASSERT_TRUE(rig.planner.ep->is_up() && rig.host.ep->is_up());
 }
 
 }  // namespace
