@@ -7,9 +7,11 @@
 #include <cstdio>
 #include <memory>
 #include <optional>
+#include <random>
 #include <variant>
 #include <vector>
 
+#include "link/describe.hpp"
 #include "link/inproc_bus.hpp"
 #include "link/session.hpp"
 
@@ -29,6 +31,7 @@ struct Recorder final : LinkListener {
   std::vector<Item> log;
   std::vector<LinkEvent> events;
   std::vector<std::uint64_t> event_times_us;
+  std::vector<FrameError> dropped;
   const std::uint64_t* now_us = nullptr;
 
   void on_message(const AppMessage& m) override { log.push_back({m, {}, {}}); }
@@ -39,6 +42,7 @@ struct Recorder final : LinkListener {
     events.push_back(e);
     event_times_us.push_back(now_us ? *now_us : 0);
   }
+  void on_frame_dropped(const CanFrame&, FrameError why) override { dropped.push_back(why); }
   int count(LinkEvent::Kind k) const {
     int n = 0;
     for (const auto& e : events) n += e.kind == k;
@@ -182,7 +186,7 @@ bool same_streams(const std::vector<Recorder::Item>& got, const std::vector<Reco
   return true;
 }
 
-TEST(Session, HandshakeBringsBothSidesUp) {
+TEST(LinkSession, HandshakeBringsBothSidesUp) {
   Rig rig(1, {});
   EXPECT_EQ(rig.planner.ep->state(), LinkState::Down);
   ASSERT_TRUE(rig.run_until_up());
@@ -193,7 +197,7 @@ TEST(Session, HandshakeBringsBothSidesUp) {
   EXPECT_EQ(rig.host.rec.count(LinkEvent::Kind::LinkUp), 1);
 }
 
-TEST(Session, DeliversInOrderBothWaysWithLargeMessages) {
+TEST(LinkSession, DeliversInOrderBothWaysWithLargeMessages) {
   Rig rig(1, {});
   Script down, up;
   for (int i = 0; i < 100; ++i) down.messages.push_back(assign(i));
@@ -221,7 +225,7 @@ TEST(Session, DeliversInOrderBothWaysWithLargeMessages) {
   EXPECT_EQ(rig.host.ep->counters().large_delivered, 1u);
 }
 
-TEST(Session, FullWindowIsReportedNotGrown) {
+TEST(LinkSession, FullWindowIsReportedNotGrown) {
   Rig rig(1, {});  // never stepped: the link is down, nothing leaves
   for (std::size_t i = 0; i < kTxWindow; ++i)
     EXPECT_EQ(rig.planner.ep->send(assign(static_cast<int>(i)), 0), SendStatus::Accepted);
@@ -254,7 +258,7 @@ struct StubbornTransport final : FrameTransport {
   bool receive(CanFrame& out) override { return inner.receive(out); }
 };
 
-TEST(Session, WouldBlockFramesAreKeptAndRetried) {
+TEST(LinkSession, WouldBlockFramesAreKeptAndRetried) {
   InprocBus bus(3, {});
   StubbornTransport stubborn(bus.add_port());
   stubborn.refuse_from = 20;
@@ -333,7 +337,7 @@ SoakResult soak(std::uint64_t seed) {
   return r;
 }
 
-TEST(Session, ExactlyOnceInOrderUnderSeededFaults_1000Seeds) {
+TEST(LinkSession, ExactlyOnceInOrderUnderSeededFaults_1000Seeds) {
   SoakResult total;
   int incomplete = 0;
   std::uint64_t max_time = 0;
@@ -365,7 +369,7 @@ TEST(Session, ExactlyOnceInOrderUnderSeededFaults_1000Seeds) {
               static_cast<unsigned long long>(total.link_downs), max_time / 1e6);
 }
 
-TEST(Session, PeerRestartMidStreamResetsBothStreams) {
+TEST(LinkSession, PeerRestartMidStreamResetsBothStreams) {
   for (std::uint64_t seed = 1; seed <= 200; ++seed) {
     BusFaults f;
     f.drop = 0.2;
@@ -378,14 +382,17 @@ TEST(Session, PeerRestartMidStreamResetsBothStreams) {
     for (int i = 0; i < 300; ++i) up1.messages.push_back(report(i, 0));
     ASSERT_TRUE(rig.run_until_up());
     // Part of the stream flows, then the host dies with frames in flight both ways.
-    while (rig.host.rec.log.size() < 40 || rig.planner.rec.log.size() < 40) {
+    while (rig.host.rec.log.size() < 40 && rig.planner.rec.log.size() < 40) {
       down1.push(*rig.planner.ep, rig.now_us);
       up1.push(*rig.host.ep, rig.now_us);
       rig.step();
     }
     const std::size_t planner_got_before = rig.planner.rec.log.size();
     const auto host_log_before = rig.host.rec.log;
-    ASSERT_LT(host_log_before.size(), down1.messages.size()) << "restart must be mid-stream";
+    ASSERT_LT(host_log_before.size(), down1.messages.size())
+        << "restart must be mid-stream; seed " << seed << " t=" << rig.now_us << " planner got "
+        << planner_got_before << "\nplanner: " << describe_counters(rig.planner.ep->counters())
+        << "\nhost: " << describe_counters(rig.host.ep->counters());
     const std::vector<CanFrame> old_session_frames = rig.observed;
     rig.restart_host(201);  // new incarnation, newer epoch; its queue still holds old frames
 
@@ -422,15 +429,16 @@ TEST(Session, PeerRestartMidStreamResetsBothStreams) {
       EXPECT_EQ(plog[i], up1.accepted[i]) << "seed " << seed << " old item " << i;
     for (std::size_t i = 0; i < up2.accepted.size(); ++i)
       EXPECT_EQ(plog[planner_log_at_restart + i], up2.accepted[i]) << "seed " << seed;
-    // A frame of the old session replayed now, with exactly the sequence number the new
-    // host expects next, must be refused by its session tag, not delivered.
+    // A frame of the old session replayed now, given exactly the sequence number the new
+    // host expects next (as if the old stream had got that far), must be refused by its
+    // session tag, not delivered.
     const auto host_expects = static_cast<std::uint8_t>(down2.accepted.size() % kSeqModulus);
     bool replayed = false;
-    for (const CanFrame& old : old_session_frames) {
+    for (CanFrame old : old_session_frames) {
       DecodedFrame d;
-      if (decode_frame(old, d) != FrameError::None || d.type != MsgType::ActionAssign ||
-          d.header.seq != host_expects)
-        continue;
+      if (decode_frame(old, d) != FrameError::None || d.type != MsgType::ActionAssign) continue;
+      old.data[0] = static_cast<std::uint8_t>((old.data[0] & 0xC0) | host_expects);
+      old.data[old.len - 1] = frame_crc8(old);
       const auto stale_before = rig.host.ep->counters().frame_errors[static_cast<std::size_t>(FrameError::StaleSession)];
       const auto log_before = rig.host.rec.log.size();
       rig.bus.inject(old, rig.planner.port);
@@ -441,7 +449,7 @@ TEST(Session, PeerRestartMidStreamResetsBothStreams) {
       replayed = true;
       break;
     }
-    EXPECT_TRUE(replayed) << "seed " << seed << ": no old frame with seq " << int(host_expects);
+    EXPECT_TRUE(replayed) << "seed " << seed;
     // What the planner had accepted but not seen acknowledged is reported as discarded: at
     // least everything the old host never got, at most that plus acks lost in flight.
     const std::size_t undelivered = down1.accepted.size() - host_log_before.size();
@@ -453,7 +461,7 @@ TEST(Session, PeerRestartMidStreamResetsBothStreams) {
   }
 }
 
-TEST(Session, HeartbeatSilenceTakesTheLinkDownAndBackUp) {
+TEST(LinkSession, HeartbeatSilenceTakesTheLinkDownAndBackUp) {
   Rig rig(1, {});
   ASSERT_TRUE(rig.run_until_up());
   const std::uint64_t cut = 1'000'000, heal = 2'000'000;
@@ -485,7 +493,7 @@ TEST(Session, HeartbeatSilenceTakesTheLinkDownAndBackUp) {
   EXPECT_EQ(rig.planner.ep->counters().peer_restarts, 0u);
 }
 
-TEST(Session, MalformedAndStaleFramesAreCountedAndDropped) {
+TEST(LinkSession, MalformedAndStaleFramesAreCountedAndDropped) {
   Rig rig(1, {});
   ASSERT_TRUE(rig.run_until_up());
   for (int i = 0; i < 5; ++i) ASSERT_EQ(rig.planner.ep->send(assign(i), rig.now_us), SendStatus::Accepted);
@@ -541,12 +549,66 @@ TEST(Session, MalformedAndStaleFramesAreCountedAndDropped) {
   EXPECT_EQ(n(FrameError::StaleSession), 1u);
   EXPECT_EQ(n(FrameError::NotRigFrame), 1u);
   EXPECT_EQ(rig.host.rec.log.size(), 5u);  // nothing delivered from all that
+  // Each drop was also reported to the listener, in arrival order, for logging.
+  ASSERT_GE(rig.host.rec.dropped.size(), 8u);
+  const std::vector<FrameError> first_eight(rig.host.rec.dropped.begin(), rig.host.rec.dropped.begin() + 8);
+  EXPECT_EQ(first_eight, (std::vector<FrameError>{
+                             FrameError::UnknownType, FrameError::WrongLength, FrameError::BadCrc,
+                             FrameError::NotForMe, FrameError::NotForMe, FrameError::OutOfWindow,
+                             FrameError::StaleSession, FrameError::NotRigFrame}));
+  EXPECT_NE(describe_counters(c).find("bad-crc=31"), std::string::npos) << describe_counters(c);
   // And the session still works.
   ASSERT_EQ(rig.planner.ep->send(assign(5), rig.now_us), SendStatus::Accepted);
   for (int i = 0; i < 20; ++i) rig.step();
   ASSERT_EQ(rig.host.rec.log.size(), 6u);
   EXPECT_EQ(rig.host.rec.log[5].msg, assign(5));
   EXPECT_TRUE(rig.host.ep->is_up());
+}
+
+}  // namespace
+}  // namespace rig::link
+
+namespace rig::link {
+namespace {
+
+// Random frames at an up endpoint: it must count every one (dropped with a reason, or used
+// as a heartbeat, ack or sequenced frame), never crash, and keep working afterwards. Frames
+// that are well-formed AND carry the current tag and an in-window sequence number are
+// indistinguishable from the peer's (there is no authentication), so they may be delivered;
+// everything else must not be.
+TEST(LinkSession, RandomFramesAreCountedAndNeverBreakTheSession) {
+  Rig rig(5, {});
+  ASSERT_TRUE(rig.run_until_up());
+  std::mt19937_64 rng(99);
+  const std::uint8_t tag = session_tag(100, 200);
+  std::uint64_t wellformed_current = 0;
+  const std::size_t n = 50'000;
+  for (std::size_t i = 0; i < n; ++i) {
+    CanFrame f;
+    f.id = static_cast<std::uint32_t>(rng() % 0x800);
+    if (i % 3 == 0) f.id = (f.id & ~0x1Fu) | kNode;  // often addressed to us, Down
+    f.len = static_cast<std::uint8_t>(rng() % 9);
+    for (auto& b : f.data) b = static_cast<std::uint8_t>(rng());
+    if (i % 2 == 0 && f.len > 0) f.data[f.len - 1] = frame_crc8(f);  // half with a valid crc8
+    DecodedFrame d;
+    if (decode_frame(f, d) == FrameError::None && d.node == kNode && d.direction == Direction::Down &&
+        d.type != MsgType::Heartbeat && d.header.tag == tag)
+      ++wellformed_current;
+    rig.host.ep->on_frame(f, rig.now_us);
+  }
+  const auto& c = rig.host.ep->counters();
+  // Every random frame was either dropped with a reason or was a well-formed frame of ours.
+  EXPECT_GE(c.frame_errors_total(), n - wellformed_current - c.heartbeats_received);
+  std::printf("random frames: %s (well-formed and current: %llu)\n", describe_counters(c).c_str(),
+              static_cast<unsigned long long>(wellformed_current));
+  for (FrameError e : {FrameError::NotRigFrame, FrameError::UnknownType, FrameError::WrongLength,
+                       FrameError::BadCrc, FrameError::NotForMe, FrameError::WrongDirection})
+    EXPECT_GT(c.frame_errors[static_cast<std::size_t>(e)], 100u) << frame_error_name(e);
+  EXPECT_LE(c.messages_delivered, wellformed_current);
+  // The session keeps working (the random heartbeats may have reset or stalled it: a
+  // random epoch newer than ours is a "restart"; the link must come back up either way).
+  for (int i = 0; i < 3000 && !(rig.planner.ep->is_up() && rig.host.ep->is_up()); ++i) rig.step();
+  ASSERT_TRUE(rig.planner.ep->is_up() && rig.host.ep->is_up());
 }
 
 }  // namespace
