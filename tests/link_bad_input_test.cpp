@@ -27,6 +27,11 @@ struct Collector final : LinkListener {
   void on_large_message(LargeKind, std::span<const std::uint8_t>) override {
     ADD_FAILURE() << "no large message was sent, yet one was delivered";
   }
+  // The endpoint's log of what it dropped and why (LinkListener::on_frame_dropped).
+  std::array<std::uint64_t, kFrameErrorCount> dropped_logged{};
+  void on_frame_dropped(const CanFrame&, FrameError why) override {
+    ++dropped_logged[static_cast<std::size_t>(why)];
+  }
   void on_link_event(const LinkEvent& e) override {
     if (up) ++link_events_after_up;
     if (e.kind == LinkEvent::Kind::LinkUp) up = true;
@@ -120,6 +125,7 @@ TEST(LinkBadInput, EndpointCountsEachKindStaysUpAndDeliversNothingCorrupted) {
   flood_frame.data[7] ^= 0x3C;  // bad CRC, different from bad_crc's
 
   const LinkCounters before = host.counters();
+  const auto logged_before = host_rx.dropped_logged;
   const std::uint64_t dropped_before = host_can.counters().dropped_by_kernel;
 
   // cansend: one frame each.
@@ -152,6 +158,10 @@ TEST(LinkBadInput, EndpointCountsEachKindStaysUpAndDeliversNothingCorrupted) {
   auto delta = [&](FrameError e) {
     return after.frame_errors[static_cast<std::size_t>(e)] - before.frame_errors[static_cast<std::size_t>(e)];
   };
+  for (std::size_t i = 1; i < kFrameErrorCount; ++i) {
+    EXPECT_EQ(host_rx.dropped_logged[i] - logged_before[i], delta(static_cast<FrameError>(i)))
+        << "logged vs counted drops: " << frame_error_name(static_cast<FrameError>(i));
+  }
   EXPECT_EQ(delta(FrameError::UnknownType), 1u);
   EXPECT_EQ(delta(FrameError::WrongLength), 1u);
   EXPECT_EQ(delta(FrameError::OutOfWindow), 1u);

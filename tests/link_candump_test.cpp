@@ -29,7 +29,7 @@ constexpr std::uint32_t kHeartbeat_us = 100'000;  // [us] LinkConfig default, as
 constexpr int kActions = 40;
 constexpr std::size_t kLargeBytes = 300;  // one map update: 1 + 60 segments
 
-// Frame lengths per message type, from PROTOCOL.md §3 (written out here, not taken from the
+// Frame lengths per message type, from PROTOCOL.md §2.1/§3 (written out here, not taken from the
 // codec, so the test checks the codec against the spec). 0 = Segment, checked separately.
 std::uint8_t spec_length(MsgType t) {
   switch (t) {
@@ -44,6 +44,23 @@ std::uint8_t spec_length(MsgType t) {
     case MsgType::Segment: return 0;
   }
   return 0;
+}
+
+// Ids for node n from PROTOCOL.md §2.1's table (base + n), again written out from the spec.
+std::uint32_t spec_id(MsgType t, Direction d, std::uint8_t n) {
+  const bool up = d == Direction::Up;
+  switch (t) {
+    case MsgType::Ack: return (up ? 0x010u : 0x000u) + n;
+    case MsgType::Cancel: return 0x020u + n;
+    case MsgType::CancelConfirm: return 0x050u + n;
+    case MsgType::ActionAssign: return 0x100u + n;
+    case MsgType::ActionRequest: return 0x130u + n;
+    case MsgType::ExecReport: return 0x150u + n;
+    case MsgType::ResyncState: return 0x170u + n;
+    case MsgType::Heartbeat: return (up ? 0x210u : 0x200u) + n;
+    case MsgType::Segment: return (up ? 0x310u : 0x300u) + n;
+  }
+  return 0xFFFFFFFF;
 }
 
 struct Collector final : LinkListener {
@@ -159,7 +176,7 @@ TEST(LinkOverSocketCan, CandumpShowsIdsSequencesRetransmissionAndHeartbeats) {
     const FrameError e = decode_frame(r.frame, d);
     ASSERT_EQ(e, FrameError::None) << "undecodable frame in the log: " << to_candump_line(r);
     EXPECT_EQ(d.node, kNode);
-    EXPECT_EQ(r.frame.id, make_can_id(d.type, d.direction, kNode)) << to_candump_line(r);
+    EXPECT_EQ(r.frame.id, spec_id(d.type, d.direction, kNode)) << to_candump_line(r);
     EXPECT_EQ(r.frame.id & kRigIdBit, 0u) << "rig frames keep id bit 10 clear";
     if (d.type == MsgType::Segment) {
       const auto& s = std::get<SegmentMsg>(d.body);
@@ -174,6 +191,11 @@ TEST(LinkOverSocketCan, CandumpShowsIdsSequencesRetransmissionAndHeartbeats) {
     seen.push_back(Seen{r.timestamp_us, r.interface == "rigvx0", r.frame, d});
   }
   std::sort(seen.begin(), seen.end(), [](const Seen& a, const Seen& b) { return a.ts_us < b.ts_us; });
+  std::set<std::uint32_t> ids;
+  for (const Seen& s : seen) ids.insert(s.frame.id);
+  for (std::uint32_t id : {0x103u, 0x153u, 0x203u, 0x213u, 0x003u, 0x013u, 0x303u}) {
+    EXPECT_TRUE(ids.count(id)) << "no frame with id " << std::hex << id << " in the log";
+  }
 
   // --- planner's sequenced frames: first transmissions in sequence order ------------------
   auto sequenced = [](const DecodedFrame& d) {

@@ -20,6 +20,8 @@
 #include <thread>
 #include <vector>
 
+#include "link/candump_log.hpp"
+#include "link/describe.hpp"
 #include "link/endpoint_loop.hpp"
 #include "link/session.hpp"
 #include "link/socketcan_transport.hpp"
@@ -132,13 +134,13 @@ LinkResults run_link(const std::string& iface, int rtt_rounds, int transfers, st
   PlannerSide planner_side;
   LinkEndpoint* host_ptr = nullptr;
   HostSide host_side(host_ptr);
-  const auto epoch = static_cast<std::uint16_t>(monotonic_now_us() % 30000 + 1);
+  const std::uint16_t epoch = epoch_from_clock(realtime_now_us());
   LinkEndpoint planner(planner_can, planner_side,
                        LinkConfig{.role = Role::Planner, .control_host_node = node,
                                   .local_epoch = epoch});
   LinkEndpoint host(host_can, host_side,
                     LinkConfig{.role = Role::ControlHost, .control_host_node = node,
-                               .local_epoch = static_cast<std::uint16_t>(epoch + 1)});
+                               .local_epoch = static_cast<std::uint16_t>(epoch % 65535 + 1)});
   host_ptr = &host;
 
   std::atomic<bool> stop{false};
@@ -167,7 +169,7 @@ LinkResults run_link(const std::string& iface, int rtt_rounds, int transfers, st
       out.error = "send refused for 10 s during round trip " + std::to_string(i) + "; planner " +
                   std::string(link_state_name(planner.state())) + ", " +
                   std::to_string(planner.tx_free_slots()) + " free slots\n" +
-                  format_counters(planner.counters());
+                  describe_counters(planner.counters());
       break;
     }
     if (!loop.run_until([&] { return planner_side.last_report == aid; }, 10'000'000)) {
@@ -201,8 +203,8 @@ LinkResults run_link(const std::string& iface, int rtt_rounds, int transfers, st
   }
   out.retransmitted = planner.counters().frames_retransmitted + host.counters().frames_retransmitted;
   out.window_full = planner.counters().window_full;
-  out.planner_counters = format_counters(planner.counters());
-  out.host_counters = format_counters(host.counters());
+  out.planner_counters = describe_counters(planner.counters());
+  out.host_counters = describe_counters(host.counters());
   stop = true;
   host_thread.join();
   if (out.error.empty() && host_side.last_large_len != size) out.error = "large message size wrong";
@@ -291,7 +293,7 @@ int main(int argc, char** argv) {
     link_error = lr.error;
     retransmitted = lr.retransmitted;
     window_full = lr.window_full;
-    link_counters = "planner:\n" + lr.planner_counters + "control host:\n" + lr.host_counters;
+    link_counters = "planner:      " + lr.planner_counters + "\ncontrol host: " + lr.host_counters + "\n";
     mon.reset();
     phases.push_back(measured("kernel ISO-TP, default 50 us frame gap",
                               rig::bench::isotp_transfer_s(iface, size, transfers, false, 0x7B0, 0x7B1),

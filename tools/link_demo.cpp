@@ -76,6 +76,10 @@ class Side final : public LinkListener {
   void on_link_event(const LinkEvent& e) override {
     std::printf("%8.3f s  %s %s\n", elapsed(), name_, format_link_event(e).c_str());
   }
+  void on_frame_dropped(const CanFrame& f, FrameError why) override {
+    std::printf("%8.3f s  %s dropped %s: %s\n", elapsed(), name_,
+                std::string(frame_error_name(why)).c_str(), describe_frame(f).c_str());
+  }
   double elapsed() const { return static_cast<double>(monotonic_now_us() - t0_us_) / 1e6; }
 
   std::vector<AppMessage> received;
@@ -166,8 +170,8 @@ int main(int argc, char** argv) {
   }
 
   const std::uint64_t t0 = monotonic_now_us();
-  // Epochs differ per run (time-derived, never 0), as LinkConfig asks.
-  const auto epoch = static_cast<std::uint16_t>((t0 / 1000) % 0xFFFE + 1);
+  // Epochs differ per run (PROTOCOL.md: from the wall clock at 100 ms granularity).
+  const std::uint16_t epoch = epoch_from_clock(realtime_now_us());
   Side planner_side("planner     ", t0), host_side("control-host", t0);
   planner_side.verbose = host_side.verbose = o.messages <= 50;
   LinkConfig pc{.role = Role::Planner, .control_host_node = node, .local_epoch = epoch};
@@ -233,12 +237,12 @@ int main(int argc, char** argv) {
       timeout_us);
   loop.run_for(300'000);  // let the last acks settle so the counters read clean
 
-  std::printf("\nplanner      (%s, epoch %u): %s\n%s", o.iface.c_str(), planner.local_epoch(),
+  std::printf("\nplanner      (%s, epoch %u): %s\n  %s\n", o.iface.c_str(), planner.local_epoch(),
               std::string(link_state_name(planner.state())).c_str(),
-              format_counters(planner.counters()).c_str());
-  std::printf("control-host (%s, epoch %u): %s\n%s", o.peer_iface.c_str(), host.local_epoch(),
+              describe_counters(planner.counters()).c_str());
+  std::printf("control-host (%s, epoch %u): %s\n  %s\n", o.peer_iface.c_str(), host.local_epoch(),
               std::string(link_state_name(host.state())).c_str(),
-              format_counters(host.counters()).c_str());
+              describe_counters(host.counters()).c_str());
   if (recorder) {
     recorder->flush();
     std::fclose(record_file);
