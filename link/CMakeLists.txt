@@ -16,6 +16,9 @@ target_sources(rig_link PRIVATE socketcan_transport.cpp candump_log.cpp endpoint
 rig_add_gtest(candump_log_test LABEL unit
   SOURCES tests/candump_log_test.cpp
   LIBS rig_link)
+rig_add_gtest(endpoint_loop_test LABEL unit
+  SOURCES tests/endpoint_loop_test.cpp
+  LIBS rig_link)
 # ---- end link-can
 
 # The in-process bus with seeded faults: for unit tests only (never linked into the hosts).

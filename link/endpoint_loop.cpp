@@ -63,18 +63,4 @@ std::size_t EndpointLoop::step(std::uint64_t max_wait_us) {
   return handled;
 }
 
-bool EndpointLoop::run_until(const std::function<bool()>& done, std::uint64_t timeout_us) {
-  const std::uint64_t end = monotonic_now_us() + timeout_us;
-  for (;;) {
-    if (done()) return true;
-    const std::uint64_t now = monotonic_now_us();
-    if (now >= end) return done();
-    step(std::min<std::uint64_t>(end - now, 50'000));
-  }
-}
-
-void EndpointLoop::run_for(std::uint64_t duration_us) {
-  run_until([] { return false; }, duration_us);
-}
-
 }  // namespace rig::link
