@@ -25,3 +25,7 @@ rig_add_gtest(candecode_test LABEL unit
   LIBS rig_link)
 add_dependencies(candecode_test candecode)
 target_compile_definitions(candecode_test PRIVATE RIG_CANDECODE="$<TARGET_FILE:candecode>")
+
+rig_add_gtest(link_backpressure_test LABEL can
+  SOURCES link_backpressure_test.cpp
+  LIBS rig_link)
