@@ -78,6 +78,11 @@ struct RxFilter {
 constexpr RxFilter kRigRxFilter{0x000, kCanEffFlag | kCanRtrFlag | kRigIdBit};
 // What the planner listens to: Up frames from every control host.
 constexpr RxFilter kPlannerRxFilter{0x010, kCanEffFlag | kCanRtrFlag | kRigIdBit | 0x010};
+// A planner that keeps one socket per control host: Up frames of `node` only (the kernel
+// then does the demultiplexing between sessions).
+constexpr RxFilter planner_rx_filter(std::uint8_t node) {
+  return {0x010u | (node & 0x0Fu), kCanEffFlag | kCanRtrFlag | kRigIdBit | 0x01F};
+}
 // What control host `node` listens to: Down frames addressed to it.
 constexpr RxFilter control_host_rx_filter(std::uint8_t node) {
   return {static_cast<std::uint32_t>(node & 0x0Fu),

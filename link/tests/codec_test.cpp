@@ -77,12 +77,14 @@ TEST(LinkCanId, LayoutAndFilters) {
   EXPECT_EQ(priority_class(MsgType::Segment), 3);
   auto matches = [](RxFilter flt, std::uint32_t id) { return (id & flt.mask) == (flt.id & flt.mask); };
   const auto host3 = control_host_rx_filter(3);
+  const auto planner3 = planner_rx_filter(3);
   for (std::uint32_t id = 0; id <= 0x7FF; ++id) {
     const auto fields = decode_can_id(id);
     EXPECT_EQ(matches(kRigRxFilter, id), (id & 0x400) == 0);
     if (!fields) continue;
     EXPECT_EQ(matches(kPlannerRxFilter, id), fields->direction == Direction::Up) << id;
     EXPECT_EQ(matches(host3, id), fields->direction == Direction::Down && fields->node == 3) << id;
+    EXPECT_EQ(matches(planner3, id), fields->direction == Direction::Up && fields->node == 3) << id;
   }
   // Extended and remote frames never match (the flags are part of every mask).
   EXPECT_FALSE(matches(kRigRxFilter, 0x103u | kCanEffFlag));

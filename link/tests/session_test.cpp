@@ -186,6 +186,16 @@ bool same_streams(const std::vector<Recorder::Item>& got, const std::vector<Reco
   return true;
 }
 
+TEST(LinkSession, EpochFromClockIsNeverZeroAndAdvancesPer100ms) {
+  EXPECT_EQ(epoch_from_clock(0), 1);
+  EXPECT_EQ(epoch_from_clock(99'999), 1);
+  EXPECT_EQ(epoch_from_clock(100'000), 2);
+  EXPECT_EQ(epoch_from_clock(65534ull * 100'000), 65535);
+  EXPECT_EQ(epoch_from_clock(65535ull * 100'000), 1);  // wraps past 0
+  const std::uint64_t t = 1'765'000'000'000'000ull;  // some Unix time [us]
+  EXPECT_GT(static_cast<std::int16_t>(epoch_from_clock(t + 5'000'000) - epoch_from_clock(t)), 0);
+}
+
 TEST(LinkSession, HandshakeBringsBothSidesUp) {
   Rig rig(1, {});
   EXPECT_EQ(rig.planner.ep->state(), LinkState::Down);
