@@ -1,6 +1,6 @@
 #include "link/messages.hpp"
 
-#include <cstdlib>
+#include <cmath>
 
 #include "link/crc.hpp"
 
@@ -32,6 +32,10 @@ void put_header(CanFrame& f, SeqHeader h) {
 void seal(CanFrame& f) { f.data[f.len - 1] = frame_crc8(f); }
 
 bool node_ok(std::uint8_t node) { return node >= 1 && node <= kMaxNodeId; }
+bool dir_ok(route::Dir d) { return static_cast<unsigned>(d) <= 3; }
+bool reason_ok(route::FailReason r) {
+  return static_cast<unsigned>(r) <= static_cast<unsigned>(route::FailReason::Cancelled);
+}
 
 std::uint8_t expected_length(MsgType t) {
   switch (t) {
@@ -62,6 +66,7 @@ struct AppEncoder {
   }
   EncodeError operator()(const ActionAssignMsg& m) {
     if (m.action_id >= kActionIdModulus || static_cast<int>(m.action) >= route::kActionCount ||
+        !dir_ok(m.state.dir) ||
         m.state.x < 0 || m.state.y < 0 || m.state.x > static_cast<int>(kMaxCoord) ||
         m.state.y > static_cast<int>(kMaxCoord))
       return EncodeError::OutOfRange;
@@ -73,7 +78,7 @@ struct AppEncoder {
     return EncodeError::None;
   }
   EncodeError operator()(const ExecReportMsg& m) {
-    if (m.action_id >= kActionIdModulus || static_cast<unsigned>(m.reason) > 7)
+    if (m.action_id >= kActionIdModulus || !reason_ok(m.reason) || !dir_ok(m.heading))
       return EncodeError::OutOfRange;
     begin(f, MsgType::ExecReport, d, node, kExecReportLen);
     put16(f, 1, static_cast<std::uint16_t>(m.action_id | (static_cast<unsigned>(m.reason) << 11) |
@@ -102,7 +107,8 @@ struct AppEncoder {
   EncodeError operator()(const ResyncStateMsg& m) {
     const auto& c = m.last_decision_point;
     if (c.x < 0 || c.y < 0 || c.x > static_cast<int>(kMaxCoord) ||
-        c.y > static_cast<int>(kMaxCoord) || m.distance_since_dp_mm > kMaxResyncDistance_mm)
+        c.y > static_cast<int>(kMaxCoord) || m.distance_since_dp_mm > kMaxResyncDistance_mm ||
+        !dir_ok(m.heading))
       return EncodeError::OutOfRange;
     begin(f, MsgType::ResyncState, d, node, kResyncLen);
     put16(f, 1, static_cast<std::uint16_t>(c.x));
@@ -132,7 +138,7 @@ FrameError decode_app(MsgType t, const CanFrame& f, AppMessage& out) {
     case MsgType::ExecReport: {
       const auto w = get16(f, 1);
       const auto reason = (w >> 11) & 0x7;
-      if (reason > static_cast<int>(route::FailReason::Cancelled)) return FrameError::BadField;
+      if (!reason_ok(static_cast<route::FailReason>(reason))) return FrameError::BadField;
       ExecReportMsg m;
       m.action_id = w & 0x7FF;
       m.reason = static_cast<route::FailReason>(reason);
@@ -229,10 +235,10 @@ bool make_exec_report(ActionId id, const route::ExecReport& r, route::Cell actio
   const int dx = r.last_decision_point.x - action_cell.x;
   const int dy = r.last_decision_point.y - action_cell.y;
   if (dx < -128 || dx > 127 || dy < -128 || dy > 127) return false;
-  const double mm = r.distance_since_dp_m * 1000.0;
-  if (!(mm >= 0.0) || mm > 65535.0) return false;
+  const double mm = std::round(r.distance_since_dp_m * 1000.0);  // NaN fails both tests
+  if (!(mm >= 0.0 && mm <= 65535.0) || !reason_ok(r.reason) || !dir_ok(r.heading)) return false;
   out = ExecReportMsg{id, r.reason, static_cast<std::int8_t>(dx), static_cast<std::int8_t>(dy),
-                      r.heading, static_cast<std::uint16_t>(mm + 0.5 > 65535.0 ? 65535.0 : mm + 0.5)};
+                      r.heading, static_cast<std::uint16_t>(mm)};
   return true;
 }
 
@@ -334,7 +340,9 @@ EncodeError encode_segment(const SegmentMsg& m, Direction d, std::uint8_t node, 
   if (!node_ok(node)) return EncodeError::BadNode;
   if (m.transfer_id > 3 || m.index > 15) return EncodeError::OutOfRange;
   if (m.start) {
-    if (m.index != 0 || m.total_len > kMaxLargeMessage || m.end != (m.total_len == 0))
+    const auto kind = static_cast<unsigned>(m.kind);
+    if (m.index != 0 || m.total_len > kMaxLargeMessage || m.end != (m.total_len == 0) ||
+        kind < 1 || kind > 3)
       return EncodeError::OutOfRange;
   } else if (m.payload_len < 1 || m.payload_len > kSegmentPayload ||
              (!m.end && m.payload_len != kSegmentPayload)) {

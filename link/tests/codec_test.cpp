@@ -255,6 +255,14 @@ TEST(LinkCodec, EncoderRefusesWhatDoesNotFit) {
   EXPECT_EQ(encode_app(ResyncStateMsg{{0, 0}, route::Dir::N, 16384}, Direction::Up, 3, {}, f),
             EncodeError::OutOfRange);
   EXPECT_EQ(encode_app(CancelMsg{0, 0}, Direction::Down, 3, {}, f), EncodeError::OutOfRange);
+  ExecReportMsg bad_reason;
+  bad_reason.reason = static_cast<route::FailReason>(6);  // not (yet) a FailReason
+  EXPECT_EQ(encode_app(bad_reason, Direction::Up, 3, {}, f), EncodeError::OutOfRange);
+  SegmentMsg bad_kind;
+  bad_kind.start = true;
+  bad_kind.total_len = 3;
+  bad_kind.kind = static_cast<LargeKind>(0);
+  EXPECT_EQ(encode_segment(bad_kind, Direction::Up, 3, {}, f), EncodeError::OutOfRange);
   EXPECT_EQ(encode_heartbeat({0, 1, NodeStatus::Ready}, Direction::Down, 3, f),
             EncodeError::OutOfRange);
 }
