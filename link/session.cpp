@@ -1,6 +1,8 @@
 #include "link/session.hpp"
 
 #include <algorithm>
+#include <stdexcept>
+#include <string>
 
 namespace rig::link {
 
@@ -22,7 +24,18 @@ std::uint64_t LinkCounters::frame_errors_total() const {
 LinkEndpoint::LinkEndpoint(FrameTransport& transport, LinkListener& listener,
                            const LinkConfig& config)
     : transport_(transport), listener_(listener), config_(config) {
-  if (config_.local_epoch == 0) config_.local_epoch = 1;  // 0 means "unknown" on the wire
+  auto require = [](bool ok, const char* what) {
+    if (!ok) throw std::invalid_argument(std::string("LinkConfig: ") + what);
+  };
+  require(config_.control_host_node >= 1 && config_.control_host_node <= kMaxNodeId,
+          "control_host_node must be 1..15");
+  require(config_.local_epoch != 0, "local_epoch must not be 0 (0 means unknown on the wire)");
+  require(config_.heartbeat_interval_us > 0 && config_.link_timeout_us > 0 &&
+              config_.rto_initial_us > 0 && config_.tx_retry_initial_us > 0,
+          "intervals and timeouts must be > 0");
+  require(config_.rto_max_us >= config_.rto_initial_us &&
+              config_.tx_retry_max_us >= config_.tx_retry_initial_us,
+          "a back-off cap is below its initial value");
   tx_retry_us_ = config_.tx_retry_initial_us;
 }
 

@@ -2,12 +2,15 @@
 // host over a FrameTransport (PROTOCOL.md §5).
 //
 // What it gives the application: every AppMessage and large message accepted by send() /
-// send_large() is delivered to the peer's listener exactly once and in send order (a large
-// message at the place of its last segment), unless the peer restarts first — then the
-// sender is told how many accepted messages were discarded (LinkEvent::PeerRestarted).
+// send_large() is delivered to the peer's listener exactly once, AppMessages in send order,
+// large messages in send order among themselves, each at the place of its last segment
+// (so control messages sent after send_large() may overtake it; those sent before never
+// do) — unless the peer restarts first; then the sender is told how many accepted messages
+// were discarded (LinkEvent::PeerRestarted).
 // Mechanisms: 6-bit sequence numbers per direction, cumulative + selective acks,
-// retransmission with timeout and exponential back-off, duplicate suppression, a reorder
-// buffer, session epochs exchanged in heartbeats, link-down after silence.
+// retransmission on timeout with exponential back-off and early (fast) retransmission of a
+// frame a later one overtook, duplicate suppression, a reorder buffer, session epochs
+// exchanged in heartbeats, link-down after silence.
 //
 // Concurrency and time: purely reactive and single-threaded. The owner calls on_frame() for
 // each received frame, poll() at least by next_deadline_us(), and send()/send_large()
@@ -133,7 +136,9 @@ enum class SendStatus : std::uint8_t {
 
 class LinkEndpoint {
  public:
-  // Both references must outlive the endpoint. O(1); sends nothing until poll().
+  // Both references must outlive the endpoint. O(1); sends nothing until poll(). Throws
+  // std::invalid_argument (naming the field) for a node outside 1..15, epoch 0, or a zero
+  // interval/timeout.
   LinkEndpoint(FrameTransport& transport, LinkListener& listener, const LinkConfig& config);
 
   // O(1). Accepted while Down/Handshake too: the frame goes out once the session is up.

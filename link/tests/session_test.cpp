@@ -8,6 +8,7 @@
 #include <memory>
 #include <optional>
 #include <random>
+#include <stdexcept>
 #include <variant>
 #include <vector>
 
@@ -194,6 +195,28 @@ TEST(LinkSession, EpochFromClockIsNeverZeroAndAdvancesPer100ms) {
   EXPECT_EQ(epoch_from_clock(65535ull * 100'000), 1);  // wraps past 0
   const std::uint64_t t = 1'765'000'000'000'000ull;  // some Unix time [us]
   EXPECT_GT(static_cast<std::int16_t>(epoch_from_clock(t + 5'000'000) - epoch_from_clock(t)), 0);
+}
+
+TEST(LinkSession, BadConfigIsRefusedNamingTheField) {
+  InprocBus bus(1, {});
+  Recorder rec;
+  auto make = [&](LinkConfig c) { LinkEndpoint ep(bus.add_port(), rec, c); };
+  LinkConfig c = config(Role::Planner, 1);
+  c.control_host_node = 0;
+  EXPECT_THROW(make(c), std::invalid_argument);
+  c.control_host_node = 16;
+  EXPECT_THROW(make(c), std::invalid_argument);
+  c = config(Role::Planner, 0);
+  try {
+    make(c);
+    ADD_FAILURE() << "epoch 0 accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("local_epoch"), std::string::npos) << e.what();
+  }
+  c = config(Role::Planner, 1);
+  c.rto_max_us = c.rto_initial_us - 1;
+  EXPECT_THROW(make(c), std::invalid_argument);
+  EXPECT_NO_THROW(make(config(Role::ControlHost, 7)));
 }
 
 TEST(LinkSession, HandshakeBringsBothSidesUp) {
