@@ -9,6 +9,7 @@
 #include <optional>
 #include <random>
 #include <stdexcept>
+#include <string>
 #include <variant>
 #include <vector>
 
@@ -642,6 +643,56 @@ TEST(LinkSession, RandomFramesAreCountedAndNeverBreakTheSession) {
   // random epoch newer than ours is a "restart"; the link must come back up either way).
   for (int i = 0; i < 3000 && !(rig.planner.ep->is_up() && rig.host.ep->is_up()); ++i) rig.step();
   ASSERT_TRUE(rig.planner.ep->is_up() && rig.host.ep->is_up());
+}
+
+}  // namespace
+}  // namespace rig::link
+
+namespace rig::link {
+namespace {
+
+// PROTOCOL.md §8 prints this exchange frame by frame: handshake, one action, its report,
+// both acks. The test regenerates it from a fake-clock run and compares.
+TEST(LinkSession, TranscriptMatchesProtocolMd) {
+  Rig rig(1, {}, 101, 202);
+  std::vector<std::string> lines;
+  auto record = [&] {
+    for (const CanFrame& f : rig.observed) {
+      char head[32];
+      std::snprintf(head, sizeof head, "(%.6f) %03X#", f.timestamp_us / 1e6, f.id);
+      std::string line = head;
+      for (int i = 0; i < f.len; ++i) {
+        char b[4];
+        std::snprintf(b, sizeof b, "%02X", f.data[i]);
+        line += b;
+      }
+      lines.push_back(line + "  " + describe_frame(f));
+    }
+    rig.observed.clear();
+  };
+  ASSERT_TRUE(rig.run_until_up());
+  record();
+  ASSERT_EQ(rig.planner.ep->send(ActionAssignMsg{17, route::Action::GoAhead, {3, 3, route::Dir::S}},
+                                 rig.now_us),
+            SendStatus::Accepted);
+  rig.step();
+  ASSERT_EQ(rig.host.ep->send(ExecReportMsg{17, route::FailReason::None, 0, 2, route::Dir::S, 0},
+                              rig.now_us),
+            SendStatus::Accepted);
+  rig.step();
+  rig.step();
+  record();
+  const std::vector<std::string> expected = {
+      "(0.001000) 203#65000000009E  203 down n3 heartbeat epoch=101 peer=0 status=starting",
+      "(0.001000) 213#CA006500001B  213 up   n3 heartbeat epoch=202 peer=101 status=starting",
+      "(0.002000) 203#6500CA0000CE  203 down n3 heartbeat epoch=101 peer=202 status=starting",
+      "(0.002000) 213#CA006500001B  213 up   n3 heartbeat epoch=202 peer=101 status=starting",
+      "(0.002000) 103#C011800300030006  103 down n3 action-assign tag=3 seq=0 aid=17 go-ahead S(3,3,S)",
+      "(0.003000) 013#C10000F9  013 up   n3 ack tag=3 next=1 sack=0000",
+      "(0.003000) 153#C01180000200008A  153 up   n3 exec-report tag=3 seq=0 aid=17 ok dp=+0,+2 heading=S dist=0mm",
+      "(0.004000) 003#C100008F  003 down n3 ack tag=3 next=1 sack=0000",
+  };
+  EXPECT_EQ(lines, expected);
 }
 
 }  // namespace
