@@ -335,6 +335,9 @@ SoakResult soak(std::uint64_t seed) {
   f.corrupt = 0.01;
   f.would_block = 0.02;
   Rig rig(seed, f);
+  // A quarter of the seeds also lose the bus completely for 0.2..1.1 s mid-stream (longer
+  // than link_timeout from 0.5 s on: the link goes down and must come back and finish).
+  if (seed % 4 == 0) rig.bus.partition(200'000, 200'000 + 150'000 * (1 + seed % 7));
   Script down, up;
   for (int i = 0; i < 100; ++i) down.messages.push_back(assign(i + static_cast<int>(seed)));
   for (int i = 0; i < 100; ++i) up.messages.push_back(report(i + static_cast<int>(seed)));
@@ -371,6 +374,9 @@ SoakResult soak(std::uint64_t seed) {
   return r;
 }
 
+// 30 % loss, 10 % duplication, 10 % reordering, 1 % corruption (1-3 bit flips), 2 %
+// WouldBlock, and for every fourth seed a partition; 100 messages each way plus one large
+// message each way per seed.
 TEST(LinkSession, ExactlyOnceInOrderUnderSeededFaults_1000Seeds) {
   SoakResult total;
   int incomplete = 0;
@@ -393,6 +399,7 @@ TEST(LinkSession, ExactlyOnceInOrderUnderSeededFaults_1000Seeds) {
   EXPECT_GT(total.bad_crc, 100u);
   EXPECT_GT(total.retransmitted, 10'000u);
   EXPECT_GT(total.duplicates, 1'000u);
+  EXPECT_GT(total.link_downs, 200u);  // the partitioned seeds (about 140 of them, both sides)
   RecordProperty("link_downs", static_cast<int>(total.link_downs));
   RecordProperty("max_fake_time_ms", static_cast<int>(max_time / 1000));
   std::printf("1000 seeds: %d incomplete, %llu bad-crc frames dropped, %llu retransmissions, "
