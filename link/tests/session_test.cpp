@@ -8,6 +8,8 @@
 #include <memory>
 #include <optional>
 #include <random>
+#include <stdexcept>
+#include <string>
 #include <variant>
 #include <vector>
 
@@ -186,6 +188,38 @@ bool same_streams(const std::vector<Recorder::Item>& got, const std::vector<Reco
   return true;
 }
 
+TEST(LinkSession, EpochFromClockIsNeverZeroAndAdvancesPer100ms) {
+  EXPECT_EQ(epoch_from_clock(0), 1);
+  EXPECT_EQ(epoch_from_clock(99'999), 1);
+  EXPECT_EQ(epoch_from_clock(100'000), 2);
+  EXPECT_EQ(epoch_from_clock(65534ull * 100'000), 65535);
+  EXPECT_EQ(epoch_from_clock(65535ull * 100'000), 1);  // wraps past 0
+  const std::uint64_t t = 1'765'000'000'000'000ull;  // some Unix time [us]
+  EXPECT_GT(static_cast<std::int16_t>(epoch_from_clock(t + 5'000'000) - epoch_from_clock(t)), 0);
+}
+
+TEST(LinkSession, BadConfigIsRefusedNamingTheField) {
+  InprocBus bus(1, {});
+  Recorder rec;
+  auto make = [&](LinkConfig c) { LinkEndpoint ep(bus.add_port(), rec, c); };
+  LinkConfig c = config(Role::Planner, 1);
+  c.control_host_node = 0;
+  EXPECT_THROW(make(c), std::invalid_argument);
+  c.control_host_node = 16;
+  EXPECT_THROW(make(c), std::invalid_argument);
+  c = config(Role::Planner, 0);
+  try {
+    make(c);
+    ADD_FAILURE() << "epoch 0 accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("local_epoch"), std::string::npos) << e.what();
+  }
+  c = config(Role::Planner, 1);
+  c.rto_max_us = c.rto_initial_us - 1;
+  EXPECT_THROW(make(c), std::invalid_argument);
+  EXPECT_NO_THROW(make(config(Role::ControlHost, 7)));
+}
+
 TEST(LinkSession, HandshakeBringsBothSidesUp) {
   Rig rig(1, {});
   EXPECT_EQ(rig.planner.ep->state(), LinkState::Down);
@@ -301,6 +335,9 @@ SoakResult soak(std::uint64_t seed) {
   f.corrupt = 0.01;
   f.would_block = 0.02;
   Rig rig(seed, f);
+  // A quarter of the seeds also lose the bus completely for 0.2..1.1 s mid-stream (longer
+  // than link_timeout from 0.5 s on: the link goes down and must come back and finish).
+  if (seed % 4 == 0) rig.bus.partition(200'000, 200'000 + 150'000 * (1 + seed % 7));
   Script down, up;
   for (int i = 0; i < 100; ++i) down.messages.push_back(assign(i + static_cast<int>(seed)));
   for (int i = 0; i < 100; ++i) up.messages.push_back(report(i + static_cast<int>(seed)));
@@ -337,6 +374,9 @@ SoakResult soak(std::uint64_t seed) {
   return r;
 }
 
+// 30 % loss, 10 % duplication, 10 % reordering, 1 % corruption (1-3 bit flips), 2 %
+// WouldBlock, and for every fourth seed a partition; 100 messages each way plus one large
+// message each way per seed.
 TEST(LinkSession, ExactlyOnceInOrderUnderSeededFaults_1000Seeds) {
   SoakResult total;
   int incomplete = 0;
@@ -359,6 +399,7 @@ TEST(LinkSession, ExactlyOnceInOrderUnderSeededFaults_1000Seeds) {
   EXPECT_GT(total.bad_crc, 100u);
   EXPECT_GT(total.retransmitted, 10'000u);
   EXPECT_GT(total.duplicates, 1'000u);
+  EXPECT_GT(total.link_downs, 200u);  // the partitioned seeds (about 140 of them, both sides)
   RecordProperty("link_downs", static_cast<int>(total.link_downs));
   RecordProperty("max_fake_time_ms", static_cast<int>(max_time / 1000));
   std::printf("1000 seeds: %d incomplete, %llu bad-crc frames dropped, %llu retransmissions, "
@@ -609,6 +650,56 @@ TEST(LinkSession, RandomFramesAreCountedAndNeverBreakTheSession) {
   // random epoch newer than ours is a "restart"; the link must come back up either way).
   for (int i = 0; i < 3000 && !(rig.planner.ep->is_up() && rig.host.ep->is_up()); ++i) rig.step();
   ASSERT_TRUE(rig.planner.ep->is_up() && rig.host.ep->is_up());
+}
+
+}  // namespace
+}  // namespace rig::link
+
+namespace rig::link {
+namespace {
+
+// PROTOCOL.md §8 prints this exchange frame by frame: handshake, one action, its report,
+// both acks. The test regenerates it from a fake-clock run and compares.
+TEST(LinkSession, TranscriptMatchesProtocolMd) {
+  Rig rig(1, {}, 101, 202);
+  std::vector<std::string> lines;
+  auto record = [&] {
+    for (const CanFrame& f : rig.observed) {
+      char head[32];
+      std::snprintf(head, sizeof head, "(%.6f) %03X#", f.timestamp_us / 1e6, f.id);
+      std::string line = head;
+      for (int i = 0; i < f.len; ++i) {
+        char b[4];
+        std::snprintf(b, sizeof b, "%02X", f.data[i]);
+        line += b;
+      }
+      lines.push_back(line + "  " + describe_frame(f));
+    }
+    rig.observed.clear();
+  };
+  ASSERT_TRUE(rig.run_until_up());
+  record();
+  ASSERT_EQ(rig.planner.ep->send(ActionAssignMsg{17, route::Action::GoAhead, {3, 3, route::Dir::S}},
+                                 rig.now_us),
+            SendStatus::Accepted);
+  rig.step();
+  ASSERT_EQ(rig.host.ep->send(ExecReportMsg{17, route::FailReason::None, 0, 2, route::Dir::S, 0},
+                              rig.now_us),
+            SendStatus::Accepted);
+  rig.step();
+  rig.step();
+  record();
+  const std::vector<std::string> expected = {
+      "(0.001000) 203#65000000009E  203 down n3 heartbeat epoch=101 peer=0 status=starting",
+      "(0.001000) 213#CA006500001B  213 up   n3 heartbeat epoch=202 peer=101 status=starting",
+      "(0.002000) 203#6500CA0000CE  203 down n3 heartbeat epoch=101 peer=202 status=starting",
+      "(0.002000) 213#CA006500001B  213 up   n3 heartbeat epoch=202 peer=101 status=starting",
+      "(0.002000) 103#C011800300030006  103 down n3 action-assign tag=3 seq=0 aid=17 go-ahead S(3,3,S)",
+      "(0.003000) 013#C10000F9  013 up   n3 ack tag=3 next=1 sack=0000",
+      "(0.003000) 153#C01180000200008A  153 up   n3 exec-report tag=3 seq=0 aid=17 ok dp=+0,+2 heading=S dist=0mm",
+      "(0.004000) 003#C100008F  003 down n3 ack tag=3 next=1 sack=0000",
+  };
+  EXPECT_EQ(lines, expected);
 }
 
 }  // namespace
