@@ -1,1 +1,31 @@
-# tests: targets are added by the subsystem's own work.
+# tests: cross-host and SocketCAN tests (label can run on real SocketCAN: vcan/vxcan, inside
+# tools/canvm where the kernel has none; label unit needs no CAN).
+
+rig_add_gtest(python_can_interop_test LABEL unit
+  SOURCES python_can_interop_test.cpp
+  LIBS rig_link)
+target_compile_definitions(python_can_interop_test PRIVATE RIG_TESTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+
+rig_add_gtest(socketcan_transport_test LABEL can
+  SOURCES socketcan_transport_test.cpp
+  LIBS rig_link)
+
+rig_add_gtest(link_candump_test LABEL can
+  SOURCES link_candump_test.cpp
+  LIBS rig_link)
+
+rig_add_gtest(link_bad_input_test LABEL can
+  SOURCES link_bad_input_test.cpp
+  LIBS rig_link)
+add_dependencies(link_bad_input_test candecode)
+target_compile_definitions(link_bad_input_test PRIVATE RIG_CANDECODE="$<TARGET_FILE:candecode>")
+
+rig_add_gtest(candecode_test LABEL unit
+  SOURCES candecode_test.cpp
+  LIBS rig_link)
+add_dependencies(candecode_test candecode)
+target_compile_definitions(candecode_test PRIVATE RIG_CANDECODE="$<TARGET_FILE:candecode>")
+
+rig_add_gtest(link_backpressure_test LABEL can
+  SOURCES link_backpressure_test.cpp
+  LIBS rig_link)
