@@ -6,3 +6,11 @@ rig_add_gtest(route_test LABEL unit
   SOURCES tests/route_test.cpp
   LIBS rig_route)
 target_compile_definitions(route_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+
+# Seeded large maps for the planner's tests and benchmarks.
+add_library(rig_route_gen map_generator.cpp)
+target_link_libraries(rig_route_gen PUBLIC rig_route)
+
+rig_add_gtest(map_generator_test LABEL unit
+  SOURCES tests/map_generator_test.cpp
+  LIBS rig_route_gen)
