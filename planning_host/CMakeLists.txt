@@ -8,3 +8,17 @@ target_include_directories(rig_pss INTERFACE ${PROJECT_SOURCE_DIR})
 rig_add_gtest(pss_test LABEL unit
   SOURCES pss/tests/pss_test.cpp
   LIBS rig_pss)
+
+add_library(rig_planner
+  route_domain.cpp pfs_global.cpp history_map.cpp estimate.cpp trace.cpp planner.cpp)
+target_link_libraries(rig_planner PUBLIC rig_pss rig_route)
+# Trace events are built with designated initializers; the omitted members have default
+# member initializers, which GCC 12 still warns about.
+target_compile_options(rig_planner PRIVATE -Wno-missing-field-initializers)
+
+add_library(rig_planner_sim sim_executor.cpp plan_command.cpp)
+target_link_libraries(rig_planner_sim PUBLIC rig_planner rig_route_gen)
+target_compile_options(rig_planner_sim PRIVATE -Wno-missing-field-initializers)
+
+add_executable(planning_host main.cpp)
+target_link_libraries(planning_host PRIVATE rig_planner_sim)

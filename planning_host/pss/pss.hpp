@@ -23,6 +23,12 @@
 //       SIM: runs the virtual robot from the possibility to the next decision point;
 //       nullopt when the transition cannot be simulated on the model.
 //   static std::uint64_t D::key(const State&)        identity of a state (visited set)
+// and optionally
+//   static std::uint64_t D::place(const State&)      where a state is, ignoring e.g. the
+//       heading. A possibility that moves to a place already on the DEQ_P chain is a
+//       loop and is not a new candidate (a transition staying in place, like a turn, is
+//       allowed): this makes the planner back out of dead ends instead of planning to
+//       drive in and turn round. Without place(), key() is used.
 //
 // Concurrency: none. Pss is single-threaded and deterministic: the same calls in the
 // same order give the same results. Memory: O(states on DEQ_P x rules) plus the visited
@@ -246,6 +252,11 @@ class Pss {
   const Goal& goal() const { return goal_; }
   bool interrupt_pending() const { return !deq_p_.operator_entries.empty(); }
 
+  static std::uint64_t place_of(const State& s) {
+    if constexpr (requires { D::place(s); }) return D::place(s);
+    else return D::key(s);
+  }
+
   // Step 0: plan afresh from the present state. The backtracking stack and the visited
   // set are dropped; DEQ_E is left alone (entries on it are the executor's business
   // until confirmed or cancelled). Operator entries still waiting are kept.
@@ -253,8 +264,10 @@ class Pss {
     goal_ = goal;
     deq_p_.nodes.clear();
     visited_.clear();
+    chain_places_.clear();
     deq_p_.nodes.push_front(node_at(present));
     visited_.insert(D::key(present));
+    chain_places_.insert(place_of(present));
   }
 
   // Operator input with an interrupt: queued at DEQ_P's newest end, taken in by step().
@@ -278,14 +291,14 @@ class Pss {
     out.subgoal = subgoal_fn_ ? subgoal_fn_(top.state) : goal_;
     if (!top.expanded) {
       auto ps = build_possibilities<D>(rules_, model, top.state, &criterion_, out.subgoal, goal_);
-      std::erase_if(ps, [&](const Possibility<D>& p) { return visited_.contains(D::key(p.reached)); });
+      std::erase_if(ps, [&](const Possibility<D>& p) { return !is_new(top.state, p); });
       top.untried = ps;
       top.expanded = true;
       out.kind = Kind::Expanded;
       out.possibilities = std::move(ps);
       return out;
     }
-    std::erase_if(top.untried, [&](const Possibility<D>& p) { return visited_.contains(D::key(p.reached)); });
+    std::erase_if(top.untried, [&](const Possibility<D>& p) { return !is_new(top.state, p); });
     if (top.untried.empty()) {
       if (deq_p_.nodes.size() == 1) {
         out.kind = Kind::Exhausted;
@@ -299,6 +312,7 @@ class Pss {
         request_cancel(older.deq_e_id);
         return out;
       }
+      remove_chain_place(top.state);
       deq_p_.nodes.pop_front();
       deq_p_.nodes.front().chosen.reset();
       out.kind = Kind::Backtracked;
@@ -308,6 +322,7 @@ class Pss {
     top.untried.erase(top.untried.begin());
     top.chosen = p;
     visited_.insert(D::key(p.reached));
+    chain_places_.insert(place_of(p.reached));
     out.kind = Kind::Pushed;
     out.taken = p;
     deq_p_.nodes.push_front(node_at(p.reached));
@@ -354,7 +369,10 @@ class Pss {
     if (deq_e_.front().id != id) return Confirm::OutOfOrder;
     const bool was_cancel = deq_e_.front().status == DeqEStatus::CancelRequested;
     deq_e_.pop_front();
-    if (!deq_p_.nodes.empty() && deq_p_.nodes.back().deq_e_id == id) deq_p_.nodes.pop_back();
+    if (!deq_p_.nodes.empty() && deq_p_.nodes.back().deq_e_id == id) {
+      remove_chain_place(deq_p_.nodes.back().state);
+      deq_p_.nodes.pop_back();
+    }
     return was_cancel ? Confirm::WasCancelRequested : Confirm::Ok;
   }
 
@@ -393,6 +411,18 @@ class Pss {
   }
 
  private:
+  // Step 4's "new candidate": not visited since start(), and not a loop back to a place
+  // on the chain (staying in place is not a loop).
+  bool is_new(const State& current, const Possibility<D>& p) const {
+    if (visited_.contains(D::key(p.reached))) return false;
+    const auto place = place_of(p.reached);
+    return place == place_of(current) || !chain_places_.contains(place);
+  }
+  void remove_chain_place(const State& s) {
+    auto it = chain_places_.find(place_of(s));
+    if (it != chain_places_.end()) chain_places_.erase(it);
+  }
+
   static DeqPNode<D> node_at(const State& s) {
     DeqPNode<D> n;
     n.state = s;
@@ -437,6 +467,7 @@ class Pss {
   DeqP<D> deq_p_;
   std::deque<DeqEEntry<D>> deq_e_;
   std::unordered_set<std::uint64_t> visited_;
+  std::unordered_multiset<std::uint64_t> chain_places_;  // place_of() of every DEQ_P node
   std::uint32_t next_id_ = 1;
 };
 

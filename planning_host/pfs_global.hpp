@@ -1,0 +1,108 @@
+// PFS global mode (PAPER.md §1, §2): the coarse route over the known model that yields
+// subgoals for the local mode.
+//
+// The search graph: one vertex per (x, y, dir) on a passable cell. Edges follow the
+// route rules: forward one cell (cost kCellCost) when the cell ahead is passable;
+// turn-left / turn-right / turn-around (cost kTurnCost) when the cell in the new heading
+// is passable. A route's cost is therefore cells * kCellCost + turns, so fewer cells win
+// and fewer turns break ties (kCellCost exceeds any possible number of turns).
+//
+// DStarLite is the incremental search (Koenig & Likhachev 2002, as LPA* from the goal
+// backwards with the key modifier km so the start may move): after cells change
+// (cell_changed), the next compute() repairs the previous search instead of starting
+// over. AStar is the from-scratch baseline on the same graph and costs (benchmark, tests).
+//
+// Memory: DStarLite 2 x 8 bytes per vertex (4 per cell) plus its queue; AStar 8 bytes +
+// 4 bytes per vertex, reused across searches. Both single-threaded, deterministic.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <queue>
+#include <vector>
+
+#include "planning_host/route_model.hpp"
+
+namespace rig::planning {
+
+using Cost = std::int64_t;
+constexpr Cost kCellCost = Cost{1} << 32;
+constexpr Cost kTurnCost = 1;
+constexpr Cost kInfinity = std::numeric_limits<Cost>::max() / 4;
+
+constexpr int cells_of(Cost c) { return static_cast<int>(c / kCellCost); }
+constexpr int turns_of(Cost c) { return static_cast<int>(c % kCellCost); }
+
+struct SearchResult {
+  bool found = false;
+  Cost cost = kInfinity;
+  std::vector<route::State> path;   // start .. goal, one state per edge (cell-level)
+  std::uint64_t expansions = 0;     // vertices expanded by this search
+};
+
+class DStarLite {
+ public:
+  // `model` must outlive the search; changes to it are announced with cell_changed().
+  explicit DStarLite(const RouteModel& model);
+
+  // Starts over for a new goal (drops every previous result).
+  void reset(route::State goal);
+  // Announces that model.passable(c) may have changed; taken into account by the next
+  // compute(). O(1) now; O(20 vertex updates) then.
+  void cell_changed(route::Cell c);
+  // The cheapest route from start to the goal on the current model, reusing the previous
+  // search. Expansions counted are those of this call.
+  SearchResult compute(route::State start);
+  std::uint64_t total_expansions() const { return total_expansions_; }
+  bool has_goal() const { return has_goal_; }
+  route::State goal() const { return goal_; }
+
+ private:
+  struct Key {
+    Cost k1, k2;
+    friend bool operator<(const Key& a, const Key& b) { return a.k1 != b.k1 ? a.k1 < b.k1 : a.k2 < b.k2; }
+    friend bool operator==(const Key&, const Key&) = default;
+  };
+  struct Entry {
+    Key key;
+    std::uint32_t v;
+    friend bool operator>(const Entry& a, const Entry& b) { return b.key < a.key || (a.key == b.key && a.v > b.v); }
+  };
+  Key calc_key(std::uint32_t v) const;
+  void update_vertex(std::uint32_t v);
+  void compute_shortest_path(std::uint32_t start, std::uint64_t& expansions);
+  Cost heuristic(std::uint32_t a, std::uint32_t b) const;
+
+  const RouteModel& model_;
+  std::vector<Cost> g_, rhs_;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open_;
+  std::vector<route::Cell> changed_;
+  route::State goal_{};
+  bool has_goal_ = false;
+  std::uint32_t last_start_ = 0;
+  bool has_last_start_ = false;
+  Cost km_ = 0;
+  std::uint64_t total_expansions_ = 0;
+};
+
+class AStar {
+ public:
+  explicit AStar(const RouteModel& model);
+  SearchResult search(route::State start, route::State goal);
+
+ private:
+  const RouteModel& model_;
+  std::vector<Cost> g_;
+  std::vector<std::uint32_t> parent_;
+  std::vector<std::uint32_t> stamp_;   // generation per vertex: g_/parent_ valid when == gen_
+  std::vector<std::uint32_t> closed_;  // generation when expanded
+  std::uint32_t gen_ = 0;
+};
+
+// The subgoals the global route yields for the local mode: the states at which the
+// route turns (before turning), then the goal. A straight stretch between two subgoals
+// is what one or more go-aheads cover, so the local mode's Manhattan ranking picks it.
+std::vector<route::State> subgoals_of(const std::vector<route::State>& path);
+
+}  // namespace rig::planning

@@ -1,0 +1,264 @@
+#include "planning_host/planner.hpp"
+
+#include <algorithm>
+
+namespace rig::planning {
+
+using route::Action;
+using route::Cell;
+using route::State;
+
+namespace {
+
+std::string cell_text(Cell c) { return "(" + std::to_string(c.x) + "," + std::to_string(c.y) + ")"; }
+
+RouteCriterion initial_criterion(const std::string& name) {
+  if (auto c = criterion_by_name(name)) return *c;
+  return *criterion_by_name("manhattan");
+}
+
+std::string describe(const RouteOperatorEntry& e) {
+  return std::visit(
+      [](const auto& w) -> std::string {
+        using W = std::decay_t<decltype(w)>;
+        if constexpr (std::is_same_v<W, RouteOperatorEntry::AddRule>) return "add rule " + w.rule.name;
+        else if constexpr (std::is_same_v<W, RouteOperatorEntry::RemoveRule>) return "remove rule " + w.name;
+        else if constexpr (std::is_same_v<W, RouteOperatorEntry::ReplaceRule>) return "change rule " + w.rule.name;
+        else if constexpr (std::is_same_v<W, RouteOperatorEntry::SetCriterion>) return "evaluation criterion " + w.criterion.name;
+        else return std::string(w.instruction.blocked ? "cell " : "cell ") + cell_text(w.instruction.cell) +
+                    (w.instruction.blocked ? " impassable" : " passable again");
+      },
+      e.what);
+}
+
+}  // namespace
+
+Planner::Planner(route::RouteMap map, HistoryMap history, PlannerConfig config, std::function<std::string()> clock)
+    : model_(std::move(map)),
+      history_(std::move(history)),
+      config_(std::move(config)),
+      clock_(clock ? std::move(clock) : utc_now_iso8601),
+      pss_(standard_rules(), initial_criterion(config_.criterion)),
+      dstar_(model_) {
+  history_.apply_to(model_);
+  if (config_.global_mode) pss_.set_subgoal_fn([this](const State& s) { return subgoal_for(s); });
+  pss_.set_instruction_fn([this](const CellInstruction& ci) {
+    if (ci.blocked) {
+      block_cell(HistoryEntry{ci.cell, present_, 0, 0, route::FailReason::None, 0.0, clock_(), "operator"});
+    } else if (model_.set_blocked(ci.cell, false)) {
+      dstar_.cell_changed(ci.cell);
+    }
+    replan_after_operator_ = true;
+  });
+}
+
+std::optional<std::string> Planner::start(State present, State goal) {
+  const auto& lines = model_.lines();
+  if (!lines.is_route(present.cell()))
+    return "start " + route::to_string(present) + " is not on a route of the map";
+  if (!lines.is_route(goal.cell())) return "goal " + route::to_string(goal) + " is not on a route of the map";
+  if (!lines.is_decision_point(goal.cell()))
+    return "goal " + route::to_string(goal) + " is not a decision point (the robot stops only at decision points)";
+  present_ = present;
+  goal_ = goal;
+  started_ = true;
+  status_ = PlannerStatus::Planning;
+  unreachable_reason_.clear();
+  dstar_.reset(goal);
+  restart("");
+  return std::nullopt;
+}
+
+bool Planner::compute_global(const State& from) {
+  const SearchResult r = dstar_.compute(from);
+  if (!r.found) return false;
+  global_path_ = r.path;
+  subgoals_ = subgoals_of(global_path_);
+  return true;
+}
+
+State Planner::subgoal_for(const State& current) {
+  auto it = std::find(global_path_.begin(), global_path_.end(), current);
+  if (it == global_path_.end()) {
+    // The local mode left the global route (operator changes, backtracking): the
+    // incremental search moves its start to the virtual robot and repairs the route.
+    if (!compute_global(current)) return goal_;
+    it = global_path_.begin();
+  }
+  // Step 3: a subgoal the current state already contains is passed over.
+  for (auto j = it + 1; j + 1 < global_path_.end(); ++j)
+    if (j->dir != (j + 1)->dir) return *j;
+  return goal_;
+}
+
+void Planner::set_unreachable(std::string why) {
+  status_ = PlannerStatus::Unreachable;
+  unreachable_reason_ = why;
+  emit({.type = TraceType::Unreachable, .state = present_, .note = std::move(why)});
+  for (auto id : pss_.cancel_all_handed())
+    emit({.type = TraceType::Cancel, .id = id, .note = "requested: the goal is unreachable"});
+}
+
+void Planner::restart(std::string why) {
+  if (!why.empty()) emit({.type = TraceType::Replan, .state = present_, .note = std::move(why)});
+  pss_.start(present_, goal_);
+  emit({.type = TraceType::DeqPPush, .state = present_});
+  plan_complete_ = false;
+  model_changed_since_start_ = false;
+  executed_since_start_ = false;
+  if (present_ == goal_ && pss_.deq_e().empty()) {
+    status_ = PlannerStatus::AtGoal;
+    emit({.type = TraceType::Goal, .state = present_});
+    return;
+  }
+  if (config_.global_mode && !compute_global(present_)) {
+    std::string known;
+    for (const auto& f : history_.entries()) known += (known.empty() ? "" : ", ") + cell_text(f.cell);
+    set_unreachable("no route from " + route::to_string(present_) + " to " + route::to_string(goal_) +
+                    " on the known map" + (known.empty() ? std::string(" (no blockage known)") : " (known impassable: " + known + ")"));
+  }
+}
+
+void Planner::block_cell(const HistoryEntry& finding) {
+  if (model_.set_blocked(finding.cell, true)) dstar_.cell_changed(finding.cell);
+  model_changed_since_start_ = true;
+  history_.record(finding);
+  emit({.type = TraceType::History, .state = finding.from, .finding = finding});
+}
+
+Planner::Run Planner::step_once() {
+  if (replan_after_operator_) {
+    replan_after_operator_ = false;
+    for (auto id : pss_.cancel_all_handed())
+      emit({.type = TraceType::Cancel, .id = id, .note = "requested: an operator instruction changed the model"});
+    restart("an operator instruction changed the model");
+    return status_ == PlannerStatus::Planning ? Run::Continue : Run::Stop;
+  }
+  RoutePss::Step s = pss_.step(model_);
+  switch (s.kind) {
+    case RoutePss::Kind::TookInOperator: {
+      std::string what;
+      for (std::size_t i = 0; i < s.operator_entries && !operator_notes_.empty(); ++i) {
+        what += (what.empty() ? "" : "; ") + operator_notes_.front();
+        operator_notes_.erase(operator_notes_.begin());
+      }
+      emit({.type = TraceType::Operator, .state = present_, .note = "taken in at the safe point: " + what});
+      return Run::Continue;
+    }
+    case RoutePss::Kind::AtGoal: plan_complete_ = true; return Run::Stop;
+    case RoutePss::Kind::Expanded: {
+      TraceEvent e{.type = TraceType::Possibilities, .state = s.state, .other = s.subgoal};
+      for (const auto& p : s.possibilities)
+        e.ranked.push_back({p.rule, p.action, p.state, entry_cell(p), p.reached, p.score});
+      emit(std::move(e));
+      return Run::Continue;
+    }
+    case RoutePss::Kind::Pushed:
+      emit({.type = TraceType::DeqPPush, .state = s.taken->reached, .other = s.state, .action = s.taken->action});
+      return Run::Continue;
+    case RoutePss::Kind::Backtracked: emit({.type = TraceType::Backtrack, .state = s.state}); return Run::Continue;
+    case RoutePss::Kind::AwaitingCancellation:
+      for (auto id : pss_.pending_cancellations())
+        if (std::find(cancel_emitted_.begin(), cancel_emitted_.end(), id) == cancel_emitted_.end()) {
+          cancel_emitted_.push_back(id);
+          emit({.type = TraceType::Cancel, .id = id, .note = "requested: backtracking retracts it"});
+        }
+      return Run::Stop;
+    case RoutePss::Kind::Exhausted:
+      if (!model_changed_since_start_ && !executed_since_start_) {
+        set_unreachable("backtracking reached the oldest end of DEQ_P at " + route::to_string(present_) +
+                        ": every possibility was tried and nothing new is known");
+        return Run::Stop;
+      }
+      restart("backtracking reached the oldest end of DEQ_P");
+      return status_ == PlannerStatus::Planning ? Run::Continue : Run::Stop;
+    case RoutePss::Kind::Empty: return Run::Stop;
+  }
+  return Run::Stop;
+}
+
+void Planner::plan(std::size_t max_steps) {
+  for (std::size_t i = 0; i < max_steps && started_ && status_ == PlannerStatus::Planning; ++i) {
+    if (plan_complete_ && !pss_.interrupt_pending() && !replan_after_operator_) break;
+    if (step_once() == Run::Stop) break;
+  }
+}
+
+std::vector<Command> Planner::request_actions(std::size_t n) {
+  std::vector<Command> out;
+  if (!started_ || status_ != PlannerStatus::Planning || pss_.cancellations_pending()) return out;
+  for (std::size_t i = 0; i < config_.max_steps && status_ == PlannerStatus::Planning; ++i) {
+    const bool operator_waiting = pss_.interrupt_pending() || replan_after_operator_;
+    if (!operator_waiting && config_.mode == PlanMode::Stream && pss_.transferable() > 0) break;
+    if (!operator_waiting && plan_complete_) break;
+    if (step_once() == Run::Stop) break;
+    if (pss_.cancellations_pending()) return out;
+  }
+  if (status_ != PlannerStatus::Planning) return out;
+  if (config_.mode == PlanMode::Full && !plan_complete_) return out;
+  for (const auto& e : pss_.transfer(n)) {
+    emit({.type = TraceType::Transfer, .state = e.state, .other = e.target, .action = e.action, .id = e.id});
+    out.push_back({e.id, e.state, e.action, e.target});
+  }
+  return out;
+}
+
+Planner::ReportResult Planner::on_exec_report(std::uint32_t id, const route::ExecReport& r) {
+  const auto& q = pss_.deq_e();
+  if (std::none_of(q.begin(), q.end(), [&](const auto& e) { return e.id == id; })) return ReportResult::UnknownId;
+  if (q.front().id != id) return ReportResult::OutOfOrder;
+  const auto entry = q.front();
+  if (!r.ok && r.reason == route::FailReason::Cancelled) {
+    on_cancel_confirmed(id);
+    return ReportResult::Accepted;
+  }
+  emit({.type = TraceType::Exec, .state = entry.state, .action = entry.action, .id = id, .ok = r.ok, .report = r});
+  if (r.ok) {
+    const auto res = pss_.confirm_executed(id);
+    present_ = entry.target;
+    executed_since_start_ = true;
+    if (res == RoutePss::Confirm::WasCancelRequested) {
+      emit({.type = TraceType::Cancel, .id = id, .note = "too late: the executor had already run it"});
+      if (status_ == PlannerStatus::Planning) restart("a retracted action was executed");
+    } else if (present_ == goal_ && pss_.deq_e().empty()) {
+      status_ = PlannerStatus::AtGoal;
+      emit({.type = TraceType::Goal, .state = present_});
+    }
+    return ReportResult::Accepted;
+  }
+  // Failure: estimate where the robot is, record the finding, drop the plan, re-plan.
+  StateEstimate est;
+  Cell blocked;
+  if (entry.action == Action::GoAhead) {
+    est = estimate_state(model_, r, config_.odometry);
+    blocked = route::step(est.best().cell(), est.from.dir);
+  } else {
+    est.from = State{r.last_decision_point.x, r.last_decision_point.y, r.heading};
+    blocked = route::step(r.last_decision_point, entry.target.dir);
+  }
+  emit({.type = TraceType::Estimate, .state = est.best(), .estimate = est});
+  block_cell(HistoryEntry{blocked, est.from, est.along_lo, est.along_hi, r.reason, r.distance_since_dp_m, clock_(), "exec"});
+  pss_.drop_failed(id);
+  for (auto cid : pss_.cancel_all_handed())
+    emit({.type = TraceType::Cancel, .id = cid, .note = "requested: queued behind a failed action"});
+  present_ = est.best();
+  if (status_ == PlannerStatus::Planning)
+    restart("execution of " + std::string(route::action_name(entry.action)) + " failed (" +
+            std::string(route::fail_reason_name(r.reason)) + ")");
+  return ReportResult::Accepted;
+}
+
+bool Planner::on_cancel_confirmed(std::uint32_t id) {
+  if (!pss_.confirm_cancelled(id)) return false;
+  emit({.type = TraceType::Cancel, .id = id, .note = "confirmed: the executor dropped it"});
+  return true;
+}
+
+void Planner::interrupt(RouteOperatorEntry entry) {
+  const std::string what = describe(entry);
+  operator_notes_.push_back(what);
+  emit({.type = TraceType::Operator, .state = present_, .note = "entered DEQ_P with an interrupt: " + what});
+  pss_.interrupt(std::move(entry));
+}
+
+}  // namespace rig::planning

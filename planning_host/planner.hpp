@@ -1,0 +1,122 @@
+// Planner: the planning host of PAPER.md §2 for the route domain — PSS (PFS global mode
+// by incremental search, PFS local mode + SIM on the §2.2 loop), DEQ_P/DEQ_E (§2.3),
+// execution reports, the history map and re-planning (§3.1).
+//
+// The executor is a seam. Whoever executes — the offline simulated executor of the
+// command line, or the control host behind the CAN link — drives the planner with:
+//   request_actions(n)        the execution side asks for up to n actions; the oldest
+//                             planned transitions are converted to (id, state, action)
+//                             and handed over (DEQ_P -> DEQ_E). Planning runs inside this
+//                             call as far as the mode needs: full = the whole route
+//                             first, stream = as soon as one transition exists.
+//   on_exec_report(id, r)     the result of the oldest handed action, in order.
+//   pending_cancellations()   handed actions the planner wants back (backtracking, or
+//                             the rest of the queue after a failure); the executor must
+//                             answer each with on_cancel_confirmed(id) — or, if it had
+//                             already run it, with on_exec_report(id, ...). Nothing new
+//                             is handed out while a cancellation is open.
+//   interrupt(entry)          operator input; taken in at the next safe point.
+// Single-threaded and deterministic: the same calls give the same trace. Every call is
+// bounded: at most config.max_steps planning steps per call.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "planning_host/estimate.hpp"
+#include "planning_host/history_map.hpp"
+#include "planning_host/pfs_global.hpp"
+#include "planning_host/route_domain.hpp"
+#include "planning_host/trace.hpp"
+
+namespace rig::planning {
+
+enum class PlanMode : std::uint8_t { Full, Stream };
+
+struct PlannerConfig {
+  PlanMode mode = PlanMode::Full;
+  bool global_mode = true;                // PFS global mode sets subgoals; off: goal = subgoal
+  std::string criterion = "manhattan";    // see route_domain.hpp
+  OdometryTolerance odometry{};
+  std::size_t max_steps = 1'000'000;      // planning steps per call, a safety bound
+};
+
+struct Command {
+  std::uint32_t id = 0;
+  route::State state{};     // where the action starts
+  route::Action action{};
+  route::State target{};    // the planned state after it
+};
+
+enum class PlannerStatus : std::uint8_t { Planning, AtGoal, Unreachable };
+
+class Planner {
+ public:
+  // `clock` stamps history findings (default: UTC now). The history map's findings are
+  // applied to the model before anything is planned.
+  Planner(route::RouteMap map, HistoryMap history, PlannerConfig config,
+          std::function<std::string()> clock = utc_now_iso8601);
+  Planner(const Planner&) = delete;
+  Planner& operator=(const Planner&) = delete;
+
+  // Step 0 for a new goal. Start and goal must lie on the map's routes; the goal must be
+  // a decision point (the robot stops only there). Returns an error message otherwise.
+  std::optional<std::string> start(route::State present, route::State goal);
+
+  std::vector<Command> request_actions(std::size_t n);
+  enum class ReportResult : std::uint8_t { Accepted, UnknownId, OutOfOrder };
+  ReportResult on_exec_report(std::uint32_t id, const route::ExecReport& report);
+  std::vector<std::uint32_t> pending_cancellations() const { return pss_.pending_cancellations(); }
+  bool on_cancel_confirmed(std::uint32_t id);
+  void interrupt(RouteOperatorEntry entry);
+
+  // Runs up to max_steps planning steps (fewer if the plan is complete, a cancellation
+  // is awaited, or the goal is unreachable). For look-ahead between executions and tests.
+  void plan(std::size_t max_steps);
+
+  PlannerStatus status() const { return status_; }
+  const std::string& unreachable_reason() const { return unreachable_reason_; }
+  route::State present_state() const { return present_; }
+  route::State goal() const { return goal_; }
+  bool plan_complete() const { return plan_complete_; }
+  const std::vector<TraceEvent>& trace() const { return trace_; }
+  const HistoryMap& history() const { return history_; }
+  const RouteModel& model() const { return model_; }
+  const RoutePss& pss() const { return pss_; }
+  std::uint64_t global_expansions() const { return dstar_.total_expansions(); }
+
+ private:
+  enum class Run : std::uint8_t { Continue, Stop };
+  Run step_once();
+  void restart(std::string why);
+  route::State subgoal_for(const route::State& current);
+  bool compute_global(const route::State& from);
+  void block_cell(const HistoryEntry& finding);
+  void emit(TraceEvent e) { trace_.push_back(std::move(e)); }
+  void set_unreachable(std::string why);
+
+  RouteModel model_;
+  HistoryMap history_;
+  PlannerConfig config_;
+  std::function<std::string()> clock_;
+  RoutePss pss_;
+  DStarLite dstar_;
+  std::vector<route::State> global_path_;   // from the state it was computed for, to the goal
+  std::vector<route::State> subgoals_;
+  route::State present_{}, goal_{};
+  PlannerStatus status_ = PlannerStatus::Planning;
+  std::string unreachable_reason_;
+  bool started_ = false;
+  bool plan_complete_ = false;
+  bool model_changed_since_start_ = false;
+  bool replan_after_operator_ = false;
+  bool executed_since_start_ = false;
+  std::vector<std::string> operator_notes_;     // descriptions of entries not yet taken in
+  std::vector<std::uint32_t> cancel_emitted_;   // cancel requests already traced
+  std::vector<TraceEvent> trace_;
+};
+
+}  // namespace rig::planning

@@ -1,0 +1,76 @@
+#include "planning_host/sim_executor.hpp"
+
+namespace rig::planning {
+
+using route::Action;
+using route::Cell;
+using route::Dir;
+using route::ExecReport;
+using route::FailReason;
+
+SimExecutor::SimExecutor(route::RouteMap lines, const std::vector<Cell>& obstacles, route::State robot,
+                         double odometry_noise_m, std::uint64_t seed)
+    : lines_(std::move(lines)),
+      obstacle_(static_cast<std::size_t>(lines_.width()) * static_cast<std::size_t>(lines_.height()), 0),
+      robot_(robot),
+      last_dp_(robot.cell()),
+      noise_m_(odometry_noise_m),
+      rng_(seed) {
+  for (Cell c : obstacles)
+    if (lines_.in_bounds(c)) obstacle_[static_cast<std::size_t>(c.y) * lines_.width() + c.x] = 1;
+}
+
+bool SimExecutor::obstacle(Cell c) const {
+  return lines_.in_bounds(c) && obstacle_[static_cast<std::size_t>(c.y) * lines_.width() + c.x] != 0;
+}
+
+ExecReport SimExecutor::execute(const Command& cmd) {
+  ExecReport r;
+  auto finish = [&](bool ok, FailReason why) {
+    r.ok = ok;
+    r.reason = why;
+    r.last_decision_point = last_dp_;
+    r.heading = robot_.dir;
+    double d = along_ * route::kCellPitch_m;
+    if (noise_m_ > 0.0 && along_ > 0) d += (2.0 * rng_.uniform01() - 1.0) * noise_m_;
+    r.distance_since_dp_m = d < 0.0 ? 0.0 : d;
+    return r;
+  };
+  switch (cmd.action) {
+    case Action::GoAhead: {
+      Cell c = robot_.cell();
+      for (;;) {
+        const Cell n = route::step(c, robot_.dir);
+        if (!lines_.is_route(n)) return finish(false, FailReason::LineEnded);
+        if (obstacle(n)) return finish(false, FailReason::Obstacle);
+        c = n;
+        robot_ = {c.x, c.y, robot_.dir};
+        ++along_;
+        ++cells_travelled_;
+        if (lines_.is_decision_point(c)) {
+          last_dp_ = c;
+          along_ = 0;
+          return finish(true, FailReason::None);
+        }
+      }
+    }
+    case Action::TurnLeft:
+    case Action::TurnRight:
+    case Action::TurnAround: {
+      const Dir d = cmd.action == Action::TurnLeft    ? route::turn_left(robot_.dir)
+                    : cmd.action == Action::TurnRight ? route::turn_right(robot_.dir)
+                                                      : route::turn_around(robot_.dir);
+      if (!lines_.is_route(route::step(robot_.cell(), d))) return finish(false, FailReason::LineLost);
+      robot_.dir = d;
+      if (lines_.is_decision_point(robot_.cell())) {
+        last_dp_ = robot_.cell();
+        along_ = 0;
+      }
+      return finish(true, FailReason::None);
+    }
+    case Action::Stop: return finish(true, FailReason::None);
+  }
+  return finish(false, FailReason::Timeout);
+}
+
+}  // namespace rig::planning

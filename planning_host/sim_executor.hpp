@@ -1,0 +1,42 @@
+// SimExecutor: the offline execution unit for `planning_host plan` and the tests. Its
+// world is the map's route lines with obstacles standing on some cells (--block) that
+// the planner does not know until the robot runs into them.
+//
+// go-ahead follows the line to the next decision point of the lines; an obstacle on the
+// next cell stops the robot in front of it (fail: obstacle); a missing line fails with
+// line-ended. A turn fails (line-lost) when there is no line in the new heading. The
+// report carries what a real executor knows: the last decision point passed, the
+// heading and odometry since that point, with optional seeded noise.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "planning_host/planner.hpp"
+#include "route/map_generator.hpp"
+
+namespace rig::planning {
+
+class SimExecutor {
+ public:
+  SimExecutor(route::RouteMap lines, const std::vector<route::Cell>& obstacles, route::State robot,
+              double odometry_noise_m = 0.0, std::uint64_t seed = 1);
+  // Runs one action from the robot's true state (the command's `state` is the planner's
+  // belief and is not trusted).
+  route::ExecReport execute(const Command& cmd);
+  route::State robot() const { return robot_; }
+  int cells_travelled() const { return cells_travelled_; }  // [cells], all actions so far
+  bool obstacle(route::Cell c) const;
+
+ private:
+  route::RouteMap lines_;
+  std::vector<unsigned char> obstacle_;
+  route::State robot_;
+  route::Cell last_dp_;
+  int along_ = 0;           // cells since last_dp_ [cells]
+  int cells_travelled_ = 0;
+  double noise_m_;
+  route::SplitMix64 rng_;
+};
+
+}  // namespace rig::planning
