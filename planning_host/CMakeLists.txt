@@ -22,3 +22,9 @@ target_compile_options(rig_planner_sim PRIVATE -Wno-missing-field-initializers)
 
 add_executable(planning_host main.cpp)
 target_link_libraries(planning_host PRIVATE rig_planner_sim)
+
+rig_add_gtest(planner_test LABEL unit
+  SOURCES tests/planner_test.cpp
+  LIBS rig_planner_sim)
+target_compile_definitions(planner_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+target_compile_options(planner_test PRIVATE -Wno-missing-field-initializers)

@@ -6,7 +6,6 @@
 #include <iostream>
 #include <limits>
 #include <optional>
-#include <deque>
 
 #include "planning_host/planner.hpp"
 #include "planning_host/sim_executor.hpp"
@@ -137,35 +136,12 @@ int run_plan_command(const std::vector<std::string>& args) {
   if (auto err = planner.start(*o.from, *o.to)) return bad(*err);
   SimExecutor world(map, o.blocks, *o.from, o.noise_m, o.seed);
   const std::size_t window = o.config.mode == PlanMode::Full ? std::numeric_limits<std::size_t>::max() : o.window;
-  std::deque<Command> queue;  // the executor's side of DEQ_E
-  std::size_t printed = 0, executed = 0;
-  auto flush_trace = [&] {
+  std::size_t printed = 0;
+  const SimRun run = drive(planner, world, window, [&] {
     for (; printed < planner.trace().size(); ++printed)
       if (!o.quiet) std::cout << to_text(planner.trace()[printed]) << "\n";
-  };
-  for (std::size_t guard = 0; planner.status() == PlannerStatus::Planning; ++guard) {
-    if (guard > 1'000'000) return bad("internal: the run did not end");
-    for (auto id : planner.pending_cancellations()) {
-      std::erase_if(queue, [&](const Command& c) { return c.id == id; });
-      planner.on_cancel_confirmed(id);
-    }
-    while (queue.size() < window) {
-      auto cmds = planner.request_actions(window - queue.size());
-      if (cmds.empty()) break;
-      queue.insert(queue.end(), cmds.begin(), cmds.end());
-    }
-    flush_trace();
-    if (queue.empty()) {
-      if (planner.status() != PlannerStatus::Planning) break;
-      if (!planner.pending_cancellations().empty()) continue;
-      return bad("internal: the planner handed out nothing");
-    }
-    const Command cmd = queue.front();
-    queue.pop_front();
-    planner.on_exec_report(cmd.id, world.execute(cmd));
-    ++executed;
-  }
-  flush_trace();
+  });
+  if (!run.error.empty()) return bad("internal: " + run.error);
 
   if (!o.trace_json.empty()) {
     std::ofstream out(o.trace_json, std::ios::binary | std::ios::trunc);
@@ -175,7 +151,7 @@ int run_plan_command(const std::vector<std::string>& args) {
     if (auto err = planner.history().save(o.history_path)) return bad(*err);
 
   if (planner.status() == PlannerStatus::AtGoal) {
-    std::cout << "goal reached: " << route::to_string(world.robot()) << " after " << executed << " actions, "
+    std::cout << "goal reached: " << route::to_string(world.robot()) << " after " << run.executed.size() << " actions, "
               << world.cells_travelled() << " cells travelled, " << planner.history().entries().size()
               << " finding(s) in the history map\n";
     return 0;

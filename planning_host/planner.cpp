@@ -42,6 +42,7 @@ Planner::Planner(route::RouteMap map, HistoryMap history, PlannerConfig config, 
       dstar_(model_) {
   history_.apply_to(model_);
   if (config_.global_mode) pss_.set_subgoal_fn([this](const State& s) { return subgoal_for(s); });
+  else pss_.set_experience_ranking(true);
   pss_.set_instruction_fn([this](const CellInstruction& ci) {
     if (ci.blocked) {
       block_cell(HistoryEntry{ci.cell, present_, 0, 0, route::FailReason::None, 0.0, clock_(), "operator"});

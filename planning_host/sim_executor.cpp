@@ -1,5 +1,7 @@
 #include "planning_host/sim_executor.hpp"
 
+#include <deque>
+
 namespace rig::planning {
 
 using route::Action;
@@ -71,6 +73,41 @@ ExecReport SimExecutor::execute(const Command& cmd) {
     case Action::Stop: return finish(true, FailReason::None);
   }
   return finish(false, FailReason::Timeout);
+}
+
+SimRun drive(Planner& planner, SimExecutor& world, std::size_t window, const std::function<void()>& after_round,
+             std::size_t max_rounds) {
+  SimRun run;
+  std::deque<Command> queue;
+  for (std::size_t round = 0; planner.status() == PlannerStatus::Planning; ++round) {
+    if (round >= max_rounds) {
+      run.error = "the run did not end within " + std::to_string(max_rounds) + " rounds";
+      break;
+    }
+    for (auto id : planner.pending_cancellations()) {
+      std::erase_if(queue, [&](const Command& c) { return c.id == id; });
+      planner.on_cancel_confirmed(id);
+    }
+    while (queue.size() < window) {
+      auto cmds = planner.request_actions(window - queue.size());
+      if (cmds.empty()) break;
+      queue.insert(queue.end(), cmds.begin(), cmds.end());
+    }
+    if (after_round) after_round();
+    if (queue.empty()) {
+      if (planner.status() != PlannerStatus::Planning) break;
+      if (!planner.pending_cancellations().empty()) continue;
+      run.error = "the planner handed out nothing";
+      break;
+    }
+    const Command cmd = queue.front();
+    queue.pop_front();
+    run.executed.push_back(cmd);
+    planner.on_exec_report(cmd.id, world.execute(cmd));
+  }
+  if (after_round) after_round();
+  run.status = planner.status();
+  return run;
 }
 
 }  // namespace rig::planning

@@ -10,6 +10,8 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
+#include <string>
 #include <vector>
 
 #include "planning_host/planner.hpp"
@@ -38,5 +40,18 @@ class SimExecutor {
   double noise_m_;
   route::SplitMix64 rng_;
 };
+
+// Drives the planner with the simulated executor until the goal is reached or found
+// unreachable: the executor keeps up to `window` actions queued (its side of DEQ_E),
+// answers every cancellation request by dropping the queued action, and reports each
+// executed action in order. `after_round` runs after every request/execute round (the
+// command line prints the trace there). Bounded by `max_rounds`.
+struct SimRun {
+  PlannerStatus status = PlannerStatus::Planning;
+  std::vector<Command> executed;   // in execution order, failed ones included
+  std::string error;               // non-empty when the run stopped for an internal reason
+};
+SimRun drive(Planner& planner, SimExecutor& world, std::size_t window,
+             const std::function<void()>& after_round = {}, std::size_t max_rounds = 1'000'000);
 
 }  // namespace rig::planning

@@ -44,6 +44,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <unordered_map>
 #include <unordered_set>
 #include <utility>
 #include <variant>
@@ -184,6 +185,7 @@ struct DeqPNode {
   std::vector<Possibility<D>> untried;        // P_i minus what was taken, best first
   std::optional<Possibility<D>> chosen;       // transition to the next newer node
   std::uint32_t deq_e_id = 0;                 // != 0: `chosen` is on DEQ_E under this id
+  bool retracting = false;                    // backtracking is taking `chosen` back
 };
 
 // DEQ_P: the chain of planned states, newest at the front ("left"), and operator entries
@@ -244,6 +246,12 @@ class Pss {
   Pss(RuleBook<D> rules, Criterion<D> criterion) : rules_(std::move(rules)), criterion_(std::move(criterion)) {}
 
   void set_subgoal_fn(SubgoalFn f) { subgoal_fn_ = std::move(f); }
+  // Experience ranking ("a plan once made may be kept and reused", §2): states pushed in
+  // earlier planning episodes for the same goal rank after fresher ones (fewest pushes
+  // first, then the criterion). Without a global mode this keeps re-planning after
+  // execution from repeating the same trial forever (node counting). Off by default:
+  // with subgoals from a global route it would only get in the way.
+  void set_experience_ranking(bool on) { experience_ranking_ = on; }
   void set_instruction_fn(InstructionFn f) { instruction_fn_ = std::move(f); }
   const RuleBook<D>& rules() const { return rules_; }
   const Criterion<D>& criterion() const { return criterion_; }
@@ -261,6 +269,9 @@ class Pss {
   // set are dropped; DEQ_E is left alone (entries on it are the executor's business
   // until confirmed or cancelled). Operator entries still waiting are kept.
   void start(const State& present, const Goal& goal) {
+    if (!has_goal_ || !D::contains(goal, goal_) || !D::contains(goal_, goal)) experience_.clear();
+    has_goal_ = true;
+    ++experience_[D::key(present)];
     goal_ = goal;
     deq_p_.nodes.clear();
     visited_.clear();
@@ -292,6 +303,10 @@ class Pss {
     if (!top.expanded) {
       auto ps = build_possibilities<D>(rules_, model, top.state, &criterion_, out.subgoal, goal_);
       std::erase_if(ps, [&](const Possibility<D>& p) { return !is_new(top.state, p); });
+      if (experience_ranking_)
+        std::stable_sort(ps.begin(), ps.end(), [&](const Possibility<D>& a, const Possibility<D>& b) {
+          return pushes(a.reached) < pushes(b.reached);
+        });
       top.untried = ps;
       top.expanded = true;
       out.kind = Kind::Expanded;
@@ -309,12 +324,14 @@ class Pss {
         // The transition into `top` is on DEQ_E: it must come back before unwinding.
         out.cancel_id = older.deq_e_id;
         out.kind = Kind::AwaitingCancellation;
+        older.retracting = true;
         request_cancel(older.deq_e_id);
         return out;
       }
       remove_chain_place(top.state);
       deq_p_.nodes.pop_front();
       deq_p_.nodes.front().chosen.reset();
+      deq_p_.nodes.front().retracting = false;
       out.kind = Kind::Backtracked;
       return out;
     }
@@ -323,6 +340,7 @@ class Pss {
     top.chosen = p;
     visited_.insert(D::key(p.reached));
     chain_places_.insert(place_of(p.reached));
+    ++experience_[D::key(p.reached)];
     out.kind = Kind::Pushed;
     out.taken = p;
     deq_p_.nodes.push_front(node_at(p.reached));
@@ -333,7 +351,7 @@ class Pss {
   std::size_t transferable() const {
     std::size_t n = 0;
     for (const auto& node : deq_p_.nodes)
-      if (node.chosen && node.deq_e_id == 0) ++n;
+      if (node.chosen && node.deq_e_id == 0 && !node.retracting) ++n;
     return n;
   }
   bool cancellations_pending() const {
@@ -348,7 +366,8 @@ class Pss {
     std::vector<DeqEEntry<D>> out;
     if (cancellations_pending()) return out;
     for (auto it = deq_p_.nodes.rbegin(); it != deq_p_.nodes.rend() && out.size() < n; ++it) {
-      if (!it->chosen || it->deq_e_id != 0) continue;
+      if (!it->chosen || it->retracting) break;  // nothing after a retraction is valid
+      if (it->deq_e_id != 0) continue;
       DeqEEntry<D> e{next_id_++, it->state, it->chosen->action, it->chosen->reached, DeqEStatus::Handed};
       it->deq_e_id = e.id;
       deq_e_.push_back(e);
@@ -411,6 +430,11 @@ class Pss {
   }
 
  private:
+  std::size_t pushes(const State& s) const {
+    auto it = experience_.find(D::key(s));
+    return it == experience_.end() ? 0 : it->second;
+  }
+
   // Step 4's "new candidate": not visited since start(), and not a loop back to a place
   // on the chain (staying in place is not a loop).
   bool is_new(const State& current, const Possibility<D>& p) const {
@@ -468,6 +492,9 @@ class Pss {
   std::deque<DeqEEntry<D>> deq_e_;
   std::unordered_set<std::uint64_t> visited_;
   std::unordered_multiset<std::uint64_t> chain_places_;  // place_of() of every DEQ_P node
+  std::unordered_map<std::uint64_t, std::size_t> experience_;  // pushes per state, this goal
+  bool experience_ranking_ = false;
+  bool has_goal_ = false;
   std::uint32_t next_id_ = 1;
 };
 

@@ -1,0 +1,317 @@
+// The planner on the paper's §3.1 example and on the §2.3 deque mechanics.
+#include <gtest/gtest.h>
+
+#include "planning_host/tests/test_support.hpp"
+
+namespace rig::planning {
+namespace {
+
+using route::Action;
+using route::Cell;
+using route::Dir;
+using route::State;
+using namespace rig::planning::testing;
+
+constexpr State kStart{3, 3, Dir::S};
+constexpr State kGoal{15, 9, Dir::E};
+
+PlannerConfig config(PlanMode mode = PlanMode::Full, bool global = true, std::string criterion = "manhattan") {
+  PlannerConfig c;
+  c.mode = mode;
+  c.global_mode = global;
+  c.criterion = std::move(criterion);
+  return c;
+}
+
+// PAPER.md §3.1, the whole worked example, with (7,9) impassable in the world.
+TEST(Section31, GoldenTrace) {
+  const route::RouteMap map = load_map("etl1975.map");
+  Planner planner(map, {}, config(), fixed_clock);
+  ASSERT_FALSE(planner.start(kStart, kGoal));
+  SimExecutor world(map, {{7, 9}}, kStart);
+
+  // Plan the whole route (full mode), hand it over, then execute command by command.
+  const std::vector<Command> cmds = planner.request_actions(100);
+
+  // The first possibilities, ranked: (3,4), (4,3), (2,3).
+  const auto lists = events_of(planner, TraceType::Possibilities);
+  ASSERT_FALSE(lists.empty());
+  EXPECT_EQ(lists[0].state, kStart);
+  EXPECT_EQ(entered(lists[0]), (std::vector<Cell>{{3, 4}, {4, 3}, {2, 3}}));
+  // The best, "go to (3,4)", is run by SIM to the next decision point (3,9).
+  EXPECT_EQ(lists[0].ranked[0].reached, (State{3, 9, Dir::S}));
+
+  // DEQ_P receives S(3,3,S), S(3,9,S), S(3,9,E), S(9,9,E), S(15,9,E).
+  std::vector<State> pushed;
+  for (const auto& e : events_of(planner, TraceType::DeqPPush)) pushed.push_back(e.state);
+  EXPECT_EQ(pushed, (std::vector<State>{{3, 3, Dir::S}, {3, 9, Dir::S}, {3, 9, Dir::E}, {9, 9, Dir::E}, {15, 9, Dir::E}}));
+
+  // DEQ_E: one command per transition — go-ahead, turn-left, go-ahead, go-ahead (the
+  // paper's five-command list is discussed in planning_host/README.md).
+  ASSERT_EQ(cmds.size(), 4u);
+  const std::vector<Action> actions{Action::GoAhead, Action::TurnLeft, Action::GoAhead, Action::GoAhead};
+  for (std::size_t i = 0; i < cmds.size(); ++i) {
+    EXPECT_EQ(cmds[i].action, actions[i]) << i;
+    EXPECT_EQ(cmds[i].state, pushed[i]) << i;
+    EXPECT_EQ(cmds[i].target, pushed[i + 1]) << i;
+  }
+
+  // Execution: the first two succeed, the 3rd command, go-ahead, fails.
+  EXPECT_EQ(planner.on_exec_report(cmds[0].id, world.execute(cmds[0])), Planner::ReportResult::Accepted);
+  EXPECT_EQ(planner.on_exec_report(cmds[1].id, world.execute(cmds[1])), Planner::ReportResult::Accepted);
+  const route::ExecReport third = world.execute(cmds[2]);
+  EXPECT_FALSE(third.ok);
+  EXPECT_EQ(third.reason, route::FailReason::Obstacle);
+  const State truth = world.robot();  // stopped in front of (7,9)
+  EXPECT_EQ(truth, (State{6, 9, Dir::E}));
+  planner.on_exec_report(cmds[2].id, third);
+
+  // The estimate S(?,9,E): an interval along y = 9 heading E that contains the truth.
+  const auto est = events_of(planner, TraceType::Estimate);
+  ASSERT_EQ(est.size(), 1u);
+  const StateEstimate& e = *est[0].estimate;
+  EXPECT_EQ(e.from, (State{3, 9, Dir::E}));
+  EXPECT_LT(e.along_lo, e.along_hi) << "a one-cell interval is not an S(?, y, dir)";
+  EXPECT_LE(e.at(e.along_lo).x, truth.x);
+  EXPECT_GE(e.at(e.along_hi).x, truth.x);
+  EXPECT_EQ(e.to_string().rfind("S(?,9,E)", 0), 0u) << e.to_string();
+
+  // The history map records (7,9); the 4th command is retracted explicitly.
+  ASSERT_EQ(planner.history().entries().size(), 1u);
+  EXPECT_EQ(planner.history().entries()[0].cell, (Cell{7, 9}));
+  EXPECT_EQ(planner.pending_cancellations(), (std::vector<std::uint32_t>{cmds[3].id}));
+  EXPECT_TRUE(planner.on_cancel_confirmed(cmds[3].id));
+  EXPECT_FALSE(events_of(planner, TraceType::Replan).empty());
+
+  // The re-planned route reaches S(15,9,E) in the world.
+  const SimRun rest = drive(planner, world, 100);
+  EXPECT_TRUE(rest.error.empty()) << rest.error;
+  EXPECT_EQ(rest.status, PlannerStatus::AtGoal);
+  EXPECT_EQ(world.robot(), kGoal);
+  ASSERT_FALSE(rest.executed.empty());
+  EXPECT_EQ(rest.executed[0].action, Action::TurnAround);
+  EXPECT_EQ(events_of(planner, TraceType::Goal).size(), 1u);
+}
+
+TEST(Section31, RankingWithoutGlobalModeAndThePapersEuclideanNote) {
+  const route::RouteMap map = load_map("etl1975.map");
+  {  // Local mode only: ranked against the goal itself, still (3,4), (4,3), (2,3).
+    Planner p(map, {}, config(PlanMode::Full, false), fixed_clock);
+    ASSERT_FALSE(p.start(kStart, kGoal));
+    p.plan(1);
+    const auto lists = events_of(p, TraceType::Possibilities);
+    ASSERT_EQ(lists.size(), 1u);
+    EXPECT_EQ(entered(lists[0]), (std::vector<Cell>{{3, 4}, {4, 3}, {2, 3}}));
+  }
+  {  // "Euclidean distance would put (4,3) first".
+    Planner p(map, {}, config(PlanMode::Full, false, "euclidean"), fixed_clock);
+    ASSERT_FALSE(p.start(kStart, kGoal));
+    p.plan(1);
+    const auto lists = events_of(p, TraceType::Possibilities);
+    ASSERT_EQ(lists.size(), 1u);
+    EXPECT_EQ(entered(lists[0]), (std::vector<Cell>{{4, 3}, {3, 4}, {2, 3}}));
+  }
+}
+
+TEST(Section31, LaterRunLoadingTheHistoryMapAvoidsTheBlockage) {
+  const route::RouteMap map = load_map("etl1975.map");
+  HistoryMap learnt;
+  {
+    Planner first(map, {}, config(), fixed_clock);
+    ASSERT_FALSE(first.start(kStart, kGoal));
+    SimExecutor world(map, {{7, 9}}, kStart);
+    ASSERT_EQ(drive(first, world, 100).status, PlannerStatus::AtGoal);
+    learnt = first.history();
+  }
+  // Through the file, as the command line does.
+  const std::string path = ::testing::TempDir() + "/planner_test_history.txt";
+  ASSERT_FALSE(learnt.save(path));
+  auto loaded = HistoryMap::load(path);
+  ASSERT_TRUE(std::holds_alternative<HistoryMap>(loaded));
+  Planner second(map, std::get<HistoryMap>(loaded), config(), fixed_clock);
+  ASSERT_FALSE(second.start(kStart, kGoal));
+  SimExecutor world(map, {{7, 9}}, kStart);
+  const SimRun run = drive(second, world, 100);
+  EXPECT_EQ(run.status, PlannerStatus::AtGoal);
+  EXPECT_TRUE(events_of(second, TraceType::Estimate).empty()) << "no failure: the blockage is known";
+  for (const auto& e : events_of(second, TraceType::Exec)) EXPECT_TRUE(e.ok);
+  // The detour via (9,3) is as short as the blocked route: 18 cells.
+  EXPECT_EQ(world.cells_travelled(), 18);
+}
+
+// A map where the local mode's best-looking move is a dead end:
+//   the spur N from (6,3) ends at (6,2); the goal (6,0) is reached round by x = 8.
+const char* const kDeadEndMap =
+    "......###\n"
+    "........#\n"
+    "......#.#\n"
+    "#########\n";
+
+TEST(Backtracking, LocalModeBacksOutOfADeadEnd) {
+  const route::RouteMap map = parse_map(kDeadEndMap);
+  Planner p(map, {}, config(PlanMode::Full, false), fixed_clock);
+  ASSERT_FALSE(p.start({0, 3, Dir::E}, {6, 0, Dir::W}));
+  const auto cmds = p.request_actions(100);
+  ASSERT_TRUE(p.plan_complete());
+  const auto pops = events_of(p, TraceType::Backtrack);
+  ASSERT_FALSE(pops.empty());
+  bool popped_dead_end = false;
+  for (const auto& e : pops) popped_dead_end |= e.state.cell() == Cell{6, 2};
+  EXPECT_TRUE(popped_dead_end);
+  // The plan handed out never enters the spur.
+  for (const auto& c : cmds) EXPECT_NE(c.target.cell(), (Cell{6, 2}));
+  SimExecutor world(map, {}, {0, 3, Dir::E});
+  for (const auto& c : cmds) ASSERT_EQ(p.on_exec_report(c.id, world.execute(c)), Planner::ReportResult::Accepted);
+  EXPECT_EQ(p.status(), PlannerStatus::AtGoal);
+  EXPECT_EQ(world.robot(), (State{6, 0, Dir::W}));
+}
+
+TEST(Backtracking, RetractsHandedDeqEEntriesExplicitly) {
+  const route::RouteMap map = parse_map(kDeadEndMap);
+  Planner p(map, {}, config(PlanMode::Stream, false), fixed_clock);
+  ASSERT_FALSE(p.start({0, 3, Dir::E}, {6, 0, Dir::W}));
+  // Stream mode: each request hands out as soon as one more transition exists.
+  const auto c1 = p.request_actions(1);
+  const auto c2 = p.request_actions(1);
+  const auto c3 = p.request_actions(1);
+  ASSERT_EQ(c1.size() + c2.size() + c3.size(), 3u);
+  EXPECT_EQ(c2[0].action, Action::TurnLeft);   // towards the spur
+  EXPECT_EQ(c3[0].action, Action::GoAhead);    // into the spur, to (6,2)
+  EXPECT_EQ(c3[0].target.cell(), (Cell{6, 2}));
+  // Planning on finds the dead end and must take back #3 before it can unwind.
+  p.plan(100);
+  EXPECT_EQ(p.pending_cancellations(), (std::vector<std::uint32_t>{c3[0].id}));
+  EXPECT_TRUE(p.request_actions(1).empty()) << "nothing new while a cancellation is open";
+  EXPECT_TRUE(p.on_cancel_confirmed(c3[0].id));
+  EXPECT_FALSE(p.on_cancel_confirmed(c3[0].id)) << "a cancellation is confirmed once";
+  // Unwinding further needs #2 (the turn towards the spur) back too.
+  p.plan(100);
+  EXPECT_EQ(p.pending_cancellations(), (std::vector<std::uint32_t>{c2[0].id}));
+  EXPECT_TRUE(p.on_cancel_confirmed(c2[0].id));
+  // #1 was never retracted; the rest of the route follows.
+  SimExecutor world(map, {}, {0, 3, Dir::E});
+  ASSERT_EQ(p.on_exec_report(c1[0].id, world.execute(c1[0])), Planner::ReportResult::Accepted);
+  const SimRun run = drive(p, world, 2);
+  EXPECT_TRUE(run.error.empty()) << run.error;
+  EXPECT_EQ(run.status, PlannerStatus::AtGoal);
+  EXPECT_EQ(world.robot(), (State{6, 0, Dir::W}));
+  for (const auto& c : run.executed) EXPECT_NE(c.target.cell(), (Cell{6, 2}));
+  // Every handed entry ended confirmed or cancelled: nothing left on DEQ_E.
+  EXPECT_TRUE(p.pss().deq_e().empty());
+}
+
+TEST(Backtracking, ARetractedActionThatRanAnywayIsReplannedFrom) {
+  const route::RouteMap map = parse_map(kDeadEndMap);
+  Planner p(map, {}, config(PlanMode::Stream, false), fixed_clock);
+  ASSERT_FALSE(p.start({0, 3, Dir::E}, {6, 0, Dir::W}));
+  SimExecutor world(map, {}, {0, 3, Dir::E});
+  const auto c1 = p.request_actions(1);
+  ASSERT_EQ(p.on_exec_report(c1[0].id, world.execute(c1[0])), Planner::ReportResult::Accepted);
+  const auto c2 = p.request_actions(1);
+  const auto c3 = p.request_actions(1);
+  p.plan(100);
+  ASSERT_EQ(p.pending_cancellations(), (std::vector<std::uint32_t>{c3[0].id}));
+  // The executor had already run #2 and #3: it reports them instead of confirming.
+  EXPECT_EQ(p.on_exec_report(c3[0].id, world.execute(c3[0])), Planner::ReportResult::OutOfOrder);
+  ASSERT_EQ(p.on_exec_report(c2[0].id, world.execute(c2[0])), Planner::ReportResult::Accepted);
+  ASSERT_EQ(p.on_exec_report(c3[0].id, world.execute(c3[0])), Planner::ReportResult::Accepted);
+  EXPECT_EQ(p.present_state(), (State{6, 2, Dir::N}));
+  const SimRun run = drive(p, world, 2);
+  EXPECT_EQ(run.status, PlannerStatus::AtGoal);
+  EXPECT_EQ(world.robot(), (State{6, 0, Dir::W}));
+}
+
+TEST(Unreachable, DisconnectedGoalIsReportedWithAReason) {
+  const route::RouteMap map = parse_map("###..###\n#.#..#.#\n###..###\n");
+  Planner p(map, {}, config(), fixed_clock);
+  ASSERT_FALSE(p.start({0, 0, Dir::E}, {5, 0, Dir::E}));
+  EXPECT_EQ(p.status(), PlannerStatus::Unreachable);
+  EXPECT_NE(p.unreachable_reason().find("no route"), std::string::npos) << p.unreachable_reason();
+  EXPECT_TRUE(p.request_actions(10).empty());
+  // The local mode alone reaches the same verdict by exhausting its possibilities.
+  Planner local(map, {}, config(PlanMode::Full, false), fixed_clock);
+  ASSERT_FALSE(local.start({0, 0, Dir::E}, {5, 0, Dir::E}));
+  EXPECT_TRUE(local.request_actions(10).empty());
+  EXPECT_EQ(local.status(), PlannerStatus::Unreachable);
+  EXPECT_NE(local.unreachable_reason().find("oldest end of DEQ_P"), std::string::npos) << local.unreachable_reason();
+}
+
+TEST(Unreachable, BlockageFoundDuringExecutionCutsTheOnlyRoute) {
+  // (18,12) is reached only by the spur from (18,9); an obstacle on (18,10) cuts it.
+  const route::RouteMap map = load_map("etl1975.map");
+  Planner p(map, {}, config(), fixed_clock);
+  ASSERT_FALSE(p.start(kStart, {18, 12, Dir::S}));
+  SimExecutor world(map, {{18, 10}}, kStart);
+  const SimRun run = drive(p, world, 100);
+  EXPECT_EQ(run.status, PlannerStatus::Unreachable);
+  EXPECT_NE(p.unreachable_reason().find("(18,10)"), std::string::npos) << p.unreachable_reason();
+  EXPECT_TRUE(p.history().records_blocked({18, 10}));
+}
+
+TEST(Operator, InterruptChangesTheRankingAtTheNextDecisionPoint) {
+  const route::RouteMap map = load_map("etl1975.map");
+  Planner p(map, {}, config(PlanMode::Full, false), fixed_clock);
+  ASSERT_FALSE(p.start(kStart, kGoal));
+  // Plan until S(3,9,S) is on DEQ_P (expand S(3,3,S), push S(3,9,S)).
+  p.plan(2);
+  ASSERT_EQ(p.pss().deq_p().nodes.front().state, (State{3, 9, Dir::S}));
+  // The operator removes turn-left: at (3,9) the best move was turn-left to (4,9).
+  p.interrupt({RouteOperatorEntry::RemoveRule{"turn-left"}});
+  p.plan(1);  // the safe point: the entry is taken in, nothing else happens
+  const auto ops = events_of(p, TraceType::Operator);
+  ASSERT_EQ(ops.size(), 2u);  // entered with the interrupt, then taken in
+  EXPECT_NE(ops[1].note.find("taken in"), std::string::npos);
+  EXPECT_EQ(events_of(p, TraceType::Possibilities).size(), 1u);
+  p.plan(1);
+  const auto lists = events_of(p, TraceType::Possibilities);
+  ASSERT_EQ(lists.size(), 2u);
+  EXPECT_EQ(lists[1].state, (State{3, 9, Dir::S}));
+  for (const auto& r : lists[1].ranked) EXPECT_NE(r.rule, "turn-left");
+  EXPECT_EQ(lists[1].ranked.front().enters, (Cell{3, 10}));  // go-ahead now ranks first
+  // The first list, built before the interrupt, kept turn-left.
+  EXPECT_EQ(lists[0].ranked[1].rule, "turn-left");
+}
+
+TEST(Operator, CriterionChangeAndAbnormalStateInstruction) {
+  const route::RouteMap map = load_map("etl1975.map");
+  Planner p(map, {}, config(PlanMode::Full, false), fixed_clock);
+  ASSERT_FALSE(p.start(kStart, kGoal));
+  p.interrupt({RouteOperatorEntry::SetCriterion{*criterion_by_name("euclidean")}});
+  p.plan(2);
+  const auto lists = events_of(p, TraceType::Possibilities);
+  ASSERT_EQ(lists.size(), 1u);
+  EXPECT_EQ(entered(lists[0]), (std::vector<Cell>{{4, 3}, {3, 4}, {2, 3}}));
+
+  // The operator reports (7,9) impassable before execution: the route avoids it.
+  Planner q(map, {}, config(), fixed_clock);
+  ASSERT_FALSE(q.start(kStart, kGoal));
+  q.interrupt({RouteOperatorEntry::Instruct{CellInstruction{{7, 9}, true}}});
+  SimExecutor world(map, {{7, 9}}, kStart);
+  const SimRun run = drive(q, world, 100);
+  EXPECT_EQ(run.status, PlannerStatus::AtGoal);
+  EXPECT_TRUE(events_of(q, TraceType::Estimate).empty());
+  ASSERT_EQ(q.history().entries().size(), 1u);
+  EXPECT_EQ(q.history().entries()[0].source, "operator");
+  EXPECT_EQ(world.cells_travelled(), 18);
+}
+
+TEST(Planner, RejectsStartOrGoalOffTheRoutes) {
+  const route::RouteMap map = load_map("etl1975.map");
+  Planner p(map, {}, config(), fixed_clock);
+  EXPECT_NE(p.start({0, 0, Dir::E}, kGoal)->find("start"), std::string::npos);
+  EXPECT_NE(p.start(kStart, {5, 3, Dir::E})->find("not a decision point"), std::string::npos);
+}
+
+TEST(Planner, ReportsForUnknownOrOutOfOrderIdsAreRefused) {
+  const route::RouteMap map = load_map("etl1975.map");
+  Planner p(map, {}, config(), fixed_clock);
+  ASSERT_FALSE(p.start(kStart, kGoal));
+  const auto cmds = p.request_actions(100);
+  ASSERT_EQ(cmds.size(), 4u);
+  EXPECT_EQ(p.on_exec_report(999, {}), Planner::ReportResult::UnknownId);
+  EXPECT_EQ(p.on_exec_report(cmds[1].id, {}), Planner::ReportResult::OutOfOrder);
+  EXPECT_EQ(p.pss().deq_e().size(), 4u);
+}
+
+}  // namespace
+}  // namespace rig::planning
