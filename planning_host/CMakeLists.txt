@@ -28,3 +28,8 @@ rig_add_gtest(planner_test LABEL unit
   LIBS rig_planner_sim)
 target_compile_definitions(planner_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
 target_compile_options(planner_test PRIVATE -Wno-missing-field-initializers)
+
+rig_add_gtest(shortest_route_test LABEL unit
+  SOURCES tests/shortest_route_test.cpp
+  LIBS rig_planner_sim)
+target_compile_definitions(shortest_route_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")

@@ -11,8 +11,15 @@ using route::State;
 namespace {
 
 // Vertex ids: ((y * width) + x) * 4 + dir.
+// The robot stops only at decision points (or where an execution failed), so it can turn
+// only there: turns are edges at decision-point cells and at `special`, the search's
+// start vertex (the present state, possibly mid-edge after a failure).
+constexpr std::uint32_t kNoVertex = 0xffffffffu;
+
 struct Graph {
   const RouteModel& m;
+  std::uint32_t special = kNoVertex;
+  bool can_turn(State s) const { return m.lines().is_decision_point(s.cell()) || id(s) == special; }
   std::uint32_t id(State s) const {
     return ((static_cast<std::uint32_t>(s.y) * static_cast<std::uint32_t>(m.width()) + static_cast<std::uint32_t>(s.x)) << 2) |
            static_cast<std::uint32_t>(s.dir);
@@ -30,6 +37,7 @@ struct Graph {
     const Cell c = s.cell();
     if (!m.passable(c)) return;
     if (m.passable(route::step(c, s.dir))) f(State{c.x + route::dx(s.dir), c.y + route::dy(s.dir), s.dir}, kCellCost);
+    if (!can_turn(s)) return;
     for (Dir d : {route::turn_left(s.dir), route::turn_right(s.dir), route::turn_around(s.dir)})
       if (m.passable(route::step(c, d))) f(State{c.x, c.y, d}, kTurnCost);
   }
@@ -40,9 +48,9 @@ struct Graph {
     if (!m.passable(c)) return;
     const Cell back = route::step(c, route::turn_around(s.dir));
     if (m.passable(back)) f(State{back.x, back.y, s.dir}, kCellCost);
-    if (m.passable(route::step(c, s.dir)))  // turning into s needs route in s.dir
-      for (Dir d : {route::turn_right(s.dir), route::turn_left(s.dir), route::turn_around(s.dir)})
-        f(State{c.x, c.y, d}, kTurnCost);
+    if (!m.passable(route::step(c, s.dir))) return;  // turning into s needs route in s.dir
+    for (Dir d : {route::turn_right(s.dir), route::turn_left(s.dir), route::turn_around(s.dir)})
+      if (can_turn(State{c.x, c.y, d})) f(State{c.x, c.y, d}, kTurnCost);
   }
 };
 
@@ -85,7 +93,7 @@ std::vector<State> extract_path(const Graph& gr, const std::vector<Cost>& g, Sta
 DStarLite::DStarLite(const RouteModel& model) : model_(model) {}
 
 Cost DStarLite::heuristic(std::uint32_t a, std::uint32_t b) const {
-  const Graph gr{model_};
+  const Graph gr{model_, special_};
   return manhattan_cost(gr.state(a), gr.state(b));
 }
 
@@ -96,11 +104,12 @@ DStarLite::Key DStarLite::calc_key(std::uint32_t v) const {
 }
 
 void DStarLite::reset(State goal) {
-  const Graph gr{model_};
+  const Graph gr{model_, special_};
   g_.assign(gr.vertices(), kInfinity);
   rhs_.assign(gr.vertices(), kInfinity);
   open_ = {};
   changed_.clear();
+  special_ = kNoVertex;
   goal_ = goal;
   has_goal_ = true;
   has_last_start_ = false;
@@ -114,7 +123,7 @@ void DStarLite::reset(State goal) {
 void DStarLite::cell_changed(Cell c) { changed_.push_back(c); }
 
 void DStarLite::update_vertex(std::uint32_t v) {
-  const Graph gr{model_};
+  const Graph gr{model_, special_};
   if (v != gr.id(goal_)) {
     Cost best = kInfinity;
     gr.successors(gr.state(v), [&](State t, Cost c) {
@@ -127,7 +136,7 @@ void DStarLite::update_vertex(std::uint32_t v) {
 }
 
 void DStarLite::compute_shortest_path(std::uint32_t start, std::uint64_t& expansions) {
-  const Graph gr{model_};
+  const Graph gr{model_, special_};
   // The queue is lazy: an entry is stale when its vertex is consistent (g == rhs); an
   // entry whose key is below the vertex's current key is re-queued with the current key
   // (the D* Lite k_old < k_new case, which km also produces).
@@ -161,9 +170,15 @@ void DStarLite::compute_shortest_path(std::uint32_t start, std::uint64_t& expans
 SearchResult DStarLite::compute(State start) {
   SearchResult r;
   if (!has_goal_) return r;
-  const Graph gr{model_};
+  const Graph gr{model_, special_};
   const std::uint32_t sv = gr.id(start);
   if (has_last_start_) km_ += heuristic(last_start_, sv);
+  const std::uint32_t old_special = special_;
+  special_ = sv;  // the start's own turn edges (see Graph) move with it
+  if (old_special != sv) {
+    if (old_special != kNoVertex) update_vertex(old_special);
+    update_vertex(sv);
+  }
   last_start_ = sv;
   has_last_start_ = true;
   for (const Cell c : changed_) {
@@ -179,7 +194,7 @@ SearchResult DStarLite::compute(State start) {
   compute_shortest_path(sv, r.expansions);
   total_expansions_ += r.expansions;
   if (g_[sv] >= kInfinity || !model_.passable(start.cell())) return r;
-  r.path = extract_path(gr, g_, start, goal_);
+  r.path = extract_path(Graph{model_, special_}, g_, start, goal_);
   r.found = !r.path.empty();
   r.cost = r.found ? g_[sv] : kInfinity;
   return r;
@@ -189,7 +204,8 @@ AStar::AStar(const RouteModel& model) : model_(model) {}
 
 SearchResult AStar::search(State start, State goal) {
   SearchResult r;
-  const Graph gr{model_};
+  Graph gr{model_};
+  gr.special = gr.id(start);
   const std::size_t n = gr.vertices();
   if (g_.size() != n) {
     g_.assign(n, kInfinity);

@@ -4,7 +4,8 @@
 // The search graph: one vertex per (x, y, dir) on a passable cell. Edges follow the
 // route rules: forward one cell (cost kCellCost) when the cell ahead is passable;
 // turn-left / turn-right / turn-around (cost kTurnCost) when the cell in the new heading
-// is passable. A route's cost is therefore cells * kCellCost + turns, so fewer cells win
+// is passable and the robot can stand there: at a decision point of the lines, or at the
+// search's start (the present state, mid-edge after a failure). A route's cost is therefore cells * kCellCost + turns, so fewer cells win
 // and fewer turns break ties (kCellCost exceeds any possible number of turns).
 //
 // DStarLite is the incremental search (Koenig & Likhachev 2002, as LPA* from the goal
@@ -81,6 +82,7 @@ class DStarLite {
   route::State goal_{};
   bool has_goal_ = false;
   std::uint32_t last_start_ = 0;
+  std::uint32_t special_ = 0xffffffffu;  // the start vertex, whose turn edges exist anywhere
   bool has_last_start_ = false;
   Cost km_ = 0;
   std::uint64_t total_expansions_ = 0;

@@ -436,11 +436,12 @@ class Pss {
   }
 
   // Step 4's "new candidate": not visited since start(), and not a loop back to a place
-  // on the chain (staying in place is not a loop).
+  // on the chain — unless it stays in place (a turn) or reaches the goal (a goal may
+  // need its place revisited to be entered with the right heading).
   bool is_new(const State& current, const Possibility<D>& p) const {
     if (visited_.contains(D::key(p.reached))) return false;
     const auto place = place_of(p.reached);
-    return place == place_of(current) || !chain_places_.contains(place);
+    return place == place_of(current) || !chain_places_.contains(place) || D::contains(p.reached, goal_);
   }
   void remove_chain_place(const State& s) {
     auto it = chain_places_.find(place_of(s));
