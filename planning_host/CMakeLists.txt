@@ -33,3 +33,13 @@ rig_add_gtest(shortest_route_test LABEL unit
   SOURCES tests/shortest_route_test.cpp
   LIBS rig_planner_sim)
 target_compile_definitions(shortest_route_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+
+rig_add_gtest(pfs_global_test LABEL unit
+  SOURCES tests/pfs_global_test.cpp
+  LIBS rig_planner_sim)
+target_compile_definitions(pfs_global_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+
+rig_add_gtest(plan_command_test LABEL unit
+  SOURCES tests/plan_command_test.cpp
+  LIBS rig_planner_sim)
+target_compile_definitions(plan_command_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")

@@ -1,0 +1,139 @@
+// PFS global mode: D* Lite against A* from scratch on the same graph, with blockages
+// discovered one at a time; the history map file; the S(?, y, dir) estimate.
+#include <gtest/gtest.h>
+
+#include "planning_host/tests/test_support.hpp"
+#include "route/map_generator.hpp"
+
+namespace rig::planning {
+namespace {
+
+using route::Cell;
+using route::Dir;
+using route::State;
+
+// Every step of a path is an edge of the search graph.
+bool valid_path(const RouteModel& m, const std::vector<State>& path) {
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    const State a = path[i], b = path[i + 1];
+    if (!m.passable(a.cell()) || !m.passable(b.cell())) return false;
+    const bool forward = a.dir == b.dir && b.cell() == route::step(a.cell(), a.dir);
+    const bool turn = a.cell() == b.cell() && a.dir != b.dir &&
+                      (m.lines().is_decision_point(a.cell()) || i == 0) && m.passable(route::step(b.cell(), b.dir));
+    if (!forward && !turn) return false;
+  }
+  return true;
+}
+
+TEST(DStarLite, AgreesWithAStarWhileBlockagesAppearAndTheStartMoves) {
+  int repairs = 0;
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+    RouteModel model(route::generate_grid_map({10, 4, 0.2, seed}));
+    route::SplitMix64 rng(seed);
+    auto pick = [&](bool dp) {
+      for (;;) {
+        const Cell c{rng.below(model.width()), rng.below(model.height())};
+        if (model.passable(c) && (!dp || model.lines().is_decision_point(c))) return State{c.x, c.y, static_cast<Dir>(rng.below(4))};
+      }
+    };
+    State start = pick(false);
+    const State goal = pick(true);
+    DStarLite dstar(model);
+    AStar astar(model);
+    dstar.reset(goal);
+    for (int round = 0; round < 8; ++round) {
+      const SearchResult inc = dstar.compute(start);
+      const SearchResult ref = astar.search(start, goal);
+      ASSERT_EQ(inc.found, ref.found) << "seed " << seed << " round " << round;
+      if (!inc.found) break;
+      EXPECT_EQ(inc.cost, ref.cost) << "seed " << seed << " round " << round;
+      EXPECT_TRUE(valid_path(model, inc.path)) << "seed " << seed;
+      EXPECT_EQ(inc.path.front(), start);
+      EXPECT_EQ(inc.path.back(), goal);
+      if (inc.path.size() < 4) break;
+      // Walk part of the way, then find the next cell on the route blocked.
+      const std::size_t k = 1 + static_cast<std::size_t>(rng.below(static_cast<int>(inc.path.size()) - 2));
+      const Cell blocked = inc.path[k].cell();
+      if (blocked == goal.cell()) break;
+      std::size_t at = k - 1;
+      while (at > 0 && inc.path[at].cell() == blocked) --at;
+      start = inc.path[at];
+      if (start.cell() == blocked) break;
+      model.set_blocked(blocked, true);
+      dstar.cell_changed(blocked);
+      ++repairs;
+    }
+  }
+  EXPECT_GT(repairs, 100);
+}
+
+TEST(DStarLite, CostCountsCellsThenTurns) {
+  const route::RouteMap map = testing::load_map("etl1975.map");
+  RouteModel model(map);
+  DStarLite d(model);
+  d.reset({15, 9, Dir::E});
+  const SearchResult r = d.compute({3, 3, Dir::S});
+  ASSERT_TRUE(r.found);
+  // (3,3) S to (3,9), turn left, E to (15,9): 18 cells, 1 turn; the route via (9,3)
+  // is as short but turns three times.
+  EXPECT_EQ(cells_of(r.cost), 18);
+  EXPECT_EQ(turns_of(r.cost), 1);
+  EXPECT_EQ(subgoals_of(r.path), (std::vector<State>{{3, 9, Dir::S}, {15, 9, Dir::E}}));
+}
+
+TEST(HistoryMap, RoundTripsThroughText) {
+  HistoryMap h;
+  h.record({{7, 9}, {3, 9, Dir::E}, 2, 4, route::FailReason::Obstacle, 1.5, "2026-12-14T00:00:00Z", "exec"});
+  h.record({{18, 10}, {18, 9, Dir::S}, 0, 0, route::FailReason::None, 0.0, "2026-12-14T00:00:01Z", "operator"});
+  auto parsed = HistoryMap::parse(h.to_text(), "h.txt");
+  ASSERT_TRUE(std::holds_alternative<HistoryMap>(parsed)) << std::get<route::MapError>(parsed).to_string();
+  EXPECT_EQ(std::get<HistoryMap>(parsed).entries(), h.entries());
+  RouteModel m(testing::load_map("etl1975.map"));
+  EXPECT_EQ(h.apply_to(m).size(), 2u);
+  EXPECT_TRUE(m.blocked({7, 9}));
+  EXPECT_FALSE(m.passable({7, 9}));
+}
+
+TEST(HistoryMap, BadLinesNameFileLineColumn) {
+  auto r = HistoryMap::parse("; c\nblocked 7 9 from=3,9,E\nblocked 7 9 along=4..2\n", "h.txt");
+  ASSERT_TRUE(std::holds_alternative<route::MapError>(r));
+  EXPECT_EQ(std::get<route::MapError>(r).to_string().rfind("h.txt:3:19:", 0), 0u) << std::get<route::MapError>(r).to_string();
+  r = HistoryMap::parse("blocked 7 9 colour=red\n", "h.txt");
+  ASSERT_TRUE(std::holds_alternative<route::MapError>(r));
+  EXPECT_NE(std::get<route::MapError>(r).message.find("unknown key 'colour'"), std::string::npos);
+  r = HistoryMap::parse("wall 1 2\n", "h.txt");
+  ASSERT_TRUE(std::holds_alternative<route::MapError>(r));
+  EXPECT_EQ(std::get<route::MapError>(r).column, 1);
+  EXPECT_TRUE(std::holds_alternative<HistoryMap>(HistoryMap::load("/nonexistent/dir/h.txt")))
+      << "a missing file is the empty history of a first run";
+}
+
+TEST(Estimate, IntervalContainsTheTruthUnderOdometryNoise) {
+  const RouteModel m(testing::load_map("etl1975.map"));
+  const OdometryTolerance tol;
+  route::SplitMix64 rng(9);
+  for (int cells = 0; cells <= 5; ++cells)
+    for (int k = 0; k < 50; ++k) {
+      // Noise within the tolerance the estimator assumes.
+      const double truth_m = cells * route::kCellPitch_m;
+      const double bound = tol.fixed_m + tol.fraction * truth_m;
+      const double measured = std::max(0.0, truth_m + (2 * rng.uniform01() - 1) * bound * 0.95);
+      const route::ExecReport r{false, route::FailReason::Obstacle, {3, 9}, Dir::E, measured};
+      const StateEstimate e = estimate_state(m, r, tol);
+      EXPECT_LE(e.along_lo, cells) << measured;
+      EXPECT_GE(e.along_hi, cells) << measured;
+      EXPECT_EQ(e.from, (State{3, 9, Dir::E}));
+    }
+}
+
+TEST(Estimate, ClampedToTheEdgeAndPrintedAsTheUnknownCoordinate) {
+  const RouteModel m(testing::load_map("etl1975.map"));
+  // 40 m of odometry cannot take the robot past the next decision point (9,9).
+  const StateEstimate e = estimate_state(m, {false, route::FailReason::Timeout, {3, 9}, Dir::E, 40.0}, {});
+  EXPECT_EQ(e.along_hi, 6);
+  const StateEstimate v = estimate_state(m, {false, route::FailReason::Obstacle, {3, 3}, Dir::S, 1.0}, {});
+  EXPECT_EQ(v.to_string().rfind("S(3,?,S) y in [", 0), 0u) << v.to_string();
+}
+
+}  // namespace
+}  // namespace rig::planning
