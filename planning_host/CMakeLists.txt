@@ -43,3 +43,7 @@ rig_add_gtest(plan_command_test LABEL unit
   SOURCES tests/plan_command_test.cpp
   LIBS rig_planner_sim)
 target_compile_definitions(plan_command_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+
+# Benchmark (not a test): incremental re-planning vs A* from scratch; see bench/.
+add_executable(planner_bench bench/planner_bench.cpp)
+target_link_libraries(planner_bench PRIVATE rig_planner rig_route_gen)

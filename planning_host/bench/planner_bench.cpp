@@ -1,0 +1,160 @@
+// planner_bench: incremental re-planning (D* Lite, the PFS global mode) against A* from
+// scratch on the same graph, on generated maps with blockages discovered one at a time
+// along the route (PAPER.md §3.1 scaled up; issue §7). Both run in the same process on
+// the same sequence of maps, starts and blockages; node expansions and wall time per
+// re-plan are printed and written to a file.
+//
+// usage: planner_bench [--out FILE] [--blockages N] [--seeds N]
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "planning_host/pfs_global.hpp"
+#include "route/map_generator.hpp"
+
+namespace {
+
+using rig::planning::AStar;
+using rig::planning::DStarLite;
+using rig::planning::RouteModel;
+using rig::planning::SearchResult;
+using rig::route::Cell;
+using rig::route::Dir;
+using rig::route::State;
+
+struct Totals {
+  double initial_ms = 0, replan_ms = 0;
+  std::uint64_t initial_exp = 0, replan_exp = 0;
+  int replans = 0;
+};
+
+template <class F>
+double time_ms(F&& f) {
+  const auto t0 = std::chrono::steady_clock::now();
+  f();
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+State nearest_dp(const RouteModel& m, Cell c, Dir d) {
+  for (int r = 0; r < m.width(); ++r)
+    for (int y = c.y - r; y <= c.y + r; ++y)
+      for (int x = c.x - r; x <= c.x + r; ++x)
+        if (m.lines().is_decision_point({x, y})) return {x, y, d};
+  return {c.x, c.y, d};
+}
+
+// One scenario: route from near the top-left to near the bottom-right corner; after each
+// search the robot drives 1/(remaining blockages + 1) of the route and finds the next
+// cell blocked. The incremental and the from-scratch search see identical situations.
+void scenario(int side_cells, std::uint64_t seed, int blockages, Totals& inc, Totals& scratch, std::string& log) {
+  const int spacing = 3;
+  RouteModel model(rig::route::generate_grid_map({(side_cells - 1) / spacing, spacing, 0.1, seed}));
+  const State goal = nearest_dp(model, {model.width() - 4, model.height() - 4}, Dir::E);
+  State start = nearest_dp(model, {3, 3}, Dir::S);
+  DStarLite dstar(model);
+  AStar astar(model);
+  dstar.reset(goal);
+  for (int round = 0; round <= blockages; ++round) {
+    SearchResult a, b;
+    const double ta = time_ms([&] { a = dstar.compute(start); });
+    const double tb = time_ms([&] { b = astar.search(start, goal); });
+    if (a.found != b.found || a.cost != b.cost) {
+      std::cerr << "planner_bench: D* Lite and A* disagree (seed " << seed << ", round " << round << ")\n";
+      std::exit(1);
+    }
+    Totals* both[2] = {&inc, &scratch};
+    const double ms[2] = {ta, tb};
+    const std::uint64_t ex[2] = {a.expansions, b.expansions};
+    for (int i = 0; i < 2; ++i) {
+      if (round == 0) {
+        both[i]->initial_ms += ms[i];
+        both[i]->initial_exp += ex[i];
+      } else {
+        both[i]->replan_ms += ms[i];
+        both[i]->replan_exp += ex[i];
+        both[i]->replans++;
+      }
+    }
+    char line[200];
+    std::snprintf(line, sizeof line, "  %4d x %-4d seed %llu round %2d: route %5d cells | D* Lite %8llu exp %9.3f ms | A* %8llu exp %9.3f ms\n",
+                  side_cells, side_cells, static_cast<unsigned long long>(seed), round,
+                  a.found ? rig::planning::cells_of(a.cost) : -1, static_cast<unsigned long long>(a.expansions), ta,
+                  static_cast<unsigned long long>(b.expansions), tb);
+    log += line;
+    if (!a.found || round == blockages) break;
+    const std::size_t n = a.path.size();
+    std::size_t k = n / static_cast<std::size_t>(blockages - round + 1);
+    if (k < 1) k = 1;
+    if (k + 1 >= n) break;
+    const Cell blocked = a.path[k].cell();
+    std::size_t at = k - 1;
+    while (at > 0 && a.path[at].cell() == blocked) --at;
+    start = a.path[at];
+    model.set_blocked(blocked, true);
+    dstar.cell_changed(blocked);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string out_path = "planner_bench.txt";
+  int blockages = 20, seeds = 3;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--help" || a == "-h") {
+      std::cout << "usage: planner_bench [--out FILE] [--blockages N] [--seeds N]\n"
+                   "D* Lite re-planning against A* from scratch on 256x256 and 1024x1024 generated maps\n"
+                   "with blockages discovered one at a time; results to FILE (default planner_bench.txt).\n";
+      return 0;
+    }
+    if (i + 1 >= argc) {
+      std::cerr << "planner_bench: " << a << " needs a value\n";
+      return 1;
+    }
+    const std::string v = argv[++i];
+    if (a == "--out") out_path = v;
+    else if (a == "--blockages") blockages = std::atoi(v.c_str());
+    else if (a == "--seeds") seeds = std::atoi(v.c_str());
+    else {
+      std::cerr << "planner_bench: unknown option " << a << "\n";
+      return 1;
+    }
+    if (blockages < 1 || seeds < 1) {
+      std::cerr << "planner_bench: " << a << " must be a positive integer\n";
+      return 1;
+    }
+  }
+  std::string report = "planner_bench: PFS global mode, D* Lite (incremental) vs A* from scratch, same run\n";
+  report += "maps: generated lattice, spacing 3 cells, 10% segments missing; " + std::to_string(blockages) +
+            " blockages discovered one at a time along the route; " + std::to_string(seeds) + " seeds per size\n\n";
+  std::string log;
+  for (int side : {256, 1024}) {
+    Totals inc, scratch;
+    for (int s = 1; s <= seeds; ++s) scenario(side, static_cast<std::uint64_t>(s), blockages, inc, scratch, log);
+    char b[640];
+    std::snprintf(b, sizeof b,
+                  "%d x %d cells\n"
+                  "  initial search     D* Lite %10.0f exp %9.2f ms   A* %10.0f exp %9.2f ms   (mean of %d)\n"
+                  "  per re-plan        D* Lite %10.0f exp %9.3f ms   A* %10.0f exp %9.3f ms   (mean of %d)\n"
+                  "  re-plan ratio      A*/D* Lite expansions %.1fx, time %.1fx\n\n",
+                  side, side, double(inc.initial_exp) / seeds, inc.initial_ms / seeds, double(scratch.initial_exp) / seeds,
+                  scratch.initial_ms / seeds, seeds, double(inc.replan_exp) / inc.replans, inc.replan_ms / inc.replans,
+                  double(scratch.replan_exp) / scratch.replans, scratch.replan_ms / scratch.replans, inc.replans,
+                  double(scratch.replan_exp) / double(inc.replan_exp), scratch.replan_ms / inc.replan_ms);
+    report += b;
+  }
+  report += "per search:\n" + log;
+  std::cout << report;
+  std::ofstream out(out_path);
+  if (!out || !(out << report).flush()) {
+    std::cerr << "planner_bench: cannot write " << out_path << "\n";
+    return 1;
+  }
+  std::cout << "written to " << out_path << "\n";
+  return 0;
+}
