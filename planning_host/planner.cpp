@@ -25,8 +25,7 @@ std::string describe(const RouteOperatorEntry& e) {
         else if constexpr (std::is_same_v<W, RouteOperatorEntry::RemoveRule>) return "remove rule " + w.name;
         else if constexpr (std::is_same_v<W, RouteOperatorEntry::ReplaceRule>) return "change rule " + w.rule.name;
         else if constexpr (std::is_same_v<W, RouteOperatorEntry::SetCriterion>) return "evaluation criterion " + w.criterion.name;
-        else return std::string(w.instruction.blocked ? "cell " : "cell ") + cell_text(w.instruction.cell) +
-                    (w.instruction.blocked ? " impassable" : " passable again");
+        else return "cell " + cell_text(w.instruction.cell) + (w.instruction.blocked ? " impassable" : " passable again");
       },
       e.what);
 }
@@ -74,7 +73,6 @@ bool Planner::compute_global(const State& from) {
   const SearchResult r = dstar_.compute(from);
   if (!r.found) return false;
   global_path_ = r.path;
-  subgoals_ = subgoals_of(global_path_);
   return true;
 }
 

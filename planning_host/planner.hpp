@@ -105,7 +105,6 @@ class Planner {
   RoutePss pss_;
   DStarLite dstar_;
   std::vector<route::State> global_path_;   // from the state it was computed for, to the goal
-  std::vector<route::State> subgoals_;
   route::State present_{}, goal_{};
   PlannerStatus status_ = PlannerStatus::Planning;
   std::string unreachable_reason_;
