@@ -1,5 +1,6 @@
 #include "planning_host/plan_command.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cstdio>
 #include <fstream>
@@ -32,11 +33,21 @@ const char* const kPlanUsage =
     "  --no-global         PFS local mode only: the goal is the subgoal\n"
     "  --odometry-noise M  uniform odometry error of the simulated robot [m] (default 0)\n"
     "  --seed N            seed for the odometry noise (default 1)\n"
+    "  --interrupt N:ENTRY operator input entering DEQ_P with an interrupt once N actions\n"
+    "                      have been executed (repeatable). ENTRY: criterion=NAME,\n"
+    "                      remove-rule=NAME, add-rule=NAME (one of go-ahead, turn-left,\n"
+    "                      turn-right, turn-around), block=X,Y or clear=X,Y (an\n"
+    "                      instruction for an abnormal state)\n"
     "  --quiet             print only the outcome line\n"
     "\n"
     "Exit status: 0 goal reached, 2 goal unreachable, 1 bad input.\n";
 
 namespace {
+
+struct Interrupt {
+  std::size_t after_executed = 0;
+  RouteOperatorEntry entry;
+};
 
 struct Options {
   std::string map_path, trace_json, history_path;
@@ -47,6 +58,7 @@ struct Options {
   double noise_m = 0.0;
   std::uint64_t seed = 1;
   bool quiet = false;
+  std::vector<Interrupt> interrupts;
 };
 
 int bad(const std::string& what) {
@@ -64,6 +76,41 @@ std::optional<route::Cell> parse_cell(const std::string& t) {
   if (e1 != std::errc() || e2 != std::errc() || p1 != b + c || p2 != b + t.size() || cell.x < 0 || cell.y < 0)
     return std::nullopt;
   return cell;
+}
+
+template <class T>
+bool parse_number(const std::string& t, T& out);
+
+// "N:criterion=NAME" etc. (see kPlanUsage); nullopt with `why` set on error.
+std::optional<Interrupt> parse_interrupt(const std::string& v, std::string& why) {
+  const auto colon = v.find(':');
+  const auto eq = v.find('=');
+  Interrupt in;
+  if (colon == std::string::npos || eq == std::string::npos || eq < colon ||
+      !parse_number(v.substr(0, colon), in.after_executed)) {
+    why = "expected N:ENTRY, e.g. 2:remove-rule=turn-left";
+    return std::nullopt;
+  }
+  const std::string key = v.substr(colon + 1, eq - colon - 1), val = v.substr(eq + 1);
+  if (key == "criterion") {
+    auto c = criterion_by_name(val);
+    if (!c) { why = "unknown criterion '" + val + "'"; return std::nullopt; }
+    in.entry = {RouteOperatorEntry::SetCriterion{*c}};
+  } else if (key == "remove-rule") {
+    in.entry = {RouteOperatorEntry::RemoveRule{val}};
+  } else if (key == "add-rule") {
+    auto r = standard_rule(val);
+    if (!r) { why = "unknown rule '" + val + "'"; return std::nullopt; }
+    in.entry = {RouteOperatorEntry::AddRule{*r}};
+  } else if (key == "block" || key == "clear") {
+    auto c = parse_cell(val);
+    if (!c) { why = "expected X,Y after " + key + "="; return std::nullopt; }
+    in.entry = {RouteOperatorEntry::Instruct{CellInstruction{*c, key == "block"}}};
+  } else {
+    why = "unknown entry '" + key + "'";
+    return std::nullopt;
+  }
+  return in;
 }
 
 template <class T>
@@ -110,6 +157,11 @@ int run_plan_command(const std::vector<std::string>& args) {
       char* end = nullptr;
       o.noise_m = std::strtod(v.c_str(), &end);
       if (v.empty() || *end != '\0' || o.noise_m < 0) return bad("--odometry-noise '" + v + "': expected metres >= 0");
+    } else if (a == "--interrupt") {
+      std::string why;
+      auto in = parse_interrupt(v, why);
+      if (!in) return bad("--interrupt '" + v + "': " + why);
+      o.interrupts.push_back(std::move(*in));
     } else if (a == "--seed") {
       if (!parse_number(v, o.seed)) return bad("--seed '" + v + "': expected an unsigned integer");
     } else {
@@ -137,7 +189,12 @@ int run_plan_command(const std::vector<std::string>& args) {
   SimExecutor world(map, o.blocks, *o.from, o.noise_m, o.seed);
   const std::size_t window = o.config.mode == PlanMode::Full ? std::numeric_limits<std::size_t>::max() : o.window;
   std::size_t printed = 0;
-  const SimRun run = drive(planner, world, window, [&] {
+  std::size_t next_interrupt = 0;
+  std::stable_sort(o.interrupts.begin(), o.interrupts.end(),
+                   [](const Interrupt& a, const Interrupt& b) { return a.after_executed < b.after_executed; });
+  const SimRun run = drive(planner, world, window, [&](std::size_t executed) {
+    for (; next_interrupt < o.interrupts.size() && o.interrupts[next_interrupt].after_executed <= executed; ++next_interrupt)
+      planner.interrupt(o.interrupts[next_interrupt].entry);
     for (; printed < planner.trace().size(); ++printed)
       if (!o.quiet) std::cout << to_text(planner.trace()[printed]) << "\n";
   });

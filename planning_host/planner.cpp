@@ -42,14 +42,8 @@ Planner::Planner(route::RouteMap map, HistoryMap history, PlannerConfig config, 
   history_.apply_to(model_);
   if (config_.global_mode) pss_.set_subgoal_fn([this](const State& s) { return subgoal_for(s); });
   else pss_.set_experience_ranking(true);
-  pss_.set_instruction_fn([this](const CellInstruction& ci) {
-    if (ci.blocked) {
-      block_cell(HistoryEntry{ci.cell, present_, 0, 0, route::FailReason::None, 0.0, clock_(), "operator"});
-    } else if (model_.set_blocked(ci.cell, false)) {
-      dstar_.cell_changed(ci.cell);
-    }
-    replan_after_operator_ = true;
-  });
+  // Applied by step_once right after the "taken in" event, so the trace reads in order.
+  pss_.set_instruction_fn([this](const CellInstruction& ci) { taken_instructions_.push_back(ci); });
 }
 
 std::optional<std::string> Planner::start(State present, State goal) {
@@ -142,6 +136,15 @@ Planner::Run Planner::step_once() {
         operator_notes_.erase(operator_notes_.begin());
       }
       emit({.type = TraceType::Operator, .state = present_, .note = "taken in at the safe point: " + what});
+      for (const CellInstruction& ci : taken_instructions_) {
+        if (ci.blocked) {
+          block_cell(HistoryEntry{ci.cell, present_, 0, 0, route::FailReason::None, 0.0, clock_(), "operator"});
+        } else if (model_.set_blocked(ci.cell, false)) {
+          dstar_.cell_changed(ci.cell);
+        }
+        replan_after_operator_ = true;
+      }
+      taken_instructions_.clear();
       return Run::Continue;
     }
     case RoutePss::Kind::AtGoal: plan_complete_ = true; return Run::Stop;

@@ -114,6 +114,7 @@ class Planner {
   bool replan_after_operator_ = false;
   bool executed_since_start_ = false;
   std::vector<std::string> operator_notes_;     // descriptions of entries not yet taken in
+  std::vector<CellInstruction> taken_instructions_;  // taken in, applied after tracing it
   std::vector<std::uint32_t> cancel_emitted_;   // cancel requests already traced
   std::vector<TraceEvent> trace_;
 };

@@ -75,7 +75,7 @@ ExecReport SimExecutor::execute(const Command& cmd) {
   return finish(false, FailReason::Timeout);
 }
 
-SimRun drive(Planner& planner, SimExecutor& world, std::size_t window, const std::function<void()>& after_round,
+SimRun drive(Planner& planner, SimExecutor& world, std::size_t window, const std::function<void(std::size_t)>& after_round,
              std::size_t max_rounds) {
   SimRun run;
   std::deque<Command> queue;
@@ -84,16 +84,23 @@ SimRun drive(Planner& planner, SimExecutor& world, std::size_t window, const std
       run.error = "the run did not end within " + std::to_string(max_rounds) + " rounds";
       break;
     }
-    for (auto id : planner.pending_cancellations()) {
-      std::erase_if(queue, [&](const Command& c) { return c.id == id; });
-      planner.on_cancel_confirmed(id);
+    if (after_round) after_round(run.executed.size());
+    // Asking lets the planner plan, which may retract what is queued: cancellations are
+    // answered until none is open, so nothing retracted is ever executed.
+    for (bool answered = true; answered;) {
+      answered = false;
+      for (auto id : planner.pending_cancellations()) {
+        std::erase_if(queue, [&](const Command& c) { return c.id == id; });
+        planner.on_cancel_confirmed(id);
+        answered = true;
+      }
+      while (queue.size() < window) {
+        auto cmds = planner.request_actions(window - queue.size());
+        if (cmds.empty()) break;
+        queue.insert(queue.end(), cmds.begin(), cmds.end());
+      }
+      answered = answered || !planner.pending_cancellations().empty();
     }
-    while (queue.size() < window) {
-      auto cmds = planner.request_actions(window - queue.size());
-      if (cmds.empty()) break;
-      queue.insert(queue.end(), cmds.begin(), cmds.end());
-    }
-    if (after_round) after_round();
     if (queue.empty()) {
       if (planner.status() != PlannerStatus::Planning) break;
       if (!planner.pending_cancellations().empty()) continue;
@@ -105,7 +112,7 @@ SimRun drive(Planner& planner, SimExecutor& world, std::size_t window, const std
     run.executed.push_back(cmd);
     planner.on_exec_report(cmd.id, world.execute(cmd));
   }
-  if (after_round) after_round();
+  if (after_round) after_round(run.executed.size());
   run.status = planner.status();
   return run;
 }

@@ -44,14 +44,17 @@ class SimExecutor {
 // Drives the planner with the simulated executor until the goal is reached or found
 // unreachable: the executor keeps up to `window` actions queued (its side of DEQ_E),
 // answers every cancellation request by dropping the queued action, and reports each
-// executed action in order. `after_round` runs after every request/execute round (the
-// command line prints the trace there). Bounded by `max_rounds`.
+// executed action in order. `after_round(executed)` runs at the start of every round
+// (before the executor's requests) and once at the end, with the number of actions
+// executed so far
+// (the command line prints the trace and injects operator input there). Bounded by
+// `max_rounds`.
 struct SimRun {
   PlannerStatus status = PlannerStatus::Planning;
   std::vector<Command> executed;   // in execution order, failed ones included
   std::string error;               // non-empty when the run stopped for an internal reason
 };
 SimRun drive(Planner& planner, SimExecutor& world, std::size_t window,
-             const std::function<void()>& after_round = {}, std::size_t max_rounds = 1'000'000);
+             const std::function<void(std::size_t executed)>& after_round = {}, std::size_t max_rounds = 1'000'000);
 
 }  // namespace rig::planning

@@ -122,6 +122,21 @@ TEST(PlanCommand, HistoryFileMakesTheSecondRunAvoidTheBlockage) {
   EXPECT_NE(bad.err.find(hist + ":1:"), std::string::npos) << bad.err;
 }
 
+TEST(PlanCommand, OperatorInterruptsEnterDeqPAndAreTakenIn) {
+  const std::string json = tmp("operator.json");
+  // After two actions the operator reports (7,9) impassable: the robot never runs into it.
+  const Outcome o = run({"--map", etl(), "--from", "3,3,S", "--to", "15,9,E", "--block", "7,9",
+                         "--interrupt", "2:block=7,9", "--trace-json", json});
+  EXPECT_EQ(o.status, 0) << o.err;
+  const std::string j = slurp(json);
+  EXPECT_EQ(count(j, "\"type\":\"operator\""), 2);
+  EXPECT_EQ(count(j, "\"result\":\"fail\""), 0);
+  EXPECT_EQ(count(j, "\"source\":\"operator\""), 1);
+  const Outcome bad = run({"--map", etl(), "--from", "3,3,S", "--to", "15,9,E", "--interrupt", "2:paint=red"});
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_NE(bad.err.find("--interrupt '2:paint=red'"), std::string::npos) << bad.err;
+}
+
 TEST(PlanCommand, HelpExitsZero) {
   const Outcome o = run({"--help"});
   EXPECT_EQ(o.status, 0);
