@@ -38,6 +38,7 @@
 #include <algorithm>
 #include <array>
 #include <compare>
+#include <concepts>
 #include <cstdint>
 #include <deque>
 #include <functional>
@@ -269,7 +270,9 @@ class Pss {
   // set are dropped; DEQ_E is left alone (entries on it are the executor's business
   // until confirmed or cancelled). Operator entries still waiting are kept.
   void start(const State& present, const Goal& goal) {
-    if (!has_goal_ || !D::contains(goal, goal_) || !D::contains(goal_, goal)) experience_.clear();
+    bool same_goal = false;
+    if constexpr (std::equality_comparable<Goal>) same_goal = has_goal_ && goal == goal_;
+    if (!same_goal) experience_.clear();
     has_goal_ = true;
     ++experience_[D::key(present)];
     goal_ = goal;
