@@ -23,7 +23,8 @@ StateEstimate estimate_state(const RouteModel& model, const route::ExecReport& r
   // How far the line runs straight on from the decision point (ignoring obstacles).
   const auto leg = model.lines().next_decision_point(e.from);
   const int max_along = leg ? leg->cells : 0;
-  const double d = std::max(0.0, r.distance_since_dp_m);
+  // NaN and negative odometry count as 0; a huge value is clamped by max_along below.
+  const double d = std::min(std::max(0.0, r.distance_since_dp_m), 1e9);
   const double err = tol.fixed_m + tol.fraction * d;
   // The robot stands somewhere in [d - err, d + err] metres along; a position belongs to
   // the cell whose centre is nearest (cell centres kCellPitch_m apart).

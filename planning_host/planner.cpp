@@ -205,11 +205,22 @@ std::vector<Command> Planner::request_actions(std::size_t n) {
   return out;
 }
 
-Planner::ReportResult Planner::on_exec_report(std::uint32_t id, const route::ExecReport& r) {
+Planner::ReportResult Planner::on_exec_report(std::uint32_t id, const route::ExecReport& report_in) {
   const auto& q = pss_.deq_e();
   if (std::none_of(q.begin(), q.end(), [&](const auto& e) { return e.id == id; })) return ReportResult::UnknownId;
   if (q.front().id != id) return ReportResult::OutOfOrder;
   const auto entry = q.front();
+  // A report arrives over the link: a decision point off the routes, a heading out of
+  // range or a distance that is not a finite number falls back to what the plan says.
+  route::ExecReport r = report_in;
+  if (!model_.lines().is_decision_point(r.last_decision_point) && !(r.last_decision_point == entry.state.cell()))
+    r.last_decision_point = entry.state.cell();
+  if (static_cast<unsigned>(r.heading) > 3u) r.heading = entry.state.dir;
+  if (static_cast<unsigned>(r.reason) > static_cast<unsigned>(route::FailReason::Cancelled))
+    r.reason = route::FailReason::Timeout;
+  const double max_m = (model_.width() + model_.height()) * route::kCellPitch_m;
+  if (!(r.distance_since_dp_m >= 0.0)) r.distance_since_dp_m = 0.0;  // NaN too
+  if (r.distance_since_dp_m > max_m) r.distance_since_dp_m = max_m;
   if (!r.ok && r.reason == route::FailReason::Cancelled) {
     on_cancel_confirmed(id);
     return ReportResult::Accepted;
@@ -235,8 +246,9 @@ Planner::ReportResult Planner::on_exec_report(std::uint32_t id, const route::Exe
     est = estimate_state(model_, r, config_.odometry);
     blocked = route::step(est.best().cell(), est.from.dir);
   } else {
-    est.from = State{r.last_decision_point.x, r.last_decision_point.y, r.heading};
-    blocked = route::step(r.last_decision_point, entry.target.dir);
+    // A turn happens in place: where the planner knew the robot to stand.
+    est.from = State{entry.state.x, entry.state.y, r.heading};
+    blocked = route::step(entry.state.cell(), entry.target.dir);
   }
   emit({.type = TraceType::Estimate, .state = est.best(), .estimate = est});
   block_cell(HistoryEntry{blocked, est.from, est.along_lo, est.along_hi, r.reason, r.distance_since_dp_m, clock_(), "exec"});

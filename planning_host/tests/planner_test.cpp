@@ -1,6 +1,8 @@
 // The planner on the paper's §3.1 example and on the §2.3 deque mechanics.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "planning_host/tests/test_support.hpp"
 
 namespace rig::planning {
@@ -311,6 +313,30 @@ TEST(Planner, ReportsForUnknownOrOutOfOrderIdsAreRefused) {
   EXPECT_EQ(p.on_exec_report(999, {}), Planner::ReportResult::UnknownId);
   EXPECT_EQ(p.on_exec_report(cmds[1].id, {}), Planner::ReportResult::OutOfOrder);
   EXPECT_EQ(p.pss().deq_e().size(), 4u);
+}
+
+TEST(Planner, GarbageReportFieldsFallBackToThePlan) {
+  // Reports come over the link: fields out of range must not crash or corrupt the model.
+  const route::RouteMap map = load_map("etl1975.map");
+  Planner p(map, {}, config(), fixed_clock);
+  ASSERT_FALSE(p.start(kStart, kGoal));
+  const auto cmds = p.request_actions(100);
+  ASSERT_EQ(cmds.size(), 4u);
+  route::ExecReport bad;
+  bad.ok = false;
+  bad.reason = static_cast<route::FailReason>(200);
+  bad.last_decision_point = {-40, 9000};
+  bad.heading = static_cast<Dir>(9);
+  bad.distance_since_dp_m = std::numeric_limits<double>::quiet_NaN();
+  ASSERT_EQ(p.on_exec_report(cmds[0].id, bad), Planner::ReportResult::Accepted);
+  const auto est = events_of(p, TraceType::Estimate);
+  ASSERT_EQ(est.size(), 1u);
+  EXPECT_EQ(est[0].estimate->from, kStart);  // the plan's start state
+  EXPECT_EQ(est[0].estimate->along_lo, 0);
+  EXPECT_TRUE(p.history().records_blocked({3, 4}));
+  EXPECT_EQ(p.status(), PlannerStatus::Planning);
+  EXPECT_FALSE(to_json(p.trace()).empty());
+  EXPECT_FALSE(to_text(p.trace().back()).empty());
 }
 
 }  // namespace
