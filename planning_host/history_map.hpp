@@ -40,6 +40,9 @@ struct HistoryEntry {
 class HistoryMap {
  public:
   void record(HistoryEntry e) { entries_.push_back(std::move(e)); }
+  // Drops every finding about the cell (the operator says it is passable again).
+  // Returns how many were dropped.
+  std::size_t forget(route::Cell c) { return std::erase_if(entries_, [&](const HistoryEntry& e) { return e.cell == c; }); }
   const std::vector<HistoryEntry>& entries() const { return entries_; }
   bool records_blocked(route::Cell c) const;
   // Marks every recorded cell impassable in the model; returns the cells that changed.

@@ -53,6 +53,8 @@ std::optional<std::string> Planner::start(State present, State goal) {
   if (!lines.is_route(goal.cell())) return "goal " + route::to_string(goal) + " is not on a route of the map";
   if (!lines.is_decision_point(goal.cell()))
     return "goal " + route::to_string(goal) + " is not a decision point (the robot stops only at decision points)";
+  for (auto id : pss_.cancel_all_handed())
+    emit({.type = TraceType::Cancel, .id = id, .note = "requested: a new goal was set"});
   present_ = present;
   goal_ = goal;
   started_ = true;
@@ -139,8 +141,10 @@ Planner::Run Planner::step_once() {
       for (const CellInstruction& ci : taken_instructions_) {
         if (ci.blocked) {
           block_cell(HistoryEntry{ci.cell, present_, 0, 0, route::FailReason::None, 0.0, clock_(), "operator"});
-        } else if (model_.set_blocked(ci.cell, false)) {
-          dstar_.cell_changed(ci.cell);
+        } else {
+          if (model_.set_blocked(ci.cell, false)) dstar_.cell_changed(ci.cell);
+          history_.forget(ci.cell);
+          model_changed_since_start_ = true;
         }
         replan_after_operator_ = true;
       }

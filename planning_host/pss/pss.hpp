@@ -13,6 +13,9 @@
 //   OperatorEntry          operator input entering through DEQ_P with an interrupt.
 //   Pss                    the §2.2 loop as single steps: expand, choose, SIM, push,
 //                          backtrack; transfer to DEQ_E on request; confirm/cancel.
+//                          A handed transition that backtracking must undo is marked
+//                          `retracting` and cancel-requested; it is never re-handed, and
+//                          the unwinding waits for the executor's confirmation.
 //
 // A domain D supplies (checked by the PssDomain concept):
 //   D::State, D::Model, D::Action, D::Goal, D::Instruction (operator instruction for an

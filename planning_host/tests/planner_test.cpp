@@ -297,6 +297,21 @@ TEST(Operator, CriterionChangeAndAbnormalStateInstruction) {
   EXPECT_EQ(world.cells_travelled(), 18);
 }
 
+TEST(Operator, ClearingACellForgetsItsFindings) {
+  const route::RouteMap map = load_map("etl1975.map");
+  HistoryMap h;
+  h.record({{7, 9}, {3, 9, Dir::E}, 2, 4, route::FailReason::Obstacle, 1.5, "t", "exec"});
+  Planner p(map, h, config(), fixed_clock);
+  ASSERT_TRUE(p.model().blocked({7, 9}));
+  ASSERT_FALSE(p.start(kStart, kGoal));
+  p.interrupt({RouteOperatorEntry::Instruct{CellInstruction{{7, 9}, false}}});
+  const auto cmds = p.request_actions(100);
+  EXPECT_FALSE(p.model().blocked({7, 9}));
+  EXPECT_TRUE(p.history().entries().empty());
+  // The short route through (7,9) is planned again: four commands.
+  EXPECT_EQ(cmds.size(), 4u);
+}
+
 TEST(Planner, RejectsStartOrGoalOffTheRoutes) {
   const route::RouteMap map = load_map("etl1975.map");
   Planner p(map, {}, config(), fixed_clock);
