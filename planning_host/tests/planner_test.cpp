@@ -95,6 +95,31 @@ TEST(Section31, GoldenTrace) {
   EXPECT_EQ(events_of(planner, TraceType::Goal).size(), 1u);
 }
 
+TEST(Section31, StreamModeHandsOutBeforeThePlanIsComplete) {
+  const route::RouteMap map = load_map("etl1975.map");
+  Planner planner(map, {}, config(PlanMode::Stream), fixed_clock);
+  ASSERT_FALSE(planner.start(kStart, kGoal));
+  // The first action is handed out while only S(3,3,S) -> S(3,9,S) is planned.
+  const auto first = planner.request_actions(1);
+  ASSERT_EQ(first.size(), 1u);
+  EXPECT_EQ(first[0].action, Action::GoAhead);
+  EXPECT_FALSE(planner.plan_complete());
+  EXPECT_EQ(events_of(planner, TraceType::DeqPPush).size(), 2u);
+  SimExecutor world(map, {{7, 9}}, kStart);
+  ASSERT_EQ(planner.on_exec_report(first[0].id, world.execute(first[0])), Planner::ReportResult::Accepted);
+  const SimRun run = drive(planner, world, 2);
+  EXPECT_EQ(run.status, PlannerStatus::AtGoal);
+  EXPECT_EQ(world.robot(), kGoal);
+  // Same failure as in full mode: the 3rd command overall, a go-ahead from S(3,9,E).
+  ASSERT_GE(run.executed.size(), 2u);
+  EXPECT_EQ(run.executed[1].action, Action::GoAhead);
+  EXPECT_EQ(run.executed[1].state, (State{3, 9, Dir::E}));
+  const auto execs = events_of(planner, TraceType::Exec);
+  ASSERT_GE(execs.size(), 3u);
+  EXPECT_FALSE(execs[2].ok);
+  EXPECT_TRUE(planner.history().records_blocked({7, 9}));
+}
+
 TEST(Section31, RankingWithoutGlobalModeAndThePapersEuclideanNote) {
   const route::RouteMap map = load_map("etl1975.map");
   {  // Local mode only: ranked against the goal itself, still (3,4), (4,3), (2,3).
