@@ -1,1 +1,15 @@
-# firmware_sim: targets are added by the subsystem's own work.
+# firmware_sim: the simulated robot body (differential drive, encoders, odometry noise),
+# the real world it drives on (map + truth overlay, editable over a control socket), and
+# SimHardwarePort, the control host's only way in (control_host/hardware_port.hpp).
+add_library(rig_firmware_sim diff_drive.cpp world.cpp world_control.cpp sim.cpp)
+target_include_directories(rig_firmware_sim PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(rig_firmware_sim PUBLIC rig_route rig_camera_emu Eigen3::Eigen)
+
+# world: edit a running simulator's world (block/unblock cells, vanish lines, obstacles).
+add_executable(world world_cli.cpp)
+target_link_libraries(world PRIVATE rig_firmware_sim)
+
+rig_add_gtest(firmware_sim_test LABEL unit
+  SOURCES tests/firmware_sim_test.cpp
+  LIBS rig_firmware_sim)
+target_compile_definitions(firmware_sim_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
