@@ -1,1 +1,28 @@
-# control_host: targets are added by the subsystem's own work.
+# control_host: the constrained executive (the PDP-12 side). rig_control is the executive,
+# its line vision and the action-source interface; it reaches the robot only through
+# hardware_port.hpp. rig_control_run adds the offline `run` harness over firmware_sim.
+add_library(rig_control executive.cpp line_vision.cpp offline_action_source.cpp)
+target_include_directories(rig_control PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(rig_control PUBLIC rig_route rig_camera_geometry)
+
+add_library(rig_control_run run_command.cpp)
+target_link_libraries(rig_control_run PUBLIC rig_control rig_firmware_sim)
+
+add_executable(control_host main.cpp)
+target_link_libraries(control_host PRIVATE rig_control_run)
+
+rig_add_gtest(control_host_test LABEL unit
+  SOURCES tests/control_host_test.cpp
+  LIBS rig_control_run)
+target_compile_definitions(control_host_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+
+# Allocation counting replaces the global operator new: its own binary.
+rig_add_gtest(control_host_alloc_test LABEL unit
+  SOURCES tests/control_host_alloc_test.cpp
+  LIBS rig_control_run)
+target_compile_definitions(control_host_alloc_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+
+# Benchmark (not a test): frames/s and executive tick time; writes a results file.
+add_executable(control_host_bench bench/control_host_bench.cpp)
+target_link_libraries(control_host_bench PRIVATE rig_control_run)
+target_compile_definitions(control_host_bench PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")

@@ -1,0 +1,188 @@
+// Executive: the control host's constrained real-time executive (the PDP-12 of PAPER.md
+// §3.1). Once per fixed tick it reads the encoders and a camera frame through the
+// HardwarePort, follows the route line by visual feedback, detects and counts decision
+// points, runs the current action (go-ahead, turn-left, turn-right, turn-around, stop)
+// and sets the wheel speeds. Actions come from an ActionSource through a bounded local
+// queue; each one ends in an ExecReport.
+//
+// Memory: everything lives in the object (sizeof(Executive), static_assert'ed to fit the
+// 12 KiB = 8 K 12-bit words of a PDP-12/30; see kStateBudgetBytes). The camera frame
+// buffer (kMaxFrameBytes) is the caller's and is not counted. tick() and run() never
+// allocate: the allocation test counts operator new over >= 1000 ticks.
+//
+// Time: run() paces ticks with port.wait_until_us (lockstep: the port advances the
+// simulation; real time: it sleeps). The deadline monitor counts a tick as overrun when
+// its own work took longer than the period or it ended after the next tick was due.
+//
+// Present state: the executive keeps its own estimate of where it stands — the last
+// decision point passed, its grid heading, and the odometry distance since that point —
+// from the state given by set_present_state and the actions' expected end states. It never
+// learns the true pose.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#include "control_host/action_source.hpp"
+#include "control_host/hardware_port.hpp"
+#include "control_host/line_vision.hpp"
+#include "route/route.hpp"
+
+namespace rig::control {
+
+struct ExecutiveConfig {
+  double tick_hz = 20.0;
+  double follow_speed_mps = 0.25;   // [m/s] along the line
+  double creep_speed_mps = 0.03;    // [m/s] least speed while closing on a stop point
+  double stop_decel_mps2 = 0.5;     // [m/s^2] planned braking (below the body's limit)
+  double turn_rate_radps = 0.9;     // [rad/s] sweep rate when turning in place
+  // Line-following law, omega = k_offset * offset + k_heading * heading + k_d * d(offset)/dt:
+  // with e'' + k_heading e' + v k_offset e = 0 for small errors, k_offset = wn^2 / v and
+  // k_heading = 2 zeta wn; wn = 2.5 rad/s, zeta = 0.8 at 0.25 m/s.
+  double k_offset = 25.0;           // [rad/s per m]
+  double k_heading = 4.0;           // [rad/s per rad]
+  double k_d_offset = 0.0;          // [rad/s per m/s]
+  double k_align = 3.0;             // [rad/s per rad] aligning on a newly acquired line
+  double dp_window_m = 0.25;        // [m] a decision point is accepted this close to the
+                                    // expected distance (half a cell pitch)
+  double obstacle_stop_m = 0.45;    // [m] ahead of the axle: stop for an obstacle here
+  int confirm_frames = 2;           // frames a feature must persist
+  int line_lost_frames = 5;         // frames without the line before LineLost
+  double acquire_margin_rad = 0.6;  // [rad] start looking for the new line this early
+  double overshoot_limit_rad = 0.8; // [rad] give up this far past the nominal turn
+  double timeout_slack_s = 5.0;     // [s] added to each action's nominal duration
+  std::size_t low_water = 2;        // ask the source for more below this many queued
+  VisionParams vision;
+};
+
+struct ExecutiveStats {
+  std::uint64_t ticks = 0;
+  std::uint64_t overruns = 0;          // ticks past their deadline
+  std::uint64_t max_work_us = 0;       // [us] longest tick
+  std::uint64_t total_work_us = 0;     // [us]
+  std::uint32_t decision_points = 0;   // decision points reached by go-ahead
+  std::uint32_t actions_ok = 0;
+  std::uint32_t actions_failed = 0;
+  std::uint32_t actions_cancelled = 0; // by the source, before they started
+  std::uint32_t actions_discarded = 0; // dropped unstarted after a failure
+  std::uint32_t frames_missing = 0;    // ticks without a new camera frame
+};
+
+// Dead-reckoned pose in map cell units (x east, y south as in the map), from odometry
+// started at the present state.
+struct OdometryEstimate {
+  double x_cells = 0.0;
+  double y_cells = 0.0;
+  double theta_rad = 0.0;  // [rad] CCW from east
+};
+
+class Executive {
+ public:
+  static constexpr std::size_t kQueueCapacity = 8;
+  static constexpr std::size_t kStateBudgetBytes = 12 * 1024;
+
+  // frame_buffer must hold the camera frame (<= kMaxFrameBytes); it stays the caller's.
+  Executive(HardwarePort& port, ActionSource& source, std::span<std::uint8_t> frame_buffer,
+            const ExecutiveConfig& config = {});
+
+  // False if the camera does not fit the fixed buffers (the reason in config_error()).
+  bool ready() const { return config_error_ == nullptr; }
+  const char* config_error() const { return config_error_; }
+
+  // The robot stands on decision point s.cell(), facing s.dir. Call before the first tick.
+  void set_present_state(route::State s);
+
+  void tick();
+  // Runs ticks until the source is exhausted and nothing is queued or running, or until
+  // max_ticks. Returns the number of ticks run.
+  std::uint64_t run(std::uint64_t max_ticks);
+
+  bool idle() const { return !running_ && queue_size_ == 0; }
+  bool finished() const { return idle() && source_.exhausted(); }
+  const ExecutiveStats& stats() const { return stats_; }
+  const LineObservation& last_observation() const { return obs_; }
+  const ExecutiveConfig& config() const { return config_; }
+
+  // The present-state estimate, as an ExecReport would give it now.
+  route::ExecReport present_report() const;
+  // Nearest cell to the estimate, with the grid heading: S(x, y, dir).
+  route::State estimated_state() const;
+  OdometryEstimate odometry() const;
+  route::ExecReport last_report() const { return last_report_; }
+  std::uint16_t last_action_id() const { return last_action_id_; }
+
+ private:
+  enum class Phase : std::uint8_t { Follow, Approach, Sweep, Align, Settle };
+
+  void update_odometry();
+  void service_source();
+  void start_next_action();
+  void step_go_ahead(double& v, double& w);
+  void step_turn(double& v, double& w);
+  void finish_action(bool ok, route::FailReason reason);
+  void fail_and_brake(route::FailReason reason);
+  double follow_omega() const;
+
+  HardwarePort& port_;
+  ActionSource& source_;
+  std::span<std::uint8_t> frame_;
+  ExecutiveConfig config_;
+  BodyDescription body_;
+  LineVision vision_;
+  const char* config_error_ = nullptr;
+  std::uint64_t period_us_ = 50'000;
+
+  // Local action queue (ring buffer, DEQ_E's tail end on this side).
+  std::array<ActionItem, kQueueCapacity> queue_{};
+  std::size_t queue_head_ = 0;
+  std::size_t queue_size_ = 0;
+  std::array<std::uint16_t, kQueueCapacity> cancel_ids_{};
+
+  // Current action.
+  bool running_ = false;
+  ActionItem action_{};
+  Phase phase_ = Phase::Follow;
+  route::FailReason pending_reason_ = route::FailReason::None;
+  std::uint64_t action_deadline_us_ = 0;
+  double s_start_m_ = 0.0;       // [m] path at action start
+  double yaw_start_rad_ = 0.0;   // [rad] odometry yaw at action start
+  double expected_m_ = 0.0;      // [m] distance to the expected decision point
+  double target_m_ = 0.0;        // [m] from s_start: where to stop
+  double target_sum_m_ = 0.0;
+  int target_hits_ = 0;
+  int end_hits_ = 0;
+  int obstacle_hits_ = 0;
+  int lost_frames_ = 0;
+  int acquire_hits_ = 0;
+  int still_ticks_ = 0;
+  double turn_goal_rad_ = 0.0;   // [rad] signed nominal rotation
+  double prev_offset_m_ = 0.0;
+
+  // Sensors and estimates.
+  LineObservation obs_{};
+  bool have_frame_ = false;
+  std::uint32_t last_frame_seq_ = 0;
+  bool have_encoders_ = false;
+  EncoderCounts last_enc_{};
+  double odo_x_m_ = 0.0, odo_y_m_ = 0.0, odo_theta_rad_ = 0.0;  // [m, m, rad] map-aligned
+  double yaw_total_rad_ = 0.0;   // [rad] unwrapped
+  double path_m_ = 0.0;          // [m] forward path length (absolute)
+  double tick_motion_m_ = 0.0;   // [m] |motion| over the last tick (wheel-centre)
+  double tick_rotation_rad_ = 0.0;
+  double cmd_v_mps_ = 0.0;
+
+  // Present state: last decision point, grid heading, odometry distance since it, and the
+  // signed displacement along the heading [m] (for the next go-ahead's expected distance).
+  route::Cell last_dp_{};
+  route::Dir heading_ = route::Dir::N;
+  double distance_since_dp_m_ = 0.0;
+  double pos_x_cells_ = 0.0, pos_y_cells_ = 0.0;
+
+  route::ExecReport last_report_{};
+  std::uint16_t last_action_id_ = 0;
+  ExecutiveStats stats_{};
+};
+
+}  // namespace rig::control
