@@ -29,6 +29,7 @@ Sim::Sim(World world, const SimConfig& config)
       drive_(config.drive, derive_seed(config.seed, 1)),
       camera_(seeded_camera(config.camera, config.seed)),
       frame_(camera_.frame_bytes(), 0) {
+  truth_.reserve(4096);
   render();
 }
 
@@ -63,6 +64,7 @@ void Sim::advance_to(double t_s) {
   time_s_ = std::max(time_s_, t_s);
   render();
   truth_.push_back({TruthEntry::Kind::Tick, time_s_, true_pose(), 0, route::Action::Stop, true});
+  if (truth_.capacity() - truth_.size() < kProbeHeadroom) truth_.reserve(2 * truth_.capacity());
 }
 
 void Sim::render() {
@@ -77,7 +79,10 @@ void Sim::render() {
 }
 
 void Sim::log_action(TruthEntry::Kind kind, std::uint16_t id, route::Action a, bool ok) {
-  truth_.push_back({kind, time_s_, true_pose(), id, a, ok});
+  if (truth_.size() < truth_.capacity())
+    truth_.push_back({kind, time_s_, true_pose(), id, a, ok});
+  else
+    ++dropped_events_;
 }
 
 bool Sim::write_truth_log(const std::string& path, std::string* error) const {
@@ -88,6 +93,7 @@ bool Sim::write_truth_log(const std::string& path, std::string* error) const {
   }
   out << "# truth log: t_s x_m y_m theta_rad event [action_id action ok]\n"
          "# world frame: X east, Y north; cell (cx, cy) centre at (0.5 cx, -0.5 cy)\n";
+  if (dropped_events_ > 0) out << "# WARNING: " << dropped_events_ << " action events dropped\n";
   char line[160];
   for (const TruthEntry& e : truth_) {
     const char* kind = e.kind == TruthEntry::Kind::Tick ? "tick"
@@ -113,7 +119,7 @@ std::string check_action_sequence(const std::vector<TruthEntry>& log,
   bool running = false;
   std::uint16_t current = 0;
   for (const TruthEntry& e : log) {
-    if (e.kind == TruthEntry::Kind::Tick) continue;
+    if (e.kind == TruthEntry::Kind::Tick) continue;  // (a dropped event shows as a break)
     const std::string id = std::to_string(e.action_id);
     if (e.kind == TruthEntry::Kind::ActionStarted) {
       if (running) return "action " + id + " started while " + std::to_string(current) + " ran";

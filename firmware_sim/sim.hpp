@@ -8,7 +8,9 @@
 // lockstep and a real-time run of the same commands follow the same path.
 //
 // Memory: the truth log grows by one entry per tick and per action event (the simulator is
-// not the constrained side).
+// not the constrained side), but only in advance_to: it keeps kProbeHeadroom entries of
+// spare capacity so the port's probe, called inside the control host's tick, never
+// allocates.
 #pragma once
 
 #include <chrono>
@@ -67,7 +69,11 @@ class Sim {
   camera::Pose2 true_pose() const;
   const DiffDrive& drive() const { return drive_; }
   const std::vector<TruthEntry>& truth_log() const { return truth_; }
+  // Records an action event at the present time and true pose. Allocation-free; an event
+  // beyond the spare capacity is counted in dropped_events() instead.
   void log_action(TruthEntry::Kind kind, std::uint16_t id, route::Action a, bool ok);
+  std::size_t dropped_events() const { return dropped_events_; }
+  static constexpr std::size_t kProbeHeadroom = 64;
   // Writes the truth log as text (format in sim.cpp's header line). false + *error on failure.
   bool write_truth_log(const std::string& path, std::string* error) const;
 
@@ -90,6 +96,7 @@ class Sim {
   std::uint32_t frame_seq_ = 0;
   camera::Pose2 pose_exposure_start_;
   std::vector<TruthEntry> truth_;
+  std::size_t dropped_events_ = 0;
   std::string frame_dir_;
   std::string frame_error_;
 };
