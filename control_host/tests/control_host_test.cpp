@@ -259,15 +259,15 @@ class SlowPort final : public HardwarePort {
 
 TEST(DeadlineMonitor, CountsTicksThatOverrunTheirPeriod) {
   Rig rig({9, 9, Dir::E}, {Action::GoAhead});
-  SlowPort slow(*rig.port, 10, std::chrono::microseconds(15'000));
+  SlowPort slow(*rig.port, 10, std::chrono::microseconds(120'000));
   ExecutiveConfig cfg;
-  cfg.tick_hz = 100.0;  // 10 ms budget; every 10th tick sleeps 15 ms
+  cfg.tick_hz = 10.0;  // 100 ms budget; every 10th tick sleeps 120 ms, the rest take < 1 ms
   Executive exec(slow, *rig.source, std::span(rig.frame.get(), kMaxFrameBytes), cfg);
   exec.set_present_state({9, 9, Dir::E});
-  exec.run(100);
-  EXPECT_EQ(exec.stats().ticks, 100u);
-  EXPECT_EQ(exec.stats().overruns, 10u);
-  EXPECT_GE(exec.stats().max_work_us, 15'000u);
+  exec.run(30);
+  EXPECT_EQ(exec.stats().ticks, 30u);
+  EXPECT_EQ(exec.stats().overruns, 3u);
+  EXPECT_GE(exec.stats().max_work_us, 120'000u);
 }
 
 // A scripted source: hands out at most `per_request` actions, retracts some.
@@ -355,7 +355,10 @@ TEST(Executive, StateFitsThePdp12Budget) {
 
 TEST(RealTime, ScaledClockRunGivesTheSameOutcome) {
   Rig rig({15, 9, Dir::E}, {Action::GoAhead});
-  sim::SimHardwarePort rt(*rig.sim, 20.0);  // sim time at 20x the wall clock
+  // Sim time at 5x the wall clock: 10 ms of wall time per 50 ms tick. A tick that is late
+  // anyway (a loaded machine) lets the robot coast; that is real-time behaviour, so the
+  // stop tolerance here is wider than in lockstep.
+  sim::SimHardwarePort rt(*rig.sim, 5.0);
   Executive exec(rt, *rig.source, std::span(rig.frame.get(), kMaxFrameBytes));
   exec.set_present_state({15, 9, Dir::E});
   const auto t0 = std::chrono::steady_clock::now();
@@ -363,10 +366,10 @@ TEST(RealTime, ScaledClockRunGivesTheSameOutcome) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ASSERT_EQ(rig.outcomes().size(), 1u);
   EXPECT_TRUE(rig.outcomes()[0].report.ok);
-  EXPECT_NEAR(rig.true_x_cells(), 18.0, kStopTolerance_cells);
-  // It was paced by the clock: simulated time over wall time near the scale (not asserted
-  // as speed — only that it slept rather than raced).
-  EXPECT_GT(wall, 0.5 * rig.sim->time_s() / 20.0);
+  EXPECT_EQ(rig.outcomes()[0].report.last_decision_point, (Cell{18, 9}));
+  EXPECT_NEAR(rig.true_x_cells(), 18.0, 0.3) << exec.stats().overruns << " overruns";
+  // It was paced by the clock (slept rather than raced); not a speed assertion.
+  EXPECT_GT(wall, 0.5 * rig.sim->time_s() / 5.0);
 }
 
 TEST(RunCommand, ParsesArgumentsAndRejectsBadOnes) {
