@@ -182,6 +182,41 @@ TEST(VanishedLine, IsDetectedAsAFailureNotFollowedIntoTheFloor) {
   }
 }
 
+// The floor's look is configurable; a thinner, dimmer line seen through motion blur,
+// more sensor noise and the larger camera still carries the §3.1 sequence.
+TEST(Section31, HoldsForOtherLinesBlurAndResolution) {
+  struct Case {
+    const char* name;
+    double width_m;
+    std::uint8_t floor, line;
+    double exposure_s, sigma;
+    int w, h;
+  };
+  const Case cases[] = {{"thin dim line, blur", 0.03, 90, 160, 0.03, 6.0, 64, 48},
+                        {"wide line, noisy", 0.08, 60, 200, 0.0, 12.0, 64, 48},
+                        {"160x120 with blur", 0.05, 70, 200, 0.03, 5.0, 160, 120},
+                        {"80x60", 0.05, 70, 200, 0.0, 5.0, 80, 60}};
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    RigOptions o;
+    o.look.line_width_m = c.width_m;
+    o.look.floor_grey = c.floor;
+    o.look.line_grey = c.line;
+    o.exec.vision.line_width_m = static_cast<float>(c.width_m);
+    o.exposure_s = c.exposure_s;
+    o.noise_sigma_grey = c.sigma;
+    o.camera_width = c.w;
+    o.camera_height = c.h;
+    Rig rig({3, 3, Dir::S}, kSection31, o);
+    rig.run();
+    ASSERT_EQ(rig.outcomes().size(), 4u);
+    for (const ActionOutcome& a : rig.outcomes())
+      EXPECT_TRUE(a.report.ok) << "action " << a.id << " " << route::fail_reason_name(a.report.reason);
+    EXPECT_NEAR(rig.true_x_cells(), 15.0, kStopTolerance_cells);
+    EXPECT_NEAR(rig.true_y_cells(), 9.0, kStopTolerance_cells);
+  }
+}
+
 // §4: same seed, same run; another seed, another run.
 TEST(Determinism, SameSeedSameRun) {
   auto run = [](std::uint64_t seed) {

@@ -30,6 +30,9 @@ struct RigOptions {
   std::vector<std::string> world_edits;  // World commands, e.g. "block 7 9"
   ExecutiveConfig exec;
   int camera_width = 64, camera_height = 48;
+  sim::WorldLook look;
+  double exposure_s = 0.0;       // camera motion blur
+  double noise_sigma_grey = 5.0;
 };
 
 struct Rig {
@@ -41,7 +44,7 @@ struct Rig {
   std::unique_ptr<Executive> exec;
 
   Rig(route::State start, const std::vector<route::Action>& list, const RigOptions& o = {}) {
-    sim::World world(map);
+    sim::World world(map, o.look);
     for (const std::string& e : o.world_edits) {
       const auto r = world.apply(e);
       EXPECT_TRUE(r.ok) << e << ": " << r.message;
@@ -49,7 +52,8 @@ struct Rig {
     sim::SimConfig cfg;
     cfg.seed = o.seed;
     cfg.drive.noise = o.noise;
-    if (!o.noise) cfg.camera.noise_sigma_grey = 0.0;
+    cfg.camera.noise_sigma_grey = o.noise ? o.noise_sigma_grey : 0.0;
+    cfg.camera.exposure_s = o.exposure_s;
     cfg.camera.geometry.width_px = o.camera_width;
     cfg.camera.geometry.height_px = o.camera_height;
     sim = std::make_unique<sim::Sim>(std::move(world), cfg);
