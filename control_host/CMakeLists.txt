@@ -14,7 +14,10 @@ target_link_libraries(control_host PRIVATE rig_control_run)
 rig_add_gtest(control_host_test LABEL unit
   SOURCES tests/control_host_test.cpp
   LIBS rig_control_run)
-target_compile_definitions(control_host_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+target_compile_definitions(control_host_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps"
+  RIG_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/firmware_sim/examples"
+  RIG_WORLD_CLI="$<TARGET_FILE:world>")
+add_dependencies(control_host_test world)
 
 # Allocation counting replaces the global operator new: its own binary.
 rig_add_gtest(control_host_alloc_test LABEL unit

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -217,6 +218,88 @@ TEST(Section31, HoldsForOtherLinesBlurAndResolution) {
   }
 }
 
+// Stop holds the robot where it is and succeeds.
+TEST(Stop, HoldsThePositionAndSucceeds) {
+  Rig rig({3, 3, Dir::S}, {Action::Stop, Action::Stop});
+  rig.run();
+  ASSERT_EQ(rig.outcomes().size(), 2u);
+  EXPECT_TRUE(rig.outcomes()[0].report.ok);
+  EXPECT_TRUE(rig.outcomes()[1].report.ok);
+  EXPECT_NEAR(rig.true_x_cells(), 3.0, 1e-3);
+  EXPECT_NEAR(rig.true_y_cells(), 3.0, 1e-3);
+}
+
+// After the §3.1 failure the planner re-plans from S(?, 9, E) (PAPER.md §3.1): a source
+// that hands out the detour once the 3rd command fails. The executive must start the new
+// plan from mid-edge (its own odometry gives the distance back to (3,9)) and reach the goal
+// by (3,3) -> (9,3) -> (9,9) -> (15,9).
+class ReplanningSource final : public ActionSource {
+ public:
+  ReplanningSource(const route::RouteMap& map, std::vector<ActionItem> first) : map_(map), items_(std::move(first)) {
+    items_.reserve(64);
+  }
+  std::size_t request_actions(std::span<ActionItem> out) override {
+    std::size_t n = 0;
+    while (next_ < items_.size() && n < out.size()) out[n++] = items_[next_++];
+    return n;
+  }
+  void on_action_finished(std::uint16_t id, const route::ExecReport& r) override {
+    reports.emplace_back(id, r);
+    if (r.ok || replanned_) return;
+    replanned_ = true;
+    next_ = items_.size();  // the rest of the old plan is void (the executive discards it too)
+    // S(?, 9, E) estimated from the report; the re-plan starts with turning around there.
+    const int x = r.last_decision_point.x + static_cast<int>(std::lround(r.distance_since_dp_m / route::kCellPitch_m));
+    State s{x, r.last_decision_point.y, r.heading};
+    std::uint16_t id_next = 100;
+    auto add = [&](Action a) {
+      ActionItem it{id_next++, a, s, s};
+      if (a == Action::GoAhead) {
+        // From mid-edge the next decision point is the one behind the estimate's cell.
+        route::Cell c = s.cell();
+        do c = route::step(c, s.dir); while (!map_.is_decision_point(c));
+        it.to = {c.x, c.y, s.dir};
+      } else if (a == Action::TurnAround) it.to.dir = route::turn_around(s.dir);
+      else if (a == Action::TurnRight) it.to.dir = route::turn_right(s.dir);
+      else if (a == Action::TurnLeft) it.to.dir = route::turn_left(s.dir);
+      s = it.to;
+      items_.push_back(it);
+    };
+    for (Action a : {Action::TurnAround, Action::GoAhead, Action::TurnRight, Action::GoAhead,
+                     Action::TurnRight, Action::GoAhead, Action::TurnRight, Action::GoAhead,
+                     Action::TurnLeft, Action::GoAhead})
+      add(a);
+  }
+  bool exhausted() const override { return next_ >= items_.size(); }
+  std::vector<std::pair<std::uint16_t, route::ExecReport>> reports;
+
+ private:
+  const route::RouteMap& map_;
+  std::vector<ActionItem> items_;
+  std::size_t next_ = 0;
+  bool replanned_ = false;
+};
+
+TEST(Section31, ReplanFromTheFailurePointReachesTheGoal) {
+  RigOptions o;
+  o.world_edits = {"block 7 9"};
+  Rig rig({3, 3, Dir::S}, kSection31, o);
+  ReplanningSource src(rig.map, rig.source->items());
+  Executive exec(*rig.port, src, std::span(rig.frame.get(), kMaxFrameBytes));
+  exec.set_present_state({3, 3, Dir::S});
+  exec.run(20 * 600);
+  ASSERT_EQ(src.reports.size(), 3u + 10u);
+  EXPECT_EQ(src.reports[2].second.reason, FailReason::Obstacle);
+  for (std::size_t i = 3; i < src.reports.size(); ++i)
+    EXPECT_TRUE(src.reports[i].second.ok) << "re-plan action " << src.reports[i].first;
+  EXPECT_EQ(exec.estimated_state(), (State{15, 9, Dir::E}));
+  EXPECT_NEAR(rig.true_x_cells(), 15.0, kStopTolerance_cells);
+  EXPECT_NEAR(rig.true_y_cells(), 9.0, kStopTolerance_cells);
+  std::vector<std::uint16_t> ids = {1, 2, 3};
+  for (std::uint16_t id = 100; id < 110; ++id) ids.push_back(id);
+  EXPECT_EQ(sim::check_action_sequence(rig.sim->truth_log(), ids), "");
+}
+
 // §4: same seed, same run; another seed, another run.
 TEST(Determinism, SameSeedSameRun) {
   auto run = [](std::uint64_t seed) {
@@ -268,6 +351,37 @@ TEST(WorldControl, BlockingACellWhileRunningStopsTheRobot) {
   ASSERT_EQ(rig.outcomes().size(), 1u);
   EXPECT_EQ(rig.outcomes()[0].report.reason, FailReason::Obstacle);
   EXPECT_LT(rig.true_x_cells(), 7.0 - 0.3);
+}
+
+// The `world` CLI against a running simulator: exit 0 on ok, 2 when the world refuses the
+// command, 1 with no simulator.
+TEST(WorldControl, CliEditsARunningWorld) {
+  Rig rig({3, 9, Dir::E}, {Action::GoAhead});
+  const std::string name = "rig-cli-test-" + std::to_string(::getpid());
+  std::string err;
+  auto server = sim::WorldControlServer::open(name, &err);
+  ASSERT_TRUE(server) << err;
+  rig.sim->attach_control(&*server);
+  auto cli = [&](const std::string& args) {
+    int rc = -1;
+    std::thread t([&] {
+      rc = std::system((std::string(RIG_WORLD_CLI) + " --name " + args + " > /dev/null 2>&1").c_str());
+    });
+    // Serve while the CLI waits for its reply.
+    for (int i = 0; i < 3000 && rc == -1; ++i) {
+      server->poll(rig.sim->world());
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    t.join();
+    return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  };
+  EXPECT_EQ(cli(name + " vanish 5 9"), 0);
+  EXPECT_FALSE(rig.sim->world().true_routes().is_route({5, 9}));
+  EXPECT_EQ(cli(name + " block 1 2 3"), 2);
+  EXPECT_EQ(cli(name + "-absent status"), 1);
+  rig.run();
+  ASSERT_EQ(rig.outcomes().size(), 1u);
+  EXPECT_EQ(rig.outcomes()[0].report.reason, FailReason::LineEnded);
 }
 
 // A port that is slow on some ticks: the deadline monitor must count exactly those.
@@ -448,6 +562,12 @@ TEST(RunCommand, ExitStatusIsZeroThreeOrOne) {
                      "--block", "7,9"}, &out), 3);
   EXPECT_NE(out.find("action 3 go-ahead S(3,9,E) -> S(9,9,E): FAILED obstacle; last decision point (3,9), heading E"),
             std::string::npos) << out;
+  EXPECT_EQ(run_cli({"--map", map, "--start", "3,3,S", "--actions", "go-ahead,turn-left,go-ahead,go-ahead",
+                     "--overlay", std::string(RIG_EXAMPLES_DIR) + "/etl1975_section31.overlay"}, &out), 3);
+  EXPECT_NE(out.find("action 3 go-ahead S(3,9,E) -> S(9,9,E): FAILED obstacle"), std::string::npos) << out;
+  EXPECT_EQ(run_cli({"--map", map, "--start", "3,3,S", "--actions", "stop", "--overlay", "/nonexistent.overlay"},
+                    &out, &err), 1);
+  EXPECT_NE(err.find("/nonexistent.overlay"), std::string::npos) << err;
   EXPECT_EQ(run_cli({"--map", "/nonexistent.map", "--start", "3,3,S", "--actions", "stop"}, &out, &err), 1);
   EXPECT_NE(err.find("/nonexistent.map"), std::string::npos);
   EXPECT_EQ(run_cli({"--map", map, "--start", "3,3,N", "--actions", "go-ahead"}, &out, &err), 1);
