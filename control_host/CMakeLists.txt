@@ -5,7 +5,7 @@ add_library(rig_control executive.cpp line_vision.cpp offline_action_source.cpp)
 target_include_directories(rig_control PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rig_control PUBLIC rig_route rig_camera_geometry)
 
-add_library(rig_control_run run_command.cpp)
+add_library(rig_control_run simulated_robot.cpp run_command.cpp)
 target_link_libraries(rig_control_run PUBLIC rig_control rig_firmware_sim)
 
 add_executable(control_host main.cpp)

@@ -31,7 +31,7 @@ int main(int argc, char** argv) {
     const std::vector<std::string> args(argv + 2, argv + argc);
     for (const auto& a : args)
       if (a == "-h" || a == "--help") {
-        std::fputs(rig::control::kRunUsage, stdout);
+        std::fputs(rig::control::run_usage().c_str(), stdout);
         return 0;
       }
     auto parsed = rig::control::parse_run_args(args);

@@ -526,10 +526,10 @@ TEST(RunCommand, ParsesArgumentsAndRejectsBadOnes) {
                             "--block", "7,9", "--block", "8,9", "--seed", "5", "--trace", "t.txt"});
   ASSERT_TRUE(std::holds_alternative<RunOptions>(ok));
   const RunOptions& o = std::get<RunOptions>(ok);
-  EXPECT_EQ(o.start, (State{3, 3, Dir::S}));
+  EXPECT_EQ(o.robot.start, (State{3, 3, Dir::S}));
   EXPECT_EQ(o.actions, (std::vector<Action>{Action::GoAhead, Action::TurnLeft}));
-  EXPECT_EQ(o.blocks.size(), 2u);
-  EXPECT_EQ(o.seed, 5u);
+  EXPECT_EQ(o.robot.blocks.size(), 2u);
+  EXPECT_EQ(o.robot.seed, 5u);
   auto err = [](std::vector<std::string> a) {
     auto r = parse_run_args(a);
     return std::holds_alternative<std::string>(r) ? std::get<std::string>(r) : std::string();
