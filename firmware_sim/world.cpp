@@ -12,8 +12,10 @@ constexpr double kPi = 3.14159265358979323846;
 
 camera::FloorExtent extent_for(const route::RouteMap& m, const WorldLook& look) {
   const double pitch = route::kCellPitch_m;
-  return {-look.margin_m, look.margin_m, (m.width() - 1) * pitch + 2 * look.margin_m,
-          (m.height() - 1) * pitch + 2 * look.margin_m, look.px_per_m};
+  const double w = (m.width() - 1) * pitch + 2 * look.margin_m;
+  const double h = (m.height() - 1) * pitch + 2 * look.margin_m;
+  const double ppm = std::min(look.px_per_m, std::sqrt(kMaxFloorPixels / (w * h)));
+  return {-look.margin_m, look.margin_m, w, h, ppm};
 }
 
 std::vector<std::string_view> words(std::string_view line) {

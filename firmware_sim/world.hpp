@@ -18,6 +18,7 @@
 // squares over everything.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -36,8 +37,10 @@ struct WorldLook {
   std::uint8_t obstacle_grey = 15;
   double block_side_m = 0.30;     // [m] obstacle placed by `block`
   double margin_m = 1.0;          // [m] floor beyond the outermost cell centres
-  double px_per_m = 200.0;        // floor image resolution
+  double px_per_m = 200.0;        // floor image resolution (lowered for maps so large
+                                  // that the floor would exceed kMaxFloorPixels)
 };
+constexpr double kMaxFloorPixels = 64e6;  // one byte each
 
 struct Obstacle {
   double x_cells = 0.0;  // fractional cell coordinates of the centre

@@ -218,6 +218,54 @@ TEST(Section31, HoldsForOtherLinesBlurAndResolution) {
   }
 }
 
+// A turn with no line to acquire fails line-lost; the report's heading is where the robot
+// really ended up facing, to the nearest grid direction.
+TEST(Failures, TurnWithoutALineIsLineLost) {
+  Rig rig({3, 3, Dir::E}, {Action::TurnLeft});  // no route N of (3,3)
+  rig.run();
+  ASSERT_EQ(rig.outcomes().size(), 1u);
+  const route::ExecReport& r = rig.outcomes()[0].report;
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.reason, FailReason::LineLost);
+  const double true_deg = rig.true_heading_deg();
+  Dir nearest = Dir::E;
+  for (Dir d : {Dir::N, Dir::E, Dir::S, Dir::W})
+    if (testing::heading_error_deg(true_deg, testing::dir_deg(d)) < 45.0) nearest = d;
+  EXPECT_EQ(r.heading, nearest) << "true heading " << true_deg << " deg";
+  EXPECT_NEAR(rig.true_x_cells(), 3.0, 0.1);  // it turned in place
+}
+
+// The line vanishing under the robot's eyes while it follows: line-lost, and it stops.
+TEST(Failures, LineVanishingWhileFollowingIsLineLost) {
+  Rig rig({3, 9, Dir::E}, {Action::GoAhead});
+  for (int i = 0; i < 40; ++i) {  // 2 s: at about x = 4
+    rig.port->wait_until_us(static_cast<std::uint64_t>(i) * 50'000);
+    rig.exec->tick();
+  }
+  for (int x = 4; x <= 8; ++x) ASSERT_TRUE(rig.sim->world().apply("vanish " + std::to_string(x) + " 9").ok);
+  const double x_at_edit = rig.true_x_cells();
+  rig.run();
+  ASSERT_EQ(rig.outcomes().size(), 1u);
+  EXPECT_EQ(rig.outcomes()[0].report.reason, FailReason::LineLost);
+  // Five frames of no line at 0.25 m/s, plus braking: well under half a metre.
+  EXPECT_LT(rig.true_x_cells() - x_at_edit, 1.0);
+}
+
+// A decision point the map promises but the world lacks (the crossing at (15,9) is a
+// straight line in reality): the go-ahead gives up half a pitch past it, as a timeout.
+TEST(Failures, MissingDecisionPointIsATimeoutJustPastIt) {
+  RigOptions o;
+  o.world_edits = {"vanish 15 8", "vanish 15 10"};
+  Rig rig({9, 9, Dir::E}, {Action::GoAhead}, o);
+  rig.run();
+  ASSERT_EQ(rig.outcomes().size(), 1u);
+  const route::ExecReport& r = rig.outcomes()[0].report;
+  EXPECT_EQ(r.reason, FailReason::Timeout);
+  EXPECT_EQ(r.last_decision_point, (Cell{9, 9}));
+  EXPECT_GT(rig.true_x_cells(), 15.4);
+  EXPECT_LT(rig.true_x_cells(), 15.8);
+}
+
 // Stop holds the robot where it is and succeeds.
 TEST(Stop, HoldsThePositionAndSucceeds) {
   Rig rig({3, 3, Dir::S}, {Action::Stop, Action::Stop});
