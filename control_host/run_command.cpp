@@ -86,7 +86,9 @@ int run_offline(const RunOptions& o, std::ostream& out, std::ostream& err) {
     return 1;
   }
   auto frame = std::make_unique<std::uint8_t[]>(kMaxFrameBytes);
-  Executive exec(*robot->port, *source, std::span(frame.get(), kMaxFrameBytes));
+  ExecutiveConfig config;
+  config.vision.line_width_m = static_cast<float>(o.robot.line_width_m);
+  Executive exec(*robot->port, *source, std::span(frame.get(), kMaxFrameBytes), config);
   if (!exec.ready()) {
     err << "control_host run: " << exec.config_error() << "\n";
     return 1;

@@ -20,7 +20,10 @@ const char* const kRobotOptionsUsage =
     "  --world-socket NAME  accept live world edits on @NAME (tool: world --name NAME)\n"
     "  --realtime SCALE   run against the clock, sim time SCALE x wall time (default: lockstep)\n"
     "  --camera WxH       camera resolution (default 64x48, at most 160x120)\n"
-    "  --no-noise         no odometry or camera noise\n";
+    "  --no-noise         no odometry or camera noise\n"
+    "  --line-width M     painted line width [m] (default 0.05; the executive is told too)\n"
+    "  --contrast G       line minus floor grey level, 1..185 (default 130)\n"
+    "  --blur S           camera motion blur over an S-second exposure (default 0: none)\n";
 
 namespace {
 
@@ -49,7 +52,8 @@ OptionParse parse_robot_option(const std::vector<std::string>& args, std::size_t
   }
   const bool mine = a == "--map" || a == "--start" || a == "--block" || a == "--vanish" ||
                     a == "--overlay" || a == "--seed" || a == "--frames" || a == "--trace" ||
-                    a == "--world-socket" || a == "--realtime" || a == "--camera";
+                    a == "--world-socket" || a == "--realtime" || a == "--camera" ||
+                    a == "--line-width" || a == "--contrast" || a == "--blur";
   if (!mine) return OptionParse::NotMine;
   if (i + 1 >= args.size()) return fail("option " + a + " needs a value");
   const std::string& v = args[++i];
@@ -82,6 +86,21 @@ OptionParse parse_robot_option(const std::vector<std::string>& args, std::size_t
     if (r.ec != std::errc() || r.ptr != v.data() + v.size() || !(d > 0) || !std::isfinite(d))
       return fail("--realtime '" + v + "': expected a positive number");
     o.time_scale = d;
+  } else if (a == "--line-width" || a == "--blur") {
+    double d = 0;
+    auto r = std::from_chars(v.data(), v.data() + v.size(), d);
+    const bool width = a == "--line-width";
+    if (r.ec != std::errc() || r.ptr != v.data() + v.size() || !std::isfinite(d) || d > 0.2 ||
+        (width ? d <= 0 : d < 0))
+      return fail(a + " '" + v + "': " +
+                  (width ? "expected a width in (0, 0.2] m" : "expected an exposure in [0, 0.2] s"));
+    (a == "--line-width" ? o.line_width_m : o.exposure_s) = d;
+  } else if (a == "--contrast") {
+    int g = 0;
+    auto r = std::from_chars(v.data(), v.data() + v.size(), g);
+    if (r.ec != std::errc() || r.ptr != v.data() + v.size() || g < 1 || g > 185)
+      return fail("--contrast '" + v + "': expected an integer 1..185");
+    o.contrast_grey = g;
   } else if (a == "--camera") {
     const auto x = v.find('x');
     int w = 0, h = 0;
@@ -108,7 +127,10 @@ std::unique_ptr<SimulatedRobot> make_simulated_robot(const RobotOptions& o, std:
   robot->map = std::move(std::get<route::RouteMap>(loaded));
   if (!robot->map.is_route(o.start.cell()))
     return fail("--start " + route::to_string(o.start) + " is not on a route of " + o.map_path);
-  sim::World world(robot->map);
+  sim::WorldLook look;
+  look.line_width_m = o.line_width_m;
+  look.line_grey = static_cast<std::uint8_t>(look.floor_grey + o.contrast_grey);
+  sim::World world(robot->map, look);
   if (!o.overlay_path.empty()) {
     const auto r = world.load_overlay(o.overlay_path);
     if (!r.ok) return fail(r.message);
@@ -132,6 +154,7 @@ std::unique_ptr<SimulatedRobot> make_simulated_robot(const RobotOptions& o, std:
   if (!o.noise) cfg.camera.noise_sigma_grey = 0.0;
   cfg.camera.geometry.width_px = o.camera_width;
   cfg.camera.geometry.height_px = o.camera_height;
+  cfg.camera.exposure_s = o.exposure_s;
   robot->sim = std::make_unique<sim::Sim>(std::move(world), cfg);
   robot->sim->place_robot(o.start);
   robot->sim->set_frame_dump_dir(o.frames_dir);

@@ -29,6 +29,9 @@ struct RobotOptions {
   bool noise = true;                    // --no-noise: no odometry or camera noise
   int camera_width = 64;                // --camera WxH
   int camera_height = 48;
+  double line_width_m = 0.05;           // --line-width M: painted line width [m]
+  int contrast_grey = 130;              // --contrast G: line minus floor grey (floor 70)
+  double exposure_s = 0.0;              // --blur S: motion blur over an S-second exposure
 };
 
 // The options' help lines, for the subcommands' usage texts.

@@ -588,6 +588,12 @@ TEST(RunCommand, ParsesArgumentsAndRejectsBadOnes) {
   EXPECT_NE(err({"--map", "m", "--start", "3,3,S", "--actions", "stop", "--block", "7"}).find("--block"), std::string::npos);
   EXPECT_NE(err({"--map", "m", "--start", "3,3,S", "--actions", "stop", "--bogus"}).find("--bogus"), std::string::npos);
   EXPECT_NE(err({"--map"}).find("needs a value"), std::string::npos);
+  EXPECT_NE(err({"--map", "m", "--start", "3,3,S", "--actions", "stop", "--line-width", "0"}).find("--line-width"),
+            std::string::npos);
+  EXPECT_NE(err({"--map", "m", "--start", "3,3,S", "--actions", "stop", "--contrast", "300"}).find("--contrast"),
+            std::string::npos);
+  EXPECT_NE(err({"--map", "m", "--start", "3,3,S", "--actions", "stop", "--camera", "320x240"}).find("--camera"),
+            std::string::npos);
 }
 
 int run_cli(std::vector<std::string> args, std::string* out_text = nullptr, std::string* err_text = nullptr) {
@@ -616,6 +622,9 @@ TEST(RunCommand, ExitStatusIsZeroThreeOrOne) {
   EXPECT_EQ(run_cli({"--map", map, "--start", "3,3,S", "--actions", "stop", "--overlay", "/nonexistent.overlay"},
                     &out, &err), 1);
   EXPECT_NE(err.find("/nonexistent.overlay"), std::string::npos) << err;
+  EXPECT_EQ(run_cli({"--map", map, "--start", "3,3,S", "--actions", "go-ahead,turn-left,go-ahead,go-ahead",
+                     "--line-width", "0.03", "--contrast", "60", "--blur", "0.03", "--camera", "80x60"}, &out), 0)
+      << out;
   EXPECT_EQ(run_cli({"--map", "/nonexistent.map", "--start", "3,3,S", "--actions", "stop"}, &out, &err), 1);
   EXPECT_NE(err.find("/nonexistent.map"), std::string::npos);
   EXPECT_EQ(run_cli({"--map", map, "--start", "3,3,N", "--actions", "go-ahead"}, &out, &err), 1);
