@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <sstream>
 #include <thread>
 
 namespace rig::sim {
@@ -111,6 +112,44 @@ bool Sim::write_truth_log(const std::string& path, std::string* error) const {
     return false;
   }
   return true;
+}
+
+std::optional<std::vector<TruthEntry>> read_truth_log(const std::string& path, std::string* error) {
+  std::ifstream in(path);
+  if (!in) {
+    if (error) *error = path + ": cannot open truth log";
+    return std::nullopt;
+  }
+  std::vector<TruthEntry> log;
+  std::string line;
+  int line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream s(line);
+    TruthEntry e;
+    std::string kind;
+    if (!(s >> e.t_s >> e.pose.x_m >> e.pose.y_m >> e.pose.theta_rad >> kind)) kind.clear();
+    bool ok = kind == "tick";
+    if (kind == "start" || kind == "end") {
+      unsigned id = 0;
+      std::string action, verdict;
+      const auto a = (s >> id >> action >> verdict) ? route::parse_action(action) : std::nullopt;
+      ok = a && id <= 0xFFFF && (verdict == "ok" || verdict == "failed");
+      if (ok) {
+        e.kind = kind == "start" ? TruthEntry::Kind::ActionStarted : TruthEntry::Kind::ActionEnded;
+        e.action_id = static_cast<std::uint16_t>(id);
+        e.action = *a;
+        e.ok = verdict == "ok";
+      }
+    }
+    if (!ok) {
+      if (error) *error = path + ":" + std::to_string(line_no) + ": not a truth log line";
+      return std::nullopt;
+    }
+    log.push_back(e);
+  }
+  return log;
 }
 
 std::string check_action_sequence(const std::vector<TruthEntry>& log,

@@ -101,6 +101,11 @@ class Sim {
   std::string frame_error_;
 };
 
+// Reads a truth log written by Sim::write_truth_log (e.g. control_host run --trace), for
+// tests that run the control host as a separate process. nullopt + *error
+// ("file:line: message") on a malformed line.
+std::optional<std::vector<TruthEntry>> read_truth_log(const std::string& path, std::string* error);
+
 // Checks a truth log against the ids the executive was given, in order: each must start
 // exactly once, end exactly once before the next starts, and nothing else may run.
 // Returns "" when it holds, otherwise what broke it.

@@ -3,6 +3,8 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
+#include <fstream>
 #include <cmath>
 #include <thread>
 #include <vector>
@@ -208,6 +210,36 @@ TEST(Sim, RealTimePortSleepsToTheScaledClock) {
   EXPECT_GE(wall, 0.045);
   EXPECT_NEAR(sim.time_s(), 0.5, 1e-9);
   EXPECT_GE(port.now_us(), 450'000u);
+}
+
+TEST(TruthLog, WrittenFileReadsBack) {
+  SimConfig cfg;
+  Sim sim(World(etl_map()), cfg);
+  SimHardwarePort port(sim);
+  port.wait_until_us(50'000);
+  port.probe(control::ProbeEvent::ActionStarted, 7, route::Action::TurnLeft, true);
+  port.wait_until_us(100'000);
+  port.probe(control::ProbeEvent::ActionEnded, 7, route::Action::TurnLeft, false);
+  const std::string path = "/tmp/firmware_sim_test_truth_" + std::to_string(::getpid()) + ".txt";
+  std::string err;
+  ASSERT_TRUE(sim.write_truth_log(path, &err)) << err;
+  const auto log = read_truth_log(path, &err);
+  ASSERT_TRUE(log) << err;
+  ASSERT_EQ(log->size(), sim.truth_log().size());
+  EXPECT_EQ((*log)[1].kind, TruthEntry::Kind::ActionStarted);
+  EXPECT_EQ((*log)[1].action_id, 7);
+  EXPECT_EQ((*log)[3].kind, TruthEntry::Kind::ActionEnded);
+  EXPECT_FALSE((*log)[3].ok);
+  EXPECT_NEAR((*log)[2].t_s, 0.1, 1e-9);
+  const std::vector<std::uint16_t> ids = {7};
+  EXPECT_EQ(check_action_sequence(*log, ids), "");
+  {
+    std::ofstream bad(path, std::ios::app);
+    bad << "0.2 1 2 3 jump\n";
+  }
+  EXPECT_FALSE(read_truth_log(path, &err));
+  EXPECT_NE(err.find(":" + std::to_string(log->size() + 3) + ": not a truth log line"), std::string::npos) << err;
+  std::remove(path.c_str());
 }
 
 TEST(TruthLog, ActionSequenceCheckCatchesRepeatsAndSkips) {
