@@ -1,0 +1,31 @@
+// `control_host run`: executes a list of actions on the simulated robot (offline: no
+// planner, no link) and prints each action's outcome and the final pose estimate.
+// Exit status: 0 all actions succeeded, 3 one failed (its report is printed), 1 bad input.
+#pragma once
+
+#include <iosfwd>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "control_host/simulated_robot.hpp"
+#include "route/route.hpp"
+
+namespace rig::control {
+
+struct RunOptions {
+  RobotOptions robot;
+  std::vector<route::Action> actions;   // --actions A[,A...]
+  double max_seconds = 600.0;           // --max-seconds: simulated time limit
+};
+
+// The full usage text of `control_host run`.
+std::string run_usage();
+
+// Parses the arguments after "run". Returns the options or a one-line error.
+std::variant<RunOptions, std::string> parse_run_args(const std::vector<std::string>& args);
+
+// Runs it; writes the outcome to out and errors to err; returns the exit status.
+int run_offline(const RunOptions& options, std::ostream& out, std::ostream& err);
+
+}  // namespace rig::control
