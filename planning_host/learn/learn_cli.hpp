@@ -1,0 +1,18 @@
+// learn_cli: the `planning_host learn` subcommand.
+//
+//   planning_host learn [--world FILE] --goal "puton(B D)" [--trace-json FILE]
+//                       [--save-rules FILE] [--load-rules FILE] [--criterion simplest|order]
+//                       [--exhaustive] [--no-generalise] [--help]
+//
+// argv[0] is the subcommand's own name ("learn"); options start at argv[1], so the
+// dispatcher calls learn_main(argc - 1, argv + 1). Prints the hypotheses, every
+// experiment and its outcome, the adopted preconditions and the generalised rule.
+// Returns 0 when the goal was reached and every failure explained, 1 when learning
+// failed, 2 on bad usage or input (one-line reason on stderr).
+#pragma once
+
+namespace rig::learn {
+
+int learn_main(int argc, char** argv);
+
+}  // namespace rig::learn

@@ -1,0 +1,508 @@
+#include "planning_host/learn/learner.hpp"
+
+#include <algorithm>
+#include <map>
+#include <tuple>
+
+namespace rig::learn {
+
+namespace {
+
+// Spot where release(~...) put a block in the learner's model: the learner cannot
+// predict which one the world picks, only that it is none of the excluded objects.
+const char* const kElsewhere = "*";
+
+// Above this many related facts only singles and pairs are formed (2^k grows fast).
+constexpr std::size_t kMaxFactsForAllSubsets = 5;
+constexpr int kMaxPlanDepth = 6;  // nesting of "clear this first" inside one plan
+
+std::string roman(int n) {
+  static const std::pair<int, const char*> kTable[] = {
+      {50, "l"}, {40, "xl"}, {10, "x"}, {9, "ix"}, {5, "v"}, {4, "iv"}, {1, "i"}};
+  std::string s;
+  for (const auto& [v, r] : kTable)
+    while (n >= v) s += r, n -= v;
+  return s;
+}
+
+bool contains(const std::vector<Primitive>& plan, const Primitive& p) {
+  return std::find(plan.begin(), plan.end(), p) != plan.end();
+}
+
+void push_unique(std::vector<std::string>& v, const std::string& s) {
+  if (!s.empty() && std::find(v.begin(), v.end(), s) == v.end()) v.push_back(s);
+}
+
+}  // namespace
+
+std::string_view criterion_name(Criterion c) {
+  return c == Criterion::SimplestVerification ? "simplest-verification" : "generation-order";
+}
+
+std::vector<std::string> to_strings(const std::vector<Fact>& facts, bool negate) {
+  std::vector<std::string> out;
+  for (const auto& f : facts) out.push_back((negate ? "~" : "") + f.to_string());
+  return out;
+}
+
+std::vector<std::string> to_strings(const std::vector<Primitive>& prims) {
+  std::vector<std::string> out;
+  for (const auto& p : prims) out.push_back(p.to_string());
+  return out;
+}
+
+// ---------------------------------------------------------------------------------
+// ExperimentPlanner: Table 1 on a model state.
+
+void ExperimentPlanner::release_elsewhere(const std::string& also_excluded) {
+  const auto held = model_.held();
+  std::vector<std::string> excluded;
+  push_unique(excluded, also_excluded);
+  for (const auto& p : protect_)
+    if (p != *held) push_unique(excluded, p);
+  steps_.push_back(Primitive::release_except(excluded));
+  model_.remove({Rel::Holding, *held, {}});
+  model_.add({Rel::At, *held, kElsewhere});
+}
+
+bool ExperimentPlanner::free_arm() {
+  if (model_.held()) release_elsewhere({});
+  return true;
+}
+
+bool ExperimentPlanner::hold(const std::string& x, int depth) {
+  if (depth > kMaxPlanDepth) return false;
+  if (model_.held() == x) return true;
+  free_arm();
+  for (int guard = 0; guard < kMaxPlanDepth; ++guard) {
+    auto in_way = rules_.violations(PrimKind::Liftup, x, model_, /*tentative=*/true);
+    std::erase_if(in_way, [](const Fact& f) { return f.rel == Rel::Holding; });
+    if (in_way.empty()) break;
+    if (!make_false(in_way.front(), depth + 1)) return false;
+  }
+  if (model_.held()) free_arm();
+  if (const auto sup = model_.support_of(x)) model_.remove(*sup);
+  steps_.push_back(Primitive::liftup(x));
+  model_.add({Rel::Holding, x, {}});
+  return true;
+}
+
+bool ExperimentPlanner::make_false(const Fact& f, int depth) {
+  if (!model_.has(f)) return true;
+  if (f.rel == Rel::Holding) {
+    release_elsewhere({});
+    return true;
+  }
+  if (!hold(f.a, depth)) return false;
+  release_elsewhere(f.b);
+  return true;
+}
+
+bool ExperimentPlanner::make_true(const Fact& f, int depth) {
+  if (model_.has(f)) return true;
+  if (f.rel == Rel::Holding) return hold(f.a, depth);
+  for (int guard = 0; guard < kMaxPlanDepth; ++guard) {
+    auto in_way = rules_.violations(PrimKind::Release, f.b, model_, /*tentative=*/true);
+    std::erase_if(in_way, [&](const Fact& g) { return g.rel == Rel::Holding || g.a == f.a; });
+    if (in_way.empty()) break;
+    if (!make_false(in_way.front(), depth + 1)) return false;
+  }
+  if (!hold(f.a, depth)) return false;
+  steps_.push_back(Primitive::release(f.b));
+  model_.remove({Rel::Holding, f.a, {}});
+  model_.add(f);
+  return true;
+}
+
+// ---------------------------------------------------------------------------------
+// Learner
+
+Learner::Learner(Executor& executor, TraceSink* trace, LearnOptions options)
+    : executor_(executor), trace_(trace), options_(options) {}
+
+void Learner::emit(TraceEvent e) {
+  if (trace_) trace_->emit(e);
+}
+
+RuleSet Learner::rules() const {
+  // Anti-unification: instances of one primitive kind with the same relation and the
+  // argument in the same positions form one literal; a position where the instances
+  // disagree becomes a variable, an argument seen with two objects becomes a parameter.
+  using Key = std::tuple<int, int, bool, bool>;
+  std::map<Key, std::vector<const Instance*>> groups;
+  std::vector<Key> order;
+  for (const auto& in : instances_) {
+    const Key k{static_cast<int>(in.kind), static_cast<int>(in.fact.rel), in.fact.a == in.arg,
+                in.fact.rel != Rel::Holding && in.fact.b == in.arg};
+    if (!groups.count(k)) order.push_back(k);
+    groups[k].push_back(&in);
+  }
+  RuleSet out;
+  for (const auto& k : order) {
+    const auto& members = groups[k];
+    const Instance& first = *members.front();
+    RuleLiteral lit;
+    lit.kind = first.kind;
+    lit.rel = first.fact.rel;
+    const bool one_arg = std::all_of(members.begin(), members.end(),
+                                     [&](const Instance* m) { return m->arg == first.arg; });
+    lit.arg_const = one_arg ? first.arg : "";
+    auto position = [&](bool is_arg, auto get) {
+      if (is_arg) return Term{TermKind::Param, {}};
+      const bool same = std::all_of(members.begin(), members.end(),
+                                    [&](const Instance* m) { return get(*m) == get(first); });
+      return same ? Term{TermKind::Const, get(first)} : Term{TermKind::Forall, "v"};
+    };
+    lit.a = position(std::get<2>(k), [](const Instance& m) { return m.fact.a; });
+    if (lit.rel != Rel::Holding) {
+      lit.b = position(std::get<3>(k), [](const Instance& m) { return m.fact.b; });
+      if (lit.a.kind == TermKind::Forall && lit.b.kind == TermKind::Forall) lit.b.name = "w";
+    }
+    out.add(lit);
+  }
+  return out;
+}
+
+std::vector<Fact> Learner::related_facts(const Primitive& p, const State& s) const {
+  std::vector<Fact> out;
+  for (const auto& f : s.facts()) {
+    const bool arm = p.kind == PrimKind::Liftup && f.rel == Rel::Holding;
+    const bool about_arg = f.mentions(p.arg) && (p.kind == PrimKind::Liftup || f.rel != Rel::Holding);
+    if (arm || about_arg) out.push_back(f);
+  }
+  return out;
+}
+
+std::optional<std::vector<Primitive>> Learner::plan_verification(const std::vector<Fact>& h,
+                                                                 const Primitive& p,
+                                                                 const State& at_failure,
+                                                                 const State& now) const {
+  std::vector<std::string> protect;
+  push_unique(protect, p.arg);
+  for (const auto& f : h) {
+    push_unique(protect, f.a);
+    push_unique(protect, f.b);
+  }
+  // release(Y) can only be retried with the block it was to put down back in the arm.
+  const auto retake = p.kind == PrimKind::Release ? at_failure.held() : std::nullopt;
+  if (retake) push_unique(protect, *retake);
+  const RuleSet known = rules();
+  ExperimentPlanner planner(now, known, protect);
+  for (const auto& f : h)
+    if (!planner.make_false(f)) return std::nullopt;
+  if (retake && planner.model().held() != *retake && !planner.hold(*retake)) return std::nullopt;
+  return planner.steps();
+}
+
+bool Learner::attempt(const Primitive& p, const std::string& purpose, int depth) {
+  ++stats_.primitives;
+  const bool ok = executor_.try_primitive(p);
+  TraceEvent e{"execute", depth, {}};
+  e.set("purpose", purpose).set("primitive", p.to_string()).set("ok", ok);
+  emit(std::move(e));
+  return ok;
+}
+
+bool Learner::run(const Primitive& p, const std::string& purpose, int depth) {
+  if (attempt(p, purpose, depth)) return true;
+  if (p.anywhere() || depth > options_.max_depth || contains(in_progress_, p)) return false;
+  return learn_precondition(p, depth);
+}
+
+bool Learner::learn_precondition(const Primitive& p, int depth) {
+  ++stats_.failures;
+  const State at_failure = executor_.observe();
+  const auto related = related_facts(p, at_failure);
+  {
+    TraceEvent e{"failure", depth, {}};
+    e.set("primitive", p.to_string())
+        .set("state", to_strings(at_failure.facts()))
+        .set("related", to_strings(related));
+    emit(std::move(e));
+  }
+
+  // Hypotheses: every non-empty subset of the related facts, smallest first.
+  std::vector<Hypothesis> hyps;
+  const std::size_t k = related.size();
+  const std::size_t max_size = k <= kMaxFactsForAllSubsets ? k : 2;
+  for (std::size_t size = 1; size <= max_size; ++size) {
+    std::vector<bool> pick(k, false);
+    std::fill(pick.begin(), pick.begin() + static_cast<long>(size), true);
+    do {
+      Hypothesis h;
+      for (std::size_t i = 0; i < k; ++i)
+        if (pick[i]) h.facts.push_back(related[i]);
+      hyps.push_back(std::move(h));
+    } while (std::prev_permutation(pick.begin(), pick.end()));
+  }
+  for (std::size_t i = 0; i < hyps.size(); ++i) {
+    Hypothesis& h = hyps[i];
+    h.label = roman(static_cast<int>(i) + 1);
+    h.plan = plan_verification(h.facts, p, at_failure, at_failure);
+    h.contradiction = h.plan && contains(*h.plan, p);
+    ++stats_.hypotheses;
+    if (h.contradiction && options_.prune_contradictions) ++stats_.contradictions;
+    TraceEvent e{"hypothesis", depth, {}};
+    e.set("label", h.label)
+        .set("primitive", p.to_string())
+        .set("literals", to_strings(h.facts, true))
+        .set("plan", h.plan ? to_strings(*h.plan) : std::vector<std::string>{})
+        .set("cost", static_cast<long>(h.plan ? h.plan->size() : 0))
+        .set("verdict", std::string(!h.plan ? "unplannable" : h.contradiction ? "contradiction" : "candidate"));
+    emit(std::move(e));
+  }
+
+  std::vector<std::size_t> order;
+  for (std::size_t i = 0; i < hyps.size(); ++i)
+    if (hyps[i].plan && (!hyps[i].contradiction || !options_.prune_contradictions)) order.push_back(i);
+  if (options_.criterion == Criterion::SimplestVerification)
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      return hyps[a].plan->size() < hyps[b].plan->size();
+    });
+  {
+    std::vector<std::string> labels;
+    for (const auto i : order) labels.push_back(hyps[i].label);
+    TraceEvent e{"ranking", depth, {}};
+    e.set("criterion", std::string(criterion_name(options_.criterion))).set("order", labels);
+    emit(std::move(e));
+  }
+
+  in_progress_.push_back(p);
+  for (const auto i : order) {
+    const Hypothesis& h = hyps[i];
+    auto outcome = [&](const std::string& what, const std::string& detail) {
+      TraceEvent e{"outcome", depth, {}};
+      e.set("label", h.label).set("outcome", what).set("detail", detail);
+      emit(std::move(e));
+    };
+    // The world may have moved since the failure: plan again from what is there now.
+    const auto plan = plan_verification(h.facts, p, at_failure, executor_.observe());
+    if (!plan) {
+      outcome("unplannable", "no plan from the present state");
+      continue;
+    }
+    if (contains(*plan, p) && options_.prune_contradictions) {
+      outcome("contradiction", "the plan now needs " + p.to_string());
+      continue;
+    }
+    ++stats_.verifications;
+    {
+      TraceEvent e{"experiment", depth, {}};
+      e.set("number", static_cast<long>(stats_.verifications))
+          .set("label", h.label)
+          .set("plan", to_strings(*plan))
+          .set("primitive", p.to_string());
+      emit(std::move(e));
+    }
+    std::string failed_step;
+    for (const auto& step : *plan)
+      if (!run(step, "experiment", depth + 1)) {
+        failed_step = step.to_string();
+        break;
+      }
+    if (!failed_step.empty()) {
+      outcome("inconclusive", "step " + failed_step + " failed");
+      continue;
+    }
+    const State before_retry = executor_.observe();
+    if (!attempt(p, "retry", depth)) {
+      outcome("refuted", p.to_string() + " still fails");
+      continue;
+    }
+    std::vector<Fact> adopted;
+    for (const auto& f : related)
+      if (!before_retry.has(f)) adopted.push_back(f);
+    for (const auto& f : adopted) {
+      const Instance in{p.kind, p.arg, f};
+      const bool dup = std::any_of(instances_.begin(), instances_.end(), [&](const Instance& o) {
+        return o.kind == in.kind && o.arg == in.arg && o.fact == in.fact;
+      });
+      if (!dup) instances_.push_back(in);
+    }
+    outcome("verified", p.to_string() + " succeeds");
+    TraceEvent e{"adopted", depth, {}};
+    e.set("primitive", p.to_string()).set("literals", to_strings(adopted, true));
+    emit(std::move(e));
+    in_progress_.pop_back();
+    return true;
+  }
+  in_progress_.pop_back();
+  all_explained_ = false;
+  TraceEvent e{"unexplained", depth, {}};
+  e.set("primitive", p.to_string());
+  emit(std::move(e));
+  return false;
+}
+
+void Learner::repeat_with(PrimKind kind, const std::string& arg, const Fact& violating,
+                          const std::string& stage) {
+  const Primitive target{kind, arg, {}};
+  auto skipped = [&](const std::string& why) {
+    TraceEvent e{"repeat_skipped", 0, {}};
+    e.set("stage", stage).set("detail", target.to_string() + " with " + violating.to_string() + ": " + why);
+    emit(std::move(e));
+  };
+  std::vector<std::string> protect{arg, violating.a};
+  push_unique(protect, violating.b);
+  const RuleSet known = rules();
+  ExperimentPlanner planner(executor_.observe(), known, protect);
+  bool ok = planner.make_true(violating);
+  if (ok && kind == PrimKind::Release) {
+    // release(Y) is tried with some other block in the arm.
+    const auto held = planner.model().held();
+    if (!held || contains_name(protect, *held)) {
+      std::string h;
+      for (const auto& b : blocks_)
+        if (h.empty() && !contains_name(protect, b)) h = b;
+      ok = !h.empty() && planner.hold(h);
+    }
+  }
+  if (!ok) {
+    skipped("no setup plan");
+    return;
+  }
+  ++stats_.repeats;
+  {
+    TraceEvent e{"repeat", 0, {}};
+    e.set("stage", stage)
+        .set("primitive", target.to_string())
+        .set("fact", violating.to_string())
+        .set("plan", to_strings(planner.steps()));
+    emit(std::move(e));
+  }
+  for (const auto& step : planner.steps())
+    if (!run(step, "setup", 1)) {
+      skipped("setup step " + step.to_string() + " failed");
+      return;
+    }
+  const std::size_t before = instances_.size();
+  if (attempt(target, "repeat", 0)) {
+    skipped(target.to_string() + " succeeded: not confirmed");
+    return;
+  }
+  if (!learn_precondition(target, 0) || instances_.size() == before) return;
+}
+
+bool Learner::contains_name(const std::vector<std::string>& v, const std::string& s) {
+  return std::find(v.begin(), v.end(), s) != v.end();
+}
+
+void Learner::generalise(const std::vector<Action>& goal) {
+  auto emit_rules = [&](const std::string& stage) {
+    const RuleSet r = rules();
+    std::vector<std::string> seen;
+    for (const auto& a : goal) {
+      if (contains_name(seen, a.to_string())) continue;
+      seen.push_back(a.to_string());
+      TraceEvent e{"rule", 0, {}};
+      e.set("stage", stage).set("action", a.to_string()).set("rule", r.describe(a));
+      emit(std::move(e));
+    }
+  };
+  emit_rules("instance");
+  if (!options_.generalise) return;
+
+  auto instantiate = [](const RuleLiteral& lit, const std::string& arg, const std::string& filler_a,
+                        const std::string& filler_b) {
+    auto value = [&](const Term& t, const std::string& filler) {
+      return t.kind == TermKind::Param ? arg : filler;
+    };
+    Fact f{lit.rel, value(lit.a, filler_a), {}};
+    if (lit.rel != Rel::Holding) f.b = value(lit.b, filler_b);
+    return f;
+  };
+  auto picks = [&](std::vector<std::string> candidates) {
+    if (!options_.exhaustive_generalisation && candidates.size() > 1) candidates.resize(1);
+    return candidates;
+  };
+
+  std::vector<std::string> goal_args;
+  for (const auto& a : goal)
+    for (const auto& o : a.args) goal_args.push_back(o);
+
+  // Stage 1: other objects in place of the constants (A, C -> X, Y).
+  const RuleSet instance_rules = rules();
+  for (const auto& lit : instance_rules.literals()) {
+    if (lit.arg_const.empty()) continue;
+    const Term* constant = lit.a.kind == TermKind::Const ? &lit.a
+                           : (lit.rel != Rel::Holding && lit.b.kind == TermKind::Const) ? &lit.b
+                                                                                          : nullptr;
+    if (!constant) continue;
+    // Prefer objects the goal does not name (the paper puts C in place of A, not D).
+    std::vector<std::string> others, goal_objects;
+    for (const auto& b : blocks_)
+      if (b != lit.arg_const && b != constant->name && !contains_name(goal_args, b)) others.push_back(b);
+    for (const auto& b : blocks_)
+      if (b != lit.arg_const && b != constant->name && contains_name(goal_args, b)) goal_objects.push_back(b);
+    others.insert(others.end(), goal_objects.begin(), goal_objects.end());
+    if (others.empty()) {
+      TraceEvent e{"repeat_skipped", 0, {}};
+      e.set("stage", std::string("objects")).set("detail", std::string("no other object for ") + constant->name);
+      emit(std::move(e));
+    }
+    for (const auto& other : picks(others)) {
+      const std::string fa = lit.a.kind == TermKind::Const && &lit.a == constant ? other : lit.a.name;
+      const std::string fb = &lit.b == constant ? other : lit.b.name;
+      repeat_with(lit.kind, lit.arg_const, instantiate(lit, lit.arg_const, fa, fb), "objects");
+    }
+  }
+  emit_rules("objects");
+
+  // Stage 2: another argument (B, D -> M, N).
+  const RuleSet object_rules = rules();
+  for (const auto& lit : object_rules.literals()) {
+    if (lit.arg_const.empty()) continue;
+    std::vector<std::string> others;
+    for (const auto& b : blocks_)
+      if (b != lit.arg_const) others.push_back(b);
+    for (const auto& arg : picks(others)) {
+      std::string filler;
+      for (const auto& b : blocks_)
+        if (filler.empty() && b != arg) filler = b;
+      const std::string fa = lit.a.kind == TermKind::Const ? lit.a.name : filler;
+      const std::string fb = lit.b.kind == TermKind::Const ? lit.b.name : filler;
+      if (fa == arg || (lit.rel != Rel::Holding && fb == arg && lit.b.kind != TermKind::Param)) continue;
+      repeat_with(lit.kind, arg, instantiate(lit, arg, fa, fb), "arguments");
+    }
+  }
+  emit_rules("arguments");
+}
+
+LearnResult Learner::learn(const std::vector<Action>& goal) {
+  const State start = executor_.observe();
+  blocks_ = start.blocks();
+  {
+    std::vector<std::string> goal_text, expansion;
+    for (const auto& a : goal) {
+      goal_text.push_back(a.to_string());
+      for (const auto& p : a.expansion()) expansion.push_back(p.to_string());
+    }
+    std::string g;
+    for (const auto& s : goal_text) g += (g.empty() ? "" : " ") + s;
+    TraceEvent e{"goal", 0, {}};
+    e.set("goal", g).set("expansion", expansion).set("state", to_strings(start.facts()));
+    emit(std::move(e));
+  }
+  LearnResult result;
+  result.goal_achieved = true;
+  for (const auto& a : goal)
+    for (const auto& p : a.expansion())
+      if (result.goal_achieved && !run(p, "goal", 0)) result.goal_achieved = false;
+  if (result.goal_achieved) generalise(goal);
+  result.rules = rules();
+  result.stats = stats_;
+  result.all_failures_explained = all_explained_;
+  TraceEvent e{"summary", 0, {}};
+  e.set("goal_achieved", result.goal_achieved)
+      .set("experiments", static_cast<long>(stats_.experiments()))
+      .set("verifications", static_cast<long>(stats_.verifications))
+      .set("repeats", static_cast<long>(stats_.repeats))
+      .set("primitives", static_cast<long>(stats_.primitives))
+      .set("hypotheses", static_cast<long>(stats_.hypotheses))
+      .set("contradictions", static_cast<long>(stats_.contradictions))
+      .set("failures", static_cast<long>(stats_.failures));
+  emit(std::move(e));
+  return result;
+}
+
+}  // namespace rig::learn

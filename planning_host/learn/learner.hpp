@@ -1,0 +1,147 @@
+// learner: finds a rule's missing applicability condition by experiment (PAPER.md §3.2).
+//
+// Loop, for each primitive of the goal:
+//   1. try it on the world (through the Executor). On failure:
+//   2. hypotheses = the facts of the present state related to the primitive's argument
+//      (for liftup also the arm: (HOLDING h)), each negated, and their conjunctions
+//      (all subsets; with more than kMaxFactsForAllSubsets facts, singles and pairs);
+//   3. each hypothesis gets a verification plan from the operation table (Table 1,
+//      ExperimentPlanner below); a plan that needs the very primitive that failed is a
+//      contradiction and is rejected without an experiment;
+//   4. survivors are ranked by the evaluation criterion (default: fewest plan steps,
+//      "the simplest verification first") and run in that order: the plan, then the
+//      failed primitive again. The first success adopts as precondition the related facts
+//      that were false just before the successful retry (a sufficient condition).
+//      A plan step that fails starts the same loop one level deeper (max_depth).
+//   5. after the goal, every learned literal is repeated with other objects in place of
+//      its constants, then with another argument; anti-unifying the instances turns
+//      constants into variables: ~(ON A B), ~(ON C B) -> ∀X ~(ON X B); with liftup(E)
+//      -> ∀X ~(ON X M).
+// The learner knows the primitives' effects (one block in the arm; release(~P) lands
+// somewhere it cannot predict, so plans treat that spot as "elsewhere") and Table 1;
+// it does not know any applicability condition.
+//
+// Costs: hypotheses per failure O(2^k) for k related facts (k is small: 2-3 in the
+// paper's world); each plan O(steps * facts). Not thread-safe; one Learner per run.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "planning_host/learn/blocks.hpp"
+#include "planning_host/learn/rules.hpp"
+#include "planning_host/learn/trace.hpp"
+#include "planning_host/learn/world.hpp"
+
+namespace rig::learn {
+
+enum class Criterion {
+  SimplestVerification,  // fewest plan steps first (the paper's); ties keep generation order
+  GenerationOrder,       // singles in fact order, then conjunctions
+};
+std::string_view criterion_name(Criterion c);
+
+struct LearnOptions {
+  Criterion criterion = Criterion::SimplestVerification;
+  // false: contradictions are tried too (their plan fails at the failed primitive).
+  bool prune_contradictions = true;
+  // true: repeat each literal with EVERY other object and every other argument instead of
+  // one of each (the exhaustive baseline of the benchmark).
+  bool exhaustive_generalisation = false;
+  bool generalise = true;  // run step 5 at all
+  int max_depth = 2;       // nested learning levels inside experiments
+};
+
+struct LearnStats {
+  int failures = 0;        // primitives that failed and started a learning episode
+  int hypotheses = 0;
+  int contradictions = 0;  // rejected without an experiment
+  int verifications = 0;   // verification experiments run (plan + retry)
+  int repeats = 0;         // generalisation trials (setup + try with other objects)
+  int primitives = 0;      // every primitive tried on the world
+  int experiments() const { return verifications + repeats; }
+};
+
+struct LearnResult {
+  bool goal_achieved = false;
+  bool all_failures_explained = true;
+  RuleSet rules;  // the generalised rules at the end
+  LearnStats stats;
+};
+
+// Table 1 as a planner: sequences of primitives that make a fact false or true on a
+// model state, clearing what the tentative rules say is in the way. Objects in
+// `protect` are never used as the spot for release(~...).
+class ExperimentPlanner {
+ public:
+  ExperimentPlanner(State model, const RuleSet& rules, std::vector<std::string> protect)
+      : model_(std::move(model)), rules_(rules), protect_(std::move(protect)) {}
+
+  bool make_false(const Fact& f, int depth = 0);  // (AT/ON X Y): liftup(X) ∧ release(~Y)
+  bool make_true(const Fact& f, int depth = 0);   // (ON X Y): liftup(X) ∧ release(Y)
+  bool hold(const std::string& x, int depth = 0); // ends with x in the arm
+  const std::vector<Primitive>& steps() const { return steps_; }
+  const State& model() const { return model_; }
+
+ private:
+  bool free_arm();
+  void release_elsewhere(const std::string& also_excluded);
+
+  State model_;
+  const RuleSet& rules_;
+  std::vector<std::string> protect_;
+  std::vector<Primitive> steps_;
+};
+
+class Learner {
+ public:
+  Learner(Executor& executor, TraceSink* trace, LearnOptions options = {});
+
+  // Runs the goal, learning from every failure; then generalises (options.generalise).
+  LearnResult learn(const std::vector<Action>& goal);
+
+  // Rules known so far (generalised from the instances observed).
+  RuleSet rules() const;
+
+ private:
+  struct Instance {
+    PrimKind kind;
+    std::string arg;
+    Fact fact;
+  };
+  struct Hypothesis {
+    std::string label;       // "i", "ii", ...
+    std::vector<Fact> facts; // negated in the hypothesis
+    std::optional<std::vector<Primitive>> plan;
+    bool contradiction = false;
+  };
+
+  bool run(const Primitive& p, const std::string& purpose, int depth);
+  bool attempt(const Primitive& p, const std::string& purpose, int depth);
+  bool learn_precondition(const Primitive& p, int depth);
+  std::vector<Fact> related_facts(const Primitive& p, const State& s) const;
+  std::optional<std::vector<Primitive>> plan_verification(const std::vector<Fact>& h,
+                                                          const Primitive& p,
+                                                          const State& at_failure,
+                                                          const State& now) const;
+  void generalise(const std::vector<Action>& goal);
+  void repeat_with(PrimKind kind, const std::string& arg, const Fact& violating,
+                   const std::string& stage);
+  void emit(TraceEvent e);
+  static bool contains_name(const std::vector<std::string>& v, const std::string& s);
+
+  Executor& executor_;
+  TraceSink* trace_;
+  LearnOptions options_;
+  std::vector<Instance> instances_;
+  std::vector<std::string> blocks_;     // from the first observation, in fact order
+  std::vector<Primitive> in_progress_;  // failures being learned (no recursion into them)
+  LearnStats stats_;
+  bool all_explained_ = true;
+};
+
+std::vector<std::string> to_strings(const std::vector<Fact>& facts, bool negate = false);
+std::vector<std::string> to_strings(const std::vector<Primitive>& prims);
+
+}  // namespace rig::learn
