@@ -1,7 +1,7 @@
 # learn: learning a rule's applicability condition by experiment (PAPER.md §3.2).
-add_library(rig_learn blocks.cpp world.cpp rules.cpp trace.cpp learner.cpp learn_cli.cpp)
+add_library(rig_learn blocks.cpp world.cpp rules.cpp trace.cpp learner.cpp learn_cli.cpp
+  bench_worlds.cpp)
 target_include_directories(rig_learn PUBLIC ${PROJECT_SOURCE_DIR})
-target_compile_definitions(rig_learn PRIVATE RIG_LEARN_WORLDS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/worlds")
 
 # Standalone front end for testing; the planning_host binary calls learn_main() too.
 add_executable(planning_host_learn learn_main.cpp)
@@ -15,6 +15,4 @@ rig_add_gtest(learn_test LABEL unit
   SOURCES tests/learn_test.cpp
   LIBS rig_learn)
 target_compile_definitions(learn_test PRIVATE
-  RIG_LEARN_WORLDS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/worlds"
-  RIG_LEARN_BIN="$<TARGET_FILE:planning_host_learn>")
-add_dependencies(learn_test planning_host_learn)
+  RIG_LEARN_WORLDS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/worlds")

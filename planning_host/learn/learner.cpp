@@ -392,10 +392,11 @@ void Learner::generalise(const std::vector<Action>& goal) {
     const RuleSet r = rules();
     std::vector<std::string> seen;
     for (const auto& a : goal) {
-      if (contains_name(seen, a.to_string())) continue;
-      seen.push_back(a.to_string());
+      const std::string rule = r.describe(a);
+      if (contains_name(seen, rule)) continue;
+      seen.push_back(rule);
       TraceEvent e{"rule", 0, {}};
-      e.set("stage", stage).set("action", a.to_string()).set("rule", r.describe(a));
+      e.set("stage", stage).set("action", a.to_string()).set("rule", rule);
       emit(std::move(e));
     }
   };

@@ -28,7 +28,10 @@ enum class TermKind { Param, Const, Forall };
 struct Term {
   TermKind kind = TermKind::Const;
   std::string name;  // Const: the object; Forall: the variable's name; Param: unused
-  friend bool operator==(const Term&, const Term&) = default;
+  // A variable's name is only a label: any two Forall terms compare equal.
+  friend bool operator==(const Term& x, const Term& y) {
+    return x.kind == y.kind && (x.kind == TermKind::Forall || x.name == y.name);
+  }
 };
 
 struct RuleLiteral {
