@@ -1,2 +1,27 @@
-# planning_host: targets are added by the subsystem's own work.
+# planning_host: the MELCOM 7500 side — PSS planner (pss/, domain-independent), the route
+# domain planner with DEQ_P/DEQ_E, history map and re-planning, and the planning_host CLI.
+
+# The PSS core is header-only and domain-independent (the learner's blocks world uses it too).
+add_library(rig_pss INTERFACE)
+target_include_directories(rig_pss INTERFACE ${PROJECT_SOURCE_DIR})
+
+rig_add_gtest(pss_test LABEL unit
+  SOURCES pss/tests/pss_test.cpp
+  LIBS rig_pss)
+
+add_library(rig_planner
+  route_domain.cpp pfs_global.cpp history_map.cpp estimate.cpp trace.cpp planner.cpp)
+target_link_libraries(rig_planner PUBLIC rig_pss rig_route)
+# Trace events are built with designated initializers; the omitted members have default
+# member initializers, which GCC 12 still warns about.
+target_compile_options(rig_planner PRIVATE -Wno-missing-field-initializers)
+
+add_library(rig_planner_sim sim_executor.cpp plan_command.cpp)
+target_link_libraries(rig_planner_sim PUBLIC rig_planner rig_route_gen)
+target_compile_options(rig_planner_sim PRIVATE -Wno-missing-field-initializers)
+
+add_executable(planning_host main.cpp)
+target_link_libraries(planning_host PRIVATE rig_planner_sim)
+
+# The rule learner of PAPER.md §3.2 (learner branch).
 add_subdirectory(learn)
