@@ -212,6 +212,7 @@ bool Learner::run(const Primitive& p, const std::string& purpose, int depth) {
 bool Learner::learn_precondition(const Primitive& p, int depth) {
   ++stats_.failures;
   const State at_failure = executor_.observe();
+  note_places(at_failure);
   const auto related = related_facts(p, at_failure);
   {
     TraceEvent e{"failure", depth, {}};
@@ -383,6 +384,11 @@ void Learner::repeat_with(PrimKind kind, const std::string& arg, const Fact& vio
   if (!learn_precondition(target, 0) || instances_.size() == before) return;
 }
 
+void Learner::note_places(const State& s) {
+  for (const auto& f : s.facts())
+    if (f.rel == Rel::At) push_unique(places_, f.b);
+}
+
 bool Learner::contains_name(const std::vector<std::string>& v, const std::string& s) {
   return std::find(v.begin(), v.end(), s) != v.end();
 }
@@ -453,8 +459,10 @@ void Learner::generalise(const std::vector<Action>& goal) {
   const RuleSet object_rules = rules();
   for (const auto& lit : object_rules.literals()) {
     if (lit.arg_const.empty()) continue;
+    // A place argument is repeated with another place, a block argument with a block.
+    const auto& pool = contains_name(places_, lit.arg_const) ? places_ : blocks_;
     std::vector<std::string> others;
-    for (const auto& b : blocks_)
+    for (const auto& b : pool)
       if (b != lit.arg_const) others.push_back(b);
     for (const auto& arg : picks(others)) {
       std::string filler;
@@ -472,6 +480,10 @@ void Learner::generalise(const std::vector<Action>& goal) {
 LearnResult Learner::learn(const std::vector<Action>& goal) {
   const State start = executor_.observe();
   blocks_ = start.blocks();
+  note_places(start);
+  for (const auto& a : goal)
+    for (const auto& o : a.args)
+      if (!contains_name(blocks_, o)) push_unique(places_, o);
   {
     std::vector<std::string> goal_text, expansion;
     for (const auto& a : goal) {

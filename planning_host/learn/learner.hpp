@@ -129,6 +129,7 @@ class Learner {
   void repeat_with(PrimKind kind, const std::string& arg, const Fact& violating,
                    const std::string& stage);
   void emit(TraceEvent e);
+  void note_places(const State& s);
   static bool contains_name(const std::vector<std::string>& v, const std::string& s);
 
   Executor& executor_;
@@ -136,6 +137,7 @@ class Learner {
   LearnOptions options_;
   std::vector<Instance> instances_;
   std::vector<std::string> blocks_;     // from the first observation, in fact order
+  std::vector<std::string> places_;     // every place seen in an observation or the goal
   std::vector<Primitive> in_progress_;  // failures being learned (no recursion into them)
   LearnStats stats_;
   bool all_explained_ = true;

@@ -475,3 +475,62 @@ TEST(LearnCli, BadInputGivesOneLineAndExitTwo) {
 
 }  // namespace
 }  // namespace rig::learn
+
+#include "planning_host/learn/blocks_domain.hpp"
+
+namespace rig::learn {
+namespace {
+
+BlocksDomain::Model model_for(const WorldSpec& spec, RuleSet rules) {
+  return {std::move(rules), spec.blocks, spec.places};
+}
+
+// Executes a plan on a fresh copy of the world; returns how many steps succeeded.
+int execute_plan(const WorldSpec& spec, const std::vector<Primitive>& steps, State* final_state) {
+  BlocksWorld w(spec);
+  int ok = 0;
+  for (const auto& p : steps) {
+    if (!w.execute(p)) break;
+    ++ok;
+  }
+  *final_state = w.state();
+  return ok;
+}
+
+TEST(LearnPssDomain, LearnedRulesLetThePssCorePlanWhatTheWorldAccepts) {
+  const WorldSpec fig4 = world_from(kFig4WorldText);
+  // Learn on one run (puton onto a block and onto a place), then plan a different goal
+  // in a fresh world with the PSS core and the saved-and-loaded rules.
+  const LearnRun learned = learn_in(fig4, "puton(B D) puton(A 2)");
+  ASSERT_TRUE(learned.result.goal_achieved);
+  auto loaded = RuleSet::parse(learned.result.rules.to_text(), "learned.rules");
+  ASSERT_TRUE(std::holds_alternative<RuleSet>(loaded));
+  const BlocksDomain::Goal goal{{Rel::On, "D", "A"}, {Rel::On, "B", "C"}};
+  const BlocksPlan plan = plan_blocks(model_for(fig4, std::get<RuleSet>(loaded)), fig4.initial, goal);
+  ASSERT_TRUE(plan.found);
+  State end;
+  EXPECT_EQ(execute_plan(fig4, plan.steps, &end), static_cast<int>(plan.steps.size()))
+      << ::testing::PrintToString(to_strings(plan.steps));
+  EXPECT_TRUE(BlocksDomain::contains(end, goal)) << end.to_string();
+
+  // The rule book's applicability comes from the rules: with none, liftup(B) would be
+  // proposed in Fig. 4 although A is on B; with the learned ones it is not.
+  const auto naive_model = model_for(fig4, RuleSet{});
+  const auto learned_model = model_for(fig4, std::get<RuleSet>(loaded));
+  const auto naive_book = blocks_rule_book(naive_model);
+  const auto learned_book = blocks_rule_book(learned_model);
+  ASSERT_NE(naive_book.find("liftup(B)"), nullptr);
+  EXPECT_TRUE(naive_book.find("liftup(B)")->applies(naive_model, fig4.initial));
+  EXPECT_FALSE(learned_book.find("liftup(B)")->applies(learned_model, fig4.initial));
+  EXPECT_TRUE(learned_book.find("liftup(A)")->applies(learned_model, fig4.initial));
+}
+
+TEST(LearnPssDomain, KeyIgnoresFactOrder) {
+  const State a({{Rel::At, "B", "1"}, {Rel::On, "A", "B"}});
+  const State b({{Rel::On, "A", "B"}, {Rel::At, "B", "1"}});
+  EXPECT_EQ(BlocksDomain::key(a), BlocksDomain::key(b));
+  EXPECT_NE(BlocksDomain::key(a), BlocksDomain::key(State({{Rel::At, "B", "1"}})));
+}
+
+}  // namespace
+}  // namespace rig::learn
