@@ -137,4 +137,13 @@ int learn_main(int argc, char** argv) {
   return result.goal_achieved && result.all_failures_explained ? 0 : 1;
 }
 
+int run_learn_command(const std::vector<std::string>& args) {
+  std::vector<std::string> owned{"learn"};
+  owned.insert(owned.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : owned) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  return learn_main(static_cast<int>(owned.size()), argv.data());
+}
+
 }  // namespace rig::learn

@@ -11,8 +11,15 @@
 // failed, 2 on bad usage or input (one-line reason on stderr).
 #pragma once
 
+#include <string>
+#include <vector>
+
 namespace rig::learn {
 
 int learn_main(int argc, char** argv);
+
+// The same for planning_host's subcommand table (planning_host/main.cpp): `args` are the
+// arguments after the word `learn`.
+int run_learn_command(const std::vector<std::string>& args);
 
 }  // namespace rig::learn

@@ -470,6 +470,11 @@ TEST(LearnCli, BadInputGivesOneLineAndExitTwo) {
   EXPECT_NE(bad_world.err.find(path + ":3:1: place '9' is not declared (at '(AT C 9)')"), std::string::npos)
       << bad_world.err;
   EXPECT_EQ(cli({"--goal", "puton(B D)", "--frobnicate"}).code, 2);
+  std::ostringstream sink;
+  auto* old = std::cerr.rdbuf(sink.rdbuf());
+  EXPECT_EQ(run_learn_command({"--goal", "fly(A)"}), 2);  // the subcommand-table entry point
+  std::cerr.rdbuf(old);
+  EXPECT_NE(sink.str().find("--goal:1:1: unknown action"), std::string::npos) << sink.str();
   std::remove(path.c_str());
 }
 
