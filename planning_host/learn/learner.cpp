@@ -15,6 +15,8 @@ const char* const kElsewhere = "*";
 // Above this many related facts only singles and pairs are formed (2^k grows fast).
 constexpr std::size_t kMaxFactsForAllSubsets = 5;
 constexpr int kMaxPlanDepth = 6;  // nesting of "clear this first" inside one plan
+constexpr int kMaxReplans = 2;    // fresh plans for one experiment after a failed step
+constexpr long kMaxSkips = 3;     // objects tried for one repeat before giving up
 
 std::string roman(int n) {
   static const std::pair<int, const char*> kTable[] = {
@@ -63,6 +65,24 @@ void ExperimentPlanner::release_elsewhere(const std::string& also_excluded) {
   steps_.push_back(Primitive::release_except(excluded));
   model_.remove({Rel::Holding, *held, {}});
   model_.add({Rel::At, *held, kElsewhere});
+}
+
+std::vector<Primitive> ExperimentPlanner::steps() const {
+  // release(~...) must not land on anything a later step lifts or puts a block on: the
+  // world picks the spot, and the learner only controls the exclusions.
+  std::vector<Primitive> out = steps_;
+  std::string held = model_held_at_start_;
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    if (out[i].kind == PrimKind::Liftup) {
+      held = out[i].arg;
+      continue;
+    }
+    if (out[i].anywhere())
+      for (std::size_t j = i + 1; j < out.size(); ++j)
+        if (out[j].arg != held) push_unique(out[i].excluded, out[j].arg);
+    held.clear();
+  }
+  return out;
 }
 
 bool ExperimentPlanner::free_arm() {
@@ -186,6 +206,7 @@ std::optional<std::vector<Primitive>> Learner::plan_verification(const std::vect
   // release(Y) can only be retried with the block it was to put down back in the arm.
   const auto retake = p.kind == PrimKind::Release ? at_failure.held() : std::nullopt;
   if (retake) push_unique(protect, *retake);
+  for (const auto& o : outer_protect_) push_unique(protect, o);
   const RuleSet known = rules();
   ExperimentPlanner planner(now, known, protect);
   for (const auto& f : h)
@@ -205,7 +226,17 @@ bool Learner::attempt(const Primitive& p, const std::string& purpose, int depth)
 
 bool Learner::run(const Primitive& p, const std::string& purpose, int depth) {
   if (attempt(p, purpose, depth)) return true;
-  if (p.anywhere() || depth > options_.max_depth || contains(in_progress_, p)) return false;
+  if (p.anywhere()) {
+    // No spot outside the exclusions: give up the least important ones (the plan appends
+    // "used later" objects after the ones the experiment is about), one at a time.
+    Primitive fewer = p;
+    while (fewer.excluded.size() > 1) {
+      fewer.excluded.pop_back();
+      if (attempt(fewer, purpose, depth)) return true;
+    }
+    return false;
+  }
+  if (depth > options_.max_depth || contains(in_progress_, p)) return false;
   return learn_precondition(p, depth);
 }
 
@@ -295,12 +326,34 @@ bool Learner::learn_precondition(const Primitive& p, int depth) {
           .set("primitive", p.to_string());
       emit(std::move(e));
     }
+    // Nested episodes started by a failing step must not bury what this one needs.
+    const std::size_t outer_mark = outer_protect_.size();
+    outer_protect_.push_back(p.arg);
+    for (const auto& f : h.facts) {
+      outer_protect_.push_back(f.a);
+      if (!f.b.empty()) outer_protect_.push_back(f.b);
+    }
+    if (const auto held = at_failure.held(); held && p.kind == PrimKind::Release) outer_protect_.push_back(*held);
     std::string failed_step;
-    for (const auto& step : *plan)
-      if (!run(step, "experiment", depth + 1)) {
-        failed_step = step.to_string();
-        break;
-      }
+    auto steps = *plan;
+    for (int replans = 0;; ++replans) {
+      failed_step.clear();
+      for (const auto& step : steps)
+        if (!run(step, "experiment", depth + 1)) {
+          failed_step = step.to_string();
+          break;
+        }
+      if (failed_step.empty() || replans >= kMaxReplans) break;
+      // The world moved in a way the plan did not foresee (release(~P) chose a spot, or a
+      // nested episode moved blocks): plan the rest again from what is there now.
+      auto again = plan_verification(h.facts, p, at_failure, executor_.observe());
+      if (!again || (contains(*again, p) && options_.prune_contradictions)) break;
+      TraceEvent e{"replan", depth, {}};
+      e.set("label", h.label).set("after", failed_step).set("plan", to_strings(*again));
+      emit(std::move(e));
+      steps = std::move(*again);
+    }
+    outer_protect_.resize(outer_mark);
     if (!failed_step.empty()) {
       outcome("inconclusive", "step " + failed_step + " failed");
       continue;
@@ -320,6 +373,7 @@ bool Learner::learn_precondition(const Primitive& p, int depth) {
       });
       if (!dup) instances_.push_back(in);
     }
+    if (adopted.size() > 1) adoptions_.push_back({p, adopted});
     outcome("verified", p.to_string() + " succeeds");
     TraceEvent e{"adopted", depth, {}};
     e.set("primitive", p.to_string()).set("literals", to_strings(adopted, true));
@@ -335,19 +389,20 @@ bool Learner::learn_precondition(const Primitive& p, int depth) {
   return false;
 }
 
-void Learner::repeat_with(PrimKind kind, const std::string& arg, const Fact& violating,
-                          const std::string& stage) {
-  const Primitive target{kind, arg, {}};
-  auto skipped = [&](const std::string& why) {
-    TraceEvent e{"repeat_skipped", 0, {}};
-    e.set("stage", stage).set("detail", target.to_string() + " with " + violating.to_string() + ": " + why);
-    emit(std::move(e));
-  };
-  std::vector<std::string> protect{arg, violating.a};
-  push_unique(protect, violating.b);
+std::optional<std::vector<Primitive>> Learner::plan_setup(PrimKind kind, const std::string& arg,
+                                                        const Fact& violating,
+                                                        const std::vector<std::string>& protect) const {
   const RuleSet known = rules();
   ExperimentPlanner planner(executor_.observe(), known, protect);
   bool ok = planner.make_true(violating);
+  // Every other literal known for this primitive must hold, so that only `violating`
+  // can make the try fail.
+  for (int guard = 0; ok && guard < 8; ++guard) {
+    auto others = known.violations(kind, arg, planner.model(), /*tentative=*/true);
+    std::erase_if(others, [&](const Fact& f) { return f == violating || f.rel == Rel::Holding; });
+    if (others.empty()) break;
+    ok = planner.make_false(others.front());
+  }
   if (ok && kind == PrimKind::Release) {
     // release(Y) is tried with some other block in the arm.
     const auto held = planner.model().held();
@@ -358,9 +413,25 @@ void Learner::repeat_with(PrimKind kind, const std::string& arg, const Fact& vio
       ok = !h.empty() && planner.hold(h);
     }
   }
-  if (!ok) {
+  if (!ok || !planner.model().has(violating)) return std::nullopt;
+  return planner.steps();
+}
+
+Learner::RepeatResult Learner::repeat_with(PrimKind kind, const std::string& arg,
+                                           const Fact& violating, const std::string& stage) {
+  const Primitive target{kind, arg, {}};
+  auto skipped = [&](const std::string& why) {
+    TraceEvent e{"repeat_skipped", 0, {}};
+    e.set("stage", stage).set("detail", target.to_string() + " with " + violating.to_string() + ": " + why);
+    emit(std::move(e));
+  };
+  std::vector<std::string> protect{arg, violating.a};
+  push_unique(protect, violating.b);
+  for (const auto& o : outer_protect_) push_unique(protect, o);
+  auto plan = plan_setup(kind, arg, violating, protect);
+  if (!plan) {
     skipped("no setup plan");
-    return;
+    return RepeatResult::Skipped;
   }
   ++stats_.repeats;
   {
@@ -368,20 +439,36 @@ void Learner::repeat_with(PrimKind kind, const std::string& arg, const Fact& vio
     e.set("stage", stage)
         .set("primitive", target.to_string())
         .set("fact", violating.to_string())
-        .set("plan", to_strings(planner.steps()));
+        .set("plan", to_strings(*plan));
     emit(std::move(e));
   }
-  for (const auto& step : planner.steps())
-    if (!run(step, "setup", 1)) {
-      skipped("setup step " + step.to_string() + " failed");
-      return;
+  const std::size_t outer_mark = outer_protect_.size();
+  outer_protect_.insert(outer_protect_.end(), protect.begin(), protect.end());
+  bool ready = false;
+  for (int attempt_no = 0; !ready && plan && attempt_no <= kMaxReplans; ++attempt_no) {
+    if (attempt_no > 0) {
+      TraceEvent e{"replan", 0, {}};
+      e.set("label", "setup").set("plan", to_strings(*plan));
+      emit(std::move(e));
     }
-  const std::size_t before = instances_.size();
+    bool steps_ok = true;
+    for (const auto& step : *plan)
+      if (steps_ok && !run(step, "setup", 1)) steps_ok = false;
+    // The world may have put things elsewhere than the plan assumed: check, plan again.
+    ready = steps_ok && executor_.observe().has(violating);
+    if (!ready) plan = plan_setup(kind, arg, violating, protect);
+  }
+  outer_protect_.resize(outer_mark);
+  if (!ready) {
+    skipped("the setup could not put " + violating.to_string() + " in place");
+    return RepeatResult::Skipped;
+  }
   if (attempt(target, "repeat", 0)) {
     skipped(target.to_string() + " succeeded: not confirmed");
-    return;
+    return RepeatResult::Succeeded;
   }
-  if (!learn_precondition(target, 0) || instances_.size() == before) return;
+  learn_precondition(target, 0);
+  return RepeatResult::Failed;
 }
 
 void Learner::note_places(const State& s) {
@@ -418,10 +505,23 @@ void Learner::generalise(const std::vector<Action>& goal) {
     if (lit.rel != Rel::Holding) f.b = value(lit.b, filler_b);
     return f;
   };
-  auto picks = [&](std::vector<std::string> candidates) {
-    if (!options_.exhaustive_generalisation && candidates.size() > 1) candidates.resize(1);
-    return candidates;
-  };
+
+  // Stage 0: a conjunction adopted from one experiment may contain side effects of its
+  // plan. Each literal is tried alone (it violated, the others kept); if the primitive
+  // then succeeds, that literal is dropped.
+  const auto conjunctions = adoptions_;
+  for (const auto& [p, facts] : conjunctions) {
+    for (const auto& f : facts) {
+      if (repeat_with(p.kind, p.arg, f, "minimise") != RepeatResult::Succeeded) continue;
+      std::erase_if(instances_, [&](const Instance& in) {
+        return in.kind == p.kind && in.arg == p.arg && in.fact == f;
+      });
+      TraceEvent e{"dropped", 0, {}};
+      e.set("primitive", p.to_string()).set("literal", "~" + f.to_string());
+      emit(std::move(e));
+    }
+  }
+  if (!conjunctions.empty()) emit_rules("minimised");
 
   std::vector<std::string> goal_args;
   for (const auto& a : goal)
@@ -436,10 +536,11 @@ void Learner::generalise(const std::vector<Action>& goal) {
                                                                                           : nullptr;
     if (!constant) continue;
     // Prefer objects the goal does not name (the paper puts C in place of A, not D).
+    const auto& pool = contains_name(places_, constant->name) ? places_ : blocks_;
     std::vector<std::string> others, goal_objects;
-    for (const auto& b : blocks_)
+    for (const auto& b : pool)
       if (b != lit.arg_const && b != constant->name && !contains_name(goal_args, b)) others.push_back(b);
-    for (const auto& b : blocks_)
+    for (const auto& b : pool)
       if (b != lit.arg_const && b != constant->name && contains_name(goal_args, b)) goal_objects.push_back(b);
     others.insert(others.end(), goal_objects.begin(), goal_objects.end());
     if (others.empty()) {
@@ -447,10 +548,14 @@ void Learner::generalise(const std::vector<Action>& goal) {
       e.set("stage", std::string("objects")).set("detail", std::string("no other object for ") + constant->name);
       emit(std::move(e));
     }
-    for (const auto& other : picks(others)) {
+    int tried = 0;
+    for (const auto& other : others) {
       const std::string fa = lit.a.kind == TermKind::Const && &lit.a == constant ? other : lit.a.name;
       const std::string fb = &lit.b == constant ? other : lit.b.name;
-      repeat_with(lit.kind, lit.arg_const, instantiate(lit, lit.arg_const, fa, fb), "objects");
+      const auto res = repeat_with(lit.kind, lit.arg_const, instantiate(lit, lit.arg_const, fa, fb), "objects");
+      // One repeat that ran is the paper's; a skipped one gives way to the next object.
+      if (res != RepeatResult::Skipped) ++tried;
+      if (!options_.exhaustive_generalisation && (tried == 1 || &other - others.data() >= kMaxSkips)) break;
     }
   }
   emit_rules("objects");
@@ -464,14 +569,16 @@ void Learner::generalise(const std::vector<Action>& goal) {
     std::vector<std::string> others;
     for (const auto& b : pool)
       if (b != lit.arg_const) others.push_back(b);
-    for (const auto& arg : picks(others)) {
+    int tried = 0;
+    for (const auto& arg : others) {
       std::string filler;
       for (const auto& b : blocks_)
         if (filler.empty() && b != arg) filler = b;
       const std::string fa = lit.a.kind == TermKind::Const ? lit.a.name : filler;
       const std::string fb = lit.b.kind == TermKind::Const ? lit.b.name : filler;
       if (fa == arg || (lit.rel != Rel::Holding && fb == arg && lit.b.kind != TermKind::Param)) continue;
-      repeat_with(lit.kind, arg, instantiate(lit, arg, fa, fb), "arguments");
+      if (repeat_with(lit.kind, arg, instantiate(lit, arg, fa, fb), "arguments") != RepeatResult::Skipped) ++tried;
+      if (!options_.exhaustive_generalisation && (tried == 1 || &arg - others.data() >= kMaxSkips)) break;
     }
   }
   emit_rules("arguments");

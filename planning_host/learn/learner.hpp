@@ -50,7 +50,7 @@ struct LearnOptions {
   // one of each (the exhaustive baseline of the benchmark).
   bool exhaustive_generalisation = false;
   bool generalise = true;  // run step 5 at all
-  int max_depth = 2;       // nested learning levels inside experiments
+  int max_depth = 4;       // nested learning levels inside experiments (taller stacks need more)
 };
 
 struct LearnStats {
@@ -76,12 +76,14 @@ struct LearnResult {
 class ExperimentPlanner {
  public:
   ExperimentPlanner(State model, const RuleSet& rules, std::vector<std::string> protect)
-      : model_(std::move(model)), rules_(rules), protect_(std::move(protect)) {}
+      : model_(std::move(model)), rules_(rules), protect_(std::move(protect)),
+        model_held_at_start_(model_.held().value_or("")) {}
 
   bool make_false(const Fact& f, int depth = 0);  // (AT/ON X Y): liftup(X) ∧ release(~Y)
   bool make_true(const Fact& f, int depth = 0);   // (ON X Y): liftup(X) ∧ release(Y)
   bool hold(const std::string& x, int depth = 0); // ends with x in the arm
-  const std::vector<Primitive>& steps() const { return steps_; }
+  // The plan so far; each release(~...) also excludes every object a later step uses.
+  std::vector<Primitive> steps() const;
   const State& model() const { return model_; }
 
  private:
@@ -92,6 +94,7 @@ class ExperimentPlanner {
   const RuleSet& rules_;
   std::vector<std::string> protect_;
   std::vector<Primitive> steps_;
+  std::string model_held_at_start_;
 };
 
 class Learner {
@@ -126,8 +129,12 @@ class Learner {
                                                           const State& at_failure,
                                                           const State& now) const;
   void generalise(const std::vector<Action>& goal);
-  void repeat_with(PrimKind kind, const std::string& arg, const Fact& violating,
-                   const std::string& stage);
+  enum class RepeatResult { Skipped, Failed, Succeeded };  // what the try of the primitive did
+  std::optional<std::vector<Primitive>> plan_setup(PrimKind kind, const std::string& arg,
+                                                   const Fact& violating,
+                                                   const std::vector<std::string>& protect) const;
+  RepeatResult repeat_with(PrimKind kind, const std::string& arg, const Fact& violating,
+                           const std::string& stage);
   void emit(TraceEvent e);
   void note_places(const State& s);
   static bool contains_name(const std::vector<std::string>& v, const std::string& s);
@@ -138,7 +145,9 @@ class Learner {
   std::vector<Instance> instances_;
   std::vector<std::string> blocks_;     // from the first observation, in fact order
   std::vector<std::string> places_;     // every place seen in an observation or the goal
-  std::vector<Primitive> in_progress_;  // failures being learned (no recursion into them)
+  std::vector<std::pair<Primitive, std::vector<Fact>>> adoptions_;  // multi-literal ones
+  std::vector<Primitive> in_progress_;
+  std::vector<std::string> outer_protect_;  // objects enclosing experiments still need free  // failures being learned (no recursion into them)
   LearnStats stats_;
   bool all_explained_ = true;
 };

@@ -88,6 +88,11 @@ void TextTrace::emit(const TraceEvent& e) {
          << " with " << e.str("fact") << "\n";
   } else if (t == "repeat_skipped") {
     out_ << ind << "repeat skipped (" << e.str("stage") << "): " << e.str("detail") << "\n";
+  } else if (t == "dropped") {
+    out_ << ind << "dropped " << e.str("literal") << " from " << e.str("primitive")
+         << ": it succeeds with that fact true\n";
+  } else if (t == "replan") {
+    out_ << ind << "  re-planned (" << e.str("label") << "): " << join(e.list("plan"), " ∧ ") << "\n";
   } else if (t == "rule") {
     out_ << "rule (" << e.str("stage") << "): " << e.str("rule") << "\n";
   } else if (t == "summary") {

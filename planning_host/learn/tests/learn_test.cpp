@@ -333,7 +333,13 @@ TEST(LearnLearner, LearnsAConjunctionThePaperDoesNotMention) {
   EXPECT_EQ(adopted[1]->list("literals"), (std::vector<std::string>{"~(ON C D)", "~(ON E C)"}));
   const std::string rule = of_type(r, "rule").back()->str("rule");
   EXPECT_EQ(rule, "puton(M N): ∀X ~(ON X M) ∧ ∀Y ~(ON N Y) ∧ ∀Z ~(ON Z N)");
-  EXPECT_LE(r.result.stats.experiments(), 16);
+  // 11 verifications + 8 repeats: the adopted conjunction costs 2 extra repeats, one
+  // per literal, that confirm each literal is needed on its own.
+  EXPECT_LE(r.result.stats.experiments(), 20);
+  EXPECT_TRUE(std::any_of(r.events.begin(), r.events.end(), [](const TraceEvent& e) {
+    return e.type == "repeat" && e.str("stage") == "minimise";
+  }));
+  EXPECT_FALSE(std::any_of(r.events.begin(), r.events.end(), [](const TraceEvent& e) { return e.type == "dropped"; }));
   expect_rules_match_world(spec, r.result.rules, 80);
 }
 
@@ -353,6 +359,65 @@ TEST(LearnLearner, LearnsThatTheArmMustBeEmpty) {
     if (b != *full.held()) {
       EXPECT_FALSE(r.result.rules.applicable(Primitive::liftup(b), full)) << b;
     }
+}
+
+// Seeded random worlds (4..7 blocks in random stacks, at least two free places, a random
+// puton goal): the goal is always reached, every failure explained, and no learned
+// literal is spurious — wherever the rules call a primitive inapplicable, the world
+// refuses it too. How often the complete general rule comes out is counted, not assumed.
+TEST(LearnLearner, RandomWorldsNeverLearnASpuriousCondition) {
+  std::mt19937 rng(2026);
+  int worlds = 0;
+  int general_liftup = 0;
+  int learned_liftup = 0;  // worlds where liftup failed at least once and something was learned
+  for (int t = 0; worlds < 40 && t < 200; ++t) {
+    const int n = 4 + static_cast<int>(rng() % 4);
+    const int used_places = 1 + static_cast<int>(rng() % n);
+    std::vector<std::vector<std::string>> stacks(used_places);
+    for (int i = 0; i < n; ++i) stacks[i < used_places ? i : rng() % used_places].push_back(std::string(1, 'A' + i));
+    std::string text = "places";
+    for (int p = 1; p <= used_places + 2; ++p) text += " " + std::to_string(p);
+    text += "\n";
+    for (int p = 0; p < used_places; ++p)
+      for (std::size_t k = 0; k < stacks[p].size(); ++k)
+        text += k == 0 ? "(AT " + stacks[p][k] + " " + std::to_string(p + 1) + ") "
+                       : "(ON " + stacks[p][k] + " " + stacks[p][k - 1] + ") ";
+    const std::string m(1, 'A' + rng() % n), target(1, 'A' + rng() % n);
+    if (m == target) continue;
+    ++worlds;
+    const WorldSpec spec = world_from(text);
+    const LearnRun r = learn_in(spec, "puton(" + m + " " + target + ")");
+    EXPECT_TRUE(r.result.goal_achieved && r.result.all_failures_explained) << text << " puton(" << m << " " << target << ")";
+    const auto& lits = r.result.rules.literals();
+    const bool any_liftup = std::any_of(lits.begin(), lits.end(), [](const RuleLiteral& l) { return l.kind == PrimKind::Liftup; });
+    learned_liftup += any_liftup;
+    general_liftup += std::count(lits.begin(), lits.end(),
+                                 RuleLiteral{PrimKind::Liftup, "", Rel::On, {TermKind::Forall, "X"}, {TermKind::Param, {}}});
+    BlocksWorld walker(spec);
+    for (int step = 0; step < 25; ++step) {
+      const State s = walker.state();
+      for (const auto& b : spec.blocks)
+        for (const PrimKind k : {PrimKind::Liftup, PrimKind::Release}) {
+          const Primitive p{k, b, {}};
+          if (r.result.rules.applicable(p, s)) continue;
+          WorldSpec at_s = spec;
+          at_s.initial = s;
+          BlocksWorld probe(at_s);
+          EXPECT_FALSE(probe.execute(p)) << "spurious: rules refuse " << p.to_string() << " in " << s.to_string()
+                                         << "\n" << r.result.rules.to_text();
+        }
+      for (const auto& b : spec.blocks)
+        if (walker.execute(Primitive::liftup(b)) || walker.execute(Primitive::release(b))) break;
+      if (walker.state() == s) walker.execute(Primitive::release_except({}));
+    }
+  }
+  EXPECT_EQ(worlds, 40);
+  RecordProperty("learned_liftup_rules", learned_liftup);
+  RecordProperty("general_liftup_rules", general_liftup);
+  std::printf("random worlds: liftup rule learned in %d of %d, fully general in %d\n", learned_liftup, worlds,
+              general_liftup);
+  EXPECT_GE(learned_liftup, 10);
+  EXPECT_GE(general_liftup * 10, learned_liftup * 9);  // at least 90% of them generalise
 }
 
 TEST(LearnLearner, CriterionDecidesWhichHypothesisIsAdopted) {
