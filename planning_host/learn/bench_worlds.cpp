@@ -7,7 +7,7 @@
 
 namespace rig::learn {
 
-BenchWorld make_bench_world(int blocks) {
+BenchWorld make_bench_world(int blocks, Layout layout) {
   if (blocks < 3 || blocks > 26) throw std::invalid_argument("make_bench_world: 3..26 blocks");
   BenchWorld w;
   std::string facts;
@@ -19,11 +19,19 @@ BenchWorld make_bench_world(int blocks) {
   } else {
     facts = "(AT B 1) (ON A B) (AT D 2) (ON C D)\n";
     places = 2;
+    std::string top_b = "A", top_d = "C";
     for (int i = 4; i < blocks; ++i) {
-      ++places;
-      facts += "(AT " + std::string(1, static_cast<char>('A' + i)) + " " + std::to_string(places) + ")\n";
+      const std::string name(1, static_cast<char>('A' + i));
+      if (layout == Layout::Tall) {
+        std::string& top = i % 2 == 0 ? top_b : top_d;
+        facts += "(ON " + name + " " + top + ")\n";
+        top = name;
+      } else {
+        ++places;
+        facts += "(AT " + name + " " + std::to_string(places) + ")\n";
+      }
     }
-    places += 2;
+    places += layout == Layout::Tall ? 3 : 2;
     w.goal_text = "puton(B D)";
   }
   w.text = "; generated: " + std::to_string(blocks) + " blocks\nplaces";

@@ -5,6 +5,8 @@
 //              goal puton(B D).
 // blocks == 3: (AT B 1) (ON A B) (AT C 2), goal "puton(B C) puton(A C)" — the only way
 //              three blocks make both liftup and release fail once.
+// Layout::Tall (blocks >= 4): the further blocks are stacked alternately on A and on C,
+//              so the stacks on B and D grow and experiments nest.
 #pragma once
 
 #include <string>
@@ -22,8 +24,10 @@ struct BenchWorld {
   std::vector<Action> goal;
 };
 
+enum class Layout { Flat, Tall };
+
 // blocks in [3, 26]; throws std::invalid_argument outside.
-BenchWorld make_bench_world(int blocks);
+BenchWorld make_bench_world(int blocks, Layout layout = Layout::Flat);
 
 // True when `rules` is exactly the paper's general rule for puton(M N):
 // liftup(M) requires ∀X ~(ON X M), release(N) requires ∀Y ~(ON Y N), nothing else.

@@ -59,8 +59,8 @@ int main(int argc, char** argv) {
            "baseline exp | baseline verif | baseline repeats | baseline prims | rule ok (learner/baseline) |\n"
         << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   bool all_ok = true;
-  for (int n = 3; n <= 10; ++n) {
-    const auto w = rig::learn::make_bench_world(n);
+  auto row = [&](int n, rig::learn::Layout layout) {
+    const auto w = rig::learn::make_bench_world(n, layout);
     const Row a = run(w, {});
     const Row b = run(w, baseline);
     all_ok = all_ok && a.general && b.general;
@@ -69,7 +69,13 @@ int main(int argc, char** argv) {
           << b.stats.experiments() << " | " << b.stats.verifications << " | " << b.stats.repeats << " | "
           << b.stats.primitives << " | " << (a.general ? "yes" : "NO") << "/" << (b.general ? "yes" : "NO")
           << " |\n";
-  }
+  };
+  for (int n = 3; n <= 10; ++n) row(n, rig::learn::Layout::Flat);
+  table << "\nTall stacks (further blocks stacked on A and C; experiments nest):\n\n"
+        << "| blocks | goal | learner exp | learner verif | learner repeats | learner prims | "
+           "baseline exp | baseline verif | baseline repeats | baseline prims | rule ok (learner/baseline) |\n"
+        << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (int n = 4; n <= 10; ++n) row(n, rig::learn::Layout::Tall);
   std::cout << table.str();
   std::ofstream out(out_path);
   if (!out) {

@@ -309,6 +309,13 @@ TEST(LearnLearner, OtherWorldsLearnTheSameGeneralRule) {
     EXPECT_LE(r.result.stats.experiments(), 12) << n;
     expect_rules_match_world(w.spec, r.result.rules, 40);
   }
+  for (int n = 5; n <= 9; ++n) {
+    const BenchWorld w = make_bench_world(n, Layout::Tall);
+    const LearnRun r = learn_in(w.spec, w.goal_text);
+    EXPECT_TRUE(r.result.goal_achieved) << "tall " << n;
+    EXPECT_TRUE(is_general_puton_rule(r.result.rules)) << "tall " << n << "\n" << r.result.rules.to_text();
+    EXPECT_LE(r.result.stats.experiments(), 12) << "tall " << n;
+  }
   // Taller stacks and other place names: a step of an experiment fails (A has E on it),
   // so the learner learns one level deeper before it can continue.
   const WorldSpec tall = world_file("tall.world");
