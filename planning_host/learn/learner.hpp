@@ -12,11 +12,13 @@
 //      "the simplest verification first") and run in that order: the plan, then the
 //      failed primitive again. The first success adopts as precondition the related facts
 //      that were false just before the successful retry (a sufficient condition).
-//      A plan step that fails starts the same loop one level deeper (max_depth).
-//   5. after the goal, every learned literal is repeated with other objects in place of
-//      its constants, then with another argument; anti-unifying the instances turns
-//      constants into variables: ~(ON A B), ~(ON C B) -> ∀X ~(ON X B); with liftup(E)
-//      -> ∀X ~(ON X M).
+//      A plan step that fails starts the same loop one level deeper (max_depth), then
+//      the experiment is re-planned from the present state.
+//   5. after the goal: each literal of an adopted conjunction is re-tested alone and
+//      dropped if the primitive then succeeds ("minimise"); every learned literal is
+//      repeated with another object in place of its constant, then with another
+//      argument; anti-unifying the instances turns constants into variables:
+//      ~(ON A B), ~(ON C B) -> ∀X ~(ON X B); with liftup(E) -> ∀X ~(ON X M).
 // The learner knows the primitives' effects (one block in the arm; release(~P) lands
 // somewhere it cannot predict, so plans treat that spot as "elsewhere") and Table 1;
 // it does not know any applicability condition.
