@@ -23,5 +23,30 @@ target_compile_options(rig_planner_sim PRIVATE -Wno-missing-field-initializers)
 add_executable(planning_host main.cpp)
 target_link_libraries(planning_host PRIVATE rig_planner_sim)
 
+rig_add_gtest(planner_test LABEL unit
+  SOURCES tests/planner_test.cpp
+  LIBS rig_planner_sim)
+target_compile_definitions(planner_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+target_compile_options(planner_test PRIVATE -Wno-missing-field-initializers)
+
+rig_add_gtest(shortest_route_test LABEL unit
+  SOURCES tests/shortest_route_test.cpp
+  LIBS rig_planner_sim)
+target_compile_definitions(shortest_route_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+
+rig_add_gtest(pfs_global_test LABEL unit
+  SOURCES tests/pfs_global_test.cpp
+  LIBS rig_planner_sim)
+target_compile_definitions(pfs_global_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+
+rig_add_gtest(plan_command_test LABEL unit
+  SOURCES tests/plan_command_test.cpp
+  LIBS rig_planner_sim)
+target_compile_definitions(plan_command_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+
+# Benchmark (not a test): incremental re-planning vs A* from scratch; see bench/.
+add_executable(planner_bench bench/planner_bench.cpp)
+target_link_libraries(planner_bench PRIVATE rig_planner rig_route_gen)
+
 # The rule learner of PAPER.md §3.2 (learner branch).
 add_subdirectory(learn)

@@ -25,8 +25,7 @@ std::string describe(const RouteOperatorEntry& e) {
         else if constexpr (std::is_same_v<W, RouteOperatorEntry::RemoveRule>) return "remove rule " + w.name;
         else if constexpr (std::is_same_v<W, RouteOperatorEntry::ReplaceRule>) return "change rule " + w.rule.name;
         else if constexpr (std::is_same_v<W, RouteOperatorEntry::SetCriterion>) return "evaluation criterion " + w.criterion.name;
-        else return std::string(w.instruction.blocked ? "cell " : "cell ") + cell_text(w.instruction.cell) +
-                    (w.instruction.blocked ? " impassable" : " passable again");
+        else return "cell " + cell_text(w.instruction.cell) + (w.instruction.blocked ? " impassable" : " passable again");
       },
       e.what);
 }
@@ -42,14 +41,9 @@ Planner::Planner(route::RouteMap map, HistoryMap history, PlannerConfig config, 
       dstar_(model_) {
   history_.apply_to(model_);
   if (config_.global_mode) pss_.set_subgoal_fn([this](const State& s) { return subgoal_for(s); });
-  pss_.set_instruction_fn([this](const CellInstruction& ci) {
-    if (ci.blocked) {
-      block_cell(HistoryEntry{ci.cell, present_, 0, 0, route::FailReason::None, 0.0, clock_(), "operator"});
-    } else if (model_.set_blocked(ci.cell, false)) {
-      dstar_.cell_changed(ci.cell);
-    }
-    replan_after_operator_ = true;
-  });
+  else pss_.set_experience_ranking(true);
+  // Applied by step_once right after the "taken in" event, so the trace reads in order.
+  pss_.set_instruction_fn([this](const CellInstruction& ci) { taken_instructions_.push_back(ci); });
 }
 
 std::optional<std::string> Planner::start(State present, State goal) {
@@ -73,7 +67,6 @@ bool Planner::compute_global(const State& from) {
   const SearchResult r = dstar_.compute(from);
   if (!r.found) return false;
   global_path_ = r.path;
-  subgoals_ = subgoals_of(global_path_);
   return true;
 }
 
@@ -143,6 +136,15 @@ Planner::Run Planner::step_once() {
         operator_notes_.erase(operator_notes_.begin());
       }
       emit({.type = TraceType::Operator, .state = present_, .note = "taken in at the safe point: " + what});
+      for (const CellInstruction& ci : taken_instructions_) {
+        if (ci.blocked) {
+          block_cell(HistoryEntry{ci.cell, present_, 0, 0, route::FailReason::None, 0.0, clock_(), "operator"});
+        } else if (model_.set_blocked(ci.cell, false)) {
+          dstar_.cell_changed(ci.cell);
+        }
+        replan_after_operator_ = true;
+      }
+      taken_instructions_.clear();
       return Run::Continue;
     }
     case RoutePss::Kind::AtGoal: plan_complete_ = true; return Run::Stop;

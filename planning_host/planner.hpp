@@ -105,7 +105,6 @@ class Planner {
   RoutePss pss_;
   DStarLite dstar_;
   std::vector<route::State> global_path_;   // from the state it was computed for, to the goal
-  std::vector<route::State> subgoals_;
   route::State present_{}, goal_{};
   PlannerStatus status_ = PlannerStatus::Planning;
   std::string unreachable_reason_;
@@ -115,6 +114,7 @@ class Planner {
   bool replan_after_operator_ = false;
   bool executed_since_start_ = false;
   std::vector<std::string> operator_notes_;     // descriptions of entries not yet taken in
+  std::vector<CellInstruction> taken_instructions_;  // taken in, applied after tracing it
   std::vector<std::uint32_t> cancel_emitted_;   // cancel requests already traced
   std::vector<TraceEvent> trace_;
 };
