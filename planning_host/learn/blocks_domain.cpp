@@ -9,6 +9,10 @@ bool BlocksDomain::contains(const State& s, const Goal& g) {
   return std::all_of(g.begin(), g.end(), [&](const Fact& f) { return s.has(f); });
 }
 
+bool BlocksDomain::contains(const Goal& a, const Goal& b) {
+  return std::all_of(b.begin(), b.end(), [&](const Fact& f) { return std::find(a.begin(), a.end(), f) != a.end(); });
+}
+
 std::uint64_t BlocksDomain::key(const State& s) {
   std::vector<std::string> facts;
   for (const auto& f : s.facts()) facts.push_back(f.to_string());

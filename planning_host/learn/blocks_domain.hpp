@@ -36,6 +36,8 @@ struct BlocksDomain {
     std::vector<std::string> places;
   };
   static bool contains(const State& s, const Goal& g);
+  // Goal includes goal: the PSS core compares goals with contains(goal, goal) in start().
+  static bool contains(const Goal& a, const Goal& b);
   static std::optional<State> simulate(const Model&, const State&, const State& possibility,
                                        const Action&) {
     return possibility;
