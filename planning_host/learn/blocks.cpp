@@ -203,4 +203,43 @@ std::variant<std::vector<Action>, ParseError> parse_goal(std::string_view text) 
   return out;
 }
 
+std::variant<Primitive, ParseError> parse_primitive(std::string_view text) {
+  auto err = [&](std::size_t at, std::string msg) {
+    const std::size_t end = std::min(text.size(), at + 1);
+    return ParseError{"", 1, static_cast<int>(at) + 1, std::string(text.substr(at, end - at)), std::move(msg)};
+  };
+  const std::size_t open = text.find('(');
+  if (open == std::string_view::npos || text.empty() || text.back() != ')')
+    return ParseError{"", 1, 1, std::string(text), "expected liftup(X) or release(Y) or release(~P ...)"};
+  const std::string_view name = text.substr(0, open);
+  const std::string_view inner = text.substr(open + 1, text.size() - open - 2);
+  if (name != "liftup" && name != "release")
+    return ParseError{"", 1, 1, std::string(name), "unknown primitive (expected liftup or release)"};
+  Primitive p{name == "liftup" ? PrimKind::Liftup : PrimKind::Release, {}, {}};
+  std::size_t i = 0;
+  bool negated_list = false;
+  while (i < inner.size()) {
+    if (inner[i] == ' ') {
+      ++i;
+      continue;
+    }
+    const bool neg = inner[i] == '~';
+    if (neg) ++i;
+    const std::size_t start = i;
+    while (i < inner.size() && inner[i] != ' ') ++i;
+    const std::string_view word = inner.substr(start, i - start);
+    if (!is_object_name(word)) return err(open + 1 + start, "expected an object name");
+    if (neg) {
+      if (p.kind != PrimKind::Release || !p.arg.empty()) return err(open + start, "'~' only in release(~P ...)");
+      negated_list = true;
+      p.excluded.emplace_back(word);
+    } else {
+      if (negated_list || !p.arg.empty()) return err(open + 1 + start, "one argument only");
+      p.arg = std::string(word);
+    }
+  }
+  if (p.arg.empty() && !negated_list) return err(open, "missing argument");
+  return p;
+}
+
 }  // namespace rig::learn

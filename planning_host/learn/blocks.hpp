@@ -98,6 +98,9 @@ struct ParseError {
 // "liftup(A) liftup(C)". Arguments are separated by blanks or ','.
 std::variant<std::vector<Action>, ParseError> parse_goal(std::string_view text);
 
+// The inverse of Primitive::to_string: "liftup(A)", "release(D)", "release(~B ~C)".
+std::variant<Primitive, ParseError> parse_primitive(std::string_view text);
+
 // Names: a letter or digit followed by letters, digits, '_' or '-'.
 bool is_object_name(std::string_view s);
 

@@ -51,7 +51,54 @@ struct PlacedFact {
   std::string token;  // the fact as written, for errors
 };
 
+// Facts on one line: "(AT B 1) (ON A B)". Errors name the line, column and token.
+std::variant<std::vector<PlacedFact>, ParseError> parse_fact_tokens(const std::vector<Token>& toks,
+                                                                    int line_no, const std::string& fname) {
+  auto err = [&](int line, int col, std::string token, std::string msg) {
+    return ParseError{fname, line, col, std::move(token), std::move(msg)};
+  };
+  std::vector<PlacedFact> facts;
+  for (std::size_t k = 0; k < toks.size();) {
+    if (toks[k].text != "(")
+      return err(line_no, toks[k].column, toks[k].text, "expected '(' to start a fact");
+    std::size_t close = k + 1;
+    while (close < toks.size() && toks[close].text != ")") ++close;
+    if (close >= toks.size()) return err(line_no, toks[k].column, "(", "fact is not closed with ')'");
+    std::string written;
+    for (std::size_t q = k + 1; q < close; ++q) written += (written.empty() ? "" : " ") + toks[q].text;
+    written = "(" + written + ")";
+    const std::size_t n = close - k - 1;
+    if (n == 0) return err(line_no, toks[k].column, written, "empty fact");
+    const Token& rel = toks[k + 1];
+    Fact f;
+    std::size_t want = 0;
+    if (rel.text == "AT") f.rel = Rel::At, want = 2;
+    else if (rel.text == "ON") f.rel = Rel::On, want = 2;
+    else if (rel.text == "HOLDING") f.rel = Rel::Holding, want = 1;
+    else return err(line_no, rel.column, rel.text, "unknown relation (expected AT, ON or HOLDING)");
+    if (n - 1 != want)
+      return err(line_no, rel.column, written,
+                 rel.text + " takes " + std::to_string(want) + " object(s)");
+    for (std::size_t q = k + 2; q < close; ++q)
+      if (!is_object_name(toks[q].text))
+        return err(line_no, toks[q].column, toks[q].text, "bad object name");
+    f.a = toks[k + 2].text;
+    if (want == 2) f.b = toks[k + 3].text;
+    facts.push_back({f, line_no, toks[k].column, written});
+    k = close + 1;
+  }
+  return facts;
+}
+
 }  // namespace
+
+std::variant<std::vector<Fact>, ParseError> parse_facts(std::string_view line) {
+  auto placed = parse_fact_tokens(tokenize(line), 1, "");
+  if (auto* e = std::get_if<ParseError>(&placed)) return *e;
+  std::vector<Fact> out;
+  for (const auto& pf : std::get<std::vector<PlacedFact>>(placed)) out.push_back(pf.fact);
+  return out;
+}
 
 std::variant<WorldSpec, ParseError> parse_world(std::string_view text, std::string_view file) {
   WorldSpec spec;
@@ -93,35 +140,9 @@ std::variant<WorldSpec, ParseError> parse_world(std::string_view text, std::stri
     if (head.text != "(")
       return err(line_no, head.column, head.text,
                  "expected 'places', 'require' or a fact like (ON A B)");
-    for (std::size_t k = 0; k < toks.size();) {
-      if (toks[k].text != "(")
-        return err(line_no, toks[k].column, toks[k].text, "expected '(' to start a fact");
-      std::size_t close = k + 1;
-      while (close < toks.size() && toks[close].text != ")") ++close;
-      if (close >= toks.size()) return err(line_no, toks[k].column, "(", "fact is not closed with ')'");
-      std::string written;
-      for (std::size_t q = k + 1; q < close; ++q) written += (written.empty() ? "" : " ") + toks[q].text;
-      written = "(" + written + ")";
-      const std::size_t n = close - k - 1;
-      if (n == 0) return err(line_no, toks[k].column, written, "empty fact");
-      const Token& rel = toks[k + 1];
-      Fact f;
-      std::size_t want = 0;
-      if (rel.text == "AT") f.rel = Rel::At, want = 2;
-      else if (rel.text == "ON") f.rel = Rel::On, want = 2;
-      else if (rel.text == "HOLDING") f.rel = Rel::Holding, want = 1;
-      else return err(line_no, rel.column, rel.text, "unknown relation (expected AT, ON or HOLDING)");
-      if (n - 1 != want)
-        return err(line_no, rel.column, written,
-                   rel.text + " takes " + std::to_string(want) + " object(s)");
-      for (std::size_t q = k + 2; q < close; ++q)
-        if (!is_object_name(toks[q].text))
-          return err(line_no, toks[q].column, toks[q].text, "bad object name");
-      f.a = toks[k + 2].text;
-      if (want == 2) f.b = toks[k + 3].text;
-      facts.push_back({f, line_no, toks[k].column, written});
-      k = close + 1;
-    }
+    auto line_facts = parse_fact_tokens(toks, line_no, fname);
+    if (auto* e = std::get_if<ParseError>(&line_facts)) return *e;
+    for (auto& pf : std::get<std::vector<PlacedFact>>(line_facts)) facts.push_back(std::move(pf));
   }
   if (!saw_places) return err(0, 0, "", "no 'places' line");
 

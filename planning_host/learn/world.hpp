@@ -40,6 +40,8 @@ extern const char* const kFig4WorldText;
 
 // Parses a world file; `file` only names the source in errors.
 std::variant<WorldSpec, ParseError> parse_world(std::string_view text, std::string_view file);
+// One line of facts, "(AT B 1) (ON A B)", unchecked against any world (line 1 in errors).
+std::variant<std::vector<Fact>, ParseError> parse_facts(std::string_view line);
 // Reads and parses; an unreadable file is a ParseError with line 0.
 std::variant<WorldSpec, ParseError> load_world(const std::string& path);
 

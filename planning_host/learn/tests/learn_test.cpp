@@ -611,3 +611,56 @@ TEST(LearnPssDomain, KeyIgnoresFactOrder) {
 
 }  // namespace
 }  // namespace rig::learn
+
+#include "planning_host/learn/executor_text.hpp"
+
+namespace rig::learn {
+namespace {
+
+TEST(LearnTextExecutor, ThePapersTraceRunsThroughTheLineProtocol) {
+  BlocksWorld remote(world_from(kFig4WorldText));
+  int requests = 0;
+  TextProtocolExecutor ex([&](const std::string& req) -> std::optional<std::string> {
+    ++requests;
+    return serve_text_request(remote, req);
+  });
+  RecordingTrace trace;
+  Learner learner(ex, &trace, {});
+  const LearnResult r = learner.learn(goal_from("puton(B D)"));
+  EXPECT_TRUE(r.goal_achieved);
+  EXPECT_TRUE(is_general_puton_rule(r.rules));
+  const LearnRun local = learn_in(world_from(kFig4WorldText), "puton(B D)");
+  EXPECT_EQ(r.stats.primitives, local.result.stats.primitives);
+  EXPECT_EQ(remote.state(), local.final_state);
+  EXPECT_GT(requests, r.stats.primitives);  // tries plus observations
+  EXPECT_EQ(ex.malformed(), 0);
+  EXPECT_EQ(ex.unanswered(), 0);
+}
+
+TEST(LearnTextExecutor, BadLinesAreCountedNotBelieved) {
+  BlocksWorld world(world_from(kFig4WorldText));
+  EXPECT_EQ(serve_text_request(world, "try liftup(A)"), "ok");
+  EXPECT_EQ(serve_text_request(world, "try liftup(C)"), "fail");  // arm full
+  EXPECT_EQ(serve_text_request(world, "try release(~B ~3)"), "ok");
+  EXPECT_EQ(serve_text_request(world, "observe"), "facts (AT B 1) (AT D 2) (ON C D) (ON A C)");
+  EXPECT_EQ(serve_text_request(world, "try fly(A)").rfind("error 1:1: unknown primitive", 0), 0u);
+  EXPECT_EQ(serve_text_request(world, "dance").rfind("error unknown request", 0), 0u);
+  EXPECT_EQ(std::get<Primitive>(parse_primitive("release(~B ~3)")), Primitive::release_except({"B", "3"}));
+  EXPECT_TRUE(std::holds_alternative<ParseError>(parse_primitive("liftup(~A)")));
+  EXPECT_TRUE(std::holds_alternative<ParseError>(parse_primitive("release(A B)")));
+
+  std::vector<std::optional<std::string>> answers{std::string("facts (AT B 1)"), std::string("maybe"), std::nullopt,
+                                                  std::string("facts (AT B"), std::string("fail")};
+  std::size_t next = 0;
+  TextProtocolExecutor ex([&](const std::string&) { return answers.at(next++); });
+  EXPECT_EQ(ex.observe().to_string(), "(AT B 1)");
+  EXPECT_FALSE(ex.try_primitive(Primitive::liftup("B")));  // "maybe"
+  EXPECT_FALSE(ex.try_primitive(Primitive::liftup("B")));  // no answer
+  EXPECT_EQ(ex.observe().to_string(), "(AT B 1)");          // truncated facts: last good one
+  EXPECT_FALSE(ex.try_primitive(Primitive::liftup("B")));
+  EXPECT_EQ(ex.malformed(), 2);
+  EXPECT_EQ(ex.unanswered(), 1);
+}
+
+}  // namespace
+}  // namespace rig::learn
