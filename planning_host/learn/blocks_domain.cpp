@@ -68,15 +68,20 @@ pss::Criterion<BlocksDomain> blocks_goal_distance() {
   return {"goal-distance",
           [](const BlocksDomain::Model&, const State&, const pss::Possibility<BlocksDomain>& p,
              const BlocksDomain::Goal& subgoal, const BlocksDomain::Goal&) {
-            double unmet = 0, burying = 0;
+            const State& s = p.reached;
+            // Blocks stacked (transitively) above x: what must move before x is usable.
+            auto above = [&](const std::string& x) {
+              double n = 0;
+              for (auto top = s.on_top_of(x); top && n < 64; top = s.on_top_of(*top)) ++n;
+              return n;
+            };
+            double unmet = 0, buried = 0;
             for (const auto& f : subgoal) {
-              if (!p.reached.has(f)) ++unmet;
-              for (const auto& g : p.reached.facts())
-                if (g.rel == Rel::On && (g.b == f.a || g.b == f.b) &&
-                    std::find(subgoal.begin(), subgoal.end(), g) == subgoal.end())
-                  ++burying;
+              if (s.has(f)) continue;
+              ++unmet;
+              buried += above(f.a) + above(f.b);
             }
-            return pss::Score{{unmet, burying, 0}};
+            return pss::Score{{unmet, buried, 0}};
           }};
 }
 

@@ -7,7 +7,7 @@
 // in the arm: liftup with an empty arm, release with a full one, not onto itself) and the
 // learned rules hold; its effect moves the block on the model. Every primitive ends at a
 // decision point, so SIM is the identity. The criterion counts goal facts still false,
-// then blocks standing on goal objects.
+// then the blocks stacked above the objects of those facts.
 //
 // Cost: per PSS expansion O(objects x (rules x facts)); states are keyed by a hash of
 // their sorted facts.

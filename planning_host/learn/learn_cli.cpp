@@ -6,6 +6,7 @@
 #include <string>
 #include <variant>
 
+#include "planning_host/learn/blocks_domain.hpp"
 #include "planning_host/learn/learner.hpp"
 
 namespace rig::learn {
@@ -24,8 +25,9 @@ const char* const kUsage =
     "  --goal TEXT         actions to reach, e.g. \"puton(B D)\" or \"liftup(A) liftup(C)\"\n"
     "  --trace-json FILE   also write the trace as JSON events (planning_host/learn/TRACE.md)\n"
     "  --save-rules FILE   write the learned rules (readable, loadable)\n"
-    "  --load-rules FILE   do not learn: load rules, print them, and check the goal's\n"
-    "                      primitives against the world's state with them\n"
+    "  --load-rules FILE   do not learn: load rules, check the goal's primitives against\n"
+    "                      the world's state, plan the puton goals with the PSS core and\n"
+    "                      these rules, and run that plan on the simulated world\n"
     "  --criterion C       ranking of hypotheses: simplest (default) or order\n"
     "  --exhaustive        baseline: try contradictions too, repeat with every object\n"
     "  --no-generalise     stop after the goal (no repeats with other objects)\n"
@@ -103,6 +105,7 @@ int learn_main(int argc, char** argv) {
     std::cout << rules.to_text();
     const State& s = world_spec.initial;
     std::cout << "state " << s.to_string() << "\n";
+    BlocksDomain::Goal goal_facts;
     for (const auto& act : actions) {
       std::cout << rules.describe(act) << "\n";
       for (const auto& p : act.expansion()) {
@@ -112,8 +115,30 @@ int learn_main(int argc, char** argv) {
         for (const auto& f : v) std::cout << " " << f.to_string();
         std::cout << "\n";
       }
+      if (act.name == "puton") {
+        const bool onto_place = std::find(world_spec.places.begin(), world_spec.places.end(), act.args[1]) !=
+                                world_spec.places.end();
+        goal_facts.push_back({onto_place ? Rel::At : Rel::On, act.args[0], act.args[1]});
+      }
     }
-    return 0;
+    if (goal_facts.empty()) return 0;
+    // The planner's use of the rules: the PSS core plans the puton facts with them, and
+    // the plan is run on the simulated world.
+    const BlocksPlan plan = plan_blocks({rules, world_spec.blocks, world_spec.places}, s, goal_facts);
+    if (!plan.found) {
+      std::cout << "PSS: no plan within the step limit (" << plan.pss_steps << " steps)\n";
+      return 1;
+    }
+    std::cout << "PSS plan (" << plan.pss_steps << " PSS steps):";
+    for (const auto& p : plan.steps) std::cout << " " << p.to_string();
+    std::cout << "\n";
+    BlocksWorld world(world_spec);
+    std::size_t done = 0;
+    while (done < plan.steps.size() && world.execute(plan.steps[done])) ++done;
+    const bool reached = BlocksDomain::contains(world.state(), goal_facts);
+    std::cout << "executed " << done << " of " << plan.steps.size() << " primitives on the world; goal "
+              << (reached ? "reached" : "NOT reached") << ": " << world.state().to_string() << "\n";
+    return reached ? 0 : 1;
   }
 
   BlocksWorld world(world_spec);

@@ -7,6 +7,8 @@
 // argv[0] is the subcommand's own name ("learn"); options start at argv[1], so the
 // dispatcher calls learn_main(argc - 1, argv + 1). Prints the hypotheses, every
 // experiment and its outcome, the adopted preconditions and the generalised rule.
+// With --load-rules it learns nothing: it plans the goal with the PSS core and the loaded
+// rules and runs the plan on the simulated world.
 // Returns 0 when the goal was reached and every failure explained, 1 when learning
 // failed, 2 on bad usage or input (one-line reason on stderr).
 #pragma once

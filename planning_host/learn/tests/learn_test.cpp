@@ -505,11 +505,14 @@ Captured cli(std::vector<std::string> args) {
 TEST(LearnCli, PrintsTheTraceAndWritesJsonAndRules) {
   const std::string json = ::testing::TempDir() + "learn_trace.json";
   const std::string rules = ::testing::TempDir() + "learn.rules";
-  const auto c = cli({"--goal", "puton(B D)", "--trace-json", json, "--save-rules", rules});
+  // Learning also puton(A 2) teaches the rule for releasing onto a place, which the PSS
+  // plan below needs (it puts blocks on free places).
+  const auto c = cli({"--goal", "puton(B D) puton(A 2)", "--trace-json", json, "--save-rules", rules});
   EXPECT_EQ(c.code, 0) << c.err;
   EXPECT_NE(c.out.find("(i) ~(AT B 1): verification liftup(B) ∧ release(~1) needs liftup(B)"), std::string::npos) << c.out;
   EXPECT_NE(c.out.find("adopted precondition of release(D): ~(ON C D)"), std::string::npos);
-  EXPECT_NE(c.out.find("rule (arguments): puton(M N): ∀X ~(ON X M) ∧ ∀Y ~(ON Y N)"), std::string::npos);
+  EXPECT_NE(c.out.find("rule (arguments): puton(M N): ∀X ~(ON X M) ∧ ∀Y ~(ON Y N) ∧ ∀Z ~(AT Z N)"), std::string::npos)
+      << c.out;
   std::ifstream j(json);
   std::stringstream js;
   js << j.rdbuf();
@@ -519,6 +522,8 @@ TEST(LearnCli, PrintsTheTraceAndWritesJsonAndRules) {
   const auto loaded = cli({"--goal", "puton(B D)", "--load-rules", rules});
   EXPECT_EQ(loaded.code, 0) << loaded.err;
   EXPECT_NE(loaded.out.find("liftup(B): not applicable, because of (ON A B)"), std::string::npos) << loaded.out;
+  EXPECT_NE(loaded.out.find("PSS plan"), std::string::npos) << loaded.out;
+  EXPECT_NE(loaded.out.find("primitives on the world; goal reached"), std::string::npos) << loaded.out;
   std::remove(json.c_str());
   std::remove(rules.c_str());
 }
