@@ -72,9 +72,14 @@ struct LearnResult {
   LearnStats stats;
 };
 
-// Table 1 as a planner: sequences of primitives that make a fact false or true on a
-// model state, clearing what the tentative rules say is in the way. Objects in
-// `protect` are never used as the spot for release(~...).
+// Table 1 (the operation table) as a planner. Rows, with the arm added:
+//   fact         make it true              make it false
+//   (AT X P)     liftup(X) ∧ release(P)    liftup(X) ∧ release(~P)
+//   (ON X Y)     liftup(X) ∧ release(Y)    liftup(X) ∧ release(~Y)
+//   (HOLDING X)  liftup(X)                 release(~...)
+// Before a liftup it first frees the arm and clears what the tentative rules say is in
+// the way (recursively, depth <= 6). Objects in `protect` are never used as the spot for
+// release(~...). Works on a model state; release(~...) lands "elsewhere" there.
 class ExperimentPlanner {
  public:
   ExperimentPlanner(State model, const RuleSet& rules, std::vector<std::string> protect)
