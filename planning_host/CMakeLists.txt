@@ -47,3 +47,6 @@ target_compile_definitions(plan_command_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOU
 # Benchmark (not a test): incremental re-planning vs A* from scratch; see bench/.
 add_executable(planner_bench bench/planner_bench.cpp)
 target_link_libraries(planner_bench PRIVATE rig_planner rig_route_gen)
+
+# The rule learner of PAPER.md §3.2 (learner branch).
+add_subdirectory(learn)
