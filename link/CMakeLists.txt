@@ -15,6 +15,13 @@ target_link_libraries(rig_link PUBLIC rig_route)
 add_library(rig_link_inproc inproc_bus.cpp)
 target_link_libraries(rig_link_inproc PUBLIC rig_link)
 
+rig_add_gtest(link_codec_test LABEL unit
+  SOURCES tests/codec_test.cpp tests/segment_test.cpp
+  LIBS rig_link)
+rig_add_gtest(link_session_test LABEL unit
+  SOURCES tests/session_test.cpp tests/inproc_bus_test.cpp
+  LIBS rig_link rig_link_inproc)
+
 # ---- link-can: SocketCAN transport, candump -L log, endpoint loop
 target_sources(rig_link PRIVATE socketcan_transport.cpp candump_log.cpp endpoint_loop.cpp)
 rig_add_gtest(candump_log_test LABEL unit
