@@ -20,5 +20,10 @@ add_library(rig_planner_sim sim_executor.cpp plan_command.cpp)
 target_link_libraries(rig_planner_sim PUBLIC rig_planner rig_route_gen)
 target_compile_options(rig_planner_sim PRIVATE -Wno-missing-field-initializers)
 
+# The planner behind the CAN link (integration): journal, link server, `serve`.
+add_library(rig_planner_link journal.cpp link_server.cpp serve_command.cpp)
+target_link_libraries(rig_planner_link PUBLIC rig_planner rig_link)
+target_compile_options(rig_planner_link PRIVATE -Wno-missing-field-initializers)
+
 add_executable(planning_host main.cpp)
-target_link_libraries(planning_host PRIVATE rig_planner_sim)
+target_link_libraries(planning_host PRIVATE rig_planner_sim rig_planner_link)

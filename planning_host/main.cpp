@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "planning_host/plan_command.hpp"
+#include "planning_host/serve_command.hpp"
 
 namespace {
 
@@ -20,6 +21,7 @@ struct Subcommand {
 // by the integrator.
 constexpr Subcommand kSubcommands[] = {
     {"plan", "plan and execute a route on a simulated robot (§2, §3.1)", rig::planning::run_plan_command},
+    {"serve", "plan for a control host over the CAN data channel", rig::planning::run_serve_command},
 };
 
 void usage(std::ostream& out) {

@@ -45,6 +45,16 @@ std::optional<State> parse_state(std::string_view text) {
   return s;
 }
 
+std::optional<Cell> parse_cell(std::string_view text) {
+  const auto c = text.find(',');
+  if (c == std::string_view::npos) return std::nullopt;
+  Cell cell;
+  if (!parse_int(text.substr(0, c), cell.x) || !parse_int(text.substr(c + 1), cell.y))
+    return std::nullopt;
+  if (cell.x < 0 || cell.y < 0) return std::nullopt;
+  return cell;
+}
+
 namespace {
 constexpr std::array<std::string_view, kActionCount> kActionNames = {
     "go-ahead", "turn-left", "turn-right", "turn-around", "stop"};

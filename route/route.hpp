@@ -48,6 +48,8 @@ struct State {
 std::string to_string(State s);                          // "S(3,3,S)"
 // Parses "X,Y,D" (as on the command lines), e.g. "3,3,S". Returns nullopt on any error.
 std::optional<State> parse_state(std::string_view text);
+// Parses "X,Y" (a cell on the command lines), e.g. "7,9". nullopt on any error.
+std::optional<Cell> parse_cell(std::string_view text);
 
 // The action commands the execution unit understands (PAPER.md §3.1).
 enum class Action : std::uint8_t {

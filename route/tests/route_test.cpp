@@ -30,6 +30,14 @@ TEST(State, ParsesAndPrints) {
   EXPECT_FALSE(parse_state("-1,9,E"));
 }
 
+TEST(Cell, Parses) {
+  EXPECT_EQ(parse_cell("7,9"), (Cell{7, 9}));
+  EXPECT_FALSE(parse_cell("7"));
+  EXPECT_FALSE(parse_cell("7,9,E"));
+  EXPECT_FALSE(parse_cell("-1,2"));
+  EXPECT_FALSE(parse_cell(",2"));
+}
+
 TEST(Action, NamesRoundTrip) {
   for (int i = 0; i < kActionCount; ++i) {
     const auto a = static_cast<Action>(i);

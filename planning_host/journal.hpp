@@ -1,0 +1,63 @@
+// PlanJournal: the planning host's write-ahead journal, so a planner killed mid-run
+// resumes where it was (integration issue: "the planner keeps a journal to resume from").
+//
+// The planner is deterministic (planner.hpp): the same calls give the same state. So the
+// journal records the planner's INPUTS, not its state — the start, every request for
+// actions, every execution report, every confirmed cancellation, every operator entry —
+// and a restarted planning host replays them into a fresh Planner. Each line is written
+// and flushed before the planner acts on it (write-ahead), so a SIGKILL loses nothing the
+// peer was told.
+//
+// File format, one event per line:
+//   rig-plan-journal 1                         first line
+//   start X,Y,D X,Y,D                          present state, goal
+//   request N                                  request_actions(N)
+//   report ID ok|REASON DPX DPY D DISTANCE_M   on_exec_report(ID, ...)
+//   cancelled ID                               on_cancel_confirmed(ID)
+// Errors name file:line.
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "route/route.hpp"
+
+namespace rig::planning {
+
+struct JournalEvent {
+  enum class Kind : std::uint8_t { Start, Request, Report, Cancelled };
+  Kind kind = Kind::Request;
+  route::State present{}, goal{};   // Start
+  std::uint32_t n = 0;              // Request: count; Report/Cancelled: action id
+  route::ExecReport report{};       // Report
+};
+
+std::string to_line(const JournalEvent& e);
+// Parses one line (without newline); nullopt + *error on a malformed one.
+std::optional<JournalEvent> parse_journal_line(const std::string& line, std::string* error);
+
+class PlanJournal {
+ public:
+  PlanJournal() = default;
+  ~PlanJournal();
+  PlanJournal(const PlanJournal&) = delete;
+  PlanJournal& operator=(const PlanJournal&) = delete;
+
+  // Reads the events already in `path` (none if it does not exist), then opens it for
+  // appending. Returns an error message ("file:line: ...") on failure.
+  std::optional<std::string> open(const std::string& path, std::vector<JournalEvent>& existing);
+  // Appends and flushes one event. false if the write failed (the error is kept).
+  bool append(const JournalEvent& e);
+  bool is_open() const { return file_ != nullptr; }
+  const std::string& error() const { return error_; }
+
+ private:
+  std::FILE* file_ = nullptr;
+  std::string path_;
+  std::string error_;
+};
+
+}  // namespace rig::planning

@@ -1,0 +1,212 @@
+#include "planning_host/link_server.hpp"
+
+#include <algorithm>
+#include <cstdarg>
+
+namespace rig::planning {
+
+namespace {
+link::ActionId wire_id(std::uint32_t id) {
+  return static_cast<link::ActionId>(id % link::kActionIdModulus);
+}
+}  // namespace
+
+PlannerLinkServer::PlannerLinkServer(Planner& planner, PlanJournal* journal, std::FILE* log)
+    : planner_(planner), journal_(journal), log_(log) {}
+
+void PlannerLinkServer::logf(const char* fmt, ...) {
+  if (!log_) return;
+  std::va_list ap;
+  va_start(ap, fmt);
+  std::fprintf(log_, "[plan] ");
+  std::vfprintf(log_, fmt, ap);
+  std::fputc('\n', log_);
+  va_end(ap);
+  std::fflush(log_);
+}
+
+bool PlannerLinkServer::record(const JournalEvent& e) {
+  if (!journal_) return true;
+  if (journal_->append(e)) return true;
+  logf("journal: %s", journal_->error().c_str());
+  return false;
+}
+
+std::optional<std::string> PlannerLinkServer::begin(route::State present, route::State goal,
+                                                    const std::vector<JournalEvent>& replay) {
+  if (replay.empty()) {
+    if (auto err = planner_.start(present, goal)) return err;
+    record({.kind = JournalEvent::Kind::Start, .present = present, .goal = goal});
+    logf("start %s -> %s", route::to_string(present).c_str(), route::to_string(goal).c_str());
+    return std::nullopt;
+  }
+  const JournalEvent& first = replay.front();
+  if (first.kind != JournalEvent::Kind::Start)
+    return "journal does not begin with a start event";
+  if (!(first.goal == goal))
+    return "journal is for goal " + route::to_string(first.goal) + ", not " + route::to_string(goal);
+  if (auto err = planner_.start(first.present, first.goal)) return err;
+  for (std::size_t i = 1; i < replay.size(); ++i) {
+    const JournalEvent& e = replay[i];
+    switch (e.kind) {
+      case JournalEvent::Kind::Start:
+        return "journal has a second start event (event " + std::to_string(i + 1) + ")";
+      case JournalEvent::Kind::Request:
+        for (const Command& c : planner_.request_actions(e.n)) handed_.push_back({c, false, true});
+        break;
+      case JournalEvent::Kind::Report: {
+        planner_.on_exec_report(e.n, e.report);
+        std::erase_if(handed_, [&](const Handed& h) { return h.command.id == e.n; });
+        break;
+      }
+      case JournalEvent::Kind::Cancelled:
+        planner_.on_cancel_confirmed(e.n);
+        std::erase_if(handed_, [&](const Handed& h) { return h.command.id == e.n; });
+        break;
+    }
+  }
+  logf("resumed from journal: %zu events, present %s, %zu actions handed and unreported",
+       replay.size(), route::to_string(planner_.present_state()).c_str(), handed_.size());
+  return std::nullopt;
+}
+
+PlannerLinkServer::Handed* PlannerLinkServer::find_wire(link::ActionId w) {
+  for (Handed& h : handed_)
+    if (wire_id(h.command.id) == w) return &h;
+  return nullptr;
+}
+
+void PlannerLinkServer::on_message(const link::AppMessage& m) {
+  if (const auto* r = std::get_if<link::ActionRequestMsg>(&m)) {
+    take_request(r->want);
+  } else if (const auto* rep = std::get_if<link::ExecReportMsg>(&m)) {
+    take_report(*rep);
+  } else if (const auto* cc = std::get_if<link::CancelConfirmMsg>(&m)) {
+    take_cancel_confirm(*cc);
+  } else if (const auto* rs = std::get_if<link::ResyncStateMsg>(&m)) {
+    ++stats_.resyncs;
+    logf("control host resynchronised: last decision point (%d,%d), heading %c, %u mm since",
+         rs->last_decision_point.x, rs->last_decision_point.y,
+         route::dir_letter(rs->heading), rs->distance_since_dp_mm);
+  }
+}
+
+void PlannerLinkServer::take_request(std::uint32_t want) {
+  ++stats_.requests;
+  if (want == 0 || planner_.status() != PlannerStatus::Planning) return;
+  if (!record({.kind = JournalEvent::Kind::Request, .n = want})) return;
+  const auto commands = planner_.request_actions(want);
+  for (const Command& c : commands) handed_.push_back({c, false});
+  logf("request %u: handed %zu (%s)", want, commands.size(), status_line().c_str());
+  if (planner_.status() == PlannerStatus::Unreachable)
+    logf("goal unreachable: %s", planner_.unreachable_reason().c_str());
+}
+
+void PlannerLinkServer::take_report(const link::ExecReportMsg& m) {
+  Handed* h = find_wire(m.action_id);
+  if (!h) {
+    ++stats_.duplicate_reports;
+    return;
+  }
+  const Command c = h->command;
+  const route::ExecReport r = link::to_route_report(m, c.state.cell());
+  if (!record({.kind = JournalEvent::Kind::Report, .n = c.id, .report = r})) return;
+  ++stats_.reports;
+  if (!r.ok) ++stats_.failures;
+  const auto result = planner_.on_exec_report(c.id, r);
+  std::erase_if(handed_, [&](const Handed& x) { return x.command.id == c.id; });
+  std::erase(cancel_sent_, c.id);
+  logf("report #%u %s from %s: %s%s (%s)", c.id, std::string(route::action_name(c.action)).c_str(),
+       route::to_string(c.state).c_str(),
+       r.ok ? "ok" : std::string(route::fail_reason_name(r.reason)).c_str(),
+       result == Planner::ReportResult::Accepted ? "" : " [not accepted by the planner]",
+       status_line().c_str());
+}
+
+void PlannerLinkServer::take_cancel_confirm(const link::CancelConfirmMsg& m) {
+  // The retracted actions are the last `cancelled` of the range; the earlier ones had
+  // started and will be reported.
+  for (unsigned k = m.count - m.cancelled; k < m.count; ++k) {
+    const auto w = static_cast<link::ActionId>((m.first_action_id + k) % link::kActionIdModulus);
+    Handed* h = find_wire(w);
+    if (!h) continue;
+    const std::uint32_t id = h->command.id;
+    if (!record({.kind = JournalEvent::Kind::Cancelled, .n = id})) return;
+    planner_.on_cancel_confirmed(id);
+    ++stats_.cancelled;
+    std::erase_if(handed_, [&](const Handed& x) { return x.command.id == id; });
+    std::erase(cancel_sent_, id);
+  }
+  logf("cancel confirmed: %u of %u from #%u (%s)", m.cancelled, m.count, m.first_action_id,
+       status_line().c_str());
+}
+
+void PlannerLinkServer::on_large_message(link::LargeKind kind, std::span<const std::uint8_t> bytes) {
+  logf("large message %s, %zu bytes (ignored)", std::string(link::large_kind_name(kind)).c_str(),
+       bytes.size());
+}
+
+void PlannerLinkServer::on_link_event(const link::LinkEvent& e) {
+  switch (e.kind) {
+    case link::LinkEvent::Kind::LinkUp: logf("link up (peer epoch %u)", e.peer_epoch); break;
+    case link::LinkEvent::Kind::LinkDown: logf("link down"); break;
+    case link::LinkEvent::Kind::PeerRestarted:
+      ++stats_.peer_restarts;
+      // The old session's window is gone: whatever was in flight is sent again.
+      for (Handed& h : handed_) h.sent = false;
+      cancel_sent_.clear();
+      logf("control host restarted (epoch %u, %u messages discarded): resending %zu actions",
+           e.peer_epoch, e.discarded_messages, handed_.size());
+      break;
+  }
+}
+
+void PlannerLinkServer::pump(std::uint64_t now_us) {
+  now_us_ = now_us;
+  if (!endpoint_) return;
+  const auto wanted_back = planner_.pending_cancellations();
+  // Cancellations first, newest end of DEQ_E, one Cancel per contiguous run of ids.
+  std::vector<std::uint32_t> todo;
+  for (std::uint32_t id : wanted_back)
+    if (std::find(cancel_sent_.begin(), cancel_sent_.end(), id) == cancel_sent_.end())
+      todo.push_back(id);
+  std::sort(todo.begin(), todo.end());
+  for (std::size_t i = 0; i < todo.size();) {
+    std::size_t j = i + 1;
+    while (j < todo.size() && todo[j] == todo[j - 1] + 1 && j - i < 255) ++j;
+    link::CancelMsg c{.first_action_id = wire_id(todo[i]), .count = static_cast<std::uint8_t>(j - i)};
+    if (endpoint_->send(c, now_us) != link::SendStatus::Accepted) break;
+    ++stats_.cancels_sent;
+    cancel_sent_.insert(cancel_sent_.end(), todo.begin() + static_cast<long>(i),
+                        todo.begin() + static_cast<long>(j));
+    logf("cancel %zu action(s) from #%u", j - i, todo[i]);
+    i = j;
+  }
+  for (Handed& h : handed_) {
+    if (h.sent) continue;
+    if (std::find(wanted_back.begin(), wanted_back.end(), h.command.id) != wanted_back.end())
+      continue;  // never (re)send what the planner wants back
+    link::ActionAssignMsg a{.action_id = wire_id(h.command.id), .action = h.command.action,
+                            .state = h.command.state};
+    if (endpoint_->send(a, now_us) != link::SendStatus::Accepted) break;  // window full: later
+    if (h.ever_sent) ++stats_.assigns_resent;
+    h.sent = h.ever_sent = true;
+    ++stats_.assigns_sent;
+  }
+}
+
+bool PlannerLinkServer::finished() const {
+  if (planner_.status() == PlannerStatus::Unreachable) return true;
+  return planner_.status() == PlannerStatus::AtGoal && handed_.empty();
+}
+
+std::string PlannerLinkServer::status_line() const {
+  std::string s = "present " + route::to_string(planner_.present_state());
+  s += ", handed " + std::to_string(handed_.size());
+  s += ", reports " + std::to_string(stats_.reports) + " (" + std::to_string(stats_.failures) +
+       " failed)";
+  if (endpoint_) s += ", link " + std::string(link::link_state_name(endpoint_->state()));
+  return s;
+}
+
+}  // namespace rig::planning

@@ -1,0 +1,92 @@
+// PlannerLinkServer: the planner behind the CAN data channel — the CS of PAPER.md Fig. 1
+// on the planning side. It answers the control host's requests from DEQ_E, takes in its
+// execution reports, carries the planner's cancellations down and their confirmations up,
+// and keeps the write-ahead journal a restarted planning host resumes from.
+//
+// Exactly-once across restarts: the link session delivers exactly once within one pair of
+// epochs; across a restart of either end (LinkEvent::PeerRestarted) this layer makes the
+// actions and reports idempotent instead. After a restart every handed, unreported action
+// is sent again (the control host ignores ids it already holds or ran) and the control host
+// sends its recent reports again (this side ignores ids already taken in).
+//
+// Single-threaded: the owner runs the endpoint and calls pump() after every loop step.
+// Memory: handed_ holds at most the actions the control host has asked for and not yet
+// reported (its queue size); everything else is the Planner's.
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+#include <deque>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "link/session.hpp"
+#include "planning_host/journal.hpp"
+#include "planning_host/planner.hpp"
+
+namespace rig::planning {
+
+struct LinkServerStats {
+  std::uint64_t requests = 0;           // ActionRequest messages taken in
+  std::uint64_t assigns_sent = 0;       // ActionAssign messages accepted by the session
+  std::uint64_t assigns_resent = 0;     // of those, sent again after a restart
+  std::uint64_t reports = 0;            // execution reports taken in
+  std::uint64_t failures = 0;           // of those, failures
+  std::uint64_t duplicate_reports = 0;  // reports for ids already taken in (after a restart)
+  std::uint64_t cancels_sent = 0;       // Cancel messages
+  std::uint64_t cancelled = 0;          // actions confirmed cancelled
+  std::uint64_t peer_restarts = 0;
+  std::uint64_t resyncs = 0;            // ResyncState messages
+};
+
+class PlannerLinkServer final : public link::LinkListener {
+ public:
+  // `planner` must already be constructed; `journal` may be null (no resume). `log` gets
+  // one line per event (may be null). All must outlive the server.
+  PlannerLinkServer(Planner& planner, PlanJournal* journal, std::FILE* log);
+
+  // Either starts the planner (fresh journal) or replays the journal's events into it.
+  // Returns an error message when the journal does not fit the requested run.
+  std::optional<std::string> begin(route::State present, route::State goal,
+                                   const std::vector<JournalEvent>& replay);
+
+  void attach(link::LinkEndpoint& endpoint) { endpoint_ = &endpoint; }
+
+  void on_message(const link::AppMessage& m) override;
+  void on_large_message(link::LargeKind kind, std::span<const std::uint8_t> bytes) override;
+  void on_link_event(const link::LinkEvent& e) override;
+
+  // Sends what is due: actions not yet sent, cancellations the planner wants. O(handed).
+  void pump(std::uint64_t now_us);
+
+  // The run is over: the goal was reached and reported, or it is unreachable.
+  bool finished() const;
+  const LinkServerStats& stats() const { return stats_; }
+  std::size_t handed() const { return handed_.size(); }
+  std::string status_line() const;
+
+ private:
+  struct Handed {
+    Command command;
+    bool sent = false;       // in the current session
+    bool ever_sent = false;  // in any session (then a send is a resend)
+  };
+  void take_request(std::uint32_t want);
+  void take_report(const link::ExecReportMsg& m);
+  void take_cancel_confirm(const link::CancelConfirmMsg& m);
+  Handed* find_wire(link::ActionId wire_id);
+  bool record(const JournalEvent& e);
+  void logf(const char* fmt, ...) __attribute__((format(printf, 2, 3)));
+
+  Planner& planner_;
+  PlanJournal* journal_;
+  std::FILE* log_;
+  link::LinkEndpoint* endpoint_ = nullptr;
+  std::deque<Handed> handed_;                  // oldest first
+  std::vector<std::uint32_t> cancel_sent_;     // planner ids a Cancel went out for
+  std::uint64_t now_us_ = 0;
+  LinkServerStats stats_;
+};
+
+}  // namespace rig::planning

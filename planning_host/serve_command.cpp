@@ -1,0 +1,242 @@
+#include "planning_host/serve_command.hpp"
+
+#include <csignal>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <iostream>
+#include <optional>
+
+#include "link/endpoint_loop.hpp"
+#include "link/socketcan_transport.hpp"
+#include "planning_host/link_server.hpp"
+#include "planning_host/planner.hpp"
+
+namespace rig::planning {
+
+const char* const kServeUsage =
+    "usage: planning_host serve --iface IFACE --map FILE --from X,Y,D --to X,Y,D [options]\n"
+    "\n"
+    "Runs the planner behind the CAN data channel: answers the control host's requests for\n"
+    "actions from DEQ_E, takes in its execution reports, re-plans after failures, until\n"
+    "the robot has reached the goal. Either host may start first.\n"
+    "\n"
+    "  --iface IFACE       SocketCAN interface (vcan0, vxcan0, can0)\n"
+    "  --node N            the control host's node id, 1..15 (default 1)\n"
+    "  --map FILE          route map (maps/*.map format), the planner's knowledge\n"
+    "  --from X,Y,D        the robot's present state\n"
+    "  --to X,Y,D          the goal state (a decision point)\n"
+    "  --mode full|stream  plan the whole route first (default), or stream a prefix\n"
+    "  --criterion NAME    manhattan (default), euclidean, fewest-turns\n"
+    "  --history FILE      history map: loaded at start (missing = empty), saved on findings\n"
+    "  --journal FILE      write-ahead journal; if it exists, resume from it (restart)\n"
+    "  --trace-json FILE   the planner's trace events (planning_host/TRACE.md), at the end\n"
+    "  --report FILE       a JSON run report (outcome, counters, link statistics), at the end\n"
+    "  --timeout S         give up after S seconds (default 600)\n"
+    "  --quiet             no event log on stderr\n"
+    "\n"
+    "Exit status: 0 goal reached, 2 unreachable, 1 bad input, 3 timeout, 4 CAN failure.\n";
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+int bad(const std::string& what) {
+  std::cerr << "planning_host serve: " << what << "\n";
+  return 1;
+}
+
+// Must differ on every restart and should grow: deciseconds of the wall clock.
+std::uint16_t fresh_epoch() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  const auto ds = static_cast<std::uint64_t>(ts.tv_sec) * 10 + static_cast<std::uint64_t>(ts.tv_nsec) / 100'000'000;
+  return static_cast<std::uint16_t>(ds % 65535 + 1);
+}
+
+std::string json_escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    if (static_cast<unsigned char>(c) < 0x20) { o += ' '; continue; }
+    o += c;
+  }
+  return o;
+}
+
+void write_report(const std::string& path, const char* outcome, const Planner& planner,
+                  const PlannerLinkServer& server, const link::LinkEndpoint& ep, double elapsed_s) {
+  std::ofstream o(path);
+  const auto& s = server.stats();
+  const auto& c = ep.counters();
+  o << "{\n  \"outcome\": \"" << outcome << "\",\n"
+    << "  \"goal\": \"" << route::to_string(planner.goal()) << "\",\n"
+    << "  \"present\": \"" << route::to_string(planner.present_state()) << "\",\n"
+    << "  \"elapsed_s\": " << elapsed_s << ",\n"
+    << "  \"unreachable_reason\": \"" << json_escape(planner.unreachable_reason()) << "\",\n"
+    << "  \"planner\": {\"requests\": " << s.requests << ", \"assigns_sent\": " << s.assigns_sent
+    << ", \"assigns_resent\": " << s.assigns_resent << ", \"reports\": " << s.reports
+    << ", \"failures\": " << s.failures << ", \"duplicate_reports\": " << s.duplicate_reports
+    << ", \"cancels_sent\": " << s.cancels_sent << ", \"cancelled\": " << s.cancelled
+    << ", \"peer_restarts\": " << s.peer_restarts << ", \"resyncs\": " << s.resyncs
+    << ", \"global_expansions\": " << planner.global_expansions() << "},\n"
+    << "  \"history\": [";
+  bool first = true;
+  for (const auto& h : planner.history().entries()) {
+    o << (first ? "" : ", ") << "{\"x\": " << h.cell.x << ", \"y\": " << h.cell.y
+      << ", \"from\": \"" << route::to_string(h.from) << "\", \"along\": [" << h.along_lo << ", "
+      << h.along_hi << "], \"reason\": \"" << route::fail_reason_name(h.reason) << "\"}";
+    first = false;
+  }
+  o << "],\n  \"link\": {\"frames_sent\": " << c.frames_sent
+    << ", \"frames_retransmitted\": " << c.frames_retransmitted
+    << ", \"frames_received\": " << c.frames_received
+    << ", \"messages_delivered\": " << c.messages_delivered
+    << ", \"duplicates_dropped\": " << c.duplicates_dropped
+    << ", \"link_up\": " << c.link_up << ", \"link_down\": " << c.link_down
+    << ", \"peer_restarts\": " << c.peer_restarts << ", \"frame_errors\": {";
+  first = true;
+  for (std::size_t i = 1; i < link::kFrameErrorCount; ++i) {
+    if (!c.frame_errors[i]) continue;
+    o << (first ? "" : ", ") << "\"" << link::frame_error_name(static_cast<link::FrameError>(i))
+      << "\": " << c.frame_errors[i];
+    first = false;
+  }
+  o << "}}\n}\n";
+}
+
+}  // namespace
+
+int run_serve_command(const std::vector<std::string>& args) {
+  std::string iface, map_path, history_path, journal_path, trace_path, report_path;
+  std::optional<route::State> from, to;
+  PlannerConfig config;
+  int node = 1;
+  double timeout_s = 600;
+  bool quiet = false;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a == "--help" || a == "-h") {
+      std::cout << kServeUsage;
+      return 0;
+    }
+    if (a == "--quiet") { quiet = true; continue; }
+    if (i + 1 >= args.size())
+      return bad(a.rfind("--", 0) == 0 ? a + " needs a value" : "unexpected argument '" + a + "' (see --help)");
+    const std::string& v = args[++i];
+    if (a == "--iface") iface = v;
+    else if (a == "--map") map_path = v;
+    else if (a == "--history") history_path = v;
+    else if (a == "--journal") journal_path = v;
+    else if (a == "--trace-json") trace_path = v;
+    else if (a == "--report") report_path = v;
+    else if (a == "--from" || a == "--to") {
+      auto s = route::parse_state(v);
+      if (!s) return bad(a + " '" + v + "': expected X,Y,D with D one of N,E,S,W");
+      (a == "--from" ? from : to) = s;
+    } else if (a == "--node") {
+      node = std::atoi(v.c_str());
+      if (node < 1 || node > link::kMaxNodeId) return bad("--node '" + v + "': expected 1..15");
+    } else if (a == "--mode") {
+      if (v == "full") config.mode = PlanMode::Full;
+      else if (v == "stream") config.mode = PlanMode::Stream;
+      else return bad("--mode '" + v + "': expected full or stream");
+    } else if (a == "--criterion") {
+      if (!criterion_by_name(v)) return bad("--criterion '" + v + "': expected manhattan, euclidean or fewest-turns");
+      config.criterion = v;
+    } else if (a == "--timeout") {
+      timeout_s = std::atof(v.c_str());
+      if (!(timeout_s > 0)) return bad("--timeout '" + v + "': expected seconds > 0");
+    } else {
+      return bad("unknown option '" + a + "' (see --help)");
+    }
+  }
+  if (iface.empty()) return bad("--iface is required (see --help)");
+  if (map_path.empty()) return bad("--map is required (see --help)");
+  if (!from || !to) return bad("--from and --to are required (see --help)");
+
+  auto loaded = route::RouteMap::load(map_path);
+  if (auto* e = std::get_if<route::MapError>(&loaded)) return bad(e->to_string());
+  HistoryMap history;
+  if (!history_path.empty()) {
+    auto h = HistoryMap::load(history_path);
+    if (auto* e = std::get_if<route::MapError>(&h)) return bad(e->to_string());
+    history = std::get<HistoryMap>(std::move(h));
+  }
+  PlanJournal journal;
+  std::vector<JournalEvent> replay;
+  if (!journal_path.empty())
+    if (auto err = journal.open(journal_path, replay)) return bad(*err);
+
+  std::FILE* log = quiet ? nullptr : stderr;
+  Planner planner(std::get<route::RouteMap>(std::move(loaded)), std::move(history), config);
+  PlannerLinkServer server(planner, journal_path.empty() ? nullptr : &journal, log);
+  if (auto err = server.begin(*from, *to, replay)) return bad(*err);
+
+  std::optional<link::SocketCanTransport> transport;
+  try {
+    link::SocketCanOptions opt;
+    opt.interface = iface;
+    opt.filters = {link::to_id_filter(link::kPlannerRxFilter)};
+    transport.emplace(opt);
+  } catch (const std::exception& e) {
+    std::cerr << "planning_host serve: " << e.what() << "\n";
+    return 4;
+  }
+  link::LinkConfig lc;
+  lc.role = link::Role::Planner;
+  lc.control_host_node = static_cast<std::uint8_t>(node);
+  lc.local_epoch = fresh_epoch();
+  link::LinkEndpoint endpoint(*transport, server, lc);
+  server.attach(endpoint);
+  endpoint.set_status(link::NodeStatus::Ready);
+  link::EndpointLoop loop;
+  loop.add(endpoint, *transport);
+
+  std::signal(SIGTERM, on_signal);
+  std::signal(SIGINT, on_signal);
+  const std::uint64_t t0 = link::monotonic_now_us();
+  std::uint64_t last_status = t0;
+  std::size_t history_saved = planner.history().entries().size();
+  if (log) std::fprintf(log, "[plan] serving on %s (node %d, epoch %u)\n", iface.c_str(), node, lc.local_epoch);
+  const char* outcome = "timeout";
+  int status = 3;
+  while (!g_stop) {
+    loop.step(20'000);
+    const std::uint64_t now = link::monotonic_now_us();
+    server.pump(now);
+    if (!history_path.empty() && planner.history().entries().size() != history_saved) {
+      if (auto err = planner.history().save(history_path)) std::cerr << "planning_host serve: " << *err << "\n";
+      history_saved = planner.history().entries().size();
+    }
+    if (log && now - last_status >= 1'000'000) {
+      std::fprintf(log, "[plan] status: %s\n", server.status_line().c_str());
+      last_status = now;
+    }
+    if (server.finished()) {
+      // Let the last acknowledgements go out before leaving the bus.
+      loop.run_for(300'000);
+      const bool goal = planner.status() == PlannerStatus::AtGoal;
+      outcome = goal ? "goal" : "unreachable";
+      status = goal ? 0 : 2;
+      if (log) std::fprintf(log, "[plan] %s\n", goal ? ("goal reached: " + route::to_string(planner.present_state())).c_str()
+                                                        : ("goal unreachable: " + planner.unreachable_reason()).c_str());
+      break;
+    }
+    if (static_cast<double>(now - t0) > timeout_s * 1e6) {
+      std::cerr << "planning_host serve: no goal after " << timeout_s << " s (" << server.status_line() << ")\n";
+      break;
+    }
+  }
+  if (g_stop) { outcome = "stopped"; status = 3; }
+  const double elapsed = static_cast<double>(link::monotonic_now_us() - t0) / 1e6;
+  if (!trace_path.empty()) {
+    std::ofstream t(trace_path);
+    t << to_json(planner.trace()) << "\n";
+  }
+  if (!report_path.empty()) write_report(report_path, outcome, planner, server, endpoint, elapsed);
+  return status;
+}
+
+}  // namespace rig::planning
