@@ -10,3 +10,8 @@ target_link_libraries(candecode PRIVATE rig_link)
 add_executable(bench_link bench_link.cpp bench_support.cpp)
 target_link_libraries(bench_link PRIVATE rig_link Threads::Threads)
 # ---- end link-can
+
+# ---- integration: the picture of a run
+find_package(nlohmann_json 3 REQUIRED)
+add_executable(render_run render_run.cpp)
+target_link_libraries(render_run PRIVATE rig_route nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)

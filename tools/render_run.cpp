@@ -1,0 +1,249 @@
+// render_run: one picture of a rig run — the map, the true blockages, each route the
+// planner planned (from its trace), the trajectory the robot really drove (from the
+// simulator's truth log), the failure points, the planner's S(?, y, dir) estimates and
+// the history map's findings. Reads the files the demo writes; writes a PNG.
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "route/route_map.hpp"
+
+namespace {
+
+using rig::route::Cell;
+using rig::route::State;
+
+constexpr int kPxPerCell = 36;
+constexpr int kMargin = 24;
+constexpr int kLegendH = 120;
+
+const char* kUsage =
+    "usage: render_run --map FILE --out PNG [--trace JSON] [--truth FILE] [--block X,Y]...\n"
+    "  --map FILE     the route map of the run\n"
+    "  --trace JSON   the planner's trace (planning_host plan|serve --trace-json)\n"
+    "  --truth FILE   the simulator's truth log (robot --truth-log)\n"
+    "  --block X,Y    a cell that was really blocked (drawn as the truth; repeatable)\n"
+    "  --title TEXT   a line of text on top\n"
+    "  --out PNG      the picture to write\n";
+
+cv::Point centre(double x_cells, double y_cells) {
+  return {kMargin + static_cast<int>(std::lround((x_cells + 0.5) * kPxPerCell)),
+          kMargin + static_cast<int>(std::lround((y_cells + 0.5) * kPxPerCell))};
+}
+
+State state_of(const nlohmann::json& j) {
+  State s{j.at("x").get<int>(), j.at("y").get<int>(), rig::route::Dir::N};
+  s.dir = *rig::route::dir_from_letter(j.at("dir").get<std::string>().at(0));
+  return s;
+}
+
+struct TruthPoint {
+  double t_s, x_cells, y_cells;
+};
+struct TruthEvent {
+  TruthPoint at;
+  std::string kind, action;
+  bool ok;
+};
+
+bool read_truth(const std::string& path, std::vector<TruthPoint>& track,
+                std::vector<TruthEvent>& events, std::string& error) {
+  std::ifstream in(path);
+  if (!in) {
+    error = path + ": cannot open truth log";
+    return false;
+  }
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ls(line);
+    double t, x, y, th;
+    std::string kind;
+    if (!(ls >> t >> x >> y >> th >> kind)) {
+      error = path + ":" + std::to_string(n) + ": expected 't x_m y_m theta_rad event'";
+      return false;
+    }
+    // World frame: cell (cx, cy) centre at (0.5 cx, -0.5 cy) [m].
+    TruthPoint p{t, x / rig::route::kCellPitch_m, -y / rig::route::kCellPitch_m};
+    if (kind == "tick") {
+      track.push_back(p);
+    } else {
+      TruthEvent e{p, kind, "", true};
+      unsigned id;
+      std::string ok;
+      ls >> id >> e.action >> ok;
+      e.ok = ok != "failed";
+      events.push_back(e);
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string map_path, trace_path, truth_path, out_path, title;
+  std::vector<Cell> blocks;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "-h" || a == "--help") {
+      std::cout << kUsage;
+      return 0;
+    }
+    if (i + 1 >= argc) {
+      std::cerr << "render_run: " << a << " needs a value (see --help)\n";
+      return 1;
+    }
+    const std::string v = argv[++i];
+    if (a == "--map") map_path = v;
+    else if (a == "--trace") trace_path = v;
+    else if (a == "--truth") truth_path = v;
+    else if (a == "--out") out_path = v;
+    else if (a == "--title") title = v;
+    else if (a == "--block") {
+      auto c = rig::route::parse_cell(v);
+      if (!c) {
+        std::cerr << "render_run: --block '" << v << "' is not X,Y\n";
+        return 1;
+      }
+      blocks.push_back(*c);
+    } else {
+      std::cerr << "render_run: unknown option '" << a << "' (see --help)\n";
+      return 1;
+    }
+  }
+  if (map_path.empty() || out_path.empty()) {
+    std::cerr << "render_run: --map and --out are required (see --help)\n";
+    return 1;
+  }
+  auto loaded = rig::route::RouteMap::load(map_path);
+  if (auto* e = std::get_if<rig::route::MapError>(&loaded)) {
+    std::cerr << "render_run: " << e->to_string() << "\n";
+    return 1;
+  }
+  const auto& map = std::get<rig::route::RouteMap>(loaded);
+
+  const int w = map.width() * kPxPerCell + 2 * kMargin;
+  const int h = map.height() * kPxPerCell + 2 * kMargin + kLegendH;
+  cv::Mat img(h, w, CV_8UC3, cv::Scalar(245, 245, 240));
+  const cv::Scalar kRoute(170, 170, 170), kTruth(40, 40, 40), kFail(30, 30, 220),
+      kEstimate(0, 140, 255), kHistory(140, 0, 140), kDp(110, 110, 110);
+  const cv::Scalar kPlans[] = {{200, 120, 30}, {60, 170, 60}, {200, 60, 200}, {30, 170, 200}};
+
+  // The routes, and the decision points as small squares.
+  for (int y = 0; y < map.height(); ++y)
+    for (int x = 0; x < map.width(); ++x) {
+      if (!map.is_route({x, y})) continue;
+      for (auto d : {rig::route::Dir::E, rig::route::Dir::S})
+        if (map.is_route(rig::route::step({x, y}, d)))
+          cv::line(img, centre(x, y), centre(x + rig::route::dx(d), y + rig::route::dy(d)), kRoute, 6);
+      if (map.is_decision_point({x, y}))
+        cv::rectangle(img, centre(x, y) - cv::Point(4, 4), centre(x, y) + cv::Point(4, 4), kDp, cv::FILLED);
+    }
+  for (int x = 0; x < map.width(); x += 3)
+    cv::putText(img, std::to_string(x), {centre(x, 0).x - 6, 14}, cv::FONT_HERSHEY_PLAIN, 0.8, kDp);
+  for (int y = 0; y < map.height(); y += 3)
+    cv::putText(img, std::to_string(y), {2, centre(0, y).y + 4}, cv::FONT_HERSHEY_PLAIN, 0.8, kDp);
+  for (const Cell& c : blocks) {
+    const cv::Point p = centre(c.x, c.y);
+    cv::rectangle(img, p - cv::Point(12, 12), p + cv::Point(12, 12), kTruth, 2);
+  }
+
+  int plans = 0, failures = 0, findings = 0;
+  std::string estimate_text;
+  if (!trace_path.empty()) {
+    std::ifstream in(trace_path);
+    nlohmann::json trace;
+    try {
+      in >> trace;
+    } catch (const std::exception& e) {
+      std::cerr << "render_run: " << trace_path << ": not a JSON trace: " << e.what() << "\n";
+      return 1;
+    }
+    // A planned route is the chain of transfers between two re-plans.
+    std::vector<std::vector<State>> routes(1);
+    for (const auto& ev : trace) {
+      const std::string type = ev.value("type", "");
+      if (type == "replan" && !routes.back().empty()) routes.emplace_back();
+      if (type == "transfer") {
+        if (routes.back().empty()) routes.back().push_back(state_of(ev.at("state")));
+        routes.back().push_back(state_of(ev.at("target")));
+      }
+      if (type == "estimate") {
+        const auto& est = ev.at("estimate");
+        const State from = state_of(est.at("from"));
+        const int lo = est.at("along").at(0).get<int>(), hi = est.at("along").at(1).get<int>();
+        const cv::Point a = centre(from.x + rig::route::dx(from.dir) * lo, from.y + rig::route::dy(from.dir) * lo);
+        const cv::Point b = centre(from.x + rig::route::dx(from.dir) * hi, from.y + rig::route::dy(from.dir) * hi);
+        cv::line(img, a, b, kEstimate, 14);
+        estimate_text = est.value("text", "");
+      }
+      if (type == "history") {
+        const auto& cell = ev.at("finding").at("cell");
+        const cv::Point p = centre(cell.at(0).get<int>(), cell.at(1).get<int>());
+        cv::line(img, p - cv::Point(9, 9), p + cv::Point(9, 9), kHistory, 3);
+        cv::line(img, p - cv::Point(9, -9), p + cv::Point(9, -9), kHistory, 3);
+        ++findings;
+      }
+    }
+    for (const auto& r : routes) {
+      if (r.size() < 2) continue;
+      const cv::Scalar colour = kPlans[plans % 4];
+      const cv::Point off(4 + 4 * plans, 4 + 4 * plans);  // so overlapping plans stay visible
+      for (std::size_t i = 1; i < r.size(); ++i)
+        if (r[i - 1].cell() != r[i].cell())
+          cv::arrowedLine(img, centre(r[i - 1].x, r[i - 1].y) + off, centre(r[i].x, r[i].y) + off,
+                          colour, 2, cv::LINE_AA, 0, 0.04);
+      ++plans;
+    }
+  }
+
+  if (!truth_path.empty()) {
+    std::vector<TruthPoint> track;
+    std::vector<TruthEvent> events;
+    std::string error;
+    if (!read_truth(truth_path, track, events, error)) {
+      std::cerr << "render_run: " << error << "\n";
+      return 1;
+    }
+    for (std::size_t i = 1; i < track.size(); ++i)
+      cv::line(img, centre(track[i - 1].x_cells, track[i - 1].y_cells),
+               centre(track[i].x_cells, track[i].y_cells), kTruth, 2, cv::LINE_AA);
+    for (const auto& e : events)
+      if (e.kind == "end" && !e.ok) {
+        cv::circle(img, centre(e.at.x_cells, e.at.y_cells), 8, kFail, 3);
+        ++failures;
+      }
+  }
+
+  int ly = map.height() * kPxPerCell + 2 * kMargin + 4;
+  auto legend = [&](const cv::Scalar& c, const std::string& text) {
+    cv::rectangle(img, {kMargin, ly}, {kMargin + 18, ly + 10}, c, cv::FILLED);
+    cv::putText(img, text, {kMargin + 26, ly + 10}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {20, 20, 20});
+    ly += 16;
+  };
+  if (!title.empty()) {
+    cv::putText(img, title, {kMargin, ly + 12}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0});
+    ly += 20;
+  }
+  legend(kPlans[0], "planned routes (one colour per plan, " + std::to_string(plans) + " plans)");
+  legend(kTruth, "driven trajectory (simulator truth); squares: really blocked cells");
+  legend(kFail, "failure points (" + std::to_string(failures) + ")");
+  legend(kEstimate, "estimate S(?,y,dir): " + estimate_text);
+  legend(kHistory, "history map findings (" + std::to_string(findings) + ")");
+  if (!cv::imwrite(out_path, img)) {
+    std::cerr << "render_run: cannot write " << out_path << "\n";
+    return 1;
+  }
+  std::cout << out_path << "\n";
+  return 0;
+}
