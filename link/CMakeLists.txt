@@ -11,6 +11,13 @@ add_library(rig_link
 target_include_directories(rig_link PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rig_link PUBLIC rig_route)
 
+# ---- link-can: SocketCAN transport, candump -L log, endpoint loop
+target_sources(rig_link PRIVATE socketcan_transport.cpp candump_log.cpp endpoint_loop.cpp)
+rig_add_gtest(candump_log_test LABEL unit
+  SOURCES tests/candump_log_test.cpp
+  LIBS rig_link)
+# ---- end link-can
+
 # The in-process bus with seeded faults: for unit tests only (never linked into the hosts).
 add_library(rig_link_inproc inproc_bus.cpp)
 target_link_libraries(rig_link_inproc PUBLIC rig_link)
