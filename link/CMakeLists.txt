@@ -28,10 +28,3 @@ rig_add_gtest(link_codec_test LABEL unit
 rig_add_gtest(link_session_test LABEL unit
   SOURCES tests/session_test.cpp tests/inproc_bus_test.cpp
   LIBS rig_link rig_link_inproc)
-
-# ---- link-can: SocketCAN transport, candump -L log, endpoint loop
-target_sources(rig_link PRIVATE socketcan_transport.cpp candump_log.cpp endpoint_loop.cpp)
-rig_add_gtest(candump_log_test LABEL unit
-  SOURCES tests/candump_log_test.cpp
-  LIBS rig_link)
-# ---- end link-can
