@@ -8,8 +8,13 @@ target_link_libraries(rig_control PUBLIC rig_route rig_camera_geometry)
 add_library(rig_control_run run_command.cpp)
 target_link_libraries(rig_control_run PUBLIC rig_control rig_firmware_sim)
 
+# The control host behind the CAN link (integration): the robot in another process
+# (remote_port, port_wire.hpp), actions from the planner (link_action_source), `serve`.
+add_library(rig_control_link remote_port.cpp link_action_source.cpp serve_command.cpp)
+target_link_libraries(rig_control_link PUBLIC rig_control rig_link)
+
 add_executable(control_host main.cpp)
-target_link_libraries(control_host PRIVATE rig_control_run)
+target_link_libraries(control_host PRIVATE rig_control_run rig_control_link)
 
 rig_add_gtest(control_host_test LABEL unit
   SOURCES tests/control_host_test.cpp

@@ -343,10 +343,11 @@ void Executive::tick() {
   port_.set_wheel_command({static_cast<float>(left), static_cast<float>(right)});
 }
 
-std::uint64_t Executive::run(std::uint64_t max_ticks) {
+std::uint64_t Executive::run(std::uint64_t max_ticks, BetweenTicks* between) {
   std::uint64_t n = 0;
   std::uint64_t due_us = port_.now_us();
   while (n < max_ticks && !finished()) {
+    if (between && !between->between_ticks()) break;
     port_.wait_until_us(due_us);
     const auto t0 = std::chrono::steady_clock::now();
     tick();

@@ -95,9 +95,16 @@ class Executive {
   void set_present_state(route::State s);
 
   void tick();
-  // Runs ticks until the source is exhausted and nothing is queued or running, or until
-  // max_ticks. Returns the number of ticks run.
-  std::uint64_t run(std::uint64_t max_ticks);
+  // The owner's work between two ticks (the control host services its CAN link here).
+  // Must return promptly and not allocate; returning false ends run().
+  class BetweenTicks {
+   public:
+    virtual ~BetweenTicks() = default;
+    virtual bool between_ticks() = 0;
+  };
+  // Runs ticks until the source is exhausted and nothing is queued or running, until
+  // max_ticks, or until `between` returns false. Returns the number of ticks run.
+  std::uint64_t run(std::uint64_t max_ticks, BetweenTicks* between = nullptr);
 
   bool idle() const { return !running_ && queue_size_ == 0; }
   bool finished() const { return idle() && source_.exhausted(); }

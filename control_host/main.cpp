@@ -7,12 +7,15 @@
 #include <vector>
 
 #include "control_host/run_command.hpp"
+#include "control_host/serve_command.hpp"
 
 namespace {
 
 const char* const kUsage =
     "usage: control_host COMMAND [options]\n"
     "  run    execute a list of actions on the simulated robot (control_host run --help)\n"
+    "  serve  execute the planner's actions over the CAN link on a robot process\n"
+    "         (control_host serve --help)\n"
     "  --help this text\n";
 
 }  // namespace
@@ -41,6 +44,7 @@ int main(int argc, char** argv) {
     }
     return rig::control::run_offline(std::get<rig::control::RunOptions>(parsed), std::cout, std::cerr);
   }
+  if (cmd == "serve") return rig::control::run_serve_command(std::vector<std::string>(argv + 2, argv + argc));
   std::fprintf(stderr, "control_host: unknown command '%s' (see --help)\n", cmd.c_str());
   return 1;
 }

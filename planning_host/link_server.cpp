@@ -97,7 +97,7 @@ void PlannerLinkServer::take_request(std::uint32_t want) {
   if (!record({.kind = JournalEvent::Kind::Request, .n = want})) return;
   const auto commands = planner_.request_actions(want);
   for (const Command& c : commands) handed_.push_back({c, false});
-  logf("request %u: handed %zu (%s)", want, commands.size(), status_line().c_str());
+  if (!commands.empty()) logf("request %u: handed %zu (%s)", want, commands.size(), status_line().c_str());
   if (planner_.status() == PlannerStatus::Unreachable)
     logf("goal unreachable: %s", planner_.unreachable_reason().c_str());
 }

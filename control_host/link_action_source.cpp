@@ -1,0 +1,284 @@
+#include "control_host/link_action_source.hpp"
+
+namespace rig::control {
+
+namespace {
+constexpr std::uint16_t kIdMod = link::kActionIdModulus;
+std::uint16_t id_add(std::uint16_t id, unsigned k) { return static_cast<std::uint16_t>((id + k) % kIdMod); }
+}  // namespace
+
+LinkActionSource::LinkActionSource(const route::RouteMap& model_map, std::FILE* log)
+    : map_(model_map), log_(log) {}
+
+bool LinkActionSource::is_new_id(std::uint16_t id) const {
+  if (!have_id_) return true;
+  const unsigned ahead = (id + kIdMod - last_id_) % kIdMod;
+  return ahead != 0 && ahead < kIdMod / 2;
+}
+
+LinkActionSource::Tracked* LinkActionSource::track(std::uint16_t id) {
+  for (Tracked& t : tracked_)
+    if (t.used && t.id == id) return &t;
+  return nullptr;
+}
+
+void LinkActionSource::untrack(std::uint16_t id) {
+  if (Tracked* t = track(id)) t->used = false;
+}
+
+void LinkActionSource::queue_out(const link::AppMessage& m) {
+  if (outbox_size_ == kOutboxCapacity) {
+    ++stats_.outbox_full;
+    return;
+  }
+  outbox_[(outbox_head_ + outbox_size_) % kOutboxCapacity] = m;
+  ++outbox_size_;
+}
+
+void LinkActionSource::pump(std::uint64_t now_us) {
+  now_us_ = now_us;
+  if (!endpoint_) return;
+  while (outbox_size_ > 0) {
+    if (endpoint_->send(outbox_[outbox_head_], now_us) != link::SendStatus::Accepted) break;
+    outbox_head_ = (outbox_head_ + 1) % kOutboxCapacity;
+    --outbox_size_;
+  }
+}
+
+// ---- ActionSource -------------------------------------------------------------------
+
+std::size_t LinkActionSource::request_actions(std::span<ActionItem> out) {
+  std::size_t n = 0;
+  while (n < out.size() && inbox_size_ > 0) {
+    out[n++] = inbox_[inbox_head_];
+    inbox_head_ = (inbox_head_ + 1) % kInboxCapacity;
+    --inbox_size_;
+  }
+  if (n > 0) request_open_ = false;
+  if (n == 0 && !out.empty() && endpoint_ && endpoint_->is_up() &&
+      (!request_open_ || now_us_ - request_sent_us_ >= kRequestRetry_us)) {
+    const auto want = static_cast<std::uint8_t>(std::min<std::size_t>(out.size(), 255));
+    queue_out(link::ActionRequestMsg{.want = want, .free_slots = want});
+    request_open_ = true;
+    request_sent_us_ = now_us_;
+    ++stats_.requests;
+  }
+  return n;
+}
+
+std::size_t LinkActionSource::poll_cancellations(std::span<std::uint16_t> out) {
+  std::size_t n = 0;
+  for (CancelRange& r : cancels_) {
+    if (!r.used) continue;
+    for (unsigned k = 0; k < r.count && k < 32; ++k) {
+      const std::uint32_t bit = 1u << k;
+      if ((r.asked_mask & bit) && !(r.done_mask & bit)) {
+        if (n == out.size()) return n;
+        out[n++] = id_add(r.first, k);
+        r.asked_mask &= ~bit;  // asked once; the answer comes in on_cancel_result
+      }
+    }
+  }
+  return n;
+}
+
+void LinkActionSource::on_cancel_result(std::uint16_t id, bool cancelled) {
+  for (CancelRange& r : cancels_) {
+    if (!r.used) continue;
+    const unsigned k = (id + kIdMod - r.first) % kIdMod;
+    if (k < r.count && !(r.done_mask & (1u << k))) {
+      settle(r, k, cancelled);
+      if (cancelled) untrack(id);
+      finish_range_if_done(r);
+      return;
+    }
+  }
+}
+
+void LinkActionSource::on_action_started(std::uint16_t /*id*/) {}
+
+void LinkActionSource::on_action_finished(std::uint16_t id, const route::ExecReport& report) {
+  present_ = report;
+  const Tracked* t = track(id);
+  const route::Cell from = t ? t->from.cell() : report.last_decision_point;
+  link::ExecReportMsg m;
+  if (link::make_exec_report(id, report, from, m)) {
+    queue_out(m);
+    reports_[reports_next_] = m;
+    reports_next_ = (reports_next_ + 1) % kReportRing;
+    reports_count_ = std::min(reports_count_ + 1, kReportRing);
+    ++stats_.reports;
+  } else {
+    // Too far from the action's cell for one frame: say where we are instead.
+    queue_out(link::ResyncStateMsg{.last_decision_point = report.last_decision_point,
+                                   .heading = report.heading,
+                                   .distance_since_dp_mm = static_cast<std::uint16_t>(
+                                       std::min(report.distance_since_dp_m * 1000.0, 16383.0))});
+  }
+  untrack(id);
+  if (!report.ok) {
+    // Everything planned beyond a failure is void: the planner will cancel it.
+    while (inbox_size_ > 0) {
+      remember_discarded(inbox_[inbox_head_].id);
+      untrack(inbox_[inbox_head_].id);
+      inbox_head_ = (inbox_head_ + 1) % kInboxCapacity;
+      --inbox_size_;
+    }
+  }
+  if (log_)
+    // No std::string here: this runs inside the executive's tick.
+    std::fprintf(log_, "[ctrl] #%u %.*s at (%d,%d) heading %c, %.2f m since\n", id,
+                 static_cast<int>(report.ok ? 2 : route::fail_reason_name(report.reason).size()),
+                 report.ok ? "ok" : route::fail_reason_name(report.reason).data(),
+                 report.last_decision_point.x, report.last_decision_point.y,
+                 route::dir_letter(report.heading), report.distance_since_dp_m);
+}
+
+void LinkActionSource::on_action_discarded(std::uint16_t id) {
+  remember_discarded(id);
+  untrack(id);
+}
+
+void LinkActionSource::remember_discarded(std::uint16_t id) {
+  discarded_[discarded_next_] = id;
+  discarded_next_ = (discarded_next_ + 1) % kDiscardedRing;
+  discarded_count_ = std::min(discarded_count_ + 1, kDiscardedRing);
+}
+
+bool LinkActionSource::is_discarded(std::uint16_t id) const {
+  for (std::size_t i = 0; i < discarded_count_; ++i)
+    if (discarded_[i] == id) return true;
+  return false;
+}
+
+bool LinkActionSource::in_inbox_remove(std::uint16_t id) {
+  for (std::size_t i = 0; i < inbox_size_; ++i) {
+    if (inbox_[(inbox_head_ + i) % kInboxCapacity].id != id) continue;
+    for (std::size_t j = i; j + 1 < inbox_size_; ++j)
+      inbox_[(inbox_head_ + j) % kInboxCapacity] = inbox_[(inbox_head_ + j + 1) % kInboxCapacity];
+    --inbox_size_;
+    return true;
+  }
+  return false;
+}
+
+// ---- LinkListener -------------------------------------------------------------------
+
+void LinkActionSource::on_message(const link::AppMessage& m) {
+  if (const auto* a = std::get_if<link::ActionAssignMsg>(&m)) take_assign(*a);
+  else if (const auto* c = std::get_if<link::CancelMsg>(&m)) take_cancel(*c);
+}
+
+void LinkActionSource::take_assign(const link::ActionAssignMsg& a) {
+  if (!is_new_id(a.action_id)) {
+    ++stats_.duplicate_assigns;
+    return;
+  }
+  ActionItem item{.id = a.action_id, .action = a.action, .from = a.state, .to = a.state};
+  switch (a.action) {
+    case route::Action::GoAhead: {
+      const auto leg = map_.next_decision_point(a.state);
+      if (!leg) {
+        // The planner's map and ours disagree; the executive will find out and fail.
+        ++stats_.bad_assigns;
+      } else {
+        item.to.x = leg->end.x;
+        item.to.y = leg->end.y;
+      }
+      break;
+    }
+    case route::Action::TurnLeft: item.to.dir = route::turn_left(a.state.dir); break;
+    case route::Action::TurnRight: item.to.dir = route::turn_right(a.state.dir); break;
+    case route::Action::TurnAround: item.to.dir = route::turn_around(a.state.dir); break;
+    case route::Action::Stop: break;
+  }
+  if (inbox_size_ == kInboxCapacity) return;  // cannot happen: we never ask for more
+  have_id_ = true;
+  last_id_ = a.action_id;
+  inbox_[(inbox_head_ + inbox_size_) % kInboxCapacity] = item;
+  ++inbox_size_;
+  ++stats_.assigns;
+  for (Tracked& t : tracked_)
+    if (!t.used) {
+      t = {a.action_id, a.state, true};
+      break;
+    }
+}
+
+void LinkActionSource::take_cancel(const link::CancelMsg& c) {
+  ++stats_.cancels;
+  CancelRange* r = nullptr;
+  for (CancelRange& x : cancels_)
+    if (!x.used) { r = &x; break; }
+  if (!r) return;  // the planner has at most one cancellation open
+  *r = CancelRange{.first = c.first_action_id, .count = std::min<std::uint8_t>(c.count, 32),
+                   .used = true};
+  for (unsigned k = 0; k < r->count; ++k) {
+    const std::uint16_t id = id_add(r->first, k);
+    if (in_inbox_remove(id)) {
+      untrack(id);
+      settle(*r, k, true);
+    } else if (is_discarded(id) || is_new_id(id)) {
+      if (is_new_id(id)) {  // never received: a late copy must not run
+        have_id_ = true;
+        last_id_ = id;
+      }
+      settle(*r, k, true);
+    } else if (track(id)) {
+      r->asked_mask |= 1u << k;  // in the executive's queue or running: ask it
+    } else {
+      settle(*r, k, false);  // finished (its report is on its way)
+    }
+  }
+  finish_range_if_done(*r);
+}
+
+void LinkActionSource::settle(CancelRange& r, unsigned k, bool cancelled) {
+  r.done_mask |= 1u << k;
+  ++r.settled;
+  if (cancelled) {
+    ++r.cancelled;
+    ++stats_.cancelled;
+  }
+}
+
+void LinkActionSource::finish_range_if_done(CancelRange& r) {
+  if (!r.used || r.settled < r.count) return;
+  queue_out(link::CancelConfirmMsg{.first_action_id = r.first, .count = r.count,
+                                   .cancelled = r.cancelled});
+  if (log_)
+    std::fprintf(log_, "[ctrl] cancel #%u+%u: %u cancelled\n", r.first, r.count, r.cancelled);
+  r.used = false;
+}
+
+void LinkActionSource::on_link_event(const link::LinkEvent& e) {
+  switch (e.kind) {
+    case link::LinkEvent::Kind::PeerRestarted:
+      resync_due_ = true;
+      outbox_size_ = 0;  // the old session is gone; what matters is resent below
+      request_open_ = false;
+      for (CancelRange& r : cancels_) r.used = false;
+      if (log_) std::fprintf(log_, "[ctrl] planner restarted (epoch %u)\n", e.peer_epoch);
+      break;
+    case link::LinkEvent::Kind::LinkUp:
+      if (log_) std::fprintf(log_, "[ctrl] link up (planner epoch %u)\n", e.peer_epoch);
+      if (resync_due_) {
+        resync_due_ = false;
+        queue_out(link::ResyncStateMsg{
+            .last_decision_point = present_.last_decision_point, .heading = present_.heading,
+            .distance_since_dp_mm = static_cast<std::uint16_t>(
+                std::min(present_.distance_since_dp_m * 1000.0, 16383.0))});
+        for (std::size_t i = 0; i < reports_count_; ++i) {
+          const std::size_t at = (reports_next_ + kReportRing - reports_count_ + i) % kReportRing;
+          queue_out(reports_[at]);
+          ++stats_.reports_resent;
+        }
+      }
+      break;
+    case link::LinkEvent::Kind::LinkDown:
+      if (log_) std::fprintf(log_, "[ctrl] link down\n");
+      break;
+  }
+}
+
+}  // namespace rig::control

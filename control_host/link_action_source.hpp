@@ -1,0 +1,132 @@
+// LinkActionSource: the executive's ActionSource when the planner is on the other end of
+// the CAN data channel (PAPER.md §2.3: on the execution side's request, (state, action)
+// pairs come over from DEQ_E; the robot executes them in order; reports go back).
+//
+// It is also the session's LinkListener on the control host. Messages it wants to send
+// from inside callbacks are queued in a fixed outbox and go out at pump().
+//
+// Exactly-once across a planner restart (LinkEvent::PeerRestarted): the planner sends its
+// handed, unreported actions again — ids already received are dropped here — and this side
+// sends its last kReportRing reports again, which the planner ignores if it has them.
+// Ids are the link's 11-bit action ids (messages.hpp), compared modulo 2048.
+//
+// Cancellation: a Cancel range is answered by one CancelConfirm once every id in it is
+// settled — ids still in the inbox, already discarded after a failure, or never received
+// count as cancelled; ids in the executive's queue are asked of the executive
+// (poll_cancellations / on_cancel_result); started or finished ones are not cancelled.
+//
+// Memory: fixed arrays only (sizes below); no allocation after construction. Single
+// thread: the control host's loop.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <cstdio>
+
+#include "control_host/action_source.hpp"
+#include "link/session.hpp"
+#include "route/route_map.hpp"
+
+namespace rig::control {
+
+struct LinkSourceStats {
+  std::uint32_t assigns = 0;            // ActionAssign messages accepted
+  std::uint32_t duplicate_assigns = 0;  // already received (resent after a restart)
+  std::uint32_t requests = 0;           // ActionRequest messages sent
+  std::uint32_t reports = 0;            // ExecReport messages sent
+  std::uint32_t reports_resent = 0;
+  std::uint32_t cancels = 0;            // Cancel messages received
+  std::uint32_t cancelled = 0;          // actions confirmed cancelled
+  std::uint32_t outbox_full = 0;        // messages that found the outbox full (lost: a bug)
+  std::uint32_t bad_assigns = 0;        // assign whose go-ahead leads nowhere on the map
+};
+
+class LinkActionSource final : public ActionSource, public link::LinkListener {
+ public:
+  static constexpr std::size_t kInboxCapacity = 16;   // assigned, not yet taken by the executive
+  static constexpr std::size_t kTrackCapacity = 32;   // ids in flight (inbox, queue, running)
+  static constexpr std::size_t kReportRing = 16;      // recent reports, for resending
+  static constexpr std::size_t kOutboxCapacity = 48;  // messages waiting for the window
+  static constexpr std::size_t kDiscardedRing = 32;   // ids dropped unstarted after a failure
+  static constexpr std::uint64_t kRequestRetry_us = 300'000;  // [us] ask again if unanswered
+
+  // `model_map` is the planner's map (not the truth): it gives each go-ahead the decision
+  // point to stop at. Both must outlive the source. `log` may be null.
+  LinkActionSource(const route::RouteMap& model_map, std::FILE* log);
+  void attach(link::LinkEndpoint& endpoint) { endpoint_ = &endpoint; }
+  // The control host's estimate, sent in ResyncState after a planner restart.
+  void set_present_report(const route::ExecReport& r) { present_ = r; }
+
+  // ActionSource
+  std::size_t request_actions(std::span<ActionItem> out) override;
+  std::size_t poll_cancellations(std::span<std::uint16_t> out) override;
+  void on_cancel_result(std::uint16_t id, bool cancelled) override;
+  void on_action_started(std::uint16_t id) override;
+  void on_action_finished(std::uint16_t id, const route::ExecReport& report) override;
+  void on_action_discarded(std::uint16_t id) override;
+  bool exhausted() const override { return false; }  // serves until the host is stopped
+
+  // LinkListener
+  void on_message(const link::AppMessage& m) override;
+  void on_large_message(link::LargeKind, std::span<const std::uint8_t>) override {}
+  void on_link_event(const link::LinkEvent& e) override;
+
+  // Sends what the outbox holds, as far as the session window allows. O(outbox).
+  void pump(std::uint64_t now_us);
+  const LinkSourceStats& stats() const { return stats_; }
+  std::size_t inbox_size() const { return inbox_size_; }
+
+ private:
+  struct Tracked {
+    std::uint16_t id = 0;
+    route::State from{};
+    bool used = false;
+  };
+  struct CancelRange {
+    std::uint16_t first = 0;
+    std::uint8_t count = 0;
+    std::uint8_t settled = 0;
+    std::uint8_t cancelled = 0;
+    std::uint32_t asked_mask = 0;   // bit k: id first+k is waiting for the executive
+    std::uint32_t done_mask = 0;    // bit k: settled
+    bool used = false;
+  };
+
+  void queue_out(const link::AppMessage& m);
+  void take_assign(const link::ActionAssignMsg& a);
+  void take_cancel(const link::CancelMsg& c);
+  void settle(CancelRange& r, unsigned k, bool cancelled);
+  void finish_range_if_done(CancelRange& r);
+  bool in_inbox_remove(std::uint16_t id);
+  bool is_discarded(std::uint16_t id) const;
+  void remember_discarded(std::uint16_t id);
+  Tracked* track(std::uint16_t id);
+  void untrack(std::uint16_t id);
+  bool is_new_id(std::uint16_t id) const;
+
+  const route::RouteMap& map_;
+  std::FILE* log_;
+  link::LinkEndpoint* endpoint_ = nullptr;
+  route::ExecReport present_{};
+  std::uint64_t now_us_ = 0;
+
+  std::array<ActionItem, kInboxCapacity> inbox_{};
+  std::size_t inbox_head_ = 0, inbox_size_ = 0;
+  std::array<Tracked, kTrackCapacity> tracked_{};
+  std::array<link::ExecReportMsg, kReportRing> reports_{};
+  std::size_t reports_next_ = 0, reports_count_ = 0;
+  std::array<link::AppMessage, kOutboxCapacity> outbox_{};
+  std::size_t outbox_head_ = 0, outbox_size_ = 0;
+  std::array<std::uint16_t, kDiscardedRing> discarded_{};
+  std::size_t discarded_next_ = 0, discarded_count_ = 0;
+  std::array<CancelRange, 4> cancels_{};
+
+  bool have_id_ = false;
+  std::uint16_t last_id_ = 0;          // newest action id received
+  bool request_open_ = false;
+  std::uint64_t request_sent_us_ = 0;
+  bool resync_due_ = false;
+  LinkSourceStats stats_;
+};
+
+}  // namespace rig::control

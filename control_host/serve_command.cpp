@@ -1,0 +1,202 @@
+#include "control_host/serve_command.hpp"
+
+#include <array>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <ctime>
+#include <iostream>
+#include <optional>
+
+#include "control_host/executive.hpp"
+#include "control_host/link_action_source.hpp"
+#include "control_host/line_vision.hpp"
+#include "control_host/remote_port.hpp"
+#include "link/endpoint_loop.hpp"
+#include "link/socketcan_transport.hpp"
+
+namespace rig::control {
+
+const char* const kServeUsage =
+    "usage: control_host serve --iface IFACE --robot NAME --map FILE --start X,Y,D [options]\n"
+    "\n"
+    "Runs the executive on the robot process NAME (firmware_sim's robot --name NAME) and\n"
+    "asks the planner for its actions over the CAN data channel; reports every outcome.\n"
+    "Runs until SIGTERM or SIGINT. Either host may start first.\n"
+    "\n"
+    "  --iface IFACE     SocketCAN interface (vcan0, vxcan1, can0)\n"
+    "  --node N          this control host's node id, 1..15 (default 1)\n"
+    "  --robot NAME      the robot's hardware port (default rig)\n"
+    "  --map FILE        the planner's route map (to know where a go-ahead should stop)\n"
+    "  --start X,Y,D     the decision point and heading the robot stands on\n"
+    "  --tick-hz HZ      control tick (default 20)\n"
+    "  --quiet           no event log on stderr\n"
+    "\n"
+    "Exit status: 0 stopped by a signal, 1 bad input, 4 CAN failure, 5 the robot went away.\n";
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+std::uint16_t fresh_epoch() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  const auto ds = static_cast<std::uint64_t>(ts.tv_sec) * 10 + static_cast<std::uint64_t>(ts.tv_nsec) / 100'000'000;
+  return static_cast<std::uint16_t>(ds % 65535 + 1);
+}
+
+// Services the link between ticks: as long as the last tick cycle suggests there is time
+// before the robot's clock reaches the next tick, so acknowledgements go out promptly.
+class LinkService final : public Executive::BetweenTicks {
+ public:
+  LinkService(link::EndpointLoop& loop, LinkActionSource& source, const Executive& exec,
+              const RemoteHardwarePort& port, std::FILE* log)
+      : loop_(loop), source_(source), exec_(exec), port_(port), log_(log) {}
+
+  bool between_ticks() override {
+    const std::uint64_t start = link::monotonic_now_us();
+    if (last_us_ != 0) {
+      const std::uint64_t cycle = start - last_us_;
+      cycle_us_ = cycle_us_ == 0 ? cycle : (cycle_us_ * 7 + cycle) / 8;
+    }
+    last_us_ = start;
+    source_.set_present_report(exec_.present_report());
+    const std::uint64_t budget = cycle_us_ * 6 / 10;
+    do {
+      const std::uint64_t now = link::monotonic_now_us();
+      source_.pump(now);
+      const std::uint64_t spent = now - start;
+      loop_.step(spent < budget ? std::min<std::uint64_t>(budget - spent, 5'000) : 0);
+      source_.pump(link::monotonic_now_us());
+    } while (link::monotonic_now_us() - start < budget && !g_stop);
+    if (log_ && start - last_status_us_ >= 1'000'000) {
+      last_status_us_ = start;
+      const route::State s = exec_.estimated_state();
+      const auto& st = exec_.stats();
+      std::fprintf(log_, "[ctrl] status: estimate S(%d,%d,%c), inbox %zu, ok %u, failed %u, ticks %llu, overruns %llu\n",
+                   s.x, s.y, route::dir_letter(s.dir), source_.inbox_size(), st.actions_ok,
+                   st.actions_failed, static_cast<unsigned long long>(st.ticks),
+                   static_cast<unsigned long long>(st.overruns));
+    }
+    return !g_stop && !port_.broken();
+  }
+
+ private:
+  link::EndpointLoop& loop_;
+  LinkActionSource& source_;
+  const Executive& exec_;
+  const RemoteHardwarePort& port_;
+  std::FILE* log_;
+  std::uint64_t last_us_ = 0, cycle_us_ = 0, last_status_us_ = 0;
+};
+
+int bad(const std::string& what) {
+  std::cerr << "control_host serve: " << what << "\n";
+  return 1;
+}
+
+}  // namespace
+
+int run_serve_command(const std::vector<std::string>& args) {
+  std::string iface, robot = "rig", map_path;
+  std::optional<route::State> start;
+  int node = 1;
+  double tick_hz = 20.0;
+  bool quiet = false;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a == "--help" || a == "-h") {
+      std::cout << kServeUsage;
+      return 0;
+    }
+    if (a == "--quiet") { quiet = true; continue; }
+    if (i + 1 >= args.size())
+      return bad(a.rfind("--", 0) == 0 ? a + " needs a value" : "unexpected argument '" + a + "' (see --help)");
+    const std::string& v = args[++i];
+    if (a == "--iface") iface = v;
+    else if (a == "--robot") robot = v;
+    else if (a == "--map") map_path = v;
+    else if (a == "--start") {
+      start = route::parse_state(v);
+      if (!start) return bad("--start '" + v + "': expected X,Y,D with D one of N,E,S,W");
+    } else if (a == "--node") {
+      node = std::atoi(v.c_str());
+      if (node < 1 || node > link::kMaxNodeId) return bad("--node '" + v + "': expected 1..15");
+    } else if (a == "--tick-hz") {
+      tick_hz = std::atof(v.c_str());
+      if (!(tick_hz > 0 && tick_hz <= 1000)) return bad("--tick-hz '" + v + "': expected 0 < HZ <= 1000");
+    } else {
+      return bad("unknown option '" + a + "' (see --help)");
+    }
+  }
+  if (iface.empty() || map_path.empty() || !start)
+    return bad("--iface, --map and --start are required (see --help)");
+  auto loaded = route::RouteMap::load(map_path);
+  if (auto* e = std::get_if<route::MapError>(&loaded)) return bad(e->to_string());
+  const route::RouteMap map = std::get<route::RouteMap>(std::move(loaded));
+  if (!map.is_decision_point(start->cell()))
+    return bad("--start " + route::to_string(*start) + " is not a decision point of " + map_path);
+
+  std::string error;
+  auto port = RemoteHardwarePort::connect(robot, 10'000, &error);
+  if (!port) {
+    std::cerr << "control_host serve: " << error << "\n";
+    return 5;
+  }
+  std::optional<link::SocketCanTransport> transport;
+  try {
+    link::SocketCanOptions opt;
+    opt.interface = iface;
+    opt.filters = {link::to_id_filter(link::control_host_rx_filter(static_cast<std::uint8_t>(node)))};
+    transport.emplace(opt);
+  } catch (const std::exception& e) {
+    std::cerr << "control_host serve: " << e.what() << "\n";
+    return 4;
+  }
+  std::FILE* log = quiet ? nullptr : stderr;
+  LinkActionSource source(map, log);
+  link::LinkConfig lc;
+  lc.role = link::Role::ControlHost;
+  lc.control_host_node = static_cast<std::uint8_t>(node);
+  lc.local_epoch = fresh_epoch();
+  link::LinkEndpoint endpoint(*transport, source, lc);
+  source.attach(endpoint);
+  endpoint.set_status(link::NodeStatus::Ready);
+  link::EndpointLoop loop;
+  loop.add(endpoint, *transport);
+
+  static std::array<std::uint8_t, kMaxFrameBytes> frame;  // the camera frame buffer
+  ExecutiveConfig config;
+  config.tick_hz = tick_hz;
+  Executive exec(*port, source, frame, config);
+  if (!exec.ready()) {
+    std::cerr << "control_host serve: " << exec.config_error() << "\n";
+    return 1;
+  }
+  exec.set_present_state(*start);
+  source.set_present_report(exec.present_report());
+  std::signal(SIGTERM, on_signal);
+  std::signal(SIGINT, on_signal);
+  if (log)
+    std::fprintf(log, "[ctrl] serving on %s (node %d, epoch %u), robot %s at %s, %.0f Hz\n",
+                 iface.c_str(), node, lc.local_epoch, robot.c_str(), route::to_string(*start).c_str(), tick_hz);
+  LinkService service(loop, source, exec, *port, log);
+  exec.run(~0ull, &service);
+  const auto& st = exec.stats();
+  const auto& ls = source.stats();
+  std::fprintf(stderr,
+               "[ctrl] stopped: %u ok, %u failed, %u cancelled, %u discarded; %llu ticks, %llu overruns, "
+               "max tick %llu us; %u assigns (%u duplicate), %u reports (%u resent), %u requests; "
+               "link %llu frames sent, %llu retransmitted, %llu malformed dropped\n",
+               st.actions_ok, st.actions_failed, st.actions_cancelled, st.actions_discarded,
+               static_cast<unsigned long long>(st.ticks), static_cast<unsigned long long>(st.overruns),
+               static_cast<unsigned long long>(st.max_work_us), ls.assigns, ls.duplicate_assigns,
+               ls.reports, ls.reports_resent, ls.requests,
+               static_cast<unsigned long long>(endpoint.counters().frames_sent),
+               static_cast<unsigned long long>(endpoint.counters().frames_retransmitted),
+               static_cast<unsigned long long>(endpoint.counters().frame_errors_total()));
+  return port->broken() ? 5 : 0;
+}
+
+}  // namespace rig::control

@@ -1,0 +1,130 @@
+#include "firmware_sim/port_server.hpp"
+
+#include <poll.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstddef>
+#include <cstring>
+
+namespace rig::sim {
+
+std::optional<PortServer> PortServer::open(const std::string& name, control::HardwarePort& port,
+                                           std::string* error) {
+  const std::string addr = control::port_socket_address(name);
+  sockaddr_un sa{};
+  sa.sun_family = AF_UNIX;
+  if (addr.size() > sizeof(sa.sun_path)) {
+    if (error) *error = "robot name '" + name + "' is too long";
+    return std::nullopt;
+  }
+  std::memcpy(sa.sun_path, addr.data(), addr.size());
+  const int fd = ::socket(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0);
+  if (fd < 0) {
+    if (error) *error = std::string("socket: ") + std::strerror(errno);
+    return std::nullopt;
+  }
+  const auto len = static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + addr.size());
+  if (::bind(fd, reinterpret_cast<sockaddr*>(&sa), len) != 0 || ::listen(fd, 2) != 0) {
+    if (error)
+      *error = "cannot serve robot '" + name + "': " + std::strerror(errno) +
+               (errno == EADDRINUSE ? " (another robot of that name runs)" : "");
+    ::close(fd);
+    return std::nullopt;
+  }
+  return PortServer(fd, port);
+}
+
+PortServer::PortServer(PortServer&& other) noexcept
+    : listen_fd_(other.listen_fd_), port_(other.port_), pixels_(std::move(other.pixels_)),
+      stats_(other.stats_) {
+  other.listen_fd_ = -1;
+}
+
+PortServer::~PortServer() {
+  if (listen_fd_ >= 0) ::close(listen_fd_);
+}
+
+bool PortServer::answer(int client) {
+  control::PortRequest req;
+  const ssize_t n = ::recv(client, &req, sizeof req, 0);
+  if (n <= 0) return false;
+  ++stats_.requests;
+  control::PortReply reply;
+  reply.reply_size = sizeof(control::PortReply);
+  reply.op = req.op;
+  std::size_t pixel_bytes = 0;
+  if (n != static_cast<ssize_t>(sizeof req) || req.version != control::kPortWireVersion) {
+    ++stats_.bad_requests;
+    reply.ok = 0;
+  } else {
+    reply.ok = 1;
+    switch (req.op) {
+      case control::PortOp::Hello: reply.body = port_->describe(); break;
+      case control::PortOp::ReadFrame:
+        if (pixels_.size() < req.max_frame_bytes) pixels_.resize(req.max_frame_bytes);
+        reply.ok = port_->read_camera_frame({pixels_.data(), req.max_frame_bytes}, reply.frame) ? 1 : 0;
+        if (reply.ok)
+          pixel_bytes = static_cast<std::size_t>(reply.frame.width_px) * reply.frame.height_px;
+        break;
+      case control::PortOp::ReadEncoders: reply.encoders = port_->read_encoders(); break;
+      case control::PortOp::SetWheels: port_->set_wheel_command(req.wheels); break;
+      case control::PortOp::Now: reply.t_us = port_->now_us(); break;
+      case control::PortOp::WaitUntil:
+        port_->wait_until_us(req.t_us);
+        reply.t_us = port_->now_us();
+        break;
+      case control::PortOp::Probe:
+        if (req.probe_event > 1 || req.action >= route::kActionCount) {
+          ++stats_.bad_requests;
+          reply.ok = 0;
+        } else {
+          port_->probe(static_cast<control::ProbeEvent>(req.probe_event), req.action_id,
+                       static_cast<route::Action>(req.action), req.probe_ok != 0);
+        }
+        break;
+      default:
+        ++stats_.bad_requests;
+        reply.ok = 0;
+    }
+  }
+  iovec iov[2] = {{&reply, sizeof reply}, {pixels_.data(), pixel_bytes}};
+  msghdr msg{};
+  msg.msg_iov = iov;
+  msg.msg_iovlen = pixel_bytes ? 2 : 1;
+  return ::sendmsg(client, &msg, MSG_NOSIGNAL) >= 0;
+}
+
+void PortServer::serve(const std::function<bool()>& should_stop, std::uint64_t idle_step_us) {
+  int client = -1;
+  while (!should_stop()) {
+    if (client < 0) {
+      pollfd p{listen_fd_, POLLIN, 0};
+      // Waiting a wall-clock step keeps a lockstep clock from racing while nobody drives.
+      if (::poll(&p, 1, static_cast<int>(idle_step_us / 1000)) > 0 && (p.revents & POLLIN)) {
+        client = ::accept4(listen_fd_, nullptr, nullptr, SOCK_CLOEXEC);
+        if (client >= 0) ++stats_.connections;
+        continue;
+      }
+      // Nobody drives: keep the world's clock (and its control socket) going, wheels still.
+      port_->set_wheel_command({});
+      port_->wait_until_us(port_->now_us() + idle_step_us);
+      continue;
+    }
+    pollfd p{client, POLLIN, 0};
+    const int r = ::poll(&p, 1, 100);
+    if (r < 0 && errno != EINTR) break;
+    if (r <= 0) continue;
+    if (!answer(client)) {
+      ::close(client);
+      client = -1;
+      port_->set_wheel_command({});  // the watchdog: no controller, no motion
+    }
+  }
+  if (client >= 0) ::close(client);
+  port_->set_wheel_command({});
+}
+
+}  // namespace rig::sim

@@ -1,0 +1,52 @@
+// PortServer: serves a HardwarePort (normally SimHardwarePort in real time) to one control
+// host process at a time over the port_wire protocol (control_host/port_wire.hpp).
+//
+// A control host that disconnects (exits, or is killed) leaves the robot with its wheels
+// stopped — the firmware's watchdog, as a motor controller stops without commands — and
+// the world running: while no client is connected, serve() keeps advancing the port's
+// clock in idle_step_us steps so the world control socket stays answered.
+//
+// Single-threaded; serve() returns when should_stop() is true (checked between requests).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "control_host/port_wire.hpp"
+
+namespace rig::sim {
+
+struct PortServerStats {
+  std::uint64_t connections = 0;
+  std::uint64_t requests = 0;
+  std::uint64_t bad_requests = 0;  // wrong size or unknown op: answered with ok = 0
+};
+
+class PortServer {
+ public:
+  // Binds "\0rig-port-<name>". nullopt with *error when the name is taken.
+  static std::optional<PortServer> open(const std::string& name, control::HardwarePort& port,
+                                        std::string* error);
+  PortServer(PortServer&& other) noexcept;
+  PortServer& operator=(PortServer&&) = delete;
+  PortServer(const PortServer&) = delete;
+  ~PortServer();
+
+  void serve(const std::function<bool()>& should_stop, std::uint64_t idle_step_us = 50'000);
+  const PortServerStats& stats() const { return stats_; }
+
+ private:
+  PortServer(int fd, control::HardwarePort& port) : listen_fd_(fd), port_(&port) {}
+  // Answers one request; false when the client is gone.
+  bool answer(int client);
+
+  int listen_fd_ = -1;
+  control::HardwarePort* port_;
+  std::vector<std::uint8_t> pixels_;  // sized at Hello: the largest frame a client asked for
+  PortServerStats stats_;
+};
+
+}  // namespace rig::sim
