@@ -54,9 +54,13 @@ std::size_t LinkActionSource::request_actions(std::span<ActionItem> out) {
     inbox_head_ = (inbox_head_ + 1) % kInboxCapacity;
     --inbox_size_;
   }
-  if (n > 0) request_open_ = false;
+  if (n > 0) {
+    request_open_ = false;
+    request_retry_us_ = kRequestRetry_us;
+  }
   if (n == 0 && !out.empty() && endpoint_ && endpoint_->is_up() &&
-      (!request_open_ || now_us_ - request_sent_us_ >= kRequestRetry_us)) {
+      (!request_open_ || now_us_ - request_sent_us_ >= request_retry_us_)) {
+    if (request_open_) request_retry_us_ = std::min(request_retry_us_ * 2, kRequestRetryMax_us);
     const auto want = static_cast<std::uint8_t>(std::min<std::size_t>(out.size(), 255));
     queue_out(link::ActionRequestMsg{.want = want, .free_slots = want});
     request_open_ = true;
@@ -117,6 +121,7 @@ void LinkActionSource::on_action_finished(std::uint16_t id, const route::ExecRep
   }
   untrack(id);
   if (!report.ok) {
+    request_retry_us_ = kRequestRetry_us;
     // Everything planned beyond a failure is void: the planner will cancel it.
     while (inbox_size_ > 0) {
       remember_discarded(inbox_[inbox_head_].id);
@@ -257,6 +262,7 @@ void LinkActionSource::on_link_event(const link::LinkEvent& e) {
       resync_due_ = true;
       outbox_size_ = 0;  // the old session is gone; what matters is resent below
       request_open_ = false;
+      request_retry_us_ = kRequestRetry_us;
       for (CancelRange& r : cancels_) r.used = false;
       if (log_) std::fprintf(log_, "[ctrl] planner restarted (epoch %u)\n", e.peer_epoch);
       break;

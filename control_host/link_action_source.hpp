@@ -48,7 +48,10 @@ class LinkActionSource final : public ActionSource, public link::LinkListener {
   static constexpr std::size_t kReportRing = 16;      // recent reports, for resending
   static constexpr std::size_t kOutboxCapacity = 48;  // messages waiting for the window
   static constexpr std::size_t kDiscardedRing = 32;   // ids dropped unstarted after a failure
-  static constexpr std::uint64_t kRequestRetry_us = 300'000;  // [us] ask again if unanswered
+  // An unanswered request is repeated after kRequestRetry_us, doubling up to
+  // kRequestRetryMax_us (the planner may simply have nothing more yet).
+  static constexpr std::uint64_t kRequestRetry_us = 300'000;     // [us]
+  static constexpr std::uint64_t kRequestRetryMax_us = 4'800'000;  // [us]
 
   // `model_map` is the planner's map (not the truth): it gives each go-ahead the decision
   // point to stop at. Both must outlive the source. `log` may be null.
@@ -125,6 +128,7 @@ class LinkActionSource final : public ActionSource, public link::LinkListener {
   std::uint16_t last_id_ = 0;          // newest action id received
   bool request_open_ = false;
   std::uint64_t request_sent_us_ = 0;
+  std::uint64_t request_retry_us_ = kRequestRetry_us;
   bool resync_due_ = false;
   LinkSourceStats stats_;
 };

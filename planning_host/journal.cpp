@@ -21,6 +21,7 @@ std::string to_line(const JournalEvent& e) {
     case JournalEvent::Kind::Start:
       o << "start " << state_text(e.present) << " " << state_text(e.goal);
       break;
+    case JournalEvent::Kind::History: o << "history " << e.text; break;
     case JournalEvent::Kind::Request: o << "request " << e.n; break;
     case JournalEvent::Kind::Report:
       o << "report " << e.n << " "
@@ -50,6 +51,11 @@ std::optional<JournalEvent> parse_journal_line(const std::string& line, std::str
     e.kind = JournalEvent::Kind::Start;
     e.present = *p;
     e.goal = *g;
+  } else if (word == "history") {
+    e.kind = JournalEvent::Kind::History;
+    std::getline(in >> std::ws, e.text);
+    if (e.text.empty()) return fail("history needs a history map line");
+    return e;
   } else if (word == "request" || word == "cancelled") {
     e.kind = word == "request" ? JournalEvent::Kind::Request : JournalEvent::Kind::Cancelled;
     if (!(in >> e.n)) return fail(word + " needs a number");
@@ -77,6 +83,13 @@ std::optional<JournalEvent> parse_journal_line(const std::string& line, std::str
   std::string extra;
   if (in >> extra) return fail("unexpected '" + extra + "' at the end of the line");
   return e;
+}
+
+std::string initial_history_text(const std::vector<JournalEvent>& events) {
+  std::string text;
+  for (const JournalEvent& e : events)
+    if (e.kind == JournalEvent::Kind::History) text += e.text + "\n";
+  return text;
 }
 
 PlanJournal::~PlanJournal() {

@@ -11,6 +11,10 @@
 // File format, one event per line:
 //   rig-plan-journal 1                         first line
 //   start X,Y,D X,Y,D                          present state, goal
+//   history LINE                               one finding of the history map the run
+//                                              started with (history_map.hpp line format);
+//                                              a resumed run plans from these, not from
+//                                              the history file, which has grown since
 //   request N                                  request_actions(N)
 //   report ID ok|REASON DPX DPY D DISTANCE_M   on_exec_report(ID, ...)
 //   cancelled ID                               on_cancel_confirmed(ID)
@@ -28,12 +32,16 @@
 namespace rig::planning {
 
 struct JournalEvent {
-  enum class Kind : std::uint8_t { Start, Request, Report, Cancelled };
+  enum class Kind : std::uint8_t { Start, History, Request, Report, Cancelled };
   Kind kind = Kind::Request;
   route::State present{}, goal{};   // Start
   std::uint32_t n = 0;              // Request: count; Report/Cancelled: action id
   route::ExecReport report{};       // Report
+  std::string text;                 // History
 };
+
+// The history map a journalled run started with: its History events joined as file text.
+std::string initial_history_text(const std::vector<JournalEvent>& events);
 
 std::string to_line(const JournalEvent& e);
 // Parses one line (without newline); nullopt + *error on a malformed one.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdarg>
+#include <sstream>
 
 namespace rig::planning {
 
@@ -37,6 +38,10 @@ std::optional<std::string> PlannerLinkServer::begin(route::State present, route:
   if (replay.empty()) {
     if (auto err = planner_.start(present, goal)) return err;
     record({.kind = JournalEvent::Kind::Start, .present = present, .goal = goal});
+    std::istringstream lines(planner_.history().to_text());
+    for (std::string line; std::getline(lines, line);)
+      if (!line.empty() && line[0] != ';')
+        record({.kind = JournalEvent::Kind::History, .text = line});
     logf("start %s -> %s", route::to_string(present).c_str(), route::to_string(goal).c_str());
     return std::nullopt;
   }
@@ -51,6 +56,7 @@ std::optional<std::string> PlannerLinkServer::begin(route::State present, route:
     switch (e.kind) {
       case JournalEvent::Kind::Start:
         return "journal has a second start event (event " + std::to_string(i + 1) + ")";
+      case JournalEvent::Kind::History: break;  // read before the planner was made
       case JournalEvent::Kind::Request:
         for (const Command& c : planner_.request_actions(e.n)) handed_.push_back({c, false, true});
         break;

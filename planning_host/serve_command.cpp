@@ -158,17 +158,22 @@ int run_serve_command(const std::vector<std::string>& args) {
 
   auto loaded = route::RouteMap::load(map_path);
   if (auto* e = std::get_if<route::MapError>(&loaded)) return bad(e->to_string());
-  HistoryMap history;
-  if (!history_path.empty()) {
-    auto h = HistoryMap::load(history_path);
-    if (auto* e = std::get_if<route::MapError>(&h)) return bad(e->to_string());
-    history = std::get<HistoryMap>(std::move(h));
-  }
   PlanJournal journal;
   std::vector<JournalEvent> replay;
   if (!journal_path.empty())
     if (auto err = journal.open(journal_path, replay)) return bad(*err);
-
+  // A resumed run plans from the history it started with (kept in the journal); the file
+  // has grown by this run's own findings, which the replay finds again.
+  HistoryMap history;
+  if (!replay.empty()) {
+    auto h = HistoryMap::parse(initial_history_text(replay), journal_path);
+    if (auto* e = std::get_if<route::MapError>(&h)) return bad(e->to_string());
+    history = std::get<HistoryMap>(std::move(h));
+  } else if (!history_path.empty()) {
+    auto h = HistoryMap::load(history_path);
+    if (auto* e = std::get_if<route::MapError>(&h)) return bad(e->to_string());
+    history = std::get<HistoryMap>(std::move(h));
+  }
   std::FILE* log = quiet ? nullptr : stderr;
   Planner planner(std::get<route::RouteMap>(std::move(loaded)), std::move(history), config);
   PlannerLinkServer server(planner, journal_path.empty() ? nullptr : &journal, log);

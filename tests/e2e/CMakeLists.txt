@@ -1,0 +1,38 @@
+# End-to-end tests (label can): both hosts and the robot as separate processes on a vxcan
+# pair between two network namespaces, driven by tools/demo, checked by check_run.py
+# against the simulator's truth log, the planner's trace and the decoded candump log.
+# rig_add_scenario(NAME DEMO args... CHECK args...)
+function(rig_add_scenario name)
+  cmake_parse_arguments(S "" "" "DEMO;CHECK" ${ARGN})
+  add_test(NAME e2e_${name}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scenario.sh ${CMAKE_BINARY_DIR}/e2e/${name}
+            -- ${S_DEMO} -- ${S_CHECK})
+  set_tests_properties(e2e_${name} PROPERTIES LABELS can TIMEOUT 1200
+    ENVIRONMENT "RIG_BUILD_DIR=${CMAKE_BINARY_DIR}")
+endfunction()
+
+set(ETL ${PROJECT_SOURCE_DIR}/maps/etl1975.map)
+
+# PAPER.md §3.1: (7,9) impassable, unknown to the planner: the 3rd command fails, the
+# planner estimates S(?,9,E), records (7,9) and re-plans; exactly one failure, one re-plan.
+rig_add_scenario(section31
+  DEMO --map ${ETL} --from 3,3,S --to 15,9,E --block 7,9
+  CHECK --goal 15,9,E --failures 1 --replans 1 --failure-then-replan --history-cell 7,9)
+
+# The same with 20% loss, 5% duplication, delay with jitter and 1% corruption on both
+# directions, and a 3-second partition mid-run.
+rig_add_scenario(section31_faults
+  DEMO --map ${ETL} --from 3,3,S --to 15,9,E --block 7,9
+       --fault "loss 20% duplicate 5% delay 3ms 2ms corrupt 1%" --at 4:partition:3
+  CHECK --goal 15,9,E --failures 1 --replans 1 --failure-then-replan --history-cell 7,9)
+
+# SIGKILL of the planning host mid-run; it resumes from its journal. No action runs twice
+# or is skipped (from the truth log).
+rig_add_scenario(kill_planner
+  DEMO --map ${ETL} --from 3,3,S --to 15,9,E --block 7,9 --at 5:kill-planner
+  CHECK --goal 15,9,E --failures 1 --planner-restarts 1 --history-cell 7,9)
+
+# A route blocked with the world tool while the robot is already driving towards it.
+rig_add_scenario(block_while_driving
+  DEMO --map ${ETL} --from 3,3,S --to 15,9,E --block none --at 2:block:7,9
+  CHECK --goal 15,9,E --failures 1 --replans 1 --history-cell 7,9)

@@ -1,0 +1,156 @@
+#!/usr/bin/python3
+"""Checks one rig run (the output folder of tools/demo) against what must hold.
+
+Truth comes from the simulator's truth log, not from the hosts' own claims: every action
+the planner saw reported must have started and ended exactly once on the real robot, one
+after another, none that the planner did not see, and the robot must really stand on the
+goal. Exit status 0 when everything holds; otherwise each broken expectation is printed.
+"""
+import argparse
+import json
+import math
+import re
+import sys
+
+CELL_PITCH_M = 0.5  # route/route.hpp kCellPitch_m
+HEADING = {"E": 0.0, "N": math.pi / 2, "W": math.pi, "S": -math.pi / 2}
+
+problems = []
+
+
+def expect(cond, what):
+    if not cond:
+        problems.append(what)
+    return cond
+
+
+def parse_state(text):
+    x, y, d = text.split(",")
+    return int(x), int(y), d
+
+
+def read_truth(path):
+    ticks, events = [], []
+    with open(path) as f:
+        for n, line in enumerate(f, 1):
+            if not line.strip() or line.startswith("#"):
+                continue
+            parts = line.split()
+            t, x, y, th, kind = float(parts[0]), float(parts[1]), float(parts[2]), float(parts[3]), parts[4]
+            if kind == "tick":
+                ticks.append((t, x, y, th))
+            else:
+                events.append({"kind": kind, "id": int(parts[5]), "action": parts[6],
+                               "ok": parts[7] == "ok", "x": x, "y": y, "line": n})
+    return ticks, events
+
+
+def angle_diff(a, b):
+    return abs((a - b + math.pi) % (2 * math.pi) - math.pi)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--out", required=True, help="the run's output folder")
+    ap.add_argument("--goal", required=True, help="X,Y,D")
+    ap.add_argument("--failures", type=int, help="exact number of failed actions")
+    ap.add_argument("--min-failures", type=int, default=0)
+    ap.add_argument("--replans", type=int, help="exact number of re-plans in the trace")
+    ap.add_argument("--failure-then-replan", action="store_true",
+                    help="candump shows the failure report, then the cancel, then new actions")
+    ap.add_argument("--planner-restarts", type=int, help="exact number of planner restarts seen by the control host")
+    ap.add_argument("--history-cell", action="append", default=[], help="X,Y the history map must record")
+    a = ap.parse_args()
+    out = a.out
+    gx, gy, gd = parse_state(a.goal)
+
+    report = json.load(open(f"{out}/report.json"))
+    expect(report["outcome"] == "goal", f"planner outcome is {report['outcome']!r}, not 'goal'")
+    expect(report["present"] == f"S({gx},{gy},{gd})", f"planner's present state {report['present']} is not the goal")
+
+    trace = json.load(open(f"{out}/trace.json"))
+    execs = [e for e in trace if e["type"] == "exec"]
+    reported = [e["id"] for e in execs]
+    expect(len(reported) == len(set(reported)), f"the planner took in a report twice: {reported}")
+    fails = [e for e in execs if e["result"] == "fail"]
+    if a.failures is not None:
+        expect(len(fails) == a.failures, f"{len(fails)} failed actions, expected {a.failures}: {fails}")
+    expect(len(fails) >= a.min_failures, f"{len(fails)} failed actions, expected at least {a.min_failures}")
+    replans = [e for e in trace if e["type"] == "replan"]
+    if a.replans is not None:
+        expect(len(replans) == a.replans, f"{len(replans)} re-plans, expected {a.replans}")
+    history_cells = {tuple(e["finding"]["cell"]) for e in trace if e["type"] == "history"}
+    for c in a.history_cell:
+        x, y = map(int, c.split(","))
+        expect((x, y) in history_cells, f"history map does not record ({x},{y}): {sorted(history_cells)}")
+
+    # The simulator's truth: each reported action started and ended once, in order.
+    ticks, events = read_truth(f"{out}/truth.log")
+    started, ended, running = [], [], None
+    for ev in events:
+        if ev["kind"] == "start":
+            expect(running is None, f"truth.log:{ev['line']}: action {ev['id']} started while {running} ran")
+            running = ev["id"]
+            started.append(ev["id"])
+        else:
+            expect(running == ev["id"], f"truth.log:{ev['line']}: action {ev['id']} ended but {running} was running")
+            running = None
+            ended.append(ev)
+    expect(running is None, f"action {running} never ended on the robot")
+    expect(len(started) == len(set(started)), f"an action executed twice on the robot: {started}")
+    expect(sorted(started) == sorted(reported),
+           f"robot executed {sorted(started)} but the planner took in reports for {sorted(reported)}")
+    expect(started == sorted(started), f"robot executed actions out of order: {started}")
+    truth_ok = {ev["id"]: ev["ok"] for ev in ended}
+    for e in execs:
+        if e["id"] in truth_ok:
+            expect(truth_ok[e["id"]] == (e["result"] == "ok"),
+                   f"action {e['id']}: robot says {'ok' if truth_ok[e['id']] else 'failed'}, planner got {e['result']}")
+
+    # The robot really stands on the goal, facing its direction.
+    expect(bool(ticks), "truth log has no poses")
+    if ticks:
+        _, x, y, th = ticks[-1]
+        dist = math.hypot(x - gx * CELL_PITCH_M, y + gy * CELL_PITCH_M)
+        expect(dist < 0.2, f"the robot stands {dist:.2f} m from the goal cell ({x:.2f}, {y:.2f})")
+        expect(angle_diff(th, HEADING[gd]) < 0.4, f"the robot faces {math.degrees(th):.0f} deg, not {gd}")
+
+    # Protocol view: the decoded candump log of the planner's end.
+    decoded = open(f"{out}/candump.decoded.txt").read().splitlines()
+    def first(pattern, after=-1):
+        for i, line in enumerate(decoded):
+            if i > after and re.search(pattern, line):
+                return i
+        return None
+    fail_lines = {m.group(1) for line in decoded
+                  for m in [re.search(r"exec-report .* aid=(\d+) fail ", line)] if m}
+    if a.failures is not None:
+        expect(len(fail_lines) == a.failures, f"candump shows failed reports for aids {sorted(fail_lines)}")
+    if a.failure_then_replan:
+        i = first(r"exec-report .* fail ")
+        j = first(r" cancel tag=", i if i is not None else -1)
+        expect(i is not None, "no failed exec-report in the candump log")
+        expect(j is not None, "no cancel after the failed exec-report in the candump log")
+        if i is not None and j is not None:
+            failed_aid = int(re.search(r"aid=(\d+)", decoded[i]).group(1))
+            k = None
+            for n, line in enumerate(decoded[j:], j):
+                m = re.search(r"action-assign .* aid=(\d+)", line)
+                if m and int(m.group(1)) > failed_aid:
+                    k = n
+                    break
+            expect(k is not None, "no new action-assign after the cancel in the candump log")
+    if a.planner_restarts is not None:
+        control = open(f"{out}/control.log").read()
+        n = control.count("planner restarted")
+        expect(n == a.planner_restarts, f"control host saw {n} planner restarts, expected {a.planner_restarts}")
+
+    for p in problems:
+        print(f"check_run: {out}: {p}")
+    if not problems:
+        print(f"check_run: {out}: ok ({len(started)} actions, {len(fails)} failed, {len(replans)} re-plans)")
+    return 1 if problems else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# scenario.sh OUT_DIR -- DEMO_ARGS... -- CHECK_ARGS...
+# One end-to-end `can` test: runs tools/demo natively (this test runs where SocketCAN
+# exists: inside tools/canvm here) into OUT_DIR, then checks the run with check_run.py.
+# Fails loudly when there is no CAN: tools/canbus cannot bring the channel up.
+set -uo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+top="$(cd "$here/../.." && pwd)"
+out="$1"; shift
+[ "${1:-}" = "--" ] && shift
+demo=(); while [ $# -gt 0 ] && [ "$1" != "--" ]; do demo+=("$1"); shift; done
+[ "${1:-}" = "--" ] && shift
+rm -rf "$out"; mkdir -p "$out"
+"$top/tools/demo" --lane native --no-build --out "$out" "${demo[@]}"
+rc=$?
+if [ "$rc" != 0 ]; then
+  echo "scenario: tools/demo exited $rc; last lines of its logs:"
+  for f in plan.log control.log robot.log events.log; do
+    [ -f "$out/$f" ] && { echo "--- $f"; tail -n 15 "$out/$f"; }
+  done
+  exit 1
+fi
+exec /usr/bin/python3 "$here/check_run.py" --out "$out" "$@"
