@@ -5,7 +5,7 @@ add_library(rig_control executive.cpp line_vision.cpp offline_action_source.cpp)
 target_include_directories(rig_control PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rig_control PUBLIC rig_route rig_camera_geometry)
 
-add_library(rig_control_run run_command.cpp)
+add_library(rig_control_run simulated_robot.cpp run_command.cpp)
 target_link_libraries(rig_control_run PUBLIC rig_control rig_firmware_sim)
 
 # The control host behind the CAN link (integration): the robot in another process
@@ -19,7 +19,10 @@ target_link_libraries(control_host PRIVATE rig_control_run rig_control_link)
 rig_add_gtest(control_host_test LABEL unit
   SOURCES tests/control_host_test.cpp
   LIBS rig_control_run)
-target_compile_definitions(control_host_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+target_compile_definitions(control_host_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps"
+  RIG_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/firmware_sim/examples"
+  RIG_WORLD_CLI="$<TARGET_FILE:world>")
+add_dependencies(control_host_test world)
 
 # Allocation counting replaces the global operator new: its own binary.
 rig_add_gtest(control_host_alloc_test LABEL unit

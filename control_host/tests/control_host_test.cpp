@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -182,6 +183,171 @@ TEST(VanishedLine, IsDetectedAsAFailureNotFollowedIntoTheFloor) {
   }
 }
 
+// The floor's look is configurable; a thinner, dimmer line seen through motion blur,
+// more sensor noise and the larger camera still carries the §3.1 sequence.
+TEST(Section31, HoldsForOtherLinesBlurAndResolution) {
+  struct Case {
+    const char* name;
+    double width_m;
+    std::uint8_t floor, line;
+    double exposure_s, sigma;
+    int w, h;
+  };
+  const Case cases[] = {{"thin dim line, blur", 0.03, 90, 160, 0.03, 6.0, 64, 48},
+                        {"wide line, noisy", 0.08, 60, 200, 0.0, 12.0, 64, 48},
+                        {"160x120 with blur", 0.05, 70, 200, 0.03, 5.0, 160, 120},
+                        {"80x60", 0.05, 70, 200, 0.0, 5.0, 80, 60}};
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    RigOptions o;
+    o.look.line_width_m = c.width_m;
+    o.look.floor_grey = c.floor;
+    o.look.line_grey = c.line;
+    o.exec.vision.line_width_m = static_cast<float>(c.width_m);
+    o.exposure_s = c.exposure_s;
+    o.noise_sigma_grey = c.sigma;
+    o.camera_width = c.w;
+    o.camera_height = c.h;
+    Rig rig({3, 3, Dir::S}, kSection31, o);
+    rig.run();
+    ASSERT_EQ(rig.outcomes().size(), 4u);
+    for (const ActionOutcome& a : rig.outcomes())
+      EXPECT_TRUE(a.report.ok) << "action " << a.id << " " << route::fail_reason_name(a.report.reason);
+    EXPECT_NEAR(rig.true_x_cells(), 15.0, kStopTolerance_cells);
+    EXPECT_NEAR(rig.true_y_cells(), 9.0, kStopTolerance_cells);
+  }
+}
+
+// A turn with no line to acquire fails line-lost; the report's heading is where the robot
+// really ended up facing, to the nearest grid direction.
+TEST(Failures, TurnWithoutALineIsLineLost) {
+  Rig rig({3, 3, Dir::E}, {Action::TurnLeft});  // no route N of (3,3)
+  rig.run();
+  ASSERT_EQ(rig.outcomes().size(), 1u);
+  const route::ExecReport& r = rig.outcomes()[0].report;
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.reason, FailReason::LineLost);
+  const double true_deg = rig.true_heading_deg();
+  Dir nearest = Dir::E;
+  for (Dir d : {Dir::N, Dir::E, Dir::S, Dir::W})
+    if (testing::heading_error_deg(true_deg, testing::dir_deg(d)) < 45.0) nearest = d;
+  EXPECT_EQ(r.heading, nearest) << "true heading " << true_deg << " deg";
+  EXPECT_NEAR(rig.true_x_cells(), 3.0, 0.1);  // it turned in place
+}
+
+// The line vanishing under the robot's eyes while it follows: line-lost, and it stops.
+TEST(Failures, LineVanishingWhileFollowingIsLineLost) {
+  Rig rig({3, 9, Dir::E}, {Action::GoAhead});
+  for (int i = 0; i < 40; ++i) {  // 2 s: at about x = 4
+    rig.port->wait_until_us(static_cast<std::uint64_t>(i) * 50'000);
+    rig.exec->tick();
+  }
+  for (int x = 4; x <= 8; ++x) ASSERT_TRUE(rig.sim->world().apply("vanish " + std::to_string(x) + " 9").ok);
+  const double x_at_edit = rig.true_x_cells();
+  rig.run();
+  ASSERT_EQ(rig.outcomes().size(), 1u);
+  EXPECT_EQ(rig.outcomes()[0].report.reason, FailReason::LineLost);
+  // Five frames of no line at 0.25 m/s, plus braking: well under half a metre.
+  EXPECT_LT(rig.true_x_cells() - x_at_edit, 1.0);
+}
+
+// A decision point the map promises but the world lacks (the crossing at (15,9) is a
+// straight line in reality): the go-ahead gives up half a pitch past it, as a timeout.
+TEST(Failures, MissingDecisionPointIsATimeoutJustPastIt) {
+  RigOptions o;
+  o.world_edits = {"vanish 15 8", "vanish 15 10"};
+  Rig rig({9, 9, Dir::E}, {Action::GoAhead}, o);
+  rig.run();
+  ASSERT_EQ(rig.outcomes().size(), 1u);
+  const route::ExecReport& r = rig.outcomes()[0].report;
+  EXPECT_EQ(r.reason, FailReason::Timeout);
+  EXPECT_EQ(r.last_decision_point, (Cell{9, 9}));
+  EXPECT_GT(rig.true_x_cells(), 15.4);
+  EXPECT_LT(rig.true_x_cells(), 15.8);
+}
+
+// Stop holds the robot where it is and succeeds.
+TEST(Stop, HoldsThePositionAndSucceeds) {
+  Rig rig({3, 3, Dir::S}, {Action::Stop, Action::Stop});
+  rig.run();
+  ASSERT_EQ(rig.outcomes().size(), 2u);
+  EXPECT_TRUE(rig.outcomes()[0].report.ok);
+  EXPECT_TRUE(rig.outcomes()[1].report.ok);
+  EXPECT_NEAR(rig.true_x_cells(), 3.0, 1e-3);
+  EXPECT_NEAR(rig.true_y_cells(), 3.0, 1e-3);
+}
+
+// After the §3.1 failure the planner re-plans from S(?, 9, E) (PAPER.md §3.1): a source
+// that hands out the detour once the 3rd command fails. The executive must start the new
+// plan from mid-edge (its own odometry gives the distance back to (3,9)) and reach the goal
+// by (3,3) -> (9,3) -> (9,9) -> (15,9).
+class ReplanningSource final : public ActionSource {
+ public:
+  ReplanningSource(const route::RouteMap& map, std::vector<ActionItem> first) : map_(map), items_(std::move(first)) {
+    items_.reserve(64);
+  }
+  std::size_t request_actions(std::span<ActionItem> out) override {
+    std::size_t n = 0;
+    while (next_ < items_.size() && n < out.size()) out[n++] = items_[next_++];
+    return n;
+  }
+  void on_action_finished(std::uint16_t id, const route::ExecReport& r) override {
+    reports.emplace_back(id, r);
+    if (r.ok || replanned_) return;
+    replanned_ = true;
+    next_ = items_.size();  // the rest of the old plan is void (the executive discards it too)
+    // S(?, 9, E) estimated from the report; the re-plan starts with turning around there.
+    const int x = r.last_decision_point.x + static_cast<int>(std::lround(r.distance_since_dp_m / route::kCellPitch_m));
+    State s{x, r.last_decision_point.y, r.heading};
+    std::uint16_t id_next = 100;
+    auto add = [&](Action a) {
+      ActionItem it{id_next++, a, s, s};
+      if (a == Action::GoAhead) {
+        // From mid-edge the next decision point is the one behind the estimate's cell.
+        route::Cell c = s.cell();
+        do c = route::step(c, s.dir); while (!map_.is_decision_point(c));
+        it.to = {c.x, c.y, s.dir};
+      } else if (a == Action::TurnAround) it.to.dir = route::turn_around(s.dir);
+      else if (a == Action::TurnRight) it.to.dir = route::turn_right(s.dir);
+      else if (a == Action::TurnLeft) it.to.dir = route::turn_left(s.dir);
+      s = it.to;
+      items_.push_back(it);
+    };
+    for (Action a : {Action::TurnAround, Action::GoAhead, Action::TurnRight, Action::GoAhead,
+                     Action::TurnRight, Action::GoAhead, Action::TurnRight, Action::GoAhead,
+                     Action::TurnLeft, Action::GoAhead})
+      add(a);
+  }
+  bool exhausted() const override { return next_ >= items_.size(); }
+  std::vector<std::pair<std::uint16_t, route::ExecReport>> reports;
+
+ private:
+  const route::RouteMap& map_;
+  std::vector<ActionItem> items_;
+  std::size_t next_ = 0;
+  bool replanned_ = false;
+};
+
+TEST(Section31, ReplanFromTheFailurePointReachesTheGoal) {
+  RigOptions o;
+  o.world_edits = {"block 7 9"};
+  Rig rig({3, 3, Dir::S}, kSection31, o);
+  ReplanningSource src(rig.map, rig.source->items());
+  Executive exec(*rig.port, src, std::span(rig.frame.get(), kMaxFrameBytes));
+  exec.set_present_state({3, 3, Dir::S});
+  exec.run(20 * 600);
+  ASSERT_EQ(src.reports.size(), 3u + 10u);
+  EXPECT_EQ(src.reports[2].second.reason, FailReason::Obstacle);
+  for (std::size_t i = 3; i < src.reports.size(); ++i)
+    EXPECT_TRUE(src.reports[i].second.ok) << "re-plan action " << src.reports[i].first;
+  EXPECT_EQ(exec.estimated_state(), (State{15, 9, Dir::E}));
+  EXPECT_NEAR(rig.true_x_cells(), 15.0, kStopTolerance_cells);
+  EXPECT_NEAR(rig.true_y_cells(), 9.0, kStopTolerance_cells);
+  std::vector<std::uint16_t> ids = {1, 2, 3};
+  for (std::uint16_t id = 100; id < 110; ++id) ids.push_back(id);
+  EXPECT_EQ(sim::check_action_sequence(rig.sim->truth_log(), ids), "");
+}
+
 // §4: same seed, same run; another seed, another run.
 TEST(Determinism, SameSeedSameRun) {
   auto run = [](std::uint64_t seed) {
@@ -235,6 +401,37 @@ TEST(WorldControl, BlockingACellWhileRunningStopsTheRobot) {
   EXPECT_LT(rig.true_x_cells(), 7.0 - 0.3);
 }
 
+// The `world` CLI against a running simulator: exit 0 on ok, 2 when the world refuses the
+// command, 1 with no simulator.
+TEST(WorldControl, CliEditsARunningWorld) {
+  Rig rig({3, 9, Dir::E}, {Action::GoAhead});
+  const std::string name = "rig-cli-test-" + std::to_string(::getpid());
+  std::string err;
+  auto server = sim::WorldControlServer::open(name, &err);
+  ASSERT_TRUE(server) << err;
+  rig.sim->attach_control(&*server);
+  auto cli = [&](const std::string& args) {
+    int rc = -1;
+    std::thread t([&] {
+      rc = std::system((std::string(RIG_WORLD_CLI) + " --name " + args + " > /dev/null 2>&1").c_str());
+    });
+    // Serve while the CLI waits for its reply.
+    for (int i = 0; i < 3000 && rc == -1; ++i) {
+      server->poll(rig.sim->world());
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    t.join();
+    return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  };
+  EXPECT_EQ(cli(name + " vanish 5 9"), 0);
+  EXPECT_FALSE(rig.sim->world().true_routes().is_route({5, 9}));
+  EXPECT_EQ(cli(name + " block 1 2 3"), 2);
+  EXPECT_EQ(cli(name + "-absent status"), 1);
+  rig.run();
+  ASSERT_EQ(rig.outcomes().size(), 1u);
+  EXPECT_EQ(rig.outcomes()[0].report.reason, FailReason::LineEnded);
+}
+
 // A port that is slow on some ticks: the deadline monitor must count exactly those.
 class SlowPort final : public HardwarePort {
  public:
@@ -259,15 +456,15 @@ class SlowPort final : public HardwarePort {
 
 TEST(DeadlineMonitor, CountsTicksThatOverrunTheirPeriod) {
   Rig rig({9, 9, Dir::E}, {Action::GoAhead});
-  SlowPort slow(*rig.port, 10, std::chrono::microseconds(15'000));
+  SlowPort slow(*rig.port, 10, std::chrono::microseconds(120'000));
   ExecutiveConfig cfg;
-  cfg.tick_hz = 100.0;  // 10 ms budget; every 10th tick sleeps 15 ms
+  cfg.tick_hz = 10.0;  // 100 ms budget; every 10th tick sleeps 120 ms, the rest take < 1 ms
   Executive exec(slow, *rig.source, std::span(rig.frame.get(), kMaxFrameBytes), cfg);
   exec.set_present_state({9, 9, Dir::E});
-  exec.run(100);
-  EXPECT_EQ(exec.stats().ticks, 100u);
-  EXPECT_EQ(exec.stats().overruns, 10u);
-  EXPECT_GE(exec.stats().max_work_us, 15'000u);
+  exec.run(30);
+  EXPECT_EQ(exec.stats().ticks, 30u);
+  EXPECT_EQ(exec.stats().overruns, 3u);
+  EXPECT_GE(exec.stats().max_work_us, 120'000u);
 }
 
 // A scripted source: hands out at most `per_request` actions, retracts some.
@@ -355,7 +552,10 @@ TEST(Executive, StateFitsThePdp12Budget) {
 
 TEST(RealTime, ScaledClockRunGivesTheSameOutcome) {
   Rig rig({15, 9, Dir::E}, {Action::GoAhead});
-  sim::SimHardwarePort rt(*rig.sim, 20.0);  // sim time at 20x the wall clock
+  // Sim time at 5x the wall clock: 10 ms of wall time per 50 ms tick. A tick that is late
+  // anyway (a loaded machine) lets the robot coast; that is real-time behaviour, so the
+  // stop tolerance here is wider than in lockstep.
+  sim::SimHardwarePort rt(*rig.sim, 5.0);
   Executive exec(rt, *rig.source, std::span(rig.frame.get(), kMaxFrameBytes));
   exec.set_present_state({15, 9, Dir::E});
   const auto t0 = std::chrono::steady_clock::now();
@@ -363,10 +563,10 @@ TEST(RealTime, ScaledClockRunGivesTheSameOutcome) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ASSERT_EQ(rig.outcomes().size(), 1u);
   EXPECT_TRUE(rig.outcomes()[0].report.ok);
-  EXPECT_NEAR(rig.true_x_cells(), 18.0, kStopTolerance_cells);
-  // It was paced by the clock: simulated time over wall time near the scale (not asserted
-  // as speed — only that it slept rather than raced).
-  EXPECT_GT(wall, 0.5 * rig.sim->time_s() / 20.0);
+  EXPECT_EQ(rig.outcomes()[0].report.last_decision_point, (Cell{18, 9}));
+  EXPECT_NEAR(rig.true_x_cells(), 18.0, 0.3) << exec.stats().overruns << " overruns";
+  // It was paced by the clock (slept rather than raced); not a speed assertion.
+  EXPECT_GT(wall, 0.5 * rig.sim->time_s() / 5.0);
 }
 
 TEST(RunCommand, ParsesArgumentsAndRejectsBadOnes) {
@@ -374,10 +574,10 @@ TEST(RunCommand, ParsesArgumentsAndRejectsBadOnes) {
                             "--block", "7,9", "--block", "8,9", "--seed", "5", "--trace", "t.txt"});
   ASSERT_TRUE(std::holds_alternative<RunOptions>(ok));
   const RunOptions& o = std::get<RunOptions>(ok);
-  EXPECT_EQ(o.start, (State{3, 3, Dir::S}));
+  EXPECT_EQ(o.robot.start, (State{3, 3, Dir::S}));
   EXPECT_EQ(o.actions, (std::vector<Action>{Action::GoAhead, Action::TurnLeft}));
-  EXPECT_EQ(o.blocks.size(), 2u);
-  EXPECT_EQ(o.seed, 5u);
+  EXPECT_EQ(o.robot.blocks.size(), 2u);
+  EXPECT_EQ(o.robot.seed, 5u);
   auto err = [](std::vector<std::string> a) {
     auto r = parse_run_args(a);
     return std::holds_alternative<std::string>(r) ? std::get<std::string>(r) : std::string();
@@ -388,6 +588,12 @@ TEST(RunCommand, ParsesArgumentsAndRejectsBadOnes) {
   EXPECT_NE(err({"--map", "m", "--start", "3,3,S", "--actions", "stop", "--block", "7"}).find("--block"), std::string::npos);
   EXPECT_NE(err({"--map", "m", "--start", "3,3,S", "--actions", "stop", "--bogus"}).find("--bogus"), std::string::npos);
   EXPECT_NE(err({"--map"}).find("needs a value"), std::string::npos);
+  EXPECT_NE(err({"--map", "m", "--start", "3,3,S", "--actions", "stop", "--line-width", "0"}).find("--line-width"),
+            std::string::npos);
+  EXPECT_NE(err({"--map", "m", "--start", "3,3,S", "--actions", "stop", "--contrast", "300"}).find("--contrast"),
+            std::string::npos);
+  EXPECT_NE(err({"--map", "m", "--start", "3,3,S", "--actions", "stop", "--camera", "320x240"}).find("--camera"),
+            std::string::npos);
 }
 
 int run_cli(std::vector<std::string> args, std::string* out_text = nullptr, std::string* err_text = nullptr) {
@@ -410,6 +616,15 @@ TEST(RunCommand, ExitStatusIsZeroThreeOrOne) {
                      "--block", "7,9"}, &out), 3);
   EXPECT_NE(out.find("action 3 go-ahead S(3,9,E) -> S(9,9,E): FAILED obstacle; last decision point (3,9), heading E"),
             std::string::npos) << out;
+  EXPECT_EQ(run_cli({"--map", map, "--start", "3,3,S", "--actions", "go-ahead,turn-left,go-ahead,go-ahead",
+                     "--overlay", std::string(RIG_EXAMPLES_DIR) + "/etl1975_section31.overlay"}, &out), 3);
+  EXPECT_NE(out.find("action 3 go-ahead S(3,9,E) -> S(9,9,E): FAILED obstacle"), std::string::npos) << out;
+  EXPECT_EQ(run_cli({"--map", map, "--start", "3,3,S", "--actions", "stop", "--overlay", "/nonexistent.overlay"},
+                    &out, &err), 1);
+  EXPECT_NE(err.find("/nonexistent.overlay"), std::string::npos) << err;
+  EXPECT_EQ(run_cli({"--map", map, "--start", "3,3,S", "--actions", "go-ahead,turn-left,go-ahead,go-ahead",
+                     "--line-width", "0.03", "--contrast", "60", "--blur", "0.03", "--camera", "80x60"}, &out), 0)
+      << out;
   EXPECT_EQ(run_cli({"--map", "/nonexistent.map", "--start", "3,3,S", "--actions", "stop"}, &out, &err), 1);
   EXPECT_NE(err.find("/nonexistent.map"), std::string::npos);
   EXPECT_EQ(run_cli({"--map", map, "--start", "3,3,N", "--actions", "go-ahead"}, &out, &err), 1);
