@@ -6,6 +6,8 @@
 #include <vector>
 
 #include "planning_host/plan_command.hpp"
+#include "planning_host/serve_command.hpp"
+#include "planning_host/learn/learn_cli.hpp"
 
 namespace {
 
@@ -15,11 +17,11 @@ struct Subcommand {
   int (*run)(const std::vector<std::string>& args);
 };
 
-// Add subcommands here. The §3.2 learner (planning_host/learn/) is wired in as
-//   {"learn", "learn a rule's precondition by experiment (§3.2)", rig::learn::run_learn_command},
-// by the integrator.
+// Add subcommands here.
 constexpr Subcommand kSubcommands[] = {
     {"plan", "plan and execute a route on a simulated robot (§2, §3.1)", rig::planning::run_plan_command},
+    {"serve", "plan for a control host over the CAN data channel", rig::planning::run_serve_command},
+    {"learn", "learn a rule's precondition by experiment (§3.2)", rig::learn::run_learn_command},
 };
 
 void usage(std::ostream& out) {

@@ -29,3 +29,6 @@ target_compile_definitions(candecode_test PRIVATE RIG_CANDECODE="$<TARGET_FILE:c
 rig_add_gtest(link_backpressure_test LABEL can
   SOURCES link_backpressure_test.cpp
   LIBS rig_link)
+
+# End-to-end: both hosts and the robot over a vxcan pair (integration).
+add_subdirectory(e2e)
