@@ -32,7 +32,8 @@ rig_add_scenario(kill_planner
   DEMO --map ${ETL} --from 3,3,S --to 15,9,E --block 7,9 --at 5:kill-planner
   CHECK --goal 15,9,E --failures 1 --planner-restarts 1 --history-cell 7,9)
 
-# A route blocked with the world tool while the robot is already driving towards it.
+# A route blocked with the world tool while the robot is already driving towards it: the
+# obstacle appears on (8,9) as the go-ahead from (3,9) towards (9,9) begins.
 rig_add_scenario(block_while_driving
-  DEMO --map ${ETL} --from 3,3,S --to 15,9,E --block none --at 2:block:7,9
-  CHECK --goal 15,9,E --failures 1 --replans 1 --history-cell 7,9)
+  DEMO --map ${ETL} --from 3,3,S --to 15,9,E --block none --at 2:block:8,9
+  CHECK --goal 15,9,E --failures 1 --replans 1 --history-cell 8,9)
