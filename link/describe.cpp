@@ -30,8 +30,11 @@ struct AppText {
   std::string operator()(const ExecReportMsg& m) const {
     return "aid=" + std::to_string(m.action_id) + (m.ok() ? " ok" : " fail ") +
            (m.ok() ? std::string() : std::string(route::fail_reason_name(m.reason))) +
-           " dp=" + (m.dp_dx >= 0 ? "+" : "") + std::to_string(m.dp_dx) +
-           (m.dp_dy >= 0 ? ",+" : ",") + std::to_string(m.dp_dy) + " heading=" +
+           (m.far_decision_point()
+                ? std::string(" dp=far")
+                : " dp=" + std::string(m.dp_dx >= 0 ? "+" : "") + std::to_string(m.dp_dx) +
+                      (m.dp_dy >= 0 ? ",+" : ",") + std::to_string(m.dp_dy)) +
+           " heading=" +
            route::dir_letter(m.heading) + " dist=" + std::to_string(m.distance_since_dp_mm) + "mm";
   }
   std::string operator()(const CancelMsg& m) const {

@@ -229,17 +229,23 @@ bool allowed_direction(MsgType t, Direction d) {
   return false;
 }
 
-bool make_exec_report(ActionId id, const route::ExecReport& r, route::Cell action_cell,
-                      ExecReportMsg& out) {
-  if (r.ok != (r.reason == route::FailReason::None) || id >= kActionIdModulus) return false;
+ExecReportFit make_exec_report(ActionId id, const route::ExecReport& r, route::Cell action_cell,
+                               ExecReportMsg& out) {
+  if (r.ok != (r.reason == route::FailReason::None) || id >= kActionIdModulus ||
+      !reason_ok(r.reason) || !dir_ok(r.heading))
+    return ExecReportFit::Invalid;
+  const double mm = std::round(r.distance_since_dp_m * 1000.0);  // NaN fails the test
+  if (!(mm >= 0.0 && mm <= 65535.0)) return ExecReportFit::Invalid;
   const int dx = r.last_decision_point.x - action_cell.x;
   const int dy = r.last_decision_point.y - action_cell.y;
-  if (dx < -128 || dx > 127 || dy < -128 || dy > 127) return false;
-  const double mm = std::round(r.distance_since_dp_m * 1000.0);  // NaN fails both tests
-  if (!(mm >= 0.0 && mm <= 65535.0) || !reason_ok(r.reason) || !dir_ok(r.heading)) return false;
-  out = ExecReportMsg{id, r.reason, static_cast<std::int8_t>(dx), static_cast<std::int8_t>(dy),
-                      r.heading, static_cast<std::uint16_t>(mm)};
-  return true;
+  const bool near = dx >= -127 && dx <= 127 && dy >= -127 && dy <= 127;
+  out = ExecReportMsg{id,
+                      r.reason,
+                      static_cast<std::int8_t>(near ? dx : kFarDecisionPoint),
+                      static_cast<std::int8_t>(near ? dy : kFarDecisionPoint),
+                      r.heading,
+                      static_cast<std::uint16_t>(mm)};
+  return near ? ExecReportFit::Fits : ExecReportFit::FarDecisionPoint;
 }
 
 route::ExecReport to_route_report(const ExecReportMsg& m, route::Cell action_cell) {

@@ -62,7 +62,10 @@ struct ActionAssignMsg {
 // Control host -> planner: what happened to action `action_id`. ok() iff reason == None.
 // The last decision point is sent RELATIVE to the cell of the action's assigned state (one
 // frame has no room for two absolute 16-bit coordinates besides everything else); the
-// planner holds that state in DEQ_E until the report arrives. See make_exec_report.
+// planner holds that state in DEQ_E until the report arrives. Offsets are -127..127 cells;
+// dp_dx = dp_dy = -128 (kFarDecisionPoint) means "further away: the absolute position
+// follows in the next ResyncStateMsg". See make_exec_report.
+constexpr std::int8_t kFarDecisionPoint = -128;
 struct ExecReportMsg {
   ActionId action_id = 0;
   route::FailReason reason = route::FailReason::None;
@@ -71,6 +74,9 @@ struct ExecReportMsg {
   route::Dir heading = route::Dir::N;
   std::uint16_t distance_since_dp_mm = 0;  // [mm], 0..65535
   bool ok() const { return reason == route::FailReason::None; }
+  bool far_decision_point() const {
+    return dp_dx == kFarDecisionPoint && dp_dy == kFarDecisionPoint;
+  }
   friend bool operator==(const ExecReportMsg&, const ExecReportMsg&) = default;
 };
 
@@ -107,11 +113,15 @@ MsgType type_of(const AppMessage& m);
 bool allowed_direction(MsgType t, Direction d);
 
 // Builds the wire form of a route::ExecReport for an action assigned at `action_cell`.
-// Returns false (out untouched) when the report cannot be sent: ok with a fail reason (or
-// !ok with None), the decision point more than 127 cells away on an axis, or the distance
-// above 65.535 m. The control host then reports through ResyncStateMsg instead.
-bool make_exec_report(ActionId id, const route::ExecReport& report, route::Cell action_cell,
-                      ExecReportMsg& out);
+enum class ExecReportFit : std::uint8_t {
+  Fits,              // `out` says it all
+  FarDecisionPoint,  // `out` carries kFarDecisionPoint: send ResyncStateMsg right after it
+  Invalid,           // not sendable (out untouched): ok contradicts reason, bad id or enum,
+                     // distance negative or above 65.535 m
+};
+ExecReportFit make_exec_report(ActionId id, const route::ExecReport& report,
+                               route::Cell action_cell, ExecReportMsg& out);
+// Precondition: !m.far_decision_point() (then the decision point comes from the ResyncState).
 route::ExecReport to_route_report(const ExecReportMsg& m, route::Cell action_cell);
 
 // ---- session frames ---------------------------------------------------------------------

@@ -275,25 +275,42 @@ TEST(LinkCodec, ExecReportIsRelativeToTheActionCell) {
   r.heading = route::Dir::S;
   r.distance_since_dp_m = 1.2345;
   ExecReportMsg m;
-  ASSERT_TRUE(make_exec_report(99, r, {1003, 2}, m));
+  ASSERT_EQ(make_exec_report(99, r, {1003, 2}, m), ExecReportFit::Fits);
   EXPECT_EQ(m.dp_dx, -3);
   EXPECT_EQ(m.dp_dy, 5);
   EXPECT_EQ(m.distance_since_dp_mm, 1235);  // rounded to the nearest mm
+  EXPECT_FALSE(m.far_decision_point());
   const route::ExecReport back = to_route_report(m, {1003, 2});
   EXPECT_FALSE(back.ok);
   EXPECT_EQ(back.reason, route::FailReason::LineEnded);
   EXPECT_EQ(back.last_decision_point, (route::Cell{1000, 7}));
   EXPECT_EQ(back.heading, route::Dir::S);
   EXPECT_DOUBLE_EQ(back.distance_since_dp_m, 1.235);
+  // 127 cells still fit; 128 (or -128) do not: the sentinel asks for a ResyncState.
+  r.last_decision_point = {1003 + 127, 2 - 127};
+  ASSERT_EQ(make_exec_report(99, r, {1003, 2}, m), ExecReportFit::Fits);
+  EXPECT_EQ(to_route_report(m, {1003, 2}).last_decision_point, r.last_decision_point);
+  r.last_decision_point = {1003 - 128, 2};
+  ASSERT_EQ(make_exec_report(99, r, {1003, 2}, m), ExecReportFit::FarDecisionPoint);
+  EXPECT_TRUE(m.far_decision_point());
+  EXPECT_EQ(m.action_id, 99);
+  EXPECT_EQ(m.reason, route::FailReason::LineEnded);
+  CanFrame f;
+  ASSERT_EQ(encode_app(m, Direction::Up, 3, {1, 2}, f), EncodeError::None);
+  EXPECT_EQ(describe_frame(f),
+            "153 up   n3 exec-report tag=1 seq=2 aid=99 fail line-ended dp=far heading=S dist=1235mm");
   ExecReportMsg untouched;
-  r.last_decision_point = {1003 + 128, 2};
-  EXPECT_FALSE(make_exec_report(99, r, {1003, 2}, untouched));  // 128 cells: does not fit
+  const ExecReportMsg before = untouched;
   r.last_decision_point = {1000, 7};
   r.ok = true;  // ok with a failure reason is contradictory
-  EXPECT_FALSE(make_exec_report(99, r, {1003, 2}, untouched));
+  EXPECT_EQ(make_exec_report(99, r, {1003, 2}, untouched), ExecReportFit::Invalid);
   r.reason = route::FailReason::None;
   r.distance_since_dp_m = 65.536;
-  EXPECT_FALSE(make_exec_report(99, r, {1003, 2}, untouched));
+  EXPECT_EQ(make_exec_report(99, r, {1003, 2}, untouched), ExecReportFit::Invalid);
+  r.distance_since_dp_m = -0.1;
+  EXPECT_EQ(make_exec_report(99, r, {1003, 2}, untouched), ExecReportFit::Invalid);
+  EXPECT_EQ(make_exec_report(2048, route::ExecReport{}, {0, 0}, untouched), ExecReportFit::Invalid);
+  EXPECT_EQ(untouched, before);
 }
 
 TEST(LinkCodec, FrameLengthsAndIdsMatchTheIdTable) {
