@@ -2,7 +2,8 @@
 //
 //   crc8  CRC-8/AUTOSAR: poly 0x2F, init 0xFF, no reflection, xorout 0xFF; check("123456789")
 //         = 0xDF. Hamming distance 4 (every 1-, 2- and 3-bit error detected) for the at most
-//         72 bits it covers per frame (tests/crc_test proves it exhaustively for our length).
+//         72 bits it covers per frame (LinkCrc.DetectsEveryOneTwoAndThreeBitError in
+//         link/tests/codec_test.cpp proves it exhaustively for our frame lengths).
 //         One byte in every rig frame: virtual CAN has no bus CRC, so the protocol checks
 //         integrity itself.
 //   crc16 CRC-16/CCITT-FALSE: poly 0x1021, init 0xFFFF, no reflection, xorout 0; check = 0x29B1.

@@ -78,7 +78,8 @@ struct AppEncoder {
     return EncodeError::None;
   }
   EncodeError operator()(const ExecReportMsg& m) {
-    if (m.action_id >= kActionIdModulus || !reason_ok(m.reason) || !dir_ok(m.heading))
+    if (m.action_id >= kActionIdModulus || !reason_ok(m.reason) || !dir_ok(m.heading) ||
+        (m.dp_dx == kFarDecisionPoint) != (m.dp_dy == kFarDecisionPoint))
       return EncodeError::OutOfRange;
     begin(f, MsgType::ExecReport, d, node, kExecReportLen);
     put16(f, 1, static_cast<std::uint16_t>(m.action_id | (static_cast<unsigned>(m.reason) << 11) |
@@ -145,6 +146,8 @@ FrameError decode_app(MsgType t, const CanFrame& f, AppMessage& out) {
       m.heading = static_cast<route::Dir>(w >> 14);
       m.dp_dx = static_cast<std::int8_t>(f.data[3]);
       m.dp_dy = static_cast<std::int8_t>(f.data[4]);
+      if ((m.dp_dx == kFarDecisionPoint) != (m.dp_dy == kFarDecisionPoint))
+        return FrameError::BadField;  // -128 only as the "far" pair
       m.distance_since_dp_mm = get16(f, 5);
       out = m;
       return FrameError::None;

@@ -130,7 +130,7 @@ TEST(LinkCodec, RoundTripEveryAppMessage) {
       EXPECT_EQ(round_trip(as, Direction::Down, {3, 63}), as);
     }
   for (int r = 0; r <= static_cast<int>(route::FailReason::Cancelled); ++r) {
-    const ExecReportMsg ex{2000, static_cast<route::FailReason>(r), -128, 127, route::Dir::E,
+    const ExecReportMsg ex{2000, static_cast<route::FailReason>(r), -127, 127, route::Dir::E,
                            65535};
     EXPECT_EQ(round_trip(ex, Direction::Up, {0, 0}), ex);
   }
@@ -233,6 +233,10 @@ TEST(LinkCodec, EveryKindOfBadInputHasItsError) {
   ASSERT_EQ(encode_app(ExecReportMsg{}, Direction::Up, 3, {}, rep), EncodeError::None);
   rep.data[2] |= 7 << 3;  // reason 7 does not exist
   EXPECT_EQ(decode_frame(resealed(rep), d), FrameError::BadField);
+  CanFrame far;
+  ASSERT_EQ(encode_app(ExecReportMsg{}, Direction::Up, 3, {}, far), EncodeError::None);
+  far.data[3] = 0x80;  // dp_dx -128 with dp_dy 0: half a "far" marker
+  EXPECT_EQ(decode_frame(resealed(far), d), FrameError::BadField);
   CanFrame seg;
   SegmentMsg mid;
   mid.index = 1;
