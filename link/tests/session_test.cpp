@@ -704,3 +704,64 @@ TEST(LinkSession, TranscriptMatchesProtocolMd) {
 
 }  // namespace
 }  // namespace rig::link
+
+namespace rig::link {
+namespace {
+
+// Two control hosts (nodes 2 and 5) and the planner's two sessions on one bus, with faults.
+// Each session sees the other's frames (no kernel filters here) and must ignore them.
+TEST(LinkSession, TwoControlHostsShareOneBus) {
+  BusFaults f;
+  f.drop = 0.1;
+  f.duplicate = 0.05;
+  f.reorder = 0.05;
+  InprocBus bus(11, f);
+  struct Session {
+    Recorder planner_rec, host_rec;
+    std::unique_ptr<LinkEndpoint> planner, host;
+    FrameTransport *planner_port, *host_port;
+    Script down, up;
+  };
+  Session s[2];
+  const std::uint8_t nodes[2] = {2, 5};
+  for (int k = 0; k < 2; ++k) {
+    s[k].planner_port = &bus.add_port();
+    s[k].host_port = &bus.add_port();
+    LinkConfig pc{.role = Role::Planner, .control_host_node = nodes[k], .local_epoch = 40};
+    LinkConfig hc{.role = Role::ControlHost, .control_host_node = nodes[k],
+                  .local_epoch = static_cast<std::uint16_t>(70 + k)};
+    s[k].planner = std::make_unique<LinkEndpoint>(*s[k].planner_port, s[k].planner_rec, pc);
+    s[k].host = std::make_unique<LinkEndpoint>(*s[k].host_port, s[k].host_rec, hc);
+    for (int i = 0; i < 80; ++i) s[k].down.messages.push_back(assign(i, k));
+    for (int i = 0; i < 80; ++i) s[k].up.messages.push_back(report(i, k));
+  }
+  std::uint64_t now = 0;
+  auto pump = [&](LinkEndpoint& ep, FrameTransport& port) {
+    CanFrame fr;
+    while (port.receive(fr)) ep.on_frame(fr, now);
+    ep.poll(now);
+  };
+  for (int t = 0; t < 20'000; ++t) {
+    now += 1000;
+    bus.advance_to(now);
+    bool all = true;
+    for (auto& x : s) {
+      x.down.push(*x.planner, now);
+      x.up.push(*x.host, now);
+      pump(*x.planner, *x.planner_port);
+      pump(*x.host, *x.host_port);
+      all = all && x.host_rec.log.size() == 80 && x.planner_rec.log.size() == 80;
+    }
+    if (all) break;
+  }
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_EQ(s[k].host_rec.log, s[k].down.accepted) << "node " << int(nodes[k]);
+    EXPECT_EQ(s[k].planner_rec.log, s[k].up.accepted) << "node " << int(nodes[k]);
+    // It heard the other session's traffic and set it aside.
+    EXPECT_GT(s[k].planner->counters().frame_errors[static_cast<std::size_t>(FrameError::NotForMe)], 100u);
+    EXPECT_EQ(s[k].planner->counters().peer_restarts, 0u);
+  }
+}
+
+}  // namespace
+}  // namespace rig::link
