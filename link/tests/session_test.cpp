@@ -765,3 +765,38 @@ TEST(LinkSession, TwoControlHostsShareOneBus) {
 
 }  // namespace
 }  // namespace rig::link
+
+namespace rig::link {
+namespace {
+
+// A restart with an OLDER epoch (a clock-derived epoch that wrapped, say) is not believed
+// while the link is up — it could be a stray frame — but once the old incarnation has been
+// silent for link_timeout the planner accepts it, and the session comes back.
+TEST(LinkSession, OlderEpochRestartIsAcceptedAfterTheLinkTimesOut) {
+  Rig rig(1, {});
+  ASSERT_TRUE(rig.run_until_up());
+  for (int i = 0; i < 50; ++i) rig.step();
+  const std::uint64_t restart_at = rig.now_us;
+  rig.restart_host(150);  // 150 < 200
+  std::uint64_t restarted_at = 0;
+  while (rig.now_us < restart_at + 2'000'000 && !(rig.planner.ep->is_up() && rig.host.ep->is_up() &&
+                                                  rig.planner.ep->peer_epoch() == 150)) {
+    rig.step();
+    if (!restarted_at && rig.planner.rec.count(LinkEvent::Kind::PeerRestarted) == 1)
+      restarted_at = rig.now_us;
+  }
+  ASSERT_TRUE(rig.planner.ep->is_up() && rig.host.ep->is_up());
+  EXPECT_EQ(rig.planner.ep->peer_epoch(), 150);
+  const LinkConfig c = rig.planner.ep->config();
+  EXPECT_GE(restarted_at, restart_at + c.link_timeout_us - c.heartbeat_interval_us);
+  EXPECT_LE(restarted_at, restart_at + c.link_timeout_us + c.heartbeat_interval_us + 2000);
+  EXPECT_GT(rig.planner.ep->counters().frame_errors[static_cast<std::size_t>(FrameError::StaleSession)], 0u);
+  // And data flows in the new session.
+  ASSERT_EQ(rig.planner.ep->send(assign(1), rig.now_us), SendStatus::Accepted);
+  for (int i = 0; i < 10; ++i) rig.step();
+  ASSERT_EQ(rig.host.rec.log.size(), 1u);
+  EXPECT_EQ(rig.host.rec.log[0].msg, assign(1));
+}
+
+}  // namespace
+}  // namespace rig::link
