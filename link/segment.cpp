@@ -69,7 +69,7 @@ ReassemblyResult Reassembler::accept(const SegmentMsg& s) {
     next_index_ = 1;
     if (s.end) {  // empty message: its CRC must still be the CRC of nothing
       if (crc_ != crc16({})) return ReassemblyResult::BadMessageCrc;
-      return restarted ? ReassemblyResult::Restarted : ReassemblyResult::Complete;
+      return ReassemblyResult::Complete;  // delivering it matters more than naming the loss
     }
     in_progress_ = true;
     return restarted ? ReassemblyResult::Restarted : ReassemblyResult::Accepted;

@@ -44,7 +44,8 @@ enum class ReassemblyResult : std::uint8_t {
   Complete,        // message() / kind() now hold a whole, CRC-checked message
   // errors (the partial message, if any, is discarded):
   NoStart,         // a continuation with no message in progress
-  Restarted,       // a start while a message was in progress: the old one is dropped, the new kept
+  Restarted,       // a start while a message was in progress: the old one is dropped, the new
+                   // kept (an empty new message is reported as Complete instead)
   WrongTransfer,   // transfer id differs from the message in progress
   BadIndex,        // missing, duplicate or out-of-order segment
   LengthMismatch,  // more bytes than announced, end flag too early/late, short middle segment

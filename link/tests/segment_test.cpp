@@ -169,6 +169,20 @@ TEST(LinkSegment, NewStartAbandonsTheOldMessage) {
   EXPECT_EQ(r.kind(), LargeKind::PlanUpdate);
 }
 
+TEST(LinkSegment, EmptyMessageAfterAnAbandonedOneIsStillDelivered) {
+  const auto first = pattern(50, 8);
+  const auto a = segments_of(first, LargeKind::MapUpdate, 0);
+  const auto empty = segments_of({}, LargeKind::OperatorText, 1);
+  ASSERT_EQ(empty.size(), 1u);
+  Reassembler r;
+  EXPECT_EQ(r.accept(a[0]), ReassemblyResult::Accepted);
+  EXPECT_EQ(r.accept(a[1]), ReassemblyResult::Accepted);
+  EXPECT_EQ(r.accept(empty[0]), ReassemblyResult::Complete);
+  EXPECT_TRUE(r.message().empty());
+  EXPECT_EQ(r.kind(), LargeKind::OperatorText);
+  EXPECT_EQ(r.accept(a[2]), ReassemblyResult::NoStart);  // the abandoned one stays abandoned
+}
+
 TEST(LinkSegment, RandomGarbageNeverCompletesWithWrongBytes) {
   // Random segment streams: whatever the reassembler completes must match its own CRC-16
   // (it can only be a message someone really segmented).
