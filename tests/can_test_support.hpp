@@ -38,6 +38,14 @@ inline std::string shell_quote(const std::string& s) {
   return q + "'";
 }
 
+// A directory for a test's scratch files on a local tmpfs: /dev/shm (tools/canvm mounts one;
+// ordinary Linux has one), else /tmp. Inside the VM /tmp is the host's, shared over 9p, where
+// candump's buffered output was seen cut short; tmpfs keeps child-process files exact.
+inline std::string scratch_path(const std::string& name) {
+  const char* dir = ::access("/dev/shm", W_OK) == 0 ? "/dev/shm" : "/tmp";
+  return std::string(dir) + "/" + name + "-" + std::to_string(::getpid());
+}
+
 // Runs a shell command; returns its exit status (-1 when it did not exit normally).
 inline int sh(const std::string& command) {
   const int st = std::system(command.c_str());
@@ -101,7 +109,9 @@ class CandumpCapture {
     if (pid_ == 0) {
       std::FILE* out = std::freopen(path_.c_str(), "w", stdout);
       if (out == nullptr) ::_exit(127);
-      std::vector<std::string> args = {"candump", "-L"};
+      // -r: a large socket receive buffer (SO_RCVBUFFORCE as root), so a candump starved of
+      // CPU in the slow VM does not drop a burst.
+      std::vector<std::string> args = {"candump", "-L", "-r", "8388608"};
       args.insert(args.end(), interfaces.begin(), interfaces.end());
       std::vector<char*> argv;
       for (std::string& a : args) argv.push_back(a.data());

@@ -52,7 +52,7 @@ TEST(LinkBadInput, EndpointCountsEachKindStaysUpAndDeliversNothingCorrupted) {
   // A private vcan, so the flood cannot disturb other `can` tests running beside this one.
   test::ScopedLink links;
   ASSERT_TRUE(links.add_vcan("rigbad0"));
-  const std::string record_path = "/tmp/rig-bad-input-" + std::to_string(::getpid()) + ".log";
+  const std::string record_path = test::scratch_path("rig-bad-input.log");
   std::FILE* record_file = std::fopen(record_path.c_str(), "w");
   ASSERT_NE(record_file, nullptr);
 
@@ -133,7 +133,7 @@ TEST(LinkBadInput, EndpointCountsEachKindStaysUpAndDeliversNothingCorrupted) {
     ASSERT_EQ(test::run_while_pumping(loop, "cansend rigbad0 " + test::cansend_arg(f)), 0);
   }
   // canplayer: the rest, from a candump log written with the rig's own writer.
-  const std::string play_path = "/tmp/rig-bad-input-play-" + std::to_string(::getpid()) + ".log";
+  const std::string play_path = test::scratch_path("rig-bad-input-play.log");
   {
     std::FILE* play = std::fopen(play_path.c_str(), "w");
     ASSERT_NE(play, nullptr);

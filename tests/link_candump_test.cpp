@@ -96,7 +96,7 @@ TEST(LinkOverSocketCan, CandumpShowsIdsSequencesRetransmissionAndHeartbeats) {
   ASSERT_TRUE(links.add_vxcan_pair("rigvx0", "rigvx1")) << "cannot make a vxcan pair";
   ASSERT_EQ(test::sh("tc qdisc add dev rigvx0 root netem loss 30%"), 0);
 
-  const std::string log_path = "/tmp/rig-link-candump-" + std::to_string(::getpid()) + ".log";
+  const std::string log_path = test::scratch_path("rig-link-candump.log");
   test::CandumpCapture capture({"rigvx0", "rigvx1"}, log_path);
   ASSERT_TRUE(capture.started());
 
