@@ -4,7 +4,11 @@
 // the same sequence of maps, starts and blockages; node expansions and wall time per
 // re-plan are printed and written to a file.
 //
-// usage: planner_bench [--out FILE] [--blockages N] [--seeds N]
+// Each scenario runs --reps times and every search's time is the minimum over the
+// repetitions (the machine is shared); expansions are deterministic.
+//
+// usage: planner_bench [--out FILE] [--blockages N] [--seeds N] [--reps N]
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -25,6 +29,12 @@ using rig::planning::SearchResult;
 using rig::route::Cell;
 using rig::route::Dir;
 using rig::route::State;
+
+struct Round {
+  double inc_ms = 0, scratch_ms = 0;
+  std::uint64_t inc_exp = 0, scratch_exp = 0;
+  int route_cells = -1;
+};
 
 struct Totals {
   double initial_ms = 0, replan_ms = 0;
@@ -50,7 +60,8 @@ State nearest_dp(const RouteModel& m, Cell c, Dir d) {
 // One scenario: route from near the top-left to near the bottom-right corner; after each
 // search the robot drives 1/(remaining blockages + 1) of the route and finds the next
 // cell blocked. The incremental and the from-scratch search see identical situations.
-void scenario(int side_cells, std::uint64_t seed, int blockages, Totals& inc, Totals& scratch, std::string& log) {
+// Deterministic apart from the times.
+std::vector<Round> scenario(int side_cells, std::uint64_t seed, int blockages) {
   const int spacing = 3;
   RouteModel model(rig::route::generate_grid_map({(side_cells - 1) / spacing, spacing, 0.1, seed}));
   const State goal = nearest_dp(model, {model.width() - 4, model.height() - 4}, Dir::E);
@@ -58,33 +69,20 @@ void scenario(int side_cells, std::uint64_t seed, int blockages, Totals& inc, To
   DStarLite dstar(model);
   AStar astar(model);
   dstar.reset(goal);
+  std::vector<Round> rounds;
   for (int round = 0; round <= blockages; ++round) {
     SearchResult a, b;
-    const double ta = time_ms([&] { a = dstar.compute(start); });
-    const double tb = time_ms([&] { b = astar.search(start, goal); });
+    Round r;
+    r.inc_ms = time_ms([&] { a = dstar.compute(start); });
+    r.scratch_ms = time_ms([&] { b = astar.search(start, goal); });
     if (a.found != b.found || a.cost != b.cost) {
       std::cerr << "planner_bench: D* Lite and A* disagree (seed " << seed << ", round " << round << ")\n";
       std::exit(1);
     }
-    Totals* both[2] = {&inc, &scratch};
-    const double ms[2] = {ta, tb};
-    const std::uint64_t ex[2] = {a.expansions, b.expansions};
-    for (int i = 0; i < 2; ++i) {
-      if (round == 0) {
-        both[i]->initial_ms += ms[i];
-        both[i]->initial_exp += ex[i];
-      } else {
-        both[i]->replan_ms += ms[i];
-        both[i]->replan_exp += ex[i];
-        both[i]->replans++;
-      }
-    }
-    char line[200];
-    std::snprintf(line, sizeof line, "  %4d x %-4d seed %llu round %2d: route %5d cells | D* Lite %8llu exp %9.3f ms | A* %8llu exp %9.3f ms\n",
-                  side_cells, side_cells, static_cast<unsigned long long>(seed), round,
-                  a.found ? rig::planning::cells_of(a.cost) : -1, static_cast<unsigned long long>(a.expansions), ta,
-                  static_cast<unsigned long long>(b.expansions), tb);
-    log += line;
+    r.inc_exp = a.expansions;
+    r.scratch_exp = b.expansions;
+    r.route_cells = a.found ? rig::planning::cells_of(a.cost) : -1;
+    rounds.push_back(r);
     if (!a.found || round == blockages) break;
     const std::size_t n = a.path.size();
     std::size_t k = n / static_cast<std::size_t>(blockages - round + 1);
@@ -97,17 +95,18 @@ void scenario(int side_cells, std::uint64_t seed, int blockages, Totals& inc, To
     model.set_blocked(blocked, true);
     dstar.cell_changed(blocked);
   }
+  return rounds;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string out_path = "planner_bench.txt";
-  int blockages = 20, seeds = 3;
+  int blockages = 20, seeds = 3, reps = 3;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--help" || a == "-h") {
-      std::cout << "usage: planner_bench [--out FILE] [--blockages N] [--seeds N]\n"
+      std::cout << "usage: planner_bench [--out FILE] [--blockages N] [--seeds N] [--reps N]\n"
                    "D* Lite re-planning against A* from scratch on 256x256 and 1024x1024 generated maps\n"
                    "with blockages discovered one at a time; results to FILE (default planner_bench.txt).\n";
       return 0;
@@ -120,22 +119,55 @@ int main(int argc, char** argv) {
     if (a == "--out") out_path = v;
     else if (a == "--blockages") blockages = std::atoi(v.c_str());
     else if (a == "--seeds") seeds = std::atoi(v.c_str());
+    else if (a == "--reps") reps = std::atoi(v.c_str());
     else {
       std::cerr << "planner_bench: unknown option " << a << "\n";
       return 1;
     }
-    if (blockages < 1 || seeds < 1) {
+    if (blockages < 1 || seeds < 1 || reps < 1) {
       std::cerr << "planner_bench: " << a << " must be a positive integer\n";
       return 1;
     }
   }
   std::string report = "planner_bench: PFS global mode, D* Lite (incremental) vs A* from scratch, same run\n";
   report += "maps: generated lattice, spacing 3 cells, 10% segments missing; " + std::to_string(blockages) +
-            " blockages discovered one at a time along the route; " + std::to_string(seeds) + " seeds per size\n\n";
+            " blockages discovered one at a time along the route; " + std::to_string(seeds) +
+            " seeds per size; times: minimum of " + std::to_string(reps) + " repetitions\n\n";
   std::string log;
   for (int side : {256, 1024}) {
     Totals inc, scratch;
-    for (int s = 1; s <= seeds; ++s) scenario(side, static_cast<std::uint64_t>(s), blockages, inc, scratch, log);
+    for (int seed = 1; seed <= seeds; ++seed) {
+      std::vector<Round> best = scenario(side, static_cast<std::uint64_t>(seed), blockages);
+      for (int rep = 1; rep < reps; ++rep) {
+        const std::vector<Round> again = scenario(side, static_cast<std::uint64_t>(seed), blockages);
+        for (std::size_t i = 0; i < best.size() && i < again.size(); ++i) {
+          best[i].inc_ms = std::min(best[i].inc_ms, again[i].inc_ms);
+          best[i].scratch_ms = std::min(best[i].scratch_ms, again[i].scratch_ms);
+        }
+      }
+      for (std::size_t i = 0; i < best.size(); ++i) {
+        const Round& r = best[i];
+        Totals* both[2] = {&inc, &scratch};
+        const double ms[2] = {r.inc_ms, r.scratch_ms};
+        const std::uint64_t ex[2] = {r.inc_exp, r.scratch_exp};
+        for (int k = 0; k < 2; ++k) {
+          if (i == 0) {
+            both[k]->initial_ms += ms[k];
+            both[k]->initial_exp += ex[k];
+          } else {
+            both[k]->replan_ms += ms[k];
+            both[k]->replan_exp += ex[k];
+            both[k]->replans++;
+          }
+        }
+        char line[200];
+        std::snprintf(line, sizeof line,
+                      "  %4d x %-4d seed %d round %2zu: route %5d cells | D* Lite %8llu exp %9.3f ms | A* %8llu exp %9.3f ms\n",
+                      side, side, seed, i, r.route_cells, static_cast<unsigned long long>(r.inc_exp), r.inc_ms,
+                      static_cast<unsigned long long>(r.scratch_exp), r.scratch_ms);
+        log += line;
+      }
+    }
     char b[640];
     std::snprintf(b, sizeof b,
                   "%d x %d cells\n"
