@@ -243,7 +243,7 @@ class Pss {
     Goal subgoal{};
     std::vector<Possibility<D>> possibilities; // Expanded: the ranked list
     std::optional<Possibility<D>> taken;       // Pushed: the chosen possibility
-    std::uint32_t cancel_id = 0;               // AwaitingCancellation / Backtracked retraction
+    std::uint32_t cancel_id = 0;               // AwaitingCancellation: the DEQ_E entry wanted back
     std::size_t operator_entries = 0;          // TookInOperator: how many
   };
 
@@ -290,7 +290,8 @@ class Pss {
   // Operator input with an interrupt: queued at DEQ_P's newest end, taken in by step().
   void interrupt(OperatorEntry<D> e) { deq_p_.operator_entries.push_front(std::move(e)); }
 
-  // One step of the §2.2 loop on the model. O(rules) work plus one SIM run.
+  // One step of the §2.2 loop on the model. An expanding step costs O(rules) applications
+  // and SIM runs plus the sort; every other step O(untried possibilities).
   Step step(const Model& model) {
     Step out;
     if (!deq_p_.operator_entries.empty()) {
