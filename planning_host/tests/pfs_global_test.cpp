@@ -67,6 +67,32 @@ TEST(DStarLite, AgreesWithAStarWhileBlockagesAppearAndTheStartMoves) {
   EXPECT_GT(repairs, 100);
 }
 
+TEST(DStarLite, RepairReusesThePreviousSearch) {
+  // After a blockage on the route, the repair expands fewer vertices than the same
+  // search started over (expansion counts are deterministic, not timings).
+  RouteModel model(route::generate_grid_map({40, 3, 0.1, 11}));
+  const State start{0, 0, Dir::S}, goal{120, 120, Dir::E};
+  ASSERT_TRUE(model.lines().is_decision_point(start.cell()) && model.lines().is_decision_point(goal.cell()));
+  DStarLite inc(model);
+  inc.reset(goal);
+  const SearchResult first = inc.compute(start);
+  ASSERT_TRUE(first.found);
+  const std::size_t k = first.path.size() / 3;
+  const Cell blocked = first.path[k].cell();
+  State at = first.path[k - 1];
+  ASSERT_FALSE(at.cell() == blocked);
+  model.set_blocked(blocked, true);
+  inc.cell_changed(blocked);
+  const SearchResult repaired = inc.compute(at);
+  DStarLite fresh(model);
+  fresh.reset(goal);
+  const SearchResult scratch = fresh.compute(at);
+  ASSERT_TRUE(repaired.found && scratch.found);
+  EXPECT_EQ(repaired.cost, scratch.cost);
+  // Here 2854 against 6018; planner_bench measures the ratio over many blockages.
+  EXPECT_LT(repaired.expansions * 2, scratch.expansions) << repaired.expansions << " vs " << scratch.expansions;
+}
+
 TEST(DStarLite, CostCountsCellsThenTurns) {
   const route::RouteMap map = testing::load_map("etl1975.map");
   RouteModel model(map);
