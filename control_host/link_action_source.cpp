@@ -105,19 +105,26 @@ void LinkActionSource::on_action_finished(std::uint16_t id, const route::ExecRep
   present_ = report;
   const Tracked* t = track(id);
   const route::Cell from = t ? t->from.cell() : report.last_decision_point;
+  const link::ResyncStateMsg where{
+      .last_decision_point = report.last_decision_point, .heading = report.heading,
+      .distance_since_dp_mm = static_cast<std::uint16_t>(
+          std::min(report.distance_since_dp_m * 1000.0, 16383.0))};
   link::ExecReportMsg m;
-  if (link::make_exec_report(id, report, from, m)) {
-    queue_out(m);
-    reports_[reports_next_] = m;
-    reports_next_ = (reports_next_ + 1) % kReportRing;
-    reports_count_ = std::min(reports_count_ + 1, kReportRing);
-    ++stats_.reports;
-  } else {
-    // Too far from the action's cell for one frame: say where we are instead.
-    queue_out(link::ResyncStateMsg{.last_decision_point = report.last_decision_point,
-                                   .heading = report.heading,
-                                   .distance_since_dp_mm = static_cast<std::uint16_t>(
-                                       std::min(report.distance_since_dp_m * 1000.0, 16383.0))});
+  switch (link::make_exec_report(id, report, from, m)) {
+    case link::ExecReportFit::FarDecisionPoint:
+    case link::ExecReportFit::Fits:
+      queue_out(m);
+      reports_[reports_next_] = m;
+      reports_next_ = (reports_next_ + 1) % kReportRing;
+      reports_count_ = std::min(reports_count_ + 1, kReportRing);
+      ++stats_.reports;
+      // Too far from the action's cell for one frame: the absolute position follows.
+      if (m.far_decision_point()) queue_out(where);
+      break;
+    case link::ExecReportFit::Invalid:
+      ++stats_.bad_reports;  // the executive produced a report no frame can carry
+      queue_out(where);
+      break;
   }
   untrack(id);
   if (!report.ok) {

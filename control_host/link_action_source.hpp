@@ -39,6 +39,7 @@ struct LinkSourceStats {
   std::uint32_t cancelled = 0;          // actions confirmed cancelled
   std::uint32_t outbox_full = 0;        // messages that found the outbox full (lost: a bug)
   std::uint32_t bad_assigns = 0;        // assign whose go-ahead leads nowhere on the map
+  std::uint32_t bad_reports = 0;        // reports no ExecReport frame can carry (a bug)
 };
 
 class LinkActionSource final : public ActionSource, public link::LinkListener {

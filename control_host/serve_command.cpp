@@ -12,6 +12,7 @@
 #include "control_host/link_action_source.hpp"
 #include "control_host/line_vision.hpp"
 #include "control_host/remote_port.hpp"
+#include "link/candump_log.hpp"
 #include "link/endpoint_loop.hpp"
 #include "link/socketcan_transport.hpp"
 
@@ -38,13 +39,6 @@ namespace {
 
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
-
-std::uint16_t fresh_epoch() {
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  const auto ds = static_cast<std::uint64_t>(ts.tv_sec) * 10 + static_cast<std::uint64_t>(ts.tv_nsec) / 100'000'000;
-  return static_cast<std::uint16_t>(ds % 65535 + 1);
-}
 
 // Services the link between ticks: as long as the last tick cycle suggests there is time
 // before the robot's clock reaches the next tick, so acknowledgements go out promptly.
@@ -159,7 +153,7 @@ int run_serve_command(const std::vector<std::string>& args) {
   link::LinkConfig lc;
   lc.role = link::Role::ControlHost;
   lc.control_host_node = static_cast<std::uint8_t>(node);
-  lc.local_epoch = fresh_epoch();
+  lc.local_epoch = link::epoch_from_clock(link::realtime_now_us());
   link::LinkEndpoint endpoint(*transport, source, lc);
   source.attach(endpoint);
   endpoint.set_status(link::NodeStatus::Ready);

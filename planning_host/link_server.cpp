@@ -90,6 +90,16 @@ void PlannerLinkServer::on_message(const link::AppMessage& m) {
   } else if (const auto* cc = std::get_if<link::CancelConfirmMsg>(&m)) {
     take_cancel_confirm(*cc);
   } else if (const auto* rs = std::get_if<link::ResyncStateMsg>(&m)) {
+    if (far_report_) {
+      const link::ExecReportMsg m = *far_report_;
+      far_report_.reset();
+      if (Handed* h = find_wire(m.action_id)) {
+        route::ExecReport r{.ok = m.ok(), .reason = m.reason, .last_decision_point = rs->last_decision_point,
+                            .heading = rs->heading, .distance_since_dp_m = rs->distance_since_dp_mm / 1000.0};
+        take_report(*h, r);
+      }
+      return;
+    }
     ++stats_.resyncs;
     logf("control host resynchronised: last decision point (%d,%d), heading %c, %u mm since",
          rs->last_decision_point.x, rs->last_decision_point.y,
@@ -114,8 +124,16 @@ void PlannerLinkServer::take_report(const link::ExecReportMsg& m) {
     ++stats_.duplicate_reports;
     return;
   }
-  const Command c = h->command;
-  const route::ExecReport r = link::to_route_report(m, c.state.cell());
+  if (m.far_decision_point()) {
+    // The absolute decision point comes in the ResyncState right behind it.
+    far_report_ = m;
+    return;
+  }
+  take_report(*h, link::to_route_report(m, h->command.state.cell()));
+}
+
+void PlannerLinkServer::take_report(Handed& h, route::ExecReport r) {
+  const Command c = h.command;
   if (!record({.kind = JournalEvent::Kind::Report, .n = c.id, .report = r})) return;
   ++stats_.reports;
   if (!r.ok) ++stats_.failures;

@@ -74,6 +74,7 @@ class PlannerLinkServer final : public link::LinkListener {
   };
   void take_request(std::uint32_t want);
   void take_report(const link::ExecReportMsg& m);
+  void take_report(Handed& h, route::ExecReport r);
   void take_cancel_confirm(const link::CancelConfirmMsg& m);
   Handed* find_wire(link::ActionId wire_id);
   bool record(const JournalEvent& e);
@@ -86,6 +87,7 @@ class PlannerLinkServer final : public link::LinkListener {
   std::deque<Handed> handed_;                  // oldest first
   std::vector<std::uint32_t> cancel_sent_;     // planner ids a Cancel went out for
   std::uint64_t now_us_ = 0;
+  std::optional<link::ExecReportMsg> far_report_;  // waiting for its ResyncState
   LinkServerStats stats_;
 };
 

@@ -7,6 +7,7 @@
 #include <iostream>
 #include <optional>
 
+#include "link/candump_log.hpp"
 #include "link/endpoint_loop.hpp"
 #include "link/socketcan_transport.hpp"
 #include "planning_host/link_server.hpp"
@@ -45,14 +46,6 @@ void on_signal(int) { g_stop = 1; }
 int bad(const std::string& what) {
   std::cerr << "planning_host serve: " << what << "\n";
   return 1;
-}
-
-// Must differ on every restart and should grow: deciseconds of the wall clock.
-std::uint16_t fresh_epoch() {
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  const auto ds = static_cast<std::uint64_t>(ts.tv_sec) * 10 + static_cast<std::uint64_t>(ts.tv_nsec) / 100'000'000;
-  return static_cast<std::uint16_t>(ds % 65535 + 1);
 }
 
 std::string json_escape(const std::string& s) {
@@ -192,7 +185,7 @@ int run_serve_command(const std::vector<std::string>& args) {
   link::LinkConfig lc;
   lc.role = link::Role::Planner;
   lc.control_host_node = static_cast<std::uint8_t>(node);
-  lc.local_epoch = fresh_epoch();
+  lc.local_epoch = link::epoch_from_clock(link::realtime_now_us());
   link::LinkEndpoint endpoint(*transport, server, lc);
   server.attach(endpoint);
   endpoint.set_status(link::NodeStatus::Ready);
