@@ -15,3 +15,7 @@ target_link_libraries(bench_link PRIVATE rig_link_tools Threads::Threads)
 find_package(nlohmann_json 3 REQUIRED)
 add_executable(render_run render_run.cpp)
 target_link_libraries(render_run PRIVATE rig_route nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
+
+# genmap: large seeded route maps (route/map_generator.hpp) as map files.
+add_executable(genmap genmap.cpp)
+target_link_libraries(genmap PRIVATE rig_route_gen)

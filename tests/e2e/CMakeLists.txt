@@ -37,3 +37,10 @@ rig_add_scenario(kill_planner
 rig_add_scenario(block_while_driving
   DEMO --map ${ETL} --from 3,3,S --to 15,9,E --block none --at 2:block:8,9
   CHECK --goal 15,9,E --failures 1 --replans 1 --history-cell 8,9)
+
+# A generated map larger than Fig. 3 (21 x 21 cells, tools/genmap --blocks 4 --spacing 5
+# --missing 0.12 --seed 7) with three blockages the planner does not know of.
+rig_add_scenario(generated_map
+  DEMO --map ${PROJECT_SOURCE_DIR}/maps/grid4x5_seed7.map --from 0,0,E --to 20,15,N
+       --block 13,0 --block 15,7 --block 17,15
+  CHECK --goal 20,15,N --min-failures 2)
