@@ -129,6 +129,8 @@ void LinkActionSource::on_action_finished(std::uint16_t id, const route::ExecRep
   untrack(id);
   if (!report.ok) {
     request_retry_us_ = kRequestRetry_us;
+    have_stale_window_ = true;
+    failed_id_ = id;
     // Everything planned beyond a failure is void: the planner will cancel it.
     while (inbox_size_ > 0) {
       remember_discarded(inbox_[inbox_head_].id);
@@ -185,6 +187,16 @@ void LinkActionSource::take_assign(const link::ActionAssignMsg& a) {
   if (!is_new_id(a.action_id)) {
     ++stats_.duplicate_assigns;
     return;
+  }
+  if (have_stale_window_) {
+    const unsigned after = (a.action_id + kIdMod - failed_id_) % kIdMod;
+    if (after >= 1 && after <= link::kFailureIdGap) {
+      // Planned before the planner knew of the failure (link::kFailureIdGap).
+      ++stats_.stale_assigns;
+      remember_discarded(a.action_id);
+      return;
+    }
+    have_stale_window_ = false;  // the first action planned after the failure
   }
   ActionItem item{.id = a.action_id, .action = a.action, .from = a.state, .to = a.state};
   switch (a.action) {

@@ -10,6 +10,9 @@
 // sends its last kReportRing reports again, which the planner ignores if it has them.
 // Ids are the link's 11-bit action ids (messages.hpp), compared modulo 2048.
 //
+// After a failure of id k, assigns with ids in (k, k + link::kFailureIdGap] are stale
+// (planned before the planner knew) and are dropped as discarded (messages.hpp).
+//
 // Cancellation: a Cancel range is answered by one CancelConfirm once every id in it is
 // settled — ids still in the inbox, already discarded after a failure, or never received
 // count as cancelled; ids in the executive's queue are asked of the executive
@@ -39,6 +42,7 @@ struct LinkSourceStats {
   std::uint32_t cancelled = 0;          // actions confirmed cancelled
   std::uint32_t outbox_full = 0;        // messages that found the outbox full (lost: a bug)
   std::uint32_t bad_assigns = 0;        // assign whose go-ahead leads nowhere on the map
+  std::uint32_t stale_assigns = 0;      // planned before a failure, arrived after it: dropped
   std::uint32_t bad_reports = 0;        // reports no ExecReport frame can carry (a bug)
 };
 
@@ -131,6 +135,8 @@ class LinkActionSource final : public ActionSource, public link::LinkListener {
   std::uint64_t request_sent_us_ = 0;
   std::uint64_t request_retry_us_ = kRequestRetry_us;
   bool resync_due_ = false;
+  bool have_stale_window_ = false;     // a failure was reported: ids just above it are stale
+  std::uint16_t failed_id_ = 0;
   LinkSourceStats stats_;
 };
 

@@ -14,6 +14,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <string_view>
 #include <variant>
@@ -40,6 +41,15 @@ struct SeqHeader {
 // ---- application (control) messages: each one classic frame ---------------------------
 using ActionId = std::uint16_t;                 // 11 bits on the wire
 constexpr ActionId kActionIdModulus = 2048;     // action ids wrap mod 2048
+// Application rule (not checked by the codec): after an execution report that failed for
+// id k, the planner's next new action has an id beyond k + kFailureIdGap, and it never has
+// more than kMaxUnreportedActions actions handed out and unreported. So an ActionAssign the
+// control host receives after reporting the failure with an id in (k, k + kFailureIdGap]
+// was planned before the planner knew of the failure: it is stale and is dropped, even
+// when it arrives late (lost and resent); the Cancel that follows it is answered as done.
+constexpr ActionId kFailureIdGap = 32;
+constexpr std::size_t kMaxUnreportedActions = 24;
+static_assert(kMaxUnreportedActions < kFailureIdGap);
 constexpr std::uint32_t kMaxCoord = 0xFFFF;     // x, y are 16-bit in ActionAssign/ResyncState
 constexpr std::uint16_t kMaxResyncDistance_mm = 0x3FFF;  // 14 bits; larger values saturate
 

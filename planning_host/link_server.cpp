@@ -7,8 +7,8 @@
 namespace rig::planning {
 
 namespace {
-link::ActionId wire_id(std::uint32_t id) {
-  return static_cast<link::ActionId>(id % link::kActionIdModulus);
+link::ActionId wire_id(std::uint32_t id, std::uint32_t skip) {
+  return static_cast<link::ActionId>((id + skip) % link::kActionIdModulus);
 }
 }  // namespace
 
@@ -58,10 +58,14 @@ std::optional<std::string> PlannerLinkServer::begin(route::State present, route:
         return "journal has a second start event (event " + std::to_string(i + 1) + ")";
       case JournalEvent::Kind::History: break;  // read before the planner was made
       case JournalEvent::Kind::Request:
-        for (const Command& c : planner_.request_actions(e.n)) handed_.push_back({c, false, true});
+        for (const Command& c : planner_.request_actions(e.n)) {
+          handed_.push_back({c, wire_id(c.id, id_skip_), false, true});
+          wire_ids_.emplace_back(c.id, handed_.back().wire);
+        }
         break;
       case JournalEvent::Kind::Report: {
         planner_.on_exec_report(e.n, e.report);
+        if (!e.report.ok) id_skip_ += link::kFailureIdGap;
         std::erase_if(handed_, [&](const Handed& h) { return h.command.id == e.n; });
         break;
       }
@@ -78,7 +82,7 @@ std::optional<std::string> PlannerLinkServer::begin(route::State present, route:
 
 PlannerLinkServer::Handed* PlannerLinkServer::find_wire(link::ActionId w) {
   for (Handed& h : handed_)
-    if (wire_id(h.command.id) == w) return &h;
+    if (h.wire == w) return &h;
   return nullptr;
 }
 
@@ -109,10 +113,15 @@ void PlannerLinkServer::on_message(const link::AppMessage& m) {
 
 void PlannerLinkServer::take_request(std::uint32_t want) {
   ++stats_.requests;
+  if (handed_.size() >= link::kMaxUnreportedActions) return;
+  want = std::min<std::uint32_t>(want, static_cast<std::uint32_t>(link::kMaxUnreportedActions - handed_.size()));
   if (want == 0 || planner_.status() != PlannerStatus::Planning) return;
   if (!record({.kind = JournalEvent::Kind::Request, .n = want})) return;
   const auto commands = planner_.request_actions(want);
-  for (const Command& c : commands) handed_.push_back({c, false});
+  for (const Command& c : commands) {
+    handed_.push_back({c, wire_id(c.id, id_skip_), false, false});
+    wire_ids_.emplace_back(c.id, handed_.back().wire);
+  }
   if (!commands.empty()) logf("request %u: handed %zu (%s)", want, commands.size(), status_line().c_str());
   if (planner_.status() == PlannerStatus::Unreachable)
     logf("goal unreachable: %s", planner_.unreachable_reason().c_str());
@@ -136,7 +145,10 @@ void PlannerLinkServer::take_report(Handed& h, route::ExecReport r) {
   const Command c = h.command;
   if (!record({.kind = JournalEvent::Kind::Report, .n = c.id, .report = r})) return;
   ++stats_.reports;
-  if (!r.ok) ++stats_.failures;
+  if (!r.ok) {
+    ++stats_.failures;
+    id_skip_ += link::kFailureIdGap;  // what is planned from now on is told apart on the link
+  }
   const auto result = planner_.on_exec_report(c.id, r);
   std::erase_if(handed_, [&](const Handed& x) { return x.command.id == c.id; });
   std::erase(cancel_sent_, c.id);
@@ -190,27 +202,27 @@ void PlannerLinkServer::pump(std::uint64_t now_us) {
   if (!endpoint_) return;
   const auto wanted_back = planner_.pending_cancellations();
   // Cancellations first, newest end of DEQ_E, one Cancel per contiguous run of ids.
-  std::vector<std::uint32_t> todo;
-  for (std::uint32_t id : wanted_back)
-    if (std::find(cancel_sent_.begin(), cancel_sent_.end(), id) == cancel_sent_.end())
-      todo.push_back(id);
-  std::sort(todo.begin(), todo.end());
+  // One Cancel per run of consecutive wire ids, newest end of DEQ_E.
+  std::vector<const Handed*> todo;
+  for (const Handed& h : handed_)
+    if (std::find(wanted_back.begin(), wanted_back.end(), h.command.id) != wanted_back.end() &&
+        std::find(cancel_sent_.begin(), cancel_sent_.end(), h.command.id) == cancel_sent_.end())
+      todo.push_back(&h);
   for (std::size_t i = 0; i < todo.size();) {
     std::size_t j = i + 1;
-    while (j < todo.size() && todo[j] == todo[j - 1] + 1 && j - i < 255) ++j;
-    link::CancelMsg c{.first_action_id = wire_id(todo[i]), .count = static_cast<std::uint8_t>(j - i)};
+    while (j < todo.size() && todo[j]->wire == (todo[j - 1]->wire + 1) % link::kActionIdModulus && j - i < 255) ++j;
+    link::CancelMsg c{.first_action_id = todo[i]->wire, .count = static_cast<std::uint8_t>(j - i)};
     if (endpoint_->send(c, now_us) != link::SendStatus::Accepted) break;
     ++stats_.cancels_sent;
-    cancel_sent_.insert(cancel_sent_.end(), todo.begin() + static_cast<long>(i),
-                        todo.begin() + static_cast<long>(j));
-    logf("cancel %zu action(s) from #%u", j - i, todo[i]);
+    for (std::size_t k = i; k < j; ++k) cancel_sent_.push_back(todo[k]->command.id);
+    logf("cancel %zu action(s) from #%u", j - i, todo[i]->command.id);
     i = j;
   }
   for (Handed& h : handed_) {
     if (h.sent) continue;
     if (std::find(wanted_back.begin(), wanted_back.end(), h.command.id) != wanted_back.end())
       continue;  // never (re)send what the planner wants back
-    link::ActionAssignMsg a{.action_id = wire_id(h.command.id), .action = h.command.action,
+    link::ActionAssignMsg a{.action_id = h.wire, .action = h.command.action,
                             .state = h.command.state};
     if (endpoint_->send(a, now_us) != link::SendStatus::Accepted) break;  // window full: later
     if (h.ever_sent) ++stats_.assigns_resent;

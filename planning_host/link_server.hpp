@@ -10,8 +10,12 @@
 // sends its recent reports again (this side ignores ids already taken in).
 //
 // Single-threaded: the owner runs the endpoint and calls pump() after every loop step.
-// Memory: handed_ holds at most the actions the control host has asked for and not yet
-// reported (its queue size); everything else is the Planner's.
+// Ids on the link: planner id + a skip that grows by link::kFailureIdGap at every failure,
+// and never more than link::kMaxUnreportedActions handed out, so the control host can tell
+// an action planned before a failure from one planned after it (messages.hpp).
+//
+// Memory: handed_ holds at most link::kMaxUnreportedActions entries; everything else is
+// the Planner's.
 #pragma once
 
 #include <cstdint>
@@ -65,10 +69,14 @@ class PlannerLinkServer final : public link::LinkListener {
   const LinkServerStats& stats() const { return stats_; }
   std::size_t handed() const { return handed_.size(); }
   std::string status_line() const;
+  // Every (planner id, link id) pair handed out in this incarnation, in order: the control
+  // host and the robot's truth log know actions by their link id.
+  const std::vector<std::pair<std::uint32_t, link::ActionId>>& wire_ids() const { return wire_ids_; }
 
  private:
   struct Handed {
     Command command;
+    link::ActionId wire = 0; // its id on the link (see link::kFailureIdGap)
     bool sent = false;       // in the current session
     bool ever_sent = false;  // in any session (then a send is a resend)
   };
@@ -88,6 +96,8 @@ class PlannerLinkServer final : public link::LinkListener {
   std::vector<std::uint32_t> cancel_sent_;     // planner ids a Cancel went out for
   std::uint64_t now_us_ = 0;
   std::optional<link::ExecReportMsg> far_report_;  // waiting for its ResyncState
+  std::uint32_t id_skip_ = 0;
+  std::vector<std::pair<std::uint32_t, link::ActionId>> wire_ids_;  // wire id = planner id + id_skip_; grows by the gap per failure
   LinkServerStats stats_;
 };
 

@@ -82,7 +82,13 @@ void write_report(const std::string& path, const char* outcome, const Planner& p
       << h.along_hi << "], \"reason\": \"" << route::fail_reason_name(h.reason) << "\"}";
     first = false;
   }
-  o << "],\n  \"link\": {\"frames_sent\": " << c.frames_sent
+  o << "],\n  \"wire_ids\": {";
+  first = true;
+  for (const auto& [id, wire] : server.wire_ids()) {
+    o << (first ? "" : ", ") << "\"" << id << "\": " << wire;
+    first = false;
+  }
+  o << "},\n  \"link\": {\"frames_sent\": " << c.frames_sent
     << ", \"frames_retransmitted\": " << c.frames_retransmitted
     << ", \"frames_received\": " << c.frames_received
     << ", \"messages_delivered\": " << c.messages_delivered

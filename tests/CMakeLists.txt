@@ -32,3 +32,10 @@ rig_add_gtest(link_backpressure_test LABEL can
 
 # End-to-end: both hosts and the robot over a vxcan pair (integration).
 add_subdirectory(e2e)
+
+# The application protocol over the link in one process (in-process bus): unit.
+rig_add_gtest(link_app_test LABEL unit
+  SOURCES link_app_test.cpp
+  LIBS rig_planner_link rig_planner_sim rig_control_link rig_link_inproc)
+target_compile_definitions(link_app_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+target_compile_options(link_app_test PRIVATE -Wno-missing-field-initializers)

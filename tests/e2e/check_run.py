@@ -69,7 +69,12 @@ def main():
     expect(report["present"] == f"S({gx},{gy},{gd})", f"planner's present state {report['present']} is not the goal")
 
     trace = json.load(open(f"{out}/trace.json"))
+    # The planner's ids, as the control host and the robot know them on the link.
+    wire = {int(k): v for k, v in report.get("wire_ids", {}).items()}
     execs = [e for e in trace if e["type"] == "exec"]
+    for e in execs:
+        expect(e["id"] in wire, f"planner action {e['id']} has no link id in report.json")
+        e["id"] = wire.get(e["id"], e["id"])
     reported = [e["id"] for e in execs]
     expect(len(reported) == len(set(reported)), f"the planner took in a report twice: {reported}")
     fails = [e for e in execs if e["result"] == "fail"]
