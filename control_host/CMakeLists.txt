@@ -10,7 +10,7 @@ target_link_libraries(rig_control_run PUBLIC rig_control rig_firmware_sim)
 
 # The control host behind the CAN link (integration): the robot in another process
 # (remote_port, port_wire.hpp), actions from the planner (link_action_source), `serve`.
-add_library(rig_control_link remote_port.cpp link_action_source.cpp serve_command.cpp)
+add_library(rig_control_link remote_port.cpp link_action_source.cpp core_memory.cpp serve_command.cpp)
 target_link_libraries(rig_control_link PUBLIC rig_control rig_link)
 
 add_executable(control_host main.cpp)
@@ -34,3 +34,7 @@ target_compile_definitions(control_host_alloc_test PRIVATE RIG_MAPS_DIR="${PROJE
 add_executable(control_host_bench bench/control_host_bench.cpp)
 target_link_libraries(control_host_bench PRIVATE rig_control_run)
 target_compile_definitions(control_host_bench PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+
+rig_add_gtest(core_memory_test LABEL unit
+  SOURCES tests/core_memory_test.cpp
+  LIBS rig_control_link)

@@ -56,6 +56,18 @@ void Executive::set_present_state(route::State s) {
   odo_theta_rad_ = dir_heading_rad(s.dir);
 }
 
+void Executive::restore_present(const route::ExecReport& present, double pos_x_cells,
+                                double pos_y_cells, const OdometryEstimate& odometry) {
+  last_dp_ = present.last_decision_point;
+  heading_ = present.heading;
+  distance_since_dp_m_ = present.distance_since_dp_m;
+  pos_x_cells_ = pos_x_cells;
+  pos_y_cells_ = pos_y_cells;
+  odo_x_m_ = odometry.x_cells * route::kCellPitch_m;
+  odo_y_m_ = -odometry.y_cells * route::kCellPitch_m;
+  odo_theta_rad_ = odometry.theta_rad;
+}
+
 void Executive::update_odometry() {
   const EncoderCounts e = port_.read_encoders();
   tick_motion_m_ = 0.0;
@@ -143,6 +155,11 @@ void Executive::start_next_action() {
   if (action_.action == route::Action::TurnLeft || action_.action == route::Action::TurnRight ||
       action_.action == route::Action::TurnAround) {
     phase_ = Phase::Sweep;
+    // A turn is to a heading, not by an angle: a robot left part-way through a turn (its
+    // control host restarted, core_memory.hpp) sweeps only the rest. Below the threshold
+    // the deviation is odometry drift on a line the robot is aligned with: ignored.
+    const double deviation = std::remainder(odo_theta_rad_ - dir_heading_rad(heading_), 2.0 * kPi);
+    if (std::fabs(deviation) > kOffGridTurnStart_rad) yaw_start_rad_ = yaw_total_rad_ - deviation;
     nominal_s = (std::fabs(turn_goal_rad_) + config_.overshoot_limit_rad) / config_.turn_rate_radps;
   }
   action_deadline_us_ = port_.now_us() +

@@ -82,6 +82,9 @@ class Executive {
  public:
   static constexpr std::size_t kQueueCapacity = 8;
   static constexpr std::size_t kStateBudgetBytes = 12 * 1024;
+  // A turn starting further than this from its grid heading counts the difference as
+  // already turned (the robot was left mid-turn).
+  static constexpr double kOffGridTurnStart_rad = 0.35;  // [rad] 20 deg
 
   // frame_buffer must hold the camera frame (<= kMaxFrameBytes); it stays the caller's.
   Executive(HardwarePort& port, ActionSource& source, std::span<std::uint8_t> frame_buffer,
@@ -114,6 +117,14 @@ class Executive {
 
   // The present-state estimate, as an ExecReport would give it now.
   route::ExecReport present_report() const;
+  // What a restarted control host remembered (its core memory, core_memory.hpp): the
+  // present-state estimate, the position along the grid [cells] and the dead-reckoned
+  // pose, as present_report(), position_cells() and odometry() gave them. Instead of
+  // set_present_state, before the first tick; the robot may stand between decision points.
+  void restore_present(const route::ExecReport& present, double pos_x_cells, double pos_y_cells,
+                       const OdometryEstimate& odometry);
+  double position_x_cells() const { return pos_x_cells_; }
+  double position_y_cells() const { return pos_y_cells_; }
   // Nearest cell to the estimate, with the grid heading: S(x, y, dir).
   route::State estimated_state() const;
   OdometryEstimate odometry() const;

@@ -99,7 +99,51 @@ void LinkActionSource::on_cancel_result(std::uint16_t id, bool cancelled) {
   }
 }
 
-void LinkActionSource::on_action_started(std::uint16_t /*id*/) {}
+void LinkActionSource::on_action_started(std::uint16_t id) {
+  if (!image_) return;
+  const Tracked* t = track(id);
+  image_->have_started = 1;
+  image_->running = 1;
+  image_->last_started_id = id;
+  image_->running_action = static_cast<std::uint8_t>(t ? t->action : route::Action::Stop);
+  image_->running_from_x = t ? t->from.x : present_.last_decision_point.x;
+  image_->running_from_y = t ? t->from.y : present_.last_decision_point.y;
+  save_core();
+}
+
+void LinkActionSource::save_core() {
+  if (core_ && image_) core_->write(*image_);
+}
+
+void LinkActionSource::keep_report(const link::ExecReportMsg& m) {
+  reports_[reports_next_] = m;
+  reports_next_ = (reports_next_ + 1) % kReportRing;
+  reports_count_ = std::min(reports_count_ + 1, kReportRing);
+  if (!image_) return;
+  static_assert(CoreImage::kReports == kReportRing);
+  image_->report_count = static_cast<std::uint8_t>(reports_count_);
+  for (std::size_t i = 0; i < reports_count_; ++i)
+    image_->reports[i] = reports_[(reports_next_ + kReportRing - reports_count_ + i) % kReportRing];
+}
+
+bool LinkActionSource::restore(const CoreImage& image) {
+  if (image.have_started) {
+    have_id_ = true;
+    last_id_ = image.last_started_id;  // what was queued but never started comes again
+  }
+  reports_count_ = std::min<std::size_t>(image.report_count, kReportRing);
+  for (std::size_t i = 0; i < reports_count_; ++i) reports_[i] = image.reports[i];
+  reports_next_ = reports_count_ % kReportRing;
+  resync_due_ = true;
+  if (image_) *image_ = image;
+  if (!image.running) return false;
+  interrupted_due_ = true;
+  interrupted_id_ = image.last_started_id;
+  interrupted_from_ = {image.running_from_x, image.running_from_y};
+  have_stale_window_ = true;  // what was planned after it is void, as after any failure
+  failed_id_ = image.last_started_id;
+  return true;
+}
 
 void LinkActionSource::on_action_finished(std::uint16_t id, const route::ExecReport& report) {
   present_ = report;
@@ -114,9 +158,7 @@ void LinkActionSource::on_action_finished(std::uint16_t id, const route::ExecRep
     case link::ExecReportFit::FarDecisionPoint:
     case link::ExecReportFit::Fits:
       queue_out(m);
-      reports_[reports_next_] = m;
-      reports_next_ = (reports_next_ + 1) % kReportRing;
-      reports_count_ = std::min(reports_count_ + 1, kReportRing);
+      keep_report(m);
       ++stats_.reports;
       // Too far from the action's cell for one frame: the absolute position follows.
       if (m.far_decision_point()) queue_out(where);
@@ -127,6 +169,10 @@ void LinkActionSource::on_action_finished(std::uint16_t id, const route::ExecRep
       break;
   }
   untrack(id);
+  if (image_) {
+    image_->running = 0;
+    save_core();
+  }
   if (!report.ok) {
     request_retry_us_ = kRequestRetry_us;
     have_stale_window_ = true;
@@ -224,7 +270,7 @@ void LinkActionSource::take_assign(const link::ActionAssignMsg& a) {
   ++stats_.assigns;
   for (Tracked& t : tracked_)
     if (!t.used) {
-      t = {a.action_id, a.state, true};
+      t = {a.action_id, a.state, a.action, true};
       break;
     }
 }
@@ -297,6 +343,27 @@ void LinkActionSource::on_link_event(const link::LinkEvent& e) {
           const std::size_t at = (reports_next_ + kReportRing - reports_count_ + i) % kReportRing;
           queue_out(reports_[at]);
           ++stats_.reports_resent;
+        }
+        if (interrupted_due_) {
+          interrupted_due_ = false;
+          route::ExecReport r = present_;
+          r.ok = false;
+          r.reason = route::FailReason::Interrupted;
+          link::ExecReportMsg m;
+          if (link::make_exec_report(interrupted_id_, r, interrupted_from_, m) != link::ExecReportFit::Invalid) {
+            queue_out(m);
+            keep_report(m);
+            if (m.far_decision_point())
+              queue_out(link::ResyncStateMsg{
+                  .last_decision_point = r.last_decision_point, .heading = r.heading,
+                  .distance_since_dp_mm = static_cast<std::uint16_t>(std::min(r.distance_since_dp_m * 1000.0, 16383.0))});
+            ++stats_.reports;
+          }
+          if (image_) {
+            image_->running = 0;
+            save_core();
+          }
+          if (log_) std::fprintf(log_, "[ctrl] #%u was running when the last incarnation stopped: reported interrupted\n", interrupted_id_);
         }
       }
       break;

@@ -27,6 +27,7 @@
 #include <cstdio>
 
 #include "control_host/action_source.hpp"
+#include "control_host/core_memory.hpp"
 #include "link/session.hpp"
 #include "route/route_map.hpp"
 
@@ -65,6 +66,16 @@ class LinkActionSource final : public ActionSource, public link::LinkListener {
   // The control host's estimate, sent in ResyncState after a planner restart.
   void set_present_report(const route::ExecReport& r) { present_ = r; }
 
+  // Core memory (core_memory.hpp): the source keeps `image`'s action fields current and
+  // writes it at every action start and end; the owner fills the present-state fields and
+  // writes it every tick. Both must outlive the source.
+  void attach_core(CoreMemory& core, CoreImage& image) { core_ = &core; image_ = &image; }
+  // After a restart, from the image the killed incarnation left: actions up to the last
+  // one started are not run again, the last reports are sent again, and an action that
+  // was running is reported as failed (FailReason::Interrupted) once the link is up.
+  // Returns true when an action was running (the caller closes it in the truth log).
+  bool restore(const CoreImage& image);
+
   // ActionSource
   std::size_t request_actions(std::span<ActionItem> out) override;
   std::size_t poll_cancellations(std::span<std::uint16_t> out) override;
@@ -88,6 +99,7 @@ class LinkActionSource final : public ActionSource, public link::LinkListener {
   struct Tracked {
     std::uint16_t id = 0;
     route::State from{};
+    route::Action action = route::Action::Stop;
     bool used = false;
   };
   struct CancelRange {
@@ -101,6 +113,8 @@ class LinkActionSource final : public ActionSource, public link::LinkListener {
   };
 
   void queue_out(const link::AppMessage& m);
+  void keep_report(const link::ExecReportMsg& m);
+  void save_core();
   void take_assign(const link::ActionAssignMsg& a);
   void take_cancel(const link::CancelMsg& c);
   void settle(CancelRange& r, unsigned k, bool cancelled);
@@ -135,6 +149,11 @@ class LinkActionSource final : public ActionSource, public link::LinkListener {
   std::uint64_t request_sent_us_ = 0;
   std::uint64_t request_retry_us_ = kRequestRetry_us;
   bool resync_due_ = false;
+  CoreMemory* core_ = nullptr;
+  CoreImage* image_ = nullptr;
+  bool interrupted_due_ = false;       // report the action the last incarnation was running
+  std::uint16_t interrupted_id_ = 0;
+  route::Cell interrupted_from_{};
   bool have_stale_window_ = false;     // a failure was reported: ids just above it are stale
   std::uint16_t failed_id_ = 0;
   LinkSourceStats stats_;

@@ -8,6 +8,7 @@
 #include <iostream>
 #include <optional>
 
+#include "control_host/core_memory.hpp"
 #include "control_host/executive.hpp"
 #include "control_host/link_action_source.hpp"
 #include "control_host/line_vision.hpp"
@@ -31,6 +32,9 @@ const char* const kServeUsage =
     "  --map FILE        the planner's route map (to know where a go-ahead should stop)\n"
     "  --start X,Y,D     the decision point and heading the robot stands on\n"
     "  --tick-hz HZ      control tick (default 20)\n"
+    "  --core FILE       core memory: the state kept across a restart (written every tick);\n"
+    "                    started again with the same FILE after being killed, the host\n"
+    "                    resumes from it (--start is then only a fallback)\n"
     "  --quiet           no event log on stderr\n"
     "\n"
     "Exit status: 0 stopped by a signal, 1 bad input, 4 CAN failure, 5 the robot went away.\n";
@@ -45,8 +49,8 @@ void on_signal(int) { g_stop = 1; }
 class LinkService final : public Executive::BetweenTicks {
  public:
   LinkService(link::EndpointLoop& loop, LinkActionSource& source, const Executive& exec,
-              const RemoteHardwarePort& port, std::FILE* log)
-      : loop_(loop), source_(source), exec_(exec), port_(port), log_(log) {}
+              const RemoteHardwarePort& port, CoreMemory* core, CoreImage& image, std::FILE* log)
+      : loop_(loop), source_(source), exec_(exec), port_(port), core_(core), image_(image), log_(log) {}
 
   bool between_ticks() override {
     const std::uint64_t start = link::monotonic_now_us();
@@ -55,7 +59,21 @@ class LinkService final : public Executive::BetweenTicks {
       cycle_us_ = cycle_us_ == 0 ? cycle : (cycle_us_ * 7 + cycle) / 8;
     }
     last_us_ = start;
-    source_.set_present_report(exec_.present_report());
+    const route::ExecReport present = exec_.present_report();
+    source_.set_present_report(present);
+    if (core_) {
+      const OdometryEstimate odo = exec_.odometry();
+      image_.dp_x = present.last_decision_point.x;
+      image_.dp_y = present.last_decision_point.y;
+      image_.heading = static_cast<std::uint8_t>(present.heading);
+      image_.distance_since_dp_m = present.distance_since_dp_m;
+      image_.pos_x_cells = exec_.position_x_cells();
+      image_.pos_y_cells = exec_.position_y_cells();
+      image_.odo_x_cells = odo.x_cells;
+      image_.odo_y_cells = odo.y_cells;
+      image_.odo_theta_rad = odo.theta_rad;
+      core_->write(image_);
+    }
     const std::uint64_t budget = cycle_us_ * 6 / 10;
     do {
       const std::uint64_t now = link::monotonic_now_us();
@@ -81,6 +99,8 @@ class LinkService final : public Executive::BetweenTicks {
   LinkActionSource& source_;
   const Executive& exec_;
   const RemoteHardwarePort& port_;
+  CoreMemory* core_;
+  CoreImage& image_;
   std::FILE* log_;
   std::uint64_t last_us_ = 0, cycle_us_ = 0, last_status_us_ = 0;
 };
@@ -93,7 +113,7 @@ int bad(const std::string& what) {
 }  // namespace
 
 int run_serve_command(const std::vector<std::string>& args) {
-  std::string iface, robot = "rig", map_path;
+  std::string iface, robot = "rig", map_path, core_path;
   std::optional<route::State> start;
   int node = 1;
   double tick_hz = 20.0;
@@ -111,6 +131,7 @@ int run_serve_command(const std::vector<std::string>& args) {
     if (a == "--iface") iface = v;
     else if (a == "--robot") robot = v;
     else if (a == "--map") map_path = v;
+    else if (a == "--core") core_path = v;
     else if (a == "--start") {
       start = route::parse_state(v);
       if (!start) return bad("--start '" + v + "': expected X,Y,D with D one of N,E,S,W");
@@ -149,7 +170,13 @@ int run_serve_command(const std::vector<std::string>& args) {
     return 4;
   }
   std::FILE* log = quiet ? nullptr : stderr;
+  CoreMemory core;
+  static CoreImage image;  // the core memory's contents (fixed size, see core_memory.hpp)
+  std::optional<CoreImage> previous;
+  if (!core_path.empty())
+    if (auto err = core.open(core_path, &previous)) return bad(*err);
   LinkActionSource source(map, log);
+  if (core.is_open()) source.attach_core(core, image);
   link::LinkConfig lc;
   lc.role = link::Role::ControlHost;
   lc.control_host_node = static_cast<std::uint8_t>(node);
@@ -169,13 +196,30 @@ int run_serve_command(const std::vector<std::string>& args) {
     return 1;
   }
   exec.set_present_state(*start);
+  if (previous) {
+    const route::ExecReport where{.ok = true, .reason = route::FailReason::None,
+                                  .last_decision_point = {previous->dp_x, previous->dp_y},
+                                  .heading = static_cast<route::Dir>(previous->heading & 3),
+                                  .distance_since_dp_m = previous->distance_since_dp_m};
+    exec.restore_present(where, previous->pos_x_cells, previous->pos_y_cells,
+                         {previous->odo_x_cells, previous->odo_y_cells, previous->odo_theta_rad});
+    const bool was_running = source.restore(*previous);
+    if (was_running)  // the truth log closes what the killed incarnation left open
+      port->probe(ProbeEvent::ActionEnded, previous->last_started_id,
+                  static_cast<route::Action>(previous->running_action % route::kActionCount), false);
+    if (log)
+      std::fprintf(log, "[ctrl] resumed from core memory %s (%u writes): estimate S(%d,%d,%c) + %.2f m%s\n",
+                   core_path.c_str(), previous->writes, previous->dp_x, previous->dp_y,
+                   route::dir_letter(where.heading), where.distance_since_dp_m,
+                   was_running ? ", an action was running" : "");
+  }
   source.set_present_report(exec.present_report());
   std::signal(SIGTERM, on_signal);
   std::signal(SIGINT, on_signal);
   if (log)
     std::fprintf(log, "[ctrl] serving on %s (node %d, epoch %u), robot %s at %s, %.0f Hz\n",
                  iface.c_str(), node, lc.local_epoch, robot.c_str(), route::to_string(*start).c_str(), tick_hz);
-  LinkService service(loop, source, exec, *port, log);
+  LinkService service(loop, source, exec, *port, core.is_open() ? &core : nullptr, image, log);
   exec.run(~0ull, &service);
   const auto& st = exec.stats();
   const auto& ls = source.stats();

@@ -34,7 +34,7 @@ void seal(CanFrame& f) { f.data[f.len - 1] = frame_crc8(f); }
 bool node_ok(std::uint8_t node) { return node >= 1 && node <= kMaxNodeId; }
 bool dir_ok(route::Dir d) { return static_cast<unsigned>(d) <= 3; }
 bool reason_ok(route::FailReason r) {
-  return static_cast<unsigned>(r) <= static_cast<unsigned>(route::FailReason::Cancelled);
+  return static_cast<unsigned>(r) <= static_cast<unsigned>(route::kLastFailReason);
 }
 
 std::uint8_t expected_length(MsgType t) {

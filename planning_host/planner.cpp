@@ -220,7 +220,7 @@ Planner::ReportResult Planner::on_exec_report(std::uint32_t id, const route::Exe
   if (!model_.lines().is_decision_point(r.last_decision_point) && !(r.last_decision_point == entry.state.cell()))
     r.last_decision_point = entry.state.cell();
   if (static_cast<unsigned>(r.heading) > 3u) r.heading = entry.state.dir;
-  if (static_cast<unsigned>(r.reason) > static_cast<unsigned>(route::FailReason::Cancelled))
+  if (static_cast<unsigned>(r.reason) > static_cast<unsigned>(route::kLastFailReason))
     r.reason = route::FailReason::Timeout;
   const double max_m = (model_.width() + model_.height()) * route::kCellPitch_m;
   if (!(r.distance_since_dp_m >= 0.0)) r.distance_since_dp_m = 0.0;  // NaN too
@@ -255,7 +255,9 @@ Planner::ReportResult Planner::on_exec_report(std::uint32_t id, const route::Exe
     blocked = route::step(entry.state.cell(), entry.target.dir);
   }
   emit({.type = TraceType::Estimate, .state = est.best(), .estimate = est});
-  block_cell(HistoryEntry{blocked, est.from, est.along_lo, est.along_hi, r.reason, r.distance_since_dp_m, clock_(), "exec"});
+  // An action cut short by the executor's own restart says nothing about the route.
+  if (r.reason != route::FailReason::Interrupted)
+    block_cell(HistoryEntry{blocked, est.from, est.along_lo, est.along_hi, r.reason, r.distance_since_dp_m, clock_(), "exec"});
   pss_.drop_failed(id);
   for (auto cid : pss_.cancel_all_handed())
     emit({.type = TraceType::Cancel, .id = cid, .note = "requested: queued behind a failed action"});

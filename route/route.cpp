@@ -58,8 +58,8 @@ std::optional<Cell> parse_cell(std::string_view text) {
 namespace {
 constexpr std::array<std::string_view, kActionCount> kActionNames = {
     "go-ahead", "turn-left", "turn-right", "turn-around", "stop"};
-constexpr std::array<std::string_view, 6> kReasonNames = {
-    "none", "line-ended", "obstacle", "timeout", "line-lost", "cancelled"};
+constexpr std::array<std::string_view, static_cast<std::size_t>(kLastFailReason) + 1> kReasonNames = {
+    "none", "line-ended", "obstacle", "timeout", "line-lost", "cancelled", "interrupted"};
 }  // namespace
 
 std::string_view action_name(Action a) {

@@ -71,7 +71,9 @@ enum class FailReason : std::uint8_t {
   Timeout = 3,     // the action took longer than its budget
   LineLost = 4,    // the line vanished from view while following or turning
   Cancelled = 5,   // the planner retracted the action before it ran
+  Interrupted = 6, // the control host restarted while the action ran (it stopped midway)
 };
+constexpr FailReason kLastFailReason = FailReason::Interrupted;
 std::string_view fail_reason_name(FailReason r);            // "line-ended", ...
 std::optional<FailReason> parse_fail_reason(std::string_view name);
 

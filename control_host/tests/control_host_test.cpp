@@ -660,3 +660,32 @@ TEST(RunCommand, WritesTraceAndFrames) {
 
 }  // namespace
 }  // namespace rig::control
+
+namespace rig::control {
+namespace {
+
+// A control host restarted mid-turn (core_memory.hpp) resumes with the robot rotated part
+// of the way. The next turn is to a heading: it sweeps only the rest and faces the right
+// line, instead of sweeping a full quarter past it.
+TEST(Turns, ATurnStartedOffGridSweepsOnlyTheRest) {
+  const State start{3, 9, Dir::W};
+  Rig rig(start, {Action::TurnLeft, Action::GoAhead});
+  camera::Pose2 pose = sim::world_pose(start);
+  pose.theta_rad += 70.0 * 3.14159265358979 / 180.0;  // 70 deg of the turn-left W -> S done
+  rig.sim->place_robot(pose);
+  route::ExecReport where;
+  where.last_decision_point = start.cell();
+  where.heading = Dir::W;
+  rig.exec->restore_present(where, start.x, start.y,
+                            {static_cast<double>(start.x), static_cast<double>(start.y), pose.theta_rad});
+  rig.run();
+  ASSERT_EQ(rig.outcomes().size(), 2u);
+  EXPECT_TRUE(rig.outcomes()[0].report.ok);
+  EXPECT_EQ(rig.outcomes()[0].report.heading, Dir::S);
+  EXPECT_TRUE(rig.outcomes()[1].report.ok);
+  EXPECT_EQ(rig.outcomes()[1].report.last_decision_point, (Cell{3, 15}));
+  EXPECT_NEAR(rig.true_y_cells(), 15, kStopTolerance_cells);
+}
+
+}  // namespace
+}  // namespace rig::control

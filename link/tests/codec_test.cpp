@@ -129,7 +129,7 @@ TEST(LinkCodec, RoundTripEveryAppMessage) {
                                {1024 + a, 65535 - a, dir}};
       EXPECT_EQ(round_trip(as, Direction::Down, {3, 63}), as);
     }
-  for (int r = 0; r <= static_cast<int>(route::FailReason::Cancelled); ++r) {
+  for (int r = 0; r <= static_cast<int>(route::kLastFailReason); ++r) {
     const ExecReportMsg ex{2000, static_cast<route::FailReason>(r), -127, 127, route::Dir::E,
                            65535};
     EXPECT_EQ(round_trip(ex, Direction::Up, {0, 0}), ex);
@@ -260,7 +260,7 @@ TEST(LinkCodec, EncoderRefusesWhatDoesNotFit) {
             EncodeError::OutOfRange);
   EXPECT_EQ(encode_app(CancelMsg{0, 0}, Direction::Down, 3, {}, f), EncodeError::OutOfRange);
   ExecReportMsg bad_reason;
-  bad_reason.reason = static_cast<route::FailReason>(6);  // not (yet) a FailReason
+  bad_reason.reason = static_cast<route::FailReason>(7);  // not (yet) a FailReason
   EXPECT_EQ(encode_app(bad_reason, Direction::Up, 3, {}, f), EncodeError::OutOfRange);
   SegmentMsg bad_kind;
   bad_kind.start = true;

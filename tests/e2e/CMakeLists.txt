@@ -32,6 +32,13 @@ rig_add_scenario(kill_planner
   DEMO --map ${ETL} --from 3,3,S --to 15,9,E --block 7,9 --at 5:kill-planner
   CHECK --goal 15,9,E --failures 1 --planner-restarts 1 --history-cell 7,9)
 
+# SIGKILL of the control host mid-run; it resumes from its core memory, reports the action
+# it was running as interrupted, and the planner re-plans from its estimate. The truth log
+# shows every action started and ended once.
+rig_add_scenario(kill_control
+  DEMO --map ${ETL} --from 3,3,S --to 15,9,E --block 7,9 --at 5:kill-control
+  CHECK --goal 15,9,E --min-failures 1 --control-restarts 1 --history-cell 7,9)
+
 # A route blocked with the world tool while the robot is already driving towards it: the
 # obstacle appears on (8,9) as the go-ahead from (3,9) towards (9,9) begins.
 rig_add_scenario(block_while_driving

@@ -59,6 +59,7 @@ def main():
     ap.add_argument("--failure-then-replan", action="store_true",
                     help="candump shows the failure report, then the cancel, then new actions")
     ap.add_argument("--planner-restarts", type=int, help="exact number of planner restarts seen by the control host")
+    ap.add_argument("--control-restarts", type=int, help="exact number of control host restarts from core memory")
     ap.add_argument("--history-cell", action="append", default=[], help="X,Y the history map must record")
     a = ap.parse_args()
     out = a.out
@@ -149,6 +150,11 @@ def main():
         control = open(f"{out}/control.log").read()
         n = control.count("planner restarted")
         expect(n == a.planner_restarts, f"control host saw {n} planner restarts, expected {a.planner_restarts}")
+
+    if a.control_restarts is not None:
+        control = open(f"{out}/control.log").read()
+        n = control.count("resumed from core memory")
+        expect(n == a.control_restarts, f"control host resumed {n} times from core memory, expected {a.control_restarts}")
 
     for p in problems:
         print(f"check_run: {out}: {p}")
