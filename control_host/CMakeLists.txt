@@ -10,8 +10,10 @@ target_link_libraries(rig_control_run PUBLIC rig_control rig_firmware_sim)
 
 # The control host behind the CAN link (integration): the robot in another process
 # (remote_port, port_wire.hpp), actions from the planner (link_action_source), `serve`.
+add_library(rig_port_wire port_wire.cpp)
+target_include_directories(rig_port_wire PUBLIC ${PROJECT_SOURCE_DIR})
 add_library(rig_control_link remote_port.cpp link_action_source.cpp core_memory.cpp serve_command.cpp)
-target_link_libraries(rig_control_link PUBLIC rig_control rig_link)
+target_link_libraries(rig_control_link PUBLIC rig_control rig_link rig_port_wire)
 
 add_executable(control_host main.cpp)
 target_link_libraries(control_host PRIVATE rig_control_run rig_control_link)

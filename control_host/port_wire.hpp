@@ -11,6 +11,9 @@
 // struct sizes are checked at Hello and a mismatch is refused.
 #pragma once
 
+#include <sys/socket.h>
+#include <sys/un.h>
+
 #include <cstdint>
 #include <string>
 #include <type_traits>
@@ -60,9 +63,8 @@ struct PortReply {
 static_assert(std::is_trivially_copyable_v<PortRequest>);
 static_assert(std::is_trivially_copyable_v<PortReply>);
 
-// "\0rig-port-<name>" as a sockaddr_un path of the returned length (for bind/connect).
-inline std::string port_socket_address(const std::string& name) {
-  return std::string(1, '\0') + "rig-port-" + name;
-}
+// The abstract socket "\0rig-port-<name>" as an address for bind/connect: fills `sa` and
+// returns its length, or 0 when the name is too long for a sockaddr_un.
+socklen_t port_socket_address(const std::string& name, sockaddr_un& sa);
 
 }  // namespace rig::control

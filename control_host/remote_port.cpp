@@ -14,15 +14,12 @@ namespace rig::control {
 std::optional<RemoteHardwarePort> RemoteHardwarePort::connect(const std::string& name,
                                                               int timeout_ms,
                                                               std::string* error) {
-  const std::string addr = port_socket_address(name);
   sockaddr_un sa{};
-  sa.sun_family = AF_UNIX;
-  if (addr.size() > sizeof(sa.sun_path)) {
+  const socklen_t len = port_socket_address(name, sa);
+  if (len == 0) {
     if (error) *error = "robot name '" + name + "' is too long";
     return std::nullopt;
   }
-  std::memcpy(sa.sun_path, addr.data(), addr.size());
-  const auto len = static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + addr.size());
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
   int last_errno = 0;
   for (;;) {

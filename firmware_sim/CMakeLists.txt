@@ -17,6 +17,6 @@ target_compile_definitions(firmware_sim_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOU
 # robot: the simulated robot as its own process, serving the control host's hardware port
 # (port_server, control_host/port_wire.hpp) and the world control socket.
 add_library(rig_port_server port_server.cpp)
-target_link_libraries(rig_port_server PUBLIC rig_firmware_sim)
+target_link_libraries(rig_port_server PUBLIC rig_firmware_sim rig_port_wire)
 add_executable(robot robot_main.cpp)
 target_link_libraries(robot PRIVATE rig_port_server)

@@ -13,20 +13,17 @@ namespace rig::sim {
 
 std::optional<PortServer> PortServer::open(const std::string& name, control::HardwarePort& port,
                                            std::string* error) {
-  const std::string addr = control::port_socket_address(name);
   sockaddr_un sa{};
-  sa.sun_family = AF_UNIX;
-  if (addr.size() > sizeof(sa.sun_path)) {
+  const socklen_t len = control::port_socket_address(name, sa);
+  if (len == 0) {
     if (error) *error = "robot name '" + name + "' is too long";
     return std::nullopt;
   }
-  std::memcpy(sa.sun_path, addr.data(), addr.size());
   const int fd = ::socket(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0);
   if (fd < 0) {
     if (error) *error = std::string("socket: ") + std::strerror(errno);
     return std::nullopt;
   }
-  const auto len = static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + addr.size());
   if (::bind(fd, reinterpret_cast<sockaddr*>(&sa), len) != 0 || ::listen(fd, 2) != 0) {
     if (error)
       *error = "cannot serve robot '" + name + "': " + std::strerror(errno) +
