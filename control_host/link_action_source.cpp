@@ -127,6 +127,10 @@ void LinkActionSource::keep_report(const link::ExecReportMsg& m) {
 }
 
 bool LinkActionSource::restore(const CoreImage& image) {
+  present_ = {.ok = true, .reason = route::FailReason::None,
+              .last_decision_point = {image.dp_x, image.dp_y},
+              .heading = static_cast<route::Dir>(image.heading & 3),
+              .distance_since_dp_m = image.distance_since_dp_m};
   if (image.have_started) {
     have_id_ = true;
     last_id_ = image.last_started_id;  // what was queued but never started comes again

@@ -12,6 +12,7 @@
 #include <memory>
 #include <set>
 
+#include "control_host/core_memory.hpp"
 #include "control_host/link_action_source.hpp"
 #include "link/inproc_bus.hpp"
 #include "planning_host/link_server.hpp"
@@ -34,6 +35,7 @@ class InstantExecutive {
       : source_(source), world_(world) {}
 
   void step() {
+    if (dead) return;
     std::array<std::uint16_t, 8> cancel{};
     const std::size_t nc = source_.poll_cancellations(cancel);
     for (std::size_t i = 0; i < nc; ++i) {
@@ -52,6 +54,10 @@ class InstantExecutive {
     queue_.pop_front();
     source_.on_action_started(a.id);
     executed.push_back(a.id);
+    if (executed.size() == die_at_start) {  // SIGKILL while the action runs
+      dead = true;
+      return;
+    }
     const route::ExecReport r = world_.execute({a.id, a.from, a.action, a.to});
     source_.on_action_finished(a.id, r);
     if (!r.ok) {
@@ -60,6 +66,8 @@ class InstantExecutive {
     }
   }
   std::vector<std::uint16_t> executed;
+  std::size_t die_at_start = 0;  // 0: never
+  bool dead = false;
 
  private:
   control::ActionSource& source_;
@@ -204,6 +212,97 @@ TEST(LinkApp, PlannerKilledAndResumedFromItsJournal) {
     EXPECT_EQ(o.restarts_seen, 1u) << "the control host resent its reports to the new planner";
     EXPECT_EQ(o.failures, 1u) << "killed after " << kill_after;
     expect_each_once_in_order(o, kill_after);
+  }
+}
+
+// The control host killed while an action runs, started again from its core memory: the
+// running action is reported interrupted, nothing it had started runs again, the planner
+// re-plans from the estimate and the robot reaches the goal.
+TEST(LinkApp, ControlHostKilledMidActionResumesFromCoreMemory) {
+  for (std::size_t die_at : {1u, 2u, 5u, 8u}) {
+    SCOPED_TRACE("killed at the start of action " + std::to_string(die_at));
+    const route::RouteMap map = etl_map();
+    const route::State from{3, 3, route::Dir::S}, to{15, 9, route::Dir::E};
+    const auto dir = std::filesystem::temp_directory_path();
+    const std::string journal = (dir / "rig_app_ctrl.journal").string();
+    const std::string core_path = (dir / "rig_app_ctrl.core").string();
+    std::filesystem::remove(journal);
+    std::filesystem::remove(core_path);
+    link::InprocBus bus(die_at, {});
+    link::FrameTransport& plan_port = bus.add_port();
+    link::FrameTransport& ctrl_port = bus.add_port();
+    planning::SimExecutor world(map, {{7, 9}}, from);
+    PlanningHost host(map, plan_port, 100, journal, from, to);
+
+    struct ControlHost {
+      ControlHost(const route::RouteMap& map, link::FrameTransport& port, std::uint16_t epoch,
+                  const std::string& core_path, planning::SimExecutor& world)
+          : source(map, nullptr), exec(source, world) {
+        std::optional<control::CoreImage> previous;
+        EXPECT_FALSE(core.open(core_path, &previous));
+        source.attach_core(core, image);
+        if (previous) was_running = source.restore(*previous);
+        link::LinkConfig c;
+        c.role = link::Role::ControlHost;
+        c.local_epoch = epoch;
+        endpoint = std::make_unique<link::LinkEndpoint>(port, source, c);
+        source.attach(*endpoint);
+      }
+      control::CoreMemory core;
+      control::CoreImage image;
+      control::LinkActionSource source;
+      InstantExecutive exec;
+      std::unique_ptr<link::LinkEndpoint> endpoint;
+      bool was_running = false;
+    };
+    auto ctrl = std::make_unique<ControlHost>(map, ctrl_port, 7, core_path, world);
+    ctrl->exec.die_at_start = die_at;
+    std::vector<std::uint16_t> executed;
+    bool restarted = false;
+    for (std::uint64_t now = 1000; now < 600'000'000 && !host.server.finished(); now += 1000) {
+      bus.advance_to(now);
+      link::CanFrame f;
+      while (plan_port.receive(f)) host.endpoint->on_frame(f, now);
+      while (ctrl_port.receive(f)) ctrl->endpoint->on_frame(f, now);
+      host.server.pump(now);
+      ctrl->source.pump(now);
+      host.endpoint->poll(now);
+      ctrl->endpoint->poll(now);
+      if (now % 20'000 == 0) ctrl->exec.step();
+      // What the control host's loop writes each tick: where the robot stands.
+      const route::State w = world.robot();
+      ctrl->image.dp_x = w.x;
+      ctrl->image.dp_y = w.y;
+      ctrl->image.heading = static_cast<std::uint8_t>(w.dir);
+      ctrl->image.distance_since_dp_m = 0;
+      if (ctrl->exec.dead && !restarted) {
+        restarted = true;
+        ctrl->core.write(ctrl->image);
+        executed = ctrl->exec.executed;
+        ctrl.reset();  // nothing of it survives but the core memory file
+        now += 2'000'000;  // down for 2 s: the planner sees the link go down
+        ctrl = std::make_unique<ControlHost>(map, ctrl_port, 9, core_path, world);
+        EXPECT_TRUE(ctrl->was_running);
+      }
+    }
+    executed.insert(executed.end(), ctrl->exec.executed.begin(), ctrl->exec.executed.end());
+    EXPECT_TRUE(restarted);
+    EXPECT_EQ(host.planner.status(), planning::PlannerStatus::AtGoal);
+    EXPECT_EQ(world.robot(), to);
+    std::set<std::uint16_t> once(executed.begin(), executed.end());
+    EXPECT_EQ(once.size(), executed.size()) << "an action started twice";
+    std::size_t interrupted = 0, reports = 0;
+    for (const auto& e : host.planner.trace()) {
+      if (std::getenv("RIG_DEBUG_TRACE")) std::fprintf(stderr, "[%zu] %s\n", die_at, planning::to_text(e).c_str());
+      if (e.type == planning::TraceType::Exec) {
+        ++reports;
+        if (e.report.reason == route::FailReason::Interrupted) ++interrupted;
+      }
+    }
+    EXPECT_EQ(interrupted, 1u);
+    EXPECT_EQ(reports, executed.size()) << "every action started got exactly one report";
+    std::filesystem::remove(journal);
+    std::filesystem::remove(core_path);
   }
 }
 
