@@ -20,9 +20,9 @@ rig_add_scenario(section31
   CHECK --goal 15,9,E --failures 1 --replans 1 --failure-then-replan --history-cell 7,9)
 
 # The same with 20% loss, 5% duplication, delay with jitter and 1% corruption on both
-# directions, and a 3-second partition mid-run.
+# directions, and a 3-second partition mid-run; the planning host starts first this time.
 rig_add_scenario(section31_faults
-  DEMO --map ${ETL} --from 3,3,S --to 15,9,E --block 7,9
+  DEMO --map ${ETL} --from 3,3,S --to 15,9,E --block 7,9 --planner-first
        --fault "loss 20% duplicate 5% delay 3ms 2ms corrupt 1%" --at 4:partition:3
   CHECK --goal 15,9,E --failures 1 --replans 1 --failure-then-replan --history-cell 7,9)
 
