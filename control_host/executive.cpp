@@ -9,16 +9,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// Heading of a grid direction in the map-aligned odometry frame (X east, Y north).
-double dir_heading_rad(route::Dir d) {
-  switch (d) {
-    case route::Dir::E: return 0.0;
-    case route::Dir::N: return 0.5 * kPi;
-    case route::Dir::W: return kPi;
-    case route::Dir::S: return -0.5 * kPi;
-  }
-  return 0.0;
-}
 
 route::Dir rotate_quarters(route::Dir d, int quarters) {
   const int q = ((quarters % 4) + 4) % 4;  // CCW quarter turns
@@ -53,7 +43,7 @@ void Executive::set_present_state(route::State s) {
   pos_y_cells_ = s.y;
   odo_x_m_ = s.x * route::kCellPitch_m;
   odo_y_m_ = -s.y * route::kCellPitch_m;
-  odo_theta_rad_ = dir_heading_rad(s.dir);
+  odo_theta_rad_ = route::heading_rad(s.dir);
 }
 
 void Executive::restore_present(const route::ExecReport& present, double pos_x_cells,
@@ -158,7 +148,7 @@ void Executive::start_next_action() {
     // A turn is to a heading, not by an angle: a robot left part-way through a turn (its
     // control host restarted, core_memory.hpp) sweeps only the rest. Below the threshold
     // the deviation is odometry drift on a line the robot is aligned with: ignored.
-    const double deviation = std::remainder(odo_theta_rad_ - dir_heading_rad(heading_), 2.0 * kPi);
+    const double deviation = std::remainder(odo_theta_rad_ - route::heading_rad(heading_), 2.0 * kPi);
     if (std::fabs(deviation) > kOffGridTurnStart_rad) yaw_start_rad_ = yaw_total_rad_ - deviation;
     nominal_s = (std::fabs(turn_goal_rad_) + config_.overshoot_limit_rad) / config_.turn_rate_radps;
   }

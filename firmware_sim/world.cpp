@@ -47,16 +47,7 @@ CommandResult fail(std::string message) { return {false, std::move(message)}; }
 
 double world_x(double x_cells) { return x_cells * route::kCellPitch_m; }
 double world_y(double y_cells) { return -y_cells * route::kCellPitch_m; }
-double heading_rad(route::Dir d) {
-  switch (d) {
-    case route::Dir::E: return 0.0;
-    case route::Dir::N: return 0.5 * kPi;
-    case route::Dir::W: return kPi;
-    case route::Dir::S: return -0.5 * kPi;
-  }
-  return 0.0;
-}
-camera::Pose2 world_pose(route::State s) { return {world_x(s.x), world_y(s.y), heading_rad(s.dir)}; }
+camera::Pose2 world_pose(route::State s) { return {world_x(s.x), world_y(s.y), route::heading_rad(s.dir)}; }
 
 World::World(route::RouteMap map, WorldLook look)
     : model_(map), truth_(std::move(map)), look_(look),

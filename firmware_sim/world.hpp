@@ -90,6 +90,5 @@ class World {
 camera::Pose2 world_pose(route::State s);
 double world_x(double x_cells);
 double world_y(double y_cells);
-double heading_rad(route::Dir d);
 
 }  // namespace rig::sim

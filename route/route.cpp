@@ -7,6 +7,17 @@ namespace rig::route {
 
 char dir_letter(Dir d) { return "NESW"[static_cast<int>(d)]; }
 
+double heading_rad(Dir d) {
+  constexpr double kPi = 3.14159265358979323846;
+  switch (d) {
+    case Dir::E: return 0.0;
+    case Dir::N: return 0.5 * kPi;
+    case Dir::W: return kPi;
+    case Dir::S: return -0.5 * kPi;
+  }
+  return 0.0;
+}
+
 std::optional<Dir> dir_from_letter(char c) {
   switch (c) {
     case 'N': case 'n': return Dir::N;

@@ -24,6 +24,10 @@ constexpr int dx(Dir d) { return d == Dir::E ? 1 : d == Dir::W ? -1 : 0; }
 constexpr int dy(Dir d) { return d == Dir::S ? 1 : d == Dir::N ? -1 : 0; }
 
 char dir_letter(Dir d);                          // 'N', 'E', 'S', 'W'
+// The heading of a grid direction as an angle in the world frame both the simulator and
+// the executive's odometry use (X east, Y north, counter-clockwise): E 0, N pi/2, W pi,
+// S -pi/2. [rad]
+double heading_rad(Dir d);
 std::optional<Dir> dir_from_letter(char c);      // accepts upper or lower case
 
 struct Cell {

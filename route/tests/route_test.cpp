@@ -19,6 +19,14 @@ TEST(Dir, TurnLeftFacingSouthFacesEast) {
   EXPECT_EQ(step(Cell{3, 3}, Dir::S), (Cell{3, 4}));
 }
 
+TEST(Dir, HeadingAnglesAreCounterClockwiseFromEast) {
+  // World frame X east, Y north: y of the map grows towards S, so S is -pi/2.
+  EXPECT_DOUBLE_EQ(heading_rad(Dir::E), 0.0);
+  EXPECT_DOUBLE_EQ(heading_rad(Dir::N), 1.5707963267948966);
+  EXPECT_DOUBLE_EQ(heading_rad(Dir::W), 3.141592653589793);
+  EXPECT_DOUBLE_EQ(heading_rad(Dir::S), -1.5707963267948966);
+}
+
 TEST(State, ParsesAndPrints) {
   auto s = parse_state("15,9,E");
   ASSERT_TRUE(s);
