@@ -1,5 +1,5 @@
 // PlanJournal: the planning host's write-ahead journal, so a planner killed mid-run
-// resumes where it was (integration issue: "the planner keeps a journal to resume from").
+// resumes where it was.
 //
 // The planner is deterministic (planner.hpp): the same calls give the same state. So the
 // journal records the planner's INPUTS, not its state — the start, every request for
