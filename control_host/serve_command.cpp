@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <ctime>
 #include <iostream>
+#include <memory>
 #include <optional>
 
 #include "control_host/core_memory.hpp"
@@ -13,9 +14,7 @@
 #include "control_host/link_action_source.hpp"
 #include "control_host/line_vision.hpp"
 #include "control_host/remote_port.hpp"
-#include "link/candump_log.hpp"
-#include "link/endpoint_loop.hpp"
-#include "link/socketcan_transport.hpp"
+#include "link/host_link.hpp"
 
 namespace rig::control {
 
@@ -159,16 +158,6 @@ int run_serve_command(const std::vector<std::string>& args) {
     std::cerr << "control_host serve: " << error << "\n";
     return 5;
   }
-  std::optional<link::SocketCanTransport> transport;
-  try {
-    link::SocketCanOptions opt;
-    opt.interface = iface;
-    opt.filters = {link::to_id_filter(link::control_host_rx_filter(static_cast<std::uint8_t>(node)))};
-    transport.emplace(opt);
-  } catch (const std::exception& e) {
-    std::cerr << "control_host serve: " << e.what() << "\n";
-    return 4;
-  }
   std::FILE* log = quiet ? nullptr : stderr;
   CoreMemory core;
   static CoreImage image;  // the core memory's contents (fixed size, see core_memory.hpp)
@@ -177,15 +166,16 @@ int run_serve_command(const std::vector<std::string>& args) {
     if (auto err = core.open(core_path, &previous)) return bad(*err);
   LinkActionSource source(map, log);
   if (core.is_open()) source.attach_core(core, image);
-  link::LinkConfig lc;
-  lc.role = link::Role::ControlHost;
-  lc.control_host_node = static_cast<std::uint8_t>(node);
-  lc.local_epoch = link::epoch_from_clock(link::realtime_now_us());
-  link::LinkEndpoint endpoint(*transport, source, lc);
+  std::unique_ptr<link::HostLink> host;
+  try {
+    host = std::make_unique<link::HostLink>(iface, link::Role::ControlHost, static_cast<std::uint8_t>(node), source);
+  } catch (const std::exception& e) {
+    std::cerr << "control_host serve: " << e.what() << "\n";
+    return 4;
+  }
+  link::LinkEndpoint& endpoint = host->endpoint();
+  link::EndpointLoop& loop = host->loop();
   source.attach(endpoint);
-  endpoint.set_status(link::NodeStatus::Ready);
-  link::EndpointLoop loop;
-  loop.add(endpoint, *transport);
 
   static std::array<std::uint8_t, kMaxFrameBytes> frame;  // the camera frame buffer
   ExecutiveConfig config;
@@ -218,7 +208,7 @@ int run_serve_command(const std::vector<std::string>& args) {
   std::signal(SIGINT, on_signal);
   if (log)
     std::fprintf(log, "[ctrl] serving on %s (node %d, epoch %u), robot %s at %s, %.0f Hz\n",
-                 iface.c_str(), node, lc.local_epoch, robot.c_str(), route::to_string(*start).c_str(), tick_hz);
+                 iface.c_str(), node, host->epoch(), robot.c_str(), route::to_string(*start).c_str(), tick_hz);
   LinkService service(loop, source, exec, *port, core.is_open() ? &core : nullptr, image, log);
   exec.run(~0ull, &service);
   const auto& st = exec.stats();

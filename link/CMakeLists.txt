@@ -12,7 +12,7 @@ target_include_directories(rig_link PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rig_link PUBLIC rig_route)
 
 # ---- link-can: SocketCAN transport, candump -L log, endpoint loop
-target_sources(rig_link PRIVATE socketcan_transport.cpp candump_log.cpp endpoint_loop.cpp)
+target_sources(rig_link PRIVATE socketcan_transport.cpp candump_log.cpp endpoint_loop.cpp host_link.cpp)
 rig_add_gtest(candump_log_test LABEL unit
   SOURCES tests/candump_log_test.cpp
   LIBS rig_link)

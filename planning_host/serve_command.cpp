@@ -5,11 +5,10 @@
 #include <ctime>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <optional>
 
-#include "link/candump_log.hpp"
-#include "link/endpoint_loop.hpp"
-#include "link/socketcan_transport.hpp"
+#include "link/host_link.hpp"
 #include "planning_host/link_server.hpp"
 #include "planning_host/planner.hpp"
 
@@ -178,32 +177,23 @@ int run_serve_command(const std::vector<std::string>& args) {
   PlannerLinkServer server(planner, journal_path.empty() ? nullptr : &journal, log);
   if (auto err = server.begin(*from, *to, replay)) return bad(*err);
 
-  std::optional<link::SocketCanTransport> transport;
+  std::unique_ptr<link::HostLink> host;
   try {
-    link::SocketCanOptions opt;
-    opt.interface = iface;
-    opt.filters = {link::to_id_filter(link::kPlannerRxFilter)};
-    transport.emplace(opt);
+    host = std::make_unique<link::HostLink>(iface, link::Role::Planner, static_cast<std::uint8_t>(node), server);
   } catch (const std::exception& e) {
     std::cerr << "planning_host serve: " << e.what() << "\n";
     return 4;
   }
-  link::LinkConfig lc;
-  lc.role = link::Role::Planner;
-  lc.control_host_node = static_cast<std::uint8_t>(node);
-  lc.local_epoch = link::epoch_from_clock(link::realtime_now_us());
-  link::LinkEndpoint endpoint(*transport, server, lc);
+  link::LinkEndpoint& endpoint = host->endpoint();
+  link::EndpointLoop& loop = host->loop();
   server.attach(endpoint);
-  endpoint.set_status(link::NodeStatus::Ready);
-  link::EndpointLoop loop;
-  loop.add(endpoint, *transport);
 
   std::signal(SIGTERM, on_signal);
   std::signal(SIGINT, on_signal);
   const std::uint64_t t0 = link::monotonic_now_us();
   std::uint64_t last_status = t0;
   std::size_t history_saved = planner.history().entries().size();
-  if (log) std::fprintf(log, "[plan] serving on %s (node %d, epoch %u)\n", iface.c_str(), node, lc.local_epoch);
+  if (log) std::fprintf(log, "[plan] serving on %s (node %d, epoch %u)\n", iface.c_str(), node, host->epoch());
   const char* outcome = "timeout";
   int status = 3;
   while (!g_stop) {
