@@ -29,3 +29,9 @@ target_compile_definitions(candecode_test PRIVATE RIG_CANDECODE="$<TARGET_FILE:c
 rig_add_gtest(link_backpressure_test LABEL can
   SOURCES link_backpressure_test.cpp
   LIBS rig_link)
+
+rig_add_gtest(candecode_live_test LABEL can
+  SOURCES candecode_live_test.cpp
+  LIBS rig_link)
+add_dependencies(candecode_live_test candecode)
+target_compile_definitions(candecode_live_test PRIVATE RIG_CANDECODE="$<TARGET_FILE:candecode>")
