@@ -78,7 +78,8 @@ struct AppEncoder {
     return EncodeError::None;
   }
   EncodeError operator()(const ExecReportMsg& m) {
-    if (m.action_id >= kActionIdModulus || !reason_ok(m.reason) || !dir_ok(m.heading))
+    if (m.action_id >= kActionIdModulus || !reason_ok(m.reason) || !dir_ok(m.heading) ||
+        (m.dp_dx == kFarDecisionPoint) != (m.dp_dy == kFarDecisionPoint))
       return EncodeError::OutOfRange;
     begin(f, MsgType::ExecReport, d, node, kExecReportLen);
     put16(f, 1, static_cast<std::uint16_t>(m.action_id | (static_cast<unsigned>(m.reason) << 11) |
@@ -145,6 +146,8 @@ FrameError decode_app(MsgType t, const CanFrame& f, AppMessage& out) {
       m.heading = static_cast<route::Dir>(w >> 14);
       m.dp_dx = static_cast<std::int8_t>(f.data[3]);
       m.dp_dy = static_cast<std::int8_t>(f.data[4]);
+      if ((m.dp_dx == kFarDecisionPoint) != (m.dp_dy == kFarDecisionPoint))
+        return FrameError::BadField;  // -128 only as the "far" pair
       m.distance_since_dp_mm = get16(f, 5);
       out = m;
       return FrameError::None;
@@ -229,17 +232,23 @@ bool allowed_direction(MsgType t, Direction d) {
   return false;
 }
 
-bool make_exec_report(ActionId id, const route::ExecReport& r, route::Cell action_cell,
-                      ExecReportMsg& out) {
-  if (r.ok != (r.reason == route::FailReason::None) || id >= kActionIdModulus) return false;
+ExecReportFit make_exec_report(ActionId id, const route::ExecReport& r, route::Cell action_cell,
+                               ExecReportMsg& out) {
+  if (r.ok != (r.reason == route::FailReason::None) || id >= kActionIdModulus ||
+      !reason_ok(r.reason) || !dir_ok(r.heading))
+    return ExecReportFit::Invalid;
+  const double mm = std::round(r.distance_since_dp_m * 1000.0);  // NaN fails the test
+  if (!(mm >= 0.0 && mm <= 65535.0)) return ExecReportFit::Invalid;
   const int dx = r.last_decision_point.x - action_cell.x;
   const int dy = r.last_decision_point.y - action_cell.y;
-  if (dx < -128 || dx > 127 || dy < -128 || dy > 127) return false;
-  const double mm = std::round(r.distance_since_dp_m * 1000.0);  // NaN fails both tests
-  if (!(mm >= 0.0 && mm <= 65535.0) || !reason_ok(r.reason) || !dir_ok(r.heading)) return false;
-  out = ExecReportMsg{id, r.reason, static_cast<std::int8_t>(dx), static_cast<std::int8_t>(dy),
-                      r.heading, static_cast<std::uint16_t>(mm)};
-  return true;
+  const bool near = dx >= -127 && dx <= 127 && dy >= -127 && dy <= 127;
+  out = ExecReportMsg{id,
+                      r.reason,
+                      static_cast<std::int8_t>(near ? dx : kFarDecisionPoint),
+                      static_cast<std::int8_t>(near ? dy : kFarDecisionPoint),
+                      r.heading,
+                      static_cast<std::uint16_t>(mm)};
+  return near ? ExecReportFit::Fits : ExecReportFit::FarDecisionPoint;
 }
 
 route::ExecReport to_route_report(const ExecReportMsg& m, route::Cell action_cell) {

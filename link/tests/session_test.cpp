@@ -704,3 +704,99 @@ TEST(LinkSession, TranscriptMatchesProtocolMd) {
 
 }  // namespace
 }  // namespace rig::link
+
+namespace rig::link {
+namespace {
+
+// Two control hosts (nodes 2 and 5) and the planner's two sessions on one bus, with faults.
+// Each session sees the other's frames (no kernel filters here) and must ignore them.
+TEST(LinkSession, TwoControlHostsShareOneBus) {
+  BusFaults f;
+  f.drop = 0.1;
+  f.duplicate = 0.05;
+  f.reorder = 0.05;
+  InprocBus bus(11, f);
+  struct Session {
+    Recorder planner_rec, host_rec;
+    std::unique_ptr<LinkEndpoint> planner, host;
+    FrameTransport *planner_port, *host_port;
+    Script down, up;
+  };
+  Session s[2];
+  const std::uint8_t nodes[2] = {2, 5};
+  for (int k = 0; k < 2; ++k) {
+    s[k].planner_port = &bus.add_port();
+    s[k].host_port = &bus.add_port();
+    LinkConfig pc{.role = Role::Planner, .control_host_node = nodes[k], .local_epoch = 40};
+    LinkConfig hc{.role = Role::ControlHost, .control_host_node = nodes[k],
+                  .local_epoch = static_cast<std::uint16_t>(70 + k)};
+    s[k].planner = std::make_unique<LinkEndpoint>(*s[k].planner_port, s[k].planner_rec, pc);
+    s[k].host = std::make_unique<LinkEndpoint>(*s[k].host_port, s[k].host_rec, hc);
+    for (int i = 0; i < 80; ++i) s[k].down.messages.push_back(assign(i, k));
+    for (int i = 0; i < 80; ++i) s[k].up.messages.push_back(report(i, k));
+  }
+  std::uint64_t now = 0;
+  auto pump = [&](LinkEndpoint& ep, FrameTransport& port) {
+    CanFrame fr;
+    while (port.receive(fr)) ep.on_frame(fr, now);
+    ep.poll(now);
+  };
+  for (int t = 0; t < 20'000; ++t) {
+    now += 1000;
+    bus.advance_to(now);
+    bool all = true;
+    for (auto& x : s) {
+      x.down.push(*x.planner, now);
+      x.up.push(*x.host, now);
+      pump(*x.planner, *x.planner_port);
+      pump(*x.host, *x.host_port);
+      all = all && x.host_rec.log.size() == 80 && x.planner_rec.log.size() == 80;
+    }
+    if (all) break;
+  }
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_EQ(s[k].host_rec.log, s[k].down.accepted) << "node " << int(nodes[k]);
+    EXPECT_EQ(s[k].planner_rec.log, s[k].up.accepted) << "node " << int(nodes[k]);
+    // It heard the other session's traffic and set it aside.
+    EXPECT_GT(s[k].planner->counters().frame_errors[static_cast<std::size_t>(FrameError::NotForMe)], 100u);
+    EXPECT_EQ(s[k].planner->counters().peer_restarts, 0u);
+  }
+}
+
+}  // namespace
+}  // namespace rig::link
+
+namespace rig::link {
+namespace {
+
+// A restart with an OLDER epoch (a clock-derived epoch that wrapped, say) is not believed
+// while the link is up — it could be a stray frame — but once the old incarnation has been
+// silent for link_timeout the planner accepts it, and the session comes back.
+TEST(LinkSession, OlderEpochRestartIsAcceptedAfterTheLinkTimesOut) {
+  Rig rig(1, {});
+  ASSERT_TRUE(rig.run_until_up());
+  for (int i = 0; i < 50; ++i) rig.step();
+  const std::uint64_t restart_at = rig.now_us;
+  rig.restart_host(150);  // 150 < 200
+  std::uint64_t restarted_at = 0;
+  while (rig.now_us < restart_at + 2'000'000 && !(rig.planner.ep->is_up() && rig.host.ep->is_up() &&
+                                                  rig.planner.ep->peer_epoch() == 150)) {
+    rig.step();
+    if (!restarted_at && rig.planner.rec.count(LinkEvent::Kind::PeerRestarted) == 1)
+      restarted_at = rig.now_us;
+  }
+  ASSERT_TRUE(rig.planner.ep->is_up() && rig.host.ep->is_up());
+  EXPECT_EQ(rig.planner.ep->peer_epoch(), 150);
+  const LinkConfig c = rig.planner.ep->config();
+  EXPECT_GE(restarted_at, restart_at + c.link_timeout_us - c.heartbeat_interval_us);
+  EXPECT_LE(restarted_at, restart_at + c.link_timeout_us + c.heartbeat_interval_us + 2000);
+  EXPECT_GT(rig.planner.ep->counters().frame_errors[static_cast<std::size_t>(FrameError::StaleSession)], 0u);
+  // And data flows in the new session.
+  ASSERT_EQ(rig.planner.ep->send(assign(1), rig.now_us), SendStatus::Accepted);
+  for (int i = 0; i < 10; ++i) rig.step();
+  ASSERT_EQ(rig.host.rec.log.size(), 1u);
+  EXPECT_EQ(rig.host.rec.log[0].msg, assign(1));
+}
+
+}  // namespace
+}  // namespace rig::link
