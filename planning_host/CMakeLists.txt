@@ -1,1 +1,57 @@
-# planning_host: targets are added by the subsystem's own work.
+# planning_host: the MELCOM 7500 side — PSS planner (pss/, domain-independent), the route
+# domain planner with DEQ_P/DEQ_E, history map and re-planning, and the planning_host CLI.
+
+# The PSS core is header-only and domain-independent (the learner's blocks world uses it too).
+add_library(rig_pss INTERFACE)
+target_include_directories(rig_pss INTERFACE ${PROJECT_SOURCE_DIR})
+
+rig_add_gtest(pss_test LABEL unit
+  SOURCES pss/tests/pss_test.cpp
+  LIBS rig_pss)
+
+add_library(rig_planner
+  route_domain.cpp pfs_global.cpp history_map.cpp estimate.cpp trace.cpp planner.cpp)
+target_link_libraries(rig_planner PUBLIC rig_pss rig_route)
+# Trace events are built with designated initializers; the omitted members have default
+# member initializers, which GCC 12 still warns about.
+target_compile_options(rig_planner PRIVATE -Wno-missing-field-initializers)
+
+add_library(rig_planner_sim sim_executor.cpp plan_command.cpp)
+target_link_libraries(rig_planner_sim PUBLIC rig_planner rig_route_gen)
+target_compile_options(rig_planner_sim PRIVATE -Wno-missing-field-initializers)
+
+# The planner behind the CAN link (integration): journal, link server, `serve`.
+add_library(rig_planner_link journal.cpp link_server.cpp serve_command.cpp)
+target_link_libraries(rig_planner_link PUBLIC rig_planner rig_link)
+target_compile_options(rig_planner_link PRIVATE -Wno-missing-field-initializers)
+
+add_executable(planning_host main.cpp)
+target_link_libraries(planning_host PRIVATE rig_planner_sim rig_planner_link rig_learn)
+
+rig_add_gtest(planner_test LABEL unit
+  SOURCES tests/planner_test.cpp
+  LIBS rig_planner_sim)
+target_compile_definitions(planner_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+target_compile_options(planner_test PRIVATE -Wno-missing-field-initializers)
+
+rig_add_gtest(shortest_route_test LABEL unit
+  SOURCES tests/shortest_route_test.cpp
+  LIBS rig_planner_sim)
+target_compile_definitions(shortest_route_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+
+rig_add_gtest(pfs_global_test LABEL unit
+  SOURCES tests/pfs_global_test.cpp
+  LIBS rig_planner_sim)
+target_compile_definitions(pfs_global_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+
+rig_add_gtest(plan_command_test LABEL unit
+  SOURCES tests/plan_command_test.cpp
+  LIBS rig_planner_sim)
+target_compile_definitions(plan_command_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+
+# Benchmark (not a test): incremental re-planning vs A* from scratch; see bench/.
+add_executable(planner_bench bench/planner_bench.cpp)
+target_link_libraries(planner_bench PRIVATE rig_planner rig_route_gen)
+
+# The rule learner of PAPER.md §3.2 (learner branch).
+add_subdirectory(learn)

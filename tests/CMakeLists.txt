@@ -35,3 +35,6 @@ rig_add_gtest(candecode_live_test LABEL can
   LIBS rig_link)
 add_dependencies(candecode_live_test candecode)
 target_compile_definitions(candecode_live_test PRIVATE RIG_CANDECODE="$<TARGET_FILE:candecode>")
+
+# End-to-end: both hosts and the robot over a vxcan pair (integration).
+add_subdirectory(e2e)
