@@ -1,7 +1,7 @@
 # firmware_sim: the simulated robot body (differential drive, encoders, odometry noise),
 # the real world it drives on (map + truth overlay, editable over a control socket), and
 # SimHardwarePort, the control host's only way in (control_host/hardware_port.hpp).
-add_library(rig_firmware_sim diff_drive.cpp world.cpp world_control.cpp sim.cpp)
+add_library(rig_firmware_sim diff_drive.cpp world.cpp world_control.cpp sim.cpp sim_events.cpp)
 target_include_directories(rig_firmware_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rig_firmware_sim PUBLIC rig_route rig_camera_emu Eigen3::Eigen)
 
@@ -13,6 +13,11 @@ rig_add_gtest(firmware_sim_test LABEL unit
   SOURCES tests/firmware_sim_test.cpp
   LIBS rig_firmware_sim)
 target_compile_definitions(firmware_sim_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+
+rig_add_gtest(sim_events_test LABEL unit
+  SOURCES tests/sim_events_test.cpp
+  LIBS rig_firmware_sim)
+target_compile_definitions(sim_events_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
 
 # robot: the simulated robot as its own process, serving the control host's hardware port
 # (port_server, control_host/port_wire.hpp) and the world control socket.

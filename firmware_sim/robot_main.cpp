@@ -5,6 +5,8 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
+#include <string_view>
 #include <string>
 #include <vector>
 
@@ -34,9 +36,65 @@ void usage(std::FILE* to) {
       "                     lockstep: the sim clock moves only when the control host\n"
       "                     waits for its next tick (as fast as the hosts go, no overruns)\n"
       "  --truth-log FILE   write the truth log here on exit\n"
-      "  --frames DIR       dump every camera frame as PNG\n",
+      "  --frames DIR       dump every camera frame as PNG\n"
+      "  --event WHEN:WHAT  a world edit or a hold keyed to the simulation (repeatable):\n"
+      "                     WHEN sim=T | enter=X,Y[*N] | action=N; WHAT block:X,Y |\n"
+      "                     unblock:X,Y | hold:NAME (the tick waits for `release NAME`\n"
+      "                     on the world socket; see firmware_sim/sim_events.hpp)\n"
+      "  --event-log FILE   append a line per hold as it happens ('hold NAME t=T') and\n"
+      "                     every fired or unfired event at exit\n",
       to);
 }
+
+// Holds the simulation at a hold event until `release NAME` arrives on the world socket
+// (or the robot is told to stop). The harness (tools/demo) reads the event log, does what
+// the hold stands for, then releases it.
+class HoldGate {
+ public:
+  HoldGate(rig::sim::Sim& sim, rig::sim::WorldControlServer& control, std::string log_path)
+      : sim_(sim), control_(control), log_path_(std::move(log_path)) {
+    control_.set_intercept([this](std::string_view command) { return intercept(command); });
+  }
+
+  void hold(const std::string& name) {
+    held_ = name;
+    char line[128];
+    std::snprintf(line, sizeof line, "hold %s t=%.3f\n", name.c_str(), sim_.time_s());
+    std::fprintf(stderr, "robot: %s", line);
+    append(line);
+    while (held_ && g_stop == 0) control_.wait_and_poll(sim_.world(), 100);
+  }
+
+  // At exit: what fired, and what never did (a scenario whose moment never came).
+  void log_schedule() {
+    std::string text;
+    for (const auto& f : sim_.events().fired_log()) text += "fired " + f + "\n";
+    if (!sim_.events().all_fired()) text += "unfired events remain\n";
+    std::fputs(text.c_str(), stderr);
+    append(text);
+  }
+
+ private:
+  std::optional<rig::sim::CommandResult> intercept(std::string_view command) {
+    if (!command.starts_with("release")) return std::nullopt;
+    const std::string_view name = command.substr(std::min<std::size_t>(command.size(), 8));
+    if (!held_) return rig::sim::CommandResult{false, "nothing is held"};
+    if (name != *held_) return rig::sim::CommandResult{false, "the hold is '" + *held_ + "'"};
+    held_.reset();
+    return rig::sim::CommandResult{true, ""};
+  }
+  void append(const std::string& text) {
+    if (log_path_.empty()) return;
+    if (std::FILE* f = std::fopen(log_path_.c_str(), "a")) {
+      std::fputs(text.c_str(), f);
+      std::fclose(f);
+    }
+  }
+  rig::sim::Sim& sim_;
+  rig::sim::WorldControlServer& control_;
+  std::string log_path_;
+  std::optional<std::string> held_;
+};
 
 bool parse_cell(const std::string& t, int& x, int& y) {
   char c;
@@ -49,6 +107,8 @@ int main(int argc, char** argv) {
   std::string map_path, name = "rig", world_name = "rig-world", overlay, truth_log, frames;
   std::string start_text;
   std::vector<std::string> blocks;
+  std::vector<rig::sim::SimEvent> events;
+  std::string event_log;
   std::uint64_t seed = 1;
   double time_scale = 1.0;
   for (int i = 1; i < argc; ++i) {
@@ -74,6 +134,15 @@ int main(int argc, char** argv) {
     }
     else if (a == "--truth-log") truth_log = value("--truth-log");
     else if (a == "--frames") frames = value("--frames");
+    else if (a == "--event") {
+      auto parsed = rig::sim::parse_sim_event(value("--event"));
+      if (auto* err = std::get_if<std::string>(&parsed)) {
+        std::fprintf(stderr, "robot: --event %s\n", err->c_str());
+        return 1;
+      }
+      events.push_back(std::get<rig::sim::SimEvent>(std::move(parsed)));
+    }
+    else if (a == "--event-log") event_log = value("--event-log");
     else { std::fprintf(stderr, "robot: unknown option '%s' (see --help)\n", a.c_str()); return 1; }
   }
   if (map_path.empty() || start_text.empty()) {
@@ -118,7 +187,10 @@ int main(int argc, char** argv) {
   auto control = rig::sim::WorldControlServer::open(world_name, &error);
   if (!control) { std::fprintf(stderr, "robot: world socket: %s\n", error.c_str()); return 1; }
   sim.attach_control(&*control);
+  for (auto& e : events) sim.events().add(std::move(e));
   rig::sim::SimHardwarePort port(sim, time_scale);
+  HoldGate gate{sim, *control, event_log};
+  port.set_hold_handler([&gate](const std::string& hold) { gate.hold(hold); });
   auto server = rig::sim::PortServer::open(name, port, &error);
   if (!server) { std::fprintf(stderr, "robot: %s\n", error.c_str()); return 1; }
 
@@ -133,6 +205,7 @@ int main(int argc, char** argv) {
                sim.time_s(), static_cast<unsigned long long>(st.connections),
                static_cast<unsigned long long>(st.requests),
                static_cast<unsigned long long>(st.bad_requests));
+  gate.log_schedule();
   if (!truth_log.empty() && !sim.write_truth_log(truth_log, &error)) {
     std::fprintf(stderr, "robot: truth log: %s\n", error.c_str());
     return 1;

@@ -59,6 +59,7 @@ void Sim::advance_to(double t_s) {
     }
     drive_.step(dt);
     time_s_ += dt;
+    events_.on_step(time_s_, true_pose(), world_);
   }
   if (control_) control_->poll(world_);
   if (!exposure_marked) pose_exposure_start_ = true_pose();
@@ -80,6 +81,7 @@ void Sim::render() {
 }
 
 void Sim::log_action(TruthEntry::Kind kind, std::uint16_t id, route::Action a, bool ok) {
+  if (kind == TruthEntry::Kind::ActionStarted) events_.on_action_started(time_s_, world_);
   if (truth_.size() < truth_.capacity())
     truth_.push_back({kind, time_s_, true_pose(), id, a, ok});
   else
@@ -231,6 +233,8 @@ void SimHardwarePort::wait_until_us(std::uint64_t t_us) {
     std::this_thread::sleep_until(wall);
   }
   sim_.advance_to(t_s);
+  while (auto hold = sim_.events().take_hold())
+    if (hold_handler_) hold_handler_(*hold);
 }
 
 void SimHardwarePort::probe(control::ProbeEvent event, std::uint16_t action_id,

@@ -14,6 +14,7 @@
 #pragma once
 
 #include <chrono>
+#include <functional>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -24,6 +25,7 @@
 #include "camera_emu/camera_emu.hpp"
 #include "control_host/hardware_port.hpp"
 #include "firmware_sim/diff_drive.hpp"
+#include "firmware_sim/sim_events.hpp"
 #include "firmware_sim/world.hpp"
 #include "firmware_sim/world_control.hpp"
 
@@ -58,6 +60,9 @@ class Sim {
 
   // Polled between physics steps while advancing; nullptr detaches.
   void attach_control(WorldControlServer* server) { control_ = server; }
+  // Events keyed to sim time, the true position or action starts (sim_events.hpp),
+  // checked after every physics step and at every ActionStarted.
+  SimEventSchedule& events() { return events_; }
 
   void set_wheel_command(double left_mps, double right_mps) { drive_.set_command(left_mps, right_mps); }
   // Runs physics up to t_s [s] (no-op if t_s is not ahead), then renders the frame seen
@@ -91,6 +96,7 @@ class Sim {
   DiffDrive drive_;
   camera::CameraEmu camera_;
   WorldControlServer* control_ = nullptr;
+  SimEventSchedule events_;
   double time_s_ = 0.0;
   std::vector<std::uint8_t> frame_;
   std::uint32_t frame_seq_ = 0;
@@ -125,10 +131,17 @@ class SimHardwarePort final : public control::HardwarePort {
   std::uint64_t now_us() override;
   void wait_until_us(std::uint64_t t_us) override;
   void probe(control::ProbeEvent event, std::uint16_t action_id, route::Action action, bool ok) override;
+  // Called at the end of a tick for each hold event that fired in it (sim_events.hpp);
+  // the tick's reply waits until it returns, so the simulation stands still meanwhile.
+  // Without a handler a hold is only logged.
+  void set_hold_handler(std::function<void(const std::string& name)> handler) {
+    hold_handler_ = std::move(handler);
+  }
 
  private:
   Sim& sim_;
   double time_scale_;
+  std::function<void(const std::string&)> hold_handler_;
   std::chrono::steady_clock::time_point wall_start_;
   double sim_start_s_;
 };

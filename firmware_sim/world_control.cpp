@@ -44,7 +44,7 @@ std::optional<WorldControlServer> WorldControlServer::open(const std::string& na
 }
 
 WorldControlServer::WorldControlServer(WorldControlServer&& other) noexcept
-    : fd_(other.fd_), name_(std::move(other.name_)) {
+    : fd_(other.fd_), name_(std::move(other.name_)), intercept_(std::move(other.intercept_)) {
   other.fd_ = -1;
 }
 
@@ -53,6 +53,7 @@ WorldControlServer& WorldControlServer::operator=(WorldControlServer&& other) no
     if (fd_ >= 0) ::close(fd_);
     fd_ = other.fd_;
     name_ = std::move(other.name_);
+    intercept_ = std::move(other.intercept_);
     other.fd_ = -1;
   }
   return *this;
@@ -80,7 +81,9 @@ int WorldControlServer::poll(World& world) {
           request.find('\n') + 1 < request.size()) {
         reply = "error: one command per request";
       } else {
-        const CommandResult r = world.apply(request.substr(0, request.find('\n')));
+        const std::string_view command = request.substr(0, request.find('\n'));
+        std::optional<CommandResult> own = intercept_ ? intercept_(command) : std::nullopt;
+        const CommandResult r = own ? *own : world.apply(command);
         reply = r.ok ? (r.message.empty() ? "ok" : "ok\n" + r.message) : "error: " + r.message;
       }
     }
@@ -91,6 +94,12 @@ int WorldControlServer::poll(World& world) {
     ++served;
   }
   return served;
+}
+
+int WorldControlServer::wait_and_poll(World& world, int timeout_ms) {
+  pollfd p{fd_, POLLIN, 0};
+  ::poll(&p, 1, timeout_ms);
+  return poll(world);
 }
 
 std::optional<std::string> world_request(const std::string& name, const std::string& command,

@@ -10,6 +10,7 @@
 // blocks the simulation.
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -32,12 +33,19 @@ class WorldControlServer {
 
   // Serves every pending request against `world`; returns how many were served.
   int poll(World& world);
+  // Waits up to timeout_ms [ms] for a request, then serves every pending one.
+  int wait_and_poll(World& world, int timeout_ms);
+  // Commands the simulator handles itself (e.g. `release NAME` of a hold): tried before
+  // the world's grammar; nullopt passes the command on to World::apply.
+  using Intercept = std::function<std::optional<CommandResult>(std::string_view command)>;
+  void set_intercept(Intercept intercept) { intercept_ = std::move(intercept); }
   const std::string& name() const { return name_; }
 
  private:
   WorldControlServer(int fd, std::string name) : fd_(fd), name_(std::move(name)) {}
   int fd_ = -1;
   std::string name_;
+  Intercept intercept_;
 };
 
 // Client: sends one command to the world named `name` and waits up to timeout_ms for the

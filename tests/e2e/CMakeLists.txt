@@ -20,30 +20,39 @@ rig_add_scenario(section31
   CHECK --goal 15,9,E --failures 1 --replans 1 --failure-then-replan --history-cell 7,9)
 
 # The same with 20% loss, 5% duplication, delay with jitter and 1% corruption on both
-# directions, and a 3-second partition mid-run; the planning host starts first this time.
+# directions, and a 3-second partition as the robot drives back west through (4,9) after
+# the turn-around; the planning host starts first this time.
+# Every --at below is keyed to the simulation (the robot's position), applied by the robot
+# process in lockstep: the same moment on a fast, a slow or a loaded machine.
 rig_add_scenario(section31_faults
   DEMO --map ${ETL} --from 3,3,S --to 15,9,E --block 7,9 --planner-first
-       --fault "loss 20% duplicate 5% delay 3ms 2ms corrupt 1%" --at 4:partition:3
-  CHECK --goal 15,9,E --failures 1 --replans 1 --failure-then-replan --history-cell 7,9)
+       --fault "loss 20% duplicate 5% delay 3ms 2ms corrupt 1%" --at enter=4,9*2:partition:3
+  CHECK --goal 15,9,E --failures 1 --replans 1 --failure-then-replan --history-cell 7,9
+        --event enter=4,9*2:hold:partition:3)
 
-# SIGKILL of the planning host mid-run; it resumes from its journal. No action runs twice
-# or is skipped (from the truth log).
+# SIGKILL of the planning host as the robot drives south through (3,11) after the
+# re-plan; it resumes from its journal. No action runs twice or is skipped (truth log).
 rig_add_scenario(kill_planner
-  DEMO --map ${ETL} --from 3,3,S --to 15,9,E --block 7,9 --at 5:kill-planner
-  CHECK --goal 15,9,E --failures 1 --planner-restarts 1 --history-cell 7,9)
+  DEMO --map ${ETL} --from 3,3,S --to 15,9,E --block 7,9 --at enter=3,11:kill-planner
+  CHECK --goal 15,9,E --failures 1 --planner-restarts 1 --history-cell 7,9
+        --event enter=3,11:hold:kill-planner)
 
-# SIGKILL of the control host mid-run; it resumes from its core memory, reports the action
-# it was running as interrupted, and the planner re-plans from its estimate. The truth log
-# shows every action started and ended once.
+# SIGKILL of the control host in the middle of the go-ahead from (3,9) to (3,15), as the
+# robot enters (3,12); it resumes from its core memory, reports the action it was running
+# as interrupted, and the planner re-plans from its estimate. The truth log shows every
+# action started and ended once.
 rig_add_scenario(kill_control
-  DEMO --map ${ETL} --from 3,3,S --to 15,9,E --block 7,9 --at 5:kill-control
-  CHECK --goal 15,9,E --min-failures 1 --control-restarts 1 --history-cell 7,9)
+  DEMO --map ${ETL} --from 3,3,S --to 15,9,E --block 7,9 --at enter=3,12:kill-control
+  CHECK --goal 15,9,E --min-failures 1 --control-restarts 1 --history-cell 7,9
+        --event enter=3,12:hold:kill-control)
 
-# A route blocked with the world tool while the robot is already driving towards it: the
-# obstacle appears on (8,9) as the go-ahead from (3,9) towards (9,9) begins.
+# A route blocked while the robot is already driving towards it: the obstacle appears on
+# (8,9) in the physics step where the robot, on the go-ahead from (3,9) towards (9,9),
+# enters (4,9) — applied by the simulator itself, so it lands there on any machine.
 rig_add_scenario(block_while_driving
-  DEMO --map ${ETL} --from 3,3,S --to 15,9,E --block none --at 2:block:8,9
-  CHECK --goal 15,9,E --failures 1 --replans 1 --history-cell 8,9)
+  DEMO --map ${ETL} --from 3,3,S --to 15,9,E --block none --at enter=4,9:block:8,9
+  CHECK --goal 15,9,E --failures 1 --replans 1 --history-cell 8,9
+        --event enter=4,9:block:8,9)
 
 # A generated map larger than Fig. 3 (21 x 21 cells, tools/genmap --blocks 4 --spacing 5
 # --missing 0.12 --seed 7) with three blockages the planner does not know of.

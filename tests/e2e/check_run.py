@@ -61,6 +61,10 @@ def main():
     ap.add_argument("--planner-restarts", type=int, help="exact number of planner restarts seen by the control host")
     ap.add_argument("--control-restarts", type=int, help="exact number of control host restarts from core memory")
     ap.add_argument("--history-cell", action="append", default=[], help="X,Y the history map must record")
+    ap.add_argument("--event", action="append", default=[],
+                    help="WHEN:WHAT as given to the robot (e.g. enter=4,9:block:8,9) that must have fired")
+    ap.add_argument("--true-blocks", help="X,Y;X,Y... the cells blocked in the real world: every "
+                    "history finding must be one of them ('' for none)")
     a = ap.parse_args()
     out = a.out
     gx, gy, gd = parse_state(a.goal)
@@ -155,6 +159,34 @@ def main():
         control = open(f"{out}/control.log").read()
         n = control.count("resumed from core memory")
         expect(n == a.control_restarts, f"control host resumed {n} times from core memory, expected {a.control_restarts}")
+
+    # Nothing the control host confirmed as cancelled ran on the robot.
+    for line in decoded:
+        m = re.search(r"cancel-confirm .* first=(\d+) count=(\d+) cancelled=(\d+)", line)
+        if m and m.group(2) == m.group(3):
+            first_id, count = int(m.group(1)), int(m.group(2))
+            ran = [i for i in started if first_id <= i < first_id + count]
+            expect(not ran, f"actions {ran} ran on the robot after their cancellation was confirmed")
+
+    # The history map holds only true findings: every cell it records is blocked in the
+    # real world (a finding made from a misjudged position would outlive the run).
+    if a.true_blocks is not None:
+        truth_blocked = {tuple(map(int, c.split(","))) for c in a.true_blocks.split(";") if c}
+        false_findings = sorted(c for c in history_cells if c not in truth_blocked)
+        expect(not false_findings, f"history map records free cells as blocked: {false_findings}")
+
+    # Events keyed to the simulation (tools/demo --at WHEN:EVENT): each must have fired,
+    # and a world edit must have been accepted by the world.
+    try:
+        robot_events = open(f"{out}/robot-events.log").read().splitlines()
+    except FileNotFoundError:
+        robot_events = []
+    for line in robot_events:
+        expect(not line.startswith("unfired"), f"robot-events.log: {line} (its moment never came)")
+        expect(": error" not in line, f"robot-events.log: {line}")
+    for e in a.event:
+        expect(any(line.startswith("fired ") and f" {e}:" in line for line in robot_events),
+               f"event {e} did not fire: {robot_events}")
 
     for p in problems:
         print(f"check_run: {out}: {p}")
