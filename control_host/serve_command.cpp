@@ -14,6 +14,7 @@
 #include "control_host/link_action_source.hpp"
 #include "control_host/line_vision.hpp"
 #include "control_host/remote_port.hpp"
+#include "link/describe.hpp"
 #include "link/host_link.hpp"
 
 namespace rig::control {
@@ -224,6 +225,8 @@ int run_serve_command(const std::vector<std::string>& args) {
                static_cast<unsigned long long>(endpoint.counters().frames_sent),
                static_cast<unsigned long long>(endpoint.counters().frames_retransmitted),
                static_cast<unsigned long long>(endpoint.counters().frame_errors_total()));
+  // Every counter, dropped frames by kind included (a flood or a noisy bus shows here).
+  std::fprintf(stderr, "[ctrl] link counters: %s\n", link::describe_counters(endpoint.counters()).c_str());
   return port->broken() ? 5 : 0;
 }
 

@@ -7,6 +7,8 @@ add_executable(link_demo link_demo.cpp)
 target_link_libraries(link_demo PRIVATE rig_link_tools)
 add_executable(candecode candecode.cpp)
 target_link_libraries(candecode PRIVATE rig_link)
+add_executable(canflood canflood.cpp)
+target_link_libraries(canflood PRIVATE rig_link)
 add_executable(bench_link bench_link.cpp bench_support.cpp)
 target_link_libraries(bench_link PRIVATE rig_link_tools Threads::Threads)
 # ---- end link-can

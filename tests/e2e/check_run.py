@@ -49,6 +49,41 @@ def angle_diff(a, b):
     return abs((a - b + math.pi) % (2 * math.pi) - math.pi)
 
 
+def check_flood(out, report):
+    """Both flooders sent every kind; each host counted what reached it by kind."""
+    sent = {}
+    for side in ("plan", "ctrl"):
+        try:
+            stats = json.load(open(f"{out}/flood-{side}.json"))
+        except (FileNotFoundError, json.JSONDecodeError) as e:
+            expect(False, f"flood-{side}.json: {e}")
+            continue
+        for kind in ("noise", "bad-crc", "bad-length", "bad-field", "stale-tag", "replay"):
+            expect(stats.get(kind, 0) > 0, f"the {side} side's flooder sent no {kind} frames: {stats}")
+            sent[kind] = sent.get(kind, 0) + stats.get(kind, 0)
+    errors = report["link"].get("frame_errors", {})
+    # What reaches the planner's endpoint of each kind is counted under its reason.
+    for reason in ("bad-crc", "wrong-length", "bad-field", "stale-session"):
+        expect(errors.get(reason, 0) > 0, f"the planning host counted no {reason} frames: {errors}")
+    expect(report["link"].get("duplicates_dropped", 0) > 0, "the planning host dropped no replayed duplicates")
+    control = open(f"{out}/control.log").read()
+    counters = re.findall(r"\[ctrl\] link counters: (.*)", control)
+    expect(bool(counters), "the control host printed no link counters")
+    if counters:
+        ctrl = {k: int(v) for k, v in re.findall(r"([a-z-]+)=(\d+)", counters[-1].split(" errors:")[-1])}
+        for reason in ("bad-crc", "wrong-length", "bad-field", "stale-session"):
+            expect(ctrl.get(reason, 0) > 0, f"the control host counted no {reason} frames: {counters[-1]}")
+        dup = re.search(r" dup=(\d+)", counters[-1])
+        expect(dup is not None and int(dup.group(1)) > 0, "the control host dropped no replayed duplicates")
+    ticks = re.findall(r"(\d+) ticks, (\d+) overruns", control)
+    if ticks:
+        n, over = map(int, ticks[-1])
+        # Reported, not asserted: overruns are wall-clock work time, so a loaded machine
+        # makes more of them whatever the link does (no test depends on machine speed).
+        print(f"check_run: {out}: flood sent {sum(sent.values())} frames {sent}; control host "
+              f"{over} overruns in {n} ticks ({100.0 * over / max(n, 1):.2f}%)")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--out", required=True, help="the run's output folder")
@@ -63,6 +98,9 @@ def main():
     ap.add_argument("--history-cell", action="append", default=[], help="X,Y the history map must record")
     ap.add_argument("--event", action="append", default=[],
                     help="WHEN:WHAT as given to the robot (e.g. enter=4,9:block:8,9) that must have fired")
+    ap.add_argument("--flood", action="store_true",
+                    help="a hostile node flooded the bus (tools/demo --flood): both hosts counted and "
+                    "dropped its frames by kind")
     ap.add_argument("--true-blocks", help="X,Y;X,Y... the cells blocked in the real world: every "
                     "history finding must be one of them ('' for none)")
     a = ap.parse_args()
@@ -187,6 +225,9 @@ def main():
     for e in a.event:
         expect(any(line.startswith("fired ") and f" {e}:" in line for line in robot_events),
                f"event {e} did not fire: {robot_events}")
+
+    if a.flood:
+        check_flood(out, report)
 
     for p in problems:
         print(f"check_run: {out}: {p}")

@@ -1,0 +1,295 @@
+// canflood: a hostile node on the rig's bus. Floods an interface at a set frame rate with
+// frames the link must count and drop — never deliver, never crash on — while a run goes
+// on, and learns from the live traffic to imitate it:
+//   noise       random ids outside the rig range (11-bit with bit 10 set, and 29-bit),
+//               random length and data: the kernel filter of each host drops them
+//   bad-crc     rig ids of the node, both directions, every message type, random data and
+//               length, the crc8 wrong on purpose
+//   bad-length  a live frame re-sent one to three bytes shorter or longer (crc8 made anew
+//               over what is sent)
+//   bad-field   a live ActionAssign/ExecReport with its action/reason field set to a value
+//               the protocol has not got (5..7 / 7), crc8 made anew
+//   stale-tag   a live sequenced frame or ack with another session tag, crc8 made anew
+//   replay      a live sequenced frame or ack re-sent unchanged a few milliseconds later
+// No frame it sends can be valid: each is malformed, of another session, or a duplicate the
+// receiver has already taken. (A valid-looking forgery is a different threat: the link's
+// authentication, not its CRC, has to stop that.)
+// Prints what it sent by kind; --stats FILE writes the same as JSON.
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <random>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "link/can_id.hpp"
+#include "link/messages.hpp"
+#include "link/socketcan_transport.hpp"
+
+namespace {
+
+using namespace rig::link;
+
+enum Kind { kNoise, kBadCrc, kBadLength, kBadField, kStaleTag, kReplay, kKindCount };
+constexpr const char* kKindNames[kKindCount] = {"noise", "bad-crc", "bad-length", "bad-field",
+                                                "stale-tag", "replay"};
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+void usage(std::FILE* out) {
+  std::fputs(
+      "usage: canflood --iface IFACE [--rate FPS] [--seconds S] [--node N] [--seed N]\n"
+      "                [--kinds LIST] [--stats FILE]\n"
+      "  A hostile node: floods IFACE with frames the rig must drop (see the kinds below),\n"
+      "  imitating the live traffic it hears, until S seconds pass or SIGTERM/SIGINT.\n"
+      "  --rate FPS     frames per second (default 8000: a 1 Mbit/s bus at its limit)\n"
+      "  --seconds S    stop after S seconds (default: run until signalled)\n"
+      "  --node N       the control host node to imitate (default 1)\n"
+      "  --kinds LIST   comma-separated, default all: noise, bad-crc, bad-length,\n"
+      "                 bad-field, stale-tag, replay\n"
+      "  --stats FILE   write frames sent per kind as JSON on exit\n"
+      "exit status: 0 done, 1 bad usage or the interface cannot be opened\n",
+      out);
+}
+
+bool is_sequenced(MsgType t) { return t != MsgType::Heartbeat; }
+
+// The live frames heard so far (rig range only), a small ring: templates to imitate.
+struct Heard {
+  static constexpr std::size_t kSize = 64;
+  CanFrame frames[kSize];
+  std::uint64_t heard_at_us[kSize] = {};
+  std::size_t count = 0;
+  void add(const CanFrame& f, std::uint64_t now_us) {
+    frames[count % kSize] = f;
+    heard_at_us[count % kSize] = now_us;
+    ++count;
+  }
+  std::size_t size() const { return count < kSize ? count : kSize; }
+};
+
+std::uint64_t now_us() {
+  timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::uint64_t>(ts.tv_sec) * 1000000u + static_cast<std::uint64_t>(ts.tv_nsec) / 1000u;
+}
+
+void reseal(CanFrame& f) {
+  if (f.len > 0) f.data[f.len - 1] = frame_crc8(f);
+}
+
+class Flood {
+ public:
+  Flood(std::uint8_t node, std::uint64_t seed) : node_(node), rng_(seed) {}
+
+  // One frame of `kind`, or false when it needs a live template not heard lately.
+  // current_tag: the session tag of the live traffic (from its heartbeats), -1 unknown.
+  bool make(Kind kind, const Heard& heard, std::uint64_t t_us, int current_tag, CanFrame& f) {
+    f = CanFrame{};
+    switch (kind) {
+      case kNoise: return make_noise(f);
+      case kBadCrc: return make_bad_crc(f);
+      case kBadLength: return template_of(heard, t_us, Need::Any, f) && bad_length(f);
+      case kBadField: return template_of(heard, t_us, Need::FieldBearing, f) && bad_field(f);
+      case kStaleTag:
+        return current_tag >= 0 && template_of(heard, t_us, Need::Sequenced, f) && stale_tag(f, current_tag);
+      case kReplay: return template_of(heard, t_us, Need::Any, f);
+      default: return false;
+    }
+  }
+
+ private:
+  std::uint32_t pick(std::uint32_t n) { return std::uniform_int_distribution<std::uint32_t>(0, n - 1)(rng_); }
+
+  bool make_noise(CanFrame& f) {
+    f.extended = pick(4) == 0;
+    f.id = f.extended ? pick(1u << 29) : (kRigIdBit | pick(0x400));
+    fill_random(f, static_cast<std::uint8_t>(pick(9)));
+    return true;
+  }
+  bool make_bad_crc(CanFrame& f) {
+    static constexpr MsgType kTypes[] = {MsgType::Ack, MsgType::Cancel, MsgType::CancelConfirm,
+                                         MsgType::ActionAssign, MsgType::ActionRequest,
+                                         MsgType::ExecReport, MsgType::ResyncState,
+                                         MsgType::Heartbeat, MsgType::Segment};
+    f.id = make_can_id(kTypes[pick(std::size(kTypes))], pick(2) ? Direction::Up : Direction::Down, node_);
+    fill_random(f, static_cast<std::uint8_t>(1 + pick(8)));
+    f.data[f.len - 1] = static_cast<std::uint8_t>(frame_crc8(f) ^ (1 + pick(255)));
+    return true;
+  }
+  // A genuine frame of our node heard within the last kTemplateAge_us: any (heartbeats
+  // included), a sequenced one (with a session tag), or an ActionAssign/ExecReport. Young
+  // templates only: a replay must reach the receiver while its sequence number is still
+  // inside the window behind the receiver, where it is recognised as a duplicate.
+  static constexpr std::uint64_t kTemplateAge_us = 100'000;
+  enum class Need { Any, Sequenced, FieldBearing };
+  bool template_of(const Heard& heard, std::uint64_t t_us, Need need, CanFrame& f) {
+    for (int tries = 0; tries < 8 && heard.size() > 0; ++tries) {
+      const std::size_t k = pick(static_cast<std::uint32_t>(heard.size()));
+      if (t_us - heard.heard_at_us[k] > kTemplateAge_us) continue;
+      const CanFrame& t = heard.frames[k];
+      const auto fields = decode_can_id(t.id);
+      if (!fields || fields->node != node_) continue;
+      if (need != Need::Any && !is_sequenced(fields->type)) continue;
+      if (need == Need::FieldBearing && fields->type != MsgType::ActionAssign &&
+          fields->type != MsgType::ExecReport)
+        continue;
+      f = t;
+      return true;
+    }
+    return false;
+  }
+  bool bad_length(CanFrame& f) {
+    const int delta = static_cast<int>(1 + pick(3)) * (pick(2) ? 1 : -1);
+    const int len = static_cast<int>(f.len) + delta;
+    if (len < 1 || len > 8) return false;
+    for (int i = f.len; i < len; ++i) f.data[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(pick(256));
+    f.len = static_cast<std::uint8_t>(len);
+    reseal(f);
+    return true;
+  }
+  bool bad_field(CanFrame& f) {
+    // w's bits 11-13 (data[2] bits 3-5): action 5..7 in an ActionAssign, reason 7 in an
+    // ExecReport — values PROTOCOL.md §3.3 calls bad-field.
+    const bool assign = decode_can_id(f.id)->type == MsgType::ActionAssign;
+    const std::uint8_t value = assign ? static_cast<std::uint8_t>(5 + pick(3)) : 7;
+    f.data[2] = static_cast<std::uint8_t>((f.data[2] & ~0x38) | (value << 3));
+    reseal(f);
+    return true;
+  }
+  bool stale_tag(CanFrame& f, int current_tag) {
+    const std::uint8_t other = static_cast<std::uint8_t>((current_tag + 1 + static_cast<int>(pick(3))) & 3);
+    f.data[0] = static_cast<std::uint8_t>((other << 6) | (f.data[0] & 0x3F));
+    reseal(f);
+    return true;
+  }
+  void fill_random(CanFrame& f, std::uint8_t len) {
+    f.len = len;
+    for (std::size_t i = 0; i < len; ++i) f.data[i] = static_cast<std::uint8_t>(pick(256));
+  }
+  std::uint8_t node_;
+  std::mt19937_64 rng_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string iface, stats_path;
+  double rate_fps = 8000.0, seconds = 0.0;
+  int node = 1;
+  std::uint64_t seed = 1;
+  bool enabled[kKindCount] = {true, true, true, true, true, true};
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "-h" || a == "--help") { usage(stdout); return 0; }
+    if (i + 1 >= argc) { std::fprintf(stderr, "canflood: %s needs a value (see --help)\n", a.c_str()); return 1; }
+    const std::string v = argv[++i];
+    if (a == "--iface") iface = v;
+    else if (a == "--rate") rate_fps = std::atof(v.c_str());
+    else if (a == "--seconds") seconds = std::atof(v.c_str());
+    else if (a == "--node") node = std::atoi(v.c_str());
+    else if (a == "--seed") seed = std::strtoull(v.c_str(), nullptr, 10);
+    else if (a == "--stats") stats_path = v;
+    else if (a == "--kinds") {
+      for (bool& e : enabled) e = false;
+      std::size_t from = 0;
+      while (from <= v.size()) {
+        const std::size_t comma = std::min(v.find(',', from), v.size());
+        const std::string k = v.substr(from, comma - from);
+        int found = -1;
+        for (int j = 0; j < kKindCount; ++j) if (k == kKindNames[j]) found = j;
+        if (found < 0) { std::fprintf(stderr, "canflood: --kinds: unknown kind '%s'\n", k.c_str()); return 1; }
+        enabled[found] = true;
+        from = comma + 1;
+      }
+    }
+    else { std::fprintf(stderr, "canflood: unknown option '%s' (see --help)\n", a.c_str()); return 1; }
+  }
+  if (iface.empty()) { std::fputs("canflood: --iface is required (see --help)\n", stderr); return 1; }
+  if (!(rate_fps > 0.0 && rate_fps <= 1e6)) { std::fputs("canflood: --rate must be 1..1000000\n", stderr); return 1; }
+  if (node < 1 || node > kMaxNodeId) { std::fputs("canflood: --node must be 1..15\n", stderr); return 1; }
+  std::vector<int> kinds;
+  for (int j = 0; j < kKindCount; ++j) if (enabled[j]) kinds.push_back(j);
+
+  SocketCanOptions listen_opts{.interface = iface, .filters = {}, .receive_error_frames = false};
+  listen_opts.filters.push_back(to_id_filter(kRigRxFilter));
+  std::optional<SocketCanTransport> ears, mouth;
+  try {
+    ears.emplace(listen_opts);
+    mouth.emplace(SocketCanOptions{.interface = iface, .filters = {}, .receive_error_frames = false});
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "canflood: %s\n", e.what());
+    return 1;
+  }
+  std::signal(SIGTERM, on_signal);
+  std::signal(SIGINT, on_signal);
+
+  Heard heard;
+  Flood flood(static_cast<std::uint8_t>(node), seed);
+  std::uint64_t sent[kKindCount] = {}, would_block = 0, failed = 0;
+  const std::uint64_t t0 = now_us();
+  const double period_us = 1e6 / rate_fps;
+  std::uint64_t n = 0;
+  std::mt19937_64 choose(seed ^ 0x5EED);
+  int current_tag = -1;
+  while (g_stop == 0) {
+    const std::uint64_t t = now_us();
+    if (seconds > 0.0 && static_cast<double>(t - t0) >= seconds * 1e6) break;
+    // Hear the genuine traffic: frames that decode and carry the live session's tag (our
+    // own stale or malformed frames come back on this socket too and must not be taken
+    // for templates). The tag is (planner epoch + host epoch) mod 4, from heartbeats.
+    CanFrame live;
+    while (ears->receive(live)) {
+      DecodedFrame d;
+      if (decode_frame(live, d) != FrameError::None || d.node != node) continue;
+      if (d.type == MsgType::Heartbeat) {
+        const auto& hb = std::get<HeartbeatMsg>(d.body);
+        if (hb.peer_epoch != 0) current_tag = (hb.epoch + hb.peer_epoch) & 3;
+      } else if (current_tag < 0 || d.header.tag != current_tag) {
+        continue;
+      }
+      bool copy = false;  // our replays come back too: keep each frame once, heard when new
+      for (std::size_t k = 0; k < heard.size() && !copy; ++k)
+        copy = heard.frames[k].id == live.id && heard.frames[k].len == live.len &&
+               heard.frames[k].data == live.data;
+      if (!copy) heard.add(live, t);
+    }
+    // Send what is due by now (a burst after a late wake-up keeps the mean rate).
+    const auto due = static_cast<std::uint64_t>(static_cast<double>(t - t0) / period_us);
+    for (; n < due && g_stop == 0; ++n) {
+      const int kind = kinds[choose() % kinds.size()];
+      CanFrame f;
+      if (!flood.make(static_cast<Kind>(kind), heard, t, current_tag, f) &&
+          !flood.make(kNoise, heard, t, current_tag, f))
+        continue;
+      const SendResult r = mouth->send(f);
+      if (r == SendResult::Sent) ++sent[f.extended || (f.id & kRigIdBit) ? kNoise : kind];
+      else if (r == SendResult::WouldBlock) ++would_block;
+      else ++failed;
+    }
+    const timespec nap{0, 200'000};  // 0.2 ms: the pacing grain
+    nanosleep(&nap, nullptr);
+  }
+  std::string json = "{";
+  std::uint64_t total = 0;
+  for (int j = 0; j < kKindCount; ++j) {
+    json += std::string(j ? ", " : "") + "\"" + kKindNames[j] + "\": " + std::to_string(sent[j]);
+    total += sent[j];
+  }
+  const double elapsed_s = static_cast<double>(now_us() - t0) * 1e-6;
+  json += ", \"total\": " + std::to_string(total) + ", \"would_block\": " + std::to_string(would_block) +
+          ", \"failed\": " + std::to_string(failed) + ", \"seconds\": " + std::to_string(elapsed_s) +
+          ", \"heard\": " + std::to_string(heard.count) + "}";
+  std::printf("canflood: %s: %s\n", iface.c_str(), json.c_str());
+  if (!stats_path.empty()) {
+    if (std::FILE* f = std::fopen(stats_path.c_str(), "w")) {
+      std::fprintf(f, "%s\n", json.c_str());
+      std::fclose(f);
+    }
+  }
+  return 0;
+}
