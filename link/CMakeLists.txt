@@ -31,6 +31,12 @@ rig_add_gtest(link_codec_test LABEL unit
 rig_add_gtest(link_session_test LABEL unit
   SOURCES tests/session_test.cpp tests/inproc_bus_test.cpp
   LIBS rig_link rig_link_inproc)
+target_compile_definitions(link_session_test PRIVATE RIG_PROTOCOL_MD="${CMAKE_CURRENT_SOURCE_DIR}/PROTOCOL.md")
+# PROTOCOL.md is the oracle: its examples (§3.5) byte for byte.
+rig_add_gtest(protocol_examples_test LABEL unit
+  SOURCES tests/protocol_examples_test.cpp
+  LIBS rig_link)
+target_compile_definitions(protocol_examples_test PRIVATE RIG_PROTOCOL_MD="${CMAKE_CURRENT_SOURCE_DIR}/PROTOCOL.md")
 # Own binary: it replaces global operator new to count allocations.
 rig_add_gtest(link_alloc_test LABEL unit
   SOURCES tests/session_alloc_test.cpp
