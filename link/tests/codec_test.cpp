@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <string_view>
+#include <vector>
 
 #include "link/can_id.hpp"
 #include "link/crc.hpp"
@@ -54,6 +55,45 @@ void expect_all_small_errors_detected(const CanFrame& good) {
     }
   }
   EXPECT_EQ(undetected, 0) << "frame length " << int(good.len);
+}
+
+// On the CRC function alone (no other check of decode_frame can hide a miss): for every
+// frame length the rig uses (2 id bytes + 1..7 data bytes before the CRC byte), every
+// pattern of 1, 2 or 3 flipped bits across the 11 id bits, the data bits and the CRC byte
+// changes the relation crc8(id, data) == crc byte. That is Hamming distance >= 4.
+TEST(LinkCrc, Crc8HasHammingDistanceFourOverEveryRigFrameLength) {
+  for (int data_len = 1; data_len <= 7; ++data_len) {
+    // Message: 2 id bytes (5 fixed zero bits + 11 id bits) then data; codeword = message + crc.
+    std::vector<std::uint8_t> word(2 + data_len + 1);
+    for (std::size_t i = 0; i < word.size(); ++i) word[i] = static_cast<std::uint8_t>(0x5A + 37 * i);
+    word[0] &= 0x07;  // the id's top 5 bits are always zero
+    const std::size_t msg_len = word.size() - 1;
+    word.back() = crc8({word.data(), msg_len});
+    std::vector<int> bits;  // flippable bit positions: id bits 0..10, then every data/crc bit
+    for (int b = 5; b < 16; ++b) bits.push_back(b);
+    for (int b = 16; b < static_cast<int>(8 * word.size()); ++b) bits.push_back(b);
+    auto flip = [&](std::vector<std::uint8_t>& w, int b) { w[b / 8] ^= static_cast<std::uint8_t>(0x80 >> (b % 8)); };
+    auto valid = [&](const std::vector<std::uint8_t>& w) { return crc8({w.data(), msg_len}) == w.back(); };
+    ASSERT_TRUE(valid(word));
+    int undetected = 0;
+    const std::size_t n = bits.size();
+    for (std::size_t a = 0; a < n; ++a) {
+      auto w1 = word;
+      flip(w1, bits[a]);
+      undetected += valid(w1);
+      for (std::size_t b = a + 1; b < n; ++b) {
+        auto w2 = w1;
+        flip(w2, bits[b]);
+        undetected += valid(w2);
+        for (std::size_t c = b + 1; c < n; ++c) {
+          auto w3 = w2;
+          flip(w3, bits[c]);
+          undetected += valid(w3);
+        }
+      }
+    }
+    EXPECT_EQ(undetected, 0) << data_len << " data bytes before the CRC";
+  }
 }
 
 TEST(LinkCrc, DetectsEveryOneTwoAndThreeBitError) {

@@ -13,6 +13,7 @@
 #include <variant>
 #include <vector>
 
+#include "link/tests/protocol_doc.hpp"
 #include "link/describe.hpp"
 #include "link/inproc_bus.hpp"
 #include "link/session.hpp"
@@ -689,16 +690,11 @@ TEST(LinkSession, TranscriptMatchesProtocolMd) {
   rig.step();
   rig.step();
   record();
-  const std::vector<std::string> expected = {
-      "(0.001000) 203#65000000009E  203 down n3 heartbeat epoch=101 peer=0 status=starting",
-      "(0.001000) 213#CA006500001B  213 up   n3 heartbeat epoch=202 peer=101 status=starting",
-      "(0.002000) 203#6500CA0000CE  203 down n3 heartbeat epoch=101 peer=202 status=starting",
-      "(0.002000) 213#CA006500001B  213 up   n3 heartbeat epoch=202 peer=101 status=starting",
-      "(0.002000) 103#C011800300030006  103 down n3 action-assign tag=3 seq=0 aid=17 go-ahead S(3,3,S)",
-      "(0.003000) 013#C10000F9  013 up   n3 ack tag=3 next=1 sack=0000",
-      "(0.003000) 153#C01180000200008A  153 up   n3 exec-report tag=3 seq=0 aid=17 ok dp=+0,+2 heading=S dist=0mm",
-      "(0.004000) 003#C100008F  003 down n3 ack tag=3 next=1 sack=0000",
-  };
+  // PROTOCOL.md §8 is the oracle: its transcript, line for line (blank lines aside).
+  std::vector<std::string> expected;
+  for (const std::string& line : testdoc::fenced_block("## 8. A session on the wire"))
+    if (!line.empty()) expected.push_back(line);
+  ASSERT_EQ(expected.size(), 8u) << "PROTOCOL.md §8 has no transcript block";
   EXPECT_EQ(lines, expected);
 }
 
