@@ -167,11 +167,9 @@ int run_serve_command(const std::vector<std::string>& args) {
     if (auto err = core.open(core_path, &previous)) return bad(*err);
   LinkActionSource source(map, log);
   if (core.is_open()) source.attach_core(core, image);
-  std::unique_ptr<link::HostLink> host;
-  try {
-    host = std::make_unique<link::HostLink>(iface, link::Role::ControlHost, static_cast<std::uint8_t>(node), source);
-  } catch (const std::exception& e) {
-    std::cerr << "control_host serve: " << e.what() << "\n";
+  auto host = std::make_unique<link::HostLink>(iface, link::Role::ControlHost, static_cast<std::uint8_t>(node), source);
+  if (!host->ok()) {
+    std::cerr << "control_host serve: " << host->error() << "\n";
     return 4;
   }
   link::LinkEndpoint& endpoint = host->endpoint();

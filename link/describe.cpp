@@ -119,7 +119,8 @@ std::string describe_counters(const LinkCounters& c) {
                   u(c.heartbeats_sent) + "/" + u(c.heartbeats_received) + " up=" + u(c.link_up) +
                   " down=" + u(c.link_down) + " restarts=" + u(c.peer_restarts) +
                   " discarded=" + u(c.messages_discarded) + " window-full=" + u(c.window_full) +
-                  " stale-acks=" + u(c.stale_acks) + " errors:";
+                  " stale-acks=" + u(c.stale_acks) + " encode-failures=" + u(c.encode_failures) +
+                  " errors:";
   bool any = false;
   for (std::size_t i = 1; i < kFrameErrorCount; ++i) {
     if (c.frame_errors[i] == 0) continue;

@@ -18,10 +18,14 @@ namespace rig::link {
 
 class HostLink {
  public:
-  // The planner of the session with control host `node`, or that control host. Throws
-  // SocketCanError (naming the interface and the errno text) when the interface cannot be
-  // used; `listener` must outlive the HostLink. The endpoint reports NodeStatus::Ready.
+  // The planner of the session with control host `node`, or that control host; `listener`
+  // must outlive the HostLink. The endpoint reports NodeStatus::Ready. Never throws: check
+  // ok(); error() names the interface and the errno text, or the config field refused.
   HostLink(const std::string& interface, Role role, std::uint8_t node, LinkListener& listener);
+  bool ok() const { return transport_.is_open() && endpoint_.config_error().empty(); }
+  std::string error() const {
+    return !transport_.is_open() ? transport_.open_error() : endpoint_.config_error();
+  }
   HostLink(const HostLink&) = delete;
   HostLink& operator=(const HostLink&) = delete;
 

@@ -1,7 +1,6 @@
 #include "link/session.hpp"
 
 #include <algorithm>
-#include <stdexcept>
 #include <string>
 
 namespace rig::link {
@@ -21,21 +20,22 @@ std::uint64_t LinkCounters::frame_errors_total() const {
   return n;
 }
 
+std::string LinkEndpoint::check_config(const LinkConfig& c) {
+  if (c.control_host_node < 1 || c.control_host_node > kMaxNodeId)
+    return "LinkConfig: control_host_node must be 1..15, not " + std::to_string(c.control_host_node);
+  if (c.local_epoch == 0) return "LinkConfig: local_epoch must not be 0 (0 means unknown on the wire)";
+  if (c.heartbeat_interval_us == 0 || c.link_timeout_us == 0 || c.rto_initial_us == 0 ||
+      c.tx_retry_initial_us == 0)
+    return "LinkConfig: intervals and timeouts must be > 0";
+  if (c.rto_max_us < c.rto_initial_us || c.tx_retry_max_us < c.tx_retry_initial_us)
+    return "LinkConfig: a back-off cap is below its initial value";
+  return "";
+}
+
 LinkEndpoint::LinkEndpoint(FrameTransport& transport, LinkListener& listener,
                            const LinkConfig& config)
-    : transport_(transport), listener_(listener), config_(config) {
-  auto require = [](bool ok, const char* what) {
-    if (!ok) throw std::invalid_argument(std::string("LinkConfig: ") + what);
-  };
-  require(config_.control_host_node >= 1 && config_.control_host_node <= kMaxNodeId,
-          "control_host_node must be 1..15");
-  require(config_.local_epoch != 0, "local_epoch must not be 0 (0 means unknown on the wire)");
-  require(config_.heartbeat_interval_us > 0 && config_.link_timeout_us > 0 &&
-              config_.rto_initial_us > 0 && config_.tx_retry_initial_us > 0,
-          "intervals and timeouts must be > 0");
-  require(config_.rto_max_us >= config_.rto_initial_us &&
-              config_.tx_retry_max_us >= config_.tx_retry_initial_us,
-          "a back-off cap is below its initial value");
+    : transport_(transport), listener_(listener), config_error_(check_config(config)),
+      config_(config) {
   tx_retry_us_ = config_.tx_retry_initial_us;
 }
 
@@ -54,7 +54,7 @@ std::uint8_t LinkEndpoint::current_tag() const {
 // ---- sending -----------------------------------------------------------------------------
 
 SendStatus LinkEndpoint::send(const AppMessage& m, std::uint64_t now_us) {
-  if (!allowed_direction(type_of(m), tx_direction())) return SendStatus::Invalid;
+  if (!config_error_.empty() || !allowed_direction(type_of(m), tx_direction())) return SendStatus::Invalid;
   if (tx_count_ == kTxWindow) {
     ++counters_.window_full;
     return SendStatus::WindowFull;
@@ -71,7 +71,7 @@ SendStatus LinkEndpoint::send(const AppMessage& m, std::uint64_t now_us) {
 
 SendStatus LinkEndpoint::send_large(LargeKind kind, std::span<const std::uint8_t> bytes,
                                     std::uint64_t now_us) {
-  if (bytes.size() > kMaxLargeMessage) return SendStatus::Invalid;
+  if (!config_error_.empty() || bytes.size() > kMaxLargeMessage) return SendStatus::Invalid;
   if (large_in_progress()) {
     ++counters_.window_full;
     return SendStatus::WindowFull;
@@ -105,7 +105,13 @@ void LinkEndpoint::feed_segments() {
     const SegmentMsg seg = segmenter_.next();
     CanFrame f;
     const SeqHeader h{0, static_cast<std::uint8_t>(tx_next_ % kSeqModulus)};
-    encode_segment(seg, tx_direction(), config_.control_host_node, h, f);
+    if (encode_segment(seg, tx_direction(), config_.control_host_node, h, f) != EncodeError::None) {
+      // The segmenter makes only encodable segments: this is a broken invariant. Give the
+      // message up (counted) rather than put a frame we could not build on the wire.
+      ++counters_.encode_failures;
+      segmenter_.clear();
+      return;
+    }
     enqueue(f, true, seg.end);
   }
 }
@@ -150,6 +156,7 @@ void LinkEndpoint::transmit_window(std::uint64_t now_us) {
 // ---- receiving ---------------------------------------------------------------------------
 
 void LinkEndpoint::on_frame(const CanFrame& f, std::uint64_t now_us) {
+  if (!config_error_.empty()) return;
   ++counters_.frames_received;
   DecodedFrame d;
   const FrameError e = decode_frame(f, d);
@@ -322,6 +329,7 @@ void LinkEndpoint::set_state(LinkState s, std::uint64_t now_us) {
 }
 
 void LinkEndpoint::poll(std::uint64_t now_us) {
+  if (!config_error_.empty()) return;
   if (state_ != LinkState::Down && now_us - last_heard_us_ >= config_.link_timeout_us)
     set_state(LinkState::Down, now_us);
   if (now_us < tx_blocked_until_us_) return;
@@ -331,18 +339,26 @@ void LinkEndpoint::poll(std::uint64_t now_us) {
     for (unsigned i = 0; i + 1 < kRxWindow; ++i)
       if (rx_[(rx_next_ + 1 + i) % kRxWindow].filled) ack.selective |= static_cast<std::uint16_t>(1u << i);
     CanFrame f;
-    encode_ack(ack, tx_direction(), config_.control_host_node, f);
-    if (!transmit(f, now_us)) return;
+    // Encoding fails only on a node outside 1..15, which check_config() refused: counted,
+    // never sent.
+    if (encode_ack(ack, tx_direction(), config_.control_host_node, f) != EncodeError::None) {
+      ++counters_.encode_failures;
+    } else {
+      if (!transmit(f, now_us)) return;
+      ++counters_.acks_sent;
+    }
     ack_pending_ = false;
-    ++counters_.acks_sent;
   }
 
   if (heartbeat_now_ || now_us >= next_heartbeat_us_) {
     CanFrame f;
-    encode_heartbeat({config_.local_epoch, peer_epoch_, status_}, tx_direction(),
-                     config_.control_host_node, f);
-    if (!transmit(f, now_us)) return;
-    ++counters_.heartbeats_sent;
+    if (encode_heartbeat({config_.local_epoch, peer_epoch_, status_}, tx_direction(),
+                         config_.control_host_node, f) != EncodeError::None) {
+      ++counters_.encode_failures;  // as for the ack: cannot happen with a checked config
+    } else {
+      if (!transmit(f, now_us)) return;
+      ++counters_.heartbeats_sent;
+    }
     heartbeat_now_ = false;
     next_heartbeat_us_ = now_us + config_.heartbeat_interval_us;
   }

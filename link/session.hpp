@@ -29,6 +29,7 @@
 #include <array>
 #include <cstdint>
 #include <span>
+#include <string>
 
 #include "link/can_frame.hpp"
 #include "link/messages.hpp"
@@ -102,6 +103,7 @@ struct LinkCounters {
   std::uint64_t messages_discarded = 0;     // sum of LinkEvent::discarded_messages
   std::uint64_t window_full = 0;            // send()/send_large() refused for lack of room
   std::uint64_t stale_acks = 0;             // acks older than the window base (harmless)
+  std::uint64_t encode_failures = 0;        // own frames that could not be encoded (a bug)
   std::array<std::uint64_t, kFrameErrorCount> frame_errors{};          // by FrameError
   std::array<std::uint64_t, kReassemblyResultCount> reassembly{};      // by ReassemblyResult
   std::uint64_t frame_errors_total() const;
@@ -136,10 +138,14 @@ enum class SendStatus : std::uint8_t {
 
 class LinkEndpoint {
  public:
-  // Both references must outlive the endpoint. O(1); sends nothing until poll(). Throws
-  // std::invalid_argument (naming the field) for a node outside 1..15, epoch 0, or a zero
-  // interval/timeout.
+  // Both references must outlive the endpoint. O(1); sends nothing until poll(). Never
+  // throws: a config that check_config() refuses leaves the endpoint inert — config_error()
+  // says why, send()/send_large() answer Invalid, on_frame() and poll() do nothing.
   LinkEndpoint(FrameTransport& transport, LinkListener& listener, const LinkConfig& config);
+  // "" when `config` is usable, else what is wrong, naming the field (a node outside
+  // 1..15, epoch 0, a zero interval or timeout, a back-off cap below its start).
+  static std::string check_config(const LinkConfig& config);
+  const std::string& config_error() const { return config_error_; }
 
   // O(1). Accepted while Down/Handshake too: the frame goes out once the session is up.
   SendStatus send(const AppMessage& m, std::uint64_t now_us);
@@ -204,6 +210,7 @@ class LinkEndpoint {
 
   FrameTransport& transport_;
   LinkListener& listener_;
+  std::string config_error_;  // "" = usable
   LinkConfig config_;
   NodeStatus status_ = NodeStatus::Starting;
   LinkState state_ = LinkState::Down;

@@ -18,44 +18,10 @@ namespace {
 
 std::string errno_text(int err) { return std::strerror(err); }
 
-[[noreturn]] void fail(int fd, const std::string& what) {
-  const int err = errno;
-  if (fd >= 0) ::close(fd);
-  throw SocketCanError("socketcan: " + what + ": " + errno_text(err));
-}
-
-void set_option(int fd, int level, int name, const void* value, socklen_t size,
-                const std::string& iface, const char* option_name) {
-  if (::setsockopt(fd, level, name, value, size) != 0) {
-    fail(fd, "interface '" + iface + "': setsockopt(" + option_name + ")");
-  }
-}
-
-}  // namespace
-
-SocketCanTransport::SocketCanTransport(const SocketCanOptions& options)
-    : interface_(options.interface) {
-  if (interface_.empty() || interface_.size() >= IFNAMSIZ) {
-    throw SocketCanError("socketcan: interface name '" + interface_ + "' is empty or longer than " +
-                         std::to_string(IFNAMSIZ - 1) + " characters");
-  }
-  fd_ = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
-  if (fd_ < 0) {
-    const int err = errno;
-    std::string hint;
-    if (err == EAFNOSUPPORT || err == EPROTONOSUPPORT) {
-      hint = " (this kernel has no SocketCAN: load can and can-raw, or run inside tools/canvm)";
-    }
-    throw SocketCanError("socketcan: interface '" + interface_ +
-                         "': socket(PF_CAN, SOCK_RAW, CAN_RAW): " + errno_text(err) + hint);
-  }
-
-  const unsigned index = ::if_nametoindex(interface_.c_str());
-  if (index == 0) fail(fd_, "interface '" + interface_ + "' not found");
-
+std::vector<can_filter> kernel_filters_of(const std::vector<IdFilter>& filters) {
   std::vector<can_filter> kernel_filters;
-  kernel_filters.reserve(options.filters.size());
-  for (const IdFilter& f : options.filters) {
+  kernel_filters.reserve(filters.size());
+  for (const IdFilter& f : filters) {
     can_filter k{};
     if (f.kernel_flags) {
       k.can_id = f.id;
@@ -70,35 +36,67 @@ SocketCanTransport::SocketCanTransport(const SocketCanOptions& options)
     }
     kernel_filters.push_back(k);
   }
-  if (!kernel_filters.empty()) {
-    set_option(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, kernel_filters.data(),
-               static_cast<socklen_t>(kernel_filters.size() * sizeof(can_filter)), interface_,
-               "CAN_RAW_FILTER");
+  return kernel_filters;
+}
+
+}  // namespace
+
+SocketCanTransport::SocketCanTransport(const SocketCanOptions& options)
+    : interface_(options.interface) {
+  open_error_ = open_socket(options);
+  if (!open_error_.empty()) {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = -1;
+    last_error_ = open_error_;
   }
+}
+
+std::string SocketCanTransport::open_socket(const SocketCanOptions& options) {
+  const std::string where = "socketcan: interface '" + interface_ + "'";
+  if (interface_.empty() || interface_.size() >= IFNAMSIZ)
+    return "socketcan: interface name '" + interface_ + "' is empty or longer than " +
+           std::to_string(IFNAMSIZ - 1) + " characters";
+  fd_ = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
+  if (fd_ < 0) {
+    const int err = errno;
+    const bool no_can = err == EAFNOSUPPORT || err == EPROTONOSUPPORT;
+    return where + ": socket(PF_CAN, SOCK_RAW, CAN_RAW): " + errno_text(err) +
+           (no_can ? " (this kernel has no SocketCAN: load can and can-raw, or run inside tools/canvm)" : "");
+  }
+  const unsigned index = ::if_nametoindex(interface_.c_str());
+  if (index == 0) return "socketcan: interface '" + interface_ + "' not found: " + errno_text(errno);
+
+  // Each option: "" when set, else what failed.
+  auto set = [&](int level, int name, const void* value, socklen_t size, const char* option) -> std::string {
+    if (::setsockopt(fd_, level, name, value, size) == 0) return "";
+    return where + ": setsockopt(" + option + "): " + errno_text(errno);
+  };
+  std::string e;
+  const std::vector<can_filter> kernel_filters = kernel_filters_of(options.filters);
+  if (!kernel_filters.empty() &&
+      !(e = set(SOL_CAN_RAW, CAN_RAW_FILTER, kernel_filters.data(),
+                static_cast<socklen_t>(kernel_filters.size() * sizeof(can_filter)), "CAN_RAW_FILTER")).empty())
+    return e;
   const can_err_mask_t err_mask = options.receive_error_frames ? CAN_ERR_MASK : 0;
-  set_option(fd_, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof(err_mask), interface_,
-             "CAN_RAW_ERR_FILTER");
+  if (!(e = set(SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof(err_mask), "CAN_RAW_ERR_FILTER")).empty()) return e;
   const int own = options.receive_own_frames ? 1 : 0;
-  set_option(fd_, SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, &own, sizeof(own), interface_,
-             "CAN_RAW_RECV_OWN_MSGS");
+  if (!(e = set(SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, &own, sizeof(own), "CAN_RAW_RECV_OWN_MSGS")).empty()) return e;
   const int one = 1;
-  set_option(fd_, SOL_SOCKET, SO_TIMESTAMP, &one, sizeof(one), interface_, "SO_TIMESTAMP");
-  set_option(fd_, SOL_SOCKET, SO_RXQ_OVFL, &one, sizeof(one), interface_, "SO_RXQ_OVFL");
+  if (!(e = set(SOL_SOCKET, SO_TIMESTAMP, &one, sizeof(one), "SO_TIMESTAMP")).empty()) return e;
+  if (!(e = set(SOL_SOCKET, SO_RXQ_OVFL, &one, sizeof(one), "SO_RXQ_OVFL")).empty()) return e;
   if (options.receive_buffer_bytes > 0) {
     // SO_RCVBUFFORCE (root) may exceed net.core.rmem_max; SO_RCVBUF is capped by it.
-    if (::setsockopt(fd_, SOL_SOCKET, SO_RCVBUFFORCE, &options.receive_buffer_bytes,
-                     sizeof(options.receive_buffer_bytes)) != 0) {
-      set_option(fd_, SOL_SOCKET, SO_RCVBUF, &options.receive_buffer_bytes,
-                 sizeof(options.receive_buffer_bytes), interface_, "SO_RCVBUF");
-    }
+    const int& bytes = options.receive_buffer_bytes;
+    if (::setsockopt(fd_, SOL_SOCKET, SO_RCVBUFFORCE, &bytes, sizeof(bytes)) != 0 &&
+        !(e = set(SOL_SOCKET, SO_RCVBUF, &bytes, sizeof(bytes), "SO_RCVBUF")).empty())
+      return e;
   }
-
   sockaddr_can addr{};
   addr.can_family = AF_CAN;
   addr.can_ifindex = static_cast<int>(index);
-  if (::bind(fd_, reinterpret_cast<const sockaddr*>(&addr), sizeof(addr)) != 0) {
-    fail(fd_, "interface '" + interface_ + "': bind");
-  }
+  if (::bind(fd_, reinterpret_cast<const sockaddr*>(&addr), sizeof(addr)) != 0)
+    return where + ": bind: " + errno_text(errno);
+  return "";
 }
 
 SocketCanTransport::~SocketCanTransport() {
@@ -106,6 +104,11 @@ SocketCanTransport::~SocketCanTransport() {
 }
 
 SendResult SocketCanTransport::send(const CanFrame& frame) {
+  if (fd_ < 0) {
+    ++counters_.send_failed;
+    last_error_ = open_error_;
+    return SendResult::Failed;
+  }
   if (frame.len > CAN_MAX_DLEN) {
     ++counters_.send_failed;
     last_error_ = interface_ + ": send: data length " + std::to_string(frame.len) + " > 8";
@@ -140,6 +143,7 @@ SendResult SocketCanTransport::send(const CanFrame& frame) {
 }
 
 bool SocketCanTransport::receive(CanFrame& out) {
+  if (fd_ < 0) return false;
   can_frame k{};
   iovec iov{&k, sizeof(k)};
   // Room for SO_TIMESTAMP (timeval) and SO_RXQ_OVFL (u32) control messages.
@@ -192,6 +196,7 @@ bool SocketCanTransport::receive(CanFrame& out) {
 }
 
 bool SocketCanTransport::wait_readable(int timeout_ms) const {
+  if (fd_ < 0) return false;
   pollfd p{fd_, POLLIN, 0};
   for (;;) {
     const int r = ::poll(&p, 1, timeout_ms);

@@ -11,8 +11,10 @@
 //   CanFrame::error set, id = the CAN_ERR_* class bits, data = the kernel's details.
 // - Receive filters run in the kernel (the rig's: to_id_filter(kPlannerRxFilter), ...): only ids matching one of the filters (plus error
 //   frames, when enabled) reach the socket; an empty filter list accepts every id.
-// - The constructor throws SocketCanError naming the interface and the errno text when the
-//   socket cannot be made (no CAN in the kernel) or the interface does not exist.
+// - The constructor never throws: when the socket cannot be made (no CAN in the kernel,
+//   no such interface, a refused option) is_open() is false and open_error() names the
+//   interface and the errno text; such a transport sends nothing (Failed) and receives
+//   nothing. Check is_open() after constructing.
 // - Counters count what the socket saw; dropped_by_kernel is the kernel's count of frames
 //   dropped because this socket's receive buffer was full (SO_RXQ_OVFL).
 // Memory: no allocation after construction; receive()/send() are one syscall each.
@@ -20,7 +22,6 @@
 #pragma once
 
 #include <cstdint>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -28,11 +29,6 @@
 #include "link/can_id.hpp"
 
 namespace rig::link {
-
-class SocketCanError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 // Accept a received id when (received_id & mask) == (id & mask). For 11-bit filters the
 // mask covers bits 0..10; an extended filter matches 29-bit ids only. kernel_flags: id and
@@ -83,6 +79,9 @@ class SocketCanTransport final : public FrameTransport {
   // Blocks in poll() until a frame is ready or timeout_ms passes; true when ready.
   bool wait_readable(int timeout_ms) const;
 
+  bool is_open() const { return fd_ >= 0; }
+  // Why the constructor could not open the socket ("" when it did).
+  const std::string& open_error() const { return open_error_; }
   const std::string& interface() const { return interface_; }
   const SocketCanCounters& counters() const { return counters_; }
   // Text of the last Failed send or receive error ("vcan0: send: Network is down").
@@ -93,6 +92,9 @@ class SocketCanTransport final : public FrameTransport {
   int fd_ = -1;
   SocketCanCounters counters_;
   std::string last_error_;
+  std::string open_error_;
+
+  std::string open_socket(const SocketCanOptions& options);  // "" or what failed
 };
 
 }  // namespace rig::link

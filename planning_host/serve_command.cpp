@@ -177,11 +177,9 @@ int run_serve_command(const std::vector<std::string>& args) {
   PlannerLinkServer server(planner, journal_path.empty() ? nullptr : &journal, log);
   if (auto err = server.begin(*from, *to, replay)) return bad(*err);
 
-  std::unique_ptr<link::HostLink> host;
-  try {
-    host = std::make_unique<link::HostLink>(iface, link::Role::Planner, static_cast<std::uint8_t>(node), server);
-  } catch (const std::exception& e) {
-    std::cerr << "planning_host serve: " << e.what() << "\n";
+  auto host = std::make_unique<link::HostLink>(iface, link::Role::Planner, static_cast<std::uint8_t>(node), server);
+  if (!host->ok()) {
+    std::cerr << "planning_host serve: " << host->error() << "\n";
     return 4;
   }
   link::LinkEndpoint& endpoint = host->endpoint();

@@ -62,12 +62,11 @@ inline std::string read_file(const std::string& path) {
 // Fails the calling test loudly when vcan0 is not usable.
 #define RIG_REQUIRE_CAN(iface)                                                           \
   do {                                                                                   \
-    try {                                                                                \
-      ::rig::link::SocketCanTransport probe_(iface);                                     \
-    } catch (const ::rig::link::SocketCanError& e) {                                     \
-      FAIL() << "this `can` test needs real SocketCAN (" << iface << "): " << e.what()   \
+    const ::rig::link::SocketCanTransport probe_(iface);                                 \
+    if (!probe_.is_open())                                                               \
+      FAIL() << "this `can` test needs real SocketCAN (" << iface                        \
+             << "): " << probe_.open_error()                                             \
              << "\nrun it inside tools/canvm or on a kernel with vcan";                  \
-    }                                                                                    \
   } while (0)
 
 // Creates interfaces for one test and removes them afterwards (root only).

@@ -30,17 +30,22 @@ bool receive_within(SocketCanTransport& t, CanFrame& out, int timeout_ms = kRece
 
 TEST(SocketCanTransport, MissingInterfaceIsAClearError) {
   RIG_REQUIRE_CAN("vcan0");
-  try {
-    SocketCanTransport t("rignosuch0");
-    FAIL() << "opened an interface that does not exist";
-  } catch (const SocketCanError& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("rignosuch0"), std::string::npos) << what;
-    EXPECT_NE(what.find("not found"), std::string::npos) << what;
-    EXPECT_NE(what.find("No such device"), std::string::npos) << what;
+  SocketCanTransport t("rignosuch0");
+  EXPECT_FALSE(t.is_open()) << "opened an interface that does not exist";
+  const std::string what = t.open_error();
+  EXPECT_NE(what.find("rignosuch0"), std::string::npos) << what;
+  EXPECT_NE(what.find("not found"), std::string::npos) << what;
+  EXPECT_NE(what.find("No such device"), std::string::npos) << what;
+  // A transport that did not open refuses to send, with the same reason, and hears nothing.
+  CanFrame f;
+  EXPECT_EQ(t.send(f), SendResult::Failed);
+  EXPECT_EQ(t.last_error(), what);
+  EXPECT_FALSE(t.receive(f));
+  for (const char* bad : {"", "a-name-of-sixteen"}) {
+    SocketCanTransport b(bad);
+    EXPECT_FALSE(b.is_open()) << "'" << bad << "'";
+    EXPECT_NE(b.open_error().find("empty or longer than 15"), std::string::npos) << b.open_error();
   }
-  EXPECT_THROW(SocketCanTransport(""), SocketCanError);
-  EXPECT_THROW(SocketCanTransport("a-name-of-sixteen"), SocketCanError);
 }
 
 // Each test's receivers filter on that test's own ids, so the tests may run in parallel

@@ -131,6 +131,8 @@ LinkResults run_link(const std::string& iface, int rtt_rounds, int transfers, st
   SocketCanTransport host_can(SocketCanOptions{
       .interface = iface, .filters = {to_id_filter(control_host_rx_filter(node))},
       .receive_buffer_bytes = 1 << 20});
+  for (const auto* can : {&planner_can, &host_can})
+    if (!can->is_open()) throw std::runtime_error(can->open_error());
   PlannerSide planner_side;
   LinkEndpoint* host_ptr = nullptr;
   HostSide host_side(host_ptr);

@@ -101,8 +101,12 @@ int decode_log(std::istream& in, const std::string& source) {
 }
 
 int decode_live(const std::string& iface, long count, double seconds) {
-  try {
+  {
     SocketCanTransport can(iface);
+    if (!can.is_open()) {
+      std::fprintf(stderr, "candecode: %s\n", can.open_error().c_str());
+      return 1;
+    }
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     RepeatTracker repeats;
@@ -129,9 +133,6 @@ int decode_live(const std::string& iface, long count, double seconds) {
                    static_cast<unsigned long long>(can.counters().dropped_by_kernel));
     }
     return 0;
-  } catch (const SocketCanError& e) {
-    std::fprintf(stderr, "candecode: %s\n", e.what());
-    return 1;
   }
 }
 

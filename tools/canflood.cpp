@@ -217,13 +217,13 @@ int main(int argc, char** argv) {
 
   SocketCanOptions listen_opts{.interface = iface, .filters = {}, .receive_error_frames = false};
   listen_opts.filters.push_back(to_id_filter(kRigRxFilter));
-  std::optional<SocketCanTransport> ears, mouth;
-  try {
-    ears.emplace(listen_opts);
-    mouth.emplace(SocketCanOptions{.interface = iface, .filters = {}, .receive_error_frames = false});
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "canflood: %s\n", e.what());
-    return 1;
+  SocketCanTransport ears(listen_opts);
+  SocketCanTransport mouth(SocketCanOptions{.interface = iface, .filters = {}, .receive_error_frames = false});
+  for (const auto* can : {&ears, &mouth}) {
+    if (!can->is_open()) {
+      std::fprintf(stderr, "canflood: %s\n", can->open_error().c_str());
+      return 1;
+    }
   }
   std::signal(SIGTERM, on_signal);
   std::signal(SIGINT, on_signal);
@@ -243,7 +243,7 @@ int main(int argc, char** argv) {
     // own stale or malformed frames come back on this socket too and must not be taken
     // for templates). The tag is (planner epoch + host epoch) mod 4, from heartbeats.
     CanFrame live;
-    while (ears->receive(live)) {
+    while (ears.receive(live)) {
       DecodedFrame d;
       if (decode_frame(live, d) != FrameError::None || d.node != node) continue;
       if (d.type == MsgType::Heartbeat) {
@@ -266,7 +266,7 @@ int main(int argc, char** argv) {
       if (!flood.make(static_cast<Kind>(kind), heard, t, current_tag, f) &&
           !flood.make(kNoise, heard, t, current_tag, f))
         continue;
-      const SendResult r = mouth->send(f);
+      const SendResult r = mouth.send(f);
       if (r == SendResult::Sent) ++sent[f.extended || (f.id & kRigIdBit) ? kNoise : kind];
       else if (r == SendResult::WouldBlock) ++would_block;
       else ++failed;

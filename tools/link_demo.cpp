@@ -143,15 +143,15 @@ int main(int argc, char** argv) {
   std::signal(SIGTERM, on_signal);
 
   const auto node = static_cast<std::uint8_t>(o.node);
-  std::unique_ptr<SocketCanTransport> planner_can, host_can;
-  try {
-    planner_can = std::make_unique<SocketCanTransport>(SocketCanOptions{
-        .interface = o.iface, .filters = {to_id_filter(kPlannerRxFilter)}});
-    host_can = std::make_unique<SocketCanTransport>(SocketCanOptions{
-        .interface = o.peer_iface, .filters = {to_id_filter(control_host_rx_filter(node))}});
-  } catch (const SocketCanError& e) {
-    std::fprintf(stderr, "link_demo: %s\n", e.what());
-    return 2;
+  auto planner_can = std::make_unique<SocketCanTransport>(SocketCanOptions{
+      .interface = o.iface, .filters = {to_id_filter(kPlannerRxFilter)}});
+  auto host_can = std::make_unique<SocketCanTransport>(SocketCanOptions{
+      .interface = o.peer_iface, .filters = {to_id_filter(control_host_rx_filter(node))}});
+  for (const auto* can : {planner_can.get(), host_can.get()}) {
+    if (!can->is_open()) {
+      std::fprintf(stderr, "link_demo: %s\n", can->open_error().c_str());
+      return 2;
+    }
   }
   std::FILE* record_file = nullptr;
   std::optional<CandumpRecorder> recorder;

@@ -202,23 +202,31 @@ TEST(LinkSession, EpochFromClockIsNeverZeroAndAdvancesPer100ms) {
 TEST(LinkSession, BadConfigIsRefusedNamingTheField) {
   InprocBus bus(1, {});
   Recorder rec;
-  auto make = [&](LinkConfig c) { LinkEndpoint ep(bus.add_port(), rec, c); };
+  // The error a config gets, from the endpoint itself (it never throws), and that such an
+  // endpoint is inert: it accepts nothing and sends nothing.
+  auto error_of = [&](LinkConfig c) {
+    LinkEndpoint ep(bus.add_port(), rec, c);
+    EXPECT_EQ(ep.config_error(), LinkEndpoint::check_config(c));
+    if (!ep.config_error().empty()) {
+      EXPECT_EQ(ep.send(ActionRequestMsg{1, 1}, 0), SendStatus::Invalid);
+      ep.poll(1'000'000);
+      EXPECT_EQ(ep.counters().frames_sent, 0u);
+    }
+    return ep.config_error();
+  };
   LinkConfig c = config(Role::Planner, 1);
   c.control_host_node = 0;
-  EXPECT_THROW(make(c), std::invalid_argument);
+  EXPECT_NE(error_of(c).find("control_host_node must be 1..15"), std::string::npos);
   c.control_host_node = 16;
-  EXPECT_THROW(make(c), std::invalid_argument);
-  c = config(Role::Planner, 0);
-  try {
-    make(c);
-    ADD_FAILURE() << "epoch 0 accepted";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("local_epoch"), std::string::npos) << e.what();
-  }
+  EXPECT_NE(error_of(c).find("control_host_node"), std::string::npos);
+  EXPECT_NE(error_of(config(Role::Planner, 0)).find("local_epoch"), std::string::npos);
   c = config(Role::Planner, 1);
   c.rto_max_us = c.rto_initial_us - 1;
-  EXPECT_THROW(make(c), std::invalid_argument);
-  EXPECT_NO_THROW(make(config(Role::ControlHost, 7)));
+  EXPECT_NE(error_of(c).find("back-off cap"), std::string::npos);
+  c = config(Role::Planner, 1);
+  c.heartbeat_interval_us = 0;
+  EXPECT_NE(error_of(c).find("must be > 0"), std::string::npos);
+  EXPECT_EQ(error_of(config(Role::ControlHost, 7)), "");
 }
 
 TEST(LinkSession, HandshakeBringsBothSidesUp) {
