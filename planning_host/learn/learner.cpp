@@ -513,8 +513,9 @@ void Learner::generalise(const std::vector<Action>& goal) {
   for (const auto& [p, facts] : conjunctions) {
     for (const auto& f : facts) {
       if (repeat_with(p.kind, p.arg, f, "minimise") != RepeatResult::Succeeded) continue;
-      std::erase_if(instances_, [&](const Instance& in) {
-        return in.kind == p.kind && in.arg == p.arg && in.fact == f;
+      // Clang 14 cannot capture a structured binding: take it through an init-capture.
+      std::erase_if(instances_, [&, &prim = p](const Instance& in) {
+        return in.kind == prim.kind && in.arg == prim.arg && in.fact == f;
       });
       TraceEvent e{"dropped", 0, {}};
       e.set("primitive", p.to_string()).set("literal", "~" + f.to_string());
