@@ -150,6 +150,10 @@ std::optional<CandumpRecord> parse_candump_line(std::string_view line, CandumpPa
   for (int d = frac_digits; d < 6; ++d) micros *= 10;
   if (at_end() || line[i] != ')') return fail(i, "expected ')' closing the timestamp");
   ++i;
+  // 19 digits fit 64 bits of seconds, not of microseconds: refuse what would wrap.
+  constexpr std::uint64_t kMaxMicros = UINT64_MAX;
+  if (seconds > (kMaxMicros - micros) / 1000000u)
+    return fail(sec_start, "timestamp beyond 64-bit microseconds");
   rec.timestamp_us = seconds * 1000000u + micros;
 
   // interface

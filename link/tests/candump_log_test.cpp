@@ -237,6 +237,21 @@ TEST(CandumpReader, SkipsBlankLinesAndNamesSourceLineAndColumn) {
   EXPECT_TRUE(reader.error().empty());
 }
 
+// Found by fuzzing: seconds * 10^6 wrapped silently for 19-digit seconds. The largest
+// timestamp that fits 64 bits of microseconds is 18446744073709.551615 s.
+TEST(CandumpReader, TimestampBeyond64BitMicrosecondsIsAnErrorNamingTheColumn) {
+  EXPECT_EQ(parse_ok("(18446744073709.551615) vcan0 001#").timestamp_us, UINT64_MAX);
+  const CandumpParseError e = parse_fail("(18446744073709.551616) vcan0 001#");
+  EXPECT_EQ(e.column, 2);
+  EXPECT_EQ(parse_fail("(18446744073710.000000) vcan0 001#").column, 2);
+  std::istringstream in("(1.000000) vcan0 001#01\n(9999999999999999999.000000) vcan0 001#\n");
+  CandumpReader reader(in, "huge.log");
+  CandumpRecord r;
+  ASSERT_TRUE(reader.next(r));
+  EXPECT_FALSE(reader.next(r));
+  EXPECT_EQ(reader.error(), "huge.log:2:2: timestamp beyond 64-bit microseconds");
+}
+
 // A transport that hands out queued frames and keeps what was sent, to drive the
 // recorder without a bus.
 class ScriptedTransport final : public FrameTransport {
