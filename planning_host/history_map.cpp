@@ -1,6 +1,7 @@
 #include "planning_host/history_map.hpp"
 
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
@@ -26,11 +27,25 @@ std::vector<Cell> HistoryMap::apply_to(RouteModel& model) const {
   return changed;
 }
 
+namespace {
+bool distance_in_range(double d_m) { return std::isfinite(d_m) && std::fabs(d_m) <= kMaxHistoryDistance_m; }
+
+// "%.3f" in full, however long (a huge value has hundreds of digits).
+std::string format_distance(double d_m) {
+  char small[32];
+  const int n = std::snprintf(small, sizeof small, "%.3f", d_m);
+  if (n >= 0 && static_cast<std::size_t>(n) < sizeof small) return small;
+  std::string big(static_cast<std::size_t>(n) + 1, '\0');
+  std::snprintf(big.data(), big.size(), "%.3f", d_m);
+  big.resize(static_cast<std::size_t>(n));
+  return big;
+}
+}  // namespace
+
 std::string HistoryMap::to_text() const {
   std::string out = "; history map: cells found impassable (planning_host, see history_map.hpp)\n";
   for (const auto& e : entries_) {
-    char dist[32];
-    std::snprintf(dist, sizeof dist, "%.3f", e.distance_m);
+    const std::string dist = format_distance(e.distance_m);
     out += "blocked " + std::to_string(e.cell.x) + " " + std::to_string(e.cell.y) + " from=" +
            std::to_string(e.from.x) + "," + std::to_string(e.from.y) + "," + route::dir_letter(e.from.dir) +
            " along=" + std::to_string(e.along_lo) + ".." + std::to_string(e.along_hi) +
@@ -97,6 +112,8 @@ std::variant<HistoryMap, MapError> HistoryMap::parse(std::string_view text, std:
         char* end = nullptr;
         e.distance_m = std::strtod(v.c_str(), &end);
         if (v.empty() || *end != '\0') return err(vcol, "bad distance '" + v + "'");
+        if (!distance_in_range(e.distance_m))
+          return err(vcol, "distance_m '" + v + "' is not finite or beyond 1e6 m");
       } else if (key == "when") {
         e.when = std::string(val);
       } else if (key == "source") {
@@ -122,6 +139,13 @@ std::variant<HistoryMap, MapError> HistoryMap::load(const std::string& path) {
 }
 
 std::optional<std::string> HistoryMap::save(const std::string& path) const {
+  for (std::size_t i = 0; i < entries_.size(); ++i) {
+    const HistoryEntry& e = entries_[i];
+    if (!distance_in_range(e.distance_m))
+      return path + ": history entry " + std::to_string(i + 1) + " (cell " + std::to_string(e.cell.x) +
+             "," + std::to_string(e.cell.y) + "): distance_m " + format_distance(e.distance_m) +
+             " is not finite or beyond 1e6 m; nothing written";
+  }
   const std::string tmp = path + ".tmp";
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);

@@ -26,6 +26,11 @@
 
 namespace rig::planning {
 
+// A finding's odometry must be finite and at most this far from its decision point
+// (1000 km: far beyond any map, whose coordinates are 16-bit cells). parse() rejects and
+// save() refuses anything else, so every saved file loads back.
+constexpr double kMaxHistoryDistance_m = 1e6;  // [m]
+
 struct HistoryEntry {
   route::Cell cell;                        // what was found impassable
   route::State from;                       // last decision point passed, heading
@@ -52,7 +57,9 @@ class HistoryMap {
   static std::variant<HistoryMap, route::MapError> parse(std::string_view text, std::string_view file);
   // A missing file is an empty history (the first run); an unreadable or bad one an error.
   static std::variant<HistoryMap, route::MapError> load(const std::string& path);
-  // Writes atomically (temporary file, then rename). Error message on failure.
+  // Writes atomically (temporary file, then rename). Error message on failure, also when
+  // an entry could not be read back (distance_m not finite or beyond kMaxHistoryDistance_m):
+  // then nothing is written.
   std::optional<std::string> save(const std::string& path) const;
 
  private:

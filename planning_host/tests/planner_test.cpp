@@ -1,5 +1,7 @@
 // The planner on the paper's §3.1 example and on the §2.3 deque mechanics.
 #include <gtest/gtest.h>
+#include <cstdio>
+#include <filesystem>
 
 #include <limits>
 
@@ -320,6 +322,36 @@ TEST(Operator, CriterionChangeAndAbnormalStateInstruction) {
   ASSERT_EQ(q.history().entries().size(), 1u);
   EXPECT_EQ(q.history().entries()[0].source, "operator");
   EXPECT_EQ(world.cells_travelled(), 18);
+}
+
+// Found by fuzzing: save() formatted "%.3f" into 32 bytes, so a distance >= 1e27 m was
+// written cut short (a different number). Such a value is refused with a clear error now,
+// and a file carrying one (or inf/nan) does not load.
+TEST(HistoryMapFile, OutOfRangeDistanceIsRefusedOnSaveAndLoad) {
+  const std::string path = ::testing::TempDir() + "/history_out_of_range.map";
+  std::remove(path.c_str());
+  HistoryMap h;
+  h.record({{7, 9}, {3, 9, Dir::E}, 2, 4, route::FailReason::Obstacle, 1e27, "t", "exec"});
+  const auto err = h.save(path);
+  ASSERT_TRUE(err.has_value());
+  EXPECT_NE(err->find("history entry 1 (cell 7,9): distance_m 1000000000000000013287555072.000"),
+            std::string::npos) << *err;
+  EXPECT_FALSE(std::filesystem::exists(path));
+  for (const char* bad : {"1e27", "inf", "nan", "-2e6"}) {
+    const std::string text = std::string("blocked 7 9 distance_m=") + bad + "\n";
+    const auto parsed = HistoryMap::parse(text, "h.map");
+    ASSERT_TRUE(std::holds_alternative<route::MapError>(parsed)) << bad;
+    const auto& e = std::get<route::MapError>(parsed);
+    EXPECT_EQ(e.line, 1);
+    EXPECT_EQ(e.column, 24) << bad;  // the value after "distance_m="
+  }
+  // The largest distance allowed survives a save and a load.
+  HistoryMap ok;
+  ok.record({{7, 9}, {3, 9, Dir::E}, 2, 4, route::FailReason::Obstacle, 1e6, "t", "exec"});
+  ASSERT_FALSE(ok.save(path).has_value());
+  const auto loaded = HistoryMap::load(path);
+  ASSERT_TRUE(std::holds_alternative<HistoryMap>(loaded));
+  EXPECT_EQ(std::get<HistoryMap>(loaded).entries().at(0).distance_m, 1e6);
 }
 
 TEST(Operator, ClearingACellForgetsItsFindings) {
