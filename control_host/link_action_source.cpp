@@ -1,5 +1,7 @@
 #include "control_host/link_action_source.hpp"
 
+#include "control_host/executive.hpp"
+
 namespace rig::control {
 
 namespace {
@@ -26,11 +28,34 @@ void LinkActionSource::untrack(std::uint16_t id) {
   if (Tracked* t = track(id)) t->used = false;
 }
 
+// Actions alive here at once: the inbox, the executive's queue and the one running; each is
+// tracked, so the tracked count is exact and the outbox bound below holds.
+static_assert(LinkActionSource::kInboxCapacity + Executive::kQueueCapacity + 1 <=
+              LinkActionSource::kTrackCapacity);
+static_assert(2 * LinkActionSource::kTrackCapacity + 1 + LinkActionSource::kLinkUpBurst +
+                  LinkActionSource::kCancelRanges + 2 <=
+              LinkActionSource::kOutboxCapacity);
+
+std::size_t LinkActionSource::committed_outbox() const {
+  std::size_t tracked = 0, ranges = 0;
+  for (const Tracked& t : tracked_) tracked += t.used ? 1 : 0;
+  for (const CancelRange& r : cancels_) ranges += r.used ? 1 : 0;
+  return outbox_size_ + 2 * tracked + ranges + (1 - requests_in_outbox_) +
+         (resync_due_ ? kLinkUpBurst : 0);
+}
+
+bool LinkActionSource::ready_for_message() const {
+  bool free_range = false;
+  for (const CancelRange& r : cancels_) free_range = free_range || !r.used;
+  return free_range && committed_outbox() + 2 <= kOutboxCapacity;
+}
+
 void LinkActionSource::queue_out(const link::AppMessage& m) {
   if (outbox_size_ == kOutboxCapacity) {
-    ++stats_.outbox_full;
+    ++stats_.outbox_full;  // unreachable (kOutboxCapacity); kept so a broken bound shows
     return;
   }
+  if (std::holds_alternative<link::ActionRequestMsg>(m)) ++requests_in_outbox_;
   outbox_[(outbox_head_ + outbox_size_) % kOutboxCapacity] = m;
   ++outbox_size_;
 }
@@ -40,6 +65,7 @@ void LinkActionSource::pump(std::uint64_t now_us) {
   if (!endpoint_) return;
   while (outbox_size_ > 0) {
     if (endpoint_->send(outbox_[outbox_head_], now_us) != link::SendStatus::Accepted) break;
+    if (std::holds_alternative<link::ActionRequestMsg>(outbox_[outbox_head_])) --requests_in_outbox_;
     outbox_head_ = (outbox_head_ + 1) % kOutboxCapacity;
     --outbox_size_;
   }
@@ -58,7 +84,8 @@ std::size_t LinkActionSource::request_actions(std::span<ActionItem> out) {
     request_open_ = false;
     request_retry_us_ = kRequestRetry_us;
   }
-  if (n == 0 && !out.empty() && endpoint_ && endpoint_->is_up() &&
+  // One request waiting for the window says it all; a repeat waits until it is sent.
+  if (n == 0 && !out.empty() && endpoint_ && endpoint_->is_up() && requests_in_outbox_ == 0 &&
       (!request_open_ || now_us_ - request_sent_us_ >= request_retry_us_)) {
     if (request_open_) request_retry_us_ = std::min(request_retry_us_ * 2, kRequestRetryMax_us);
     const auto want = static_cast<std::uint8_t>(std::min<std::size_t>(out.size(), 255));
@@ -284,7 +311,7 @@ void LinkActionSource::take_cancel(const link::CancelMsg& c) {
   CancelRange* r = nullptr;
   for (CancelRange& x : cancels_)
     if (!x.used) { r = &x; break; }
-  if (!r) return;  // the planner has at most one cancellation open
+  if (!r) return;  // cannot happen: ready_for_message() keeps a range free
   *r = CancelRange{.first = c.first_action_id, .count = std::min<std::uint8_t>(c.count, 32),
                    .used = true};
   for (unsigned k = 0; k < r->count; ++k) {
@@ -330,6 +357,7 @@ void LinkActionSource::on_link_event(const link::LinkEvent& e) {
     case link::LinkEvent::Kind::PeerRestarted:
       resync_due_ = true;
       outbox_size_ = 0;  // the old session is gone; what matters is resent below
+      requests_in_outbox_ = 0;
       request_open_ = false;
       request_retry_us_ = kRequestRetry_us;
       for (CancelRange& r : cancels_) r.used = false;

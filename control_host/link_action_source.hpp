@@ -41,7 +41,8 @@ struct LinkSourceStats {
   std::uint32_t reports_resent = 0;
   std::uint32_t cancels = 0;            // Cancel messages received
   std::uint32_t cancelled = 0;          // actions confirmed cancelled
-  std::uint32_t outbox_full = 0;        // messages that found the outbox full (lost: a bug)
+  std::uint32_t outbox_full = 0;        // messages that found the outbox full: unreachable by
+                                        // the bound at kOutboxCapacity; nonzero is a bug
   std::uint32_t bad_assigns = 0;        // assign whose go-ahead leads nowhere on the map
   std::uint32_t stale_assigns = 0;      // planned before a failure, arrived after it: dropped
   std::uint32_t bad_reports = 0;        // reports no ExecReport frame can carry (a bug)
@@ -52,8 +53,22 @@ class LinkActionSource final : public ActionSource, public link::LinkListener {
   static constexpr std::size_t kInboxCapacity = 16;   // assigned, not yet taken by the executive
   static constexpr std::size_t kTrackCapacity = 32;   // ids in flight (inbox, queue, running)
   static constexpr std::size_t kReportRing = 16;      // recent reports, for resending
-  static constexpr std::size_t kOutboxCapacity = 48;  // messages waiting for the window
   static constexpr std::size_t kDiscardedRing = 32;   // ids dropped unstarted after a failure
+  static constexpr std::size_t kCancelRanges = 4;     // Cancels waiting for the executive
+  // What on_link_event(LinkUp) queues after a session reset or a restore: the ResyncState,
+  // the last reports, and the interrupted action's report with its ResyncState.
+  static constexpr std::size_t kLinkUpBurst = 1 + kReportRing + 2;
+  // Messages waiting for the session window. Bound (so queue_out never finds it full):
+  // at any time  outbox + 2 x tracked actions (a report and a ResyncState each) + open
+  // cancel ranges (a CancelConfirm each) + 1 (a request; at most one waits here) +
+  // (kLinkUpBurst while a resync is due)  <=  kOutboxCapacity. Sending, finishing an action,
+  // confirming a cancel or queueing the burst never raise that sum; a session reset empties
+  // the outbox and the ranges, leaving at most 2 x kTrackCapacity + 1 + kLinkUpBurst; only a
+  // delivered message raises it (an assign: +2; a cancel: +1), and ready_for_message() lets
+  // the session deliver one only while the sum + 2 fits (back-pressure: the link holds the
+  // rest unacknowledged). Hence the static_assert in the .cpp.
+  static constexpr std::size_t kOutboxCapacity = 96;
+
   // An unanswered request is repeated after kRequestRetry_us, doubling up to
   // kRequestRetryMax_us (the planner may simply have nothing more yet).
   static constexpr std::uint64_t kRequestRetry_us = 300'000;     // [us]
@@ -89,6 +104,8 @@ class LinkActionSource final : public ActionSource, public link::LinkListener {
   void on_message(const link::AppMessage& m) override;
   void on_large_message(link::LargeKind, std::span<const std::uint8_t>) override {}
   void on_link_event(const link::LinkEvent& e) override;
+  // Back-pressure (see kOutboxCapacity): room for what one more message may cause.
+  bool ready_for_message() const override;
 
   // Sends what the outbox holds, as far as the session window allows. O(outbox).
   void pump(std::uint64_t now_us);
@@ -113,6 +130,7 @@ class LinkActionSource final : public ActionSource, public link::LinkListener {
   };
 
   void queue_out(const link::AppMessage& m);
+  std::size_t committed_outbox() const;  // the left side of kOutboxCapacity's bound
   void keep_report(const link::ExecReportMsg& m);
   void save_core();
   void take_assign(const link::ActionAssignMsg& a);
@@ -141,7 +159,8 @@ class LinkActionSource final : public ActionSource, public link::LinkListener {
   std::size_t outbox_head_ = 0, outbox_size_ = 0;
   std::array<std::uint16_t, kDiscardedRing> discarded_{};
   std::size_t discarded_next_ = 0, discarded_count_ = 0;
-  std::array<CancelRange, 4> cancels_{};
+  std::array<CancelRange, kCancelRanges> cancels_{};
+  std::size_t requests_in_outbox_ = 0;  // 0 or 1: a request waits for the window
 
   bool have_id_ = false;
   std::uint16_t last_id_ = 0;          // newest action id received

@@ -246,20 +246,31 @@ void LinkEndpoint::handle_sequenced(const CanFrame& f, std::uint8_t seq6, std::u
   if (diff >= kRxWindow) return drop(f, FrameError::OutOfWindow);
   ack_pending_ = true;
   RxSlot& slot = rx_[(rx_next_ + diff) % kRxWindow];
-  if (diff != 0) {
-    if (slot.filled) ++counters_.duplicates_dropped;
-    else slot = {f, true};
+  if (slot.filled) {
+    ++counters_.duplicates_dropped;
     return;
   }
-  ++rx_next_;
-  deliver(f);
-  // Anything buffered behind it that is now in order.
-  for (RxSlot* next = &rx_[rx_next_ % kRxWindow]; next->filled; next = &rx_[rx_next_ % kRxWindow]) {
-    const CanFrame buffered = next->frame;
-    *next = RxSlot{};
+  slot = {f, true};
+  deliver_in_order();
+}
+
+// Delivers the frame at rx_next_ and everything buffered behind it that is now in order,
+// while the listener takes them. True when anything was delivered (the ack must move).
+bool LinkEndpoint::deliver_in_order() {
+  bool any = false;
+  while (rx_[rx_next_ % kRxWindow].filled) {
+    if (!listener_.ready_for_message()) {
+      ++counters_.deliveries_held;
+      break;
+    }
+    RxSlot& next = rx_[rx_next_ % kRxWindow];
+    const CanFrame buffered = next.frame;
+    next = RxSlot{};
     ++rx_next_;
     deliver(buffered);
+    any = true;
   }
+  return any;
 }
 
 void LinkEndpoint::deliver(const CanFrame& f) {
@@ -324,6 +335,8 @@ void LinkEndpoint::set_state(LinkState s, std::uint64_t now_us) {
 void LinkEndpoint::poll(std::uint64_t now_us) {
   if (state_ != LinkState::Down && now_us - last_heard_us_ >= config_.link_timeout_us)
     set_state(LinkState::Down, now_us);
+  // A frame the listener held back goes up as soon as it is ready again.
+  if (state_ == LinkState::Up && deliver_in_order()) ack_pending_ = true;
   if (now_us < tx_blocked_until_us_) return;
 
   if (ack_pending_ && state_ == LinkState::Up) {

@@ -102,6 +102,8 @@ struct LinkCounters {
   std::uint64_t messages_discarded = 0;     // sum of LinkEvent::discarded_messages
   std::uint64_t window_full = 0;            // send()/send_large() refused for lack of room
   std::uint64_t stale_acks = 0;             // acks older than the window base (harmless)
+  std::uint64_t deliveries_held = 0;        // on_frame()/poll() calls that found an in-order
+                                            // frame waiting and the listener not ready
   std::array<std::uint64_t, kFrameErrorCount> frame_errors{};          // by FrameError
   std::array<std::uint64_t, kReassemblyResultCount> reassembly{};      // by ReassemblyResult
   std::uint64_t frame_errors_total() const;
@@ -117,6 +119,13 @@ class LinkListener {
   // Every frame the endpoint drops as malformed or stale, with the reason (already counted
   // in LinkCounters::frame_errors). For logging; the default ignores it.
   virtual void on_frame_dropped(const CanFrame& /*frame*/, FrameError /*why*/) {}
+  // Back-pressure: false while the listener cannot take another message (its own queues
+  // are full). The endpoint then holds the next in-order frame in its receive window
+  // without acknowledging it (the peer resends it, its window fills, its send() reports
+  // WindowFull) and delivers it at the first on_frame() or poll() after this turns true.
+  // Acks and heartbeats are still processed, so the listener's own sending can drain.
+  // Asked before every delivery; the default always takes.
+  virtual bool ready_for_message() const { return true; }
 };
 
 // An epoch for a new incarnation from a wall clock [us since the Unix epoch], at 100 ms
@@ -190,6 +199,7 @@ class LinkEndpoint {
   void handle_ack(const CanFrame& f, const AckMsg& ack, std::uint64_t now_us);
   void handle_sequenced(const CanFrame& f, std::uint8_t seq, std::uint64_t now_us);
   void deliver(const CanFrame& f);
+  bool deliver_in_order();
   void reset_session(std::uint16_t new_peer_epoch);
   void set_state(LinkState s, std::uint64_t now_us);
   bool transmit(const CanFrame& f, std::uint64_t now_us);
@@ -225,6 +235,7 @@ class LinkEndpoint {
   bool large_unacked_ = false;  // segments of the last large message still in the window
 
   // rx: rx_next_ is the next seq to deliver (unwrapped); slots indexed by seq % kRxWindow.
+  // The slot of rx_next_ is filled only while the listener holds delivery back.
   std::array<RxSlot, kRxWindow> rx_{};
   std::uint64_t rx_next_ = 0;
   bool ack_pending_ = false;

@@ -45,3 +45,8 @@ rig_add_gtest(link_app_test LABEL unit
   LIBS rig_planner_link rig_planner_sim rig_control_link rig_link_inproc)
 target_compile_definitions(link_app_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
 target_compile_options(link_app_test PRIVATE -Wno-missing-field-initializers)
+
+# LinkActionSource back-pressure over the in-process bus (no CAN): unit.
+rig_add_gtest(link_source_backpressure_test LABEL unit
+  SOURCES link_source_backpressure_test.cpp
+  LIBS rig_control_link rig_link_inproc)
