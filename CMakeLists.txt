@@ -14,6 +14,24 @@ endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 
+# Sanitizer and fuzz builds (tools/check --sanitize, tools/fuzz; see fuzz/README.md). Both
+# off by default, so the normal build is unchanged.
+#   RIG_SANITIZE  every target with ASan + UBSan; undefined behaviour aborts the test
+#   RIG_FUZZ      also the libFuzzer targets fuzz/fuzz_*; clang only (libFuzzer is clang's);
+#                 everything else gets coverage instrumentation (-fsanitize=fuzzer-no-link)
+option(RIG_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+option(RIG_FUZZ "Build the libFuzzer targets in fuzz/ (clang only)" OFF)
+if(RIG_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "RIG_FUZZ=ON needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang")
+endif()
+if(RIG_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined)
+endif()
+if(RIG_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
@@ -53,3 +71,6 @@ add_subdirectory(planning_host)
 add_subdirectory(control_host)
 add_subdirectory(tools)
 add_subdirectory(tests)
+# Fuzz targets (RIG_FUZZ) and, in every build, the unit tests that replay their corpus
+# and every input a campaign found (fuzz/regressions/).
+add_subdirectory(fuzz)

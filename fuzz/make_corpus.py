@@ -1,0 +1,77 @@
+#!/usr/bin/env python3
+"""make_corpus: writes fuzz/corpus/<target>/ seeds from real inputs in the tree.
+
+Sources: maps/*.map, the link/PROTOCOL.md session transcript (the candump log that
+LinkSession.TranscriptMatchesProtocolMd produces), firmware_sim/examples/*.overlay,
+planning_host/learn/worlds/*.world, the history-map and journal formats of their headers
+and unit tests, and a valid core-memory image. Deterministic: run it again and nothing
+changes. Usage: fuzz/make_corpus.py   (from anywhere)
+"""
+import pathlib, re, struct
+
+top = pathlib.Path(__file__).resolve().parent.parent
+corpus = top / "fuzz" / "corpus"
+
+def put(target, name, data):
+    d = corpus / target
+    d.mkdir(parents=True, exist_ok=True)
+    (d / name).write_bytes(data if isinstance(data, bytes) else data.encode())
+
+# The candump transcript of PROTOCOL.md §8 (id#data pairs), and line 150's example.
+proto = (top / "link" / "PROTOCOL.md").read_text()
+frames = re.findall(r"^\((\d+\.\d+)\) ([0-9A-F]{3})#([0-9A-F]*)", proto, re.M)
+frames.append(("0.000000", "103", "A9D2D4FFFFFF0329"))
+log = "".join(f"({t}) vcan0 {i}#{d}\n" for t, i, d in frames)
+put("candump", "protocol_transcript.log", log)
+put("candump", "kinds.log",
+    "(1700000000.123456) vcan0 123#DEADBEEF\n(1700000000.123456) vcan0 1234ABCD#00\n"
+    "(1700000000.123456) vcan0 123#R\n(1700000000.123456) vcan0 123#R5\n"
+    "(1700000000.123456) vcan0 20000080#0000000000000000\n"
+    "(1700000000.123456) vcan0 123#DEADBEEF T\n(1.5) can1 7FF#0102030405060708 R\n\n")
+
+# decode_frame: [flags][id lo][id hi][len][data...]; flags 0 keeps the real CRC.
+for n, (_, i, d) in enumerate(frames):
+    data = bytes.fromhex(d)
+    idv = int(i, 16)
+    put("decode_frame", f"protocol_{n}", bytes([0, idv & 0xFF, idv >> 8, len(data)]) + data)
+    put("decode_frame", f"protocol_{n}_crcfix", bytes([8, idv & 0xFF, idv >> 8, len(data)]) + data)
+
+# session: op bytes (see fuzz_session.cpp): time, sends, deliveries both ways, faults.
+handshake = bytes([0, 10]) + bytes([2, 0x82] * 6)
+put("session", "handshake_and_assign", handshake + bytes([10, 0, 10, 2, 0x82, 2, 0x82, 0, 40]))
+put("session", "both_ways", handshake + bytes([10, 12, 2, 0x82, 0, 30, 2, 0x82, 12, 10, 5, 2, 0x82, 0, 100]))
+put("session", "faults", handshake + bytes([10, 10, 10, 6, 7, 8, 1, 5, 0, 7, 9, 0, 0x23, 0x01, 3, 1, 2, 3, 14, 10, 2, 0, 50, 0x8E, 15, 12, 0, 9, 15, 2, 0x82]))
+
+# reassembly: [n][segments...][message]
+start = bytes([0x80 | 0x40, 3]) + struct.pack("<HH", 0, 0xFFFF)
+put("reassembly", "empty_start", bytes([1]) + start + b"hello, planner")
+put("reassembly", "two_segments", bytes([2, 0x80, 1]) + struct.pack("<HH", 5, 0) + bytes([0x41, 4]) + b"abcde" + b"x" * 40)
+
+for m in sorted((top / "maps").glob("*.map")):
+    put("route_map", m.name, m.read_bytes())
+put("route_map", "small.map", "; comment\n#####\n#.#.#\n#-+|#\n #  \n")
+
+put("history_map", "one_finding.history",
+    "; history map\nblocked 7 9 from=3,9,E along=2..4 reason=obstacle distance_m=1.400 when=2026-12-14T17:03:05Z source=exec\n")
+put("history_map", "operator.history", "blocked 12 3 from=12,0,S along=0..0 reason=obstacle distance_m=0.000 when=t source=operator\r\n")
+
+put("journal", "run.journal",
+    "rig-plan-journal 1\nstart 3,3,S 15,9,E\n"
+    "history blocked 7 9 from=3,9,E along=2..4 reason=obstacle distance_m=1.4 when=x source=exec\n"
+    "request 8\nreport 3 obstacle 3 9 E 1.25\nreport 4 ok 9 9 E 0\ncancelled 4\nrequest 2\n")
+put("journal", "torn.journal", "rig-plan-journal 1\nstart 3,3,S 15,9,E\nrequest 8\nrepo")
+
+# core_memory: byte 0 odd = stamp a valid header and checksum over the rest (224 bytes).
+image = struct.pack("<IHHI", 0x43474952, 1, 224, 5) + struct.pack("<ii", 3, 9) + bytes([1, 1, 1, 0]) \
+    + struct.pack("<HH", 17, 0) + struct.pack("<ii", 3, 3)
+image = image.ljust(224, b"\0")
+put("core_memory", "running_stamped", b"\x01" + image)
+put("core_memory", "raw_unstamped", b"\x00" + image)
+
+for o in sorted((top / "firmware_sim" / "examples").glob("*.overlay")):
+    put("world_overlay", o.name, o.read_bytes())
+put("world_overlay", "commands.overlay",
+    "block 1 1\nunblock 1 1\nvanish 2 0\nrestore 2 0\nroute 1 3\nobstacle 2.5 3.5 0.2\nstatus\n# c\nclear\n")
+
+for w in sorted((top / "planning_host" / "learn" / "worlds").glob("*.world")):
+    put("learn_world", w.name, w.read_bytes())
