@@ -39,4 +39,5 @@ target_compile_definitions(control_host_bench PRIVATE RIG_MAPS_DIR="${PROJECT_SO
 
 rig_add_gtest(core_memory_test LABEL unit
   SOURCES tests/core_memory_test.cpp
-  LIBS rig_control_link)
+  LIBS rig_control_link rig_link_inproc)
+target_compile_definitions(core_memory_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")

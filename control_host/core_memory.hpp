@@ -5,8 +5,10 @@
 //
 // Contract: write() is one pwrite of sizeof(CoreImage) bytes at offset 0 — no allocation,
 // no fsync (a killed process loses nothing the kernel has; a power cut may lose the last
-// ticks). load() refuses an image whose magic, version, size or checksum is wrong, so a
-// torn or foreign file is reported, never half-trusted.
+// ticks). open() refuses an image whose magic, version, size or checksum is wrong, so a
+// torn or foreign file is reported, never half-trusted; and an image that passes those but
+// holds a field outside its range (core_image_problem: a bug, or a hand-edited or fuzzed
+// file) is rejected as a whole and the host starts fresh, as with no core.
 #pragma once
 
 #include <array>
@@ -22,7 +24,9 @@ namespace rig::control {
 
 struct CoreImage {
   static constexpr std::uint32_t kMagic = 0x43474952;  // "RIGC"
-  static constexpr std::uint16_t kVersion = 1;
+  // 2: distance_since_dp_m is a signed displacement, flags added.
+  static constexpr std::uint16_t kVersion = 2;
+  static constexpr std::uint16_t kFlagPositionUntrusted = 1;  // bit of `flags`
   static constexpr std::size_t kReports = 16;
 
   std::uint32_t magic = kMagic;
@@ -37,9 +41,9 @@ struct CoreImage {
   std::uint8_t running = 0;              // running_id was started and has not ended
   std::uint8_t running_action = 0;       // route::Action
   std::uint16_t last_started_id = 0;     // link action id
-  std::uint16_t reserved = 0;
+  std::uint16_t flags = 0;               // kFlag* bits; others must be 0
   std::int32_t running_from_x = 0, running_from_y = 0;  // the running action's cell
-  double distance_since_dp_m = 0.0;      // [m]
+  double distance_since_dp_m = 0.0;      // [m] signed, along heading (route::ExecReport)
   double pos_x_cells = 0.0, pos_y_cells = 0.0;    // [cells]
   double odo_x_cells = 0.0, odo_y_cells = 0.0, odo_theta_rad = 0.0;  // [cells, cells, rad]
 
@@ -60,7 +64,11 @@ class CoreMemory {
 
   // Opens (creating) `path`. If it holds a valid image, *previous receives it. Returns an
   // error message ("path: ...") when the file cannot be opened or holds something else.
-  std::optional<std::string> open(const std::string& path, std::optional<CoreImage>* previous);
+  // An image with a field out of range is not an error: *previous stays empty, *rejected
+  // (if given) says which field ("path: core memory image rejected: ..."), and the caller
+  // starts fresh; its first write() replaces the image.
+  std::optional<std::string> open(const std::string& path, std::optional<CoreImage>* previous,
+                                  std::string* rejected = nullptr);
   // Stamps writes and checksum, then writes. false when the write failed.
   bool write(CoreImage& image);
   bool is_open() const { return fd_ >= 0; }
@@ -70,5 +78,10 @@ class CoreMemory {
 };
 
 std::uint32_t core_checksum(const CoreImage& image);
+// The first field of `image` outside the range the control host can produce or use
+// ("dp_x 70000 not in 0..65535"), or nullopt. Coordinates within the link's 0..65535,
+// positions finite and on such a map, enums and flags in range, ids below 2048, the
+// kept reports encodable. Pure.
+std::optional<std::string> core_image_problem(const CoreImage& image);
 
 }  // namespace rig::control

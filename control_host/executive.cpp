@@ -38,7 +38,7 @@ Executive::Executive(HardwarePort& port, ActionSource& source, std::span<std::ui
 void Executive::set_present_state(route::State s) {
   last_dp_ = s.cell();
   heading_ = s.dir;
-  distance_since_dp_m_ = 0.0;
+  position_trusted_ = true;
   pos_x_cells_ = s.x;
   pos_y_cells_ = s.y;
   odo_x_m_ = s.x * route::kCellPitch_m;
@@ -48,9 +48,10 @@ void Executive::set_present_state(route::State s) {
 
 void Executive::restore_present(const route::ExecReport& present, double pos_x_cells,
                                 double pos_y_cells, const OdometryEstimate& odometry) {
+  // The displacement is not taken from `present`: it follows from the position.
   last_dp_ = present.last_decision_point;
   heading_ = present.heading;
-  distance_since_dp_m_ = present.distance_since_dp_m;
+  position_trusted_ = present.position_trusted;
   pos_x_cells_ = pos_x_cells;
   pos_y_cells_ = pos_y_cells;
   odo_x_m_ = odometry.x_cells * route::kCellPitch_m;
@@ -79,7 +80,6 @@ void Executive::update_odometry() {
     path_m_ += std::fabs(ds);
     tick_motion_m_ = std::fabs(ds);
     tick_rotation_rad_ = std::fabs(dth);
-    distance_since_dp_m_ += std::fabs(ds);
     // Along the grid: the line keeps the robot on its heading's axis.
     pos_x_cells_ += ds * route::dx(heading_) / route::kCellPitch_m;
     pos_y_cells_ += ds * route::dy(heading_) / route::kCellPitch_m;
@@ -156,9 +156,13 @@ void Executive::start_next_action() {
                         static_cast<std::uint64_t>((2.0 * nominal_s + config_.timeout_slack_s) * 1e6);
   port_.probe(ProbeEvent::ActionStarted, action_.id, action_.action, true);
   source_.on_action_started(action_.id);
-  // A go-ahead whose decision point is not ahead cannot be executed as planned.
-  if (action_.action == route::Action::GoAhead && expected_m_ < 0.5 * route::kCellPitch_m)
+  // A go-ahead whose decision point is not ahead cannot be executed as planned: the plan's
+  // idea of where the robot stands and this estimate disagree, so neither can be vouched
+  // for until the robot stands on a decision point again.
+  if (action_.action == route::Action::GoAhead && expected_m_ < 0.5 * route::kCellPitch_m) {
+    position_trusted_ = false;
     fail_and_brake(route::FailReason::Timeout);
+  }
 }
 
 double Executive::follow_omega() const {
@@ -277,7 +281,7 @@ void Executive::finish_action(bool ok, route::FailReason reason) {
     last_dp_ = action_.to.cell();
     pos_x_cells_ = action_.to.x;
     pos_y_cells_ = action_.to.y;
-    distance_since_dp_m_ = 0.0;
+    position_trusted_ = true;
     ++stats_.decision_points;
   }
   if (turn) {
@@ -285,12 +289,9 @@ void Executive::finish_action(bool ok, route::FailReason reason) {
     heading_ = ok ? rotate_quarters(heading_, static_cast<int>(std::lround(turn_goal_rad_ / (0.5 * kPi))))
                   : rotate_quarters(heading_, static_cast<int>(std::lround(yaw / (0.5 * kPi))));
   }
-  route::ExecReport report;
+  route::ExecReport report = where_now();
   report.ok = ok;
   report.reason = ok ? route::FailReason::None : reason;
-  report.last_decision_point = last_dp_;
-  report.heading = heading_;
-  report.distance_since_dp_m = distance_since_dp_m_;
   last_report_ = report;
   last_action_id_ = action_.id;
   running_ = false;
@@ -374,11 +375,25 @@ std::uint64_t Executive::run(std::uint64_t max_ticks, BetweenTicks* between) {
   return n;
 }
 
-route::ExecReport Executive::present_report() const {
-  route::ExecReport r = last_report_;
+route::ExecReport Executive::where_now() const {
+  route::ExecReport r;
   r.last_decision_point = last_dp_;
   r.heading = heading_;
-  r.distance_since_dp_m = distance_since_dp_m_;
+  const double off_x = pos_x_cells_ - last_dp_.x, off_y = pos_y_cells_ - last_dp_.y;
+  const double along_cells = off_x * route::dx(heading_) + off_y * route::dy(heading_);
+  // Across the heading: nonzero only after a quarter turn away from the decision point's
+  // line (a turn mid-edge); the position is then not on that line at all.
+  const double across_cells = off_x * route::dy(heading_) - off_y * route::dx(heading_);
+  r.distance_since_dp_m = along_cells * route::kCellPitch_m;
+  r.position_trusted = position_trusted_ && std::isfinite(along_cells) &&
+                       std::fabs(across_cells) <= kMaxAcross_cells;
+  return r;
+}
+
+route::ExecReport Executive::present_report() const {
+  route::ExecReport r = where_now();
+  r.ok = last_report_.ok;
+  r.reason = last_report_.reason;
   return r;
 }
 

@@ -85,6 +85,9 @@ class Executive {
   // A turn starting further than this from its grid heading counts the difference as
   // already turned (the robot was left mid-turn).
   static constexpr double kOffGridTurnStart_rad = 0.35;  // [rad] 20 deg
+  // Further than this across the heading from the last decision point's line, the
+  // reported position is marked untrusted (route::ExecReport::position_trusted).
+  static constexpr double kMaxAcross_cells = 0.25;  // [cells]
 
   // frame_buffer must hold the camera frame (<= kMaxFrameBytes); it stays the caller's.
   Executive(HardwarePort& port, ActionSource& source, std::span<std::uint8_t> frame_buffer,
@@ -115,11 +118,15 @@ class Executive {
   const LineObservation& last_observation() const { return obs_; }
   const ExecutiveConfig& config() const { return config_; }
 
-  // The present-state estimate, as an ExecReport would give it now.
+  // The present-state estimate, as an ExecReport would give it now: the last decision
+  // point, the heading, the signed displacement along it (from the position, so a
+  // turn-around mid-edge makes it negative as the robot drives back) and whether the
+  // position can be vouched for.
   route::ExecReport present_report() const;
   // What a restarted control host remembered (its core memory, core_memory.hpp): the
   // present-state estimate, the position along the grid [cells] and the dead-reckoned
-  // pose, as present_report(), position_cells() and odometry() gave them. Instead of
+  // pose, as present_report(), position_x/y_cells() and odometry() gave them (the
+  // displacement follows from the position; position_trusted is kept). Instead of
   // set_present_state, before the first tick; the robot may stand between decision points.
   void restore_present(const route::ExecReport& present, double pos_x_cells, double pos_y_cells,
                        const OdometryEstimate& odometry);
@@ -140,6 +147,7 @@ class Executive {
   void step_go_ahead(double& v, double& w);
   void step_turn(double& v, double& w);
   void finish_action(bool ok, route::FailReason reason);
+  route::ExecReport where_now() const;  // the position fields of a report
   void fail_and_brake(route::FailReason reason);
   double follow_omega() const;
 
@@ -191,11 +199,13 @@ class Executive {
   double tick_rotation_rad_ = 0.0;
   double cmd_v_mps_ = 0.0;
 
-  // Present state: last decision point, grid heading, odometry distance since it, and the
-  // signed displacement along the heading [m] (for the next go-ahead's expected distance).
+  // Present state: last decision point, grid heading, and the position along the grid
+  // [cells] (dead-reckoned along the heading; it gives the report's displacement and the
+  // next go-ahead's expected distance). position_trusted_ is false from a disagreement
+  // with the plan (or a restored untrusted estimate) until a decision point is reached.
   route::Cell last_dp_{};
   route::Dir heading_ = route::Dir::N;
-  double distance_since_dp_m_ = 0.0;
+  bool position_trusted_ = true;
   double pos_x_cells_ = 0.0, pos_y_cells_ = 0.0;
 
   route::ExecReport last_report_{};

@@ -1,5 +1,7 @@
 #include "control_host/link_action_source.hpp"
 
+#include <cmath>
+
 namespace rig::control {
 
 namespace {
@@ -39,10 +41,20 @@ void LinkActionSource::pump(std::uint64_t now_us) {
   now_us_ = now_us;
   if (!endpoint_) return;
   while (outbox_size_ > 0) {
-    if (endpoint_->send(outbox_[outbox_head_], now_us) != link::SendStatus::Accepted) break;
+    const link::SendStatus st = endpoint_->send(outbox_[outbox_head_], now_us);
+    if (st == link::SendStatus::WindowFull) break;  // later: the window frees up
+    // Invalid never becomes sendable: dropped and counted, so it cannot hold up every
+    // message behind it.
+    if (st == link::SendStatus::Invalid) ++stats_.unsendable;
     outbox_head_ = (outbox_head_ + 1) % kOutboxCapacity;
     --outbox_size_;
   }
+}
+
+void LinkActionSource::queue_resync(const route::ExecReport& where) {
+  link::ResyncStateMsg m;
+  if (link::make_resync(where, m)) queue_out(m);
+  else ++stats_.unsendable;
 }
 
 // ---- ActionSource -------------------------------------------------------------------
@@ -126,11 +138,34 @@ void LinkActionSource::keep_report(const link::ExecReportMsg& m) {
     image_->reports[i] = reports_[(reports_next_ + kReportRing - reports_count_ + i) % kReportRing];
 }
 
-bool LinkActionSource::restore(const CoreImage& image) {
+std::optional<std::string> LinkActionSource::restore_problem(const CoreImage& image) const {
+  if (auto e = core_image_problem(image)) return e;
+  // On this map: a position elsewhere cannot be the robot's.
+  const auto on_map = [&](const char* what, std::int32_t x, std::int32_t y) -> std::optional<std::string> {
+    if (map_.in_bounds({x, y})) return std::nullopt;
+    return std::string(what) + " (" + std::to_string(x) + "," + std::to_string(y) + ") is off the " +
+           std::to_string(map_.width()) + "x" + std::to_string(map_.height()) + " map";
+  };
+  if (auto e = on_map("decision point", image.dp_x, image.dp_y)) return e;
+  if (image.running)
+    if (auto e = on_map("running action's cell", image.running_from_x, image.running_from_y)) return e;
+  const double reach_m = (map_.width() + map_.height()) * route::kCellPitch_m;
+  if (std::fabs(image.distance_since_dp_m) > reach_m)
+    return "distance_since_dp_m " + std::to_string(image.distance_since_dp_m) + " m leaves the map";
+  return std::nullopt;
+}
+
+RestoreResult LinkActionSource::restore(const CoreImage& image) {
+  if (auto problem = restore_problem(image)) {
+    // Nothing of it is used: as if there were no core (the executive keeps --start).
+    if (log_) std::fprintf(log_, "[ctrl] core memory image rejected: %s; starting afresh\n", problem->c_str());
+    return RestoreResult::Rejected;
+  }
   present_ = {.ok = true, .reason = route::FailReason::None,
               .last_decision_point = {image.dp_x, image.dp_y},
-              .heading = static_cast<route::Dir>(image.heading & 3),
-              .distance_since_dp_m = image.distance_since_dp_m};
+              .heading = static_cast<route::Dir>(image.heading),
+              .distance_since_dp_m = image.distance_since_dp_m,
+              .position_trusted = (image.flags & CoreImage::kFlagPositionUntrusted) == 0};
   if (image.have_started) {
     have_id_ = true;
     last_id_ = image.last_started_id;  // what was queued but never started comes again
@@ -140,23 +175,19 @@ bool LinkActionSource::restore(const CoreImage& image) {
   reports_next_ = reports_count_ % kReportRing;
   resync_due_ = true;
   if (image_) *image_ = image;
-  if (!image.running) return false;
+  if (!image.running) return RestoreResult::Resumed;
   interrupted_due_ = true;
   interrupted_id_ = image.last_started_id;
   interrupted_from_ = {image.running_from_x, image.running_from_y};
   have_stale_window_ = true;  // what was planned after it is void, as after any failure
   failed_id_ = image.last_started_id;
-  return true;
+  return RestoreResult::ResumedInterrupted;
 }
 
 void LinkActionSource::on_action_finished(std::uint16_t id, const route::ExecReport& report) {
   present_ = report;
   const Tracked* t = track(id);
   const route::Cell from = t ? t->from.cell() : report.last_decision_point;
-  const link::ResyncStateMsg where{
-      .last_decision_point = report.last_decision_point, .heading = report.heading,
-      .distance_since_dp_mm = static_cast<std::uint16_t>(
-          std::min(report.distance_since_dp_m * 1000.0, 16383.0))};
   link::ExecReportMsg m;
   switch (link::make_exec_report(id, report, from, m)) {
     case link::ExecReportFit::FarDecisionPoint:
@@ -165,11 +196,11 @@ void LinkActionSource::on_action_finished(std::uint16_t id, const route::ExecRep
       keep_report(m);
       ++stats_.reports;
       // Too far from the action's cell for one frame: the absolute position follows.
-      if (m.far_decision_point()) queue_out(where);
+      if (m.far_decision_point()) queue_resync(report);
       break;
     case link::ExecReportFit::Invalid:
       ++stats_.bad_reports;  // the executive produced a report no frame can carry
-      queue_out(where);
+      queue_resync(report);
       break;
   }
   untrack(id);
@@ -339,10 +370,7 @@ void LinkActionSource::on_link_event(const link::LinkEvent& e) {
       if (log_) std::fprintf(log_, "[ctrl] link up (planner epoch %u)\n", e.peer_epoch);
       if (resync_due_) {
         resync_due_ = false;
-        queue_out(link::ResyncStateMsg{
-            .last_decision_point = present_.last_decision_point, .heading = present_.heading,
-            .distance_since_dp_mm = static_cast<std::uint16_t>(
-                std::min(present_.distance_since_dp_m * 1000.0, 16383.0))});
+        queue_resync(present_);
         for (std::size_t i = 0; i < reports_count_; ++i) {
           const std::size_t at = (reports_next_ + kReportRing - reports_count_ + i) % kReportRing;
           queue_out(reports_[at]);
@@ -357,10 +385,7 @@ void LinkActionSource::on_link_event(const link::LinkEvent& e) {
           if (link::make_exec_report(interrupted_id_, r, interrupted_from_, m) != link::ExecReportFit::Invalid) {
             queue_out(m);
             keep_report(m);
-            if (m.far_decision_point())
-              queue_out(link::ResyncStateMsg{
-                  .last_decision_point = r.last_decision_point, .heading = r.heading,
-                  .distance_since_dp_mm = static_cast<std::uint16_t>(std::min(r.distance_since_dp_m * 1000.0, 16383.0))});
+            if (m.far_decision_point()) queue_resync(r);
             ++stats_.reports;
           }
           if (image_) {

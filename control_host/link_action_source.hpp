@@ -25,6 +25,8 @@
 #include <array>
 #include <cstdint>
 #include <cstdio>
+#include <optional>
+#include <string>
 
 #include "control_host/action_source.hpp"
 #include "control_host/core_memory.hpp"
@@ -45,6 +47,13 @@ struct LinkSourceStats {
   std::uint32_t bad_assigns = 0;        // assign whose go-ahead leads nowhere on the map
   std::uint32_t stale_assigns = 0;      // planned before a failure, arrived after it: dropped
   std::uint32_t bad_reports = 0;        // reports no ExecReport frame can carry (a bug)
+  std::uint32_t unsendable = 0;         // messages the session refused as invalid: dropped
+};
+
+enum class RestoreResult : std::uint8_t {
+  Rejected,            // a field out of range (logged): nothing restored, start afresh
+  Resumed,             // estimate, ids and reports restored; nothing was running
+  ResumedInterrupted,  // ... and an action was running: it is reported interrupted
 };
 
 class LinkActionSource final : public ActionSource, public link::LinkListener {
@@ -73,8 +82,11 @@ class LinkActionSource final : public ActionSource, public link::LinkListener {
   // After a restart, from the image the killed incarnation left: actions up to the last
   // one started are not run again, the last reports are sent again, and an action that
   // was running is reported as failed (FailReason::Interrupted) once the link is up.
-  // Returns true when an action was running (the caller closes it in the truth log).
-  bool restore(const CoreImage& image);
+  // Every field is checked first (restore_problem); an image that fails is not used at
+  // all. ResumedInterrupted: the caller closes the running action in the truth log.
+  RestoreResult restore(const CoreImage& image);
+  // Why `image` cannot be restored here: core_image_problem, or a position off this map.
+  std::optional<std::string> restore_problem(const CoreImage& image) const;
 
   // ActionSource
   std::size_t request_actions(std::span<ActionItem> out) override;
@@ -90,7 +102,8 @@ class LinkActionSource final : public ActionSource, public link::LinkListener {
   void on_large_message(link::LargeKind, std::span<const std::uint8_t>) override {}
   void on_link_event(const link::LinkEvent& e) override;
 
-  // Sends what the outbox holds, as far as the session window allows. O(outbox).
+  // Sends what the outbox holds, as far as the session window allows; a message the
+  // session refuses as invalid is dropped and counted (stats().unsendable). O(outbox).
   void pump(std::uint64_t now_us);
   const LinkSourceStats& stats() const { return stats_; }
   std::size_t inbox_size() const { return inbox_size_; }
@@ -125,6 +138,9 @@ class LinkActionSource final : public ActionSource, public link::LinkListener {
   Tracked* track(std::uint16_t id);
   void untrack(std::uint16_t id);
   bool is_new_id(std::uint16_t id) const;
+  // Queues the ResyncState for `where` (saturated, link::make_resync); counts it as
+  // unsendable when no frame can carry it.
+  void queue_resync(const route::ExecReport& where);
 
   const route::RouteMap& map_;
   std::FILE* log_;

@@ -66,6 +66,7 @@ class LinkService final : public Executive::BetweenTicks {
       image_.dp_y = present.last_decision_point.y;
       image_.heading = static_cast<std::uint8_t>(present.heading);
       image_.distance_since_dp_m = present.distance_since_dp_m;
+      image_.flags = present.position_trusted ? 0 : CoreImage::kFlagPositionUntrusted;
       image_.pos_x_cells = exec_.position_x_cells();
       image_.pos_y_cells = exec_.position_y_cells();
       image_.odo_x_cells = odo.x_cells;
@@ -162,8 +163,11 @@ int run_serve_command(const std::vector<std::string>& args) {
   CoreMemory core;
   static CoreImage image;  // the core memory's contents (fixed size, see core_memory.hpp)
   std::optional<CoreImage> previous;
-  if (!core_path.empty())
-    if (auto err = core.open(core_path, &previous)) return bad(*err);
+  if (!core_path.empty()) {
+    std::string rejected;
+    if (auto err = core.open(core_path, &previous, &rejected)) return bad(*err);
+    if (!rejected.empty() && log) std::fprintf(log, "[ctrl] %s\n", rejected.c_str());
+  }
   LinkActionSource source(map, log);
   if (core.is_open()) source.attach_core(core, image);
   std::unique_ptr<link::HostLink> host;
@@ -186,21 +190,27 @@ int run_serve_command(const std::vector<std::string>& args) {
     return 1;
   }
   exec.set_present_state(*start);
-  if (previous) {
-    const route::ExecReport where{.ok = true, .reason = route::FailReason::None,
-                                  .last_decision_point = {previous->dp_x, previous->dp_y},
-                                  .heading = static_cast<route::Dir>(previous->heading & 3),
-                                  .distance_since_dp_m = previous->distance_since_dp_m};
+  // The source checks every field against its range and this map first; a rejected image
+  // is not used at all (logged), and the host starts from --start as with no core.
+  const RestoreResult restored = previous ? source.restore(*previous) : RestoreResult::Rejected;
+  if (restored != RestoreResult::Rejected) {
+    const route::ExecReport where{
+        .ok = true, .reason = route::FailReason::None,
+        .last_decision_point = {previous->dp_x, previous->dp_y},
+        .heading = static_cast<route::Dir>(previous->heading),
+        .distance_since_dp_m = previous->distance_since_dp_m,
+        .position_trusted = (previous->flags & CoreImage::kFlagPositionUntrusted) == 0};
     exec.restore_present(where, previous->pos_x_cells, previous->pos_y_cells,
                          {previous->odo_x_cells, previous->odo_y_cells, previous->odo_theta_rad});
-    const bool was_running = source.restore(*previous);
+    const bool was_running = restored == RestoreResult::ResumedInterrupted;
     if (was_running)  // the truth log closes what the killed incarnation left open
       port->probe(ProbeEvent::ActionEnded, previous->last_started_id,
                   static_cast<route::Action>(previous->running_action % route::kActionCount), false);
     if (log)
-      std::fprintf(log, "[ctrl] resumed from core memory %s (%u writes): estimate S(%d,%d,%c) + %.2f m%s\n",
+      std::fprintf(log, "[ctrl] resumed from core memory %s (%u writes): estimate S(%d,%d,%c) %+.2f m along%s%s\n",
                    core_path.c_str(), previous->writes, previous->dp_x, previous->dp_y,
                    route::dir_letter(where.heading), where.distance_since_dp_m,
+                   where.position_trusted ? "" : " (untrusted)",
                    was_running ? ", an action was running" : "");
   }
   source.set_present_report(exec.present_report());

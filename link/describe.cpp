@@ -19,6 +19,12 @@ std::string hex_bytes(const CanFrame& f) {
   return s;
 }
 
+// " disp=-197cm", and " untrusted" when the sender cannot vouch for it.
+std::string displacement_text(std::int16_t cm, bool untrusted) {
+  return std::string(" disp=") + (cm >= 0 ? "+" : "") + std::to_string(cm) + "cm" +
+         (untrusted ? " untrusted" : "");
+}
+
 struct AppText {
   std::string operator()(const ActionRequestMsg& m) const {
     return "want=" + std::to_string(m.want) + " free=" + std::to_string(m.free_slots);
@@ -35,7 +41,7 @@ struct AppText {
                 : " dp=" + std::string(m.dp_dx >= 0 ? "+" : "") + std::to_string(m.dp_dx) +
                       (m.dp_dy >= 0 ? ",+" : ",") + std::to_string(m.dp_dy)) +
            " heading=" +
-           route::dir_letter(m.heading) + " dist=" + std::to_string(m.distance_since_dp_mm) + "mm";
+           route::dir_letter(m.heading) + displacement_text(m.displacement_cm, m.position_untrusted);
   }
   std::string operator()(const CancelMsg& m) const {
     return "first=" + std::to_string(m.first_action_id) + " count=" + std::to_string(m.count);
@@ -47,7 +53,7 @@ struct AppText {
   std::string operator()(const ResyncStateMsg& m) const {
     return "dp=(" + std::to_string(m.last_decision_point.x) + "," +
            std::to_string(m.last_decision_point.y) + ") heading=" + route::dir_letter(m.heading) +
-           " dist=" + std::to_string(m.distance_since_dp_mm) + "mm";
+           displacement_text(m.displacement_cm, m.position_untrusted);
   }
 };
 

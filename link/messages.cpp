@@ -31,6 +31,31 @@ void put_header(CanFrame& f, SeqHeader h) {
 }
 void seal(CanFrame& f) { f.data[f.len - 1] = frame_crc8(f); }
 
+// A signed value in the low `bits` bits of a field, two's complement. The caller has
+// checked the range.
+unsigned to_twos(std::int16_t v, unsigned bits) {
+  return static_cast<unsigned>(v) & ((1u << bits) - 1u);
+}
+std::int16_t from_twos(unsigned field, unsigned bits) {
+  const int v = static_cast<int>(field);
+  return static_cast<std::int16_t>(v >= (1 << (bits - 1)) ? v - (1 << bits) : v);
+}
+
+// Metres to whole centimetres within [lo, hi]. NaN gives 0, anything outside saturates;
+// either way *clipped is set (the number on the wire is then not the robot's position).
+std::int16_t saturate_cm(double m, std::int16_t lo, std::int16_t hi, bool* clipped) {
+  const double cm = std::round(m * 100.0);
+  if (std::isnan(cm)) {
+    *clipped = true;
+    return 0;
+  }
+  if (cm < lo || cm > hi) {
+    *clipped = true;
+    return cm < lo ? lo : hi;
+  }
+  return static_cast<std::int16_t>(cm);
+}
+
 bool node_ok(std::uint8_t node) { return node >= 1 && node <= kMaxNodeId; }
 bool dir_ok(route::Dir d) { return static_cast<unsigned>(d) <= 3; }
 bool reason_ok(route::FailReason r) {
@@ -79,14 +104,16 @@ struct AppEncoder {
   }
   EncodeError operator()(const ExecReportMsg& m) {
     if (m.action_id >= kActionIdModulus || !reason_ok(m.reason) || !dir_ok(m.heading) ||
-        (m.dp_dx == kFarDecisionPoint) != (m.dp_dy == kFarDecisionPoint))
+        (m.dp_dx == kFarDecisionPoint) != (m.dp_dy == kFarDecisionPoint) ||
+        m.displacement_cm < kMinReportDisplacement_cm || m.displacement_cm > kMaxReportDisplacement_cm)
       return EncodeError::OutOfRange;
     begin(f, MsgType::ExecReport, d, node, kExecReportLen);
     put16(f, 1, static_cast<std::uint16_t>(m.action_id | (static_cast<unsigned>(m.reason) << 11) |
                                            (static_cast<unsigned>(m.heading) << 14)));
     f.data[3] = static_cast<std::uint8_t>(m.dp_dx);
     f.data[4] = static_cast<std::uint8_t>(m.dp_dy);
-    put16(f, 5, m.distance_since_dp_mm);
+    put16(f, 5, static_cast<std::uint16_t>(to_twos(m.displacement_cm, 15) |
+                                           (m.position_untrusted ? 0x8000u : 0u)));
     return EncodeError::None;
   }
   EncodeError operator()(const CancelMsg& m) {
@@ -108,13 +135,14 @@ struct AppEncoder {
   EncodeError operator()(const ResyncStateMsg& m) {
     const auto& c = m.last_decision_point;
     if (c.x < 0 || c.y < 0 || c.x > static_cast<int>(kMaxCoord) ||
-        c.y > static_cast<int>(kMaxCoord) || m.distance_since_dp_mm > kMaxResyncDistance_mm ||
-        !dir_ok(m.heading))
+        c.y > static_cast<int>(kMaxCoord) || m.displacement_cm < kMinResyncDisplacement_cm ||
+        m.displacement_cm > kMaxResyncDisplacement_cm || !dir_ok(m.heading))
       return EncodeError::OutOfRange;
     begin(f, MsgType::ResyncState, d, node, kResyncLen);
     put16(f, 1, static_cast<std::uint16_t>(c.x));
     put16(f, 3, static_cast<std::uint16_t>(c.y));
-    put16(f, 5, static_cast<std::uint16_t>(m.distance_since_dp_mm |
+    put16(f, 5, static_cast<std::uint16_t>(to_twos(m.displacement_cm, 13) |
+                                           (m.position_untrusted ? 0x2000u : 0u) |
                                            (static_cast<unsigned>(m.heading) << 14)));
     return EncodeError::None;
   }
@@ -148,7 +176,9 @@ FrameError decode_app(MsgType t, const CanFrame& f, AppMessage& out) {
       m.dp_dy = static_cast<std::int8_t>(f.data[4]);
       if ((m.dp_dx == kFarDecisionPoint) != (m.dp_dy == kFarDecisionPoint))
         return FrameError::BadField;  // -128 only as the "far" pair
-      m.distance_since_dp_mm = get16(f, 5);
+      const auto w2 = get16(f, 5);
+      m.displacement_cm = from_twos(w2 & 0x7FFFu, 15);
+      m.position_untrusted = (w2 & 0x8000u) != 0;
       out = m;
       return FrameError::None;
     }
@@ -170,7 +200,8 @@ FrameError decode_app(MsgType t, const CanFrame& f, AppMessage& out) {
       ResyncStateMsg m;
       m.last_decision_point = {get16(f, 1), get16(f, 3)};
       m.heading = static_cast<route::Dir>(w >> 14);
-      m.distance_since_dp_mm = w & 0x3FFF;
+      m.displacement_cm = from_twos(w & 0x1FFFu, 13);
+      m.position_untrusted = (w & 0x2000u) != 0;
       out = m;
       return FrameError::None;
     }
@@ -237,17 +268,20 @@ ExecReportFit make_exec_report(ActionId id, const route::ExecReport& r, route::C
   if (r.ok != (r.reason == route::FailReason::None) || id >= kActionIdModulus ||
       !reason_ok(r.reason) || !dir_ok(r.heading))
     return ExecReportFit::Invalid;
-  const double mm = std::round(r.distance_since_dp_m * 1000.0);  // NaN fails the test
-  if (!(mm >= 0.0 && mm <= 65535.0)) return ExecReportFit::Invalid;
-  const int dx = r.last_decision_point.x - action_cell.x;
-  const int dy = r.last_decision_point.y - action_cell.y;
+  bool clipped = false;
+  const std::int16_t cm = saturate_cm(r.distance_since_dp_m, kMinReportDisplacement_cm,
+                                      kMaxReportDisplacement_cm, &clipped);
+  // 64-bit: any two ints differ by less than 2^33.
+  const std::int64_t dx = std::int64_t{r.last_decision_point.x} - action_cell.x;
+  const std::int64_t dy = std::int64_t{r.last_decision_point.y} - action_cell.y;
   const bool near = dx >= -127 && dx <= 127 && dy >= -127 && dy <= 127;
-  out = ExecReportMsg{id,
-                      r.reason,
-                      static_cast<std::int8_t>(near ? dx : kFarDecisionPoint),
-                      static_cast<std::int8_t>(near ? dy : kFarDecisionPoint),
-                      r.heading,
-                      static_cast<std::uint16_t>(mm)};
+  out = ExecReportMsg{.action_id = id,
+                      .reason = r.reason,
+                      .dp_dx = static_cast<std::int8_t>(near ? dx : kFarDecisionPoint),
+                      .dp_dy = static_cast<std::int8_t>(near ? dy : kFarDecisionPoint),
+                      .heading = r.heading,
+                      .displacement_cm = cm,
+                      .position_untrusted = clipped || !r.position_trusted};
   return near ? ExecReportFit::Fits : ExecReportFit::FarDecisionPoint;
 }
 
@@ -257,7 +291,32 @@ route::ExecReport to_route_report(const ExecReportMsg& m, route::Cell action_cel
   r.reason = m.reason;
   r.last_decision_point = {action_cell.x + m.dp_dx, action_cell.y + m.dp_dy};
   r.heading = m.heading;
-  r.distance_since_dp_m = m.distance_since_dp_mm / 1000.0;
+  r.distance_since_dp_m = m.displacement_cm / 100.0;
+  r.position_trusted = !m.position_untrusted;
+  return r;
+}
+
+bool make_resync(const route::ExecReport& present, ResyncStateMsg& out) {
+  const route::Cell c = present.last_decision_point;
+  if (c.x < 0 || c.y < 0 || c.x > static_cast<int>(kMaxCoord) || c.y > static_cast<int>(kMaxCoord) ||
+      !dir_ok(present.heading))
+    return false;
+  bool clipped = false;
+  const std::int16_t cm = saturate_cm(present.distance_since_dp_m, kMinResyncDisplacement_cm,
+                                      kMaxResyncDisplacement_cm, &clipped);
+  out = ResyncStateMsg{.last_decision_point = c, .heading = present.heading, .displacement_cm = cm,
+                       .position_untrusted = clipped || !present.position_trusted};
+  return true;
+}
+
+route::ExecReport complete_far_report(const ExecReportMsg& m, const ResyncStateMsg& where) {
+  route::ExecReport r;
+  r.ok = m.ok();
+  r.reason = m.reason;
+  r.last_decision_point = where.last_decision_point;
+  r.heading = m.heading;
+  r.distance_since_dp_m = m.displacement_cm / 100.0;
+  r.position_trusted = !m.position_untrusted && !where.position_untrusted;
   return r;
 }
 

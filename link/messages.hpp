@@ -51,7 +51,14 @@ constexpr ActionId kFailureIdGap = 32;
 constexpr std::size_t kMaxUnreportedActions = 24;
 static_assert(kMaxUnreportedActions < kFailureIdGap);
 constexpr std::uint32_t kMaxCoord = 0xFFFF;     // x, y are 16-bit in ActionAssign/ResyncState
-constexpr std::uint16_t kMaxResyncDistance_mm = 0x3FFF;  // 14 bits; larger values saturate
+// Where the robot stands along its heading, relative to the last decision point (signed:
+// negative = behind it, after turning round past it). Two's complement in centimetres:
+// 15 bits in ExecReport, 13 bits in ResyncState (PROTOCOL.md §3.3). The make_* helpers
+// saturate a larger value and mark the position untrusted; the encoders refuse it.
+constexpr std::int16_t kMaxReportDisplacement_cm = 16383;    // +163.83 m
+constexpr std::int16_t kMinReportDisplacement_cm = -16384;   // -163.84 m
+constexpr std::int16_t kMaxResyncDisplacement_cm = 4095;     // +40.95 m
+constexpr std::int16_t kMinResyncDisplacement_cm = -4096;    // -40.96 m
 
 // Control host -> planner: "I can take `want` more actions; my queue has `free_slots`".
 struct ActionRequestMsg {
@@ -82,7 +89,10 @@ struct ExecReportMsg {
   std::int8_t dp_dx = 0;  // last decision point - action state cell [cells]
   std::int8_t dp_dy = 0;
   route::Dir heading = route::Dir::N;
-  std::uint16_t distance_since_dp_mm = 0;  // [mm], 0..65535
+  // Signed displacement along `heading` from the last decision point [cm],
+  // kMinReportDisplacement_cm..kMaxReportDisplacement_cm.
+  std::int16_t displacement_cm = 0;
+  bool position_untrusted = false;  // the executor cannot vouch for where it stands
   bool ok() const { return reason == route::FailReason::None; }
   bool far_decision_point() const {
     return dp_dx == kFarDecisionPoint && dp_dy == kFarDecisionPoint;
@@ -112,7 +122,10 @@ struct CancelConfirmMsg {
 struct ResyncStateMsg {
   route::Cell last_decision_point;            // x, y in 0..65535
   route::Dir heading = route::Dir::N;
-  std::uint16_t distance_since_dp_mm = 0;     // [mm], 0..16383
+  // Signed displacement along `heading` from the decision point [cm],
+  // kMinResyncDisplacement_cm..kMaxResyncDisplacement_cm.
+  std::int16_t displacement_cm = 0;
+  bool position_untrusted = false;
   friend bool operator==(const ResyncStateMsg&, const ResyncStateMsg&) = default;
 };
 
@@ -123,16 +136,25 @@ MsgType type_of(const AppMessage& m);
 bool allowed_direction(MsgType t, Direction d);
 
 // Builds the wire form of a route::ExecReport for an action assigned at `action_cell`.
+// Never undefined for any input: coordinates are compared in 64 bits, a displacement that
+// is not finite or does not fit is saturated (0 for NaN) and the position marked untrusted.
 enum class ExecReportFit : std::uint8_t {
   Fits,              // `out` says it all
-  FarDecisionPoint,  // `out` carries kFarDecisionPoint: send ResyncStateMsg right after it
-  Invalid,           // not sendable (out untouched): ok contradicts reason, bad id or enum,
-                     // distance negative or above 65.535 m
+  FarDecisionPoint,  // `out` carries kFarDecisionPoint: send make_resync(report) right after it
+  Invalid,           // not sendable (out untouched): ok contradicts reason, bad id or enum
 };
 ExecReportFit make_exec_report(ActionId id, const route::ExecReport& report,
                                route::Cell action_cell, ExecReportMsg& out);
 // Precondition: !m.far_decision_point() (then the decision point comes from the ResyncState).
 route::ExecReport to_route_report(const ExecReportMsg& m, route::Cell action_cell);
+// The ResyncState for a present-state estimate. false (out untouched) when no frame can
+// carry it: a decision point outside 0..65535 or a heading out of range. The displacement
+// saturates as in make_exec_report.
+bool make_resync(const route::ExecReport& present, ResyncStateMsg& out);
+// Completes a far ExecReport from the ResyncState that followed it: decision point from
+// the resync; reason, heading and displacement from the report (the finer field); the
+// position is untrusted if either says so.
+route::ExecReport complete_far_report(const ExecReportMsg& m, const ResyncStateMsg& where);
 
 // ---- session frames ---------------------------------------------------------------------
 enum class NodeStatus : std::uint8_t { Starting = 0, Ready = 1, Executing = 2, Fault = 3 };

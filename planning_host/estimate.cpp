@@ -6,33 +6,60 @@
 namespace rig::planning {
 
 std::string StateEstimate::to_string() const {
-  if (along_lo == along_hi) return route::to_string(at(along_lo));
+  const std::string mark = trusted ? "" : " untrusted";
+  if (along_lo == along_hi) return route::to_string(at(along_lo)) + mark;
   const bool along_x = route::dx(from.dir) != 0;
   const route::State a = at(along_lo), b = at(along_hi);
   const int lo = along_x ? std::min(a.x, b.x) : std::min(a.y, b.y);
   const int hi = along_x ? std::max(a.x, b.x) : std::max(a.y, b.y);
   const std::string fixed = std::to_string(along_x ? from.y : from.x);
   const std::string d(1, route::dir_letter(from.dir));
-  return along_x ? "S(?," + fixed + "," + d + ") x in [" + std::to_string(lo) + "," + std::to_string(hi) + "]"
-                 : "S(" + fixed + ",?," + d + ") y in [" + std::to_string(lo) + "," + std::to_string(hi) + "]";
+  return (along_x ? "S(?," + fixed + "," + d + ") x in [" + std::to_string(lo) + "," + std::to_string(hi) + "]"
+                  : "S(" + fixed + ",?," + d + ") y in [" + std::to_string(lo) + "," + std::to_string(hi) + "]") +
+         mark;
 }
 
 StateEstimate estimate_state(const RouteModel& model, const route::ExecReport& r, OdometryTolerance tol) {
   StateEstimate e;
   e.from = {r.last_decision_point.x, r.last_decision_point.y, r.heading};
-  // How far the line runs straight on from the decision point (ignoring obstacles).
-  const auto leg = model.lines().next_decision_point(e.from);
-  const int max_along = leg ? leg->cells : 0;
-  // NaN and negative odometry count as 0; a huge value is clamped by max_along below.
-  const double d = std::min(std::max(0.0, r.distance_since_dp_m), 1e9);
-  const double err = tol.fixed_m + tol.fraction * d;
-  // The robot stands somewhere in [d - err, d + err] metres along; a position belongs to
-  // the cell whose centre is nearest (cell centres kCellPitch_m apart).
-  e.along_lo = std::clamp(static_cast<int>(std::lround(std::max(0.0, d - err) / route::kCellPitch_m)), 0, max_along);
-  e.along_hi = std::clamp(static_cast<int>(std::lround((d + err) / route::kCellPitch_m)), 0, max_along);
+  // How far the line runs straight on from the decision point, ahead and behind
+  // (ignoring obstacles).
+  const auto ahead = model.lines().next_decision_point(e.from);
+  const auto behind = model.lines().next_decision_point({e.from.x, e.from.y, route::turn_around(e.from.dir)});
+  const int max_along = ahead ? ahead->cells : 0;
+  const int min_along = behind ? -behind->cells : 0;
+  e.trusted = r.position_trusted && !std::isnan(r.distance_since_dp_m);
+  // A huge value is clamped by the line's ends below.
+  const double d = std::isnan(r.distance_since_dp_m) ? 0.0 : std::clamp(r.distance_since_dp_m, -1e9, 1e9);
+  const auto cells = [](double m) { return static_cast<int>(std::lround(m / route::kCellPitch_m)); };
+  if (!e.trusted) {
+    // Conservative: anywhere on the line; planning goes on from the executor's own guess
+    // (go-ahead runs to the next decision point wherever on the line it starts).
+    e.along_lo = min_along;
+    e.along_hi = max_along;
+    e.along_best = std::clamp(cells(d), e.along_lo, e.along_hi);
+    return e;
+  }
+  const double err = tol.fixed_m + tol.fraction * std::fabs(d);
+  // The robot stands somewhere in [d - err, d + err] metres along, on the side of `from`
+  // the sign says; a position belongs to the cell whose centre is nearest (cell centres
+  // kCellPitch_m apart).
+  const int lo_limit = d >= 0.0 ? 0 : min_along, hi_limit = d >= 0.0 ? max_along : 0;
+  e.along_lo = std::clamp(cells(d - err), lo_limit, hi_limit);
+  e.along_hi = std::clamp(cells(d + err), lo_limit, hi_limit);
   if (e.along_hi < e.along_lo) e.along_hi = e.along_lo;
-  e.along_best = std::clamp(static_cast<int>(std::lround(d / route::kCellPitch_m)), e.along_lo, e.along_hi);
+  e.along_best = std::clamp(cells(d), e.along_lo, e.along_hi);
   return e;
+}
+
+bool supports_finding(const route::ExecReport& r, const StateEstimate& e) {
+  return !r.ok && r.reason != route::FailReason::Interrupted && r.position_trusted && e.trusted;
+}
+
+route::ExecReport untrusted_at_dp(route::ExecReport r) {
+  r.distance_since_dp_m = 0.0;
+  r.position_trusted = false;
+  return r;
 }
 
 }  // namespace rig::planning

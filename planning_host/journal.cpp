@@ -28,6 +28,7 @@ std::string to_line(const JournalEvent& e) {
         << (e.report.ok ? std::string("ok") : std::string(route::fail_reason_name(e.report.reason)))
         << " " << e.report.last_decision_point.x << " " << e.report.last_decision_point.y << " "
         << route::dir_letter(e.report.heading) << " " << e.report.distance_since_dp_m;
+      if (!e.report.position_trusted) o << " untrusted";
       break;
     case JournalEvent::Kind::Cancelled: o << "cancelled " << e.n; break;
   }
@@ -76,6 +77,11 @@ std::optional<JournalEvent> parse_journal_line(const std::string& line, std::str
       if (!r) return fail("unknown fail reason '" + verdict + "'");
       e.report.ok = false;
       e.report.reason = *r;
+    }
+    std::string mark;
+    if (in >> mark) {
+      if (mark != "untrusted") return fail("unexpected '" + mark + "' after the report's distance");
+      e.report.position_trusted = false;
     }
   } else {
     return fail("unknown journal event '" + word + "'");

@@ -16,7 +16,8 @@
 //                                              a resumed run plans from these, not from
 //                                              the history file, which has grown since
 //   request N                                  request_actions(N)
-//   report ID ok|REASON DPX DPY D DISTANCE_M   on_exec_report(ID, ...)
+//   report ID ok|REASON DPX DPY D DISTANCE_M [untrusted]   on_exec_report(ID, ...);
+//                                            DISTANCE_M signed (route::ExecReport)
 //   cancelled ID                               on_cancel_confirmed(ID)
 // Errors name file:line.
 #pragma once

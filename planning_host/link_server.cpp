@@ -97,17 +97,14 @@ void PlannerLinkServer::on_message(const link::AppMessage& m) {
     if (far_report_) {
       const link::ExecReportMsg m = *far_report_;
       far_report_.reset();
-      if (Handed* h = find_wire(m.action_id)) {
-        route::ExecReport r{.ok = m.ok(), .reason = m.reason, .last_decision_point = rs->last_decision_point,
-                            .heading = rs->heading, .distance_since_dp_m = rs->distance_since_dp_mm / 1000.0};
-        take_report(*h, r);
-      }
+      if (Handed* h = find_wire(m.action_id)) take_report(*h, link::complete_far_report(m, *rs));
       return;
     }
     ++stats_.resyncs;
-    logf("control host resynchronised: last decision point (%d,%d), heading %c, %u mm since",
+    logf("control host resynchronised: last decision point (%d,%d), heading %c, %+d cm along%s",
          rs->last_decision_point.x, rs->last_decision_point.y,
-         route::dir_letter(rs->heading), rs->distance_since_dp_mm);
+         route::dir_letter(rs->heading), rs->displacement_cm,
+         rs->position_untrusted ? " (untrusted)" : "");
   }
 }
 

@@ -1,6 +1,7 @@
 #include "planning_host/planner.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace rig::planning {
 
@@ -223,8 +224,8 @@ Planner::ReportResult Planner::on_exec_report(std::uint32_t id, const route::Exe
   if (static_cast<unsigned>(r.reason) > static_cast<unsigned>(route::kLastFailReason))
     r.reason = route::FailReason::Timeout;
   const double max_m = (model_.width() + model_.height()) * route::kCellPitch_m;
-  if (!(r.distance_since_dp_m >= 0.0)) r.distance_since_dp_m = 0.0;  // NaN too
-  if (r.distance_since_dp_m > max_m) r.distance_since_dp_m = max_m;
+  if (std::isnan(r.distance_since_dp_m)) r = untrusted_at_dp(r);
+  r.distance_since_dp_m = std::clamp(r.distance_since_dp_m, -max_m, max_m);  // signed
   if (!r.ok && r.reason == route::FailReason::Cancelled) {
     on_cancel_confirmed(id);
     return ReportResult::Accepted;
@@ -252,11 +253,11 @@ Planner::ReportResult Planner::on_exec_report(std::uint32_t id, const route::Exe
   } else {
     // A turn happens in place: where the planner knew the robot to stand.
     est.from = State{entry.state.x, entry.state.y, r.heading};
+    est.trusted = r.position_trusted;
     blocked = route::step(entry.state.cell(), entry.target.dir);
   }
   emit({.type = TraceType::Estimate, .state = est.best(), .estimate = est});
-  // An action cut short by the executor's own restart says nothing about the route.
-  if (r.reason != route::FailReason::Interrupted)
+  if (supports_finding(r, est))
     block_cell(HistoryEntry{blocked, est.from, est.along_lo, est.along_hi, r.reason, r.distance_since_dp_m, clock_(), "exec"});
   pss_.drop_failed(id);
   for (auto cid : pss_.cancel_all_handed())

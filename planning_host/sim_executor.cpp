@@ -26,22 +26,23 @@ bool SimExecutor::obstacle(Cell c) const {
   return lines_.in_bounds(c) && obstacle_[static_cast<std::size_t>(c.y) * lines_.width() + c.x] != 0;
 }
 
-ExecReport SimExecutor::execute(const Command& cmd) {
+ExecReport SimExecutor::execute(const Command& cmd, int max_cells) {
   ExecReport r;
   auto finish = [&](bool ok, FailReason why) {
     r.ok = ok;
     r.reason = why;
     r.last_decision_point = last_dp_;
     r.heading = robot_.dir;
-    double d = along_ * route::kCellPitch_m;
-    if (noise_m_ > 0.0 && along_ > 0) d += (2.0 * rng_.uniform01() - 1.0) * noise_m_;
-    r.distance_since_dp_m = d < 0.0 ? 0.0 : d;
+    double d = along_ * route::kCellPitch_m;  // signed, as a real executor's odometry
+    if (noise_m_ > 0.0 && along_ != 0) d += (2.0 * rng_.uniform01() - 1.0) * noise_m_;
+    r.distance_since_dp_m = d;
     return r;
   };
   switch (cmd.action) {
     case Action::GoAhead: {
       Cell c = robot_.cell();
-      for (;;) {
+      for (int moved = 0;; ++moved) {
+        if (moved == max_cells) return finish(false, FailReason::Interrupted);
         const Cell n = route::step(c, robot_.dir);
         if (!lines_.is_route(n)) return finish(false, FailReason::LineEnded);
         if (obstacle(n)) return finish(false, FailReason::Obstacle);
@@ -67,6 +68,8 @@ ExecReport SimExecutor::execute(const Command& cmd) {
       if (lines_.is_decision_point(robot_.cell())) {
         last_dp_ = robot_.cell();
         along_ = 0;
+      } else if (cmd.action == Action::TurnAround) {
+        along_ = -along_;  // mid-edge: the decision point passed is now behind the robot
       }
       return finish(true, FailReason::None);
     }

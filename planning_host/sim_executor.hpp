@@ -6,11 +6,13 @@
 // next cell stops the robot in front of it (fail: obstacle); a missing line fails with
 // line-ended. A turn fails (line-lost) when there is no line in the new heading. The
 // report carries what a real executor knows: the last decision point passed, the
-// heading and odometry since that point, with optional seeded noise.
+// heading and the signed displacement along it from that point (negative after a
+// turn-around mid-edge), with optional seeded noise.
 #pragma once
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -24,8 +26,10 @@ class SimExecutor {
   SimExecutor(route::RouteMap lines, const std::vector<route::Cell>& obstacles, route::State robot,
               double odometry_noise_m = 0.0, std::uint64_t seed = 1);
   // Runs one action from the robot's true state (the command's `state` is the planner's
-  // belief and is not trusted).
-  route::ExecReport execute(const Command& cmd);
+  // belief and is not trusted). A go-ahead stops after `max_cells` cells short of its
+  // decision point and reports Interrupted: what the executor knew when its host was
+  // killed mid-action (tests).
+  route::ExecReport execute(const Command& cmd, int max_cells = std::numeric_limits<int>::max());
   route::State robot() const { return robot_; }
   int cells_travelled() const { return cells_travelled_; }  // [cells], all actions so far
   bool obstacle(route::Cell c) const;
@@ -35,7 +39,7 @@ class SimExecutor {
   std::vector<unsigned char> obstacle_;
   route::State robot_;
   route::Cell last_dp_;
-  int along_ = 0;           // cells since last_dp_ [cells]
+  int along_ = 0;           // signed displacement from last_dp_ along robot_.dir [cells]
   int cells_travelled_ = 0;
   double noise_m_;
   route::SplitMix64 rng_;

@@ -58,7 +58,7 @@ std::string json_cell(Cell c) { return "[" + std::to_string(c.x) + "," + std::to
 std::string json_estimate(const StateEstimate& e) {
   return "{\"from\":" + json_state(e.from) + ",\"along\":[" + std::to_string(e.along_lo) + "," +
          std::to_string(e.along_hi) + "],\"best\":" + json_state(e.best()) + ",\"low\":" + json_state(e.at(e.along_lo)) +
-         ",\"high\":" + json_state(e.at(e.along_hi)) + ",\"text\":" + json_string(e.to_string()) + "}";
+         ",\"high\":" + json_state(e.at(e.along_hi)) + ",\"trusted\":" + (e.trusted ? "true" : "false") + ",\"text\":" + json_string(e.to_string()) + "}";
 }
 
 std::string json_finding(const HistoryEntry& h) {
@@ -96,8 +96,9 @@ std::string to_text(const TraceEvent& e) {
     case TraceType::Exec:
       t += "#" + std::to_string(e.id) + " " + std::string(route::action_name(*e.action)) + " from " +
            route::to_string(e.state) + ": " + (e.ok ? "ok" : "FAIL " + std::string(route::fail_reason_name(e.report.reason)) +
-                                                                  " after " + num(e.report.distance_since_dp_m) + " m from " +
-                                                                  cell_text(e.report.last_decision_point));
+                                                                  " at " + num(e.report.distance_since_dp_m) + " m along from " +
+                                                                  cell_text(e.report.last_decision_point) +
+                                                                  (e.report.position_trusted ? "" : " (position untrusted)"));
       break;
     case TraceType::Estimate: t += e.estimate->to_string() + " (planning from " + route::to_string(e.estimate->best()) + ")"; break;
     case TraceType::History: t += "blocked " + cell_text(e.finding->cell) + " (" + std::string(route::fail_reason_name(e.finding->reason)) + ", " + e.finding->source + ")"; break;
@@ -142,7 +143,8 @@ std::string to_json(const std::vector<TraceEvent>& events) {
              json_string(route::action_name(*e.action)) + ",\"result\":\"" + (e.ok ? "ok" : "fail") + "\",\"reason\":" +
              json_string(route::fail_reason_name(e.report.reason)) + ",\"last_decision_point\":" +
              json_cell(e.report.last_decision_point) + ",\"heading\":\"" + route::dir_letter(e.report.heading) +
-             "\",\"distance_m\":" + num(e.report.distance_since_dp_m);
+             "\",\"distance_m\":" + num(e.report.distance_since_dp_m) +
+             ",\"position_trusted\":" + (e.report.position_trusted ? "true" : "false");
         break;
       case TraceType::Estimate: o += ",\"estimate\":" + json_estimate(*e.estimate); break;
       case TraceType::History: o += ",\"finding\":" + json_finding(*e.finding); break;

@@ -82,12 +82,20 @@ std::string_view fail_reason_name(FailReason r);            // "line-ended", ...
 std::optional<FailReason> parse_fail_reason(std::string_view name);
 
 // What the executor knows after an action: enough for the planner to estimate S(?, y, dir).
+// Where the robot stands = last_decision_point + distance_since_dp_m along `heading`.
 struct ExecReport {
   bool ok = true;
   FailReason reason = FailReason::None;
   Cell last_decision_point;            // the last decision point the robot passed or stood on
   Dir heading = Dir::N;                // heading at the end of the action
-  double distance_since_dp_m = 0.0;    // odometry distance since last_decision_point [m]
+  // SIGNED displacement along `heading` from last_decision_point (odometry) [m]: not the
+  // path length. Negative when the robot stands behind the decision point, as after
+  // passing it, turning round mid-edge and driving back part of the way.
+  double distance_since_dp_m = 0.0;
+  // false: the executor cannot vouch for the position (it is off the line through the
+  // decision point, its estimate and the plan disagree, or the number did not fit the
+  // wire). Such a report must not be used to record a finding about the route.
+  bool position_trusted = true;
 };
 
 // World geometry shared by the simulator and the planner's estimator: the distance

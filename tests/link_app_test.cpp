@@ -32,7 +32,10 @@ route::RouteMap etl_map() {
 class InstantExecutive {
  public:
   InstantExecutive(control::ActionSource& source, planning::SimExecutor& world)
-      : source_(source), world_(world) {}
+      : source_(source), world_(world) {
+    present.last_decision_point = world.robot().cell();  // it starts on a decision point
+    present.heading = world.robot().dir;
+  }
 
   void step() {
     if (dead) return;
@@ -56,9 +59,13 @@ class InstantExecutive {
     executed.push_back(a.id);
     if (executed.size() == die_at_start) {  // SIGKILL while the action runs
       dead = true;
+      killed_action = a;
+      // Part of the way (a go-ahead: die_after_cells cells): what the executor knew then.
+      if (die_after_cells > 0) present = world_.execute({a.id, a.from, a.action, a.to}, die_after_cells);
       return;
     }
     const route::ExecReport r = world_.execute({a.id, a.from, a.action, a.to});
+    present = r;
     source_.on_action_finished(a.id, r);
     if (!r.ok) {
       for (const auto& d : queue_) source_.on_action_discarded(d.id);
@@ -67,7 +74,10 @@ class InstantExecutive {
   }
   std::vector<std::uint16_t> executed;
   std::size_t die_at_start = 0;  // 0: never
+  int die_after_cells = 0;       // how far the killed action got
   bool dead = false;
+  control::ActionItem killed_action{};
+  route::ExecReport present{};   // the executor's own estimate (what a real one dead-reckons)
 
  private:
   control::ActionSource& source_;
@@ -99,6 +109,50 @@ struct PlanningHost {
   std::unique_ptr<link::LinkEndpoint> endpoint;
   bool resumed = false;
 };
+
+// One control host incarnation: its core memory, action source, executive and endpoint;
+// started from the core memory file if it holds an image.
+struct ControlHost {
+  ControlHost(const route::RouteMap& map, link::FrameTransport& port, std::uint16_t epoch,
+              const std::string& core_path, planning::SimExecutor& world)
+      : source(map, nullptr), exec(source, world) {
+    std::optional<control::CoreImage> previous;
+    EXPECT_FALSE(core.open(core_path, &previous));
+    source.attach_core(core, image);
+    if (previous) {
+      const control::RestoreResult r = source.restore(*previous);
+      was_running = r == control::RestoreResult::ResumedInterrupted;
+      if (r != control::RestoreResult::Rejected)  // the executive resumes its estimate too
+        exec.present = {.ok = true, .reason = route::FailReason::None,
+                        .last_decision_point = {previous->dp_x, previous->dp_y},
+                        .heading = static_cast<route::Dir>(previous->heading),
+                        .distance_since_dp_m = previous->distance_since_dp_m,
+                        .position_trusted = (previous->flags & control::CoreImage::kFlagPositionUntrusted) == 0};
+    }
+    link::LinkConfig c;
+    c.role = link::Role::ControlHost;
+    c.local_epoch = epoch;
+    endpoint = std::make_unique<link::LinkEndpoint>(port, source, c);
+    source.attach(*endpoint);
+  }
+  control::CoreMemory core;
+  control::CoreImage image;
+  control::LinkActionSource source;
+  InstantExecutive exec;
+  std::unique_ptr<link::LinkEndpoint> endpoint;
+  bool was_running = false;
+};
+
+// What the control host's loop writes into core memory each tick: its own estimate (the
+// executor's last report), never the simulator's truth.
+void write_present(ControlHost& c) {
+  const route::ExecReport& p = c.exec.present;
+  c.image.dp_x = p.last_decision_point.x;
+  c.image.dp_y = p.last_decision_point.y;
+  c.image.heading = static_cast<std::uint8_t>(p.heading);
+  c.image.distance_since_dp_m = p.distance_since_dp_m;
+  c.image.flags = p.position_trusted ? 0 : control::CoreImage::kFlagPositionUntrusted;
+}
 
 struct Outcome {
   bool goal = false;
@@ -234,27 +288,6 @@ TEST(LinkApp, ControlHostKilledMidActionResumesFromCoreMemory) {
     planning::SimExecutor world(map, {{7, 9}}, from);
     PlanningHost host(map, plan_port, 100, journal, from, to);
 
-    struct ControlHost {
-      ControlHost(const route::RouteMap& map, link::FrameTransport& port, std::uint16_t epoch,
-                  const std::string& core_path, planning::SimExecutor& world)
-          : source(map, nullptr), exec(source, world) {
-        std::optional<control::CoreImage> previous;
-        EXPECT_FALSE(core.open(core_path, &previous));
-        source.attach_core(core, image);
-        if (previous) was_running = source.restore(*previous);
-        link::LinkConfig c;
-        c.role = link::Role::ControlHost;
-        c.local_epoch = epoch;
-        endpoint = std::make_unique<link::LinkEndpoint>(port, source, c);
-        source.attach(*endpoint);
-      }
-      control::CoreMemory core;
-      control::CoreImage image;
-      control::LinkActionSource source;
-      InstantExecutive exec;
-      std::unique_ptr<link::LinkEndpoint> endpoint;
-      bool was_running = false;
-    };
     auto ctrl = std::make_unique<ControlHost>(map, ctrl_port, 7, core_path, world);
     ctrl->exec.die_at_start = die_at;
     std::vector<std::uint16_t> executed;
@@ -269,12 +302,7 @@ TEST(LinkApp, ControlHostKilledMidActionResumesFromCoreMemory) {
       host.endpoint->poll(now);
       ctrl->endpoint->poll(now);
       if (now % 20'000 == 0) ctrl->exec.step();
-      // What the control host's loop writes each tick: where the robot stands.
-      const route::State w = world.robot();
-      ctrl->image.dp_x = w.x;
-      ctrl->image.dp_y = w.y;
-      ctrl->image.heading = static_cast<std::uint8_t>(w.dir);
-      ctrl->image.distance_since_dp_m = 0;
+      write_present(*ctrl);
       if (ctrl->exec.dead && !restarted) {
         restarted = true;
         ctrl->core.write(ctrl->image);
@@ -306,6 +334,136 @@ TEST(LinkApp, ControlHostKilledMidActionResumesFromCoreMemory) {
   }
 }
 
+// Issue 16: the control host killed while driving back west after the turn-around at
+// (6,9) in front of the obstacle. The path since the decision point (3,9) is longer than
+// the displacement from it (east 3 cells, then west); the resumed estimate must be where
+// the simulator's truth has the robot, and nothing but the real obstacle may be written
+// into the history map.
+TEST(LinkApp, ControlHostKilledDrivingBackAfterATurnAroundResumesWhereTheRobotIs) {
+  for (int cells : {1, 2}) {
+    SCOPED_TRACE("killed " + std::to_string(cells) + " cell(s) west of the turn-around");
+    const route::RouteMap map = etl_map();
+    const route::State from{3, 3, route::Dir::S}, to{15, 9, route::Dir::E};
+    const auto dir = std::filesystem::temp_directory_path();
+    const std::string journal = (dir / "rig_app_back.journal").string();
+    const std::string core_path = (dir / "rig_app_back.core").string();
+    std::filesystem::remove(journal);
+    std::filesystem::remove(core_path);
+    link::BusFaults faults;
+    faults.drop = 0.1;
+    faults.duplicate = 0.05;
+    link::InprocBus bus(11, faults);
+    link::FrameTransport& plan_port = bus.add_port();
+    link::FrameTransport& ctrl_port = bus.add_port();
+    planning::SimExecutor world(map, {{7, 9}}, from);
+    PlanningHost host(map, plan_port, 100, journal, from, to);
+    auto ctrl = std::make_unique<ControlHost>(map, ctrl_port, 7, core_path, world);
+    // go-ahead, turn-left, go-ahead (fails at (7,9)), turn-around, go-ahead west: killed.
+    ctrl->exec.die_at_start = 5;
+    ctrl->exec.die_after_cells = cells;
+    std::optional<route::State> truth_at_kill;
+    for (std::uint64_t now = 1000; now < 600'000'000 && !host.server.finished(); now += 1000) {
+      bus.advance_to(now);
+      link::CanFrame f;
+      while (plan_port.receive(f)) host.endpoint->on_frame(f, now);
+      while (ctrl_port.receive(f)) ctrl->endpoint->on_frame(f, now);
+      host.server.pump(now);
+      ctrl->source.pump(now);
+      host.endpoint->poll(now);
+      ctrl->endpoint->poll(now);
+      if (now % 20'000 == 0) ctrl->exec.step();
+      write_present(*ctrl);
+      if (ctrl->exec.dead && !truth_at_kill) {
+        truth_at_kill = world.robot();
+        ASSERT_EQ(ctrl->exec.killed_action.action, route::Action::GoAhead);
+        ASSERT_EQ(ctrl->exec.killed_action.from, (route::State{6, 9, route::Dir::W}))
+            << "the kill must fall on the way back after the turn-around";
+        ASSERT_EQ(*truth_at_kill, (route::State{6 - cells, 9, route::Dir::W}));
+        ctrl->core.write(ctrl->image);
+        ctrl.reset();
+        now += 2'000'000;
+        ctrl = std::make_unique<ControlHost>(map, ctrl_port, 9, core_path, world);
+        EXPECT_TRUE(ctrl->was_running);
+      }
+    }
+    ASSERT_TRUE(truth_at_kill);
+    EXPECT_EQ(host.planner.status(), planning::PlannerStatus::AtGoal) << host.planner.unreachable_reason();
+    EXPECT_EQ(world.robot(), to);
+    // The estimate the planner made from the interrupted report, against the truth.
+    bool after_interrupt = false, checked = false;
+    for (const auto& e : host.planner.trace()) {
+      if (std::getenv("RIG_DEBUG_TRACE")) std::fprintf(stderr, "[back %d] %s\n", cells, planning::to_text(e).c_str());
+      if (e.type == planning::TraceType::Exec)
+        after_interrupt = !e.ok && e.report.reason == route::FailReason::Interrupted;
+      if (e.type == planning::TraceType::Estimate && after_interrupt && !checked) {
+        checked = true;
+        const planning::StateEstimate& est = *e.estimate;
+        EXPECT_TRUE(est.trusted);
+        EXPECT_EQ(est.best(), *truth_at_kill) << est.to_string();
+        const route::State lo = est.at(est.along_lo), hi = est.at(est.along_hi);
+        EXPECT_TRUE(std::min(lo.x, hi.x) <= truth_at_kill->x && truth_at_kill->x <= std::max(lo.x, hi.x))
+            << est.to_string();
+      }
+    }
+    EXPECT_TRUE(checked) << "the planner made an estimate from the interrupted report";
+    std::vector<std::pair<int, int>> findings;
+    for (const auto& h : host.planner.history().entries()) findings.emplace_back(h.cell.x, h.cell.y);
+    EXPECT_EQ(findings, (std::vector<std::pair<int, int>>{{7, 9}})) << "a false finding was recorded";
+    std::filesystem::remove(journal);
+    std::filesystem::remove(core_path);
+  }
+}
+
+// Fuzz finding: a checksummed core image whose fields are out of range was trusted field
+// by field; a position outside the wire range then produced a message the session refuses,
+// and the outbox stopped at it for good. Now the image is rejected as a whole and the host
+// starts afresh: its requests reach the planner and the run completes.
+TEST(LinkApp, ACoreImageWithFieldsOutOfRangeIsRejectedAndNothingWedges) {
+  const route::RouteMap map = etl_map();
+  const route::State from{3, 3, route::Dir::S}, to{15, 9, route::Dir::E};
+  const auto dir = std::filesystem::temp_directory_path();
+  const std::string journal = (dir / "rig_app_badcore.journal").string();
+  const std::string core_path = (dir / "rig_app_badcore.core").string();
+  std::filesystem::remove(journal);
+  std::filesystem::remove(core_path);
+  {
+    control::CoreMemory core;
+    ASSERT_FALSE(core.open(core_path, nullptr));
+    control::CoreImage image;
+    image.have_started = 1;
+    image.running = 1;
+    image.last_started_id = 3;
+    image.dp_x = -5;  // off the map and off the wire
+    image.dp_y = 9;
+    image.running_from_x = 3;
+    image.running_from_y = 9;
+    ASSERT_TRUE(core.write(image));  // a valid checksum
+  }
+  link::InprocBus bus(3, {});
+  link::FrameTransport& plan_port = bus.add_port();
+  link::FrameTransport& ctrl_port = bus.add_port();
+  planning::SimExecutor world(map, {{7, 9}}, from);
+  PlanningHost host(map, plan_port, 100, journal, from, to);
+  ControlHost ctrl(map, ctrl_port, 7, core_path, world);
+  EXPECT_FALSE(ctrl.was_running) << "nothing of the image is used";
+  for (std::uint64_t now = 1000; now < 600'000'000 && !host.server.finished(); now += 1000) {
+    bus.advance_to(now);
+    link::CanFrame f;
+    while (plan_port.receive(f)) host.endpoint->on_frame(f, now);
+    while (ctrl_port.receive(f)) ctrl.endpoint->on_frame(f, now);
+    host.server.pump(now);
+    ctrl.source.pump(now);
+    host.endpoint->poll(now);
+    ctrl.endpoint->poll(now);
+    if (now % 20'000 == 0) ctrl.exec.step();
+  }
+  EXPECT_EQ(host.planner.status(), planning::PlannerStatus::AtGoal);
+  EXPECT_EQ(world.robot(), to);
+  EXPECT_EQ(ctrl.source.stats().unsendable, 0u);
+  std::filesystem::remove(journal);
+  std::filesystem::remove(core_path);
+}
+
 TEST(Journal, LinesRoundTrip) {
   using K = planning::JournalEvent::Kind;
   std::vector<planning::JournalEvent> events = {
@@ -315,6 +473,9 @@ TEST(Journal, LinesRoundTrip) {
       {.kind = K::Report, .n = 3,
        .report = {.ok = false, .reason = route::FailReason::Obstacle, .last_decision_point = {3, 9},
                   .heading = route::Dir::E, .distance_since_dp_m = 1.25}},
+      {.kind = K::Report, .n = 5,
+       .report = {.ok = false, .reason = route::FailReason::Interrupted, .last_decision_point = {3, 9},
+                  .heading = route::Dir::W, .distance_since_dp_m = -1.5, .position_trusted = false}},
       {.kind = K::Cancelled, .n = 4},
   };
   for (const auto& e : events) {
@@ -322,6 +483,8 @@ TEST(Journal, LinesRoundTrip) {
     const auto back = planning::parse_journal_line(planning::to_line(e), &why);
     ASSERT_TRUE(back) << planning::to_line(e) << ": " << why;
     EXPECT_EQ(planning::to_line(*back), planning::to_line(e));
+    EXPECT_EQ(back->report.position_trusted, e.report.position_trusted);
+    EXPECT_EQ(back->report.distance_since_dp_m, e.report.distance_since_dp_m);
   }
 }
 

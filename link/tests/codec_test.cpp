@@ -2,6 +2,7 @@
 // round trips of every message type, and a typed error for every kind of bad input.
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <string_view>
 
 #include "link/can_id.hpp"
@@ -130,16 +131,19 @@ TEST(LinkCodec, RoundTripEveryAppMessage) {
       EXPECT_EQ(round_trip(as, Direction::Down, {3, 63}), as);
     }
   for (int r = 0; r <= static_cast<int>(route::kLastFailReason); ++r) {
+    // Both ends of the 15-bit displacement, with and without the untrusted bit.
     const ExecReportMsg ex{2000, static_cast<route::FailReason>(r), -127, 127, route::Dir::E,
-                           65535};
+                           r % 2 ? kMaxReportDisplacement_cm : kMinReportDisplacement_cm, r % 3 == 0};
     EXPECT_EQ(round_trip(ex, Direction::Up, {0, 0}), ex);
   }
   const CancelMsg c{2047, 255};
   EXPECT_EQ(round_trip(c, Direction::Down), c);
   const CancelConfirmMsg cc{12, 5, 3};
   EXPECT_EQ(round_trip(cc, Direction::Up), cc);
-  const ResyncStateMsg rs{{65535, 0}, route::Dir::S, kMaxResyncDistance_mm};
-  EXPECT_EQ(round_trip(rs, Direction::Up), rs);
+  for (const ResyncStateMsg rs : {ResyncStateMsg{{65535, 0}, route::Dir::S, kMaxResyncDisplacement_cm, false},
+                                  ResyncStateMsg{{0, 65535}, route::Dir::W, kMinResyncDisplacement_cm, true},
+                                  ResyncStateMsg{{7, 9}, route::Dir::N, -1, false}})
+    EXPECT_EQ(round_trip(rs, Direction::Up), rs);
 }
 
 TEST(LinkCodec, RoundTripSessionFrames) {
@@ -256,7 +260,13 @@ TEST(LinkCodec, EncoderRefusesWhatDoesNotFit) {
   EXPECT_EQ(encode_app(ActionAssignMsg{}, Direction::Up, 3, {}, f), EncodeError::WrongDirection);
   EXPECT_EQ(encode_app(ActionAssignMsg{}, Direction::Down, 0, {}, f), EncodeError::BadNode);
   EXPECT_EQ(encode_app(ActionAssignMsg{}, Direction::Down, 16, {}, f), EncodeError::BadNode);
-  EXPECT_EQ(encode_app(ResyncStateMsg{{0, 0}, route::Dir::N, 16384}, Direction::Up, 3, {}, f),
+  EXPECT_EQ(encode_app(ResyncStateMsg{{0, 0}, route::Dir::N, 4096}, Direction::Up, 3, {}, f),
+            EncodeError::OutOfRange);
+  EXPECT_EQ(encode_app(ResyncStateMsg{{0, 0}, route::Dir::N, -4097}, Direction::Up, 3, {}, f),
+            EncodeError::OutOfRange);
+  EXPECT_EQ(encode_app(ExecReportMsg{.displacement_cm = 16384}, Direction::Up, 3, {}, f),
+            EncodeError::OutOfRange);
+  EXPECT_EQ(encode_app(ExecReportMsg{.displacement_cm = -16385}, Direction::Up, 3, {}, f),
             EncodeError::OutOfRange);
   EXPECT_EQ(encode_app(CancelMsg{0, 0}, Direction::Down, 3, {}, f), EncodeError::OutOfRange);
   ExecReportMsg bad_reason;
@@ -282,14 +292,16 @@ TEST(LinkCodec, ExecReportIsRelativeToTheActionCell) {
   ASSERT_EQ(make_exec_report(99, r, {1003, 2}, m), ExecReportFit::Fits);
   EXPECT_EQ(m.dp_dx, -3);
   EXPECT_EQ(m.dp_dy, 5);
-  EXPECT_EQ(m.distance_since_dp_mm, 1235);  // rounded to the nearest mm
+  EXPECT_EQ(m.displacement_cm, 123);  // rounded to the nearest cm
+  EXPECT_FALSE(m.position_untrusted);
   EXPECT_FALSE(m.far_decision_point());
   const route::ExecReport back = to_route_report(m, {1003, 2});
   EXPECT_FALSE(back.ok);
   EXPECT_EQ(back.reason, route::FailReason::LineEnded);
   EXPECT_EQ(back.last_decision_point, (route::Cell{1000, 7}));
   EXPECT_EQ(back.heading, route::Dir::S);
-  EXPECT_DOUBLE_EQ(back.distance_since_dp_m, 1.235);
+  EXPECT_DOUBLE_EQ(back.distance_since_dp_m, 1.23);
+  EXPECT_TRUE(back.position_trusted);
   // 127 cells still fit; 128 (or -128) do not: the sentinel asks for a ResyncState.
   r.last_decision_point = {1003 + 127, 2 - 127};
   ASSERT_EQ(make_exec_report(99, r, {1003, 2}, m), ExecReportFit::Fits);
@@ -302,19 +314,114 @@ TEST(LinkCodec, ExecReportIsRelativeToTheActionCell) {
   CanFrame f;
   ASSERT_EQ(encode_app(m, Direction::Up, 3, {1, 2}, f), EncodeError::None);
   EXPECT_EQ(describe_frame(f),
-            "153 up   n3 exec-report tag=1 seq=2 aid=99 fail line-ended dp=far heading=S dist=1235mm");
+            "153 up   n3 exec-report tag=1 seq=2 aid=99 fail line-ended dp=far heading=S disp=+123cm");
   ExecReportMsg untouched;
   const ExecReportMsg before = untouched;
   r.last_decision_point = {1000, 7};
   r.ok = true;  // ok with a failure reason is contradictory
   EXPECT_EQ(make_exec_report(99, r, {1003, 2}, untouched), ExecReportFit::Invalid);
-  r.reason = route::FailReason::None;
-  r.distance_since_dp_m = 65.536;
-  EXPECT_EQ(make_exec_report(99, r, {1003, 2}, untouched), ExecReportFit::Invalid);
-  r.distance_since_dp_m = -0.1;
-  EXPECT_EQ(make_exec_report(99, r, {1003, 2}, untouched), ExecReportFit::Invalid);
   EXPECT_EQ(make_exec_report(2048, route::ExecReport{}, {0, 0}, untouched), ExecReportFit::Invalid);
   EXPECT_EQ(untouched, before);
+}
+
+// Fuzz finding: make_exec_report subtracted ints (overflow for an extreme decision point)
+// and refused distances it should have saturated. Now: defined for every input, and a
+// number that does not fit is saturated and marked untrusted, never sent as if true.
+TEST(LinkCodec, ExecReportSaturatesInsteadOfOverflowing) {
+  route::ExecReport r;
+  r.last_decision_point = {std::numeric_limits<int>::max(), std::numeric_limits<int>::min()};
+  ExecReportMsg m;
+  ASSERT_EQ(make_exec_report(5, r, {-5, 5}, m), ExecReportFit::FarDecisionPoint);
+  EXPECT_TRUE(m.far_decision_point());
+  r.last_decision_point = {std::numeric_limits<int>::min(), 0};
+  ASSERT_EQ(make_exec_report(5, r, {std::numeric_limits<int>::max(), 0}, m), ExecReportFit::FarDecisionPoint);
+  r.last_decision_point = {3, 9};
+  const struct { double m; std::int16_t cm; bool untrusted; } cases[] = {
+      {-0.986, -99, false},  // behind the decision point: signed, not refused
+      {163.83, kMaxReportDisplacement_cm, false},
+      {163.84, kMaxReportDisplacement_cm, true},
+      {-163.85, kMinReportDisplacement_cm, true},
+      {1e300, kMaxReportDisplacement_cm, true},
+      {std::numeric_limits<double>::infinity(), kMaxReportDisplacement_cm, true},
+      {-std::numeric_limits<double>::infinity(), kMinReportDisplacement_cm, true},
+      {std::numeric_limits<double>::quiet_NaN(), 0, true},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.m);
+    r.distance_since_dp_m = c.m;
+    ASSERT_EQ(make_exec_report(5, r, {3, 9}, m), ExecReportFit::Fits);
+    EXPECT_EQ(m.displacement_cm, c.cm);
+    EXPECT_EQ(m.position_untrusted, c.untrusted);
+    CanFrame f;
+    EXPECT_EQ(encode_app(m, Direction::Up, 3, {}, f), EncodeError::None) << "every result is sendable";
+    EXPECT_EQ(to_route_report(m, {3, 9}).position_trusted, !c.untrusted);
+  }
+  r.distance_since_dp_m = 1.0;
+  r.position_trusted = false;  // the executor's own flag goes through
+  ASSERT_EQ(make_exec_report(5, r, {3, 9}, m), ExecReportFit::Fits);
+  EXPECT_TRUE(m.position_untrusted);
+}
+
+TEST(LinkCodec, ResyncSaturatesAndRefusesOnlyWhatHasNoFrame) {
+  route::ExecReport r;
+  r.last_decision_point = {65535, 0};
+  r.heading = route::Dir::W;
+  r.distance_since_dp_m = -1.97;
+  ResyncStateMsg m;
+  ASSERT_TRUE(make_resync(r, m));
+  EXPECT_EQ(m.displacement_cm, -197);
+  EXPECT_FALSE(m.position_untrusted);
+  r.distance_since_dp_m = 41.0;  // beyond 13 bits of centimetres
+  ASSERT_TRUE(make_resync(r, m));
+  EXPECT_EQ(m.displacement_cm, kMaxResyncDisplacement_cm);
+  EXPECT_TRUE(m.position_untrusted);
+  r.distance_since_dp_m = std::numeric_limits<double>::quiet_NaN();
+  ASSERT_TRUE(make_resync(r, m));
+  EXPECT_EQ(m.displacement_cm, 0);
+  EXPECT_TRUE(m.position_untrusted);
+  CanFrame f;
+  EXPECT_EQ(encode_app(m, Direction::Up, 3, {}, f), EncodeError::None);
+  const ResyncStateMsg before = m;
+  for (const route::Cell c : {route::Cell{-1, 0}, route::Cell{0, 65536}, route::Cell{std::numeric_limits<int>::min(), 0}}) {
+    r.last_decision_point = c;
+    EXPECT_FALSE(make_resync(r, m));
+    EXPECT_EQ(m, before) << "untouched";
+  }
+  // A far report completed from its ResyncState: the decision point from the resync, the
+  // rest from the report, untrusted if either says so.
+  ExecReportMsg far{.action_id = 7, .reason = route::FailReason::Obstacle, .dp_dx = kFarDecisionPoint,
+                    .dp_dy = kFarDecisionPoint, .heading = route::Dir::E, .displacement_cm = 250};
+  const route::ExecReport done =
+      complete_far_report(far, ResyncStateMsg{{4000, 12}, route::Dir::E, 250, true});
+  EXPECT_EQ(done.last_decision_point, (route::Cell{4000, 12}));
+  EXPECT_DOUBLE_EQ(done.distance_since_dp_m, 2.5);
+  EXPECT_EQ(done.reason, route::FailReason::Obstacle);
+  EXPECT_FALSE(done.position_trusted);
+}
+
+// PROTOCOL.md §3.3, byte for byte: the displacement word of each message.
+TEST(LinkCodec, DisplacementWordsAreByteExact) {
+  CanFrame f;
+  ASSERT_EQ(encode_app(ExecReportMsg{.action_id = 17, .reason = route::FailReason::Interrupted, .dp_dx = 0,
+                                     .dp_dy = 0, .heading = route::Dir::W, .displacement_cm = -100,
+                                     .position_untrusted = false},
+                       Direction::Up, 3, {0, 4}, f),
+            EncodeError::None);
+  // -100 = 0x7F9C in 15 bits; trusted: bit 15 clear.
+  EXPECT_EQ(f.data[5], 0x9C);
+  EXPECT_EQ(f.data[6], 0x7F);
+  EXPECT_EQ(describe_frame(f), "153 up   n3 exec-report tag=0 seq=4 aid=17 fail interrupted dp=+0,+0 heading=W disp=-100cm");
+  ASSERT_EQ(encode_app(ExecReportMsg{.action_id = 17, .displacement_cm = 197, .position_untrusted = true},
+                       Direction::Up, 3, {0, 4}, f),
+            EncodeError::None);
+  EXPECT_EQ(f.data[5], 0xC5);  // 197 = 0x00C5, | 0x8000 untrusted
+  EXPECT_EQ(f.data[6], 0x80);
+  ASSERT_EQ(encode_app(ResyncStateMsg{{3, 9}, route::Dir::W, -197, true}, Direction::Up, 3, {0, 5}, f),
+            EncodeError::None);
+  // -197 = 0x1F3B in 13 bits, | 0x2000 untrusted, | W (3) << 14 = 0xFF3B.
+  EXPECT_EQ(f.data[5], 0x3B);
+  EXPECT_EQ(f.data[6], 0xFF);
+  EXPECT_EQ(describe_frame(f), "173 up   n3 resync-state tag=0 seq=5 dp=(3,9) heading=W disp=-197cm untrusted");
 }
 
 TEST(LinkCodec, FrameLengthsAndIdsMatchTheIdTable) {
@@ -367,11 +474,11 @@ TEST(LinkDescribe, OneReadableLinePerFrame) {
   CanFrame f;
   ASSERT_EQ(encode_ack({1, 9, 0x0005}, Direction::Up, 3, f), EncodeError::None);
   EXPECT_EQ(describe_frame(f), "013 up   n3 ack tag=1 next=9 sack=0005");
-  ASSERT_EQ(encode_app(ExecReportMsg{17, route::FailReason::LineEnded, 0, -1, route::Dir::N, 350},
+  ASSERT_EQ(encode_app(ExecReportMsg{17, route::FailReason::LineEnded, 0, -1, route::Dir::N, 35},
                        Direction::Up, 3, {0, 3}, f),
             EncodeError::None);
   EXPECT_EQ(describe_frame(f),
-            "153 up   n3 exec-report tag=0 seq=3 aid=17 fail line-ended dp=+0,-1 heading=N dist=350mm");
+            "153 up   n3 exec-report tag=0 seq=3 aid=17 fail line-ended dp=+0,-1 heading=N disp=+35cm");
   SegmentMsg seg;
   seg.start = true;
   seg.transfer_id = 2;

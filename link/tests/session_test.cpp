@@ -122,7 +122,7 @@ AppMessage report(int i, int g = 0) {
                        static_cast<route::FailReason>(i % 6),
                        static_cast<std::int8_t>(i % 100 - 50),
                        static_cast<std::int8_t>(g), static_cast<route::Dir>(i % 4),
-                       static_cast<std::uint16_t>(i * 977)};
+                       static_cast<std::int16_t>(i * 977 % 16384)};
 }
 std::vector<std::uint8_t> blob(std::size_t n, std::uint32_t seed) {
   std::vector<std::uint8_t> v(n);
@@ -696,7 +696,7 @@ TEST(LinkSession, TranscriptMatchesProtocolMd) {
       "(0.002000) 213#CA006500001B  213 up   n3 heartbeat epoch=202 peer=101 status=starting",
       "(0.002000) 103#C011800300030006  103 down n3 action-assign tag=3 seq=0 aid=17 go-ahead S(3,3,S)",
       "(0.003000) 013#C10000F9  013 up   n3 ack tag=3 next=1 sack=0000",
-      "(0.003000) 153#C01180000200008A  153 up   n3 exec-report tag=3 seq=0 aid=17 ok dp=+0,+2 heading=S dist=0mm",
+      "(0.003000) 153#C01180000200008A  153 up   n3 exec-report tag=3 seq=0 aid=17 ok dp=+0,+2 heading=S disp=+0cm",
       "(0.004000) 003#C100008F  003 down n3 ack tag=3 next=1 sack=0000",
   };
   EXPECT_EQ(lines, expected);

@@ -2,6 +2,8 @@
 // discovered one at a time; the history map file; the S(?, y, dir) estimate.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "planning_host/tests/test_support.hpp"
 #include "route/map_generator.hpp"
 
@@ -159,6 +161,48 @@ TEST(Estimate, ClampedToTheEdgeAndPrintedAsTheUnknownCoordinate) {
   EXPECT_EQ(e.along_hi, 6);
   const StateEstimate v = estimate_state(m, {false, route::FailReason::Obstacle, {3, 3}, Dir::S, 1.0}, {});
   EXPECT_EQ(v.to_string().rfind("S(3,?,S) y in [", 0), 0u) << v.to_string();
+}
+
+// Issue 16: after passing (3,9) eastwards, turning round at (6,9) and driving back, the
+// robot at (5,9) facing W is 1.0 m BEHIND (3,9) along W. The path length since (3,9)
+// (1.5 + 0.5 m) put it at the far end, S(0,9,W); the signed displacement does not.
+TEST(Estimate, NegativeDisplacementIsBehindTheDecisionPoint) {
+  const RouteModel m(testing::load_map("etl1975.map"));
+  route::ExecReport r{false, route::FailReason::Obstacle, {3, 9}, Dir::W, -1.0};
+  const StateEstimate e = estimate_state(m, r, {});
+  EXPECT_TRUE(e.trusted);
+  EXPECT_EQ(e.best(), (State{5, 9, Dir::W})) << e.to_string();
+  EXPECT_LE(e.along_lo, -2);
+  EXPECT_GE(e.along_hi, -2);
+  EXPECT_LE(e.along_hi, 0) << "on the side of (3,9) the sign says";
+  EXPECT_EQ(e.to_string(), "S(?,9,W) x in [4,6]");
+  EXPECT_TRUE(supports_finding(r, e));
+  // Far behind: clamped to the decision point behind it, (9,9).
+  r.distance_since_dp_m = -40.0;
+  EXPECT_EQ(estimate_state(m, r, {}).best(), (State{9, 9, Dir::W}));
+}
+
+// An untrusted position: anywhere on the straight line through the decision point, both
+// ways, and never the basis of a finding.
+TEST(Estimate, UntrustedPositionSpansTheLineAndSupportsNoFinding) {
+  const RouteModel m(testing::load_map("etl1975.map"));
+  route::ExecReport r{false, route::FailReason::Timeout, {3, 9}, Dir::E, 1.0};
+  r.position_trusted = false;
+  const StateEstimate e = estimate_state(m, r, {});
+  EXPECT_FALSE(e.trusted);
+  EXPECT_EQ(e.along_hi, 6);  // (9,9), the next decision point east
+  EXPECT_LT(e.along_lo, 0);  // and back west past (3,9)
+  EXPECT_EQ(e.best(), (State{5, 9, Dir::E}));
+  EXPECT_NE(e.to_string().find("untrusted"), std::string::npos) << e.to_string();
+  EXPECT_FALSE(supports_finding(r, e));
+  r.position_trusted = true;
+  r.distance_since_dp_m = std::numeric_limits<double>::quiet_NaN();
+  const StateEstimate n = estimate_state(m, r, {});
+  EXPECT_FALSE(n.trusted) << "NaN odometry is no position";
+  EXPECT_FALSE(supports_finding(r, n));
+  r.distance_since_dp_m = 1.0;
+  r.reason = route::FailReason::Interrupted;
+  EXPECT_FALSE(supports_finding(r, estimate_state(m, r, {})));
 }
 
 }  // namespace

@@ -372,11 +372,38 @@ TEST(Planner, GarbageReportFieldsFallBackToThePlan) {
   const auto est = events_of(p, TraceType::Estimate);
   ASSERT_EQ(est.size(), 1u);
   EXPECT_EQ(est[0].estimate->from, kStart);  // the plan's start state
-  EXPECT_EQ(est[0].estimate->along_lo, 0);
-  EXPECT_TRUE(p.history().records_blocked({3, 4}));
+  EXPECT_LE(est[0].estimate->along_lo, 0);
+  EXPECT_GE(est[0].estimate->along_hi, 0);
+  // NaN odometry is no position: the planner re-localises and records nothing.
+  EXPECT_FALSE(est[0].estimate->trusted);
+  EXPECT_TRUE(p.history().entries().empty());
   EXPECT_EQ(p.status(), PlannerStatus::Planning);
   EXPECT_FALSE(to_json(p.trace()).empty());
   EXPECT_FALSE(to_text(p.trace().back()).empty());
+}
+
+// A failure whose position the executor cannot vouch for is never written into the
+// history map (it would outlive the run); the planner still re-plans from its estimate.
+TEST(Planner, AnUntrustedFailureRecordsNoFinding) {
+  const route::RouteMap map = load_map("etl1975.map");
+  Planner p(map, {}, config(), fixed_clock);
+  ASSERT_FALSE(p.start(kStart, kGoal));
+  const auto cmds = p.request_actions(100);
+  ASSERT_EQ(cmds.size(), 4u);
+  SimExecutor world(map, {{7, 9}}, kStart);
+  ASSERT_EQ(p.on_exec_report(cmds[0].id, world.execute(cmds[0])), Planner::ReportResult::Accepted);
+  ASSERT_EQ(p.on_exec_report(cmds[1].id, world.execute(cmds[1])), Planner::ReportResult::Accepted);
+  route::ExecReport r = world.execute(cmds[2]);
+  ASSERT_FALSE(r.ok);
+  r.position_trusted = false;
+  ASSERT_EQ(p.on_exec_report(cmds[2].id, r), Planner::ReportResult::Accepted);
+  EXPECT_TRUE(p.history().entries().empty());
+  EXPECT_TRUE(events_of(p, TraceType::History).empty());
+  const auto est = events_of(p, TraceType::Estimate);
+  ASSERT_EQ(est.size(), 1u);
+  EXPECT_FALSE(est[0].estimate->trusted);
+  EXPECT_EQ(p.present_state(), world.robot()) << "planning goes on from the executor's guess";
+  EXPECT_EQ(p.status(), PlannerStatus::Planning);
 }
 
 }  // namespace
