@@ -62,10 +62,10 @@ std::map<std::string, DecodedFrame> expected_messages() {
   m["action-assign"] = app(MsgType::ActionAssign, Direction::Down, {2, 41},
                            ActionAssignMsg{1234, route::Action::TurnRight, {65535, 1023, Dir::W}});
   m["exec-report"] = app(MsgType::ExecReport, Direction::Up, {0, 3},
-                         ExecReportMsg{17, route::FailReason::LineEnded, 0, -1, Dir::N, 350});
+                         ExecReportMsg{17, route::FailReason::LineEnded, 0, -1, Dir::N, 35, false});
   m["cancel"] = app(MsgType::Cancel, Direction::Down, {1, 8}, CancelMsg{40, 3});
   m["cancel-confirm"] = app(MsgType::CancelConfirm, Direction::Up, {1, 9}, CancelConfirmMsg{40, 3, 2});
-  m["resync-state"] = app(MsgType::ResyncState, Direction::Up, {3, 12}, ResyncStateMsg{{300, 7}, Dir::E, 1500});
+  m["resync-state"] = app(MsgType::ResyncState, Direction::Up, {3, 12}, ResyncStateMsg{{300, 7}, Dir::E, -150, true});
   SegmentMsg start = segment(true, false, 0, "");
   start.kind = LargeKind::MapUpdate;
   start.total_len = 4096;

@@ -123,7 +123,7 @@ AppMessage report(int i, int g = 0) {
                        static_cast<route::FailReason>(i % 6),
                        static_cast<std::int8_t>(i % 100 - 50),
                        static_cast<std::int8_t>(g), static_cast<route::Dir>(i % 4),
-                       static_cast<std::uint16_t>(i * 977)};
+                       static_cast<std::int16_t>(i * 977 % 16384)};
 }
 std::vector<std::uint8_t> blob(std::size_t n, std::uint32_t seed) {
   std::vector<std::uint8_t> v(n);
