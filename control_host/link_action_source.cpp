@@ -1,10 +1,8 @@
 #include "control_host/link_action_source.hpp"
 
-<<<<<<< HEAD
-#include "control_host/executive.hpp"
-=======
 #include <cmath>
->>>>>>> estimate
+
+#include "control_host/executive.hpp"
 
 namespace rig::control {
 
@@ -68,16 +66,12 @@ void LinkActionSource::pump(std::uint64_t now_us) {
   now_us_ = now_us;
   if (!endpoint_) return;
   while (outbox_size_ > 0) {
-<<<<<<< HEAD
-    if (endpoint_->send(outbox_[outbox_head_], now_us) != link::SendStatus::Accepted) break;
-    if (std::holds_alternative<link::ActionRequestMsg>(outbox_[outbox_head_])) --requests_in_outbox_;
-=======
     const link::SendStatus st = endpoint_->send(outbox_[outbox_head_], now_us);
     if (st == link::SendStatus::WindowFull) break;  // later: the window frees up
     // Invalid never becomes sendable: dropped and counted, so it cannot hold up every
     // message behind it.
     if (st == link::SendStatus::Invalid) ++stats_.unsendable;
->>>>>>> estimate
+    if (std::holds_alternative<link::ActionRequestMsg>(outbox_[outbox_head_])) --requests_in_outbox_;
     outbox_head_ = (outbox_head_ + 1) % kOutboxCapacity;
     --outbox_size_;
   }
