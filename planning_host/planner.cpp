@@ -99,6 +99,7 @@ void Planner::restart(std::string why) {
   pss_.start(present_, goal_);
   emit({.type = TraceType::DeqPPush, .state = present_});
   plan_complete_ = false;
+  plan_through_ = false;
   model_changed_since_start_ = false;
   executed_since_start_ = false;
   if (present_ == goal_ && pss_.deq_e().empty()) {
@@ -177,6 +178,7 @@ Planner::Run Planner::step_once() {
         return Run::Stop;
       }
       restart("backtracking reached the oldest end of DEQ_P");
+      plan_through_ = true;
       return status_ == PlannerStatus::Planning ? Run::Continue : Run::Stop;
     case RoutePss::Kind::Empty: return Run::Stop;
   }
@@ -195,13 +197,13 @@ std::vector<Command> Planner::request_actions(std::size_t n) {
   if (!started_ || status_ != PlannerStatus::Planning || pss_.cancellations_pending()) return out;
   for (std::size_t i = 0; i < config_.max_steps && status_ == PlannerStatus::Planning; ++i) {
     const bool operator_waiting = pss_.interrupt_pending() || replan_after_operator_;
-    if (!operator_waiting && config_.mode == PlanMode::Stream && pss_.transferable() > 0) break;
+    if (!operator_waiting && streaming() && pss_.transferable() > 0) break;
     if (!operator_waiting && plan_complete_) break;
     if (step_once() == Run::Stop) break;
     if (pss_.cancellations_pending()) return out;
   }
   if (status_ != PlannerStatus::Planning) return out;
-  if (config_.mode == PlanMode::Full && !plan_complete_) return out;
+  if (!streaming() && !plan_complete_) return out;
   for (const auto& e : pss_.transfer(n)) {
     emit({.type = TraceType::Transfer, .state = e.state, .other = e.target, .action = e.action, .id = e.id});
     out.push_back({e.id, e.state, e.action, e.target});

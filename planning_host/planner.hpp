@@ -91,6 +91,8 @@ class Planner {
  private:
   enum class Run : std::uint8_t { Continue, Stop };
   Run step_once();
+  // Hand out as soon as a prefix exists (stream mode, unless this episode is planned through).
+  bool streaming() const { return config_.mode == PlanMode::Stream && !plan_through_; }
   void restart(std::string why);
   route::State subgoal_for(const route::State& current);
   bool compute_global(const route::State& from);
@@ -113,6 +115,12 @@ class Planner {
   bool model_changed_since_start_ = false;
   bool replan_after_operator_ = false;
   bool executed_since_start_ = false;
+  // Set when backtracking reached the oldest end of DEQ_P after actions had been
+  // executed: those actions took their untried alternatives with them, so the exhaustion
+  // proves nothing. The next episode is planned through to the goal (or to exhaustion)
+  // before anything is handed out, whatever the mode: an exhaustion with nothing
+  // executed is a verdict. Cleared by every other restart.
+  bool plan_through_ = false;
   std::vector<std::string> operator_notes_;     // descriptions of entries not yet taken in
   std::vector<CellInstruction> taken_instructions_;  // taken in, applied after tracing it
   std::vector<std::uint32_t> cancel_emitted_;   // cancel requests already traced

@@ -275,6 +275,25 @@ TEST(Unreachable, BlockageFoundDuringExecutionCutsTheOnlyRoute) {
   EXPECT_TRUE(p.history().records_blocked({18, 10}));
 }
 
+// Issue 9: stream execution without the global mode, the robot boxed in by blockages it
+// finds one by one. Every executed action used to re-arm re-planning, so the planner
+// turned round at (3,3) for ever; the run must end "unreachable" after a few actions.
+TEST(Unreachable, LocalStreamModeBoxedInByFoundBlockagesEnds) {
+  const route::RouteMap map = load_map("etl1975.map");
+  Planner p(map, {}, config(PlanMode::Stream, false), fixed_clock);
+  ASSERT_FALSE(p.start(kStart, kGoal));
+  SimExecutor world(map, {{3, 6}, {6, 3}}, kStart);
+  const SimRun run = drive(p, world, 1, {}, 10'000);
+  EXPECT_TRUE(run.error.empty()) << run.error;
+  EXPECT_EQ(run.status, PlannerStatus::Unreachable);
+  EXPECT_NE(p.unreachable_reason().find("oldest end of DEQ_P"), std::string::npos) << p.unreachable_reason();
+  EXPECT_TRUE(p.history().records_blocked({3, 6}));
+  EXPECT_TRUE(p.history().records_blocked({6, 3}));
+  // The robot can roam (0..5,3) and (3,4..5): 8 cells, 4 headings each. Re-trying the
+  // same ground more than once per state is the defect coming back.
+  EXPECT_LT(run.executed.size(), 32u);
+}
+
 TEST(Operator, InterruptChangesTheRankingAtTheNextDecisionPoint) {
   const route::RouteMap map = load_map("etl1975.map");
   Planner p(map, {}, config(PlanMode::Full, false), fixed_clock);
