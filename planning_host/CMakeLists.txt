@@ -39,6 +39,11 @@ rig_add_gtest(shortest_route_test LABEL unit
   LIBS rig_planner_sim)
 target_compile_definitions(shortest_route_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
 
+rig_add_gtest(local_mode_test LABEL unit
+  SOURCES tests/local_mode_test.cpp
+  LIBS rig_planner_sim)
+target_compile_definitions(local_mode_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+
 rig_add_gtest(pfs_global_test LABEL unit
   SOURCES tests/pfs_global_test.cpp
   LIBS rig_planner_sim)
