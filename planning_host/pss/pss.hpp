@@ -252,9 +252,10 @@ class Pss {
   void set_subgoal_fn(SubgoalFn f) { subgoal_fn_ = std::move(f); }
   // Experience ranking ("a plan once made may be kept and reused", §2): states pushed in
   // earlier planning episodes for the same goal rank after fresher ones (fewest pushes
-  // first, then the criterion). Without a global mode this keeps re-planning after
-  // execution from repeating the same trial forever (node counting). Off by default:
-  // with subgoals from a global route it would only get in the way.
+  // first, then the criterion; a possibility reaching the goal always first). Without a
+  // global mode this keeps re-planning after execution from repeating the same trial
+  // forever (node counting). Off by default: with subgoals from a global route it would
+  // only get in the way.
   void set_experience_ranking(bool on) { experience_ranking_ = on; }
   void set_instruction_fn(InstructionFn f) { instruction_fn_ = std::move(f); }
   const RuleBook<D>& rules() const { return rules_; }
@@ -310,10 +311,7 @@ class Pss {
     if (!top.expanded) {
       auto ps = build_possibilities<D>(rules_, model, top.state, &criterion_, out.subgoal, goal_);
       std::erase_if(ps, [&](const Possibility<D>& p) { return !is_new(top.state, p); });
-      if (experience_ranking_)
-        std::stable_sort(ps.begin(), ps.end(), [&](const Possibility<D>& a, const Possibility<D>& b) {
-          return pushes(a.reached) < pushes(b.reached);
-        });
+      if (experience_ranking_) rank_by_experience(ps);
       top.untried = ps;
       top.expanded = true;
       out.kind = Kind::Expanded;
@@ -437,6 +435,16 @@ class Pss {
   }
 
  private:
+  // Fewest pushes first, the criterion's order among equals — except that a possibility
+  // reaching the goal ranks first: having planned through the goal before is no reason
+  // to go elsewhere when it is one step away.
+  void rank_by_experience(std::vector<Possibility<D>>& ps) const {
+    auto rank = [&](const Possibility<D>& p) {
+      return std::pair{D::contains(p.reached, goal_) ? 0 : 1, pushes(p.reached)};
+    };
+    std::stable_sort(ps.begin(), ps.end(),
+                     [&](const Possibility<D>& a, const Possibility<D>& b) { return rank(a) < rank(b); });
+  }
   std::size_t pushes(const State& s) const {
     auto it = experience_.find(D::key(s));
     return it == experience_.end() ? 0 : it->second;

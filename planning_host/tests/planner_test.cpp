@@ -1,6 +1,7 @@
 // The planner on the paper's §3.1 example and on the §2.3 deque mechanics.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <limits>
 
 #include "planning_host/tests/test_support.hpp"
@@ -164,6 +165,33 @@ TEST(Section31, LaterRunLoadingTheHistoryMapAvoidsTheBlockage) {
   for (const auto& e : events_of(second, TraceType::Exec)) EXPECT_TRUE(e.ok);
   // The detour via (9,3) is as short as the blocked route: 18 cells.
   EXPECT_EQ(world.cells_travelled(), 18);
+}
+
+// Issue 9: with experience ranking (no global mode) the goal, planned through in the
+// episode before the failure, used to rank last: at S(15,9,S) the robot turned away from
+// S(15,9,E) and toured the map (22 actions, 60 cells). Whenever a possibility reaches the
+// goal it must rank first, and once on the goal's cell the robot is one turn from done.
+TEST(Section31, ExperienceRankingPutsThePossibilityReachingTheGoalFirst) {
+  const route::RouteMap map = load_map("etl1975.map");
+  Planner p(map, {}, config(PlanMode::Full, false), fixed_clock);
+  ASSERT_FALSE(p.start(kStart, kGoal));
+  SimExecutor world(map, {{7, 9}}, kStart);
+  const SimRun run = drive(p, world, 100);
+  ASSERT_EQ(run.status, PlannerStatus::AtGoal);
+  ASSERT_FALSE(events_of(p, TraceType::Replan).empty()) << "the experience ranking is used after a re-plan";
+  std::size_t lists_with_goal = 0;
+  for (const auto& list : events_of(p, TraceType::Possibilities)) {
+    const bool any = std::any_of(list.ranked.begin(), list.ranked.end(), [](const auto& r) { return r.reached == kGoal; });
+    if (!any) continue;
+    ++lists_with_goal;
+    EXPECT_EQ(list.ranked.front().reached, kGoal) << "at " << route::to_string(list.state);
+  }
+  EXPECT_GE(lists_with_goal, 2u);
+  std::size_t first_on_goal_cell = run.executed.size();
+  for (std::size_t i = 0; i < run.executed.size() && first_on_goal_cell == run.executed.size(); ++i)
+    if (run.executed[i].target.cell() == kGoal.cell()) first_on_goal_cell = i;
+  ASSERT_LT(first_on_goal_cell, run.executed.size());
+  EXPECT_LE(run.executed.size(), first_on_goal_cell + 2) << "the robot left the goal's cell again";
 }
 
 // A map where the local mode's best-looking move is a dead end:

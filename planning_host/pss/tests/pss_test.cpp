@@ -142,6 +142,28 @@ TEST(Pss, ExhaustedWhenGoalUnreachable) {
   EXPECT_EQ(planned_states(pss), (std::vector<int>{5}));
 }
 
+// Experience ranking puts states pushed in earlier episodes last — but never the goal:
+// a possibility that reaches the goal ranks first however often it was planned through.
+TEST(Pss, ExperienceRankingNeverPutsTheGoalLast) {
+  P pss(book(), distance());
+  pss.set_experience_ranking(true);
+  const Line::Model m;
+  pss.start(5, 6);
+  ASSERT_EQ(run(pss, m).kind, P::Kind::AtGoal);  // 6 is now experienced, 4 is not
+  pss.start(5, 6);                                // a second episode for the same goal
+  const P::Step s = pss.step(m);
+  ASSERT_EQ(s.kind, P::Kind::Expanded);
+  ASSERT_EQ(s.possibilities.size(), 2u);
+  EXPECT_EQ(s.possibilities[0].reached, 6);
+  // Away from the goal the fresher state still ranks before the experienced one.
+  pss.start(5, 7);  // a new goal: experience starts over
+  ASSERT_EQ(run(pss, m).kind, P::Kind::AtGoal);  // 5, 6, 7 pushed
+  pss.start(5, 7);
+  const P::Step fresh_first = pss.step(m);
+  ASSERT_EQ(fresh_first.possibilities.size(), 2u);
+  EXPECT_EQ(fresh_first.possibilities[0].reached, 4) << "4 was never pushed; 6 was";
+}
+
 TEST(Pss, TransferConfirmAndBacktrackRetraction) {
   // Plan 5 -> 6 (dead end, 7 forbidden), hand 5->6 to the executor, then backtracking
   // must ask for that entry back before it unwinds, and hand nothing out meanwhile.
