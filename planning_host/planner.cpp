@@ -53,6 +53,12 @@ std::optional<std::string> Planner::start(State present, State goal) {
   if (!lines.is_route(goal.cell())) return "goal " + route::to_string(goal) + " is not on a route of the map";
   if (!lines.is_decision_point(goal.cell()))
     return "goal " + route::to_string(goal) + " is not a decision point (the robot stops only at decision points)";
+  // The robot faces a heading only along a line: turned towards it, or arriving along it.
+  if (!lines.is_route(route::step(goal.cell(), goal.dir)) &&
+      !lines.is_route(route::step(goal.cell(), route::turn_around(goal.dir))))
+    return "goal " + route::to_string(goal) + " faces off the route: no line through " + cell_text(goal.cell()) +
+           " runs " + route::dir_letter(goal.dir) + "-" + route::dir_letter(route::turn_around(goal.dir)) +
+           ", so the robot can never face " + route::dir_letter(goal.dir) + " there";
   for (auto id : pss_.cancel_all_handed())
     emit({.type = TraceType::Cancel, .id = id, .note = "requested: a new goal was set"});
   present_ = present;

@@ -63,7 +63,8 @@ class Planner {
   Planner& operator=(const Planner&) = delete;
 
   // Step 0 for a new goal. Start and goal must lie on the map's routes; the goal must be
-  // a decision point (the robot stops only there). Returns an error message otherwise.
+  // a decision point (the robot stops only there) with its heading along a line through
+  // it (ahead or behind). Returns an error message otherwise.
   std::optional<std::string> start(route::State present, route::State goal);
 
   std::vector<Command> request_actions(std::size_t n);

@@ -93,6 +93,8 @@ TEST(PlanCommand, BadArgumentsNameThemselves) {
       {{"--from", "3,3,S", "--to", "15,9,E"}, "--map is required"},
       {{"--map", etl(), "--from", "0,0,S", "--to", "15,9,E"}, "start S(0,0,S)"},
       {{"--map", etl(), "--from", "3,3,S", "--to", "5,3,E"}, "not a decision point"},
+      // (0,3) ends the line y = 3: nothing runs N-S there, so the robot never faces N.
+      {{"--map", etl(), "--from", "3,3,S", "--to", "0,3,N"}, "goal S(0,3,N) faces off the route"},
       {{"--map", "/nonexistent/x.map", "--from", "3,3,S", "--to", "15,9,E"}, "/nonexistent/x.map"},
       {{"--map", etl(), "--from", "3,3,S", "--to"}, "--to needs a value"},
   };

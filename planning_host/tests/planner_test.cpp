@@ -391,6 +391,27 @@ TEST(Planner, RejectsStartOrGoalOffTheRoutes) {
   EXPECT_NE(p.start(kStart, {5, 3, Dir::E})->find("not a decision point"), std::string::npos);
 }
 
+// Issue 9: a goal heading no line through the goal's cell runs along (the robot can face
+// it neither by turning there nor by arriving) used to be accepted and found unreachable
+// only by searching. start() refuses it; headings along a line, ahead or behind, are goals.
+TEST(Planner, RejectsAGoalFacingOffTheRoute) {
+  const route::RouteMap map = load_map("etl1975.map");
+  for (bool global : {true, false}) {
+    Planner p(map, {}, config(PlanMode::Full, global), fixed_clock);
+    for (const State goal : {State{0, 3, Dir::N}, State{0, 3, Dir::S}, State{18, 12, Dir::E}}) {
+      const auto err = p.start(kStart, goal);
+      ASSERT_TRUE(err) << route::to_string(goal);
+      EXPECT_NE(err->find("goal " + route::to_string(goal) + " faces off the route"), std::string::npos) << *err;
+    }
+    // Facing N at (3,3) there is no route ahead, but the robot arrives so from (3,4).
+    for (const State goal : {State{3, 3, Dir::N}, State{0, 3, Dir::W}, State{18, 12, Dir::S}, State{18, 12, Dir::N}}) {
+      EXPECT_FALSE(p.start(kStart, goal)) << route::to_string(goal);
+      SimExecutor world(map, {}, kStart);
+      EXPECT_EQ(drive(p, world, 100).status, PlannerStatus::AtGoal) << route::to_string(goal);
+    }
+  }
+}
+
 TEST(Planner, ReportsForUnknownOrOutOfOrderIdsAreRefused) {
   const route::RouteMap map = load_map("etl1975.map");
   Planner p(map, {}, config(), fixed_clock);

@@ -110,6 +110,16 @@ bool check_map(std::uint64_t seed, PlanMode mode) {
   PlannerConfig cfg;
   cfg.mode = mode;
   Planner planner(m, {}, cfg, testing::fixed_clock);
+  const bool faces_a_line = m.is_route(route::step(goal.cell(), goal.dir)) ||
+                            m.is_route(route::step(goal.cell(), route::turn_around(goal.dir)));
+  if (!faces_a_line) {
+    // start() refuses a goal heading no line runs along; the reference agrees that no
+    // route leads there.
+    const auto err = planner.start(start, goal);
+    EXPECT_TRUE(err && err->find("faces off the route") != std::string::npos) << "seed " << seed;
+    EXPECT_EQ(expected, -1) << "seed " << seed;
+    return false;
+  }
   EXPECT_FALSE(planner.start(start, goal));
   SimExecutor world(m, {}, start);
   const SimRun run = drive(planner, world, mode == PlanMode::Full ? 1000 : 2);
