@@ -16,9 +16,17 @@ namespace {
 // start vertex (the present state, possibly mid-edge after a failure).
 constexpr std::uint32_t kNoVertex = 0xffffffffu;
 
+// The turns that take heading `from` to heading `to`, as the action that does it.
+route::Action turn_action(Dir from, Dir to) {
+  if (route::turn_left(from) == to) return route::Action::TurnLeft;
+  if (route::turn_right(from) == to) return route::Action::TurnRight;
+  return route::Action::TurnAround;
+}
+
 struct Graph {
   const RouteModel& m;
   std::uint32_t special = kNoVertex;
+  Motions motions = Motions::all();
   bool can_turn(State s) const { return m.lines().is_decision_point(s.cell()) || id(s) == special; }
   std::uint32_t id(State s) const {
     return ((static_cast<std::uint32_t>(s.y) * static_cast<std::uint32_t>(m.width()) + static_cast<std::uint32_t>(s.x)) << 2) |
@@ -36,10 +44,11 @@ struct Graph {
   void successors(State s, F&& f) const {
     const Cell c = s.cell();
     if (!m.passable(c)) return;
-    if (m.passable(route::step(c, s.dir))) f(State{c.x + route::dx(s.dir), c.y + route::dy(s.dir), s.dir}, kCellCost);
+    if (motions.allows(route::Action::GoAhead) && m.passable(route::step(c, s.dir)))
+      f(State{c.x + route::dx(s.dir), c.y + route::dy(s.dir), s.dir}, kCellCost);
     if (!can_turn(s)) return;
     for (Dir d : {route::turn_left(s.dir), route::turn_right(s.dir), route::turn_around(s.dir)})
-      if (m.passable(route::step(c, d))) f(State{c.x, c.y, d}, kTurnCost);
+      if (motions.allows(turn_action(s.dir, d)) && m.passable(route::step(c, d))) f(State{c.x, c.y, d}, kTurnCost);
   }
   // Predecessors of s: p with an edge p -> s.
   template <class F>
@@ -47,10 +56,10 @@ struct Graph {
     const Cell c = s.cell();
     if (!m.passable(c)) return;
     const Cell back = route::step(c, route::turn_around(s.dir));
-    if (m.passable(back)) f(State{back.x, back.y, s.dir}, kCellCost);
+    if (motions.allows(route::Action::GoAhead) && m.passable(back)) f(State{back.x, back.y, s.dir}, kCellCost);
     if (!m.passable(route::step(c, s.dir))) return;  // turning into s needs route in s.dir
     for (Dir d : {route::turn_right(s.dir), route::turn_left(s.dir), route::turn_around(s.dir)})
-      if (can_turn(State{c.x, c.y, d})) f(State{c.x, c.y, d}, kTurnCost);
+      if (motions.allows(turn_action(d, s.dir)) && can_turn(State{c.x, c.y, d})) f(State{c.x, c.y, d}, kTurnCost);
   }
 };
 
@@ -93,7 +102,7 @@ std::vector<State> extract_path(const Graph& gr, const std::vector<Cost>& g, Sta
 DStarLite::DStarLite(const RouteModel& model) : model_(model) {}
 
 Cost DStarLite::heuristic(std::uint32_t a, std::uint32_t b) const {
-  const Graph gr{model_, special_};
+  const Graph gr{model_, special_, motions_};
   return manhattan_cost(gr.state(a), gr.state(b));
 }
 
@@ -104,7 +113,7 @@ DStarLite::Key DStarLite::calc_key(std::uint32_t v) const {
 }
 
 void DStarLite::reset(State goal) {
-  const Graph gr{model_, special_};
+  const Graph gr{model_, special_, motions_};
   g_.assign(gr.vertices(), kInfinity);
   rhs_.assign(gr.vertices(), kInfinity);
   open_ = {};
@@ -122,8 +131,14 @@ void DStarLite::reset(State goal) {
 
 void DStarLite::cell_changed(Cell c) { changed_.push_back(c); }
 
+void DStarLite::set_motions(Motions motions) {
+  if (motions == motions_) return;
+  motions_ = motions;
+  if (has_goal_) reset(goal_);
+}
+
 void DStarLite::update_vertex(std::uint32_t v) {
-  const Graph gr{model_, special_};
+  const Graph gr{model_, special_, motions_};
   if (v != gr.id(goal_)) {
     Cost best = kInfinity;
     gr.successors(gr.state(v), [&](State t, Cost c) {
@@ -136,7 +151,7 @@ void DStarLite::update_vertex(std::uint32_t v) {
 }
 
 void DStarLite::compute_shortest_path(std::uint32_t start, std::uint64_t& expansions) {
-  const Graph gr{model_, special_};
+  const Graph gr{model_, special_, motions_};
   // The queue is lazy: an entry is stale when its vertex is consistent (g == rhs); an
   // entry whose key is below the vertex's current key is re-queued with the current key
   // (the D* Lite k_old < k_new case, which km also produces).
@@ -170,7 +185,7 @@ void DStarLite::compute_shortest_path(std::uint32_t start, std::uint64_t& expans
 SearchResult DStarLite::compute(State start) {
   SearchResult r;
   if (!has_goal_) return r;
-  const Graph gr{model_, special_};
+  const Graph gr{model_, special_, motions_};
   const std::uint32_t sv = gr.id(start);
   if (has_last_start_) km_ += heuristic(last_start_, sv);
   const std::uint32_t old_special = special_;
@@ -194,7 +209,7 @@ SearchResult DStarLite::compute(State start) {
   compute_shortest_path(sv, r.expansions);
   total_expansions_ += r.expansions;
   if (g_[sv] >= kInfinity || !model_.passable(start.cell())) return r;
-  r.path = extract_path(Graph{model_, special_}, g_, start, goal_);
+  r.path = extract_path(Graph{model_, special_, motions_}, g_, start, goal_);
   r.found = !r.path.empty();
   r.cost = r.found ? g_[sv] : kInfinity;
   return r;
@@ -202,9 +217,9 @@ SearchResult DStarLite::compute(State start) {
 
 AStar::AStar(const RouteModel& model) : model_(model) {}
 
-SearchResult AStar::search(State start, State goal) {
+SearchResult AStar::search(State start, State goal, Motions motions) {
   SearchResult r;
-  Graph gr{model_};
+  Graph gr{model_, kNoVertex, motions};
   gr.special = gr.id(start);
   const std::size_t n = gr.vertices();
   if (g_.size() != n) {

@@ -2,7 +2,7 @@
 // subgoals for the local mode.
 //
 // The search graph: one vertex per (x, y, dir) on a passable cell. Edges follow the
-// route rules: forward one cell (cost kCellCost) when the cell ahead is passable;
+// route rules the rule book holds (Motions): forward one cell (cost kCellCost) when the cell ahead is passable;
 // turn-left / turn-right / turn-around (cost kTurnCost) when the cell in the new heading
 // is passable and the robot can stand there: at a decision point of the lines, or at the
 // search's start (the present state, mid-edge after a failure). A route's cost is therefore cells * kCellCost + turns, so fewer cells win
@@ -35,6 +35,25 @@ constexpr Cost kInfinity = std::numeric_limits<Cost>::max() / 4;
 constexpr int cells_of(Cost c) { return static_cast<int>(c / kCellCost); }
 constexpr int turns_of(Cost c) { return static_cast<int>(c % kCellCost); }
 
+// The motions the search graph may use: the rule book's actions (PAPER.md §2.3: the
+// operator may remove or add rules while planning). Bit i = route::Action i.
+class Motions {
+ public:
+  static constexpr Motions none() { return Motions{}; }
+  static constexpr Motions all() {
+    return Motions{}.with(route::Action::GoAhead).with(route::Action::TurnLeft).with(route::Action::TurnRight).with(
+        route::Action::TurnAround);
+  }
+  constexpr Motions with(route::Action a) const { return Motions(bits_ | bit(a)); }
+  constexpr bool allows(route::Action a) const { return (bits_ & bit(a)) != 0; }
+  friend constexpr bool operator==(Motions, Motions) = default;
+
+ private:
+  constexpr explicit Motions(unsigned bits = 0) : bits_(bits) {}
+  static constexpr unsigned bit(route::Action a) { return 1u << static_cast<unsigned>(a); }
+  unsigned bits_ = 0;
+};
+
 struct SearchResult {
   bool found = false;
   Cost cost = kInfinity;
@@ -49,6 +68,10 @@ class DStarLite {
 
   // Starts over for a new goal (drops every previous result).
   void reset(route::State goal);
+  // Restricts the graph to these motions (default: all four). A change starts the
+  // search over for the same goal: every vertex's edges may differ.
+  void set_motions(Motions motions);
+  Motions motions() const { return motions_; }
   // Announces that model.passable(c) may have changed; taken into account by the next
   // compute(). O(1) now; O(20 vertex updates) then.
   void cell_changed(route::Cell c);
@@ -86,12 +109,13 @@ class DStarLite {
   bool has_last_start_ = false;
   Cost km_ = 0;
   std::uint64_t total_expansions_ = 0;
+  Motions motions_ = Motions::all();
 };
 
 class AStar {
  public:
   explicit AStar(const RouteModel& model);
-  SearchResult search(route::State start, route::State goal);
+  SearchResult search(route::State start, route::State goal, Motions motions = Motions::all());
 
  private:
   const RouteModel& model_;

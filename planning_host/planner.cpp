@@ -78,6 +78,17 @@ bool Planner::compute_global(const State& from) {
   return true;
 }
 
+// Rules the operator removed are actions the global route must not use either (and an
+// added rule's action may be used again). A change drops the global route: the next
+// subgoal is computed afresh from the state it is asked for.
+void Planner::restrict_global_to_rule_book() {
+  Motions motions = Motions::none();
+  for (const RouteRule& r : pss_.rules().rules()) motions = motions.with(r.action);
+  if (motions == dstar_.motions()) return;
+  dstar_.set_motions(motions);
+  global_path_.clear();
+}
+
 State Planner::subgoal_for(const State& current) {
   auto it = std::find(global_path_.begin(), global_path_.end(), current);
   if (it == global_path_.end()) {
@@ -117,7 +128,9 @@ void Planner::restart(std::string why) {
     std::string known;
     for (const auto& f : history_.entries()) known += (known.empty() ? "" : ", ") + cell_text(f.cell);
     set_unreachable("no route from " + route::to_string(present_) + " to " + route::to_string(goal_) +
-                    " on the known map" + (known.empty() ? std::string(" (no blockage known)") : " (known impassable: " + known + ")"));
+                    " on the known map" +
+                    (dstar_.motions() == Motions::all() ? std::string() : std::string(" with the rules in the rule book")) +
+                    (known.empty() ? std::string(" (no blockage known)") : " (known impassable: " + known + ")"));
   }
 }
 
@@ -145,6 +158,7 @@ Planner::Run Planner::step_once() {
         operator_notes_.erase(operator_notes_.begin());
       }
       emit({.type = TraceType::Operator, .state = present_, .note = "taken in at the safe point: " + what});
+      restrict_global_to_rule_book();
       for (const CellInstruction& ci : taken_instructions_) {
         if (ci.blocked) {
           block_cell(HistoryEntry{ci.cell, present_, 0, 0, route::FailReason::None, 0.0, clock_(), "operator"});

@@ -97,6 +97,7 @@ class Planner {
   void restart(std::string why);
   route::State subgoal_for(const route::State& current);
   bool compute_global(const route::State& from);
+  void restrict_global_to_rule_book();
   void block_cell(const HistoryEntry& finding);
   void emit(TraceEvent e) { trace_.push_back(std::move(e)); }
   void set_unreachable(std::string why);

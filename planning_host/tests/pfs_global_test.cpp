@@ -25,6 +25,34 @@ bool valid_path(const RouteModel& m, const std::vector<State>& path) {
   return true;
 }
 
+// The global search follows the rule book: without turn-around no path turns round,
+// and D* Lite starts over when the motions change.
+TEST(DStarLite, UsesOnlyTheMotionsItIsGiven) {
+  RouteModel model(testing::load_map("etl1975.map"));
+  const State start{6, 9, Dir::W}, goal{15, 9, Dir::E};
+  const Motions no_turn_around = Motions::none()
+                                     .with(route::Action::GoAhead)
+                                     .with(route::Action::TurnLeft)
+                                     .with(route::Action::TurnRight);
+  DStarLite dstar(model);
+  dstar.reset(goal);
+  const SearchResult with_all = dstar.compute(start);
+  ASSERT_TRUE(with_all.found);
+  EXPECT_EQ(cells_of(with_all.cost), 9);  // turn round where it stands, E to (15,9)
+  dstar.set_motions(no_turn_around);
+  const SearchResult without = dstar.compute(start);
+  ASSERT_TRUE(without.found);
+  EXPECT_EQ(cells_of(without.cost), 15);  // W to (3,9), N then E there, E to (15,9)
+  EXPECT_TRUE(valid_path(model, without.path));
+  for (std::size_t i = 0; i + 1 < without.path.size(); ++i)
+    EXPECT_NE(without.path[i + 1].dir, route::turn_around(without.path[i].dir)) << i;
+  AStar astar(model);
+  EXPECT_EQ(astar.search(start, goal, no_turn_around).cost, without.cost);
+  // Without go-ahead nothing moves.
+  dstar.set_motions(Motions::none().with(route::Action::TurnLeft));
+  EXPECT_FALSE(dstar.compute(start).found);
+}
+
 TEST(DStarLite, AgreesWithAStarWhileBlockagesAppearAndTheStartMoves) {
   int repairs = 0;
   for (std::uint64_t seed = 1; seed <= 40; ++seed) {

@@ -22,8 +22,9 @@ using route::State;
 // 0-1 breadth-first search over (x, y, heading): moving one cell ahead costs 1, turning
 // costs 0 and is possible towards any neighbouring route cell (left, right or behind)
 // where the robot can stand still: on a decision point, or where it starts.
+// Without `turn_around` the robot cannot turn round (the operator removed the rule).
 // Returns the least number of cells from start to goal, or -1.
-int reference_cells(const RouteMap& m, State start, State goal) {
+int reference_cells(const RouteMap& m, State start, State goal, bool turn_around = true) {
   const int w = m.width(), h = m.height();
   auto id = [&](State s) { return (s.y * w + s.x) * 4 + static_cast<int>(s.dir); };
   std::vector<int> dist(static_cast<std::size_t>(w) * h * 4, std::numeric_limits<int>::max());
@@ -44,6 +45,7 @@ int reference_cells(const RouteMap& m, State start, State goal) {
     }
     if (!m.is_decision_point(s.cell()) && !(s.cell() == start.cell())) continue;
     for (int k = 1; k < 4; ++k) {
+      if (k == 2 && !turn_around) continue;
       const Dir nd = static_cast<Dir>((static_cast<int>(s.dir) + k) % 4);
       if (!m.is_route({s.x + route::dx(nd), s.y + route::dy(nd)})) continue;
       const State t{s.x, s.y, nd};
@@ -100,12 +102,12 @@ State random_state_on(const RouteMap& m, route::SplitMix64& rng, bool decision_p
 }
 
 // Returns whether the goal was reachable.
-bool check_map(std::uint64_t seed, PlanMode mode) {
+bool check_map(std::uint64_t seed, PlanMode mode, bool turn_around = true) {
   const RouteMap m = route::generate_grid_map({5 + static_cast<int>(seed % 4), 3 + static_cast<int>(seed % 3), 0.3, seed});
   route::SplitMix64 rng(seed * 7919 + 1);
   const State start = random_state_on(m, rng, false);
   const State goal = random_state_on(m, rng, true);
-  const int expected = reference_cells(m, start, goal);
+  const int expected = reference_cells(m, start, goal, turn_around);
 
   PlannerConfig cfg;
   cfg.mode = mode;
@@ -121,12 +123,16 @@ bool check_map(std::uint64_t seed, PlanMode mode) {
     return false;
   }
   EXPECT_FALSE(planner.start(start, goal));
+  // The operator's rule change is taken in at the first safe point, before any list is built.
+  if (!turn_around) planner.interrupt({RouteOperatorEntry::RemoveRule{"turn-around"}});
   SimExecutor world(m, {}, start);
   const SimRun run = drive(planner, world, mode == PlanMode::Full ? 1000 : 2);
   EXPECT_TRUE(run.error.empty()) << run.error;
   if (expected < 0) {
     EXPECT_EQ(run.status, PlannerStatus::Unreachable) << "seed " << seed;
-    EXPECT_TRUE(run.executed.empty());
+    if (turn_around) {
+      EXPECT_TRUE(run.executed.empty());  // else the rule change comes after step 0
+    }
     return false;
   }
   EXPECT_EQ(run.status, PlannerStatus::AtGoal) << "seed " << seed << " " << route::to_string(start) << " -> "
@@ -155,12 +161,25 @@ TEST(ShortestRoute, StreamModeMatchesBreadthFirstOnGeneratedMaps) {
   EXPECT_GT(reachable, 130);
 }
 
+// Issue 9: the global search ignored the rule book, so after the operator removed
+// turn-around the local mode was still given subgoals of a route that turns round.
+TEST(ShortestRoute, WithoutTurnAroundMatchesBreadthFirstOnGeneratedMaps) {
+  int reachable = 0;
+  for (std::uint64_t seed = 2001; seed <= 2200; ++seed) reachable += check_map(seed, PlanMode::Full, false) ? 1 : 0;
+  EXPECT_GT(reachable, 100);
+}
+
 TEST(ShortestRoute, ReferenceAgreesWithHandCountOnEtl1975) {
   const RouteMap m = testing::load_map("etl1975.map");
   // (3,3) S to (3,9), E to (15,9): 6 + 12 cells.
   EXPECT_EQ(reference_cells(m, {3, 3, Dir::S}, {15, 9, Dir::E}), 18);
   // Facing N at (3,3) there is no route ahead, but turning round costs no cells.
   EXPECT_EQ(reference_cells(m, {3, 3, Dir::N}, {3, 9, Dir::S}), 6);
+  // From (6,9) facing W without turning round (mid-edge the robot can face only W or
+  // E): W to the crossing (3,9), two quarter turns there (N, then E), E to (15,9):
+  // 3 + 12 cells; turning round where it stands costs no cells: 9.
+  EXPECT_EQ(reference_cells(m, {6, 9, Dir::W}, {15, 9, Dir::E}, false), 15);
+  EXPECT_EQ(reference_cells(m, {6, 9, Dir::W}, {15, 9, Dir::E}), 9);
 }
 
 }  // namespace
