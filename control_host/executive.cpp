@@ -158,7 +158,7 @@ void Executive::start_next_action() {
   source_.on_action_started(action_.id);
   // A go-ahead whose decision point is not ahead cannot be executed as planned.
   if (action_.action == route::Action::GoAhead && expected_m_ < 0.5 * route::kCellPitch_m)
-    fail_and_brake(route::FailReason::Timeout);
+    fail_and_brake(route::FailReason::TargetNotAhead);
 }
 
 double Executive::follow_omega() const {

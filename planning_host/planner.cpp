@@ -277,8 +277,10 @@ Planner::ReportResult Planner::on_exec_report(std::uint32_t id, const route::Exe
     blocked = route::step(entry.state.cell(), entry.target.dir);
   }
   emit({.type = TraceType::Estimate, .state = est.best(), .estimate = est});
-  // An action cut short by the executor's own restart says nothing about the route.
-  if (r.reason != route::FailReason::Interrupted)
+  // An action cut short by the executor's own restart, or refused because its decision
+  // point was not ahead (the executor's pose and the plan disagree), says nothing about
+  // the route.
+  if (r.reason != route::FailReason::Interrupted && r.reason != route::FailReason::TargetNotAhead)
     block_cell(HistoryEntry{blocked, est.from, est.along_lo, est.along_hi, r.reason, r.distance_since_dp_m, clock_(), "exec"});
   pss_.drop_failed(id);
   for (auto cid : pss_.cancel_all_handed())

@@ -70,7 +70,8 @@ namespace {
 constexpr std::array<std::string_view, kActionCount> kActionNames = {
     "go-ahead", "turn-left", "turn-right", "turn-around", "stop"};
 constexpr std::array<std::string_view, static_cast<std::size_t>(kLastFailReason) + 1> kReasonNames = {
-    "none", "line-ended", "obstacle", "timeout", "line-lost", "cancelled", "interrupted"};
+    "none", "line-ended", "obstacle", "timeout", "line-lost", "cancelled", "interrupted",
+    "target-not-ahead"};
 }  // namespace
 
 std::string_view action_name(Action a) {

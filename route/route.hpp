@@ -67,7 +67,8 @@ constexpr int kActionCount = 5;
 std::string_view action_name(Action a);                      // "go-ahead", "turn-left", ...
 std::optional<Action> parse_action(std::string_view name);   // inverse of action_name
 
-// Why an execution failed. Values are part of the link protocol: append only.
+// Why an execution failed. Values are part of the link protocol: append only (the
+// ExecReport field has 3 bits, so 7 is the last value it can carry).
 enum class FailReason : std::uint8_t {
   None = 0,
   LineEnded = 1,   // the line stopped where the map promised more route
@@ -76,8 +77,10 @@ enum class FailReason : std::uint8_t {
   LineLost = 4,    // the line vanished from view while following or turning
   Cancelled = 5,   // the planner retracted the action before it ran
   Interrupted = 6, // the control host restarted while the action ran (it stopped midway)
+  TargetNotAhead = 7,  // a go-ahead whose decision point is not ahead of the robot on its
+                       // heading (its pose and the plan disagree); nothing was driven
 };
-constexpr FailReason kLastFailReason = FailReason::Interrupted;
+constexpr FailReason kLastFailReason = FailReason::TargetNotAhead;
 std::string_view fail_reason_name(FailReason r);            // "line-ended", ...
 std::optional<FailReason> parse_fail_reason(std::string_view name);
 

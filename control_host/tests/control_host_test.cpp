@@ -266,6 +266,20 @@ TEST(Failures, MissingDecisionPointIsATimeoutJustPastIt) {
   EXPECT_LT(rig.true_x_cells(), 15.8);
 }
 
+// Issue 9: a go-ahead whose decision point lies behind the robot (its pose and the plan
+// disagree) cannot be executed as planned. It fails at once, without driving, with its
+// own reason — it used to be reported as a timeout.
+TEST(Failures, GoAheadWhoseDecisionPointIsNotAheadIsTargetNotAhead) {
+  Rig rig({3, 3, Dir::S}, {Action::GoAhead});    // planned from (3,3) to (3,9)
+  rig.exec->set_present_state({3, 12, Dir::S});  // but the executive stands past (3,9)
+  rig.run();
+  ASSERT_EQ(rig.outcomes().size(), 1u);
+  const route::ExecReport& r = rig.outcomes()[0].report;
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.reason, FailReason::TargetNotAhead) << route::fail_reason_name(r.reason);
+  EXPECT_NEAR(rig.true_y_cells(), 3.0, 0.1);  // it did not drive
+}
+
 // Stop holds the robot where it is and succeeds.
 TEST(Stop, HoldsThePositionAndSucceeds) {
   Rig rig({3, 3, Dir::S}, {Action::Stop, Action::Stop});

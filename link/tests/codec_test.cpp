@@ -231,8 +231,9 @@ TEST(LinkCodec, EveryKindOfBadInputHasItsError) {
   EXPECT_EQ(decode_frame(resealed(cc), d), FrameError::BadField);
   CanFrame rep;
   ASSERT_EQ(encode_app(ExecReportMsg{}, Direction::Up, 3, {}, rep), EncodeError::None);
-  rep.data[2] |= 7 << 3;  // reason 7 does not exist
-  EXPECT_EQ(decode_frame(resealed(rep), d), FrameError::BadField);
+  rep.data[2] |= 7 << 3;  // reason 7, the last the 3-bit field holds, exists
+  ASSERT_EQ(decode_frame(resealed(rep), d), FrameError::None);
+  EXPECT_EQ(std::get<ExecReportMsg>(std::get<AppMessage>(d.body)).reason, route::FailReason::TargetNotAhead);
   CanFrame far;
   ASSERT_EQ(encode_app(ExecReportMsg{}, Direction::Up, 3, {}, far), EncodeError::None);
   far.data[3] = 0x80;  // dp_dx -128 with dp_dy 0: half a "far" marker
@@ -260,7 +261,7 @@ TEST(LinkCodec, EncoderRefusesWhatDoesNotFit) {
             EncodeError::OutOfRange);
   EXPECT_EQ(encode_app(CancelMsg{0, 0}, Direction::Down, 3, {}, f), EncodeError::OutOfRange);
   ExecReportMsg bad_reason;
-  bad_reason.reason = static_cast<route::FailReason>(7);  // not (yet) a FailReason
+  bad_reason.reason = static_cast<route::FailReason>(8);  // not a FailReason: past the 3-bit field
   EXPECT_EQ(encode_app(bad_reason, Direction::Up, 3, {}, f), EncodeError::OutOfRange);
   SegmentMsg bad_kind;
   bad_kind.start = true;

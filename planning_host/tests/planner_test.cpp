@@ -423,6 +423,33 @@ TEST(Planner, ReportsForUnknownOrOutOfOrderIdsAreRefused) {
   EXPECT_EQ(p.pss().deq_e().size(), 4u);
 }
 
+// Issue 9: a go-ahead refused because its decision point was not ahead of the robot has
+// its own reason (it used to arrive as a timeout). It says nothing about the route: no
+// finding, and the planner re-plans from where the executor says the robot stands.
+TEST(Planner, TargetNotAheadIsItsOwnReasonAndRecordsNoFinding) {
+  const route::RouteMap map = load_map("etl1975.map");
+  Planner p(map, {}, config(), fixed_clock);
+  ASSERT_FALSE(p.start(kStart, kGoal));
+  const auto cmds = p.request_actions(100);
+  ASSERT_EQ(cmds.size(), 4u);
+  route::ExecReport refused;
+  refused.ok = false;
+  refused.reason = route::FailReason::TargetNotAhead;
+  refused.last_decision_point = {3, 3};
+  refused.heading = Dir::S;
+  ASSERT_EQ(p.on_exec_report(cmds[0].id, refused), Planner::ReportResult::Accepted);
+  const auto execs = events_of(p, TraceType::Exec);
+  ASSERT_EQ(execs.size(), 1u);
+  EXPECT_EQ(execs[0].report.reason, route::FailReason::TargetNotAhead);
+  EXPECT_NE(to_text(execs[0]).find("target-not-ahead"), std::string::npos) << to_text(execs[0]);
+  EXPECT_TRUE(p.history().entries().empty());
+  EXPECT_FALSE(p.model().blocked({3, 4}));
+  EXPECT_EQ(p.status(), PlannerStatus::Planning);
+  EXPECT_EQ(p.present_state(), kStart);
+  ASSERT_FALSE(events_of(p, TraceType::Replan).empty());
+  EXPECT_NE(events_of(p, TraceType::Replan).back().note.find("target-not-ahead"), std::string::npos);
+}
+
 TEST(Planner, GarbageReportFieldsFallBackToThePlan) {
   // Reports come over the link: fields out of range must not crash or corrupt the model.
   const route::RouteMap map = load_map("etl1975.map");
