@@ -161,7 +161,7 @@ void Executive::start_next_action() {
   // for until the robot stands on a decision point again.
   if (action_.action == route::Action::GoAhead && expected_m_ < 0.5 * route::kCellPitch_m) {
     position_trusted_ = false;
-    fail_and_brake(route::FailReason::Timeout);
+    fail_and_brake(route::FailReason::TargetNotAhead);
   }
 }
 

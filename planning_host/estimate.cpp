@@ -53,7 +53,10 @@ StateEstimate estimate_state(const RouteModel& model, const route::ExecReport& r
 }
 
 bool supports_finding(const route::ExecReport& r, const StateEstimate& e) {
-  return !r.ok && r.reason != route::FailReason::Interrupted && r.position_trusted && e.trusted;
+  // Interrupted (the executor's own restart) and TargetNotAhead (its pose and the plan
+  // disagree) say nothing about the route.
+  return !r.ok && r.reason != route::FailReason::Interrupted &&
+         r.reason != route::FailReason::TargetNotAhead && r.position_trusted && e.trusted;
 }
 
 route::ExecReport untrusted_at_dp(route::ExecReport r) {

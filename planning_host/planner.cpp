@@ -54,6 +54,12 @@ std::optional<std::string> Planner::start(State present, State goal) {
   if (!lines.is_route(goal.cell())) return "goal " + route::to_string(goal) + " is not on a route of the map";
   if (!lines.is_decision_point(goal.cell()))
     return "goal " + route::to_string(goal) + " is not a decision point (the robot stops only at decision points)";
+  // The robot faces a heading only along a line: turned towards it, or arriving along it.
+  if (!lines.is_route(route::step(goal.cell(), goal.dir)) &&
+      !lines.is_route(route::step(goal.cell(), route::turn_around(goal.dir))))
+    return "goal " + route::to_string(goal) + " faces off the route: no line through " + cell_text(goal.cell()) +
+           " runs " + route::dir_letter(goal.dir) + "-" + route::dir_letter(route::turn_around(goal.dir)) +
+           ", so the robot can never face " + route::dir_letter(goal.dir) + " there";
   for (auto id : pss_.cancel_all_handed())
     emit({.type = TraceType::Cancel, .id = id, .note = "requested: a new goal was set"});
   present_ = present;
@@ -71,6 +77,17 @@ bool Planner::compute_global(const State& from) {
   if (!r.found) return false;
   global_path_ = r.path;
   return true;
+}
+
+// Rules the operator removed are actions the global route must not use either (and an
+// added rule's action may be used again). A change drops the global route: the next
+// subgoal is computed afresh from the state it is asked for.
+void Planner::restrict_global_to_rule_book() {
+  Motions motions = Motions::none();
+  for (const RouteRule& r : pss_.rules().rules()) motions = motions.with(r.action);
+  if (motions == dstar_.motions()) return;
+  dstar_.set_motions(motions);
+  global_path_.clear();
 }
 
 State Planner::subgoal_for(const State& current) {
@@ -100,6 +117,7 @@ void Planner::restart(std::string why) {
   pss_.start(present_, goal_);
   emit({.type = TraceType::DeqPPush, .state = present_});
   plan_complete_ = false;
+  plan_through_ = false;
   model_changed_since_start_ = false;
   executed_since_start_ = false;
   if (present_ == goal_ && pss_.deq_e().empty()) {
@@ -111,7 +129,9 @@ void Planner::restart(std::string why) {
     std::string known;
     for (const auto& f : history_.entries()) known += (known.empty() ? "" : ", ") + cell_text(f.cell);
     set_unreachable("no route from " + route::to_string(present_) + " to " + route::to_string(goal_) +
-                    " on the known map" + (known.empty() ? std::string(" (no blockage known)") : " (known impassable: " + known + ")"));
+                    " on the known map" +
+                    (dstar_.motions() == Motions::all() ? std::string() : std::string(" with the rules in the rule book")) +
+                    (known.empty() ? std::string(" (no blockage known)") : " (known impassable: " + known + ")"));
   }
 }
 
@@ -139,6 +159,7 @@ Planner::Run Planner::step_once() {
         operator_notes_.erase(operator_notes_.begin());
       }
       emit({.type = TraceType::Operator, .state = present_, .note = "taken in at the safe point: " + what});
+      restrict_global_to_rule_book();
       for (const CellInstruction& ci : taken_instructions_) {
         if (ci.blocked) {
           block_cell(HistoryEntry{ci.cell, present_, 0, 0, route::FailReason::None, 0.0, clock_(), "operator"});
@@ -178,6 +199,7 @@ Planner::Run Planner::step_once() {
         return Run::Stop;
       }
       restart("backtracking reached the oldest end of DEQ_P");
+      plan_through_ = true;
       return status_ == PlannerStatus::Planning ? Run::Continue : Run::Stop;
     case RoutePss::Kind::Empty: return Run::Stop;
   }
@@ -196,13 +218,13 @@ std::vector<Command> Planner::request_actions(std::size_t n) {
   if (!started_ || status_ != PlannerStatus::Planning || pss_.cancellations_pending()) return out;
   for (std::size_t i = 0; i < config_.max_steps && status_ == PlannerStatus::Planning; ++i) {
     const bool operator_waiting = pss_.interrupt_pending() || replan_after_operator_;
-    if (!operator_waiting && config_.mode == PlanMode::Stream && pss_.transferable() > 0) break;
+    if (!operator_waiting && streaming() && pss_.transferable() > 0) break;
     if (!operator_waiting && plan_complete_) break;
     if (step_once() == Run::Stop) break;
     if (pss_.cancellations_pending()) return out;
   }
   if (status_ != PlannerStatus::Planning) return out;
-  if (config_.mode == PlanMode::Full && !plan_complete_) return out;
+  if (!streaming() && !plan_complete_) return out;
   for (const auto& e : pss_.transfer(n)) {
     emit({.type = TraceType::Transfer, .state = e.state, .other = e.target, .action = e.action, .id = e.id});
     out.push_back({e.id, e.state, e.action, e.target});

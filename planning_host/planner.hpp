@@ -63,7 +63,8 @@ class Planner {
   Planner& operator=(const Planner&) = delete;
 
   // Step 0 for a new goal. Start and goal must lie on the map's routes; the goal must be
-  // a decision point (the robot stops only there). Returns an error message otherwise.
+  // a decision point (the robot stops only there) with its heading along a line through
+  // it (ahead or behind). Returns an error message otherwise.
   std::optional<std::string> start(route::State present, route::State goal);
 
   std::vector<Command> request_actions(std::size_t n);
@@ -91,9 +92,12 @@ class Planner {
  private:
   enum class Run : std::uint8_t { Continue, Stop };
   Run step_once();
+  // Hand out as soon as a prefix exists (stream mode, unless this episode is planned through).
+  bool streaming() const { return config_.mode == PlanMode::Stream && !plan_through_; }
   void restart(std::string why);
   route::State subgoal_for(const route::State& current);
   bool compute_global(const route::State& from);
+  void restrict_global_to_rule_book();
   void block_cell(const HistoryEntry& finding);
   void emit(TraceEvent e) { trace_.push_back(std::move(e)); }
   void set_unreachable(std::string why);
@@ -113,6 +117,12 @@ class Planner {
   bool model_changed_since_start_ = false;
   bool replan_after_operator_ = false;
   bool executed_since_start_ = false;
+  // Set when backtracking reached the oldest end of DEQ_P after actions had been
+  // executed: those actions took their untried alternatives with them, so the exhaustion
+  // proves nothing. The next episode is planned through to the goal (or to exhaustion)
+  // before anything is handed out, whatever the mode: an exhaustion with nothing
+  // executed is a verdict. Cleared by every other restart.
+  bool plan_through_ = false;
   std::vector<std::string> operator_notes_;     // descriptions of entries not yet taken in
   std::vector<CellInstruction> taken_instructions_;  // taken in, applied after tracing it
   std::vector<std::uint32_t> cancel_emitted_;   // cancel requests already traced

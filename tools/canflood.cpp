@@ -7,8 +7,8 @@
 //               length, the crc8 wrong on purpose
 //   bad-length  a live frame re-sent one to three bytes shorter or longer (crc8 made anew
 //               over what is sent)
-//   bad-field   a live ActionAssign/ExecReport with its action/reason field set to a value
-//               the protocol has not got (5..7 / 7), crc8 made anew
+//   bad-field   a live ActionAssign/ExecReport with a field the protocol has not got
+//               (action 5..7; dp -128 in one coordinate only), crc8 made anew
 //   stale-tag   a live sequenced frame or ack with another session tag, crc8 made anew
 //   replay      a live sequenced frame or ack re-sent unchanged a few milliseconds later
 // No frame it sends can be valid: each is malformed, of another session, or a duplicate the
@@ -153,11 +153,15 @@ class Flood {
     return true;
   }
   bool bad_field(CanFrame& f) {
-    // w's bits 11-13 (data[2] bits 3-5): action 5..7 in an ActionAssign, reason 7 in an
-    // ExecReport — values PROTOCOL.md §3.3 calls bad-field.
-    const bool assign = decode_can_id(f.id)->type == MsgType::ActionAssign;
-    const std::uint8_t value = assign ? static_cast<std::uint8_t>(5 + pick(3)) : 7;
-    f.data[2] = static_cast<std::uint8_t>((f.data[2] & ~0x38) | (value << 3));
+    // Values PROTOCOL.md §3.3 calls bad-field: in an ActionAssign, action 5..7 (w's bits
+    // 11-13 = data[2] bits 3-5); in an ExecReport, dp −128 in one coordinate only.
+    if (decode_can_id(f.id)->type == MsgType::ActionAssign) {
+      const auto action = static_cast<std::uint8_t>(5 + pick(3));
+      f.data[2] = static_cast<std::uint8_t>((f.data[2] & ~0x38) | (action << 3));
+    } else {
+      f.data[3] = 0x80;  // dp_dx = -128
+      f.data[4] = static_cast<std::uint8_t>(pick(128));  // dp_dy != -128
+    }
     reseal(f);
     return true;
   }

@@ -137,7 +137,7 @@ TEST(CoreMemory, AFieldOutOfRangeRejectsTheWholeImage) {
       {"odo_x_cells", [&](CoreImage& m) { m.odo_x_cells = nan; }},
       {"odo_theta_rad", [](CoreImage& m) { m.odo_theta_rad = 7.0; }},
       {"report_count", [](CoreImage& m) { m.report_count = 17; }},
-      {"reports[0]", [](CoreImage& m) { m.reports[0].reason = static_cast<route::FailReason>(7); }},
+      {"reports[0]", [](CoreImage& m) { m.reports[0].reason = static_cast<route::FailReason>(8); }},
       {"reports[0]", [](CoreImage& m) { m.reports[0].displacement_cm = 20000; }},
   };
   {

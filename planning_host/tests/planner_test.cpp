@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include <algorithm>
 #include <limits>
 
 #include "planning_host/tests/test_support.hpp"
@@ -168,6 +169,33 @@ TEST(Section31, LaterRunLoadingTheHistoryMapAvoidsTheBlockage) {
   EXPECT_EQ(world.cells_travelled(), 18);
 }
 
+// Issue 9: with experience ranking (no global mode) the goal, planned through in the
+// episode before the failure, used to rank last: at S(15,9,S) the robot turned away from
+// S(15,9,E) and toured the map (22 actions, 60 cells). Whenever a possibility reaches the
+// goal it must rank first, and once on the goal's cell the robot is one turn from done.
+TEST(Section31, ExperienceRankingPutsThePossibilityReachingTheGoalFirst) {
+  const route::RouteMap map = load_map("etl1975.map");
+  Planner p(map, {}, config(PlanMode::Full, false), fixed_clock);
+  ASSERT_FALSE(p.start(kStart, kGoal));
+  SimExecutor world(map, {{7, 9}}, kStart);
+  const SimRun run = drive(p, world, 100);
+  ASSERT_EQ(run.status, PlannerStatus::AtGoal);
+  ASSERT_FALSE(events_of(p, TraceType::Replan).empty()) << "the experience ranking is used after a re-plan";
+  std::size_t lists_with_goal = 0;
+  for (const auto& list : events_of(p, TraceType::Possibilities)) {
+    const bool any = std::any_of(list.ranked.begin(), list.ranked.end(), [](const auto& r) { return r.reached == kGoal; });
+    if (!any) continue;
+    ++lists_with_goal;
+    EXPECT_EQ(list.ranked.front().reached, kGoal) << "at " << route::to_string(list.state);
+  }
+  EXPECT_GE(lists_with_goal, 2u);
+  std::size_t first_on_goal_cell = run.executed.size();
+  for (std::size_t i = 0; i < run.executed.size() && first_on_goal_cell == run.executed.size(); ++i)
+    if (run.executed[i].target.cell() == kGoal.cell()) first_on_goal_cell = i;
+  ASSERT_LT(first_on_goal_cell, run.executed.size());
+  EXPECT_LE(run.executed.size(), first_on_goal_cell + 2) << "the robot left the goal's cell again";
+}
+
 // A map where the local mode's best-looking move is a dead end:
 //   the spur N from (6,3) ends at (6,2); the goal (6,0) is reached round by x = 8.
 const char* const kDeadEndMap =
@@ -277,6 +305,25 @@ TEST(Unreachable, BlockageFoundDuringExecutionCutsTheOnlyRoute) {
   EXPECT_TRUE(p.history().records_blocked({18, 10}));
 }
 
+// Issue 9: stream execution without the global mode, the robot boxed in by blockages it
+// finds one by one. Every executed action used to re-arm re-planning, so the planner
+// turned round at (3,3) for ever; the run must end "unreachable" after a few actions.
+TEST(Unreachable, LocalStreamModeBoxedInByFoundBlockagesEnds) {
+  const route::RouteMap map = load_map("etl1975.map");
+  Planner p(map, {}, config(PlanMode::Stream, false), fixed_clock);
+  ASSERT_FALSE(p.start(kStart, kGoal));
+  SimExecutor world(map, {{3, 6}, {6, 3}}, kStart);
+  const SimRun run = drive(p, world, 1, {}, 10'000);
+  EXPECT_TRUE(run.error.empty()) << run.error;
+  EXPECT_EQ(run.status, PlannerStatus::Unreachable);
+  EXPECT_NE(p.unreachable_reason().find("oldest end of DEQ_P"), std::string::npos) << p.unreachable_reason();
+  EXPECT_TRUE(p.history().records_blocked({3, 6}));
+  EXPECT_TRUE(p.history().records_blocked({6, 3}));
+  // The robot can roam (0..5,3) and (3,4..5): 8 cells, 4 headings each. Re-trying the
+  // same ground more than once per state is the defect coming back.
+  EXPECT_LT(run.executed.size(), 32u);
+}
+
 TEST(Operator, InterruptChangesTheRankingAtTheNextDecisionPoint) {
   const route::RouteMap map = load_map("etl1975.map");
   Planner p(map, {}, config(PlanMode::Full, false), fixed_clock);
@@ -376,6 +423,27 @@ TEST(Planner, RejectsStartOrGoalOffTheRoutes) {
   EXPECT_NE(p.start(kStart, {5, 3, Dir::E})->find("not a decision point"), std::string::npos);
 }
 
+// Issue 9: a goal heading no line through the goal's cell runs along (the robot can face
+// it neither by turning there nor by arriving) used to be accepted and found unreachable
+// only by searching. start() refuses it; headings along a line, ahead or behind, are goals.
+TEST(Planner, RejectsAGoalFacingOffTheRoute) {
+  const route::RouteMap map = load_map("etl1975.map");
+  for (bool global : {true, false}) {
+    Planner p(map, {}, config(PlanMode::Full, global), fixed_clock);
+    for (const State goal : {State{0, 3, Dir::N}, State{0, 3, Dir::S}, State{18, 12, Dir::E}}) {
+      const auto err = p.start(kStart, goal);
+      ASSERT_TRUE(err) << route::to_string(goal);
+      EXPECT_NE(err->find("goal " + route::to_string(goal) + " faces off the route"), std::string::npos) << *err;
+    }
+    // Facing N at (3,3) there is no route ahead, but the robot arrives so from (3,4).
+    for (const State goal : {State{3, 3, Dir::N}, State{0, 3, Dir::W}, State{18, 12, Dir::S}, State{18, 12, Dir::N}}) {
+      EXPECT_FALSE(p.start(kStart, goal)) << route::to_string(goal);
+      SimExecutor world(map, {}, kStart);
+      EXPECT_EQ(drive(p, world, 100).status, PlannerStatus::AtGoal) << route::to_string(goal);
+    }
+  }
+}
+
 TEST(Planner, ReportsForUnknownOrOutOfOrderIdsAreRefused) {
   const route::RouteMap map = load_map("etl1975.map");
   Planner p(map, {}, config(), fixed_clock);
@@ -385,6 +453,33 @@ TEST(Planner, ReportsForUnknownOrOutOfOrderIdsAreRefused) {
   EXPECT_EQ(p.on_exec_report(999, {}), Planner::ReportResult::UnknownId);
   EXPECT_EQ(p.on_exec_report(cmds[1].id, {}), Planner::ReportResult::OutOfOrder);
   EXPECT_EQ(p.pss().deq_e().size(), 4u);
+}
+
+// Issue 9: a go-ahead refused because its decision point was not ahead of the robot has
+// its own reason (it used to arrive as a timeout). It says nothing about the route: no
+// finding, and the planner re-plans from where the executor says the robot stands.
+TEST(Planner, TargetNotAheadIsItsOwnReasonAndRecordsNoFinding) {
+  const route::RouteMap map = load_map("etl1975.map");
+  Planner p(map, {}, config(), fixed_clock);
+  ASSERT_FALSE(p.start(kStart, kGoal));
+  const auto cmds = p.request_actions(100);
+  ASSERT_EQ(cmds.size(), 4u);
+  route::ExecReport refused;
+  refused.ok = false;
+  refused.reason = route::FailReason::TargetNotAhead;
+  refused.last_decision_point = {3, 3};
+  refused.heading = Dir::S;
+  ASSERT_EQ(p.on_exec_report(cmds[0].id, refused), Planner::ReportResult::Accepted);
+  const auto execs = events_of(p, TraceType::Exec);
+  ASSERT_EQ(execs.size(), 1u);
+  EXPECT_EQ(execs[0].report.reason, route::FailReason::TargetNotAhead);
+  EXPECT_NE(to_text(execs[0]).find("target-not-ahead"), std::string::npos) << to_text(execs[0]);
+  EXPECT_TRUE(p.history().entries().empty());
+  EXPECT_FALSE(p.model().blocked({3, 4}));
+  EXPECT_EQ(p.status(), PlannerStatus::Planning);
+  EXPECT_EQ(p.present_state(), kStart);
+  ASSERT_FALSE(events_of(p, TraceType::Replan).empty());
+  EXPECT_NE(events_of(p, TraceType::Replan).back().note.find("target-not-ahead"), std::string::npos);
 }
 
 TEST(Planner, GarbageReportFieldsFallBackToThePlan) {
