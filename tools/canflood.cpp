@@ -219,15 +219,16 @@ int main(int argc, char** argv) {
   std::vector<int> kinds;
   for (int j = 0; j < kKindCount; ++j) if (enabled[j]) kinds.push_back(j);
 
-  SocketCanOptions listen_opts{.interface = iface, .filters = {}, .receive_error_frames = false};
-  listen_opts.filters.push_back(to_id_filter(kRigRxFilter));
-  SocketCanTransport ears(listen_opts);
-  SocketCanTransport mouth(SocketCanOptions{.interface = iface, .filters = {}, .receive_error_frames = false});
-  for (const auto* can : {&ears, &mouth}) {
-    if (!can->is_open()) {
-      std::fprintf(stderr, "canflood: %s\n", can->open_error().c_str());
-      return 1;
-    }
+  // One socket to hear and to send: it never hears its own frames (CAN_RAW_RECV_OWN_MSGS
+  // off), so the live traffic it learns from is not drowned by its own flood; the kernel
+  // filter keeps the other ids out of its receive queue (a filter does not limit sending).
+  SocketCanOptions opts{.interface = iface, .filters = {}, .receive_error_frames = false};
+  opts.filters.push_back(to_id_filter(kRigRxFilter));
+  opts.receive_buffer_bytes = 1 << 20;
+  SocketCanTransport can(opts);
+  if (!can.is_open()) {
+    std::fprintf(stderr, "canflood: %s\n", can.open_error().c_str());
+    return 1;
   }
   std::signal(SIGTERM, on_signal);
   std::signal(SIGINT, on_signal);
@@ -247,7 +248,7 @@ int main(int argc, char** argv) {
     // own stale or malformed frames come back on this socket too and must not be taken
     // for templates). The tag is (planner epoch + host epoch) mod 4, from heartbeats.
     CanFrame live;
-    while (ears.receive(live)) {
+    while (can.receive(live)) {
       DecodedFrame d;
       if (decode_frame(live, d) != FrameError::None || d.node != node) continue;
       if (d.type == MsgType::Heartbeat) {
@@ -256,10 +257,15 @@ int main(int argc, char** argv) {
       } else if (current_tag < 0 || d.header.tag != current_tag) {
         continue;
       }
-      bool copy = false;  // our replays come back too: keep each frame once, heard when new
+      // Keep each frame once (the other end's flooder replays it too); a frame heard again
+      // (a heartbeat repeats the same bytes) is young again.
+      bool copy = false;
       for (std::size_t k = 0; k < heard.size() && !copy; ++k)
-        copy = heard.frames[k].id == live.id && heard.frames[k].len == live.len &&
-               heard.frames[k].data == live.data;
+        if (heard.frames[k].id == live.id && heard.frames[k].len == live.len &&
+            heard.frames[k].data == live.data) {
+          copy = true;
+          heard.heard_at_us[k] = t;
+        }
       if (!copy) heard.add(live, t);
     }
     // Send what is due by now (a burst after a late wake-up keeps the mean rate).
@@ -270,7 +276,7 @@ int main(int argc, char** argv) {
       if (!flood.make(static_cast<Kind>(kind), heard, t, current_tag, f) &&
           !flood.make(kNoise, heard, t, current_tag, f))
         continue;
-      const SendResult r = mouth.send(f);
+      const SendResult r = can.send(f);
       if (r == SendResult::Sent) ++sent[f.extended || (f.id & kRigIdBit) ? kNoise : kind];
       else if (r == SendResult::WouldBlock) ++would_block;
       else ++failed;
