@@ -4,6 +4,7 @@
 #include <sys/un.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstring>
@@ -56,7 +57,7 @@ std::optional<RemoteHardwarePort> RemoteHardwarePort::connect(const std::string&
 
 RemoteHardwarePort::RemoteHardwarePort(RemoteHardwarePort&& other) noexcept
     : fd_(other.fd_), broken_(other.broken_), body_(other.body_),
-      last_encoders_(other.last_encoders_) {
+      last_encoders_(other.last_encoders_), stats_(other.stats_) {
   other.fd_ = -1;
 }
 
@@ -67,6 +68,8 @@ RemoteHardwarePort::~RemoteHardwarePort() {
 bool RemoteHardwarePort::call(const PortRequest& req, PortReply& reply,
                               std::span<std::uint8_t> pixels) {
   if (broken_ || fd_ < 0) return false;
+  const auto t0 = std::chrono::steady_clock::now();
+  ++stats_.requests;
   if (::send(fd_, &req, sizeof req, MSG_NOSIGNAL) != static_cast<ssize_t>(sizeof req)) {
     broken_ = true;
     return false;
@@ -79,6 +82,10 @@ bool RemoteHardwarePort::call(const PortRequest& req, PortReply& reply,
   do {
     n = ::recvmsg(fd_, &msg, 0);
   } while (n < 0 && errno == EINTR);
+  const auto us = static_cast<std::uint64_t>(
+      std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0).count());
+  stats_.round_trip_us += us;
+  stats_.max_round_trip_us = std::max(stats_.max_round_trip_us, us);
   if (n < static_cast<ssize_t>(sizeof reply) || (msg.msg_flags & MSG_TRUNC) || reply.op != req.op) {
     broken_ = true;
     return false;

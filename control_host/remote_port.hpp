@@ -14,6 +14,13 @@
 
 namespace rig::control {
 
+struct RemotePortStats {
+  std::uint64_t requests = 0;           // round trips to the robot
+  std::uint64_t round_trip_us = 0;      // [us] wall time in round trips, the robot's work
+                                        // (physics, render, holds) included
+  std::uint64_t max_round_trip_us = 0;  // [us]
+};
+
 class RemoteHardwarePort final : public HardwarePort {
  public:
   // Connects to the robot named `name`, retrying for up to timeout_ms (the robot may start
@@ -34,6 +41,7 @@ class RemoteHardwarePort final : public HardwarePort {
   void probe(ProbeEvent event, std::uint16_t action_id, route::Action action, bool ok) override;
 
   bool broken() const { return broken_; }
+  const RemotePortStats& stats() const { return stats_; }
 
  private:
   explicit RemoteHardwarePort(int fd) : fd_(fd) {}
@@ -44,6 +52,7 @@ class RemoteHardwarePort final : public HardwarePort {
   bool broken_ = false;
   BodyDescription body_{};
   EncoderCounts last_encoders_{};
+  RemotePortStats stats_{};
 };
 
 }  // namespace rig::control

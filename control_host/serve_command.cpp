@@ -52,8 +52,32 @@ class LinkService final : public Executive::BetweenTicks {
               const RemoteHardwarePort& port, CoreMemory* core, CoreImage& image, std::FILE* log)
       : loop_(loop), source_(source), exec_(exec), port_(port), core_(core), image_(image), log_(log) {}
 
+  // Wall time [us] by stage, for the timing line at exit: inside between_ticks (of it
+  // blocked in the link loop's poll), and outside it (the port's wait and the tick).
+  struct Timing {
+    std::uint64_t link_us = 0;
+    std::uint64_t link_wait_us = 0;
+    std::uint64_t outside_us = 0;
+  };
+  const Timing& timing() const { return timing_; }
+
   bool between_ticks() override {
     const std::uint64_t start = link::monotonic_now_us();
+    if (end_us_ != 0) timing_.outside_us += start - end_us_;
+    const bool go_on = service(start);
+    end_us_ = link::monotonic_now_us();
+    timing_.link_us += end_us_ - start;
+    return go_on;
+  }
+
+ private:
+  void step_loop(std::uint64_t max_wait_us) {
+    const std::uint64_t t0 = link::monotonic_now_us();
+    loop_.step(max_wait_us);
+    timing_.link_wait_us += link::monotonic_now_us() - t0;
+  }
+
+  bool service(std::uint64_t start) {
     if (last_us_ != 0) {
       const std::uint64_t cycle = start - last_us_;
       cycle_us_ = cycle_us_ == 0 ? cycle : (cycle_us_ * 7 + cycle) / 8;
@@ -79,7 +103,7 @@ class LinkService final : public Executive::BetweenTicks {
       const std::uint64_t now = link::monotonic_now_us();
       source_.pump(now);
       const std::uint64_t spent = now - start;
-      loop_.step(spent < budget ? std::min<std::uint64_t>(budget - spent, 5'000) : 0);
+      step_loop(spent < budget ? std::min<std::uint64_t>(budget - spent, 5'000) : 0);
       source_.pump(link::monotonic_now_us());
     } while (link::monotonic_now_us() - start < budget && !g_stop);
     if (log_ && start - last_status_us_ >= 1'000'000) {
@@ -94,7 +118,6 @@ class LinkService final : public Executive::BetweenTicks {
     return !g_stop && !port_.broken();
   }
 
- private:
   link::EndpointLoop& loop_;
   LinkActionSource& source_;
   const Executive& exec_;
@@ -103,7 +126,32 @@ class LinkService final : public Executive::BetweenTicks {
   CoreImage& image_;
   std::FILE* log_;
   std::uint64_t last_us_ = 0, cycle_us_ = 0, last_status_us_ = 0;
+  std::uint64_t end_us_ = 0;  // [us] when between_ticks last returned
+  Timing timing_;
 };
+
+// Where the run's wall time went, one line: the ratio of simulated to wall time, then each
+// stage. The executive's tick time includes the port calls it makes inside the tick; the
+// port's share there is the round trips' time less the port waits outside the ticks.
+void print_timing(std::FILE* to, std::uint64_t wall_us, std::uint64_t sim_us,
+                  const ExecutiveStats& exec, const RemotePortStats& port,
+                  const LinkService::Timing& link) {
+  const double wall_s = wall_us * 1e-6, sim_s = sim_us * 1e-6;
+  const std::uint64_t port_wait_us = link.outside_us > exec.total_work_us ? link.outside_us - exec.total_work_us : 0;
+  const std::uint64_t port_in_tick_us = port.round_trip_us > port_wait_us ? port.round_trip_us - port_wait_us : 0;
+  const std::uint64_t executive_us = exec.total_work_us > port_in_tick_us ? exec.total_work_us - port_in_tick_us : 0;
+  const std::uint64_t accounted = link.link_us + link.outside_us;
+  std::fprintf(to,
+               "[ctrl] timing: %.2f s simulated in %.2f s wall (%.2fx real time) over %llu ticks; "
+               "robot port %.2f s (%llu round trips, %.2f per tick, max %.1f ms), executive %.2f s, "
+               "link pumping %.2f s, waiting on the link %.2f s, other %.2f s\n",
+               sim_s, wall_s, wall_s > 0 ? sim_s / wall_s : 0.0, static_cast<unsigned long long>(exec.ticks),
+               port.round_trip_us * 1e-6, static_cast<unsigned long long>(port.requests),
+               exec.ticks ? static_cast<double>(port.requests) / static_cast<double>(exec.ticks) : 0.0,
+               port.max_round_trip_us * 1e-3, executive_us * 1e-6,
+               (link.link_us - link.link_wait_us) * 1e-6, link.link_wait_us * 1e-6,
+               wall_us > accounted ? (wall_us - accounted) * 1e-6 : 0.0);
+}
 
 int bad(const std::string& what) {
   std::cerr << "control_host serve: " << what << "\n";
@@ -211,7 +259,11 @@ int run_serve_command(const std::vector<std::string>& args) {
     std::fprintf(log, "[ctrl] serving on %s (node %d, epoch %u), robot %s at %s, %.0f Hz\n",
                  iface.c_str(), node, host->epoch(), robot.c_str(), route::to_string(*start).c_str(), tick_hz);
   LinkService service(loop, source, exec, *port, core.is_open() ? &core : nullptr, image, log);
+  const std::uint64_t sim_start_us = port->now_us();
+  const std::uint64_t wall_start_us = link::monotonic_now_us();
   exec.run(~0ull, &service);
+  const std::uint64_t wall_us = link::monotonic_now_us() - wall_start_us;
+  const std::uint64_t sim_end_us = port->now_us();
   const auto& st = exec.stats();
   const auto& ls = source.stats();
   std::fprintf(stderr,
@@ -227,6 +279,8 @@ int run_serve_command(const std::vector<std::string>& args) {
                static_cast<unsigned long long>(endpoint.counters().frame_errors_total()));
   // Every counter, dropped frames by kind included (a flood or a noisy bus shows here).
   std::fprintf(stderr, "[ctrl] link counters: %s\n", link::describe_counters(endpoint.counters()).c_str());
+  print_timing(stderr, wall_us, sim_end_us > sim_start_us ? sim_end_us - sim_start_us : 0, st,
+               port->stats(), service.timing());
   return port->broken() ? 5 : 0;
 }
 

@@ -6,10 +6,20 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cstddef>
 #include <cstring>
 
 namespace rig::sim {
+
+namespace {
+
+std::uint64_t wall_now_us() {
+  return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
+      std::chrono::steady_clock::now().time_since_epoch()).count());
+}
+
+}  // namespace
 
 std::optional<PortServer> PortServer::open(const std::string& name, control::HardwarePort& port,
                                            std::string* error) {
@@ -70,6 +80,7 @@ bool PortServer::answer(int client) {
       case control::PortOp::SetWheels: port_->set_wheel_command(req.wheels); break;
       case control::PortOp::Now: reply.t_us = port_->now_us(); break;
       case control::PortOp::WaitUntil:
+        ++stats_.waits;
         port_->wait_until_us(req.t_us);
         reply.t_us = port_->now_us();
         break;
@@ -111,10 +122,15 @@ void PortServer::serve(const std::function<bool()>& should_stop, std::uint64_t i
       continue;
     }
     pollfd p{client, POLLIN, 0};
+    const std::uint64_t wait_start_us = wall_now_us();
     const int r = ::poll(&p, 1, 100);
+    const std::uint64_t answer_start_us = wall_now_us();
+    stats_.wait_us += answer_start_us - wait_start_us;
     if (r < 0 && errno != EINTR) break;
     if (r <= 0) continue;
-    if (!answer(client)) {
+    const bool alive = answer(client);
+    stats_.answer_us += wall_now_us() - answer_start_us;
+    if (!alive) {
       ::close(client);
       client = -1;
       port_->set_wheel_command({});  // the watchdog: no controller, no motion

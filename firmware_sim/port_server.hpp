@@ -22,7 +22,12 @@ namespace rig::sim {
 struct PortServerStats {
   std::uint64_t connections = 0;
   std::uint64_t requests = 0;
+  std::uint64_t waits = 0;         // WaitUntil requests (one per tick)
   std::uint64_t bad_requests = 0;  // wrong size or unknown op: answered with ok = 0
+  // Wall time [us] while a client is connected: answering (the port's work, i.e. physics,
+  // render and holds, plus the socket I/O) and waiting for the client's next request.
+  std::uint64_t answer_us = 0;
+  std::uint64_t wait_us = 0;
 };
 
 class PortServer {

@@ -205,6 +205,14 @@ int main(int argc, char** argv) {
                sim.time_s(), static_cast<unsigned long long>(st.connections),
                static_cast<unsigned long long>(st.requests),
                static_cast<unsigned long long>(st.bad_requests));
+  // Where the robot's wall time went (tools/demo puts this line in its report).
+  const rig::sim::SimTiming& tm = sim.timing();
+  std::fprintf(stderr,
+               "robot: timing: %.2f requests per tick; answering %.2f s (physics %.2f s, render %.2f s "
+               "over %llu ticks), waiting for the control host %.2f s\n",
+               st.waits ? static_cast<double>(st.requests) / static_cast<double>(st.waits) : 0.0,
+               st.answer_us * 1e-6, tm.physics_us * 1e-6, tm.render_us * 1e-6,
+               static_cast<unsigned long long>(tm.advances), st.wait_us * 1e-6);
   gate.log_schedule();
   if (!truth_log.empty() && !sim.write_truth_log(truth_log, &error)) {
     std::fprintf(stderr, "robot: truth log: %s\n", error.c_str());

@@ -1,5 +1,6 @@
 #include "firmware_sim/sim.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -9,6 +10,11 @@
 
 namespace rig::sim {
 namespace {
+
+std::uint64_t elapsed_us(std::chrono::steady_clock::time_point since) {
+  return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
+      std::chrono::steady_clock::now() - since).count());
+}
 
 std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t salt) {
   // splitmix64: decorrelates the odometry and camera streams drawn from one seed.
@@ -51,6 +57,8 @@ void Sim::advance_to(double t_s) {
   const double dt = config_.physics_step_s;
   const double exposure = config_.camera.exposure_s;
   bool exposure_marked = exposure <= 0.0;
+  const auto physics_start = std::chrono::steady_clock::now();
+  ++timing_.advances;
   while (time_s_ + 0.5 * dt < t_s) {
     if (control_) control_->poll(world_);
     if (!exposure_marked && time_s_ + 0.5 * dt >= t_s - exposure) {
@@ -64,7 +72,10 @@ void Sim::advance_to(double t_s) {
   if (control_) control_->poll(world_);
   if (!exposure_marked) pose_exposure_start_ = true_pose();
   time_s_ = std::max(time_s_, t_s);
+  const auto render_start = std::chrono::steady_clock::now();
+  timing_.physics_us += elapsed_us(physics_start);
   render();
+  timing_.render_us += elapsed_us(render_start);
   truth_.push_back({TruthEntry::Kind::Tick, time_s_, true_pose(), 0, route::Action::Stop, true});
   if (truth_.capacity() - truth_.size() < kProbeHeadroom) truth_.reserve(2 * truth_.capacity());
 }

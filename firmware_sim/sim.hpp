@@ -38,6 +38,13 @@ struct SimConfig {
   double physics_step_s = 0.005;   // [s]
 };
 
+// Wall time the simulation spent [us], for the run's per-stage timing.
+struct SimTiming {
+  std::uint64_t advances = 0;    // advance_to calls (one per tick)
+  std::uint64_t physics_us = 0;  // physics steps, events and world-socket polls
+  std::uint64_t render_us = 0;   // camera renders (the frame of each tick)
+};
+
 // One line of the truth log.
 struct TruthEntry {
   enum class Kind : std::uint8_t { Tick, ActionStarted, ActionEnded };
@@ -69,6 +76,7 @@ class Sim {
   // there and logs a Tick entry.
   void advance_to(double t_s);
   double time_s() const { return time_s_; }
+  const SimTiming& timing() const { return timing_; }
 
   // Truth, for the harness and tests only — never passed through the hardware port.
   camera::Pose2 true_pose() const;
@@ -98,6 +106,7 @@ class Sim {
   WorldControlServer* control_ = nullptr;
   SimEventSchedule events_;
   double time_s_ = 0.0;
+  SimTiming timing_;
   std::vector<std::uint8_t> frame_;
   std::uint32_t frame_seq_ = 0;
   camera::Pose2 pose_exposure_start_;
