@@ -29,8 +29,14 @@ add_dependencies(control_host_test world)
 # Allocation counting replaces the global operator new: its own binary.
 rig_add_gtest(control_host_alloc_test LABEL unit
   SOURCES tests/control_host_alloc_test.cpp
-  LIBS rig_control_run)
+  LIBS rig_control_run rig_control_link rig_port_server)
 target_compile_definitions(control_host_alloc_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+
+# The hardware port across processes: a PortServer thread against RemoteHardwarePort.
+rig_add_gtest(remote_port_test LABEL unit
+  SOURCES tests/remote_port_test.cpp
+  LIBS rig_control_run rig_control_link rig_port_server)
+target_compile_definitions(remote_port_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
 
 # Benchmark (not a test): frames/s and executive tick time; writes a results file.
 add_executable(control_host_bench bench/control_host_bench.cpp)

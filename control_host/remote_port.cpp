@@ -42,6 +42,7 @@ std::optional<RemoteHardwarePort> RemoteHardwarePort::connect(const std::string&
         return std::nullopt;
       }
       port.body_ = reply.body;
+      port.lockstep_ = (reply.flags & kReplyLockstep) != 0;
       return port;
     }
     last_errno = errno;
@@ -56,8 +57,12 @@ std::optional<RemoteHardwarePort> RemoteHardwarePort::connect(const std::string&
 }
 
 RemoteHardwarePort::RemoteHardwarePort(RemoteHardwarePort&& other) noexcept
-    : fd_(other.fd_), broken_(other.broken_), body_(other.body_),
-      last_encoders_(other.last_encoders_), stats_(other.stats_) {
+    : fd_(other.fd_), broken_(other.broken_), lockstep_(other.lockstep_), body_(other.body_),
+      last_encoders_(other.last_encoders_), frame_buffer_(other.frame_buffer_),
+      stats_(other.stats_), pending_wheels_(other.pending_wheels_),
+      pending_probes_(other.pending_probes_), pending_probes_count_(other.pending_probes_count_),
+      have_step_(other.have_step_), step_t_us_(other.step_t_us_),
+      step_has_frame_(other.step_has_frame_), step_frame_(other.step_frame_) {
   other.fd_ = -1;
 }
 
@@ -66,7 +71,7 @@ RemoteHardwarePort::~RemoteHardwarePort() {
 }
 
 bool RemoteHardwarePort::call(const PortRequest& req, PortReply& reply,
-                              std::span<std::uint8_t> pixels) {
+                              std::span<std::uint8_t> pixels, std::size_t* pixel_bytes) {
   if (broken_ || fd_ < 0) return false;
   const auto t0 = std::chrono::steady_clock::now();
   ++stats_.requests;
@@ -90,10 +95,21 @@ bool RemoteHardwarePort::call(const PortRequest& req, PortReply& reply,
     broken_ = true;
     return false;
   }
+  if (pixel_bytes) *pixel_bytes = static_cast<std::size_t>(n) - sizeof reply;
   return true;
 }
 
 bool RemoteHardwarePort::read_camera_frame(std::span<std::uint8_t> buffer, FrameInfo& info) {
+  if (have_step_ && !frame_buffer_.empty()) {
+    // The Step brought the frame into frame_buffer_.
+    if (broken_ || !step_has_frame_) return false;
+    const std::size_t bytes =
+        static_cast<std::size_t>(step_frame_.width_px) * static_cast<std::size_t>(step_frame_.height_px);
+    if (buffer.size() < bytes) return false;
+    if (buffer.data() != frame_buffer_.data()) std::memcpy(buffer.data(), frame_buffer_.data(), bytes);
+    info = step_frame_;
+    return true;
+  }
   PortRequest req;
   req.op = PortOp::ReadFrame;
   req.max_frame_bytes = static_cast<std::uint32_t>(buffer.size());
@@ -104,6 +120,7 @@ bool RemoteHardwarePort::read_camera_frame(std::span<std::uint8_t> buffer, Frame
 }
 
 EncoderCounts RemoteHardwarePort::read_encoders() {
+  if (have_step_) return last_encoders_;  // latched by the Step
   PortRequest req;
   req.op = PortOp::ReadEncoders;
   PortReply reply;
@@ -112,6 +129,10 @@ EncoderCounts RemoteHardwarePort::read_encoders() {
 }
 
 void RemoteHardwarePort::set_wheel_command(const WheelCommand& command) {
+  if (lockstep_) {
+    pending_wheels_ = command;  // goes with the next Step, before its wait
+    return;
+  }
   PortRequest req;
   req.op = PortOp::SetWheels;
   req.wheels = command;
@@ -120,6 +141,7 @@ void RemoteHardwarePort::set_wheel_command(const WheelCommand& command) {
 }
 
 std::uint64_t RemoteHardwarePort::now_us() {
+  if (have_step_) return step_t_us_;  // a lockstep clock stands still between Steps
   PortRequest req;
   req.op = PortOp::Now;
   PortReply reply;
@@ -128,22 +150,73 @@ std::uint64_t RemoteHardwarePort::now_us() {
 
 void RemoteHardwarePort::wait_until_us(std::uint64_t t_us) {
   PortRequest req;
-  req.op = PortOp::WaitUntil;
+  PortReply reply;
+  if (!lockstep_) {
+    req.op = PortOp::WaitUntil;
+    req.t_us = t_us;
+    call(req, reply);
+    return;
+  }
+  req.op = PortOp::Step;
   req.t_us = t_us;
+  req.wheels = pending_wheels_;
+  req.probe_count = static_cast<std::uint32_t>(pending_probes_count_);
+  for (std::size_t i = 0; i < pending_probes_count_; ++i) req.probes[i] = pending_probes_[i];
+  pending_probes_count_ = 0;
+  req.max_frame_bytes = static_cast<std::uint32_t>(frame_buffer_.size());
+  std::size_t pixel_bytes = 0;
+  ++stats_.steps;
+  if (!call(req, reply, frame_buffer_, &pixel_bytes) || !reply.ok) {
+    broken_ = broken_ || !reply.ok;  // a robot that refuses Step is not one to drive
+    step_has_frame_ = false;
+    return;
+  }
+  have_step_ = true;
+  step_t_us_ = reply.t_us;
+  last_encoders_ = reply.encoders;
+  step_frame_ = reply.frame;
+  step_has_frame_ = (reply.flags & kReplyFrame) != 0 &&
+                    pixel_bytes == static_cast<std::size_t>(reply.frame.width_px) *
+                                       static_cast<std::size_t>(reply.frame.height_px);
+}
+
+void RemoteHardwarePort::flush() {
+  if (!lockstep_) return;
+  for (std::size_t i = 0; i < pending_probes_count_; ++i) send_probe(pending_probes_[i]);
+  pending_probes_count_ = 0;
+  PortRequest req;
+  req.op = PortOp::SetWheels;
+  req.wheels = pending_wheels_;
+  PortReply reply;
+  call(req, reply);
+}
+
+void RemoteHardwarePort::send_probe(const PortProbe& p) {
+  PortRequest req;
+  req.op = PortOp::Probe;
+  req.probe_event = p.event;
+  req.action_id = p.action_id;
+  req.action = p.action;
+  req.probe_ok = p.ok;
   PortReply reply;
   call(req, reply);
 }
 
 void RemoteHardwarePort::probe(ProbeEvent event, std::uint16_t action_id, route::Action action,
                                bool ok) {
-  PortRequest req;
-  req.op = PortOp::Probe;
-  req.probe_event = static_cast<std::uint8_t>(event);
-  req.action_id = action_id;
-  req.action = static_cast<std::uint8_t>(action);
-  req.probe_ok = ok ? 1 : 0;
-  PortReply reply;
-  call(req, reply);
+  const PortProbe p{.event = static_cast<std::uint8_t>(event),
+                    .action = static_cast<std::uint8_t>(action),
+                    .ok = static_cast<std::uint8_t>(ok ? 1 : 0),
+                    .reserved = 0,
+                    .action_id = action_id};
+  if (!lockstep_) return send_probe(p);
+  if (pending_probes_count_ == pending_probes_.size()) {
+    // More than a Step carries: the oldest go now, in order (the clock has not moved since
+    // they were made, so they land at the same moment).
+    for (std::size_t i = 0; i < pending_probes_count_; ++i) send_probe(pending_probes_[i]);
+    pending_probes_count_ = 0;
+  }
+  pending_probes_[pending_probes_count_++] = p;
 }
 
 }  // namespace rig::control

@@ -1,13 +1,26 @@
 // RemoteHardwarePort: the control host's HardwarePort when the robot body runs in another
 // process (firmware_sim's `robot`), over the port_wire protocol.
 //
-// Real-time contract: after connect(), every call is one request/reply round trip on a
-// local socket and allocates nothing (the frame is received straight into the caller's
-// buffer). If the robot process goes away, the port is marked broken: reads return
-// nothing, commands are dropped, and broken() tells the owner, which should stop.
+// Real-time contract: after connect(), no call allocates, and every call that goes to the
+// robot is one request/reply round trip on a local socket (the frame is received straight
+// into a caller's buffer). If the robot process goes away, the port is marked broken:
+// reads return nothing, commands are dropped, and broken() tells the owner, which should
+// stop.
+//
+// Lockstep robots (the robot says so at Hello; its clock moves only when it is told to
+// wait): one round trip per tick. set_wheel_command and probe are kept until the tick
+// hook, wait_until_us, sends them with the wait in one Step (port_wire.hpp); the Step's
+// reply holds the clock, encoders and frame at the new time, and now_us, read_encoders
+// and read_camera_frame answer from it until the next Step — nothing on the robot can
+// change them in between. The executive sees the same values in the same order as over
+// the single ops, so the run is the same run. Real-time robots get the single ops, each a
+// round trip at the moment of the call, as the clock runs on between them.
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
 
 #include "control_host/port_wire.hpp"
@@ -16,6 +29,7 @@ namespace rig::control {
 
 struct RemotePortStats {
   std::uint64_t requests = 0;           // round trips to the robot
+  std::uint64_t steps = 0;              // of them Step (lockstep: one per tick)
   std::uint64_t round_trip_us = 0;      // [us] wall time in round trips, the robot's work
                                         // (physics, render, holds) included
   std::uint64_t max_round_trip_us = 0;  // [us]
@@ -40,19 +54,44 @@ class RemoteHardwarePort final : public HardwarePort {
   void wait_until_us(std::uint64_t t_us) override;
   void probe(ProbeEvent event, std::uint16_t action_id, route::Action action, bool ok) override;
 
+  // The frame buffer the caller will read into (the executive's, which it reads only
+  // inside its tick): a Step receives the frame straight into it, and read_camera_frame
+  // into that same buffer copies nothing. Without it a lockstep tick costs one more round
+  // trip (ReadFrame). Must outlive the port.
+  void bind_frame_buffer(std::span<std::uint8_t> buffer) { frame_buffer_ = buffer; }
+  // Lockstep: sends what waits for the next Step — probes (the truth log's last action
+  // end, when the loop stops right after it) and the wheel command — as single ops. For
+  // the owner when its loop has stopped; a no-op in real time.
+  void flush();
+  bool lockstep() const { return lockstep_; }
   bool broken() const { return broken_; }
   const RemotePortStats& stats() const { return stats_; }
 
  private:
   explicit RemoteHardwarePort(int fd) : fd_(fd) {}
-  // One round trip; `pixels` (may be empty) receives what follows the reply. false: broken.
-  bool call(const PortRequest& req, PortReply& reply, std::span<std::uint8_t> pixels = {});
+  // One round trip; `pixels` (may be empty) receives what follows the reply; *pixel_bytes
+  // (optional) how many came. false: broken.
+  bool call(const PortRequest& req, PortReply& reply, std::span<std::uint8_t> pixels = {},
+            std::size_t* pixel_bytes = nullptr);
+  void send_probe(const PortProbe& p);
 
   int fd_ = -1;
   bool broken_ = false;
+  bool lockstep_ = false;
   BodyDescription body_{};
   EncoderCounts last_encoders_{};
+  std::span<std::uint8_t> frame_buffer_{};
   RemotePortStats stats_{};
+
+  // Lockstep: what the tick set, sent with the next wait (Step).
+  WheelCommand pending_wheels_{};
+  std::array<PortProbe, kMaxStepProbes> pending_probes_{};
+  std::size_t pending_probes_count_ = 0;
+  // Lockstep: the last Step's reply, the robot's state until the next Step.
+  bool have_step_ = false;
+  std::uint64_t step_t_us_ = 0;       // [us] port clock
+  bool step_has_frame_ = false;       // the frame is in frame_buffer_
+  FrameInfo step_frame_{};
 };
 
 }  // namespace rig::control

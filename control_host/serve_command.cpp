@@ -143,12 +143,13 @@ void print_timing(std::FILE* to, std::uint64_t wall_us, std::uint64_t sim_us,
   const std::uint64_t accounted = link.link_us + link.outside_us;
   std::fprintf(to,
                "[ctrl] timing: %.2f s simulated in %.2f s wall (%.2fx real time) over %llu ticks; "
-               "robot port %.2f s (%llu round trips, %.2f per tick, max %.1f ms), executive %.2f s, "
+               "robot port %.2f s (%llu round trips, %.2f per tick, %llu of them Step, max %.1f ms), "
+               "executive %.2f s, "
                "link pumping %.2f s, waiting on the link %.2f s, other %.2f s\n",
                sim_s, wall_s, wall_s > 0 ? sim_s / wall_s : 0.0, static_cast<unsigned long long>(exec.ticks),
                port.round_trip_us * 1e-6, static_cast<unsigned long long>(port.requests),
                exec.ticks ? static_cast<double>(port.requests) / static_cast<double>(exec.ticks) : 0.0,
-               port.max_round_trip_us * 1e-3, executive_us * 1e-6,
+               static_cast<unsigned long long>(port.steps), port.max_round_trip_us * 1e-3, executive_us * 1e-6,
                (link.link_us - link.link_wait_us) * 1e-6, link.link_wait_us * 1e-6,
                wall_us > accounted ? (wall_us - accounted) * 1e-6 : 0.0);
 }
@@ -227,6 +228,7 @@ int run_serve_command(const std::vector<std::string>& args) {
   source.attach(endpoint);
 
   static std::array<std::uint8_t, kMaxFrameBytes> frame;  // the camera frame buffer
+  port->bind_frame_buffer(frame);  // lockstep: each Step brings the frame straight into it
   ExecutiveConfig config;
   config.tick_hz = tick_hz;
   Executive exec(*port, source, frame, config);
@@ -263,6 +265,7 @@ int run_serve_command(const std::vector<std::string>& args) {
   const std::uint64_t wall_start_us = link::monotonic_now_us();
   exec.run(~0ull, &service);
   const std::uint64_t wall_us = link::monotonic_now_us() - wall_start_us;
+  port->flush();  // a probe of the last tick goes into the truth log
   const std::uint64_t sim_end_us = port->now_us();
   const auto& st = exec.stats();
   const auto& ls = source.stats();

@@ -22,7 +22,7 @@ std::uint64_t wall_now_us() {
 }  // namespace
 
 std::optional<PortServer> PortServer::open(const std::string& name, control::HardwarePort& port,
-                                           std::string* error) {
+                                           bool lockstep, std::string* error) {
   sockaddr_un sa{};
   const socklen_t len = control::port_socket_address(name, sa);
   if (len == 0) {
@@ -41,11 +41,12 @@ std::optional<PortServer> PortServer::open(const std::string& name, control::Har
     ::close(fd);
     return std::nullopt;
   }
-  return PortServer(fd, port);
+  return PortServer(fd, port, lockstep);
 }
 
 PortServer::PortServer(PortServer&& other) noexcept
-    : listen_fd_(other.listen_fd_), port_(other.port_), pixels_(std::move(other.pixels_)),
+    : listen_fd_(other.listen_fd_), port_(other.port_), lockstep_(other.lockstep_),
+      pixels_(std::move(other.pixels_)),
       stats_(other.stats_) {
   other.listen_fd_ = -1;
 }
@@ -54,27 +55,49 @@ PortServer::~PortServer() {
   if (listen_fd_ >= 0) ::close(listen_fd_);
 }
 
+std::size_t PortServer::read_frame(std::uint32_t max_bytes, control::FrameInfo& info) {
+  if (pixels_.size() < max_bytes) pixels_.resize(max_bytes);
+  if (!port_->read_camera_frame({pixels_.data(), max_bytes}, info)) return 0;
+  return static_cast<std::size_t>(info.width_px) * static_cast<std::size_t>(info.height_px);
+}
+
 bool PortServer::answer(int client) {
   control::PortRequest req;
   const ssize_t n = ::recv(client, &req, sizeof req, 0);
   if (n <= 0) return false;
   ++stats_.requests;
+  // A version 1 request is the version 2 one cut short before probe_count: the fields it
+  // lacks keep their defaults (no probes), and Step is refused to it.
+  const bool v2 = n == static_cast<ssize_t>(sizeof req) && req.version == control::kPortWireVersion;
+  const bool v1 = n == static_cast<ssize_t>(control::kPortRequestBytesV1) &&
+                  req.version == control::kPortWireVersionV1;
+  if (v1) {
+    req.probe_count = 0;
+  }
   control::PortReply reply;
   reply.reply_size = sizeof(control::PortReply);
   reply.op = req.op;
+  reply.version = v1 ? control::kPortWireVersionV1 : control::kPortWireVersion;
+  reply.request_size = static_cast<std::uint32_t>(v1 ? control::kPortRequestBytesV1 : sizeof req);
   std::size_t pixel_bytes = 0;
-  if (n != static_cast<ssize_t>(sizeof req) || req.version != control::kPortWireVersion) {
+  auto probe = [&](std::uint8_t event, std::uint16_t id, std::uint8_t action, bool ok) {
+    if (event > 1 || action >= route::kActionCount) return false;
+    port_->probe(static_cast<control::ProbeEvent>(event), id, static_cast<route::Action>(action), ok);
+    return true;
+  };
+  if (!v1 && !v2) {
     ++stats_.bad_requests;
     reply.ok = 0;
   } else {
     reply.ok = 1;
     switch (req.op) {
-      case control::PortOp::Hello: reply.body = port_->describe(); break;
+      case control::PortOp::Hello:
+        reply.body = port_->describe();
+        if (lockstep_) reply.flags |= control::kReplyLockstep;
+        break;
       case control::PortOp::ReadFrame:
-        if (pixels_.size() < req.max_frame_bytes) pixels_.resize(req.max_frame_bytes);
-        reply.ok = port_->read_camera_frame({pixels_.data(), req.max_frame_bytes}, reply.frame) ? 1 : 0;
-        if (reply.ok)
-          pixel_bytes = static_cast<std::size_t>(reply.frame.width_px) * reply.frame.height_px;
+        pixel_bytes = read_frame(req.max_frame_bytes, reply.frame);
+        reply.ok = pixel_bytes > 0 ? 1 : 0;
         break;
       case control::PortOp::ReadEncoders: reply.encoders = port_->read_encoders(); break;
       case control::PortOp::SetWheels: port_->set_wheel_command(req.wheels); break;
@@ -85,13 +108,29 @@ bool PortServer::answer(int client) {
         reply.t_us = port_->now_us();
         break;
       case control::PortOp::Probe:
-        if (req.probe_event > 1 || req.action >= route::kActionCount) {
+        if (!probe(req.probe_event, req.action_id, req.action, req.probe_ok != 0)) {
           ++stats_.bad_requests;
           reply.ok = 0;
-        } else {
-          port_->probe(static_cast<control::ProbeEvent>(req.probe_event), req.action_id,
-                       static_cast<route::Action>(req.action), req.probe_ok != 0);
         }
+        break;
+      case control::PortOp::Step:
+        // The sequence of single ops it stands for (port_wire.hpp), in that order.
+        if (!v2 || req.probe_count > control::kMaxStepProbes) {
+          ++stats_.bad_requests;
+          reply.ok = 0;
+          break;
+        }
+        ++stats_.steps;
+        for (std::uint32_t i = 0; i < req.probe_count; ++i) {
+          const control::PortProbe& p = req.probes[i];
+          if (!probe(p.event, p.action_id, p.action, p.ok != 0)) ++stats_.bad_requests;
+        }
+        port_->set_wheel_command(req.wheels);
+        port_->wait_until_us(req.t_us);
+        reply.t_us = port_->now_us();
+        reply.encoders = port_->read_encoders();
+        pixel_bytes = read_frame(req.max_frame_bytes, reply.frame);
+        if (pixel_bytes > 0) reply.flags |= control::kReplyFrame;
         break;
       default:
         ++stats_.bad_requests;

@@ -6,6 +6,9 @@
 // the world running: while no client is connected, serve() keeps advancing the port's
 // clock in idle_step_us steps so the world control socket stays answered.
 //
+// Versions: a version 2 client (kPortWireVersion) may use Step, one round trip per lockstep
+// tick; a version 1 client is served with the single ops, as before.
+//
 // Single-threaded; serve() returns when should_stop() is true (checked between requests).
 #pragma once
 
@@ -22,7 +25,8 @@ namespace rig::sim {
 struct PortServerStats {
   std::uint64_t connections = 0;
   std::uint64_t requests = 0;
-  std::uint64_t waits = 0;         // WaitUntil requests (one per tick)
+  std::uint64_t waits = 0;         // WaitUntil requests (one per tick over the single ops)
+  std::uint64_t steps = 0;         // Step requests (one per lockstep tick of a v2 client)
   std::uint64_t bad_requests = 0;  // wrong size or unknown op: answered with ok = 0
   // Wall time [us] while a client is connected: answering (the port's work, i.e. physics,
   // render and holds, plus the socket I/O) and waiting for the client's next request.
@@ -32,9 +36,11 @@ struct PortServerStats {
 
 class PortServer {
  public:
-  // Binds "\0rig-port-<name>". nullopt with *error when the name is taken.
+  // Binds "\0rig-port-<name>". nullopt with *error when the name is taken. `lockstep`:
+  // the port's clock moves only in wait_until_us (SimHardwarePort with time scale 0); told
+  // to the client at Hello, which may then serve reads from the last Step's reply.
   static std::optional<PortServer> open(const std::string& name, control::HardwarePort& port,
-                                        std::string* error);
+                                        bool lockstep, std::string* error);
   PortServer(PortServer&& other) noexcept;
   PortServer& operator=(PortServer&&) = delete;
   PortServer(const PortServer&) = delete;
@@ -44,13 +50,18 @@ class PortServer {
   const PortServerStats& stats() const { return stats_; }
 
  private:
-  PortServer(int fd, control::HardwarePort& port) : listen_fd_(fd), port_(&port) {}
+  PortServer(int fd, control::HardwarePort& port, bool lockstep)
+      : listen_fd_(fd), port_(&port), lockstep_(lockstep) {}
   // Answers one request; false when the client is gone.
   bool answer(int client);
+  // Reads the newest frame into pixels_ (grown to max_bytes if needed: at the first frame
+  // request of a client, not per tick). Returns the pixel bytes, 0 for no frame.
+  std::size_t read_frame(std::uint32_t max_bytes, control::FrameInfo& info);
 
   int listen_fd_ = -1;
   control::HardwarePort* port_;
-  std::vector<std::uint8_t> pixels_;  // sized at Hello: the largest frame a client asked for
+  bool lockstep_ = false;
+  std::vector<std::uint8_t> pixels_;  // the largest frame a client asked for
   PortServerStats stats_;
 };
 

@@ -191,7 +191,7 @@ int main(int argc, char** argv) {
   rig::sim::SimHardwarePort port(sim, time_scale);
   HoldGate gate{sim, *control, event_log};
   port.set_hold_handler([&gate](const std::string& hold) { gate.hold(hold); });
-  auto server = rig::sim::PortServer::open(name, port, &error);
+  auto server = rig::sim::PortServer::open(name, port, time_scale <= 0.0, &error);
   if (!server) { std::fprintf(stderr, "robot: %s\n", error.c_str()); return 1; }
 
   std::signal(SIGTERM, on_signal);
@@ -208,9 +208,10 @@ int main(int argc, char** argv) {
   // Where the robot's wall time went (tools/demo puts this line in its report).
   const rig::sim::SimTiming& tm = sim.timing();
   std::fprintf(stderr,
-               "robot: timing: %.2f requests per tick; answering %.2f s (physics %.2f s, render %.2f s "
-               "over %llu ticks), waiting for the control host %.2f s\n",
-               st.waits ? static_cast<double>(st.requests) / static_cast<double>(st.waits) : 0.0,
+               "robot: timing: %.2f requests per tick (%llu ticks as Step); answering %.2f s (physics "
+               "%.2f s, render %.2f s over %llu ticks), waiting for the control host %.2f s\n",
+               st.waits + st.steps ? static_cast<double>(st.requests) / static_cast<double>(st.waits + st.steps) : 0.0,
+               static_cast<unsigned long long>(st.steps),
                st.answer_us * 1e-6, tm.physics_us * 1e-6, tm.render_us * 1e-6,
                static_cast<unsigned long long>(tm.advances), st.wait_us * 1e-6);
   gate.log_schedule();

@@ -1,19 +1,21 @@
 // Zero heap allocations in the executive's steady-state loop, counted by replacing the
-// global allocation functions of this test binary.
+// global allocation functions of this test binary. Counting is per thread, so a robot
+// served from another thread (remote_rig.hpp) may allocate as the robot process does.
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <cstdlib>
 #include <new>
 
+#include "control_host/tests/remote_rig.hpp"
 #include "control_host/tests/rig_fixture.hpp"
 
 namespace {
-std::atomic<bool> g_counting{false};
+thread_local bool g_counting = false;
 std::atomic<std::size_t> g_allocations{0};
 
 void* counted_alloc(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) {
+  if (g_counting) {
     g_allocations.fetch_add(1, std::memory_order_relaxed);
     if (std::getenv("RIG_ALLOC_TRAP")) __builtin_trap();  // run under gdb to see who
   }
@@ -78,6 +80,38 @@ TEST(Allocations, NoneInTheExecutiveLoopOverThousandsOfTicks) {
   ASSERT_EQ(rig.outcomes().size(), list.size());
   for (const auto& o : rig.outcomes()) EXPECT_TRUE(o.report.ok) << "action " << o.id;
   EXPECT_EQ(rig.exec->stats().decision_points, 5u);
+}
+
+// The control host's side of the remote port in lockstep, the whole loop counted — the
+// Step round trip in wait_until_us (probes and wheels out, clock, encoders and frame in,
+// straight into the bound buffer) and the tick that reads from it. The robot's thread
+// renders and allocates uncounted, as the robot process would.
+TEST(Allocations, NoneInTheRemotePortLoop) {
+  std::vector<Action> list;
+  for (int i = 0; i < 3; ++i) {
+    list.push_back(Action::GoAhead);
+    list.push_back(Action::TurnAround);
+  }
+  testing::RobotThread robot({3, 3, Dir::S}, {}, /*tell_lockstep=*/true);
+  testing::RemoteRig rig(robot.name, {3, 3, Dir::S}, list);
+  ASSERT_TRUE(rig.exec);
+  std::uint64_t t_us = rig.port->now_us();
+  g_allocations = 0;
+  std::uint64_t ticks = 0;
+  while (!rig.exec->finished() && ticks < 5000) {
+    g_counting = true;
+    rig.port->wait_until_us(t_us);
+    rig.exec->tick();
+    g_counting = false;
+    t_us += 50'000;
+    ++ticks;
+  }
+  EXPECT_GE(ticks, 500u);
+  EXPECT_EQ(g_allocations.load(), 0u) << "allocations in the remote port's loop over " << ticks << " ticks";
+  EXPECT_FALSE(rig.port->broken());
+  EXPECT_EQ(rig.port->stats().steps, ticks);
+  ASSERT_EQ(rig.outcomes().size(), list.size());
+  for (const auto& o : rig.outcomes()) EXPECT_TRUE(o.report.ok) << "action " << o.id;
 }
 
 }  // namespace

@@ -35,6 +35,27 @@ struct RigOptions {
   double noise_sigma_grey = 5.0;
 };
 
+// The simulated robot as the fixture builds it: the map's world with o's edits, o's seed,
+// noise and camera, standing on `start`.
+inline std::unique_ptr<sim::Sim> make_sim(const route::RouteMap& map, route::State start,
+                                          const RigOptions& o) {
+  sim::World world(map, o.look);
+  for (const std::string& e : o.world_edits) {
+    const auto r = world.apply(e);
+    EXPECT_TRUE(r.ok) << e << ": " << r.message;
+  }
+  sim::SimConfig cfg;
+  cfg.seed = o.seed;
+  cfg.drive.noise = o.noise;
+  cfg.camera.noise_sigma_grey = o.noise ? o.noise_sigma_grey : 0.0;
+  cfg.camera.exposure_s = o.exposure_s;
+  cfg.camera.geometry.width_px = o.camera_width;
+  cfg.camera.geometry.height_px = o.camera_height;
+  auto sim = std::make_unique<sim::Sim>(std::move(world), cfg);
+  sim->place_robot(start);
+  return sim;
+}
+
 struct Rig {
   route::RouteMap map = etl_map();
   std::unique_ptr<sim::Sim> sim;
@@ -44,20 +65,7 @@ struct Rig {
   std::unique_ptr<Executive> exec;
 
   Rig(route::State start, const std::vector<route::Action>& list, const RigOptions& o = {}) {
-    sim::World world(map, o.look);
-    for (const std::string& e : o.world_edits) {
-      const auto r = world.apply(e);
-      EXPECT_TRUE(r.ok) << e << ": " << r.message;
-    }
-    sim::SimConfig cfg;
-    cfg.seed = o.seed;
-    cfg.drive.noise = o.noise;
-    cfg.camera.noise_sigma_grey = o.noise ? o.noise_sigma_grey : 0.0;
-    cfg.camera.exposure_s = o.exposure_s;
-    cfg.camera.geometry.width_px = o.camera_width;
-    cfg.camera.geometry.height_px = o.camera_height;
-    sim = std::make_unique<sim::Sim>(std::move(world), cfg);
-    sim->place_robot(start);
+    sim = make_sim(map, start, o);
     port = std::make_unique<sim::SimHardwarePort>(*sim);
     std::string error;
     auto src = OfflineActionSource::build(map, start, list, &error);

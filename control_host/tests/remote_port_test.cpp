@@ -1,0 +1,112 @@
+// The hardware port across processes (port_wire.hpp): over Step, one round trip per tick,
+// a lockstep run is the very run the executive makes on the simulator in-process — the
+// same truth log, entry for entry — and so is a run over the single ops; a version 1
+// client is still served.
+#include <gtest/gtest.h>
+
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include "control_host/tests/remote_rig.hpp"
+
+namespace rig::control {
+namespace {
+
+using route::Action;
+using route::Dir;
+
+// §3.1's first commands and back: line following, a decision point, turns, a line end.
+const std::vector<Action> kActions = {Action::GoAhead, Action::TurnLeft, Action::GoAhead,
+                                      Action::TurnAround, Action::GoAhead, Action::TurnRight};
+constexpr route::State kStart{3, 3, Dir::S};
+
+void expect_same_truth(const std::vector<sim::TruthEntry>& want, const std::vector<sim::TruthEntry>& got) {
+  ASSERT_EQ(want.size(), got.size());
+  for (std::size_t i = 0; i < want.size(); ++i) {
+    const sim::TruthEntry &a = want[i], &b = got[i];
+    ASSERT_EQ(static_cast<int>(a.kind), static_cast<int>(b.kind)) << "entry " << i;
+    ASSERT_EQ(a.t_s, b.t_s) << "entry " << i;
+    ASSERT_EQ(a.pose.x_m, b.pose.x_m) << "entry " << i;
+    ASSERT_EQ(a.pose.y_m, b.pose.y_m) << "entry " << i;
+    ASSERT_EQ(a.pose.theta_rad, b.pose.theta_rad) << "entry " << i;
+    ASSERT_EQ(a.action_id, b.action_id) << "entry " << i;
+    ASSERT_EQ(a.ok, b.ok) << "entry " << i;
+  }
+}
+
+std::vector<sim::TruthEntry> in_process_truth(std::uint64_t* ticks) {
+  testing::Rig rig(kStart, kActions);
+  rig.run();
+  EXPECT_EQ(rig.outcomes().size(), kActions.size());
+  for (const auto& o : rig.outcomes()) EXPECT_TRUE(o.report.ok) << "action " << o.id;
+  *ticks = rig.exec->stats().ticks;
+  return rig.sim->truth_log();
+}
+
+TEST(RemotePort, LockstepOverStepIsTheInProcessRunAtOneRoundTripPerTick) {
+  std::uint64_t ticks = 0;
+  const auto want = in_process_truth(&ticks);
+  testing::RobotThread robot(kStart, {}, /*tell_lockstep=*/true);
+  testing::RemoteRig rig(robot.name, kStart, kActions);
+  ASSERT_TRUE(rig.exec);
+  EXPECT_TRUE(rig.port->lockstep());
+  rig.exec->run(12'000);
+  EXPECT_FALSE(rig.port->broken());
+  EXPECT_EQ(rig.exec->stats().ticks, ticks);
+  // One Step per tick, plus Hello and the clock read before the first tick.
+  const RemotePortStats& st = rig.port->stats();
+  EXPECT_EQ(st.steps, ticks);
+  EXPECT_EQ(st.requests, ticks + 2);
+  // The last tick ended the last action: its probe waits for a Step that will not come.
+  rig.port->flush();
+  robot.join();
+  expect_same_truth(want, robot.sim->truth_log());
+  EXPECT_EQ(robot.server->stats().bad_requests, 0u);
+}
+
+TEST(RemotePort, SingleOpsGiveTheSameLockstepRun) {
+  std::uint64_t ticks = 0;
+  const auto want = in_process_truth(&ticks);
+  testing::RobotThread robot(kStart, {}, /*tell_lockstep=*/false);
+  testing::RemoteRig rig(robot.name, kStart, kActions);
+  ASSERT_TRUE(rig.exec);
+  EXPECT_FALSE(rig.port->lockstep());
+  rig.exec->run(12'000);
+  EXPECT_EQ(rig.port->stats().steps, 0u);
+  EXPECT_GT(rig.port->stats().requests, 4 * ticks);  // wait, encoders, frame, wheels, clock
+  robot.join();
+  expect_same_truth(want, robot.sim->truth_log());
+}
+
+TEST(RemotePort, AVersionOneClientIsStillServed) {
+  testing::RobotThread robot(kStart, {}, /*tell_lockstep=*/true);
+  sockaddr_un sa{};
+  const socklen_t len = port_socket_address(robot.name, sa);
+  const int fd = ::socket(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&sa), len), 0);
+  auto exchange = [&](PortOp op, std::uint32_t version, std::size_t bytes) {
+    PortRequest req;
+    req.op = op;
+    req.version = version;
+    EXPECT_EQ(::send(fd, &req, bytes, 0), static_cast<ssize_t>(bytes));
+    PortReply reply;
+    EXPECT_EQ(::recv(fd, &reply, sizeof reply, 0), static_cast<ssize_t>(sizeof reply));
+    return reply;
+  };
+  const PortReply hello = exchange(PortOp::Hello, kPortWireVersionV1, kPortRequestBytesV1);
+  EXPECT_EQ(hello.ok, 1);
+  EXPECT_EQ(hello.version, kPortWireVersionV1);
+  EXPECT_EQ(hello.request_size, kPortRequestBytesV1);
+  EXPECT_EQ(hello.reply_size, sizeof(PortReply));
+  EXPECT_EQ(exchange(PortOp::ReadEncoders, kPortWireVersionV1, kPortRequestBytesV1).ok, 1);
+  // Step is version 2's; and a short request claiming version 2 is malformed.
+  EXPECT_EQ(exchange(PortOp::Step, kPortWireVersionV1, kPortRequestBytesV1).ok, 0);
+  EXPECT_EQ(exchange(PortOp::Now, kPortWireVersion, kPortRequestBytesV1).ok, 0);
+  ::close(fd);
+  robot.join();
+  EXPECT_EQ(robot.server->stats().bad_requests, 2u);
+}
+
+}  // namespace
+}  // namespace rig::control
