@@ -355,6 +355,10 @@ std::uint64_t Executive::run(std::uint64_t max_ticks, BetweenTicks* between) {
   std::uint64_t due_us = port_.now_us();
   while (n < max_ticks && !finished()) {
     if (between && !between->between_ticks()) break;
+    if (between && idle() && between->hold_clock()) {
+      service_source();  // what tick() would ask the source, without the tick
+      continue;
+    }
     port_.wait_until_us(due_us);
     const auto t0 = std::chrono::steady_clock::now();
     tick();

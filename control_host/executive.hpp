@@ -104,6 +104,13 @@ class Executive {
    public:
     virtual ~BetweenTicks() = default;
     virtual bool between_ticks() = 0;
+    // Asked after between_ticks() while the executive is idle (nothing running or queued):
+    // true holds the clock — run() asks the source again instead of waiting for and
+    // running a tick, then calls between_ticks() again, so no port time passes while the
+    // executive waits on its source. For a lockstep port, where time passing idle would
+    // depend on how fast the source answers; between_ticks() should then have waited a
+    // little for it. A real-time owner leaves it false: its clock runs on regardless.
+    virtual bool hold_clock() { return false; }
   };
   // Runs ticks until the source is exhausted and nothing is queued or running, until
   // max_ticks, or until `between` returns false. Returns the number of ticks run.

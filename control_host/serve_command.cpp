@@ -44,19 +44,37 @@ namespace {
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
 
-// Services the link between ticks: as long as the last tick cycle suggests there is time
-// before the robot's clock reaches the next tick, so acknowledgements go out promptly.
+// Services the link between ticks.
+//
+// Real time: for 60% of the last tick cycle (an average), so acknowledgements go out
+// promptly and the port's wait sleeps only the rest of the period.
+//
+// Lockstep: the robot's clock moves only when the executive ticks, so waiting here buys
+// nothing but wall time — the old 60% of a cycle that a lockstep cycle is made of grew the
+// cycle it was measured on (cycle = work + 0.6 cycle, 2.5 x the work). The link is serviced
+// without waiting, except when the executive waits on the link: idle, with nothing in the
+// inbox. Then it waits up to kHoldSlice_us for the planner and holds the clock
+// (hold_clock()), so no simulated time passes while the planner thinks, a message is
+// resent, or the planner restarts: the robot's truth for a seed does not depend on how
+// fast the planner and the link answer.
 class LinkService final : public Executive::BetweenTicks {
  public:
+  // [us] longest wall time one held call waits on the link before the executive asks its
+  // source again (which repeats an unanswered request on the wall clock, 300 ms and up).
+  static constexpr std::uint64_t kHoldSlice_us = 20'000;
+
   LinkService(link::EndpointLoop& loop, LinkActionSource& source, const Executive& exec,
               const RemoteHardwarePort& port, CoreMemory* core, CoreImage& image, std::FILE* log)
       : loop_(loop), source_(source), exec_(exec), port_(port), core_(core), image_(image), log_(log) {}
 
   // Wall time [us] by stage, for the timing line at exit: inside between_ticks (of it
-  // blocked in the link loop's poll), and outside it (the port's wait and the tick).
+  // blocked in the link loop's poll, and of that held for the planner), and outside it
+  // (the port's wait and the tick).
   struct Timing {
     std::uint64_t link_us = 0;
     std::uint64_t link_wait_us = 0;
+    std::uint64_t held_us = 0;
+    std::uint64_t holds = 0;  // between_ticks calls that held the clock
     std::uint64_t outside_us = 0;
   };
   const Timing& timing() const { return timing_; }
@@ -67,8 +85,13 @@ class LinkService final : public Executive::BetweenTicks {
     const bool go_on = service(start);
     end_us_ = link::monotonic_now_us();
     timing_.link_us += end_us_ - start;
+    if (held_) {
+      timing_.held_us += end_us_ - start;
+      ++timing_.holds;
+    }
     return go_on;
   }
+  bool hold_clock() override { return held_; }
 
  private:
   void step_loop(std::uint64_t max_wait_us) {
@@ -78,14 +101,11 @@ class LinkService final : public Executive::BetweenTicks {
   }
 
   bool service(std::uint64_t start) {
-    if (last_us_ != 0) {
-      const std::uint64_t cycle = start - last_us_;
-      cycle_us_ = cycle_us_ == 0 ? cycle : (cycle_us_ * 7 + cycle) / 8;
-    }
-    last_us_ = start;
     const route::ExecReport present = exec_.present_report();
     source_.set_present_report(present);
-    if (core_) {
+    // Once per tick (and at the first call): a held call follows no tick, nothing changed.
+    if (core_ && exec_.stats().ticks != ticks_at_core_write_) {
+      ticks_at_core_write_ = exec_.stats().ticks;
       const OdometryEstimate odo = exec_.odometry();
       image_.dp_x = present.last_decision_point.x;
       image_.dp_y = present.last_decision_point.y;
@@ -98,14 +118,35 @@ class LinkService final : public Executive::BetweenTicks {
       image_.odo_theta_rad = odo.theta_rad;
       core_->write(image_);
     }
-    const std::uint64_t budget = cycle_us_ * 6 / 10;
-    do {
-      const std::uint64_t now = link::monotonic_now_us();
-      source_.pump(now);
-      const std::uint64_t spent = now - start;
-      step_loop(spent < budget ? std::min<std::uint64_t>(budget - spent, 5'000) : 0);
+    held_ = false;
+    if (port_.lockstep()) {
+      source_.pump(start);
+      step_loop(0);
       source_.pump(link::monotonic_now_us());
-    } while (link::monotonic_now_us() - start < budget && !g_stop);
+      if (exec_.idle() && source_.inbox_size() == 0) {
+        for (std::uint64_t now = link::monotonic_now_us();
+             source_.inbox_size() == 0 && now - start < kHoldSlice_us && !g_stop;
+             now = link::monotonic_now_us()) {
+          step_loop(kHoldSlice_us - (now - start));
+          source_.pump(link::monotonic_now_us());
+        }
+        held_ = source_.inbox_size() == 0;
+      }
+    } else {
+      if (last_us_ != 0) {
+        const std::uint64_t cycle = start - last_us_;
+        cycle_us_ = cycle_us_ == 0 ? cycle : (cycle_us_ * 7 + cycle) / 8;
+      }
+      last_us_ = start;
+      const std::uint64_t budget = cycle_us_ * 6 / 10;
+      do {
+        const std::uint64_t now = link::monotonic_now_us();
+        source_.pump(now);
+        const std::uint64_t spent = now - start;
+        step_loop(spent < budget ? std::min<std::uint64_t>(budget - spent, 5'000) : 0);
+        source_.pump(link::monotonic_now_us());
+      } while (link::monotonic_now_us() - start < budget && !g_stop);
+    }
     if (log_ && start - last_status_us_ >= 1'000'000) {
       last_status_us_ = start;
       const route::State s = exec_.estimated_state();
@@ -127,6 +168,8 @@ class LinkService final : public Executive::BetweenTicks {
   std::FILE* log_;
   std::uint64_t last_us_ = 0, cycle_us_ = 0, last_status_us_ = 0;
   std::uint64_t end_us_ = 0;  // [us] when between_ticks last returned
+  std::uint64_t ticks_at_core_write_ = ~0ull;
+  bool held_ = false;
   Timing timing_;
 };
 
@@ -145,13 +188,14 @@ void print_timing(std::FILE* to, std::uint64_t wall_us, std::uint64_t sim_us,
                "[ctrl] timing: %.2f s simulated in %.2f s wall (%.2fx real time) over %llu ticks; "
                "robot port %.2f s (%llu round trips, %.2f per tick, %llu of them Step, max %.1f ms), "
                "executive %.2f s, "
-               "link pumping %.2f s, waiting on the link %.2f s, other %.2f s\n",
+               "link pumping %.2f s, waiting on the link %.2f s (of it held idle for the planner %.2f s, "
+               "%llu times), other %.2f s\n",
                sim_s, wall_s, wall_s > 0 ? sim_s / wall_s : 0.0, static_cast<unsigned long long>(exec.ticks),
                port.round_trip_us * 1e-6, static_cast<unsigned long long>(port.requests),
                exec.ticks ? static_cast<double>(port.requests) / static_cast<double>(exec.ticks) : 0.0,
                static_cast<unsigned long long>(port.steps), port.max_round_trip_us * 1e-3, executive_us * 1e-6,
                (link.link_us - link.link_wait_us) * 1e-6, link.link_wait_us * 1e-6,
-               wall_us > accounted ? (wall_us - accounted) * 1e-6 : 0.0);
+               link.held_us * 1e-6, static_cast<unsigned long long>(link.holds), wall_us > accounted ? (wall_us - accounted) * 1e-6 : 0.0);
 }
 
 int bad(const std::string& what) {

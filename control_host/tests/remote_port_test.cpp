@@ -108,5 +108,64 @@ TEST(RemotePort, AVersionOneClientIsStillServed) {
   EXPECT_EQ(robot.server->stats().bad_requests, 2u);
 }
 
+// A source as slow as a planner over a link: it hands out one action at a time, and only
+// after it was asked `delay` times since the last one ended (as a reply takes some wall
+// time to come back).
+class SlowSource final : public ActionSource {
+ public:
+  SlowSource(OfflineActionSource& inner, int delay) : inner_(inner), delay_(delay) {}
+  std::size_t request_actions(std::span<ActionItem> out) override {
+    if (busy_ || out.empty() || ++asked_ <= delay_) return 0;
+    busy_ = inner_.request_actions(out.first(1)) == 1;
+    asked_ = 0;
+    return busy_ ? 1 : 0;
+  }
+  void on_action_started(std::uint16_t id) override { inner_.on_action_started(id); }
+  void on_action_finished(std::uint16_t id, const route::ExecReport& r) override {
+    busy_ = false;
+    inner_.on_action_finished(id, r);
+  }
+  bool exhausted() const override { return inner_.exhausted(); }
+
+ private:
+  OfflineActionSource& inner_;
+  int delay_;
+  int asked_ = 0;
+  bool busy_ = false;
+};
+
+// The control host's LinkService in lockstep, reduced to its rule: hold the clock while
+// the executive is idle.
+class HoldWhenIdle final : public Executive::BetweenTicks {
+ public:
+  HoldWhenIdle(const Executive& exec, bool hold) : exec_(exec), hold_(hold) {}
+  bool between_ticks() override { return true; }
+  bool hold_clock() override { return hold_ && exec_.idle(); }
+
+ private:
+  const Executive& exec_;
+  bool hold_;
+};
+
+std::vector<sim::TruthEntry> slow_source_truth(int delay, bool hold) {
+  testing::Rig rig(kStart, kActions);
+  SlowSource slow(*rig.source, delay);
+  Executive exec(*rig.port, slow, std::span(rig.frame.get(), kMaxFrameBytes), {});
+  exec.set_present_state(kStart);
+  HoldWhenIdle owner(exec, hold);
+  exec.run(12'000, &owner);
+  EXPECT_EQ(rig.outcomes().size(), kActions.size());
+  return rig.sim->truth_log();
+}
+
+TEST(LockstepHold, HoldingTheClockWhileIdleMakesTheRunIndependentOfTheSourcesSpeed) {
+  const auto quick = slow_source_truth(0, true);
+  expect_same_truth(quick, slow_source_truth(3, true));
+  expect_same_truth(quick, slow_source_truth(40, true));
+  // Without the hold the robot stands through the waits and its noise draws move on.
+  const auto unheld = slow_source_truth(40, false);
+  EXPECT_GT(unheld.size(), quick.size());
+}
+
 }  // namespace
 }  // namespace rig::control
