@@ -23,6 +23,7 @@ find_package(Threads REQUIRED)
 find_package(GTest REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(CLI11 REQUIRED CONFIG)  # Debian libcli11-dev: the option parser of every command
 
 enable_testing()
 include(GoogleTest)
@@ -44,6 +45,8 @@ function(rig_add_gtest target)
     DISCOVERY_TIMEOUT 60)
 endfunction()
 
+# Low-level pieces below everything else (option parser, fixed ring).
+add_subdirectory(util)
 # Shared by both hosts: the route domain (map, directions, states, actions, reports).
 add_subdirectory(route)
 add_subdirectory(link)

@@ -6,17 +6,17 @@ target_include_directories(rig_control PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rig_control PUBLIC rig_route rig_camera_geometry)
 
 add_library(rig_control_run simulated_robot.cpp run_command.cpp)
-target_link_libraries(rig_control_run PUBLIC rig_control rig_firmware_sim)
+target_link_libraries(rig_control_run PUBLIC rig_control rig_firmware_sim PRIVATE rig_route_cli)
 
 # The control host behind the CAN link (integration): the robot in another process
 # (remote_port, port_wire.hpp), actions from the planner (link_action_source), `serve`.
 add_library(rig_port_wire port_wire.cpp)
 target_include_directories(rig_port_wire PUBLIC ${PROJECT_SOURCE_DIR})
 add_library(rig_control_link remote_port.cpp link_action_source.cpp core_memory.cpp serve_command.cpp)
-target_link_libraries(rig_control_link PUBLIC rig_control rig_link rig_port_wire)
+target_link_libraries(rig_control_link PUBLIC rig_control rig_link rig_port_wire PRIVATE rig_route_cli)
 
 add_executable(control_host main.cpp)
-target_link_libraries(control_host PRIVATE rig_control_run rig_control_link)
+target_link_libraries(control_host PRIVATE rig_control_run rig_control_link rig_cli)
 
 rig_add_gtest(control_host_test LABEL unit
   SOURCES tests/control_host_test.cpp
@@ -34,7 +34,7 @@ target_compile_definitions(control_host_alloc_test PRIVATE RIG_MAPS_DIR="${PROJE
 
 # Benchmark (not a test): frames/s and executive tick time; writes a results file.
 add_executable(control_host_bench bench/control_host_bench.cpp)
-target_link_libraries(control_host_bench PRIVATE rig_control_run)
+target_link_libraries(control_host_bench PRIVATE rig_control_run rig_cli)
 target_compile_definitions(control_host_bench PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
 
 rig_add_gtest(core_memory_test LABEL unit

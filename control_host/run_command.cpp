@@ -3,23 +3,15 @@
 #include <charconv>
 #include <cmath>
 #include <iomanip>
+#include <iostream>
 #include <memory>
 #include <ostream>
 
 #include "control_host/executive.hpp"
 #include "control_host/offline_action_source.hpp"
+#include "util/cli.hpp"
 
 namespace rig::control {
-
-std::string run_usage() {
-  return std::string(
-             "usage: control_host run --map FILE --start X,Y,D --actions A[,A...] [options]\n"
-             "  Executes the actions on the simulated robot and prints each outcome and the final\n"
-             "  pose estimate. Actions: go-ahead, turn-left, turn-right, turn-around, stop.\n") +
-         kRobotOptionsUsage +
-         "  --max-seconds S    give up after S simulated seconds (default 600)\n"
-         "  exit status: 0 all actions succeeded, 3 an action failed (report printed), 1 bad input\n";
-}
 
 namespace {
 
@@ -29,48 +21,59 @@ std::string cell_name(route::Cell c) {
   return "(" + std::to_string(c.x) + "," + std::to_string(c.y) + ")";
 }
 
+const char* const kRunDescription =
+    "usage: control_host run --map FILE --start X,Y,D --actions A[,A...] [options]\n"
+    "  Executes the actions on the simulated robot and prints each outcome and the final\n"
+    "  pose estimate. Actions: go-ahead, turn-left, turn-right, turn-around, stop.\n";
+const char* const kRunFooter =
+    "exit status: 0 all actions succeeded, 3 an action failed (report printed), 1 bad input\n";
+constexpr int kBadInput = 1;
+
+
+// A[,A...]: the actions in order.
+cli::ValueForm<std::vector<route::Action>> action_list_form() {
+  return {"A[,A...]", "", [](const std::string& v) {
+            std::vector<route::Action> actions;
+            for (std::size_t pos = 0; pos <= v.size();) {
+              const std::size_t end = std::min(v.find(',', pos), v.size());
+              const std::string name = v.substr(pos, end - pos);
+              const auto act = route::parse_action(name);
+              if (!act)
+                throw CLI::ValidationError("--actions: unknown action '" + name +
+                                           "' (go-ahead, turn-left, turn-right, turn-around, stop)");
+              actions.push_back(*act);
+              pos = end + 1;
+            }
+            return std::optional(actions);
+          }};
+}
+
+void add_run_options(CLI::App& app, RunOptions& o) {
+  cli::configure(app, kRunDescription, kRunFooter);
+  add_robot_options(app, o.robot);
+  cli::add_converted(app, "--actions", o.actions, action_list_form(), "the actions to execute, in order; required")
+      ->required();
+  cli::add_converted(app, "--max-seconds", o.max_seconds,
+                     cli::number_form<double>("S", "a positive number", [](double d) { return d > 0 && std::isfinite(d); }),
+                     "give up after S simulated seconds (default 600)");
+}
+
 }  // namespace
 
 std::variant<RunOptions, std::string> parse_run_args(const std::vector<std::string>& args) {
   RunOptions o;
-  bool have_actions = false;
-  std::string error;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    switch (parse_robot_option(args, i, o.robot, &error)) {
-      case OptionParse::Consumed: continue;
-      case OptionParse::Error: return error;
-      case OptionParse::NotMine: break;
-    }
-    const std::string& a = args[i];
-    if (a != "--actions" && a != "--max-seconds") return "unknown option '" + a + "' (see control_host run --help)";
-    if (i + 1 >= args.size()) return "option " + a + " needs a value";
-    const std::string& v = args[++i];
-    if (a == "--actions") {
-      std::size_t pos = 0;
-      while (pos <= v.size()) {
-        std::size_t end = v.find(',', pos);
-        if (end == std::string::npos) end = v.size();
-        const std::string name = v.substr(pos, end - pos);
-        const auto act = route::parse_action(name);
-        if (!act)
-          return "--actions: unknown action '" + name +
-                 "' (go-ahead, turn-left, turn-right, turn-around, stop)";
-        o.actions.push_back(*act);
-        pos = end + 1;
-      }
-      have_actions = true;
-    } else {
-      double d = 0;
-      auto r = std::from_chars(v.data(), v.data() + v.size(), d);
-      if (r.ec != std::errc() || r.ptr != v.data() + v.size() || !(d > 0) || !std::isfinite(d))
-        return "--max-seconds '" + v + "': expected a positive number";
-      o.max_seconds = d;
-    }
-  }
-  if (o.robot.map_path.empty()) return "missing --map FILE";
-  if (!o.robot.have_start) return "missing --start X,Y,D";
-  if (!have_actions) return "missing --actions A[,A...]";
+  CLI::App app{"", "control_host run"};
+  add_run_options(app, o);
+  if (auto why = cli::parse_or_reason(app, args)) return *why;
   return o;
+}
+
+int run_command(const std::vector<std::string>& args) {
+  RunOptions o;
+  CLI::App app{"", "control_host run"};
+  add_run_options(app, o);
+  if (const auto status = cli::parse(app, args, kBadInput)) return *status;
+  return run_offline(o, std::cout, std::cerr);
 }
 
 int run_offline(const RunOptions& o, std::ostream& out, std::ostream& err) {

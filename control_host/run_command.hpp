@@ -19,11 +19,12 @@ struct RunOptions {
   double max_seconds = 600.0;           // --max-seconds: simulated time limit
 };
 
-// The full usage text of `control_host run`.
-std::string run_usage();
-
-// Parses the arguments after "run". Returns the options or a one-line error.
+// Parses the arguments after "run". Returns the options or a one-line error naming the
+// option (`--help` is not parsed here: run_command prints it).
 std::variant<RunOptions, std::string> parse_run_args(const std::vector<std::string>& args);
+
+// `control_host run ARGS`: prints --help or a bad argument's reason (status 1), else runs.
+int run_command(const std::vector<std::string>& args);
 
 // Runs it; writes the outcome to out and errors to err; returns the exit status.
 int run_offline(const RunOptions& options, std::ostream& out, std::ostream& err);

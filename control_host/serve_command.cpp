@@ -16,30 +16,21 @@
 #include "control_host/remote_port.hpp"
 #include "link/describe.hpp"
 #include "link/host_link.hpp"
+#include "route/route_cli.hpp"
 
 namespace rig::control {
 
-const char* const kServeUsage =
+namespace {
+
+const char* const kServeDescription =
     "usage: control_host serve --iface IFACE --robot NAME --map FILE --start X,Y,D [options]\n"
     "\n"
     "Runs the executive on the robot process NAME (firmware_sim's robot --name NAME) and\n"
     "asks the planner for its actions over the CAN data channel; reports every outcome.\n"
-    "Runs until SIGTERM or SIGINT. Either host may start first.\n"
-    "\n"
-    "  --iface IFACE     SocketCAN interface (vcan0, vxcan1, can0)\n"
-    "  --node N          this control host's node id, 1..15 (default 1)\n"
-    "  --robot NAME      the robot's hardware port (default rig)\n"
-    "  --map FILE        the planner's route map (to know where a go-ahead should stop)\n"
-    "  --start X,Y,D     the decision point and heading the robot stands on\n"
-    "  --tick-hz HZ      control tick (default 20)\n"
-    "  --core FILE       core memory: the state kept across a restart (written every tick);\n"
-    "                    started again with the same FILE after being killed, the host\n"
-    "                    resumes from it (--start is then only a fallback)\n"
-    "  --quiet           no event log on stderr\n"
-    "\n"
+    "Runs until SIGTERM or SIGINT. Either host may start first.\n";
+const char* const kServeFooter =
     "Exit status: 0 stopped by a signal, 1 bad input, 4 CAN failure, 5 the robot went away.\n";
-
-namespace {
+constexpr int kBadInput = 1;
 
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
@@ -107,69 +98,69 @@ class LinkService final : public Executive::BetweenTicks {
 
 int bad(const std::string& what) {
   std::cerr << "control_host serve: " << what << "\n";
-  return 1;
+  return kBadInput;
 }
 
-}  // namespace
-
-int run_serve_command(const std::vector<std::string>& args) {
+struct ServeOptions {
   std::string iface, robot = "rig", map_path, core_path;
   std::optional<route::State> start;
   int node = 1;
   double tick_hz = 20.0;
   bool quiet = false;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    if (a == "--help" || a == "-h") {
-      std::cout << kServeUsage;
-      return 0;
-    }
-    if (a == "--quiet") { quiet = true; continue; }
-    if (i + 1 >= args.size())
-      return bad(a.rfind("--", 0) == 0 ? a + " needs a value" : "unexpected argument '" + a + "' (see --help)");
-    const std::string& v = args[++i];
-    if (a == "--iface") iface = v;
-    else if (a == "--robot") robot = v;
-    else if (a == "--map") map_path = v;
-    else if (a == "--core") core_path = v;
-    else if (a == "--start") {
-      start = route::parse_state(v);
-      if (!start) return bad("--start '" + v + "': expected X,Y,D with D one of N,E,S,W");
-    } else if (a == "--node") {
-      node = std::atoi(v.c_str());
-      if (node < 1 || node > link::kMaxNodeId) return bad("--node '" + v + "': expected 1..15");
-    } else if (a == "--tick-hz") {
-      tick_hz = std::atof(v.c_str());
-      if (!(tick_hz > 0 && tick_hz <= 1000)) return bad("--tick-hz '" + v + "': expected 0 < HZ <= 1000");
-    } else {
-      return bad("unknown option '" + a + "' (see --help)");
-    }
-  }
-  if (iface.empty() || map_path.empty() || !start)
-    return bad("--iface, --map and --start are required (see --help)");
-  auto loaded = route::RouteMap::load(map_path);
+};
+
+void add_serve_options(CLI::App& app, ServeOptions& o) {
+  cli::configure(app, kServeDescription, kServeFooter);
+  app.add_option("--iface", o.iface, "SocketCAN interface (vcan0, vxcan1, can0)")->type_name("IFACE")->required();
+  cli::add_converted(app, "--node", o.node,
+                     cli::number_form<int>("N", "1..15", [](int n) { return n >= 1 && n <= link::kMaxNodeId; }),
+                     "this control host's node id, 1..15 (default 1)");
+  app.add_option("--robot", o.robot, "the robot's hardware port (default rig)")->type_name("NAME");
+  app.add_option("--map", o.map_path, "the planner's route map (to know where a go-ahead should stop)")
+      ->type_name("FILE")->required();
+  cli::add_converted(app, "--start", o.start, route::state_form(), "the decision point and heading the robot stands on")
+      ->required();
+  cli::add_converted(app, "--tick-hz", o.tick_hz,
+                     cli::number_form<double>("HZ", "0 < HZ <= 1000", [](double hz) { return hz > 0 && hz <= 1000; }),
+                     "control tick [Hz] (default 20)");
+  app.add_option("--core", o.core_path,
+                 "core memory: the state kept across a restart (written every tick);\n"
+                 "started again with the same FILE after being killed, the host\n"
+                 "resumes from it (--start is then only a fallback)")
+      ->type_name("FILE");
+  app.add_flag("--quiet", o.quiet, "no event log on stderr");
+}
+
+}  // namespace
+
+int run_serve_command(const std::vector<std::string>& args) {
+  ServeOptions o;
+  CLI::App app{"", "control_host serve"};
+  add_serve_options(app, o);
+  if (const auto status = cli::parse(app, args, kBadInput)) return *status;
+  auto loaded = route::RouteMap::load(o.map_path);
   if (auto* e = std::get_if<route::MapError>(&loaded)) return bad(e->to_string());
   const route::RouteMap map = std::get<route::RouteMap>(std::move(loaded));
-  if (!map.is_decision_point(start->cell()))
-    return bad("--start " + route::to_string(*start) + " is not a decision point of " + map_path);
+  if (!map.is_decision_point(o.start->cell()))
+    return bad("--start " + route::to_string(*o.start) + " is not a decision point of " + o.map_path);
 
   std::string error;
-  auto port = RemoteHardwarePort::connect(robot, 10'000, &error);
+  auto port = RemoteHardwarePort::connect(o.robot, 10'000, &error);
   if (!port) {
     std::cerr << "control_host serve: " << error << "\n";
     return 5;
   }
-  std::FILE* log = quiet ? nullptr : stderr;
+  std::FILE* log = o.quiet ? nullptr : stderr;
   CoreMemory core;
   static CoreImage image;  // the core memory's contents (fixed size, see core_memory.hpp)
   std::optional<CoreImage> previous;
-  if (!core_path.empty())
-    if (auto err = core.open(core_path, &previous)) return bad(*err);
+  if (!o.core_path.empty())
+    if (auto err = core.open(o.core_path, &previous)) return bad(*err);
   LinkActionSource source(map, log);
   if (core.is_open()) source.attach_core(core, image);
   std::unique_ptr<link::HostLink> host;
   try {
-    host = std::make_unique<link::HostLink>(iface, link::Role::ControlHost, static_cast<std::uint8_t>(node), source);
+    host = std::make_unique<link::HostLink>(o.iface, link::Role::ControlHost, static_cast<std::uint8_t>(o.node), source);
   } catch (const std::exception& e) {
     std::cerr << "control_host serve: " << e.what() << "\n";
     return 4;
@@ -180,13 +171,13 @@ int run_serve_command(const std::vector<std::string>& args) {
 
   static std::array<std::uint8_t, kMaxFrameBytes> frame;  // the camera frame buffer
   ExecutiveConfig config;
-  config.tick_hz = tick_hz;
+  config.tick_hz = o.tick_hz;
   Executive exec(*port, source, frame, config);
   if (!exec.ready()) {
     std::cerr << "control_host serve: " << exec.config_error() << "\n";
     return 1;
   }
-  exec.set_present_state(*start);
+  exec.set_present_state(*o.start);
   if (previous) {
     const route::ExecReport where{.ok = true, .reason = route::FailReason::None,
                                   .last_decision_point = {previous->dp_x, previous->dp_y},
@@ -200,7 +191,7 @@ int run_serve_command(const std::vector<std::string>& args) {
                   static_cast<route::Action>(previous->running_action % route::kActionCount), false);
     if (log)
       std::fprintf(log, "[ctrl] resumed from core memory %s (%u writes): estimate S(%d,%d,%c) + %.2f m%s\n",
-                   core_path.c_str(), previous->writes, previous->dp_x, previous->dp_y,
+                   o.core_path.c_str(), previous->writes, previous->dp_x, previous->dp_y,
                    route::dir_letter(where.heading), where.distance_since_dp_m,
                    was_running ? ", an action was running" : "");
   }
@@ -209,7 +200,7 @@ int run_serve_command(const std::vector<std::string>& args) {
   std::signal(SIGINT, on_signal);
   if (log)
     std::fprintf(log, "[ctrl] serving on %s (node %d, epoch %u), robot %s at %s, %.0f Hz\n",
-                 iface.c_str(), node, host->epoch(), robot.c_str(), route::to_string(*start).c_str(), tick_hz);
+                 o.iface.c_str(), o.node, host->epoch(), o.robot.c_str(), route::to_string(*o.start).c_str(), o.tick_hz);
   LinkService service(loop, source, exec, *port, core.is_open() ? &core : nullptr, image, log);
   exec.run(~0ull, &service);
   const auto& st = exec.stats();

@@ -10,6 +10,5 @@ namespace rig::control {
 
 // Exit status: 0 stopped by a signal, 1 bad input, 4 CAN failure, 5 the robot went away.
 int run_serve_command(const std::vector<std::string>& args);
-extern const char* const kServeUsage;
 
 }  // namespace rig::control

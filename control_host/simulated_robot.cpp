@@ -5,113 +5,76 @@
 #include <filesystem>
 
 #include "control_host/line_vision.hpp"
+#include "route/route_cli.hpp"
 
 namespace rig::control {
 
-const char* const kRobotOptionsUsage =
-    "  --map FILE         the route map (maps/*.map); required\n"
-    "  --start X,Y,D      the robot's present state, D one of N,E,S,W; required\n"
-    "  --block X,Y        an obstacle stands on route cell (X,Y) (repeatable)\n"
-    "  --vanish X,Y       the line of cell (X,Y) has vanished (repeatable)\n"
-    "  --overlay FILE     truth overlay (commands as in firmware_sim/world.hpp)\n"
-    "  --seed N           noise seed (default 1)\n"
-    "  --frames DIR       write every camera frame as DIR/frame_NNNNNN.png\n"
-    "  --trace FILE       write the simulator's truth log (true pose per tick, actions)\n"
-    "  --world-socket NAME  accept live world edits on @NAME (tool: world --name NAME)\n"
-    "  --realtime SCALE   run against the clock, sim time SCALE x wall time (default: lockstep)\n"
-    "  --camera WxH       camera resolution (default 64x48, at most 160x120)\n"
-    "  --no-noise         no odometry or camera noise\n"
-    "  --line-width M     painted line width [m] (default 0.05; the executive is told too)\n"
-    "  --contrast G       line minus floor grey level, 1..185 (default 130)\n"
-    "  --blur S           camera motion blur over an S-second exposure (default 0: none)\n";
-
 namespace {
 
-bool parse_cell(const std::string& text, route::Cell& c) {
-  const auto comma = text.find(',');
-  if (comma == std::string::npos) return false;
-  const char* b = text.data();
-  auto r1 = std::from_chars(b, b + comma, c.x);
-  auto r2 = std::from_chars(b + comma + 1, b + text.size(), c.y);
-  return r1.ec == std::errc() && r1.ptr == b + comma && r2.ec == std::errc() &&
-         r2.ptr == b + text.size();
+struct CameraSize {
+  int width = 0, height = 0;
+};
+
+// WxH, between 16x12 and the frame buffer's kMaxFrameWidth x kMaxFrameHeight.
+cli::ValueForm<CameraSize> camera_form() {
+  return {"WxH", "WxH between 16x12 and 160x120", [](const std::string& v) -> std::optional<CameraSize> {
+            const auto x = v.find('x');
+            CameraSize c;
+            if (x == std::string::npos || std::from_chars(v.data(), v.data() + x, c.width).ptr != v.data() + x ||
+                std::from_chars(v.data() + x + 1, v.data() + v.size(), c.height).ptr != v.data() + v.size() ||
+                c.width < 16 || c.height < 12 || c.width > kMaxFrameWidth || c.height > kMaxFrameHeight)
+              return std::nullopt;
+            return c;
+          }};
+}
+
+cli::ValueForm<double> finite_form(const std::string& placeholder, const std::string& expected,
+                                   std::function<bool(double)> ok) {
+  return cli::number_form<double>(placeholder, expected, [ok](double d) { return std::isfinite(d) && ok(d); });
 }
 
 }  // namespace
 
-OptionParse parse_robot_option(const std::vector<std::string>& args, std::size_t& i, RobotOptions& o,
-                               std::string* error) {
-  const std::string& a = args[i];
-  auto fail = [&](std::string m) {
-    if (error) *error = std::move(m);
-    return OptionParse::Error;
+void add_robot_options(CLI::App& app, RobotOptions& o) {
+  app.add_option("--map", o.map_path, "the route map (maps/*.map); required")->type_name("FILE")->required();
+  auto state = route::state_form();
+  state.convert = [convert = state.convert, &o](const std::string& t) {
+    auto s = convert(t);
+    o.have_start = s.has_value();
+    return s;
   };
-  if (a == "--no-noise") {
-    o.noise = false;
-    return OptionParse::Consumed;
-  }
-  const bool mine = a == "--map" || a == "--start" || a == "--block" || a == "--vanish" ||
-                    a == "--overlay" || a == "--seed" || a == "--frames" || a == "--trace" ||
-                    a == "--world-socket" || a == "--realtime" || a == "--camera" ||
-                    a == "--line-width" || a == "--contrast" || a == "--blur";
-  if (!mine) return OptionParse::NotMine;
-  if (i + 1 >= args.size()) return fail("option " + a + " needs a value");
-  const std::string& v = args[++i];
-  if (a == "--map") {
-    o.map_path = v;
-  } else if (a == "--start") {
-    const auto s = route::parse_state(v);
-    if (!s) return fail("--start '" + v + "': expected X,Y,D with D one of N,E,S,W");
-    o.start = *s;
-    o.have_start = true;
-  } else if (a == "--block" || a == "--vanish") {
-    route::Cell c;
-    if (!parse_cell(v, c)) return fail(a + " '" + v + "': expected X,Y");
-    (a == "--block" ? o.blocks : o.vanished).push_back(c);
-  } else if (a == "--overlay") {
-    o.overlay_path = v;
-  } else if (a == "--seed") {
-    auto r = std::from_chars(v.data(), v.data() + v.size(), o.seed);
-    if (r.ec != std::errc() || r.ptr != v.data() + v.size())
-      return fail("--seed '" + v + "': expected an unsigned integer");
-  } else if (a == "--frames") {
-    o.frames_dir = v;
-  } else if (a == "--trace") {
-    o.trace_path = v;
-  } else if (a == "--world-socket") {
-    o.world_socket = v;
-  } else if (a == "--realtime") {
-    double d = 0;
-    auto r = std::from_chars(v.data(), v.data() + v.size(), d);
-    if (r.ec != std::errc() || r.ptr != v.data() + v.size() || !(d > 0) || !std::isfinite(d))
-      return fail("--realtime '" + v + "': expected a positive number");
-    o.time_scale = d;
-  } else if (a == "--line-width" || a == "--blur") {
-    double d = 0;
-    auto r = std::from_chars(v.data(), v.data() + v.size(), d);
-    const bool width = a == "--line-width";
-    if (r.ec != std::errc() || r.ptr != v.data() + v.size() || !std::isfinite(d) || d > 0.2 ||
-        (width ? d <= 0 : d < 0))
-      return fail(a + " '" + v + "': " +
-                  (width ? "expected a width in (0, 0.2] m" : "expected an exposure in [0, 0.2] s"));
-    (a == "--line-width" ? o.line_width_m : o.exposure_s) = d;
-  } else if (a == "--contrast") {
-    int g = 0;
-    auto r = std::from_chars(v.data(), v.data() + v.size(), g);
-    if (r.ec != std::errc() || r.ptr != v.data() + v.size() || g < 1 || g > 185)
-      return fail("--contrast '" + v + "': expected an integer 1..185");
-    o.contrast_grey = g;
-  } else if (a == "--camera") {
-    const auto x = v.find('x');
-    int w = 0, h = 0;
-    if (x == std::string::npos || std::from_chars(v.data(), v.data() + x, w).ptr != v.data() + x ||
-        std::from_chars(v.data() + x + 1, v.data() + v.size(), h).ptr != v.data() + v.size() ||
-        w < 16 || h < 12 || w > kMaxFrameWidth || h > kMaxFrameHeight)
-      return fail("--camera '" + v + "': expected WxH between 16x12 and 160x120");
-    o.camera_width = w;
-    o.camera_height = h;
-  }
-  return OptionParse::Consumed;
+  cli::add_converted(app, "--start", o.start, state, "the robot's present state, D one of N,E,S,W; required")
+      ->required();
+  cli::add_repeated(app, "--block", o.blocks, route::cell_form(), "an obstacle stands on route cell (X,Y) (repeatable)");
+  cli::add_repeated(app, "--vanish", o.vanished, route::cell_form(), "the line of cell (X,Y) has vanished (repeatable)");
+  app.add_option("--overlay", o.overlay_path, "truth overlay (commands as in firmware_sim/world.hpp)")
+      ->type_name("FILE");
+  cli::add_converted(app, "--seed", o.seed, cli::number_form<std::uint64_t>("N", "an unsigned integer"),
+                     "noise seed (default 1)");
+  app.add_option("--frames", o.frames_dir, "write every camera frame as DIR/frame_NNNNNN.png")->type_name("DIR");
+  app.add_option("--trace", o.trace_path, "write the simulator's truth log (true pose per tick, actions)")
+      ->type_name("FILE");
+  app.add_option("--world-socket", o.world_socket, "accept live world edits on @NAME (tool: world --name NAME)")
+      ->type_name("NAME");
+  cli::add_converted(app, "--realtime", o.time_scale,
+                     finite_form("SCALE", "a positive number", [](double d) { return d > 0; }),
+                     "run against the clock, sim time SCALE x wall time (default: lockstep)");
+  app.add_option("--camera", [&o](const CLI::results_t& words) {
+    const auto size = cli::convert_or_throw(camera_form(), "--camera", words.back());
+    o.camera_width = size.width;
+    o.camera_height = size.height;
+    return true;
+  }, "camera resolution (default 64x48, at most 160x120)")->type_name("WxH")->type_size(1)->expected(1);
+  app.add_flag_callback("--no-noise", [&o] { o.noise = false; }, "no odometry or camera noise");
+  cli::add_converted(app, "--line-width", o.line_width_m,
+                     finite_form("M", "a width in (0, 0.2] m", [](double d) { return d > 0 && d <= 0.2; }),
+                     "painted line width [m] (default 0.05; the executive is told too)");
+  cli::add_converted(app, "--contrast", o.contrast_grey,
+                     cli::number_form<int>("G", "an integer 1..185", [](int g) { return g >= 1 && g <= 185; }),
+                     "line minus floor grey level, 1..185 (default 130)");
+  cli::add_converted(app, "--blur", o.exposure_s,
+                     finite_form("S", "an exposure in [0, 0.2] s", [](double d) { return d >= 0 && d <= 0.2; }),
+                     "camera motion blur over an S-second exposure (default 0: none)");
 }
 
 std::unique_ptr<SimulatedRobot> make_simulated_robot(const RobotOptions& o, std::string* error) {

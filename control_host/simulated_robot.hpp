@@ -12,6 +12,10 @@
 #include "firmware_sim/sim.hpp"
 #include "route/route_map.hpp"
 
+namespace CLI {
+class App;
+}
+
 namespace rig::control {
 
 struct RobotOptions {
@@ -34,13 +38,9 @@ struct RobotOptions {
   double exposure_s = 0.0;              // --blur S: motion blur over an S-second exposure
 };
 
-// The options' help lines, for the subcommands' usage texts.
-extern const char* const kRobotOptionsUsage;
-
-enum class OptionParse { NotMine, Consumed, Error };
-// Consumes args[i] (and its value, advancing i) when it is a robot option.
-OptionParse parse_robot_option(const std::vector<std::string>& args, std::size_t& i, RobotOptions& o,
-                               std::string* error);
+// Adds the robot's options (--map and --start required) to a subcommand's parser
+// (util/cli.hpp), each with its unit and default in --help; parsing writes them into `o`.
+void add_robot_options(CLI::App& app, RobotOptions& o);
 
 struct SimulatedRobot {
   route::RouteMap map;                                  // the model map (what the planner knows)

@@ -7,7 +7,7 @@ target_link_libraries(rig_firmware_sim PUBLIC rig_route rig_camera_emu Eigen3::E
 
 # world: edit a running simulator's world (block/unblock cells, vanish lines, obstacles).
 add_executable(world world_cli.cpp)
-target_link_libraries(world PRIVATE rig_firmware_sim)
+target_link_libraries(world PRIVATE rig_firmware_sim rig_cli)
 
 rig_add_gtest(firmware_sim_test LABEL unit
   SOURCES tests/firmware_sim_test.cpp
@@ -24,4 +24,4 @@ target_compile_definitions(sim_events_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURC
 add_library(rig_port_server port_server.cpp)
 target_link_libraries(rig_port_server PUBLIC rig_firmware_sim rig_port_wire)
 add_executable(robot robot_main.cpp)
-target_link_libraries(robot PRIVATE rig_port_server)
+target_link_libraries(robot PRIVATE rig_port_server rig_route_cli)

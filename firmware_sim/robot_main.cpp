@@ -2,6 +2,7 @@
 // control host's hardware port (control_host/port_wire.hpp) and the world control socket
 // (world_control.hpp). It runs in real time, optionally scaled; the truth log is written
 // when it stops (SIGTERM/SIGINT).
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -13,6 +14,7 @@
 #include "firmware_sim/port_server.hpp"
 #include "firmware_sim/sim.hpp"
 #include "firmware_sim/world_control.hpp"
+#include "route/route_cli.hpp"
 #include "route/route_map.hpp"
 
 namespace {
@@ -20,30 +22,59 @@ namespace {
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
 
-void usage(std::FILE* to) {
-  std::fputs(
-      "usage: robot --map FILE --start X,Y,D [options]\n"
-      "  The simulated robot (differential drive, camera) on the real world painted from\n"
-      "  the map, served to a control host process (control_host serve --robot NAME).\n"
-      "  Runs until SIGTERM/SIGINT, then writes the truth log.\n"
-      "options:\n"
-      "  --name NAME        hardware port name (default rig): socket @rig-port-NAME\n"
-      "  --world NAME       world control socket name (default rig-world), for tools/world\n"
-      "  --overlay FILE     truth overlay (firmware_sim/world.hpp grammar)\n"
-      "  --block X,Y        an obstacle on cell (X,Y) (repeatable)\n"
-      "  --seed N           noise seed (default 1)\n"
-      "  --time-scale S     sim seconds per wall second (default 1; >1 is faster); 0 =\n"
-      "                     lockstep: the sim clock moves only when the control host\n"
-      "                     waits for its next tick (as fast as the hosts go, no overruns)\n"
-      "  --truth-log FILE   write the truth log here on exit\n"
-      "  --frames DIR       dump every camera frame as PNG\n"
-      "  --event WHEN:WHAT  a world edit or a hold keyed to the simulation (repeatable):\n"
-      "                     WHEN sim=T | enter=X,Y[*N] | action=N; WHAT block:X,Y |\n"
-      "                     unblock:X,Y | hold:NAME (the tick waits for `release NAME`\n"
-      "                     on the world socket; see firmware_sim/sim_events.hpp)\n"
-      "  --event-log FILE   append a line per hold as it happens ('hold NAME t=T') and\n"
-      "                     every fired or unfired event at exit\n",
-      to);
+const char* const kDescription =
+    "usage: robot --map FILE --start X,Y,D [options]\n"
+    "  The simulated robot (differential drive, camera) on the real world painted from\n"
+    "  the map, served to a control host process (control_host serve --robot NAME).\n"
+    "  Runs until SIGTERM/SIGINT, then writes the truth log.\n";
+constexpr int kBadUsage = 1;
+
+struct RobotOptions {
+  std::string map_path, name = "rig", world_name = "rig-world", overlay, truth_log, frames, event_log;
+  std::optional<rig::route::State> start;
+  std::vector<rig::route::Cell> blocks;
+  std::vector<rig::sim::SimEvent> events;
+  std::uint64_t seed = 1;
+  double time_scale = 1.0;
+};
+
+rig::cli::ValueForm<rig::sim::SimEvent> event_form() {
+  return {"WHEN:WHAT", "WHEN:WHAT", [](const std::string& text) {
+            auto parsed = rig::sim::parse_sim_event(text);
+            if (auto* err = std::get_if<std::string>(&parsed)) throw CLI::ValidationError("--event " + *err);
+            return std::optional(std::get<rig::sim::SimEvent>(std::move(parsed)));
+          }};
+}
+
+void add_options(CLI::App& app, RobotOptions& o) {
+  rig::cli::configure(app, kDescription, "");
+  app.add_option("--map", o.map_path, "the route map (maps/*.map)")->type_name("FILE")->required();
+  rig::cli::add_converted(app, "--start", o.start, rig::route::state_form(), "the robot's state at the start, e.g. 3,3,S")
+      ->required();
+  app.add_option("--name", o.name, "hardware port name (default rig): socket @rig-port-NAME")->type_name("NAME");
+  app.add_option("--world", o.world_name, "world control socket name (default rig-world), for tools/world")
+      ->type_name("NAME");
+  app.add_option("--overlay", o.overlay, "truth overlay (firmware_sim/world.hpp grammar)")->type_name("FILE");
+  rig::cli::add_repeated(app, "--block", o.blocks, rig::route::cell_form(), "an obstacle on cell (X,Y) (repeatable)");
+  rig::cli::add_converted(app, "--seed", o.seed, rig::cli::number_form<std::uint64_t>("N", "an unsigned integer"),
+                          "noise seed (default 1)");
+  rig::cli::add_converted(app, "--time-scale", o.time_scale,
+                          rig::cli::number_form<double>("S", "sim seconds per wall second >= 0",
+                                                        [](double s) { return s >= 0 && std::isfinite(s); }),
+                          "sim seconds per wall second (default 1; >1 is faster); 0 =\n"
+                          "lockstep: the sim clock moves only when the control host\n"
+                          "waits for its next tick (as fast as the hosts go, no overruns)");
+  app.add_option("--truth-log", o.truth_log, "write the truth log here on exit")->type_name("FILE");
+  app.add_option("--frames", o.frames, "dump every camera frame as PNG")->type_name("DIR");
+  rig::cli::add_repeated(app, "--event", o.events, event_form(),
+                         "a world edit or a hold keyed to the simulation (repeatable):\n"
+                         "WHEN sim=T | enter=X,Y[*N] | action=N; WHAT block:X,Y |\n"
+                         "unblock:X,Y | hold:NAME (the tick waits for `release NAME`\n"
+                         "on the world socket; see firmware_sim/sim_events.hpp)");
+  app.add_option("--event-log", o.event_log,
+                 "append a line per hold as it happens ('hold NAME t=T') and\n"
+                 "every fired or unfired event at exit")
+      ->type_name("FILE");
 }
 
 // Holds the simulation at a hold event until `release NAME` arrives on the world socket
@@ -96,64 +127,15 @@ class HoldGate {
   std::optional<std::string> held_;
 };
 
-bool parse_cell(const std::string& t, int& x, int& y) {
-  char c;
-  return std::sscanf(t.c_str(), "%d,%d%c", &x, &y, &c) == 2 && x >= 0 && y >= 0;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string map_path, name = "rig", world_name = "rig-world", overlay, truth_log, frames;
-  std::string start_text;
-  std::vector<std::string> blocks;
-  std::vector<rig::sim::SimEvent> events;
-  std::string event_log;
-  std::uint64_t seed = 1;
-  double time_scale = 1.0;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&](const char* what) -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "robot: %s needs a value (see --help)\n", what);
-        std::exit(1);
-      }
-      return argv[++i];
-    };
-    if (a == "-h" || a == "--help") { usage(stdout); return 0; }
-    else if (a == "--map") map_path = value("--map");
-    else if (a == "--start") start_text = value("--start");
-    else if (a == "--name") name = value("--name");
-    else if (a == "--world") world_name = value("--world");
-    else if (a == "--overlay") overlay = value("--overlay");
-    else if (a == "--block") blocks.push_back(value("--block"));
-    else if (a == "--seed") seed = std::strtoull(value("--seed").c_str(), nullptr, 10);
-    else if (a == "--time-scale") {
-      time_scale = std::atof(value("--time-scale").c_str());
-      if (!(time_scale >= 0.0)) { std::fputs("robot: --time-scale must be >= 0\n", stderr); return 1; }
-    }
-    else if (a == "--truth-log") truth_log = value("--truth-log");
-    else if (a == "--frames") frames = value("--frames");
-    else if (a == "--event") {
-      auto parsed = rig::sim::parse_sim_event(value("--event"));
-      if (auto* err = std::get_if<std::string>(&parsed)) {
-        std::fprintf(stderr, "robot: --event %s\n", err->c_str());
-        return 1;
-      }
-      events.push_back(std::get<rig::sim::SimEvent>(std::move(parsed)));
-    }
-    else if (a == "--event-log") event_log = value("--event-log");
-    else { std::fprintf(stderr, "robot: unknown option '%s' (see --help)\n", a.c_str()); return 1; }
-  }
-  if (map_path.empty() || start_text.empty()) {
-    std::fputs("robot: --map and --start are required (see --help)\n", stderr);
-    return 1;
-  }
-  auto start = rig::route::parse_state(start_text);
-  if (!start) {
-    std::fprintf(stderr, "robot: --start '%s' is not X,Y,D (e.g. 3,3,S)\n", start_text.c_str());
-    return 1;
-  }
+  RobotOptions o;
+  CLI::App app{"", "robot"};
+  add_options(app, o);
+  if (const auto status = rig::cli::parse(app, argc, argv, kBadUsage)) return *status;
+  auto& [map_path, name, world_name, overlay, truth_log, frames, event_log, start, blocks, events, seed,
+               time_scale] = o;
   auto loaded = rig::route::RouteMap::load(map_path);
   if (auto* e = std::get_if<rig::route::MapError>(&loaded)) {
     std::fprintf(stderr, "robot: %s\n", e->to_string().c_str());
@@ -165,16 +147,15 @@ int main(int argc, char** argv) {
     if (!r.ok) { std::fprintf(stderr, "robot: %s\n", r.message.c_str()); return 1; }
   }
   for (const auto& b : blocks) {
-    int x, y;
-    if (!parse_cell(b, x, y)) {
-      std::fprintf(stderr, "robot: --block '%s' is not X,Y\n", b.c_str());
+    auto r = world.apply("block " + std::to_string(b.x) + " " + std::to_string(b.y));
+    if (!r.ok) {
+      std::fprintf(stderr, "robot: --block %d,%d: %s\n", b.x, b.y, r.message.c_str());
       return 1;
     }
-    auto r = world.apply("block " + std::to_string(x) + " " + std::to_string(y));
-    if (!r.ok) { std::fprintf(stderr, "robot: --block %s: %s\n", b.c_str(), r.message.c_str()); return 1; }
   }
   if (!world.model_map().is_route(start->cell())) {
-    std::fprintf(stderr, "robot: --start %s is not on a route of %s\n", start_text.c_str(), map_path.c_str());
+    std::fprintf(stderr, "robot: --start %s is not on a route of %s\n", rig::route::to_string(*start).c_str(),
+                 map_path.c_str());
     return 1;
   }
 

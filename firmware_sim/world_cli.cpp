@@ -1,51 +1,51 @@
 // world: edits a running simulator's real world over its control socket (world_control.hpp).
 #include <cstdio>
-#include <cstring>
 #include <string>
+#include <vector>
 
 #include "firmware_sim/world_control.hpp"
+#include "util/cli.hpp"
 
 namespace {
 
-void usage(std::FILE* to) {
-  std::fputs(
-      "usage: world [--name NAME] [--timeout MS] COMMAND [ARGS...]\n"
-      "  Sends one command to the simulator whose world socket is @NAME (default rig-world;\n"
-      "  control_host run --world-socket NAME) and prints its reply.\n"
-      "  COMMAND: block X Y | unblock X Y | vanish X Y | restore X Y | route X Y |\n"
-      "           obstacle X Y SIDE_M | clear | status   (X Y are map cells)\n"
-      "  exit status: 0 ok, 2 the simulator refused the command, 1 usage or no simulator\n",
-      to);
-}
+const char* const kDescription =
+    "usage: world [--name NAME] [--timeout MS] COMMAND [ARGS...]\n"
+    "  Sends one command to the simulator whose world socket is @NAME (default rig-world;\n"
+    "  control_host run --world-socket NAME) and prints its reply.\n"
+    "  COMMAND: block X Y | unblock X Y | vanish X Y | restore X Y | route X Y |\n"
+    "           obstacle X Y SIDE_M | clear | status   (X Y are map cells)\n";
+const char* const kFooter = "exit status: 0 ok, 2 the simulator refused the command, 1 usage or no simulator\n";
+constexpr int kBadUsage = 1;
+constexpr int kDefaultTimeout_ms = 1000;
 
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string name = "rig-world";
-  int timeout_ms = 1000;
-  int i = 1;
-  for (; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "-h" || a == "--help") { usage(stdout); return 0; }
-    if ((a == "--name" || a == "--timeout") && i + 1 < argc) {
-      if (a == "--name") name = argv[++i];
-      else timeout_ms = std::atoi(argv[++i]);
-      continue;
-    }
-    if (a.rfind("--", 0) == 0) {
-      std::fprintf(stderr, "world: unknown or incomplete option '%s' (see --help)\n", a.c_str());
-      return 1;
-    }
-    break;
-  }
-  if (i >= argc) {
+  int timeout_ms = kDefaultTimeout_ms;
+  CLI::App app{"", "world"};
+  rig::cli::configure(app, kDescription, kFooter);
+  app.add_option("--name", name, "the simulator's world socket (default rig-world)")->type_name("NAME");
+  rig::cli::add_converted(app, "--timeout", timeout_ms, rig::cli::number_form<int>("MS", "milliseconds"),
+                          "how long to wait for the reply [ms] (default 1000; <= 0: the default)");
+  // Parsing stops at the first word that is no option: that word and all after it are the
+  // command's (SIDE_M may be negative), in order.
+  app.prefix_command();
+  if (const auto status = rig::cli::parse(app, argc, argv, kBadUsage)) return *status;
+  const std::vector<std::string> words = app.remaining();
+  if (words.empty()) {
     std::fputs("world: no command given (see --help)\n", stderr);
-    return 1;
+    return kBadUsage;
+  }
+  if (words.front().starts_with("--")) {  // an option CLI11 did not know stopped its parse
+    std::fprintf(stderr, "world: unknown option '%s' (see --help)\n", words.front().c_str());
+    return kBadUsage;
   }
   std::string command;
-  for (; i < argc; ++i) command += (command.empty() ? "" : " ") + std::string(argv[i]);
+  for (const auto& word : words) command += (command.empty() ? "" : " ") + word;
   std::string error;
-  const auto reply = rig::sim::world_request(name, command, timeout_ms > 0 ? timeout_ms : 1000, &error);
+  const auto reply =
+      rig::sim::world_request(name, command, timeout_ms > 0 ? timeout_ms : kDefaultTimeout_ms, &error);
   if (!reply) {
     std::fprintf(stderr, "world: %s\n", error.c_str());
     return 1;

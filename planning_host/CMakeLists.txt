@@ -17,16 +17,16 @@ target_link_libraries(rig_planner PUBLIC rig_pss rig_route)
 target_compile_options(rig_planner PRIVATE -Wno-missing-field-initializers)
 
 add_library(rig_planner_sim sim_executor.cpp plan_command.cpp)
-target_link_libraries(rig_planner_sim PUBLIC rig_planner rig_route_gen)
+target_link_libraries(rig_planner_sim PUBLIC rig_planner rig_route_gen PRIVATE rig_route_cli)
 target_compile_options(rig_planner_sim PRIVATE -Wno-missing-field-initializers)
 
 # The planner behind the CAN link (integration): journal, link server, `serve`.
 add_library(rig_planner_link journal.cpp link_server.cpp serve_command.cpp)
-target_link_libraries(rig_planner_link PUBLIC rig_planner rig_link)
+target_link_libraries(rig_planner_link PUBLIC rig_planner rig_link PRIVATE rig_route_cli)
 target_compile_options(rig_planner_link PRIVATE -Wno-missing-field-initializers)
 
 add_executable(planning_host main.cpp)
-target_link_libraries(planning_host PRIVATE rig_planner_sim rig_planner_link rig_learn)
+target_link_libraries(planning_host PRIVATE rig_planner_sim rig_planner_link rig_learn rig_cli)
 
 rig_add_gtest(planner_test LABEL unit
   SOURCES tests/planner_test.cpp
@@ -51,7 +51,7 @@ target_compile_definitions(plan_command_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOU
 
 # Benchmark (not a test): incremental re-planning vs A* from scratch; see bench/.
 add_executable(planner_bench bench/planner_bench.cpp)
-target_link_libraries(planner_bench PRIVATE rig_planner rig_route_gen)
+target_link_libraries(planner_bench PRIVATE rig_planner rig_route_gen rig_cli)
 
 # The rule learner of PAPER.md §3.2 (learner branch).
 add_subdirectory(learn)

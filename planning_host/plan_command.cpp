@@ -9,40 +9,21 @@
 #include <optional>
 
 #include "planning_host/planner.hpp"
+#include "planning_host/planner_cli.hpp"
 #include "planning_host/sim_executor.hpp"
+#include "route/route_cli.hpp"
 
 namespace rig::planning {
 
-const char* const kPlanUsage =
+namespace {
+
+const char* const kPlanDescription =
     "usage: planning_host plan --map FILE --from X,Y,D --to X,Y,D [options]\n"
     "\n"
     "Plans a route with the PSS planner and executes it on a simulated robot whose world\n"
     "has the --block cells impassable (unknown to the planner until the robot runs into\n"
-    "them); prints a readable trace.\n"
-    "\n"
-    "  --map FILE          route map (maps/*.map format)\n"
-    "  --from X,Y,D        the robot's present state, e.g. 3,3,S\n"
-    "  --to X,Y,D          the goal state (a decision point), e.g. 15,9,E\n"
-    "  --block X,Y         an obstacle in the simulated world (repeatable)\n"
-    "  --mode full|stream  plan the whole route before executing (default), or hand out\n"
-    "                      actions as soon as a prefix exists\n"
-    "  --window N          actions the simulated executor queues (stream mode; default 2)\n"
-    "  --trace-json FILE   write the trace events as a JSON array (see planning_host/TRACE.md)\n"
-    "  --history FILE      history map: loaded before planning (missing = empty), saved after\n"
-    "  --criterion NAME    evaluation criterion: manhattan (default), euclidean, fewest-turns\n"
-    "  --no-global         PFS local mode only: the goal is the subgoal\n"
-    "  --odometry-noise M  uniform odometry error of the simulated robot [m] (default 0)\n"
-    "  --seed N            seed for the odometry noise (default 1)\n"
-    "  --interrupt N:ENTRY operator input entering DEQ_P with an interrupt once N actions\n"
-    "                      have been executed (repeatable). ENTRY: criterion=NAME,\n"
-    "                      remove-rule=NAME, add-rule=NAME (one of go-ahead, turn-left,\n"
-    "                      turn-right, turn-around), block=X,Y or clear=X,Y (an\n"
-    "                      instruction for an abnormal state)\n"
-    "  --quiet             print only the outcome line\n"
-    "\n"
-    "Exit status: 0 goal reached, 2 goal unreachable, 1 bad input.\n";
-
-namespace {
+    "them); prints a readable trace.\n";
+const char* const kPlanFooter = "Exit status: 0 goal reached, 2 goal unreachable, 1 bad input.\n";
 
 struct Interrupt {
   std::size_t after_executed = 0;
@@ -61,27 +42,20 @@ struct Options {
   std::vector<Interrupt> interrupts;
 };
 
+constexpr int kBadInput = 1;
+
 int bad(const std::string& what) {
   std::cerr << "planning_host plan: " << what << "\n";
-  return 1;
-}
-
-std::optional<route::Cell> parse_cell(const std::string& t) {
-  const auto c = t.find(',');
-  if (c == std::string::npos) return std::nullopt;
-  route::Cell cell;
-  const char* b = t.data();
-  auto [p1, e1] = std::from_chars(b, b + c, cell.x);
-  auto [p2, e2] = std::from_chars(b + c + 1, b + t.size(), cell.y);
-  if (e1 != std::errc() || e2 != std::errc() || p1 != b + c || p2 != b + t.size() || cell.x < 0 || cell.y < 0)
-    return std::nullopt;
-  return cell;
+  return kBadInput;
 }
 
 template <class T>
-bool parse_number(const std::string& t, T& out);
+bool parse_number(const std::string& t, T& out) {
+  auto [p, e] = std::from_chars(t.data(), t.data() + t.size(), out);
+  return !t.empty() && e == std::errc() && p == t.data() + t.size();
+}
 
-// "N:criterion=NAME" etc. (see kPlanUsage); nullopt with `why` set on error.
+// "N:criterion=NAME" etc. (see --interrupt in --help); nullopt with `why` set on error.
 std::optional<Interrupt> parse_interrupt(const std::string& v, std::string& why) {
   const auto colon = v.find(':');
   const auto eq = v.find('=');
@@ -103,7 +77,7 @@ std::optional<Interrupt> parse_interrupt(const std::string& v, std::string& why)
     if (!r) { why = "unknown rule '" + val + "'"; return std::nullopt; }
     in.entry = {RouteOperatorEntry::AddRule{*r}};
   } else if (key == "block" || key == "clear") {
-    auto c = parse_cell(val);
+    auto c = route::parse_cell(val);
     if (!c) { why = "expected X,Y after " + key + "="; return std::nullopt; }
     in.entry = {RouteOperatorEntry::Instruct{CellInstruction{*c, key == "block"}}};
   } else {
@@ -113,64 +87,57 @@ std::optional<Interrupt> parse_interrupt(const std::string& v, std::string& why)
   return in;
 }
 
-template <class T>
-bool parse_number(const std::string& t, T& out) {
-  auto [p, e] = std::from_chars(t.data(), t.data() + t.size(), out);
-  return !t.empty() && e == std::errc() && p == t.data() + t.size();
+cli::ValueForm<Interrupt> interrupt_form() {
+  return {"N:ENTRY", "N:ENTRY", [](const std::string& text) {
+            std::string why;
+            auto in = parse_interrupt(text, why);
+            if (!in) throw CLI::ValidationError("--interrupt '" + text + "': " + why);
+            return in;
+          }};
+}
+
+// The options of `plan` on `app`, written into `o`.
+void add_plan_options(CLI::App& app, Options& o) {
+  cli::configure(app, kPlanDescription, kPlanFooter);
+  app.add_option("--map", o.map_path, "route map (maps/*.map format)")->type_name("FILE")->required();
+  cli::add_converted(app, "--from", o.from, route::state_form(), "the robot's present state, e.g. 3,3,S")->required();
+  cli::add_converted(app, "--to", o.to, route::state_form(), "the goal state (a decision point), e.g. 15,9,E")->required();
+  cli::add_repeated(app, "--block", o.blocks, route::cell_form(), "an obstacle in the simulated world (repeatable)");
+  cli::add_converted(app, "--mode", o.config.mode, plan_mode_form(),
+                     "plan the whole route before executing (default), or hand out\n"
+                     "actions as soon as a prefix exists");
+  cli::add_converted(app, "--window", o.window,
+                     cli::number_form<std::size_t>("N", "a positive integer", [](std::size_t n) { return n > 0; }),
+                     "actions the simulated executor queues (stream mode; default 2)");
+  app.add_option("--trace-json", o.trace_json, "write the trace events as a JSON array (see planning_host/TRACE.md)")
+      ->type_name("FILE");
+  app.add_option("--history", o.history_path, "history map: loaded before planning (missing = empty), saved after")
+      ->type_name("FILE");
+  cli::add_converted(app, "--criterion", o.config.criterion, criterion_form(),
+                     "evaluation criterion: manhattan (default), euclidean, fewest-turns");
+  app.add_flag_callback("--no-global", [&o] { o.config.global_mode = false; },
+                        "PFS local mode only: the goal is the subgoal");
+  cli::add_converted(app, "--odometry-noise", o.noise_m,
+                     cli::number_form<double>("M", "metres >= 0", [](double m) { return m >= 0; }),
+                     "uniform odometry error of the simulated robot [m] (default 0)");
+  cli::add_converted(app, "--seed", o.seed, cli::number_form<std::uint64_t>("N", "an unsigned integer"),
+                     "seed for the odometry noise (default 1)");
+  cli::add_repeated(app, "--interrupt", o.interrupts, interrupt_form(),
+                    "operator input entering DEQ_P with an interrupt once N actions\n"
+                    "have been executed (repeatable). ENTRY: criterion=NAME,\n"
+                    "remove-rule=NAME, add-rule=NAME (one of go-ahead, turn-left,\n"
+                    "turn-right, turn-around), block=X,Y or clear=X,Y (an\n"
+                    "instruction for an abnormal state)");
+  app.add_flag("--quiet", o.quiet, "print only the outcome line");
 }
 
 }  // namespace
 
 int run_plan_command(const std::vector<std::string>& args) {
   Options o;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    if (a == "--help" || a == "-h") {
-      std::cout << kPlanUsage;
-      return 0;
-    }
-    if (a == "--no-global") { o.config.global_mode = false; continue; }
-    if (a == "--quiet") { o.quiet = true; continue; }
-    if (i + 1 >= args.size()) return bad(a.rfind("--", 0) == 0 ? a + " needs a value" : "unexpected argument '" + a + "' (see --help)");
-    const std::string& v = args[++i];
-    if (a == "--map") o.map_path = v;
-    else if (a == "--trace-json") o.trace_json = v;
-    else if (a == "--history") o.history_path = v;
-    else if (a == "--from" || a == "--to") {
-      auto s = route::parse_state(v);
-      if (!s) return bad(a + " '" + v + "': expected X,Y,D with D one of N,E,S,W");
-      (a == "--from" ? o.from : o.to) = s;
-    } else if (a == "--block") {
-      auto c = parse_cell(v);
-      if (!c) return bad("--block '" + v + "': expected X,Y");
-      o.blocks.push_back(*c);
-    } else if (a == "--mode") {
-      if (v == "full") o.config.mode = PlanMode::Full;
-      else if (v == "stream") o.config.mode = PlanMode::Stream;
-      else return bad("--mode '" + v + "': expected full or stream");
-    } else if (a == "--window") {
-      if (!parse_number(v, o.window) || o.window == 0) return bad("--window '" + v + "': expected a positive integer");
-    } else if (a == "--criterion") {
-      if (!criterion_by_name(v)) return bad("--criterion '" + v + "': expected manhattan, euclidean or fewest-turns");
-      o.config.criterion = v;
-    } else if (a == "--odometry-noise") {
-      char* end = nullptr;
-      o.noise_m = std::strtod(v.c_str(), &end);
-      if (v.empty() || *end != '\0' || o.noise_m < 0) return bad("--odometry-noise '" + v + "': expected metres >= 0");
-    } else if (a == "--interrupt") {
-      std::string why;
-      auto in = parse_interrupt(v, why);
-      if (!in) return bad("--interrupt '" + v + "': " + why);
-      o.interrupts.push_back(std::move(*in));
-    } else if (a == "--seed") {
-      if (!parse_number(v, o.seed)) return bad("--seed '" + v + "': expected an unsigned integer");
-    } else {
-      return bad("unknown option '" + a + "' (see --help)");
-    }
-  }
-  if (o.map_path.empty()) return bad("--map is required (see --help)");
-  if (!o.from) return bad("--from is required (see --help)");
-  if (!o.to) return bad("--to is required (see --help)");
+  CLI::App app{"", "planning_host plan"};
+  add_plan_options(app, o);
+  if (const auto status = cli::parse(app, args, kBadInput)) return *status;
 
   auto loaded = route::RouteMap::load(o.map_path);
   if (auto* e = std::get_if<route::MapError>(&loaded)) return bad(e->to_string());

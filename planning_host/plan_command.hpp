@@ -9,6 +9,5 @@ namespace rig::planning {
 // Runs the subcommand with its own arguments (without "plan"). Returns the exit status:
 // 0 goal reached, 2 goal unreachable, 1 bad input. Output to stdout, errors to stderr.
 int run_plan_command(const std::vector<std::string>& args);
-extern const char* const kPlanUsage;
 
 }  // namespace rig::planning

@@ -11,40 +11,66 @@
 #include "link/host_link.hpp"
 #include "planning_host/link_server.hpp"
 #include "planning_host/planner.hpp"
+#include "planning_host/planner_cli.hpp"
+#include "route/route_cli.hpp"
 
 namespace rig::planning {
 
-const char* const kServeUsage =
+namespace {
+
+const char* const kServeDescription =
     "usage: planning_host serve --iface IFACE --map FILE --from X,Y,D --to X,Y,D [options]\n"
     "\n"
     "Runs the planner behind the CAN data channel: answers the control host's requests for\n"
     "actions from DEQ_E, takes in its execution reports, re-plans after failures, until\n"
-    "the robot has reached the goal. Either host may start first.\n"
-    "\n"
-    "  --iface IFACE       SocketCAN interface (vcan0, vxcan0, can0)\n"
-    "  --node N            the control host's node id, 1..15 (default 1)\n"
-    "  --map FILE          route map (maps/*.map format), the planner's knowledge\n"
-    "  --from X,Y,D        the robot's present state\n"
-    "  --to X,Y,D          the goal state (a decision point)\n"
-    "  --mode full|stream  plan the whole route first (default), or stream a prefix\n"
-    "  --criterion NAME    manhattan (default), euclidean, fewest-turns\n"
-    "  --history FILE      history map: loaded at start (missing = empty), saved on findings\n"
-    "  --journal FILE      write-ahead journal; if it exists, resume from it (restart)\n"
-    "  --trace-json FILE   the planner's trace events (planning_host/TRACE.md), at the end\n"
-    "  --report FILE       a JSON run report (outcome, counters, link statistics), at the end\n"
-    "  --timeout S         give up after S seconds (default 600)\n"
-    "  --quiet             no event log on stderr\n"
-    "\n"
+    "the robot has reached the goal. Either host may start first.\n";
+const char* const kServeFooter =
     "Exit status: 0 goal reached, 2 unreachable, 1 bad input, 3 timeout, 4 CAN failure.\n";
-
-namespace {
+constexpr int kBadInput = 1;
 
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
 
 int bad(const std::string& what) {
   std::cerr << "planning_host serve: " << what << "\n";
-  return 1;
+  return kBadInput;
+}
+
+struct ServeOptions {
+  std::string iface, map_path, history_path, journal_path, trace_path, report_path;
+  std::optional<route::State> from, to;
+  PlannerConfig config;
+  int node = 1;
+  double timeout_s = 600;
+  bool quiet = false;
+};
+
+void add_serve_options(CLI::App& app, ServeOptions& o) {
+  cli::configure(app, kServeDescription, kServeFooter);
+  app.add_option("--iface", o.iface, "SocketCAN interface (vcan0, vxcan0, can0)")->type_name("IFACE")->required();
+  cli::add_converted(app, "--node", o.node,
+                     cli::number_form<int>("N", "1..15", [](int n) { return n >= 1 && n <= link::kMaxNodeId; }),
+                     "the control host's node id, 1..15 (default 1)");
+  app.add_option("--map", o.map_path, "route map (maps/*.map format), the planner's knowledge")
+      ->type_name("FILE")->required();
+  cli::add_converted(app, "--from", o.from, route::state_form(), "the robot's present state")->required();
+  cli::add_converted(app, "--to", o.to, route::state_form(), "the goal state (a decision point)")->required();
+  cli::add_converted(app, "--mode", o.config.mode, plan_mode_form(),
+                     "plan the whole route first (default), or stream a prefix");
+  cli::add_converted(app, "--criterion", o.config.criterion, criterion_form(),
+                     "manhattan (default), euclidean, fewest-turns");
+  app.add_option("--history", o.history_path, "history map: loaded at start (missing = empty), saved on findings")
+      ->type_name("FILE");
+  app.add_option("--journal", o.journal_path, "write-ahead journal; if it exists, resume from it (restart)")
+      ->type_name("FILE");
+  app.add_option("--trace-json", o.trace_path, "the planner's trace events (planning_host/TRACE.md), at the end")
+      ->type_name("FILE");
+  app.add_option("--report", o.report_path, "a JSON run report (outcome, counters, link statistics), at the end")
+      ->type_name("FILE");
+  cli::add_converted(app, "--timeout", o.timeout_s,
+                     cli::number_form<double>("S", "seconds > 0", [](double t) { return t > 0; }),
+                     "give up after S seconds (default 600)");
+  app.add_flag("--quiet", o.quiet, "no event log on stderr");
 }
 
 std::string json_escape(const std::string& s) {
@@ -107,79 +133,36 @@ void write_report(const std::string& path, const char* outcome, const Planner& p
 }  // namespace
 
 int run_serve_command(const std::vector<std::string>& args) {
-  std::string iface, map_path, history_path, journal_path, trace_path, report_path;
-  std::optional<route::State> from, to;
-  PlannerConfig config;
-  int node = 1;
-  double timeout_s = 600;
-  bool quiet = false;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    if (a == "--help" || a == "-h") {
-      std::cout << kServeUsage;
-      return 0;
-    }
-    if (a == "--quiet") { quiet = true; continue; }
-    if (i + 1 >= args.size())
-      return bad(a.rfind("--", 0) == 0 ? a + " needs a value" : "unexpected argument '" + a + "' (see --help)");
-    const std::string& v = args[++i];
-    if (a == "--iface") iface = v;
-    else if (a == "--map") map_path = v;
-    else if (a == "--history") history_path = v;
-    else if (a == "--journal") journal_path = v;
-    else if (a == "--trace-json") trace_path = v;
-    else if (a == "--report") report_path = v;
-    else if (a == "--from" || a == "--to") {
-      auto s = route::parse_state(v);
-      if (!s) return bad(a + " '" + v + "': expected X,Y,D with D one of N,E,S,W");
-      (a == "--from" ? from : to) = s;
-    } else if (a == "--node") {
-      node = std::atoi(v.c_str());
-      if (node < 1 || node > link::kMaxNodeId) return bad("--node '" + v + "': expected 1..15");
-    } else if (a == "--mode") {
-      if (v == "full") config.mode = PlanMode::Full;
-      else if (v == "stream") config.mode = PlanMode::Stream;
-      else return bad("--mode '" + v + "': expected full or stream");
-    } else if (a == "--criterion") {
-      if (!criterion_by_name(v)) return bad("--criterion '" + v + "': expected manhattan, euclidean or fewest-turns");
-      config.criterion = v;
-    } else if (a == "--timeout") {
-      timeout_s = std::atof(v.c_str());
-      if (!(timeout_s > 0)) return bad("--timeout '" + v + "': expected seconds > 0");
-    } else {
-      return bad("unknown option '" + a + "' (see --help)");
-    }
-  }
-  if (iface.empty()) return bad("--iface is required (see --help)");
-  if (map_path.empty()) return bad("--map is required (see --help)");
-  if (!from || !to) return bad("--from and --to are required (see --help)");
-
-  auto loaded = route::RouteMap::load(map_path);
+  ServeOptions o;
+  CLI::App app{"", "planning_host serve"};
+  add_serve_options(app, o);
+  if (const auto status = cli::parse(app, args, kBadInput)) return *status;
+  auto loaded = route::RouteMap::load(o.map_path);
   if (auto* e = std::get_if<route::MapError>(&loaded)) return bad(e->to_string());
   PlanJournal journal;
   std::vector<JournalEvent> replay;
-  if (!journal_path.empty())
-    if (auto err = journal.open(journal_path, replay)) return bad(*err);
+  if (!o.journal_path.empty())
+    if (auto err = journal.open(o.journal_path, replay)) return bad(*err);
   // A resumed run plans from the history it started with (kept in the journal); the file
   // has grown by this run's own findings, which the replay finds again.
   HistoryMap history;
   if (!replay.empty()) {
-    auto h = HistoryMap::parse(initial_history_text(replay), journal_path);
+    auto h = HistoryMap::parse(initial_history_text(replay), o.journal_path);
     if (auto* e = std::get_if<route::MapError>(&h)) return bad(e->to_string());
     history = std::get<HistoryMap>(std::move(h));
-  } else if (!history_path.empty()) {
-    auto h = HistoryMap::load(history_path);
+  } else if (!o.history_path.empty()) {
+    auto h = HistoryMap::load(o.history_path);
     if (auto* e = std::get_if<route::MapError>(&h)) return bad(e->to_string());
     history = std::get<HistoryMap>(std::move(h));
   }
-  std::FILE* log = quiet ? nullptr : stderr;
-  Planner planner(std::get<route::RouteMap>(std::move(loaded)), std::move(history), config);
-  PlannerLinkServer server(planner, journal_path.empty() ? nullptr : &journal, log);
-  if (auto err = server.begin(*from, *to, replay)) return bad(*err);
+  std::FILE* log = o.quiet ? nullptr : stderr;
+  Planner planner(std::get<route::RouteMap>(std::move(loaded)), std::move(history), o.config);
+  PlannerLinkServer server(planner, o.journal_path.empty() ? nullptr : &journal, log);
+  if (auto err = server.begin(*o.from, *o.to, replay)) return bad(*err);
 
   std::unique_ptr<link::HostLink> host;
   try {
-    host = std::make_unique<link::HostLink>(iface, link::Role::Planner, static_cast<std::uint8_t>(node), server);
+    host = std::make_unique<link::HostLink>(o.iface, link::Role::Planner, static_cast<std::uint8_t>(o.node), server);
   } catch (const std::exception& e) {
     std::cerr << "planning_host serve: " << e.what() << "\n";
     return 4;
@@ -193,15 +176,15 @@ int run_serve_command(const std::vector<std::string>& args) {
   const std::uint64_t t0 = link::monotonic_now_us();
   std::uint64_t last_status = t0;
   std::size_t history_saved = planner.history().entries().size();
-  if (log) std::fprintf(log, "[plan] serving on %s (node %d, epoch %u)\n", iface.c_str(), node, host->epoch());
+  if (log) std::fprintf(log, "[plan] serving on %s (node %d, epoch %u)\n", o.iface.c_str(), o.node, host->epoch());
   const char* outcome = "timeout";
   int status = 3;
   while (!g_stop) {
     loop.step(20'000);
     const std::uint64_t now = link::monotonic_now_us();
     server.pump(now);
-    if (!history_path.empty() && planner.history().entries().size() != history_saved) {
-      if (auto err = planner.history().save(history_path)) std::cerr << "planning_host serve: " << *err << "\n";
+    if (!o.history_path.empty() && planner.history().entries().size() != history_saved) {
+      if (auto err = planner.history().save(o.history_path)) std::cerr << "planning_host serve: " << *err << "\n";
       history_saved = planner.history().entries().size();
     }
     if (log && now - last_status >= 1'000'000) {
@@ -218,18 +201,18 @@ int run_serve_command(const std::vector<std::string>& args) {
                                                         : ("goal unreachable: " + planner.unreachable_reason()).c_str());
       break;
     }
-    if (static_cast<double>(now - t0) > timeout_s * 1e6) {
-      std::cerr << "planning_host serve: no goal after " << timeout_s << " s (" << server.status_line() << ")\n";
+    if (static_cast<double>(now - t0) > o.timeout_s * 1e6) {
+      std::cerr << "planning_host serve: no goal after " << o.timeout_s << " s (" << server.status_line() << ")\n";
       break;
     }
   }
   if (g_stop) { outcome = "stopped"; status = 3; }
   const double elapsed = static_cast<double>(link::monotonic_now_us() - t0) / 1e6;
-  if (!trace_path.empty()) {
-    std::ofstream t(trace_path);
+  if (!o.trace_path.empty()) {
+    std::ofstream t(o.trace_path);
     t << to_json(planner.trace()) << "\n";
   }
-  if (!report_path.empty()) write_report(report_path, outcome, planner, server, endpoint, elapsed);
+  if (!o.report_path.empty()) write_report(o.report_path, outcome, planner, server, endpoint, elapsed);
   return status;
 }
 

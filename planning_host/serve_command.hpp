@@ -10,6 +10,5 @@ namespace rig::planning {
 // Exit status: 0 goal reached, 2 goal unreachable, 1 bad input, 3 no progress before
 // --timeout, 4 the CAN interface failed.
 int run_serve_command(const std::vector<std::string>& args);
-extern const char* const kServeUsage;
 
 }  // namespace rig::planning

@@ -7,6 +7,10 @@ rig_add_gtest(route_test LABEL unit
   LIBS rig_route)
 target_compile_definitions(route_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
 
+# Route values (states, cells) on a command line: route_cli.hpp over util/cli.hpp.
+add_library(rig_route_cli INTERFACE)
+target_link_libraries(rig_route_cli INTERFACE rig_route rig_cli)
+
 # Seeded large maps for the planner's tests and benchmarks.
 add_library(rig_route_gen map_generator.cpp)
 target_link_libraries(rig_route_gen PUBLIC rig_route)

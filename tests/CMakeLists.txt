@@ -45,3 +45,14 @@ rig_add_gtest(link_app_test LABEL unit
   LIBS rig_planner_link rig_planner_sim rig_control_link rig_link_inproc)
 target_compile_definitions(link_app_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
 target_compile_options(link_app_test PRIVATE -Wno-missing-field-initializers)
+
+# Every command's --help and usage errors (util/cli.hpp), on the built binaries: unit.
+rig_add_gtest(command_line_test LABEL unit
+  SOURCES command_line_test.cpp)
+set(rig_commands planning_host planner_bench learn_bench control_host control_host_bench robot world
+    genmap render_run candecode link_demo canflood bench_link)
+add_dependencies(command_line_test ${rig_commands})
+foreach(command IN LISTS rig_commands)
+  string(TOUPPER "${command}" command_upper)
+  target_compile_definitions(command_line_test PRIVATE RIG_${command_upper}="$<TARGET_FILE:${command}>")
+endforeach()

@@ -4,20 +4,20 @@
 add_library(rig_link_tools STATIC link_print.cpp)
 target_link_libraries(rig_link_tools PUBLIC rig_link)
 add_executable(link_demo link_demo.cpp)
-target_link_libraries(link_demo PRIVATE rig_link_tools)
+target_link_libraries(link_demo PRIVATE rig_link_tools rig_cli)
 add_executable(candecode candecode.cpp)
-target_link_libraries(candecode PRIVATE rig_link)
+target_link_libraries(candecode PRIVATE rig_link rig_cli)
 add_executable(canflood canflood.cpp)
-target_link_libraries(canflood PRIVATE rig_link)
+target_link_libraries(canflood PRIVATE rig_link rig_cli)
 add_executable(bench_link bench_link.cpp bench_support.cpp)
-target_link_libraries(bench_link PRIVATE rig_link_tools Threads::Threads)
+target_link_libraries(bench_link PRIVATE rig_link_tools rig_cli Threads::Threads)
 # ---- end link-can
 
 # ---- integration: the picture of a run
 find_package(nlohmann_json 3 REQUIRED)
 add_executable(render_run render_run.cpp)
-target_link_libraries(render_run PRIVATE rig_route nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
+target_link_libraries(render_run PRIVATE rig_route_cli nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
 
 # genmap: large seeded route maps (route/map_generator.hpp) as map files.
 add_executable(genmap genmap.cpp)
-target_link_libraries(genmap PRIVATE rig_route_gen)
+target_link_libraries(genmap PRIVATE rig_route_gen rig_cli)

@@ -27,6 +27,7 @@
 #include "link/socketcan_transport.hpp"
 #include "tools/bench_support.hpp"
 #include "tools/link_print.hpp"
+#include "util/cli.hpp"
 
 namespace {
 
@@ -35,18 +36,14 @@ using rig::bench::BusMonitor;
 using rig::bench::Summary;
 using rig::bench::summarize;
 
-void usage(std::FILE* out) {
-  std::fputs(
-      "usage: tools/bench-link [--iface IF] [--rtt N] [--goodput N] [--size BYTES] [--out PREFIX]\n"
-      "  Benchmarks the rig link over SocketCAN with baselines from the same run:\n"
-      "  request->response round trip (median, p99) beside a bare CAN_RAW ping-pong, and the\n"
-      "  goodput of one BYTES message (default 4096) through the link's segmentation beside\n"
-      "  kernel ISO-TP (can-isotp). Prints a report and writes PREFIX.txt and PREFIX.json\n"
-      "  (default out/bench-link). Runs inside tools/canvm when this kernel has no vcan.\n"
-      "  --rtt N       round trips per method (default 1000)\n"
-      "  --goodput N   transfers per method (default 20)\n",
-      out);
-}
+const char* const kDescription =
+    "usage: tools/bench-link [--iface IF] [--rtt N] [--goodput N] [--size BYTES] [--out PREFIX]\n"
+    "  Benchmarks the rig link over SocketCAN with baselines from the same run:\n"
+    "  request->response round trip (median, p99) beside a bare CAN_RAW ping-pong, and the\n"
+    "  goodput of one BYTES message (default 4096) through the link's segmentation beside\n"
+    "  kernel ISO-TP (can-isotp). Prints a report and writes PREFIX.txt and PREFIX.json\n"
+    "  (default out/bench-link). Runs inside tools/canvm when this kernel has no vcan.\n";
+constexpr int kBadUsage = 2;
 
 struct Phase {
   std::string name;
@@ -238,43 +235,17 @@ int main(int argc, char** argv) {
   std::string iface = "vcan0", prefix = "out/bench-link";
   int rtt_rounds = 1000, transfers = 20;
   std::size_t size = 4096;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "bench-link: %s needs a value (see --help)\n", a.c_str());
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    auto number = [&](long lo, long hi) {
-      const std::string v = value();
-      char* end = nullptr;
-      const long n = std::strtol(v.c_str(), &end, 10);
-      if (end == v.c_str() || *end != '\0' || n < lo || n > hi) {
-        std::fprintf(stderr, "bench-link: %s wants %ld..%ld, not '%s'\n", a.c_str(), lo, hi, v.c_str());
-        std::exit(2);
-      }
-      return n;
-    };
-    if (a == "-h" || a == "--help") {
-      usage(stdout);
-      return 0;
-    } else if (a == "--iface") {
-      iface = value();
-    } else if (a == "--rtt") {
-      rtt_rounds = static_cast<int>(number(1, 1000000));
-    } else if (a == "--goodput") {
-      transfers = static_cast<int>(number(1, 10000));
-    } else if (a == "--size") {
-      size = static_cast<std::size_t>(number(1, static_cast<long>(kMaxLargeMessage)));
-    } else if (a == "--out") {
-      prefix = value();
-    } else {
-      std::fprintf(stderr, "bench-link: unknown argument '%s' (see --help)\n", a.c_str());
-      return 2;
-    }
-  }
+  CLI::App app{"", "bench-link"};
+  rig::cli::configure(app, kDescription, "");
+  app.add_option("--iface", iface, "the SocketCAN interface (default vcan0)")->type_name("IF");
+  rig::cli::add_converted(app, "--rtt", rtt_rounds, rig::cli::range_form<int>("N", 1, 1000000),
+                          "round trips per method (default 1000)");
+  rig::cli::add_converted(app, "--goodput", transfers, rig::cli::range_form<int>("N", 1, 10000),
+                          "transfers per method (default 20)");
+  rig::cli::add_converted(app, "--size", size, rig::cli::range_form<std::size_t>("BYTES", 1, kMaxLargeMessage),
+                          "the large message's size [bytes] (default 4096)");
+  app.add_option("--out", prefix, "write PREFIX.txt and PREFIX.json (default out/bench-link)")->type_name("PREFIX");
+  if (const auto status = rig::cli::parse(app, argc, argv, kBadUsage)) return *status;
 
   std::vector<Phase> phases;
   std::string link_error;

@@ -18,21 +18,20 @@
 #include "link/describe.hpp"
 #include "link/messages.hpp"
 #include "link/socketcan_transport.hpp"
+#include "util/cli.hpp"
 
 namespace {
 
 using namespace rig::link;
 
-void usage(std::FILE* out) {
-  std::fputs(
-      "usage: tools/candecode [--live IFACE [--count N] [--seconds S]] [FILE|-]\n"
-      "  Decodes rig link frames into one line each. Reads a candump -L log from FILE, or\n"
-      "  from stdin when FILE is '-' or absent; with --live, listens on IFACE (SocketCAN,\n"
-      "  every id, error frames included) until interrupted, N frames or S seconds.\n"
-      "  Repeated sequenced frames are marked '(repeat)'. Unreadable log lines go to stderr\n"
-      "  as source:line:col and make the exit status 1.\n",
-      out);
-}
+const char* const kDescription =
+    "usage: tools/candecode [--live IFACE [--count N] [--seconds S]] [FILE|-]\n"
+    "  Decodes rig link frames into one line each. Reads a candump -L log from FILE, or\n"
+    "  from stdin when FILE is '-' or absent; with --live, listens on IFACE (SocketCAN,\n"
+    "  every id, error frames included) until interrupted, N frames or S seconds.\n"
+    "  Repeated sequenced frames are marked '(repeat)'. Unreadable log lines go to stderr\n"
+    "  as source:line:col and make the exit status 1.\n";
+constexpr int kBadUsage = 2;
 
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
@@ -141,51 +140,18 @@ int main(int argc, char** argv) {
   std::string live, file;
   long count = 0;
   double seconds = 0;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "candecode: %s needs a value (see --help)\n", a.c_str());
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (a == "-h" || a == "--help") {
-      usage(stdout);
-      return 0;
-    } else if (a == "--live") {
-      live = value();
-    } else if (a == "--count" || a == "--seconds") {
-      const std::string v = value();
-      char* end = nullptr;
-      const double d = std::strtod(v.c_str(), &end);
-      if (end == v.c_str() || *end != '\0' || d < 0) {
-        std::fprintf(stderr, "candecode: %s wants a non-negative number, not '%s'\n", a.c_str(),
-                     v.c_str());
-        return 2;
-      }
-      if (a == "--count") {
-        count = static_cast<long>(d);
-      } else {
-        seconds = d;
-      }
-    } else if (a.size() > 1 && a[0] == '-') {
-      std::fprintf(stderr, "candecode: unknown option '%s' (see --help)\n", a.c_str());
-      return 2;
-    } else if (file.empty()) {
-      file = a;
-    } else {
-      std::fprintf(stderr, "candecode: more than one input ('%s', '%s')\n", file.c_str(), a.c_str());
-      return 2;
-    }
-  }
-  if (!live.empty()) {
-    if (!file.empty()) {
-      std::fprintf(stderr, "candecode: --live and a FILE are exclusive\n");
-      return 2;
-    }
-    return decode_live(live, count, seconds);
-  }
+  CLI::App app{"", "candecode"};
+  rig::cli::configure(app, kDescription, "");
+  auto* live_option = app.add_option("--live", live, "listen on this SocketCAN interface")->type_name("IFACE");
+  rig::cli::add_converted(app, "--count", count,
+                          rig::cli::number_form<long>("N", "a non-negative number", [](long n) { return n >= 0; }),
+                          "with --live: stop after N frames (default 0: no limit)");
+  rig::cli::add_converted(app, "--seconds", seconds,
+                          rig::cli::number_form<double>("S", "a non-negative number", [](double s) { return s >= 0; }),
+                          "with --live: stop after S seconds (default 0: no limit)");
+  app.add_option("file", file, "a candump -L log; '-' or absent: stdin")->type_name("FILE|-")->excludes(live_option);
+  if (const auto status = rig::cli::parse(app, argc, argv, kBadUsage)) return *status;
+  if (!live.empty()) return decode_live(live, count, seconds);
   if (file.empty() || file == "-") return decode_log(std::cin, "<stdin>");
   std::ifstream in(file);
   if (!in) {

@@ -15,6 +15,8 @@
 // receiver has already taken. (A valid-looking forgery is a different threat: the link's
 // authentication, not its CRC, has to stop that.)
 // Prints what it sent by kind; --stats FILE writes the same as JSON.
+#include <algorithm>
+#include <array>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -28,6 +30,7 @@
 #include "link/can_id.hpp"
 #include "link/messages.hpp"
 #include "link/socketcan_transport.hpp"
+#include "util/cli.hpp"
 
 namespace {
 
@@ -40,21 +43,13 @@ constexpr const char* kKindNames[kKindCount] = {"noise", "bad-crc", "bad-length"
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
 
-void usage(std::FILE* out) {
-  std::fputs(
-      "usage: canflood --iface IFACE [--rate FPS] [--seconds S] [--node N] [--seed N]\n"
-      "                [--kinds LIST] [--stats FILE]\n"
-      "  A hostile node: floods IFACE with frames the rig must drop (see the kinds below),\n"
-      "  imitating the live traffic it hears, until S seconds pass or SIGTERM/SIGINT.\n"
-      "  --rate FPS     frames per second (default 8000: a 1 Mbit/s bus at its limit)\n"
-      "  --seconds S    stop after S seconds (default: run until signalled)\n"
-      "  --node N       the control host node to imitate (default 1)\n"
-      "  --kinds LIST   comma-separated, default all: noise, bad-crc, bad-length,\n"
-      "                 bad-field, stale-tag, replay\n"
-      "  --stats FILE   write frames sent per kind as JSON on exit\n"
-      "exit status: 0 done, 1 bad usage or the interface cannot be opened\n",
-      out);
-}
+const char* const kDescription =
+    "usage: canflood --iface IFACE [--rate FPS] [--seconds S] [--node N] [--seed N]\n"
+    "                [--kinds LIST] [--stats FILE]\n"
+    "  A hostile node: floods IFACE with frames the rig must drop (see the kinds below),\n"
+    "  imitating the live traffic it hears, until S seconds pass or SIGTERM/SIGINT.\n";
+const char* const kFooter = "exit status: 0 done, 1 bad usage or the interface cannot be opened\n";
+constexpr int kBadUsage = 1;
 
 bool is_sequenced(MsgType t) { return t != MsgType::Heartbeat; }
 
@@ -175,6 +170,22 @@ class Flood {
   std::mt19937_64 rng_;
 };
 
+// LIST: comma-separated kind names; each enables its kind, the others stay off.
+rig::cli::ValueForm<std::array<bool, kKindCount>> kinds_form() {
+  return {"LIST", "", [](const std::string& v) {
+            std::array<bool, kKindCount> enabled{};
+            for (std::size_t from = 0; from <= v.size();) {
+              const std::size_t comma = std::min(v.find(',', from), v.size());
+              const std::string k = v.substr(from, comma - from);
+              const auto* name = std::find(std::begin(kKindNames), std::end(kKindNames), k);
+              if (name == std::end(kKindNames)) throw CLI::ValidationError("--kinds: unknown kind '" + k + "'");
+              enabled[static_cast<std::size_t>(name - std::begin(kKindNames))] = true;
+              from = comma + 1;
+            }
+            return std::optional(enabled);
+          }};
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -182,36 +193,27 @@ int main(int argc, char** argv) {
   double rate_fps = 8000.0, seconds = 0.0;
   int node = 1;
   std::uint64_t seed = 1;
-  bool enabled[kKindCount] = {true, true, true, true, true, true};
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "-h" || a == "--help") { usage(stdout); return 0; }
-    if (i + 1 >= argc) { std::fprintf(stderr, "canflood: %s needs a value (see --help)\n", a.c_str()); return 1; }
-    const std::string v = argv[++i];
-    if (a == "--iface") iface = v;
-    else if (a == "--rate") rate_fps = std::atof(v.c_str());
-    else if (a == "--seconds") seconds = std::atof(v.c_str());
-    else if (a == "--node") node = std::atoi(v.c_str());
-    else if (a == "--seed") seed = std::strtoull(v.c_str(), nullptr, 10);
-    else if (a == "--stats") stats_path = v;
-    else if (a == "--kinds") {
-      for (bool& e : enabled) e = false;
-      std::size_t from = 0;
-      while (from <= v.size()) {
-        const std::size_t comma = std::min(v.find(',', from), v.size());
-        const std::string k = v.substr(from, comma - from);
-        int found = -1;
-        for (int j = 0; j < kKindCount; ++j) if (k == kKindNames[j]) found = j;
-        if (found < 0) { std::fprintf(stderr, "canflood: --kinds: unknown kind '%s'\n", k.c_str()); return 1; }
-        enabled[found] = true;
-        from = comma + 1;
-      }
-    }
-    else { std::fprintf(stderr, "canflood: unknown option '%s' (see --help)\n", a.c_str()); return 1; }
-  }
-  if (iface.empty()) { std::fputs("canflood: --iface is required (see --help)\n", stderr); return 1; }
-  if (!(rate_fps > 0.0 && rate_fps <= 1e6)) { std::fputs("canflood: --rate must be 1..1000000\n", stderr); return 1; }
-  if (node < 1 || node > kMaxNodeId) { std::fputs("canflood: --node must be 1..15\n", stderr); return 1; }
+  std::array<bool, kKindCount> enabled;
+  enabled.fill(true);
+  CLI::App app{"", "canflood"};
+  rig::cli::configure(app, kDescription, kFooter);
+  app.add_option("--iface", iface, "the SocketCAN interface to flood")->type_name("IFACE")->required();
+  rig::cli::add_converted(app, "--rate", rate_fps,
+                          rig::cli::number_form<double>("FPS", "frames per second in (0, 1000000]",
+                                                        [](double r) { return r > 0 && r <= 1e6; }),
+                          "frames per second (default 8000: a 1 Mbit/s bus at its limit)");
+  rig::cli::add_converted(app, "--seconds", seconds,
+                          rig::cli::number_form<double>("S", "seconds >= 0", [](double t) { return t >= 0; }),
+                          "stop after S seconds (default: run until signalled)");
+  rig::cli::add_converted(app, "--node", node, rig::cli::range_form<int>("N", 1, kMaxNodeId),
+                          "the control host node to imitate (default 1)");
+  rig::cli::add_converted(app, "--seed", seed, rig::cli::number_form<std::uint64_t>("N", "an unsigned integer"),
+                          "seed of the flood's choices (default 1)");
+  rig::cli::add_converted(app, "--kinds", enabled, kinds_form(),
+                          "comma-separated, default all: noise, bad-crc, bad-length,\n"
+                          "bad-field, stale-tag, replay");
+  app.add_option("--stats", stats_path, "write frames sent per kind as JSON on exit")->type_name("FILE");
+  if (const auto status = rig::cli::parse(app, argc, argv, kBadUsage)) return *status;
   std::vector<int> kinds;
   for (int j = 0; j < kKindCount; ++j) if (enabled[j]) kinds.push_back(j);
 

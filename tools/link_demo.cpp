@@ -18,26 +18,22 @@
 #include "link/session.hpp"
 #include "link/socketcan_transport.hpp"
 #include "tools/link_print.hpp"
+#include "util/cli.hpp"
 
 namespace {
 
 using namespace rig::link;
 
-void usage(std::FILE* out) {
-  std::fputs(
-      "usage: link_demo [--iface IF] [--peer-iface IF] [--node N] [--messages N]\n"
-      "                 [--large BYTES] [--frames] [--record FILE] [--timeout S]\n"
-      "  Runs a planner endpoint on --iface (default vcan0) and a control-host endpoint on\n"
-      "  --peer-iface (default: the same interface; e.g. the far end of a vxcan pair), both\n"
-      "  over SocketCAN. The planner assigns --messages actions (default 20), the control\n"
-      "  host answers each with an execution report; --large sends one map update of BYTES\n"
-      "  (<= 4096) first. Prints link events, then both endpoints' counters.\n"
-      "  --frames        also print every received frame (decoded, as tools/candecode does)\n"
-      "  --record FILE   write the planner's frames (sent T, received R) as a candump -L log\n"
-      "  --timeout S     give up after S seconds (default 30)\n"
-      "  exit: 0 all reports received in order; 1 not; 2 bad usage or no interface\n",
-      out);
-}
+const char* const kDescription =
+    "usage: link_demo [--iface IF] [--peer-iface IF] [--node N] [--messages N]\n"
+    "                 [--large BYTES] [--frames] [--record FILE] [--timeout S]\n"
+    "  Runs a planner endpoint on --iface (default vcan0) and a control-host endpoint on\n"
+    "  --peer-iface (default: the same interface; e.g. the far end of a vxcan pair), both\n"
+    "  over SocketCAN. The planner assigns --messages actions (default 20), the control\n"
+    "  host answers each with an execution report; --large sends one map update of BYTES\n"
+    "  (<= 4096) first. Prints link events, then both endpoints' counters.\n";
+const char* const kFooter = "exit: 0 all reports received in order; 1 not; 2 bad usage or no interface\n";
+constexpr int kBadUsage = 2;
 
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
@@ -53,12 +49,23 @@ struct Options {
   double timeout_s = 30;
 };
 
-std::optional<long> parse_long(const char* s, long lo, long hi) {
-  char* end = nullptr;
-  errno = 0;
-  const long v = std::strtol(s, &end, 10);
-  if (errno != 0 || end == s || *end != '\0' || v < lo || v > hi) return std::nullopt;
-  return v;
+void add_options(CLI::App& app, Options& o) {
+  rig::cli::configure(app, kDescription, kFooter);
+  app.add_option("--iface", o.iface, "the planner endpoint's SocketCAN interface (default vcan0)")->type_name("IF");
+  app.add_option("--peer-iface", o.peer_iface, "the control host endpoint's interface (default: --iface)")
+      ->type_name("IF");
+  rig::cli::add_converted(app, "--node", o.node, rig::cli::range_form<int>("N", 1, kMaxNodeId),
+                          "the control host's node id (default 3)");
+  rig::cli::add_converted(app, "--messages", o.messages, rig::cli::range_form<int>("N", 0, 100000),
+                          "actions the planner assigns (default 20)");
+  rig::cli::add_converted(app, "--large", o.large,
+                          rig::cli::range_form<int>("BYTES", 0, static_cast<int>(kMaxLargeMessage)),
+                          "send one map update of BYTES first (default 0: none)");
+  app.add_flag("--frames", o.frames, "also print every received frame (decoded, as tools/candecode does)");
+  app.add_option("--record", o.record, "write the planner's frames (sent T, received R) as a candump -L log")
+      ->type_name("FILE");
+  rig::cli::add_converted(app, "--timeout", o.timeout_s, rig::cli::range_form<int>("S", 1, 3600),
+                          "give up after S seconds (default 30)");
 }
 
 class Side final : public LinkListener {
@@ -95,49 +102,9 @@ class Side final : public LinkListener {
 
 int main(int argc, char** argv) {
   Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> const char* {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "link_demo: %s needs a value (see --help)\n", a.c_str());
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    auto number = [&](long lo, long hi) {
-      const char* v = value();
-      auto n = parse_long(v, lo, hi);
-      if (!n) {
-        std::fprintf(stderr, "link_demo: %s wants a number %ld..%ld, not '%s'\n", a.c_str(), lo,
-                     hi, v);
-        std::exit(2);
-      }
-      return static_cast<int>(*n);
-    };
-    if (a == "-h" || a == "--help") {
-      usage(stdout);
-      return 0;
-    } else if (a == "--iface") {
-      o.iface = value();
-    } else if (a == "--peer-iface") {
-      o.peer_iface = value();
-    } else if (a == "--node") {
-      o.node = number(1, kMaxNodeId);
-    } else if (a == "--messages") {
-      o.messages = number(0, 100000);
-    } else if (a == "--large") {
-      o.large = number(0, static_cast<long>(kMaxLargeMessage));
-    } else if (a == "--frames") {
-      o.frames = true;
-    } else if (a == "--record") {
-      o.record = value();
-    } else if (a == "--timeout") {
-      o.timeout_s = number(1, 3600);
-    } else {
-      std::fprintf(stderr, "link_demo: unknown argument '%s' (see --help)\n", a.c_str());
-      return 2;
-    }
-  }
+  CLI::App app{"", "link_demo"};
+  add_options(app, o);
+  if (const auto status = rig::cli::parse(app, argc, argv, kBadUsage)) return *status;
   if (o.peer_iface.empty()) o.peer_iface = o.iface;
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "route/route_cli.hpp"
 #include "route/route_map.hpp"
 
 namespace {
@@ -24,14 +25,11 @@ constexpr int kPxPerCell = 36;
 constexpr int kMargin = 24;
 constexpr int kLegendH = 120;
 
-const char* kUsage =
+const char* const kDescription =
     "usage: render_run --map FILE --out PNG [--trace JSON] [--truth FILE] [--block X,Y]...\n"
-    "  --map FILE     the route map of the run\n"
-    "  --trace JSON   the planner's trace (planning_host plan|serve --trace-json)\n"
-    "  --truth FILE   the simulator's truth log (robot --truth-log)\n"
-    "  --block X,Y    a cell that was really blocked (drawn as the truth; repeatable)\n"
-    "  --title TEXT   a line of text on top\n"
-    "  --out PNG      the picture to write\n";
+    "  The picture of a run: the map, the planned routes, the driven trajectory, failures,\n"
+    "  estimates and history findings.\n";
+constexpr int kBadUsage = 1;
 
 cv::Point centre(double x_cells, double y_cells) {
   return {kMargin + static_cast<int>(std::lround((x_cells + 0.5) * kPxPerCell)),
@@ -93,38 +91,17 @@ bool read_truth(const std::string& path, std::vector<TruthPoint>& track,
 int main(int argc, char** argv) {
   std::string map_path, trace_path, truth_path, out_path, title;
   std::vector<Cell> blocks;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "-h" || a == "--help") {
-      std::cout << kUsage;
-      return 0;
-    }
-    if (i + 1 >= argc) {
-      std::cerr << "render_run: " << a << " needs a value (see --help)\n";
-      return 1;
-    }
-    const std::string v = argv[++i];
-    if (a == "--map") map_path = v;
-    else if (a == "--trace") trace_path = v;
-    else if (a == "--truth") truth_path = v;
-    else if (a == "--out") out_path = v;
-    else if (a == "--title") title = v;
-    else if (a == "--block") {
-      auto c = rig::route::parse_cell(v);
-      if (!c) {
-        std::cerr << "render_run: --block '" << v << "' is not X,Y\n";
-        return 1;
-      }
-      blocks.push_back(*c);
-    } else {
-      std::cerr << "render_run: unknown option '" << a << "' (see --help)\n";
-      return 1;
-    }
-  }
-  if (map_path.empty() || out_path.empty()) {
-    std::cerr << "render_run: --map and --out are required (see --help)\n";
-    return 1;
-  }
+  CLI::App app{"", "render_run"};
+  rig::cli::configure(app, kDescription, "");
+  app.add_option("--map", map_path, "the route map of the run")->type_name("FILE")->required();
+  app.add_option("--trace", trace_path, "the planner's trace (planning_host plan|serve --trace-json)")
+      ->type_name("JSON");
+  app.add_option("--truth", truth_path, "the simulator's truth log (robot --truth-log)")->type_name("FILE");
+  rig::cli::add_repeated(app, "--block", blocks, rig::route::cell_form(),
+                         "a cell that was really blocked (drawn as the truth; repeatable)");
+  app.add_option("--title", title, "a line of text on top")->type_name("TEXT");
+  app.add_option("--out", out_path, "the picture to write")->type_name("PNG")->required();
+  if (const auto status = rig::cli::parse(app, argc, argv, kBadUsage)) return *status;
   auto loaded = rig::route::RouteMap::load(map_path);
   if (auto* e = std::get_if<rig::route::MapError>(&loaded)) {
     std::cerr << "render_run: " << e->to_string() << "\n";

@@ -19,6 +19,7 @@
 #include "control_host/offline_action_source.hpp"
 #include "firmware_sim/sim.hpp"
 #include "route/route_map.hpp"
+#include "util/cli.hpp"
 
 namespace {
 
@@ -115,19 +116,16 @@ Result measure(const route::RouteMap& map, int width, int height, std::size_t mi
 int main(int argc, char** argv) {
   std::string out_path = "control_host_bench.txt";
   std::size_t min_ticks = 3000;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "-h" || a == "--help") {
-      std::puts("usage: control_host_bench [--out FILE] [--ticks N]\n"
-                "  Measures frames rendered+processed per second (64x48, 160x120) and the\n"
-                "  executive's CPU time per tick (median, p99) against the 50 ms tick budget.");
-      return 0;
-    }
-    if (a == "--out" && i + 1 < argc) { out_path = argv[++i]; continue; }
-    if (a == "--ticks" && i + 1 < argc) { min_ticks = std::strtoul(argv[++i], nullptr, 10); continue; }
-    std::fprintf(stderr, "control_host_bench: unknown option '%s' (see --help)\n", a.c_str());
-    return 1;
-  }
+  CLI::App app{"", "control_host_bench"};
+  cli::configure(app,
+                 "usage: control_host_bench [--out FILE] [--ticks N]\n"
+                 "  Measures frames rendered+processed per second (64x48, 160x120) and the\n"
+                 "  executive's CPU time per tick (median, p99) against the 50 ms tick budget.\n",
+                 "");
+  app.add_option("--out", out_path, "results file (default control_host_bench.txt)")->type_name("FILE");
+  cli::add_converted(app, "--ticks", min_ticks, cli::number_form<std::size_t>("N", "an unsigned integer"),
+                     "executive ticks measured at least (default 3000)");
+  if (const auto status = cli::parse(app, argc, argv, 1)) return *status;
   auto loaded = route::RouteMap::load(std::string(RIG_MAPS_DIR) + "/etl1975.map");
   if (auto* e = std::get_if<route::MapError>(&loaded)) {
     std::fprintf(stderr, "control_host_bench: %s\n", e->to_string().c_str());

@@ -19,6 +19,7 @@
 
 #include "planning_host/pfs_global.hpp"
 #include "route/map_generator.hpp"
+#include "util/cli.hpp"
 
 namespace {
 
@@ -103,32 +104,20 @@ std::vector<Round> scenario(int side_cells, std::uint64_t seed, int blockages) {
 int main(int argc, char** argv) {
   std::string out_path = "planner_bench.txt";
   int blockages = 20, seeds = 3, reps = 3;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      std::cout << "usage: planner_bench [--out FILE] [--blockages N] [--seeds N] [--reps N]\n"
-                   "D* Lite re-planning against A* from scratch on 256x256 and 1024x1024 generated maps\n"
-                   "with blockages discovered one at a time; results to FILE (default planner_bench.txt).\n";
-      return 0;
-    }
-    if (i + 1 >= argc) {
-      std::cerr << "planner_bench: " << a << " needs a value\n";
-      return 1;
-    }
-    const std::string v = argv[++i];
-    if (a == "--out") out_path = v;
-    else if (a == "--blockages") blockages = std::atoi(v.c_str());
-    else if (a == "--seeds") seeds = std::atoi(v.c_str());
-    else if (a == "--reps") reps = std::atoi(v.c_str());
-    else {
-      std::cerr << "planner_bench: unknown option " << a << "\n";
-      return 1;
-    }
-    if (blockages < 1 || seeds < 1 || reps < 1) {
-      std::cerr << "planner_bench: " << a << " must be a positive integer\n";
-      return 1;
-    }
-  }
+  CLI::App app{"", "planner_bench"};
+  rig::cli::configure(app,
+                      "usage: planner_bench [--out FILE] [--blockages N] [--seeds N] [--reps N]\n"
+                      "D* Lite re-planning against A* from scratch on 256x256 and 1024x1024 generated maps\n"
+                      "with blockages discovered one at a time.\n",
+                      "");
+  const auto positive = [](const std::string& placeholder) {
+    return rig::cli::number_form<int>(placeholder, "a positive integer", [](int n) { return n >= 1; });
+  };
+  app.add_option("--out", out_path, "results file (default planner_bench.txt)")->type_name("FILE");
+  rig::cli::add_converted(app, "--blockages", blockages, positive("N"), "blockages per route (default 20)");
+  rig::cli::add_converted(app, "--seeds", seeds, positive("N"), "generated maps per size (default 3)");
+  rig::cli::add_converted(app, "--reps", reps, positive("N"), "repetitions; each time is the minimum (default 3)");
+  if (const auto status = rig::cli::parse(app, argc, argv, 1)) return *status;
   std::string report = "planner_bench: PFS global mode, D* Lite (incremental) vs A* from scratch, same run\n";
   report += "maps: generated lattice, spacing 3 cells, 10% segments missing; " + std::to_string(blockages) +
             " blockages discovered one at a time along the route; " + std::to_string(seeds) +

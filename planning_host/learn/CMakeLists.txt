@@ -3,7 +3,7 @@ add_library(rig_learn blocks.cpp world.cpp rules.cpp trace.cpp learner.cpp learn
   bench_worlds.cpp blocks_domain.cpp executor_text.cpp)
 target_include_directories(rig_learn PUBLIC ${PROJECT_SOURCE_DIR})
 # The blocks world is a second domain on the planner's PSS core (blocks_domain.hpp).
-target_link_libraries(rig_learn PUBLIC rig_pss)
+target_link_libraries(rig_learn PUBLIC rig_pss PRIVATE rig_cli)
 
 # Standalone front end for testing; the planning_host binary calls learn_main() too.
 add_executable(planning_host_learn learn_main.cpp)
@@ -11,7 +11,7 @@ target_link_libraries(planning_host_learn PRIVATE rig_learn)
 
 # Experiments needed for the general puton rule, 3..10 blocks, vs the exhaustive baseline.
 add_executable(learn_bench bench/learn_bench.cpp)
-target_link_libraries(learn_bench PRIVATE rig_learn)
+target_link_libraries(learn_bench PRIVATE rig_learn rig_cli)
 
 rig_add_gtest(learn_test LABEL unit
   SOURCES tests/learn_test.cpp

@@ -8,83 +8,77 @@
 
 #include "planning_host/learn/blocks_domain.hpp"
 #include "planning_host/learn/learner.hpp"
+#include "util/cli.hpp"
 
 namespace rig::learn {
 
 namespace {
 
-const char* const kUsage =
+const char* const kDescription =
     "usage: planning_host learn [--world FILE] --goal \"puton(B D)\" [--trace-json FILE]\n"
     "                           [--save-rules FILE] [--load-rules FILE]\n"
     "                           [--criterion simplest|order] [--exhaustive] [--no-generalise]\n"
     "\n"
     "Learns the missing applicability conditions of liftup/release by experiment on a\n"
-    "simulated blocks world (PAPER.md §3.2) and generalises them to a rule.\n"
-    "  --world FILE        world file (format: planning_host/learn/world.hpp);\n"
-    "                      default: the paper's Fig. 4 (AT B 1) (ON A B) (AT D 2) (ON C D)\n"
-    "  --goal TEXT         actions to reach, e.g. \"puton(B D)\" or \"liftup(A) liftup(C)\"\n"
-    "  --trace-json FILE   also write the trace as JSON events (planning_host/learn/TRACE.md)\n"
-    "  --save-rules FILE   write the learned rules (readable, loadable)\n"
-    "  --load-rules FILE   do not learn: load rules, check the goal's primitives against\n"
-    "                      the world's state, plan the puton goals with the PSS core and\n"
-    "                      these rules, and run that plan on the simulated world\n"
-    "  --criterion C       ranking of hypotheses: simplest (default) or order\n"
-    "  --exhaustive        baseline: try contradictions too, repeat with every object\n"
-    "  --no-generalise     stop after the goal (no repeats with other objects)\n"
-    "exit: 0 learned, 1 learning failed, 2 bad usage or input\n";
+    "simulated blocks world (PAPER.md §3.2) and generalises them to a rule.\n";
+const char* const kFooter = "exit: 0 learned, 1 learning failed, 2 bad usage or input\n";
+constexpr int kBadUsage = 2;
 
 int fail(const std::string& why) {
   std::cerr << "planning_host learn: " << why << "\n";
-  return 2;
+  return kBadUsage;
+}
+
+struct LearnCliOptions {
+  std::string world_path, goal_text, trace_path, save_path, load_path;
+  LearnOptions learn;
+};
+
+cli::ValueForm<Criterion> criterion_form() {
+  return {"C", "simplest or order", [](const std::string& t) -> std::optional<Criterion> {
+            if (t == "simplest") return Criterion::SimplestVerification;
+            if (t == "order") return Criterion::GenerationOrder;
+            return std::nullopt;
+          }};
+}
+
+void add_learn_options(CLI::App& app, LearnCliOptions& o) {
+  cli::configure(app, kDescription, kFooter);
+  app.add_option("--world", o.world_path,
+                 "world file (format: planning_host/learn/world.hpp);\n"
+                 "default: the paper's Fig. 4 (AT B 1) (ON A B) (AT D 2) (ON C D)")
+      ->type_name("FILE");
+  app.add_option("--goal", o.goal_text, "actions to reach, e.g. \"puton(B D)\" or \"liftup(A) liftup(C)\"")
+      ->type_name("TEXT")->required();
+  app.add_option("--trace-json", o.trace_path, "also write the trace as JSON events (planning_host/learn/TRACE.md)")
+      ->type_name("FILE");
+  app.add_option("--save-rules", o.save_path, "write the learned rules (readable, loadable)")->type_name("FILE");
+  app.add_option("--load-rules", o.load_path,
+                 "do not learn: load rules, check the goal's primitives against\n"
+                 "the world's state, plan the puton goals with the PSS core and\n"
+                 "these rules, and run that plan on the simulated world")
+      ->type_name("FILE");
+  cli::add_converted(app, "--criterion", o.learn.criterion, criterion_form(),
+                     "ranking of hypotheses: simplest (default) or order");
+  app.add_flag_callback("--exhaustive", [&o] {
+    o.learn.prune_contradictions = false;
+    o.learn.exhaustive_generalisation = true;
+  }, "baseline: try contradictions too, repeat with every object");
+  app.add_flag_callback("--no-generalise", [&o] { o.learn.generalise = false; },
+                        "stop after the goal (no repeats with other objects)");
 }
 
 }  // namespace
 
 int learn_main(int argc, char** argv) {
-  std::string world_path, goal_text, trace_path, save_path, load_path;
-  bool have_goal = false;
-  LearnOptions options;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&](std::string& out) {
-      if (i + 1 >= argc) return false;
-      out = argv[++i];
-      return true;
-    };
-    if (a == "--help" || a == "-h") {
-      std::cout << kUsage;
-      return 0;
-    } else if (a == "--world") {
-      if (!value(world_path)) return fail("--world needs a FILE");
-    } else if (a == "--goal") {
-      if (!value(goal_text)) return fail("--goal needs an action, e.g. \"puton(B D)\"");
-      have_goal = true;
-    } else if (a == "--trace-json") {
-      if (!value(trace_path)) return fail("--trace-json needs a FILE");
-    } else if (a == "--save-rules") {
-      if (!value(save_path)) return fail("--save-rules needs a FILE");
-    } else if (a == "--load-rules") {
-      if (!value(load_path)) return fail("--load-rules needs a FILE");
-    } else if (a == "--criterion") {
-      std::string c;
-      if (!value(c)) return fail("--criterion needs simplest or order");
-      if (c == "simplest") options.criterion = Criterion::SimplestVerification;
-      else if (c == "order") options.criterion = Criterion::GenerationOrder;
-      else return fail("unknown criterion '" + c + "' (simplest or order)");
-    } else if (a == "--exhaustive") {
-      options.prune_contradictions = false;
-      options.exhaustive_generalisation = true;
-    } else if (a == "--no-generalise") {
-      options.generalise = false;
-    } else {
-      return fail("unknown argument '" + a + "' (see --help)");
-    }
-  }
-  if (!have_goal) return fail("--goal is required (see --help)");
+  LearnCliOptions o;
+  CLI::App app{"", "planning_host learn"};
+  add_learn_options(app, o);
+  if (const auto status = cli::parse(app, argc, argv, kBadUsage)) return *status;
 
-  auto spec = world_path.empty() ? parse_world(kFig4WorldText, "<fig4>") : load_world(world_path);
+  auto spec = o.world_path.empty() ? parse_world(kFig4WorldText, "<fig4>") : load_world(o.world_path);
   if (const auto* e = std::get_if<ParseError>(&spec)) return fail(e->to_string());
-  auto goal = parse_goal(goal_text);
+  auto goal = parse_goal(o.goal_text);
   if (const auto* e = std::get_if<ParseError>(&goal)) {
     ParseError named = *e;
     named.file = "--goal";
@@ -98,8 +92,8 @@ int learn_main(int argc, char** argv) {
           std::find(world_spec.places.begin(), world_spec.places.end(), obj) == world_spec.places.end())
         return fail("--goal: '" + obj + "' in " + act.to_string() + " is not an object of the world");
 
-  if (!load_path.empty()) {
-    auto loaded = RuleSet::load(load_path);
+  if (!o.load_path.empty()) {
+    auto loaded = RuleSet::load(o.load_path);
     if (const auto* e = std::get_if<ParseError>(&loaded)) return fail(e->to_string());
     const auto& rules = std::get<RuleSet>(loaded);
     std::cout << rules.to_text();
@@ -145,18 +139,18 @@ int learn_main(int argc, char** argv) {
   SimulatedExecutor executor(world);
   TextTrace text(std::cout);
   RecordingTrace recording;
-  TeeTrace tee(&text, trace_path.empty() ? nullptr : &recording);
-  Learner learner(executor, &tee, options);
+  TeeTrace tee(&text, o.trace_path.empty() ? nullptr : &recording);
+  Learner learner(executor, &tee, o.learn);
   const LearnResult result = learner.learn(actions);
 
-  if (!trace_path.empty()) {
-    std::ofstream out(trace_path);
-    if (!out) return fail("cannot write trace file '" + trace_path + "'");
+  if (!o.trace_path.empty()) {
+    std::ofstream out(o.trace_path);
+    if (!out) return fail("cannot write trace file '" + o.trace_path + "'");
     recording.write_json(out);
   }
-  if (!save_path.empty()) {
-    std::ofstream out(save_path);
-    if (!out) return fail("cannot write rules file '" + save_path + "'");
+  if (!o.save_path.empty()) {
+    std::ofstream out(o.save_path);
+    if (!out) return fail("cannot write rules file '" + o.save_path + "'");
     out << result.rules.to_text();
   }
   return result.goal_achieved && result.all_failures_explained ? 0 : 1;

@@ -6,13 +6,13 @@
 // a real arm pays for. Prints the table and writes it to a file.
 //
 // usage: learn_bench [--out FILE]   (default: learn_bench.md in the working directory)
-#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <sstream>
 
 #include "planning_host/learn/bench_worlds.hpp"
 #include "planning_host/learn/learner.hpp"
+#include "util/cli.hpp"
 
 namespace {
 
@@ -33,20 +33,14 @@ Row run(const rig::learn::BenchWorld& w, const rig::learn::LearnOptions& opt) {
 
 int main(int argc, char** argv) {
   std::string out_path = "learn_bench.md";
-  for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--help")) {
-      std::cout << "usage: learn_bench [--out FILE]\n"
-                   "Experiments to learn puton(M N): ∀X ~(ON X M) ∧ ∀Y ~(ON Y N) on 3..10 blocks,\n"
-                   "learner vs exhaustive baseline; prints the table and writes it to FILE.\n";
-      return 0;
-    }
-    if (!std::strcmp(argv[i], "--out") && i + 1 < argc) {
-      out_path = argv[++i];
-      continue;
-    }
-    std::cerr << "learn_bench: unknown argument '" << argv[i] << "' (see --help)\n";
-    return 2;
-  }
+  CLI::App app{"", "learn_bench"};
+  rig::cli::configure(app,
+                      "usage: learn_bench [--out FILE]\n"
+                      "Experiments to learn puton(M N): ∀X ~(ON X M) ∧ ∀Y ~(ON Y N) on 3..10 blocks,\n"
+                      "learner vs exhaustive baseline; prints the table and writes it to FILE.\n",
+                      "");
+  app.add_option("--out", out_path, "the table's file (default learn_bench.md)")->type_name("FILE");
+  if (const auto status = rig::cli::parse(app, argc, argv, 2)) return *status;
   rig::learn::LearnOptions baseline;
   baseline.prune_contradictions = false;
   baseline.exhaustive_generalisation = true;

@@ -1,0 +1,102 @@
+// Every command's option parser (util/cli.hpp): `--help` exits 0 and describes the
+// options; an unknown option exits with the command's usage-error status and names the
+// option on one line of stderr. Runs the built binaries; no CAN interface is opened.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+struct CommandRun {
+  int status = -1;
+  std::string out, err;
+};
+
+CommandRun run(const std::string& command) {
+  const std::string err_path = ::testing::TempDir() + "command_line_test_err_" + std::to_string(::getpid());
+  CommandRun r;
+  std::FILE* p = ::popen((command + " 2>" + err_path).c_str(), "r");
+  if (p == nullptr) return r;
+  char buf[512];
+  while (std::fgets(buf, sizeof buf, p)) r.out += buf;
+  const int st = ::pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  std::stringstream err;
+  err << std::ifstream(err_path).rdbuf();
+  r.err = err.str();
+  std::remove(err_path.c_str());
+  return r;
+}
+
+struct Command {
+  std::string line;         // binary and subcommand
+  int usage_error_status;   // what a bad option exits with (each command's own, unchanged)
+  std::string an_option;    // one option --help must list
+};
+
+void expect_help_and_unknown_option(const Command& c) {
+  const CommandRun help = run(c.line + " --help");
+  EXPECT_EQ(help.status, 0) << c.line << "\n" << help.err;
+  EXPECT_NE(help.out.find("usage:"), std::string::npos) << c.line << "\n" << help.out;
+  EXPECT_NE(help.out.find(c.an_option), std::string::npos) << c.line << "\n" << help.out;
+  const CommandRun bad = run(c.line + " --no-such-option 2");
+  EXPECT_EQ(bad.status, c.usage_error_status) << c.line;
+  EXPECT_NE(bad.err.find("--no-such-option"), std::string::npos) << c.line << "\n" << bad.err;
+  EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << c.line << " one line:\n" << bad.err;
+}
+
+TEST(CommandLine, PlanningHost) {
+  for (const Command& c : {Command{RIG_PLANNING_HOST, 1, "serve"},
+                           Command{std::string(RIG_PLANNING_HOST) + " plan", 1, "--interrupt N:ENTRY"},
+                           Command{std::string(RIG_PLANNING_HOST) + " serve", 1, "--journal FILE"},
+                           Command{std::string(RIG_PLANNING_HOST) + " learn", 2, "--load-rules FILE"},
+                           Command{RIG_PLANNER_BENCH, 1, "--blockages N"},
+                           Command{RIG_LEARN_BENCH, 2, "--out FILE"}})
+    expect_help_and_unknown_option(c);
+  EXPECT_EQ(run(std::string(RIG_PLANNING_HOST) + " frobnicate").status, 1);
+  EXPECT_EQ(run(RIG_PLANNING_HOST).status, 1);
+}
+
+TEST(CommandLine, ControlHost) {
+  for (const Command& c : {Command{RIG_CONTROL_HOST, 1, "run"},
+                           Command{std::string(RIG_CONTROL_HOST) + " run", 1, "--camera WxH"},
+                           Command{std::string(RIG_CONTROL_HOST) + " serve", 1, "--core FILE"},
+                           Command{RIG_CONTROL_HOST_BENCH, 1, "--ticks N"}})
+    expect_help_and_unknown_option(c);
+}
+
+TEST(CommandLine, FirmwareSim) {
+  for (const Command& c : {Command{RIG_ROBOT, 1, "--event WHEN:WHAT"}, Command{RIG_WORLD, 1, "--timeout MS"}})
+    expect_help_and_unknown_option(c);
+}
+
+TEST(CommandLine, Tools) {
+  for (const Command& c : {Command{RIG_GENMAP, 1, "--missing P"}, Command{RIG_RENDER_RUN, 1, "--block X,Y"},
+                           Command{RIG_CANDECODE, 2, "--live IFACE"}, Command{RIG_LINK_DEMO, 2, "--large BYTES"},
+                           Command{RIG_CANFLOOD, 1, "--kinds LIST"}, Command{RIG_BENCH_LINK, 2, "--goodput N"}})
+    expect_help_and_unknown_option(c);
+}
+
+// A bad value names the option and the form expected; a missing value says so.
+TEST(CommandLine, BadValuesNameTheOption) {
+  const CommandRun bad_state = run(std::string(RIG_ROBOT) + " --map m --start 3,3,Q");
+  EXPECT_EQ(bad_state.status, 1);
+  EXPECT_NE(bad_state.err.find("--start '3,3,Q': expected X,Y,D"), std::string::npos) << bad_state.err;
+  const CommandRun bad_number = run(std::string(RIG_GENMAP) + " --blocks zero");
+  EXPECT_EQ(bad_number.status, 1);
+  EXPECT_NE(bad_number.err.find("--blocks 'zero'"), std::string::npos) << bad_number.err;
+  const CommandRun missing = run(std::string(RIG_CANFLOOD) + " --iface");
+  EXPECT_EQ(missing.status, 1);
+  EXPECT_NE(missing.err.find("--iface needs a value"), std::string::npos) << missing.err;
+  const CommandRun unknown_kind = run(std::string(RIG_CANFLOOD) + " --iface vcan0 --kinds noise,fire");
+  EXPECT_EQ(unknown_kind.status, 1);
+  EXPECT_NE(unknown_kind.err.find("--kinds: unknown kind 'fire'"), std::string::npos) << unknown_kind.err;
+}
+
+}  // namespace
