@@ -155,8 +155,7 @@ void LinkActionSource::on_action_finished(std::uint16_t id, const route::ExecRep
   const route::Cell from = t ? t->from.cell() : report.last_decision_point;
   const link::ResyncStateMsg where{
       .last_decision_point = report.last_decision_point, .heading = report.heading,
-      .distance_since_dp_mm = static_cast<std::uint16_t>(
-          std::min(report.distance_since_dp_m * 1000.0, 16383.0))};
+      .distance_since_dp_mm = link::resync_distance_mm(report.distance_since_dp_m)};
   link::ExecReportMsg m;
   switch (link::make_exec_report(id, report, from, m)) {
     case link::ExecReportFit::FarDecisionPoint:
@@ -341,8 +340,7 @@ void LinkActionSource::on_link_event(const link::LinkEvent& e) {
         resync_due_ = false;
         queue_out(link::ResyncStateMsg{
             .last_decision_point = present_.last_decision_point, .heading = present_.heading,
-            .distance_since_dp_mm = static_cast<std::uint16_t>(
-                std::min(present_.distance_since_dp_m * 1000.0, 16383.0))});
+            .distance_since_dp_mm = link::resync_distance_mm(present_.distance_since_dp_m)});
         for (std::size_t i = 0; i < reports_count_; ++i) {
           const std::size_t at = (reports_next_ + kReportRing - reports_count_ + i) % kReportRing;
           queue_out(reports_[at]);
@@ -360,7 +358,7 @@ void LinkActionSource::on_link_event(const link::LinkEvent& e) {
             if (m.far_decision_point())
               queue_out(link::ResyncStateMsg{
                   .last_decision_point = r.last_decision_point, .heading = r.heading,
-                  .distance_since_dp_mm = static_cast<std::uint16_t>(std::min(r.distance_since_dp_m * 1000.0, 16383.0))});
+                  .distance_since_dp_mm = link::resync_distance_mm(r.distance_since_dp_m)});
             ++stats_.reports;
           }
           if (image_) {

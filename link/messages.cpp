@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "link/crc.hpp"
+#include "link/wire_layout.hpp"
 
 namespace rig::link {
 
@@ -13,11 +14,11 @@ constexpr std::uint8_t kActionAssignLen = 8, kActionRequestLen = 4, kExecReportL
                        kHeartbeatLen = 6, kAckLen = 4, kSegmentFullLen = 8;
 
 void put16(CanFrame& f, int at, std::uint16_t v) {
-  f.data[at] = static_cast<std::uint8_t>(v & 0xFF);
-  f.data[at + 1] = static_cast<std::uint8_t>(v >> 8);
+  f.data[at] = static_cast<std::uint8_t>(v & wire::kByteMask);
+  f.data[at + 1] = static_cast<std::uint8_t>(v >> wire::kByteBits);
 }
 std::uint16_t get16(const CanFrame& f, int at) {
-  return static_cast<std::uint16_t>(f.data[at] | (f.data[at + 1] << 8));
+  return static_cast<std::uint16_t>(f.data[at] | (f.data[at + 1] << wire::kByteBits));
 }
 
 // Starts a frame: id, length, zeroed data.
@@ -27,9 +28,16 @@ void begin(CanFrame& f, MsgType t, Direction d, std::uint8_t node, std::uint8_t 
   f.len = len;
 }
 void put_header(CanFrame& f, SeqHeader h) {
-  f.data[0] = static_cast<std::uint8_t>(((h.tag & 0x3) << 6) | (h.seq & 0x3F));
+  f.data[0] = static_cast<std::uint8_t>(((h.tag & wire::kTagMask) << wire::kTagShift) | (h.seq & wire::kSeqMask));
 }
 void seal(CanFrame& f) { f.data[f.len - 1] = frame_crc8(f); }
+
+// The id word of ActionAssign and ExecReport (wire_layout.hpp); `kind` is the action or
+// the fail reason.
+std::uint16_t id_word(ActionId action_id, unsigned kind, route::Dir heading) {
+  return static_cast<std::uint16_t>(action_id | (kind << wire::kActionKindShift) |
+                                    (static_cast<unsigned>(heading) << wire::kHeadingShift));
+}
 
 bool node_ok(std::uint8_t node) { return node >= 1 && node <= kMaxNodeId; }
 bool dir_ok(route::Dir d) { return static_cast<unsigned>(d) <= 3; }
@@ -71,8 +79,7 @@ struct AppEncoder {
         m.state.y > static_cast<int>(kMaxCoord))
       return EncodeError::OutOfRange;
     begin(f, MsgType::ActionAssign, d, node, kActionAssignLen);
-    put16(f, 1, static_cast<std::uint16_t>(m.action_id | (static_cast<unsigned>(m.action) << 11) |
-                                           (static_cast<unsigned>(m.state.dir) << 14)));
+    put16(f, 1, id_word(m.action_id, static_cast<unsigned>(m.action), m.state.dir));
     put16(f, 3, static_cast<std::uint16_t>(m.state.x));
     put16(f, 5, static_cast<std::uint16_t>(m.state.y));
     return EncodeError::None;
@@ -82,8 +89,7 @@ struct AppEncoder {
         (m.dp_dx == kFarDecisionPoint) != (m.dp_dy == kFarDecisionPoint))
       return EncodeError::OutOfRange;
     begin(f, MsgType::ExecReport, d, node, kExecReportLen);
-    put16(f, 1, static_cast<std::uint16_t>(m.action_id | (static_cast<unsigned>(m.reason) << 11) |
-                                           (static_cast<unsigned>(m.heading) << 14)));
+    put16(f, 1, id_word(m.action_id, static_cast<unsigned>(m.reason), m.heading));
     f.data[3] = static_cast<std::uint8_t>(m.dp_dx);
     f.data[4] = static_cast<std::uint8_t>(m.dp_dy);
     put16(f, 5, m.distance_since_dp_mm);
@@ -115,7 +121,7 @@ struct AppEncoder {
     put16(f, 1, static_cast<std::uint16_t>(c.x));
     put16(f, 3, static_cast<std::uint16_t>(c.y));
     put16(f, 5, static_cast<std::uint16_t>(m.distance_since_dp_mm |
-                                           (static_cast<unsigned>(m.heading) << 14)));
+                                           (static_cast<unsigned>(m.heading) << wire::kHeadingShift)));
     return EncodeError::None;
   }
 };
@@ -127,23 +133,23 @@ FrameError decode_app(MsgType t, const CanFrame& f, AppMessage& out) {
       return FrameError::None;
     case MsgType::ActionAssign: {
       const auto w = get16(f, 1);
-      const auto action = (w >> 11) & 0x7;
+      const auto action = (w >> wire::kActionKindShift) & wire::kActionKindMask;
       if (action >= route::kActionCount) return FrameError::BadField;
       ActionAssignMsg m;
-      m.action_id = w & 0x7FF;
+      m.action_id = w & wire::kActionIdMask;
       m.action = static_cast<route::Action>(action);
-      m.state = {get16(f, 3), get16(f, 5), static_cast<route::Dir>(w >> 14)};
+      m.state = {get16(f, 3), get16(f, 5), static_cast<route::Dir>(w >> wire::kHeadingShift)};
       out = m;
       return FrameError::None;
     }
     case MsgType::ExecReport: {
       const auto w = get16(f, 1);
-      const auto reason = (w >> 11) & 0x7;
+      const auto reason = (w >> wire::kActionKindShift) & wire::kActionKindMask;
       if (!reason_ok(static_cast<route::FailReason>(reason))) return FrameError::BadField;
       ExecReportMsg m;
-      m.action_id = w & 0x7FF;
+      m.action_id = w & wire::kActionIdMask;
       m.reason = static_cast<route::FailReason>(reason);
-      m.heading = static_cast<route::Dir>(w >> 14);
+      m.heading = static_cast<route::Dir>(w >> wire::kHeadingShift);
       m.dp_dx = static_cast<std::int8_t>(f.data[3]);
       m.dp_dy = static_cast<std::int8_t>(f.data[4]);
       if ((m.dp_dx == kFarDecisionPoint) != (m.dp_dy == kFarDecisionPoint))
@@ -169,8 +175,8 @@ FrameError decode_app(MsgType t, const CanFrame& f, AppMessage& out) {
       const auto w = get16(f, 5);
       ResyncStateMsg m;
       m.last_decision_point = {get16(f, 1), get16(f, 3)};
-      m.heading = static_cast<route::Dir>(w >> 14);
-      m.distance_since_dp_mm = w & 0x3FFF;
+      m.heading = static_cast<route::Dir>(w >> wire::kHeadingShift);
+      m.distance_since_dp_mm = w & wire::kDistanceMask_mm;
       out = m;
       return FrameError::None;
     }
@@ -183,10 +189,10 @@ FrameError decode_segment(const CanFrame& f, SegmentMsg& s) {
   if (f.len < 4) return FrameError::WrongLength;
   const std::uint8_t b = f.data[1];
   s = SegmentMsg{};
-  s.start = b & 0x80;
-  s.end = b & 0x40;
-  s.transfer_id = (b >> 4) & 0x3;
-  s.index = b & 0x0F;
+  s.start = b & wire::kSegmentStartBit;
+  s.end = b & wire::kSegmentEndBit;
+  s.transfer_id = (b >> wire::kTransferIdShift) & wire::kTransferIdMask;
+  s.index = b & wire::kSegmentIndexMask;
   if (s.start) {
     if (f.len != kSegmentFullLen) return FrameError::WrongLength;
     if (s.index != 0) return FrameError::BadField;
@@ -301,8 +307,8 @@ std::string_view frame_error_name(FrameError e) {
 }
 
 std::uint8_t frame_crc8(const CanFrame& f) {
-  const std::uint8_t id_bytes[2] = {static_cast<std::uint8_t>((f.id >> 8) & 0x07),
-                                    static_cast<std::uint8_t>(f.id & 0xFF)};
+  const std::uint8_t id_bytes[2] = {static_cast<std::uint8_t>((f.id >> wire::kByteBits) & wire::kIdHighBitsMask),
+                                    static_cast<std::uint8_t>(f.id & wire::kByteMask)};
   std::uint8_t s = crc8_update(kCrc8Init, id_bytes);
   if (f.len > 1) s = crc8_update(s, std::span(f.data.data(), f.len - 1u));
   return crc8_final(s);
@@ -360,8 +366,8 @@ EncodeError encode_segment(const SegmentMsg& m, Direction d, std::uint8_t node, 
   begin(out, MsgType::Segment, d, node,
         m.start ? kSegmentFullLen : static_cast<std::uint8_t>(3 + m.payload_len));
   put_header(out, h);
-  out.data[1] = static_cast<std::uint8_t>((m.start ? 0x80 : 0) | (m.end ? 0x40 : 0) |
-                                          (m.transfer_id << 4) | m.index);
+  out.data[1] = static_cast<std::uint8_t>((m.start ? wire::kSegmentStartBit : 0) | (m.end ? wire::kSegmentEndBit : 0) |
+                                          (m.transfer_id << wire::kTransferIdShift) | m.index);
   if (m.start) {
     out.data[2] = static_cast<std::uint8_t>(m.kind);
     put16(out, 3, m.total_len);
@@ -376,11 +382,11 @@ EncodeError encode_segment(const SegmentMsg& m, Direction d, std::uint8_t node, 
 FrameError decode_frame(const CanFrame& f, DecodedFrame& out) {
   if (f.extended || f.remote || f.error || f.id > kStdIdMask || (f.id & kRigIdBit))
     return FrameError::NotRigFrame;
-  const auto type = msg_type_from_code(static_cast<std::uint8_t>(f.id >> 5));
+  const auto type = msg_type_from_code(static_cast<std::uint8_t>(f.id >> wire::kIdCodeShift));
   if (!type) return FrameError::UnknownType;
   out.type = *type;
-  out.direction = static_cast<Direction>((f.id >> 4) & 1);
-  out.node = static_cast<std::uint8_t>(f.id & 0x0F);
+  out.direction = static_cast<Direction>((f.id >> wire::kIdDirectionShift) & wire::kIdDirectionMask);
+  out.node = static_cast<std::uint8_t>(f.id & wire::kIdNodeMask);
   if (out.node == kReservedNodeId) return FrameError::ReservedNode;
   if (!allowed_direction(out.type, out.direction)) return FrameError::WrongDirection;
   if (f.len > 8) return FrameError::WrongLength;
@@ -388,7 +394,8 @@ FrameError decode_frame(const CanFrame& f, DecodedFrame& out) {
   if (want != 0 ? f.len != want : (f.len < 4)) return FrameError::WrongLength;
   if (f.data[f.len - 1] != frame_crc8(f)) return FrameError::BadCrc;
 
-  out.header = {static_cast<std::uint8_t>(f.data[0] >> 6), static_cast<std::uint8_t>(f.data[0] & 0x3F)};
+  out.header = {static_cast<std::uint8_t>(f.data[0] >> wire::kTagShift),
+                static_cast<std::uint8_t>(f.data[0] & wire::kSeqMask)};
   switch (out.type) {
     case MsgType::Ack:
       out.body = AckMsg{out.header.tag, out.header.seq, get16(f, 1)};

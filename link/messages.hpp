@@ -13,6 +13,7 @@
 // Multi-byte fields are little-endian.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -21,6 +22,7 @@
 
 #include "link/can_frame.hpp"
 #include "link/can_id.hpp"
+#include "link/wire_layout.hpp"
 #include "route/route.hpp"
 
 namespace rig::link {
@@ -40,7 +42,7 @@ struct SeqHeader {
 
 // ---- application (control) messages: each one classic frame ---------------------------
 using ActionId = std::uint16_t;                 // 11 bits on the wire
-constexpr ActionId kActionIdModulus = 2048;     // action ids wrap mod 2048
+constexpr ActionId kActionIdModulus = wire::kActionIdMask + 1;  // action ids wrap mod 2048
 // Application rule (not checked by the codec): after an execution report that failed for
 // id k, the planner's next new action has an id beyond k + kFailureIdGap, and it never has
 // more than kMaxUnreportedActions actions handed out and unreported. So an ActionAssign the
@@ -51,7 +53,13 @@ constexpr ActionId kFailureIdGap = 32;
 constexpr std::size_t kMaxUnreportedActions = 24;
 static_assert(kMaxUnreportedActions < kFailureIdGap);
 constexpr std::uint32_t kMaxCoord = 0xFFFF;     // x, y are 16-bit in ActionAssign/ResyncState
-constexpr std::uint16_t kMaxResyncDistance_mm = 0x3FFF;  // 14 bits; larger values saturate
+constexpr std::uint16_t kMaxResyncDistance_mm = wire::kDistanceMask_mm;  // 14 bits; larger values saturate
+static_assert(kActionIdModulus == 2048 && kMaxResyncDistance_mm == 16383);
+
+// A distance [m] >= 0 as ResyncState carries it: [mm], saturated at kMaxResyncDistance_mm.
+constexpr std::uint16_t resync_distance_mm(double distance_m) {
+  return static_cast<std::uint16_t>(std::min(distance_m * 1000.0, double{kMaxResyncDistance_mm}));
+}
 
 // Control host -> planner: "I can take `want` more actions; my queue has `free_slots`".
 struct ActionRequestMsg {
