@@ -4,3 +4,10 @@ add_library(rig_cli INTERFACE)
 target_include_directories(rig_cli INTERFACE ${PROJECT_SOURCE_DIR})
 target_link_libraries(rig_cli INTERFACE CLI11::CLI11)
 
+# rig_util: FixedRing (fixed_ring.hpp), header-only; no heap, for the real-time paths.
+add_library(rig_util INTERFACE)
+target_include_directories(rig_util INTERFACE ${PROJECT_SOURCE_DIR})
+
+rig_add_gtest(fixed_ring_test LABEL unit
+  SOURCES tests/fixed_ring_test.cpp
+  LIBS rig_util)
