@@ -3,7 +3,7 @@
 # hardware_port.hpp. rig_control_run adds the offline `run` harness over firmware_sim.
 add_library(rig_control executive.cpp line_vision.cpp offline_action_source.cpp)
 target_include_directories(rig_control PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(rig_control PUBLIC rig_route rig_camera_geometry)
+target_link_libraries(rig_control PUBLIC rig_route rig_camera_geometry rig_util)
 
 add_library(rig_control_run simulated_robot.cpp run_command.cpp)
 target_link_libraries(rig_control_run PUBLIC rig_control rig_firmware_sim PRIVATE rig_route_cli)

@@ -93,33 +93,27 @@ void Executive::service_source() {
   for (std::size_t i = 0; i < n && i < cancel_ids_.size(); ++i) {
     const std::uint16_t id = cancel_ids_[i];
     bool removed = false;
-    for (std::size_t k = 0; k < queue_size_; ++k) {
-      if (queue_[(queue_head_ + k) % kQueueCapacity].id != id) continue;
-      for (std::size_t j = k; j + 1 < queue_size_; ++j)
-        queue_[(queue_head_ + j) % kQueueCapacity] = queue_[(queue_head_ + j + 1) % kQueueCapacity];
-      --queue_size_;
+    for (std::size_t k = 0; k < queue_.size(); ++k) {
+      if (queue_[k].id != id) continue;
+      queue_.erase(k);
       removed = true;
       break;
     }
     if (removed) ++stats_.actions_cancelled;
     source_.on_cancel_result(id, removed);
   }
-  if (queue_size_ < config_.low_water && !source_.exhausted()) {
+  if (queue_.size() < config_.low_water && !source_.exhausted()) {
     std::array<ActionItem, kQueueCapacity> incoming{};
-    const std::size_t room = kQueueCapacity - queue_size_;
+    const std::size_t room = kQueueCapacity - queue_.size();
     const std::size_t got = std::min(room, source_.request_actions(std::span(incoming.data(), room)));
-    for (std::size_t i = 0; i < got; ++i) {
-      queue_[(queue_head_ + queue_size_) % kQueueCapacity] = incoming[i];
-      ++queue_size_;
-    }
+    for (std::size_t i = 0; i < got; ++i) queue_.push_back(incoming[i]);
   }
 }
 
 void Executive::start_next_action() {
-  if (queue_size_ == 0) return;
-  action_ = queue_[queue_head_];
-  queue_head_ = (queue_head_ + 1) % kQueueCapacity;
-  --queue_size_;
+  if (queue_.empty()) return;
+  action_ = queue_.front();
+  queue_.pop_front();
   running_ = true;
   pending_reason_ = route::FailReason::None;
   s_start_m_ = path_m_;
@@ -299,10 +293,9 @@ void Executive::finish_action(bool ok, route::FailReason reason) {
   source_.on_action_finished(action_.id, report);
   if (!ok) {
     // The plan behind a failure is void (PAPER.md §2.3: re-planning from the present state).
-    while (queue_size_ > 0) {
-      const std::uint16_t id = queue_[queue_head_].id;
-      queue_head_ = (queue_head_ + 1) % kQueueCapacity;
-      --queue_size_;
+    while (!queue_.empty()) {
+      const std::uint16_t id = queue_.front().id;
+      queue_.pop_front();
       ++stats_.actions_discarded;
       source_.on_action_discarded(id);
     }

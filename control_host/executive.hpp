@@ -29,6 +29,7 @@
 #include "control_host/hardware_port.hpp"
 #include "control_host/line_vision.hpp"
 #include "route/route.hpp"
+#include "util/fixed_ring.hpp"
 
 namespace rig::control {
 
@@ -109,7 +110,7 @@ class Executive {
   // max_ticks, or until `between` returns false. Returns the number of ticks run.
   std::uint64_t run(std::uint64_t max_ticks, BetweenTicks* between = nullptr);
 
-  bool idle() const { return !running_ && queue_size_ == 0; }
+  bool idle() const { return !running_ && queue_.empty(); }
   bool finished() const { return idle() && source_.exhausted(); }
   const ExecutiveStats& stats() const { return stats_; }
   const LineObservation& last_observation() const { return obs_; }
@@ -153,9 +154,7 @@ class Executive {
   std::uint64_t period_us_ = 50'000;
 
   // Local action queue (ring buffer, DEQ_E's tail end on this side).
-  std::array<ActionItem, kQueueCapacity> queue_{};
-  std::size_t queue_head_ = 0;
-  std::size_t queue_size_ = 0;
+  util::FixedRing<ActionItem, kQueueCapacity> queue_;
   std::array<std::uint16_t, kQueueCapacity> cancel_ids_{};
 
   // Current action.

@@ -27,21 +27,19 @@ void LinkActionSource::untrack(std::uint16_t id) {
 }
 
 void LinkActionSource::queue_out(const link::AppMessage& m) {
-  if (outbox_size_ == kOutboxCapacity) {
+  if (outbox_.full()) {
     ++stats_.outbox_full;
     return;
   }
-  outbox_[(outbox_head_ + outbox_size_) % kOutboxCapacity] = m;
-  ++outbox_size_;
+  outbox_.push_back(m);
 }
 
 void LinkActionSource::pump(std::uint64_t now_us) {
   now_us_ = now_us;
   if (!endpoint_) return;
-  while (outbox_size_ > 0) {
-    if (endpoint_->send(outbox_[outbox_head_], now_us) != link::SendStatus::Accepted) break;
-    outbox_head_ = (outbox_head_ + 1) % kOutboxCapacity;
-    --outbox_size_;
+  while (!outbox_.empty()) {
+    if (endpoint_->send(outbox_.front(), now_us) != link::SendStatus::Accepted) break;
+    outbox_.pop_front();
   }
 }
 
@@ -49,10 +47,9 @@ void LinkActionSource::pump(std::uint64_t now_us) {
 
 std::size_t LinkActionSource::request_actions(std::span<ActionItem> out) {
   std::size_t n = 0;
-  while (n < out.size() && inbox_size_ > 0) {
-    out[n++] = inbox_[inbox_head_];
-    inbox_head_ = (inbox_head_ + 1) % kInboxCapacity;
-    --inbox_size_;
+  while (n < out.size() && !inbox_.empty()) {
+    out[n++] = inbox_.front();
+    inbox_.pop_front();
   }
   if (n > 0) {
     request_open_ = false;
@@ -116,14 +113,12 @@ void LinkActionSource::save_core() {
 }
 
 void LinkActionSource::keep_report(const link::ExecReportMsg& m) {
-  reports_[reports_next_] = m;
-  reports_next_ = (reports_next_ + 1) % kReportRing;
-  reports_count_ = std::min(reports_count_ + 1, kReportRing);
+  if (reports_.full()) reports_.pop_front();  // keep the newest kReportRing
+  reports_.push_back(m);
   if (!image_) return;
   static_assert(CoreImage::kReports == kReportRing);
-  image_->report_count = static_cast<std::uint8_t>(reports_count_);
-  for (std::size_t i = 0; i < reports_count_; ++i)
-    image_->reports[i] = reports_[(reports_next_ + kReportRing - reports_count_ + i) % kReportRing];
+  image_->report_count = static_cast<std::uint8_t>(reports_.size());
+  for (std::size_t i = 0; i < reports_.size(); ++i) image_->reports[i] = reports_[i];
 }
 
 bool LinkActionSource::restore(const CoreImage& image) {
@@ -135,9 +130,9 @@ bool LinkActionSource::restore(const CoreImage& image) {
     have_id_ = true;
     last_id_ = image.last_started_id;  // what was queued but never started comes again
   }
-  reports_count_ = std::min<std::size_t>(image.report_count, kReportRing);
-  for (std::size_t i = 0; i < reports_count_; ++i) reports_[i] = image.reports[i];
-  reports_next_ = reports_count_ % kReportRing;
+  reports_.clear();
+  for (std::size_t i = 0; i < std::min<std::size_t>(image.report_count, kReportRing); ++i)
+    reports_.push_back(image.reports[i]);
   resync_due_ = true;
   if (image_) *image_ = image;
   if (!image.running) return false;
@@ -181,11 +176,10 @@ void LinkActionSource::on_action_finished(std::uint16_t id, const route::ExecRep
     have_stale_window_ = true;
     failed_id_ = id;
     // Everything planned beyond a failure is void: the planner will cancel it.
-    while (inbox_size_ > 0) {
-      remember_discarded(inbox_[inbox_head_].id);
-      untrack(inbox_[inbox_head_].id);
-      inbox_head_ = (inbox_head_ + 1) % kInboxCapacity;
-      --inbox_size_;
+    while (!inbox_.empty()) {
+      remember_discarded(inbox_.front().id);
+      untrack(inbox_.front().id);
+      inbox_.pop_front();
     }
   }
   if (log_)
@@ -203,23 +197,20 @@ void LinkActionSource::on_action_discarded(std::uint16_t id) {
 }
 
 void LinkActionSource::remember_discarded(std::uint16_t id) {
-  discarded_[discarded_next_] = id;
-  discarded_next_ = (discarded_next_ + 1) % kDiscardedRing;
-  discarded_count_ = std::min(discarded_count_ + 1, kDiscardedRing);
+  if (discarded_.full()) discarded_.pop_front();  // keep the newest kDiscardedRing
+  discarded_.push_back(id);
 }
 
 bool LinkActionSource::is_discarded(std::uint16_t id) const {
-  for (std::size_t i = 0; i < discarded_count_; ++i)
+  for (std::size_t i = 0; i < discarded_.size(); ++i)
     if (discarded_[i] == id) return true;
   return false;
 }
 
 bool LinkActionSource::in_inbox_remove(std::uint16_t id) {
-  for (std::size_t i = 0; i < inbox_size_; ++i) {
-    if (inbox_[(inbox_head_ + i) % kInboxCapacity].id != id) continue;
-    for (std::size_t j = i; j + 1 < inbox_size_; ++j)
-      inbox_[(inbox_head_ + j) % kInboxCapacity] = inbox_[(inbox_head_ + j + 1) % kInboxCapacity];
-    --inbox_size_;
+  for (std::size_t i = 0; i < inbox_.size(); ++i) {
+    if (inbox_[i].id != id) continue;
+    inbox_.erase(i);
     return true;
   }
   return false;
@@ -265,11 +256,10 @@ void LinkActionSource::take_assign(const link::ActionAssignMsg& a) {
     case route::Action::TurnAround: item.to.dir = route::turn_around(a.state.dir); break;
     case route::Action::Stop: break;
   }
-  if (inbox_size_ == kInboxCapacity) return;  // cannot happen: we never ask for more
+  if (inbox_.full()) return;  // cannot happen: we never ask for more
   have_id_ = true;
   last_id_ = a.action_id;
-  inbox_[(inbox_head_ + inbox_size_) % kInboxCapacity] = item;
-  ++inbox_size_;
+  inbox_.push_back(item);
   ++stats_.assigns;
   for (Tracked& t : tracked_)
     if (!t.used) {
@@ -328,7 +318,7 @@ void LinkActionSource::on_link_event(const link::LinkEvent& e) {
   switch (e.kind) {
     case link::LinkEvent::Kind::PeerRestarted:
       resync_due_ = true;
-      outbox_size_ = 0;  // the old session is gone; what matters is resent below
+      outbox_.clear();  // the old session is gone; what matters is resent below
       request_open_ = false;
       request_retry_us_ = kRequestRetry_us;
       for (CancelRange& r : cancels_) r.used = false;
@@ -341,9 +331,8 @@ void LinkActionSource::on_link_event(const link::LinkEvent& e) {
         queue_out(link::ResyncStateMsg{
             .last_decision_point = present_.last_decision_point, .heading = present_.heading,
             .distance_since_dp_mm = link::resync_distance_mm(present_.distance_since_dp_m)});
-        for (std::size_t i = 0; i < reports_count_; ++i) {
-          const std::size_t at = (reports_next_ + kReportRing - reports_count_ + i) % kReportRing;
-          queue_out(reports_[at]);
+        for (std::size_t i = 0; i < reports_.size(); ++i) {
+          queue_out(reports_[i]);
           ++stats_.reports_resent;
         }
         if (interrupted_due_) {

@@ -30,6 +30,7 @@
 #include "control_host/core_memory.hpp"
 #include "link/session.hpp"
 #include "route/route_map.hpp"
+#include "util/fixed_ring.hpp"
 
 namespace rig::control {
 
@@ -93,7 +94,7 @@ class LinkActionSource final : public ActionSource, public link::LinkListener {
   // Sends what the outbox holds, as far as the session window allows. O(outbox).
   void pump(std::uint64_t now_us);
   const LinkSourceStats& stats() const { return stats_; }
-  std::size_t inbox_size() const { return inbox_size_; }
+  std::size_t inbox_size() const { return inbox_.size(); }
 
  private:
   struct Tracked {
@@ -132,15 +133,11 @@ class LinkActionSource final : public ActionSource, public link::LinkListener {
   route::ExecReport present_{};
   std::uint64_t now_us_ = 0;
 
-  std::array<ActionItem, kInboxCapacity> inbox_{};
-  std::size_t inbox_head_ = 0, inbox_size_ = 0;
+  util::FixedRing<ActionItem, kInboxCapacity> inbox_;
   std::array<Tracked, kTrackCapacity> tracked_{};
-  std::array<link::ExecReportMsg, kReportRing> reports_{};
-  std::size_t reports_next_ = 0, reports_count_ = 0;
-  std::array<link::AppMessage, kOutboxCapacity> outbox_{};
-  std::size_t outbox_head_ = 0, outbox_size_ = 0;
-  std::array<std::uint16_t, kDiscardedRing> discarded_{};
-  std::size_t discarded_next_ = 0, discarded_count_ = 0;
+  util::FixedRing<link::ExecReportMsg, kReportRing> reports_;  // the newest, oldest first
+  util::FixedRing<link::AppMessage, kOutboxCapacity> outbox_;
+  util::FixedRing<std::uint16_t, kDiscardedRing> discarded_;   // the newest ids
   std::array<CancelRange, 4> cancels_{};
 
   bool have_id_ = false;
