@@ -13,6 +13,7 @@
 // Multi-byte fields are little-endian.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -21,6 +22,7 @@
 
 #include "link/can_frame.hpp"
 #include "link/can_id.hpp"
+#include "link/wire_layout.hpp"
 #include "route/route.hpp"
 
 namespace rig::link {
@@ -40,7 +42,7 @@ struct SeqHeader {
 
 // ---- application (control) messages: each one classic frame ---------------------------
 using ActionId = std::uint16_t;                 // 11 bits on the wire
-constexpr ActionId kActionIdModulus = 2048;     // action ids wrap mod 2048
+constexpr ActionId kActionIdModulus = wire::kActionIdMask + 1;  // action ids wrap mod 2048
 // Application rule (not checked by the codec): after an execution report that failed for
 // id k, the planner's next new action has an id beyond k + kFailureIdGap, and it never has
 // more than kMaxUnreportedActions actions handed out and unreported. So an ActionAssign the
