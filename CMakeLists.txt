@@ -12,7 +12,13 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
 endif()
 
-add_compile_options(-Wall -Wextra -Wpedantic)
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow)
+# tools/check (and so CI) builds with RIG_WERROR=ON: a new warning fails the build. Off by
+# default so that a newer compiler's new warnings do not stop a user's build.
+option(RIG_WERROR "Treat compiler warnings as errors" OFF)
+if(RIG_WERROR)
+  add_compile_options(-Werror)
+endif()
 
 # Sanitizer and fuzz builds (tools/check --sanitize, tools/fuzz; see fuzz/README.md). Both
 # off by default, so the normal build is unchanged.
@@ -43,6 +49,47 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(CLI11 REQUIRED CONFIG)  # Debian libcli11-dev: the option parser of every command
 
+# Each library exposes only its own folder's headers: its public include directory is a
+# directory in the build tree that holds one link, <folder> -> the source folder. A target
+# sees "x/y.hpp" only when it links a library of folder x, so an include of a folder the
+# target does not depend on fails to compile (tools/check_layers.py checks the edges
+# between folders themselves).
+# rig_folder_headers(<folder> <out var>): makes that directory; sets <out var> to it.
+function(rig_folder_headers folder out)
+  string(REPLACE "/" "." exposed_name "${folder}")
+  set(exposed ${PROJECT_BINARY_DIR}/include/${exposed_name})
+  get_filename_component(parent ${exposed}/${folder} DIRECTORY)
+  file(MAKE_DIRECTORY ${parent})
+  if(NOT EXISTS ${exposed}/${folder})
+    file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${folder} ${exposed}/${folder} SYMBOLIC)
+  endif()
+  set(${out} ${exposed} PARENT_SCOPE)
+endfunction()
+
+# rig_public_headers(<target> [FOLDER <folder relative to the source root>]): the
+# target's public include path is its folder's (default: the current source folder).
+function(rig_public_headers target)
+  cmake_parse_arguments(ARG "" "FOLDER" "" ${ARGN})
+  if(NOT ARG_FOLDER)
+    file(RELATIVE_PATH ARG_FOLDER ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+  endif()
+  rig_folder_headers(${ARG_FOLDER} exposed)
+  get_target_property(type ${target} TYPE)
+  if(type STREQUAL "INTERFACE_LIBRARY")
+    target_include_directories(${target} INTERFACE ${exposed})
+  else()
+    target_include_directories(${target} PUBLIC ${exposed})
+  endif()
+endfunction()
+
+# rig_own_headers(<target>): a test or tool sees its own folder's headers (its fixtures)
+# besides those of the libraries it links.
+function(rig_own_headers target)
+  file(RELATIVE_PATH folder ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+  rig_folder_headers(${folder} exposed)
+  target_include_directories(${target} PRIVATE ${exposed})
+endfunction()
+
 enable_testing()
 include(GoogleTest)
 
@@ -58,6 +105,7 @@ function(rig_add_gtest target)
   endif()
   add_executable(${target} ${ARG_SOURCES})
   target_link_libraries(${target} PRIVATE ${ARG_LIBS} GTest::gtest_main)
+  rig_own_headers(${target})
   gtest_discover_tests(${target}
     PROPERTIES LABELS ${ARG_LABEL}
     DISCOVERY_TIMEOUT 60)
@@ -68,10 +116,15 @@ add_subdirectory(util)
 # Shared by both hosts: the route domain (map, directions, states, actions, reports).
 add_subdirectory(route)
 add_subdirectory(link)
+# The robot's hardware as the control host sees it: the port interface, its wire protocol
+# and the camera model; the executive and the simulated body both build on it.
+add_subdirectory(hal)
 add_subdirectory(camera_emu)
 add_subdirectory(firmware_sim)
 add_subdirectory(planning_host)
 add_subdirectory(control_host)
+# The offline harness: the executive on the in-process simulated robot (control_host run).
+add_subdirectory(sim_harness)
 add_subdirectory(tools)
 add_subdirectory(tests)
 # Fuzz targets (RIG_FUZZ) and, in every build, the unit tests that replay their corpus

@@ -1,13 +1,9 @@
-# camera_emu: the on-board camera. rig_camera_geometry is the plain-number pinhole model
-# (no OpenCV; the control host links it for its row tables); rig_camera_emu renders frames
-# with OpenCV, whose headers stay inside camera_emu.cpp.
-add_library(rig_camera_geometry camera_geometry.cpp)
-target_include_directories(rig_camera_geometry PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(rig_camera_geometry PRIVATE Eigen3::Eigen)
-
+# camera_emu: the on-board camera's renderer. The pinhole model it renders with is
+# hal/camera_geometry.hpp (plain numbers, shared with the control host's row tables);
+# rendering uses OpenCV, whose headers stay inside camera_emu.cpp.
 add_library(rig_camera_emu camera_emu.cpp)
-target_include_directories(rig_camera_emu PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(rig_camera_emu PUBLIC rig_camera_geometry PRIVATE ${OpenCV_LIBS})
+rig_public_headers(rig_camera_emu)
+target_link_libraries(rig_camera_emu PUBLIC rig_hal PRIVATE ${OpenCV_LIBS})
 target_include_directories(rig_camera_emu PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 rig_add_gtest(camera_emu_test LABEL unit

@@ -12,7 +12,7 @@
 #include <span>
 #include <string>
 
-#include "camera_emu/camera_geometry.hpp"
+#include "hal/camera_geometry.hpp"
 #include "camera_emu/floor.hpp"
 
 namespace rig::camera {

@@ -1,26 +1,23 @@
 # control_host: the constrained executive (the PDP-12 side). rig_control is the executive,
 # its line vision and the action-source interface; it reaches the robot only through
-# hardware_port.hpp. rig_control_run adds the offline `run` harness over firmware_sim.
+# hal/hardware_port.hpp. It links nothing of the simulator and no OpenCV (the binary is
+# checked: tests/control_host_binary_test.py); the offline `run` harness over the
+# simulated robot is sim_harness/, a binary of its own that `control_host run` executes.
 add_library(rig_control executive.cpp line_vision.cpp offline_action_source.cpp)
-target_include_directories(rig_control PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(rig_control PUBLIC rig_route rig_camera_geometry rig_util)
-
-add_library(rig_control_run simulated_robot.cpp run_command.cpp)
-target_link_libraries(rig_control_run PUBLIC rig_control rig_firmware_sim PRIVATE rig_route_cli)
+rig_public_headers(rig_control)
+target_link_libraries(rig_control PUBLIC rig_route rig_hal rig_util)
 
 # The control host behind the CAN link (integration): the robot in another process
-# (remote_port, port_wire.hpp), actions from the planner (link_action_source), `serve`.
-add_library(rig_port_wire port_wire.cpp)
-target_include_directories(rig_port_wire PUBLIC ${PROJECT_SOURCE_DIR})
+# (remote_port, hal/port_wire.hpp), actions from the planner (link_action_source), `serve`.
 add_library(rig_control_link remote_port.cpp link_action_source.cpp core_memory.cpp serve_command.cpp)
-target_link_libraries(rig_control_link PUBLIC rig_control rig_link rig_port_wire PRIVATE rig_route_cli)
+target_link_libraries(rig_control_link PUBLIC rig_control rig_link rig_hal PRIVATE rig_route_cli)
 
 add_executable(control_host main.cpp)
-target_link_libraries(control_host PRIVATE rig_control_run rig_control_link rig_cli)
+target_link_libraries(control_host PRIVATE rig_control_link rig_cli)
 
 rig_add_gtest(control_host_test LABEL unit
   SOURCES tests/control_host_test.cpp
-  LIBS rig_control_run)
+  LIBS rig_sim_harness)
 target_compile_definitions(control_host_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps"
   RIG_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/firmware_sim/examples"
   RIG_WORLD_CLI="$<TARGET_FILE:world>")
@@ -29,18 +26,18 @@ add_dependencies(control_host_test world)
 # Allocation counting replaces the global operator new: its own binary.
 rig_add_gtest(control_host_alloc_test LABEL unit
   SOURCES tests/control_host_alloc_test.cpp
-  LIBS rig_control_run rig_control_link rig_port_server)
+  LIBS rig_sim_harness rig_control_link rig_port_server)
 target_compile_definitions(control_host_alloc_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
 
 # The hardware port across processes: a PortServer thread against RemoteHardwarePort.
 rig_add_gtest(remote_port_test LABEL unit
   SOURCES tests/remote_port_test.cpp
-  LIBS rig_control_run rig_control_link rig_port_server)
+  LIBS rig_sim_harness rig_control_link rig_port_server)
 target_compile_definitions(remote_port_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
 
 # Benchmark (not a test): frames/s and executive tick time; writes a results file.
 add_executable(control_host_bench bench/control_host_bench.cpp)
-target_link_libraries(control_host_bench PRIVATE rig_control_run rig_cli)
+target_link_libraries(control_host_bench PRIVATE rig_sim_harness rig_cli)
 target_compile_definitions(control_host_bench PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
 
 rig_add_gtest(core_memory_test LABEL unit

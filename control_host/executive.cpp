@@ -147,7 +147,7 @@ void Executive::start_next_action() {
     nominal_s = (std::fabs(turn_goal_rad_) + config_.overshoot_limit_rad) / config_.turn_rate_radps;
   }
   action_deadline_us_ = port_.now_us() +
-                        static_cast<std::uint64_t>((2.0 * nominal_s + config_.timeout_slack_s) * 1e6);
+                        static_cast<std::uint64_t>((config_.timeout_factor * nominal_s + config_.timeout_slack_s) * 1e6);
   port_.probe(ProbeEvent::ActionStarted, action_.id, action_.action, true);
   source_.on_action_started(action_.id);
   // A go-ahead whose decision point is not ahead cannot be executed as planned: the plan's
@@ -219,7 +219,7 @@ void Executive::step_go_ahead(double& v, double& w) {
   // steer by the line while it is seen and hold the heading after.
   const double dt = 1.0 / config_.tick_hz;
   const double remaining = target_m_ - s - cmd_v_mps_ * dt;
-  if (remaining <= 0.004) {
+  if (remaining <= config_.stop_tolerance_m) {
     phase_ = Phase::Settle;
     still_ticks_ = 0;
     v = w = 0.0;
@@ -239,7 +239,8 @@ void Executive::step_turn(double& v, double& w) {
   if (phase_ == Phase::Sweep) {
     w = sign * config_.turn_rate_radps;
     const bool candidate = sign * yaw >= goal - config_.acquire_margin_rad && obs_.line_seen &&
-                           std::fabs(obs_.heading_rad) < 0.35f && std::fabs(obs_.offset_m) < 0.10f;
+                           std::fabs(obs_.heading_rad) < config_.acquire_heading_rad &&
+                           std::fabs(obs_.offset_m) < config_.acquire_offset_m;
     acquire_hits_ = candidate ? acquire_hits_ + 1 : 0;
     if (acquire_hits_ >= config_.confirm_frames) {
       phase_ = Phase::Align;
@@ -256,8 +257,8 @@ void Executive::step_turn(double& v, double& w) {
   }
   lost_frames_ = 0;
   w = std::clamp(config_.k_align * obs_.heading_rad, -config_.turn_rate_radps, config_.turn_rate_radps);
-  if (std::fabs(obs_.heading_rad) < 0.03f) {
-    if (++still_ticks_ >= 2) {
+  if (std::fabs(obs_.heading_rad) < config_.aligned_heading_rad) {
+    if (++still_ticks_ >= config_.aligned_ticks) {
       phase_ = Phase::Settle;
       still_ticks_ = 0;
       w = 0.0;
@@ -324,8 +325,9 @@ void Executive::tick() {
   double v = 0.0, w = 0.0;
   if (running_) {
     if (phase_ == Phase::Settle) {
-      still_ticks_ = tick_motion_m_ < 2e-4 && tick_rotation_rad_ < 2e-3 ? still_ticks_ + 1 : 0;
-      if (still_ticks_ >= 2) finish_action(pending_reason_ == route::FailReason::None, pending_reason_);
+      still_ticks_ = tick_motion_m_ < config_.still_motion_m && tick_rotation_rad_ < config_.still_rotation_rad
+                         ? still_ticks_ + 1 : 0;
+      if (still_ticks_ >= config_.still_ticks) finish_action(pending_reason_ == route::FailReason::None, pending_reason_);
     } else if (action_.action == route::Action::GoAhead) {
       step_go_ahead(v, w);
     } else {

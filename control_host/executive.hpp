@@ -26,7 +26,7 @@
 #include <span>
 
 #include "control_host/action_source.hpp"
-#include "control_host/hardware_port.hpp"
+#include "hal/hardware_port.hpp"
 #include "control_host/line_vision.hpp"
 #include "route/route.hpp"
 #include "util/fixed_ring.hpp"
@@ -53,7 +53,19 @@ struct ExecutiveConfig {
   int line_lost_frames = 5;         // frames without the line before LineLost
   double acquire_margin_rad = 0.6;  // [rad] start looking for the new line this early
   double overshoot_limit_rad = 0.8; // [rad] give up this far past the nominal turn
-  double timeout_slack_s = 5.0;     // [s] added to each action's nominal duration
+  double timeout_factor = 2.0;      // an action times out after this times its nominal
+  double timeout_slack_s = 5.0;     // duration plus this [s]
+  double stop_tolerance_m = 0.004;  // [m] this close to the stop point, a go-ahead settles
+  // A line swept onto counts as the new one when it is seen this straight and this central
+  // (float: the line vision's observations are float).
+  float acquire_heading_rad = 0.35f;  // [rad]
+  float acquire_offset_m = 0.10f;     // [m]
+  float aligned_heading_rad = 0.03f;  // [rad] aligning on it is done within this
+  int aligned_ticks = 2;              // ticks the alignment must hold
+  // Settling: the body counts as still when a tick moves it less than both of these.
+  double still_motion_m = 2e-4;       // [m per tick]
+  double still_rotation_rad = 2e-3;   // [rad per tick]
+  int still_ticks = 2;                // still ticks before the action ends
   std::size_t low_water = 2;        // ask the source for more below this many queued
   VisionParams vision;
 };

@@ -17,7 +17,7 @@
 #include <cstdint>
 #include <span>
 
-#include "camera_emu/camera_geometry.hpp"
+#include "hal/camera_geometry.hpp"
 
 namespace rig::control {
 

@@ -23,7 +23,7 @@
 #include <span>
 #include <string>
 
-#include "control_host/port_wire.hpp"
+#include "hal/port_wire.hpp"
 
 namespace rig::control {
 

@@ -2,7 +2,7 @@
 # the real world it drives on (map + truth overlay, editable over a control socket), and
 # SimHardwarePort, the control host's only way in (control_host/hardware_port.hpp).
 add_library(rig_firmware_sim diff_drive.cpp world.cpp world_control.cpp sim.cpp sim_events.cpp)
-target_include_directories(rig_firmware_sim PUBLIC ${PROJECT_SOURCE_DIR})
+rig_public_headers(rig_firmware_sim)
 target_link_libraries(rig_firmware_sim PUBLIC rig_route rig_camera_emu Eigen3::Eigen)
 
 # world: edit a running simulator's world (block/unblock cells, vanish lines, obstacles).
@@ -22,6 +22,6 @@ target_compile_definitions(sim_events_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURC
 # robot: the simulated robot as its own process, serving the control host's hardware port
 # (port_server, control_host/port_wire.hpp) and the world control socket.
 add_library(rig_port_server port_server.cpp)
-target_link_libraries(rig_port_server PUBLIC rig_firmware_sim rig_port_wire)
+target_link_libraries(rig_port_server PUBLIC rig_firmware_sim rig_hal)
 add_executable(robot robot_main.cpp)
 target_link_libraries(robot PRIVATE rig_port_server rig_route_cli)

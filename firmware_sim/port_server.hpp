@@ -1,5 +1,5 @@
 // PortServer: serves a HardwarePort (normally SimHardwarePort in real time) to one control
-// host process at a time over the port_wire protocol (control_host/port_wire.hpp).
+// host process at a time over the port_wire protocol (hal/port_wire.hpp).
 //
 // A control host that disconnects (exits, or is killed) leaves the robot with its wheels
 // stopped — the firmware's watchdog, as a motor controller stops without commands — and
@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "control_host/port_wire.hpp"
+#include "hal/port_wire.hpp"
 
 namespace rig::sim {
 

@@ -1,5 +1,5 @@
 // robot: the simulated robot body and its real world as a process of its own, serving the
-// control host's hardware port (control_host/port_wire.hpp) and the world control socket
+// control host's hardware port (hal/port_wire.hpp) and the world control socket
 // (world_control.hpp). It runs in real time, optionally scaled; the truth log is written
 // when it stops (SIGTERM/SIGINT).
 #include <cmath>

@@ -1,6 +1,6 @@
 // Sim: the simulated robot in its world — DiffDrive body, World floor, CameraEmu — on a
 // fixed physics step, with a truth log; and SimHardwarePort, the only face the control
-// host sees of it (control_host/hardware_port.hpp).
+// host sees of it (hal/hardware_port.hpp).
 //
 // Time: the simulation owns a clock (sim time [s]). In lockstep the port's tick hook
 // advances it; in real time the port sleeps to the (optionally scaled) wall clock and then
@@ -23,7 +23,7 @@
 #include <vector>
 
 #include "camera_emu/camera_emu.hpp"
-#include "control_host/hardware_port.hpp"
+#include "hal/hardware_port.hpp"
 #include "firmware_sim/diff_drive.hpp"
 #include "firmware_sim/sim_events.hpp"
 #include "firmware_sim/world.hpp"

@@ -28,7 +28,7 @@
 #include <variant>
 #include <vector>
 
-#include "camera_emu/camera_geometry.hpp"
+#include "hal/camera_geometry.hpp"
 #include "firmware_sim/world.hpp"
 #include "route/route.hpp"
 

@@ -24,7 +24,7 @@
 #include <string_view>
 #include <vector>
 
-#include "camera_emu/camera_geometry.hpp"
+#include "hal/camera_geometry.hpp"
 #include "camera_emu/floor.hpp"
 #include "route/route_map.hpp"
 

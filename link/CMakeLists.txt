@@ -8,7 +8,7 @@ add_library(rig_link
   segment.cpp
   session.cpp
 )
-target_include_directories(rig_link PUBLIC ${PROJECT_SOURCE_DIR})
+rig_public_headers(rig_link)
 target_link_libraries(rig_link PUBLIC rig_route)
 
 # ---- link-can: SocketCAN transport, candump -L log, endpoint loop

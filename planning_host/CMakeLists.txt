@@ -3,7 +3,7 @@
 
 # The PSS core is header-only and domain-independent (the learner's blocks world uses it too).
 add_library(rig_pss INTERFACE)
-target_include_directories(rig_pss INTERFACE ${PROJECT_SOURCE_DIR})
+rig_public_headers(rig_pss FOLDER planning_host/pss)
 
 rig_add_gtest(pss_test LABEL unit
   SOURCES pss/tests/pss_test.cpp
@@ -11,6 +11,7 @@ rig_add_gtest(pss_test LABEL unit
 
 add_library(rig_planner
   route_domain.cpp pfs_global.cpp history_map.cpp estimate.cpp trace.cpp planner.cpp)
+rig_public_headers(rig_planner)
 target_link_libraries(rig_planner PUBLIC rig_pss rig_route)
 # Trace events are built with designated initializers; the omitted members have default
 # member initializers, which GCC 12 still warns about.

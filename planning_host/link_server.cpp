@@ -95,9 +95,9 @@ void PlannerLinkServer::on_message(const link::AppMessage& m) {
     take_cancel_confirm(*cc);
   } else if (const auto* rs = std::get_if<link::ResyncStateMsg>(&m)) {
     if (far_report_) {
-      const link::ExecReportMsg m = *far_report_;
+      const link::ExecReportMsg far = *far_report_;
       far_report_.reset();
-      if (Handed* h = find_wire(m.action_id)) take_report(*h, link::complete_far_report(m, *rs));
+      if (Handed* h = find_wire(far.action_id)) take_report(*h, link::complete_far_report(far, *rs));
       return;
     }
     ++stats_.resyncs;

@@ -1,6 +1,6 @@
 # route: the route domain shared by both hosts (see route.hpp, route_map.hpp).
 add_library(rig_route route.cpp route_map.cpp)
-target_include_directories(rig_route PUBLIC ${PROJECT_SOURCE_DIR})
+rig_public_headers(rig_route)
 
 rig_add_gtest(route_test LABEL unit
   SOURCES tests/route_test.cpp

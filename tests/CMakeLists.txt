@@ -61,3 +61,12 @@ foreach(command IN LISTS rig_commands)
   string(TOUPPER "${command}" command_upper)
   target_compile_definitions(command_line_test PRIVATE RIG_${command_upper}="$<TARGET_FILE:${command}>")
 endforeach()
+
+# Layering (issue 9): include edges between folders point one way, and the shipped
+# control_host binary carries no OpenCV and no simulator: unit.
+add_test(NAME Layers.IncludeEdgesPointOneWay
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/layers_test.py layers ${PROJECT_SOURCE_DIR})
+add_test(NAME Layers.ControlHostBinaryHasNoSimulatorNorOpenCv
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/layers_test.py binary $<TARGET_FILE:control_host>)
+set_tests_properties(Layers.IncludeEdgesPointOneWay Layers.ControlHostBinaryHasNoSimulatorNorOpenCv
+  PROPERTIES LABELS unit)

@@ -1,7 +1,8 @@
 # tools: targets are added by the subsystem's own work.
 
 # ---- link-can: link_demo, candecode, bench_link (scripts tools/candecode, tools/bench-link)
-add_library(rig_link_tools STATIC link_print.cpp)
+add_library(rig_link_tools STATIC link_print.cpp bench_support.cpp)
+rig_public_headers(rig_link_tools)
 target_link_libraries(rig_link_tools PUBLIC rig_link)
 add_executable(link_demo link_demo.cpp)
 target_link_libraries(link_demo PRIVATE rig_link_tools rig_cli)
@@ -9,7 +10,7 @@ add_executable(candecode candecode.cpp)
 target_link_libraries(candecode PRIVATE rig_link rig_cli)
 add_executable(canflood canflood.cpp)
 target_link_libraries(canflood PRIVATE rig_link rig_cli)
-add_executable(bench_link bench_link.cpp bench_support.cpp)
+add_executable(bench_link bench_link.cpp)
 target_link_libraries(bench_link PRIVATE rig_link_tools rig_cli Threads::Threads)
 # ---- end link-can
 

@@ -144,7 +144,9 @@ TEST(ProtocolMd, EveryExampleEncodesDecodesAndDescribesAsDocumented) {
     EXPECT_EQ(decoded.type, it->second.type);
     EXPECT_EQ(decoded.direction, it->second.direction);
     EXPECT_EQ(decoded.node, it->second.node);
-    if (decoded.type != MsgType::Heartbeat) EXPECT_EQ(decoded.header, it->second.header);
+    if (decoded.type != MsgType::Heartbeat) {
+      EXPECT_EQ(decoded.header, it->second.header);
+    }
     EXPECT_TRUE(decoded.body == it->second.body);
     EXPECT_EQ(describe_frame(*doc_frame), e.described);
   }

@@ -8,7 +8,7 @@
 #include <variant>
 #include <vector>
 
-#include "control_host/simulated_robot.hpp"
+#include "sim_harness/simulated_robot.hpp"
 #include "route/route.hpp"
 
 namespace rig::control {

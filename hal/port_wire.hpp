@@ -27,7 +27,7 @@
 #include <string>
 #include <type_traits>
 
-#include "control_host/hardware_port.hpp"
+#include "hal/hardware_port.hpp"
 
 namespace rig::control {
 

@@ -1,4 +1,4 @@
-#include "camera_emu/camera_geometry.hpp"
+#include "hal/camera_geometry.hpp"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include "control_host/port_wire.hpp"
+#include "hal/port_wire.hpp"
 
 #include <cstddef>
 #include <cstring>

@@ -1,4 +1,4 @@
-#include "control_host/simulated_robot.hpp"
+#include "sim_harness/simulated_robot.hpp"
 
 #include <charconv>
 #include <cmath>

@@ -15,7 +15,7 @@
 #include <cstdint>
 #include <span>
 
-#include "camera_emu/camera_geometry.hpp"
+#include "hal/camera_geometry.hpp"
 #include "route/route.hpp"
 
 namespace rig::control {

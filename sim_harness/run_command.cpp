@@ -1,4 +1,4 @@
-#include "control_host/run_command.hpp"
+#include "sim_harness/run_command.hpp"
 
 #include <charconv>
 #include <cmath>
