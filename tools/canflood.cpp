@@ -89,7 +89,11 @@ class Flood {
       case kNoise: return make_noise(f);
       case kBadCrc: return make_bad_crc(f);
       case kBadLength: return template_of(heard, t_us, Need::Any, f) && bad_length(f);
-      case kBadField: return template_of(heard, t_us, Need::FieldBearing, f) && bad_field(f);
+      case kBadField:
+        // A live ActionAssign or ExecReport is rare on a flooded bus, and the listening
+        // hears a small share of it (the kernel drops most frames under the flood): when
+        // none is young, a fresh one with the live tag stands in for it.
+        return (template_of(heard, t_us, Need::FieldBearing, f) || fresh_field_bearing(current_tag, f)) && bad_field(f);
       case kStaleTag:
         return current_tag >= 0 && template_of(heard, t_us, Need::Sequenced, f) && stale_tag(f, current_tag);
       case kReplay: return template_of(heard, t_us, Need::Any, f);
@@ -137,6 +141,26 @@ class Flood {
       return true;
     }
     return false;
+  }
+  // A field-bearing frame of our node with the live session tag (unknown yet: false), a
+  // random sequence number and action id, encoded by the rig's own codec: an ActionAssign
+  // down or an ExecReport up, so that both hosts receive some.
+  bool fresh_field_bearing(int current_tag, CanFrame& f) {
+    if (current_tag < 0) return false;
+    const SeqHeader h{static_cast<std::uint8_t>(current_tag), static_cast<std::uint8_t>(pick(kSeqModulus))};
+    const auto id = static_cast<ActionId>(pick(kActionIdModulus));
+    const auto heading = static_cast<rig::route::Dir>(pick(4));
+    if (pick(2) == 0) {
+      ActionAssignMsg m;
+      m.action_id = id;
+      m.action = rig::route::Action::GoAhead;
+      m.state = {static_cast<int>(pick(16)), static_cast<int>(pick(16)), heading};
+      return encode_app(m, Direction::Down, node_, h, f) == EncodeError::None;
+    }
+    ExecReportMsg m;
+    m.action_id = id;
+    m.heading = heading;
+    return encode_app(m, Direction::Up, node_, h, f) == EncodeError::None;
   }
   bool bad_length(CanFrame& f) {
     const int delta = static_cast<int>(1 + pick(3)) * (pick(2) ? 1 : -1);
@@ -243,6 +267,10 @@ int main(int argc, char** argv) {
   std::uint64_t n = 0;
   std::mt19937_64 choose(seed ^ 0x5EED);
   int current_tag = -1;
+  // What the listening heard, for the stats: genuine heartbeats, genuine sequenced frames
+  // of the live session, and decodable rig frames of another tag (ours come back from the
+  // far end's flooder, and the previous session's).
+  std::uint64_t heard_heartbeats = 0, heard_sequenced = 0, heard_off_tag = 0, heard_undecodable = 0;
   while (g_stop == 0) {
     const std::uint64_t t = now_us();
     if (seconds > 0.0 && static_cast<double>(t - t0) >= seconds * 1e6) break;
@@ -252,12 +280,19 @@ int main(int argc, char** argv) {
     CanFrame live;
     while (can.receive(live)) {
       DecodedFrame d;
-      if (decode_frame(live, d) != FrameError::None || d.node != node) continue;
+      if (decode_frame(live, d) != FrameError::None || d.node != node) {
+        ++heard_undecodable;
+        continue;
+      }
       if (d.type == MsgType::Heartbeat) {
         const auto& hb = std::get<HeartbeatMsg>(d.body);
         if (hb.peer_epoch != 0) current_tag = (hb.epoch + hb.peer_epoch) & 3;
+        ++heard_heartbeats;
       } else if (current_tag < 0 || d.header.tag != current_tag) {
+        ++heard_off_tag;
         continue;
+      } else {
+        ++heard_sequenced;
       }
       // Keep each frame once (the other end's flooder replays it too); a frame heard again
       // (a heartbeat repeats the same bytes) is young again.
@@ -295,7 +330,11 @@ int main(int argc, char** argv) {
   const double elapsed_s = static_cast<double>(now_us() - t0) * 1e-6;
   json += ", \"total\": " + std::to_string(total) + ", \"would_block\": " + std::to_string(would_block) +
           ", \"failed\": " + std::to_string(failed) + ", \"seconds\": " + std::to_string(elapsed_s) +
-          ", \"heard\": " + std::to_string(heard.count) + "}";
+          ", \"heard\": " + std::to_string(heard.count) + ", \"heard_heartbeats\": " +
+          std::to_string(heard_heartbeats) + ", \"heard_sequenced\": " + std::to_string(heard_sequenced) +
+          ", \"heard_off_tag\": " + std::to_string(heard_off_tag) + ", \"heard_undecodable\": " +
+          std::to_string(heard_undecodable) + ", \"dropped_by_kernel\": " +
+          std::to_string(can.counters().dropped_by_kernel) + ", \"current_tag\": " + std::to_string(current_tag) + "}";
   std::printf("canflood: %s: %s\n", iface.c_str(), json.c_str());
   if (!stats_path.empty()) {
     if (std::FILE* f = std::fopen(stats_path.c_str(), "w")) {

@@ -61,17 +61,15 @@ rig_add_scenario(generated_map
        --block 13,0 --block 15,7 --block 17,15
   CHECK --goal 20,15,N --min-failures 2)
 
-# A hostile node at each end of the cable floods the bus with 8000 frames/s in all (noise,
+# A hostile node at each end of the cable floods the bus with 4000 frames/s in all, about
+# what a saturated 500 kbit/s bus carries in 8-byte frames (noise,
 # bad CRCs, wrong lengths, bad fields, stale session tags, replays of live frames) for the
 # whole §3.1 run: both hosts stay up, count and drop what reaches them by kind, and the
 # run ends as without the flood, every action once. (The candump log drops frames under the
 # flood, so the failure count is taken from the planner's trace, not from the log.)
 rig_add_scenario(flood
-  DEMO --map ${ETL} --from 3,3,S --to 15,9,E --block 7,9 --flood 8000
+  DEMO --map ${ETL} --from 3,3,S --to 15,9,E --block 7,9 --flood 4000
   CHECK --goal 15,9,E --min-failures 1 --replans 1 --history-cell 7,9 --true-blocks 7,9
         --planner-restarts 0 --control-restarts 0 --flood)
-# Not in the can lane yet: the run itself holds under the flood (goal, every action once,
-# no restart), but the flooder does not yet learn the live session tag in the VM (it hears
-# 3 frames), so it sends no stale-tag or bad-field frames and the check fails on those
-# counts. Run it by hand: tools/canvm -- ctest --test-dir build -L flood --output-on-failure
-set_tests_properties(e2e_flood PROPERTIES LABELS flood)
+# The flooders hear a small share of the live traffic (the kernel drops most frames under
+# the flood); what they do not hear in time they make with the rig's codec (canflood.cpp).
