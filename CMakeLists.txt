@@ -45,8 +45,8 @@ endif()
 
 find_package(Threads REQUIRED)
 find_package(GTest REQUIRED)
-find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+# Eigen, OpenCV and nlohmann_json are found by the folders that use them (hal, firmware_sim;
+# camera_emu, tools), so the lower layers (util, route, link) configure and build without.
 find_package(CLI11 REQUIRED CONFIG)  # Debian libcli11-dev: the option parser of every command
 
 # Each library exposes only its own folder's headers: its public include directory is a

@@ -1,6 +1,7 @@
 # camera_emu: the on-board camera's renderer. The pinhole model it renders with is
 # hal/camera_geometry.hpp (plain numbers, shared with the control host's row tables);
 # rendering uses OpenCV, whose headers stay inside camera_emu.cpp.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 add_library(rig_camera_emu camera_emu.cpp)
 rig_public_headers(rig_camera_emu)
 target_link_libraries(rig_camera_emu PUBLIC rig_hal PRIVATE ${OpenCV_LIBS})
