@@ -143,67 +143,84 @@ void Planner::block_cell(const HistoryEntry& finding) {
 }
 
 Planner::Run Planner::step_once() {
-  if (replan_after_operator_) {
-    replan_after_operator_ = false;
-    for (auto id : pss_.cancel_all_handed())
-      emit({.type = TraceType::Cancel, .id = id, .note = "requested: an operator instruction changed the model"});
-    restart("an operator instruction changed the model");
-    return status_ == PlannerStatus::Planning ? Run::Continue : Run::Stop;
-  }
+  if (replan_after_operator_) return replan_after_operator();
   RoutePss::Step s = pss_.step(model_);
   switch (s.kind) {
-    case RoutePss::Kind::TookInOperator: {
-      std::string what;
-      for (std::size_t i = 0; i < s.operator_entries && !operator_notes_.empty(); ++i) {
-        what += (what.empty() ? "" : "; ") + operator_notes_.front();
-        operator_notes_.erase(operator_notes_.begin());
-      }
-      emit({.type = TraceType::Operator, .state = present_, .note = "taken in at the safe point: " + what});
-      restrict_global_to_rule_book();
-      for (const CellInstruction& ci : taken_instructions_) {
-        if (ci.blocked) {
-          block_cell(HistoryEntry{ci.cell, present_, 0, 0, route::FailReason::None, 0.0, clock_(), "operator"});
-        } else {
-          if (model_.set_blocked(ci.cell, false)) dstar_.cell_changed(ci.cell);
-          history_.forget(ci.cell);
-          model_changed_since_start_ = true;
-        }
-        replan_after_operator_ = true;
-      }
-      taken_instructions_.clear();
-      return Run::Continue;
-    }
+    case RoutePss::Kind::TookInOperator: take_in_operator(s.operator_entries); return Run::Continue;
     case RoutePss::Kind::AtGoal: plan_complete_ = true; return Run::Stop;
-    case RoutePss::Kind::Expanded: {
-      TraceEvent e{.type = TraceType::Possibilities, .state = s.state, .other = s.subgoal};
-      for (const auto& p : s.possibilities)
-        e.ranked.push_back({p.rule, p.action, p.state, entry_cell(p), p.reached, p.score});
-      emit(std::move(e));
-      return Run::Continue;
-    }
+    case RoutePss::Kind::Expanded: trace_possibilities(s); return Run::Continue;
     case RoutePss::Kind::Pushed:
       emit({.type = TraceType::DeqPPush, .state = s.taken->reached, .other = s.state, .action = s.taken->action});
       return Run::Continue;
     case RoutePss::Kind::Backtracked: emit({.type = TraceType::Backtrack, .state = s.state}); return Run::Continue;
-    case RoutePss::Kind::AwaitingCancellation:
-      for (auto id : pss_.pending_cancellations())
-        if (std::find(cancel_emitted_.begin(), cancel_emitted_.end(), id) == cancel_emitted_.end()) {
-          cancel_emitted_.push_back(id);
-          emit({.type = TraceType::Cancel, .id = id, .note = "requested: backtracking retracts it"});
-        }
-      return Run::Stop;
-    case RoutePss::Kind::Exhausted:
-      if (!model_changed_since_start_ && !executed_since_start_) {
-        set_unreachable("backtracking reached the oldest end of DEQ_P at " + route::to_string(present_) +
-                        ": every possibility was tried and nothing new is known");
-        return Run::Stop;
-      }
-      restart("backtracking reached the oldest end of DEQ_P");
-      plan_through_ = true;
-      return status_ == PlannerStatus::Planning ? Run::Continue : Run::Stop;
+    case RoutePss::Kind::AwaitingCancellation: request_backtrack_cancellations(); return Run::Stop;
+    case RoutePss::Kind::Exhausted: return on_exhausted();
     case RoutePss::Kind::Empty: return Run::Stop;
   }
   return Run::Stop;
+}
+
+Planner::Run Planner::continue_while_planning() const {
+  return status_ == PlannerStatus::Planning ? Run::Continue : Run::Stop;
+}
+
+Planner::Run Planner::replan_after_operator() {
+  replan_after_operator_ = false;
+  for (auto id : pss_.cancel_all_handed())
+    emit({.type = TraceType::Cancel, .id = id, .note = "requested: an operator instruction changed the model"});
+  restart("an operator instruction changed the model");
+  return continue_while_planning();
+}
+
+void Planner::take_in_operator(std::size_t entries) {
+  std::string what;
+  for (std::size_t i = 0; i < entries && !operator_notes_.empty(); ++i) {
+    what += (what.empty() ? "" : "; ") + operator_notes_.front();
+    operator_notes_.erase(operator_notes_.begin());
+  }
+  emit({.type = TraceType::Operator, .state = present_, .note = "taken in at the safe point: " + what});
+  restrict_global_to_rule_book();
+  apply_taken_instructions();
+}
+
+void Planner::apply_taken_instructions() {
+  for (const CellInstruction& ci : taken_instructions_) {
+    if (ci.blocked) {
+      block_cell(HistoryEntry{ci.cell, present_, 0, 0, route::FailReason::None, 0.0, clock_(), "operator"});
+    } else {
+      if (model_.set_blocked(ci.cell, false)) dstar_.cell_changed(ci.cell);
+      history_.forget(ci.cell);
+      model_changed_since_start_ = true;
+    }
+    replan_after_operator_ = true;
+  }
+  taken_instructions_.clear();
+}
+
+void Planner::trace_possibilities(const RoutePss::Step& s) {
+  TraceEvent e{.type = TraceType::Possibilities, .state = s.state, .other = s.subgoal};
+  for (const auto& p : s.possibilities)
+    e.ranked.push_back({p.rule, p.action, p.state, entry_cell(p), p.reached, p.score});
+  emit(std::move(e));
+}
+
+void Planner::request_backtrack_cancellations() {
+  for (auto id : pss_.pending_cancellations())
+    if (std::find(cancel_emitted_.begin(), cancel_emitted_.end(), id) == cancel_emitted_.end()) {
+      cancel_emitted_.push_back(id);
+      emit({.type = TraceType::Cancel, .id = id, .note = "requested: backtracking retracts it"});
+    }
+}
+
+Planner::Run Planner::on_exhausted() {
+  if (!model_changed_since_start_ && !executed_since_start_) {
+    set_unreachable("backtracking reached the oldest end of DEQ_P at " + route::to_string(present_) +
+                    ": every possibility was tried and nothing new is known");
+    return Run::Stop;
+  }
+  restart("backtracking reached the oldest end of DEQ_P");
+  plan_through_ = true;
+  return continue_while_planning();
 }
 
 void Planner::plan(std::size_t max_steps) {
@@ -236,10 +253,21 @@ Planner::ReportResult Planner::on_exec_report(std::uint32_t id, const route::Exe
   const auto& q = pss_.deq_e();
   if (std::none_of(q.begin(), q.end(), [&](const auto& e) { return e.id == id; })) return ReportResult::UnknownId;
   if (q.front().id != id) return ReportResult::OutOfOrder;
-  const auto entry = q.front();
+  const HandedAction entry = q.front();
+  const route::ExecReport r = sanitised_report(report_in, entry);
+  if (!r.ok && r.reason == route::FailReason::Cancelled) {
+    on_cancel_confirmed(id);
+    return ReportResult::Accepted;
+  }
+  emit({.type = TraceType::Exec, .state = entry.state, .action = entry.action, .id = id, .ok = r.ok, .report = r});
+  if (r.ok) on_executed(entry);
+  else on_execution_failed(entry, r);
+  return ReportResult::Accepted;
+}
+
+route::ExecReport Planner::sanitised_report(route::ExecReport r, const HandedAction& entry) const {
   // A report arrives over the link: a decision point off the routes, a heading out of
   // range or a distance that is not a finite number falls back to what the plan says.
-  route::ExecReport r = report_in;
   if (!model_.lines().is_decision_point(r.last_decision_point) && !(r.last_decision_point == entry.state.cell()))
     r.last_decision_point = entry.state.cell();
   if (static_cast<unsigned>(r.heading) > 3u) r.heading = entry.state.dir;
@@ -248,25 +276,38 @@ Planner::ReportResult Planner::on_exec_report(std::uint32_t id, const route::Exe
   const double max_m = (model_.width() + model_.height()) * route::kCellPitch_m;
   if (std::isnan(r.distance_since_dp_m)) r = untrusted_at_dp(r);
   r.distance_since_dp_m = std::clamp(r.distance_since_dp_m, -max_m, max_m);  // signed
-  if (!r.ok && r.reason == route::FailReason::Cancelled) {
-    on_cancel_confirmed(id);
-    return ReportResult::Accepted;
+  return r;
+}
+
+void Planner::on_executed(const HandedAction& entry) {
+  const auto res = pss_.confirm_executed(entry.id);
+  present_ = entry.target;
+  executed_since_start_ = true;
+  if (res == RoutePss::Confirm::WasCancelRequested) {
+    emit({.type = TraceType::Cancel, .id = entry.id, .note = "too late: the executor had already run it"});
+    if (status_ == PlannerStatus::Planning) restart("a retracted action was executed");
+  } else if (present_ == goal_ && pss_.deq_e().empty()) {
+    status_ = PlannerStatus::AtGoal;
+    emit({.type = TraceType::Goal, .state = present_});
   }
-  emit({.type = TraceType::Exec, .state = entry.state, .action = entry.action, .id = id, .ok = r.ok, .report = r});
-  if (r.ok) {
-    const auto res = pss_.confirm_executed(id);
-    present_ = entry.target;
-    executed_since_start_ = true;
-    if (res == RoutePss::Confirm::WasCancelRequested) {
-      emit({.type = TraceType::Cancel, .id = id, .note = "too late: the executor had already run it"});
-      if (status_ == PlannerStatus::Planning) restart("a retracted action was executed");
-    } else if (present_ == goal_ && pss_.deq_e().empty()) {
-      status_ = PlannerStatus::AtGoal;
-      emit({.type = TraceType::Goal, .state = present_});
-    }
-    return ReportResult::Accepted;
-  }
-  // Failure: estimate where the robot is, record the finding, drop the plan, re-plan.
+}
+
+void Planner::on_execution_failed(const HandedAction& entry, const route::ExecReport& r) {
+  // Estimate where the robot is, record the finding, drop the plan, re-plan.
+  const auto [est, blocked] = locate_failure(entry, r);
+  emit({.type = TraceType::Estimate, .state = est.best(), .estimate = est});
+  if (supports_finding(r, est))
+    block_cell(HistoryEntry{blocked, est.from, est.along_lo, est.along_hi, r.reason, r.distance_since_dp_m, clock_(), "exec"});
+  pss_.drop_failed(entry.id);
+  for (auto cid : pss_.cancel_all_handed())
+    emit({.type = TraceType::Cancel, .id = cid, .note = "requested: queued behind a failed action"});
+  present_ = est.best();
+  if (status_ == PlannerStatus::Planning)
+    restart("execution of " + std::string(route::action_name(entry.action)) + " failed (" +
+            std::string(route::fail_reason_name(r.reason)) + ")");
+}
+
+std::pair<StateEstimate, Cell> Planner::locate_failure(const HandedAction& entry, const route::ExecReport& r) const {
   StateEstimate est;
   Cell blocked;
   if (entry.action == Action::GoAhead) {
@@ -278,17 +319,7 @@ Planner::ReportResult Planner::on_exec_report(std::uint32_t id, const route::Exe
     est.trusted = r.position_trusted;
     blocked = route::step(entry.state.cell(), entry.target.dir);
   }
-  emit({.type = TraceType::Estimate, .state = est.best(), .estimate = est});
-  if (supports_finding(r, est))
-    block_cell(HistoryEntry{blocked, est.from, est.along_lo, est.along_hi, r.reason, r.distance_since_dp_m, clock_(), "exec"});
-  pss_.drop_failed(id);
-  for (auto cid : pss_.cancel_all_handed())
-    emit({.type = TraceType::Cancel, .id = cid, .note = "requested: queued behind a failed action"});
-  present_ = est.best();
-  if (status_ == PlannerStatus::Planning)
-    restart("execution of " + std::string(route::action_name(entry.action)) + " failed (" +
-            std::string(route::fail_reason_name(r.reason)) + ")");
-  return ReportResult::Accepted;
+  return {est, blocked};
 }
 
 bool Planner::on_cancel_confirmed(std::uint32_t id) {

@@ -24,6 +24,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "planning_host/estimate.hpp"
@@ -91,7 +92,28 @@ class Planner {
 
  private:
   enum class Run : std::uint8_t { Continue, Stop };
+  using HandedAction = pss::DeqEEntry<RouteDomain>;
   Run step_once();
+  Run continue_while_planning() const;  // Continue unless the status left Planning
+  // The model changed at the last safe point: retract what was handed out, plan anew.
+  Run replan_after_operator();
+  // Traces the `entries` operator entries taken in, then applies their cell instructions.
+  void take_in_operator(std::size_t entries);
+  // Cell instructions to the model and the history map; any one schedules a re-plan.
+  void apply_taken_instructions();
+  void trace_possibilities(const RoutePss::Step& s);
+  // Traces each cancellation backtracking awaits, once per id.
+  void request_backtrack_cancellations();
+  // Step 4 at the oldest end of DEQ_P: unreachable if nothing is new since the start,
+  // else a re-plan that is planned through.
+  Run on_exhausted();
+  // The report with fields that cannot be believed replaced by what the plan says, the
+  // distance clamped to the map's size.
+  route::ExecReport sanitised_report(route::ExecReport r, const HandedAction& entry) const;
+  void on_executed(const HandedAction& entry);
+  void on_execution_failed(const HandedAction& entry, const route::ExecReport& r);
+  // Where the robot is after entry failed, and the cell that stopped it.
+  std::pair<StateEstimate, route::Cell> locate_failure(const HandedAction& entry, const route::ExecReport& r) const;
   // Hand out as soon as a prefix exists (stream mode, unless this episode is planned through).
   bool streaming() const { return config_.mode == PlanMode::Stream && !plan_through_; }
   void restart(std::string why);

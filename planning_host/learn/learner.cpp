@@ -35,6 +35,16 @@ void push_unique(std::vector<std::string>& v, const std::string& s) {
   if (!s.empty() && std::find(v.begin(), v.end(), s) == v.end()) v.push_back(s);
 }
 
+// The fact `lit` names for argument `arg`: the parameter positions get `arg`, the others
+// the fillers (filler_b is unused for HOLDING).
+Fact instantiate(const RuleLiteral& lit, const std::string& arg, const std::string& filler_a,
+                 const std::string& filler_b) {
+  auto value = [&](const Term& t, const std::string& filler) { return t.kind == TermKind::Param ? arg : filler; };
+  Fact f{lit.rel, value(lit.a, filler_a), {}};
+  if (lit.rel != Rel::Holding) f.b = value(lit.b, filler_b);
+  return f;
+}
+
 }  // namespace
 
 std::string_view criterion_name(Criterion c) {
@@ -245,15 +255,32 @@ bool Learner::learn_precondition(const Primitive& p, int depth) {
   const State at_failure = executor_.observe();
   note_places(at_failure);
   const auto related = related_facts(p, at_failure);
-  {
-    TraceEvent e{"failure", depth, {}};
-    e.set("primitive", p.to_string())
-        .set("state", to_strings(at_failure.facts()))
-        .set("related", to_strings(related));
-    emit(std::move(e));
-  }
+  trace_failure(p, at_failure, related, depth);
+  std::vector<Hypothesis> hyps = enumerate_hypotheses(related);
+  for (Hypothesis& h : hyps) assess_hypothesis(h, p, at_failure, depth);
+  const std::vector<std::size_t> order = rank_hypotheses(hyps, depth);
+  in_progress_.push_back(p);
+  for (const auto i : order)
+    if (verify_hypothesis(hyps[i], p, at_failure, related, depth)) {
+      in_progress_.pop_back();
+      return true;
+    }
+  in_progress_.pop_back();
+  record_unexplained(p, depth);
+  return false;
+}
 
-  // Hypotheses: every non-empty subset of the related facts, smallest first.
+void Learner::trace_failure(const Primitive& p, const State& at_failure, const std::vector<Fact>& related,
+                            int depth) {
+  TraceEvent e{"failure", depth, {}};
+  e.set("primitive", p.to_string())
+      .set("state", to_strings(at_failure.facts()))
+      .set("related", to_strings(related));
+  emit(std::move(e));
+}
+
+std::vector<Learner::Hypothesis> Learner::enumerate_hypotheses(const std::vector<Fact>& related) {
+  // Every non-empty subset of the related facts, smallest first.
   std::vector<Hypothesis> hyps;
   const std::size_t k = related.size();
   const std::size_t max_size = k <= kMaxFactsForAllSubsets ? k : 2;
@@ -262,28 +289,31 @@ bool Learner::learn_precondition(const Primitive& p, int depth) {
     std::fill(pick.begin(), pick.begin() + static_cast<long>(size), true);
     do {
       Hypothesis h;
+      h.label = roman(static_cast<int>(hyps.size()) + 1);
       for (std::size_t i = 0; i < k; ++i)
         if (pick[i]) h.facts.push_back(related[i]);
       hyps.push_back(std::move(h));
     } while (std::prev_permutation(pick.begin(), pick.end()));
   }
-  for (std::size_t i = 0; i < hyps.size(); ++i) {
-    Hypothesis& h = hyps[i];
-    h.label = roman(static_cast<int>(i) + 1);
-    h.plan = plan_verification(h.facts, p, at_failure, at_failure);
-    h.contradiction = h.plan && contains(*h.plan, p);
-    ++stats_.hypotheses;
-    if (h.contradiction && options_.prune_contradictions) ++stats_.contradictions;
-    TraceEvent e{"hypothesis", depth, {}};
-    e.set("label", h.label)
-        .set("primitive", p.to_string())
-        .set("literals", to_strings(h.facts, true))
-        .set("plan", h.plan ? to_strings(*h.plan) : std::vector<std::string>{})
-        .set("cost", static_cast<long>(h.plan ? h.plan->size() : 0))
-        .set("verdict", std::string(!h.plan ? "unplannable" : h.contradiction ? "contradiction" : "candidate"));
-    emit(std::move(e));
-  }
+  return hyps;
+}
 
+void Learner::assess_hypothesis(Hypothesis& h, const Primitive& p, const State& at_failure, int depth) {
+  h.plan = plan_verification(h.facts, p, at_failure, at_failure);
+  h.contradiction = h.plan && contains(*h.plan, p);
+  ++stats_.hypotheses;
+  if (h.contradiction && options_.prune_contradictions) ++stats_.contradictions;
+  TraceEvent e{"hypothesis", depth, {}};
+  e.set("label", h.label)
+      .set("primitive", p.to_string())
+      .set("literals", to_strings(h.facts, true))
+      .set("plan", h.plan ? to_strings(*h.plan) : std::vector<std::string>{})
+      .set("cost", static_cast<long>(h.plan ? h.plan->size() : 0))
+      .set("verdict", std::string(!h.plan ? "unplannable" : h.contradiction ? "contradiction" : "candidate"));
+  emit(std::move(e));
+}
+
+std::vector<std::size_t> Learner::rank_hypotheses(const std::vector<Hypothesis>& hyps, int depth) {
   std::vector<std::size_t> order;
   for (std::size_t i = 0; i < hyps.size(); ++i)
     if (hyps[i].plan && (!hyps[i].contradiction || !options_.prune_contradictions)) order.push_back(i);
@@ -291,102 +321,120 @@ bool Learner::learn_precondition(const Primitive& p, int depth) {
     std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
       return hyps[a].plan->size() < hyps[b].plan->size();
     });
-  {
-    std::vector<std::string> labels;
-    for (const auto i : order) labels.push_back(hyps[i].label);
-    TraceEvent e{"ranking", depth, {}};
-    e.set("criterion", std::string(criterion_name(options_.criterion))).set("order", labels);
-    emit(std::move(e));
-  }
+  std::vector<std::string> labels;
+  for (const auto i : order) labels.push_back(hyps[i].label);
+  TraceEvent e{"ranking", depth, {}};
+  e.set("criterion", std::string(criterion_name(options_.criterion))).set("order", labels);
+  emit(std::move(e));
+  return order;
+}
 
-  in_progress_.push_back(p);
-  for (const auto i : order) {
-    const Hypothesis& h = hyps[i];
-    auto outcome = [&](const std::string& what, const std::string& detail) {
-      TraceEvent e{"outcome", depth, {}};
-      e.set("label", h.label).set("outcome", what).set("detail", detail);
-      emit(std::move(e));
-    };
-    // The world may have moved since the failure: plan again from what is there now.
-    const auto plan = plan_verification(h.facts, p, at_failure, executor_.observe());
-    if (!plan) {
-      outcome("unplannable", "no plan from the present state");
-      continue;
-    }
-    if (contains(*plan, p) && options_.prune_contradictions) {
-      outcome("contradiction", "the plan now needs " + p.to_string());
-      continue;
-    }
-    ++stats_.verifications;
-    {
-      TraceEvent e{"experiment", depth, {}};
-      e.set("number", static_cast<long>(stats_.verifications))
-          .set("label", h.label)
-          .set("plan", to_strings(*plan))
-          .set("primitive", p.to_string());
-      emit(std::move(e));
-    }
-    // Nested episodes started by a failing step must not bury what this one needs.
-    const std::size_t outer_mark = outer_protect_.size();
-    outer_protect_.push_back(p.arg);
-    for (const auto& f : h.facts) {
-      outer_protect_.push_back(f.a);
-      if (!f.b.empty()) outer_protect_.push_back(f.b);
-    }
-    if (const auto held = at_failure.held(); held && p.kind == PrimKind::Release) outer_protect_.push_back(*held);
-    std::string failed_step;
-    auto steps = *plan;
-    for (int replans = 0;; ++replans) {
-      failed_step.clear();
-      for (const auto& step : steps)
-        if (!run(step, "experiment", depth + 1)) {
-          failed_step = step.to_string();
-          break;
-        }
-      if (failed_step.empty() || replans >= kMaxReplans) break;
-      // The world moved in a way the plan did not foresee (release(~P) chose a spot, or a
-      // nested episode moved blocks): plan the rest again from what is there now.
-      auto again = plan_verification(h.facts, p, at_failure, executor_.observe());
-      if (!again || (contains(*again, p) && options_.prune_contradictions)) break;
-      TraceEvent e{"replan", depth, {}};
-      e.set("label", h.label).set("after", failed_step).set("plan", to_strings(*again));
-      emit(std::move(e));
-      steps = std::move(*again);
-    }
-    outer_protect_.resize(outer_mark);
-    if (!failed_step.empty()) {
-      outcome("inconclusive", "step " + failed_step + " failed");
-      continue;
-    }
-    const State before_retry = executor_.observe();
-    if (!attempt(p, "retry", depth)) {
-      outcome("refuted", p.to_string() + " still fails");
-      continue;
-    }
-    std::vector<Fact> adopted;
-    for (const auto& f : related)
-      if (!before_retry.has(f)) adopted.push_back(f);
-    for (const auto& f : adopted) {
-      const Instance in{p.kind, p.arg, f};
-      const bool dup = std::any_of(instances_.begin(), instances_.end(), [&](const Instance& o) {
-        return o.kind == in.kind && o.arg == in.arg && o.fact == in.fact;
-      });
-      if (!dup) instances_.push_back(in);
-    }
-    if (adopted.size() > 1) adoptions_.push_back({p, adopted});
-    outcome("verified", p.to_string() + " succeeds");
-    TraceEvent e{"adopted", depth, {}};
-    e.set("primitive", p.to_string()).set("literals", to_strings(adopted, true));
-    emit(std::move(e));
-    in_progress_.pop_back();
-    return true;
+bool Learner::verify_hypothesis(const Hypothesis& h, const Primitive& p, const State& at_failure,
+                                const std::vector<Fact>& related, int depth) {
+  // The world may have moved since the failure: plan again from what is there now.
+  const auto plan = plan_verification(h.facts, p, at_failure, executor_.observe());
+  if (!plan) {
+    trace_outcome(h, "unplannable", "no plan from the present state", depth);
+    return false;
   }
-  in_progress_.pop_back();
+  if (contains(*plan, p) && options_.prune_contradictions) {
+    trace_outcome(h, "contradiction", "the plan now needs " + p.to_string(), depth);
+    return false;
+  }
+  ++stats_.verifications;
+  trace_experiment(h, p, *plan, depth);
+  const std::string failed_step = run_experiment(h, p, at_failure, *plan, depth);
+  if (!failed_step.empty()) {
+    trace_outcome(h, "inconclusive", "step " + failed_step + " failed", depth);
+    return false;
+  }
+  const State before_retry = executor_.observe();
+  if (!attempt(p, "retry", depth)) {
+    trace_outcome(h, "refuted", p.to_string() + " still fails", depth);
+    return false;
+  }
+  const std::vector<Fact> adopted = adopt_preconditions(p, related, before_retry);
+  trace_outcome(h, "verified", p.to_string() + " succeeds", depth);
+  TraceEvent e{"adopted", depth, {}};
+  e.set("primitive", p.to_string()).set("literals", to_strings(adopted, true));
+  emit(std::move(e));
+  return true;
+}
+
+void Learner::trace_outcome(const Hypothesis& h, const std::string& what, const std::string& detail, int depth) {
+  TraceEvent e{"outcome", depth, {}};
+  e.set("label", h.label).set("outcome", what).set("detail", detail);
+  emit(std::move(e));
+}
+
+void Learner::trace_experiment(const Hypothesis& h, const Primitive& p, const std::vector<Primitive>& plan,
+                               int depth) {
+  TraceEvent e{"experiment", depth, {}};
+  e.set("number", static_cast<long>(stats_.verifications))
+      .set("label", h.label)
+      .set("plan", to_strings(plan))
+      .set("primitive", p.to_string());
+  emit(std::move(e));
+}
+
+std::string Learner::run_experiment(const Hypothesis& h, const Primitive& p, const State& at_failure,
+                                    const std::vector<Primitive>& plan, int depth) {
+  // Nested episodes started by a failing step must not bury what this one needs.
+  const std::size_t outer_mark = outer_protect_.size();
+  outer_protect_.push_back(p.arg);
+  for (const auto& f : h.facts) {
+    outer_protect_.push_back(f.a);
+    if (!f.b.empty()) outer_protect_.push_back(f.b);
+  }
+  if (const auto held = at_failure.held(); held && p.kind == PrimKind::Release) outer_protect_.push_back(*held);
+  const std::string failed_step = run_with_replans(h, p, at_failure, plan, depth);
+  outer_protect_.resize(outer_mark);
+  return failed_step;
+}
+
+std::string Learner::run_with_replans(const Hypothesis& h, const Primitive& p, const State& at_failure,
+                                      std::vector<Primitive> steps, int depth) {
+  for (int replans = 0;; ++replans) {
+    const std::string failed_step = run_until_failure(steps, depth + 1);
+    if (failed_step.empty() || replans >= kMaxReplans) return failed_step;
+    // The world moved in a way the plan did not foresee (release(~P) chose a spot, or a
+    // nested episode moved blocks): plan the rest again from what is there now.
+    auto again = plan_verification(h.facts, p, at_failure, executor_.observe());
+    if (!again || (contains(*again, p) && options_.prune_contradictions)) return failed_step;
+    TraceEvent e{"replan", depth, {}};
+    e.set("label", h.label).set("after", failed_step).set("plan", to_strings(*again));
+    emit(std::move(e));
+    steps = std::move(*again);
+  }
+}
+
+std::string Learner::run_until_failure(const std::vector<Primitive>& steps, int depth) {
+  for (const auto& step : steps)
+    if (!run(step, "experiment", depth)) return step.to_string();
+  return {};
+}
+
+std::vector<Fact> Learner::adopt_preconditions(const Primitive& p, const std::vector<Fact>& related,
+                                               const State& before_retry) {
+  std::vector<Fact> adopted;
+  for (const auto& f : related)
+    if (!before_retry.has(f)) adopted.push_back(f);
+  for (const auto& f : adopted) {
+    const Instance in{p.kind, p.arg, f};
+    const bool dup = std::any_of(instances_.begin(), instances_.end(), [&](const Instance& o) {
+      return o.kind == in.kind && o.arg == in.arg && o.fact == in.fact;
+    });
+    if (!dup) instances_.push_back(in);
+  }
+  if (adopted.size() > 1) adoptions_.push_back({p, adopted});
+  return adopted;
+}
+
+void Learner::record_unexplained(const Primitive& p, int depth) {
   all_explained_ = false;
   TraceEvent e{"unexplained", depth, {}};
   e.set("primitive", p.to_string());
   emit(std::move(e));
-  return false;
 }
 
 std::optional<std::vector<Primitive>> Learner::plan_setup(PrimKind kind, const std::string& arg,
@@ -481,35 +529,37 @@ bool Learner::contains_name(const std::vector<std::string>& v, const std::string
 }
 
 void Learner::generalise(const std::vector<Action>& goal) {
-  auto emit_rules = [&](const std::string& stage) {
-    const RuleSet r = rules();
-    std::vector<std::string> seen;
-    for (const auto& a : goal) {
-      const std::string rule = r.describe(a);
-      if (contains_name(seen, rule)) continue;
-      seen.push_back(rule);
-      TraceEvent e{"rule", 0, {}};
-      e.set("stage", stage).set("action", a.to_string()).set("rule", rule);
-      emit(std::move(e));
-    }
-  };
-  emit_rules("instance");
+  trace_rules(goal, "instance");
   if (!options_.generalise) return;
+  if (minimise_conjunctions()) trace_rules(goal, "minimised");
 
-  auto instantiate = [](const RuleLiteral& lit, const std::string& arg, const std::string& filler_a,
-                        const std::string& filler_b) {
-    auto value = [&](const Term& t, const std::string& filler) {
-      return t.kind == TermKind::Param ? arg : filler;
-    };
-    Fact f{lit.rel, value(lit.a, filler_a), {}};
-    if (lit.rel != Rel::Holding) f.b = value(lit.b, filler_b);
-    return f;
-  };
+  std::vector<std::string> goal_args;
+  for (const auto& a : goal)
+    for (const auto& o : a.args) goal_args.push_back(o);
+  // Stage 1: other objects in place of the constants (A, C -> X, Y).
+  run_repeat_stage(goal, "objects", [&](const RuleLiteral& lit) { return object_trials(lit, goal_args); });
+  // Stage 2: another argument (B, D -> M, N).
+  run_repeat_stage(goal, "arguments", [&](const RuleLiteral& lit) { return argument_trials(lit); });
+}
 
+void Learner::trace_rules(const std::vector<Action>& goal, const std::string& stage) {
+  const RuleSet r = rules();
+  std::vector<std::string> seen;
+  for (const auto& a : goal) {
+    const std::string rule = r.describe(a);
+    if (contains_name(seen, rule)) continue;
+    seen.push_back(rule);
+    TraceEvent e{"rule", 0, {}};
+    e.set("stage", stage).set("action", a.to_string()).set("rule", rule);
+    emit(std::move(e));
+  }
+}
+
+bool Learner::minimise_conjunctions() {
   // Stage 0: a conjunction adopted from one experiment may contain side effects of its
   // plan. Each literal is tried alone (it violated, the others kept); if the primitive
   // then succeeds, that literal is dropped.
-  const auto conjunctions = adoptions_;
+  const auto conjunctions = adoptions_;  // the repeats may adopt more
   for (const auto& [p, facts] : conjunctions) {
     for (const auto& f : facts) {
       if (repeat_with(p.kind, p.arg, f, "minimise") != RepeatResult::Succeeded) continue;
@@ -522,67 +572,75 @@ void Learner::generalise(const std::vector<Action>& goal) {
       emit(std::move(e));
     }
   }
-  if (!conjunctions.empty()) emit_rules("minimised");
+  return !conjunctions.empty();
+}
 
-  std::vector<std::string> goal_args;
-  for (const auto& a : goal)
-    for (const auto& o : a.args) goal_args.push_back(o);
-
-  // Stage 1: other objects in place of the constants (A, C -> X, Y).
-  const RuleSet instance_rules = rules();
-  for (const auto& lit : instance_rules.literals()) {
+void Learner::run_repeat_stage(const std::vector<Action>& goal, const std::string& stage,
+                               const std::function<std::vector<std::optional<Trial>>(const RuleLiteral&)>& trials_for) {
+  const RuleSet stage_rules = rules();
+  for (const auto& lit : stage_rules.literals()) {
     if (lit.arg_const.empty()) continue;
-    const Term* constant = lit.a.kind == TermKind::Const ? &lit.a
-                           : (lit.rel != Rel::Holding && lit.b.kind == TermKind::Const) ? &lit.b
-                                                                                          : nullptr;
-    if (!constant) continue;
-    // Prefer objects the goal does not name (the paper puts C in place of A, not D).
-    const auto& pool = contains_name(places_, constant->name) ? places_ : blocks_;
-    std::vector<std::string> others, goal_objects;
-    for (const auto& b : pool)
-      if (b != lit.arg_const && b != constant->name && !contains_name(goal_args, b)) others.push_back(b);
-    for (const auto& b : pool)
-      if (b != lit.arg_const && b != constant->name && contains_name(goal_args, b)) goal_objects.push_back(b);
-    others.insert(others.end(), goal_objects.begin(), goal_objects.end());
-    if (others.empty()) {
-      TraceEvent e{"repeat_skipped", 0, {}};
-      e.set("stage", std::string("objects")).set("detail", std::string("no other object for ") + constant->name);
-      emit(std::move(e));
-    }
-    int tried = 0;
-    for (const auto& other : others) {
-      const std::string fa = lit.a.kind == TermKind::Const && &lit.a == constant ? other : lit.a.name;
-      const std::string fb = &lit.b == constant ? other : lit.b.name;
-      const auto res = repeat_with(lit.kind, lit.arg_const, instantiate(lit, lit.arg_const, fa, fb), "objects");
-      // One repeat that ran is the paper's; a skipped one gives way to the next object.
-      if (res != RepeatResult::Skipped) ++tried;
-      if (!options_.exhaustive_generalisation && (tried == 1 || &other - others.data() >= kMaxSkips)) break;
-    }
+    run_trials(lit.kind, trials_for(lit), stage);
   }
-  emit_rules("objects");
+  trace_rules(goal, stage);
+}
 
-  // Stage 2: another argument (B, D -> M, N).
-  const RuleSet object_rules = rules();
-  for (const auto& lit : object_rules.literals()) {
-    if (lit.arg_const.empty()) continue;
-    // A place argument is repeated with another place, a block argument with a block.
-    const auto& pool = contains_name(places_, lit.arg_const) ? places_ : blocks_;
-    std::vector<std::string> others;
-    for (const auto& b : pool)
-      if (b != lit.arg_const) others.push_back(b);
-    int tried = 0;
-    for (const auto& arg : others) {
-      std::string filler;
-      for (const auto& b : blocks_)
-        if (filler.empty() && b != arg) filler = b;
-      const std::string fa = lit.a.kind == TermKind::Const ? lit.a.name : filler;
-      const std::string fb = lit.b.kind == TermKind::Const ? lit.b.name : filler;
-      if (fa == arg || (lit.rel != Rel::Holding && fb == arg && lit.b.kind != TermKind::Param)) continue;
-      if (repeat_with(lit.kind, arg, instantiate(lit, arg, fa, fb), "arguments") != RepeatResult::Skipped) ++tried;
-      if (!options_.exhaustive_generalisation && (tried == 1 || &arg - others.data() >= kMaxSkips)) break;
-    }
+void Learner::run_trials(PrimKind kind, const std::vector<std::optional<Trial>>& trials, const std::string& stage) {
+  int tried = 0;
+  for (std::size_t i = 0; i < trials.size(); ++i) {
+    if (!trials[i]) continue;
+    // One repeat that ran is the paper's; a skipped one gives way to the next object.
+    if (repeat_with(kind, trials[i]->arg, trials[i]->fact, stage) != RepeatResult::Skipped) ++tried;
+    if (!options_.exhaustive_generalisation && (tried == 1 || static_cast<long>(i) >= kMaxSkips)) break;
   }
-  emit_rules("arguments");
+}
+
+std::vector<std::optional<Learner::Trial>> Learner::object_trials(const RuleLiteral& lit,
+                                                                  const std::vector<std::string>& goal_args) {
+  const Term* constant = lit.a.kind == TermKind::Const ? &lit.a
+                         : (lit.rel != Rel::Holding && lit.b.kind == TermKind::Const) ? &lit.b
+                                                                                        : nullptr;
+  if (!constant) return {};
+  // Prefer objects the goal does not name (the paper puts C in place of A, not D).
+  const auto& pool = contains_name(places_, constant->name) ? places_ : blocks_;
+  std::vector<std::string> others, goal_objects;
+  for (const auto& b : pool)
+    if (b != lit.arg_const && b != constant->name && !contains_name(goal_args, b)) others.push_back(b);
+  for (const auto& b : pool)
+    if (b != lit.arg_const && b != constant->name && contains_name(goal_args, b)) goal_objects.push_back(b);
+  others.insert(others.end(), goal_objects.begin(), goal_objects.end());
+  if (others.empty()) {
+    TraceEvent e{"repeat_skipped", 0, {}};
+    e.set("stage", std::string("objects")).set("detail", std::string("no other object for ") + constant->name);
+    emit(std::move(e));
+  }
+  std::vector<std::optional<Trial>> trials;
+  for (const auto& other : others) {
+    const std::string fa = lit.a.kind == TermKind::Const && &lit.a == constant ? other : lit.a.name;
+    const std::string fb = &lit.b == constant ? other : lit.b.name;
+    trials.push_back(Trial{lit.arg_const, instantiate(lit, lit.arg_const, fa, fb)});
+  }
+  return trials;
+}
+
+std::vector<std::optional<Learner::Trial>> Learner::argument_trials(const RuleLiteral& lit) const {
+  // A place argument is repeated with another place, a block argument with a block.
+  const auto& pool = contains_name(places_, lit.arg_const) ? places_ : blocks_;
+  std::vector<std::optional<Trial>> trials;
+  for (const auto& arg : pool) {
+    if (arg == lit.arg_const) continue;
+    std::string filler;
+    for (const auto& b : blocks_)
+      if (filler.empty() && b != arg) filler = b;
+    const std::string fa = lit.a.kind == TermKind::Const ? lit.a.name : filler;
+    const std::string fb = lit.b.kind == TermKind::Const ? lit.b.name : filler;
+    // A candidate the literal's fixed objects already name is passed over (it keeps its place).
+    if (fa == arg || (lit.rel != Rel::Holding && fb == arg && lit.b.kind != TermKind::Param))
+      trials.push_back(std::nullopt);
+    else
+      trials.push_back(Trial{arg, instantiate(lit, arg, fa, fb)});
+  }
+  return trials;
 }
 
 LearnResult Learner::learn(const std::vector<Action>& goal) {

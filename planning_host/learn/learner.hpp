@@ -27,6 +27,7 @@
 // paper's world); each plan O(steps * facts). Not thread-safe; one Learner per run.
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -127,15 +128,62 @@ class Learner {
     bool contradiction = false;
   };
 
+  struct Trial {  // one repeat of a generalisation stage: the primitive's argument, the violating fact
+    std::string arg;
+    Fact fact;
+  };
+
   bool run(const Primitive& p, const std::string& purpose, int depth);
   bool attempt(const Primitive& p, const std::string& purpose, int depth);
+  // Steps 2-4 for a failed p: true when a hypothesis was verified and its facts adopted.
   bool learn_precondition(const Primitive& p, int depth);
+  void trace_failure(const Primitive& p, const State& at_failure, const std::vector<Fact>& related, int depth);
+  // Labelled subsets of `related` (all, or singles and pairs), smallest first; no plans yet.
+  static std::vector<Hypothesis> enumerate_hypotheses(const std::vector<Fact>& related);
+  // Plans h from the state at the failure, marks a contradiction, traces the verdict.
+  void assess_hypothesis(Hypothesis& h, const Primitive& p, const State& at_failure, int depth);
+  // Indices of the hypotheses worth an experiment, in the order of the criterion; traced.
+  std::vector<std::size_t> rank_hypotheses(const std::vector<Hypothesis>& hyps, int depth);
+  // Re-plans h from now, runs the experiment and retries p; true (facts adopted) if p succeeds.
+  bool verify_hypothesis(const Hypothesis& h, const Primitive& p, const State& at_failure,
+                         const std::vector<Fact>& related, int depth);
+  void trace_outcome(const Hypothesis& h, const std::string& what, const std::string& detail, int depth);
+  void trace_experiment(const Hypothesis& h, const Primitive& p, const std::vector<Primitive>& plan, int depth);
+  // Runs the plan with h's objects protected from nested episodes; the failed step, or "".
+  std::string run_experiment(const Hypothesis& h, const Primitive& p, const State& at_failure,
+                             const std::vector<Primitive>& plan, int depth);
+  // Runs steps, re-planning after a failed step up to kMaxReplans times; the failed step, or "".
+  std::string run_with_replans(const Hypothesis& h, const Primitive& p, const State& at_failure,
+                               std::vector<Primitive> steps, int depth);
+  // Runs steps in order at `depth`, stopping at the first that fails; that step, or "".
+  std::string run_until_failure(const std::vector<Primitive>& steps, int depth);
+  // The related facts false just before the successful retry, recorded as instances of p.
+  std::vector<Fact> adopt_preconditions(const Primitive& p, const std::vector<Fact>& related,
+                                        const State& before_retry);
+  void record_unexplained(const Primitive& p, int depth);
   std::vector<Fact> related_facts(const Primitive& p, const State& s) const;
   std::optional<std::vector<Primitive>> plan_verification(const std::vector<Fact>& h,
                                                           const Primitive& p,
                                                           const State& at_failure,
                                                           const State& now) const;
   void generalise(const std::vector<Action>& goal);
+  // One "rule" event per distinct rule the goal's actions use, tagged with `stage`.
+  void trace_rules(const std::vector<Action>& goal, const std::string& stage);
+  // Stage 0: drops each literal of an adopted conjunction the primitive does without;
+  // false when no conjunction had been adopted.
+  bool minimise_conjunctions();
+  // Stages 1 and 2: the trials `trials_for` gives each literal with a constant argument
+  // (rules as at the stage's start), then the rules traced.
+  void run_repeat_stage(const std::vector<Action>& goal, const std::string& stage,
+                        const std::function<std::vector<std::optional<Trial>>(const RuleLiteral&)>& trials_for);
+  // Repeats the trials in order (nullopt: passed over): all when exhaustive, otherwise
+  // until one ran (was not skipped) or one at index kMaxSkips or later was tried.
+  void run_trials(PrimKind kind, const std::vector<std::optional<Trial>>& trials, const std::string& stage);
+  // Stage 1: lit with another object in place of its constant, objects the goal does not
+  // name first; traces "repeat_skipped" when there is none.
+  std::vector<std::optional<Trial>> object_trials(const RuleLiteral& lit, const std::vector<std::string>& goal_args);
+  // Stage 2: lit for each other argument of the same sort (place or block).
+  std::vector<std::optional<Trial>> argument_trials(const RuleLiteral& lit) const;
   enum class RepeatResult { Skipped, Failed, Succeeded };  // what the try of the primitive did
   std::optional<std::vector<Primitive>> plan_setup(PrimKind kind, const std::string& arg,
                                                    const Fact& violating,
