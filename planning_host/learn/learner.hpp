@@ -201,8 +201,8 @@ class Learner {
   std::vector<std::string> blocks_;     // from the first observation, in fact order
   std::vector<std::string> places_;     // every place seen in an observation or the goal
   std::vector<std::pair<Primitive, std::vector<Fact>>> adoptions_;  // multi-literal ones
-  std::vector<Primitive> in_progress_;
-  std::vector<std::string> outer_protect_;  // objects enclosing experiments still need free  // failures being learned (no recursion into them)
+  std::vector<Primitive> in_progress_;        // failures being learned (no recursion into them)
+  std::vector<std::string> outer_protect_;    // objects enclosing experiments still need free
   LearnStats stats_;
   bool all_explained_ = true;
 };
