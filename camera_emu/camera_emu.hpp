@@ -1,10 +1,11 @@
 // CameraEmu: renders what the on-board camera sees of a Floor — ground-plane projection
-// (H = K [r1 r2 t], cv::warpPerspective), additive Gaussian sensor noise, optional
-// motion blur — into a caller's 8-bit grey buffer. Deterministic: the noise of frame k
-// depends only on (seed, k).
+// (H = K [r1 r2 t]; each pixel the mean of supersample^2 bilinear floor samples),
+// additive Gaussian sensor noise, optional motion blur — into a caller's 8-bit grey
+// buffer. Deterministic: the noise of frame k depends only on (seed, k).
 //
-// Not real-time safe: OpenCV allocates temporaries. It runs on the simulator's side of the
-// hardware port, never inside the control host's tick.
+// Cost: width*height*supersample^2 integer samples a frame; no allocation after the
+// constructor except with motion blur (OpenCV temporaries). It runs on the simulator's
+// side of the hardware port, never inside the control host's tick.
 #pragma once
 
 #include <cstdint>
@@ -42,10 +43,18 @@ class CameraEmu {
               std::uint64_t frame_index, std::span<std::uint8_t> out);
 
  private:
-  struct Scratch;  // cv::Mat work buffers, reused frame to frame
+  struct Scratch;  // work buffers, allocated in the constructor and reused frame to frame
+  bool sample_ground(const Floor& floor, const Pose2& pose);  // the noiseless view
+  void blur(const Pose2& pose, const Pose2& pose_exposure_start);
   CameraConfig config_;
   std::unique_ptr<Scratch> scratch_;
 };
+
+// The noiseless, unblurred view computed the way OpenCV would: cv::warpPerspective at
+// supersample x the resolution, then an INTER_AREA reduction. CameraEmu's oracle in the
+// tests and its baseline in control_host_bench; allocates, not for the simulation loop.
+bool render_reference_view(const CameraConfig& config, const Floor& floor, const Pose2& pose,
+                           std::span<std::uint8_t> out);
 
 // Writes an 8-bit grey image as PNG. Returns false and sets *error on failure.
 bool save_png(const std::string& path, std::span<const std::uint8_t> pixels, int width,

@@ -16,9 +16,9 @@ target_link_libraries(bench_link PRIVATE rig_link_tools rig_cli Threads::Threads
 
 # ---- integration: the picture of a run
 find_package(nlohmann_json 3 REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 add_executable(render_run render_run.cpp)
-target_link_libraries(render_run PRIVATE rig_route_cli nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
+target_link_libraries(render_run PRIVATE rig_route_cli nlohmann_json::nlohmann_json opencv_core opencv_imgproc rig_png)
 
 # genmap: large seeded route maps (route/map_generator.hpp) as map files.
 add_executable(genmap genmap.cpp)

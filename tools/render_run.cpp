@@ -7,14 +7,15 @@
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <span>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "route/route_cli.hpp"
 #include "route/route_map.hpp"
+#include "util/png_file.hpp"
 
 namespace {
 
@@ -217,8 +218,10 @@ int main(int argc, char** argv) {
   legend(kFail, "failure points (" + std::to_string(failures) + ")");
   legend(kEstimate, "estimate S(?,y,dir): " + estimate_text);
   legend(kHistory, "history map findings (" + std::to_string(findings) + ")");
-  if (!cv::imwrite(out_path, img)) {
-    std::cerr << "render_run: cannot write " << out_path << "\n";
+  std::string error;
+  if (!rig::util::write_png(out_path, std::span<const std::uint8_t>(img.data, img.total() * img.elemSize()),
+                            img.cols, img.rows, rig::util::PngColour::Bgr, &error)) {
+    std::cerr << "render_run: " << error << "\n";
     return 1;
   }
   std::cout << out_path << "\n";

@@ -11,3 +11,13 @@ rig_public_headers(rig_util)
 rig_add_gtest(fixed_ring_test LABEL unit
   SOURCES tests/fixed_ring_test.cpp
   LIBS rig_util)
+
+# rig_png: write_png (png_file.hpp) over Debian's libpng16, for camera frames and run.png.
+find_package(PNG REQUIRED)
+add_library(rig_png png_file.cpp)
+rig_public_headers(rig_png)
+target_link_libraries(rig_png PRIVATE PNG::PNG)
+
+rig_add_gtest(png_file_test LABEL unit
+  SOURCES tests/png_file_test.cpp
+  LIBS rig_png PNG::PNG)

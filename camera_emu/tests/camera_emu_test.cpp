@@ -195,6 +195,49 @@ TEST(CameraEmu, MotionBlurSmearsTheStripeWhenTurning) {
   EXPECT_EQ(fb, fs);
 }
 
+// The integer sampler against OpenCV's warpPerspective + INTER_AREA (the reference view) on
+// a floor of crossing lines and an obstacle, from poses at every heading, including ones
+// where the view runs along the floor's columns (the transposed copy) and past its edge.
+TEST(CameraEmu, SampledViewAgreesWithOpenCvWarpPerspective) {
+  Floor floor({-2.0, 2.0, 4.0, 4.0, 200.0}, 60);
+  for (double y = -1.5; y <= 1.5; y += 0.5) floor.paint_segment(-2.0, y, 2.0, y, 0.05, 200);
+  for (double x = -1.5; x <= 1.5; x += 0.5) floor.paint_segment(x, -2.0, x, 2.0, 0.05, 200);
+  floor.paint_square(0.3, 0.2, 0.25, 20);
+  for (int supersample : {1, 2, 3}) {
+    CameraConfig cfg;
+    cfg.noise_sigma_grey = 0.0;
+    cfg.supersample = supersample;
+    CameraEmu cam(cfg);
+    std::vector<std::uint8_t> fast(cam.frame_bytes()), reference(cam.frame_bytes());
+    for (int k = 0; k < 24; ++k) {
+      const Pose2 pose{-1.7 + 0.15 * k, 0.9 - 0.08 * k, k * (2.0 * kPi / 24) + 0.1};
+      ASSERT_TRUE(cam.render(floor, pose, pose, 0, fast));
+      ASSERT_TRUE(render_reference_view(cfg, floor, pose, reference));
+      // OpenCV interpolates at 1/32 px and rounds twice; the sampler at 1/256 px, once.
+      // Measured: at most 3 grey levels apart, 0.05 on average.
+      int worst = 0;
+      double total = 0;
+      for (std::size_t i = 0; i < fast.size(); ++i) {
+        const int d = std::abs(int{fast[i]} - int{reference[i]});
+        worst = std::max(worst, d);
+        total += d;
+      }
+      EXPECT_LE(worst, 4) << "ss " << supersample << " pose " << k;
+      EXPECT_LT(total / static_cast<double>(fast.size()), 0.15) << "ss " << supersample << " pose " << k;
+    }
+  }
+  // Painting after a render is seen by the next one (the transposed copy is remade).
+  CameraConfig cfg;
+  cfg.noise_sigma_grey = 0.0;
+  CameraEmu cam(cfg);
+  std::vector<std::uint8_t> before(cam.frame_bytes()), after(cam.frame_bytes());
+  const Pose2 north{0.0, 0.0, kPi / 2};
+  ASSERT_TRUE(cam.render(floor, north, north, 0, before));
+  floor.paint_square(0.0, 0.45, 0.3, 250);
+  ASSERT_TRUE(cam.render(floor, north, north, 1, after));
+  EXPECT_NE(before, after);
+}
+
 TEST(CameraEmu, RejectsASmallBufferAndDumpsPng) {
   const Floor floor = line_floor();
   CameraEmu cam(CameraConfig{});

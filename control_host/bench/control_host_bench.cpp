@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "camera_emu/camera_emu.hpp"
 #include "control_host/executive.hpp"
 #include "control_host/offline_action_source.hpp"
 #include "firmware_sim/sim.hpp"
@@ -47,6 +48,9 @@ struct Result {
   std::size_t ticks = 0;
   double frames_per_s = 0;         // render (sim side) + process (executive), per frame
   double render_median_us = 0;     // physics step + render, wall
+  double physics_only_median_us = 0;  // of which physics steps, events, polls
+  double camera_only_median_us = 0;   // of which the camera render
+  double reference_median_us = 0;     // baseline: OpenCV warpPerspective view of the same pose
   double tick_cpu_median_us = 0;   // executive tick, thread CPU time
   double tick_cpu_p99_us = 0;
   double tick_cpu_max_us = 0;
@@ -59,7 +63,7 @@ Result measure(const route::RouteMap& map, int width, int height, std::size_t mi
   Result r;
   r.width = width;
   r.height = height;
-  std::vector<double> render_us, tick_us, touch_us;
+  std::vector<double> render_us, tick_us, touch_us, physics_us, camera_us, reference_us;
   double total_wall_us = 0;
   const std::vector<route::Action> plan = {route::Action::GoAhead, route::Action::TurnLeft,
                                            route::Action::GoAhead, route::Action::GoAhead};
@@ -79,10 +83,17 @@ Result measure(const route::RouteMap& map, int width, int height, std::size_t mi
     control::Executive exec(port, *source, std::span(frame.get(), control::kMaxFrameBytes));
     exec.set_present_state(start);
     std::uint64_t t_us = 0;
+    std::vector<std::uint8_t> reference(sim.frame().size());
     while (!exec.finished() && exec.stats().ticks < 4000) {
+      const sim::SimTiming before = sim.timing();
       const double w0 = wall_us();
       port.wait_until_us(t_us);
       const double w1 = wall_us();
+      physics_us.push_back(static_cast<double>(sim.timing().physics_us - before.physics_us));
+      camera_us.push_back(static_cast<double>(sim.timing().render_us - before.render_us));
+      const double r0 = wall_us();
+      camera::render_reference_view(cfg.camera, sim.world().floor(), sim.true_pose(), reference);
+      reference_us.push_back(wall_us() - r0);
       const double c0 = thread_cpu_us();
       exec.tick();
       const double c1 = thread_cpu_us();
@@ -104,6 +115,9 @@ Result measure(const route::RouteMap& map, int width, int height, std::size_t mi
   r.ticks = tick_us.size();
   r.frames_per_s = r.ticks / (total_wall_us * 1e-6);
   r.render_median_us = percentile(render_us, 0.5);
+  r.physics_only_median_us = percentile(physics_us, 0.5);
+  r.camera_only_median_us = percentile(camera_us, 0.5);
+  r.reference_median_us = percentile(reference_us, 0.5);
   r.tick_cpu_median_us = percentile(tick_us, 0.5);
   r.tick_cpu_p99_us = percentile(tick_us, 0.99);
   r.tick_cpu_max_us = percentile(tick_us, 1.0);
@@ -147,6 +161,7 @@ int main(int argc, char** argv) {
   std::snprintf(line, sizeof line, "%-9s %6s %5s %10s %12s %12s %12s %12s %12s %10s %9s\n", "", "", "",
                 "", "[us wall]", "[us cpu]", "[us cpu]", "[us cpu]", "[us cpu]", "[%]", "");
   t << line;
+  std::vector<Result> results;
   for (auto [w, h] : {std::pair{64, 48}, std::pair{160, 120}}) {
     const Result r = measure(map, w, h, min_ticks);
     std::snprintf(line, sizeof line, "%-9s %6zu %5d %10.0f %12.1f %12.1f %12.1f %12.1f %12.2f %10.3f %9llu\n",
@@ -154,6 +169,19 @@ int main(int argc, char** argv) {
                   r.render_median_us, r.tick_cpu_median_us, r.tick_cpu_p99_us, r.tick_cpu_max_us,
                   r.touch_median_us, 100.0 * r.tick_cpu_p99_us / budget_us,
                   static_cast<unsigned long long>(r.overruns));
+    t << line;
+    results.push_back(r);
+  }
+  t << "# the simulator's side of a tick, split [us wall, median]; baseline = the same view\n"
+    << "# rendered by OpenCV (warpPerspective at 2x + INTER_AREA, no noise), the renderer until issue 17\n";
+  std::snprintf(line, sizeof line, "%-9s %12s %12s %14s %10s\n", "camera", "physics", "render",
+                "baseline_ocv", "speedup");
+  t << line;
+  for (const Result& r : results) {
+    std::snprintf(line, sizeof line, "%-9s %12.1f %12.1f %14.1f %9.2fx\n",
+                  (std::to_string(r.width) + "x" + std::to_string(r.height)).c_str(), r.physics_only_median_us,
+                  r.camera_only_median_us, r.reference_median_us,
+                  r.camera_only_median_us > 0 ? r.reference_median_us / r.camera_only_median_us : 0.0);
     t << line;
   }
   std::cout << t.str();
