@@ -10,7 +10,7 @@ rig_add_gtest(pss_test LABEL unit
   LIBS rig_pss)
 
 add_library(rig_planner
-  route_domain.cpp pfs_global.cpp history_map.cpp estimate.cpp trace.cpp planner.cpp)
+  route_domain.cpp pfs_global.cpp decision_graph.cpp dp_search.cpp history_map.cpp estimate.cpp trace.cpp planner.cpp)
 rig_public_headers(rig_planner)
 target_link_libraries(rig_planner PUBLIC rig_pss rig_route)
 # Trace events are built with designated initializers; the omitted members have default
@@ -49,6 +49,11 @@ rig_add_gtest(pfs_global_test LABEL unit
   SOURCES tests/pfs_global_test.cpp
   LIBS rig_planner_sim)
 target_compile_definitions(pfs_global_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+
+rig_add_gtest(dp_search_test LABEL unit
+  SOURCES tests/dp_search_test.cpp
+  LIBS rig_planner_sim)
+target_compile_definitions(dp_search_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
 
 rig_add_gtest(plan_command_test LABEL unit
   SOURCES tests/plan_command_test.cpp

@@ -16,13 +16,6 @@ namespace {
 // start vertex (the present state, possibly mid-edge after a failure).
 constexpr std::uint32_t kNoVertex = 0xffffffffu;
 
-// The turns that take heading `from` to heading `to`, as the action that does it.
-route::Action turn_action(Dir from, Dir to) {
-  if (route::turn_left(from) == to) return route::Action::TurnLeft;
-  if (route::turn_right(from) == to) return route::Action::TurnRight;
-  return route::Action::TurnAround;
-}
-
 struct Graph {
   const RouteModel& m;
   std::uint32_t special = kNoVertex;
@@ -73,7 +66,6 @@ struct AStarItem {
   }
 };
 
-Cost manhattan_cost(State a, State b) { return static_cast<Cost>(route::manhattan(a.cell(), b.cell())) * kCellCost; }
 
 // Follows the cheapest successor (c + g) from start to goal; g values define the route.
 std::vector<State> extract_path(const Graph& gr, const std::vector<Cost>& g, State start, State goal) {
@@ -103,7 +95,7 @@ DStarLite::DStarLite(const RouteModel& model) : model_(model) {}
 
 Cost DStarLite::heuristic(std::uint32_t a, std::uint32_t b) const {
   const Graph gr{model_, special_, motions_};
-  return manhattan_cost(gr.state(a), gr.state(b));
+  return manhattan_cost(gr.state(a).cell(), gr.state(b).cell());
 }
 
 DStarLite::Key DStarLite::calc_key(std::uint32_t v) const {
@@ -236,7 +228,7 @@ SearchResult AStar::search(State start, State goal, Motions motions) {
   const std::uint32_t sv = gr.id(start), gv = gr.id(goal);
   g_[sv] = 0;
   stamp_[sv] = gen_;
-  open.push({manhattan_cost(start, goal), 0, sv});
+  open.push({manhattan_cost(start.cell(), goal.cell()), 0, sv});
   while (!open.empty()) {
     const AStarItem it = open.top();
     open.pop();
@@ -251,7 +243,7 @@ SearchResult AStar::search(State start, State goal, Motions motions) {
         g_[tv] = ng;
         stamp_[tv] = gen_;
         parent_[tv] = it.v;
-        open.push({ng + manhattan_cost(t, goal), ng, tv});
+        open.push({ng + manhattan_cost(t.cell(), goal.cell()), ng, tv});
       }
     });
   }

@@ -54,6 +54,19 @@ class Motions {
   unsigned bits_ = 0;
 };
 
+// The turn that takes heading `from` to heading `to` (from != to), as the action that does it.
+constexpr route::Action turn_action(route::Dir from, route::Dir to) {
+  if (route::turn_left(from) == to) return route::Action::TurnLeft;
+  if (route::turn_right(from) == to) return route::Action::TurnRight;
+  return route::Action::TurnAround;
+}
+
+// The searches' heuristic: Manhattan cells * kCellCost, a lower bound of any route's cost
+// between the two cells (consistent: one cell ahead lowers it by at most kCellCost).
+constexpr Cost manhattan_cost(route::Cell a, route::Cell b) {
+  return static_cast<Cost>(route::manhattan(a, b)) * kCellCost;
+}
+
 struct SearchResult {
   bool found = false;
   Cost cost = kInfinity;
