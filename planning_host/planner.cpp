@@ -39,7 +39,7 @@ Planner::Planner(route::RouteMap map, HistoryMap history, PlannerConfig config, 
       config_(std::move(config)),
       clock_(clock ? std::move(clock) : utc_now_iso8601),
       pss_(standard_rules(), initial_criterion(config_.criterion)),
-      dstar_(model_) {
+      global_(model_) {
   history_.apply_to(model_);
   if (config_.global_mode) pss_.set_subgoal_fn([this](const State& s) { return subgoal_for(s); });
   else pss_.set_experience_ranking(true);
@@ -67,13 +67,13 @@ std::optional<std::string> Planner::start(State present, State goal) {
   started_ = true;
   status_ = PlannerStatus::Planning;
   unreachable_reason_.clear();
-  dstar_.reset(goal);
+  global_.reset(goal);
   restart("");
   return std::nullopt;
 }
 
 bool Planner::compute_global(const State& from) {
-  const SearchResult r = dstar_.compute(from);
+  const SearchResult r = global_.compute(from);
   if (!r.found) return false;
   global_path_ = r.path;
   return true;
@@ -85,8 +85,8 @@ bool Planner::compute_global(const State& from) {
 void Planner::restrict_global_to_rule_book() {
   Motions motions = Motions::none();
   for (const RouteRule& r : pss_.rules().rules()) motions = motions.with(r.action);
-  if (motions == dstar_.motions()) return;
-  dstar_.set_motions(motions);
+  if (motions == global_.motions()) return;
+  global_.set_motions(motions);
   global_path_.clear();
 }
 
@@ -130,13 +130,13 @@ void Planner::restart(std::string why) {
     for (const auto& f : history_.entries()) known += (known.empty() ? "" : ", ") + cell_text(f.cell);
     set_unreachable("no route from " + route::to_string(present_) + " to " + route::to_string(goal_) +
                     " on the known map" +
-                    (dstar_.motions() == Motions::all() ? std::string() : std::string(" with the rules in the rule book")) +
+                    (global_.motions() == Motions::all() ? std::string() : std::string(" with the rules in the rule book")) +
                     (known.empty() ? std::string(" (no blockage known)") : " (known impassable: " + known + ")"));
   }
 }
 
 void Planner::block_cell(const HistoryEntry& finding) {
-  if (model_.set_blocked(finding.cell, true)) dstar_.cell_changed(finding.cell);
+  if (model_.set_blocked(finding.cell, true)) global_.cell_changed(finding.cell);
   model_changed_since_start_ = true;
   history_.record(finding);
   emit({.type = TraceType::History, .state = finding.from, .finding = finding});
@@ -188,7 +188,7 @@ void Planner::apply_taken_instructions() {
     if (ci.blocked) {
       block_cell(HistoryEntry{ci.cell, present_, 0, 0, route::FailReason::None, 0.0, clock_(), "operator"});
     } else {
-      if (model_.set_blocked(ci.cell, false)) dstar_.cell_changed(ci.cell);
+      if (model_.set_blocked(ci.cell, false)) global_.cell_changed(ci.cell);
       history_.forget(ci.cell);
       model_changed_since_start_ = true;
     }

@@ -1,5 +1,6 @@
 // Planner: the planning host of PAPER.md §2 for the route domain — PSS (PFS global mode
-// by incremental search, PFS local mode + SIM on the §2.2 loop), DEQ_P/DEQ_E (§2.3),
+// by incremental search on the decision-point graph, PFS local mode + SIM on the §2.2
+// loop), DEQ_P/DEQ_E (§2.3),
 // execution reports, the history map and re-planning (§3.1).
 //
 // The executor is a seam. Whoever executes — the offline simulated executor of the
@@ -29,7 +30,7 @@
 
 #include "planning_host/estimate.hpp"
 #include "planning_host/history_map.hpp"
-#include "planning_host/pfs_global.hpp"
+#include "planning_host/dp_search.hpp"
 #include "planning_host/route_domain.hpp"
 #include "planning_host/trace.hpp"
 
@@ -88,7 +89,7 @@ class Planner {
   const HistoryMap& history() const { return history_; }
   const RouteModel& model() const { return model_; }
   const RoutePss& pss() const { return pss_; }
-  std::uint64_t global_expansions() const { return dstar_.total_expansions(); }
+  std::uint64_t global_expansions() const { return global_.total_expansions(); }
 
  private:
   enum class Run : std::uint8_t { Continue, Stop };
@@ -129,7 +130,7 @@ class Planner {
   PlannerConfig config_;
   std::function<std::string()> clock_;
   RoutePss pss_;
-  DStarLite dstar_;
+  DecisionGraphSearch global_;  // PFS global mode: incremental search on the decision-point graph
   std::vector<route::State> global_path_;   // from the state it was computed for, to the goal
   route::State present_{}, goal_{};
   PlannerStatus status_ = PlannerStatus::Planning;
