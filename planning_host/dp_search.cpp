@@ -230,8 +230,8 @@ std::size_t bytes_of(const std::vector<T>& v) {
 
 // ---- DecisionGraphSearch ----------------------------------------------------------------
 
-DecisionGraphSearch::DecisionGraphSearch(const RouteModel& model, double repair_budget_factor)
-    : model_(model), repair_budget_factor_(repair_budget_factor), graph_(model) {
+DecisionGraphSearch::DecisionGraphSearch(const RouteModel& model, double repair_budget_fraction)
+    : model_(model), repair_budget_fraction_(repair_budget_fraction), graph_(model) {
   const std::size_t n = static_cast<std::size_t>(graph_.nodes()) + 2;
   g_.assign(n, kInfinity);
   rhs_.assign(n, kInfinity);
@@ -377,17 +377,14 @@ void DecisionGraphSearch::apply_changes() {
   changed_nodes_.clear();
 }
 
-// The repair budget, the rule that bounds a re-plan: a repair may spend as many
-// expansions as the last from-scratch search did, scaled by how far the start now is
-// from the goal against then (a search from scratch grows with that distance), and at
-// least kMinRepairBudget. Spending it and then starting over costs at most about twice a
-// search from scratch here (ski rental: never much worse than always starting over).
 std::uint64_t DecisionGraphSearch::repair_budget() const {
-  constexpr double kMinRepairBudget = 256;
-  double estimate = static_cast<double>(scratch_expansions_);
-  if (scratch_distance_cells_ > 0)
-    estimate *= route::manhattan(ends_.start.cell(), ends_.goal.cell()) / static_cast<double>(scratch_distance_cells_);
-  return static_cast<std::uint64_t>(std::max(kMinRepairBudget, repair_budget_factor_ * estimate));
+  double estimate = static_cast<double>(scratch_expansions_);  // of the search from scratch
+  if (scratch_distance_cells_ > 0) {
+    const double ratio = route::manhattan(ends_.start.cell(), ends_.goal.cell()) /
+                         static_cast<double>(scratch_distance_cells_);
+    estimate *= std::min(1.0, ratio * ratio);
+  }
+  return std::max(kMinRepairBudget, static_cast<std::uint64_t>(repair_budget_fraction_ * estimate));
 }
 
 SearchResult DecisionGraphSearch::compute(State start) {

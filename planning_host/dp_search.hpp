@@ -20,10 +20,20 @@
 //
 // DecisionGraphSearch is D* Lite (Koenig & Likhachev 2002, the optimised version: a
 // lowered g only lowers its predecessors' rhs) from the goal backwards, so the start may
-// move (key modifier km). Bounded repair: a re-plan after changes first repairs the
-// previous search with an expansion budget (repair_budget()); a repair that exceeds it is
-// abandoned and the search starts over from scratch, which costs at most as much as the
-// first search would from here. So a re-plan costs at most budget + a from-scratch search.
+// move (key modifier km).
+//
+// Bounded repair. A re-plan after changes repairs the previous search, but only up to an
+// expansion budget; a repair that reaches it is abandoned and the search starts over
+// from scratch (O(1), then a normal first search). The budget is a fraction
+// (repair_budget_fraction, default kRepairBudgetFraction) of what a search from scratch
+// is estimated to cost from the present start: the expansions of the last search from
+// scratch, scaled by (distance to the goal now / then)^2 and never up (a search from
+// scratch on these maps grows with the area between start and goal), at least
+// kMinRepairBudget. A re-plan therefore costs at most budget + one search from scratch on
+// this graph. Why 1/4: measured (planner_bench), a search from scratch here takes about
+// 0.45 of the time of A* on the cell graph from the same start, and a repair expansion
+// costs about 1.7 of a first-search one, so budget + search from scratch stays below A*
+// on the cell graph while the estimate is up to ~2.5 times too high.
 //
 // Memory: the graph (36 bytes per decision point) + 20 bytes per node (g, rhs, generation)
 // + the open queue (24 bytes per entry). Start-over is O(1): a generation stamp marks
@@ -70,9 +80,11 @@ class DecisionGraphSearch {
  public:
   // Builds the graph from `model` (O(cells)); `model` must outlive the search and its
   // changes are announced with cell_changed().
-  // `repair_budget_factor` scales the repair budget (see repair_budget()); 1 is the rule
-  // the planner uses, others are for tests and the benchmark.
-  explicit DecisionGraphSearch(const RouteModel& model, double repair_budget_factor = 1.0);
+  static constexpr double kRepairBudgetFraction = 0.25;
+  static constexpr std::uint64_t kMinRepairBudget = 64;  // [expansions]
+
+  // `repair_budget_fraction`: see "Bounded repair" above (other values: tests, benchmark).
+  explicit DecisionGraphSearch(const RouteModel& model, double repair_budget_fraction = kRepairBudgetFraction);
 
   // Starts over for a new goal; re-reads the whole model (O(cells)), so changes made
   // before it need not be announced.
@@ -93,7 +105,7 @@ class DecisionGraphSearch {
   // The last compute() searched from scratch (first search, or an abandoned repair).
   bool last_started_over() const { return last_started_over_; }
   std::uint64_t repairs_abandoned() const { return repairs_abandoned_; }
-  // The expansion budget of the next repair (see the .cpp for the rule).
+  // The expansion budget of a repair from the present start (see "Bounded repair").
   std::uint64_t repair_budget() const;
   const DecisionGraph& graph() const { return graph_; }
   std::size_t memory_bytes() const;
@@ -127,7 +139,7 @@ class DecisionGraphSearch {
   SearchResult result() const;
 
   const RouteModel& model_;
-  double repair_budget_factor_;
+  double repair_budget_fraction_;
   DecisionGraph graph_;
   Motions motions_ = Motions::all();
   dp_detail::Endpoints ends_;

@@ -94,6 +94,8 @@ class DStarLite {
   std::uint64_t total_expansions() const { return total_expansions_; }
   bool has_goal() const { return has_goal_; }
   route::State goal() const { return goal_; }
+  // Bytes of the per-vertex arrays (the open queue comes on top).
+  std::size_t memory_bytes() const { return (g_.capacity() + rhs_.capacity()) * sizeof(Cost); }
 
  private:
   struct Key {
@@ -129,6 +131,10 @@ class AStar {
  public:
   explicit AStar(const RouteModel& model);
   SearchResult search(route::State start, route::State goal, Motions motions = Motions::all());
+  // Bytes of the per-vertex arrays, reused across searches (the open queue comes on top).
+  std::size_t memory_bytes() const {
+    return g_.capacity() * sizeof(Cost) + (parent_.capacity() + stamp_.capacity() + closed_.capacity()) * sizeof(std::uint32_t);
+  }
 
  private:
   const RouteModel& model_;

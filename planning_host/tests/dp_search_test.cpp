@@ -191,7 +191,7 @@ TEST(DecisionGraphSearch, Section31RouteAndCost) {
 TEST(DecisionGraphSearch, ExpensiveRepairStartsOver) {
   RouteModel model(route::generate_grid_map({60, 3, 0.1, 5}));
   const State start{0, 0, Dir::S}, goal{180, 180, Dir::E};
-  DecisionGraphSearch inc(model, 0.05);
+  DecisionGraphSearch inc(model, 0.01);
   AStar oracle(model);
   inc.reset(goal);
   ASSERT_TRUE(inc.compute(start).found);
