@@ -204,6 +204,25 @@ std::vector<State> cheapest_path(const Query& q, const Endpoints& e, G&& g, std:
   return path;
 }
 
+// The cell-level path along the parent pointers of a forward search (g: cost from the
+// start), goal back to start.
+template <class G>
+std::vector<State> path_by_parents(const Query& q, const Endpoints& e, const std::vector<Node>& parent, G&& g) {
+  std::vector<Node> chain{e.goal_node};
+  while (chain.back() != e.start_node) chain.push_back(parent[chain.back()]);
+  std::reverse(chain.begin(), chain.end());
+  std::vector<State> path{e.start};
+  for (std::size_t i = 0; i + 1 < chain.size(); ++i) {
+    bool appended = false;
+    q.successors(chain[i], [&](const Arc& a) {
+      if (appended || a.to != chain[i + 1] || g(chain[i]) + a.cost != g(a.to)) return;
+      append_arc(path, a);
+      appended = true;
+    });
+  }
+  return path;
+}
+
 // Generation counters for O(1) start-over; on wrap-around every stamp is cleared.
 void next_generation(std::uint32_t& gen, std::vector<std::uint32_t>& stamps) {
   if (++gen != 0) return;
@@ -439,11 +458,7 @@ std::size_t DecisionGraphSearch::memory_bytes() const {
 
 // ---- DecisionGraphAStar -----------------------------------------------------------------
 
-SearchResult DecisionGraphAStar::search(State start, State goal, Motions motions) {
-  SearchResult r;
-  Endpoints e;
-  set_goal(graph_, goal, e);
-  set_start(graph_, motions, start, e);
+void DecisionGraphAStar::begin_search() {
   const std::size_t n = static_cast<std::size_t>(graph_.nodes()) + 2;
   if (g_.size() != n) {
     g_.assign(n, kInfinity);
@@ -454,6 +469,14 @@ SearchResult DecisionGraphAStar::search(State start, State goal, Motions motions
   }
   next_generation(gen_, stamp_);
   if (gen_ == 1) std::fill(closed_.begin(), closed_.end(), 0);
+}
+
+SearchResult DecisionGraphAStar::search(State start, State goal, Motions motions) {
+  SearchResult r;
+  Endpoints e;
+  set_goal(graph_, goal, e);
+  set_start(graph_, motions, start, e);
+  begin_search();
   const RouteModel& m = graph_.model();
   if (!m.passable(start.cell()) || !m.passable(goal.cell())) return r;
   if (start == goal) return {true, 0, {start}, 1};
@@ -483,18 +506,7 @@ SearchResult DecisionGraphAStar::search(State start, State goal, Motions motions
   if (g(e.goal_node) >= kInfinity) return r;
   r.found = true;
   r.cost = g(e.goal_node);
-  std::vector<Node> chain{e.goal_node};
-  while (chain.back() != e.start_node) chain.push_back(parent_[chain.back()]);
-  std::reverse(chain.begin(), chain.end());
-  r.path = {start};
-  for (std::size_t i = 0; i + 1 < chain.size(); ++i) {
-    bool appended = false;
-    q.successors(chain[i], [&](const Arc& a) {
-      if (appended || a.to != chain[i + 1] || g(chain[i]) + a.cost != g(a.to)) return;
-      append_arc(r.path, a);
-      appended = true;
-    });
-  }
+  r.path = path_by_parents(q, e, parent_, g);
   return r;
 }
 

@@ -25,15 +25,17 @@
 // Bounded repair. A re-plan after changes repairs the previous search, but only up to an
 // expansion budget; a repair that reaches it is abandoned and the search starts over
 // from scratch (O(1), then a normal first search). The budget is a fraction
-// (repair_budget_fraction, default kRepairBudgetFraction) of what a search from scratch
-// is estimated to cost from the present start: the expansions of the last search from
-// scratch, scaled by (distance to the goal now / then)^2 and never up (a search from
+// (repair_budget_fraction, default kRepairBudgetFraction = 1/8) of what a search from
+// scratch is estimated to cost from the present start: the expansions of the last search
+// from scratch, scaled by (distance to the goal now / then)^2 and never up (a search from
 // scratch on these maps grows with the area between start and goal), at least
 // kMinRepairBudget. A re-plan therefore costs at most budget + one search from scratch on
-// this graph. Why 1/4: measured (planner_bench), a search from scratch here takes about
-// 0.45 of the time of A* on the cell graph from the same start, and a repair expansion
-// costs about 1.7 of a first-search one, so budget + search from scratch stays below A*
-// on the cell graph while the estimate is up to ~2.5 times too high.
+// this graph. Why 1/8 (measured, planner_bench): the largest repair there needs 0.085 of
+// the estimate, so none is cut short; a search from scratch on this graph takes 0.45 of
+// the time of A* on the cell graph from the same start (0.86 at worst), and a repair
+// expansion costs about 1.6 first-search ones, so an abandoned repair adds about 0.2 of a
+// search from scratch: budget + search from scratch stays below A* on the cell graph.
+// That is a bound in expansions; in time it rests on those measured costs.
 //
 // Memory: the graph (36 bytes per decision point) + 20 bytes per node (g, rhs, generation)
 // + the open queue (24 bytes per entry). Start-over is O(1): a generation stamp marks
@@ -80,7 +82,7 @@ class DecisionGraphSearch {
  public:
   // Builds the graph from `model` (O(cells)); `model` must outlive the search and its
   // changes are announced with cell_changed().
-  static constexpr double kRepairBudgetFraction = 0.25;
+  static constexpr double kRepairBudgetFraction = 0.125;
   static constexpr std::uint64_t kMinRepairBudget = 64;  // [expansions]
 
   // `repair_budget_fraction`: see "Bounded repair" above (other values: tests, benchmark).
@@ -169,6 +171,8 @@ class DecisionGraphAStar {
   std::size_t memory_bytes() const;
 
  private:
+  void begin_search();  // arrays sized for the graph, a new generation
+
   const DecisionGraph& graph_;
   std::vector<Cost> g_;
   std::vector<dp_detail::Node> parent_;

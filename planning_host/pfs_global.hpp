@@ -8,10 +8,13 @@
 // search's start (the present state, mid-edge after a failure). A route's cost is therefore cells * kCellCost + turns, so fewer cells win
 // and fewer turns break ties (kCellCost exceeds any possible number of turns).
 //
-// DStarLite is the incremental search (Koenig & Likhachev 2002, as LPA* from the goal
-// backwards with the key modifier km so the start may move): after cells change
-// (cell_changed), the next compute() repairs the previous search instead of starting
-// over. AStar is the from-scratch baseline on the same graph and costs (benchmark, tests).
+// DStarLite is the incremental search on this cell-level graph (Koenig & Likhachev 2002,
+// as LPA* from the goal backwards with the key modifier km so the start may move): after
+// cells change (cell_changed), the next compute() repairs the previous search instead of
+// starting over. AStar is the from-scratch baseline on the same graph and costs. The
+// planner plans on the decision-point graph instead (dp_search.hpp: same routes, costs
+// and tie-breaking); both classes here stay as the benchmark's baselines and the tests'
+// oracles (AStar for costs, DStarLite for the tie-breaking the planner's traces rely on).
 //
 // Memory: DStarLite 2 x 8 bytes per vertex (4 per cell) plus its queue; AStar 8 bytes +
 // 4 bytes per vertex, reused across searches. Both single-threaded, deterministic.

@@ -289,10 +289,9 @@ std::optional<int> parse_options(Options& o, int argc, char** argv) {
   rig::cli::add_converted(app, "--large-seeds", o.large_seeds, positive("N"), "maps per larger size (default 2)");
   rig::cli::add_converted(app, "--large-blockages", o.large_blockages, positive("N"),
                           "blockages per route on larger maps (default 10)");
-  app.add_option("--repair-budget", o.repair_budget,
-                 "DP D* Lite's repair budget, a fraction of a search from scratch (default 0.25, the planner's)")
-      ->check(CLI::PositiveNumber)
-      ->type_name("F");
+  rig::cli::add_converted(app, "--repair-budget", o.repair_budget,
+                          rig::cli::number_form<double>("F", "a positive number", [](double f) { return f > 0; }),
+                          "DP D* Lite's repair budget, a fraction of a search from scratch (default 0.125)");
   rig::cli::add_converted(app, "--reps", o.reps, positive("N"), "repetitions; each time is the minimum (default 3)");
   return rig::cli::parse(app, argc, argv, 1);
 }
