@@ -8,10 +8,13 @@
 // search's start (the present state, mid-edge after a failure). A route's cost is therefore cells * kCellCost + turns, so fewer cells win
 // and fewer turns break ties (kCellCost exceeds any possible number of turns).
 //
-// DStarLite is the incremental search (Koenig & Likhachev 2002, as LPA* from the goal
-// backwards with the key modifier km so the start may move): after cells change
-// (cell_changed), the next compute() repairs the previous search instead of starting
-// over. AStar is the from-scratch baseline on the same graph and costs (benchmark, tests).
+// DStarLite is the incremental search on this cell-level graph (Koenig & Likhachev 2002,
+// as LPA* from the goal backwards with the key modifier km so the start may move): after
+// cells change (cell_changed), the next compute() repairs the previous search instead of
+// starting over. AStar is the from-scratch baseline on the same graph and costs. The
+// planner plans on the decision-point graph instead (dp_search.hpp: same routes, costs
+// and tie-breaking); both classes here stay as the benchmark's baselines and the tests'
+// oracles (AStar for costs, DStarLite for the tie-breaking the planner's traces rely on).
 //
 // Memory: DStarLite 2 x 8 bytes per vertex (4 per cell) plus its queue; AStar 8 bytes +
 // 4 bytes per vertex, reused across searches. Both single-threaded, deterministic.
@@ -54,6 +57,19 @@ class Motions {
   unsigned bits_ = 0;
 };
 
+// The turn that takes heading `from` to heading `to` (from != to), as the action that does it.
+constexpr route::Action turn_action(route::Dir from, route::Dir to) {
+  if (route::turn_left(from) == to) return route::Action::TurnLeft;
+  if (route::turn_right(from) == to) return route::Action::TurnRight;
+  return route::Action::TurnAround;
+}
+
+// The searches' heuristic: Manhattan cells * kCellCost, a lower bound of any route's cost
+// between the two cells (consistent: one cell ahead lowers it by at most kCellCost).
+constexpr Cost manhattan_cost(route::Cell a, route::Cell b) {
+  return static_cast<Cost>(route::manhattan(a, b)) * kCellCost;
+}
+
 struct SearchResult {
   bool found = false;
   Cost cost = kInfinity;
@@ -81,6 +97,8 @@ class DStarLite {
   std::uint64_t total_expansions() const { return total_expansions_; }
   bool has_goal() const { return has_goal_; }
   route::State goal() const { return goal_; }
+  // Bytes of the per-vertex arrays (the open queue comes on top).
+  std::size_t memory_bytes() const { return (g_.capacity() + rhs_.capacity()) * sizeof(Cost); }
 
  private:
   struct Key {
@@ -116,6 +134,10 @@ class AStar {
  public:
   explicit AStar(const RouteModel& model);
   SearchResult search(route::State start, route::State goal, Motions motions = Motions::all());
+  // Bytes of the per-vertex arrays, reused across searches (the open queue comes on top).
+  std::size_t memory_bytes() const {
+    return g_.capacity() * sizeof(Cost) + (parent_.capacity() + stamp_.capacity() + closed_.capacity()) * sizeof(std::uint32_t);
+  }
 
  private:
   const RouteModel& model_;
