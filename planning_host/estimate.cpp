@@ -19,6 +19,20 @@ std::string StateEstimate::to_string() const {
          mark;
 }
 
+namespace {
+
+// The planner's best guess never stands on the decision point ahead on the line, nor on
+// the one behind: the executor reports each decision point it passes, and a go-ahead ends
+// at the next one, so a robot whose report still names `from` has reached neither.
+// Rounding onto the junction would plan a turn where the robot cannot turn (issue 16: a
+// control host killed 2.77 m into a 3.0 m go-ahead was placed on the junction; the planned
+// turn-left lost the line and two free cells were recorded as blocked).
+int short_of_the_next_decision_points(int along, int min_along, int max_along) {
+  return std::clamp(along, min_along < 0 ? min_along + 1 : 0, max_along > 0 ? max_along - 1 : 0);
+}
+
+}  // namespace
+
 StateEstimate estimate_state(const RouteModel& model, const route::ExecReport& r, OdometryTolerance tol) {
   StateEstimate e;
   e.from = {r.last_decision_point.x, r.last_decision_point.y, r.heading};
@@ -37,7 +51,7 @@ StateEstimate estimate_state(const RouteModel& model, const route::ExecReport& r
     // (go-ahead runs to the next decision point wherever on the line it starts).
     e.along_lo = min_along;
     e.along_hi = max_along;
-    e.along_best = std::clamp(cells(d), e.along_lo, e.along_hi);
+    e.along_best = short_of_the_next_decision_points(cells(d), min_along, max_along);
     return e;
   }
   const double err = tol.fixed_m + tol.fraction * std::fabs(d);
@@ -48,7 +62,9 @@ StateEstimate estimate_state(const RouteModel& model, const route::ExecReport& r
   e.along_lo = std::clamp(cells(d - err), lo_limit, hi_limit);
   e.along_hi = std::clamp(cells(d + err), lo_limit, hi_limit);
   if (e.along_hi < e.along_lo) e.along_hi = e.along_lo;
-  e.along_best = std::clamp(cells(d), e.along_lo, e.along_hi);
+  e.along_best = short_of_the_next_decision_points(std::clamp(cells(d), e.along_lo, e.along_hi), min_along, max_along);
+  e.along_lo = std::min(e.along_lo, e.along_best);
+  e.along_hi = std::max(e.along_hi, e.along_best);
   return e;
 }
 

@@ -22,6 +22,7 @@ struct StateEstimate {
   int along_lo = 0;        // robot position, cells from `from` along from.dir [cells];
   int along_hi = 0;        // negative = behind it (it turned round after passing it)
   int along_best = 0;      // odometry rounded to the nearest cell, clamped into [lo, hi]
+                           // and short of the decision points ahead and behind
   // false: the executor could not vouch for its position. [lo, hi] is then the whole
   // straight line through `from` (to the neighbouring decision points both ways) and no
   // finding may be drawn from the failure.

@@ -152,7 +152,9 @@ void PlannerLinkServer::take_report(Handed& h, route::ExecReport r) {
   logf("report #%u %s from %s: %s%s (%s)", c.id, std::string(route::action_name(c.action)).c_str(),
        route::to_string(c.state).c_str(),
        r.ok ? "ok" : std::string(route::fail_reason_name(r.reason)).c_str(),
-       result == Planner::ReportResult::Accepted ? "" : " [not accepted by the planner]",
+       result == Planner::ReportResult::Accepted ? ""
+       : result == Planner::ReportResult::Held ? " [held: taken after the earlier actions' reports]"
+                                               : " [not accepted by the planner]",
        status_line().c_str());
 }
 

@@ -252,17 +252,42 @@ std::vector<Command> Planner::request_actions(std::size_t n) {
 Planner::ReportResult Planner::on_exec_report(std::uint32_t id, const route::ExecReport& report_in) {
   const auto& q = pss_.deq_e();
   if (std::none_of(q.begin(), q.end(), [&](const auto& e) { return e.id == id; })) return ReportResult::UnknownId;
-  if (q.front().id != id) return ReportResult::OutOfOrder;
-  const HandedAction entry = q.front();
+  if (q.front().id != id) {
+    if (std::none_of(held_reports_.begin(), held_reports_.end(), [&](const auto& h) { return h.first == id; }))
+      held_reports_.emplace_back(id, report_in);
+    return ReportResult::Held;
+  }
+  take_report(q.front(), report_in);
+  take_held_reports();
+  return ReportResult::Accepted;
+}
+
+void Planner::take_report(const HandedAction& front, const route::ExecReport& report_in) {
+  const HandedAction entry = front;  // a copy: DEQ_E changes below
   const route::ExecReport r = sanitised_report(report_in, entry);
   if (!r.ok && r.reason == route::FailReason::Cancelled) {
-    on_cancel_confirmed(id);
-    return ReportResult::Accepted;
+    on_cancel_confirmed(entry.id);
+    return;
   }
-  emit({.type = TraceType::Exec, .state = entry.state, .action = entry.action, .id = id, .ok = r.ok, .report = r});
+  emit({.type = TraceType::Exec, .state = entry.state, .action = entry.action, .id = entry.id, .ok = r.ok, .report = r});
   if (r.ok) on_executed(entry);
   else on_execution_failed(entry, r);
-  return ReportResult::Accepted;
+}
+
+void Planner::take_held_reports() {
+  for (;;) {
+    const auto& q = pss_.deq_e();
+    std::erase_if(held_reports_, [&](const auto& h) {
+      return std::none_of(q.begin(), q.end(), [&](const auto& e) { return e.id == h.first; });
+    });
+    if (q.empty()) return;
+    const auto next = std::find_if(held_reports_.begin(), held_reports_.end(),
+                                   [&](const auto& h) { return h.first == q.front().id; });
+    if (next == held_reports_.end()) return;
+    const route::ExecReport r = next->second;
+    held_reports_.erase(next);
+    take_report(q.front(), r);
+  }
 }
 
 route::ExecReport Planner::sanitised_report(route::ExecReport r, const HandedAction& entry) const {

@@ -70,7 +70,12 @@ class Planner {
   std::optional<std::string> start(route::State present, route::State goal);
 
   std::vector<Command> request_actions(std::size_t n);
-  enum class ReportResult : std::uint8_t { Accepted, UnknownId, OutOfOrder };
+  // Reports are taken in DEQ_E's order. A later action's report that comes first is Held
+  // and taken, in order, right after the report it waits for (a planning host started
+  // again hears the control host's latest report before the history behind it; the link
+  // delivers each report once, so a refused one would never come again). Held reports of
+  // actions that leave DEQ_E otherwise are dropped. At most one per DEQ_E entry.
+  enum class ReportResult : std::uint8_t { Accepted, UnknownId, Held };
   ReportResult on_exec_report(std::uint32_t id, const route::ExecReport& report);
   std::vector<std::uint32_t> pending_cancellations() const { return pss_.pending_cancellations(); }
   bool on_cancel_confirmed(std::uint32_t id);
@@ -111,6 +116,8 @@ class Planner {
   // The report with fields that cannot be believed replaced by what the plan says, the
   // distance clamped to the map's size.
   route::ExecReport sanitised_report(route::ExecReport r, const HandedAction& entry) const;
+  void take_report(const HandedAction& entry, const route::ExecReport& report);
+  void take_held_reports();  // those DEQ_E's front now allows, in order
   void on_executed(const HandedAction& entry);
   void on_execution_failed(const HandedAction& entry, const route::ExecReport& r);
   // Where the robot is after entry failed, and the cell that stopped it.
@@ -132,6 +139,7 @@ class Planner {
   RoutePss pss_;
   DecisionGraphSearch global_;  // PFS global mode: incremental search on the decision-point graph
   std::vector<route::State> global_path_;   // from the state it was computed for, to the goal
+  std::vector<std::pair<std::uint32_t, route::ExecReport>> held_reports_;  // id, report
   route::State present_{}, goal_{};
   PlannerStatus status_ = PlannerStatus::Planning;
   std::string unreachable_reason_;

@@ -205,9 +205,32 @@ TEST(Estimate, NegativeDisplacementIsBehindTheDecisionPoint) {
   EXPECT_LE(e.along_hi, 0) << "on the side of (3,9) the sign says";
   EXPECT_EQ(e.to_string(), "S(?,9,W) x in [4,6]");
   EXPECT_TRUE(supports_finding(r, e));
-  // Far behind: clamped to the decision point behind it, (9,9).
+  // Far behind: clamped short of the decision point behind it, (9,9), which the robot
+  // would have reported passing.
   r.distance_since_dp_m = -40.0;
-  EXPECT_EQ(estimate_state(m, r, {}).best(), (State{9, 9, Dir::W}));
+  EXPECT_EQ(estimate_state(m, r, {}).best(), (State{8, 9, Dir::W}));
+}
+
+// Issue 16, campaign seed 102: the control host was killed 2.77 m into the go-ahead from
+// (3,9) south to the junction (3,15), 3.0 m away; the robot stood 0.2 m short of it (truth
+// y = -7.30 m). Rounded, 2.77 m is 5.54 cells: the junction, where the planner then planned
+// a turn-left that lost the line. The robot has not reached (3,15), or it would have said so.
+TEST(Estimate, BestGuessStopsShortOfTheJunctionNotYetReported) {
+  const RouteModel m(testing::load_map("etl1975.map"));
+  route::ExecReport r{false, route::FailReason::Interrupted, {3, 9}, Dir::S, 2.77};
+  const StateEstimate e = estimate_state(m, r, {});
+  EXPECT_EQ(e.best(), (State{3, 14, Dir::S})) << e.to_string();
+  EXPECT_TRUE(m.lines().is_decision_point({3, 15}));
+  EXPECT_FALSE(m.lines().is_decision_point(e.best().cell()));
+  EXPECT_LE(e.along_lo, 5);
+  EXPECT_GE(e.along_hi, 5);
+  // An untrusted position too.
+  r.position_trusted = false;
+  EXPECT_EQ(estimate_state(m, r, {}).best(), (State{3, 14, Dir::S}));
+  // Short of the junction by more than half a cell it was always the cell before.
+  r.position_trusted = true;
+  r.distance_since_dp_m = 2.2;
+  EXPECT_EQ(estimate_state(m, r, {}).best(), (State{3, 13, Dir::S}));
 }
 
 // An untrusted position: anywhere on the straight line through the decision point, both

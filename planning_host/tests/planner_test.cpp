@@ -268,10 +268,12 @@ TEST(Backtracking, ARetractedActionThatRanAnywayIsReplannedFrom) {
   const auto c3 = p.request_actions(1);
   p.plan(100);
   ASSERT_EQ(p.pending_cancellations(), (std::vector<std::uint32_t>{c3[0].id}));
-  // The executor had already run #2 and #3: it reports them instead of confirming.
-  EXPECT_EQ(p.on_exec_report(c3[0].id, world.execute(c3[0])), Planner::ReportResult::OutOfOrder);
-  ASSERT_EQ(p.on_exec_report(c2[0].id, world.execute(c2[0])), Planner::ReportResult::Accepted);
-  ASSERT_EQ(p.on_exec_report(c3[0].id, world.execute(c3[0])), Planner::ReportResult::Accepted);
+  // The executor had already run #2 and #3: it reports them instead of confirming, #3's
+  // report first. It is held, and taken right after #2's.
+  const route::ExecReport r2 = world.execute(c2[0]), r3 = world.execute(c3[0]);
+  EXPECT_EQ(p.on_exec_report(c3[0].id, r3), Planner::ReportResult::Held);
+  ASSERT_EQ(p.on_exec_report(c2[0].id, r2), Planner::ReportResult::Accepted);
+  EXPECT_EQ(p.on_exec_report(c3[0].id, r3), Planner::ReportResult::UnknownId) << "taken already";
   EXPECT_EQ(p.present_state(), (State{6, 2, Dir::N}));
   const SimRun run = drive(p, world, 2);
   EXPECT_EQ(run.status, PlannerStatus::AtGoal);
@@ -444,15 +446,29 @@ TEST(Planner, RejectsAGoalFacingOffTheRoute) {
   }
 }
 
-TEST(Planner, ReportsForUnknownOrOutOfOrderIdsAreRefused) {
+TEST(Planner, UnknownIdsAreRefusedAndEarlyReportsHeldUntilTheirTurn) {
   const route::RouteMap map = load_map("etl1975.map");
   Planner p(map, {}, config(), fixed_clock);
   ASSERT_FALSE(p.start(kStart, kGoal));
   const auto cmds = p.request_actions(100);
   ASSERT_EQ(cmds.size(), 4u);
+  SimExecutor world(map, {}, kStart);
+  std::vector<route::ExecReport> reports;
+  for (const auto& c : cmds) reports.push_back(world.execute(c));
   EXPECT_EQ(p.on_exec_report(999, {}), Planner::ReportResult::UnknownId);
-  EXPECT_EQ(p.on_exec_report(cmds[1].id, {}), Planner::ReportResult::OutOfOrder);
+  // Issue 16, campaign seed 104: a planning host started again heard #2's and #4's
+  // reports before #1's; it refused them, the link never sent them again, and the run
+  // stalled with the robot at the goal. Now they wait and are taken in DEQ_E's order.
+  EXPECT_EQ(p.on_exec_report(cmds[1].id, reports[1]), Planner::ReportResult::Held);
+  EXPECT_EQ(p.on_exec_report(cmds[3].id, reports[3]), Planner::ReportResult::Held);
+  EXPECT_EQ(p.on_exec_report(cmds[1].id, reports[1]), Planner::ReportResult::Held) << "a repeat is held once";
   EXPECT_EQ(p.pss().deq_e().size(), 4u);
+  ASSERT_EQ(p.on_exec_report(cmds[0].id, reports[0]), Planner::ReportResult::Accepted);
+  EXPECT_EQ(p.pss().deq_e().size(), 2u) << "#1 and the held #2 taken; #4 waits for #3";
+  EXPECT_EQ(p.present_state(), cmds[1].target);
+  ASSERT_EQ(p.on_exec_report(cmds[2].id, reports[2]), Planner::ReportResult::Accepted);
+  EXPECT_TRUE(p.pss().deq_e().empty());
+  EXPECT_EQ(p.present_state(), cmds[3].target);
 }
 
 // Issue 9: a go-ahead refused because its decision point was not ahead of the robot has

@@ -73,3 +73,13 @@ rig_add_scenario(flood
         --planner-restarts 0 --control-restarts 0 --flood)
 # The flooders hear a small share of the live traffic (the kernel drops most frames under
 # the flood); what they do not hear in time they make with the rig's codec (canflood.cpp).
+
+# A small sample of the fault campaign (tools/campaign): three runs of §3.1 with seeded
+# random faults (loss, duplication, delay with jitter, 1% corruption, a partition) and a
+# SIGKILL of either host at a seeded moment of the simulation, each checked against the
+# simulator's truth. The long campaigns are run by hand (tools/campaign --runs 50).
+add_test(NAME e2e_campaign_sample
+  COMMAND ${PROJECT_SOURCE_DIR}/tools/campaign --inside --runs 3 --seed 1
+          --out ${CMAKE_BINARY_DIR}/e2e/campaign_sample --timeout 600)
+set_tests_properties(e2e_campaign_sample PROPERTIES LABELS can TIMEOUT 1800
+  ENVIRONMENT "RIG_BUILD_DIR=${CMAKE_BINARY_DIR}")
