@@ -70,6 +70,13 @@ std::optional<std::string> core_image_problem(const CoreImage& m) {
   if (m.report_count > CoreImage::kReports)
     return range_text("report_count", m.report_count, 0, CoreImage::kReports);
   for (std::size_t i = 0; i < m.report_count; ++i) {
+    // A bool read from a file may hold any byte, and loading one that is neither 0 nor 1
+    // is undefined (found by fuzz_core_memory): look at the byte, not the bool.
+    std::uint8_t untrusted_byte = 0;
+    std::memcpy(&untrusted_byte, &m.reports[i].position_untrusted, 1);
+    if (untrusted_byte > 1)
+      return "reports[" + std::to_string(i) + "].position_untrusted is " + std::to_string(untrusted_byte) +
+             ", want 0 or 1";
     link::CanFrame f;
     if (link::encode_app(m.reports[i], link::Direction::Up, 1, {}, f) != link::EncodeError::None)
       return "reports[" + std::to_string(i) + "] cannot be sent (a field out of range)";

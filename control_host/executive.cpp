@@ -150,12 +150,24 @@ void Executive::start_next_action() {
                         static_cast<std::uint64_t>((config_.timeout_factor * nominal_s + config_.timeout_slack_s) * 1e6);
   port_.probe(ProbeEvent::ActionStarted, action_.id, action_.action, true);
   source_.on_action_started(action_.id);
-  // A go-ahead whose decision point is not ahead cannot be executed as planned: the plan's
+  if (action_.action == route::Action::GoAhead) start_go_ahead_near_or_behind();
+}
+
+void Executive::start_go_ahead_near_or_behind() {
+  // A go-ahead whose decision point is behind cannot be executed as planned: the plan's
   // idea of where the robot stands and this estimate disagree, so neither can be vouched
   // for until the robot stands on a decision point again.
-  if (action_.action == route::Action::GoAhead && expected_m_ < 0.5 * route::kCellPitch_m) {
+  if (expected_m_ < -0.5 * config_.dp_window_m) {
     position_trusted_ = false;
-    fail_and_brake(route::FailReason::TargetNotAhead);
+    return fail_and_brake(route::FailReason::TargetNotAhead);
+  }
+  // Closer than half a pitch, the crossing is already below the camera's view (it sees the
+  // floor from 0.20 m ahead): drive the rest by odometry, as the approach's last stretch
+  // does anyway (issue 16: a control host restarted 0.16 m short of a junction refused
+  // every go-ahead to it, and the planner asked again for ever).
+  if (expected_m_ < 0.5 * route::kCellPitch_m) {
+    target_m_ = std::max(expected_m_, 0.0);
+    phase_ = Phase::Approach;
   }
 }
 

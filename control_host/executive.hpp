@@ -168,6 +168,9 @@ class Executive {
   void step_turn(double& v, double& w);
   void finish_action(bool ok, route::FailReason reason);
   route::ExecReport where_now() const;  // the position fields of a report
+  // Refuses a go-ahead to a decision point behind; one nearer than the camera sees is
+  // finished by odometry.
+  void start_go_ahead_near_or_behind();
   void fail_and_brake(route::FailReason reason);
   double follow_omega() const;
 

@@ -281,6 +281,28 @@ TEST(Failures, GoAheadWhoseDecisionPointIsNotAheadIsTargetNotAhead) {
   EXPECT_NEAR(rig.true_y_cells(), 3.0, 0.1);  // it did not drive
 }
 
+// Issue 16, campaign seed 102: the control host came back 2.84 m into the go-ahead from
+// (3,9) to the junction (3,15), 0.16 m short of it; the planner asked for a go-ahead from
+// (3,14) to (3,15). The crossing is below the camera's view by then: the executive drives
+// the rest by odometry and stops on the junction, instead of refusing for ever.
+TEST(GoAhead, AJunctionBelowTheCamerasViewIsReachedByOdometry) {
+  Rig rig({3, 14, Dir::S}, {Action::GoAhead, Action::TurnLeft});  // to (3,15), then east
+  constexpr double kSouth = -1.5707963267948966;
+  const double y_cells = 9.0 + 2.84 / route::kCellPitch_m;       // 14.68
+  rig.sim->place_robot(camera::Pose2{3 * route::kCellPitch_m, -y_cells * route::kCellPitch_m, kSouth});
+  route::ExecReport present;
+  present.last_decision_point = {3, 9};
+  present.heading = Dir::S;
+  present.distance_since_dp_m = 2.84;
+  rig.exec->restore_present(present, 3.0, y_cells, OdometryEstimate{3.0, y_cells, kSouth});
+  rig.run();
+  ASSERT_EQ(rig.outcomes().size(), 2u);
+  EXPECT_TRUE(rig.outcomes()[0].report.ok) << route::fail_reason_name(rig.outcomes()[0].report.reason);
+  EXPECT_TRUE(rig.outcomes()[1].report.ok) << "the turn at the junction finds the line east";
+  EXPECT_NEAR(rig.true_y_cells(), 15.0, 0.1);
+  EXPECT_LT(testing::heading_error_deg(rig.true_heading_deg(), testing::dir_deg(Dir::E)), 5.0);
+}
+
 // Stop holds the robot where it is and succeeds.
 TEST(Stop, HoldsThePositionAndSucceeds) {
   Rig rig({3, 3, Dir::S}, {Action::Stop, Action::Stop});
