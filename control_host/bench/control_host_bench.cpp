@@ -91,9 +91,6 @@ Result measure(const route::RouteMap& map, int width, int height, std::size_t mi
       const double w1 = wall_us();
       physics_us.push_back(static_cast<double>(sim.timing().physics_us - before.physics_us));
       camera_us.push_back(static_cast<double>(sim.timing().render_us - before.render_us));
-      const double r0 = wall_us();
-      camera::render_reference_view(cfg.camera, sim.world().floor(), sim.true_pose(), reference);
-      reference_us.push_back(wall_us() - r0);
       const double c0 = thread_cpu_us();
       exec.tick();
       const double c1 = thread_cpu_us();
@@ -101,6 +98,10 @@ Result measure(const route::RouteMap& map, int width, int height, std::size_t mi
       render_us.push_back(w1 - w0);
       tick_us.push_back(c1 - c0);
       total_wall_us += w2 - w0;
+      // Baseline, outside the timed cycle: OpenCV's view of the same pose.
+      const double r0 = wall_us();
+      camera::render_reference_view(cfg.camera, sim.world().floor(), sim.true_pose(), reference);
+      reference_us.push_back(wall_us() - r0);
       // Baseline: one pass over the frame the executive just read.
       const double b0 = thread_cpu_us();
       std::uint32_t sum = 0;
