@@ -146,8 +146,11 @@ void Executive::start_next_action() {
     if (std::fabs(deviation) > kOffGridTurnStart_rad) yaw_start_rad_ = yaw_total_rad_ - deviation;
     nominal_s = (std::fabs(turn_goal_rad_) + config_.overshoot_limit_rad) / config_.turn_rate_radps;
   }
-  action_deadline_us_ = port_.now_us() +
-                        static_cast<std::uint64_t>((config_.timeout_factor * nominal_s + config_.timeout_slack_s) * 1e6);
+  // A go-ahead to a decision point behind has a negative nominal time: it is refused below,
+  // but its deadline must still be a time (a negative double cast to unsigned is undefined;
+  // found by the sanitizer lane).
+  const double allowed_s = std::max(0.0, config_.timeout_factor * nominal_s + config_.timeout_slack_s);
+  action_deadline_us_ = port_.now_us() + static_cast<std::uint64_t>(allowed_s * 1e6);
   port_.probe(ProbeEvent::ActionStarted, action_.id, action_.action, true);
   source_.on_action_started(action_.id);
   if (action_.action == route::Action::GoAhead) start_go_ahead_near_or_behind();
