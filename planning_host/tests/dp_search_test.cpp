@@ -15,19 +15,7 @@ using route::Cell;
 using route::Dir;
 using route::State;
 
-// Every step of a path is a legal motion on passable cells: one cell ahead, or a turn
-// where the robot can stand (a decision point, or the start) towards a passable cell.
-bool valid_path(const RouteModel& m, const std::vector<State>& path) {
-  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
-    const State a = path[i], b = path[i + 1];
-    if (!m.passable(a.cell()) || !m.passable(b.cell())) return false;
-    const bool forward = a.dir == b.dir && b.cell() == route::step(a.cell(), a.dir);
-    const bool turn = a.cell() == b.cell() && a.dir != b.dir &&
-                      (m.lines().is_decision_point(a.cell()) || i == 0) && m.passable(route::step(b.cell(), b.dir));
-    if (!forward && !turn) return false;
-  }
-  return true;
-}
+using testing::valid_path;
 
 TEST(DecisionGraph, LegsJoinNeighbouringDecisionPoints) {
   const RouteModel model(testing::load_map("etl1975.map"));

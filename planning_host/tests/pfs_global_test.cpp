@@ -14,18 +14,7 @@ using route::Cell;
 using route::Dir;
 using route::State;
 
-// Every step of a path is an edge of the search graph.
-bool valid_path(const RouteModel& m, const std::vector<State>& path) {
-  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
-    const State a = path[i], b = path[i + 1];
-    if (!m.passable(a.cell()) || !m.passable(b.cell())) return false;
-    const bool forward = a.dir == b.dir && b.cell() == route::step(a.cell(), a.dir);
-    const bool turn = a.cell() == b.cell() && a.dir != b.dir &&
-                      (m.lines().is_decision_point(a.cell()) || i == 0) && m.passable(route::step(b.cell(), b.dir));
-    if (!forward && !turn) return false;
-  }
-  return true;
-}
+using testing::valid_path;
 
 // The global search follows the rule book: without turn-around no path turns round,
 // and D* Lite starts over when the motions change.
