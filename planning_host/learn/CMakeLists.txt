@@ -1,6 +1,7 @@
 # learn: learning a rule's applicability condition by experiment (PAPER.md §3.2).
 add_library(rig_learn blocks.cpp world.cpp rules.cpp trace.cpp learner.cpp learn_cli.cpp
-  bench_worlds.cpp blocks_domain.cpp executor_text.cpp)
+  bench_worlds.cpp blocks_domain.cpp executor_text.cpp pddl.cpp strips.cpp strips_learner.cpp
+  paper_executor.cpp)
 rig_public_headers(rig_learn)
 # The blocks world is a second domain on the planner's PSS core (blocks_domain.hpp).
 target_link_libraries(rig_learn PUBLIC rig_pss PRIVATE rig_cli)

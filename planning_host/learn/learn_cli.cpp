@@ -8,6 +8,8 @@
 
 #include "planning_host/learn/blocks_domain.hpp"
 #include "planning_host/learn/learner.hpp"
+#include "planning_host/learn/paper_executor.hpp"
+#include "planning_host/learn/strips_learner.hpp"
 #include "util/cli.hpp"
 
 namespace rig::learn {
@@ -15,12 +17,23 @@ namespace rig::learn {
 namespace {
 
 const char* const kDescription =
-    "usage: planning_host learn [--world FILE] --goal \"puton(B D)\" [--trace-json FILE]\n"
+    "usage: planning_host learn --domain D.pddl --problem P.pddl [--goal \"(...)\"] [--save-domain OUT.pddl]\n"
+    "                           [--exhaustive] [--no-complete]\n"
+    "       planning_host learn [--world FILE] --goal \"puton(B D)\" [--trace-json FILE]\n"
     "                           [--save-rules FILE] [--load-rules FILE]\n"
     "                           [--criterion simplest|order] [--exhaustive] [--no-generalise]\n"
     "\n"
-    "Learns the missing applicability conditions of liftup/release by experiment on a\n"
-    "simulated blocks world (PAPER.md §3.2) and generalises them to a rule.\n";
+    "Learns preconditions by experiment (PAPER.md §3.2). With --domain, the true PDDL domain\n"
+    "drives a simulated world and the learner is given it with every precondition removed;\n"
+    "it prints every hypothesis, experiment and proof, the safe learned preconditions and what\n"
+    "is still uncertain. A goal in the paper's notation (\"puton(B D)\") on the §3.2 domain\n"
+    "runs the paper's learner instead. Without --domain: the built-in §3.2 blocks world.\n"
+    "\n"
+    "example:\n"
+    "  planning_host learn --domain planning_host/learn/domains/gripper.pddl \\\n"
+    "      --problem planning_host/learn/domains/gripper-p1.pddl --save-domain learned.pddl\n"
+    "  planning_host learn --domain planning_host/learn/domains/paper-blocks.pddl \\\n"
+    "      --problem planning_host/learn/domains/fig4.pddl --goal \"puton(B D)\"\n";
 const char* const kFooter = "exit: 0 learned, 1 learning failed, 2 bad usage or input\n";
 constexpr int kBadUsage = 2;
 
@@ -31,7 +44,9 @@ int fail(const std::string& why) {
 
 struct LearnCliOptions {
   std::string world_path, goal_text, trace_path, save_path, load_path;
+  std::string domain_path, problem_path, save_domain_path;
   LearnOptions learn;
+  StripsLearnOptions strips;
 };
 
 cli::ValueForm<Criterion> criterion_form() {
@@ -49,7 +64,14 @@ void add_learn_options(CLI::App& app, LearnCliOptions& o) {
                  "default: the paper's Fig. 4 (AT B 1) (ON A B) (AT D 2) (ON C D)")
       ->type_name("FILE");
   app.add_option("--goal", o.goal_text, "actions to reach, e.g. \"puton(B D)\" or \"liftup(A) liftup(C)\"")
-      ->type_name("TEXT")->required();
+      ->type_name("TEXT");
+  app.add_option("--domain", o.domain_path, "true PDDL domain (STRIPS subset: planning_host/learn/pddl.hpp)")
+      ->type_name("FILE");
+  app.add_option("--problem", o.problem_path, "PDDL problem: objects, initial state, goal")->type_name("FILE");
+  app.add_option("--save-domain", o.save_domain_path, "write the learned domain as PDDL (with --domain)")
+      ->type_name("FILE");
+  app.add_flag_callback("--no-complete", [&o] { o.strips.complete_model = false; },
+                        "with --domain: stop after the goal (no tests of uncertain literals)");
   app.add_option("--trace-json", o.trace_path, "also write the trace as JSON events (planning_host/learn/TRACE.md)")
       ->type_name("FILE");
   app.add_option("--save-rules", o.save_path, "write the learned rules (readable, loadable)")->type_name("FILE");
@@ -63,9 +85,81 @@ void add_learn_options(CLI::App& app, LearnCliOptions& o) {
   app.add_flag_callback("--exhaustive", [&o] {
     o.learn.prune_contradictions = false;
     o.learn.exhaustive_generalisation = true;
-  }, "baseline: try contradictions too, repeat with every object");
+    o.strips.exhaustive = true;
+  }, "baseline: try contradictions too, repeat with every object;\n"
+     "with --domain: verify every hypothesis, test every literal");
   app.add_flag_callback("--no-generalise", [&o] { o.learn.generalise = false; },
                         "stop after the goal (no repeats with other objects)");
+}
+
+void print_findings(const StripsLearnResult& r) {
+  std::cout << "learned preconditions (safe: every literal not excluded by an observation):\n";
+  for (std::size_t a = 0; a < r.findings.size(); ++a) {
+    const auto& f = r.findings[a];
+    std::cout << "  " << f.action << ":";
+    for (const auto& l : f.proved) std::cout << " " << l.to_string();
+    if (f.proved.empty()) std::cout << " (nothing proved)";
+    std::cout << "\n";
+    if (!f.uncertain.empty()) {
+      std::cout << "    uncertain (kept):";
+      for (const auto& l : f.uncertain) std::cout << " " << l.to_string();
+      std::cout << "\n";
+    }
+    if (!f.ever_succeeded) std::cout << "    never seen to succeed\n";
+  }
+  const auto& s = r.stats;
+  std::cout << "summary: goal " << (r.goal_achieved ? "reached" : "NOT reached") << "; experiments "
+            << s.experiments() << " (verifications " << s.verifications << ", tests " << s.tests << ", probes "
+            << s.probes << "); primitives " << s.primitives << "; failures " << s.failures << "; hypotheses "
+            << s.hypotheses << " (" << s.contradictions << " contradictions)\n";
+}
+
+// --domain/--problem with a goal in the paper's notation: the §3.2 learner, its world the
+// PDDL domain (paper_executor.hpp).
+int learn_paper_goal(const LearnCliOptions& o, const pddl::Domain& d, const pddl::Problem& p) {
+  auto goal = parse_goal(o.goal_text);
+  if (const auto* e = std::get_if<ParseError>(&goal)) {
+    ParseError named = *e;
+    named.file = "--goal";
+    return fail(named.to_string());
+  }
+  auto ex = PaperExecutor::make(d, p);
+  if (const auto* why = std::get_if<std::string>(&ex)) return fail(o.domain_path + ": " + *why);
+  auto& executor = *std::get<std::unique_ptr<PaperExecutor>>(ex);
+  TextTrace text(std::cout);
+  Learner learner(executor, &text, o.learn);
+  const LearnResult result = learner.learn(std::get<std::vector<Action>>(goal));
+  return result.goal_achieved && result.all_failures_explained ? 0 : 1;
+}
+
+int learn_pddl(const LearnCliOptions& o) {
+  if (o.problem_path.empty()) return fail("--domain needs --problem");
+  auto d = pddl::load_domain(o.domain_path);
+  if (const auto* e = std::get_if<ParseError>(&d)) return fail(e->to_string());
+  const auto& domain = std::get<pddl::Domain>(d);
+  auto p = pddl::load_problem(o.problem_path, domain);
+  if (const auto* e = std::get_if<ParseError>(&p)) return fail(e->to_string());
+  const auto& problem = std::get<pddl::Problem>(p);
+  if (!o.goal_text.empty() && o.goal_text.find('(') != 0) return learn_paper_goal(o, domain, problem);
+  std::vector<pddl::Literal> goal = problem.goal;
+  if (!o.goal_text.empty()) {
+    auto g = pddl::parse_goal_literals(o.goal_text, "--goal", domain, problem);
+    if (const auto* e = std::get_if<ParseError>(&g)) return fail(e->to_string());
+    goal = std::get<std::vector<pddl::Literal>>(g);
+  }
+  const strips::Task task(domain.without_preconditions(), problem);
+  strips::World world(task, domain, task.make_state(problem.init));
+  strips::SimulatedActionExecutor executor(world);
+  StripsLearner learner(task, executor, &std::cout, o.strips);
+  const StripsLearnResult r = learner.learn(task.ground_all(goal));
+  print_findings(r);
+  if (!o.save_domain_path.empty()) {
+    std::ofstream out(o.save_domain_path);
+    if (!out) return fail("cannot write domain file '" + o.save_domain_path + "'");
+    out << "; learned by planning_host learn from " << o.domain_path << " and " << o.problem_path << "\n"
+        << pddl::to_pddl(r.learned, r.comments());
+  }
+  return r.goal_achieved && r.consistent ? 0 : 1;
 }
 
 }  // namespace
@@ -75,6 +169,9 @@ int learn_main(int argc, char** argv) {
   CLI::App app{"", "planning_host learn"};
   add_learn_options(app, o);
   if (const auto status = cli::parse(app, argc, argv, kBadUsage)) return *status;
+  if (!o.domain_path.empty()) return learn_pddl(o);
+  if (!o.problem_path.empty() || !o.save_domain_path.empty()) return fail("--problem and --save-domain need --domain");
+  if (o.goal_text.empty()) return fail("--goal is required (or --domain and --problem)");
 
   auto spec = o.world_path.empty() ? parse_world(kFig4WorldText, "<fig4>") : load_world(o.world_path);
   if (const auto* e = std::get_if<ParseError>(&spec)) return fail(e->to_string());

@@ -1,0 +1,463 @@
+#include "planning_host/learn/strips_learner.hpp"
+
+#include <algorithm>
+#include <functional>
+#include <optional>
+
+namespace rig::learn {
+
+using strips::GroundLiteral;
+using SState = strips::State;
+
+namespace {
+
+constexpr int kMaxReplans = 2;
+constexpr int kMaxRounds = 10;      // hypothesis rounds of one episode
+constexpr std::size_t kMaxConjunction = 4;  // literals a conjunction hypothesis grows to
+constexpr int kMaxEpisodeTries = 8; // verifications of one episode (learner; baseline: all)
+constexpr int kMaxGoalRounds = 12;
+constexpr int kMaxPasses = 4;       // step-3 passes over the actions  // re-plans of the goal after failures
+
+std::string roman(std::size_t i) {
+  static const char* const kNames[] = {"i", "ii", "iii", "iv", "v", "vi", "vii", "viii", "ix", "x"};
+  return i < 10 ? kNames[i] : std::to_string(i + 1);
+}
+
+bool same_literal(const GroundLiteral& a, const GroundLiteral& b) {
+  return a.atom == b.atom && a.positive == b.positive && (a.atom >= 0 || a.value == b.value);
+}
+
+bool contains(const std::vector<GroundLiteral>& v, const GroundLiteral& l) {
+  return std::any_of(v.begin(), v.end(), [&](const GroundLiteral& x) { return same_literal(x, l); });
+}
+
+std::vector<pddl::Literal> sorted(std::vector<pddl::Literal> v) {
+  std::sort(v.begin(), v.end(), [](const pddl::Literal& a, const pddl::Literal& b) {
+    return a.to_string() < b.to_string();
+  });
+  return v;
+}
+
+}  // namespace
+
+StripsLearner::StripsLearner(const strips::Task& task, strips::ActionExecutor& executor, std::ostream* trace,
+                             StripsLearnOptions options)
+    : task_(task), executor_(executor), trace_(trace), options_(options) {
+  build_candidates();
+  now_ = executor_.observe();
+}
+
+void StripsLearner::build_candidates() {
+  const auto& d = task_.domain();
+  know_.resize(d.actions.size());
+  for (std::size_t a = 0; a < d.actions.size(); ++a) {
+    auto& k = know_[a];
+    std::vector<pddl::Typed> terms = d.actions[a].params;
+    terms.insert(terms.end(), d.constants.begin(), d.constants.end());
+    for (const auto& p : d.predicates) {
+      std::vector<std::string> args(p.params.size());
+      std::function<void(std::size_t)> rec = [&](std::size_t i) {
+        if (i == args.size()) {
+          for (const bool pos : {true, false}) k.candidates.push_back({pos, {p.name, args}});
+          return;
+        }
+        for (const auto& t : terms)
+          if (d.is_subtype(t.type, p.params[i].type)) {
+            args[i] = t.name;
+            rec(i + 1);
+          }
+      };
+      rec(0);
+    }
+    const auto& ps = d.actions[a].params;
+    for (std::size_t i = 0; i < ps.size(); ++i)
+      for (std::size_t j = i + 1; j < ps.size(); ++j)
+        if (d.is_subtype(ps[i].type, ps[j].type) || d.is_subtype(ps[j].type, ps[i].type))
+          for (const bool pos : {true, false}) k.candidates.push_back({pos, {"=", {ps[i].name, ps[j].name}}});
+    k.possible.assign(k.candidates.size(), 1);
+    k.necessary.assign(k.candidates.size(), 0);
+    k.untestable.assign(k.candidates.size(), 0);
+  }
+  grounded_.resize(task_.actions().size());
+  for (std::size_t g = 0; g < task_.actions().size(); ++g) {
+    const auto& k = know_[static_cast<std::size_t>(task_.actions()[g].schema)];
+    for (const auto& c : k.candidates) grounded_[g].push_back(task_.ground(c, static_cast<int>(g)));
+  }
+}
+
+void StripsLearner::say(int depth, const std::string& line) {
+  if (trace_) *trace_ << std::string(static_cast<std::size_t>(2 * depth), ' ') << line << "\n";
+}
+
+std::string StripsLearner::lit_text(const GroundLiteral& l) const {
+  if (l.atom < 0) return l.value ? "(true)" : "(false)";
+  const std::string a = task_.atom(l.atom).to_string();
+  return l.positive ? a : "(not " + a + ")";
+}
+
+const strips::Model& StripsLearner::known_model() {
+  if (!known_dirty_) return known_;
+  known_.assign(task_.actions().size(), {});
+  for (std::size_t g = 0; g < task_.actions().size(); ++g) {
+    const auto& k = know_[static_cast<std::size_t>(task_.actions()[g].schema)];
+    for (const auto& clause : k.clauses) {
+      strips::Clause ground;
+      for (const int c : clause) ground.push_back(grounded_[g][static_cast<std::size_t>(c)]);
+      known_[g].push_back(std::move(ground));
+    }
+  }
+  known_dirty_ = false;
+  return known_;
+}
+
+void StripsLearner::observe_success(int g, const SState& s) {
+  auto& k = know_[static_cast<std::size_t>(task_.actions()[static_cast<std::size_t>(g)].schema)];
+  k.succeeded = true;
+  for (std::size_t c = 0; c < k.candidates.size(); ++c)
+    if (k.possible[c] && !grounded_[static_cast<std::size_t>(g)][c].holds(s)) k.possible[c] = 0;
+  propagate();
+}
+
+void StripsLearner::observe_failure(int g, const SState& s) {
+  auto& k = know_[static_cast<std::size_t>(task_.actions()[static_cast<std::size_t>(g)].schema)];
+  std::vector<int> clause;
+  for (std::size_t c = 0; c < k.candidates.size(); ++c)
+    if (k.possible[c] && !grounded_[static_cast<std::size_t>(g)][c].holds(s)) clause.push_back(static_cast<int>(c));
+  if (std::find(k.clauses.begin(), k.clauses.end(), clause) == k.clauses.end()) k.clauses.push_back(std::move(clause));
+  known_dirty_ = true;
+  propagate();
+}
+
+void StripsLearner::propagate() {
+  known_dirty_ = true;  // clauses shrink with `possible`
+  for (std::size_t a = 0; a < know_.size(); ++a) {
+    auto& k = know_[a];
+    for (auto& clause : k.clauses) {
+      clause.erase(std::remove_if(clause.begin(), clause.end(),
+                                  [&](int c) { return !k.possible[static_cast<std::size_t>(c)]; }),
+                   clause.end());
+      if (clause.empty()) {
+        if (consistent_) say(0, "INCONSISTENT: a failure of " + task_.domain().actions[a].name +
+                                    " that no STRIPS precondition explains");
+        consistent_ = false;
+      } else if (clause.size() == 1 && !k.necessary[static_cast<std::size_t>(clause[0])]) {
+        k.necessary[static_cast<std::size_t>(clause[0])] = 1;
+        known_dirty_ = true;
+        say(0, "proved: " + task_.domain().actions[a].name + " needs " +
+                   k.candidates[static_cast<std::size_t>(clause[0])].to_string());
+      }
+    }
+  }
+}
+
+bool StripsLearner::execute(int g, const std::string& purpose, int depth) {
+  const SState before = now_;
+  const bool ok = executor_.try_action(g);
+  ++stats_.primitives;
+  now_ = executor_.observe();
+  say(depth, purpose + " " + task_.action_name(g) + (ok ? " ok" : " FAILS"));
+  if (ok) observe_success(g, before);
+  else observe_failure(g, before);
+  return ok;
+}
+
+bool StripsLearner::run_plan(const std::vector<int>& plan, const std::string& purpose, int depth) {
+  for (const int g : plan) {
+    if (execute(g, purpose, depth)) continue;
+    if (depth < options_.max_depth && std::find(in_episode_.begin(), in_episode_.end(), g) == in_episode_.end())
+      episode(g, depth + 1);
+    return false;
+  }
+  return true;
+}
+
+bool StripsLearner::run_with_replans(const std::function<std::optional<std::vector<int>>()>& replan,
+                                     const std::string& purpose, int depth) {
+  for (int attempt = 0; attempt <= kMaxReplans; ++attempt) {
+    const auto plan = replan();
+    if (!plan) return false;
+    if (run_plan(*plan, purpose, depth)) return true;
+    say(depth, "a " + purpose + " step failed: re-planning from the present state");
+  }
+  return false;
+}
+
+std::vector<StripsLearner::Hypothesis> StripsLearner::hypotheses(int g, const std::vector<GroundLiteral>& kept,
+                                                                 const std::vector<GroundLiteral>& excluded,
+                                                                 int depth) {
+  const auto& k = know_[static_cast<std::size_t>(task_.actions()[static_cast<std::size_t>(g)].schema)];
+  std::vector<Hypothesis> out;
+  for (std::size_t c = 0; c < k.candidates.size(); ++c) {
+    const GroundLiteral& l = grounded_[static_cast<std::size_t>(g)][c];
+    if (!k.possible[c] || l.holds(now_) || l.atom < 0 || contains(excluded, l)) continue;
+    GroundLiteral opposite = l;
+    opposite.positive = !l.positive;
+    if (contains(kept, opposite)) continue;  // would undo what this conjunction keeps
+    if (std::any_of(out.begin(), out.end(), [&](const Hypothesis& h) { return same_literal(h.lit, l); })) continue;
+    out.push_back({l, lit_text(l), {}, "candidate"});
+  }
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    auto& h = out[i];
+    std::vector<GroundLiteral> want = kept;
+    want.push_back(h.lit);
+    const auto plan = strips::search(task_, known_model(), now_, [&](const SState& s) { return strips::unsatisfied(want, s); },
+                                     options_.experiment_limits, g);
+    const SState after = task_.apply(now_, g);
+    if (plan) h.plan = *plan;
+    else h.verdict = h.lit.holds(after) ? "contradiction" : "unplannable";
+    ++stats_.hypotheses;
+    stats_.contradictions += h.verdict == "contradiction";
+    std::string line = "(" + roman(i) + ") " + h.text + ": ";
+    if (h.verdict == "candidate") {
+      line += "verification";
+      for (const int s : h.plan) line += " " + task_.action_name(s);
+      line += " (" + std::to_string(h.plan.size()) + " steps)";
+    } else {
+      line += h.verdict == "contradiction" ? "only " + task_.action_name(g) + " itself makes it true: contradiction"
+                                           : "no plan makes it true: unplannable";
+    }
+    say(depth, line);
+  }
+  std::stable_sort(out.begin(), out.end(), [](const Hypothesis& a, const Hypothesis& b) {
+    return (a.verdict == "candidate") > (b.verdict == "candidate") ||
+           ((a.verdict == "candidate") == (b.verdict == "candidate") && a.plan.size() < b.plan.size());
+  });
+  return out;
+}
+
+StripsLearner::Outcome StripsLearner::verify(int g, const Hypothesis& h, const std::vector<GroundLiteral>& kept, int depth) {
+  ++stats_.verifications;
+  std::vector<GroundLiteral> want = kept;
+  want.push_back(h.lit);
+  say(depth, "experiment " + std::to_string(stats_.verifications) + ": make " + h.text + " true, then retry " +
+                 task_.action_name(g));
+  const bool ran = run_with_replans(
+      [&] {
+        return strips::search(task_, known_model(), now_, [&](const SState& s) { return strips::unsatisfied(want, s); },
+                              options_.experiment_limits, g);
+      },
+      "experiment", depth);
+  if (!ran) {
+    say(depth, "-> inconclusive: the experiment could not be run");
+    return Outcome::Inconclusive;
+  }
+  const bool ok = execute(g, "retry", depth);
+  say(depth, ok ? "-> verified" : "-> refuted (still fails)");
+  return ok ? Outcome::Verified : Outcome::Refuted;
+}
+
+void StripsLearner::drop_settled(int g, std::vector<GroundLiteral>& kept) const {
+  const auto& k = know_[static_cast<std::size_t>(task_.actions()[static_cast<std::size_t>(g)].schema)];
+  std::erase_if(kept, [&](const GroundLiteral& l) {
+    for (std::size_t c = 0; c < k.candidates.size(); ++c)
+      if (k.possible[c] && same_literal(grounded_[static_cast<std::size_t>(g)][c], l)) return false;
+    return true;  // no reading of it is possible any more: no reason to keep it true
+  });
+}
+
+bool StripsLearner::episode(int g, int depth) {
+  ++stats_.failures;
+  in_episode_.push_back(g);
+  say(depth, "failure of " + task_.action_name(g) + " in " + task_.to_string(now_));
+  std::vector<GroundLiteral> kept, excluded;
+  int tries = 0;
+  bool learned = false;
+  for (int round = 0; round < kMaxRounds && !learned && budget_left(); ++round) {
+    drop_settled(g, kept);
+    if (!kept.empty()) {
+      std::string k = "keeping";
+      for (const auto& l : kept) k += " " + lit_text(l);
+      say(depth, k + ", one more literal:");
+    }
+    auto hyps = hypotheses(g, kept, excluded, depth);
+    bool grew = false;
+    for (const auto& h : hyps) {
+      if (h.verdict != "candidate" || !budget_left()) continue;
+      if (!options_.exhaustive && tries >= kMaxEpisodeTries) break;
+      ++tries;
+      const Outcome out = verify(g, h, kept, depth);
+      if (out == Outcome::Verified) {
+        learned = true;
+        if (!options_.exhaustive) break;
+        continue;  // baseline: verify the next hypothesis from here too
+      }
+      if (out == Outcome::Refuted && !options_.exhaustive) {  // keep it true, add one more literal
+        kept.push_back(h.lit);
+        grew = true;
+        break;
+      }
+    }
+    if (learned || (!options_.exhaustive && tries >= kMaxEpisodeTries)) break;
+    if (!grew || kept.size() >= kMaxConjunction) {  // this start led nowhere: begin without it
+      if (kept.empty()) break;
+      excluded.push_back(kept.front());
+      say(depth, "dropping " + lit_text(kept.front()) + " and starting again");
+      kept.clear();
+    }
+  }
+  in_episode_.pop_back();
+  if (!learned) say(depth, "unexplained: " + task_.action_name(g));
+  return learned;
+}
+
+bool StripsLearner::pursue_goal(const std::vector<GroundLiteral>& goal) {
+  for (int round = 0; round < kMaxGoalRounds; ++round) {
+    if (strips::satisfied(goal, now_)) return true;
+    const auto plan = strips::search(task_, known_model(), now_, [&](const SState& s) { return strips::unsatisfied(goal, s); },
+                                     options_.goal_limits);
+    if (!plan) {
+      say(0, "no plan for the goal with what is known");
+      return false;
+    }
+    std::string line = "plan for the goal:";
+    for (const int g : *plan) line += " " + task_.action_name(g);
+    say(0, line);
+    for (const int g : *plan) {
+      if (execute(g, "goal", 0)) continue;
+      episode(g, 1);
+      break;
+    }
+  }
+  return strips::satisfied(goal, now_);
+}
+
+int StripsLearner::test_distance(int schema, int c, const SState& s, int* best_g) const {
+  const auto& k = know_[static_cast<std::size_t>(schema)];
+  int best = 1 << 20;
+  for (const int g : task_.of_schema(schema)) {
+    const auto& lits = grounded_[static_cast<std::size_t>(g)];
+    int d = lits[static_cast<std::size_t>(c)].holds(s) ? 1 : 0;
+    if (d && lits[static_cast<std::size_t>(c)].atom < 0) continue;  // an equality no state changes
+    for (std::size_t o = 0; o < k.candidates.size(); ++o)
+      if (static_cast<int>(o) != c && k.possible[o] && !lits[o].holds(s)) ++d;
+    if (d < best) {
+      best = d;
+      if (best_g) *best_g = g;
+    }
+  }
+  return best;
+}
+
+void StripsLearner::probe(int schema) {
+  ++stats_.probes;
+  int g = task_.of_schema(schema).front();
+  for (const int cand : task_.of_schema(schema))
+    if (strips::satisfied(known_model()[static_cast<std::size_t>(cand)], now_)) {
+      g = cand;
+      break;
+    }
+  say(0, "probe: " + task_.domain().actions[static_cast<std::size_t>(schema)].name + " has never succeeded");
+  if (!execute(g, "probe", 0) && std::find(in_episode_.begin(), in_episode_.end(), g) == in_episode_.end())
+    episode(g, 1);
+}
+
+void StripsLearner::test_literal(int schema, int c) {
+  auto& k = know_[static_cast<std::size_t>(schema)];
+  const std::string what = task_.domain().actions[static_cast<std::size_t>(schema)].name + ": " +
+                           k.candidates[static_cast<std::size_t>(c)].to_string();
+  auto distance = [&](const SState& s) { return test_distance(schema, c, s, nullptr); };
+  const auto plan = strips::search(task_, known_model(), now_, distance, options_.experiment_limits);
+  if (!plan) {
+    k.untestable[static_cast<std::size_t>(c)] = 1;
+    say(0, "test " + what + ": no reachable state separates it (uncertain, kept)");
+    return;
+  }
+  ++stats_.tests;
+  say(0, "test " + std::to_string(stats_.tests) + " " + what + ": a state where it is false and the rest true");
+  const bool ran = run_with_replans(
+      [&]() -> std::optional<std::vector<int>> {
+        return strips::search(task_, known_model(), now_, distance, options_.experiment_limits);
+      },
+      "setup", 0);
+  int g = -1;
+  if (!ran || test_distance(schema, c, now_, &g) != 0) {
+    say(0, "-> inconclusive: the setup did not reach such a state");
+    return;
+  }
+  const bool ok = execute(g, "test", 0);
+  say(0, ok ? "-> not needed" : "-> needed");
+}
+
+void StripsLearner::complete_model() {
+  // Passes until one tests nothing: a test that excludes a literal can make another
+  // literal's test plannable (its "every other literal true" got weaker).
+  for (int pass = 0; pass < kMaxPasses && budget_left(); ++pass) {
+    const int before = stats_.tests + stats_.probes;
+    for (int a = 0; a < static_cast<int>(know_.size()) && budget_left(); ++a) {
+      auto& k = know_[static_cast<std::size_t>(a)];
+      if (task_.of_schema(a).empty()) continue;
+      for (int attempt = 0; attempt < 2 && !k.succeeded && budget_left(); ++attempt) probe(a);
+      if (!k.succeeded) continue;
+      std::fill(k.untestable.begin(), k.untestable.end(), 0);
+      for (int c = 0; c < static_cast<int>(k.candidates.size()) && budget_left(); ++c) {
+        const auto i = static_cast<std::size_t>(c);
+        if (k.necessary[i] || k.untestable[i]) continue;
+        // The baseline tests every candidate once, known or not; the learner only open ones.
+        const bool open = k.possible[i];
+        if (options_.exhaustive ? pass == 0 : open) test_literal(a, c);
+      }
+    }
+    if (stats_.tests + stats_.probes == before) break;
+  }
+}
+
+StripsLearnResult StripsLearner::learn(const std::vector<GroundLiteral>& goal) {
+  say(0, "state: " + task_.to_string(now_));
+  const bool reached = pursue_goal(goal);
+  say(0, reached ? "goal reached" : "goal NOT reached");
+  if (options_.complete_model) complete_model();
+  return result(reached);
+}
+
+StripsLearnResult StripsLearner::result(bool goal_achieved) const {
+  StripsLearnResult r;
+  r.goal_achieved = goal_achieved;
+  r.consistent = consistent_;
+  r.stats = stats_;
+  r.learned = task_.domain();
+  for (std::size_t a = 0; a < know_.size(); ++a) {
+    const auto& k = know_[a];
+    ActionFindings f;
+    f.action = r.learned.actions[a].name;
+    f.ever_succeeded = k.succeeded;
+    auto& pre = r.learned.actions[a].precondition;
+    pre.clear();
+    for (std::size_t c = 0; c < k.candidates.size(); ++c) {
+      if (!k.possible[c]) {
+        ++f.excluded;
+        continue;
+      }
+      pre.push_back(k.candidates[c]);
+      (k.necessary[c] ? f.proved : f.uncertain).push_back(k.candidates[c]);
+    }
+    r.findings.push_back(std::move(f));
+  }
+  return r;
+}
+
+std::vector<std::vector<std::string>> StripsLearnResult::comments() const {
+  std::vector<std::vector<std::string>> out;
+  for (const auto& f : findings) {
+    std::vector<std::string> lines;
+    std::string p = "proved by experiment:";
+    for (const auto& l : f.proved) p += " " + l.to_string();
+    lines.push_back(p);
+    if (!f.uncertain.empty()) {
+      std::string u = "uncertain (kept, so plans stay safe):";
+      for (const auto& l : f.uncertain) u += " " + l.to_string();
+      lines.push_back(u);
+    }
+    if (!f.ever_succeeded) lines.push_back("never seen to succeed: no plan will use it");
+    out.push_back(std::move(lines));
+  }
+  return out;
+}
+
+bool same_preconditions(const pddl::Domain& a, const pddl::Domain& b) {
+  if (a.actions.size() != b.actions.size()) return false;
+  for (std::size_t i = 0; i < a.actions.size(); ++i)
+    if (sorted(a.actions[i].precondition) != sorted(b.actions[i].precondition)) return false;
+  return true;
+}
+
+}  // namespace rig::learn
