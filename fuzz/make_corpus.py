@@ -3,7 +3,7 @@
 
 Sources: maps/*.map, the link/PROTOCOL.md session transcript (the candump log that
 LinkSession.TranscriptMatchesProtocolMd produces), firmware_sim/examples/*.overlay,
-planning_host/learn/worlds/*.world, the history-map and journal formats of their headers
+planning_host/learn/worlds/*.world, planning_host/learn/domains/*.pddl, the history-map and journal formats of their headers
 and unit tests, and a valid core-memory image. Deterministic: run it again and nothing
 changes. Usage: fuzz/make_corpus.py   (from anywhere)
 """
@@ -75,3 +75,15 @@ put("world_overlay", "commands.overlay",
 
 for w in sorted((top / "planning_host" / "learn" / "worlds").glob("*.world")):
     put("learn_world", w.name, w.read_bytes())
+
+# PDDL: each domain of planning_host/learn/domains alone, and with its example problem.
+ddir = top / "planning_host" / "learn" / "domains"
+for dom in sorted(ddir.glob("*.pddl")):
+    text = dom.read_text()
+    if "(domain " not in text:
+        continue
+    put("pddl", dom.name, text)
+    stem = "fig4" if dom.stem == "paper-blocks" else dom.stem + "-p1"
+    prob = ddir / (stem + ".pddl")
+    if prob.exists():
+        put("pddl", dom.stem + "+" + prob.name, text + "\n;;problem\n" + prob.read_text())

@@ -1,7 +1,7 @@
 # learn: learning a rule's applicability condition by experiment (PAPER.md §3.2).
 add_library(rig_learn blocks.cpp world.cpp rules.cpp trace.cpp learner.cpp learn_cli.cpp
   bench_worlds.cpp blocks_domain.cpp executor_text.cpp pddl.cpp strips.cpp strips_learner.cpp
-  paper_executor.cpp)
+  paper_executor.cpp pddl_worlds.cpp)
 rig_public_headers(rig_learn)
 # The blocks world is a second domain on the planner's PSS core (blocks_domain.hpp).
 target_link_libraries(rig_learn PUBLIC rig_pss PRIVATE rig_cli)
@@ -13,9 +13,17 @@ target_link_libraries(planning_host_learn PRIVATE rig_learn)
 # Experiments needed for the general puton rule, 3..10 blocks, vs the exhaustive baseline.
 add_executable(learn_bench bench/learn_bench.cpp)
 target_link_libraries(learn_bench PRIVATE rig_learn rig_cli)
+target_compile_definitions(learn_bench PRIVATE RIG_LEARN_DOMAINS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/domains")
 
 rig_add_gtest(learn_test LABEL unit
   SOURCES tests/learn_test.cpp
   LIBS rig_learn)
 target_compile_definitions(learn_test PRIVATE
   RIG_LEARN_WORLDS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/worlds")
+
+rig_add_gtest(pddl_test LABEL unit
+  SOURCES tests/pddl_test.cpp
+  LIBS rig_learn)
+target_compile_definitions(pddl_test PRIVATE
+  RIG_LEARN_DOMAINS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/domains"
+  RIG_LEARN_TESTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tests")

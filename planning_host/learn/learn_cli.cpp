@@ -147,6 +147,9 @@ int learn_pddl(const LearnCliOptions& o) {
     if (const auto* e = std::get_if<ParseError>(&g)) return fail(e->to_string());
     goal = std::get<std::vector<pddl::Literal>>(g);
   }
+  if (strips::Task::ground_atom_count(domain, problem) > strips::kMaxAtoms)
+    return fail(o.problem_path + ": more than " + std::to_string(strips::kMaxAtoms) +
+                " ground atoms; the learner's states hold at most that many");
   const strips::Task task(domain.without_preconditions(), problem);
   strips::World world(task, domain, task.make_state(problem.init));
   strips::SimulatedActionExecutor executor(world);

@@ -33,6 +33,7 @@ std::variant<std::unique_ptr<PaperExecutor>, std::string> PaperExecutor::make(co
     release = release || starts_with(a.name, "release");
   }
   if (!lift || !release) return std::string("the paper's notation needs liftup-* and release-* actions");
+  if (strips::Task::ground_atom_count(d, p) > strips::kMaxAtoms) return std::string("the problem is too large");
   return std::unique_ptr<PaperExecutor>(new PaperExecutor(d, p));
 }
 

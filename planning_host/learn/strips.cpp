@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <queue>
+#include <stdexcept>
 #include <unordered_set>
 
 namespace rig::learn::strips {
@@ -10,9 +11,14 @@ namespace {
 
 struct StateHash {
   std::size_t operator()(const State& s) const {
-    std::size_t h = 1469598103934665603ull;
-    for (const auto w : s.bits) h = (h ^ w) * 1099511628211ull;
-    return h;
+    std::uint64_t h = 0x9e3779b97f4a7c15ull;
+    for (const auto w : s.bits) {  // splitmix64 of each word, chained
+      std::uint64_t z = (h ^ w) + 0x9e3779b97f4a7c15ull;
+      z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+      z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+      h = z ^ (z >> 31);
+    }
+    return static_cast<std::size_t>(h);
   }
 };
 
@@ -43,9 +49,27 @@ void State::set(int atom, bool on) {
   w = on ? (w | bit) : (w & ~bit);
 }
 
+long Task::ground_atom_count(const pddl::Domain& domain, const pddl::Problem& problem) {
+  std::vector<pddl::Typed> objects = domain.constants;
+  objects.insert(objects.end(), problem.objects.begin(), problem.objects.end());
+  long total = 0;
+  for (const auto& p : domain.predicates) {  // bindings are a product over the parameters
+    long n = 1;
+    for (const auto& param : p.params) {
+      const long fit = std::count_if(objects.begin(), objects.end(),
+                                     [&](const pddl::Typed& o) { return domain.is_subtype(o.type, param.type); });
+      n = std::min<long>(n * fit, kMaxAtoms + 1L);
+    }
+    total = std::min<long>(total + n, kMaxAtoms + 1L);
+  }
+  return total;
+}
+
 Task::Task(const pddl::Domain& domain, const pddl::Problem& problem) : domain_(domain) {
   objects_ = domain.constants;
   objects_.insert(objects_.end(), problem.objects.begin(), problem.objects.end());
+  if (ground_atom_count(domain, problem) > kMaxAtoms)
+    throw std::length_error("the problem has more than " + std::to_string(kMaxAtoms) + " ground atoms");
   for (const auto& p : domain.predicates)
     for_each_binding(domain, objects_, p.params, [&](const std::vector<std::string>& args) {
       atom_index_.emplace(key(p.name, args), static_cast<int>(atoms_.size()));
@@ -90,7 +114,7 @@ std::string Task::action_name(int g) const {
 }
 
 State Task::make_state(const std::vector<pddl::Atom>& true_atoms) const {
-  State s{std::vector<std::uint64_t>((atoms_.size() + 63) / 64, 0)};
+  State s;
   for (const auto& a : true_atoms) {
     const int id = find_atom(a);
     if (id >= 0) s.set(id, true);
@@ -184,18 +208,19 @@ std::optional<std::vector<int>> search(const Task& task, const Model& model, con
     int parent;
     int action;
     int steps;
+    int distance;
   };
-  std::vector<Node> nodes{{start, -1, -1, 0}};
+  const int d0 = distance(start);
+  std::vector<Node> nodes{{start, -1, -1, 0, d0}};
   using Entry = std::tuple<int, int, int>;  // f, insertion order, node
   std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
   std::unordered_set<State, StateHash> seen{start};
-  const int d0 = distance(start);
   open.emplace(limits.weight * d0, 0, 0);
   int order = 1;
   for (int expanded = 0; !open.empty() && expanded < limits.max_nodes; ++expanded) {
     const int n = std::get<2>(open.top());
     open.pop();
-    if (distance(nodes[static_cast<std::size_t>(n)].s) == 0) {
+    if (nodes[static_cast<std::size_t>(n)].distance == 0) {
       std::vector<int> plan;
       for (int k = n; nodes[static_cast<std::size_t>(k)].parent >= 0; k = nodes[static_cast<std::size_t>(k)].parent)
         plan.push_back(nodes[static_cast<std::size_t>(k)].action);
@@ -209,8 +234,9 @@ std::optional<std::vector<int>> search(const Task& task, const Model& model, con
       State next = task.apply(s, g);
       if (!seen.insert(next).second) continue;
       const int steps = nodes[static_cast<std::size_t>(n)].steps + 1;
-      const int f = steps + (limits.weight ? limits.weight * distance(next) : 0);
-      nodes.push_back({std::move(next), n, g, steps});
+      const int d = distance(next);
+      const int f = steps + limits.weight * d;
+      nodes.push_back({std::move(next), n, g, steps, d});
       open.emplace(f, order++, static_cast<int>(nodes.size()) - 1);
     }
   }

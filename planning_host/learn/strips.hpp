@@ -7,6 +7,7 @@
 // builds its own. Costs: grounding O(actions * objects^arity); a state is atoms/64 words.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -18,8 +19,12 @@
 
 namespace rig::learn::strips {
 
+// At most kMaxAtoms ground atoms: a state is a fixed bit set, so the planner copies and
+// hashes it without touching the heap (Task refuses larger problems).
+inline constexpr int kMaxAtoms = 512;
+
 struct State {
-  std::vector<std::uint64_t> bits;
+  std::array<std::uint64_t, kMaxAtoms / 64> bits{};
   bool has(int atom) const { return (bits[static_cast<std::size_t>(atom) / 64] >> (atom % 64)) & 1u; }
   void set(int atom, bool on);
   friend bool operator==(const State&, const State&) = default;
@@ -46,7 +51,11 @@ using Model = std::vector<std::vector<Clause>>;
 class Task {
  public:
   // The problem's objects plus the domain's constants; every type-correct binding.
+  // Throws std::length_error when the problem has more than kMaxAtoms ground atoms
+  // (check first with ground_atom_count).
   Task(const pddl::Domain& domain, const pddl::Problem& problem);
+  // Capped at kMaxAtoms + 1.
+  static long ground_atom_count(const pddl::Domain& domain, const pddl::Problem& problem);
 
   const pddl::Domain& domain() const { return domain_; }
   const std::vector<pddl::Typed>& objects() const { return objects_; }

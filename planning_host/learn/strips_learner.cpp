@@ -171,10 +171,11 @@ bool StripsLearner::run_plan(const std::vector<int>& plan, const std::string& pu
   return true;
 }
 
-bool StripsLearner::run_with_replans(const std::function<std::optional<std::vector<int>>()>& replan,
+bool StripsLearner::run_with_replans(std::optional<std::vector<int>> first,
+                                     const std::function<std::optional<std::vector<int>>()>& replan,
                                      const std::string& purpose, int depth) {
   for (int attempt = 0; attempt <= kMaxReplans; ++attempt) {
-    const auto plan = replan();
+    const auto plan = attempt == 0 && first ? first : replan();
     if (!plan) return false;
     if (run_plan(*plan, purpose, depth)) return true;
     say(depth, "a " + purpose + " step failed: re-planning from the present state");
@@ -194,7 +195,7 @@ std::vector<StripsLearner::Hypothesis> StripsLearner::hypotheses(int g, const st
     opposite.positive = !l.positive;
     if (contains(kept, opposite)) continue;  // would undo what this conjunction keeps
     if (std::any_of(out.begin(), out.end(), [&](const Hypothesis& h) { return same_literal(h.lit, l); })) continue;
-    out.push_back({l, lit_text(l), {}, "candidate"});
+    out.push_back({l, lit_text(l), {}, now_, "candidate"});
   }
   for (std::size_t i = 0; i < out.size(); ++i) {
     auto& h = out[i];
@@ -232,6 +233,7 @@ StripsLearner::Outcome StripsLearner::verify(int g, const Hypothesis& h, const s
   say(depth, "experiment " + std::to_string(stats_.verifications) + ": make " + h.text + " true, then retry " +
                  task_.action_name(g));
   const bool ran = run_with_replans(
+      now_ == h.planned_from ? std::optional<std::vector<int>>(h.plan) : std::nullopt,
       [&] {
         return strips::search(task_, known_model(), now_, [&](const SState& s) { return strips::unsatisfied(want, s); },
                               options_.experiment_limits, g);
@@ -328,7 +330,7 @@ int StripsLearner::test_distance(int schema, int c, const SState& s, int* best_g
     const auto& lits = grounded_[static_cast<std::size_t>(g)];
     int d = lits[static_cast<std::size_t>(c)].holds(s) ? 1 : 0;
     if (d && lits[static_cast<std::size_t>(c)].atom < 0) continue;  // an equality no state changes
-    for (std::size_t o = 0; o < k.candidates.size(); ++o)
+    for (std::size_t o = 0; o < k.candidates.size() && d < best; ++o)
       if (static_cast<int>(o) != c && k.possible[o] && !lits[o].holds(s)) ++d;
     if (d < best) {
       best = d;
@@ -365,6 +367,7 @@ void StripsLearner::test_literal(int schema, int c) {
   ++stats_.tests;
   say(0, "test " + std::to_string(stats_.tests) + " " + what + ": a state where it is false and the rest true");
   const bool ran = run_with_replans(
+      plan,
       [&]() -> std::optional<std::vector<int>> {
         return strips::search(task_, known_model(), now_, distance, options_.experiment_limits);
       },

@@ -46,7 +46,7 @@ struct StripsLearnOptions {
   bool complete_model = true;   // step 3
   int max_depth = 3;            // nested learning inside experiments
   int max_experiments = 2000;   // all experiments of one run
-  strips::SearchLimits experiment_limits{20000, 0};  // breadth first: shortest verification
+  strips::SearchLimits experiment_limits{2000, 0};  // breadth first: shortest verification
   strips::SearchLimits goal_limits{200000, 2};
 };
 
@@ -98,6 +98,7 @@ class StripsLearner {
     strips::GroundLiteral lit;
     std::string text;
     std::vector<int> plan;
+    strips::State planned_from;  // the plan is valid from this state
     std::string verdict;  // candidate, contradiction, unplannable
   };
 
@@ -111,8 +112,9 @@ class StripsLearner {
   // an action no clause rules out is planned as if applicable.
   const strips::Model& known_model();
   bool run_plan(const std::vector<int>& plan, const std::string& purpose, int depth);
-  // Re-plans with `replan` after a failed step, at most twice; true when all ran.
-  bool run_with_replans(const std::function<std::optional<std::vector<int>>()>& replan,
+  // Runs `first` (or replan()'s plan when there is none), re-planning with `replan` after a
+  // failed step, at most twice; true when all ran.
+  bool run_with_replans(std::optional<std::vector<int>> first, const std::function<std::optional<std::vector<int>>()>& replan,
                         const std::string& purpose, int depth);
   bool episode(int g, int depth);
   // Removes from `kept` the literals no possible candidate of g reads as any more.

@@ -6,12 +6,15 @@
 // a real arm pays for. Prints the table and writes it to a file.
 //
 // usage: learn_bench [--out FILE]   (default: learn_bench.md in the working directory)
+#include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <sstream>
 
 #include "planning_host/learn/bench_worlds.hpp"
 #include "planning_host/learn/learner.hpp"
+#include "planning_host/learn/pddl_worlds.hpp"
+#include "planning_host/learn/strips_learner.hpp"
 #include "util/cli.hpp"
 
 namespace {
@@ -29,10 +32,64 @@ Row run(const rig::learn::BenchWorld& w, const rig::learn::LearnOptions& opt) {
   return {result.stats, result.goal_achieved && rig::learn::is_general_puton_rule(result.rules)};
 }
 
+struct PddlRow {
+  rig::learn::StripsLearnStats stats;
+  bool learned = false;  // goal reached and the learned domain applies exactly like the true one
+};
+
+PddlRow run_pddl(const rig::learn::pddl::Domain& truth, const rig::learn::pddl::Problem& problem, bool exhaustive) {
+  namespace strips = rig::learn::strips;
+  const strips::Task task(truth.without_preconditions(), problem);
+  strips::World world(task, truth, task.make_state(problem.init));
+  strips::SimulatedActionExecutor ex(world);
+  rig::learn::StripsLearnOptions opt;
+  opt.exhaustive = exhaustive;
+  rig::learn::StripsLearner learner(task, ex, nullptr, opt);
+  const auto r = learner.learn(task.ground_all(problem.goal));
+  const bool same = rig::learn::compare_applicability(truth, r.learned, problem, 5000).mismatch.empty();
+  return {r.stats, r.goal_achieved && r.consistent && same};
+}
+
+// The PDDL families (domains/*.pddl, problems from pddl_worlds.hpp) at 4..10 objects.
+void pddl_tables(const std::string& domains_dir, std::ostream& table, bool& all_ok) {
+  table << "\n## PDDL domains (issue 11): experiments until the true model is learned\n\n"
+        << "experiments = hypothesis verifications + tests of single literals + probes; primitives = ground\n"
+        << "actions tried on the simulated world. \"learned\" = goal reached and, on every reachable state\n"
+        << "(up to 5000), the learned preconditions admit exactly the actions the true ones do. Baseline\n"
+        << "(same run): every hypothesis of a failure verified, every candidate literal of every action\n"
+        << "tested with its own experiment (no exclusion by what successful actions showed).\n\n"
+        << "| domain | objects | learner exp | verif | tests | learner prims | baseline exp | baseline prims | "
+           "learner/baseline | learned (learner/baseline) |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& family : rig::learn::pddl_families()) {
+    auto d = rig::learn::pddl::load_domain(domains_dir + "/" + family + ".pddl");
+    if (const auto* e = std::get_if<rig::learn::ParseError>(&d)) {
+      std::cerr << "learn_bench: " << e->to_string() << "\n";
+      all_ok = false;
+      continue;
+    }
+    const auto& truth = std::get<rig::learn::pddl::Domain>(d);
+    for (int n = 4; n <= 10; n += 2) {
+      const auto problem = rig::learn::make_pddl_problem(family, n, 1);
+      const PddlRow a = run_pddl(truth, problem, false);
+      const PddlRow b = run_pddl(truth, problem, true);
+      all_ok = all_ok && a.learned;
+      char ratio[16];
+      std::snprintf(ratio, sizeof ratio, "%.2f",
+                    b.stats.experiments() ? double(a.stats.experiments()) / b.stats.experiments() : 0.0);
+      table << "| " << family << " | " << problem.objects.size() << " | " << a.stats.experiments() << " | "
+            << a.stats.verifications << " | " << a.stats.tests << " | " << a.stats.primitives << " | "
+            << b.stats.experiments() << " | " << b.stats.primitives << " | " << ratio << " | "
+            << (a.learned ? "yes" : "NO") << "/" << (b.learned ? "yes" : "NO") << " |\n";
+      std::cout << family << " " << n << " done\n" << std::flush;
+    }
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string out_path = "learn_bench.md";
+  std::string domains_dir = RIG_LEARN_DOMAINS_DIR;
   CLI::App app{"", "learn_bench"};
   rig::cli::configure(app,
                       "usage: learn_bench [--out FILE]\n"
@@ -40,6 +97,7 @@ int main(int argc, char** argv) {
                       "learner vs exhaustive baseline; prints the table and writes it to FILE.\n",
                       "");
   app.add_option("--out", out_path, "the table's file (default learn_bench.md)")->type_name("FILE");
+  app.add_option("--domains", domains_dir, "the PDDL domains (default: the source tree's)")->type_name("DIR");
   if (const auto status = rig::cli::parse(app, argc, argv, 2)) return *status;
   rig::learn::LearnOptions baseline;
   baseline.prune_contradictions = false;
@@ -70,6 +128,7 @@ int main(int argc, char** argv) {
            "baseline exp | baseline verif | baseline repeats | baseline prims | rule ok (learner/baseline) |\n"
         << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (int n = 4; n <= 10; ++n) row(n, rig::learn::Layout::Tall);
+  pddl_tables(domains_dir, table, all_ok);
   std::cout << table.str();
   std::ofstream out(out_path);
   if (!out) {

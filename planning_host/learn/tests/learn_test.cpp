@@ -9,6 +9,7 @@
 #include "planning_host/learn/bench_worlds.hpp"
 #include "planning_host/learn/learn_cli.hpp"
 #include "planning_host/learn/learner.hpp"
+#include "planning_host/learn/tests/cli_capture.hpp"
 
 namespace rig::learn {
 namespace {
@@ -482,24 +483,6 @@ TEST(LearnRules, FileRoundTripsAndDrivesApplicability) {
   ASSERT_TRUE(std::holds_alternative<ParseError>(bad2));
   EXPECT_EQ(std::get<ParseError>(bad2).line, 2);
   EXPECT_EQ(std::get<ParseError>(bad2).token, "puton");
-}
-
-// The CLI, in process.
-struct Captured {
-  int code;
-  std::string out, err;
-};
-Captured cli(std::vector<std::string> args) {
-  args.insert(args.begin(), "learn");
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  std::ostringstream out, err;
-  auto* old_out = std::cout.rdbuf(out.rdbuf());
-  auto* old_err = std::cerr.rdbuf(err.rdbuf());
-  const int code = learn_main(static_cast<int>(argv.size()), argv.data());
-  std::cout.rdbuf(old_out);
-  std::cerr.rdbuf(old_err);
-  return {code, out.str(), err.str()};
 }
 
 TEST(LearnCli, PrintsTheTraceAndWritesJsonAndRules) {

@@ -1,0 +1,301 @@
+// Tests of the PDDL reader, the STRIPS world and the learner on PDDL domains (issue 11).
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "planning_host/learn/pddl_worlds.hpp"
+#include "planning_host/learn/strips_learner.hpp"
+#include "planning_host/learn/tests/cli_capture.hpp"
+
+namespace rig::learn {
+namespace {
+
+const std::string kDomains = RIG_LEARN_DOMAINS_DIR;
+
+pddl::Domain domain_file(const std::string& name) {
+  auto r = pddl::load_domain(kDomains + "/" + name + ".pddl");
+  if (auto* e = std::get_if<ParseError>(&r)) ADD_FAILURE() << e->to_string();
+  return std::get<pddl::Domain>(r);
+}
+
+std::string domain_error(const std::string& text) {
+  auto r = pddl::parse_domain(text, "d.pddl");
+  return std::holds_alternative<ParseError>(r) ? std::get<ParseError>(r).to_string() : "no error";
+}
+
+const char* const kTiny =
+    "(define (domain tiny) (:requirements :strips :typing :negative-preconditions :equality)\n"
+    "  (:types thing)\n"
+    "  (:predicates (p ?x - thing) (q ?x - thing ?y - thing))\n"
+    "  (:action a :parameters (?x ?y - thing)\n"
+    "    :precondition (and (p ?x) (not (q ?x ?y)) (not (= ?x ?y)))\n"
+    "    :effect (and (q ?x ?y) (not (p ?x)))))\n";
+
+TEST(PddlReader, EveryDomainAndProblemInTheRepoReadsBackFromItsOwnOutput) {
+  for (const std::string name : {"blocks", "gripper", "keys", "workshop", "paper-blocks"}) {
+    const pddl::Domain d = domain_file(name);
+    auto again = pddl::parse_domain(pddl::to_pddl(d), "again.pddl");
+    ASSERT_TRUE(std::holds_alternative<pddl::Domain>(again)) << std::get<ParseError>(again).to_string();
+    EXPECT_EQ(std::get<pddl::Domain>(again), d) << name;
+    const std::string problem = name == "paper-blocks" ? "fig4" : name + "-p1";
+    auto p = pddl::load_problem(kDomains + "/" + problem + ".pddl", d);
+    ASSERT_TRUE(std::holds_alternative<pddl::Problem>(p)) << std::get<ParseError>(p).to_string();
+    auto p_again = pddl::parse_problem(pddl::to_pddl(std::get<pddl::Problem>(p)), "again.pddl", d);
+    ASSERT_TRUE(std::holds_alternative<pddl::Problem>(p_again)) << std::get<ParseError>(p_again).to_string();
+    EXPECT_EQ(std::get<pddl::Problem>(p_again), std::get<pddl::Problem>(p)) << problem;
+  }
+  auto tiny = pddl::parse_domain(kTiny, "tiny.pddl");
+  ASSERT_TRUE(std::holds_alternative<pddl::Domain>(tiny));
+  const auto& a = std::get<pddl::Domain>(tiny).actions[0];
+  EXPECT_EQ(a.params, (std::vector<pddl::Typed>{{"?x", "thing"}, {"?y", "thing"}}));
+  ASSERT_EQ(a.precondition.size(), 3u);
+  EXPECT_EQ(a.precondition[1].to_string(), "(not (q ?x ?y))");
+  EXPECT_EQ(a.precondition[2].to_string(), "(not (= ?x ?y))");
+  EXPECT_EQ(a.effect[1].to_string(), "(not (p ?x))");
+}
+
+TEST(PddlReader, ErrorsNameFileLineColumnAndToken) {
+  EXPECT_EQ(domain_error("(define (domain x)\n  (:predicates (p ?x)\n"), "d.pddl:2:3: this '(' is never closed (at '(')");
+  EXPECT_EQ(domain_error("(define (domain x) (:predicates (p ?x))\n (:action a :parameters (?x) :effect (r ?x)))"),
+            "d.pddl:2:39: predicate 'r' is not declared (at 'r')");
+  EXPECT_EQ(domain_error("(define (domain x) (:predicates (p ?x))\n (:action a :parameters (?x) :effect (p ?y)))"),
+            "d.pddl:2:41: variable '?y' is not a parameter of this action (at '?y')");
+  EXPECT_EQ(domain_error("(define (domain x) (:predicates (p ?x))\n (:action a :parameters (?x) :effect (p ?x ?x)))"),
+            "d.pddl:2:38: 'p' takes 1 arguments, not 2 (at '(')");
+  EXPECT_EQ(domain_error("(define (domain x) (:predicates (p ?x))\n (:action a :parameters (?x)\n"
+                         "  :precondition (not (p ?x)) :effect (p ?x)))"),
+            "d.pddl:3:18: 'not' in a precondition or goal needs :negative-preconditions in :requirements (at 'not')");
+  EXPECT_EQ(domain_error("(define (domain x) (:requirements :typing) (:types a b)\n (:predicates (p ?x - a))\n"
+                         " (:action f :parameters (?y - b) :effect (p ?y)))"),
+            "d.pddl:3:45: '?y' is a b, 'p' wants a a here (at '?y')");
+  EXPECT_EQ(domain_error(""), "d.pddl:1:1: empty file: expected (define (domain ...) ...)");
+  EXPECT_EQ(domain_error("(define (domain x)) )"), "d.pddl:1:21: unexpected ')' (at ')')");
+  // Problems: the objects and the domain name are checked.
+  const pddl::Domain g = domain_file("gripper");
+  auto bad = pddl::parse_problem("(define (problem q) (:domain gripper)\n (:objects r - room)\n"
+                                 " (:init (at-robby s)) (:goal (at-robby r)))", "p.pddl", g);
+  ASSERT_TRUE(std::holds_alternative<ParseError>(bad));
+  EXPECT_EQ(std::get<ParseError>(bad).to_string(), "p.pddl:3:19: object 's' is not declared (at 's')");
+  auto wrong = pddl::parse_problem("(define (problem q) (:domain blocks) (:goal (and)))", "p.pddl", g);
+  EXPECT_EQ(std::get<ParseError>(wrong).to_string(),
+            "p.pddl:1:30: problem is for domain 'blocks', not 'gripper' (at 'blocks')");
+  auto unreadable = pddl::load_domain("/nonexistent/d.pddl");
+  EXPECT_EQ(std::get<ParseError>(unreadable).to_string(), "/nonexistent/d.pddl:0:0: cannot read the file");
+}
+
+TEST(PddlReader, FeaturesOutsideTheSubsetAreNamed) {
+  const std::string head = "(define (domain x) (:requirements :strips :negative-preconditions) (:predicates (p ?x))\n";
+  EXPECT_EQ(domain_error("(define (domain x) (:requirements :strips :conditional-effects))"),
+            "d.pddl:1:43: :conditional-effects is not supported (the reader takes :strips :typing "
+            ":negative-preconditions :equality) (at ':conditional-effects')");
+  EXPECT_NE(domain_error(head + " (:action a :parameters (?x) :effect (when (p ?x) (not (p ?x)))))")
+                .find(":conditional-effects is not supported"),
+            std::string::npos);
+  EXPECT_NE(domain_error(head + " (:action a :parameters (?x) :precondition (or (p ?x) (not (p ?x))) :effect (p ?x)))")
+                .find(":disjunctive-preconditions is not supported"),
+            std::string::npos);
+  EXPECT_NE(domain_error(head + " (:action a :parameters (?x) :precondition (forall (?y) (p ?y)) :effect (p ?x)))")
+                .find(":universal-preconditions is not supported"),
+            std::string::npos);
+  EXPECT_NE(domain_error(head + " (:action a :parameters (?x) :precondition (exists (?y) (p ?y)) :effect (p ?x)))")
+                .find(":existential-preconditions is not supported"),
+            std::string::npos);
+  EXPECT_NE(domain_error(head + " (:functions (f)))").find(":numeric-fluents is not supported"), std::string::npos);
+  EXPECT_NE(domain_error(head + " (:durative-action a))").find(":durative-actions is not supported"), std::string::npos);
+  EXPECT_NE(domain_error("(define (domain x) (:requirements :typing) (:types a)\n (:predicates (p ?x - (either a b))))")
+                .find("'either' types is not supported"),
+            std::string::npos);
+}
+
+// --- the §3.2 world as PDDL -----------------------------------------------------------
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(PddlPaperWorld, Fig4TraceFromThePddlDomainIsTheGoldenTrace) {
+  const auto builtin = cli({"--goal", "puton(B D)"});
+  const auto pddl_run = cli({"--domain", kDomains + "/paper-blocks.pddl", "--problem", kDomains + "/fig4.pddl",
+                             "--goal", "puton(B D)"});
+  ASSERT_EQ(pddl_run.code, 0) << pddl_run.err;
+  // The committed golden file is today's output of the built-in world; both must match it.
+  const std::string golden = slurp(std::string(RIG_LEARN_TESTS_DIR) + "/fig4_trace.golden");
+  ASSERT_FALSE(golden.empty());
+  EXPECT_EQ(builtin.out, golden);
+  EXPECT_EQ(pddl_run.out, golden);
+  EXPECT_NE(golden.find("rule (arguments): puton(M N): ∀X ~(ON X M) ∧ ∀Y ~(ON Y N)"), std::string::npos);
+  // A longer goal too: every primitive the world sees agrees.
+  const auto two = cli({"--domain", kDomains + "/paper-blocks.pddl", "--problem", kDomains + "/fig4.pddl",
+                        "--goal", "puton(B D) puton(A 2)"});
+  EXPECT_EQ(two.out, cli({"--goal", "puton(B D) puton(A 2)"}).out);
+  const auto not_paper = cli({"--domain", kDomains + "/gripper.pddl", "--problem", kDomains + "/gripper-p1.pddl",
+                              "--goal", "puton(B D)"});
+  EXPECT_EQ(not_paper.code, 2);
+  EXPECT_NE(not_paper.err.find("the paper's notation needs a predicate 'on'"), std::string::npos) << not_paper.err;
+}
+
+// --- learning on PDDL domains ----------------------------------------------------------
+
+struct Learned {
+  StripsLearnResult result;
+  int world_primitives = 0;
+};
+
+Learned learn_on(const pddl::Domain& truth, const pddl::Problem& problem, StripsLearnOptions opt = {}) {
+  const strips::Task task(truth.without_preconditions(), problem);
+  strips::World world(task, truth, task.make_state(problem.init));
+  strips::SimulatedActionExecutor ex(world);
+  StripsLearner learner(task, ex, nullptr, opt);
+  Learned l{learner.learn(task.ground_all(problem.goal)), 0};
+  l.world_primitives = ex.tried();
+  return l;
+}
+
+// Plans the problem's goal with the learned preconditions and runs the plan on the true world.
+void expect_plan_succeeds(const pddl::Domain& truth, const pddl::Domain& learned, const pddl::Problem& problem) {
+  const strips::Task task(truth.without_preconditions(), problem);
+  const auto goal = task.ground_all(problem.goal);
+  const auto plan = strips::search(task, task.model_of(learned), task.make_state(problem.init),
+                                   [&](const strips::State& s) { return strips::unsatisfied(goal, s); }, {200000, 2});
+  ASSERT_TRUE(plan.has_value()) << "no plan with the learned domain for " << problem.name;
+  strips::World world(task, truth, task.make_state(problem.init));
+  for (const int g : *plan) ASSERT_TRUE(world.execute(g)) << task.action_name(g) << " failed in " << problem.name;
+  EXPECT_TRUE(strips::satisfied(goal, world.state())) << problem.name;
+}
+
+// The literals the learned domain has beyond the true one, per action ("shown").
+std::string extra_literals(const pddl::Domain& truth, const pddl::Domain& learned) {
+  std::string out;
+  for (std::size_t a = 0; a < truth.actions.size(); ++a) {
+    const auto& t = truth.actions[a].precondition;
+    for (const auto& l : learned.actions[a].precondition)
+      if (std::find(t.begin(), t.end(), l) == t.end()) out += truth.actions[a].name + ":" + l.to_string() + " ";
+  }
+  return out;
+}
+
+std::string sorted_text(std::vector<pddl::Literal> ls) {
+  std::vector<std::string> t;
+  for (const auto& l : ls) t.push_back(l.to_string());
+  std::sort(t.begin(), t.end());
+  std::string out;
+  for (const auto& x : t) out += (out.empty() ? "" : " ") + x;
+  return out;
+}
+
+struct FamilyCase {
+  std::string family;
+  int training_objects;
+  unsigned training_seed;
+};
+
+class PddlLearnFamily : public ::testing::TestWithParam<FamilyCase> {};
+
+TEST_P(PddlLearnFamily, LearnsTheTrueDomainUpToWhatNoStateShowsAndItsPlansSucceedOnHeldOutProblems) {
+  const FamilyCase fc = GetParam();
+  const pddl::Domain truth = domain_file(fc.family);
+  const pddl::Problem training = make_pddl_problem(fc.family, fc.training_objects, fc.training_seed);
+  // Generated problems are valid PDDL for the domain.
+  ASSERT_TRUE(std::holds_alternative<pddl::Problem>(pddl::parse_problem(pddl::to_pddl(training), "gen.pddl", truth)));
+  const Learned l = learn_on(truth, training);
+  ASSERT_TRUE(l.result.goal_achieved);
+  ASSERT_TRUE(l.result.consistent);
+  EXPECT_EQ(l.result.stats.primitives, l.world_primitives);
+  // Safe: every true literal is kept.
+  for (std::size_t a = 0; a < truth.actions.size(); ++a)
+    for (const auto& lit : truth.actions[a].precondition) {
+      const auto& learned = l.result.learned.actions[a].precondition;
+      EXPECT_NE(std::find(learned.begin(), learned.end(), lit), learned.end())
+          << truth.actions[a].name << " lost " << lit.to_string();
+    }
+  // Equal up to literals no reachable state separates: the applicability is the same on
+  // every reachable state of the training problem and of five held-out problems.
+  std::cout << "[ " << fc.family << " ] learned beyond the true domain: " << extra_literals(truth, l.result.learned)
+            << "\n";
+  const ApplicabilityCheck check = compare_applicability(truth, l.result.learned, training);
+  EXPECT_EQ(check.mismatch, "");
+  EXPECT_GT(check.states, 10);
+  for (unsigned seed = 101; seed < 106; ++seed) {
+    const pddl::Problem held_out = make_pddl_problem(fc.family, fc.training_objects + static_cast<int>(seed % 3), seed);
+    expect_plan_succeeds(truth, l.result.learned, held_out);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Families, PddlLearnFamily,
+                         ::testing::Values(FamilyCase{"gripper", 7, 1}, FamilyCase{"keys", 7, 1},
+                                           FamilyCase{"workshop", 7, 1}, FamilyCase{"blocks", 5, 1}),
+                         [](const auto& p) { return p.param.family; });
+
+TEST(PddlLearn, AThreeLiteralPreconditionIsProvedLiteralByLiteral) {
+  const pddl::Domain truth = domain_file("workshop");
+  const Learned l = learn_on(truth, make_pddl_problem("workshop", 7, 1));
+  const auto& process = l.result.findings[3];
+  ASSERT_EQ(process.action, "process");
+  EXPECT_EQ(sorted_text(process.proved), "(at ?p ?m) (not (done ?p)) (powered ?m)");
+  EXPECT_TRUE(process.uncertain.empty());
+}
+
+// (holding ?k) is adopted; whether it is proved alone depends on the problem: it changes
+// together with (not (key-at ?k ?r)) whenever the robot picks or drops the key where it
+// stands, and only a key carried to a third room separates them (README, keys).
+TEST(PddlLearn, KeysNeedTheKeyHeldAPositivePrecondition) {
+  const pddl::Domain truth = domain_file("keys");
+  const Learned l = learn_on(truth, make_pddl_problem("keys", 7, 1));
+  const auto& unlock = l.result.learned.actions[2];
+  ASSERT_EQ(unlock.name, "unlock");
+  const pddl::Literal held{true, {"holding", {"?k"}}};
+  EXPECT_NE(std::find(unlock.precondition.begin(), unlock.precondition.end(), held), unlock.precondition.end());
+  const auto& proved = l.result.findings[2].proved;
+  EXPECT_NE(std::find(proved.begin(), proved.end(), pddl::Literal{true, {"opens", {"?k", "?d"}}}), proved.end());
+  EXPECT_NE(std::find(proved.begin(), proved.end(), pddl::Literal{true, {"locked", {"?d"}}}), proved.end());
+}
+
+TEST(PddlLearn, TheExhaustiveBaselineLearnsTheSameWithMoreExperiments) {
+  for (const std::string family : {"gripper", "workshop"}) {
+    const pddl::Domain truth = domain_file(family);
+    const pddl::Problem p = make_pddl_problem(family, 7, 1);
+    StripsLearnOptions base;
+    base.exhaustive = true;
+    const Learned a = learn_on(truth, p);
+    const Learned b = learn_on(truth, p, base);
+    EXPECT_TRUE(same_preconditions(a.result.learned, b.result.learned)) << family;
+    EXPECT_LT(a.result.stats.experiments(), b.result.stats.experiments()) << family;
+  }
+}
+
+TEST(PddlLearnCli, SavedDomainReadsBackAndPlansSucceed) {
+  const std::string out = ::testing::TempDir() + "learned_gripper.pddl";
+  const auto c = cli({"--domain", kDomains + "/gripper.pddl", "--problem", kDomains + "/gripper-p1.pddl",
+                      "--save-domain", out});
+  ASSERT_EQ(c.code, 0) << c.err;
+  EXPECT_NE(c.out.find("pick: (at-robby ?r) (at ?b ?r) (free ?g)"), std::string::npos) << c.out;
+  EXPECT_NE(c.out.find("summary: goal reached; experiments"), std::string::npos);
+  auto back = pddl::load_domain(out);
+  ASSERT_TRUE(std::holds_alternative<pddl::Domain>(back)) << std::get<ParseError>(back).to_string();
+  const pddl::Domain truth = domain_file("gripper");
+  for (unsigned seed = 1; seed <= 3; ++seed)
+    expect_plan_succeeds(truth, std::get<pddl::Domain>(back), make_pddl_problem("gripper", 8, seed));
+  EXPECT_NE(slurp(out).find("; proved by experiment: (at-robby ?r)"), std::string::npos);
+  std::remove(out.c_str());
+}
+
+TEST(PddlLearnCli, BadInputGivesOneLineAndExitTwo) {
+  const auto no_problem = cli({"--domain", kDomains + "/gripper.pddl"});
+  EXPECT_EQ(no_problem.code, 2);
+  EXPECT_EQ(no_problem.err, "planning_host learn: --domain needs --problem\n");
+  const auto bad_goal = cli({"--domain", kDomains + "/gripper.pddl", "--problem", kDomains + "/gripper-p1.pddl",
+                             "--goal", "(at ball9 rooma)"});
+  EXPECT_EQ(bad_goal.code, 2);
+  EXPECT_EQ(bad_goal.err, "planning_host learn: --goal:1:5: object 'ball9' is not declared (at 'ball9')\n");
+  const auto stray = cli({"--problem", "x.pddl", "--goal", "puton(B D)"});
+  EXPECT_EQ(stray.code, 2);
+  EXPECT_NE(cli({"--help"}).out.find("--domain planning_host/learn/domains/gripper.pddl"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace rig::learn
