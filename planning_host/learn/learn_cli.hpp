@@ -1,5 +1,7 @@
 // learn_cli: the `planning_host learn` subcommand.
 //
+//   planning_host learn --domain D.pddl --problem P.pddl [--goal "(...)" | --goal "puton(B D)"]
+//                       [--save-domain OUT.pddl] [--exhaustive] [--no-complete]
 //   planning_host learn [--world FILE] --goal "puton(B D)" [--trace-json FILE]
 //                       [--save-rules FILE] [--load-rules FILE] [--criterion simplest|order]
 //                       [--exhaustive] [--no-generalise] [--help]
@@ -7,6 +9,8 @@
 // argv[0] is the subcommand's own name ("learn"); options start at argv[1], so the
 // dispatcher calls learn_main(argc - 1, argv + 1). Prints the hypotheses, every
 // experiment and its outcome, the adopted preconditions and the generalised rule.
+// With --domain: the PDDL learner (strips_learner.hpp) on the domain's simulated world, or
+// with a goal in the paper's notation the §3.2 learner on it (paper_executor.hpp).
 // With --load-rules it learns nothing: it plans the goal with the PSS core and the loaded
 // rules and runs the plan on the simulated world.
 // Returns 0 when the goal was reached and every failure explained, 1 when learning

@@ -68,8 +68,11 @@ void pddl_tables(const std::string& domains_dir, std::ostream& table, bool& all_
       continue;
     }
     const auto& truth = std::get<rig::learn::pddl::Domain>(d);
+    std::size_t last_size = 0;
     for (int n = 4; n <= 10; n += 2) {
       const auto problem = rig::learn::make_pddl_problem(family, n, 1);
+      if (problem.objects.size() == last_size) continue;  // the family rounded n to the same shape
+      last_size = problem.objects.size();
       const PddlRow a = run_pddl(truth, problem, false);
       const PddlRow b = run_pddl(truth, problem, true);
       all_ok = all_ok && a.learned;
