@@ -100,8 +100,10 @@ include(GoogleTest)
 # rig_add_gtest(<target> LABEL unit|can SOURCES ... LIBS ...)
 function(rig_add_gtest target)
   cmake_parse_arguments(ARG "" "LABEL" "SOURCES;LIBS" ${ARGN})
-  if(NOT ARG_LABEL MATCHES "^(unit|can)$")
-    message(FATAL_ERROR "rig_add_gtest(${target}): LABEL must be unit or can")
+  # controllers: real CAN controller drivers (tools/canvm --controllers 2), tools/check's
+  # controllers lane.
+  if(NOT ARG_LABEL MATCHES "^(unit|can|controllers)$")
+    message(FATAL_ERROR "rig_add_gtest(${target}): LABEL must be unit, can or controllers")
   endif()
   add_executable(${target} ${ARG_SOURCES})
   target_link_libraries(${target} PRIVATE ${ARG_LIBS} GTest::gtest_main)

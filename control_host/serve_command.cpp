@@ -325,6 +325,7 @@ int run_serve_command(const std::vector<std::string>& args) {
                static_cast<unsigned long long>(endpoint.counters().frame_errors_total()));
   // Every counter, dropped frames by kind included (a flood or a noisy bus shows here).
   std::fprintf(stderr, "[ctrl] link counters: %s\n", link::describe_counters(endpoint.counters()).c_str());
+  std::fprintf(stderr, "[ctrl] transport counters: %s\n", link::describe_socketcan_counters(host->transport_counters()).c_str());
   print_timing(stderr, wall_us, sim_end_us > sim_start_us ? sim_end_us - sim_start_us : 0, st,
                port->stats(), service.timing());
   return port->broken() ? 5 : 0;

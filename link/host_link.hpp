@@ -32,6 +32,9 @@ class HostLink {
   LinkEndpoint& endpoint() { return endpoint_; }
   EndpointLoop& loop() { return loop_; }
   std::uint16_t epoch() const { return endpoint_.local_epoch(); }
+  // The socket's own counters: would-block (a full driver queue), failed sends (controller
+  // down), CAN error frames by class, kernel receive drops.
+  const SocketCanCounters& transport_counters() const { return transport_.counters(); }
 
  private:
   static SocketCanOptions options(const std::string& interface, Role role, std::uint8_t node);

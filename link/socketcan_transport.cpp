@@ -39,7 +39,44 @@ std::vector<can_filter> kernel_filters_of(const std::vector<IdFilter>& filters) 
   return kernel_filters;
 }
 
+// An error frame's class bits and controller details into the counters.
+void count_error_frame(const can_frame& k, SocketCanCounters& c) {
+  ++c.error_frames_received;
+  for (std::size_t i = 0; i < kCanErrorClassCount; ++i)
+    if (k.can_id & (1u << i)) ++c.error_classes[i];
+  if ((k.can_id & CAN_ERR_CRTL) && k.len > 1 && (k.data[1] & CAN_ERR_CRTL_RX_OVERFLOW))
+    ++c.controller_rx_overflows;
+}
+
 }  // namespace
+
+static_assert(CAN_ERR_TX_TIMEOUT == 1u << 0 && CAN_ERR_LOSTARB == 1u << 1 && CAN_ERR_CRTL == 1u << 2 &&
+                  CAN_ERR_PROT == 1u << 3 && CAN_ERR_TRX == 1u << 4 && CAN_ERR_ACK == 1u << 5 &&
+                  CAN_ERR_BUSOFF == 1u << 6 && CAN_ERR_BUSERROR == 1u << 7 && CAN_ERR_RESTARTED == 1u << 8,
+              "CanErrorClass follows the CAN_ERR_* bit order");
+
+const char* can_error_class_name(CanErrorClass c) {
+  static constexpr const char* kNames[kCanErrorClassCount] = {
+      "tx-timeout", "lost-arbitration", "controller", "protocol", "transceiver",
+      "no-ack", "bus-off", "bus-error", "restarted"};
+  const auto i = static_cast<std::size_t>(c);
+  return i < kCanErrorClassCount ? kNames[i] : "?";
+}
+
+std::string describe_socketcan_counters(const SocketCanCounters& c) {
+  std::string s = "sent=" + std::to_string(c.frames_sent) + " would-block=" + std::to_string(c.send_would_block) +
+                  " failed=" + std::to_string(c.send_failed) + " receive-failed=" + std::to_string(c.receive_failed) +
+                  " received=" + std::to_string(c.frames_received) +
+                  " error-frames=" + std::to_string(c.error_frames_received);
+  std::string classes;
+  for (std::size_t i = 0; i < kCanErrorClassCount; ++i)
+    if (c.error_classes[i])
+      classes += std::string(classes.empty() ? "" : " ") + can_error_class_name(static_cast<CanErrorClass>(i)) +
+                 "=" + std::to_string(c.error_classes[i]);
+  if (!classes.empty()) s += " (" + classes + ")";
+  if (c.controller_rx_overflows) s += " controller-rx-overflows=" + std::to_string(c.controller_rx_overflows);
+  return s + " kernel-dropped=" + std::to_string(c.dropped_by_kernel);
+}
 
 SocketCanTransport::SocketCanTransport(const SocketCanOptions& options)
     : interface_(options.interface) {
@@ -159,6 +196,9 @@ bool SocketCanTransport::receive(CanFrame& out) {
     if (n < 0) {
       if (errno == EINTR) continue;
       if (errno != EAGAIN && errno != EWOULDBLOCK) {
+        // ENETDOWN once when the interface goes down (the socket stays bound to it and
+        // receives again when it comes back up).
+        ++counters_.receive_failed;
         last_error_ = interface_ + ": receive: " + errno_text(errno);
       }
       return false;
@@ -184,7 +224,7 @@ bool SocketCanTransport::receive(CanFrame& out) {
     if (k.can_id & CAN_ERR_FLAG) {
       out.error = true;
       out.id = k.can_id & CAN_ERR_MASK;
-      ++counters_.error_frames_received;
+      count_error_frame(k, counters_);
     } else {
       out.extended = (k.can_id & CAN_EFF_FLAG) != 0;
       out.remote = (k.can_id & CAN_RTR_FLAG) != 0;

@@ -21,6 +21,7 @@
 // Not thread-safe: one owner polls and calls it.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -54,14 +55,30 @@ struct SocketCanOptions {
   int receive_buffer_bytes = 0;      // SO_RCVBUFFORCE, else SO_RCVBUF (capped by rmem_max); 0: default
 };
 
+// The classes of a CAN error frame: the CAN_ERR_* bits of its id (linux/can/error.h), in
+// bit order. One error frame may carry several.
+enum class CanErrorClass : std::uint8_t {
+  TxTimeout, LostArbitration, Controller, Protocol, Transceiver, NoAck, BusOff, BusError,
+  Restarted, Count
+};
+constexpr std::size_t kCanErrorClassCount = static_cast<std::size_t>(CanErrorClass::Count);
+const char* can_error_class_name(CanErrorClass c);  // "tx-timeout", "bus-off", ...
+
 struct SocketCanCounters {
   std::uint64_t frames_sent = 0;
-  std::uint64_t send_would_block = 0;   // EAGAIN/ENOBUFS answers
-  std::uint64_t send_failed = 0;
+  std::uint64_t send_would_block = 0;   // EAGAIN/ENOBUFS answers: socket or driver queue full
+  std::uint64_t send_failed = 0;        // anything else, e.g. ENETDOWN (controller down)
+  std::uint64_t receive_failed = 0;     // recvmsg errors, e.g. ENETDOWN when it went down
   std::uint64_t frames_received = 0;    // data and remote frames
   std::uint64_t error_frames_received = 0;
+  std::uint64_t error_classes[kCanErrorClassCount] = {};  // per class, from those frames
+  std::uint64_t controller_rx_overflows = 0;  // CAN_ERR_CRTL with CAN_ERR_CRTL_RX_OVERFLOW
   std::uint64_t dropped_by_kernel = 0;  // SO_RXQ_OVFL: receive-queue overflow, cumulative
 };
+
+// The non-zero counters on one line, e.g. "sent=120 would-block=3 failed=0 received=118
+// error-frames=2 (bus-off=1 restarted=1) kernel-dropped=0".
+std::string describe_socketcan_counters(const SocketCanCounters& c);
 
 class SocketCanTransport final : public FrameTransport {
  public:

@@ -83,8 +83,25 @@ std::string json_escape(const std::string& s) {
   return o;
 }
 
+void write_transport(std::ostream& o, const link::SocketCanCounters& t) {
+  o << "  \"transport\": {\"frames_sent\": " << t.frames_sent << ", \"send_would_block\": " << t.send_would_block
+    << ", \"send_failed\": " << t.send_failed << ", \"receive_failed\": " << t.receive_failed
+    << ", \"frames_received\": " << t.frames_received << ", \"error_frames\": " << t.error_frames_received
+    << ", \"error_classes\": {";
+  bool first = true;
+  for (std::size_t i = 0; i < link::kCanErrorClassCount; ++i) {
+    if (!t.error_classes[i]) continue;
+    o << (first ? "" : ", ") << "\"" << link::can_error_class_name(static_cast<link::CanErrorClass>(i))
+      << "\": " << t.error_classes[i];
+    first = false;
+  }
+  o << "}, \"controller_rx_overflows\": " << t.controller_rx_overflows
+    << ", \"dropped_by_kernel\": " << t.dropped_by_kernel << "},\n";
+}
+
 void write_report(const std::string& path, const char* outcome, const Planner& planner,
-                  const PlannerLinkServer& server, const link::LinkEndpoint& ep, double elapsed_s) {
+                  const PlannerLinkServer& server, const link::LinkEndpoint& ep,
+                  const link::SocketCanCounters& transport, double elapsed_s) {
   std::ofstream o(path);
   const auto& s = server.stats();
   const auto& c = ep.counters();
@@ -107,7 +124,9 @@ void write_report(const std::string& path, const char* outcome, const Planner& p
       << h.along_hi << "], \"reason\": \"" << route::fail_reason_name(h.reason) << "\"}";
     first = false;
   }
-  o << "],\n  \"wire_ids\": {";
+  o << "],\n";
+  write_transport(o, transport);
+  o << "  \"wire_ids\": {";
   first = true;
   for (const auto& [id, wire] : server.wire_ids()) {
     o << (first ? "" : ", ") << "\"" << id << "\": " << wire;
@@ -210,7 +229,9 @@ int run_serve_command(const std::vector<std::string>& args) {
     std::ofstream t(o.trace_path);
     t << to_json(planner.trace()) << "\n";
   }
-  if (!o.report_path.empty()) write_report(o.report_path, outcome, planner, server, endpoint, elapsed);
+  if (log) std::fprintf(log, "[plan] transport counters: %s\n", link::describe_socketcan_counters(host->transport_counters()).c_str());
+  if (!o.report_path.empty())
+    write_report(o.report_path, outcome, planner, server, endpoint, host->transport_counters(), elapsed);
   return status;
 }
 

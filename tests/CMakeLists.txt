@@ -26,6 +26,11 @@ rig_add_gtest(candecode_test LABEL unit
 add_dependencies(candecode_test candecode)
 target_compile_definitions(candecode_test PRIVATE RIG_CANDECODE="$<TARGET_FILE:candecode>")
 
+# The link on two real CAN controller drivers (SJA1000 in tools/canvm --controllers 2).
+rig_add_gtest(controllers_link_test LABEL controllers
+  SOURCES controllers_link_test.cpp
+  LIBS rig_link)
+
 rig_add_gtest(link_backpressure_test LABEL can
   SOURCES link_backpressure_test.cpp
   LIBS rig_link)

@@ -2,6 +2,7 @@
 // kernel timestamps, error frames, own-frame echo, missing and down interfaces, and
 // ENOBUFS back-off without losing an accepted frame.
 #include <gtest/gtest.h>
+#include <linux/can/error.h>
 
 #include <chrono>
 #include <thread>
@@ -164,6 +165,38 @@ TEST(SocketCanTransport, ErrorFramesAreSurfacedUnlessDisabled) {
   EXPECT_FALSE(got.error);  // the error frame never reached it
   EXPECT_EQ(got.id, 0x321u);
   EXPECT_EQ(deaf.counters().error_frames_received, 0u);
+}
+
+TEST(SocketCanTransport, ErrorFramesAreCountedByClassAndDescribed) {
+  RIG_REQUIRE_CAN("vcan0");
+  SocketCanTransport injector("vcan0");
+  SocketCanTransport listener(
+      SocketCanOptions{.interface = "vcan0", .filters = {{0x7FE, 0x7FF, false}}});
+  // As a controller reports them (linux/can/error.h): bus-off, then restarted; a receive
+  // FIFO overflow (controller class, data[1]); a bus error with no acknowledgement.
+  CanFrame bus_off = data_frame(CAN_ERR_BUSOFF, {0, 0, 0, 0, 0, 0, 0, 0});
+  CanFrame restarted = data_frame(CAN_ERR_RESTARTED, {0, 0, 0, 0, 0, 0, 0, 0});
+  CanFrame overflow = data_frame(CAN_ERR_CRTL, {0, CAN_ERR_CRTL_RX_OVERFLOW, 0, 0, 0, 0, 0, 0});
+  CanFrame no_ack = data_frame(CAN_ERR_ACK | CAN_ERR_BUSERROR, {0, 0, 0, 0, 0, 0, 0, 0});
+  for (CanFrame* f : {&bus_off, &restarted, &overflow, &no_ack}) {
+    f->error = true;
+    ASSERT_EQ(injector.send(*f), SendResult::Sent);
+  }
+  CanFrame got;
+  for (int i = 0; i < 4; ++i) ASSERT_TRUE(receive_within(listener, got)) << "error frame " << i;
+  const SocketCanCounters& c = listener.counters();
+  EXPECT_EQ(c.error_frames_received, 4u);
+  EXPECT_EQ(c.error_classes[static_cast<int>(CanErrorClass::BusOff)], 1u);
+  EXPECT_EQ(c.error_classes[static_cast<int>(CanErrorClass::Restarted)], 1u);
+  EXPECT_EQ(c.error_classes[static_cast<int>(CanErrorClass::Controller)], 1u);
+  EXPECT_EQ(c.error_classes[static_cast<int>(CanErrorClass::NoAck)], 1u);
+  EXPECT_EQ(c.error_classes[static_cast<int>(CanErrorClass::BusError)], 1u);
+  EXPECT_EQ(c.error_classes[static_cast<int>(CanErrorClass::TxTimeout)], 0u);
+  EXPECT_EQ(c.controller_rx_overflows, 1u);
+  const std::string text = describe_socketcan_counters(c);
+  EXPECT_NE(text.find("error-frames=4 (controller=1 no-ack=1 bus-off=1 bus-error=1 restarted=1)"),
+            std::string::npos) << text;
+  EXPECT_NE(text.find("controller-rx-overflows=1"), std::string::npos) << text;
 }
 
 TEST(SocketCanTransport, SendOnADownInterfaceFailsWithTheReason) {
