@@ -2,12 +2,16 @@
 # pair between two network namespaces, driven by tools/demo, checked by check_run.py
 # against the simulator's truth log, the planner's trace and the decoded candump log.
 # rig_add_scenario(NAME DEMO args... CHECK args...)
+# LABEL: can (default) or controllers (the SJA1000 controllers of tools/canvm --controllers 2).
 function(rig_add_scenario name)
-  cmake_parse_arguments(S "" "" "DEMO;CHECK" ${ARGN})
+  cmake_parse_arguments(S "" "LABEL" "DEMO;CHECK" ${ARGN})
+  if(NOT S_LABEL)
+    set(S_LABEL can)
+  endif()
   add_test(NAME e2e_${name}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scenario.sh ${CMAKE_BINARY_DIR}/e2e/${name}
             -- ${S_DEMO} -- ${S_CHECK})
-  set_tests_properties(e2e_${name} PROPERTIES LABELS can TIMEOUT 1200
+  set_tests_properties(e2e_${name} PROPERTIES LABELS ${S_LABEL} TIMEOUT 1200
     ENVIRONMENT "RIG_BUILD_DIR=${CMAKE_BINARY_DIR}")
 endfunction()
 
@@ -73,6 +77,18 @@ rig_add_scenario(flood
         --planner-restarts 0 --control-restarts 0 --flood)
 # The flooders hear a small share of the live traffic (the kernel drops most frames under
 # the flood); what they do not hear in time they make with the rig's codec (canflood.cpp).
+
+# On two real CAN controller drivers (label controllers; tools/canvm --controllers 2: SJA1000
+# boards on one emulated bus at 500 kbit/s, bus time emulated, transmit queue 10): §3.1
+# with 10% loss and 5% duplication, and the planner's controller taken down for 3 s as the
+# robot drives back west through (4,9) after the turn-around (a cable pulled and plugged
+# back in). One failure, one re-plan, every action once by the truth log.
+rig_add_scenario(controllers_section31
+  LABEL controllers
+  DEMO --bus controllers --map ${ETL} --from 3,3,S --to 15,9,E --block 7,9
+       --fault "loss 10% duplicate 5%" --at enter=4,9*2:unplug:3
+  CHECK --goal 15,9,E --failures 1 --replans 1 --failure-then-replan --history-cell 7,9
+        --event enter=4,9*2:hold:unplug:3 --controllers --cable-pulled)
 
 # A small sample of the fault campaign (tools/campaign): three runs of §3.1 with seeded
 # random faults (loss, duplication, delay with jitter, 1% corruption, a partition) and a

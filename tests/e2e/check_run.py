@@ -84,6 +84,24 @@ def check_flood(out, report):
               f"{over} overruns in {n} ticks ({100.0 * over / max(n, 1):.2f}%)")
 
 
+def check_controllers(out, report, cable_pulled):
+    """Both controllers are named with their bus state in report.txt; the transport counters are
+    in report.json, and a pulled cable shows as failed socket calls at the planner's end."""
+    text = open(f"{out}/report.txt").read()
+    for dev in ("can0", "can1"):
+        expect(re.search(rf"^{dev}: can state ERROR-ACTIVE", text, re.M) is not None,
+               f"report.txt does not show {dev} ERROR-ACTIVE at the end of the run")
+    expect(re.search(r"^\[ctrl\] transport counters: sent=[1-9]", text, re.M) is not None,
+           "report.txt has no transport counters of the control host")
+    t = report.get("transport")
+    if not expect(isinstance(t, dict), "report.json has no transport counters"):
+        return
+    expect(t["frames_sent"] > 0 and t["frames_received"] > 0, f"the planner's socket sent or received nothing: {t}")
+    if cable_pulled:
+        expect(t["send_failed"] + t["receive_failed"] > 0,
+               f"can0 went down but the planner's socket reported no failure: {t}")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--out", required=True, help="the run's output folder")
@@ -103,6 +121,12 @@ def main():
                     "dropped its frames by kind")
     ap.add_argument("--true-blocks", help="X,Y;X,Y... the cells blocked in the real world: every "
                     "history finding must be one of them ('' for none)")
+    ap.add_argument("--controllers", action="store_true",
+                    help="the run was on the CAN controllers (tools/demo --bus controllers): the report "
+                    "shows both controllers' state and the planner's transport counters")
+    ap.add_argument("--cable-pulled", action="store_true",
+                    help="with --controllers: the planner's controller went down mid-run and its socket "
+                    "said so (failed sends or receives counted)")
     a = ap.parse_args()
     out = a.out
     gx, gy, gd = parse_state(a.goal)
@@ -228,6 +252,8 @@ def main():
 
     if a.flood:
         check_flood(out, report)
+    if a.controllers:
+        check_controllers(out, report, a.cable_pulled)
 
     for p in problems:
         print(f"check_run: {out}: {p}")
