@@ -37,12 +37,16 @@ using rig::bench::Summary;
 using rig::bench::summarize;
 
 const char* const kDescription =
-    "usage: tools/bench-link [--iface IF] [--rtt N] [--goodput N] [--size BYTES] [--out PREFIX]\n"
+    "usage: tools/bench-link [--bus controllers] [--iface IF] [--peer-iface IF] [--rtt N] [--goodput N]\n"
+    "                        [--size BYTES] [--out PREFIX]\n"
     "  Benchmarks the rig link over SocketCAN with baselines from the same run:\n"
     "  request->response round trip (median, p99) beside a bare CAN_RAW ping-pong, and the\n"
     "  goodput of one BYTES message (default 4096) through the link's segmentation beside\n"
     "  kernel ISO-TP (can-isotp). Prints a report and writes PREFIX.txt and PREFIX.json\n"
-    "  (default out/bench-link). Runs inside tools/canvm when this kernel has no vcan.\n";
+    "  (default out/bench-link). Runs inside tools/canvm when this kernel has no vcan.\n"
+    "  --bus controllers (the tools/bench-link script): the same figures on two SJA1000\n"
+    "  controllers (can0 <-> can1, tools/canvm --controllers 2) beside vcan0, in one run;\n"
+    "  writes PREFIX-vcan.*, PREFIX-controllers.* and PREFIX-compare.txt.\n";
 constexpr int kBadUsage = 2;
 
 struct Phase {
@@ -118,7 +122,7 @@ struct LinkResults {
 };
 
 // Runs both link phases; mon is drained/reset between them by the caller's lambdas.
-LinkResults run_link(const std::string& iface, int rtt_rounds, int transfers, std::size_t size,
+LinkResults run_link(const std::string& iface, const std::string& peer_iface, int rtt_rounds, int transfers, std::size_t size,
                      BusMonitor& mon, Phase& rtt_phase) {
   LinkResults out;
   const std::uint8_t node = 3;
@@ -126,7 +130,7 @@ LinkResults run_link(const std::string& iface, int rtt_rounds, int transfers, st
       .interface = iface, .filters = {to_id_filter(kPlannerRxFilter)},
       .receive_buffer_bytes = 1 << 20});
   SocketCanTransport host_can(SocketCanOptions{
-      .interface = iface, .filters = {to_id_filter(control_host_rx_filter(node))},
+      .interface = peer_iface, .filters = {to_id_filter(control_host_rx_filter(node))},
       .receive_buffer_bytes = 1 << 20});
   for (const auto* can : {&planner_can, &host_can})
     if (!can->is_open()) throw std::runtime_error(can->open_error());
@@ -234,12 +238,15 @@ std::string fmt(double v, int prec = 1) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string iface = "vcan0", prefix = "out/bench-link";
+  std::string iface = "vcan0", peer_iface, prefix = "out/bench-link";
   int rtt_rounds = 1000, transfers = 20;
   std::size_t size = 4096;
   CLI::App app{"", "bench-link"};
   rig::cli::configure(app, kDescription, "");
   app.add_option("--iface", iface, "the SocketCAN interface (default vcan0)")->type_name("IF");
+  app.add_option("--peer-iface", peer_iface,
+                 "the other end's interface on the same bus (default: --iface; e.g. can1 beside can0, "
+                 "two controllers)")->type_name("IF");
   rig::cli::add_converted(app, "--rtt", rtt_rounds, rig::cli::range_form<int>("N", 1, 1000000),
                           "round trips per method (default 1000)");
   rig::cli::add_converted(app, "--goodput", transfers, rig::cli::range_form<int>("N", 1, 10000),
@@ -248,6 +255,7 @@ int main(int argc, char** argv) {
                           "the large message's size [bytes] (default 4096)");
   app.add_option("--out", prefix, "write PREFIX.txt and PREFIX.json (default out/bench-link)")->type_name("PREFIX");
   if (const auto status = rig::cli::parse(app, argc, argv, kBadUsage)) return *status;
+  if (peer_iface.empty()) peer_iface = iface;
 
   std::vector<Phase> phases;
   std::string link_error;
@@ -257,9 +265,9 @@ int main(int argc, char** argv) {
     BusMonitor mon(iface);
     mon.reset();
     phases.push_back(measured("raw CAN_RAW ping-pong",
-                              rig::bench::raw_ping_pong_us(iface, rtt_rounds, 0x7A0, 0x7A1), mon));
+                              rig::bench::raw_ping_pong_us(iface, peer_iface, rtt_rounds, 0x7A0, 0x7A1), mon));
     Phase link_rtt;
-    LinkResults lr = run_link(iface, rtt_rounds, transfers, size, mon, link_rtt);
+    LinkResults lr = run_link(iface, peer_iface, rtt_rounds, transfers, size, mon, link_rtt);
     phases.push_back(link_rtt);
     phases.push_back(measured("link large message (" + std::to_string(size) + " B)",
                               lr.transfer_s, mon));
@@ -269,11 +277,11 @@ int main(int argc, char** argv) {
     link_counters = "planner:      " + lr.planner_counters + "\ncontrol host: " + lr.host_counters + "\n";
     mon.reset();
     phases.push_back(measured("kernel ISO-TP, default 50 us frame gap",
-                              rig::bench::isotp_transfer_s(iface, size, transfers, false, 0x7B0, 0x7B1),
+                              rig::bench::isotp_transfer_s(iface, peer_iface, size, transfers, false, 0x7B0, 0x7B1),
                               mon));
     mon.reset();
     phases.push_back(measured("kernel ISO-TP, frame gap 0",
-                              rig::bench::isotp_transfer_s(iface, size, transfers, true, 0x7B0, 0x7B1),
+                              rig::bench::isotp_transfer_s(iface, peer_iface, size, transfers, true, 0x7B0, 0x7B1),
                               mon));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench-link: %s\n", e.what());
@@ -282,10 +290,10 @@ int main(int argc, char** argv) {
 
   const bool in_vm = std::getenv("CANVM") != nullptr;
   std::ostringstream txt, js;
-  txt << "bench-link on " << iface << (in_vm ? " (inside tools/canvm: QEMU TCG, hpet clock; "
+  txt << "bench-link on " << iface << (peer_iface != iface ? " <-> " + peer_iface : std::string()) << (in_vm ? " (inside tools/canvm: QEMU TCG, hpet clock; "
                                                "compare ratios, not absolute times)" : "")
       << "\n\nround trip [us]                        n  median     p99     min     max  frames/op\n";
-  js << "{\n  \"interface\": \"" << iface << "\",\n  \"in_vm\": " << (in_vm ? "true" : "false")
+  js << "{\n  \"interface\": \"" << iface << "\",\n  \"peer_interface\": \"" << peer_iface << "\",\n  \"in_vm\": " << (in_vm ? "true" : "false")
      << ",\n  \"message_bytes\": " << size << ",\n  \"link_retransmissions\": " << retransmitted
      << ",\n  \"link_window_full\": " << window_full << ",\n  \"link_error\": \"" << json_escape(link_error) << "\",\n  \"phases\": [\n";
   for (std::size_t i = 0; i < phases.size(); ++i) {

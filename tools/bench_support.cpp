@@ -72,14 +72,14 @@ void BusMonitor::reset() {
   base_dropped_ = dropped_.load();
 }
 
-std::vector<double> raw_ping_pong_us(const std::string& iface, int iterations,
+std::vector<double> raw_ping_pong_us(const std::string& iface, const std::string& peer_iface, int iterations,
                                      std::uint32_t ping_id, std::uint32_t pong_id) {
   using link::CanFrame;
   using link::SendResult;
   link::SocketCanTransport pinger(
       link::SocketCanOptions{.interface = iface, .filters = {{pong_id, 0x7FF, false}}});
   link::SocketCanTransport ponger(
-      link::SocketCanOptions{.interface = iface, .filters = {{ping_id, 0x7FF, false}}});
+      link::SocketCanOptions{.interface = peer_iface, .filters = {{ping_id, 0x7FF, false}}});
   std::atomic<bool> stop{false};
   std::thread echo([&] {
     CanFrame f;
@@ -166,11 +166,12 @@ int open_isotp(const std::string& iface, std::uint32_t tx_id, std::uint32_t rx_i
 
 }  // namespace
 
-std::vector<double> isotp_transfer_s(const std::string& iface, std::size_t size, int rounds,
+std::vector<double> isotp_transfer_s(const std::string& iface, const std::string& peer_iface, std::size_t size,
+                                     int rounds,
                                      bool txtime_zero, std::uint32_t tx_id,
                                      std::uint32_t rx_id) {
   Fd tx(open_isotp(iface, tx_id, rx_id, txtime_zero));
-  Fd rx(open_isotp(iface, rx_id, tx_id, txtime_zero));
+  Fd rx(open_isotp(peer_iface, rx_id, tx_id, txtime_zero));
   std::vector<std::uint8_t> msg(size), got(size + 16);
   for (std::size_t i = 0; i < size; ++i) msg[i] = static_cast<std::uint8_t>(i * 7 + 1);
   std::vector<double> out;

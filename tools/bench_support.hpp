@@ -47,16 +47,19 @@ class BusMonitor {
   std::thread thread_;
 };
 
-// Bare CAN_RAW: one socket sends an 8-byte ping (id ping_id), a second thread's socket
-// answers with pong_id; round trip per ping [us].
-std::vector<double> raw_ping_pong_us(const std::string& iface, int iterations,
+// Bare CAN_RAW: one socket on `iface` sends an 8-byte ping (id ping_id), a second thread's
+// socket on `peer_iface` (the same interface, or the other controller on the bus) answers
+// with pong_id; round trip per ping [us].
+std::vector<double> raw_ping_pong_us(const std::string& iface, const std::string& peer_iface, int iterations,
                                      std::uint32_t ping_id, std::uint32_t pong_id);
 
-// Kernel ISO-TP: SOCK_DGRAM CAN_ISOTP sockets (tx_id -> rx_id), one PDU of `size` bytes
-// per round, time from write() to the receiver's read() of the whole PDU [s].
+// Kernel ISO-TP: SOCK_DGRAM CAN_ISOTP sockets (tx_id -> rx_id; the sender on iface, the
+// receiver on peer_iface), one PDU of `size` bytes per round, time from write() to the
+// receiver's read() of the whole PDU [s].
 // txtime_zero: CAN_ISOTP_FRAME_TXTIME_ZERO instead of the kernel's default 50 us N_As gap.
 // Throws std::runtime_error with the reason when the sockets cannot be made.
-std::vector<double> isotp_transfer_s(const std::string& iface, std::size_t size, int rounds,
+std::vector<double> isotp_transfer_s(const std::string& iface, const std::string& peer_iface, std::size_t size,
+                                     int rounds,
                                      bool txtime_zero, std::uint32_t tx_id, std::uint32_t rx_id);
 
 }  // namespace rig::bench

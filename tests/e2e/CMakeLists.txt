@@ -79,14 +79,20 @@ rig_add_scenario(flood
 # the flood); what they do not hear in time they make with the rig's codec (canflood.cpp).
 
 # On two real CAN controller drivers (label controllers; tools/canvm --controllers 2: SJA1000
-# boards on one emulated bus at 500 kbit/s, bus time emulated, transmit queue 10): §3.1
-# with 10% loss and 5% duplication, and the planner's controller taken down for 3 s as the
-# robot drives back west through (4,9) after the turn-around (a cable pulled and plugged
-# back in). One failure, one re-plan, every action once by the truth log.
+# boards on one emulated bus at 500 kbit/s, bus time emulated, transmit queue 10): §3.1 as
+# above, and §3.1 with the faults of section31_faults plus the planner's controller taken
+# down for 3 s as the robot drives back west through (4,9) after the turn-around (a cable
+# pulled and plugged back in) instead of the netem partition. Checked against the truth
+# like the others; the report must show both controllers ERROR-ACTIVE at the end.
 rig_add_scenario(controllers_section31
   LABEL controllers
   DEMO --bus controllers --map ${ETL} --from 3,3,S --to 15,9,E --block 7,9
-       --fault "loss 10% duplicate 5%" --at enter=4,9*2:unplug:3
+  CHECK --goal 15,9,E --failures 1 --replans 1 --failure-then-replan --history-cell 7,9
+        --controllers)
+rig_add_scenario(controllers_section31_faults
+  LABEL controllers
+  DEMO --bus controllers --map ${ETL} --from 3,3,S --to 15,9,E --block 7,9 --planner-first
+       --fault "loss 20% duplicate 5% delay 3ms 2ms corrupt 1%" --at enter=4,9*2:unplug:3
   CHECK --goal 15,9,E --failures 1 --replans 1 --failure-then-replan --history-cell 7,9
         --event enter=4,9*2:hold:unplug:3 --controllers --cable-pulled)
 
