@@ -57,6 +57,7 @@ struct Phase {
   double bits_worst_per_op = 0;
   double bits_nominal_per_op = 0;
   std::uint64_t dropped = 0;    // monitor socket drops (frames not counted)
+  std::string failure;          // why the phase could not finish ("" when it did)
 };
 
 Phase measured(std::string name, std::vector<double> samples, BusMonitor& mon) {
@@ -275,14 +276,19 @@ int main(int argc, char** argv) {
     retransmitted = lr.retransmitted;
     window_full = lr.window_full;
     link_counters = "planner:      " + lr.planner_counters + "\ncontrol host: " + lr.host_counters + "\n";
-    mon.reset();
-    phases.push_back(measured("kernel ISO-TP, default 50 us frame gap",
-                              rig::bench::isotp_transfer_s(iface, peer_iface, size, transfers, false, 0x7B0, 0x7B1),
-                              mon));
-    mon.reset();
-    phases.push_back(measured("kernel ISO-TP, frame gap 0",
-                              rig::bench::isotp_transfer_s(iface, peer_iface, size, transfers, true, 0x7B0, 0x7B1),
-                              mon));
+    // ISO-TP has no retransmission: on a controller whose 10-frame queue fills (frame gap
+    // 0 at the bit rate) the kernel's transfer can fail; that is a result, not a crash.
+    for (const bool gap_zero : {false, true}) {
+      mon.reset();
+      const std::string name = gap_zero ? "kernel ISO-TP, frame gap 0" : "kernel ISO-TP, default 50 us frame gap";
+      try {
+        phases.push_back(measured(
+            name, rig::bench::isotp_transfer_s(iface, peer_iface, size, transfers, gap_zero, 0x7B0, 0x7B1), mon));
+      } catch (const std::exception& e) {
+        phases.push_back(measured(name, {}, mon));
+        phases.back().failure = e.what();
+      }
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench-link: %s\n", e.what());
     return 1;
@@ -319,6 +325,7 @@ int main(int argc, char** argv) {
                     bus(p.bits_worst_per_op, 1e6), bus(p.bits_nominal_per_op, 1e6));
     }
     txt << line;
+    if (!p.failure.empty()) txt << "  (failed: " << p.failure << ")\n";
     if (p.dropped > 0) txt << "  (monitor dropped " << p.dropped << " frames: frames/op is low)\n";
     js << "    {\"name\": \"" << p.name << "\", \"unit\": \"" << (transfer ? "s" : "us")
        << "\", \"n\": " << p.s.n << ", \"median\": " << p.s.median << ", \"p99\": " << p.s.p99
@@ -326,7 +333,7 @@ int main(int argc, char** argv) {
        << ", \"frames_per_op\": " << p.frames_per_op << ", \"payload_bytes_per_op\": "
        << p.payload_per_op << ", \"bus_bits_worst_per_op\": " << p.bits_worst_per_op
        << ", \"bus_bits_nominal_per_op\": " << p.bits_nominal_per_op
-       << ", \"monitor_dropped\": " << p.dropped << "}" << (i + 1 < phases.size() ? "," : "") << "\n";
+       << ", \"monitor_dropped\": " << p.dropped << ", \"failure\": \"" << json_escape(p.failure) << "\"}" << (i + 1 < phases.size() ? "," : "") << "\n";
   }
   if (phases[0].s.median > 0 && phases[1].s.median > 0) {
     txt << "\nlink round trip / raw ping-pong (median): " << fmt(phases[1].s.median / phases[0].s.median, 2)
