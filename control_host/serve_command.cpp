@@ -196,7 +196,7 @@ int bad(const std::string& what) {
 }
 
 struct ServeOptions {
-  std::string iface, robot = "rig", map_path, core_path;
+  std::string iface, robot = "rig", map_path, core_path, auth_key_path;
   std::optional<route::State> start;
   int node = 1;
   double tick_hz = 20.0;
@@ -222,6 +222,11 @@ void add_serve_options(CLI::App& app, ServeOptions& o) {
                  "started again with the same FILE after being killed, the host\n"
                  "resumes from it (--start is then only a fallback)")
       ->type_name("FILE");
+  app.add_option("--auth-key-file", o.auth_key_path,
+                 "authenticate every link frame with this 16-byte key (mode 0600; the\n"
+                 "planning host needs the same key); the epoch counter is kept in\n"
+                 "FILE.node<N>.epoch (link/PROTOCOL.md section 11). Off by default")
+      ->type_name("FILE");
   app.add_flag("--quiet", o.quiet, "no event log on stderr");
 }
 
@@ -232,6 +237,12 @@ int run_serve_command(const std::vector<std::string>& args) {
   CLI::App app{"", "control_host serve"};
   add_serve_options(app, o);
   if (const auto status = cli::parse(app, args, kBadInput)) return *status;
+  std::optional<link::HostAuth> auth;
+  if (!o.auth_key_path.empty()) {
+    auth.emplace();
+    if (auto err = link::prepare_host_auth(o.auth_key_path, link::Role::ControlHost, static_cast<std::uint8_t>(o.node), *auth))
+      return bad("--auth-key-file " + *err);
+  }
   auto loaded = route::RouteMap::load(o.map_path);
   if (auto* e = std::get_if<route::MapError>(&loaded)) return bad(e->to_string());
   const route::RouteMap map = std::get<route::RouteMap>(std::move(loaded));
@@ -255,7 +266,7 @@ int run_serve_command(const std::vector<std::string>& args) {
   }
   LinkActionSource source(map, log);
   if (core.is_open()) source.attach_core(core, image);
-  auto host = std::make_unique<link::HostLink>(o.iface, link::Role::ControlHost, static_cast<std::uint8_t>(o.node), source);
+  auto host = std::make_unique<link::HostLink>(o.iface, link::Role::ControlHost, static_cast<std::uint8_t>(o.node), source, auth);
   if (!host->ok()) {
     std::cerr << "control_host serve: " << host->error() << "\n";
     return 4;
@@ -301,8 +312,9 @@ int run_serve_command(const std::vector<std::string>& args) {
   std::signal(SIGTERM, on_signal);
   std::signal(SIGINT, on_signal);
   if (log)
-    std::fprintf(log, "[ctrl] serving on %s (node %d, epoch %u), robot %s at %s, %.0f Hz\n",
-                 o.iface.c_str(), o.node, host->epoch(), o.robot.c_str(), route::to_string(*o.start).c_str(), o.tick_hz);
+    std::fprintf(log, "[ctrl] serving on %s (node %d, epoch %u%s), robot %s at %s, %.0f Hz\n",
+                 o.iface.c_str(), o.node, host->epoch(), auth ? ", authenticated" : "", o.robot.c_str(),
+                 route::to_string(*o.start).c_str(), o.tick_hz);
   LinkService service(loop, source, exec, *port, core.is_open() ? &core : nullptr, image, log);
   const std::uint64_t sim_start_us = port->now_us();
   const std::uint64_t wall_start_us = link::monotonic_now_us();

@@ -1,6 +1,7 @@
 # link: the data channel between the planning host and the control hosts.
 # Protocol core (codec, segmentation, session, in-process test bus): see PROTOCOL.md.
 add_library(rig_link
+  auth.cpp
   can_id.cpp
   crc.cpp
   describe.cpp
@@ -9,7 +10,10 @@ add_library(rig_link
   session.cpp
 )
 rig_public_headers(rig_link)
-target_link_libraries(rig_link PUBLIC rig_route)
+# libsodium (Debian libsodium-dev): SipHash-2-4 for the frame MACs and constant-time compare.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
+target_link_libraries(rig_link PUBLIC rig_route PRIVATE PkgConfig::SODIUM)
 
 # ---- link-can: SocketCAN transport, candump -L log, endpoint loop
 target_sources(rig_link PRIVATE socketcan_transport.cpp candump_log.cpp endpoint_loop.cpp host_link.cpp)
@@ -28,6 +32,11 @@ target_link_libraries(rig_link_inproc PUBLIC rig_link)
 rig_add_gtest(link_codec_test LABEL unit
   SOURCES tests/codec_test.cpp tests/segment_test.cpp
   LIBS rig_link)
+# The MAC framing against libsodium called directly from PROTOCOL.md §11's byte layout.
+rig_add_gtest(link_auth_test LABEL unit
+  SOURCES tests/auth_test.cpp
+  LIBS rig_link rig_link_inproc PkgConfig::SODIUM)
+target_compile_definitions(link_auth_test PRIVATE RIG_PROTOCOL_MD="${CMAKE_CURRENT_SOURCE_DIR}/PROTOCOL.md")
 rig_add_gtest(link_session_test LABEL unit
   SOURCES tests/session_test.cpp tests/inproc_bus_test.cpp
   LIBS rig_link rig_link_inproc)

@@ -4,7 +4,7 @@ namespace rig::link {
 
 std::optional<MsgType> msg_type_from_code(std::uint8_t code) {
   switch (code) {
-    case 0x00: case 0x01: case 0x02:
+    case 0x00: case 0x01: case 0x02: case 0x04:
     case 0x08: case 0x09: case 0x0A: case 0x0B:
     case 0x10: case 0x18:
       return static_cast<MsgType>(code);
@@ -18,6 +18,7 @@ std::string_view msg_type_name(MsgType t) {
     case MsgType::Ack: return "ack";
     case MsgType::Cancel: return "cancel";
     case MsgType::CancelConfirm: return "cancel-confirm";
+    case MsgType::Auth: return "auth";
     case MsgType::ActionAssign: return "action-assign";
     case MsgType::ActionRequest: return "action-request";
     case MsgType::ExecReport: return "exec-report";

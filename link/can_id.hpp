@@ -28,6 +28,7 @@ enum class MsgType : std::uint8_t {
   Ack = 0x00,            // P0: session acknowledgement (cumulative + selective)
   Cancel = 0x01,         // P0: planner retracts not-yet-executed actions
   CancelConfirm = 0x02,  // P0: control host says which of them it retracted
+  Auth = 0x04,           // P0: the MAC of the frame its sender sent just before it (§11)
   ActionAssign = 0x08,   // P1: one DEQ_E pair (state, action)
   ActionRequest = 0x09,  // P1: control host asks for more actions
   ExecReport = 0x0A,     // P1: result of one executed action

@@ -82,6 +82,17 @@ struct BodyText {
     return s;
   }
   std::string operator()(const AppMessage& m) const { return std::visit(AppText{}, m); }
+  std::string operator()(const AuthMsg& m) const {
+    const auto t = msg_type_from_code(m.for_code);
+    std::string s = "for=" + std::string(t ? msg_type_name(*t) : "?") + " low3=" +
+                    std::to_string(m.for_low3) + " mac=";
+    char b[4];
+    for (std::uint8_t byte : m.mac) {
+      std::snprintf(b, sizeof b, "%02X", byte);
+      s += b;
+    }
+    return s;
+  }
 };
 
 }  // namespace
@@ -109,7 +120,7 @@ std::string describe_frame(const CanFrame& f) {
     }
     return line + " " + std::to_string(f.len) + " bytes " + hex_bytes(f);
   }
-  if (d.type != MsgType::Heartbeat && d.type != MsgType::Ack)
+  if (d.type != MsgType::Heartbeat && d.type != MsgType::Ack && d.type != MsgType::Auth)
     line += " tag=" + std::to_string(d.header.tag) + " seq=" + std::to_string(d.header.seq);
   return line + " " + std::visit(BodyText{}, d.body);
 }
@@ -126,7 +137,7 @@ std::string describe_counters(const LinkCounters& c) {
                   " down=" + u(c.link_down) + " restarts=" + u(c.peer_restarts) +
                   " discarded=" + u(c.messages_discarded) + " window-full=" + u(c.window_full) +
                   " stale-acks=" + u(c.stale_acks) + " encode-failures=" + u(c.encode_failures) +
-                  " errors:";
+                  " auth=" + u(c.auth_sent) + "/" + u(c.auth_verified) + " errors:";
   bool any = false;
   for (std::size_t i = 1; i < kFrameErrorCount; ++i) {
     if (c.frame_errors[i] == 0) continue;

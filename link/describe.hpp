@@ -22,7 +22,8 @@ std::string describe_frame(const CanFrame& f);
 // non-zero ones), e.g.
 //   "sent=120 retx=4 would-block=0 failed=0 received=118 accepted=50 large=1 delivered=50
 //    large-delivered=1 dup=3 acks=40/41 hb=12/12 up=1 down=0 restarts=0 discarded=0
-//    window-full=0 stale-acks=0 errors: bad-crc=2 not-for-me=1"
+//    window-full=0 stale-acks=0 encode-failures=0 auth=0/0 errors: bad-crc=2 not-for-me=1"
+//   (auth = Auth frames sent / received frames whose MAC verified, PROTOCOL.md §11)
 std::string describe_counters(const LinkCounters& c);
 
 }  // namespace rig::link

@@ -1,6 +1,9 @@
 #include "link/host_link.hpp"
 
+#include <cstdio>
+
 #include "link/candump_log.hpp"
+#include "link/describe.hpp"
 
 namespace rig::link {
 
@@ -11,16 +14,36 @@ SocketCanOptions HostLink::options(const std::string& interface, Role role, std:
   return o;
 }
 
-LinkConfig HostLink::config(Role role, std::uint8_t node) {
+std::optional<std::string> prepare_host_auth(const std::string& key_path, Role role,
+                                             std::uint8_t node, HostAuth& out) {
+  if (auto err = load_auth_key(key_path, out.key)) return err;
+  return next_auth_epoch(auth_epoch_path(key_path, role == Role::Planner, node), out.epoch);
+}
+
+LinkConfig HostLink::config(Role role, std::uint8_t node, const std::optional<HostAuth>& auth) {
   LinkConfig c;
   c.role = role;
   c.control_host_node = node;
-  c.local_epoch = epoch_from_clock(realtime_now_us());
+  c.local_epoch = auth ? auth->epoch : epoch_from_clock(realtime_now_us());
+  if (auth) c.auth = auth->key;
   return c;
 }
 
-HostLink::HostLink(const std::string& interface, Role role, std::uint8_t node, LinkListener& listener)
-    : transport_(options(interface, role, node)), endpoint_(transport_, listener, config(role, node)) {
+void HostLink::Relay::on_frame_dropped(const CanFrame& f, FrameError why) {
+  if (why == FrameError::BadMac && !warned_) {
+    warned_ = true;
+    std::fprintf(stderr,
+                 "link: a frame failed authentication (bad-mac): the peer has another key, or "
+                 "something on the bus forges frames; first one: %s\n",
+                 describe_frame(f).c_str());
+  }
+  inner_.on_frame_dropped(f, why);
+}
+
+HostLink::HostLink(const std::string& interface, Role role, std::uint8_t node, LinkListener& listener,
+                   const std::optional<HostAuth>& auth)
+    : relay_(listener), transport_(options(interface, role, node)),
+      endpoint_(transport_, relay_, config(role, node, auth)) {
   endpoint_.set_status(NodeStatus::Ready);
   loop_.add(endpoint_, transport_);
 }

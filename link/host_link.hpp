@@ -2,26 +2,43 @@
 // transport on its interface with its role's kernel receive filter, one LinkEndpoint with a
 // fresh epoch from the wall clock (a restarted process is a new incarnation), and the
 // EndpointLoop that drives them. Both hosts' `serve` commands are built on it.
+// Authenticated mode (PROTOCOL.md §11): given a HostAuth, every frame carries a MAC under
+// its key and the epoch comes from the key's epoch counter instead of the clock; the first
+// frame that fails its MAC is reported on stderr (once): a peer with another key, or a
+// forger on the bus.
 //
 // Memory: fixed at construction (the endpoint's windows, see session.hpp). Not movable:
 // the endpoint keeps references to the transport and the listener.
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 
+#include "link/auth.hpp"
 #include "link/endpoint_loop.hpp"
 #include "link/session.hpp"
 #include "link/socketcan_transport.hpp"
 
 namespace rig::link {
 
+// The key and this incarnation's epoch, for an authenticated HostLink.
+struct HostAuth {
+  AuthKey key;
+  std::uint16_t epoch = 0;
+};
+// Loads the key file and takes the next epoch from its counter for this role and node
+// (auth_epoch_path). nullopt on success, else "FILE: what is wrong" (never the key).
+std::optional<std::string> prepare_host_auth(const std::string& key_path, Role role,
+                                             std::uint8_t node, HostAuth& out);
+
 class HostLink {
  public:
   // The planner of the session with control host `node`, or that control host; `listener`
   // must outlive the HostLink. The endpoint reports NodeStatus::Ready. Never throws: check
   // ok(); error() names the interface and the errno text, or the config field refused.
-  HostLink(const std::string& interface, Role role, std::uint8_t node, LinkListener& listener);
+  HostLink(const std::string& interface, Role role, std::uint8_t node, LinkListener& listener,
+           const std::optional<HostAuth>& auth = std::nullopt);
   bool ok() const { return transport_.is_open() && endpoint_.config_error().empty(); }
   std::string error() const {
     return !transport_.is_open() ? transport_.open_error() : endpoint_.config_error();
@@ -35,8 +52,24 @@ class HostLink {
 
  private:
   static SocketCanOptions options(const std::string& interface, Role role, std::uint8_t node);
-  static LinkConfig config(Role role, std::uint8_t node);
+  static LinkConfig config(Role role, std::uint8_t node, const std::optional<HostAuth>& auth);
 
+  // Passes everything on to the host's listener; says once on stderr that a MAC failed.
+  class Relay final : public LinkListener {
+   public:
+    explicit Relay(LinkListener& inner) : inner_(inner) {}
+    void on_message(const AppMessage& m) override { inner_.on_message(m); }
+    void on_large_message(LargeKind k, std::span<const std::uint8_t> b) override { inner_.on_large_message(k, b); }
+    void on_link_event(const LinkEvent& e) override { inner_.on_link_event(e); }
+    void on_frame_dropped(const CanFrame& f, FrameError why) override;
+    bool ready_for_message() const override { return inner_.ready_for_message(); }
+
+   private:
+    LinkListener& inner_;
+    bool warned_ = false;
+  };
+
+  Relay relay_;
   SocketCanTransport transport_;
   LinkEndpoint endpoint_;
   EndpointLoop loop_;

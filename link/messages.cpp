@@ -11,7 +11,8 @@ namespace {
 
 constexpr std::uint8_t kActionAssignLen = 8, kActionRequestLen = 4, kExecReportLen = 8,
                        kCancelLen = 5, kCancelConfirmLen = 6, kResyncLen = 8,
-                       kHeartbeatLen = 6, kAckLen = 4, kSegmentFullLen = 8;
+                       kHeartbeatLen = 6, kAckLen = 4, kSegmentFullLen = 8,
+                       kAuthLen = 8;
 
 void put16(CanFrame& f, int at, std::uint16_t v) {
   f.data[at] = static_cast<std::uint8_t>(v & wire::kByteMask);
@@ -80,6 +81,7 @@ std::uint8_t expected_length(MsgType t) {
     case MsgType::ExecReport: return kExecReportLen;
     case MsgType::ResyncState: return kResyncLen;
     case MsgType::Heartbeat: return kHeartbeatLen;
+    case MsgType::Auth: return kAuthLen;
     case MsgType::Segment: return 0;  // variable, checked in decode_segment
   }
   return 0;
@@ -258,7 +260,7 @@ MsgType type_of(const AppMessage& m) {
 
 bool allowed_direction(MsgType t, Direction d) {
   switch (t) {
-    case MsgType::Ack: case MsgType::Heartbeat: case MsgType::Segment:
+    case MsgType::Ack: case MsgType::Heartbeat: case MsgType::Segment: case MsgType::Auth:
       return true;
     case MsgType::Cancel: case MsgType::ActionAssign:
       return d == Direction::Down;
@@ -360,6 +362,9 @@ std::string_view frame_error_name(FrameError e) {
     case FrameError::NotUp: return "not-up";
     case FrameError::OutOfWindow: return "out-of-window";
     case FrameError::BadSegment: return "bad-segment";
+    case FrameError::BadMac: return "bad-mac";
+    case FrameError::MissingMac: return "missing-mac";
+    case FrameError::UnexpectedMac: return "unexpected-mac";
     case FrameError::Count: break;
   }
   return "?";
@@ -405,6 +410,18 @@ EncodeError encode_heartbeat(const HeartbeatMsg& m, Direction d, std::uint8_t no
   put16(out, 0, m.epoch);
   put16(out, 2, m.peer_epoch);
   out.data[4] = static_cast<std::uint8_t>(m.status);
+  seal(out);
+  return EncodeError::None;
+}
+
+EncodeError encode_auth(const AuthMsg& m, Direction d, std::uint8_t node, CanFrame& out) {
+  if (!node_ok(node)) return EncodeError::BadNode;
+  if (!msg_type_from_code(m.for_code) || m.for_code == static_cast<std::uint8_t>(MsgType::Auth) ||
+      m.for_low3 > 7)
+    return EncodeError::OutOfRange;
+  begin(out, MsgType::Auth, d, node, kAuthLen);
+  out.data[0] = static_cast<std::uint8_t>(m.for_low3 << 5 | m.for_code);
+  std::copy(m.mac.begin(), m.mac.end(), out.data.begin() + 1);
   seal(out);
   return EncodeError::None;
 }
@@ -464,6 +481,17 @@ FrameError decode_frame(const CanFrame& f, DecodedFrame& out) {
       if (hb.epoch == 0 || f.data[4] >= kNodeStatusCount) return FrameError::BadField;
       out.header = {};
       out.body = hb;
+      return FrameError::None;
+    }
+    case MsgType::Auth: {
+      AuthMsg a;
+      a.for_code = f.data[0] & 0x1F;
+      a.for_low3 = f.data[0] >> 5;
+      if (!msg_type_from_code(a.for_code) || a.for_code == static_cast<std::uint8_t>(MsgType::Auth))
+        return FrameError::BadField;
+      std::copy_n(f.data.begin() + 1, kMacBytes, a.mac.begin());
+      out.header = {};
+      out.body = a;
       return FrameError::None;
     }
     case MsgType::Segment: {

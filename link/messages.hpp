@@ -179,6 +179,20 @@ struct AckMsg {
   friend bool operator==(const AckMsg&, const AckMsg&) = default;
 };
 
+// The Auth frame (PROTOCOL.md §11): sent right after every heartbeat, ack and sequenced
+// frame when the link is authenticated; `mac` is the truncated MAC (auth.hpp) of that frame,
+// whose message code and the low 3 bits of whose byte 0 it repeats (so that a frame and
+// an Auth frame that do not belong together are told apart without the MAC). Unsequenced,
+// 8 bytes: [low3:3 | for_code:5] [mac 6] [crc8].
+constexpr std::size_t kMacBytes = 6;  // 48-bit truncated MAC
+using Mac = std::array<std::uint8_t, kMacBytes>;
+struct AuthMsg {
+  std::uint8_t for_code = 0;  // MsgType of the authenticated frame, 5 bits
+  std::uint8_t for_low3 = 0;  // its data[0] & 7
+  Mac mac{};
+  friend bool operator==(const AuthMsg&, const AuthMsg&) = default;
+};
+
 // ---- large (segmented) messages -------------------------------------------------------
 enum class LargeKind : std::uint8_t { MapUpdate = 1, PlanUpdate = 2, OperatorText = 3 };
 std::string_view large_kind_name(LargeKind k);
@@ -225,6 +239,10 @@ enum class FrameError : std::uint8_t {
   NotUp,           // sequenced frame or ack before the session is up
   OutOfWindow,     // sequence number / ack outside the window
   BadSegment,      // reassembly rejected it (see ReassemblyError)
+  // authenticated link (PROTOCOL.md §11):
+  BadMac,          // the Auth frame after it carries another MAC: forged, altered or replayed
+  MissingMac,      // another frame came before its Auth frame (no MAC, or lost)
+  UnexpectedMac,   // an Auth frame with no frame waiting for it, or on a link without a key
   Count
 };
 constexpr std::size_t kFrameErrorCount = static_cast<std::size_t>(FrameError::Count);
@@ -243,7 +261,7 @@ struct DecodedFrame {
   Direction direction = Direction::Down;
   std::uint8_t node = 0;
   SeqHeader header;  // sequenced types only
-  std::variant<AckMsg, HeartbeatMsg, SegmentMsg, AppMessage> body;
+  std::variant<AckMsg, HeartbeatMsg, SegmentMsg, AppMessage, AuthMsg> body;
 };
 
 // All encoders are O(1), write exactly the PROTOCOL.md layout and set the crc8.
@@ -252,6 +270,7 @@ EncodeError encode_app(const AppMessage& m, Direction d, std::uint8_t node, SeqH
 EncodeError encode_ack(const AckMsg& m, Direction d, std::uint8_t node, CanFrame& out);
 EncodeError encode_heartbeat(const HeartbeatMsg& m, Direction d, std::uint8_t node,
                              CanFrame& out);
+EncodeError encode_auth(const AuthMsg& m, Direction d, std::uint8_t node, CanFrame& out);
 EncodeError encode_segment(const SegmentMsg& m, Direction d, std::uint8_t node, SeqHeader h,
                            CanFrame& out);
 

@@ -51,6 +51,13 @@ std::uint8_t LinkEndpoint::current_tag() const {
                                        : session_tag(peer_epoch_, config_.local_epoch);
 }
 
+std::uint16_t LinkEndpoint::planner_epoch() const {
+  return config_.role == Role::Planner ? config_.local_epoch : peer_epoch_;
+}
+std::uint16_t LinkEndpoint::host_epoch() const {
+  return config_.role == Role::Planner ? peer_epoch_ : config_.local_epoch;
+}
+
 // ---- sending -----------------------------------------------------------------------------
 
 SendStatus LinkEndpoint::send(const AppMessage& m, std::uint64_t now_us) {
@@ -116,7 +123,33 @@ void LinkEndpoint::feed_segments() {
   }
 }
 
-bool LinkEndpoint::transmit(const CanFrame& f, std::uint64_t now_us) {
+// The MAC's counter (§11.2): a sequenced frame's unwrapped sequence number, an ack's
+// unwrapped next_expected, 0 for a heartbeat (whose payload holds the epochs).
+bool LinkEndpoint::transmit(const CanFrame& f, std::uint64_t mac_counter, std::uint64_t now_us) {
+  if (!flush_auth(now_us) || !send_now(f, now_us)) return false;
+  if (!config_.auth) return true;
+  AuthMsg a;
+  a.for_code = static_cast<std::uint8_t>(f.id >> wire::kIdCodeShift);
+  a.for_low3 = f.data[0] & 7;
+  a.mac = frame_mac(*config_.auth, f, planner_epoch(), host_epoch(), mac_counter);
+  if (encode_auth(a, tx_direction(), config_.control_host_node, auth_tx_) != EncodeError::None) {
+    ++counters_.encode_failures;  // cannot happen with a checked config
+    return true;
+  }
+  auth_tx_pending_ = true;
+  flush_auth(now_us);  // refused: it goes first at the next transmission, before anything else
+  return true;
+}
+
+bool LinkEndpoint::flush_auth(std::uint64_t now_us) {
+  if (!auth_tx_pending_) return true;
+  if (!send_now(auth_tx_, now_us)) return false;
+  auth_tx_pending_ = false;
+  ++counters_.auth_sent;
+  return true;
+}
+
+bool LinkEndpoint::send_now(const CanFrame& f, std::uint64_t now_us) {
   const SendResult r = transport_.send(f);
   if (r == SendResult::Sent) {
     ++counters_.frames_sent;
@@ -140,7 +173,7 @@ void LinkEndpoint::transmit_window(std::uint64_t now_us) {
     // The tag is set at transmission: the peer's epoch may not have been known at send().
     s.frame.data[0] = static_cast<std::uint8_t>((tag << 6) | (s.frame.data[0] & 0x3F));
     s.frame.data[s.frame.len - 1] = frame_crc8(s.frame);
-    if (!transmit(s.frame, now_us)) return;
+    if (!transmit(s.frame, seq, now_us)) return;
     if (s.sends > 0) {
       ++counters_.frames_retransmitted;
       if (s.fast) ++counters_.fast_retransmits;
@@ -163,6 +196,62 @@ void LinkEndpoint::on_frame(const CanFrame& f, std::uint64_t now_us) {
   if (e != FrameError::None) return drop(f, e);
   if (d.node != config_.control_host_node || d.direction != rx_direction())
     return drop(f, FrameError::NotForMe);
+  if (const auto* a = std::get_if<AuthMsg>(&d.body)) {
+    if (!config_.auth) return drop(f, FrameError::UnexpectedMac);
+    return handle_auth(f, *a, now_us);
+  }
+  if (config_.auth) return await_auth(f, d);
+  accept(f, d, now_us);
+}
+
+// A frame that passed every check that needs no trust (so dropping it early is safe) waits
+// for the Auth frame its sender sends right after it. Whatever waited before is dropped:
+// its Auth frame never came (a forger's frame without one, or a lost Auth frame: the
+// peer's retransmission recovers it).
+void LinkEndpoint::await_auth(const CanFrame& f, const DecodedFrame& d) {
+  if (d.type != MsgType::Heartbeat) {
+    if (state_ != LinkState::Up) return drop(f, FrameError::NotUp);
+    if (d.header.tag != current_tag()) return drop(f, FrameError::StaleSession);
+  }
+  if (rx_waiting_) drop(rx_wait_, FrameError::MissingMac);
+  rx_wait_ = f;
+  rx_wait_decoded_ = d;
+  rx_waiting_ = true;
+}
+
+// The 64-bit counter the sender put into the MAC, rebuilt from the 6 bits on the wire and
+// our window (§11.2): sequence numbers relative to rx_next_, acks relative to tx_base_,
+// each either ahead of it (new) or up to a window behind (a duplicate, a stale ack).
+std::uint64_t LinkEndpoint::rx_mac_counter(const DecodedFrame& d) const {
+  if (d.type == MsgType::Heartbeat) return 0;
+  const std::uint64_t base = d.type == MsgType::Ack ? tx_base_ : rx_next_;
+  const std::uint64_t diff = (d.header.seq + kSeqModulus - base % kSeqModulus) % kSeqModulus;
+  const std::uint64_t behind = kSeqModulus - diff;
+  if (diff >= kSeqModulus - kRxWindow && base >= behind) return base - behind;
+  return base + diff;
+}
+
+void LinkEndpoint::handle_auth(const CanFrame& f, const AuthMsg& a, std::uint64_t now_us) {
+  if (!rx_waiting_) return drop(f, FrameError::UnexpectedMac);
+  rx_waiting_ = false;
+  const CanFrame waiting = rx_wait_;
+  const DecodedFrame d = rx_wait_decoded_;
+  if (a.for_code != static_cast<std::uint8_t>(d.type) || a.for_low3 != (waiting.data[0] & 7)) {
+    drop(waiting, FrameError::MissingMac);
+    return drop(f, FrameError::UnexpectedMac);
+  }
+  std::uint16_t p = planner_epoch(), h = host_epoch();
+  if (const auto* hb = std::get_if<HeartbeatMsg>(&d.body)) {  // the epochs it announces
+    p = config_.role == Role::Planner ? hb->peer_epoch : hb->epoch;
+    h = config_.role == Role::Planner ? hb->epoch : hb->peer_epoch;
+  }
+  if (!mac_equal(frame_mac(*config_.auth, waiting, p, h, rx_mac_counter(d)), a.mac))
+    return drop(waiting, FrameError::BadMac);
+  ++counters_.auth_verified;
+  accept(waiting, d, now_us);
+}
+
+void LinkEndpoint::accept(const CanFrame& f, const DecodedFrame& d, std::uint64_t now_us) {
   if (const auto* hb = std::get_if<HeartbeatMsg>(&d.body)) return handle_heartbeat(f, *hb, now_us);
   if (state_ != LinkState::Up) return drop(f, FrameError::NotUp);
   if (d.header.tag != current_tag()) return drop(f, FrameError::StaleSession);
@@ -180,8 +269,13 @@ void LinkEndpoint::handle_heartbeat(const CanFrame& f, const HeartbeatMsg& hb,
   } else if (hb.epoch != peer_epoch_) {
     // Serial-number order: only a newer epoch resets a live session; an older one is a stray
     // frame of a previous incarnation unless the link is already down.
-    const bool newer = static_cast<std::int16_t>(hb.epoch - peer_epoch_) > 0;
-    if (!newer && state_ != LinkState::Down) return drop(f, FrameError::StaleSession);
+    // Authenticated: epochs come from a counter that never wraps under the key, so only a
+    // larger one is a restart, even while Down (a replayed heartbeat of an earlier
+    // incarnation carries a valid MAC, and must not reset the session).
+    const bool newer = config_.auth ? hb.epoch > peer_epoch_
+                                    : static_cast<std::int16_t>(hb.epoch - peer_epoch_) > 0;
+    if (!newer && (config_.auth || state_ != LinkState::Down))
+      return drop(f, FrameError::StaleSession);
     reset_session(hb.epoch);
     heartbeat_now_ = true;
     set_state(LinkState::Handshake, now_us);
@@ -345,7 +439,7 @@ void LinkEndpoint::poll(std::uint64_t now_us) {
     set_state(LinkState::Down, now_us);
   // A frame the listener held back goes up as soon as it is ready again.
   if (state_ == LinkState::Up && deliver_in_order()) ack_pending_ = true;
-  if (now_us < tx_blocked_until_us_) return;
+  if (now_us < tx_blocked_until_us_ || !flush_auth(now_us)) return;
 
   if (ack_pending_ && state_ == LinkState::Up) {
     AckMsg ack{current_tag(), static_cast<std::uint8_t>(rx_next_ % kSeqModulus), 0};
@@ -357,7 +451,7 @@ void LinkEndpoint::poll(std::uint64_t now_us) {
     if (encode_ack(ack, tx_direction(), config_.control_host_node, f) != EncodeError::None) {
       ++counters_.encode_failures;
     } else {
-      if (!transmit(f, now_us)) return;
+      if (!transmit(f, rx_next_, now_us)) return;
       ++counters_.acks_sent;
     }
     ack_pending_ = false;
@@ -369,7 +463,7 @@ void LinkEndpoint::poll(std::uint64_t now_us) {
                          config_.control_host_node, f) != EncodeError::None) {
       ++counters_.encode_failures;  // as for the ack: cannot happen with a checked config
     } else {
-      if (!transmit(f, now_us)) return;
+      if (!transmit(f, 0, now_us)) return;
       ++counters_.heartbeats_sent;
     }
     heartbeat_now_ = false;
@@ -382,6 +476,7 @@ void LinkEndpoint::poll(std::uint64_t now_us) {
 
 std::uint64_t LinkEndpoint::next_deadline_us(std::uint64_t now_us) const {
   if (now_us < tx_blocked_until_us_) return tx_blocked_until_us_;
+  if (auth_tx_pending_) return now_us;
   if (heartbeat_now_ || (ack_pending_ && state_ == LinkState::Up)) return now_us;
   std::uint64_t t = next_heartbeat_us_;
   if (state_ != LinkState::Down) t = std::min(t, last_heard_us_ + config_.link_timeout_us);

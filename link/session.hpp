@@ -28,9 +28,11 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 
+#include "link/auth.hpp"
 #include "link/can_frame.hpp"
 #include "link/messages.hpp"
 #include "link/segment.hpp"
@@ -58,6 +60,11 @@ struct LinkConfig {
   std::uint32_t rto_max_us = 640'000;             // [us] back-off cap (doubling)
   std::uint32_t tx_retry_initial_us = 1'000;      // [us] first retry after WouldBlock/Failed
   std::uint32_t tx_retry_max_us = 64'000;         // [us] its back-off cap (doubling)
+  // Set: the link is authenticated (PROTOCOL.md §11). Every heartbeat, ack and sequenced
+  // frame is followed by an Auth frame with its MAC, and a received one is acted on only
+  // after its Auth frame verified. local_epoch must then come from next_auth_epoch() (never
+  // reused under the key), and a peer epoch counts as a restart only when it is larger.
+  std::optional<AuthKey> auth{};
 };
 
 enum class LinkState : std::uint8_t {
@@ -104,6 +111,8 @@ struct LinkCounters {
   std::uint64_t window_full = 0;            // send()/send_large() refused for lack of room
   std::uint64_t stale_acks = 0;             // acks older than the window base (harmless)
   std::uint64_t encode_failures = 0;        // own frames that could not be encoded (a bug)
+  std::uint64_t auth_sent = 0;              // Auth frames the transport took (authenticated link)
+  std::uint64_t auth_verified = 0;          // received frames whose MAC verified
   std::uint64_t deliveries_held = 0;        // on_frame()/poll() calls that found an in-order
                                             // frame waiting and the listener not ready
   std::array<std::uint64_t, kFrameErrorCount> frame_errors{};          // by FrameError
@@ -201,6 +210,12 @@ class LinkEndpoint {
     bool filled = false;
   };
 
+  void accept(const CanFrame& f, const DecodedFrame& d, std::uint64_t now_us);
+  void await_auth(const CanFrame& f, const DecodedFrame& d);
+  void handle_auth(const CanFrame& f, const AuthMsg& a, std::uint64_t now_us);
+  std::uint64_t rx_mac_counter(const DecodedFrame& d) const;
+  std::uint16_t planner_epoch() const;
+  std::uint16_t host_epoch() const;
   void handle_heartbeat(const CanFrame& f, const HeartbeatMsg& hb, std::uint64_t now_us);
   void handle_ack(const CanFrame& f, const AckMsg& ack, std::uint64_t now_us);
   void handle_sequenced(const CanFrame& f, std::uint8_t seq, std::uint64_t now_us);
@@ -208,7 +223,10 @@ class LinkEndpoint {
   bool deliver_in_order();
   void reset_session(std::uint16_t new_peer_epoch);
   void set_state(LinkState s, std::uint64_t now_us);
-  bool transmit(const CanFrame& f, std::uint64_t now_us);
+  // Sends f and, on an authenticated link, its Auth frame (MAC over f with `mac_counter`).
+  bool transmit(const CanFrame& f, std::uint64_t mac_counter, std::uint64_t now_us);
+  bool send_now(const CanFrame& f, std::uint64_t now_us);
+  bool flush_auth(std::uint64_t now_us);
   void enqueue(const CanFrame& f, bool large_part, bool large_last);
   void feed_segments();
   void transmit_window(std::uint64_t now_us);
@@ -247,6 +265,14 @@ class LinkEndpoint {
   std::uint64_t rx_next_ = 0;
   bool ack_pending_ = false;
   Reassembler reassembler_;
+
+  // Authenticated link: the Auth frame still to send after the frame it belongs to (the
+  // transport refused it), and the received frame waiting for its Auth frame.
+  CanFrame auth_tx_{};
+  bool auth_tx_pending_ = false;
+  CanFrame rx_wait_{};
+  DecodedFrame rx_wait_decoded_{};
+  bool rx_waiting_ = false;
 
   LinkCounters counters_;
 };

@@ -37,7 +37,7 @@ int bad(const std::string& what) {
 }
 
 struct ServeOptions {
-  std::string iface, map_path, history_path, journal_path, trace_path, report_path;
+  std::string iface, map_path, history_path, journal_path, trace_path, report_path, auth_key_path;
   std::optional<route::State> from, to;
   PlannerConfig config;
   int node = 1;
@@ -70,6 +70,11 @@ void add_serve_options(CLI::App& app, ServeOptions& o) {
   cli::add_converted(app, "--timeout", o.timeout_s,
                      cli::number_form<double>("S", "seconds > 0", [](double t) { return t > 0; }),
                      "give up after S seconds (default 600)");
+  app.add_option("--auth-key-file", o.auth_key_path,
+                 "authenticate every link frame with this 16-byte key (mode 0600; the\n"
+                 "control host needs the same key); the epoch counter is kept in\n"
+                 "FILE.planner.epoch (link/PROTOCOL.md section 11). Off by default")
+      ->type_name("FILE");
   app.add_flag("--quiet", o.quiet, "no event log on stderr");
 }
 
@@ -119,7 +124,8 @@ void write_report(const std::string& path, const char* outcome, const Planner& p
     << ", \"messages_delivered\": " << c.messages_delivered
     << ", \"duplicates_dropped\": " << c.duplicates_dropped
     << ", \"link_up\": " << c.link_up << ", \"link_down\": " << c.link_down
-    << ", \"peer_restarts\": " << c.peer_restarts << ", \"frame_errors\": {";
+    << ", \"peer_restarts\": " << c.peer_restarts << ", \"auth_sent\": " << c.auth_sent
+    << ", \"auth_verified\": " << c.auth_verified << ", \"frame_errors\": {";
   first = true;
   for (std::size_t i = 1; i < link::kFrameErrorCount; ++i) {
     if (!c.frame_errors[i]) continue;
@@ -137,6 +143,12 @@ int run_serve_command(const std::vector<std::string>& args) {
   CLI::App app{"", "planning_host serve"};
   add_serve_options(app, o);
   if (const auto status = cli::parse(app, args, kBadInput)) return *status;
+  std::optional<link::HostAuth> auth;
+  if (!o.auth_key_path.empty()) {
+    auth.emplace();
+    if (auto err = link::prepare_host_auth(o.auth_key_path, link::Role::Planner, static_cast<std::uint8_t>(o.node), *auth))
+      return bad("--auth-key-file " + *err);
+  }
   auto loaded = route::RouteMap::load(o.map_path);
   if (auto* e = std::get_if<route::MapError>(&loaded)) return bad(e->to_string());
   PlanJournal journal;
@@ -160,7 +172,7 @@ int run_serve_command(const std::vector<std::string>& args) {
   PlannerLinkServer server(planner, o.journal_path.empty() ? nullptr : &journal, log);
   if (auto err = server.begin(*o.from, *o.to, replay)) return bad(*err);
 
-  auto host = std::make_unique<link::HostLink>(o.iface, link::Role::Planner, static_cast<std::uint8_t>(o.node), server);
+  auto host = std::make_unique<link::HostLink>(o.iface, link::Role::Planner, static_cast<std::uint8_t>(o.node), server, auth);
   if (!host->ok()) {
     std::cerr << "planning_host serve: " << host->error() << "\n";
     return 4;
@@ -174,7 +186,8 @@ int run_serve_command(const std::vector<std::string>& args) {
   const std::uint64_t t0 = link::monotonic_now_us();
   std::uint64_t last_status = t0;
   std::size_t history_saved = planner.history().entries().size();
-  if (log) std::fprintf(log, "[plan] serving on %s (node %d, epoch %u)\n", o.iface.c_str(), o.node, host->epoch());
+  if (log) std::fprintf(log, "[plan] serving on %s (node %d, epoch %u%s)\n", o.iface.c_str(), o.node, host->epoch(),
+                        auth ? ", authenticated" : "");
   const char* outcome = "timeout";
   int status = 3;
   while (!g_stop) {

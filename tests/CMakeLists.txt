@@ -20,6 +20,11 @@ rig_add_gtest(link_bad_input_test LABEL can
 add_dependencies(link_bad_input_test candecode)
 target_compile_definitions(link_bad_input_test PRIVATE RIG_CANDECODE="$<TARGET_FILE:candecode>")
 
+# The authenticated link under cansend/canplayer attacks (PROTOCOL.md §11).
+rig_add_gtest(link_auth_can_test LABEL can
+  SOURCES link_auth_can_test.cpp
+  LIBS rig_link)
+
 rig_add_gtest(candecode_test LABEL unit
   SOURCES candecode_test.cpp
   LIBS rig_link)

@@ -2,6 +2,7 @@
 // options; an unknown option exits with the command's usage-error status and names the
 // option on one line of stderr. Runs the built binaries; no CAN interface is opened.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -97,6 +98,33 @@ TEST(CommandLine, BadValuesNameTheOption) {
   const CommandRun unknown_kind = run(std::string(RIG_CANFLOOD) + " --iface vcan0 --kinds noise,fire");
   EXPECT_EQ(unknown_kind.status, 1);
   EXPECT_NE(unknown_kind.err.find("--kinds: unknown kind 'fire'"), std::string::npos) << unknown_kind.err;
+}
+
+// --auth-key-file: a key file readable by others, or of the wrong size, is refused at
+// start-up by both hosts, before anything else, with the file's name and what is wrong.
+TEST(CommandLine, BadAuthKeyFileIsRefusedNamingTheFile) {
+  const std::string dir = ::testing::TempDir();
+  const std::string open_key = dir + "command_line_open_" + std::to_string(::getpid()) + ".key";
+  const std::string short_key = dir + "command_line_short_" + std::to_string(::getpid()) + ".key";
+  std::ofstream(open_key) << std::string(16, 'k');
+  std::ofstream(short_key) << std::string(12, 'k');
+  ::chmod(open_key.c_str(), 0644);
+  ::chmod(short_key.c_str(), 0600);
+  const std::string plan = std::string(RIG_PLANNING_HOST) + " serve --iface vcan0 --map none.map --from 3,3,S --to 15,9,E";
+  const std::string ctrl = std::string(RIG_CONTROL_HOST) + " serve --iface vcan0 --map none.map --start 3,3,S";
+  for (const std::string& host : {plan, ctrl}) {
+    const CommandRun readable = run(host + " --auth-key-file " + open_key);
+    EXPECT_EQ(readable.status, 1) << host;
+    EXPECT_NE(readable.err.find(open_key + ": the key file is accessible by group or others (mode 0644)"),
+              std::string::npos) << readable.err;
+    const CommandRun wrong_size = run(host + " --auth-key-file " + short_key);
+    EXPECT_EQ(wrong_size.status, 1) << host;
+    EXPECT_NE(wrong_size.err.find(short_key + ": the key file must hold exactly 16 raw bytes, it holds 12"),
+              std::string::npos) << wrong_size.err;
+    EXPECT_EQ(wrong_size.err.find("kkkk"), std::string::npos) << "the key is never printed";
+  }
+  std::remove(open_key.c_str());
+  std::remove(short_key.c_str());
 }
 
 }  // namespace

@@ -2,6 +2,8 @@
 // same run, on one interface (default vcan0):
 //   round trip  ActionAssign -> ExecReport through two LinkEndpoints (each on its own thread
 //               and socket)   vs   a bare CAN_RAW 8-byte ping-pong (same thread layout);
+//   authenticated  both link phases again with a key (PROTOCOL.md §11: every frame followed
+//               by its MAC frame), so the cost of authentication stands beside the plain link;
 //   goodput     one 4 KiB large message through the link's segmentation (until delivered)
 //               vs   kernel ISO-TP (can-isotp) with its default 50 us frame gap and with
 //               the gap off.
@@ -15,6 +17,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -41,9 +44,11 @@ const char* const kDescription =
     "  Benchmarks the rig link over SocketCAN with baselines from the same run:\n"
     "  request->response round trip (median, p99) beside a bare CAN_RAW ping-pong, and the\n"
     "  goodput of one BYTES message (default 4096) through the link's segmentation beside\n"
-    "  kernel ISO-TP (can-isotp). Prints a report and writes PREFIX.txt and PREFIX.json\n"
+    "  kernel ISO-TP (can-isotp); both link phases also with authentication (a key), beside\n"
+    "  the plain link. Prints a report and writes PREFIX.txt and PREFIX.json\n"
     "  (default out/bench-link). Runs inside tools/canvm when this kernel has no vcan.\n";
 constexpr int kBadUsage = 2;
+constexpr std::size_t kFirstTransfer = 3;  // phases before it are round trips
 
 struct Phase {
   std::string name;
@@ -119,7 +124,8 @@ struct LinkResults {
 
 // Runs both link phases; mon is drained/reset between them by the caller's lambdas.
 LinkResults run_link(const std::string& iface, int rtt_rounds, int transfers, std::size_t size,
-                     BusMonitor& mon, Phase& rtt_phase) {
+                     BusMonitor& mon, Phase& rtt_phase, const std::optional<AuthKey>& key,
+                     const std::string& label) {
   LinkResults out;
   const std::uint8_t node = 3;
   SocketCanTransport planner_can(SocketCanOptions{
@@ -133,13 +139,15 @@ LinkResults run_link(const std::string& iface, int rtt_rounds, int transfers, st
   PlannerSide planner_side;
   LinkEndpoint* host_ptr = nullptr;
   HostSide host_side(host_ptr);
-  const std::uint16_t epoch = epoch_from_clock(realtime_now_us());
-  LinkEndpoint planner(planner_can, planner_side,
-                       LinkConfig{.role = Role::Planner, .control_host_node = node,
-                                  .local_epoch = epoch});
-  LinkEndpoint host(host_can, host_side,
-                    LinkConfig{.role = Role::ControlHost, .control_host_node = node,
-                               .local_epoch = static_cast<std::uint16_t>(epoch % 65535 + 1)});
+  // Two runs in one process: epochs apart from the clock's, so the second session is new.
+  const std::uint16_t epoch = static_cast<std::uint16_t>((epoch_from_clock(realtime_now_us()) + (key ? 2 : 0)) % 65535 + 1);
+  LinkConfig pc{.role = Role::Planner, .control_host_node = node, .local_epoch = epoch};
+  pc.auth = key;
+  LinkConfig hc = pc;
+  hc.role = Role::ControlHost;
+  hc.local_epoch = static_cast<std::uint16_t>(epoch % 65535 + 1);
+  LinkEndpoint planner(planner_can, planner_side, pc);
+  LinkEndpoint host(host_can, host_side, hc);
   host_ptr = &host;
 
   std::atomic<bool> stop{false};
@@ -179,7 +187,7 @@ LinkResults run_link(const std::string& iface, int rtt_rounds, int transfers, st
   }
   // Let the last acks cross before counting; heartbeats during the phase are counted too.
   loop.run_for(100'000);
-  rtt_phase = measured("link ActionAssign->ExecReport", out.rtt_us, mon);
+  rtt_phase = measured(label + " ActionAssign->ExecReport", out.rtt_us, mon);
 
   std::vector<std::uint8_t> payload(size);
   for (std::size_t i = 0; i < size; ++i) payload[i] = static_cast<std::uint8_t>(i * 13 + 5);
@@ -258,15 +266,24 @@ int main(int argc, char** argv) {
     mon.reset();
     phases.push_back(measured("raw CAN_RAW ping-pong",
                               rig::bench::raw_ping_pong_us(iface, rtt_rounds, 0x7A0, 0x7A1), mon));
-    Phase link_rtt;
-    LinkResults lr = run_link(iface, rtt_rounds, transfers, size, mon, link_rtt);
-    phases.push_back(link_rtt);
-    phases.push_back(measured("link large message (" + std::to_string(size) + " B)",
-                              lr.transfer_s, mon));
-    link_error = lr.error;
-    retransmitted = lr.retransmitted;
-    window_full = lr.window_full;
-    link_counters = "planner:      " + lr.planner_counters + "\ncontrol host: " + lr.host_counters + "\n";
+    // The plain link, then the same with a key (a fixed one: nothing here is secret).
+    std::vector<Phase> transfers_phases;
+    for (const bool auth : {false, true}) {
+      const std::string label = auth ? "link+auth" : "link";
+      std::optional<AuthKey> key;
+      if (auth) key = AuthKey{};
+      Phase link_rtt;
+      LinkResults lr = run_link(iface, rtt_rounds, transfers, size, mon, link_rtt, key, label);
+      phases.push_back(link_rtt);
+      transfers_phases.push_back(measured(label + " large message (" + std::to_string(size) + " B)",
+                                          lr.transfer_s, mon));
+      if (link_error.empty()) link_error = lr.error;
+      retransmitted += lr.retransmitted;
+      window_full += lr.window_full;
+      link_counters += label + " planner:      " + lr.planner_counters + "\n" + label +
+                       " control host: " + lr.host_counters + "\n";
+    }
+    phases.insert(phases.end(), transfers_phases.begin(), transfers_phases.end());
     mon.reset();
     phases.push_back(measured("kernel ISO-TP, default 50 us frame gap",
                               rig::bench::isotp_transfer_s(iface, size, transfers, false, 0x7B0, 0x7B1),
@@ -290,8 +307,8 @@ int main(int argc, char** argv) {
      << ",\n  \"link_window_full\": " << window_full << ",\n  \"link_error\": \"" << json_escape(link_error) << "\",\n  \"phases\": [\n";
   for (std::size_t i = 0; i < phases.size(); ++i) {
     const Phase& p = phases[i];
-    const bool transfer = i >= 2;
-    if (i == 2) {
+    const bool transfer = i >= kFirstTransfer;
+    if (i == kFirstTransfer) {
       txt << "\ntransfer of " << size
           << " B                     n  goodput[kB/s] median  p99[ms]  frames/op  bus kB/s @500k (worst..nominal)  @1M\n";
     }
@@ -320,14 +337,21 @@ int main(int argc, char** argv) {
        << ", \"bus_bits_nominal_per_op\": " << p.bits_nominal_per_op
        << ", \"monitor_dropped\": " << p.dropped << "}" << (i + 1 < phases.size() ? "," : "") << "\n";
   }
-  if (phases[0].s.median > 0 && phases[1].s.median > 0) {
-    txt << "\nlink round trip / raw ping-pong (median): " << fmt(phases[1].s.median / phases[0].s.median, 2)
-        << "x\n";
-  }
-  if (phases[2].s.median > 0 && phases[3].s.median > 0 && phases[4].s.median > 0) {
-    txt << "link transfer time / ISO-TP (median): " << fmt(phases[2].s.median / phases[3].s.median, 2)
-        << "x default gap, " << fmt(phases[2].s.median / phases[4].s.median, 2) << "x gap 0\n";
-  }
+  auto ratio = [&](std::size_t a, std::size_t b) {
+    return phases[a].s.median > 0 && phases[b].s.median > 0 ? fmt(phases[a].s.median / phases[b].s.median, 2) + "x"
+                                                            : std::string("n/a");
+  };
+  auto frames_ratio = [&](std::size_t a, std::size_t b) {
+    return phases[b].frames_per_op > 0 ? fmt(phases[a].frames_per_op / phases[b].frames_per_op, 2) + "x"
+                                       : std::string("n/a");
+  };
+  // Phases: 0 raw, 1 link, 2 link+auth round trips; 3 link, 4 link+auth, 5-6 ISO-TP transfers.
+  txt << "\nlink round trip / raw ping-pong (median): " << ratio(1, 0) << "\n"
+      << "authenticated / plain link: round trip " << ratio(2, 1) << ", frames per round trip "
+      << frames_ratio(2, 1) << "; transfer time " << ratio(4, 3) << ", frames per transfer "
+      << frames_ratio(4, 3) << "\n"
+      << "link transfer time / ISO-TP (median): " << ratio(3, 5) << " default gap, " << ratio(3, 6)
+      << " gap 0\n";
   txt << "link retransmissions during the run: " << retransmitted
       << "; planner sends refused (window full): " << window_full << "\n\nlink counters\n"
       << link_counters;

@@ -65,7 +65,8 @@ struct CountingListener final : LinkListener {
   void on_link_event(const LinkEvent&) override { ++events; }
 };
 
-TEST(LinkSessionMemory, NoAllocationInSteadyState) {
+// With `auth`, the authenticated link (PROTOCOL.md §11): MACs on every frame, no heap either.
+void steady_state(bool auth) {
   Ring down, up;
   RingPort planner_port(down, up), host_port(up, down);
   CountingListener pl, hl;
@@ -76,6 +77,10 @@ TEST(LinkSessionMemory, NoAllocationInSteadyState) {
   LinkConfig hc = pc;
   hc.role = Role::ControlHost;
   hc.local_epoch = 20;
+  if (auth) {
+    pc.auth = AuthKey{};
+    hc.auth = pc.auth;
+  }
   LinkEndpoint planner(planner_port, pl, pc);
   LinkEndpoint host(host_port, hl, hc);
   static std::array<std::uint8_t, kMaxLargeMessage> map{};
@@ -110,13 +115,19 @@ TEST(LinkSessionMemory, NoAllocationInSteadyState) {
   EXPECT_GT(hl.messages - delivered_before, 1000u);
   EXPECT_GE(hl.large - large_before, 10u);
   EXPECT_GT(planner.counters().frames_retransmitted, 100u);
-  std::printf("steady state: %llu actions, %llu reports, %llu maps, %llu retransmissions, "
-              "0 allocations\n",
+  if (auth) {
+    EXPECT_GT(host.counters().auth_verified, 1000u);
+  }
+  std::printf("steady state%s: %llu actions, %llu reports, %llu maps, %llu retransmissions, "
+              "0 allocations\n", auth ? " (authenticated)" : "",
               static_cast<unsigned long long>(hl.messages - delivered_before),
               static_cast<unsigned long long>(pl.messages),
               static_cast<unsigned long long>(hl.large - large_before),
               static_cast<unsigned long long>(planner.counters().frames_retransmitted));
 }
+
+TEST(LinkSessionMemory, NoAllocationInSteadyState) { steady_state(false); }
+TEST(LinkSessionMemory, NoAllocationInSteadyStateAuthenticated) { steady_state(true); }
 
 TEST(LinkSessionMemory, FootprintIsFixedAndSmall) {
   std::printf("sizeof(LinkEndpoint) = %zu bytes\n", sizeof(LinkEndpoint));

@@ -21,14 +21,16 @@ rig_add_scenario(section31
 
 # The same with 20% loss, 5% duplication, delay with jitter and 1% corruption on both
 # directions, and a 3-second partition as the robot drives back west through (4,9) after
-# the turn-around; the planning host starts first this time.
+# the turn-around; the planning host starts first this time. The link is authenticated
+# (a fresh key, link/PROTOCOL.md §11): every frame is followed by its MAC frame, which
+# the faults lose, duplicate and separate from it as well.
 # Every --at below is keyed to the simulation (the robot's position), applied by the robot
 # process in lockstep: the same moment on a fast, a slow or a loaded machine.
 rig_add_scenario(section31_faults
   DEMO --map ${ETL} --from 3,3,S --to 15,9,E --block 7,9 --planner-first
-       --fault "loss 20% duplicate 5% delay 3ms 2ms corrupt 1%" --at enter=4,9*2:partition:3
+       --fault "loss 20% duplicate 5% delay 3ms 2ms corrupt 1%" --at enter=4,9*2:partition:3 --auth
   CHECK --goal 15,9,E --failures 1 --replans 1 --failure-then-replan --history-cell 7,9
-        --event enter=4,9*2:hold:partition:3)
+        --event enter=4,9*2:hold:partition:3 --auth)
 
 # SIGKILL of the planning host as the robot drives south through (3,11) after the
 # re-plan; it resumes from its journal. No action runs twice or is skipped (truth log).
@@ -77,9 +79,10 @@ rig_add_scenario(flood
 # A small sample of the fault campaign (tools/campaign): three runs of §3.1 with seeded
 # random faults (loss, duplication, delay with jitter, 1% corruption, a partition) and a
 # SIGKILL of either host at a seeded moment of the simulation, each checked against the
-# simulator's truth. The long campaigns are run by hand (tools/campaign --runs 50).
+# simulator's truth, on an authenticated link (a restarted host takes a new epoch from its
+# key's counter). The long campaigns are run by hand (tools/campaign --runs 50).
 add_test(NAME e2e_campaign_sample
-  COMMAND ${PROJECT_SOURCE_DIR}/tools/campaign --inside --runs 3 --seed 1
+  COMMAND ${PROJECT_SOURCE_DIR}/tools/campaign --inside --runs 3 --seed 1 --auth
           --out ${CMAKE_BINARY_DIR}/e2e/campaign_sample --timeout 600)
 set_tests_properties(e2e_campaign_sample PROPERTIES LABELS can TIMEOUT 1800
   ENVIRONMENT "RIG_BUILD_DIR=${CMAKE_BINARY_DIR}")

@@ -49,6 +49,25 @@ def angle_diff(a, b):
     return abs((a - b + math.pi) % (2 * math.pi) - math.pi)
 
 
+def check_auth(out, report, decoded):
+    """Authenticated run: every host incarnation said so, the planner acted on verified
+    frames only (it verified as many as it received from the host, give or take the
+    frames dropped as missing or bad), and about every other frame on the wire is an
+    Auth frame."""
+    link = report.get("link", {})
+    expect(link.get("auth_sent", 0) > 0, f"the planner sent no Auth frames: {link}")
+    expect(link.get("auth_verified", 0) > 0, f"the planner verified no MAC: {link}")
+    for log, tag in (("plan.log", "[plan] serving on"), ("control.log", "[ctrl] serving on")):
+        lines = [l for l in open(f"{out}/{log}").read().splitlines() if l.startswith(tag)]
+        expect(lines and all("authenticated" in l for l in lines),
+               f"{log}: not every start says 'authenticated': {lines}")
+    auth = sum(1 for l in decoded if " auth for=" in l)
+    expect(auth * 5 >= len(decoded) * 2, f"only {auth} of {len(decoded)} frames on the wire are Auth frames")
+    print(f"check_run: {out}: authenticated: {link.get('auth_sent')} Auth frames sent, "
+          f"{link.get('auth_verified')} MACs verified by the planner, {auth} of {len(decoded)} frames are "
+          f"Auth frames; dropped: {link.get('frame_errors', {})}")
+
+
 def check_flood(out, report):
     """Both flooders sent every kind; each host counted what reached it by kind."""
     sent = {}
@@ -101,6 +120,9 @@ def main():
     ap.add_argument("--flood", action="store_true",
                     help="a hostile node flooded the bus (tools/demo --flood): both hosts counted and "
                     "dropped its frames by kind")
+    ap.add_argument("--auth", action="store_true",
+                    help="the link was authenticated (tools/demo --auth): both hosts said so, the "
+                         "planner verified MACs, and the candump log carries Auth frames")
     ap.add_argument("--true-blocks", help="X,Y;X,Y... the cells blocked in the real world: every "
                     "history finding must be one of them ('' for none)")
     a = ap.parse_args()
@@ -228,6 +250,8 @@ def main():
 
     if a.flood:
         check_flood(out, report)
+    if a.auth:
+        check_auth(out, report, decoded)
 
     for p in problems:
         print(f"check_run: {out}: {p}")

@@ -1,0 +1,131 @@
+#include "link/auth.hpp"
+
+#include <fcntl.h>
+#include <sodium.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+
+namespace rig::link {
+
+static_assert(kAuthKeyBytes == crypto_shorthash_KEYBYTES);
+static_assert(kMacBytes <= crypto_shorthash_BYTES);
+
+namespace {
+
+std::string errno_text(const std::string& path, const char* what) {
+  return path + ": " + what + ": " + std::strerror(errno);
+}
+
+// Closes the descriptor on every path out.
+struct Fd {
+  int fd;
+  ~Fd() {
+    if (fd >= 0) ::close(fd);
+  }
+};
+
+void put_le(std::array<std::uint8_t, kMaxMacInput>& out, std::size_t& n, std::uint64_t v,
+            int bytes) {
+  for (int i = 0; i < bytes; ++i) out[n++] = static_cast<std::uint8_t>(v >> (8 * i));
+}
+
+}  // namespace
+
+std::optional<std::string> load_auth_key(const std::string& path, AuthKey& out) {
+  Fd f{::open(path.c_str(), O_RDONLY | O_CLOEXEC)};
+  if (f.fd < 0) return errno_text(path, "cannot open the key file");
+  struct stat st{};
+  if (::fstat(f.fd, &st) != 0) return errno_text(path, "cannot stat the key file");
+  if (!S_ISREG(st.st_mode)) return path + ": the key file is not a regular file";
+  if (st.st_mode & (S_IRWXG | S_IRWXO)) {
+    char mode[8];
+    std::snprintf(mode, sizeof mode, "%04o", static_cast<unsigned>(st.st_mode & 07777));
+    return path + ": the key file is accessible by group or others (mode " + mode +
+           "); make it private: chmod 600 " + path;
+  }
+  if (st.st_size != static_cast<off_t>(kAuthKeyBytes))
+    return path + ": the key file must hold exactly " + std::to_string(kAuthKeyBytes) +
+           " raw bytes, it holds " + std::to_string(st.st_size) +
+           " (make one with: head -c 16 /dev/urandom > KEY)";
+  std::size_t have = 0;
+  while (have < kAuthKeyBytes) {
+    const ssize_t r = ::read(f.fd, out.bytes.data() + have, kAuthKeyBytes - have);
+    if (r < 0 && errno == EINTR) continue;
+    if (r <= 0) return errno_text(path, "cannot read the key file");
+    have += static_cast<std::size_t>(r);
+  }
+  if (sodium_init() < 0) return path + ": libsodium failed to initialise";
+  return std::nullopt;
+}
+
+std::string auth_epoch_path(const std::string& key_path, bool planner, std::uint8_t node) {
+  return key_path + (planner ? std::string(".planner") : ".node" + std::to_string(node)) + ".epoch";
+}
+
+std::optional<std::string> next_auth_epoch(const std::string& path, std::uint16_t& epoch) {
+  unsigned long last = 0;
+  if (std::FILE* in = std::fopen(path.c_str(), "r")) {
+    char buf[32] = {};
+    const std::size_t n = std::fread(buf, 1, sizeof buf - 1, in);
+    std::fclose(in);
+    char* end = nullptr;
+    errno = 0;
+    last = std::strtoul(buf, &end, 10);
+    if (n == 0 || end == buf || errno != 0 || (*end != '\n' && *end != '\0') || last == 0 ||
+        last > kLastAuthEpoch)
+      return path + ": not an epoch counter (want one decimal number 1.." +
+             std::to_string(kLastAuthEpoch) + " and a newline)";
+  } else if (errno != ENOENT) {
+    return errno_text(path, "cannot read the epoch counter");
+  }
+  if (last == kLastAuthEpoch)
+    return path + ": the epoch counter is exhausted (" + std::to_string(kLastAuthEpoch) +
+           " starts under this key): provision a new key, then delete this file";
+  const std::string text = std::to_string(last + 1) + "\n";
+  const std::string tmp = path + ".tmp";
+  {
+    Fd out{::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600)};
+    if (out.fd < 0) return errno_text(tmp, "cannot write the epoch counter");
+    if (::write(out.fd, text.data(), text.size()) != static_cast<ssize_t>(text.size()) ||
+        ::fsync(out.fd) != 0)
+      return errno_text(tmp, "cannot write the epoch counter");
+  }
+  if (::rename(tmp.c_str(), path.c_str()) != 0) return errno_text(path, "cannot replace the epoch counter");
+  epoch = static_cast<std::uint16_t>(last + 1);
+  return std::nullopt;
+}
+
+std::size_t mac_input(const CanFrame& frame, std::uint16_t planner_epoch,
+                      std::uint16_t host_epoch, std::uint64_t counter,
+                      std::array<std::uint8_t, kMaxMacInput>& out) {
+  std::size_t n = 0;
+  put_le(out, n, frame.id & 0x7FFu, 2);
+  out[n++] = frame.len;
+  for (std::size_t i = 0; i + 1 < frame.len && i < 7; ++i) out[n++] = frame.data[i];
+  put_le(out, n, planner_epoch, 2);
+  put_le(out, n, host_epoch, 2);
+  put_le(out, n, counter, 8);
+  return n;
+}
+
+Mac frame_mac(const AuthKey& key, const CanFrame& frame, std::uint16_t planner_epoch,
+              std::uint16_t host_epoch, std::uint64_t counter) {
+  std::array<std::uint8_t, kMaxMacInput> in{};
+  const std::size_t n = mac_input(frame, planner_epoch, host_epoch, counter, in);
+  std::array<std::uint8_t, crypto_shorthash_BYTES> full{};
+  crypto_shorthash(full.data(), in.data(), n, key.bytes.data());
+  Mac mac{};
+  std::copy_n(full.begin(), kMacBytes, mac.begin());
+  return mac;
+}
+
+bool mac_equal(const Mac& a, const Mac& b) {
+  return sodium_memcmp(a.data(), b.data(), kMacBytes) == 0;
+}
+
+}  // namespace rig::link
