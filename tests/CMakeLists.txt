@@ -27,7 +27,7 @@ rig_add_gtest(link_auth_can_test LABEL can
 
 rig_add_gtest(candecode_test LABEL unit
   SOURCES candecode_test.cpp
-  LIBS rig_link)
+  LIBS rig_link rig_link_inproc)
 add_dependencies(candecode_test candecode)
 target_compile_definitions(candecode_test PRIVATE RIG_CANDECODE="$<TARGET_FILE:candecode>")
 

@@ -2,6 +2,7 @@
 // decoded; repeats marked; malformed frames shown as MALFORMED; an unreadable line reported
 // with source:line:col and exit status 1; --help and bad usage.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -11,8 +12,11 @@
 #include <string>
 #include <vector>
 
+#include "link/auth.hpp"
 #include "link/candump_log.hpp"
+#include "link/inproc_bus.hpp"
 #include "link/messages.hpp"
+#include "link/session.hpp"
 
 namespace rig::link {
 namespace {
@@ -108,6 +112,83 @@ TEST_F(CandecodeTest, ReadsStdinLikeAFile) {
   const ToolRun b = run_tool("-", path_);
   EXPECT_EQ(a.out, b.out);
   EXPECT_NE(b.err.find("<stdin>:5:27"), std::string::npos) << b.err;
+}
+
+// The whole log of an authenticated session (in-process bus, 100 messages each way: the
+// 6-bit numbers wrap) decoded with the key: every Auth frame checks out; with another key
+// none does; without one they are marked unchecked.
+TEST(Candecode, ChecksAuthFramesWithTheKey) {
+  const std::string log_path = "/tmp/rig-candecode-auth-" + std::to_string(::getpid()) + ".log";
+  const std::string key_path = log_path + ".key", other_path = log_path + ".other";
+  for (const auto& [path, fill] : {std::pair{key_path, 'A'}, std::pair{other_path, 'B'}}) {
+    std::ofstream(path) << std::string(16, fill);
+    ::chmod(path.c_str(), 0600);
+  }
+  {
+    AuthKey key;
+    ASSERT_EQ(load_auth_key(key_path, key), std::nullopt);
+    InprocBus bus(1, BusFaults{});
+    FrameTransport& pp = bus.add_port();
+    FrameTransport& hp = bus.add_port();
+    FrameTransport& observer = bus.add_port();
+    struct Sink final : LinkListener {
+      int got = 0;
+      void on_message(const AppMessage&) override { ++got; }
+      void on_large_message(LargeKind, std::span<const std::uint8_t>) override {}
+      void on_link_event(const LinkEvent&) override {}
+    } ps, hs;
+    LinkConfig pc{.role = Role::Planner, .control_host_node = 3, .local_epoch = 40};
+    pc.auth = key;
+    LinkConfig hc = pc;
+    hc.role = Role::ControlHost;
+    hc.local_epoch = 50;
+    LinkEndpoint planner(pp, ps, pc), host(hp, hs, hc);
+    std::FILE* f = std::fopen(log_path.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    CandumpRecorder rec(f, "vcan0", false);
+    int sent = 0;
+    for (std::uint64_t now = 1000; now < 20'000'000 && (hs.got < 100 || ps.got < 100); now += 1000) {
+      if (sent < 100 && planner.is_up() &&
+          planner.send(ActionAssignMsg{.action_id = static_cast<ActionId>(sent), .action = route::Action::GoAhead,
+                                       .state = {1, 1, route::Dir::N}}, now) == SendStatus::Accepted) {
+        host.send(ExecReportMsg{.action_id = static_cast<ActionId>(sent)}, now);
+        ++sent;
+      }
+      bus.advance_to(now);
+      CanFrame c;
+      while (pp.receive(c)) planner.on_frame(c, now);
+      while (hp.receive(c)) host.on_frame(c, now);
+      planner.poll(now);
+      host.poll(now);
+      while (observer.receive(c)) {
+        c.timestamp_us = now;
+        rec.record(c, FrameDirection::Received);
+      }
+    }
+    rec.flush();
+    std::fclose(f);
+    ASSERT_EQ(hs.got, 100);
+  }
+  auto count = [](const std::string& out, const std::string& what) {
+    int n = 0;
+    for (const auto& l : lines_of(out)) n += l.find(" auth for=") != std::string::npos && l.find(what) != std::string::npos;
+    return n;
+  };
+  const ToolRun plain = run_tool(log_path);
+  const int auth_lines = count(plain.out, "");
+  EXPECT_GT(auth_lines, 400);
+  EXPECT_EQ(count(plain.out, "[mac unchecked]"), auth_lines);
+  const ToolRun keyed = run_tool("--auth-key-file " + key_path + " " + log_path);
+  EXPECT_EQ(keyed.status, 0) << keyed.err;
+  EXPECT_EQ(count(keyed.out, "[mac ok]"), auth_lines) << keyed.out;
+  const ToolRun other = run_tool("--auth-key-file " + other_path + " " + log_path);
+  EXPECT_EQ(count(other.out, "[mac BAD]"), auth_lines);
+  ::chmod(key_path.c_str(), 0644);
+  const ToolRun open_key = run_tool("--auth-key-file " + key_path + " " + log_path);
+  EXPECT_EQ(open_key.status, 2);
+  EXPECT_NE(open_key.err.find(key_path + ": the key file is accessible by group or others"), std::string::npos)
+      << open_key.err;
+  for (const std::string& p : {log_path, key_path, other_path}) std::remove(p.c_str());
 }
 
 TEST(Candecode, HelpAndUsageErrors) {

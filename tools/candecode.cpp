@@ -3,7 +3,9 @@
 // earlier on the same interface is marked "(repeat)": a retransmission or a duplicate.
 // Malformed frames are printed as such (describe_frame says MALFORMED and why); an
 // unreadable log line is reported as "source:line:col: message" on stderr and skipped,
-// and the exit status is then 1.
+// and the exit status is then 1. An Auth frame (PROTOCOL.md §11) is marked "[mac unchecked]",
+// or, with --auth-key-file, "[mac ok]" / "[mac BAD]" after checking it against the frame
+// before it with the freshness rebuilt from the log itself.
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -11,9 +13,11 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "link/auth.hpp"
 #include "link/candump_log.hpp"
 #include "link/describe.hpp"
 #include "link/messages.hpp"
@@ -30,7 +34,10 @@ const char* const kDescription =
     "  from stdin when FILE is '-' or absent; with --live, listens on IFACE (SocketCAN,\n"
     "  every id, error frames included) until interrupted, N frames or S seconds.\n"
     "  Repeated sequenced frames are marked '(repeat)'. Unreadable log lines go to stderr\n"
-    "  as source:line:col and make the exit status 1.\n";
+    "  as source:line:col and make the exit status 1. Auth frames (authenticated link) are\n"
+    "  marked [mac unchecked], or with --auth-key-file [mac ok] / [mac BAD]: checked with the\n"
+    "  key against the frame before them, the epochs and counters rebuilt from the log (so\n"
+    "  the log must begin before the session does, as tools/demo's does).\n";
 constexpr int kBadUsage = 2;
 
 volatile std::sig_atomic_t g_stop = 0;
@@ -43,7 +50,7 @@ class RepeatTracker {
   bool seen_before(std::string_view iface, const CanFrame& f) {
     DecodedFrame d;
     if (decode_frame(f, d) != FrameError::None) return false;
-    if (d.type == MsgType::Heartbeat || d.type == MsgType::Ack) return false;
+    if (d.type == MsgType::Heartbeat || d.type == MsgType::Ack || d.type == MsgType::Auth) return false;
     auto& h = history_[std::string(iface)];
     const Key k{f.id, f.len, f.data};
     for (const Key& old : h) {
@@ -65,7 +72,82 @@ class RepeatTracker {
   std::map<std::string, std::vector<Key>> history_;
 };
 
-void print_line(const CandumpRecord& r, RepeatTracker& repeats) {
+// Checks Auth frames as a receiver would (PROTOCOL.md §11.2), from the log alone: the
+// epochs from the latest heartbeats of each direction, each 6-bit sequence number and
+// next_expected unwrapped to the 64-bit value nearest the last one of its stream (all
+// reset when an epoch changes). Tool-side state, allocation allowed.
+class MacChecker {
+ public:
+  explicit MacChecker(std::optional<AuthKey> key) : key_(std::move(key)) {}
+  // " [mac ...]" for an Auth frame, "" for anything else.
+  std::string note(std::string_view iface, const CanFrame& f) {
+    DecodedFrame d;
+    if (decode_frame(f, d) != FrameError::None) return "";
+    Session& s = sessions_[{std::string(iface), d.node}];
+    Stream& st = s.dir[static_cast<int>(d.direction)];
+    if (d.type != MsgType::Auth) {
+      observe(s, d);
+      st.waiting = f;
+      st.waiting_decoded = d;
+      st.counter = counter_of(st, d);
+      return "";
+    }
+    if (!key_) return " [mac unchecked]";
+    if (!st.waiting) return " [mac ? no frame before it]";
+    const CanFrame w = *st.waiting;
+    st.waiting.reset();
+    std::uint16_t pe = s.planner_epoch, he = s.host_epoch;
+    if (const auto* hb = std::get_if<HeartbeatMsg>(&st.waiting_decoded.body)) {
+      const bool down = st.waiting_decoded.direction == Direction::Down;
+      pe = down ? hb->epoch : hb->peer_epoch;
+      he = down ? hb->peer_epoch : hb->epoch;
+    }
+    const auto& a = std::get<AuthMsg>(d.body);
+    return mac_equal(frame_mac(*key_, w, pe, he, st.counter), a.mac) ? " [mac ok]" : " [mac BAD]";
+  }
+
+ private:
+  struct Stream {
+    std::optional<CanFrame> waiting;
+    DecodedFrame waiting_decoded;
+    std::uint64_t counter = 0;
+    std::optional<std::uint64_t> last_seq, last_ack;
+  };
+  struct Session {
+    std::uint16_t planner_epoch = 0, host_epoch = 0;
+    Stream dir[2];
+  };
+  static std::uint64_t unwrap(std::optional<std::uint64_t>& last, std::uint8_t six) {
+    const std::uint64_t base = last.value_or(0);
+    const std::int64_t step = (static_cast<std::int64_t>(six) - static_cast<std::int64_t>(base % kSeqModulus) + 96) % 64 - 32;
+    const std::int64_t v = static_cast<std::int64_t>(base) + step;
+    last = static_cast<std::uint64_t>(v < 0 ? v + kSeqModulus : v);
+    return *last;
+  }
+  static std::uint64_t counter_of(Stream& st, const DecodedFrame& d) {
+    if (d.type == MsgType::Heartbeat) return 0;
+    return unwrap(d.type == MsgType::Ack ? st.last_ack : st.last_seq, d.header.seq);
+  }
+  static void observe(Session& s, const DecodedFrame& d) {
+    const auto* hb = std::get_if<HeartbeatMsg>(&d.body);
+    if (!hb) return;
+    const bool down = d.direction == Direction::Down;
+    const std::uint16_t pe = down ? hb->epoch : (hb->peer_epoch ? hb->peer_epoch : s.planner_epoch);
+    const std::uint16_t he = down ? (hb->peer_epoch ? hb->peer_epoch : s.host_epoch) : hb->epoch;
+    if (pe == s.planner_epoch && he == s.host_epoch) return;
+    s.planner_epoch = pe;
+    s.host_epoch = he;
+    for (Stream& st : s.dir) {  // a new session: counters start again
+      st.last_seq.reset();
+      st.last_ack.reset();
+    }
+  }
+
+  std::optional<AuthKey> key_;
+  std::map<std::pair<std::string, std::uint8_t>, Session> sessions_;
+};
+
+void print_line(const CandumpRecord& r, RepeatTracker& repeats, MacChecker& macs) {
   char ts[40];
   std::snprintf(ts, sizeof ts, "(%010llu.%06llu)",
                 static_cast<unsigned long long>(r.timestamp_us / 1000000u),
@@ -73,17 +155,18 @@ void print_line(const CandumpRecord& r, RepeatTracker& repeats) {
   std::string line = std::string(ts) + " " + std::string(r.interface) + " " + describe_frame(r.frame);
   if (r.direction == FrameDirection::Sent) line += " [sent]";
   if (repeats.seen_before(r.interface, r.frame)) line += " (repeat)";
+  line += macs.note(r.interface, r.frame);
   std::puts(line.c_str());
 }
 
-int decode_log(std::istream& in, const std::string& source) {
+int decode_log(std::istream& in, const std::string& source, MacChecker& macs) {
   CandumpReader reader(in, source);
   RepeatTracker repeats;
   CandumpRecord r;
   int bad_lines = 0;
   for (;;) {
     if (reader.next(r)) {
-      print_line(r, repeats);
+      print_line(r, repeats, macs);
       continue;
     }
     if (reader.error().empty()) break;
@@ -99,7 +182,7 @@ int decode_log(std::istream& in, const std::string& source) {
   return 0;
 }
 
-int decode_live(const std::string& iface, long count, double seconds) {
+int decode_live(const std::string& iface, long count, double seconds, MacChecker& macs) {
   {
     SocketCanTransport can(iface);
     if (!can.is_open()) {
@@ -123,7 +206,7 @@ int decode_live(const std::string& iface, long count, double seconds) {
       r.timestamp_us = f.timestamp_us;
       r.interface = iface;
       r.frame = f;
-      print_line(r, repeats);
+      print_line(r, repeats, macs);
       std::fflush(stdout);
       ++n;
     }
@@ -138,7 +221,7 @@ int decode_live(const std::string& iface, long count, double seconds) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string live, file;
+  std::string live, file, key_path;
   long count = 0;
   double seconds = 0;
   CLI::App app{"", "candecode"};
@@ -150,14 +233,25 @@ int main(int argc, char** argv) {
   rig::cli::add_converted(app, "--seconds", seconds,
                           rig::cli::number_form<double>("S", "a non-negative number", [](double s) { return s >= 0; }),
                           "with --live: stop after S seconds (default 0: no limit)");
+  app.add_option("--auth-key-file", key_path, "check Auth frames with this key file (as the hosts take it)")
+      ->type_name("FILE");
   app.add_option("file", file, "a candump -L log; '-' or absent: stdin")->type_name("FILE|-")->excludes(live_option);
   if (const auto status = rig::cli::parse(app, argc, argv, kBadUsage)) return *status;
-  if (!live.empty()) return decode_live(live, count, seconds);
-  if (file.empty() || file == "-") return decode_log(std::cin, "<stdin>");
+  std::optional<AuthKey> key;
+  if (!key_path.empty()) {
+    key.emplace();
+    if (auto err = load_auth_key(key_path, *key)) {
+      std::fprintf(stderr, "candecode: --auth-key-file %s\n", err->c_str());
+      return kBadUsage;
+    }
+  }
+  MacChecker macs(key);
+  if (!live.empty()) return decode_live(live, count, seconds, macs);
+  if (file.empty() || file == "-") return decode_log(std::cin, "<stdin>", macs);
   std::ifstream in(file);
   if (!in) {
     std::fprintf(stderr, "candecode: cannot read %s: %s\n", file.c_str(), std::strerror(errno));
     return 1;
   }
-  return decode_log(in, file);
+  return decode_log(in, file, macs);
 }

@@ -50,10 +50,9 @@ def angle_diff(a, b):
 
 
 def check_auth(out, report, decoded):
-    """Authenticated run: every host incarnation said so, the planner acted on verified
-    frames only (it verified as many as it received from the host, give or take the
-    frames dropped as missing or bad), and about every other frame on the wire is an
-    Auth frame."""
+    """Authenticated run: every host incarnation said so at its start, the planner sent
+    Auth frames and verified MACs, at least 40% of the frames on the wire are Auth frames,
+    and at least 80% of those check out with the key (candecode --auth-key-file)."""
     link = report.get("link", {})
     expect(link.get("auth_sent", 0) > 0, f"the planner sent no Auth frames: {link}")
     expect(link.get("auth_verified", 0) > 0, f"the planner verified no MAC: {link}")
@@ -63,9 +62,13 @@ def check_auth(out, report, decoded):
                f"{log}: not every start says 'authenticated': {lines}")
     auth = sum(1 for l in decoded if " auth for=" in l)
     expect(auth * 5 >= len(decoded) * 2, f"only {auth} of {len(decoded)} frames on the wire are Auth frames")
+    # candecode checked them with the key (tools/demo passes it): netem may separate a frame
+    # from its Auth frame, but a wrong key or a broken MAC would leave none ok.
+    ok = sum(1 for l in decoded if " auth for=" in l and "[mac ok]" in l)
+    expect(ok * 10 >= auth * 8, f"only {ok} of {auth} Auth frames check out with the key (candecode)")
     print(f"check_run: {out}: authenticated: {link.get('auth_sent')} Auth frames sent, "
           f"{link.get('auth_verified')} MACs verified by the planner, {auth} of {len(decoded)} frames are "
-          f"Auth frames; dropped: {link.get('frame_errors', {})}")
+          f"Auth frames, {ok} of them checked ok by candecode; dropped: {link.get('frame_errors', {})}")
 
 
 def check_flood(out, report):
