@@ -33,8 +33,9 @@ void HostLink::Relay::on_frame_dropped(const CanFrame& f, FrameError why) {
   if (why == FrameError::BadMac && !warned_) {
     warned_ = true;
     std::fprintf(stderr,
-                 "link: a frame failed authentication (bad-mac): the peer has another key, or "
-                 "something on the bus forges frames; first one: %s\n",
+                 "link: a frame failed authentication (bad-mac): the peer has another key, "
+                 "something on the bus forges frames, or a link that reorders frames paired it "
+                 "with the wrong MAC; first one: %s\n",
                  describe_frame(f).c_str());
   }
   inner_.on_frame_dropped(f, why);

@@ -200,23 +200,46 @@ void LinkEndpoint::on_frame(const CanFrame& f, std::uint64_t now_us) {
     if (!config_.auth) return drop(f, FrameError::UnexpectedMac);
     return handle_auth(f, *a, now_us);
   }
-  if (config_.auth) return await_auth(f, d);
+  if (config_.auth) return await_auth(f, d, now_us);
   accept(f, d, now_us);
 }
 
-// A frame that passed every check that needs no trust (so dropping it early is safe) waits
-// for the Auth frame its sender sends right after it. Whatever waited before is dropped:
-// its Auth frame never came (a forger's frame without one, or a lost Auth frame: the
-// peer's retransmission recovers it).
-void LinkEndpoint::await_auth(const CanFrame& f, const DecodedFrame& d) {
+// A frame that passed every check that needs no trust (so dropping it early is safe) is
+// acted on once it has met its Auth frame, which its sender sends right after it (a link
+// that reorders may deliver the Auth frame first: it then waits for the frame). One of
+// each may wait; whatever waited and is displaced never met its partner (a forger's frame
+// without a MAC, a lost frame or Auth frame: the peer's retransmission recovers it).
+void LinkEndpoint::await_auth(const CanFrame& f, const DecodedFrame& d, std::uint64_t now_us) {
   if (d.type != MsgType::Heartbeat) {
     if (state_ != LinkState::Up) return drop(f, FrameError::NotUp);
     if (d.header.tag != current_tag()) return drop(f, FrameError::StaleSession);
+  }
+  if (auth_waiting_) {
+    auth_waiting_ = false;
+    if (pairs_with(auth_wait_, f, d)) return verify(f, d, auth_wait_, now_us);
+    drop(auth_wait_frame_, FrameError::UnexpectedMac);
   }
   if (rx_waiting_) drop(rx_wait_, FrameError::MissingMac);
   rx_wait_ = f;
   rx_wait_decoded_ = d;
   rx_waiting_ = true;
+}
+
+void LinkEndpoint::handle_auth(const CanFrame& f, const AuthMsg& a, std::uint64_t now_us) {
+  if (rx_waiting_ && pairs_with(a, rx_wait_, rx_wait_decoded_)) {
+    rx_waiting_ = false;
+    const CanFrame waiting = rx_wait_;
+    const DecodedFrame d = rx_wait_decoded_;
+    return verify(waiting, d, a, now_us);
+  }
+  if (auth_waiting_) drop(auth_wait_frame_, FrameError::UnexpectedMac);
+  auth_wait_frame_ = f;
+  auth_wait_ = a;
+  auth_waiting_ = true;
+}
+
+bool LinkEndpoint::pairs_with(const AuthMsg& a, const CanFrame& f, const DecodedFrame& d) {
+  return a.for_code == static_cast<std::uint8_t>(d.type) && a.for_low3 == (f.data[0] & 7);
 }
 
 // The 64-bit counter the sender put into the MAC, rebuilt from the 6 bits on the wire and
@@ -231,24 +254,17 @@ std::uint64_t LinkEndpoint::rx_mac_counter(const DecodedFrame& d) const {
   return base + diff;
 }
 
-void LinkEndpoint::handle_auth(const CanFrame& f, const AuthMsg& a, std::uint64_t now_us) {
-  if (!rx_waiting_) return drop(f, FrameError::UnexpectedMac);
-  rx_waiting_ = false;
-  const CanFrame waiting = rx_wait_;
-  const DecodedFrame d = rx_wait_decoded_;
-  if (a.for_code != static_cast<std::uint8_t>(d.type) || a.for_low3 != (waiting.data[0] & 7)) {
-    drop(waiting, FrameError::MissingMac);
-    return drop(f, FrameError::UnexpectedMac);
-  }
+void LinkEndpoint::verify(const CanFrame& f, const DecodedFrame& d, const AuthMsg& a,
+                          std::uint64_t now_us) {
   std::uint16_t p = planner_epoch(), h = host_epoch();
   if (const auto* hb = std::get_if<HeartbeatMsg>(&d.body)) {  // the epochs it announces
     p = config_.role == Role::Planner ? hb->peer_epoch : hb->epoch;
     h = config_.role == Role::Planner ? hb->epoch : hb->peer_epoch;
   }
-  if (!mac_equal(frame_mac(*config_.auth, waiting, p, h, rx_mac_counter(d)), a.mac))
-    return drop(waiting, FrameError::BadMac);
+  if (!mac_equal(frame_mac(*config_.auth, f, p, h, rx_mac_counter(d)), a.mac))
+    return drop(f, FrameError::BadMac);
   ++counters_.auth_verified;
-  accept(waiting, d, now_us);
+  accept(f, d, now_us);
 }
 
 void LinkEndpoint::accept(const CanFrame& f, const DecodedFrame& d, std::uint64_t now_us) {

@@ -211,8 +211,10 @@ class LinkEndpoint {
   };
 
   void accept(const CanFrame& f, const DecodedFrame& d, std::uint64_t now_us);
-  void await_auth(const CanFrame& f, const DecodedFrame& d);
+  void await_auth(const CanFrame& f, const DecodedFrame& d, std::uint64_t now_us);
   void handle_auth(const CanFrame& f, const AuthMsg& a, std::uint64_t now_us);
+  static bool pairs_with(const AuthMsg& a, const CanFrame& f, const DecodedFrame& d);
+  void verify(const CanFrame& f, const DecodedFrame& d, const AuthMsg& a, std::uint64_t now_us);
   std::uint64_t rx_mac_counter(const DecodedFrame& d) const;
   std::uint16_t planner_epoch() const;
   std::uint16_t host_epoch() const;
@@ -267,12 +269,16 @@ class LinkEndpoint {
   Reassembler reassembler_;
 
   // Authenticated link: the Auth frame still to send after the frame it belongs to (the
-  // transport refused it), and the received frame waiting for its Auth frame.
+  // transport refused it); the received frame waiting for its Auth frame, and an Auth
+  // frame that came before its frame.
   CanFrame auth_tx_{};
   bool auth_tx_pending_ = false;
   CanFrame rx_wait_{};
   DecodedFrame rx_wait_decoded_{};
   bool rx_waiting_ = false;
+  CanFrame auth_wait_frame_{};
+  AuthMsg auth_wait_{};
+  bool auth_waiting_ = false;
 
   LinkCounters counters_;
 };

@@ -284,9 +284,10 @@ TEST(LinkAuth, ForgedFramesAreRejectedCountedByKindAndNotDelivered) {
   rig.bus.inject(forged);  // no MAC at all: dropped when the next frame from "the planner" comes
   rig.run(300'000);
   EXPECT_EQ(rig.host.errors(FrameError::MissingMac), 1u);
-  // An Auth frame alone: nothing waits for it.
+  // An Auth frame alone: it waits for a frame it belongs to, and is dropped when the next
+  // frame from "the planner" is not that frame.
   rig.bus.inject(wrong_auth);
-  rig.step();
+  rig.run(300'000);
   EXPECT_EQ(rig.host.errors(FrameError::UnexpectedMac), 1u);
   EXPECT_EQ(rig.host.log.got.size(), 3u);
   // The genuine seq 3 still gets through: the forgeries took nothing from the stream.

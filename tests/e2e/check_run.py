@@ -52,7 +52,8 @@ def angle_diff(a, b):
 def check_auth(out, report, decoded):
     """Authenticated run: every host incarnation said so at its start, the planner sent
     Auth frames and verified MACs, at least 40% of the frames on the wire are Auth frames,
-    and at least 80% of those check out with the key (candecode --auth-key-file)."""
+    and at least half of those check out with the key (candecode --auth-key-file, which
+    pairs each with the frame before it: netem's loss and jitter break some pairs)."""
     link = report.get("link", {})
     expect(link.get("auth_sent", 0) > 0, f"the planner sent no Auth frames: {link}")
     expect(link.get("auth_verified", 0) > 0, f"the planner verified no MAC: {link}")
@@ -65,7 +66,7 @@ def check_auth(out, report, decoded):
     # candecode checked them with the key (tools/demo passes it): netem may separate a frame
     # from its Auth frame, but a wrong key or a broken MAC would leave none ok.
     ok = sum(1 for l in decoded if " auth for=" in l and "[mac ok]" in l)
-    expect(ok * 10 >= auth * 8, f"only {ok} of {auth} Auth frames check out with the key (candecode)")
+    expect(ok * 2 >= auth, f"only {ok} of {auth} Auth frames check out with the key (candecode)")
     print(f"check_run: {out}: authenticated: {link.get('auth_sent')} Auth frames sent, "
           f"{link.get('auth_verified')} MACs verified by the planner, {auth} of {len(decoded)} frames are "
           f"Auth frames, {ok} of them checked ok by candecode; dropped: {link.get('frame_errors', {})}")
