@@ -120,12 +120,21 @@ TEST(LinkAuthCan, ForgedAndAlteredFramesAreRejectedCountedAndNotDelivered) {
 
   const std::uint64_t bad_before = errors(*p.host, FrameError::BadMac);
   const std::uint64_t missing_before = errors(*p.host, FrameError::MissingMac);
-  // With a wrong MAC (both frames in one cansend run, back to back as a sender puts them)...
-  ASSERT_EQ(test::run_while_pumping(p.loop, "cansend rigauth0 " + test::cansend_arg(forged) +
-                                                " && cansend rigauth0 " + test::cansend_arg(guess_frame)), 0);
-  ASSERT_TRUE(p.loop.run_until([&] { return errors(*p.host, FrameError::BadMac) > bad_before; }, 10'000'000));
-  // ... and with none: dropped when the planner's next heartbeat comes.
-  ASSERT_EQ(test::run_while_pumping(p.loop, "cansend rigauth0 " + test::cansend_arg(forged)), 0);
+  // While frames are injected only the host is pumped: the planner sends nothing (it sends
+  // only when polled), so no genuine frame can fall between a forged frame and its Auth frame.
+  EndpointLoop host_only;
+  host_only.add(*p.host, p.host_can);
+  // With a wrong MAC (canplayer puts both frames back to back, as a sender does)...
+  const std::string forged_path = test::scratch_path("rig-auth-forged.log");
+  {
+    std::ofstream play(forged_path);
+    play << "(0.000000) rigauth0 " << test::cansend_arg(forged) << "\n"
+         << "(0.000000) rigauth0 " << test::cansend_arg(guess_frame) << "\n";
+  }
+  ASSERT_EQ(test::run_while_pumping(host_only, "canplayer -t -I " + forged_path), 0);
+  ASSERT_TRUE(host_only.run_until([&] { return errors(*p.host, FrameError::BadMac) > bad_before; }, 10'000'000));
+  // ... and with none (cansend): dropped when the planner's next heartbeat comes.
+  ASSERT_EQ(test::run_while_pumping(host_only, "cansend rigauth0 " + test::cansend_arg(forged)), 0);
   ASSERT_TRUE(p.loop.run_until([&] { return errors(*p.host, FrameError::MissingMac) > missing_before; }, 10'000'000));
 
   // Altered in flight: the genuine ActionAssign #4 and its Auth frame from the capture,
@@ -159,8 +168,8 @@ TEST(LinkAuthCan, ForgedAndAlteredFramesAreRejectedCountedAndNotDelivered) {
          << "(0.000000) rigauth0 " << test::cansend_arg(altered_auth) << "\n";
   }
   const std::uint64_t bad_mid = errors(*p.host, FrameError::BadMac);
-  ASSERT_EQ(test::run_while_pumping(p.loop, "canplayer -t -I " + play_path), 0);
-  ASSERT_TRUE(p.loop.run_until([&] { return errors(*p.host, FrameError::BadMac) > bad_mid; }, 10'000'000));
+  ASSERT_EQ(test::run_while_pumping(host_only, "canplayer -t -I " + play_path), 0);
+  ASSERT_TRUE(host_only.run_until([&] { return errors(*p.host, FrameError::BadMac) > bad_mid; }, 10'000'000));
 
   EXPECT_EQ(errors(*p.host, FrameError::BadMac), bad_before + 2);
   EXPECT_GE(errors(*p.host, FrameError::MissingMac), missing_before + 1);
@@ -174,6 +183,7 @@ TEST(LinkAuthCan, ForgedAndAlteredFramesAreRejectedCountedAndNotDelivered) {
   EXPECT_TRUE(p.planner->is_up() && p.host->is_up());
   std::remove(dump_path.c_str());
   std::remove(play_path.c_str());
+  std::remove(forged_path.c_str());
 }
 
 TEST(LinkAuthCan, ReplayOfAWholeAuthenticatedRunIntoANewRunDeliversNothing) {

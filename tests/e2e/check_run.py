@@ -67,9 +67,11 @@ def check_auth(out, report, decoded):
     # from its Auth frame, but a wrong key or a broken MAC would leave none ok.
     ok = sum(1 for l in decoded if " auth for=" in l and "[mac ok]" in l)
     expect(ok * 2 >= auth, f"only {ok} of {auth} Auth frames check out with the key (candecode)")
+    # Figures for the log, on stderr: tools/campaign reads every stdout line as a verdict.
     print(f"check_run: {out}: authenticated: {link.get('auth_sent')} Auth frames sent, "
           f"{link.get('auth_verified')} MACs verified by the planner, {auth} of {len(decoded)} frames are "
-          f"Auth frames, {ok} of them checked ok by candecode; dropped: {link.get('frame_errors', {})}")
+          f"Auth frames, {ok} of them checked ok by candecode; dropped: {link.get('frame_errors', {})}",
+          file=sys.stderr)
 
 
 def check_flood(out, report):
