@@ -10,7 +10,7 @@ rig_add_gtest(pss_test LABEL unit
   LIBS rig_pss)
 
 add_library(rig_planner
-  route_domain.cpp pfs_global.cpp decision_graph.cpp dp_search.cpp history_map.cpp estimate.cpp trace.cpp planner.cpp)
+  operator_command.cpp route_domain.cpp pfs_global.cpp decision_graph.cpp dp_search.cpp history_map.cpp estimate.cpp trace.cpp planner.cpp)
 rig_public_headers(rig_planner)
 target_link_libraries(rig_planner PUBLIC rig_pss rig_route)
 # Trace events are built with designated initializers; the omitted members have default
@@ -21,13 +21,22 @@ add_library(rig_planner_sim sim_executor.cpp plan_command.cpp)
 target_link_libraries(rig_planner_sim PUBLIC rig_planner rig_route_gen PRIVATE rig_route_cli)
 target_compile_options(rig_planner_sim PRIVATE -Wno-missing-field-initializers)
 
-# The planner behind the CAN link (integration): journal, link server, `serve`.
-add_library(rig_planner_link journal.cpp link_server.cpp serve_command.cpp)
-target_link_libraries(rig_planner_link PUBLIC rig_planner rig_link PRIVATE rig_route_cli)
+# The planner behind the CAN link (integration): journal, link server.
+add_library(rig_planner_link journal.cpp link_server.cpp)
+target_link_libraries(rig_planner_link PUBLIC rig_planner rig_link)
 target_compile_options(rig_planner_link PRIVATE -Wno-missing-field-initializers)
 
+# The live operator console (console/README.md).
+add_subdirectory(console)
+
+# `planning_host serve`: the link server's loop, with the console beside it.
+add_library(rig_planner_serve serve_command.cpp)
+target_link_libraries(rig_planner_serve PUBLIC rig_planner_link PRIVATE rig_console rig_route_cli)
+target_compile_options(rig_planner_serve PRIVATE -Wno-missing-field-initializers)
+target_compile_definitions(rig_planner_serve PRIVATE RIG_CONSOLE_WEB_DIR="${CMAKE_CURRENT_SOURCE_DIR}/console/web")
+
 add_executable(planning_host main.cpp)
-target_link_libraries(planning_host PRIVATE rig_planner_sim rig_planner_link rig_learn rig_cli)
+target_link_libraries(planning_host PRIVATE rig_planner_sim rig_planner_serve rig_learn rig_cli)
 
 rig_add_gtest(planner_test LABEL unit
   SOURCES tests/planner_test.cpp

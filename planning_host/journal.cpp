@@ -31,6 +31,7 @@ std::string to_line(const JournalEvent& e) {
       if (!e.report.position_trusted) o << " untrusted";
       break;
     case JournalEvent::Kind::Cancelled: o << "cancelled " << e.n; break;
+    case JournalEvent::Kind::Operator: o << "operator " << e.text; break;
   }
   return o.str();
 }
@@ -52,10 +53,10 @@ std::optional<JournalEvent> parse_journal_line(const std::string& line, std::str
     e.kind = JournalEvent::Kind::Start;
     e.present = *p;
     e.goal = *g;
-  } else if (word == "history") {
-    e.kind = JournalEvent::Kind::History;
+  } else if (word == "history" || word == "operator") {
+    e.kind = word == "history" ? JournalEvent::Kind::History : JournalEvent::Kind::Operator;
     std::getline(in >> std::ws, e.text);
-    if (e.text.empty()) return fail("history needs a history map line");
+    if (e.text.empty()) return fail(word + (word == "history" ? " needs a history map line" : " needs a command"));
     return e;
   } else if (word == "request" || word == "cancelled") {
     e.kind = word == "request" ? JournalEvent::Kind::Request : JournalEvent::Kind::Cancelled;

@@ -19,6 +19,8 @@
 //   report ID ok|REASON DPX DPY D DISTANCE_M [untrusted]   on_exec_report(ID, ...);
 //                                            DISTANCE_M signed (route::ExecReport)
 //   cancelled ID                               on_cancel_confirmed(ID)
+//   operator COMMAND                           an accepted operator command
+//                                              (operator_command.hpp, canonical text)
 // Errors name file:line.
 #pragma once
 
@@ -33,12 +35,12 @@
 namespace rig::planning {
 
 struct JournalEvent {
-  enum class Kind : std::uint8_t { Start, History, Request, Report, Cancelled };
+  enum class Kind : std::uint8_t { Start, History, Request, Report, Cancelled, Operator };
   Kind kind = Kind::Request;
   route::State present{}, goal{};   // Start
   std::uint32_t n = 0;              // Request: count; Report/Cancelled: action id
   route::ExecReport report{};       // Report
-  std::string text;                 // History
+  std::string text;                 // History, Operator
 };
 
 // The history map a journalled run started with: its History events joined as file text.

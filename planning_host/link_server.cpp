@@ -3,10 +3,15 @@
 #include <algorithm>
 #include <cstdarg>
 #include <sstream>
+#include <utility>
 
 namespace rig::planning {
 
 namespace {
+// Planning steps an operator command may run at its safe point (a full re-plan on the
+// largest maps takes far fewer).
+constexpr std::size_t kOperatorPlanSteps = 1'000'000;
+
 link::ActionId wire_id(std::uint32_t id, std::uint32_t skip) {
   return static_cast<link::ActionId>((id + skip) % link::kActionIdModulus);
 }
@@ -73,6 +78,12 @@ std::optional<std::string> PlannerLinkServer::begin(route::State present, route:
         planner_.on_cancel_confirmed(e.n);
         std::erase_if(handed_, [&](const Handed& h) { return h.command.id == e.n; });
         break;
+      case JournalEvent::Kind::Operator: {
+        const auto c = parse_operator_command(e.text);
+        if (const auto* cmd = std::get_if<OperatorCommand>(&c)) apply(*cmd);
+        else return "journal event " + std::to_string(i + 1) + ": " + std::get<std::string>(c);
+        break;
+      }
     }
   }
   logf("resumed from journal: %zu events, present %s, %zu actions handed and unreported",
@@ -110,6 +121,14 @@ void PlannerLinkServer::on_message(const link::AppMessage& m) {
 
 void PlannerLinkServer::take_request(std::uint32_t want) {
   ++stats_.requests;
+  if (paused_) {
+    held_want_ = want;
+    return;
+  }
+  hand_out(want);
+}
+
+void PlannerLinkServer::hand_out(std::uint32_t want) {
   if (handed_.size() >= link::kMaxUnreportedActions) return;
   want = std::min<std::uint32_t>(want, static_cast<std::uint32_t>(link::kMaxUnreportedActions - handed_.size()));
   if (want == 0 || planner_.status() != PlannerStatus::Planning) return;
@@ -198,6 +217,7 @@ void PlannerLinkServer::on_link_event(const link::LinkEvent& e) {
 
 void PlannerLinkServer::pump(std::uint64_t now_us) {
   now_us_ = now_us;
+  if (!paused_ && held_want_) hand_out(std::exchange(held_want_, 0));
   if (!endpoint_) return;
   const auto wanted_back = planner_.pending_cancellations();
   // Cancellations first, newest end of DEQ_E, one Cancel per contiguous run of ids.
@@ -218,6 +238,7 @@ void PlannerLinkServer::pump(std::uint64_t now_us) {
     i = j;
   }
   for (Handed& h : handed_) {
+    if (paused_) break;  // the robot finishes what it holds, then waits
     if (h.sent) continue;
     if (std::find(wanted_back.begin(), wanted_back.end(), h.command.id) != wanted_back.end())
       continue;  // never (re)send what the planner wants back
@@ -228,6 +249,100 @@ void PlannerLinkServer::pump(std::uint64_t now_us) {
     h.sent = h.ever_sent = true;
     ++stats_.assigns_sent;
   }
+}
+
+std::optional<std::string> PlannerLinkServer::refusal(const OperatorCommand& c) const {
+  const RouteModel& m = planner_.model();
+  const auto cell_text = [](route::Cell x) { return "(" + std::to_string(x.x) + "," + std::to_string(x.y) + ")"; };
+  const bool running = planner_.status() == PlannerStatus::Planning;
+  switch (c.verb) {
+    case OperatorVerb::Status: return std::nullopt;
+    case OperatorVerb::Pause: if (paused_) return "the hand-over is already paused"; return std::nullopt;
+    case OperatorVerb::Resume: if (!paused_) return "the hand-over is not paused"; return std::nullopt;
+    case OperatorVerb::Goal: return std::nullopt;  // Planner::start checks the goal itself
+    case OperatorVerb::Answer: return "no question is open (question " + std::to_string(c.question) + ")";
+    default: break;
+  }
+  if (!running) return std::string("the run is over (") + (planner_.status() == PlannerStatus::AtGoal ? "at the goal" : "unreachable") + ")";
+  switch (c.verb) {
+    case OperatorVerb::Block:
+      if (!m.lines().is_route(c.cell)) return cell_text(c.cell) + " is not on a route of the map";
+      if (m.blocked(c.cell)) return cell_text(c.cell) + " is already impassable in the planner's model";
+      if (c.cell == planner_.present_state().cell()) return "the robot stands on " + cell_text(c.cell);
+      return std::nullopt;
+    case OperatorVerb::Unblock:
+      if (!m.blocked(c.cell)) return cell_text(c.cell) + " is not impassable in the planner's model";
+      return std::nullopt;
+    case OperatorVerb::RuleRemove:
+    case OperatorVerb::RuleRestore: {
+      const auto& rules = planner_.pss().rules().rules();
+      const bool present = std::any_of(rules.begin(), rules.end(), [&](const auto& r) { return r.name == c.name; });
+      if (c.verb == OperatorVerb::RuleRemove && !present) return "rule " + c.name + " is not in the rule book";
+      if (c.verb == OperatorVerb::RuleRestore && present) return "rule " + c.name + " is already in the rule book";
+      return std::nullopt;
+    }
+    case OperatorVerb::Mode:
+      if ((c.name == "stream") == (planner_.mode() == PlanMode::Stream)) return "the planner is already in " + c.name + " mode";
+      return std::nullopt;
+    default: return std::nullopt;
+  }
+}
+
+std::string PlannerLinkServer::apply(const OperatorCommand& c) {
+  switch (c.verb) {
+    case OperatorVerb::Status: return status_line();
+    case OperatorVerb::Pause:
+      paused_ = true;
+      return "hand-over paused: the robot finishes the " + std::to_string(handed_.size()) + " action(s) it was given, then waits";
+    case OperatorVerb::Resume: paused_ = false; return "hand-over resumed";
+    case OperatorVerb::Block:
+    case OperatorVerb::Unblock:
+      planner_.interrupt({RouteOperatorEntry::Instruct{CellInstruction{c.cell, c.verb == OperatorVerb::Block}}});
+      break;
+    case OperatorVerb::Goal:
+      if (!live_goal_started_) planner_.start(planner_.present_state(), c.goal);  // replay
+      break;
+    case OperatorVerb::Criterion:
+      planner_.interrupt({RouteOperatorEntry::SetCriterion{*criterion_by_name(c.name)}});
+      break;
+    case OperatorVerb::RuleRemove: planner_.interrupt({RouteOperatorEntry::RemoveRule{c.name}}); break;
+    case OperatorVerb::RuleRestore: planner_.interrupt({RouteOperatorEntry::AddRule{*standard_rule(c.name)}}); break;
+    case OperatorVerb::Cancel: planner_.retract_handed("the operator cancelled every action not started"); break;
+    case OperatorVerb::Mode: planner_.set_mode(c.name == "stream" ? PlanMode::Stream : PlanMode::Full); break;
+    case OperatorVerb::Answer: return "no question is open";
+  }
+  // The safe point: the entry is taken in and planned through now, so the cancellations
+  // it causes go out with the next pump().
+  planner_.plan(kOperatorPlanSteps);
+  return to_text(c) + ": done";
+}
+
+OperatorAnswer PlannerLinkServer::operate(const OperatorCommand& c) {
+  if (auto why = refusal(c)) {
+    logf("operator %s: refused: %s", to_text(c).c_str(), why->c_str());
+    return {false, *why};
+  }
+  if (c.verb == OperatorVerb::Goal) {
+    // Planner::start checks the goal and changes nothing when it refuses it; the journal
+    // line follows at once, before anything of the new plan goes on the wire.
+    if (auto err = planner_.start(planner_.present_state(), c.goal)) {
+      logf("operator %s: refused: %s", to_text(c).c_str(), err->c_str());
+      return {false, *err};
+    }
+  }
+  if (c.verb != OperatorVerb::Status && !record({.kind = JournalEvent::Kind::Operator, .text = to_text(c)}))
+    return {false, "the journal could not be written"};
+  live_goal_started_ = c.verb == OperatorVerb::Goal;
+  std::string done = apply(c);
+  live_goal_started_ = false;
+  logf("operator %s: %s (%s)", to_text(c).c_str(), done.c_str(), status_line().c_str());
+  return {true, std::move(done)};
+}
+
+std::optional<link::ActionId> PlannerLinkServer::on_wire(std::uint32_t planner_id) const {
+  for (const Handed& h : handed_)
+    if (h.command.id == planner_id && h.sent) return h.wire;
+  return std::nullopt;
 }
 
 bool PlannerLinkServer::finished() const {
@@ -241,6 +356,7 @@ std::string PlannerLinkServer::status_line() const {
   s += ", reports " + std::to_string(stats_.reports) + " (" + std::to_string(stats_.failures) +
        " failed)";
   if (endpoint_) s += ", link " + std::string(link::link_state_name(endpoint_->state()));
+  if (paused_) s += ", hand-over paused";
   return s;
 }
 

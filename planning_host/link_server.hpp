@@ -27,6 +27,7 @@
 
 #include "link/session.hpp"
 #include "planning_host/journal.hpp"
+#include "planning_host/operator_command.hpp"
 #include "planning_host/planner.hpp"
 
 namespace rig::planning {
@@ -42,6 +43,12 @@ struct LinkServerStats {
   std::uint64_t cancelled = 0;          // actions confirmed cancelled
   std::uint64_t peer_restarts = 0;
   std::uint64_t resyncs = 0;            // ResyncState messages
+};
+
+// The planner's answer to an operator command.
+struct OperatorAnswer {
+  bool accepted = false;
+  std::string text;  // what was done, or why not
 };
 
 class PlannerLinkServer final : public link::LinkListener {
@@ -64,10 +71,20 @@ class PlannerLinkServer final : public link::LinkListener {
   // Sends what is due: actions not yet sent, cancellations the planner wants. O(handed).
   void pump(std::uint64_t now_us);
 
+  // An operator command (operator_command.hpp), at the planner's safe point: between link
+  // loop steps, never inside a planning call. Accepted commands are journalled first
+  // (write-ahead) and take effect at once; plan-changing ones enter the planner through
+  // interrupt() or start() and are planned through before the next pump().
+  OperatorAnswer operate(const OperatorCommand& c);
+  // Hand-over paused: requests are held, nothing unsent goes on the wire.
+  bool paused() const { return paused_; }
+
   // The run is over: the goal was reached and reported, or it is unreachable.
   bool finished() const;
   const LinkServerStats& stats() const { return stats_; }
   std::size_t handed() const { return handed_.size(); }
+  // The link id of a handed action the control host holds (sent in this session).
+  std::optional<link::ActionId> on_wire(std::uint32_t planner_id) const;
   std::string status_line() const;
   // Every (planner id, link id) pair handed out in this incarnation, in order: the control
   // host and the robot's truth log know actions by their link id.
@@ -81,6 +98,9 @@ class PlannerLinkServer final : public link::LinkListener {
     bool ever_sent = false;  // in any session (then a send is a resend)
   };
   void take_request(std::uint32_t want);
+  void hand_out(std::uint32_t want);
+  std::optional<std::string> refusal(const OperatorCommand& c) const;  // why c cannot be done now
+  std::string apply(const OperatorCommand& c);                         // does it; what was done
   void take_report(const link::ExecReportMsg& m);
   void take_report(Handed& h, route::ExecReport r);
   void take_cancel_confirm(const link::CancelConfirmMsg& m);
@@ -97,6 +117,9 @@ class PlannerLinkServer final : public link::LinkListener {
   std::uint64_t now_us_ = 0;
   std::optional<link::ExecReportMsg> far_report_;  // waiting for its ResyncState
   std::uint32_t id_skip_ = 0;
+  bool paused_ = false;
+  bool live_goal_started_ = false;  // operate() has already started the new goal
+  std::uint32_t held_want_ = 0;  // the last request that came in during a pause
   std::vector<std::pair<std::uint32_t, link::ActionId>> wire_ids_;  // wire id = planner id + id_skip_; grows by the gap per failure
   LinkServerStats stats_;
 };

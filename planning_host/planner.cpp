@@ -353,6 +353,11 @@ bool Planner::on_cancel_confirmed(std::uint32_t id) {
   return true;
 }
 
+void Planner::retract_handed(const std::string& why) {
+  for (auto id : pss_.cancel_all_handed()) emit({.type = TraceType::Cancel, .id = id, .note = "requested: " + why});
+  if (started_ && status_ == PlannerStatus::Planning) restart(why);
+}
+
 void Planner::interrupt(RouteOperatorEntry entry) {
   const std::string what = describe(entry);
   operator_notes_.push_back(what);

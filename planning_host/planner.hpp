@@ -80,6 +80,12 @@ class Planner {
   std::vector<std::uint32_t> pending_cancellations() const { return pss_.pending_cancellations(); }
   bool on_cancel_confirmed(std::uint32_t id);
   void interrupt(RouteOperatorEntry entry);
+  // Operator: retract every handed action (the executor confirms those it had not
+  // started, reports the one it runs) and re-plan from the present state.
+  void retract_handed(const std::string& why);
+  // Operator: full <-> stream ("execute before planning completes") from the next request on.
+  void set_mode(PlanMode mode) { config_.mode = mode; }
+  PlanMode mode() const { return config_.mode; }
 
   // Runs up to max_steps planning steps (fewer if the plan is complete, a cancellation
   // is awaited, or the goal is unreachable). For look-ahead between executions and tests.

@@ -9,6 +9,9 @@
 #include <optional>
 
 #include "link/host_link.hpp"
+#include "planning_host/console/console_hub.hpp"
+#include "planning_host/console/console_server.hpp"
+#include "planning_host/console/console_view.hpp"
 #include "planning_host/link_server.hpp"
 #include "planning_host/planner.hpp"
 #include "planning_host/planner_cli.hpp"
@@ -38,6 +41,7 @@ int bad(const std::string& what) {
 
 struct ServeOptions {
   std::string iface, map_path, history_path, journal_path, trace_path, report_path;
+  std::string console_address, console_token_file, console_web = RIG_CONSOLE_WEB_DIR;
   std::optional<route::State> from, to;
   PlannerConfig config;
   int node = 1;
@@ -71,6 +75,15 @@ void add_serve_options(CLI::App& app, ServeOptions& o) {
                      cli::number_form<double>("S", "seconds > 0", [](double t) { return t > 0; }),
                      "give up after S seconds (default 600)");
   app.add_flag("--quiet", o.quiet, "no event log on stderr");
+  app.add_option("--console", o.console_address,
+                 "serve the operator console on ADDR:PORT (e.g. 127.0.0.1:" + std::to_string(kDefaultConsolePort) +
+                     "; 'default' for that); an address other than 127.0.0.1 needs --console-token-file")
+      ->type_name("ADDR:PORT");
+  app.add_option("--console-token-file", o.console_token_file,
+                 "the console's token (first line, >= 16 characters): commands that change the plan need it")
+      ->type_name("FILE");
+  app.add_option("--console-web", o.console_web, "the console page's folder (default: the source tree's)")
+      ->type_name("DIR");
 }
 
 std::string json_escape(const std::string& s) {
@@ -130,6 +143,36 @@ void write_report(const std::string& path, const char* outcome, const Planner& p
   o << "}}\n}\n";
 }
 
+// The console beside the link loop: its server runs on CivetWeb's threads; the planner's
+// thread only drains the inbox at its safe point and publishes (never waits on a client).
+struct Console {
+  ConsoleHub hub;
+  ConsoleServer http{hub};
+  ConsoleView view;
+};
+
+std::optional<std::string> start_console(const ServeOptions& o, const route::RouteMap& map, Console& c) {
+  ConsoleOptions co;
+  if (o.console_address != "default") {
+    auto a = parse_console_address(o.console_address);
+    if (auto* e = std::get_if<std::string>(&a)) return "--console: " + *e;
+    co.address = std::get<ConsoleAddress>(a);
+  }
+  if (!o.console_token_file.empty())
+    if (auto err = read_token_file(o.console_token_file, co.token)) return "--console-token-file: " + *err;
+  co.web_dir = o.console_web;
+  c.hub.set_welcome(map_message(map));
+  return c.http.start(co);
+}
+
+void take_operator_commands(Console& c, PlannerLinkServer& server) {
+  for (const auto& p : c.hub.drain()) {
+    const OperatorAnswer a = server.operate(p->command);
+    c.hub.publish(answer_message(p->command, a.accepted, a.text));
+    ConsoleHub::answer(*p, a.accepted, a.text);
+  }
+}
+
 }  // namespace
 
 int run_serve_command(const std::vector<std::string>& args) {
@@ -156,6 +199,12 @@ int run_serve_command(const std::vector<std::string>& args) {
     history = std::get<HistoryMap>(std::move(h));
   }
   std::FILE* log = o.quiet ? nullptr : stderr;
+  std::unique_ptr<Console> console;
+  if (!o.console_address.empty()) {
+    console = std::make_unique<Console>();
+    if (auto err = start_console(o, std::get<route::RouteMap>(loaded), *console)) return bad(*err);
+    if (log) std::fprintf(log, "[plan] console: %s\n", console->http.url().c_str());
+  }
   Planner planner(std::get<route::RouteMap>(std::move(loaded)), std::move(history), o.config);
   PlannerLinkServer server(planner, o.journal_path.empty() ? nullptr : &journal, log);
   if (auto err = server.begin(*o.from, *o.to, replay)) return bad(*err);
@@ -180,7 +229,9 @@ int run_serve_command(const std::vector<std::string>& args) {
   while (!g_stop) {
     loop.step(20'000);
     const std::uint64_t now = link::monotonic_now_us();
+    if (console) take_operator_commands(*console, server);
     server.pump(now);
+    if (console) console->view.update(planner, server, &endpoint, now, console->hub);
     if (!o.history_path.empty() && planner.history().entries().size() != history_saved) {
       if (auto err = planner.history().save(o.history_path)) std::cerr << "planning_host serve: " << *err << "\n";
       history_saved = planner.history().entries().size();
@@ -205,6 +256,7 @@ int run_serve_command(const std::vector<std::string>& args) {
     }
   }
   if (g_stop) { outcome = "stopped"; status = 3; }
+  if (console) console->view.update(planner, server, &endpoint, link::monotonic_now_us() + 1'000'000, console->hub);
   const double elapsed = static_cast<double>(link::monotonic_now_us() - t0) / 1e6;
   if (!o.trace_path.empty()) {
     std::ofstream t(o.trace_path);

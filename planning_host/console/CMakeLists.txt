@@ -1,0 +1,21 @@
+# The operator console: hub (threads meet), view (JSON), server (CivetWeb), the page (web/).
+# Debian libcivetweb-dev. Found by hand: its CMake config also imports the civetweb server
+# binary (package civetweb), which the rig does not need, and fails without it.
+find_path(CIVETWEB_INCLUDE_DIR civetweb.h REQUIRED)
+find_library(CIVETWEB_LIBRARY civetweb REQUIRED)
+add_library(rig_civetweb INTERFACE)
+target_include_directories(rig_civetweb SYSTEM INTERFACE ${CIVETWEB_INCLUDE_DIR})
+target_link_libraries(rig_civetweb INTERFACE ${CIVETWEB_LIBRARY})
+find_package(nlohmann_json 3 REQUIRED)
+
+add_library(rig_console console_hub.cpp console_view.cpp console_server.cpp)
+rig_public_headers(rig_console FOLDER planning_host/console)
+target_link_libraries(rig_console PUBLIC rig_planner_link Threads::Threads
+                      PRIVATE rig_civetweb nlohmann_json::nlohmann_json)
+target_compile_options(rig_console PRIVATE -Wno-missing-field-initializers)
+
+rig_add_gtest(console_test LABEL unit
+  SOURCES tests/operator_command_test.cpp tests/console_hub_test.cpp tests/console_view_test.cpp
+  LIBS rig_console nlohmann_json::nlohmann_json)
+target_compile_definitions(console_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+target_compile_options(console_test PRIVATE -Wno-missing-field-initializers)
