@@ -1,4 +1,5 @@
 // planning_host: the planning host's command line. One binary, one subcommand per job.
+#include "planning_host/console/operator_client.hpp"
 #include "planning_host/learn/learn_cli.hpp"
 #include "planning_host/plan_command.hpp"
 #include "planning_host/serve_command.hpp"
@@ -14,6 +15,7 @@ int main(int argc, char** argv) {
   const std::vector<rig::cli::Subcommand> subcommands = {
       {"plan", "plan and execute a route on a simulated robot (§2, §3.1)", rig::planning::run_plan_command},
       {"serve", "plan for a control host over the CAN data channel", rig::planning::run_serve_command},
+      {"operator", "talk to a running serve's operator console", rig::planning::run_operator_command},
       {"learn", "learn a rule's precondition by experiment (§3.2)", rig::learn::run_learn_command},
   };
   return rig::cli::dispatch(app, subcommands, argc, argv, 1);

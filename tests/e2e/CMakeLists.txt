@@ -83,3 +83,23 @@ add_test(NAME e2e_campaign_sample
           --out ${CMAKE_BINARY_DIR}/e2e/campaign_sample --timeout 600)
 set_tests_properties(e2e_campaign_sample PROPERTIES LABELS can TIMEOUT 1800
   ENVIRONMENT "RIG_BUILD_DIR=${CMAKE_BINARY_DIR}")
+
+# The operator console, live (issue 10), one run for several checks, each operator command
+# keyed to the robot's true position (the robot holds the simulation while tools/demo runs
+# `tools/operator CMD` and waits for the planner's answer). No obstacle in the world. On
+# the first go-ahead, from (3,3) south to (3,9):
+#  - entering (3,5): `pause`;
+#  - entering (3,6): `block 9,9` in the PLANNER's model: the handed actions are retracted
+#    (Cancel on the wire, none before), the control host confirms and asks for more, and
+#    gets no ActionAssign until
+#  - entering (3,8): `resume`; the new route goes round (9,9), which the robot never enters;
+#  - entering (7,15): `goal 3,15,N`, off the planned route (it needs a turn-around): the
+#    queued go-ahead on to (15,15) is cancelled and the new goal is reached.
+rig_add_scenario(operator_console
+  DEMO --map ${ETL} --from 3,3,S --to 15,9,E --block none
+       --at enter=3,5:operator:pause --at enter=3,6:operator:block:9,9
+       --at enter=3,8:operator:resume --at enter=7,15:operator:goal:3,15,N
+  CHECK --goal 3,15,N --failures 0 --history-cell 9,9 --never-enters 9,9 --never-enters 11,15
+        --replan-note "an operator instruction changed the model"
+        --operator "block 9,9" --operator pause --operator resume --operator "goal 3,15,N"
+        --cancel-after-operator "block 9,9" --no-assign-while-paused)

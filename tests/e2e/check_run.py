@@ -45,6 +45,71 @@ def read_truth(path):
     return ticks, events
 
 
+def read_operator_log(out):
+    """[(cmd, t_sent, t_answer, rc, answer)] from tools/demo's operator.log."""
+    rows, sent = [], None
+    try:
+        lines = open(f"{out}/operator.log").read().splitlines()
+    except FileNotFoundError:
+        return rows
+    for line in lines:
+        kind, t, rest = line.split(" ", 2)
+        if kind == "sent":
+            sent = (rest, float(t))
+        elif kind == "answer" and sent:
+            m = re.match(r"rc=(\d+) (.*)", rest)
+            rows.append((sent[0], sent[1], float(t), int(m.group(1)), m.group(2)))
+            sent = None
+    return rows
+
+
+def frame_time(line):
+    m = re.match(r"^\((\d+\.\d+)\)", line)
+    return float(m.group(1)) if m else None
+
+
+def check_operator(a, out, decoded, ticks, trace):
+    """Operator commands keyed to the simulation: accepted, and their effect on the wire."""
+    rows = read_operator_log(out)
+    for cmd in a.operator:
+        got = [r for r in rows if r[0] == cmd]
+        expect(bool(got), f"operator.log has no answer to '{cmd}': {rows}")
+        for r in got:
+            expect(r[3] == 0, f"operator '{cmd}' was not accepted (exit {r[3]}): {r[4]}")
+    frames = [(frame_time(line), line) for line in decoded if frame_time(line) is not None]
+    if a.cancel_after_operator:
+        got = [r for r in rows if r[0] == a.cancel_after_operator]
+        expect(bool(got), f"operator.log has no '{a.cancel_after_operator}'")
+        if got:
+            t = got[0][1]
+            before = [line for ft, line in frames if ft < t and " cancel tag=" in line]
+            after = [line for ft, line in frames if ft >= t and " cancel tag=" in line]
+            expect(not before, f"a Cancel went out before '{a.cancel_after_operator}': {before[:2]}")
+            expect(bool(after), f"no Cancel on the wire after '{a.cancel_after_operator}'")
+    if a.no_assign_while_paused:
+        pauses = [r for r in rows if r[0] == "pause" and r[3] == 0]
+        expect(bool(pauses), "no accepted pause in operator.log")
+        for p in pauses:
+            resume = next((r for r in rows if r[0] == "resume" and r[1] > p[2]), None)
+            end = resume[1] if resume else float("inf")
+            window = [line for ft, line in frames if p[2] <= ft < end]
+            assigns = [line for line in window if "action-assign" in line]
+            expect(bool(window), f"no frames on the wire during the pause at {p[2]}: the check would prove nothing")
+            expect(not assigns, f"{len(assigns)} action-assign frames during the pause: {assigns[:2]}")
+            asked = [line for line in window if "action-request" in line]
+            expect(bool(asked), "the control host asked for no action during the pause: the check would prove nothing")
+            if resume:
+                later = [line for ft, line in frames if ft >= resume[2] and "action-assign" in line]
+                expect(bool(later), "no action-assign after the resume: the hand-over never came back")
+    for c in a.never_enters:
+        x, y = map(int, c.split(","))
+        hits = [t for t, tx, ty, _ in ticks if round(tx / CELL_PITCH_M) == x and round(-ty / CELL_PITCH_M) == y]
+        expect(not hits, f"the robot entered ({x},{y}) at sim {hits[:1]}")
+    notes = [e.get("note", "") for e in trace if e["type"] == "replan"]
+    for n in a.replan_note:
+        expect(any(n in x for x in notes), f"no re-plan because of '{n}': {notes}")
+
+
 def angle_diff(a, b):
     return abs((a - b + math.pi) % (2 * math.pi) - math.pi)
 
@@ -103,6 +168,17 @@ def main():
                     "dropped its frames by kind")
     ap.add_argument("--true-blocks", help="X,Y;X,Y... the cells blocked in the real world: every "
                     "history finding must be one of them ('' for none)")
+    ap.add_argument("--operator", action="append", default=[],
+                    help="CMD given through the console (tools/demo --at WHEN:operator:CMD) that the "
+                    "planner must have accepted")
+    ap.add_argument("--cancel-after-operator", metavar="CMD",
+                    help="a Cancel goes out on the wire after CMD was sent, and none before it")
+    ap.add_argument("--no-assign-while-paused", action="store_true",
+                    help="between each accepted pause and the next resume no action-assign is on the wire")
+    ap.add_argument("--never-enters", action="append", default=[], metavar="X,Y",
+                    help="the robot's true pose never enters this cell")
+    ap.add_argument("--replan-note", action="append", default=[],
+                    help="a text some re-plan's note in the trace contains")
     a = ap.parse_args()
     out = a.out
     gx, gy, gd = parse_state(a.goal)
@@ -228,6 +304,8 @@ def main():
 
     if a.flood:
         check_flood(out, report)
+
+    check_operator(a, out, decoded, ticks, trace)
 
     for p in problems:
         print(f"check_run: {out}: {p}")

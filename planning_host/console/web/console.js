@@ -1,0 +1,150 @@
+// The operator console page: draws what the planning host publishes on /ws (map, snapshot,
+// event, answer messages: planning_host/console/README.md) and sends commands to
+// /api/command. Plain JS, no libraries, works offline.
+"use strict";
+const NS = "http://www.w3.org/2000/svg";
+const $ = (id) => document.getElementById(id);
+const DIR = { N: [0, -1], E: [1, 0], S: [0, 1], W: [-1, 0] };
+const st = (s) => s ? `S(${s.x},${s.y},${s.dir})` : "-";
+let mapInfo = null;
+let layer = {};
+
+function el(tag, attrs, parent) {
+  const e = document.createElementNS(NS, tag);
+  for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, v);
+  if (parent) parent.appendChild(e);
+  return e;
+}
+
+function drawMap(m) {
+  mapInfo = m;
+  const svg = $("map");
+  svg.innerHTML = "";
+  svg.setAttribute("viewBox", `-0.5 -0.5 ${m.width} ${m.height}`);
+  const base = el("g", {}, svg);
+  for (const [x, y] of m.routes) {
+    const r = el("rect", { x: x - 0.45, y: y - 0.45, width: 0.9, height: 0.9, fill: "#ccc", "data-cell": `${x},${y}` }, base);
+    r.addEventListener("click", (ev) => send(`${ev.shiftKey ? "unblock" : "block"} ${x},${y}`));
+  }
+  for (const [x, y] of m.decision_points) el("rect", { x: x - 0.3, y: y - 0.3, width: 0.6, height: 0.6, fill: "#888", "pointer-events": "none" }, base);
+  for (const name of ["blocked", "estimate", "plan", "goal", "robot"]) layer[name] = el("g", { id: "layer-" + name, "pointer-events": "none" }, svg);
+}
+
+function arrow(g, s, color, id) {
+  const [dx, dy] = DIR[s.dir];
+  el("circle", { cx: s.x, cy: s.y, r: 0.42, fill: color, id }, g);
+  el("line", { x1: s.x, y1: s.y, x2: s.x + dx * 0.6, y2: s.y + dy * 0.6, stroke: "#000", "stroke-width": 0.12 }, g);
+}
+
+function drawSnapshot(s) {
+  if (!mapInfo || !s.planner) return;
+  const p = s.planner;
+  for (const g of Object.values(layer)) g.innerHTML = "";
+  for (const h of s.history) el("rect", { x: h.cell[0] - 0.45, y: h.cell[1] - 0.45, width: 0.9, height: 0.9, fill: "#000" }, layer.blocked);
+  if (p.estimate) {
+    const e = p.estimate, lo = e.low, hi = e.high;
+    el("rect", { x: Math.min(lo.x, hi.x) - 0.45, y: Math.min(lo.y, hi.y) - 0.45, width: Math.abs(hi.x - lo.x) + 0.9,
+                 height: Math.abs(hi.y - lo.y) + 0.9, fill: "#fc0", opacity: 0.7, id: "estimate" }, layer.estimate);
+  }
+  const pts = s.route.map((q) => `${q.x},${q.y}`).join(" ");
+  if (s.route.length > 1) el("polyline", { points: pts, fill: "none", stroke: "#39f", "stroke-width": 0.25, id: "plan" }, layer.plan);
+  el("rect", { x: p.goal.x - 0.5, y: p.goal.y - 0.5, width: 1, height: 1, fill: "none", stroke: "#2a7a3a", "stroke-width": 0.15 }, layer.goal);
+  arrow(layer.robot, p.present, "#e60", "robot");
+
+  $("status").textContent = `${p.status} · ${st(p.present)} → ${st(p.goal)}`;
+  $("paused").hidden = !p.paused;
+  $("planner").innerHTML = "";
+  const rows = [["present (belief)", st(p.present)], ["goal", st(p.goal)], ["status", p.status + (p.unreachable_reason ? ": " + p.unreachable_reason : "")],
+    ["mode", p.mode], ["criterion", p.criterion], ["rules", p.rules.join(", ")], ["plan complete", p.plan_complete],
+    ["estimate", p.estimate ? p.estimate.text : "-"], ["hand-over", p.paused ? "paused" : "on"]];
+  const t = document.createElement("table");
+  for (const [k, v] of rows) { const tr = t.insertRow(); tr.insertCell().textContent = k; tr.insertCell().textContent = v; }
+  $("planner").appendChild(t);
+
+  const body = $("deqe").tBodies[0];
+  body.innerHTML = "";
+  for (const e of s.deq_e) {
+    const tr = body.insertRow();
+    tr.className = e.status;
+    tr.dataset.id = e.id;
+    for (const v of [e.id, st(e.state), e.action, st(e.target), e.status]) tr.insertCell().textContent = v;
+  }
+  $("deqp").innerHTML = "";
+  for (const n of s.deq_p) {
+    const d = document.createElement("div");
+    d.className = "deqp-node";
+    const untried = n.untried.map((u) => `${u.rule}→${st(u.reached)} [${u.score.join(",")}]`).join("; ");
+    d.textContent = `${st(n.state)}${n.chosen ? " —" + n.chosen.action + "→ " + st(n.chosen.reached) : ""}` +
+      `${n.deq_e_id ? " (DEQ_E #" + n.deq_e_id + ")" : ""}${n.retracting ? " retracting" : ""}${untried ? " · untried: " + untried : ""}`;
+    $("deqp").appendChild(d);
+  }
+  $("history").innerHTML = "";
+  for (const h of s.history) {
+    const li = document.createElement("li");
+    li.textContent = `(${h.cell[0]},${h.cell[1]}) impassable — ${h.source}, ${h.reason}, from ${st(h.from)} along [${h.along[0]},${h.along[1]}]`;
+    $("history").appendChild(li);
+  }
+  const l = s.link;
+  const errs = l.errors ? Object.entries(l.errors).map(([k, v]) => `${k} ${v}`).join(", ") : "";
+  $("link").textContent = l.state === "none" ? "no link" :
+    `${l.state} · epochs ${l.epoch}/${l.peer_epoch} · ${l.fps_sent.toFixed(0)} frames/s out, ${l.fps_received.toFixed(0)} in · ` +
+    `${l.frames_retransmitted} retransmitted · up ${l.link_up}, down ${l.link_down}, peer restarts ${l.peer_restarts}` +
+    ` · errors: ${errs || "none"} · console clients ${s.console.clients}, dropped ${s.console.dropped}`;
+}
+
+function addEvent(m) {
+  const li = document.createElement("li");
+  li.value = m.seq;
+  li.textContent = m.text;
+  li.dataset.type = m.event.type;
+  const list = $("events");
+  list.insertBefore(li, list.firstChild);
+  while (list.children.length > 300) list.removeChild(list.lastChild);
+}
+
+function showAnswer(ok, text) {
+  const a = $("answer");
+  a.className = "answer " + (ok ? "ok" : "refused");
+  a.textContent = (ok ? "accepted: " : "refused: ") + text;
+}
+
+async function send(line) {
+  const headers = { "Content-Type": "text/plain" };
+  const token = $("token").value;
+  if (token) headers["X-Console-Token"] = token;
+  try {
+    const r = await fetch("/api/command", { method: "POST", headers, body: line });
+    const j = await r.json();
+    if (j.error) showAnswer(false, `${line}: ${j.error}`);
+    else showAnswer(j.accepted, `${j.command}: ${j.text}`);
+  } catch (e) {
+    showAnswer(false, `${line}: ${e}`);
+  }
+}
+
+function connect() {
+  const ws = new WebSocket(`ws://${location.host}/ws`);
+  ws.onopen = () => { $("conn").textContent = "live"; $("conn").className = "badge up"; };
+  ws.onclose = () => { $("conn").textContent = "disconnected"; $("conn").className = "badge down"; setTimeout(connect, 1000); };
+  ws.onmessage = (ev) => {
+    const m = JSON.parse(ev.data);
+    if (m.type === "map") drawMap(m);
+    else if (m.type === "snapshot") drawSnapshot(m);
+    else if (m.type === "event") addEvent(m);
+    else if (m.type === "answer") showAnswer(m.accepted, `${m.command}: ${m.text}`);
+  };
+}
+
+$("pause").onclick = () => send("pause");
+$("resume").onclick = () => send("resume");
+$("cancel").onclick = () => send("cancel");
+$("mode").onclick = () => send("mode " + $("mode-select").value);
+$("controls").onsubmit = (ev) => { ev.preventDefault(); const c = $("command").value.trim(); if (c) send(c); };
+document.addEventListener("keydown", (ev) => {
+  if (ev.target.tagName === "INPUT" || ev.target.tagName === "SELECT") return;
+  if (ev.key === "p") send("pause");
+  if (ev.key === "r") send("resume");
+});
+const m = /token=([^&]+)/.exec(location.hash);
+if (m) $("token").value = decodeURIComponent(m[1]);
+connect();
