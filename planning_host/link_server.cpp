@@ -293,14 +293,20 @@ std::string PlannerLinkServer::apply(const OperatorCommand& c) {
     case OperatorVerb::Status: return status_line();
     case OperatorVerb::Pause:
       paused_ = true;
+      planner_.note_operator("pause: no action is handed out until resume");
       return "hand-over paused: the robot finishes the " + std::to_string(handed_.size()) + " action(s) it was given, then waits";
-    case OperatorVerb::Resume: paused_ = false; return "hand-over resumed";
+    case OperatorVerb::Resume:
+      paused_ = false;
+      planner_.note_operator("resume: actions are handed out again");
+      return "hand-over resumed";
     case OperatorVerb::Block:
     case OperatorVerb::Unblock:
       planner_.interrupt({RouteOperatorEntry::Instruct{CellInstruction{c.cell, c.verb == OperatorVerb::Block}}});
       break;
     case OperatorVerb::Goal:
       if (!live_goal_started_) planner_.start(planner_.present_state(), c.goal);  // replay
+      planner_.note_operator("new goal " + route::to_string(c.goal) + ": re-planned from " +
+                             route::to_string(planner_.present_state()));
       break;
     case OperatorVerb::Criterion:
       planner_.interrupt({RouteOperatorEntry::SetCriterion{*criterion_by_name(c.name)}});
@@ -308,7 +314,10 @@ std::string PlannerLinkServer::apply(const OperatorCommand& c) {
     case OperatorVerb::RuleRemove: planner_.interrupt({RouteOperatorEntry::RemoveRule{c.name}}); break;
     case OperatorVerb::RuleRestore: planner_.interrupt({RouteOperatorEntry::AddRule{*standard_rule(c.name)}}); break;
     case OperatorVerb::Cancel: planner_.retract_handed("the operator cancelled every action not started"); break;
-    case OperatorVerb::Mode: planner_.set_mode(c.name == "stream" ? PlanMode::Stream : PlanMode::Full); break;
+    case OperatorVerb::Mode:
+      planner_.set_mode(c.name == "stream" ? PlanMode::Stream : PlanMode::Full);
+      planner_.note_operator("mode " + c.name);
+      break;
     case OperatorVerb::Answer: return "no question is open";
   }
   // The safe point: the entry is taken in and planned through now, so the cancellations

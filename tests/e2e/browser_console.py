@@ -1,0 +1,156 @@
+#!/usr/bin/env python3
+"""browser_console: the operator console in a real headless Chromium during a real run.
+
+Runs tools/demo (inside tools/canvm with the console's port forwarded out of the VM and
+the rig-plan namespace, or natively where the kernel has CAN) with the robot held at a
+moment of the simulation (--at enter=3,5:wait:browser: it freezes as it enters (3,5) on
+the first go-ahead). Meanwhile Chromium, driven by Selenium, opens the console and:
+  1. sees the map, the robot's state S(3,3,S) and a running DEQ_E entry;
+  2. clicks Pause and sees it accepted (the "hand-over paused" badge);
+  3. releases the robot, and when it holds again entering (4,9), sees its state and the
+     DEQ_E list changed (go-ahead and turn-left done, present S(3,9,E));
+  4. resumes with the keyboard shortcut R, and releases the robot.
+Then the run's trace must show the pause before the first execution report and the
+resume after it, and the run must reach the goal. Every wait is for a state of the page
+or of the run, with a deadline only for failure.
+
+usage: tests/e2e/browser_console.py [--out DIR] [--port N] [--lane auto|vm|native]
+exit status: 0 pass, 1 fail.
+"""
+import argparse
+import json
+import os
+import pathlib
+import subprocess
+import sys
+import time
+
+from selenium import webdriver
+from selenium.webdriver.chrome.options import Options
+from selenium.webdriver.chrome.service import Service
+from selenium.webdriver.common.by import By
+from selenium.webdriver.support.ui import WebDriverWait
+
+TOP = pathlib.Path(__file__).resolve().parents[2]
+DEADLINE_S = 900  # for failure only: a VM run on a loaded machine takes minutes
+
+
+def can_native():
+    if os.geteuid() != 0:
+        return False
+    r = subprocess.run(["ip", "link", "add", "dev", "rigprobe0", "type", "vxcan", "peer", "name", "rigprobe1"],
+                       capture_output=True)
+    if r.returncode != 0:
+        return False
+    subprocess.run(["ip", "link", "del", "rigprobe0"], capture_output=True)
+    return True
+
+
+def wait_for_file_line(path, prefix, proc):
+    end = time.monotonic() + DEADLINE_S
+    while time.monotonic() < end:
+        if proc.poll() is not None:
+            raise SystemExit(f"browser_console: the rig ended (exit {proc.returncode}) before '{prefix}'")
+        try:
+            if any(line.startswith(prefix) for line in path.read_text().splitlines()):
+                return
+        except FileNotFoundError:
+            pass
+        time.sleep(0.2)
+    raise SystemExit(f"browser_console: no '{prefix}' in {path}")
+
+
+def deq_e(driver):
+    return [(r.get_attribute("data-id"), r.get_attribute("class"))
+            for r in driver.find_elements(By.CSS_SELECTOR, "#deqe tbody tr")]
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--out", default=str(TOP / "build/e2e/browser_console"))
+    ap.add_argument("--port", type=int, default=18470, help="the console's port on this machine")
+    ap.add_argument("--lane", default="auto", choices=["auto", "vm", "native"])
+    a = ap.parse_args()
+    out = pathlib.Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    for f in out.glob("release-*"):
+        f.unlink()
+    (out / "robot-events.log").unlink(missing_ok=True)
+    lane = a.lane if a.lane != "auto" else ("native" if can_native() else "vm")
+    demo = [str(TOP / "tools/demo"), "--lane", "native", "--no-build", "--out", str(out),
+            "--at", "enter=3,5:wait:browser", "--at", "enter=4,9:wait:browser2"]
+    if lane == "vm":
+        cmd = [str(TOP / "tools/canvm"), "--timeout", str(DEADLINE_S), "--forward", f"{a.port}:8470", "--"] + demo
+    else:
+        cmd = demo + ["--console", f"127.0.0.1:{a.port}"]
+    log = open(out / "browser-rig.log", "w")
+    rig = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT)
+    problems = []
+
+    def expect(ok, what):
+        if not ok:
+            problems.append(what)
+        return ok
+
+    try:
+        wait_for_file_line(out / "robot-events.log", "hold wait:browser", rig)
+        opts = Options()
+        for arg in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--window-size=1500,1000"):
+            opts.add_argument(arg)
+        driver = webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=opts)
+        try:
+            page = WebDriverWait(driver, 120, poll_frequency=0.1)
+            driver.get(f"http://127.0.0.1:{a.port}/")
+            page.until(lambda d: d.find_element(By.ID, "conn").text == "live")
+            page.until(lambda d: len(d.find_elements(By.CSS_SELECTOR, "#map rect[data-cell]")) > 50)
+            page.until(lambda d: "S(3,3,S)" in d.find_element(By.ID, "status").text)
+            page.until(lambda d: any(c == "running" for _, c in deq_e(d)))
+            before = deq_e(driver)
+            expect(driver.find_element(By.ID, "robot").get_attribute("cx") == "3", "the robot is not drawn at x=3")
+            driver.save_screenshot(str(out / "console-held.png"))
+            driver.find_element(By.ID, "pause").click()
+            page.until(lambda d: d.find_element(By.ID, "paused").is_displayed())
+            answer = driver.find_element(By.ID, "answer").text
+            expect(answer.startswith("accepted: pause"), f"pause answer: {answer!r}")
+            (out / "release-browser").touch()  # the robot drives on, and holds again entering (4,9)
+            wait_for_file_line(out / "robot-events.log", "hold wait:browser2", rig)
+            page.until(lambda d: "S(3,9,E)" in d.find_element(By.ID, "status").text and
+                       sum(c == "done" for _, c in deq_e(d)) == 2)
+            after = deq_e(driver)
+            expect(after != before, f"DEQ_E did not change: {before} -> {after}")
+            driver.save_screenshot(str(out / "console.png"))
+            driver.find_element(By.TAG_NAME, "body").send_keys("r")
+            page.until(lambda d: not d.find_element(By.ID, "paused").is_displayed())
+            answer = driver.find_element(By.ID, "answer").text
+            expect(answer.startswith("accepted: resume"), f"resume answer: {answer!r}")
+            (out / "release-browser2").touch()
+        finally:
+            driver.quit()
+        rig.wait(timeout=DEADLINE_S)
+    finally:
+        (out / "release-browser").touch()
+        (out / "release-browser2").touch()
+        if rig.poll() is None:
+            rig.terminate()
+            rig.wait()
+    expect(rig.returncode == 0, f"the rig exited {rig.returncode} (see {out}/browser-rig.log)")
+    if rig.returncode == 0:
+        trace = json.load(open(out / "trace.json"))
+        ops = [e for e in trace if e["type"] == "operator"]
+        pause = next((e["seq"] for e in ops if e["note"].startswith("pause")), None)
+        resume = next((e["seq"] for e in ops if e["note"].startswith("resume")), None)
+        first_exec = next((e["seq"] for e in trace if e["type"] == "exec"), None)
+        expect(None not in (pause, resume, first_exec), f"trace lacks pause/resume/exec: {ops}")
+        if None not in (pause, resume, first_exec):
+            expect(pause < first_exec < resume, f"trace order: pause {pause}, first exec {first_exec}, resume {resume}")
+        report = json.load(open(out / "report.json"))
+        expect(report["outcome"] == "goal", f"outcome {report['outcome']}")
+    for p in problems:
+        print(f"browser_console: {p}")
+    if not problems:
+        print(f"browser_console: ok (pause clicked, DEQ_E {before} -> {after}, resume by key R; trace agrees)")
+    return 1 if problems else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
