@@ -97,11 +97,19 @@ void ConsoleView::take_events(const Planner& planner, ConsoleHub& hub) {
     ev["seq"] = events_seen_;
     hub.publish(json{{"type", "event"}, {"seq", events_seen_}, {"text", to_text(e)}, {"event", ev}}.dump());
     dirty_ = true;
+    const auto target = [&] {
+      for (const auto& [id, t] : targets_)
+        if (id == e.id) return t;
+      return e.state;
+    };
     const auto finish = [&](const char* status) {
-      recent_.push_back({e.id, e.state, e.other.value_or(e.state), e.action.value_or(route::Action::GoAhead), status});
+      recent_.push_back({e.id, e.state, target(), e.action.value_or(route::Action::GoAhead), status});
       if (recent_.size() > kRecentEntries) recent_.pop_front();
     };
-    if (e.type == TraceType::Exec) {
+    if (e.type == TraceType::Transfer && e.other) {
+      targets_.emplace_back(e.id, *e.other);
+      if (targets_.size() > 2 * link::kMaxUnreportedActions) targets_.pop_front();
+    } else if (e.type == TraceType::Exec) {
       finish(e.ok ? "done" : "failed");
       if (e.ok) estimate_.reset();
     } else if (e.type == TraceType::Estimate) {

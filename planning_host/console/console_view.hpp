@@ -48,6 +48,7 @@ class ConsoleView {
   std::uint64_t last_snapshot_us_ = 0;
   bool dirty_ = true;
   std::deque<Recent> recent_;  // finished DEQ_E entries, newest last, bounded
+  std::deque<std::pair<std::uint32_t, route::State>> targets_;  // id -> planned target, from transfers (bounded)
   std::optional<TraceEvent> estimate_;  // the last failure's S(?,y,d), until an action succeeds
   // frames/s over the last second
   std::uint64_t rate_t_us_ = 0, rate_sent_ = 0, rate_received_ = 0;

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """browser_console: the operator console in a real headless Chromium during a real run.
 
 Runs tools/demo (inside tools/canvm with the console's port forwarded out of the VM and
@@ -60,9 +60,19 @@ def wait_for_file_line(path, prefix, proc):
     raise SystemExit(f"browser_console: no '{prefix}' in {path}")
 
 
+# The page redraws on every snapshot: read it in one script call, not element by element
+# (an element found a moment ago may have been replaced).
 def deq_e(driver):
-    return [(r.get_attribute("data-id"), r.get_attribute("class"))
-            for r in driver.find_elements(By.CSS_SELECTOR, "#deqe tbody tr")]
+    return [tuple(r) for r in driver.execute_script(
+        "return Array.from(document.querySelectorAll('#deqe tbody tr')).map(r => [r.dataset.id, r.className]);")]
+
+
+def text(driver, element_id):
+    return driver.execute_script(f"const e = document.getElementById('{element_id}'); return e ? e.textContent : '';")
+
+
+def shown(driver, element_id):
+    return driver.execute_script(f"return !document.getElementById('{element_id}').hidden;")
 
 
 def main():
@@ -101,27 +111,28 @@ def main():
         try:
             page = WebDriverWait(driver, 120, poll_frequency=0.1)
             driver.get(f"http://127.0.0.1:{a.port}/")
-            page.until(lambda d: d.find_element(By.ID, "conn").text == "live")
-            page.until(lambda d: len(d.find_elements(By.CSS_SELECTOR, "#map rect[data-cell]")) > 50)
-            page.until(lambda d: "S(3,3,S)" in d.find_element(By.ID, "status").text)
+            page.until(lambda d: text(d, "conn") == "live")
+            page.until(lambda d: d.execute_script("return document.querySelectorAll('#map rect[data-cell]').length") > 50)
+            page.until(lambda d: "S(3,3,S)" in text(d, "status"))
             page.until(lambda d: any(c == "running" for _, c in deq_e(d)))
             before = deq_e(driver)
-            expect(driver.find_element(By.ID, "robot").get_attribute("cx") == "3", "the robot is not drawn at x=3")
+            cx = driver.execute_script("return document.getElementById('robot').getAttribute('cx');")
+            expect(cx == "3", f"the robot is drawn at x={cx}, not 3")
             driver.save_screenshot(str(out / "console-held.png"))
             driver.find_element(By.ID, "pause").click()
-            page.until(lambda d: d.find_element(By.ID, "paused").is_displayed())
-            answer = driver.find_element(By.ID, "answer").text
+            page.until(lambda d: shown(d, "paused"))
+            answer = text(driver, "answer")
             expect(answer.startswith("accepted: pause"), f"pause answer: {answer!r}")
             (out / "release-browser").touch()  # the robot drives on, and holds again entering (4,9)
             wait_for_file_line(out / "robot-events.log", "hold wait:browser2", rig)
-            page.until(lambda d: "S(3,9,E)" in d.find_element(By.ID, "status").text and
+            page.until(lambda d: "S(3,9,E)" in text(d, "status") and
                        sum(c == "done" for _, c in deq_e(d)) == 2)
             after = deq_e(driver)
             expect(after != before, f"DEQ_E did not change: {before} -> {after}")
             driver.save_screenshot(str(out / "console.png"))
             driver.find_element(By.TAG_NAME, "body").send_keys("r")
-            page.until(lambda d: not d.find_element(By.ID, "paused").is_displayed())
-            answer = driver.find_element(By.ID, "answer").text
+            page.until(lambda d: not shown(d, "paused"))
+            answer = text(driver, "answer")
             expect(answer.startswith("accepted: resume"), f"resume answer: {answer!r}")
             (out / "release-browser2").touch()
         finally:

@@ -68,6 +68,13 @@ TEST(ConsoleView, SnapshotShowsPlanDeqEAndEvents) {
     ++events;
   }
   EXPECT_EQ(events, r.planner.trace().size());
+  // A finished entry keeps its planned target: the first go-ahead, reported done.
+  r.server.on_message(link::ExecReportMsg{.action_id = 1, .dp_dy = 6, .heading = route::Dir::S});
+  r.view.update(r.planner, r.server, nullptr, 2, r.hub);
+  const json done = r.snapshot()["deq_e"][0];
+  EXPECT_EQ(done["status"], "done");
+  EXPECT_EQ(done["target"], (json{{"x", 3}, {"y", 9}, {"dir", "S"}}));
+  EXPECT_EQ(r.snapshot()["planner"]["present"], (json{{"x", 3}, {"y", 9}, {"dir", "S"}}));
 }
 
 TEST(ConsoleView, BlockRetractsHandedActionsAndReplans) {
