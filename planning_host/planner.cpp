@@ -353,6 +353,10 @@ bool Planner::on_cancel_confirmed(std::uint32_t id) {
   return true;
 }
 
+void Planner::note_operator(std::string what) {
+  emit({.type = TraceType::Operator, .state = present_, .note = std::move(what)});
+}
+
 void Planner::retract_handed(const std::string& why) {
   for (auto id : pss_.cancel_all_handed()) emit({.type = TraceType::Cancel, .id = id, .note = "requested: " + why});
   if (started_ && status_ == PlannerStatus::Planning) restart(why);

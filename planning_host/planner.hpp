@@ -85,7 +85,7 @@ class Planner {
   void retract_handed(const std::string& why);
   // Operator input that does not enter DEQ_P (pause, resume, a new goal, a mode switch):
   // traced as an `operator` event so the trace shows when it happened.
-  void note_operator(std::string what) { emit({.type = TraceType::Operator, .state = present_, .note = std::move(what)}); }
+  void note_operator(std::string what);
   // Operator: full <-> stream ("execute before planning completes") from the next request on.
   void set_mode(PlanMode mode) { config_.mode = mode; }
   PlanMode mode() const { return config_.mode; }

@@ -10,6 +10,9 @@ the first go-ahead). Meanwhile Chromium, driven by Selenium, opens the console a
   3. releases the robot, and when it holds again entering (4,9), sees its state and the
      DEQ_E list changed (go-ahead and turn-left done, present S(3,9,E));
   4. resumes with the keyboard shortcut R, and releases the robot.
+Before that, over plain HTTP: a command that does not parse gets 400 and an oversized one
+413 (neither reaches the planner's trace); `rule remove go-ahead` is accepted, repeated it
+is refused with the reason, and `rule restore go-ahead` puts it back.
 Then the run's trace must show the pause before the first execution report and the
 resume after it, and the run must reach the goal. Every wait is for a state of the page
 or of the run, with a deadline only for failure.
@@ -24,6 +27,8 @@ import pathlib
 import subprocess
 import sys
 import time
+import urllib.error
+import urllib.request
 
 from selenium import webdriver
 from selenium.webdriver.chrome.options import Options
@@ -75,6 +80,18 @@ def shown(driver, element_id):
     return driver.execute_script(f"return !document.getElementById('{element_id}').hidden;")
 
 
+def post_status(port, body, length=None):
+    """The HTTP status of POST /api/command with this body (and a forged Content-Length)."""
+    req = urllib.request.Request(f"http://127.0.0.1:{port}/api/command", data=body, method="POST")
+    if length is not None:
+        req.add_header("Content-Length", str(length))
+    try:
+        with urllib.request.urlopen(req, timeout=60) as r:
+            return r.status, json.load(r)
+    except urllib.error.HTTPError as e:
+        return e.code, json.load(e)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--out", default=str(TOP / "build/e2e/browser_console"))
@@ -104,6 +121,18 @@ def main():
 
     try:
         wait_for_file_line(out / "robot-events.log", "hold wait:browser", rig)
+        # Bad requests are answered by the console and never reach the planner.
+        code, body = post_status(a.port, b"launch 1,2")
+        expect(code == 400 and "unknown command 'launch'" in body.get("error", ""), f"bad command: {code} {body}")
+        code, body = post_status(a.port, b"block " + b"9" * 300)
+        expect(code == 413, f"oversized command: {code} {body}")
+        code, body = post_status(a.port, b"rule remove go-ahead")  # parses, but the planner answers
+        expect(code == 200 and body.get("accepted") is True, f"rule remove: {code} {body}")
+        code, body = post_status(a.port, b"rule remove go-ahead")
+        expect(code == 200 and body.get("accepted") is False and "not in the rule book" in body.get("text", ""),
+               f"rule remove again: {code} {body}")
+        code, body = post_status(a.port, b"rule restore go-ahead")
+        expect(code == 200 and body.get("accepted") is True, f"rule restore: {code} {body}")
         opts = Options()
         for arg in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--window-size=1500,1000"):
             opts.add_argument(arg)
@@ -154,6 +183,9 @@ def main():
         expect(None not in (pause, resume, first_exec), f"trace lacks pause/resume/exec: {ops}")
         if None not in (pause, resume, first_exec):
             expect(pause < first_exec < resume, f"trace order: pause {pause}, first exec {first_exec}, resume {resume}")
+        notes = " ".join(e["note"] for e in ops)
+        expect("launch" not in notes and "999" not in notes, f"a refused request reached the planner: {notes}")
+        expect("remove rule go-ahead" in notes and "add rule go-ahead" in notes, f"rule remove/restore not in the trace: {notes}")
         report = json.load(open(out / "report.json"))
         expect(report["outcome"] == "goal", f"outcome {report['outcome']}")
     for p in problems:
