@@ -42,6 +42,7 @@ std::uint8_t spec_length(MsgType t) {
     case MsgType::ResyncState: return 8;
     case MsgType::Heartbeat: return 6;
     case MsgType::Segment: return 0;
+    case MsgType::Auth: return 8;  // §11: only with --auth-key-file
   }
   return 0;
 }
@@ -59,6 +60,7 @@ std::uint32_t spec_id(MsgType t, Direction d, std::uint8_t n) {
     case MsgType::ResyncState: return 0x170u + n;
     case MsgType::Heartbeat: return (up ? 0x210u : 0x200u) + n;
     case MsgType::Segment: return (up ? 0x310u : 0x300u) + n;
+    case MsgType::Auth: return (up ? 0x090u : 0x080u) + n;
   }
   return 0xFFFFFFFF;
 }
