@@ -43,6 +43,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     RIG_FUZZ_CHECK(s->start || (s->payload_len >= 1 && s->payload_len <= kSegmentPayload));
     RIG_FUZZ_CHECK(!s->start || s->total_len <= kMaxLargeMessage);
     e = encode_segment(*s, d.direction, d.node, d.header, again);
+  } else if (const auto* au = std::get_if<AuthMsg>(&d.body)) {
+    // The Auth frame (PROTOCOL.md §11) carries no session header of its own.
+    RIG_FUZZ_CHECK(au->for_low3 <= 7 && au->for_code != static_cast<std::uint8_t>(MsgType::Auth));
+    e = encode_auth(*au, d.direction, d.node, again);
+  } else {
+    rig::fuzz::violated("a decoded frame has a body the harness does not re-encode");
   }
   RIG_FUZZ_CHECK(e == EncodeError::None);
   RIG_FUZZ_CHECK(again.id == f.id && again.len == f.len);
