@@ -74,6 +74,15 @@ void StripsLearner::build_candidates() {
       for (std::size_t j = i + 1; j < ps.size(); ++j)
         if (d.is_subtype(ps[i].type, ps[j].type) || d.is_subtype(ps[j].type, ps[i].type))
           for (const bool pos : {true, false}) k.candidates.push_back({pos, {"=", {ps[i].name, ps[j].name}}});
+    // Candidates come in pairs (positive, negative): the opposite of c is c ^ 1.
+    k.fixed.assign(k.candidates.size(), 0);
+    for (std::size_t c = 0; c < k.candidates.size(); ++c) {
+      const std::string& pred = k.candidates[c].atom.pred;
+      k.fixed[c] = pred == "=" || std::none_of(d.actions.begin(), d.actions.end(), [&](const pddl::ActionSchema& act) {
+                     return std::any_of(act.effect.begin(), act.effect.end(),
+                                        [&](const pddl::Literal& e) { return e.atom.pred == pred; });
+                   });
+    }
     k.possible.assign(k.candidates.size(), 1);
     k.necessary.assign(k.candidates.size(), 0);
     k.untestable.assign(k.candidates.size(), 0);
@@ -104,6 +113,18 @@ const strips::Model& StripsLearner::known_model() {
       strips::Clause ground;
       for (const int c : clause) ground.push_back(grounded_[g][static_cast<std::size_t>(c)]);
       known_[g].push_back(std::move(ground));
+    }
+    // A literal no experiment can change (an equality, or a predicate no action's effect
+    // touches), false under g's binding: a failure of g there teaches nothing a state could
+    // fix, so plans avoid g while the literal is possible and its opposite has been excluded
+    // (a (not (= ?a ?b)) from the start: bindings of equal objects are the odd ones). Step 3
+    // tries such bindings on purpose. The baseline plans without this.
+    if (options_.exhaustive) continue;
+    for (std::size_t c = 0; c < k.candidates.size(); ++c) {
+      const GroundLiteral& l = grounded_[g][c];
+      const bool odd_binding = l.atom < 0 && !k.candidates[c].positive;
+      if (k.possible[c] && k.fixed[c] && !l.holds(now_) && (odd_binding || !k.possible[c ^ 1]))
+        known_[g].push_back({l});
     }
   }
   known_dirty_ = false;
@@ -248,6 +269,42 @@ StripsLearner::Outcome StripsLearner::verify(int g, const Hypothesis& h, const s
   return ok ? Outcome::Verified : Outcome::Refuted;
 }
 
+StripsLearner::Outcome StripsLearner::verify_joint(int g, const std::vector<Hypothesis>& hyps,
+                                                   const std::vector<GroundLiteral>& kept,
+                                                   std::vector<GroundLiteral>& joined, int depth) {
+  auto plan_for = [&](const std::vector<GroundLiteral>& want) {
+    return strips::search(task_, known_model(), now_, [&](const SState& s) { return strips::unsatisfied(want, s); },
+                          options_.experiment_limits, g);
+  };
+  joined = kept;
+  std::optional<std::vector<int>> plan;
+  std::vector<std::string> names;
+  for (const auto& h : hyps) {
+    if (h.verdict != "candidate") continue;
+    std::vector<GroundLiteral> want = joined;
+    want.push_back(h.lit);
+    auto p = names.empty() && now_ == h.planned_from ? std::optional<std::vector<int>>(h.plan) : plan_for(want);
+    if (!p) continue;  // not together with the simpler ones: a later round's
+    joined = std::move(want);
+    plan = std::move(p);
+    names.push_back(h.text);
+  }
+  if (!plan) return Outcome::Inconclusive;
+  ++stats_.verifications;
+  std::string what = names.front();
+  for (std::size_t i = 1; i < names.size(); ++i) what += (i + 1 == names.size() ? " and " : ", ") + names[i];
+  say(depth, "experiment " + std::to_string(stats_.verifications) + ": make " + what +
+                 (names.size() > 1 ? " true together" : " true") + ", then retry " + task_.action_name(g));
+  const bool ran = run_with_replans(plan, [&] { return plan_for(joined); }, "experiment", depth);
+  if (!ran) {
+    say(depth, "-> inconclusive: the experiment could not be run");
+    return Outcome::Inconclusive;
+  }
+  const bool ok = execute(g, "retry", depth);
+  say(depth, ok ? "-> verified" : "-> refuted (still fails)");
+  return ok ? Outcome::Verified : Outcome::Refuted;
+}
+
 void StripsLearner::drop_settled(int g, std::vector<GroundLiteral>& kept) const {
   const auto& k = know_[static_cast<std::size_t>(task_.actions()[static_cast<std::size_t>(g)].schema)];
   std::erase_if(kept, [&](const GroundLiteral& l) {
@@ -273,6 +330,27 @@ bool StripsLearner::episode(int g, int depth) {
     }
     auto hyps = hypotheses(g, kept, excluded, depth);
     bool grew = false;
+    if (!options_.exhaustive) {  // one experiment tests every candidate one plan makes true
+      if (tries >= kMaxEpisodeTries || !budget_left()) break;
+      std::vector<GroundLiteral> joined;
+      ++tries;
+      const Outcome out = verify_joint(g, hyps, kept, joined, depth);
+      if (out == Outcome::Verified) {
+        learned = true;
+        break;
+      }
+      if (out == Outcome::Refuted && joined.size() > kept.size()) {
+        kept = std::move(joined);
+        grew = true;
+      }
+      if (!grew) {  // nothing more to make true with these kept: begin without the first
+        if (kept.empty()) break;
+        excluded.push_back(kept.front());
+        say(depth, "dropping " + lit_text(kept.front()) + " and starting again");
+        kept.clear();
+      }
+      continue;
+    }
     for (const auto& h : hyps) {
       if (h.verdict != "candidate" || !budget_left()) continue;
       if (!options_.exhaustive && tries >= kMaxEpisodeTries) break;
@@ -381,6 +459,138 @@ void StripsLearner::test_literal(int schema, int c) {
   say(0, ok ? "-> not needed" : "-> needed");
 }
 
+std::vector<char> StripsLearner::suspects(int schema) const {
+  const auto& k = know_[static_cast<std::size_t>(schema)];
+  std::vector<char> out(k.necessary.begin(), k.necessary.end());
+  for (const auto& clause : k.clauses)
+    for (const int c : clause) out[static_cast<std::size_t>(c)] = 1;
+  return out;
+}
+
+int StripsLearner::group_distance(int schema, const std::vector<int>& group, const std::vector<char>& keep_true,
+                                  const SState& s, int* best_g) const {
+  const auto& k = know_[static_cast<std::size_t>(schema)];
+  std::vector<char> in_group(k.candidates.size(), 0);
+  for (const int c : group) in_group[static_cast<std::size_t>(c)] = 1;
+  int best = 1 << 20;
+  for (const int g : task_.of_schema(schema)) {
+    const auto& lits = grounded_[static_cast<std::size_t>(g)];
+    int d = 0;
+    bool fixed = false;  // an equality of the group holds under this binding: no state changes it
+    for (const int c : group) {
+      const GroundLiteral& l = lits[static_cast<std::size_t>(c)];
+      if (!l.holds(s)) continue;
+      if (l.atom < 0) fixed = true;
+      ++d;
+    }
+    if (fixed) continue;
+    for (std::size_t o = 0; o < k.candidates.size() && d < best; ++o)
+      if (!in_group[o] && k.possible[o] && keep_true[o] && !lits[o].holds(s)) ++d;
+    if (d < best) {
+      best = d;
+      if (best_g) *best_g = g;
+    }
+  }
+  return best;
+}
+
+std::vector<int> StripsLearner::open_literals(int schema, const std::vector<int>& among) const {
+  const auto& k = know_[static_cast<std::size_t>(schema)];
+  std::vector<int> out;
+  for (const int c : among)
+    if (k.possible[static_cast<std::size_t>(c)] && !k.necessary[static_cast<std::size_t>(c)]) out.push_back(c);
+  return out;
+}
+
+std::string StripsLearner::group_text(int schema, const std::vector<int>& group) const {
+  const auto& k = know_[static_cast<std::size_t>(schema)];
+  std::string out = task_.domain().actions[static_cast<std::size_t>(schema)].name + ":";
+  for (const int c : group) out += " " + k.candidates[static_cast<std::size_t>(c)].to_string();
+  return out;
+}
+
+StripsLearner::TestOutcome StripsLearner::test_group(int schema, const std::vector<int>& group, bool strict) {
+  const auto& k = know_[static_cast<std::size_t>(schema)];
+  const std::vector<char> keep_true = strict ? std::vector<char>(k.candidates.size(), 1) : suspects(schema);
+  auto distance = [&](const SState& s) { return group_distance(schema, group, keep_true, s, nullptr); };
+  auto replan = [&]() { return strips::search(task_, known_model(), now_, distance, options_.experiment_limits); };
+  const auto plan = replan();
+  if (!plan || !budget_left()) return TestOutcome::Unplannable;
+  ++stats_.tests;
+  say(0, "test " + std::to_string(stats_.tests) + " " + group_text(schema, group) +
+             (strict ? ": a state where " + std::string(group.size() > 1 ? "all are" : "it is") + " false and the rest true"
+                     : ": a state where it is false and every literal a failure named true"));
+  const bool ran = run_with_replans(plan, replan, "setup", 0);
+  int g = -1;
+  if (!ran || group_distance(schema, group, keep_true, now_, &g) != 0) {
+    say(0, "-> inconclusive: the setup did not reach such a state");
+    return TestOutcome::NotRun;
+  }
+  if (!strict) {  // what else this state tests: every open literal false in it
+    std::vector<int> also;
+    for (const int c : open_literals(schema, all_candidates(schema)))
+      if (std::find(group.begin(), group.end(), c) == group.end() &&
+          !grounded_[static_cast<std::size_t>(g)][static_cast<std::size_t>(c)].holds(now_))
+        also.push_back(c);
+    if (!also.empty()) say(0, "   also false here: " + group_text(schema, also));
+  }
+  const bool ok = execute(g, "test", 0);
+  say(0, ok ? "-> not needed" : "-> needed (or one of those false with it)");
+  return ok ? TestOutcome::Excluded : TestOutcome::Failed;
+}
+
+std::vector<int> StripsLearner::all_candidates(int schema) const {
+  std::vector<int> all(know_[static_cast<std::size_t>(schema)].candidates.size());
+  for (std::size_t c = 0; c < all.size(); ++c) all[c] = static_cast<int>(c);
+  return all;
+}
+
+// Binary splitting: a failed test's clause holds a needed literal; test its first half
+// (false, every other possible literal true): a success excludes that half and leaves the
+// needed one in the other, a failure narrows to the half. A clause of one literal is
+// proved (propagate).
+void StripsLearner::bisect_failed(int schema, std::vector<int> group) {
+  for (int step = 0; step < 16 && budget_left(); ++step) {
+    group = open_literals(schema, group);
+    if (group.size() <= 1) return;
+    const std::vector<int> first(group.begin(), group.begin() + static_cast<long>(group.size() / 2));
+    const std::vector<int> second(group.begin() + static_cast<long>(group.size() / 2), group.end());
+    const TestOutcome a = test_group(schema, first, true);
+    if (a == TestOutcome::Failed || a == TestOutcome::Excluded) {
+      group = a == TestOutcome::Failed ? first : second;
+      continue;
+    }
+    const TestOutcome b = test_group(schema, second, true);  // the first half cannot be set up
+    if (b != TestOutcome::Failed && b != TestOutcome::Excluded) return;  // they stay open (uncertain)
+    group = b == TestOutcome::Failed ? second : first;
+  }
+}
+
+// Step 3 of the learner: each open literal, those no failure named first, is made false in
+// a state where every literal a failure named (and every proved one) is true; the others
+// are left to fall where they may, so one success excludes every open literal false there.
+// A failure records its clause, which binary splitting resolves.
+void StripsLearner::complete_by_groups(int schema) {
+  auto& k = know_[static_cast<std::size_t>(schema)];
+  for (int round = 0; round < 2 * static_cast<int>(k.candidates.size()) && budget_left(); ++round) {
+    const std::vector<char> suspect = suspects(schema);
+    std::vector<int> seeds = open_literals(schema, all_candidates(schema));
+    std::erase_if(seeds, [&](int c) { return k.untestable[static_cast<std::size_t>(c)] != 0; });
+    if (seeds.empty()) return;
+    std::stable_partition(seeds.begin(), seeds.end(), [&](int c) { return !suspect[static_cast<std::size_t>(c)]; });
+    const int seed = seeds.front();
+    const std::vector<char> before = k.possible;
+    const std::size_t clauses_before = k.clauses.size();
+    const TestOutcome out = test_group(schema, {seed}, false);
+    if (out == TestOutcome::Failed && k.clauses.size() > clauses_before) bisect_failed(schema, k.clauses.back());
+    if (k.possible[static_cast<std::size_t>(seed)] && !k.necessary[static_cast<std::size_t>(seed)]) {
+      k.untestable[static_cast<std::size_t>(seed)] = 1;  // not separated this pass
+      if (out == TestOutcome::Unplannable)
+        say(0, "test " + group_text(schema, {seed}) + ": no reachable state separates it (uncertain, kept)");
+    }
+  }
+}
+
 void StripsLearner::complete_model() {
   // Passes until one tests nothing: a test that excludes a literal can make another
   // literal's test plannable (its "every other literal true" got weaker).
@@ -392,6 +602,10 @@ void StripsLearner::complete_model() {
       for (int attempt = 0; attempt < 2 && !k.succeeded && budget_left(); ++attempt) probe(a);
       if (!k.succeeded) continue;
       std::fill(k.untestable.begin(), k.untestable.end(), 0);
+      if (!options_.exhaustive) {
+        complete_by_groups(a);
+        continue;
+      }
       for (int c = 0; c < static_cast<int>(k.candidates.size()) && budget_left(); ++c) {
         const auto i = static_cast<std::size_t>(c);
         if (k.necessary[i] || k.untestable[i]) continue;

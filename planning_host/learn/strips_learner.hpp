@@ -18,13 +18,16 @@
 //   2. hypotheses = the ground literals false around the failure (the failing action's
 //      possible literals, as facts about its arguments, positive and negative); each is
 //      given a verification plan that makes it true without the failing action (the plan
-//      needs it: contradiction, rejected), ranked by plan length (simplest first) and run
-//      with a retry. A refuted single stays true and the next round adds one more literal
-//      (conjunctions grow one literal at a time); a lifted reading of a ground fact
+//      needs it: contradiction, rejected), ranked by plan length (simplest first); one
+//      experiment makes true as many of them, in rank order, as one plan can, and retries
+//      (the baseline: one each). A refuted set stays true and the next round adds what is
+//      left (conjunctions grow); a lifted reading of a ground fact
 //      ((clear ?x) or the constant's (clear b)) is kept until an observation excludes one.
-//   3. after the goal, each literal still possible but not proved is tested alone: the
-//      learner plans to a state and binding where it is false and every other possible
-//      literal true, and tries the action: success excludes it, failure proves it. A
+//   3. after the goal, each literal still possible but not proved is tested: the learner
+//      plans to a state and binding where it is false and every literal a failure named is
+//      true, and tries the action: success excludes it and every open literal false there,
+//      failure is resolved by binary splitting (the baseline: one literal per test, every
+//      other possible one true: success excludes it, failure proves it). A
 //      literal no reachable state separates (within the search limit) stays, reported as
 //      uncertain: it is kept, so the model stays safe.
 // Baseline (options.exhaustive): every hypothesis of an episode is verified and every
@@ -91,6 +94,7 @@ class StripsLearner {
   struct Knowledge {
     std::vector<pddl::Literal> candidates;
     std::vector<char> possible, necessary, untestable;
+    std::vector<char> fixed;  // an equality or a predicate no effect changes: no experiment sets it
     std::vector<std::vector<int>> clauses;
     bool succeeded = false;
   };
@@ -123,11 +127,33 @@ class StripsLearner {
                                      const std::vector<strips::GroundLiteral>& excluded, int depth);
   enum class Outcome { Verified, Refuted, Inconclusive };
   Outcome verify(int g, const Hypothesis& h, const std::vector<strips::GroundLiteral>& kept, int depth);
+  // The learner's verification: the kept literals and as many candidates as one plan can
+  // make true together, taken simplest first; one experiment tests them all (`joined`
+  // receives them). A success ends the episode, a failure keeps them all true.
+  Outcome verify_joint(int g, const std::vector<Hypothesis>& hyps, const std::vector<strips::GroundLiteral>& kept,
+                       std::vector<strips::GroundLiteral>& joined, int depth);
   bool pursue_goal(const std::vector<strips::GroundLiteral>& goal);
   void complete_model();
   void probe(int schema);
   void test_literal(int schema, int c);
   int test_distance(int schema, int c, const strips::State& s, int* best_g) const;
+  // Step 3 by group testing (the learner; the baseline tests literal by literal).
+  // Unplannable: no setup found; NotRun: the setup did not reach the state.
+  enum class TestOutcome { Excluded, Failed, NotRun, Unplannable };
+  // Literals a failure has named (in a clause) or proved: kept true by a loose test.
+  std::vector<char> suspects(int schema) const;
+  // Steps to a binding where every literal of `group` is false and every possible literal
+  // marked in `keep_true` is true (0: there).
+  int group_distance(int schema, const std::vector<int>& group, const std::vector<char>& keep_true,
+                     const strips::State& s, int* best_g) const;
+  // strict: every other possible literal true (a failure names the group); loose: only
+  // the suspects true (a success excludes every open literal false there).
+  TestOutcome test_group(int schema, const std::vector<int>& group, bool strict);
+  void bisect_failed(int schema, std::vector<int> group);  // `group` holds a needed literal
+  std::vector<int> open_literals(int schema, const std::vector<int>& among) const;  // possible, not proved
+  std::vector<int> all_candidates(int schema) const;
+  std::string group_text(int schema, const std::vector<int>& group) const;
+  void complete_by_groups(int schema);
   std::string lit_text(const strips::GroundLiteral& l) const;
   void say(int depth, const std::string& line);
   StripsLearnResult result(bool goal_achieved) const;

@@ -6,6 +6,7 @@
 // a real arm pays for. Prints the table and writes it to a file.
 //
 // usage: learn_bench [--out FILE]   (default: learn_bench.md in the working directory)
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -52,12 +53,16 @@ PddlRow run_pddl(const rig::learn::pddl::Domain& truth, const rig::learn::pddl::
 
 // The PDDL families (domains/*.pddl, problems from pddl_worlds.hpp) at 4..10 objects.
 void pddl_tables(const std::string& domains_dir, std::ostream& table, bool& all_ok) {
+  double worst_at_largest = 0.0;  // learner/baseline at each family's largest problem
   table << "\n## PDDL domains (issue 11): experiments until the true model is learned\n\n"
         << "experiments = hypothesis verifications + tests of single literals + probes; primitives = ground\n"
         << "actions tried on the simulated world. \"learned\" = goal reached and, on every reachable state\n"
         << "(up to 5000), the learned preconditions admit exactly the actions the true ones do. Baseline\n"
         << "(same run): every hypothesis of a failure verified, every candidate literal of every action\n"
-        << "tested with its own experiment (no exclusion by what successful actions showed).\n\n"
+        << "tested with its own experiment (no exclusion by what successful actions showed). The\n"
+        << "learner verifies the candidates one plan makes true together in one experiment, keeps\n"
+        << "plans off bindings a fixed literal (equality, static predicate) rules out, and completes\n"
+        << "the model by group tests with binary splitting (strips_learner.hpp).\n\n"
         << "| domain | objects | learner exp | verif | tests | learner prims | baseline exp | baseline prims | "
            "learner/baseline | learned (learner/baseline) |\n|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& family : rig::learn::pddl_families()) {
@@ -69,6 +74,7 @@ void pddl_tables(const std::string& domains_dir, std::ostream& table, bool& all_
     }
     const auto& truth = std::get<rig::learn::pddl::Domain>(d);
     std::size_t last_size = 0;
+    double last_ratio = 1.0;
     for (int n = 4; n <= 10; n += 2) {
       const auto problem = rig::learn::make_pddl_problem(family, n, 1);
       if (problem.objects.size() == last_size) continue;  // the family rounded n to the same shape
@@ -84,8 +90,14 @@ void pddl_tables(const std::string& domains_dir, std::ostream& table, bool& all_
             << b.stats.experiments() << " | " << b.stats.primitives << " | " << ratio << " | "
             << (a.learned ? "yes" : "NO") << "/" << (b.learned ? "yes" : "NO") << " |\n";
       std::cout << family << " " << n << " done\n" << std::flush;
+      last_ratio = b.stats.experiments() ? double(a.stats.experiments()) / b.stats.experiments() : 1.0;
     }
+    worst_at_largest = std::max(worst_at_largest, last_ratio);
   }
+  char worst[16];
+  std::snprintf(worst, sizeof worst, "%.2f", worst_at_largest);
+  table << "\nTarget (issue 11): at most a third of the baseline's experiments at the largest size: worst ratio "
+        << worst << ", " << (worst_at_largest <= 1.0 / 3.0 ? "met" : "NOT met") << ".\n";
 }
 
 }  // namespace

@@ -251,8 +251,12 @@ TEST(PddlLearn, KeysNeedTheKeyHeldAPositivePrecondition) {
   const pddl::Literal held{true, {"holding", {"?k"}}};
   EXPECT_NE(std::find(unlock.precondition.begin(), unlock.precondition.end(), held), unlock.precondition.end());
   const auto& proved = l.result.findings[2].proved;
-  EXPECT_NE(std::find(proved.begin(), proved.end(), pddl::Literal{true, {"opens", {"?k", "?d"}}}), proved.end());
   EXPECT_NE(std::find(proved.begin(), proved.end(), pddl::Literal{true, {"locked", {"?d"}}}), proved.end());
+  // (opens ?k ?d) is static: the learner never plans a key on a door it may not open, and
+  // after the goal no door is locked, so no experiment can separate it here. It is kept and
+  // reported uncertain (safe), not dropped.
+  const pddl::Literal opens{true, {"opens", {"?k", "?d"}}};
+  EXPECT_NE(std::find(unlock.precondition.begin(), unlock.precondition.end(), opens), unlock.precondition.end());
 }
 
 TEST(PddlLearn, TheExhaustiveBaselineLearnsTheSameWithMoreExperiments) {
