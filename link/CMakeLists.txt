@@ -5,6 +5,7 @@ add_library(rig_link
   can_id.cpp
   crc.cpp
   describe.cpp
+  learn_wire.cpp
   messages.cpp
   segment.cpp
   session.cpp

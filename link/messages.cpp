@@ -230,7 +230,7 @@ FrameError decode_segment(const CanFrame& f, SegmentMsg& s) {
     if (f.len != kSegmentFullLen) return FrameError::WrongLength;
     if (s.index != 0) return FrameError::BadField;
     const std::uint8_t kind = f.data[2];
-    if (kind < 1 || kind > 3) return FrameError::BadField;
+    if (kind < 1 || kind > kLargeKindMax) return FrameError::BadField;
     s.kind = static_cast<LargeKind>(kind);
     s.total_len = get16(f, 3);
     if (s.total_len > kMaxLargeMessage) return FrameError::BadField;
@@ -343,6 +343,8 @@ std::string_view large_kind_name(LargeKind k) {
     case LargeKind::MapUpdate: return "map-update";
     case LargeKind::PlanUpdate: return "plan-update";
     case LargeKind::OperatorText: return "operator-text";
+    case LargeKind::LearnAssign: return "learn-assign";
+    case LargeKind::LearnReport: return "learn-report";
   }
   return "?";
 }
@@ -433,7 +435,7 @@ EncodeError encode_segment(const SegmentMsg& m, Direction d, std::uint8_t node, 
   if (m.start) {
     const auto kind = static_cast<unsigned>(m.kind);
     if (m.index != 0 || m.total_len > kMaxLargeMessage || m.end != (m.total_len == 0) ||
-        kind < 1 || kind > 3)
+        kind < 1 || kind > kLargeKindMax)
       return EncodeError::OutOfRange;
   } else if (m.payload_len < 1 || m.payload_len > kSegmentPayload ||
              (!m.end && m.payload_len != kSegmentPayload)) {

@@ -194,7 +194,9 @@ struct AuthMsg {
 };
 
 // ---- large (segmented) messages -------------------------------------------------------
-enum class LargeKind : std::uint8_t { MapUpdate = 1, PlanUpdate = 2, OperatorText = 3 };
+// LearnAssign and LearnReport: learning by experiment on the rig (learn_wire.hpp, PROTOCOL.md §12).
+enum class LargeKind : std::uint8_t { MapUpdate = 1, PlanUpdate = 2, OperatorText = 3, LearnAssign = 4, LearnReport = 5 };
+constexpr std::uint8_t kLargeKindMax = 5;
 std::string_view large_kind_name(LargeKind k);
 constexpr std::size_t kMaxLargeMessage = 4096;   // [bytes]
 constexpr std::size_t kSegmentPayload = 5;       // payload bytes per non-first segment

@@ -1,10 +1,10 @@
 # learn: learning a rule's applicability condition by experiment (PAPER.md §3.2).
-add_library(rig_learn blocks.cpp world.cpp rules.cpp trace.cpp learner.cpp learn_cli.cpp
+add_library(rig_learn link_executor.cpp blocks.cpp world.cpp rules.cpp trace.cpp learner.cpp learn_cli.cpp
   bench_worlds.cpp blocks_domain.cpp executor_text.cpp pddl.cpp strips.cpp strips_learner.cpp
   paper_executor.cpp pddl_worlds.cpp)
 rig_public_headers(rig_learn)
 # The blocks world is a second domain on the planner's PSS core (blocks_domain.hpp).
-target_link_libraries(rig_learn PUBLIC rig_pss PRIVATE rig_cli)
+target_link_libraries(rig_learn PUBLIC rig_pss rig_link PRIVATE rig_cli)
 
 # Standalone front end for testing; the planning_host binary calls learn_main() too.
 add_executable(planning_host_learn learn_main.cpp)
@@ -27,3 +27,11 @@ rig_add_gtest(pddl_test LABEL unit
 target_compile_definitions(pddl_test PRIVATE
   RIG_LEARN_DOMAINS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/domains"
   RIG_LEARN_TESTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tests")
+
+# The learner's experiments over the link (PROTOCOL.md §12), on the in-process bus with
+# seeded loss, duplication and a restart of the executing end.
+rig_add_gtest(link_executor_test LABEL unit
+  SOURCES tests/link_executor_test.cpp
+  LIBS rig_learn rig_link_inproc)
+target_compile_definitions(link_executor_test PRIVATE
+  RIG_LEARN_DOMAINS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/domains")
