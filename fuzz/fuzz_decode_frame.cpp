@@ -40,9 +40,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     RIG_FUZZ_CHECK(h->epoch != 0);
     e = encode_heartbeat(*h, d.direction, d.node, again);
   } else if (const auto* s = std::get_if<SegmentMsg>(&d.body)) {
-    RIG_FUZZ_CHECK(s->start || (s->payload_len >= 1 && s->payload_len <= kSegmentPayload));
-    RIG_FUZZ_CHECK(!s->start || s->total_len <= kMaxLargeMessage);
+    RIG_FUZZ_CHECK(s->total_len <= kMaxLargeMessage && s->end == (s->total_len == 0));
     e = encode_segment(*s, d.direction, d.node, d.header, again);
+  } else if (const auto* sd = std::get_if<SegmentDataMsg>(&d.body)) {
+    RIG_FUZZ_CHECK(sd->len >= 1 && sd->len <= kDataPayload && sd->index < kBlockFrames);
+    e = encode_segment_data(*sd, d.direction, d.node, again);
+  } else if (const auto* ba = std::get_if<BlockAckMsg>(&d.body)) {
+    RIG_FUZZ_CHECK(ba->block < kMaxBlocks && ba->have <= kFullBlock);
+    e = encode_block_ack(*ba, d.direction, d.node, again);
   } else if (const auto* au = std::get_if<AuthMsg>(&d.body)) {
     // The Auth frame (PROTOCOL.md §11) carries no session header of its own.
     RIG_FUZZ_CHECK(au->for_low3 <= 7 && au->for_code != static_cast<std::uint8_t>(MsgType::Auth));

@@ -1,7 +1,8 @@
-// fuzz_reassembly: Reassembler::accept on arbitrary segment sequences, then a Segmenter
-// round trip of a message taken from the input.
+// fuzz_reassembly: BulkReceiver on arbitrary start and SegmentData frames, then a BulkSender ->
+// BulkReceiver round trip of a message taken from the input (PROTOCOL.md §12).
 // Oracle: a Complete message has the announced length and CRC-16 (checked here with
-// crc16()); the segments of any message reassemble to exactly that message.
+// crc16()), and nothing else is ever delivered; a message sent without faults arrives as it
+// was sent, in data_frame_count() frames.
 #include <algorithm>
 #include <vector>
 
@@ -13,34 +14,41 @@ using namespace rig::link;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   rig::fuzz::FuzzInput in(data, size);
-  static Reassembler r;  // 4 KiB each: static, as the session keeps them
-  static Segmenter seg;
+  static BulkReceiver r;  // 4 KiB each: static, as the session keeps them
+  static BulkSender tx;
   r.reset();
   std::uint16_t announced_len = 0, announced_crc = 0;
-  const unsigned n = in.u8() % 64;
+  const unsigned n = in.u16() % 1024;
   for (unsigned k = 0; k < n && !in.empty(); ++k) {
-    SegmentMsg s;
     const std::uint8_t h = in.u8();
-    s.start = h & 0x80;
-    s.end = h & 0x40;
-    s.transfer_id = (h >> 4) & 3;
-    s.index = h & 0xF;
-    if (s.start) {
+    if (h == 0xFF) {  // a start frame
+      SegmentMsg s;
       s.kind = static_cast<LargeKind>(1 + in.u8() % 3);
-      s.total_len = in.u16() % (kMaxLargeMessage + 64);
+      s.total_len = in.u16() % (kMaxLargeMessage + 1);
+      s.end = s.total_len == 0;
       s.message_crc = in.u16();
       announced_len = s.total_len;
       announced_crc = s.message_crc;
-    } else {
-      s.payload_len = static_cast<std::uint8_t>(1 + in.u8() % kSegmentPayload);
-      for (auto& b : s.payload) b = in.u8();
+      const ReassemblyResult res = r.open(s);
+      RIG_FUZZ_CHECK(res != ReassemblyResult::Complete || (announced_len == 0 && announced_crc == crc16({})));
+      continue;
     }
-    const ReassemblyResult res = r.accept(s);
+    SegmentDataMsg m;
+    m.block_mod4 = h >> 6;
+    m.request_ack = h & 0x20;
+    m.index = static_cast<std::uint8_t>((h & 0x1F) % kBlockFrames);
+    m.len = static_cast<std::uint8_t>(1 + in.u8() % kDataPayload);
+    for (auto& b : m.bytes) b = in.u8();
+    bool reply = false;
+    const ReassemblyResult res = r.accept(m, reply);
     if (res == ReassemblyResult::Complete) {
       RIG_FUZZ_CHECK(r.message().size() == announced_len);
       RIG_FUZZ_CHECK(crc16(r.message()) == announced_crc);
-    } else {
-      RIG_FUZZ_CHECK(r.message().empty());
+    }
+    if (reply) {
+      const BlockAckMsg a = r.block_ack(0);
+      CanFrame f;
+      RIG_FUZZ_CHECK(encode_block_ack(a, Direction::Up, 1, f) == EncodeError::None);
     }
   }
   // Round trip: the rest of the input is a message.
@@ -48,11 +56,23 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::span<const std::uint8_t> msg(reinterpret_cast<const std::uint8_t*>(text.data()),
                                           std::min(text.size(), kMaxLargeMessage));
   r.reset();
-  RIG_FUZZ_CHECK(seg.start(LargeKind::OperatorText, msg, static_cast<std::uint8_t>(size & 3)));
-  RIG_FUZZ_CHECK(seg.remaining() == segment_count(msg.size()));
-  ReassemblyResult last = ReassemblyResult::Accepted;
-  while (seg.active()) last = r.accept(seg.next());
+  RIG_FUZZ_CHECK(tx.start(LargeKind::OperatorText, msg, static_cast<std::uint8_t>(size & 3)));
+  ReassemblyResult last = r.open(tx.start_frame());
+  std::size_t frames = 0;
+  while (tx.active()) {
+    while (const auto m = tx.peek()) {
+      tx.sent(0, 1000, 64000);
+      ++frames;
+      bool reply = false;
+      last = r.accept(*m, reply);
+      if (!reply) continue;
+      std::optional<std::uint32_t> rtt;
+      tx.on_block_ack(r.block_ack(0), 0, rtt);
+    }
+    RIG_FUZZ_CHECK(!tx.active() || tx.peek());  // no faults: never a timeout
+  }
   RIG_FUZZ_CHECK(last == ReassemblyResult::Complete);
+  RIG_FUZZ_CHECK(frames == data_frame_count(msg.size()));
   RIG_FUZZ_CHECK(r.kind() == LargeKind::OperatorText);
   RIG_FUZZ_CHECK(r.message().size() == msg.size() &&
                  std::equal(msg.begin(), msg.end(), r.message().begin()));

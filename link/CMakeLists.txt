@@ -30,7 +30,7 @@ add_library(rig_link_inproc inproc_bus.cpp)
 target_link_libraries(rig_link_inproc PUBLIC rig_link)
 
 rig_add_gtest(link_codec_test LABEL unit
-  SOURCES tests/codec_test.cpp tests/segment_test.cpp
+  SOURCES tests/codec_test.cpp tests/segment_test.cpp tests/rto_test.cpp
   LIBS rig_link)
 # The MAC framing against libsodium called directly from PROTOCOL.md §11's byte layout.
 rig_add_gtest(link_auth_test LABEL unit

@@ -4,9 +4,9 @@ namespace rig::link {
 
 std::optional<MsgType> msg_type_from_code(std::uint8_t code) {
   switch (code) {
-    case 0x00: case 0x01: case 0x02: case 0x04:
+    case 0x00: case 0x01: case 0x02: case 0x03: case 0x04:
     case 0x08: case 0x09: case 0x0A: case 0x0B:
-    case 0x10: case 0x18:
+    case 0x10: case 0x18: case 0x1F:
       return static_cast<MsgType>(code);
     default:
       return std::nullopt;
@@ -25,6 +25,8 @@ std::string_view msg_type_name(MsgType t) {
     case MsgType::ResyncState: return "resync-state";
     case MsgType::Heartbeat: return "heartbeat";
     case MsgType::Segment: return "segment";
+    case MsgType::BlockAck: return "block-ack";
+    case MsgType::SegmentData: return "segment-data";
   }
   return "?";
 }

@@ -28,13 +28,15 @@ enum class MsgType : std::uint8_t {
   Ack = 0x00,            // P0: session acknowledgement (cumulative + selective)
   Cancel = 0x01,         // P0: planner retracts not-yet-executed actions
   CancelConfirm = 0x02,  // P0: control host says which of them it retracted
+  BlockAck = 0x03,       // P0: receiver of a large message: which frames of a block it holds
   Auth = 0x04,           // P0: the MAC of the frame its sender sent just before it (§11)
   ActionAssign = 0x08,   // P1: one DEQ_E pair (state, action)
   ActionRequest = 0x09,  // P1: control host asks for more actions
   ExecReport = 0x0A,     // P1: result of one executed action
   ResyncState = 0x0B,    // P1: control host's pose estimate after a session reset
   Heartbeat = 0x10,      // P2: liveness + session epochs (unsequenced)
-  Segment = 0x18,        // P3: one segment of a large message (map/plan update, text)
+  Segment = 0x18,        // P3: the start frame of a large message (map/plan update, text)
+  SegmentData = 0x1F,    // P3: 7 payload bytes of a large message (unsequenced, no crc8)
 };
 
 constexpr std::uint8_t kMaxNodeId = 15;       // control hosts are 1..15

@@ -68,18 +68,22 @@ struct BodyText {
            " status=" + std::string(node_status_name(m.status));
   }
   std::string operator()(const SegmentMsg& m) const {
-    std::string s = "xfer=" + std::to_string(m.transfer_id) + " idx=" + std::to_string(m.index);
-    if (m.start)
-      s += " start " + std::string(large_kind_name(m.kind)) + " len=" + std::to_string(m.total_len) +
-           " crc16=" + [&] {
-             char b[8];
-             std::snprintf(b, sizeof b, "%04X", m.message_crc);
-             return std::string(b);
-           }();
-    else
-      s += " bytes=" + std::to_string(m.payload_len);
-    if (m.end) s += " end";
-    return s;
+    char crc[8];
+    std::snprintf(crc, sizeof crc, "%04X", m.message_crc);
+    return "xfer=" + std::to_string(m.transfer_id) + " idx=0 start " +
+           std::string(large_kind_name(m.kind)) + " len=" + std::to_string(m.total_len) +
+           " crc16=" + crc + (m.end ? " end" : "");
+  }
+  std::string operator()(const SegmentDataMsg& m) const {
+    return "blk=" + std::to_string(m.block_mod4) + " idx=" + std::to_string(m.index) +
+           (m.request_ack ? " req" : "") + " bytes=" + std::to_string(m.len);
+  }
+  std::string operator()(const BlockAckMsg& m) const {
+    char b[96];
+    std::snprintf(b, sizeof b, "tag=%u xfer=%u block=%u have=%06X bcrc=%04X%s", m.tag,
+                  m.transfer_id, m.block, static_cast<unsigned>(m.have), m.block_crc,
+                  m.restart ? " restart" : "");
+    return b;
   }
   std::string operator()(const AppMessage& m) const { return std::visit(AppText{}, m); }
   std::string operator()(const AuthMsg& m) const {
@@ -120,7 +124,8 @@ std::string describe_frame(const CanFrame& f) {
     }
     return line + " " + std::to_string(f.len) + " bytes " + hex_bytes(f);
   }
-  if (d.type != MsgType::Heartbeat && d.type != MsgType::Ack && d.type != MsgType::Auth)
+  if (d.type != MsgType::Heartbeat && d.type != MsgType::Ack && d.type != MsgType::Auth &&
+      d.type != MsgType::BlockAck && d.type != MsgType::SegmentData)
     line += " tag=" + std::to_string(d.header.tag) + " seq=" + std::to_string(d.header.seq);
   return line + " " + std::visit(BodyText{}, d.body);
 }

@@ -12,7 +12,7 @@ namespace {
 constexpr std::uint8_t kActionAssignLen = 8, kActionRequestLen = 4, kExecReportLen = 8,
                        kCancelLen = 5, kCancelConfirmLen = 6, kResyncLen = 8,
                        kHeartbeatLen = 6, kAckLen = 4, kSegmentFullLen = 8,
-                       kAuthLen = 8;
+                       kAuthLen = 8, kBlockAckLen = 8;
 
 void put16(CanFrame& f, int at, std::uint16_t v) {
   f.data[at] = static_cast<std::uint8_t>(v & wire::kByteMask);
@@ -82,7 +82,9 @@ std::uint8_t expected_length(MsgType t) {
     case MsgType::ResyncState: return kResyncLen;
     case MsgType::Heartbeat: return kHeartbeatLen;
     case MsgType::Auth: return kAuthLen;
-    case MsgType::Segment: return 0;  // variable, checked in decode_segment
+    case MsgType::Segment: return kSegmentFullLen;
+    case MsgType::BlockAck: return kBlockAckLen;
+    case MsgType::SegmentData: return 0;  // 2..8, no crc8: checked in decode_frame
   }
   return 0;
 }
@@ -219,28 +221,44 @@ FrameError decode_app(MsgType t, const CanFrame& f, AppMessage& out) {
 }
 
 FrameError decode_segment(const CanFrame& f, SegmentMsg& s) {
-  if (f.len < 4) return FrameError::WrongLength;
   const std::uint8_t b = f.data[1];
   s = SegmentMsg{};
-  s.start = b & wire::kSegmentStartBit;
   s.end = b & wire::kSegmentEndBit;
   s.transfer_id = (b >> wire::kTransferIdShift) & wire::kTransferIdMask;
-  s.index = b & wire::kSegmentIndexMask;
-  if (s.start) {
-    if (f.len != kSegmentFullLen) return FrameError::WrongLength;
-    if (s.index != 0) return FrameError::BadField;
-    const std::uint8_t kind = f.data[2];
-    if (kind < 1 || kind > 3) return FrameError::BadField;
-    s.kind = static_cast<LargeKind>(kind);
-    s.total_len = get16(f, 3);
-    if (s.total_len > kMaxLargeMessage) return FrameError::BadField;
-    if (s.end != (s.total_len == 0)) return FrameError::BadField;
-    s.message_crc = get16(f, 5);
-    return FrameError::None;
-  }
-  s.payload_len = static_cast<std::uint8_t>(f.len - 3);
-  if (!s.end && s.payload_len != kSegmentPayload) return FrameError::WrongLength;
-  for (std::size_t i = 0; i < s.payload_len; ++i) s.payload[i] = f.data[2 + i];
+  // Only start frames exist since PROTOCOL.md §12 (the payload goes in SegmentData).
+  if (!(b & wire::kSegmentStartBit) || (b & wire::kSegmentIndexMask) != 0) return FrameError::BadField;
+  const std::uint8_t kind = f.data[2];
+  if (kind < 1 || kind > 3) return FrameError::BadField;
+  s.kind = static_cast<LargeKind>(kind);
+  s.total_len = get16(f, 3);
+  if (s.total_len > kMaxLargeMessage) return FrameError::BadField;
+  if (s.end != (s.total_len == 0)) return FrameError::BadField;
+  s.message_crc = get16(f, 5);
+  return FrameError::None;
+}
+
+FrameError decode_block_ack(const CanFrame& f, BlockAckMsg& a) {
+  const std::uint8_t b = f.data[0];
+  a.tag = static_cast<std::uint8_t>(b >> wire::kTagShift);
+  a.transfer_id = (b >> wire::kTransferIdShift) & wire::kTransferIdMask;
+  a.restart = b & wire::kBlockAckRestartBit;
+  a.block = f.data[1];
+  a.have = f.data[2] | (f.data[3] << 8) | (static_cast<std::uint32_t>(f.data[4]) << 16);
+  a.block_crc = get16(f, 5);
+  if ((b & wire::kBlockAckReservedMask) != 0 || a.block >= kMaxBlocks) return FrameError::BadField;
+  if (a.restart && (a.block != 0 || a.have != 0 || a.block_crc != 0)) return FrameError::BadField;
+  return FrameError::None;
+}
+
+FrameError decode_segment_data(const CanFrame& f, SegmentDataMsg& m) {
+  if (f.len < 2) return FrameError::WrongLength;
+  const std::uint8_t b = f.data[0];
+  m.block_mod4 = (b >> wire::kDataBlockShift) & wire::kDataBlockMask;
+  m.request_ack = b & wire::kDataRequestBit;
+  m.index = b & wire::kDataIndexMask;
+  m.len = static_cast<std::uint8_t>(f.len - 1);
+  std::copy_n(f.data.begin() + 1, m.len, m.bytes.begin());
+  if (m.index >= kBlockFrames) return FrameError::BadField;
   return FrameError::None;
 }
 
@@ -261,6 +279,7 @@ MsgType type_of(const AppMessage& m) {
 bool allowed_direction(MsgType t, Direction d) {
   switch (t) {
     case MsgType::Ack: case MsgType::Heartbeat: case MsgType::Segment: case MsgType::Auth:
+    case MsgType::BlockAck: case MsgType::SegmentData:
       return true;
     case MsgType::Cancel: case MsgType::ActionAssign:
       return d == Direction::Down;
@@ -429,28 +448,46 @@ EncodeError encode_auth(const AuthMsg& m, Direction d, std::uint8_t node, CanFra
 EncodeError encode_segment(const SegmentMsg& m, Direction d, std::uint8_t node, SeqHeader h,
                            CanFrame& out) {
   if (!node_ok(node)) return EncodeError::BadNode;
-  if (m.transfer_id > 3 || m.index > 15) return EncodeError::OutOfRange;
-  if (m.start) {
-    const auto kind = static_cast<unsigned>(m.kind);
-    if (m.index != 0 || m.total_len > kMaxLargeMessage || m.end != (m.total_len == 0) ||
-        kind < 1 || kind > 3)
-      return EncodeError::OutOfRange;
-  } else if (m.payload_len < 1 || m.payload_len > kSegmentPayload ||
-             (!m.end && m.payload_len != kSegmentPayload)) {
+  const auto kind = static_cast<unsigned>(m.kind);
+  if (m.transfer_id > 3 || m.total_len > kMaxLargeMessage || m.end != (m.total_len == 0) ||
+      kind < 1 || kind > 3)
     return EncodeError::OutOfRange;
-  }
-  begin(out, MsgType::Segment, d, node,
-        m.start ? kSegmentFullLen : static_cast<std::uint8_t>(3 + m.payload_len));
+  begin(out, MsgType::Segment, d, node, kSegmentFullLen);
   put_header(out, h);
-  out.data[1] = static_cast<std::uint8_t>((m.start ? wire::kSegmentStartBit : 0) | (m.end ? wire::kSegmentEndBit : 0) |
-                                          (m.transfer_id << wire::kTransferIdShift) | m.index);
-  if (m.start) {
-    out.data[2] = static_cast<std::uint8_t>(m.kind);
-    put16(out, 3, m.total_len);
-    put16(out, 5, m.message_crc);
-  } else {
-    for (std::size_t i = 0; i < m.payload_len; ++i) out.data[2 + i] = m.payload[i];
-  }
+  out.data[1] = static_cast<std::uint8_t>(wire::kSegmentStartBit | (m.end ? wire::kSegmentEndBit : 0) |
+                                          (m.transfer_id << wire::kTransferIdShift));
+  out.data[2] = static_cast<std::uint8_t>(m.kind);
+  put16(out, 3, m.total_len);
+  put16(out, 5, m.message_crc);
+  seal(out);
+  return EncodeError::None;
+}
+
+EncodeError encode_segment_data(const SegmentDataMsg& m, Direction d, std::uint8_t node,
+                                CanFrame& out) {
+  if (!node_ok(node)) return EncodeError::BadNode;
+  if (m.block_mod4 > 3 || m.index >= kBlockFrames || m.len < 1 || m.len > kDataPayload)
+    return EncodeError::OutOfRange;
+  begin(out, MsgType::SegmentData, d, node, static_cast<std::uint8_t>(1 + m.len));
+  out.data[0] = static_cast<std::uint8_t>((m.block_mod4 << wire::kDataBlockShift) |
+                                          (m.request_ack ? wire::kDataRequestBit : 0) | m.index);
+  std::copy_n(m.bytes.begin(), m.len, out.data.begin() + 1);
+  return EncodeError::None;  // no crc8: the block and message CRCs check it (§12.1)
+}
+
+EncodeError encode_block_ack(const BlockAckMsg& m, Direction d, std::uint8_t node, CanFrame& out) {
+  if (!node_ok(node)) return EncodeError::BadNode;
+  if (m.tag > 3 || m.transfer_id > 3 || m.block >= kMaxBlocks || m.have > kFullBlock ||
+      (m.restart && (m.block != 0 || m.have != 0 || m.block_crc != 0)))
+    return EncodeError::OutOfRange;
+  begin(out, MsgType::BlockAck, d, node, kBlockAckLen);
+  out.data[0] = static_cast<std::uint8_t>((m.tag << wire::kTagShift) | (m.transfer_id << wire::kTransferIdShift) |
+                                          (m.restart ? wire::kBlockAckRestartBit : 0));
+  out.data[1] = m.block;
+  out.data[2] = static_cast<std::uint8_t>(m.have & wire::kByteMask);
+  out.data[3] = static_cast<std::uint8_t>((m.have >> 8) & wire::kByteMask);
+  out.data[4] = static_cast<std::uint8_t>((m.have >> 16) & wire::kByteMask);
+  put16(out, 5, m.block_crc);
   seal(out);
   return EncodeError::None;
 }
@@ -466,8 +503,14 @@ FrameError decode_frame(const CanFrame& f, DecodedFrame& out) {
   if (out.node == kReservedNodeId) return FrameError::ReservedNode;
   if (!allowed_direction(out.type, out.direction)) return FrameError::WrongDirection;
   if (f.len > 8) return FrameError::WrongLength;
-  const std::uint8_t want = expected_length(out.type);
-  if (want != 0 ? f.len != want : (f.len < 4)) return FrameError::WrongLength;
+  if (out.type == MsgType::SegmentData) {  // the one frame without a crc8 (§12.1)
+    SegmentDataMsg m;
+    const FrameError e = decode_segment_data(f, m);
+    out.header = {};
+    out.body = m;
+    return e;
+  }
+  if (f.len != expected_length(out.type)) return FrameError::WrongLength;
   if (f.data[f.len - 1] != frame_crc8(f)) return FrameError::BadCrc;
 
   out.header = {static_cast<std::uint8_t>(f.data[0] >> wire::kTagShift),
@@ -499,6 +542,14 @@ FrameError decode_frame(const CanFrame& f, DecodedFrame& out) {
       const FrameError e = decode_segment(f, s);
       if (e != FrameError::None) return e;
       out.body = s;
+      return FrameError::None;
+    }
+    case MsgType::BlockAck: {
+      BlockAckMsg a;
+      const FrameError e = decode_block_ack(f, a);
+      if (e != FrameError::None) return e;
+      out.header = {a.tag, 0};
+      out.body = a;
       return FrameError::None;
     }
     default: {

@@ -9,6 +9,9 @@
 //                                                    Cancel, CancelConfirm, ResyncState, Segment
 //   ack        [tag:2|next:6] [selective lo] [selective hi] [crc8]
 //   heartbeat  [epoch lo hi] [peer epoch lo hi] [status] [crc8]
+//   block ack  [tag:2|tid:2|000|restart:1] [block] [have 3 bytes] [bcrc lo hi] [crc8]
+//   data       [blk:2|req:1|idx:5] [1..7 payload bytes]     SegmentData: the one frame with
+//                                                           no crc8 (PROTOCOL.md §12)
 // crc8 (crc.hpp) covers the 11-bit id as two bytes (id>>8, id&0xFF) followed by data[0..n-2].
 // Multi-byte fields are little-endian.
 #pragma once
@@ -193,32 +196,53 @@ struct AuthMsg {
   friend bool operator==(const AuthMsg&, const AuthMsg&) = default;
 };
 
-// ---- large (segmented) messages -------------------------------------------------------
+// ---- large (segmented) messages (PROTOCOL.md §12) ----------------------------------------
 enum class LargeKind : std::uint8_t { MapUpdate = 1, PlanUpdate = 2, OperatorText = 3 };
 std::string_view large_kind_name(LargeKind k);
 constexpr std::size_t kMaxLargeMessage = 4096;   // [bytes]
-constexpr std::size_t kSegmentPayload = 5;       // payload bytes per non-first segment
-// First segment carries kind, total length and CRC-16 (no payload); then ceil(len/5) more.
-constexpr std::size_t segment_count(std::size_t len) {
-  return 1 + (len + kSegmentPayload - 1) / kSegmentPayload;
+constexpr std::size_t kDataPayload = 7;          // payload bytes per SegmentData frame
+constexpr std::size_t kBlockFrames = 24;         // SegmentData frames per block (one BlockAck)
+constexpr std::size_t data_frame_count(std::size_t len) {  // SegmentData frames of a message
+  return (len + kDataPayload - 1) / kDataPayload;
 }
+constexpr std::size_t block_count(std::size_t len) {
+  return (data_frame_count(len) + kBlockFrames - 1) / kBlockFrames;
+}
+constexpr std::size_t kMaxBlocks = block_count(kMaxLargeMessage);  // 25
+static_assert(kMaxBlocks <= 256, "the block number is one byte");
+constexpr std::uint32_t kFullBlock = (1u << kBlockFrames) - 1;  // `have` of a full 24-frame block
 
-// One Segment frame's content after the sequence header:
-//   [start:1|end:1|transfer:2|index:4] then, if start: [kind][len lo][len hi][crc16 lo][crc16 hi]
-//   else: 1..5 payload bytes (exactly 5 unless end).
+// The Segment start frame, after the sequence header (the only Segment frame since issue 12):
+//   [S=1|E|transfer:2|0000] [kind] [len lo] [len hi] [crc16 lo] [crc16 hi]
+// E = 1 exactly for the empty message. S = 0 is `bad-field`.
 struct SegmentMsg {
-  bool start = false;
-  bool end = false;
+  bool end = false;              // the message is empty (nothing follows)
   std::uint8_t transfer_id = 0;  // 0..3, increments per large message
-  std::uint8_t index = 0;        // segment number mod 16 (first = 0)
-  // start segment only:
   LargeKind kind = LargeKind::MapUpdate;
   std::uint16_t total_len = 0;    // [bytes], 0..kMaxLargeMessage
   std::uint16_t message_crc = 0;  // crc16 over the whole payload
-  // other segments:
-  std::uint8_t payload_len = 0;   // 1..5
-  std::array<std::uint8_t, kSegmentPayload> payload{};
   friend bool operator==(const SegmentMsg&, const SegmentMsg&) = default;
+};
+
+// SegmentData: [block mod 4:2 | req:1 | index:5] [1..7 payload bytes]; no crc8, no tag.
+struct SegmentDataMsg {
+  std::uint8_t block_mod4 = 0;  // block number mod 4
+  bool request_ack = false;     // the sender asks for a BlockAck now
+  std::uint8_t index = 0;       // frame within the block, 0..kBlockFrames-1
+  std::uint8_t len = 0;         // payload bytes, 1..7
+  std::array<std::uint8_t, kDataPayload> bytes{};
+  friend bool operator==(const SegmentDataMsg&, const SegmentDataMsg&) = default;
+};
+
+// BlockAck: [tag:2|tid:2|000|restart:1] [block] [have 24 bits LE] [bcrc lo hi] [crc8].
+struct BlockAckMsg {
+  std::uint8_t tag = 0;
+  std::uint8_t transfer_id = 0;
+  bool restart = false;          // message CRC failed: send it again from block 0
+  std::uint8_t block = 0;        // 0..kMaxBlocks-1
+  std::uint32_t have = 0;        // bit i: frame i of the block is held (24 bits)
+  std::uint16_t block_crc = 0;   // crc16 of the held block when complete, else 0
+  friend bool operator==(const BlockAckMsg&, const BlockAckMsg&) = default;
 };
 
 // ---- errors: why a received frame was dropped -------------------------------------------
@@ -261,7 +285,7 @@ struct DecodedFrame {
   Direction direction = Direction::Down;
   std::uint8_t node = 0;
   SeqHeader header;  // sequenced types only
-  std::variant<AckMsg, HeartbeatMsg, SegmentMsg, AppMessage, AuthMsg> body;
+  std::variant<AckMsg, HeartbeatMsg, SegmentMsg, AppMessage, AuthMsg, SegmentDataMsg, BlockAckMsg> body;
 };
 
 // All encoders are O(1), write exactly the PROTOCOL.md layout and set the crc8.
@@ -273,6 +297,9 @@ EncodeError encode_heartbeat(const HeartbeatMsg& m, Direction d, std::uint8_t no
 EncodeError encode_auth(const AuthMsg& m, Direction d, std::uint8_t node, CanFrame& out);
 EncodeError encode_segment(const SegmentMsg& m, Direction d, std::uint8_t node, SeqHeader h,
                            CanFrame& out);
+EncodeError encode_segment_data(const SegmentDataMsg& m, Direction d, std::uint8_t node,
+                                CanFrame& out);  // no crc8 (PROTOCOL.md §12.1)
+EncodeError encode_block_ack(const BlockAckMsg& m, Direction d, std::uint8_t node, CanFrame& out);
 
 // O(1). Never trusts the input; on error `out` is unspecified.
 FrameError decode_frame(const CanFrame& f, DecodedFrame& out);

@@ -1,42 +1,145 @@
 #include "link/segment.hpp"
 
 #include <algorithm>
+#include <bit>
 
 #include "link/crc.hpp"
 
 namespace rig::link {
 
-bool Segmenter::start(LargeKind kind, std::span<const std::uint8_t> bytes,
-                      std::uint8_t transfer_id) {
+namespace {
+
+constexpr unsigned kMaxProbeBackoff = 2;  // the probe wait is at most 4 RTOs
+
+// Payload bytes of frame k of a message of `len` bytes.
+std::size_t frame_len(std::size_t len, std::size_t k) {
+  return std::min(kDataPayload, len - k * kDataPayload);
+}
+
+std::uint16_t crc_of_block(const std::array<std::uint8_t, kMaxLargeMessage>& buf, std::size_t len,
+                           std::size_t block) {
+  const std::size_t from = block * kBlockFrames * kDataPayload;
+  const std::size_t to = std::min(len, from + kBlockFrames * kDataPayload);
+  return crc16({buf.data() + from, to - from});
+}
+
+}  // namespace
+
+// ---- sender ------------------------------------------------------------------------------
+
+bool BulkSender::start(LargeKind kind, std::span<const std::uint8_t> bytes,
+                       std::uint8_t transfer_id) {
   if (bytes.size() > kMaxLargeMessage) return false;
   std::copy(bytes.begin(), bytes.end(), buf_.begin());
   kind_ = kind;
   len_ = static_cast<std::uint16_t>(bytes.size());
   crc_ = crc16(bytes);
   transfer_id_ = transfer_id & 0x3;
-  count_ = segment_count(bytes.size());
-  next_index_ = 0;
+  frames_ = data_frame_count(len_);
+  blocks_ = block_count(len_);
+  block_ = 0;
+  backoff_ = 0;
+  have_ = 0;
+  active_ = true;
+  begin_round(block_mask(frames_, 0));
+  if (frames_ == 0) active_ = false;  // the empty message is the start frame alone
   return true;
 }
 
-SegmentMsg Segmenter::next() {
-  SegmentMsg s;
-  s.transfer_id = transfer_id_;
-  s.index = static_cast<std::uint8_t>(next_index_ & 0x0F);
-  s.start = next_index_ == 0;
-  s.end = next_index_ + 1 == count_;
-  if (s.start) {
-    s.kind = kind_;
-    s.total_len = len_;
-    s.message_crc = crc_;
-  } else {
-    const std::size_t off = (next_index_ - 1) * kSegmentPayload;
-    s.payload_len = static_cast<std::uint8_t>(std::min(kSegmentPayload, len_ - off));
-    std::copy_n(buf_.begin() + static_cast<std::ptrdiff_t>(off), s.payload_len, s.payload.begin());
-  }
-  ++next_index_;
-  return s;
+SegmentMsg BulkSender::start_frame() const {
+  return SegmentMsg{.end = len_ == 0, .transfer_id = transfer_id_, .kind = kind_,
+                    .total_len = len_, .message_crc = crc_};
 }
+
+void BulkSender::begin_round(std::uint32_t missing) {
+  pending_ = missing;
+  waiting_ = false;
+}
+
+std::optional<SegmentDataMsg> BulkSender::peek() const {
+  if (!active_ || pending_ == 0) return std::nullopt;
+  SegmentDataMsg m;
+  m.index = static_cast<std::uint8_t>(std::countr_zero(pending_));
+  m.block_mod4 = static_cast<std::uint8_t>(block_ & 0x3);
+  m.request_ack = (pending_ & (pending_ - 1)) == 0;  // the round's last frame
+  const std::size_t k = block_ * kBlockFrames + m.index;
+  m.len = static_cast<std::uint8_t>(frame_len(len_, k));
+  std::copy_n(buf_.begin() + static_cast<std::ptrdiff_t>(k * kDataPayload), m.len, m.bytes.begin());
+  return m;
+}
+
+void BulkSender::sent(std::uint64_t now_us, std::uint32_t rto_us, std::uint32_t rto_max_us) {
+  pending_ &= pending_ - 1;  // the lowest pending frame went out
+  if (pending_ != 0) return;
+  waiting_ = true;
+  sample_ok_ = backoff_ == 0;
+  sent_us_ = now_us;
+  wait_max_us_ = rto_max_us;
+  // Back-off of at most kMaxProbeBackoff doublings: a silent peer is the session's to detect
+  // (link timeout; nothing is sent while the link is down), so a probe never waits long.
+  wait_us_ = static_cast<std::uint32_t>(std::min<std::uint64_t>(
+      static_cast<std::uint64_t>(rto_us) << std::min(backoff_, kMaxProbeBackoff), rto_max_us));
+  due_us_ = now_us + wait_us_;
+}
+
+bool BulkSender::on_timer(std::uint64_t now_us) {
+  if (!active_ || !waiting_ || now_us < due_us_) return false;
+  // Probe: the highest frame of the block not known to be held, asking for a BlockAck.
+  const std::uint32_t unknown = pending_probe_mask();
+  begin_round(unknown == 0 ? 0 : 1u << (31 - std::countl_zero(unknown)));
+  ++backoff_;
+  return true;
+}
+
+std::optional<std::uint64_t> BulkSender::due_us() const {
+  if (!active_ || !waiting_) return std::nullopt;
+  return due_us_;
+}
+
+BulkSender::AckResult BulkSender::on_block_ack(const BlockAckMsg& a, std::uint64_t now_us,
+                                               std::optional<std::uint32_t>& rtt_sample_us) {
+  rtt_sample_us.reset();
+  if (!active_ || a.transfer_id != transfer_id_) return AckResult::Stale;
+  if (a.restart) {
+    block_ = 0;
+    backoff_ = 0;
+    have_ = 0;
+    begin_round(block_mask(frames_, 0));
+    return AckResult::Restart;
+  }
+  const bool next = a.block == block_ + 1 && block_ + 1 < blocks_;
+  if (a.block != block_ && !next) return AckResult::Stale;
+  if (waiting_ && sample_ok_ && now_us >= sent_us_)
+    rtt_sample_us = static_cast<std::uint32_t>(std::min<std::uint64_t>(now_us - sent_us_, 0xFFFFFFFFu));
+  backoff_ = 0;
+  const std::uint32_t full = block_mask(frames_, block_);
+  const bool complete = !next && (a.have & full) == full;
+  if (next || (complete && a.block_crc == block_crc(block_))) {
+    if (++block_ == blocks_) {
+      clear();
+      return AckResult::Done;
+    }
+    have_ = next ? a.have & block_mask(frames_, block_) : 0;
+    begin_round(block_mask(frames_, block_) & ~have_);
+    return AckResult::NextBlock;
+  }
+  if (complete) {  // a frame arrived altered: the whole block again, overwriting it
+    have_ = 0;
+    begin_round(full);
+    return AckResult::Repair;
+  }
+  have_ = a.have & full;
+  begin_round(full & ~have_);
+  return AckResult::Repeat;
+}
+
+std::uint32_t BulkSender::pending_probe_mask() const {
+  return block_mask(frames_, block_) & ~have_;
+}
+
+std::uint16_t BulkSender::block_crc(std::size_t block) const { return crc_of_block(buf_, len_, block); }
+
+// ---- receiver ----------------------------------------------------------------------------
 
 std::string_view reassembly_result_name(ReassemblyResult r) {
   switch (r) {
@@ -54,46 +157,87 @@ std::string_view reassembly_result_name(ReassemblyResult r) {
   return "?";
 }
 
-ReassemblyResult Reassembler::accept(const SegmentMsg& s) {
-  done_len_ = 0;
-  if (s.start) {
-    const bool restarted = in_progress_;
-    in_progress_ = false;
-    if (s.total_len > kMaxLargeMessage) return ReassemblyResult::TooLong;
-    if (s.index != 0 || s.end != (s.total_len == 0)) return ReassemblyResult::LengthMismatch;
-    kind_ = s.kind;
-    transfer_id_ = s.transfer_id;
-    total_len_ = s.total_len;
-    crc_ = s.message_crc;
-    have_ = 0;
-    next_index_ = 1;
-    if (s.end) {  // empty message: its CRC must still be the CRC of nothing
-      if (crc_ != crc16({})) return ReassemblyResult::BadMessageCrc;
-      return ReassemblyResult::Complete;  // delivering it matters more than naming the loss
-    }
-    in_progress_ = true;
-    return restarted ? ReassemblyResult::Restarted : ReassemblyResult::Accepted;
+ReassemblyResult BulkReceiver::open(const SegmentMsg& s) {
+  const bool restarted = open_ && !delivered_;
+  open_ = true;
+  delivered_ = restart_ = false;
+  kind_ = s.kind;
+  transfer_id_ = s.transfer_id;
+  total_len_ = s.total_len;
+  crc_ = s.message_crc;
+  frames_ = data_frame_count(total_len_);
+  blocks_ = block_count(total_len_);
+  block_ = 0;
+  have_ = 0;
+  if (total_len_ == 0) {  // the codec guarantees E = 1; its CRC must be the CRC of nothing
+    if (crc_ != crc16({})) return ReassemblyResult::BadMessageCrc;
+    delivered_ = true;
+    return ReassemblyResult::Complete;
   }
-  if (!in_progress_) return ReassemblyResult::NoStart;
-  auto fail = [this](ReassemblyResult r) {
-    in_progress_ = false;
-    return r;
-  };
-  if (s.transfer_id != transfer_id_) return fail(ReassemblyResult::WrongTransfer);
-  if (s.index != next_index_) return fail(ReassemblyResult::BadIndex);
-  if (s.payload_len < 1 || s.payload_len > kSegmentPayload ||
-      (!s.end && s.payload_len != kSegmentPayload) || have_ + s.payload_len > total_len_)
-    return fail(ReassemblyResult::LengthMismatch);
-  std::copy_n(s.payload.begin(), s.payload_len, buf_.begin() + static_cast<std::ptrdiff_t>(have_));
-  have_ += s.payload_len;
-  next_index_ = (next_index_ + 1) & 0x0F;
-  const bool full = have_ == total_len_;
-  if (full != s.end) return fail(ReassemblyResult::LengthMismatch);
-  if (!s.end) return ReassemblyResult::Accepted;
-  in_progress_ = false;
-  if (crc16({buf_.data(), have_}) != crc_) return ReassemblyResult::BadMessageCrc;
-  done_len_ = have_;
-  return ReassemblyResult::Complete;
+  return restarted ? ReassemblyResult::Restarted : ReassemblyResult::Accepted;
+}
+
+std::size_t BulkReceiver::block_of(const SegmentDataMsg& m) const {
+  if (m.block_mod4 == (block_ & 0x3)) return block_;
+  if (m.block_mod4 == ((block_ + 1) & 0x3) && block_ + 1 < blocks_) return block_ + 1;
+  return kMaxBlocks;
+}
+
+std::size_t BulkReceiver::frame_number(const SegmentDataMsg& m) const {
+  const std::size_t b = block_of(m);
+  return (b == kMaxBlocks ? block_ : b) * kBlockFrames + m.index;
+}
+
+ReassemblyResult BulkReceiver::accept(const SegmentDataMsg& m, bool& reply) {
+  reply = m.request_ack && open_;
+  if (!open_) return ReassemblyResult::NoStart;
+  if (delivered_) return ReassemblyResult::Accepted;  // a late copy: the answer is the final ack
+  const std::size_t b = block_of(m);
+  if (b == kMaxBlocks) return ReassemblyResult::BadIndex;
+  // A frame of the next block: the sender accepted this one (its CRC matched), move on.
+  if (b != block_) {
+    if (have_ != block_mask(frames_, block_)) return ReassemblyResult::BadIndex;
+    block_ = b;
+    have_ = 0;
+  }
+  const std::size_t k = b * kBlockFrames + m.index;
+  if (k >= frames_) return ReassemblyResult::BadIndex;
+  if (m.len != frame_len(total_len_, k)) return ReassemblyResult::LengthMismatch;
+  restart_ = false;
+  std::copy_n(m.bytes.begin(), m.len, buf_.begin() + static_cast<std::ptrdiff_t>(k * kDataPayload));
+  const bool was_complete = have_ == block_mask(frames_, b);
+  have_ |= 1u << m.index;
+  if (have_ != block_mask(frames_, b)) return ReassemblyResult::Accepted;
+  // Complete: say so even if the frame that asks for it was lost (a timeout saved).
+  reply = reply || !was_complete;
+  if (b + 1 < blocks_) return ReassemblyResult::Accepted;
+  if (crc16({buf_.data(), total_len_}) == crc_) {
+    delivered_ = true;
+    return ReassemblyResult::Complete;
+  }
+  // Altered somewhere the block CRCs did not catch: receive the whole message again.
+  restart_ = true;
+  block_ = 0;
+  have_ = 0;
+  return ReassemblyResult::BadMessageCrc;
+}
+
+BlockAckMsg BulkReceiver::block_ack(std::uint8_t tag) const {
+  BlockAckMsg a;
+  a.tag = tag & 0x3;
+  a.transfer_id = transfer_id_;
+  if (restart_) {
+    a.restart = true;
+    return a;
+  }
+  a.block = static_cast<std::uint8_t>(std::min(block_, kMaxBlocks - 1));
+  a.have = have_;
+  if (have_ != 0 && have_ == block_mask(frames_, block_)) a.block_crc = block_crc(block_);
+  return a;
+}
+
+std::uint16_t BulkReceiver::block_crc(std::size_t block) const {
+  return crc_of_block(buf_, total_len_, block);
 }
 
 }  // namespace rig::link

@@ -1,6 +1,7 @@
 #include "link/session.hpp"
 
 #include <algorithm>
+#include <optional>
 #include <string>
 
 namespace rig::link {
@@ -29,13 +30,17 @@ std::string LinkEndpoint::check_config(const LinkConfig& c) {
     return "LinkConfig: intervals and timeouts must be > 0";
   if (c.rto_max_us < c.rto_initial_us || c.tx_retry_max_us < c.tx_retry_initial_us)
     return "LinkConfig: a back-off cap is below its initial value";
+  if (c.rto_min_us == 0 || c.rto_min_us > c.rto_max_us)
+    return "LinkConfig: rto_min_us must be > 0 and <= rto_max_us";
   return "";
 }
 
 LinkEndpoint::LinkEndpoint(FrameTransport& transport, LinkListener& listener,
                            const LinkConfig& config)
     : transport_(transport), listener_(listener), config_error_(check_config(config)),
-      config_(config) {
+      config_(config),
+      rto_(config.rto_mode == LinkConfig::RtoMode::Fixed, config.rto_initial_us, config.rto_min_us,
+           config.rto_max_us) {
   tx_retry_us_ = config_.tx_retry_initial_us;
 }
 
@@ -83,13 +88,31 @@ SendStatus LinkEndpoint::send_large(LargeKind kind, std::span<const std::uint8_t
     ++counters_.window_full;
     return SendStatus::WindowFull;
   }
-  segmenter_.start(kind, bytes, next_transfer_id_);
+  bulk_tx_.start(kind, bytes, next_transfer_id_);
   next_transfer_id_ = (next_transfer_id_ + 1) & 0x3;
   large_unacked_ = true;
+  start_pending_ = true;
   ++counters_.large_accepted;
-  feed_segments();
+  enqueue_start();
   transmit_window(now_us);
   return SendStatus::Accepted;
+}
+
+// The start frame takes the next free window slot (now, or when an Ack frees one).
+void LinkEndpoint::enqueue_start() {
+  if (!start_pending_ || tx_count_ == kTxWindow) return;
+  CanFrame f;
+  const SeqHeader h{0, static_cast<std::uint8_t>(tx_next_ % kSeqModulus)};
+  start_pending_ = false;
+  if (encode_segment(bulk_tx_.start_frame(), tx_direction(), config_.control_host_node, h, f) !=
+      EncodeError::None) {
+    ++counters_.encode_failures;  // a checked config and a checked length: cannot happen
+    bulk_tx_.clear();
+    large_unacked_ = false;
+    return;
+  }
+  bulk_tx_start_seq_ = tx_next_;
+  enqueue(f, true, true);
 }
 
 void LinkEndpoint::enqueue(const CanFrame& f, bool large_part, bool large_last) {
@@ -99,29 +122,21 @@ void LinkEndpoint::enqueue(const CanFrame& f, bool large_part, bool large_last) 
   s.in_use = true;
   s.large_part = large_part;
   s.large_last = large_last;
-  s.rto_us = config_.rto_initial_us;
+  s.rto_us = rto_.rto_us();
   s.due_us = 0;  // as soon as the session is up
   ++tx_next_;
   ++tx_count_;
 }
 
-// Segments may fill the window only up to kTxWindow - kReservedControlSlots, so control
-// messages always find room beside a large transfer.
-void LinkEndpoint::feed_segments() {
-  while (segmenter_.active() && tx_count_ < kTxWindow - kReservedControlSlots) {
-    const SegmentMsg seg = segmenter_.next();
-    CanFrame f;
-    const SeqHeader h{0, static_cast<std::uint8_t>(tx_next_ % kSeqModulus)};
-    if (encode_segment(seg, tx_direction(), config_.control_host_node, h, f) != EncodeError::None) {
-      // The segmenter makes only encodable segments: this is a broken invariant. Give the
-      // message up (counted) rather than put a frame we could not build on the wire.
-      ++counters_.encode_failures;
-      segmenter_.clear();
-      return;
-    }
-    enqueue(f, true, seg.end);
-  }
+// The MAC counter of a SegmentData frame (kind bit 2^63) or BlockAck (2^62) of the message
+// whose start frame had sequence number `start_seq` (PROTOCOL.md §12.3): n = its frame or
+// block number.
+std::uint64_t LinkEndpoint::bulk_mac_counter(std::uint64_t kind_bit, std::uint64_t start_seq,
+                                             std::size_t n) const {
+  return kind_bit + (start_seq << 16) + n;
 }
+constexpr std::uint64_t kDataMacBit = 1ull << 63;
+constexpr std::uint64_t kBlockAckMacBit = 1ull << 62;
 
 // The MAC's counter (§11.2): a sequenced frame's unwrapped sequence number, an ack's
 // unwrapped next_expected, 0 for a heartbeat (whose payload holds the epochs).
@@ -174,6 +189,7 @@ void LinkEndpoint::transmit_window(std::uint64_t now_us) {
     s.frame.data[0] = static_cast<std::uint8_t>((tag << 6) | (s.frame.data[0] & 0x3F));
     s.frame.data[s.frame.len - 1] = frame_crc8(s.frame);
     if (!transmit(s.frame, seq, now_us)) return;
+    if (s.sends == 0) s.first_sent_us = now_us;
     if (s.sends > 0) {
       ++counters_.frames_retransmitted;
       if (s.fast) ++counters_.fast_retransmits;
@@ -183,6 +199,26 @@ void LinkEndpoint::transmit_window(std::uint64_t now_us) {
     ++s.sends;
     s.tx_order = ++tx_order_;
     s.due_us = now_us + s.rto_us;
+  }
+  transmit_data(now_us);
+}
+
+// The SegmentData frames of the current round, after the sequenced frames that were due (so
+// a control message never waits behind a block), once the start frame has gone out.
+void LinkEndpoint::transmit_data(std::uint64_t now_us) {
+  if (!bulk_tx_.active() || start_pending_) return;
+  if (bulk_tx_start_seq_ >= tx_base_ && tx_[bulk_tx_start_seq_ % kTxWindow].sends == 0) return;
+  while (const auto m = bulk_tx_.peek()) {
+    CanFrame f;
+    if (encode_segment_data(*m, tx_direction(), config_.control_host_node, f) != EncodeError::None) {
+      ++counters_.encode_failures;  // the sender makes only encodable frames: a broken invariant
+      bulk_tx_.clear();
+      return;
+    }
+    if (!transmit(f, bulk_mac_counter(kDataMacBit, bulk_tx_start_seq_, bulk_tx_.frame_number(*m)), now_us))
+      return;
+    ++counters_.data_frames_sent;
+    bulk_tx_.sent(now_us, rto_.rto_us(), config_.rto_max_us);
   }
 }
 
@@ -212,7 +248,8 @@ void LinkEndpoint::on_frame(const CanFrame& f, std::uint64_t now_us) {
 void LinkEndpoint::await_auth(const CanFrame& f, const DecodedFrame& d, std::uint64_t now_us) {
   if (d.type != MsgType::Heartbeat) {
     if (state_ != LinkState::Up) return drop(f, FrameError::NotUp);
-    if (d.header.tag != current_tag()) return drop(f, FrameError::StaleSession);
+    if (d.type != MsgType::SegmentData && d.header.tag != current_tag())
+      return drop(f, FrameError::StaleSession);
   }
   if (auth_waiting_) {
     auth_waiting_ = false;
@@ -247,6 +284,10 @@ bool LinkEndpoint::pairs_with(const AuthMsg& a, const CanFrame& f, const Decoded
 // each either ahead of it (new) or up to a window behind (a duplicate, a stale ack).
 std::uint64_t LinkEndpoint::rx_mac_counter(const DecodedFrame& d) const {
   if (d.type == MsgType::Heartbeat) return 0;
+  if (const auto* m = std::get_if<SegmentDataMsg>(&d.body))
+    return bulk_mac_counter(kDataMacBit, bulk_rx_start_seq_, bulk_rx_.frame_number(*m));
+  if (const auto* a = std::get_if<BlockAckMsg>(&d.body))
+    return bulk_mac_counter(kBlockAckMacBit, bulk_tx_start_seq_, a->block);
   const std::uint64_t base = d.type == MsgType::Ack ? tx_base_ : rx_next_;
   const std::uint64_t diff = (d.header.seq + kSeqModulus - base % kSeqModulus) % kSeqModulus;
   const std::uint64_t behind = kSeqModulus - diff;
@@ -270,8 +311,11 @@ void LinkEndpoint::verify(const CanFrame& f, const DecodedFrame& d, const AuthMs
 void LinkEndpoint::accept(const CanFrame& f, const DecodedFrame& d, std::uint64_t now_us) {
   if (const auto* hb = std::get_if<HeartbeatMsg>(&d.body)) return handle_heartbeat(f, *hb, now_us);
   if (state_ != LinkState::Up) return drop(f, FrameError::NotUp);
+  // SegmentData carries no tag: it belongs to the message the last start frame opened.
+  if (const auto* m = std::get_if<SegmentDataMsg>(&d.body)) return handle_data(f, *m, now_us);
   if (d.header.tag != current_tag()) return drop(f, FrameError::StaleSession);
   if (const auto* ack = std::get_if<AckMsg>(&d.body)) return handle_ack(f, *ack, now_us);
+  if (const auto* ba = std::get_if<BlockAckMsg>(&d.body)) return handle_block_ack(*ba, now_us);
   handle_sequenced(f, d.header.seq, now_us);
 }
 
@@ -323,9 +367,16 @@ void LinkEndpoint::handle_ack(const CanFrame& f, const AckMsg& ack, std::uint64_
   // before it was lost (CAN does not reorder), so it is resent now instead of after its
   // RTO; once resent its tx_order is newer, so the same ack cannot trigger it twice.
   std::uint64_t newest_acked = 0;
+  // RTT sample: the longest wait among newly acked frames sent once (Karn), so that a
+  // delayed Ack's wait is in the estimate.
+  std::optional<std::uint64_t> rtt_us;
   auto mark = [&](std::uint64_t seq) {
     TxSlot& s = tx_[seq % kTxWindow];
-    if (!s.acked) newest_acked = std::max(newest_acked, s.tx_order);
+    if (!s.acked) {
+      newest_acked = std::max(newest_acked, s.tx_order);
+      if (s.sends == 1 && now_us >= s.first_sent_us)
+        rtt_us = std::max(rtt_us.value_or(0), now_us - s.first_sent_us);
+    }
     s.acked = true;
   };
   for (std::uint64_t seq = tx_base_; seq < cumulative; ++seq) mark(seq);
@@ -340,14 +391,64 @@ void LinkEndpoint::handle_ack(const CanFrame& f, const AckMsg& ack, std::uint64_
       s.due_us = std::min(s.due_us, now_us);
     }
   }
+  if (rtt_us) {
+    rto_.sample(static_cast<std::uint32_t>(std::min<std::uint64_t>(*rtt_us, 0xFFFFFFFFu)));
+    ++counters_.rtt_samples;
+  }
   while (tx_base_ < tx_next_ && tx_[tx_base_ % kTxWindow].acked) {
     TxSlot& s = tx_[tx_base_ % kTxWindow];
-    if (s.large_last && !segmenter_.active()) large_unacked_ = false;
+    if (s.large_last) large_unacked_ = false;
     s = TxSlot{};
     ++tx_base_;
     --tx_count_;
   }
-  feed_segments();
+  enqueue_start();
+}
+
+void LinkEndpoint::handle_block_ack(const BlockAckMsg& a, std::uint64_t now_us) {
+  ++counters_.block_acks_received;
+  last_heard_us_ = now_us;
+  std::optional<std::uint32_t> rtt_us;
+  switch (bulk_tx_.on_block_ack(a, now_us, rtt_us)) {
+    case BulkSender::AckResult::Stale: ++counters_.stale_acks; break;
+    case BulkSender::AckResult::Repair: ++counters_.block_repairs; break;
+    case BulkSender::AckResult::Restart: ++counters_.bulk_restarts; break;
+    case BulkSender::AckResult::Repeat: case BulkSender::AckResult::NextBlock:
+    case BulkSender::AckResult::Done: break;
+  }
+  if (rtt_us) {
+    rto_.sample(*rtt_us);
+    ++counters_.rtt_samples;
+  }
+}
+
+// Held back while the listener is not ready: the sender's probe brings the frame again.
+void LinkEndpoint::handle_data(const CanFrame& f, const SegmentDataMsg& m, std::uint64_t now_us) {
+  last_heard_us_ = now_us;
+  if (!listener_.ready_for_message()) {
+    ++counters_.deliveries_held;
+    return;
+  }
+  bool reply = false;
+  const ReassemblyResult r = bulk_rx_.accept(m, reply);
+  ++counters_.reassembly[static_cast<std::size_t>(r)];
+  if (is_error(r)) drop(f, FrameError::BadSegment);
+  if (reply) block_ack_pending_ = true;
+  if (r == ReassemblyResult::Complete) {
+    ++counters_.large_delivered;
+    listener_.on_large_message(bulk_rx_.kind(), bulk_rx_.message());
+  }
+}
+
+// An Ack is due: at once (a gap, a duplicate, kAckEvery frames waiting) or ack_delay_us after
+// the first frame it covers.
+void LinkEndpoint::ack_soon(std::uint64_t now_us, bool at_once) {
+  if (!ack_pending_) {
+    ack_pending_ = true;
+    ack_due_us_ = now_us + config_.ack_delay_us;
+  }
+  if (!at_once) ++unacked_in_order_;
+  if (at_once || unacked_in_order_ >= kAckEvery) ack_due_us_ = std::min(ack_due_us_, now_us);
 }
 
 // Selective-repeat receive window: seq in [rx_next_, rx_next_+kRxWindow) is new (delivered or
@@ -357,11 +458,11 @@ void LinkEndpoint::handle_sequenced(const CanFrame& f, std::uint8_t seq6, std::u
   const std::uint64_t diff = (seq6 + kSeqModulus - rx_next_ % kSeqModulus) % kSeqModulus;
   if (diff >= kSeqModulus - kRxWindow) {
     ++counters_.duplicates_dropped;
-    ack_pending_ = true;
+    ack_soon(now_us, true);  // our Ack was lost or is late: say it again now
     return;
   }
   if (diff >= kRxWindow) return drop(f, FrameError::OutOfWindow);
-  ack_pending_ = true;
+  ack_soon(now_us, diff != 0);  // a gap: the sender should learn of it at once
   RxSlot& slot = rx_[(rx_next_ + diff) % kRxWindow];
   if (slot.filled) {
     ++counters_.duplicates_dropped;
@@ -394,12 +495,13 @@ void LinkEndpoint::deliver(const CanFrame& f) {
   DecodedFrame d;
   decode_frame(f, d);  // passed before it was accepted
   if (const auto* seg = std::get_if<SegmentMsg>(&d.body)) {
-    const ReassemblyResult r = reassembler_.accept(*seg);
+    const ReassemblyResult r = bulk_rx_.open(*seg);
+    bulk_rx_start_seq_ = rx_next_ - 1;  // deliver_in_order() has moved past it
     ++counters_.reassembly[static_cast<std::size_t>(r)];
     if (is_error(r)) drop(f, FrameError::BadSegment);
     if (r == ReassemblyResult::Complete) {
       ++counters_.large_delivered;
-      listener_.on_large_message(reassembler_.kind(), reassembler_.message());
+      listener_.on_large_message(bulk_rx_.kind(), bulk_rx_.message());
     }
     return;
   }
@@ -418,12 +520,15 @@ void LinkEndpoint::reset_session(std::uint16_t new_peer_epoch) {
   tx_.fill(TxSlot{});
   tx_base_ = tx_next_ = 0;
   tx_count_ = 0;
-  segmenter_.clear();
+  bulk_tx_.clear();
   large_unacked_ = false;
+  start_pending_ = false;
   rx_.fill(RxSlot{});
   rx_next_ = 0;
   ack_pending_ = false;
-  reassembler_.reset();
+  unacked_in_order_ = 0;
+  bulk_rx_.reset();
+  block_ack_pending_ = false;
   peer_epoch_ = new_peer_epoch;
   ++counters_.peer_restarts;
   counters_.messages_discarded += discarded;
@@ -454,10 +559,23 @@ void LinkEndpoint::poll(std::uint64_t now_us) {
   if (state_ != LinkState::Down && now_us - last_heard_us_ >= config_.link_timeout_us)
     set_state(LinkState::Down, now_us);
   // A frame the listener held back goes up as soon as it is ready again.
-  if (state_ == LinkState::Up && deliver_in_order()) ack_pending_ = true;
+  if (state_ == LinkState::Up && deliver_in_order()) ack_soon(now_us, true);
+  if (state_ == LinkState::Up) bulk_tx_.on_timer(now_us);
   if (now_us < tx_blocked_until_us_ || !flush_auth(now_us)) return;
 
-  if (ack_pending_ && state_ == LinkState::Up) {
+  if (block_ack_pending_ && state_ == LinkState::Up) {
+    const BlockAckMsg a = bulk_rx_.block_ack(current_tag());
+    CanFrame f;
+    if (encode_block_ack(a, tx_direction(), config_.control_host_node, f) != EncodeError::None) {
+      ++counters_.encode_failures;  // the receiver makes only encodable acks
+    } else {
+      if (!transmit(f, bulk_mac_counter(kBlockAckMacBit, bulk_rx_start_seq_, a.block), now_us)) return;
+      ++counters_.block_acks_sent;
+    }
+    block_ack_pending_ = false;
+  }
+
+  if (ack_pending_ && state_ == LinkState::Up && now_us >= ack_due_us_) {
     AckMsg ack{current_tag(), static_cast<std::uint8_t>(rx_next_ % kSeqModulus), 0};
     for (unsigned i = 0; i + 1 < kRxWindow; ++i)
       if (rx_[(rx_next_ + 1 + i) % kRxWindow].filled) ack.selective |= static_cast<std::uint16_t>(1u << i);
@@ -471,6 +589,7 @@ void LinkEndpoint::poll(std::uint64_t now_us) {
       ++counters_.acks_sent;
     }
     ack_pending_ = false;
+    unacked_in_order_ = 0;
   }
 
   if (heartbeat_now_ || now_us >= next_heartbeat_us_) {
@@ -486,19 +605,25 @@ void LinkEndpoint::poll(std::uint64_t now_us) {
     next_heartbeat_us_ = now_us + config_.heartbeat_interval_us;
   }
 
-  feed_segments();
   transmit_window(now_us);
 }
 
 std::uint64_t LinkEndpoint::next_deadline_us(std::uint64_t now_us) const {
   if (now_us < tx_blocked_until_us_) return tx_blocked_until_us_;
   if (auth_tx_pending_) return now_us;
-  if (heartbeat_now_ || (ack_pending_ && state_ == LinkState::Up)) return now_us;
+  const bool up = state_ == LinkState::Up;
+  if (heartbeat_now_ || (block_ack_pending_ && up)) return now_us;
   std::uint64_t t = next_heartbeat_us_;
   if (state_ != LinkState::Down) t = std::min(t, last_heard_us_ + config_.link_timeout_us);
-  if (state_ == LinkState::Up)
+  if (up) {
+    if (ack_pending_) t = std::min(t, ack_due_us_);
     for (std::uint64_t seq = tx_base_; seq < tx_next_; ++seq)
       if (!tx_[seq % kTxWindow].acked) t = std::min(t, tx_[seq % kTxWindow].due_us);
+    const bool start_sent = !start_pending_ && (bulk_tx_start_seq_ < tx_base_ ||
+                                                tx_[bulk_tx_start_seq_ % kTxWindow].sends > 0);
+    if (bulk_tx_.peek() && start_sent) return now_us;
+    if (const auto due = bulk_tx_.due_us()) t = std::min(t, *due);
+  }
   return std::max(t, now_us);
 }
 

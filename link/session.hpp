@@ -35,13 +35,14 @@
 #include "link/auth.hpp"
 #include "link/can_frame.hpp"
 #include "link/messages.hpp"
+#include "link/rto.hpp"
 #include "link/segment.hpp"
 
 namespace rig::link {
 
 constexpr std::size_t kTxWindow = 16;            // sequenced frames in flight per direction
 constexpr std::size_t kRxWindow = 16;            // = kTxWindow; 2*16 <= 64 seq numbers
-constexpr std::size_t kReservedControlSlots = 4; // tx slots a large message may not use
+constexpr std::size_t kAckEvery = 8;             // in-order frames an Ack may wait for
 static_assert(kTxWindow + kRxWindow <= kSeqModulus, "selective repeat needs 2W <= 2^bits");
 static_assert(kTxWindow <= 16, "selective ack bitmap has 16 bits");
 
@@ -56,8 +57,17 @@ struct LinkConfig {
   std::uint16_t local_epoch = 1;
   std::uint32_t heartbeat_interval_us = 100'000;  // [us] as ODrive's default
   std::uint32_t link_timeout_us = 500'000;        // [us] silence before LinkDown
-  std::uint32_t rto_initial_us = 20'000;          // [us] first retransmission timeout
+  // Retransmission timeout (PROTOCOL.md §12.4): Adaptive = RFC 6298 from measured round
+  // trips, within [rto_min_us, rto_max_us], rto_initial_us before the first sample; Fixed =
+  // always rto_initial_us (the behaviour before issue 12). Both double per retransmission.
+  enum class RtoMode : std::uint8_t { Adaptive, Fixed };
+  RtoMode rto_mode = RtoMode::Adaptive;
+  std::uint32_t rto_initial_us = 20'000;          // [us] RTO before the first sample
+  std::uint32_t rto_min_us = 10'000;              // [us] lower bound (> ack_delay_us + RTT)
   std::uint32_t rto_max_us = 640'000;             // [us] back-off cap (doubling)
+  // [us] an in-order frame's Ack may wait this long for more frames to cover (delayed ack);
+  // 0 = acknowledge at the next poll().
+  std::uint32_t ack_delay_us = 4'000;
   std::uint32_t tx_retry_initial_us = 1'000;      // [us] first retry after WouldBlock/Failed
   std::uint32_t tx_retry_max_us = 64'000;         // [us] its back-off cap (doubling)
   // Set: the link is authenticated (PROTOCOL.md §11). Every heartbeat, ack and sequenced
@@ -92,6 +102,13 @@ struct LinkCounters {
   std::uint64_t frames_sent = 0;            // all frames the transport took
   std::uint64_t frames_retransmitted = 0;   // sequenced frames sent more than once
   std::uint64_t fast_retransmits = 0;       // of those, sent early: a later frame was acked
+  std::uint64_t data_frames_sent = 0;       // SegmentData frames the transport took
+  std::uint64_t data_frames_repeated = 0;   // of those, sent again (lost, probe or repair)
+  std::uint64_t block_acks_sent = 0;
+  std::uint64_t block_acks_received = 0;
+  std::uint64_t block_repairs = 0;          // blocks sent again because their CRC differed
+  std::uint64_t bulk_restarts = 0;          // large messages sent again from block 0
+  std::uint64_t rtt_samples = 0;            // round trips measured for the RTO
   std::uint64_t tx_would_block = 0;         // transport answered WouldBlock
   std::uint64_t tx_failed = 0;              // transport answered Failed
   std::uint64_t frames_received = 0;        // all frames given to on_frame()
@@ -186,7 +203,8 @@ class LinkEndpoint {
   std::uint16_t local_epoch() const { return config_.local_epoch; }
   std::uint16_t peer_epoch() const { return peer_epoch_; }
   std::size_t tx_free_slots() const { return kTxWindow - tx_count_; }
-  bool large_in_progress() const { return segmenter_.active() || large_unacked_; }
+  bool large_in_progress() const { return bulk_tx_.active() || large_unacked_; }
+  std::uint32_t current_rto_us() const { return rto_.rto_us(); }
   const LinkCounters& counters() const { return counters_; }
   const LinkConfig& config() const { return config_; }
   Direction tx_direction() const;
@@ -202,6 +220,7 @@ class LinkEndpoint {
     bool fast = false;           // retransmit now, without back-off (a later frame got through)
     std::uint32_t sends = 0;     // times the transport took it
     std::uint64_t tx_order = 0;  // transmission counter at its last send
+    std::uint64_t first_sent_us = 0;  // for the RTT sample (only of a frame sent once)
     std::uint32_t rto_us = 0;
     std::uint64_t due_us = 0;    // next (re)transmission time
   };
@@ -230,7 +249,13 @@ class LinkEndpoint {
   bool send_now(const CanFrame& f, std::uint64_t now_us);
   bool flush_auth(std::uint64_t now_us);
   void enqueue(const CanFrame& f, bool large_part, bool large_last);
-  void feed_segments();
+  void enqueue_start();
+  void handle_block_ack(const BlockAckMsg& a, std::uint64_t now_us);
+  void handle_data(const CanFrame& f, const SegmentDataMsg& m, std::uint64_t now_us);
+  void send_acks(std::uint64_t now_us, bool& blocked);
+  void transmit_data(std::uint64_t now_us);
+  void ack_soon(std::uint64_t now_us, bool at_once);
+  std::uint64_t bulk_mac_counter(std::uint64_t kind_bit, std::uint64_t start_seq, std::size_t n) const;
   void transmit_window(std::uint64_t now_us);
   std::uint8_t current_tag() const;
   void drop(const CanFrame& f, FrameError e) {
@@ -257,16 +282,23 @@ class LinkEndpoint {
   std::uint64_t tx_blocked_until_us_ = 0;
   std::uint64_t tx_order_ = 0;  // counts transmissions of sequenced frames
   std::uint32_t tx_retry_us_ = 0;
-  Segmenter segmenter_;
+  BulkSender bulk_tx_;
+  std::uint64_t bulk_tx_start_seq_ = 0;  // unwrapped seq of its start frame
+  bool start_pending_ = false;           // its start frame waits for a free window slot
   std::uint8_t next_transfer_id_ = 0;
-  bool large_unacked_ = false;  // segments of the last large message still in the window
+  bool large_unacked_ = false;  // the last large message's start frame still in the window
+  RtoEstimator rto_;
 
   // rx: rx_next_ is the next seq to deliver (unwrapped); slots indexed by seq % kRxWindow.
   // The slot of rx_next_ is filled only while the listener holds delivery back.
   std::array<RxSlot, kRxWindow> rx_{};
   std::uint64_t rx_next_ = 0;
   bool ack_pending_ = false;
-  Reassembler reassembler_;
+  std::uint64_t ack_due_us_ = 0;       // when the pending Ack goes out (delayed ack)
+  std::size_t unacked_in_order_ = 0;   // in-order frames it covers
+  BulkReceiver bulk_rx_;
+  std::uint64_t bulk_rx_start_seq_ = 0;
+  bool block_ack_pending_ = false;
 
   // Authenticated link: the Auth frame still to send after the frame it belongs to (the
   // transport refused it); the received frame waiting for its Auth frame, and an Auth

@@ -33,12 +33,23 @@ constexpr unsigned kReportUntrustedBit = 0x8000;
 constexpr unsigned kResyncDisplacementBits = 13;
 constexpr unsigned kResyncUntrustedBit = 0x2000;
 
-// Segment byte 1: start and end flags, transfer id (2 bits), segment index (4 bits).
+// Segment (start) byte 1: start and end flags, transfer id (2 bits), index (4 bits, 0).
 constexpr unsigned kSegmentStartBit = 0x80;
 constexpr unsigned kSegmentEndBit = 0x40;
 constexpr unsigned kTransferIdShift = 4;
 constexpr unsigned kTransferIdMask = 0x3;
 constexpr unsigned kSegmentIndexMask = 0x0F;
+
+// SegmentData byte 0: block number mod 4 (2 bits), ack request (1 bit), frame index (5 bits).
+constexpr unsigned kDataBlockShift = 6;
+constexpr unsigned kDataBlockMask = 0x3;
+constexpr unsigned kDataRequestBit = 0x20;
+constexpr unsigned kDataIndexMask = 0x1F;
+
+// BlockAck byte 0: session tag (kTagShift), transfer id (kTransferIdShift), restart flag (bit
+// 0); bits 1-3 are 0.
+constexpr unsigned kBlockAckRestartBit = 0x01;
+constexpr unsigned kBlockAckReservedMask = 0x0E;
 
 // The 11-bit CAN id (can_id.hpp): message code (5 bits) | direction (1 bit) | node (4 bits).
 // The CRC covers the id as two bytes: its top 3 bits, then its low byte.

@@ -132,9 +132,9 @@ TEST(Candecode, ChecksAuthFramesWithTheKey) {
     FrameTransport& hp = bus.add_port();
     FrameTransport& observer = bus.add_port();
     struct Sink final : LinkListener {
-      int got = 0;
+      int got = 0, large = 0;
       void on_message(const AppMessage&) override { ++got; }
-      void on_large_message(LargeKind, std::span<const std::uint8_t>) override {}
+      void on_large_message(LargeKind, std::span<const std::uint8_t>) override { ++large; }
       void on_link_event(const LinkEvent&) override {}
     } ps, hs;
     LinkConfig pc{.role = Role::Planner, .control_host_node = 3, .local_epoch = 40};
@@ -147,7 +147,12 @@ TEST(Candecode, ChecksAuthFramesWithTheKey) {
     ASSERT_NE(f, nullptr);
     CandumpRecorder rec(f, "vcan0", false);
     int sent = 0;
-    for (std::uint64_t now = 1000; now < 20'000'000 && (hs.got < 100 || ps.got < 100); now += 1000) {
+    bool map_sent = false;
+    const std::vector<std::uint8_t> map(1000, 0x5A);  // 143 SegmentData frames, 6 blocks
+    for (std::uint64_t now = 1000; now < 20'000'000 && (hs.got < 100 || ps.got < 100 || hs.large < 1);
+         now += 1000) {
+      if (!map_sent && planner.is_up())
+        map_sent = planner.send_large(LargeKind::MapUpdate, map, now) == SendStatus::Accepted;
       if (sent < 100 && planner.is_up() &&
           planner.send(ActionAssignMsg{.action_id = static_cast<ActionId>(sent), .action = route::Action::GoAhead,
                                        .state = {1, 1, route::Dir::N}}, now) == SendStatus::Accepted) {
@@ -168,6 +173,7 @@ TEST(Candecode, ChecksAuthFramesWithTheKey) {
     rec.flush();
     std::fclose(f);
     ASSERT_EQ(hs.got, 100);
+    ASSERT_EQ(hs.large, 1);
   }
   auto count = [](const std::string& out, const std::string& what) {
     int n = 0;
@@ -176,7 +182,10 @@ TEST(Candecode, ChecksAuthFramesWithTheKey) {
   };
   const ToolRun plain = run_tool(log_path);
   const int auth_lines = count(plain.out, "");
-  EXPECT_GT(auth_lines, 400);
+  // 200 messages, 143 SegmentData frames, their BlockAcks, Acks and heartbeats.
+  EXPECT_GT(auth_lines, 350);
+  EXPECT_GT(count(plain.out, "for=segment-data"), 142);
+  EXPECT_GT(count(plain.out, "for=block-ack"), 5);
   EXPECT_EQ(count(plain.out, "[mac unchecked]"), auth_lines);
   const ToolRun keyed = run_tool("--auth-key-file " + key_path + " " + log_path);
   EXPECT_EQ(keyed.status, 0) << keyed.err;

@@ -27,7 +27,7 @@ namespace {
 constexpr std::uint8_t kNode = 3;
 constexpr std::uint32_t kHeartbeat_us = 100'000;  // [us] LinkConfig default, as ODrive
 constexpr int kActions = 40;
-constexpr std::size_t kLargeBytes = 300;  // one map update: 1 + 60 segments
+constexpr std::size_t kLargeBytes = 300;  // one map update: a start frame + 43 SegmentData
 
 // Frame lengths per message type, from PROTOCOL.md §2.1/§3 (written out here, not taken from the
 // codec, so the test checks the codec against the spec). 0 = Segment, checked separately.
@@ -41,7 +41,9 @@ std::uint8_t spec_length(MsgType t) {
     case MsgType::ExecReport: return 8;
     case MsgType::ResyncState: return 8;
     case MsgType::Heartbeat: return 6;
-    case MsgType::Segment: return 0;
+    case MsgType::Segment: return 8;  // the start frame (§12.1)
+    case MsgType::BlockAck: return 8;
+    case MsgType::SegmentData: return 0;  // 2..8, checked separately
     case MsgType::Auth: return 8;  // §11: only with --auth-key-file
   }
   return 0;
@@ -61,6 +63,8 @@ std::uint32_t spec_id(MsgType t, Direction d, std::uint8_t n) {
     case MsgType::Heartbeat: return (up ? 0x210u : 0x200u) + n;
     case MsgType::Segment: return (up ? 0x310u : 0x300u) + n;
     case MsgType::Auth: return (up ? 0x090u : 0x080u) + n;
+    case MsgType::BlockAck: return (up ? 0x070u : 0x060u) + n;
+    case MsgType::SegmentData: return (up ? 0x3F0u : 0x3E0u) + n;
   }
   return 0xFFFFFFFF;
 }
@@ -180,13 +184,10 @@ TEST(LinkOverSocketCan, CandumpShowsIdsSequencesRetransmissionAndHeartbeats) {
     EXPECT_EQ(d.node, kNode);
     EXPECT_EQ(r.frame.id, spec_id(d.type, d.direction, kNode)) << to_candump_line(r);
     EXPECT_EQ(r.frame.id & kRigIdBit, 0u) << "rig frames keep id bit 10 clear";
-    if (d.type == MsgType::Segment) {
-      const auto& s = std::get<SegmentMsg>(d.body);
-      if (s.start || !s.end) {
-        EXPECT_EQ(r.frame.len, 8) << to_candump_line(r);
-      } else {
-        EXPECT_GE(r.frame.len, 4) << to_candump_line(r);
-      }
+    if (d.type == MsgType::SegmentData) {
+      // 8 bytes, but the message's last frame: 1 + its share of the kLargeBytes (§12.1).
+      EXPECT_TRUE(r.frame.len == 8 || r.frame.len == 1 + (kLargeBytes - 7 * ((kLargeBytes + 6) / 7 - 1)))
+          << to_candump_line(r);
     } else {
       EXPECT_EQ(r.frame.len, spec_length(d.type)) << msg_type_name(d.type) << ": " << to_candump_line(r);
     }
@@ -195,7 +196,7 @@ TEST(LinkOverSocketCan, CandumpShowsIdsSequencesRetransmissionAndHeartbeats) {
   std::sort(seen.begin(), seen.end(), [](const Seen& a, const Seen& b) { return a.ts_us < b.ts_us; });
   std::set<std::uint32_t> ids;
   for (const Seen& s : seen) ids.insert(s.frame.id);
-  for (std::uint32_t id : {0x103u, 0x153u, 0x203u, 0x213u, 0x003u, 0x013u, 0x303u}) {
+  for (std::uint32_t id : {0x103u, 0x153u, 0x203u, 0x213u, 0x003u, 0x013u, 0x303u, 0x3E3u, 0x073u}) {
     EXPECT_TRUE(ids.count(id)) << "no frame with id " << std::hex << id << " in the log";
   }
 

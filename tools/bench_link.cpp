@@ -130,7 +130,8 @@ struct LinkResults {
 // Runs both link phases; mon is drained/reset between them by the caller's lambdas.
 LinkResults run_link(const std::string& iface, const std::string& peer_iface, int rtt_rounds, int transfers,
                      std::size_t size, BusMonitor& mon, Phase& rtt_phase, const std::optional<AuthKey>& key,
-                     const std::string& label) {
+                     const std::string& label,
+                     LinkConfig::RtoMode rto_mode = LinkConfig::RtoMode::Adaptive) {
   LinkResults out;
   const std::uint8_t node = 3;
   SocketCanTransport planner_can(SocketCanOptions{
@@ -148,6 +149,7 @@ LinkResults run_link(const std::string& iface, const std::string& peer_iface, in
   const std::uint16_t epoch = static_cast<std::uint16_t>((epoch_from_clock(realtime_now_us()) + (key ? 2 : 0)) % 65535 + 1);
   LinkConfig pc{.role = Role::Planner, .control_host_node = node, .local_epoch = epoch};
   pc.auth = key;
+  pc.rto_mode = rto_mode;
   LinkConfig hc = pc;
   hc.role = Role::ControlHost;
   hc.local_epoch = static_cast<std::uint16_t>(epoch % 65535 + 1);
@@ -213,7 +215,8 @@ LinkResults run_link(const std::string& iface, const std::string& peer_iface, in
     // The next transfer starts once this one is fully acknowledged.
     loop.run_until([&] { return !planner.large_in_progress(); }, 10'000'000);
   }
-  out.retransmitted = planner.counters().frames_retransmitted + host.counters().frames_retransmitted;
+  out.retransmitted = planner.counters().frames_retransmitted + host.counters().frames_retransmitted +
+                     planner.counters().data_frames_sent - planner.counters().large_accepted * data_frame_count(size);
   out.window_full = planner.counters().window_full;
   out.planner_counters = describe_counters(planner.counters());
   out.host_counters = describe_counters(host.counters());
@@ -221,6 +224,59 @@ LinkResults run_link(const std::string& iface, const std::string& peer_iface, in
   host_thread.join();
   if (out.error.empty() && host_side.last_large_len != size) out.error = "large message size wrong";
   return out;
+}
+
+// netem on the interface (the VM's vcan0): loss for every frame, both directions, the monitor
+// included (so frames/op counts what reached the bus's listeners).
+void set_loss(const std::string& iface, int pct) {
+  const std::string cmd = pct > 0 ? "tc qdisc replace dev " + iface + " root netem loss " + std::to_string(pct) + "%"
+                                  : "tc qdisc del dev " + iface + " root 2>/dev/null";
+  if (std::system(cmd.c_str()) != 0 && pct > 0) throw std::runtime_error("cannot set netem loss: " + cmd);
+}
+
+// Under loss: the link's transfer beside ISO-TP's (one attempt: it has no recovery), and the
+// link with the adaptive RTO beside the fixed 20 ms one (transfers and round trips).
+void run_loss_phases(const std::string& iface, const std::string& peer_iface, std::size_t size,
+                     BusMonitor& mon, std::vector<Phase>& out) {
+  constexpr int kTransfers = 5, kRounds = 300;
+  struct Run { int loss; LinkConfig::RtoMode mode; const char* label; };
+  std::vector<Phase> rtts;
+  for (const Run r : {Run{5, LinkConfig::RtoMode::Adaptive, "link, 5 % loss"}}) {
+    set_loss(iface, r.loss);
+    Phase rtt;
+    LinkResults lr = run_link(iface, peer_iface, 50, kTransfers, size, mon, rtt, std::nullopt, r.label, r.mode);
+    out.push_back(measured(std::string(r.label) + " large message", lr.transfer_s, mon));
+    out.back().failure = lr.error;
+    rtts.push_back(rtt);
+  }
+  mon.reset();
+  try {
+    out.push_back(measured("kernel ISO-TP gap 0, 5 % loss",
+                           rig::bench::isotp_transfer_s(iface, peer_iface, size, 1, true, 0x7B0, 0x7B1), mon));
+  } catch (const std::exception& e) {
+    out.push_back(measured("kernel ISO-TP gap 0, 5 % loss", {}, mon));
+    out.back().failure = e.what();
+  }
+  for (const Run r : {Run{20, LinkConfig::RtoMode::Adaptive, "link, 20 % loss, adaptive RTO"},
+                      Run{20, LinkConfig::RtoMode::Fixed, "link, 20 % loss, fixed 20 ms RTO"}}) {
+    set_loss(iface, r.loss);
+    Phase rtt;
+    LinkResults lr = run_link(iface, peer_iface, kRounds, kTransfers, size, mon, rtt, std::nullopt, r.label, r.mode);
+    out.push_back(measured(std::string(r.label) + " large message", lr.transfer_s, mon));
+    out.back().failure = lr.error;
+    rtts.push_back(rtt);
+  }
+  set_loss(iface, 0);
+  // rtts: 5 %, 20 % adaptive, 20 % fixed -> out[4..7] = (unused 5 % ISO-TP slot) so indices stay fixed.
+  rtts[0].name += " (round trip)";
+  out.push_back(rtts[0]);
+  Phase none;
+  none.name = "(ISO-TP has no round trip)";
+  out.push_back(none);
+  for (std::size_t i = 1; i < rtts.size(); ++i) {
+    rtts[i].name += " (round trip)";
+    out.push_back(rtts[i]);
+  }
 }
 
 std::string json_escape(const std::string& in) {
@@ -249,6 +305,9 @@ std::string fmt(double v, int prec = 1) {
 int main(int argc, char** argv) {
   std::string iface = "vcan0", peer_iface, prefix = "out/bench-link";
   int rtt_rounds = 1000, transfers = 20;
+  bool loss_phases = true;
+  std::vector<Phase> loss;
+  std::string loss_error;
   std::size_t size = 4096;
   CLI::App app{"", "bench-link"};
   rig::cli::configure(app, kDescription, "");
@@ -262,6 +321,8 @@ int main(int argc, char** argv) {
                           "transfers per method (default 20)");
   rig::cli::add_converted(app, "--size", size, rig::cli::range_form<std::size_t>("BYTES", 1, kMaxLargeMessage),
                           "the large message's size [bytes] (default 4096)");
+  app.add_flag("!--no-loss", loss_phases,
+               "skip the phases under netem loss (5 % and 20 %; they need root and tc)");
   app.add_option("--out", prefix, "write PREFIX.txt and PREFIX.json (default out/bench-link)")->type_name("PREFIX");
   if (const auto status = rig::cli::parse(app, argc, argv, kBadUsage)) return *status;
   if (peer_iface.empty()) peer_iface = iface;
@@ -304,6 +365,15 @@ int main(int argc, char** argv) {
       } catch (const std::exception& e) {
         phases.push_back(measured(name, {}, mon));
         phases.back().failure = e.what();
+      }
+    }
+    if (loss_phases) {
+      try {
+        run_loss_phases(iface, peer_iface, size, mon, loss);
+      } catch (const std::exception& e) {  // no tc, not root: the other figures still stand
+        loss_error = e.what();
+        loss.clear();
+        set_loss(iface, 0);
       }
     }
   } catch (const std::exception& e) {
@@ -367,11 +437,43 @@ int main(int argc, char** argv) {
       << frames_ratio(4, 3) << "\n"
       << "link transfer time / ISO-TP (median): " << ratio(3, 5) << " default gap, " << ratio(3, 6)
       << " gap 0\n";
+  if (!loss.empty()) {
+    // loss: 0 link 5 %, 1 ISO-TP 5 %, 2 link 20 % adaptive, 3 link 20 % fixed (each with its
+    // round-trip phase after it: +4).
+    txt << "\nunder netem loss on " << iface << " (every frame, both directions)\n"
+        << "phase                                        n  median     p99  frames/op\n";
+    for (const Phase& p : loss) {
+      if (p.name.rfind("(", 0) == 0) continue;  // a placeholder that keeps the indices fixed
+      char line[256];
+      const bool transfer = p.name.find("round trip") == std::string::npos;
+      std::snprintf(line, sizeof line, "%-42s %4zu %7.1f %7.1f %9.1f %s\n", p.name.c_str(), p.s.n,
+                    transfer ? p.s.median * 1e3 : p.s.median, transfer ? p.s.p99 * 1e3 : p.s.p99,
+                    p.frames_per_op, transfer ? "[ms per transfer]" : "[us]");
+      txt << line;
+      if (!p.failure.empty()) txt << "  (failed: " << p.failure << ")\n";
+    }
+    auto goodput = [&](const Phase& p) { return p.s.n > 0 && p.s.median > 0 ? static_cast<double>(size) / p.s.median / 1000 : 0.0; };
+    txt << "goodput at 5 % loss: link " << fmt(goodput(loss[0])) << " kB/s, ISO-TP " << fmt(goodput(loss[1]))
+        << " kB/s (ISO-TP loses the whole message with any frame)\n"
+        << "at 20 % loss, adaptive / fixed 20 ms RTO: transfer time "
+        << (loss[3].s.median > 0 ? fmt(loss[2].s.median / loss[3].s.median, 2) + "x" : std::string("n/a"))
+        << ", round trip p99 " << (loss[7].s.p99 > 0 ? fmt(loss[6].s.p99 / loss[7].s.p99, 2) + "x" : std::string("n/a"))
+        << ", median " << (loss[7].s.median > 0 ? fmt(loss[6].s.median / loss[7].s.median, 2) + "x" : std::string("n/a")) << "\n";
+  }
+  if (!loss_error.empty()) txt << "\nphases under loss not run: " << loss_error << "\n";
+  txt << "\nlink frames per 4 KiB message / ISO-TP's (no loss): " << frames_ratio(3, 6) << "\n";
   txt << "link retransmissions during the run: " << retransmitted
       << "; planner sends refused (window full): " << window_full << "\n\nlink counters\n"
       << link_counters;
   if (!link_error.empty()) txt << "LINK ERROR: " << link_error << "\n";
-  js << "  ]\n}\n";
+  js << "  ],\n  \"loss_phases\": [\n";
+  for (std::size_t i = 0; i < loss.size(); ++i) {
+    const Phase& p = loss[i];
+    js << "    {\"name\": \"" << json_escape(p.name) << "\", \"n\": " << p.s.n << ", \"median\": " << p.s.median
+       << ", \"p99\": " << p.s.p99 << ", \"frames_per_op\": " << p.frames_per_op << ", \"failure\": \""
+       << json_escape(p.failure) << "\"}" << (i + 1 < loss.size() ? "," : "") << "\n";
+  }
+  js << "  ],\n  \"loss_error\": \"" << json_escape(loss_error) << "\"\n}\n";
 
   std::fputs(txt.str().c_str(), stdout);
   const std::filesystem::path out_prefix(prefix);

@@ -50,7 +50,12 @@ class RepeatTracker {
   bool seen_before(std::string_view iface, const CanFrame& f) {
     DecodedFrame d;
     if (decode_frame(f, d) != FrameError::None) return false;
-    if (d.type == MsgType::Heartbeat || d.type == MsgType::Ack || d.type == MsgType::Auth) return false;
+    // Unsequenced frames are not tracked; neither is SegmentData (PROTOCOL.md §12): frames of
+    // blocks 4 apart carry the same header, so equal payloads (a map's runs of zeros) would
+    // look like repeats. Its sender counts the data frames it sends again.
+    if (d.type == MsgType::Heartbeat || d.type == MsgType::Ack || d.type == MsgType::Auth ||
+        d.type == MsgType::BlockAck || d.type == MsgType::SegmentData)
+      return false;
     auto& h = history_[std::string(iface)];
     const Key k{f.id, f.len, f.data};
     for (const Key& old : h) {
@@ -89,7 +94,7 @@ class MacChecker {
       observe(s, d);
       st.waiting = f;
       st.waiting_decoded = d;
-      st.counter = counter_of(st, d);
+      st.counter = counter_of(s, st, d);
       return "";
     }
     if (!key_) return " [mac unchecked]";
@@ -112,6 +117,8 @@ class MacChecker {
     DecodedFrame waiting_decoded;
     std::uint64_t counter = 0;
     std::optional<std::uint64_t> last_seq, last_ack;
+    std::uint64_t large_start_seq = 0;  // its latest Segment start frame (PROTOCOL.md §12.3)
+    std::uint64_t data_block = 0;       // the block its SegmentData frames are in
   };
   struct Session {
     std::uint16_t planner_epoch = 0, host_epoch = 0;
@@ -124,9 +131,22 @@ class MacChecker {
     last = static_cast<std::uint64_t>(v < 0 ? v + kSeqModulus : v);
     return *last;
   }
-  static std::uint64_t counter_of(Stream& st, const DecodedFrame& d) {
+  static std::uint64_t counter_of(Session& s, Stream& st, const DecodedFrame& d) {
     if (d.type == MsgType::Heartbeat) return 0;
-    return unwrap(d.type == MsgType::Ack ? st.last_ack : st.last_seq, d.header.seq);
+    if (const auto* m = std::get_if<SegmentDataMsg>(&d.body)) {  // §12.3: 2^63 + 2^16 S + k
+      if (m->block_mod4 == ((st.data_block + 1) & 3)) ++st.data_block;
+      return (1ull << 63) + (st.large_start_seq << 16) + st.data_block * kBlockFrames + m->index;
+    }
+    if (const auto* a = std::get_if<BlockAckMsg>(&d.body)) {  // of the other direction's message
+      const Stream& data = s.dir[d.direction == Direction::Down ? 1 : 0];
+      return (1ull << 62) + (data.large_start_seq << 16) + a->block;
+    }
+    const std::uint64_t c = unwrap(d.type == MsgType::Ack ? st.last_ack : st.last_seq, d.header.seq);
+    if (d.type == MsgType::Segment) {
+      st.large_start_seq = c;
+      st.data_block = 0;
+    }
+    return c;
   }
   static void observe(Session& s, const DecodedFrame& d) {
     const auto* hb = std::get_if<HeartbeatMsg>(&d.body);

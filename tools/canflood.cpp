@@ -114,7 +114,7 @@ class Flood {
     static constexpr MsgType kTypes[] = {MsgType::Ack, MsgType::Cancel, MsgType::CancelConfirm,
                                          MsgType::ActionAssign, MsgType::ActionRequest,
                                          MsgType::ExecReport, MsgType::ResyncState,
-                                         MsgType::Heartbeat, MsgType::Segment};
+                                         MsgType::Heartbeat, MsgType::Segment, MsgType::BlockAck};
     f.id = make_can_id(kTypes[pick(std::size(kTypes))], pick(2) ? Direction::Up : Direction::Down, node_);
     fill_random(f, static_cast<std::uint8_t>(1 + pick(8)));
     f.data[f.len - 1] = static_cast<std::uint8_t>(frame_crc8(f) ^ (1 + pick(255)));

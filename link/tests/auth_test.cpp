@@ -127,7 +127,7 @@ TEST(LinkAuth, AuthFrameCodecRefusesWhatIsNotAnAuthFrame) {
   ASSERT_EQ(encode_auth(a, Direction::Up, kNode, f), EncodeError::None);
   EXPECT_EQ(f.id, 0x093u);
   EXPECT_EQ(f.data[0], 0x08);
-  f.data[0] = 0x1F;  // a free code
+  f.data[0] = 0x1E;  // a free code
   f.data[7] = frame_crc8(f);
   DecodedFrame d;
   EXPECT_EQ(decode_frame(f, d), FrameError::BadField);
@@ -253,7 +253,8 @@ TEST(LinkAuth, EveryFrameIsFollowedByItsAuthFrameWithTheOracleMac) {
     EXPECT_EQ(auth.mac, oracle_mac(key, rig.seen[i], pe, he, counter)) << describe_frame(rig.seen[i]);
     ++checked;
   }
-  EXPECT_GT(checked, 60u);
+  // 40 messages, and at least two heartbeats and one (delayed, coalesced) Ack each way.
+  EXPECT_GE(checked, 46u);
   EXPECT_EQ(rig.planner.ep->counters().frame_errors_total(), 0u);
   EXPECT_EQ(rig.host.ep->counters().frame_errors_total(), 0u);
   EXPECT_EQ(rig.host.ep->counters().auth_verified, rig.planner.ep->counters().auth_sent);

@@ -33,7 +33,10 @@ CanFrame assign_frame() {
 
 // Every pattern of 1, 2 or 3 flipped bits among the 11 id bits and all data bits (the CRC
 // byte included) must be rejected: proves the Hamming distance >= 4 claimed in crc.hpp for the
-// frame lengths we use.
+// frame lengths we use. The one exception (PROTOCOL.md §1, §12.1): 2 or 3 flipped id bits can
+// turn a frame into a SegmentData frame, which has no crc8; the session takes such a frame
+// only into an open large message, whose block and message CRCs catch it. No single flipped
+// bit does (the SegmentData code's five neighbours are free codes).
 void expect_all_small_errors_detected(const CanFrame& good) {
   const int bits = 11 + 8 * good.len;
   auto flip = [](CanFrame& f, int b) {
@@ -43,10 +46,13 @@ void expect_all_small_errors_detected(const CanFrame& good) {
   DecodedFrame d;
   ASSERT_EQ(decode_frame(good, d), FrameError::None);
   int undetected = 0;
+  std::array<int, 4> as_data{};  // errors of 1, 2, 3 bits that decode as SegmentData
   auto check = [&](std::initializer_list<int> flips) {
     CanFrame f = good;
     for (int b : flips) flip(f, b);
-    if (decode_frame(f, d) == FrameError::None) ++undetected;
+    if (decode_frame(f, d) != FrameError::None) return;
+    if (d.type == MsgType::SegmentData) ++as_data[flips.size()];
+    else ++undetected;
   };
   for (int a = 0; a < bits; ++a) {
     check({a});
@@ -56,6 +62,7 @@ void expect_all_small_errors_detected(const CanFrame& good) {
     }
   }
   EXPECT_EQ(undetected, 0) << "frame length " << int(good.len);
+  EXPECT_EQ(as_data[1], 0) << "frame length " << int(good.len);
 }
 
 // On the CRC function alone (no other check of decode_frame can hide a miss): for every
@@ -202,7 +209,6 @@ TEST(LinkCodec, RoundTripSessionFrames) {
   EXPECT_EQ(d.type, MsgType::Heartbeat);
 
   SegmentMsg start;
-  start.start = true;
   start.transfer_id = 2;
   start.kind = LargeKind::OperatorText;
   start.total_len = 4096;
@@ -211,16 +217,31 @@ TEST(LinkCodec, RoundTripSessionFrames) {
   EXPECT_EQ(f.len, 8);
   ASSERT_EQ(decode_frame(f, d), FrameError::None);
   EXPECT_EQ(std::get<SegmentMsg>(d.body), start);
-  SegmentMsg last;
-  last.end = true;
-  last.transfer_id = 2;
-  last.index = 15;
-  last.payload_len = 2;
-  last.payload = {0xAB, 0xCD, 0, 0, 0};
-  ASSERT_EQ(encode_segment(last, Direction::Up, 2, {1, 3}, f), EncodeError::None);
-  EXPECT_EQ(f.len, 5);
+  const SegmentMsg empty{.end = true, .transfer_id = 3, .kind = LargeKind::PlanUpdate,
+                         .total_len = 0, .message_crc = 0xFFFF};
+  ASSERT_EQ(encode_segment(empty, Direction::Up, 2, {1, 3}, f), EncodeError::None);
   ASSERT_EQ(decode_frame(f, d), FrameError::None);
-  EXPECT_EQ(std::get<SegmentMsg>(d.body), last);
+  EXPECT_EQ(std::get<SegmentMsg>(d.body), empty);
+
+  const SegmentDataMsg last{.block_mod4 = 3, .request_ack = true, .index = 23, .len = 2,
+                            .bytes = {0xAB, 0xCD}};
+  ASSERT_EQ(encode_segment_data(last, Direction::Up, 2, f), EncodeError::None);
+  EXPECT_EQ(f.len, 3);
+  EXPECT_EQ(f.data[0], 0xF7);  // 3 << 6 | req << 5 | 23: no crc8 on this frame
+  ASSERT_EQ(decode_frame(f, d), FrameError::None);
+  EXPECT_EQ(std::get<SegmentDataMsg>(d.body), last);
+  const BlockAckMsg ba{.tag = 2, .transfer_id = 1, .restart = false, .block = 24, .have = 0x00A5F0,
+                       .block_crc = 0};
+  ASSERT_EQ(encode_block_ack(ba, Direction::Down, 2, f), EncodeError::None);
+  EXPECT_EQ(f.len, 8);
+  EXPECT_EQ(f.id, 0x062u);
+  ASSERT_EQ(decode_frame(f, d), FrameError::None);
+  EXPECT_EQ(std::get<BlockAckMsg>(d.body), ba);
+  const BlockAckMsg restart{.tag = 2, .transfer_id = 1, .restart = true};
+  ASSERT_EQ(encode_block_ack(restart, Direction::Down, 2, f), EncodeError::None);
+  EXPECT_EQ(f.data[0], 0x91);
+  ASSERT_EQ(decode_frame(f, d), FrameError::None);
+  EXPECT_EQ(std::get<BlockAckMsg>(d.body), restart);
 }
 
 CanFrame resealed(CanFrame f) {
@@ -244,7 +265,7 @@ TEST(LinkCodec, EveryKindOfBadInputHasItsError) {
   f.len = 9;
   EXPECT_EQ(decode_frame(f, d), FrameError::WrongLength);
   f = good;
-  f.id = 0x063;  // code 0x03: a free slot in P0
+  f.id = 0x0A3;  // code 0x05: a free slot in P0
   EXPECT_EQ(decode_frame(resealed(f), d), FrameError::UnknownType);
   f = good;
   f.id |= 0x400;
@@ -283,12 +304,27 @@ TEST(LinkCodec, EveryKindOfBadInputHasItsError) {
   far.data[3] = 0x80;  // dp_dx -128 with dp_dy 0: half a "far" marker
   EXPECT_EQ(decode_frame(resealed(far), d), FrameError::BadField);
   CanFrame seg;
-  SegmentMsg mid;
-  mid.index = 1;
-  mid.payload_len = 5;
-  ASSERT_EQ(encode_segment(mid, Direction::Up, 3, {}, seg), EncodeError::None);
-  seg.len = 7;  // a middle segment must carry exactly 5 bytes
+  ASSERT_EQ(encode_segment(SegmentMsg{.total_len = 5}, Direction::Up, 3, {}, seg), EncodeError::None);
+  seg.data[1] &= 0x7F;  // S = 0: the old continuation frames are gone (PROTOCOL.md §12.1)
+  EXPECT_EQ(decode_frame(resealed(seg), d), FrameError::BadField);
+  seg.len = 5;
   EXPECT_EQ(decode_frame(resealed(seg), d), FrameError::WrongLength);
+  CanFrame data;
+  ASSERT_EQ(encode_segment_data(SegmentDataMsg{.index = 0, .len = 1}, Direction::Up, 3, data), EncodeError::None);
+  data.data[0] = 24;  // index past the block
+  EXPECT_EQ(decode_frame(data, d), FrameError::BadField);
+  data.len = 1;  // no payload
+  EXPECT_EQ(decode_frame(data, d), FrameError::WrongLength);
+  CanFrame ba;
+  ASSERT_EQ(encode_block_ack(BlockAckMsg{}, Direction::Up, 3, ba), EncodeError::None);
+  ba.data[1] = 25;  // block past kMaxBlocks
+  EXPECT_EQ(decode_frame(resealed(ba), d), FrameError::BadField);
+  ba.data[1] = 0;
+  ba.data[0] = 0x02;  // a reserved bit
+  EXPECT_EQ(decode_frame(resealed(ba), d), FrameError::BadField);
+  ba.data[0] = 0x01;  // restart with a bitmap
+  ba.data[2] = 1;
+  EXPECT_EQ(decode_frame(resealed(ba), d), FrameError::BadField);
 }
 
 TEST(LinkCodec, EncoderRefusesWhatDoesNotFit) {
@@ -314,7 +350,6 @@ TEST(LinkCodec, EncoderRefusesWhatDoesNotFit) {
   bad_reason.reason = static_cast<route::FailReason>(8);  // not a FailReason: past the 3-bit field
   EXPECT_EQ(encode_app(bad_reason, Direction::Up, 3, {}, f), EncodeError::OutOfRange);
   SegmentMsg bad_kind;
-  bad_kind.start = true;
   bad_kind.total_len = 3;
   bad_kind.kind = static_cast<LargeKind>(0);
   EXPECT_EQ(encode_segment(bad_kind, Direction::Up, 3, {}, f), EncodeError::OutOfRange);
@@ -493,7 +528,6 @@ TEST(LinkCodec, FrameLengthsAndIdsMatchTheIdTable) {
   EXPECT_EQ(f.id, 0x213u);
   EXPECT_EQ(f.len, 6);
   SegmentMsg s;
-  s.start = true;
   s.total_len = 1;
   ASSERT_EQ(encode_segment(s, Direction::Down, 3, {}, f), EncodeError::None);
   EXPECT_EQ(f.id, 0x303u);
@@ -521,7 +555,6 @@ TEST(LinkDescribe, OneReadableLinePerFrame) {
   EXPECT_EQ(describe_frame(f),
             "153 up   n3 exec-report tag=0 seq=3 aid=17 fail line-ended dp=+0,-1 heading=N disp=+35cm");
   SegmentMsg seg;
-  seg.start = true;
   seg.transfer_id = 2;
   seg.kind = LargeKind::MapUpdate;
   seg.total_len = 4096;

@@ -31,17 +31,6 @@ DecodedFrame app(MsgType t, Direction d, SeqHeader h, AppMessage m) {
   return f;
 }
 
-SegmentMsg segment(bool start, bool end, std::uint8_t index, std::string_view payload) {
-  SegmentMsg s;
-  s.start = start;
-  s.end = end;
-  s.transfer_id = 2;
-  s.index = index;
-  s.payload_len = static_cast<std::uint8_t>(payload.size());
-  for (std::size_t i = 0; i < payload.size(); ++i) s.payload[i] = static_cast<std::uint8_t>(payload[i]);
-  return s;
-}
-
 // The fields of each example, written down from the table in PROTOCOL.md §3.5.
 std::map<std::string, DecodedFrame> expected_messages() {
   std::map<std::string, DecodedFrame> m;
@@ -66,21 +55,35 @@ std::map<std::string, DecodedFrame> expected_messages() {
   m["cancel"] = app(MsgType::Cancel, Direction::Down, {1, 8}, CancelMsg{40, 3});
   m["cancel-confirm"] = app(MsgType::CancelConfirm, Direction::Up, {1, 9}, CancelConfirmMsg{40, 3, 2});
   m["resync-state"] = app(MsgType::ResyncState, Direction::Up, {3, 12}, ResyncStateMsg{{300, 7}, Dir::E, -150, true});
-  SegmentMsg start = segment(true, false, 0, "");
-  start.kind = LargeKind::MapUpdate;
-  start.total_len = 4096;
-  start.message_crc = 0xBEEF;
-  for (auto [name, seg, seq] : {std::tuple{"segment-start", start, 7},
-                                std::tuple{"segment-continue", segment(false, false, 1, "HELLO"), 8},
-                                std::tuple{"segment-last", segment(false, true, 2, "!\n"), 9}}) {
+  DecodedFrame start;
+  start.type = MsgType::Segment;
+  start.direction = Direction::Down;
+  start.node = kNode;
+  start.header = {1, 7};
+  start.body = SegmentMsg{.end = false, .transfer_id = 2, .kind = LargeKind::MapUpdate,
+                          .total_len = 4096, .message_crc = 0xBEEF};
+  m["segment-start"] = start;
+  auto data = [](std::uint8_t blk, bool req, std::uint8_t idx, std::string_view bytes) {
     DecodedFrame f;
-    f.type = MsgType::Segment;
+    f.type = MsgType::SegmentData;
     f.direction = Direction::Down;
     f.node = kNode;
-    f.header = {1, static_cast<std::uint8_t>(seq)};
-    f.body = seg;
-    m[name] = f;
-  }
+    SegmentDataMsg d{.block_mod4 = blk, .request_ack = req, .index = idx,
+                     .len = static_cast<std::uint8_t>(bytes.size())};
+    std::copy(bytes.begin(), bytes.end(), d.bytes.begin());
+    f.body = d;
+    return f;
+  };
+  m["segment-data"] = data(1, false, 5, "HELLO!\n");
+  m["segment-data-req"] = data(1, true, 23, "AB");
+  DecodedFrame ba;
+  ba.type = MsgType::BlockAck;
+  ba.direction = Direction::Up;
+  ba.node = kNode;
+  ba.header = {1, 0};
+  ba.body = BlockAckMsg{.tag = 1, .transfer_id = 2, .restart = false, .block = 3, .have = 0xFFFFFF,
+                        .block_crc = 0x1234};
+  m["block-ack"] = ba;
   return m;
 }
 
@@ -90,6 +93,10 @@ bool encode(const DecodedFrame& m, CanFrame& out) {
   if (const auto* a = std::get_if<AckMsg>(&m.body)) return encode_ack(*a, m.direction, m.node, out) == EncodeError::None;
   if (const auto* h = std::get_if<HeartbeatMsg>(&m.body))
     return encode_heartbeat(*h, m.direction, m.node, out) == EncodeError::None;
+  if (const auto* d = std::get_if<SegmentDataMsg>(&m.body))
+    return encode_segment_data(*d, m.direction, m.node, out) == EncodeError::None;
+  if (const auto* b = std::get_if<BlockAckMsg>(&m.body))
+    return encode_block_ack(*b, m.direction, m.node, out) == EncodeError::None;
   const auto& s = std::get<SegmentMsg>(m.body);
   return encode_segment(s, m.direction, m.node, m.header, out) == EncodeError::None;
 }
@@ -118,7 +125,8 @@ TEST(ProtocolMd, HasOneExampleOfEveryFrameKind) {
   // Every message type of the id table appears.
   for (MsgType t : {MsgType::Ack, MsgType::Cancel, MsgType::CancelConfirm, MsgType::ActionAssign,
                     MsgType::ActionRequest, MsgType::ExecReport, MsgType::ResyncState,
-                    MsgType::Heartbeat, MsgType::Segment}) {
+                    MsgType::Heartbeat, MsgType::Segment, MsgType::SegmentData,
+                    MsgType::BlockAck}) {
     bool found = false;
     for (const auto& [name, m] : expected) found = found || m.type == t;
     EXPECT_TRUE(found) << msg_type_name(t);

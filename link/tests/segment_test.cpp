@@ -1,5 +1,7 @@
-// Segmentation and reassembly (PROTOCOL.md §4): round trips through the real frame codec,
-// and every way a segment stream can be wrong is rejected without delivering anything.
+// Large messages (PROTOCOL.md §12): BulkSender and BulkReceiver through the real frame codec,
+// with seeded faults (loss, duplication, bit flips anywhere in a frame) applied to both the
+// SegmentData frames and the BlockAcks. The oracle is the message itself: it must arrive
+// exactly once, byte for byte, or not at all — never altered.
 #include <gtest/gtest.h>
 
 #include <random>
@@ -11,6 +13,9 @@
 namespace rig::link {
 namespace {
 
+constexpr std::uint8_t kNode = 4;
+constexpr std::uint32_t kRto_us = 10'000, kRtoMax_us = 640'000;
+
 std::vector<std::uint8_t> pattern(std::size_t n, std::uint32_t seed) {
   std::mt19937 rng(seed);
   std::vector<std::uint8_t> v(n);
@@ -18,206 +23,254 @@ std::vector<std::uint8_t> pattern(std::size_t n, std::uint32_t seed) {
   return v;
 }
 
-// Segments of `msg`, each through encode_segment/decode_frame (so the wire form is tested).
-std::vector<SegmentMsg> segments_of(const std::vector<std::uint8_t>& msg, LargeKind kind,
-                                    std::uint8_t tid) {
-  Segmenter seg;
-  EXPECT_TRUE(seg.start(kind, msg, tid));
-  std::vector<SegmentMsg> out;
-  std::uint8_t seq = 0;
-  while (seg.active()) {
-    CanFrame f;
-    EXPECT_EQ(encode_segment(seg.next(), Direction::Down, 4, {0, seq++}, f), EncodeError::None);
-    DecodedFrame d;
-    EXPECT_EQ(decode_frame(f, d), FrameError::None);
-    out.push_back(std::get<SegmentMsg>(d.body));
-  }
+struct Faults {
+  double loss = 0, duplicate = 0, corrupt = 0;
+};
+
+// One message from a sender to a receiver over a lossy channel, driven by a fake clock: every
+// frame is encoded, maybe lost, duplicated or altered (one flipped bit in id, length or data,
+// as netem's corrupt does to a struct can_frame), and decoded again; a frame that no longer
+// decodes as a frame for this receiver is dropped, as the session would.
+struct Transfer {
+  std::vector<std::vector<std::uint8_t>> delivered;
+  std::size_t data_frames = 0, block_acks = 0, repairs = 0, restarts = 0;
+  bool finished = false;  // the sender was told the message arrived
+};
+
+CanFrame flip_one_bit(CanFrame f, std::mt19937& rng) {
+  const unsigned bit = rng() % (11 + 4 + 64);
+  if (bit < 11) f.id ^= 1u << bit;
+  else if (bit < 15) f.len = static_cast<std::uint8_t>((f.len ^ (1u << (bit - 11))) & 0x0F);
+  else f.data[(bit - 15) / 8] ^= static_cast<std::uint8_t>(1u << ((bit - 15) % 8));
+  return f;
+}
+
+// The copies of `f` that arrive: none (lost), one, or two (duplicated), each maybe altered.
+std::vector<CanFrame> channel(const CanFrame& f, const Faults& x, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<CanFrame> out;
+  if (u(rng) < x.loss) return out;
+  out.push_back(f);
+  if (u(rng) < x.duplicate) out.push_back(f);
+  for (auto& c : out)
+    if (u(rng) < x.corrupt) c = flip_one_bit(c, rng);
   return out;
 }
 
-// Feeds segments; returns the results, and the delivered message if any.
-std::vector<ReassemblyResult> feed(Reassembler& r, const std::vector<SegmentMsg>& segs,
-                                   std::vector<std::uint8_t>* delivered = nullptr) {
-  std::vector<ReassemblyResult> results;
-  for (const auto& s : segs) {
-    results.push_back(r.accept(s));
-    if (results.back() == ReassemblyResult::Complete && delivered)
-      delivered->assign(r.message().begin(), r.message().end());
+template <class Msg>
+const Msg* decoded_as(const CanFrame& f, Direction dir, DecodedFrame& d) {
+  if (f.len > 8 || decode_frame(f, d) != FrameError::None) return nullptr;
+  if (d.node != kNode || d.direction != dir) return nullptr;
+  return std::get_if<Msg>(&d.body);
+}
+
+Transfer transfer(const std::vector<std::uint8_t>& msg, const Faults& x, std::uint32_t seed,
+             std::size_t max_steps = 100'000) {
+  std::mt19937 rng(seed);
+  BulkSender tx;
+  BulkReceiver rx;
+  Transfer run;
+  EXPECT_TRUE(tx.start(LargeKind::PlanUpdate, msg, 1));
+  // The start frame travels in the sequenced stream (reliable, tested in session_test).
+  if (rx.open(tx.start_frame()) == ReassemblyResult::Complete)
+    run.delivered.emplace_back(rx.message().begin(), rx.message().end());
+  std::uint64_t now = 0;
+  for (std::size_t step = 0; step < max_steps && tx.active(); ++step) {
+    while (const auto m = tx.peek()) {
+      CanFrame f;
+      EXPECT_EQ(encode_segment_data(*m, Direction::Down, kNode, f), EncodeError::None);
+      tx.sent(now, kRto_us, kRtoMax_us);
+      ++run.data_frames;
+      for (const CanFrame& c : channel(f, x, rng)) {
+        DecodedFrame d;
+        const auto* dm = decoded_as<SegmentDataMsg>(c, Direction::Down, d);
+        if (!dm) continue;
+        bool reply = false;
+        if (rx.accept(*dm, reply) == ReassemblyResult::Complete)
+          run.delivered.emplace_back(rx.message().begin(), rx.message().end());
+        if (!reply) continue;
+        CanFrame af;
+        EXPECT_EQ(encode_block_ack(rx.block_ack(2), Direction::Up, kNode, af), EncodeError::None);
+        ++run.block_acks;
+        for (const CanFrame& ac : channel(af, x, rng)) {
+          DecodedFrame ad;
+          const auto* a = decoded_as<BlockAckMsg>(ac, Direction::Up, ad);
+          if (!a) continue;
+          std::optional<std::uint32_t> rtt;
+          switch (tx.on_block_ack(*a, now, rtt)) {
+            case BulkSender::AckResult::Repair: ++run.repairs; break;
+            case BulkSender::AckResult::Restart: ++run.restarts; break;
+            case BulkSender::AckResult::Done: run.finished = true; break;
+            default: break;
+          }
+        }
+      }
+      now += 100;  // [us] one frame time
+    }
+    if (const auto due = tx.due_us()) {
+      now = std::max(now, *due);
+      EXPECT_TRUE(tx.on_timer(now));
+    }
   }
-  return results;
+  return run;
 }
 
-bool any_complete(const std::vector<ReassemblyResult>& rs) {
-  for (auto r : rs)
-    if (r == ReassemblyResult::Complete) return true;
-  return false;
-}
-
-TEST(LinkSegment, RoundTripOfEverySizeClass) {
-  for (std::size_t n : {0u, 1u, 4u, 5u, 6u, 10u, 11u, 333u, 4095u, 4096u}) {
+TEST(LinkBulk, FrameAndBlockCountsOfEverySizeClass) {
+  for (std::size_t n : {0u, 1u, 6u, 7u, 8u, 167u, 168u, 169u, 333u, 4095u, 4096u}) {
+    SCOPED_TRACE(n);
     const auto msg = pattern(n, static_cast<std::uint32_t>(n));
-    const auto segs = segments_of(msg, LargeKind::MapUpdate, 3);
-    EXPECT_EQ(segs.size(), segment_count(n)) << n;
-    Reassembler r;
-    std::vector<std::uint8_t> got;
-    const auto results = feed(r, segs, &got);
-    EXPECT_EQ(results.back(), ReassemblyResult::Complete) << n;
-    EXPECT_EQ(got, msg) << n;
-    EXPECT_EQ(r.kind(), LargeKind::MapUpdate);
+    const Transfer r = transfer(msg, {}, 1);
+    ASSERT_EQ(r.delivered.size(), 1u);
+    EXPECT_EQ(r.delivered[0], msg);
+    // Counted by hand from PROTOCOL.md §12.1: 7 bytes a frame, 24 frames a block.
+    EXPECT_EQ(r.data_frames, (n + 6) / 7);
+    EXPECT_EQ(r.block_acks, ((n + 6) / 7 + 23) / 24);
+    EXPECT_EQ(r.finished, n > 0);  // the empty message has no data frames to confirm
   }
-  // 4 KiB: 1 start frame + ceil(4096/5) = 820 payload frames.
-  EXPECT_EQ(segment_count(4096), 821u);
+  EXPECT_EQ(data_frame_count(4096), 586u);
+  EXPECT_EQ(block_count(4096), 25u);
+  EXPECT_EQ(kMaxBlocks, 25u);
 }
 
-TEST(LinkSegment, BadMessageCrcDeliversNothing) {
-  const auto msg = pattern(100, 1);
-  auto segs = segments_of(msg, LargeKind::PlanUpdate, 0);
-  segs[7].payload[2] ^= 0x40;  // corruption the frame CRC did not see (e.g. before encoding)
-  Reassembler r;
-  const auto results = feed(r, segs);
+// Seeded sweep: whatever the faults, the message arrives once and unaltered, and the sender
+// learns it did; only the number of frames varies.
+TEST(LinkBulk, SeededFaultSweepDeliversExactlyOnceAndUnaltered) {
+  const Faults kinds[] = {{0.05, 0, 0}, {0.20, 0, 0}, {0, 0.2, 0}, {0, 0, 0.01}, {0, 0, 0.05},
+                          {0.20, 0.05, 0.01}, {0.3, 0.1, 0.05}};
+  for (const Faults& x : kinds) {
+    for (std::uint32_t seed = 1; seed <= 12; ++seed) {
+      SCOPED_TRACE("loss " + std::to_string(x.loss) + " dup " + std::to_string(x.duplicate) +
+                   " corrupt " + std::to_string(x.corrupt) + " seed " + std::to_string(seed));
+      const auto msg = pattern(seed * 331 % 4097, seed);
+      const Transfer r = transfer(msg, x, seed);
+      ASSERT_EQ(r.delivered.size(), 1u);
+      EXPECT_EQ(r.delivered[0], msg);
+      EXPECT_TRUE(r.finished || msg.empty());
+    }
+  }
+}
+
+TEST(LinkBulk, LossRepeatsOnlyTheLostFrames) {
+  const auto msg = pattern(4096, 7);
+  const Transfer r = transfer(msg, {0.05, 0, 0}, 3);
+  ASSERT_EQ(r.delivered.size(), 1u);
+  // 586 frames, about 5 % lost once (and some probes): far fewer than ISO-TP's whole-message
+  // repeat, and well under 2 × 586.
+  EXPECT_LT(r.data_frames, 700u);
+  EXPECT_GT(r.data_frames, 586u);
+}
+
+TEST(LinkBulk, AnAlteredFrameIsRepairedByItsBlock) {
+  const auto msg = pattern(400, 9);
+  BulkSender tx;
+  BulkReceiver rx;
+  ASSERT_TRUE(tx.start(LargeKind::MapUpdate, msg, 2));
+  ASSERT_EQ(rx.open(tx.start_frame()), ReassemblyResult::Accepted);
+  bool reply = false;
+  std::optional<std::uint32_t> rtt;
+  // Block 0 with frame 3's payload altered in flight.
+  for (int i = 0; i < 24; ++i) {
+    auto m = *tx.peek();
+    tx.sent(0, kRto_us, kRtoMax_us);
+    if (m.index == 3) m.bytes[2] ^= 0x40;
+    EXPECT_EQ(rx.accept(m, reply), ReassemblyResult::Accepted);
+  }
+  ASSERT_TRUE(reply);
+  const BlockAckMsg a = rx.block_ack(0);
+  EXPECT_EQ(a.have, kFullBlock);
+  EXPECT_NE(a.block_crc, crc16({msg.data(), 24 * 7}));
+  EXPECT_EQ(tx.on_block_ack(a, 500, rtt), BulkSender::AckResult::Repair);
+  ASSERT_TRUE(rtt);
+  EXPECT_EQ(*rtt, 500u);
+  // The whole block again, which overwrites the altered frame.
+  int again = 0;
+  while (const auto m = tx.peek()) {
+    tx.sent(600, kRto_us, kRtoMax_us);
+    EXPECT_EQ(m->block_mod4, 0);
+    EXPECT_EQ(rx.accept(*m, reply), ReassemblyResult::Accepted);
+    ++again;
+  }
+  EXPECT_EQ(again, 24);
+  EXPECT_EQ(rx.block_ack(0).block_crc, crc16({msg.data(), 24 * 7}));
+  EXPECT_EQ(tx.on_block_ack(rx.block_ack(0), 700, rtt), BulkSender::AckResult::NextBlock);
+  EXPECT_EQ(tx.block(), 1u);
+}
+
+TEST(LinkBulk, AWrongMessageCrcIsNeverDeliveredAndRestartsTheMessage) {
+  const auto msg = pattern(20, 4);  // 3 frames, one block
+  SegmentMsg start{.end = false, .transfer_id = 1, .kind = LargeKind::OperatorText,
+                   .total_len = 20, .message_crc = static_cast<std::uint16_t>(crc16(msg) ^ 1)};
+  BulkSender tx;
+  ASSERT_TRUE(tx.start(LargeKind::OperatorText, msg, 1));
+  BulkReceiver rx;
+  ASSERT_EQ(rx.open(start), ReassemblyResult::Accepted);
+  bool reply = false;
+  std::vector<ReassemblyResult> results;
+  while (const auto m = tx.peek()) {
+    tx.sent(0, kRto_us, kRtoMax_us);
+    results.push_back(rx.accept(*m, reply));
+  }
   EXPECT_EQ(results.back(), ReassemblyResult::BadMessageCrc);
-  EXPECT_FALSE(any_complete(results));
-  EXPECT_TRUE(r.message().empty());
+  EXPECT_TRUE(rx.message().empty());
+  const BlockAckMsg a = rx.block_ack(1);
+  EXPECT_TRUE(a.restart);
+  EXPECT_EQ(a.have, 0u);
+  std::optional<std::uint32_t> rtt;
+  EXPECT_EQ(tx.on_block_ack(a, 10, rtt), BulkSender::AckResult::Restart);
+  EXPECT_EQ(tx.peek()->index, 0);
 }
 
-TEST(LinkSegment, MissingSegmentIsRejected) {
-  const auto msg = pattern(60, 2);
-  auto segs = segments_of(msg, LargeKind::MapUpdate, 1);
-  segs.erase(segs.begin() + 4);
-  Reassembler r;
-  const auto results = feed(r, segs);
-  EXPECT_EQ(results[4], ReassemblyResult::BadIndex);
-  for (std::size_t i = 5; i < results.size(); ++i) EXPECT_EQ(results[i], ReassemblyResult::NoStart);
-  EXPECT_FALSE(any_complete(results));
+TEST(LinkBulk, ReceiverRefusesWhatDoesNotBelong) {
+  const auto msg = pattern(200, 5);  // 29 frames: blocks of 24 and 5
+  BulkSender tx;
+  ASSERT_TRUE(tx.start(LargeKind::MapUpdate, msg, 0));
+  BulkReceiver rx;
+  bool reply = false;
+  SegmentDataMsg first = *tx.peek();
+  EXPECT_EQ(rx.accept(first, reply), ReassemblyResult::NoStart);
+  ASSERT_EQ(rx.open(tx.start_frame()), ReassemblyResult::Accepted);
+  SegmentDataMsg m = first;
+  m.len = 6;  // not the last frame: must be 7 bytes
+  EXPECT_EQ(rx.accept(m, reply), ReassemblyResult::LengthMismatch);
+  m = first;
+  m.block_mod4 = 1;  // the next block before this one is complete
+  EXPECT_EQ(rx.accept(m, reply), ReassemblyResult::BadIndex);
+  m.block_mod4 = 2;  // neither this block nor the next
+  EXPECT_EQ(rx.accept(m, reply), ReassemblyResult::BadIndex);
+  m = first;
+  m.block_mod4 = 0;
+  m.index = 23;
+  m.request_ack = true;
+  EXPECT_EQ(rx.accept(m, reply), ReassemblyResult::Accepted);
+  EXPECT_TRUE(reply);
+  EXPECT_EQ(rx.block_ack(0).have, 1u << 23);
+  EXPECT_EQ(rx.block_ack(0).block_crc, 0);  // incomplete: no block CRC
+  // A start while the message is incomplete replaces it.
+  EXPECT_EQ(rx.open(tx.start_frame()), ReassemblyResult::Restarted);
+  EXPECT_EQ(rx.block_ack(0).have, 0u);
 }
 
-TEST(LinkSegment, SixteenMissingSegmentsAreCaughtByLengthOrCrc) {
-  // The 4-bit index wraps: losing exactly 16 segments realigns it. The total length and the
-  // message CRC must still refuse the result.
-  const auto msg = pattern(200, 3);
-  auto segs = segments_of(msg, LargeKind::MapUpdate, 1);
-  segs.erase(segs.begin() + 3, segs.begin() + 19);
-  Reassembler r;
-  const auto results = feed(r, segs);
-  EXPECT_FALSE(any_complete(results));
-  EXPECT_TRUE(is_error(results.back()));
-}
-
-TEST(LinkSegment, DuplicateAndOutOfOrderAreRejected) {
-  const auto msg = pattern(40, 4);
-  const auto segs = segments_of(msg, LargeKind::OperatorText, 2);
-  {
-    auto dup = segs;
-    dup.insert(dup.begin() + 3, dup[2]);
-    Reassembler r;
-    const auto results = feed(r, dup);
-    EXPECT_EQ(results[3], ReassemblyResult::BadIndex);
-    EXPECT_FALSE(any_complete(results));
-  }
-  {
-    auto swapped = segs;
-    std::swap(swapped[2], swapped[3]);
-    Reassembler r;
-    const auto results = feed(r, swapped);
-    EXPECT_EQ(results[2], ReassemblyResult::BadIndex);
-    EXPECT_FALSE(any_complete(results));
-  }
-}
-
-TEST(LinkSegment, WrongTransferNoStartTooLongAndEarlyEnd) {
-  const auto msg = pattern(30, 5);
-  auto segs = segments_of(msg, LargeKind::MapUpdate, 1);
-  Reassembler r;
-  {
-    auto other = segs;
-    other[3].transfer_id = 2;
-    EXPECT_EQ(feed(r, other)[3], ReassemblyResult::WrongTransfer);
-  }
-  {
-    std::vector<SegmentMsg> no_start(segs.begin() + 1, segs.end());
-    const auto results = feed(r, no_start);
-    EXPECT_EQ(results[0], ReassemblyResult::NoStart);
-    EXPECT_FALSE(any_complete(results));
-  }
-  {
-    SegmentMsg start = segs[0];
-    start.total_len = kMaxLargeMessage + 1;
-    EXPECT_EQ(r.accept(start), ReassemblyResult::TooLong);
-  }
-  {
-    auto early = segs;
-    early[3].end = true;  // claims to be last with 4 of 7 segments
-    const auto results = feed(r, early);
-    EXPECT_EQ(results[3], ReassemblyResult::LengthMismatch);
-    EXPECT_FALSE(any_complete(results));
-  }
-}
-
-TEST(LinkSegment, NewStartAbandonsTheOldMessage) {
-  const auto first = pattern(50, 6);
-  const auto second = pattern(12, 7);
-  const auto a = segments_of(first, LargeKind::MapUpdate, 0);
-  const auto b = segments_of(second, LargeKind::PlanUpdate, 1);
-  Reassembler r;
-  std::vector<SegmentMsg> mixed(a.begin(), a.begin() + 4);
-  mixed.insert(mixed.end(), b.begin(), b.end());
-  std::vector<std::uint8_t> got;
-  const auto results = feed(r, mixed, &got);
-  EXPECT_EQ(results[4], ReassemblyResult::Restarted);
-  EXPECT_EQ(results.back(), ReassemblyResult::Complete);
-  EXPECT_EQ(got, second);
-  EXPECT_EQ(r.kind(), LargeKind::PlanUpdate);
-}
-
-TEST(LinkSegment, EmptyMessageAfterAnAbandonedOneIsStillDelivered) {
-  const auto first = pattern(50, 8);
-  const auto a = segments_of(first, LargeKind::MapUpdate, 0);
-  const auto empty = segments_of({}, LargeKind::OperatorText, 1);
-  ASSERT_EQ(empty.size(), 1u);
-  Reassembler r;
-  EXPECT_EQ(r.accept(a[0]), ReassemblyResult::Accepted);
-  EXPECT_EQ(r.accept(a[1]), ReassemblyResult::Accepted);
-  EXPECT_EQ(r.accept(empty[0]), ReassemblyResult::Complete);
-  EXPECT_TRUE(r.message().empty());
-  EXPECT_EQ(r.kind(), LargeKind::OperatorText);
-  EXPECT_EQ(r.accept(a[2]), ReassemblyResult::NoStart);  // the abandoned one stays abandoned
-}
-
-TEST(LinkSegment, RandomGarbageNeverCompletesWithWrongBytes) {
-  // Random segment streams: whatever the reassembler completes must match its own CRC-16
-  // (it can only be a message someone really segmented).
-  std::mt19937 rng(42);
-  Reassembler r;
-  int completes = 0;
-  std::uint16_t announced_crc = 0;  // of the start segment that opened the message
-  for (int i = 0; i < 50000; ++i) {
-    SegmentMsg s;
-    s.start = rng() % 8 == 0;
-    s.end = rng() % 4 == 0;
-    s.transfer_id = rng() % 2;
-    s.index = rng() % 3;
-    s.kind = LargeKind::MapUpdate;
-    s.total_len = static_cast<std::uint16_t>(rng() % 12);
-    s.message_crc = static_cast<std::uint16_t>(rng() % 4);  // small space: collisions happen
-    s.payload_len = static_cast<std::uint8_t>(1 + rng() % 5);
-    for (auto& b : s.payload) b = static_cast<std::uint8_t>(rng() % 2);
-    const auto result = r.accept(s);
-    if (s.start) announced_crc = s.message_crc;
-    if (result == ReassemblyResult::Complete) {
-      ++completes;
-      EXPECT_EQ(crc16(r.message()), announced_crc);
-    }
-    if (i % 100 == 0) {  // a genuine message amid the garbage must still come through whole
-      const auto msg = pattern(1 + i % 37, static_cast<std::uint32_t>(i));
-      std::vector<std::uint8_t> got;
-      const auto results = feed(r, segments_of(msg, LargeKind::PlanUpdate, 1));
-      EXPECT_EQ(results.back(), ReassemblyResult::Complete);
-      got.assign(r.message().begin(), r.message().end());
-      EXPECT_EQ(got, msg);
-      ++completes;
-    }
-  }
-  EXPECT_GT(completes, 0) << "the generator should produce some valid messages";
+TEST(LinkBulk, TimeoutSendsOneProbeAndBacksOff) {
+  const auto msg = pattern(70, 6);  // 10 frames
+  BulkSender tx;
+  ASSERT_TRUE(tx.start(LargeKind::MapUpdate, msg, 0));
+  while (tx.peek()) tx.sent(1000, kRto_us, kRtoMax_us);
+  ASSERT_EQ(tx.due_us(), 1000u + kRto_us);
+  EXPECT_FALSE(tx.on_timer(1000 + kRto_us - 1));
+  EXPECT_TRUE(tx.on_timer(1000 + kRto_us));
+  const auto probe = tx.peek();
+  ASSERT_TRUE(probe);
+  EXPECT_EQ(probe->index, 9);  // the highest frame not known held
+  EXPECT_TRUE(probe->request_ack);
+  tx.sent(20'000, kRto_us, kRtoMax_us);
+  EXPECT_FALSE(tx.peek());
+  EXPECT_EQ(tx.due_us(), 20'000u + 2 * kRto_us);  // doubled
+  // A BlockAck after a timeout gives no RTT sample (Karn).
+  std::optional<std::uint32_t> rtt;
+  EXPECT_EQ(tx.on_block_ack(BlockAckMsg{.block = 0, .have = 1u << 9}, 21'000, rtt),
+            BulkSender::AckResult::Repeat);
+  EXPECT_FALSE(rtt);
+  EXPECT_EQ(tx.peek()->index, 0);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <new>
 
+#include "link/describe.hpp"
 #include "link/session.hpp"
 
 namespace {
@@ -113,7 +114,10 @@ void steady_state(bool auth) {
   EXPECT_EQ(g_allocations.load() - before, 0u);
   // And the loop really did work in that time.
   EXPECT_GT(hl.messages - delivered_before, 1000u);
-  EXPECT_GE(hl.large - large_before, 10u);
+  // Authenticated, every 7th frame lost also loses a frame's Auth frame: 27 % of pairs. The
+  // large message then recovers by BlockAck rounds with a timeout in about half of them
+  // (PROTOCOL.md §12.3), so fewer of the 20 offered maps get through than without a key.
+  EXPECT_GE(hl.large - large_before, auth ? 5u : 10u);
   EXPECT_GT(planner.counters().frames_retransmitted, 100u);
   if (auth) {
     EXPECT_GT(host.counters().auth_verified, 1000u);

@@ -558,7 +558,7 @@ TEST(LinkSession, MalformedAndStaleFramesAreCountedAndDropped) {
   CanFrame good;
   ASSERT_EQ(encode_app(assign(5), Direction::Down, kNode, {tag, 5}, good), EncodeError::None);
   CanFrame f = good;
-  f.id = 0x063;  // unknown type
+  f.id = 0x0A3;  // unknown type (code 0x05)
   inject(f);
   f = good;
   f.len = 6;
@@ -695,8 +695,8 @@ TEST(LinkSession, TranscriptMatchesProtocolMd) {
   ASSERT_EQ(rig.host.ep->send(ExecReportMsg{17, route::FailReason::None, 0, 2, route::Dir::S, 0},
                               rig.now_us),
             SendStatus::Accepted);
-  rig.step();
-  rig.step();
+  // The delayed Acks (ack_delay 4 ms, PROTOCOL.md §12.4) follow.
+  for (int i = 0; i < 6; ++i) rig.step();
   record();
   // PROTOCOL.md §8 is the oracle: its transcript, line for line (blank lines aside).
   std::vector<std::string> expected;

@@ -231,6 +231,9 @@ def main():
     ap.add_argument("--cable-pulled", action="store_true",
                     help="with --controllers: the planner's controller went down mid-run and its socket "
                     "said so (failed sends or receives counted)")
+    ap.add_argument("--no-retransmissions", action="store_true",
+                    help="a fault-free run: neither host retransmitted a frame (adaptive RTO, delayed "
+                    "acks: link/PROTOCOL.md §12.4) and the decoded log shows no (repeat)")
     a = ap.parse_args()
     out = a.out
     gx, gy, gd = parse_state(a.goal)
@@ -238,6 +241,15 @@ def main():
     report = json.load(open(f"{out}/report.json"))
     expect(report["outcome"] == "goal", f"planner outcome is {report['outcome']!r}, not 'goal'")
     expect(report["present"] == f"S({gx},{gy},{gd})", f"planner's present state {report['present']} is not the goal")
+
+    if a.no_retransmissions:
+        n = report["link"]["frames_retransmitted"]
+        expect(n == 0, f"the planner retransmitted {n} frames in a fault-free run")
+        ctrl = re.findall(r"link \d+ frames sent, (\d+) retransmitted", open(f"{out}/control.log").read())
+        expect(ctrl != [], "control.log has no link counters line")
+        expect(all(int(c) == 0 for c in ctrl), f"the control host retransmitted {ctrl} frames in a fault-free run")
+        repeats = [l for l in open(f"{out}/candump.decoded.txt") if "(repeat)" in l]
+        expect(not repeats, f"{len(repeats)} repeated frames in the decoded log: {repeats[:3]}")
 
     trace = json.load(open(f"{out}/trace.json"))
     # The planner's ids, as the control host and the robot know them on the link.
