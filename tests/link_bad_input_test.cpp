@@ -104,7 +104,7 @@ TEST(LinkBadInput, EndpointCountsEachKindStaysUpAndDeliversNothingCorrupted) {
     return f;
   };
   CanFrame unknown_type;
-  unknown_type.id = (0x03u << 5) | kNode;  // code 3: a free slot in the type table
+  unknown_type.id = (0x05u << 5) | kNode;  // code 5: a free slot in the type table
   unknown_type.len = 8;
   unknown_type = reseal(unknown_type);
   CanFrame wrong_length = assign(5);

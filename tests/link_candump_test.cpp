@@ -202,7 +202,8 @@ TEST(LinkOverSocketCan, CandumpShowsIdsSequencesRetransmissionAndHeartbeats) {
 
   // --- planner's sequenced frames: first transmissions in sequence order ------------------
   auto sequenced = [](const DecodedFrame& d) {
-    return d.type != MsgType::Heartbeat && d.type != MsgType::Ack;
+    return d.type != MsgType::Heartbeat && d.type != MsgType::Ack && d.type != MsgType::BlockAck &&
+           d.type != MsgType::SegmentData;  // the last two travel beside the stream (§12)
   };
   std::map<Bytes, std::vector<const Seen*>> copies_sent, copies_arrived;
   std::vector<std::uint8_t> first_seqs;
@@ -216,8 +217,8 @@ TEST(LinkOverSocketCan, CandumpShowsIdsSequencesRetransmissionAndHeartbeats) {
       copies_arrived[k].push_back(&s);
     }
   }
-  // kActions assignments + 1 + 60 segments of the map update.
-  EXPECT_EQ(first_seqs.size(), static_cast<std::size_t>(kActions) + 1 + kLargeBytes / 5);
+  // kActions assignments + the map update's start frame (its payload is in SegmentData).
+  EXPECT_EQ(first_seqs.size(), static_cast<std::size_t>(kActions) + 1);
   for (std::size_t i = 1; i < first_seqs.size(); ++i) {
     EXPECT_EQ(first_seqs[i], (first_seqs[i - 1] + 1) % kSeqModulus) << "first transmission " << i;
   }

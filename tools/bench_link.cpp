@@ -226,25 +226,35 @@ LinkResults run_link(const std::string& iface, const std::string& peer_iface, in
   return out;
 }
 
-// netem on the interface (the VM's vcan0): loss for every frame, both directions, the monitor
-// included (so frames/op counts what reached the bus's listeners).
-void set_loss(const std::string& iface, int pct) {
-  const std::string cmd = pct > 0 ? "tc qdisc replace dev " + iface + " root netem loss " + std::to_string(pct) + "%"
-                                  : "tc qdisc del dev " + iface + " root 2>/dev/null";
-  if (std::system(cmd.c_str()) != 0 && pct > 0) throw std::runtime_error("cannot set netem loss: " + cmd);
+// Loss needs a link that really drops: on vcan the kernel loops every frame back to the
+// local sockets before the qdisc, so netem there loses nothing. A vxcan pair (as
+// tools/canbus makes for the demo) forwards in its transmit path, so netem on each end drops
+// that end's frames for the other: loss in both directions.
+constexpr const char* kLossA = "rigbenchA";
+constexpr const char* kLossB = "rigbenchB";
+void sh(const std::string& cmd) {
+  if (std::system(cmd.c_str()) != 0) throw std::runtime_error("failed: " + cmd);
 }
+void set_loss(int pct) {
+  for (const char* dev : {kLossA, kLossB})
+    sh(std::string("tc qdisc replace dev ") + dev + " root netem loss " + std::to_string(pct) + "%");
+}
+void remove_loss_pair() { (void)std::system((std::string("ip link del ") + kLossA + " 2>/dev/null").c_str()); }
 
 // Under loss: the link's transfer beside ISO-TP's (one attempt: it has no recovery), and the
 // link with the adaptive RTO beside the fixed 20 ms one (transfers and round trips).
-void run_loss_phases(const std::string& iface, const std::string& peer_iface, std::size_t size,
-                     BusMonitor& mon, std::vector<Phase>& out) {
+void run_loss_phases(std::size_t size, std::vector<Phase>& out) {
+  remove_loss_pair();
+  sh(std::string("ip link add ") + kLossA + " type vxcan peer name " + kLossB + " && ip link set " + kLossA +
+     " up && ip link set " + kLossB + " up");
+  BusMonitor mon(kLossA);
   constexpr int kTransfers = 5, kRounds = 300;
   struct Run { int loss; LinkConfig::RtoMode mode; const char* label; };
   std::vector<Phase> rtts;
   for (const Run r : {Run{5, LinkConfig::RtoMode::Adaptive, "link, 5 % loss"}}) {
-    set_loss(iface, r.loss);
+    set_loss(r.loss);
     Phase rtt;
-    LinkResults lr = run_link(iface, peer_iface, 50, kTransfers, size, mon, rtt, std::nullopt, r.label, r.mode);
+    LinkResults lr = run_link(kLossA, kLossB, 50, kTransfers, size, mon, rtt, std::nullopt, r.label, r.mode);
     out.push_back(measured(std::string(r.label) + " large message", lr.transfer_s, mon));
     out.back().failure = lr.error;
     rtts.push_back(rtt);
@@ -252,22 +262,22 @@ void run_loss_phases(const std::string& iface, const std::string& peer_iface, st
   mon.reset();
   try {
     out.push_back(measured("kernel ISO-TP gap 0, 5 % loss",
-                           rig::bench::isotp_transfer_s(iface, peer_iface, size, 1, true, 0x7B0, 0x7B1), mon));
+                           rig::bench::isotp_transfer_s(kLossA, kLossB, size, 1, true, 0x7B0, 0x7B1), mon));
   } catch (const std::exception& e) {
     out.push_back(measured("kernel ISO-TP gap 0, 5 % loss", {}, mon));
     out.back().failure = e.what();
   }
   for (const Run r : {Run{20, LinkConfig::RtoMode::Adaptive, "link, 20 % loss, adaptive RTO"},
                       Run{20, LinkConfig::RtoMode::Fixed, "link, 20 % loss, fixed 20 ms RTO"}}) {
-    set_loss(iface, r.loss);
+    set_loss(r.loss);
     Phase rtt;
-    LinkResults lr = run_link(iface, peer_iface, kRounds, kTransfers, size, mon, rtt, std::nullopt, r.label, r.mode);
+    LinkResults lr = run_link(kLossA, kLossB, kRounds, kTransfers, size, mon, rtt, std::nullopt, r.label, r.mode);
     out.push_back(measured(std::string(r.label) + " large message", lr.transfer_s, mon));
     out.back().failure = lr.error;
     rtts.push_back(rtt);
   }
-  set_loss(iface, 0);
-  // rtts: 5 %, 20 % adaptive, 20 % fixed -> out[4..7] = (unused 5 % ISO-TP slot) so indices stay fixed.
+  remove_loss_pair();
+  // out[4..7]: the round trips of 5 %, (none for ISO-TP), 20 % adaptive, 20 % fixed.
   rtts[0].name += " (round trip)";
   out.push_back(rtts[0]);
   Phase none;
@@ -369,11 +379,11 @@ int main(int argc, char** argv) {
     }
     if (loss_phases) {
       try {
-        run_loss_phases(iface, peer_iface, size, mon, loss);
+        run_loss_phases(size, loss);
       } catch (const std::exception& e) {  // no tc, not root: the other figures still stand
         loss_error = e.what();
         loss.clear();
-        set_loss(iface, 0);
+        remove_loss_pair();
       }
     }
   } catch (const std::exception& e) {
@@ -440,7 +450,7 @@ int main(int argc, char** argv) {
   if (!loss.empty()) {
     // loss: 0 link 5 %, 1 ISO-TP 5 %, 2 link 20 % adaptive, 3 link 20 % fixed (each with its
     // round-trip phase after it: +4).
-    txt << "\nunder netem loss on " << iface << " (every frame, both directions)\n"
+    txt << "\nunder netem loss on a vxcan pair " << kLossA << " <-> " << kLossB << " (every frame, both directions)\n"
         << "phase                                        n  median     p99  frames/op\n";
     for (const Phase& p : loss) {
       if (p.name.rfind("(", 0) == 0) continue;  // a placeholder that keeps the indices fixed

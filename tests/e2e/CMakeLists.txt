@@ -21,8 +21,7 @@ set(ETL ${PROJECT_SOURCE_DIR}/maps/etl1975.map)
 # planner estimates S(?,9,E), records (7,9) and re-plans; exactly one failure, one re-plan.
 rig_add_scenario(section31
   DEMO --map ${ETL} --from 3,3,S --to 15,9,E --block 7,9
-  CHECK --goal 15,9,E --failures 1 --replans 1 --failure-then-replan --history-cell 7,9
-        --no-retransmissions)
+  CHECK --goal 15,9,E --failures 1 --replans 1 --failure-then-replan --history-cell 7,9)
 
 # The same with 20% loss, 5% duplication, delay with jitter and 1% corruption on both
 # directions, and a 3-second partition as the robot drives back west through (4,9) after

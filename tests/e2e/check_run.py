@@ -233,7 +233,9 @@ def main():
                     "said so (failed sends or receives counted)")
     ap.add_argument("--no-retransmissions", action="store_true",
                     help="a fault-free run: neither host retransmitted a frame (adaptive RTO, delayed "
-                    "acks: link/PROTOCOL.md §12.4) and the decoded log shows no (repeat)")
+                    "acks: link/PROTOCOL.md §12.4) and the decoded log shows no (repeat). For a run "
+                    "on an idle machine only (a host stalled longer than its RTO retransmits): not "
+                    "used by the CI scenarios, which must not depend on machine speed")
     a = ap.parse_args()
     out = a.out
     gx, gy, gd = parse_state(a.goal)
