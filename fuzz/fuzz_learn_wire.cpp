@@ -1,5 +1,5 @@
 // fuzz_learn_wire: the payload decoders of the learning messages (link/learn_wire.cpp,
-// PROTOCOL.md §12) on arbitrary bytes, as LearnAssign and as LearnReport.
+// PROTOCOL.md §13) on arbitrary bytes, as LearnAssign and as LearnReport.
 // Oracle: a refusal says why; an accepted payload re-encodes to the same bytes.
 #include <cstring>
 

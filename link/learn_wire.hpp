@@ -1,12 +1,12 @@
 // learn_wire: the payloads of the two large messages of learning by experiment
-// (PROTOCOL.md §12): the planner assigns one primitive (a ground action, as text), the
+// (PROTOCOL.md §13): the planner assigns one primitive (a ground action, as text), the
 // executing end answers with its report and the facts it observes after it.
 //
 //   LearnAssign  planner -> control host  [primitive u32][experiment u16][len u8][action text]
 //   LearnReport  control host -> planner  [primitive u32][flags u8][len u16][facts text]
 //                flags bit 0: applied (the true precondition held), bit 1: answered from the
 //                log (the primitive had been applied before; the world was not touched).
-// Exactly once (PROTOCOL.md §12): primitive numbers increase by one per primitive; the
+// Exactly once (PROTOCOL.md §13): primitive numbers increase by one per primitive; the
 // executing end applies a number only when it is the next one, and answers a repeat of the
 // last one from its log. Multi-byte fields little-endian. Allocation-free: fixed buffers.
 #pragma once

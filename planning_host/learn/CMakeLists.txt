@@ -28,7 +28,7 @@ target_compile_definitions(pddl_test PRIVATE
   RIG_LEARN_DOMAINS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/domains"
   RIG_LEARN_TESTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tests")
 
-# The learner's experiments over the link (PROTOCOL.md §12), on the in-process bus with
+# The learner's experiments over the link (PROTOCOL.md §13), on the in-process bus with
 # seeded loss, duplication and a restart of the executing end.
 rig_add_gtest(link_executor_test LABEL unit
   SOURCES tests/link_executor_test.cpp

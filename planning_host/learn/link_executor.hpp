@@ -1,5 +1,5 @@
 // link_executor: the learner's experiments executed at the other end of the CAN link
-// (issue 11, requirement 4; PROTOCOL.md §12). Two halves:
+// (issue 11, requirement 4; PROTOCOL.md §13). Two halves:
 //   LinkActionExecutor  the planner's strips::ActionExecutor: each try_action() is one
 //                       LearnAssign (a numbered primitive) and waits for its LearnReport,
 //                       whose facts observe() returns. After a session reset (the peer

@@ -1,4 +1,4 @@
-// The learner's primitives over the link (link_executor.hpp, PROTOCOL.md §12) on the
+// The learner's primitives over the link (link_executor.hpp, PROTOCOL.md §13) on the
 // in-process bus: with seeded loss and duplication, and with the executing end's session
 // restarted at a primitive number, every primitive is applied to the true world exactly
 // once (oracle: the server's application log, beside the world's own count), and the
