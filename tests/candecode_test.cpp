@@ -114,6 +114,25 @@ TEST_F(CandecodeTest, ReadsStdinLikeAFile) {
   EXPECT_NE(b.err.find("<stdin>:5:27"), std::string::npos) << b.err;
 }
 
+// --json: one object per frame, the same frames as the text (the line is describe_frame's),
+// with the decoded fields under the Wireshark dissector's names (tools/wireshark/rig.lua).
+TEST_F(CandecodeTest, JsonGivesEveryFrameItsFields) {
+  const ToolRun r = run_tool("--json " + path_);
+  EXPECT_EQ(r.status, 1) << "an unreadable line makes the exit status 1 in JSON too";
+  const auto out = lines_of(r.out);
+  ASSERT_EQ(out.size(), 5u) << r.out;
+  EXPECT_EQ(out[0],
+            R"({"time":"1700000000.001000","iface":"vcan0","id":"213","data":"07000c0001d7",)"
+            R"("line":"213 up   n3 heartbeat epoch=7 peer=12 status=ready","sent":false,"repeat":false,)"
+            R"("fields":{"code":16,"prio":2,"type":"heartbeat","dir":"up","node":3,"crc":215,"crc_calc":215,)"
+            R"("hb.epoch":7,"hb.peer":12,"hb.status":"ready"}})");
+  EXPECT_NE(out[1].find(R"("tag":1,"seq":5,"aid":17,"action":"go-ahead","heading":"S","x":3,"y":3})"),
+            std::string::npos) << out[1];
+  EXPECT_NE(out[2].find(R"("repeat":true)"), std::string::npos) << out[2];
+  EXPECT_NE(out[3].find(R"("error":"bad-crc")"), std::string::npos) << out[3];
+  EXPECT_NE(out[4].find(R"("fields":{}})"), std::string::npos) << "not a rig frame: no fields " << out[4];
+}
+
 // The whole log of an authenticated session (in-process bus, 100 messages each way: the
 // 6-bit numbers wrap) decoded with the key: every Auth frame checks out; with another key
 // none does; without one they are marked unchecked.

@@ -1,5 +1,7 @@
 # tools: targets are added by the subsystem's own work.
 
+find_package(nlohmann_json 3 REQUIRED)
+
 # ---- link-can: link_demo, candecode, bench_link (scripts tools/candecode, tools/bench-link)
 add_library(rig_link_tools STATIC link_print.cpp bench_support.cpp)
 rig_public_headers(rig_link_tools)
@@ -7,15 +9,42 @@ target_link_libraries(rig_link_tools PUBLIC rig_link)
 add_executable(link_demo link_demo.cpp)
 target_link_libraries(link_demo PRIVATE rig_link_tools rig_cli)
 add_executable(candecode candecode.cpp)
-target_link_libraries(candecode PRIVATE rig_link rig_cli)
+target_link_libraries(candecode PRIVATE rig_link rig_cli nlohmann_json::nlohmann_json)
 add_executable(canflood canflood.cpp)
 target_link_libraries(canflood PRIVATE rig_link rig_cli)
 add_executable(bench_link bench_link.cpp)
 target_link_libraries(bench_link PRIVATE rig_link_tools rig_cli Threads::Threads)
 # ---- end link-can
 
+# ---- decoders for the ecosystem (issue 12): the Wireshark dissector and the DBC, held to
+# candecode --json frame by frame on a committed log (real frames of a §3.1 run, the
+# examples of PROTOCOL.md §3.5 and §11.4, and malformed frames of every kind), and each
+# comparison shown to catch a decoder with one mistake (mutants.py). The can lane does the
+# same on the log of a real run (e2e_section31_faults, check_run.py --decoders).
+set(rig_decoder_tests ${CMAKE_CURRENT_SOURCE_DIR}/wireshark/tests)
+set(rig_decoder_sample ${rig_decoder_tests}/sample.candump.log)
+set(rig_all_types ack,heartbeat,auth,action-request,action-assign,exec-report,cancel,cancel-confirm,resync-state,segment)
+add_test(NAME Decoders.TsharkMatchesCandecode
+  COMMAND /usr/bin/python3 ${rig_decoder_tests}/compare_decoders.py tshark --log ${rig_decoder_sample}
+          --candecode $<TARGET_FILE:candecode> --lua ${CMAKE_CURRENT_SOURCE_DIR}/wireshark/rig.lua
+          --expect-types ${rig_all_types})
+add_test(NAME Decoders.DbcMatchesCandecode
+  COMMAND /usr/bin/python3 ${rig_decoder_tests}/compare_decoders.py dbc --log ${rig_decoder_sample}
+          --candecode $<TARGET_FILE:candecode> --dbc ${PROJECT_SOURCE_DIR}/link/rig.dbc
+          --expect-types ${rig_all_types})
+add_test(NAME Decoders.TsharkComparisonCatchesAWrongDissector
+  COMMAND /usr/bin/python3 ${rig_decoder_tests}/mutants.py tshark --log ${rig_decoder_sample}
+          --candecode $<TARGET_FILE:candecode> --file ${CMAKE_CURRENT_SOURCE_DIR}/wireshark/rig.lua)
+add_test(NAME Decoders.DbcComparisonCatchesAWrongDbc
+  COMMAND /usr/bin/python3 ${rig_decoder_tests}/mutants.py dbc --log ${rig_decoder_sample}
+          --candecode $<TARGET_FILE:candecode> --file ${PROJECT_SOURCE_DIR}/link/rig.dbc)
+add_test(NAME Decoders.DbcIsWhatGenRigDbcWrites
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/gen-rig-dbc --check ${PROJECT_SOURCE_DIR}/link/rig.dbc)
+set_tests_properties(Decoders.TsharkMatchesCandecode Decoders.DbcMatchesCandecode
+  Decoders.TsharkComparisonCatchesAWrongDissector Decoders.DbcComparisonCatchesAWrongDbc
+  Decoders.DbcIsWhatGenRigDbcWrites PROPERTIES LABELS unit)
+
 # ---- integration: the picture of a run
-find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 add_executable(render_run render_run.cpp)
 target_link_libraries(render_run PRIVATE rig_route_cli nlohmann_json::nlohmann_json opencv_core opencv_imgproc rig_png)

@@ -5,7 +5,8 @@
 // unreadable log line is reported as "source:line:col: message" on stderr and skipped,
 // and the exit status is then 1. An Auth frame (PROTOCOL.md §11) is marked "[mac unchecked]",
 // or, with --auth-key-file, "[mac ok]" / "[mac BAD]" after checking it against the frame
-// before it with the freshness rebuilt from the log itself.
+// before it with the freshness rebuilt from the log itself. With --json, each frame is one
+// JSON object per line instead (the fields of tools/wireshark/rig.lua, by the same names).
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -22,7 +23,10 @@
 #include "link/describe.hpp"
 #include "link/messages.hpp"
 #include "link/socketcan_transport.hpp"
+#include "link/wire_layout.hpp"
 #include "util/cli.hpp"
+
+#include <nlohmann/json.hpp>
 
 namespace {
 
@@ -37,7 +41,10 @@ const char* const kDescription =
     "  as source:line:col and make the exit status 1. Auth frames (authenticated link) are\n"
     "  marked [mac unchecked], or with --auth-key-file [mac ok] / [mac BAD]: checked with the\n"
     "  key against the frame before them, the epochs and counters rebuilt from the log (so\n"
-    "  the log must begin before the session does, as tools/demo's does).\n";
+    "  the log must begin before the session does, as tools/demo's does).\n"
+    "  --json writes one JSON object per frame and line instead: time, iface, id, data, the line,\n"
+    "  sent, repeat, mac (ok, BAD, unchecked, or absent), and 'fields', the decoded fields\n"
+    "  named as the Wireshark dissector's (tools/wireshark/rig.lua, without 'rig.').\n";
 constexpr int kBadUsage = 2;
 
 volatile std::sig_atomic_t g_stop = 0;
@@ -147,15 +154,151 @@ class MacChecker {
   std::map<std::pair<std::string, std::uint8_t>, Session> sessions_;
 };
 
+using Json = nlohmann::ordered_json;
+
+// The decoded fields of one frame for --json, named and valued as tools/wireshark/rig.lua's
+// fields (PROTOCOL.md §7): the id's fields for every frame of the rig's range, the stored and
+// the computed crc8, then either `error` or the message's fields. Empty for a frame outside
+// the rig's range (the dissector does not claim it).
+struct FieldsOf {
+  Json& j;
+  void operator()(const AckMsg& m) const {
+    j["tag"] = m.tag;
+    j["ack.next"] = m.next_expected;
+    j["ack.sack"] = m.selective;
+  }
+  void operator()(const HeartbeatMsg& m) const {
+    j["hb.epoch"] = m.epoch;
+    j["hb.peer"] = m.peer_epoch;
+    j["hb.status"] = node_status_name(m.status);
+  }
+  void operator()(const AuthMsg& m) const {
+    const auto t = msg_type_from_code(m.for_code);
+    j["auth.for"] = t ? msg_type_name(*t) : "?";
+    j["auth.for_code"] = m.for_code;
+    j["auth.low3"] = m.for_low3;
+    j["auth.mac"] = hex(m.mac.data(), m.mac.size());
+  }
+  void operator()(const SegmentMsg& m) const {
+    j["seg.start"] = m.start;
+    j["seg.end"] = m.end;
+    j["seg.xfer"] = m.transfer_id;
+    j["seg.index"] = m.index;
+    if (m.start) {
+      j["seg.kind"] = large_kind_name(m.kind);
+      j["seg.len"] = m.total_len;
+      j["seg.crc16"] = m.message_crc;
+    } else {
+      j["seg.bytes"] = m.payload_len;
+      j["seg.payload"] = hex(m.payload.data(), m.payload_len);
+    }
+  }
+  void operator()(const AppMessage& m) const { std::visit(*this, m); }
+  void operator()(const ActionRequestMsg& m) const {
+    j["req.want"] = m.want;
+    j["req.free"] = m.free_slots;
+  }
+  void operator()(const ActionAssignMsg& m) const {
+    j["aid"] = m.action_id;
+    j["action"] = rig::route::action_name(m.action);
+    j["heading"] = std::string(1, rig::route::dir_letter(m.state.dir));
+    j["x"] = m.state.x;
+    j["y"] = m.state.y;
+  }
+  void operator()(const ExecReportMsg& m) const {
+    j["aid"] = m.action_id;
+    j["reason"] = rig::route::fail_reason_name(m.reason);
+    j["heading"] = std::string(1, rig::route::dir_letter(m.heading));
+    j["dp_dx"] = m.dp_dx;
+    j["dp_dy"] = m.dp_dy;
+    j["far"] = m.far_decision_point();
+    j["disp_cm"] = m.displacement_cm;
+    j["untrusted"] = m.position_untrusted;
+  }
+  void operator()(const CancelMsg& m) const {
+    j["first"] = m.first_action_id;
+    j["count"] = m.count;
+  }
+  void operator()(const CancelConfirmMsg& m) const {
+    j["first"] = m.first_action_id;
+    j["count"] = m.count;
+    j["cancelled"] = m.cancelled;
+  }
+  void operator()(const ResyncStateMsg& m) const {
+    j["x"] = m.last_decision_point.x;
+    j["y"] = m.last_decision_point.y;
+    j["heading"] = std::string(1, rig::route::dir_letter(m.heading));
+    j["disp_cm"] = m.displacement_cm;
+    j["untrusted"] = m.position_untrusted;
+  }
+  static std::string hex(const std::uint8_t* p, std::size_t n) {
+    std::string s;
+    char b[4];
+    for (std::size_t i = 0; i < n; ++i) {
+      std::snprintf(b, sizeof b, "%02x", p[i]);
+      s += b;
+    }
+    return s;
+  }
+};
+
+Json frame_fields(const CanFrame& f) {
+  Json j = Json::object();
+  if (f.extended || f.remote || f.error || f.id > kStdIdMask || (f.id & kRigIdBit)) return j;
+  const unsigned code = f.id >> wire::kIdCodeShift;
+  j["code"] = code;
+  j["prio"] = code >> 3;
+  if (const auto type = msg_type_from_code(static_cast<std::uint8_t>(code))) {
+    j["type"] = msg_type_name(*type);
+    j["dir"] = ((f.id >> wire::kIdDirectionShift) & wire::kIdDirectionMask) ? "up" : "down";
+    j["node"] = f.id & wire::kIdNodeMask;
+  }
+  if (f.len >= 1) {
+    j["crc"] = f.data[f.len - 1];
+    j["crc_calc"] = frame_crc8(f);
+  }
+  DecodedFrame d;
+  const FrameError e = decode_frame(f, d);
+  if (e != FrameError::None) {
+    j["error"] = frame_error_name(e);
+    return j;
+  }
+  if (d.type != MsgType::Heartbeat && d.type != MsgType::Ack && d.type != MsgType::Auth) {
+    j["tag"] = d.header.tag;
+    j["seq"] = d.header.seq;
+  }
+  std::visit(FieldsOf{j}, d.body);
+  return j;
+}
+
+bool g_json = false;  // --json: one JSON object per frame instead of the text line
+
 void print_line(const CandumpRecord& r, RepeatTracker& repeats, MacChecker& macs) {
   char ts[40];
-  std::snprintf(ts, sizeof ts, "(%010llu.%06llu)",
+  std::snprintf(ts, sizeof ts, "%010llu.%06llu",
                 static_cast<unsigned long long>(r.timestamp_us / 1000000u),
                 static_cast<unsigned long long>(r.timestamp_us % 1000000u));
-  std::string line = std::string(ts) + " " + std::string(r.interface) + " " + describe_frame(r.frame);
-  if (r.direction == FrameDirection::Sent) line += " [sent]";
-  if (repeats.seen_before(r.interface, r.frame)) line += " (repeat)";
-  line += macs.note(r.interface, r.frame);
+  const std::string text = describe_frame(r.frame);
+  const bool sent = r.direction == FrameDirection::Sent;
+  const bool repeat = repeats.seen_before(r.interface, r.frame);
+  const std::string mac = macs.note(r.interface, r.frame);
+  if (g_json) {
+    const CanFrame& f = r.frame;
+    char id[16];
+    std::snprintf(id, sizeof id, f.extended ? "%08X" : "%03X", static_cast<unsigned>(f.id));
+    Json j{{"time", ts},     {"iface", r.interface}, {"id", id},
+           {"data", FieldsOf::hex(f.data.data(), f.len)}, {"line", text},
+           {"sent", sent},   {"repeat", repeat}};
+    // " [mac ok]" -> "ok"
+    if (!mac.empty()) j["mac"] = mac.substr(std::strlen(" [mac "), mac.size() - std::strlen(" [mac ]"));
+    j["fields"] = frame_fields(r.frame);
+    std::puts(j.dump().c_str());
+    return;
+  }
+  std::string line = "(" + std::string(ts) + ") " + std::string(r.interface) + " " + text;
+  if (sent) line += " [sent]";
+  if (repeat) line += " (repeat)";
+  line += mac;
   std::puts(line.c_str());
 }
 
@@ -235,6 +378,7 @@ int main(int argc, char** argv) {
                           "with --live: stop after S seconds (default 0: no limit)");
   app.add_option("--auth-key-file", key_path, "check Auth frames with this key file (as the hosts take it)")
       ->type_name("FILE");
+  app.add_flag("--json", g_json, "one JSON object per frame (the dissector's field names) instead of text");
   app.add_option("file", file, "a candump -L log; '-' or absent: stdin")->type_name("FILE|-")->excludes(live_option);
   if (const auto status = rig::cli::parse(app, argc, argv, kBadUsage)) return *status;
   std::optional<AuthKey> key;

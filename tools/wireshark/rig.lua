@@ -1,0 +1,359 @@
+-- rig.lua: a Wireshark / tshark dissector for the rig's link protocol (link/PROTOCOL.md),
+-- on top of Wireshark's SocketCAN dissector: every standard-id frame of the rig's range
+-- (0x000-0x3FF) is decoded into type, direction, node, session tag, sequence number, the
+-- fields of its message (§3), the CRC-8 check (§1) and, on an authenticated link, the Auth
+-- frame (§11.3: the MAC is shown, not checked; tools/candecode --auth-key-file checks it).
+--
+--   tshark -X lua_script:tools/wireshark/rig.lua -r out/demo/candump.log
+--   wireshark -X lua_script:tools/wireshark/rig.lua out/demo/candump.log
+--
+-- The checks run in the order of decode_frame() (link/messages.cpp), so a malformed frame
+-- names the same error (rig.error) as tools/candecode, and the Info column is the line
+-- describe_frame() writes (PROTOCOL.md §7). tools/wireshark/tests/ hold this dissector
+-- to candecode --json field by field.
+
+local rig = Proto("rig", "Rig link protocol")
+
+-- §2.1: code -> name, length (0: variable, segment), sequenced, allowed directions.
+local TYPES = {
+  [0x00] = { name = "ack",            len = 4, seq = false, dirs = "both" },
+  [0x01] = { name = "cancel",         len = 5, seq = true,  dirs = "down" },
+  [0x02] = { name = "cancel-confirm", len = 6, seq = true,  dirs = "up" },
+  [0x04] = { name = "auth",           len = 8, seq = false, dirs = "both" },
+  [0x08] = { name = "action-assign",  len = 8, seq = true,  dirs = "down" },
+  [0x09] = { name = "action-request", len = 4, seq = true,  dirs = "up" },
+  [0x0A] = { name = "exec-report",    len = 8, seq = true,  dirs = "up" },
+  [0x0B] = { name = "resync-state",   len = 8, seq = true,  dirs = "up" },
+  [0x10] = { name = "heartbeat",      len = 6, seq = false, dirs = "both" },
+  [0x18] = { name = "segment",        len = 0, seq = true,  dirs = "both" },
+}
+local ACTIONS = { [0] = "go-ahead", "turn-left", "turn-right", "turn-around", "stop" }
+local REASONS = { [0] = "none", "line-ended", "obstacle", "timeout", "line-lost", "cancelled",
+                  "interrupted", "target-not-ahead" }
+local STATUS = { [0] = "starting", "ready", "executing", "fault" }
+local KINDS = { [1] = "map-update", [2] = "plan-update", [3] = "operator-text" }
+local HEADINGS = { [0] = "N", "E", "S", "W" }
+local MAX_LARGE_MESSAGE = 4096   -- bytes (§3.4)
+local SEGMENT_PAYLOAD = 5        -- bytes in a continue frame (§3.4)
+local ACTION_ID_MODULUS = 2048   -- 11-bit action ids
+local FAR = -128                 -- dp_dx = dp_dy = -128: the decision point is far (§3.3)
+
+local code_names = {}
+for code, t in pairs(TYPES) do code_names[code] = t.name end
+
+local F = {
+  code = ProtoField.uint8("rig.code", "Message code", base.HEX, code_names),
+  type = ProtoField.string("rig.type", "Type"),
+  prio = ProtoField.uint8("rig.prio", "Priority class"),
+  dir = ProtoField.string("rig.dir", "Direction"),
+  node = ProtoField.uint8("rig.node", "Control host node"),
+  error = ProtoField.string("rig.error", "Malformed"),
+  crc = ProtoField.uint8("rig.crc", "CRC-8", base.HEX),
+  crc_calc = ProtoField.uint8("rig.crc_calc", "CRC-8 computed", base.HEX),
+  tag = ProtoField.uint8("rig.tag", "Session tag"),
+  seq = ProtoField.uint8("rig.seq", "Sequence number"),
+  ack_next = ProtoField.uint8("rig.ack.next", "Next expected"),
+  ack_sack = ProtoField.uint16("rig.ack.sack", "Selective acknowledgements", base.HEX),
+  hb_epoch = ProtoField.uint16("rig.hb.epoch", "Epoch"),
+  hb_peer = ProtoField.uint16("rig.hb.peer", "Peer epoch"),
+  hb_status = ProtoField.string("rig.hb.status", "Status"),
+  want = ProtoField.uint8("rig.req.want", "Actions wanted"),
+  free = ProtoField.uint8("rig.req.free", "Free slots"),
+  aid = ProtoField.uint16("rig.aid", "Action id"),
+  action = ProtoField.string("rig.action", "Action"),
+  reason = ProtoField.string("rig.reason", "Fail reason"),
+  x = ProtoField.uint16("rig.x", "x [cell]"),
+  y = ProtoField.uint16("rig.y", "y [cell]"),
+  heading = ProtoField.string("rig.heading", "Heading"),
+  dp_dx = ProtoField.int8("rig.dp_dx", "Decision point dx [cell]"),
+  dp_dy = ProtoField.int8("rig.dp_dy", "Decision point dy [cell]"),
+  far = ProtoField.bool("rig.far", "Decision point far (ResyncState follows)"),
+  disp = ProtoField.int16("rig.disp_cm", "Displacement [cm]"),
+  untrusted = ProtoField.bool("rig.untrusted", "Position untrusted"),
+  first = ProtoField.uint16("rig.first", "First action id"),
+  count = ProtoField.uint8("rig.count", "Count"),
+  cancelled = ProtoField.uint8("rig.cancelled", "Cancelled"),
+  seg_start = ProtoField.bool("rig.seg.start", "Start"),
+  seg_end = ProtoField.bool("rig.seg.end", "End"),
+  seg_xfer = ProtoField.uint8("rig.seg.xfer", "Transfer id"),
+  seg_index = ProtoField.uint8("rig.seg.index", "Segment index"),
+  seg_kind = ProtoField.string("rig.seg.kind", "Kind"),
+  seg_len = ProtoField.uint16("rig.seg.len", "Message length [bytes]"),
+  seg_crc16 = ProtoField.uint16("rig.seg.crc16", "Message CRC-16", base.HEX),
+  seg_bytes = ProtoField.uint8("rig.seg.bytes", "Payload bytes"),
+  seg_payload = ProtoField.bytes("rig.seg.payload", "Payload"),
+  auth_for = ProtoField.string("rig.auth.for", "Authenticates"),
+  auth_for_code = ProtoField.uint8("rig.auth.for_code", "Authenticated code", base.HEX),
+  auth_low3 = ProtoField.uint8("rig.auth.low3", "Low 3 bits of its byte 0"),
+  auth_mac = ProtoField.bytes("rig.auth.mac", "MAC (48 bits, unchecked)"),
+}
+local field_list = {}
+for _, f in pairs(F) do field_list[#field_list + 1] = f end
+rig.fields = field_list
+
+local E = {
+  malformed = ProtoExpert.new("rig.expert.malformed", "Malformed rig frame", expert.group.MALFORMED, expert.severity.ERROR),
+  bad_crc = ProtoExpert.new("rig.expert.bad_crc", "CRC-8 mismatch", expert.group.CHECKSUM, expert.severity.ERROR),
+}
+rig.experts = { E.malformed, E.bad_crc }
+
+local can_rtr = Field.new("can.flags.rtr")
+local can_err = Field.new("can.flags.err")
+local can_xtd = Field.new("can.flags.xtd")
+local can_id = Field.new("can.id")
+
+-- CRC-8/AUTOSAR (poly 0x2F, init 0xFF, xorout 0xFF), over the id's two bytes (its top
+-- 3 bits, its low byte) and data[0 .. len-2] (§1).
+local CRC8 = {}
+for i = 0, 255 do
+  local c = i
+  for _ = 1, 8 do
+    if bit32.band(c, 0x80) ~= 0 then c = bit32.band(bit32.bxor(bit32.lshift(c, 1), 0x2F), 0xFF)
+    else c = bit32.band(bit32.lshift(c, 1), 0xFF) end
+  end
+  CRC8[i] = c
+end
+local function frame_crc8(id, tvb, len)
+  local s = 0xFF
+  local function feed(b) s = CRC8[bit32.bxor(s, b)] end
+  feed(bit32.band(bit32.rshift(id, 8), 0x07))
+  feed(bit32.band(id, 0xFF))
+  for i = 0, len - 2 do feed(tvb(i, 1):uint()) end
+  return bit32.bxor(s, 0xFF)
+end
+
+local function signed(v, bits)
+  if v >= bit32.lshift(1, bits - 1) then return v - bit32.lshift(1, bits) end
+  return v
+end
+local function plus(v) return (v >= 0 and "+" or "") .. v end
+local function displacement_text(cm, untrusted)
+  return " disp=" .. plus(cm) .. "cm" .. (untrusted and " untrusted" or "")
+end
+local function u16(tvb, at) return tvb(at, 2):le_uint() end
+
+-- Per type: checks the fields (returns an error name, or nil and an adder that fills the
+-- tree and returns the text after "tag=T seq=S"). Mirrors decode_app / decode_segment.
+local BODY = {}
+BODY["ack"] = function(tvb)
+  return nil, function(t)
+    local b0 = tvb(0, 1):uint()
+    local tag, nxt, sack = bit32.rshift(b0, 6), bit32.band(b0, 0x3F), u16(tvb, 1)
+    t:add(F.tag, tvb(0, 1), tag)
+    t:add(F.ack_next, tvb(0, 1), nxt)
+    t:add_le(F.ack_sack, tvb(1, 2), sack)
+    return string.format("tag=%d next=%d sack=%04X", tag, nxt, sack)
+  end
+end
+BODY["heartbeat"] = function(tvb)
+  local epoch, peer, status = u16(tvb, 0), u16(tvb, 2), tvb(4, 1):uint()
+  if epoch == 0 or STATUS[status] == nil then return "bad-field" end
+  return nil, function(t)
+    t:add_le(F.hb_epoch, tvb(0, 2), epoch)
+    t:add_le(F.hb_peer, tvb(2, 2), peer)
+    t:add(F.hb_status, tvb(4, 1), STATUS[status])
+    return "epoch=" .. epoch .. " peer=" .. peer .. " status=" .. STATUS[status]
+  end
+end
+BODY["auth"] = function(tvb)
+  local b0 = tvb(0, 1):uint()
+  local for_code, low3 = bit32.band(b0, 0x1F), bit32.rshift(b0, 5)
+  if TYPES[for_code] == nil or for_code == 0x04 then return "bad-field" end
+  return nil, function(t)
+    t:add(F.auth_for, tvb(0, 1), TYPES[for_code].name)
+    t:add(F.auth_for_code, tvb(0, 1), for_code)
+    t:add(F.auth_low3, tvb(0, 1), low3)
+    t:add(F.auth_mac, tvb(1, 6))
+    return "for=" .. TYPES[for_code].name .. " low3=" .. low3 .. " mac=" .. string.upper(tostring(tvb(1, 6):bytes()))
+  end
+end
+BODY["action-request"] = function(tvb)
+  return nil, function(t)
+    local want, free = tvb(1, 1):uint(), tvb(2, 1):uint()
+    t:add(F.want, tvb(1, 1), want)
+    t:add(F.free, tvb(2, 1), free)
+    return "want=" .. want .. " free=" .. free
+  end
+end
+-- The id word of ActionAssign and ExecReport: action id (11 bits) | kind (3) | heading (2).
+local function id_word(tvb)
+  local w = u16(tvb, 1)
+  return bit32.band(w, 0x7FF), bit32.band(bit32.rshift(w, 11), 0x7), bit32.rshift(w, 14)
+end
+BODY["action-assign"] = function(tvb)
+  local aid, action, heading = id_word(tvb)
+  if ACTIONS[action] == nil then return "bad-field" end
+  return nil, function(t)
+    local x, y = u16(tvb, 3), u16(tvb, 5)
+    t:add_le(F.aid, tvb(1, 2), aid)
+    t:add_le(F.action, tvb(1, 2), ACTIONS[action])
+    t:add_le(F.heading, tvb(1, 2), HEADINGS[heading])
+    t:add_le(F.x, tvb(3, 2), x)
+    t:add_le(F.y, tvb(5, 2), y)
+    return "aid=" .. aid .. " " .. ACTIONS[action] .. " S(" .. x .. "," .. y .. "," .. HEADINGS[heading] .. ")"
+  end
+end
+BODY["exec-report"] = function(tvb)
+  local aid, reason, heading = id_word(tvb)
+  local dx, dy = tvb(3, 1):int(), tvb(4, 1):int()
+  if (dx == FAR) ~= (dy == FAR) then return "bad-field" end
+  return nil, function(t)
+    local p = u16(tvb, 5)
+    local cm, untrusted = signed(bit32.band(p, 0x7FFF), 15), bit32.band(p, 0x8000) ~= 0
+    local far = dx == FAR and dy == FAR
+    t:add_le(F.aid, tvb(1, 2), aid)
+    t:add_le(F.reason, tvb(1, 2), REASONS[reason])
+    t:add_le(F.heading, tvb(1, 2), HEADINGS[heading])
+    t:add(F.dp_dx, tvb(3, 1), dx)
+    t:add(F.dp_dy, tvb(4, 1), dy)
+    t:add(F.far, tvb(3, 2), far)
+    t:add_le(F.disp, tvb(5, 2), cm)
+    t:add_le(F.untrusted, tvb(5, 2), untrusted)
+    local dp = far and " dp=far" or (" dp=" .. plus(dx) .. "," .. plus(dy))
+    return "aid=" .. aid .. (reason == 0 and " ok" or (" fail " .. REASONS[reason])) .. dp ..
+           " heading=" .. HEADINGS[heading] .. displacement_text(cm, untrusted)
+  end
+end
+BODY["cancel"] = function(tvb)
+  local first, count = u16(tvb, 1), tvb(3, 1):uint()
+  if first >= ACTION_ID_MODULUS or count == 0 then return "bad-field" end
+  return nil, function(t)
+    t:add_le(F.first, tvb(1, 2), first)
+    t:add(F.count, tvb(3, 1), count)
+    return "first=" .. first .. " count=" .. count
+  end
+end
+BODY["cancel-confirm"] = function(tvb)
+  local first, count, cancelled = u16(tvb, 1), tvb(3, 1):uint(), tvb(4, 1):uint()
+  if first >= ACTION_ID_MODULUS or count == 0 or cancelled > count then return "bad-field" end
+  return nil, function(t)
+    t:add_le(F.first, tvb(1, 2), first)
+    t:add(F.count, tvb(3, 1), count)
+    t:add(F.cancelled, tvb(4, 1), cancelled)
+    return "first=" .. first .. " count=" .. count .. " cancelled=" .. cancelled
+  end
+end
+BODY["resync-state"] = function(tvb)
+  return nil, function(t)
+    local x, y, w = u16(tvb, 1), u16(tvb, 3), u16(tvb, 5)
+    local cm, untrusted = signed(bit32.band(w, 0x1FFF), 13), bit32.band(w, 0x2000) ~= 0
+    local heading = HEADINGS[bit32.rshift(w, 14)]
+    t:add_le(F.x, tvb(1, 2), x)
+    t:add_le(F.y, tvb(3, 2), y)
+    t:add_le(F.heading, tvb(5, 2), heading)
+    t:add_le(F.disp, tvb(5, 2), cm)
+    t:add_le(F.untrusted, tvb(5, 2), untrusted)
+    return "dp=(" .. x .. "," .. y .. ") heading=" .. heading .. displacement_text(cm, untrusted)
+  end
+end
+BODY["segment"] = function(tvb, len)
+  local b = tvb(1, 1):uint()
+  local start, fin = bit32.band(b, 0x80) ~= 0, bit32.band(b, 0x40) ~= 0
+  local xfer, index = bit32.band(bit32.rshift(b, 4), 0x3), bit32.band(b, 0x0F)
+  local function common(t)
+    t:add(F.seg_start, tvb(1, 1), start)
+    t:add(F.seg_end, tvb(1, 1), fin)
+    t:add(F.seg_xfer, tvb(1, 1), xfer)
+    t:add(F.seg_index, tvb(1, 1), index)
+    return "xfer=" .. xfer .. " idx=" .. index
+  end
+  if start then
+    if len ~= 8 then return "wrong-length" end
+    local kind, total = tvb(2, 1):uint(), u16(tvb, 3)
+    if index ~= 0 or KINDS[kind] == nil or total > MAX_LARGE_MESSAGE or fin ~= (total == 0) then
+      return "bad-field"
+    end
+    return nil, function(t)
+      local s = common(t)
+      local crc16 = u16(tvb, 5)
+      t:add(F.seg_kind, tvb(2, 1), KINDS[kind])
+      t:add_le(F.seg_len, tvb(3, 2), total)
+      t:add_le(F.seg_crc16, tvb(5, 2), crc16)
+      return s .. " start " .. KINDS[kind] .. " len=" .. total .. string.format(" crc16=%04X", crc16) ..
+             (fin and " end" or "")
+    end
+  end
+  local n = len - 3
+  if not fin and n ~= SEGMENT_PAYLOAD then return "wrong-length" end
+  return nil, function(t)
+    local s = common(t)
+    t:add(F.seg_bytes, n)
+    t:add(F.seg_payload, tvb(2, n))
+    return s .. " bytes=" .. n .. (fin and " end" or "")
+  end
+end
+
+-- Direction, node and type from the id; then length, CRC and fields, in decode_frame's order.
+local function classify(id, tvb, len)
+  local code = bit32.rshift(id, 5)
+  local t = TYPES[code]
+  if t == nil then return "unknown-type", code end
+  local dir = bit32.band(bit32.rshift(id, 4), 1) == 0 and "down" or "up"
+  if bit32.band(id, 0x0F) == 0 then return "reserved-node", code, t, dir end
+  if t.dirs ~= "both" and t.dirs ~= dir then return "wrong-direction", code, t, dir end
+  if len > 8 or (t.len ~= 0 and len ~= t.len) or (t.len == 0 and len < 4) then
+    return "wrong-length", code, t, dir
+  end
+  if tvb(len - 1, 1):uint() ~= frame_crc8(id, tvb, len) then return "bad-crc", code, t, dir end
+  local err, body = BODY[t.name](tvb, len)
+  return err, code, t, dir, body
+end
+
+local function hex_bytes(tvb, len)
+  local parts = {}
+  for i = 0, len - 1 do parts[#parts + 1] = string.format("%02X", tvb(i, 1):uint()) end
+  return table.concat(parts, " ")
+end
+
+function rig.dissector(tvb, pinfo, tree)
+  if can_rtr()() or can_err()() or can_xtd()() then return 0 end
+  local id = can_id()()
+  if id == nil or id > 0x3FF then return 0 end
+  local len = tvb:len()
+  local err, code, t, dir, body = classify(id, tvb, len)
+  local node = bit32.band(id, 0x0F)
+  local st = tree:add(rig, tvb())
+  st:add(F.code, code)
+  st:add(F.prio, bit32.rshift(code, 3))
+  if t then st:add(F.type, t.name) end
+  local head = string.format("%03X", id)
+  if t then
+    st:add(F.dir, dir)
+    st:add(F.node, node)
+    head = head .. (dir == "down" and " down n" or " up   n") .. node .. " " .. t.name
+  end
+  if len >= 1 then
+    local stored, computed = tvb(len - 1, 1):uint(), frame_crc8(id, tvb, len)
+    st:add(F.crc, tvb(len - 1, 1), stored)
+    local ci = st:add(F.crc_calc, computed)
+    ci:set_generated()
+    if stored ~= computed then ci:add_proto_expert_info(E.bad_crc) end
+  end
+  pinfo.cols.protocol = "RIG"
+  if err ~= nil then
+    st:add(F.error, err)
+    st:add_proto_expert_info(E.malformed, "malformed: " .. err)
+    local detail = ""
+    if err == "bad-crc" then
+      detail = string.format(" (crc %02X, expected %02X)", tvb(len - 1, 1):uint(), frame_crc8(id, tvb, len))
+    end
+    local what = t and head or string.format("%03X", id)
+    pinfo.cols.info = what .. " MALFORMED " .. err .. detail .. " " .. len .. " bytes " .. hex_bytes(tvb, len)
+    st:append_text(": MALFORMED " .. err)
+    return math.max(len, 1)  -- 0 would mean "not mine"; a rig id without data is a rig frame
+  end
+  local seq_text = ""
+  if t.seq then
+    local b0 = tvb(0, 1):uint()
+    st:add(F.tag, tvb(0, 1), bit32.rshift(b0, 6))
+    st:add(F.seq, tvb(0, 1), bit32.band(b0, 0x3F))
+    seq_text = " tag=" .. bit32.rshift(b0, 6) .. " seq=" .. bit32.band(b0, 0x3F)
+  end
+  local line = head .. seq_text .. " " .. body(st)
+  pinfo.cols.info = line
+  st:append_text(", " .. line)
+  return len
+end
+
+local by_id = DissectorTable.get("can.id")
+for id = 0x000, 0x3FF do by_id:add(id, rig) end
