@@ -87,6 +87,7 @@ local F = {
   auth_low3 = ProtoField.uint8("rig.auth.low3", "Low 3 bits of its byte 0"),
   auth_mac = ProtoField.bytes("rig.auth.mac", "MAC (48 bits, unchecked)"),
 }
+F.repeat_ = ProtoField.bool("rig.repeat", "Repeat (a retransmission or a duplicate)")
 local field_list = {}
 for _, f in pairs(F) do field_list[#field_list + 1] = f end
 rig.fields = field_list
@@ -299,6 +300,30 @@ local function classify(id, tvb, len)
   return err, code, t, dir, body
 end
 
+-- Repeats, as candecode marks them: a sequenced frame identical (id and bytes) to one of
+-- the last REPEAT_HISTORY earlier ones. Decided on the first, in-order pass and kept per
+-- frame number, since Wireshark dissects again in any order when a frame is clicked. (One
+-- history for the whole capture: tshark does not see candump's interface names, and
+-- candecode keeps one per interface; a demo log has one interface.)
+local REPEAT_HISTORY = 128  -- > 2 windows of 6-bit sequence numbers (as candecode)
+local recent, repeat_of_frame = {}, {}
+function rig.init()
+  recent, repeat_of_frame = {}, {}
+end
+local function is_repeat(pinfo, id, tvb)
+  if pinfo.visited then return repeat_of_frame[pinfo.number] == true end
+  local key = id .. "#" .. tostring(tvb:bytes())
+  for _, k in ipairs(recent) do
+    if k == key then
+      repeat_of_frame[pinfo.number] = true
+      return true
+    end
+  end
+  recent[#recent + 1] = key
+  if #recent > REPEAT_HISTORY then table.remove(recent, 1) end
+  return false
+end
+
 local function hex_bytes(tvb, len)
   local parts = {}
   for i = 0, len - 1 do parts[#parts + 1] = string.format("%02X", tvb(i, 1):uint()) end
@@ -350,6 +375,10 @@ function rig.dissector(tvb, pinfo, tree)
     seq_text = " tag=" .. bit32.rshift(b0, 6) .. " seq=" .. bit32.band(b0, 0x3F)
   end
   local line = head .. seq_text .. " " .. body(st)
+  if t.seq and is_repeat(pinfo, id, tvb) then
+    st:add(F.repeat_, true):set_generated()
+    line = line .. " (repeat)"
+  end
   pinfo.cols.info = line
   st:append_text(", " .. line)
   return len

@@ -8,7 +8,8 @@ The oracle is `candecode --json` (the rig's own codec, link/messages.cpp, and
 PROTOCOL.md). `tshark`: runs Wireshark's tshark with the Lua dissector on the candump -L
 log and checks that every frame has exactly the rig.* fields candecode gives it, with the
 same values, and the Info column is candecode's line (PROTOCOL.md §7); a frame outside the
-rig's range must not be claimed. `dbc`: loads the DBC with canmatrix and decodes every
+rig's range must not be claimed. Repeats (retransmissions) must be marked where candecode
+marks them. `dbc`: loads the DBC with canmatrix and decodes every
 well-formed single-frame message of the log; the message found for the id must be named
 after the frame's type, direction and node, and every signal must equal candecode's field
 of the same name, every field of the message having its signal.
@@ -115,6 +116,9 @@ def compare_tshark(a, records, report):
             report.add(f"{where}: time {cols[0]} in tshark, {rec['time']} in candecode")
         shown = {name[len("rig."):]: v for name, v in zip(names, cols[3:]) if v != ""}
         want = rec["fields"]
+        repeat = shown.pop("repeat", "0") == "1"
+        if repeat != rec["repeat"]:
+            report.add(f"{where}: a repeat in {'tshark' if repeat else 'candecode'} only")
         claimed = "rig" in cols[1].split(":")
         if not want:
             if claimed or shown:
@@ -130,7 +134,7 @@ def compare_tshark(a, records, report):
                 report.add(f"{where}: rig.{k}={shown[k]!r} in tshark, candecode has no {k}")
             elif not same(want[k], shown[k]):
                 report.add(f"{where}: rig.{k}={shown[k]!r} in tshark, {want[k]!r} in candecode")
-        if cols[2] != rec["line"]:
+        if cols[2] != rec["line"] + (" (repeat)" if rec["repeat"] else ""):
             report.add(f"{where}: Info column {cols[2]!r}")
     return len(rows)
 
