@@ -21,6 +21,7 @@ disagreement is printed (at most 20) and the exit status is 1.
 import argparse
 import json
 import logging
+import shutil
 import subprocess
 import sys
 
@@ -92,6 +93,8 @@ def rig_field_names(lua):
 
 
 def compare_tshark(a, records, report):
+    if shutil.which("tshark") is None:
+        sys.exit("compare: tshark is not installed (tools/install-deps installs it)")
     names = rig_field_names(a.lua)
     cmd = ["tshark", "-X", f"lua_script:{a.lua}", "-r", a.log, "-T", "fields",
            "-E", "separator=\t", "-E", "occurrence=a", "-E", "aggregator=|",
@@ -146,7 +149,10 @@ def dbc_message_name(fields):
 def compare_dbc(a, records, report):
     # canmatrix warns on import about the formats Debian's package leaves out (xls, arxml ...)
     logging.getLogger("canmatrix").setLevel(logging.ERROR)
-    import canmatrix.formats  # Debian python3-canmatrix
+    try:
+        import canmatrix.formats  # Debian python3-canmatrix
+    except ImportError:
+        sys.exit("compare: canmatrix is not installed (tools/install-deps installs python3-canmatrix)")
     matrices = canmatrix.formats.loadp(a.dbc)
     if len(matrices) != 1:
         sys.exit(f"compare: {a.dbc} holds {len(matrices)} matrices, not one")
