@@ -300,12 +300,14 @@ local function classify(id, tvb, len)
   return err, code, t, dir, body
 end
 
--- Repeats, as candecode marks them: a sequenced frame identical (id and bytes) to one of
--- the last REPEAT_HISTORY earlier ones. Decided on the first, in-order pass and kept per
--- frame number, since Wireshark dissects again in any order when a frame is clicked. (One
+-- Repeats, as candecode marks them: a well-formed frame (not a heartbeat, ack or Auth frame)
+-- identical (id and bytes) to one of the last REPEAT_HISTORY earlier ones. Decided on the
+-- first, in-order pass and kept per frame number, since Wireshark dissects again in any
+-- order when a frame is clicked. (One
 -- history for the whole capture: tshark does not see candump's interface names, and
 -- candecode keeps one per interface; a demo log has one interface.)
 local REPEAT_HISTORY = 128  -- > 2 windows of 6-bit sequence numbers (as candecode)
+local NO_REPEATS = { heartbeat = true, ack = true, auth = true }  -- the same bytes again are normal
 local recent, repeat_of_frame = {}, {}
 function rig.init()
   recent, repeat_of_frame = {}, {}
@@ -375,7 +377,7 @@ function rig.dissector(tvb, pinfo, tree)
     seq_text = " tag=" .. bit32.rshift(b0, 6) .. " seq=" .. bit32.band(b0, 0x3F)
   end
   local line = head .. seq_text .. " " .. body(st)
-  if t.seq and is_repeat(pinfo, id, tvb) then
+  if not NO_REPEATS[t.name] and is_repeat(pinfo, id, tvb) then
     st:add(F.repeat_, true):set_generated()
     line = line .. " (repeat)"
   end

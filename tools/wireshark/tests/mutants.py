@@ -22,7 +22,7 @@ MUTANTS = {
          'local HEADINGS = { [0] = "N", "W", "S", "E" }'),
         ("a cancel of 0 actions accepted", "if first >= ACTION_ID_MODULUS or count == 0 then",
          "if first >= ACTION_ID_MODULUS then"),
-        ("repeats not marked", "if t.seq and is_repeat(pinfo, id, tvb) then",
+        ("repeats not marked", "if not NO_REPEATS[t.name] and is_repeat(pinfo, id, tvb) then",
          "if false and is_repeat(pinfo, id, tvb) then"),
         ("ResyncState displacement 12 bits", "signed(bit32.band(w, 0x1FFF), 13)",
          "signed(bit32.band(w, 0x0FFF), 12)"),
