@@ -20,7 +20,7 @@ target_link_libraries(bench_link PRIVATE rig_link_tools rig_cli Threads::Threads
 # candecode --json frame by frame on a committed log (real frames of a §3.1 run, the
 # examples of PROTOCOL.md §3.5 and §11.4, and malformed frames of every kind), and each
 # comparison shown to catch a decoder with one mistake (mutants.py). The can lane does the
-# same on the log of a real run (e2e_section31_faults, check_run.py --decoders).
+# same on the log of a real run after the can lane (e2e_section31_faults; tools/check).
 set(rig_decoder_tests ${CMAKE_CURRENT_SOURCE_DIR}/wireshark/tests)
 set(rig_decoder_sample ${rig_decoder_tests}/sample.candump.log)
 set(rig_all_types ack,heartbeat,auth,action-request,action-assign,exec-report,cancel,cancel-confirm,resync-state,segment)

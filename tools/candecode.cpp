@@ -157,7 +157,7 @@ class MacChecker {
 using Json = nlohmann::ordered_json;
 
 // The decoded fields of one frame for --json, named and valued as tools/wireshark/rig.lua's
-// fields (PROTOCOL.md §7): the id's fields for every frame of the rig's range, the stored and
+// fields (PROTOCOL.md §7.1): the id's fields for every frame of the rig's range, the stored and
 // the computed crc8, then either `error` or the message's fields. Empty for a frame outside
 // the rig's range (the dissector does not claim it).
 struct FieldsOf {

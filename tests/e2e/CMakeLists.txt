@@ -27,17 +27,16 @@ rig_add_scenario(section31
 # directions, and a 3-second partition as the robot drives back west through (4,9) after
 # the turn-around; the planning host starts first this time. The link is authenticated
 # (a fresh key, link/PROTOCOL.md §11): every frame is followed by its MAC frame, which
-# the faults lose, duplicate and separate from it as well. The same run's candump log is
-# decoded by the Wireshark dissector (tshark) and the DBC (canmatrix), held to candecode
-# frame by frame (issue 12; tools/wireshark/tests/compare_decoders.py).
+# the faults lose, duplicate and separate from it as well. tools/check then decodes this
+# run's candump log with the Wireshark dissector (tshark) and the DBC (canmatrix), natively,
+# each held to candecode frame by frame (issue 12; tools/wireshark/README.md).
 # Every --at below is keyed to the simulation (the robot's position), applied by the robot
 # process in lockstep: the same moment on a fast, a slow or a loaded machine.
 rig_add_scenario(section31_faults
   DEMO --map ${ETL} --from 3,3,S --to 15,9,E --block 7,9 --planner-first
        --fault "loss 20% duplicate 5% delay 3ms 2ms corrupt 1%" --at enter=4,9*2:partition:3 --auth
   CHECK --goal 15,9,E --failures 1 --replans 1 --failure-then-replan --history-cell 7,9
-        --event enter=4,9*2:hold:partition:3 --auth
-        --decoders ack,heartbeat,auth,action-request,action-assign,exec-report,cancel,cancel-confirm)
+        --event enter=4,9*2:hold:partition:3 --auth)
 
 # SIGKILL of the planning host as the robot drives south through (3,11) after the
 # re-plan; it resumes from its journal. No action runs twice or is skipped (truth log).

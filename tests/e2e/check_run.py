@@ -9,9 +9,7 @@ goal. Exit status 0 when everything holds; otherwise each broken expectation is 
 import argparse
 import json
 import math
-import os
 import re
-import subprocess
 import sys
 
 CELL_PITCH_M = 0.5  # route/route.hpp kCellPitch_m
@@ -194,21 +192,6 @@ def check_controllers(out, report, cable_pulled):
                f"can0 went down but the planner's socket reported no failure: {t}")
 
 
-def check_decoders(out, types):
-    """tools/wireshark/tests/compare_decoders.py on this run's log: tshark and the DBC."""
-    top = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-    candecode = os.path.join(os.environ.get("RIG_BUILD_DIR", os.path.join(top, "build")), "tools", "candecode")
-    compare = os.path.join(top, "tools", "wireshark", "tests", "compare_decoders.py")
-    for what, option, path in (("tshark", "--lua", "tools/wireshark/rig.lua"), ("dbc", "--dbc", "link/rig.dbc")):
-        run = subprocess.run(["/usr/bin/python3", compare, what, "--log", f"{out}/candump.log",
-                              "--candecode", candecode, option, os.path.join(top, path),
-                              "--expect-types", types], capture_output=True, text=True)
-        lines = (run.stdout + run.stderr).strip().splitlines()
-        print(f"check_run: decoders: {lines[-1] if lines else '(no output)'}")
-        expect(run.returncode == 0, f"decoders ({what}) disagree with candecode on candump.log: "
-                                    + " / ".join(lines[:5]))
-
-
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--out", required=True, help="the run's output folder")
@@ -242,10 +225,6 @@ def main():
                     help="the robot's true pose never enters this cell")
     ap.add_argument("--replan-note", action="append", default=[],
                     help="a text some re-plan's note in the trace contains")
-    ap.add_argument("--decoders", metavar="TYPES",
-                    help="the ecosystem decoders (tools/wireshark/rig.lua under tshark, link/rig.dbc "
-                         "under canmatrix) decode every frame of the run's candump.log as candecode "
-                         "does, and these types (comma-separated) occur in it")
     ap.add_argument("--controllers", action="store_true",
                     help="the run was on the CAN controllers (tools/demo --bus controllers): the report "
                     "shows both controllers' state and the planner's transport counters")
@@ -381,8 +360,6 @@ def main():
         check_auth(out, report, decoded)
     if a.controllers:
         check_controllers(out, report, a.cable_pulled)
-    if a.decoders:
-        check_decoders(out, a.decoders)
 
     check_operator(a, out, decoded, ticks, trace)
 
