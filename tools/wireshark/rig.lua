@@ -103,6 +103,12 @@ local can_err = Field.new("can.flags.err")
 local can_xtd = Field.new("can.flags.xtd")
 local can_id = Field.new("can.id")
 
+-- A flag of the CAN dissector's; absent (a CAN FD frame has no RTR flag) is false.
+local function flag(field)
+  local f = field()
+  return f ~= nil and f() == true
+end
+
 -- CRC-8/AUTOSAR (poly 0x2F, init 0xFF, xorout 0xFF), over the id's two bytes (its top
 -- 3 bits, its low byte) and data[0 .. len-2] (§1).
 local CRC8 = {}
@@ -333,8 +339,8 @@ local function hex_bytes(tvb, len)
 end
 
 function rig.dissector(tvb, pinfo, tree)
-  if can_rtr()() or can_err()() or can_xtd()() then return 0 end
-  local id = can_id()()
+  if flag(can_rtr) or flag(can_err) or flag(can_xtd) then return 0 end
+  local id = can_id() and can_id()()
   if id == nil or id > 0x3FF then return 0 end
   local len = tvb:len()
   local err, code, t, dir, body = classify(id, tvb, len)
