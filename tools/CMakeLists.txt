@@ -38,11 +38,17 @@ add_test(NAME Decoders.TsharkComparisonCatchesAWrongDissector
 add_test(NAME Decoders.DbcComparisonCatchesAWrongDbc
   COMMAND /usr/bin/python3 ${rig_decoder_tests}/mutants.py dbc --log ${rig_decoder_sample}
           --candecode $<TARGET_FILE:candecode> --file ${PROJECT_SOURCE_DIR}/link/rig.dbc)
+# 3000 seeded random frames of the rig's id range (most with a valid CRC-8, so that the
+# field checks are reached): every decode_frame() path, beyond what a run sends.
+add_test(NAME Decoders.BothMatchCandecodeOnRandomFrames
+  COMMAND sh -c "/usr/bin/python3 $0/random_frames.py --count 3000 --seed 1 --out $1 && /usr/bin/python3 $0/compare_decoders.py tshark --log $1 --candecode $2 --lua $3 && /usr/bin/python3 $0/compare_decoders.py dbc --log $1 --candecode $2 --dbc $4"
+          ${rig_decoder_tests} ${CMAKE_CURRENT_BINARY_DIR}/decoders-random.candump.log $<TARGET_FILE:candecode>
+          ${CMAKE_CURRENT_SOURCE_DIR}/wireshark/rig.lua ${PROJECT_SOURCE_DIR}/link/rig.dbc)
 add_test(NAME Decoders.DbcIsWhatGenRigDbcWrites
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/gen-rig-dbc --check ${PROJECT_SOURCE_DIR}/link/rig.dbc)
 set_tests_properties(Decoders.TsharkMatchesCandecode Decoders.DbcMatchesCandecode
   Decoders.TsharkComparisonCatchesAWrongDissector Decoders.DbcComparisonCatchesAWrongDbc
-  Decoders.DbcIsWhatGenRigDbcWrites PROPERTIES LABELS unit)
+  Decoders.BothMatchCandecodeOnRandomFrames Decoders.DbcIsWhatGenRigDbcWrites PROPERTIES LABELS unit)
 
 # ---- integration: the picture of a run
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)
