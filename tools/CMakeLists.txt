@@ -44,11 +44,23 @@ add_test(NAME Decoders.BothMatchCandecodeOnRandomFrames
   COMMAND sh -c "/usr/bin/python3 $0/random_frames.py --count 3000 --seed 1 --out $1 && /usr/bin/python3 $0/compare_decoders.py tshark --log $1 --candecode $2 --lua $3 && /usr/bin/python3 $0/compare_decoders.py dbc --log $1 --candecode $2 --dbc $4"
           ${rig_decoder_tests} ${CMAKE_CURRENT_BINARY_DIR}/decoders-random.candump.log $<TARGET_FILE:candecode>
           ${CMAKE_CURRENT_SOURCE_DIR}/wireshark/rig.lua ${PROJECT_SOURCE_DIR}/link/rig.dbc)
+# MACs: the first 700 frames of an authenticated §3.1 run with faults and that run's
+# (throwaway) key: rig.lua checks every Auth frame as candecode --auth-key-file does.
+add_test(NAME Decoders.TsharkChecksMacsAsCandecode
+  COMMAND /usr/bin/python3 ${rig_decoder_tests}/compare_decoders.py tshark
+          --log ${rig_decoder_tests}/auth-run.candump.log --key-file ${rig_decoder_tests}/auth-run.key
+          --candecode $<TARGET_FILE:candecode> --lua ${CMAKE_CURRENT_SOURCE_DIR}/wireshark/rig.lua
+          --expect-types ack,heartbeat,auth,action-request,action-assign)
+add_test(NAME Decoders.MacComparisonCatchesAWrongCheck
+  COMMAND /usr/bin/python3 ${rig_decoder_tests}/mutants.py tshark-mac
+          --log ${rig_decoder_tests}/auth-run.candump.log --key-file ${rig_decoder_tests}/auth-run.key
+          --candecode $<TARGET_FILE:candecode> --file ${CMAKE_CURRENT_SOURCE_DIR}/wireshark/rig.lua)
 add_test(NAME Decoders.DbcIsWhatGenRigDbcWrites
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/gen-rig-dbc --check ${PROJECT_SOURCE_DIR}/link/rig.dbc)
 set_tests_properties(Decoders.TsharkMatchesCandecode Decoders.DbcMatchesCandecode
   Decoders.TsharkComparisonCatchesAWrongDissector Decoders.DbcComparisonCatchesAWrongDbc
-  Decoders.BothMatchCandecodeOnRandomFrames Decoders.DbcIsWhatGenRigDbcWrites PROPERTIES LABELS unit)
+  Decoders.BothMatchCandecodeOnRandomFrames Decoders.TsharkChecksMacsAsCandecode
+  Decoders.MacComparisonCatchesAWrongCheck Decoders.DbcIsWhatGenRigDbcWrites PROPERTIES LABELS unit)
 
 # ---- integration: the picture of a run
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)

@@ -85,7 +85,8 @@ local F = {
   auth_for = ProtoField.string("rig.auth.for", "Authenticates"),
   auth_for_code = ProtoField.uint8("rig.auth.for_code", "Authenticated code", base.HEX),
   auth_low3 = ProtoField.uint8("rig.auth.low3", "Low 3 bits of its byte 0"),
-  auth_mac = ProtoField.bytes("rig.auth.mac", "MAC (48 bits, unchecked)"),
+  auth_mac = ProtoField.bytes("rig.auth.mac", "MAC (48 bits)"),
+  auth_mac_check = ProtoField.string("rig.auth.mac_check", "MAC check"),
 }
 F.repeat_ = ProtoField.bool("rig.repeat", "Repeat (a retransmission or a duplicate)")
 local field_list = {}
@@ -315,9 +316,6 @@ end
 local REPEAT_HISTORY = 128  -- > 2 windows of 6-bit sequence numbers (as candecode)
 local NO_REPEATS = { heartbeat = true, ack = true, auth = true }  -- the same bytes again are normal
 local recent, repeat_of_frame = {}, {}
-function rig.init()
-  recent, repeat_of_frame = {}, {}
-end
 local function is_repeat(pinfo, id, tvb)
   if pinfo.visited then return repeat_of_frame[pinfo.number] == true end
   local key = id .. "#" .. tostring(tvb:bytes())
@@ -330,6 +328,128 @@ local function is_repeat(pinfo, id, tvb)
   recent[#recent + 1] = key
   if #recent > REPEAT_HISTORY then table.remove(recent, 1) end
   return false
+end
+
+-- ---- MAC check (§11.2), with the key file in the preference rig.key_file -------------
+rig.prefs.key_file = Pref.string("Link key file", "",
+  "The link's 16-byte key file (as the hosts take it): Auth frames are checked against it")
+
+local function u64(lo, hi) return UInt64.new(lo, hi) end
+local function rotl(x, b) return x:lshift(b):bor(x:rshift(64 - b)) end
+local function le64(bytes, at, n)  -- n <= 8 bytes from bytes[at ..] (1-based), little-endian
+  local lo, hi = 0, 0
+  for i = n - 1, 0, -1 do
+    if i >= 4 then hi = hi * 256 + bytes[at + i] else lo = lo * 256 + bytes[at + i] end
+  end
+  return u64(lo, hi)
+end
+-- SipHash-2-4 of the byte list msg under the 16-byte key (libsodium's crypto_shorthash).
+local function siphash24(key, msg)
+  local k0, k1 = le64(key, 1, 8), le64(key, 9, 8)
+  local v0, v1 = k0:bxor(u64(0x70736575, 0x736f6d65)), k1:bxor(u64(0x6e646f6d, 0x646f7261))
+  local v2, v3 = k0:bxor(u64(0x6e657261, 0x6c796765)), k1:bxor(u64(0x79746573, 0x74656462))
+  local function round()
+    v0 = v0 + v1; v1 = rotl(v1, 13):bxor(v0); v0 = rotl(v0, 32)
+    v2 = v2 + v3; v3 = rotl(v3, 16):bxor(v2)
+    v0 = v0 + v3; v3 = rotl(v3, 21):bxor(v0)
+    v2 = v2 + v1; v1 = rotl(v1, 17):bxor(v2); v2 = rotl(v2, 32)
+  end
+  local function absorb(m) v3 = v3:bxor(m); round(); round(); v0 = v0:bxor(m) end
+  local n = #msg
+  local full = n - n % 8
+  for at = 1, full, 8 do absorb(le64(msg, at, 8)) end
+  absorb(le64(msg, full + 1, n % 8):bor(u64(0, (n % 256) * 0x1000000)))
+  v2 = v2:bxor(u64(0xff, 0))
+  round(); round(); round(); round()
+  return v0:bxor(v1):bxor(v2):bxor(v3)
+end
+-- The 48-bit MAC of a frame (id, its bytes as a list) as 12 hex digits, lower case.
+local function frame_mac(key, id, data, planner_epoch, host_epoch, counter)
+  local msg = { bit32.band(id, 0xFF), bit32.rshift(id, 8), #data }
+  for i = 1, #data - 1 do msg[#msg + 1] = data[i] end
+  for _, e in ipairs({ planner_epoch, host_epoch }) do
+    msg[#msg + 1] = bit32.band(e, 0xFF); msg[#msg + 1] = bit32.rshift(e, 8)
+  end
+  for i = 0, 7 do msg[#msg + 1] = math.floor(counter / 2 ^ (8 * i)) % 256 end
+  local h, hex = siphash24(key, msg), {}
+  for i = 0, 5 do hex[#hex + 1] = string.format("%02x", h:rshift(8 * i):band(u64(0xff, 0)):tonumber()) end
+  return table.concat(hex)
+end
+
+local function load_key()
+  local path = rig.prefs.key_file
+  if path == nil or path == "" then return nil end
+  local f = io.open(path, "rb")
+  local bytes = f and f:read("*a")
+  if f then f:close() end
+  if bytes == nil or #bytes ~= 16 then error("rig.key_file " .. path .. ": not a 16-byte key file") end
+  return { bytes:byte(1, 16) }
+end
+
+-- As candecode's MacChecker: per node, the epochs of the latest heartbeats; per direction,
+-- the frame before the next Auth frame and its counter (6-bit numbers unwrapped to the value
+-- nearest the last one of its stream; all reset when an epoch changes).
+local sessions, mac_of_frame, key = {}, {}, nil
+local function session(node)
+  sessions[node] = sessions[node] or { pe = 0, he = 0, dir = { down = {}, up = {} } }
+  return sessions[node]
+end
+local function unwrap(st, which, six)
+  local base = st[which] or 0
+  local v = base + (six - base % 64 + 96) % 64 - 32
+  if v < 0 then v = v + 64 end
+  st[which] = v
+  return v
+end
+local function observe_heartbeat(s, dir, epoch, peer)
+  local pe, he
+  if dir == "down" then pe, he = epoch, (peer ~= 0 and peer or s.he)
+  else pe, he = (peer ~= 0 and peer or s.pe), epoch end
+  if pe == s.pe and he == s.he then return end
+  s.pe, s.he = pe, he
+  for _, st in pairs(s.dir) do st.last_seq, st.last_ack = nil, nil end
+end
+local function bytes_of(tvb)
+  local b = {}
+  for i = 0, tvb:len() - 1 do b[#b + 1] = tvb(i, 1):uint() end
+  return b
+end
+-- Called for every well-formed frame in the first pass; the check of an Auth frame.
+local function mac_note(pinfo, id, tvb, t, dir)
+  if pinfo.visited then return mac_of_frame[pinfo.number] end
+  local s = session(bit32.band(id, 0x0F))
+  local st = s.dir[dir]
+  if t.name ~= "auth" then
+    local b0 = tvb(0, 1):uint()
+    local w = { id = id, data = bytes_of(tvb), pe = s.pe, he = s.he, counter = 0 }
+    if t.name == "heartbeat" then
+      observe_heartbeat(s, dir, u16(tvb, 0), u16(tvb, 2))
+      w.pe = dir == "down" and u16(tvb, 0) or u16(tvb, 2)
+      w.he = dir == "down" and u16(tvb, 2) or u16(tvb, 0)
+    else
+      w.counter = unwrap(st, t.name == "ack" and "last_ack" or "last_seq", bit32.band(b0, 0x3F))
+    end
+    st.waiting = w
+    return nil
+  end
+  local note
+  if key == nil then note = "unchecked"
+  elseif st.waiting == nil then note = "? no frame before it"
+  else
+    local w = st.waiting
+    st.waiting = nil
+    local pe, he = s.pe, s.he
+    if TYPES[bit32.rshift(w.id, 5)].name == "heartbeat" then pe, he = w.pe, w.he end
+    note = frame_mac(key, w.id, w.data, pe, he, w.counter) == tostring(tvb(1, 6):bytes()):lower() and "ok" or "BAD"
+  end
+  mac_of_frame[pinfo.number] = note
+  return note
+end
+
+-- A new capture: no history.
+function rig.init()
+  recent, repeat_of_frame = {}, {}
+  sessions, mac_of_frame, key = {}, {}, load_key()
 end
 
 local function hex_bytes(tvb, len)
@@ -386,6 +506,11 @@ function rig.dissector(tvb, pinfo, tree)
   if not NO_REPEATS[t.name] and is_repeat(pinfo, id, tvb) then
     st:add(F.repeat_, true):set_generated()
     line = line .. " (repeat)"
+  end
+  local mac = mac_note(pinfo, id, tvb, t, dir)
+  if mac then
+    st:add(F.auth_mac_check, mac):set_generated()
+    line = line .. " [mac " .. mac .. "]"
   end
   pinfo.cols.info = line
   st:append_text(", " .. line)

@@ -9,7 +9,8 @@ PROTOCOL.md). `tshark`: runs Wireshark's tshark with the Lua dissector on the ca
 log and checks that every frame has exactly the rig.* fields candecode gives it, with the
 same values, and the Info column is candecode's line (PROTOCOL.md §7); a frame outside the
 rig's range must not be claimed. Repeats (retransmissions) must be marked where candecode
-marks them. `dbc`: loads the DBC with canmatrix and decodes every
+marks them, and with --key-file each Auth frame's MAC check (ok, BAD, no frame before it)
+must be candecode's. `dbc`: loads the DBC with canmatrix and decodes every
 well-formed single-frame message of the log; the message found for the id must be named
 after the frame's type, direction and node, and every signal must equal candecode's field
 of the same name, every field of the message having its signal.
@@ -21,9 +22,11 @@ disagreement is printed (at most 20) and the exit status is 1.
 import argparse
 import json
 import logging
+import os
 import shutil
 import subprocess
 import sys
+import tempfile
 
 # Fields candecode gives that a DBC signal cannot: they come from the id (the DBC message
 # itself), or are computed rather than carried.
@@ -32,8 +35,9 @@ DBC_TYPES = {"ack", "cancel", "cancel-confirm", "auth", "action-assign", "action
              "exec-report", "resync-state", "heartbeat"}
 
 
-def candecode_records(candecode, log):
-    run = subprocess.run([candecode, "--json", log], capture_output=True, text=True)
+def candecode_records(candecode, log, key_file):
+    key = ["--auth-key-file", key_file] if key_file else []
+    run = subprocess.run([candecode, "--json"] + key + [log], capture_output=True, text=True)
     if run.returncode != 0:
         sys.exit(f"compare: candecode --json {log} exited {run.returncode}: {run.stderr.strip()}")
     return [json.loads(line) for line in run.stdout.splitlines()]
@@ -96,7 +100,8 @@ def compare_tshark(a, records, report):
     if shutil.which("tshark") is None:
         sys.exit("compare: tshark is not installed (tools/install-deps installs it)")
     names = rig_field_names(a.lua)
-    cmd = ["tshark", "-X", f"lua_script:{a.lua}", "-r", a.log, "-T", "fields",
+    key = ["-o", f"rig.key_file:{a.key_file}"] if a.key_file else []
+    cmd = ["tshark", "-X", f"lua_script:{a.lua}"] + key + ["-r", a.log, "-T", "fields",
            "-E", "separator=\t", "-E", "occurrence=a", "-E", "aggregator=|",
            "-e", "frame.time_epoch", "-e", "frame.protocols", "-e", "_ws.col.Info"]
     for n in names:
@@ -122,6 +127,9 @@ def compare_tshark(a, records, report):
         repeat = shown.pop("repeat", "0") == "1"
         if repeat != rec["repeat"]:
             report.add(f"{where}: a repeat in {'tshark' if repeat else 'candecode'} only")
+        mac = shown.pop("auth.mac_check", None)
+        if mac != rec.get("mac"):
+            report.add(f"{where}: MAC check {mac!r} in tshark, {rec.get('mac')!r} in candecode")
         claimed = "rig" in cols[1].split(":")
         if not want:
             if claimed or shown:
@@ -137,7 +145,7 @@ def compare_tshark(a, records, report):
                 report.add(f"{where}: rig.{k}={shown[k]!r} in tshark, candecode has no {k}")
             elif not same(want[k], shown[k]):
                 report.add(f"{where}: rig.{k}={shown[k]!r} in tshark, {want[k]!r} in candecode")
-        if cols[2] != rec["line"] + (" (repeat)" if rec["repeat"] else ""):
+        if cols[2] != rec["line"] + (" (repeat)" if rec["repeat"] else "") + (f" [mac {mac}]" if mac else ""):
             report.add(f"{where}: Info column {cols[2]!r}")
     return len(rows)
 
@@ -212,10 +220,17 @@ def main():
     ap.add_argument("--lua", help="the dissector (tshark)")
     ap.add_argument("--dbc", help="the DBC file (dbc)")
     ap.add_argument("--expect-types", default="", help="types that must occur, comma-separated")
+    ap.add_argument("--key-file", help="the link's key: Auth frames are checked (candecode --auth-key-file, "
+                                       "tshark -o rig.key_file:)")
     a = ap.parse_args()
     if (a.what == "tshark") != (a.lua is not None) or (a.what == "dbc") != (a.dbc is not None):
         ap.error("tshark takes --lua, dbc takes --dbc")
-    records = candecode_records(a.candecode, a.log)
+    tmp = tempfile.TemporaryDirectory()
+    if a.key_file:  # candecode takes only a key file of mode 0600, which git does not keep
+        shutil.copy(a.key_file, os.path.join(tmp.name, "link.key"))
+        a.key_file = os.path.join(tmp.name, "link.key")
+        os.chmod(a.key_file, 0o600)
+    records = candecode_records(a.candecode, a.log, a.key_file)
     report = Report()
     if not records:
         report.add(f"{a.log} holds no frame")

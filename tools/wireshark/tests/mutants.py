@@ -27,6 +27,19 @@ MUTANTS = {
         ("ResyncState displacement 12 bits", "signed(bit32.band(w, 0x1FFF), 13)",
          "signed(bit32.band(w, 0x0FFF), 12)"),
     ],
+    # with --key-file: the MAC check. (Not among them: mistakes in unwrapping a counter past
+    # 64 or in telling the ack stream from the sequenced one; a demo run's streams stay below
+    # 64 frames, where those give the same values. candecode_test's ChecksAuthFramesWithTheKey
+    # holds candecode to the wrap.)
+    "tshark-mac": [
+        ("epochs in the wrong order", "for _, e in ipairs({ planner_epoch, host_epoch }) do",
+         "for _, e in ipairs({ host_epoch, planner_epoch }) do"),
+        ("the MAC over the crc8 byte too", "for i = 1, #data - 1 do msg[#msg + 1] = data[i] end",
+         "for i = 1, #data do msg[#msg + 1] = data[i] end"),
+        ("no counter in the MAC", "for i = 0, 7 do msg[#msg + 1] = math.floor(counter / 2 ^ (8 * i)) % 256 end",
+         "for _ = 0, 7 do msg[#msg + 1] = 0 end"),
+        ("one SipHash round short", "  round(); round(); round(); round()\n", "  round(); round(); round()\n"),
+    ],
     "dbc": [
         ("ExecReport displacement unsigned", " SG_ disp_cm : 40|15@1- ", " SG_ disp_cm : 40|15@1+ "),
         ("ActionAssign y one byte late", " SG_ y : 40|16@1+ ", " SG_ y : 48|16@1+ "),
@@ -42,11 +55,14 @@ def main():
     ap.add_argument("--log", required=True)
     ap.add_argument("--candecode", required=True)
     ap.add_argument("--file", required=True, help="the real dissector or DBC")
+    ap.add_argument("--key-file", help="tshark-mac: the log's key")
     a = ap.parse_args()
     original = open(a.file).read()
-    option = "--lua" if a.what == "tshark" else "--dbc"
-    compare = [sys.executable, os.path.join(HERE, "compare_decoders.py"), a.what, "--log", a.log,
-               "--candecode", a.candecode]
+    option = "--dbc" if a.what == "dbc" else "--lua"
+    compare = [sys.executable, os.path.join(HERE, "compare_decoders.py"), a.what.split("-")[0],
+               "--log", a.log, "--candecode", a.candecode]
+    if a.key_file:
+        compare += ["--key-file", a.key_file]
     failures = []
     with tempfile.TemporaryDirectory() as tmp:
         for what, old, new in MUTANTS[a.what]:
