@@ -1,11 +1,12 @@
 -- rig.lua: a Wireshark / tshark dissector for the rig's link protocol (link/PROTOCOL.md),
 -- on top of Wireshark's SocketCAN dissector: every standard-id frame of the rig's range
 -- (0x000-0x3FF) is decoded into type, direction, node, session tag, sequence number, the
--- fields of its message (§3), the CRC-8 check (§1) and, on an authenticated link, the Auth
--- frame (§11.3: the MAC is shown, not checked; tools/candecode --auth-key-file checks it).
+-- fields of its message (§3), the CRC-8 check (§1), repeats and, on an authenticated link,
+-- the Auth frame (§11.3), its MAC checked when the preference rig.key_file names the key.
 --
 --   tshark -X lua_script:tools/wireshark/rig.lua -r out/demo/candump.log
 --   wireshark -X lua_script:tools/wireshark/rig.lua out/demo/candump.log
+--   tshark -X lua_script:tools/wireshark/rig.lua -o rig.key_file:out/demo/link.key -r ...
 --
 -- The checks run in the order of decode_frame() (link/messages.cpp), so a malformed frame
 -- names the same error (rig.error) as tools/candecode, and the Info column is the line
