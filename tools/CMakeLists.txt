@@ -23,7 +23,7 @@ target_link_libraries(bench_link PRIVATE rig_link_tools rig_cli Threads::Threads
 # same on the log of a real run after the can lane (e2e_section31_faults; tools/check).
 set(rig_decoder_tests ${CMAKE_CURRENT_SOURCE_DIR}/wireshark/tests)
 set(rig_decoder_sample ${rig_decoder_tests}/sample.candump.log)
-set(rig_all_types ack,heartbeat,auth,action-request,action-assign,exec-report,cancel,cancel-confirm,resync-state,segment)
+set(rig_all_types ack,heartbeat,auth,action-request,action-assign,exec-report,cancel,cancel-confirm,resync-state,segment,block-ack,segment-data)
 add_test(NAME Decoders.TsharkMatchesCandecode
   COMMAND /usr/bin/python3 ${rig_decoder_tests}/compare_decoders.py tshark --log ${rig_decoder_sample}
           --candecode $<TARGET_FILE:candecode> --lua ${CMAKE_CURRENT_SOURCE_DIR}/wireshark/rig.lua

@@ -200,18 +200,26 @@ struct FieldsOf {
     j["auth.mac"] = hex(m.mac.data(), m.mac.size());
   }
   void operator()(const SegmentMsg& m) const {
-    j["seg.start"] = m.start;
     j["seg.end"] = m.end;
     j["seg.xfer"] = m.transfer_id;
+    j["seg.kind"] = large_kind_name(m.kind);
+    j["seg.len"] = m.total_len;
+    j["seg.crc16"] = m.message_crc;
+  }
+  void operator()(const SegmentDataMsg& m) const {
+    j["seg.blk"] = m.block_mod4;
+    j["seg.req"] = m.request_ack;
     j["seg.index"] = m.index;
-    if (m.start) {
-      j["seg.kind"] = large_kind_name(m.kind);
-      j["seg.len"] = m.total_len;
-      j["seg.crc16"] = m.message_crc;
-    } else {
-      j["seg.bytes"] = m.payload_len;
-      j["seg.payload"] = hex(m.payload.data(), m.payload_len);
-    }
+    j["seg.bytes"] = m.len;
+    j["seg.payload"] = hex(m.bytes.data(), m.len);
+  }
+  void operator()(const BlockAckMsg& m) const {
+    j["tag"] = m.tag;
+    j["seg.xfer"] = m.transfer_id;
+    j["ba.restart"] = m.restart;
+    j["ba.block"] = m.block;
+    j["ba.have"] = m.have;
+    j["ba.bcrc"] = m.block_crc;
   }
   void operator()(const AppMessage& m) const { std::visit(*this, m); }
   void operator()(const ActionRequestMsg& m) const {
@@ -268,12 +276,13 @@ Json frame_fields(const CanFrame& f) {
   const unsigned code = f.id >> wire::kIdCodeShift;
   j["code"] = code;
   j["prio"] = code >> 3;
-  if (const auto type = msg_type_from_code(static_cast<std::uint8_t>(code))) {
+  const auto type = msg_type_from_code(static_cast<std::uint8_t>(code));
+  if (type) {
     j["type"] = msg_type_name(*type);
     j["dir"] = ((f.id >> wire::kIdDirectionShift) & wire::kIdDirectionMask) ? "up" : "down";
     j["node"] = f.id & wire::kIdNodeMask;
   }
-  if (f.len >= 1) {
+  if (f.len >= 1 && type != MsgType::SegmentData) {  // SegmentData has no crc8 (PROTOCOL.md §12.1)
     j["crc"] = f.data[f.len - 1];
     j["crc_calc"] = frame_crc8(f);
   }
@@ -283,7 +292,8 @@ Json frame_fields(const CanFrame& f) {
     j["error"] = frame_error_name(e);
     return j;
   }
-  if (d.type != MsgType::Heartbeat && d.type != MsgType::Ack && d.type != MsgType::Auth) {
+  if (d.type != MsgType::Heartbeat && d.type != MsgType::Ack && d.type != MsgType::Auth &&
+      d.type != MsgType::BlockAck && d.type != MsgType::SegmentData) {
     j["tag"] = d.header.tag;
     j["seq"] = d.header.seq;
   }

@@ -15,18 +15,21 @@
 
 local rig = Proto("rig", "Rig link protocol")
 
--- §2.1: code -> name, length (0: variable, segment), sequenced, allowed directions.
+-- §2.1: code -> name, length (0: variable, segment-data), sequenced, allowed directions,
+-- and whether the frame ends with a crc8 (every frame but SegmentData, §12.1).
 local TYPES = {
   [0x00] = { name = "ack",            len = 4, seq = false, dirs = "both" },
   [0x01] = { name = "cancel",         len = 5, seq = true,  dirs = "down" },
   [0x02] = { name = "cancel-confirm", len = 6, seq = true,  dirs = "up" },
+  [0x03] = { name = "block-ack",      len = 8, seq = false, dirs = "both" },
   [0x04] = { name = "auth",           len = 8, seq = false, dirs = "both" },
   [0x08] = { name = "action-assign",  len = 8, seq = true,  dirs = "down" },
   [0x09] = { name = "action-request", len = 4, seq = true,  dirs = "up" },
   [0x0A] = { name = "exec-report",    len = 8, seq = true,  dirs = "up" },
   [0x0B] = { name = "resync-state",   len = 8, seq = true,  dirs = "up" },
   [0x10] = { name = "heartbeat",      len = 6, seq = false, dirs = "both" },
-  [0x18] = { name = "segment",        len = 0, seq = true,  dirs = "both" },
+  [0x18] = { name = "segment",        len = 8, seq = true,  dirs = "both" },
+  [0x1F] = { name = "segment-data",   len = 0, seq = false, dirs = "both", no_crc = true },
 }
 local ACTIONS = { [0] = "go-ahead", "turn-left", "turn-right", "turn-around", "stop" }
 local REASONS = { [0] = "none", "line-ended", "obstacle", "timeout", "line-lost", "cancelled",
@@ -37,6 +40,8 @@ local HEADINGS = { [0] = "N", "E", "S", "W" }
 local MAX_LARGE_MESSAGE = 4096   -- bytes (§3.4)
 local SEGMENT_PAYLOAD = 5        -- bytes in a continue frame (§3.4)
 local ACTION_ID_MODULUS = 2048   -- 11-bit action ids
+local BLOCK_FRAMES = 24          -- SegmentData frames per block (§12.1)
+local MAX_BLOCKS = 25            -- blocks of a 4096-byte message (§12.2)
 local FAR = -128                 -- dp_dx = dp_dy = -128: the decision point is far (§3.3)
 
 local code_names = {}
@@ -74,15 +79,20 @@ local F = {
   first = ProtoField.uint16("rig.first", "First action id"),
   count = ProtoField.uint8("rig.count", "Count"),
   cancelled = ProtoField.uint8("rig.cancelled", "Cancelled"),
-  seg_start = ProtoField.bool("rig.seg.start", "Start"),
-  seg_end = ProtoField.bool("rig.seg.end", "End"),
+  seg_end = ProtoField.bool("rig.seg.end", "End (the message is empty)"),
   seg_xfer = ProtoField.uint8("rig.seg.xfer", "Transfer id"),
-  seg_index = ProtoField.uint8("rig.seg.index", "Segment index"),
+  seg_index = ProtoField.uint8("rig.seg.index", "Frame index in its block"),
+  seg_blk = ProtoField.uint8("rig.seg.blk", "Block number mod 4"),
+  seg_req = ProtoField.bool("rig.seg.req", "BlockAck requested"),
   seg_kind = ProtoField.string("rig.seg.kind", "Kind"),
   seg_len = ProtoField.uint16("rig.seg.len", "Message length [bytes]"),
   seg_crc16 = ProtoField.uint16("rig.seg.crc16", "Message CRC-16", base.HEX),
   seg_bytes = ProtoField.uint8("rig.seg.bytes", "Payload bytes"),
   seg_payload = ProtoField.bytes("rig.seg.payload", "Payload"),
+  ba_restart = ProtoField.bool("rig.ba.restart", "Restart (message CRC failed)"),
+  ba_block = ProtoField.uint8("rig.ba.block", "Block"),
+  ba_have = ProtoField.uint24("rig.ba.have", "Frames held", base.HEX),
+  ba_bcrc = ProtoField.uint16("rig.ba.bcrc", "Block CRC-16", base.HEX),
   auth_for = ProtoField.string("rig.auth.for", "Authenticates"),
   auth_for_code = ProtoField.uint8("rig.auth.for_code", "Authenticated code", base.HEX),
   auth_low3 = ProtoField.uint8("rig.auth.low3", "Low 3 bits of its byte 0"),
@@ -255,40 +265,58 @@ BODY["resync-state"] = function(tvb)
     return "dp=(" .. x .. "," .. y .. ") heading=" .. heading .. displacement_text(cm, untrusted)
   end
 end
-BODY["segment"] = function(tvb, len)
+-- The start frame of a large message (the only Segment frame since §12).
+BODY["segment"] = function(tvb)
   local b = tvb(1, 1):uint()
-  local start, fin = bit32.band(b, 0x80) ~= 0, bit32.band(b, 0x40) ~= 0
-  local xfer, index = bit32.band(bit32.rshift(b, 4), 0x3), bit32.band(b, 0x0F)
-  local function common(t)
-    t:add(F.seg_start, tvb(1, 1), start)
+  local fin, xfer = bit32.band(b, 0x40) ~= 0, bit32.band(bit32.rshift(b, 4), 0x3)
+  local kind, total = tvb(2, 1):uint(), u16(tvb, 3)
+  if bit32.band(b, 0x80) == 0 or bit32.band(b, 0x0F) ~= 0 or KINDS[kind] == nil or
+     total > MAX_LARGE_MESSAGE or fin ~= (total == 0) then
+    return "bad-field"
+  end
+  return nil, function(t)
+    local crc16 = u16(tvb, 5)
     t:add(F.seg_end, tvb(1, 1), fin)
     t:add(F.seg_xfer, tvb(1, 1), xfer)
-    t:add(F.seg_index, tvb(1, 1), index)
-    return "xfer=" .. xfer .. " idx=" .. index
+    t:add(F.seg_kind, tvb(2, 1), KINDS[kind])
+    t:add_le(F.seg_len, tvb(3, 2), total)
+    t:add_le(F.seg_crc16, tvb(5, 2), crc16)
+    return "xfer=" .. xfer .. " idx=0 start " .. KINDS[kind] .. " len=" .. total ..
+           string.format(" crc16=%04X", crc16) .. (fin and " end" or "")
   end
-  if start then
-    if len ~= 8 then return "wrong-length" end
-    local kind, total = tvb(2, 1):uint(), u16(tvb, 3)
-    if index ~= 0 or KINDS[kind] == nil or total > MAX_LARGE_MESSAGE or fin ~= (total == 0) then
-      return "bad-field"
-    end
-    return nil, function(t)
-      local s = common(t)
-      local crc16 = u16(tvb, 5)
-      t:add(F.seg_kind, tvb(2, 1), KINDS[kind])
-      t:add_le(F.seg_len, tvb(3, 2), total)
-      t:add_le(F.seg_crc16, tvb(5, 2), crc16)
-      return s .. " start " .. KINDS[kind] .. " len=" .. total .. string.format(" crc16=%04X", crc16) ..
-             (fin and " end" or "")
-    end
-  end
-  local n = len - 3
-  if not fin and n ~= SEGMENT_PAYLOAD then return "wrong-length" end
+end
+-- SegmentData (§12.1): [blk:2|req:1|idx:5] [1..7 payload bytes], no crc8.
+BODY["segment-data"] = function(tvb, len)
+  if len < 2 then return "wrong-length" end
+  local b = tvb(0, 1):uint()
+  local blk, req, index = bit32.rshift(b, 6), bit32.band(b, 0x20) ~= 0, bit32.band(b, 0x1F)
+  if index >= BLOCK_FRAMES then return "bad-field" end
   return nil, function(t)
-    local s = common(t)
-    t:add(F.seg_bytes, n)
-    t:add(F.seg_payload, tvb(2, n))
-    return s .. " bytes=" .. n .. (fin and " end" or "")
+    t:add(F.seg_blk, tvb(0, 1), blk)
+    t:add(F.seg_req, tvb(0, 1), req)
+    t:add(F.seg_index, tvb(0, 1), index)
+    t:add(F.seg_bytes, len - 1)
+    t:add(F.seg_payload, tvb(1, len - 1))
+    return "blk=" .. blk .. " idx=" .. index .. (req and " req" or "") .. " bytes=" .. (len - 1)
+  end
+end
+-- BlockAck (§12.2): [tag:2|tid:2|000|restart:1] [block] [have 24 bits] [bcrc] [crc8].
+BODY["block-ack"] = function(tvb)
+  local b = tvb(0, 1):uint()
+  local restart, block = bit32.band(b, 0x01) ~= 0, tvb(1, 1):uint()
+  local have, bcrc = tvb(2, 3):le_uint(), u16(tvb, 5)
+  if bit32.band(b, 0x0E) ~= 0 or block >= MAX_BLOCKS then return "bad-field" end
+  if restart and (block ~= 0 or have ~= 0 or bcrc ~= 0) then return "bad-field" end
+  return nil, function(t)
+    local tag, xfer = bit32.rshift(b, 6), bit32.band(bit32.rshift(b, 4), 0x3)
+    t:add(F.tag, tvb(0, 1), tag)
+    t:add(F.seg_xfer, tvb(0, 1), xfer)
+    t:add(F.ba_restart, tvb(0, 1), restart)
+    t:add(F.ba_block, tvb(1, 1), block)
+    t:add_le(F.ba_have, tvb(2, 3), have)
+    t:add_le(F.ba_bcrc, tvb(5, 2), bcrc)
+    return string.format("tag=%d xfer=%d block=%d have=%06X bcrc=%04X", tag, xfer, block, have, bcrc) ..
+           (restart and " restart" or "")
   end
 end
 
@@ -300,9 +328,12 @@ local function classify(id, tvb, len)
   local dir = bit32.band(bit32.rshift(id, 4), 1) == 0 and "down" or "up"
   if bit32.band(id, 0x0F) == 0 then return "reserved-node", code, t, dir end
   if t.dirs ~= "both" and t.dirs ~= dir then return "wrong-direction", code, t, dir end
-  if len > 8 or (t.len ~= 0 and len ~= t.len) or (t.len == 0 and len < 4) then
-    return "wrong-length", code, t, dir
+  if len > 8 then return "wrong-length", code, t, dir end
+  if t.no_crc then
+    local err, body = BODY[t.name](tvb, len)
+    return err, code, t, dir, body
   end
+  if len ~= t.len then return "wrong-length", code, t, dir end
   if tvb(len - 1, 1):uint() ~= frame_crc8(id, tvb, len) then return "bad-crc", code, t, dir end
   local err, body = BODY[t.name](tvb, len)
   return err, code, t, dir, body
@@ -315,7 +346,10 @@ end
 -- history for the whole capture: tshark does not see candump's interface names, and
 -- candecode keeps one per interface; a demo log has one interface.)
 local REPEAT_HISTORY = 128  -- > 2 windows of 6-bit sequence numbers (as candecode)
-local NO_REPEATS = { heartbeat = true, ack = true, auth = true }  -- the same bytes again are normal
+-- The same bytes again are normal for these (SegmentData: frames of blocks 4 apart share
+-- their header byte, so equal payloads look alike; candecode does not mark them either).
+local NO_REPEATS = { heartbeat = true, ack = true, auth = true, ["block-ack"] = true,
+                     ["segment-data"] = true }
 local recent, repeat_of_frame = {}, {}
 local function is_repeat(pinfo, id, tvb)
   if pinfo.visited then return repeat_of_frame[pinfo.number] == true end
@@ -364,14 +398,17 @@ local function siphash24(key, msg)
   round(); round(); round(); round()
   return v0:bxor(v1):bxor(v2):bxor(v3)
 end
--- The 48-bit MAC of a frame (id, its bytes as a list) as 12 hex digits, lower case.
-local function frame_mac(key, id, data, planner_epoch, host_epoch, counter)
+-- The 48-bit MAC of a frame (id, its bytes as a list) as 12 hex digits, lower case. The
+-- counter is counter + top * 2^56 (top: 0x80 or 0x40 for the 2^63 and 2^62 counters of
+-- SegmentData and BlockAck, §12.3), so that a Lua number holds it exactly.
+local function frame_mac(key, id, data, planner_epoch, host_epoch, counter, top)
   local msg = { bit32.band(id, 0xFF), bit32.rshift(id, 8), #data }
   for i = 1, #data - 1 do msg[#msg + 1] = data[i] end
   for _, e in ipairs({ planner_epoch, host_epoch }) do
     msg[#msg + 1] = bit32.band(e, 0xFF); msg[#msg + 1] = bit32.rshift(e, 8)
   end
-  for i = 0, 7 do msg[#msg + 1] = math.floor(counter / 2 ^ (8 * i)) % 256 end
+  for i = 0, 6 do msg[#msg + 1] = math.floor(counter / 2 ^ (8 * i)) % 256 end
+  msg[#msg + 1] = top
   local h, hex = siphash24(key, msg), {}
   for i = 0, 5 do hex[#hex + 1] = string.format("%02x", h:rshift(8 * i):band(u64(0xff, 0)):tonumber()) end
   return table.concat(hex)
@@ -392,7 +429,8 @@ end
 -- nearest the last one of its stream; all reset when an epoch changes).
 local sessions, mac_of_frame, key = {}, {}, nil
 local function session(node)
-  sessions[node] = sessions[node] or { pe = 0, he = 0, dir = { down = {}, up = {} } }
+  sessions[node] = sessions[node] or
+    { pe = 0, he = 0, dir = { down = { start = 0, block = 0 }, up = { start = 0, block = 0 } } }
   return sessions[node]
 end
 local function unwrap(st, which, six)
@@ -422,13 +460,20 @@ local function mac_note(pinfo, id, tvb, t, dir)
   local st = s.dir[dir]
   if t.name ~= "auth" then
     local b0 = tvb(0, 1):uint()
-    local w = { id = id, data = bytes_of(tvb), pe = s.pe, he = s.he, counter = 0 }
+    local w = { id = id, data = bytes_of(tvb), pe = s.pe, he = s.he, counter = 0, top = 0 }
     if t.name == "heartbeat" then
       observe_heartbeat(s, dir, u16(tvb, 0), u16(tvb, 2))
       w.pe = dir == "down" and u16(tvb, 0) or u16(tvb, 2)
       w.he = dir == "down" and u16(tvb, 2) or u16(tvb, 0)
+    elseif t.name == "segment-data" then  -- 2^63 + 2^16 S + k, S: its start frame's counter
+      if bit32.rshift(b0, 6) == (st.block + 1) % 4 then st.block = st.block + 1 end
+      w.counter, w.top = st.start * 65536 + st.block * BLOCK_FRAMES + bit32.band(b0, 0x1F), 0x80
+    elseif t.name == "block-ack" then      -- 2^62 + 2^16 S + b, of the other direction's message
+      local data = s.dir[dir == "down" and "up" or "down"]
+      w.counter, w.top = data.start * 65536 + tvb(1, 1):uint(), 0x40
     else
       w.counter = unwrap(st, t.name == "ack" and "last_ack" or "last_seq", bit32.band(b0, 0x3F))
+      if t.name == "segment" then st.start, st.block = w.counter, 0 end
     end
     st.waiting = w
     return nil
@@ -441,7 +486,7 @@ local function mac_note(pinfo, id, tvb, t, dir)
     st.waiting = nil
     local pe, he = s.pe, s.he
     if TYPES[bit32.rshift(w.id, 5)].name == "heartbeat" then pe, he = w.pe, w.he end
-    note = frame_mac(key, w.id, w.data, pe, he, w.counter) == tostring(tvb(1, 6):bytes()):lower() and "ok" or "BAD"
+    note = frame_mac(key, w.id, w.data, pe, he, w.counter, w.top) == tostring(tvb(1, 6):bytes()):lower() and "ok" or "BAD"
   end
   mac_of_frame[pinfo.number] = note
   return note
@@ -476,7 +521,7 @@ function rig.dissector(tvb, pinfo, tree)
     st:add(F.node, node)
     head = head .. (dir == "down" and " down n" or " up   n") .. node .. " " .. t.name
   end
-  if len >= 1 then
+  if len >= 1 and not (t and t.no_crc) then
     local stored, computed = tvb(len - 1, 1):uint(), frame_crc8(id, tvb, len)
     st:add(F.crc, tvb(len - 1, 1), stored)
     local ci = st:add(F.crc_calc, computed)

@@ -31,7 +31,7 @@ import tempfile
 # Fields candecode gives that a DBC signal cannot: they come from the id (the DBC message
 # itself), or are computed rather than carried.
 DBC_FROM_ID_OR_COMPUTED = {"code", "prio", "type", "dir", "node", "crc_calc", "far", "error"}
-DBC_TYPES = {"ack", "cancel", "cancel-confirm", "auth", "action-assign", "action-request",
+DBC_TYPES = {"ack", "cancel", "cancel-confirm", "block-ack", "auth", "action-assign", "action-request",
              "exec-report", "resync-state", "heartbeat"}
 
 

@@ -36,8 +36,8 @@ MUTANTS = {
          "for _, e in ipairs({ host_epoch, planner_epoch }) do"),
         ("the MAC over the crc8 byte too", "for i = 1, #data - 1 do msg[#msg + 1] = data[i] end",
          "for i = 1, #data do msg[#msg + 1] = data[i] end"),
-        ("no counter in the MAC", "for i = 0, 7 do msg[#msg + 1] = math.floor(counter / 2 ^ (8 * i)) % 256 end",
-         "for _ = 0, 7 do msg[#msg + 1] = 0 end"),
+        ("no counter in the MAC", "for i = 0, 6 do msg[#msg + 1] = math.floor(counter / 2 ^ (8 * i)) % 256 end",
+         "for _ = 0, 6 do msg[#msg + 1] = 0 end"),
         ("one SipHash round short", "  round(); round(); round(); round()\n", "  round(); round(); round()\n"),
     ],
     "dbc": [

@@ -26,11 +26,12 @@ def main():
     ap.add_argument("--out", required=True)
     a = ap.parse_args()
     rng = random.Random(a.seed)
-    # code -> (length, directions) of PROTOCOL.md §2.1 (segment: 4..8); mostly kept, so that
+    # code -> (lengths, directions) of PROTOCOL.md §2.1 and §12; mostly kept, so that
     # most frames get past the id and length checks to the field checks.
     shape = {0x00: ([4], [0, 1]), 0x01: ([5], [0]), 0x02: ([6], [1]), 0x04: ([8], [0, 1]),
              0x08: ([8], [0]), 0x09: ([4], [1]), 0x0A: ([8], [1]), 0x0B: ([8], [1]),
-             0x10: ([6], [0, 1]), 0x18: ([4, 5, 6, 7, 8, 8, 8], [0, 1])}
+             0x10: ([6], [0, 1]), 0x18: ([8, 8, 8, 4], [0, 1]), 0x03: ([8], [0, 1]),
+             0x1F: ([2, 3, 5, 8, 8, 8], [0, 1])}
     with open(a.out, "w") as f:
         for i in range(a.count):
             code = rng.choice(sorted(shape)) if rng.random() < 0.9 else rng.randrange(32)
