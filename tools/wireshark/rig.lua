@@ -35,7 +35,7 @@ local ACTIONS = { [0] = "go-ahead", "turn-left", "turn-right", "turn-around", "s
 local REASONS = { [0] = "none", "line-ended", "obstacle", "timeout", "line-lost", "cancelled",
                   "interrupted", "target-not-ahead" }
 local STATUS = { [0] = "starting", "ready", "executing", "fault" }
-local KINDS = { [1] = "map-update", [2] = "plan-update", [3] = "operator-text" }
+local KINDS = { [1] = "map-update", [2] = "plan-update", [3] = "operator-text", [4] = "learn-assign", [5] = "learn-report" }
 local HEADINGS = { [0] = "N", "E", "S", "W" }
 local MAX_LARGE_MESSAGE = 4096   -- bytes (§3.4)
 local SEGMENT_PAYLOAD = 5        -- bytes in a continue frame (§3.4)
