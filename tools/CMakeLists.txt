@@ -58,9 +58,13 @@ add_test(NAME Decoders.MacComparisonCatchesAWrongCheck
 add_test(NAME Decoders.DbcIsWhatGenRigDbcWrites
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/gen-rig-dbc --check ${PROJECT_SOURCE_DIR}/link/rig.dbc)
 set_tests_properties(Decoders.TsharkMatchesCandecode Decoders.DbcMatchesCandecode
-  Decoders.TsharkComparisonCatchesAWrongDissector Decoders.DbcComparisonCatchesAWrongDbc
   Decoders.BothMatchCandecodeOnRandomFrames Decoders.TsharkChecksMacsAsCandecode
-  Decoders.MacComparisonCatchesAWrongCheck Decoders.DbcIsWhatGenRigDbcWrites PROPERTIES LABELS unit)
+  Decoders.DbcIsWhatGenRigDbcWrites PROPERTIES LABELS unit)
+# The mutant tests check the comparisons themselves (a broken dissector, MAC check or DBC
+# must be caught); label `meta`: the sanitizer lane skips them, as they test Lua and DBC
+# text, not the C++ it instruments (and cost it minutes under ASan).
+set_tests_properties(Decoders.TsharkComparisonCatchesAWrongDissector Decoders.DbcComparisonCatchesAWrongDbc
+  Decoders.MacComparisonCatchesAWrongCheck PROPERTIES LABELS "unit;meta")
 
 # ---- integration: the picture of a run
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)
