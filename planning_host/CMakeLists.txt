@@ -75,3 +75,6 @@ target_link_libraries(planner_bench PRIVATE rig_planner rig_route_gen rig_cli)
 
 # The rule learner of PAPER.md §3.2 (learner branch).
 add_subdirectory(learn)
+
+# Several robots on one route map: coordinated plans (fleet/README.md).
+add_subdirectory(fleet)

@@ -1,0 +1,15 @@
+# fleet: several robots on one route map (issue 13) — conflict-free plans in space and
+# time (prioritised planning, conflict-based search) and the execution dependencies that
+# keep them safe when timing drifts. See README.md.
+add_library(rig_fleet fleet_plan.cpp space_time_search.cpp fleet_planner.cpp)
+rig_public_headers(rig_fleet)
+target_link_libraries(rig_fleet PUBLIC rig_planner PRIVATE rig_route_gen)
+
+rig_add_gtest(fleet_test LABEL unit
+  SOURCES tests/fleet_test.cpp
+  LIBS rig_fleet rig_route_gen)
+target_compile_definitions(fleet_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+
+# Benchmark (not a test): prioritised planning vs CBS vs each robot alone, 2..15 robots.
+add_executable(fleet_bench bench/fleet_bench.cpp)
+target_link_libraries(fleet_bench PRIVATE rig_fleet rig_route_gen rig_cli)
