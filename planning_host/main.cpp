@@ -1,5 +1,6 @@
 // planning_host: the planning host's command line. One binary, one subcommand per job.
 #include "planning_host/console/operator_client.hpp"
+#include "planning_host/fleet/fleet_command.hpp"
 #include "planning_host/learn/learn_cli.hpp"
 #include "planning_host/plan_command.hpp"
 #include "planning_host/serve_command.hpp"
@@ -17,6 +18,7 @@ int main(int argc, char** argv) {
       {"serve", "plan for a control host over the CAN data channel", rig::planning::run_serve_command},
       {"operator", "talk to a running serve's operator console", rig::planning::run_operator_command},
       {"learn", "learn a rule's precondition by experiment (§3.2)", rig::learn::run_learn_command},
+      {"fleet", "plan several robots on one map without conflicts", rig::planning::fleet::run_fleet_command},
   };
   return rig::cli::dispatch(app, subcommands, argc, argv, 1);
 }

@@ -5,9 +5,13 @@ add_library(rig_fleet fleet_plan.cpp space_time_search.cpp fleet_planner.cpp)
 rig_public_headers(rig_fleet)
 target_link_libraries(rig_fleet PUBLIC rig_planner PRIVATE rig_route_gen)
 
+# `planning_host fleet` (fleet_command.hpp).
+add_library(rig_fleet_cli fleet_command.cpp)
+target_link_libraries(rig_fleet_cli PUBLIC rig_fleet PRIVATE rig_cli rig_route_cli)
+
 rig_add_gtest(fleet_test LABEL unit
   SOURCES tests/fleet_test.cpp
-  LIBS rig_fleet rig_route_gen)
+  LIBS rig_fleet rig_fleet_cli rig_route_gen)
 target_compile_definitions(fleet_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
 
 # Benchmark (not a test): prioritised planning vs CBS vs each robot alone, 2..15 robots.

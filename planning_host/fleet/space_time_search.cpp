@@ -112,17 +112,20 @@ std::optional<RobotPlan> SpaceTimeSearch::plan(State start, const Goal& goal, co
     Node node;
     Tick tick;
     std::int32_t parent;  // index into records, -1 for the start
+    std::int32_t turns;   // turns on the way here: fewer win among equal arrivals
     Edge via;
   };
-  std::vector<Record> records{{start_node, 0, -1, {}}};
-  // (f, h, generation order) -> record index; the smallest first.
-  using Item = std::tuple<Tick, Tick, std::int32_t>;
+  std::vector<Record> records{{start_node, 0, -1, 0, {}}};
+  // (f, turns, h, generation order) -> record index; the smallest first. For one (node,
+  // tick) f is fixed, so the first record of it popped has the fewest turns: a robot that
+  // must let another pass waits instead of turning to and fro.
+  using Item = std::tuple<Tick, std::int32_t, Tick, std::int32_t>;
   std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
-  open.emplace(h[start_node], h[start_node], 0);
+  open.emplace(h[start_node], 0, h[start_node], 0);
   std::unordered_set<std::uint64_t> closed;
   auto key = [](Node n, Tick t) { return (static_cast<std::uint64_t>(t) << 32) | n; };
   while (!open.empty()) {
-    const std::int32_t index = std::get<2>(open.top());
+    const std::int32_t index = std::get<3>(open.top());
     open.pop();
     const Record rec = records[static_cast<std::size_t>(index)];
     if (!closed.insert(key(rec.node, rec.tick)).second) continue;
@@ -145,8 +148,9 @@ std::optional<RobotPlan> SpaceTimeSearch::plan(State start, const Goal& goal, co
       Step probe{e.motion, graph_.state(rec.node), graph_.state(e.to), rec.tick, next, e.cells};
       for_each_held_cell(probe, [&](Cell c) { clear = clear && table.free(c, rec.tick, next); });
       if (!clear) continue;
-      records.push_back({e.to, next, index, e});
-      open.emplace(next + h[e.to], h[e.to], static_cast<std::int32_t>(records.size() - 1));
+      const std::int32_t turns = rec.turns + (e.motion == Motion::GoAhead || e.motion == Motion::Wait ? 0 : 1);
+      records.push_back({e.to, next, index, turns, e});
+      open.emplace(next + h[e.to], turns, h[e.to], static_cast<std::int32_t>(records.size() - 1));
     }
   }
   return std::nullopt;

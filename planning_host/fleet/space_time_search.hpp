@@ -5,8 +5,8 @@
 // motions and durations (fleet_plan.hpp): a go-ahead along an open leg, a turn towards a
 // passable route, a wait. A state is (node, tick); its cost is the tick, so the search is
 // A* on arrival time with the lone-robot distance to the goal as its heuristic (admissible:
-// other robots only add waits). Ties: earlier arrival, then the state nearer the goal, then
-// first generated (deterministic).
+// other robots only add waits). Ties: earlier arrival, then fewer turns, then the state
+// nearer the goal, then first generated (deterministic).
 //
 // Cost: O(nodes * horizon) states at worst, each checking the cells of up to 5 motions
 // against the table (O(holds of that cell)). Memory: 24 bytes per generated state plus the

@@ -37,7 +37,8 @@ struct Options {
 struct Totals {  // over the seeds of one robot count
   int solved = 0;
   double ms = 0;      // summed minimum times [ms]
-  double soc = 0;     // summed sums of costs over instances every method solved [tick]
+  double soc = 0;        // summed sums of costs over the instances this method solved [tick]
+  double alone_soc = 0;  // each-alone's sums of costs over the same instances [tick]
   double nodes = 0;   // summed high-level nodes
 };
 
@@ -62,9 +63,10 @@ int run(const Options& o) {
   out << "fleet_bench: " << o.seeds << " generated maps per robot count (" << o.blocks << "x" << o.blocks
       << " blocks, spacing " << o.spacing << ", 10% segments missing), CBS limit " << o.cbs_nodes
       << " nodes, times = minimum of " << o.reps << "\n"
-      << "sum of costs: sum of arrival ticks over the instances all three solved; ratio to each-alone (lower bound)\n\n"
-      << "robots | solved prio/cbs | ms prio | ms cbs | ms alone | SoC alone | SoC prio (ratio) | SoC cbs (ratio) | cbs nodes\n"
-      << "-------|-----------------|---------|--------|----------|-----------|------------------|-----------------|----------\n";
+      << "SoC: sum of arrival ticks over the instances the method solved, and its ratio to each robot alone\n"
+      << "on the same instances (the lower bound); ms: mean planning time per instance\n\n"
+      << "robots | solved prio/cbs | ms prio | ms cbs | ms alone | SoC prio (ratio) | SoC cbs (ratio) | cbs nodes\n"
+      << "-------|-----------------|---------|--------|----------|------------------|-----------------|----------\n";
   const Planner planners[3] = {plan_each_alone, plan_prioritised, plan_cbs};
   FleetOptions fo;
   fo.max_cbs_nodes = static_cast<std::uint64_t>(o.cbs_nodes);
@@ -86,14 +88,17 @@ int run(const Options& o) {
           return 1;
         }
       }
-      if (r[0].plan && r[1].plan && r[2].plan)
-        for (int k = 0; k < 3; ++k) t[k].soc += r[k].plan->sum_of_costs();
+      for (int k = 1; k < 3; ++k)
+        if (r[k].plan && r[0].plan) {
+          t[k].soc += r[k].plan->sum_of_costs();
+          t[k].alone_soc += r[0].plan->sum_of_costs();
+        }
     }
     char line[256];
-    std::snprintf(line, sizeof line, "%6d | %7d/%-7d | %7.2f | %6.2f | %8.2f | %9.0f | %8.0f (%5.3f) | %7.0f (%5.3f) | %8.0f\n", n,
-                  t[1].solved, t[2].solved, t[1].ms / o.seeds, t[2].ms / o.seeds, t[0].ms / o.seeds, t[0].soc, t[1].soc,
-                  t[0].soc > 0 ? t[1].soc / t[0].soc : 0.0, t[2].soc, t[0].soc > 0 ? t[2].soc / t[0].soc : 0.0,
-                  t[2].nodes / o.seeds);
+    auto ratio = [](const Totals& x) { return x.alone_soc > 0 ? x.soc / x.alone_soc : 0.0; };
+    std::snprintf(line, sizeof line, "%6d | %7d/%-7d | %7.2f | %6.2f | %8.2f | %8.0f (%5.3f) | %7.0f (%5.3f) | %8.0f\n", n,
+                  t[1].solved, t[2].solved, t[1].ms / o.seeds, t[2].ms / o.seeds, t[0].ms / o.seeds, t[1].soc, ratio(t[1]),
+                  t[2].soc, ratio(t[2]), t[2].nodes / o.seeds);
     out << line;
     std::cout << line << std::flush;
   }

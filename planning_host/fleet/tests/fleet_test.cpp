@@ -17,6 +17,7 @@
 #include <set>
 #include <tuple>
 
+#include "planning_host/fleet/fleet_command.hpp"
 #include "planning_host/fleet/fleet_planner.hpp"
 #include "route/map_generator.hpp"
 
@@ -400,6 +401,58 @@ TEST(FleetExecution, DependenciesKeepRobotsApartWhateverTheDurations) {
     EXPECT_TRUE(unsafe_without) << "seed " << seed;
   }
   EXPECT_GE(plans, 10);
+}
+
+
+// --- planning_host fleet ------------------------------------------------------------------
+
+struct CommandRun {
+  int status = 0;
+  std::string out, err;
+};
+
+CommandRun fleet_command(std::vector<std::string> args) {
+  testing::internal::CaptureStdout();
+  testing::internal::CaptureStderr();
+  CommandRun r;
+  r.status = run_fleet_command(args);
+  r.out = testing::internal::GetCapturedStdout();
+  r.err = testing::internal::GetCapturedStderr();
+  return r;
+}
+
+TEST(FleetCommand, PrintsEachRobotsStepsAndWhatTheyWaitFor) {
+  const std::string map = std::string(RIG_MAPS_DIR) + "/etl1975.map";
+  const CommandRun ok = fleet_command({"--map", map, "--robot", "a:3,3,E:15,15", "--robot", "b:15,3,W:3,15", "--robot", "c:9,15,N:9,3"});
+  ASSERT_EQ(ok.status, 0) << ok.err;
+  EXPECT_NE(ok.out.find("fleet: 3 robots on " + map + ", planner auto: sum of arrivals"), std::string::npos) << ok.out;
+  EXPECT_NE(ok.out.find("robot a  S(3,3,E) -> (15,15)"), std::string::npos) << ok.out;
+  EXPECT_NE(ok.out.find("robot c  S(9,15,N) -> (9,3)"), std::string::npos) << ok.out;
+  EXPECT_NE(ok.out.find("  after "), std::string::npos) << "some step waits for another robot:\n" << ok.out;
+  EXPECT_EQ(ok.out.find("conflict:"), std::string::npos) << ok.out;
+  const CommandRun alone = fleet_command({"--map", map, "--planner", "alone", "--robot", "a:3,3,E:15,15", "--robot",
+                                   "b:15,3,W:3,15", "--robot", "c:9,15,N:9,3"});
+  ASSERT_EQ(alone.status, 0) << alone.err;
+  EXPECT_NE(alone.out.find("conflict: robots"), std::string::npos) << alone.out;
+  const CommandRun drawn = fleet_command({"--map", map, "--robots", "4", "--seed", "4"});
+  ASSERT_EQ(drawn.status, 0) << drawn.err;
+  EXPECT_NE(drawn.out.find("robot r4 "), std::string::npos) << drawn.out;
+}
+
+TEST(FleetCommand, BadInputIsNamed) {
+  const std::string map = std::string(RIG_MAPS_DIR) + "/etl1975.map";
+  CommandRun r = fleet_command({"--map", map, "--robot", "a:3,3:15,15"});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--robot 'a:3,3:15,15': expected NAME:X,Y,D:X,Y"), std::string::npos) << r.err;
+  r = fleet_command({"--map", map, "--robot", "a:3,3,E:15,15", "--robot", "b:3,3,S:9,9"});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("robots a and b start on the same cell"), std::string::npos) << r.err;
+  r = fleet_command({"--map", map});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("give either --robot (one or more) or --robots N"), std::string::npos) << r.err;
+  r = fleet_command({"--map", map + ".missing", "--robots", "2"});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find(".missing"), std::string::npos) << r.err;
 }
 
 }  // namespace
