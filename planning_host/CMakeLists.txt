@@ -36,7 +36,7 @@ target_compile_options(rig_planner_serve PRIVATE -Wno-missing-field-initializers
 target_compile_definitions(rig_planner_serve PRIVATE RIG_CONSOLE_WEB_DIR="${CMAKE_CURRENT_SOURCE_DIR}/console/web")
 
 add_executable(planning_host main.cpp)
-target_link_libraries(planning_host PRIVATE rig_planner_sim rig_planner_serve rig_console rig_learn rig_cli)
+target_link_libraries(planning_host PRIVATE rig_planner_sim rig_planner_serve rig_console rig_learn rig_fleet_cli rig_cli)
 
 rig_add_gtest(planner_test LABEL unit
   SOURCES tests/planner_test.cpp
@@ -75,3 +75,6 @@ target_link_libraries(planner_bench PRIVATE rig_planner rig_route_gen rig_cli)
 
 # The rule learner of PAPER.md §3.2 (learner branch).
 add_subdirectory(learn)
+
+# Several robots on one route map: coordinated plans (fleet/README.md).
+add_subdirectory(fleet)
