@@ -32,6 +32,7 @@ std::string to_line(const JournalEvent& e) {
       break;
     case JournalEvent::Kind::Cancelled: o << "cancelled " << e.n; break;
     case JournalEvent::Kind::Operator: o << "operator " << e.text; break;
+    case JournalEvent::Kind::Question: o << "question " << e.n << " " << e.text; break;
   }
   return o.str();
 }
@@ -57,6 +58,11 @@ std::optional<JournalEvent> parse_journal_line(const std::string& line, std::str
     e.kind = word == "history" ? JournalEvent::Kind::History : JournalEvent::Kind::Operator;
     std::getline(in >> std::ws, e.text);
     if (e.text.empty()) return fail(word + (word == "history" ? " needs a history map line" : " needs a command"));
+    return e;
+  } else if (word == "question") {
+    e.kind = JournalEvent::Kind::Question;
+    if (!(in >> e.n) || e.n == 0) return fail("question needs a number >= 1");
+    std::getline(in >> std::ws, e.text);
     return e;
   } else if (word == "request" || word == "cancelled") {
     e.kind = word == "request" ? JournalEvent::Kind::Request : JournalEvent::Kind::Cancelled;

@@ -21,6 +21,10 @@
 //   cancelled ID                               on_cancel_confirmed(ID)
 //   operator COMMAND                           an accepted operator command
 //                                              (operator_command.hpp, canonical text)
+//   question N TEXT                            the planner asked the operator question N
+//                                              (--ask-operator); its answer follows as
+//                                              `operator answer N CHOICE`. A replay checks
+//                                              that the planner asks it again
 // Errors name file:line.
 #pragma once
 
@@ -35,12 +39,12 @@
 namespace rig::planning {
 
 struct JournalEvent {
-  enum class Kind : std::uint8_t { Start, History, Request, Report, Cancelled, Operator };
+  enum class Kind : std::uint8_t { Start, History, Request, Report, Cancelled, Operator, Question };
   Kind kind = Kind::Request;
   route::State present{}, goal{};   // Start
-  std::uint32_t n = 0;              // Request: count; Report/Cancelled: action id
+  std::uint32_t n = 0;              // Request: count; Report/Cancelled: action id; Question: its number
   route::ExecReport report{};       // Report
-  std::string text;                 // History, Operator
+  std::string text;                 // History, Operator, Question
 };
 
 // The history map a journalled run started with: its History events joined as file text.

@@ -48,6 +48,7 @@ std::optional<std::string> PlannerLinkServer::begin(route::State present, route:
       if (!line.empty() && line[0] != ';')
         record({.kind = JournalEvent::Kind::History, .text = line});
     logf("start %s -> %s", route::to_string(present).c_str(), route::to_string(goal).c_str());
+    note_question();
     return std::nullopt;
   }
   const JournalEvent& first = replay.front();
@@ -78,6 +79,14 @@ std::optional<std::string> PlannerLinkServer::begin(route::State present, route:
         planner_.on_cancel_confirmed(e.n);
         std::erase_if(handed_, [&](const Handed& h) { return h.command.id == e.n; });
         break;
+      case JournalEvent::Kind::Question: {
+        const auto& q = planner_.open_question();
+        if (!q || q->id != e.n)
+          return "journal event " + std::to_string(i + 1) + ": question " + std::to_string(e.n) +
+                 " was asked in the journalled run but not on replay (is --ask-operator the same?)";
+        questions_recorded_ = e.n;
+        break;
+      }
       case JournalEvent::Kind::Operator: {
         const auto c = parse_operator_command(e.text);
         if (const auto* cmd = std::get_if<OperatorCommand>(&c)) apply(*cmd);
@@ -86,6 +95,7 @@ std::optional<std::string> PlannerLinkServer::begin(route::State present, route:
       }
     }
   }
+  note_question();
   logf("resumed from journal: %zu events, present %s, %zu actions handed and unreported",
        replay.size(), route::to_string(planner_.present_state()).c_str(), handed_.size());
   return std::nullopt;
@@ -121,7 +131,7 @@ void PlannerLinkServer::on_message(const link::AppMessage& m) {
 
 void PlannerLinkServer::take_request(std::uint32_t want) {
   ++stats_.requests;
-  if (paused_) {
+  if (paused_ || planner_.open_question()) {
     held_want_ = want;
     return;
   }
@@ -141,6 +151,17 @@ void PlannerLinkServer::hand_out(std::uint32_t want) {
   if (!commands.empty()) logf("request %u: handed %zu (%s)", want, commands.size(), status_line().c_str());
   if (planner_.status() == PlannerStatus::Unreachable)
     logf("goal unreachable: %s", planner_.unreachable_reason().c_str());
+  note_question();
+}
+
+void PlannerLinkServer::note_question() {
+  const auto& q = planner_.open_question();
+  if (!q || q->id <= questions_recorded_) return;
+  std::string choices;
+  for (const auto& c : q->choices) choices += (choices.empty() ? "" : " ") + c;
+  record({.kind = JournalEvent::Kind::Question, .n = q->id, .text = q->kind + ": " + choices});
+  questions_recorded_ = q->id;
+  logf("question %u (%s): %s; answer with: %s", q->id, q->kind.c_str(), q->text.c_str(), choices.c_str());
 }
 
 void PlannerLinkServer::take_report(const link::ExecReportMsg& m) {
@@ -175,6 +196,7 @@ void PlannerLinkServer::take_report(Handed& h, route::ExecReport r) {
        : result == Planner::ReportResult::Held ? " [held: taken after the earlier actions' reports]"
                                                : " [not accepted by the planner]",
        status_line().c_str());
+  note_question();
 }
 
 void PlannerLinkServer::take_cancel_confirm(const link::CancelConfirmMsg& m) {
@@ -217,7 +239,7 @@ void PlannerLinkServer::on_link_event(const link::LinkEvent& e) {
 
 void PlannerLinkServer::pump(std::uint64_t now_us) {
   now_us_ = now_us;
-  if (!paused_ && held_want_) hand_out(std::exchange(held_want_, 0));
+  if (!paused_ && !planner_.open_question() && held_want_) hand_out(std::exchange(held_want_, 0));
   if (!endpoint_) return;
   const auto wanted_back = planner_.pending_cancellations();
   // Cancellations first, newest end of DEQ_E, one Cancel per contiguous run of ids.
@@ -259,10 +281,12 @@ std::optional<std::string> PlannerLinkServer::refusal(const OperatorCommand& c) 
     case OperatorVerb::Status: return std::nullopt;
     case OperatorVerb::Pause: if (paused_) return "the hand-over is already paused"; return std::nullopt;
     case OperatorVerb::Resume: if (!paused_) return "the hand-over is not paused"; return std::nullopt;
-    case OperatorVerb::Goal: return std::nullopt;  // Planner::start checks the goal itself
-    case OperatorVerb::Answer: return "no question is open (question " + std::to_string(c.question) + ")";
+    case OperatorVerb::Answer: return planner_.answer_refusal(c.question, c.name);
     default: break;
   }
+  if (const auto& q = planner_.open_question(); q && (c.verb == OperatorVerb::Goal || c.verb == OperatorVerb::Cancel))
+    return "question " + std::to_string(q->id) + " is open: answer it first (" + q->text + ")";
+  if (c.verb == OperatorVerb::Goal) return std::nullopt;  // Planner::start checks the goal itself
   if (!running) return std::string("the run is over (") + (planner_.status() == PlannerStatus::AtGoal ? "at the goal" : "unreachable") + ")";
   switch (c.verb) {
     case OperatorVerb::Block:
@@ -318,7 +342,9 @@ std::string PlannerLinkServer::apply(const OperatorCommand& c) {
       planner_.set_mode(c.name == "stream" ? PlanMode::Stream : PlanMode::Full);
       planner_.note_operator("mode " + c.name);
       break;
-    case OperatorVerb::Answer: return "no question is open";
+    case OperatorVerb::Answer:
+      if (auto why = planner_.answer(c.question, c.name)) return "refused: " + *why;  // refusal() checked it
+      break;
   }
   // The safe point: the entry is taken in and planned through now, so the cancellations
   // it causes go out with the next pump().
@@ -345,6 +371,7 @@ OperatorAnswer PlannerLinkServer::operate(const OperatorCommand& c) {
   std::string done = apply(c);
   live_goal_started_ = false;
   logf("operator %s: %s (%s)", to_text(c).c_str(), done.c_str(), status_line().c_str());
+  note_question();
   return {true, std::move(done)};
 }
 

@@ -106,6 +106,8 @@ class PlannerLinkServer final : public link::LinkListener {
   void take_cancel_confirm(const link::CancelConfirmMsg& m);
   Handed* find_wire(link::ActionId wire_id);
   bool record(const JournalEvent& e);
+  // Journals and logs the planner's open question once ("question N (KIND): ...").
+  void note_question();
   void logf(const char* fmt, ...) __attribute__((format(printf, 2, 3)));
 
   Planner& planner_;
@@ -119,7 +121,8 @@ class PlannerLinkServer final : public link::LinkListener {
   std::uint32_t id_skip_ = 0;
   bool paused_ = false;
   bool live_goal_started_ = false;  // operate() has already started the new goal
-  std::uint32_t held_want_ = 0;  // the last request that came in during a pause
+  std::uint32_t held_want_ = 0;  // the last request that came in during a pause or an open question
+  std::uint32_t questions_recorded_ = 0;  // the planner's questions journalled so far
   std::vector<std::pair<std::uint32_t, link::ActionId>> wire_ids_;  // wire id = planner id + id_skip_; grows by the gap per failure
   LinkServerStats stats_;
 };

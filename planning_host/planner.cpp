@@ -12,6 +12,9 @@ using route::State;
 namespace {
 
 std::string cell_text(Cell c) { return "(" + std::to_string(c.x) + "," + std::to_string(c.y) + ")"; }
+// A state as an answer word: X,Y,D (route::parse_state's form).
+std::string state_choice(State s) { return std::to_string(s.x) + "," + std::to_string(s.y) + "," + route::dir_letter(s.dir); }
+std::string cell_choice(Cell c) { return "clear=" + std::to_string(c.x) + "," + std::to_string(c.y); }
 
 RouteCriterion initial_criterion(const std::string& name) {
   if (auto c = criterion_by_name(name)) return *c;
@@ -128,7 +131,7 @@ void Planner::restart(std::string why) {
   if (config_.global_mode && !compute_global(present_)) {
     std::string known;
     for (const auto& f : history_.entries()) known += (known.empty() ? "" : ", ") + cell_text(f.cell);
-    set_unreachable("no route from " + route::to_string(present_) + " to " + route::to_string(goal_) +
+    unreachable_or_ask("no route from " + route::to_string(present_) + " to " + route::to_string(goal_) +
                     " on the known map" +
                     (global_.motions() == Motions::all() ? std::string() : std::string(" with the rules in the rule book")) +
                     (known.empty() ? std::string(" (no blockage known)") : " (known impassable: " + known + ")"));
@@ -161,7 +164,7 @@ Planner::Run Planner::step_once() {
 }
 
 Planner::Run Planner::continue_while_planning() const {
-  return status_ == PlannerStatus::Planning ? Run::Continue : Run::Stop;
+  return status_ == PlannerStatus::Planning && !question_ ? Run::Continue : Run::Stop;
 }
 
 Planner::Run Planner::replan_after_operator() {
@@ -188,13 +191,17 @@ void Planner::apply_taken_instructions() {
     if (ci.blocked) {
       block_cell(HistoryEntry{ci.cell, present_, 0, 0, route::FailReason::None, 0.0, clock_(), "operator"});
     } else {
-      if (model_.set_blocked(ci.cell, false)) global_.cell_changed(ci.cell);
-      history_.forget(ci.cell);
-      model_changed_since_start_ = true;
+      unblock_cell(ci.cell);
     }
     replan_after_operator_ = true;
   }
   taken_instructions_.clear();
+}
+
+void Planner::unblock_cell(Cell c) {
+  if (model_.set_blocked(c, false)) global_.cell_changed(c);
+  history_.forget(c);
+  model_changed_since_start_ = true;
 }
 
 void Planner::trace_possibilities(const RoutePss::Step& s) {
@@ -214,7 +221,7 @@ void Planner::request_backtrack_cancellations() {
 
 Planner::Run Planner::on_exhausted() {
   if (!model_changed_since_start_ && !executed_since_start_) {
-    set_unreachable("backtracking reached the oldest end of DEQ_P at " + route::to_string(present_) +
+    unreachable_or_ask("backtracking reached the oldest end of DEQ_P at " + route::to_string(present_) +
                     ": every possibility was tried and nothing new is known");
     return Run::Stop;
   }
@@ -224,7 +231,7 @@ Planner::Run Planner::on_exhausted() {
 }
 
 void Planner::plan(std::size_t max_steps) {
-  for (std::size_t i = 0; i < max_steps && started_ && status_ == PlannerStatus::Planning; ++i) {
+  for (std::size_t i = 0; i < max_steps && started_ && status_ == PlannerStatus::Planning && !question_; ++i) {
     if (plan_complete_ && !pss_.interrupt_pending() && !replan_after_operator_) break;
     if (step_once() == Run::Stop) break;
   }
@@ -232,15 +239,15 @@ void Planner::plan(std::size_t max_steps) {
 
 std::vector<Command> Planner::request_actions(std::size_t n) {
   std::vector<Command> out;
-  if (!started_ || status_ != PlannerStatus::Planning || pss_.cancellations_pending()) return out;
-  for (std::size_t i = 0; i < config_.max_steps && status_ == PlannerStatus::Planning; ++i) {
+  if (!started_ || status_ != PlannerStatus::Planning || question_ || pss_.cancellations_pending()) return out;
+  for (std::size_t i = 0; i < config_.max_steps && status_ == PlannerStatus::Planning && !question_; ++i) {
     const bool operator_waiting = pss_.interrupt_pending() || replan_after_operator_;
     if (!operator_waiting && streaming() && pss_.transferable() > 0) break;
     if (!operator_waiting && plan_complete_) break;
     if (step_once() == Run::Stop) break;
     if (pss_.cancellations_pending()) return out;
   }
-  if (status_ != PlannerStatus::Planning) return out;
+  if (status_ != PlannerStatus::Planning || question_) return out;
   if (!streaming() && !plan_complete_) return out;
   for (const auto& e : pss_.transfer(n)) {
     emit({.type = TraceType::Transfer, .state = e.state, .other = e.target, .action = e.action, .id = e.id});
@@ -318,33 +325,138 @@ void Planner::on_executed(const HandedAction& entry) {
 }
 
 void Planner::on_execution_failed(const HandedAction& entry, const route::ExecReport& r) {
-  // Estimate where the robot is, record the finding, drop the plan, re-plan.
-  const auto [est, blocked] = locate_failure(entry, r);
+  // Estimate where the robot is, record the finding, drop the plan, re-plan — or, when
+  // the planner cannot place the robot or judge the failure alone, ask the operator.
+  const StateEstimate est = locate_failure(entry, r);
   emit({.type = TraceType::Estimate, .state = est.best(), .estimate = est});
+  auto q = config_.ask_operator ? failure_question(entry, est) : std::nullopt;
+  failure_places_.push_back(entry.state.cell());
+  if (q) {
+    drop_failed(entry);
+    pending_failure_ = PendingFailure{entry, r, est};
+    ask(std::move(*q));
+    return;
+  }
+  record_failure_finding(entry, r, est);
+  drop_failed(entry);
+  replan_after_failure(entry, r, est.best());
+}
+
+void Planner::record_failure_finding(const HandedAction& entry, const route::ExecReport& r, const StateEstimate& est) {
   if (supports_finding(r, est))
-    block_cell(HistoryEntry{blocked, est.from, est.along_lo, est.along_hi, r.reason, r.distance_since_dp_m, clock_(), "exec"});
+    block_cell(HistoryEntry{failure_cell(entry, est), est.from, est.along_lo, est.along_hi, r.reason,
+                            r.distance_since_dp_m, clock_(), "exec"});
+}
+
+void Planner::drop_failed(const HandedAction& entry) {
   pss_.drop_failed(entry.id);
   for (auto cid : pss_.cancel_all_handed())
     emit({.type = TraceType::Cancel, .id = cid, .note = "requested: queued behind a failed action"});
-  present_ = est.best();
+}
+
+void Planner::replan_after_failure(const HandedAction& entry, const route::ExecReport& r, State present) {
+  present_ = present;
   if (status_ == PlannerStatus::Planning)
     restart("execution of " + std::string(route::action_name(entry.action)) + " failed (" +
             std::string(route::fail_reason_name(r.reason)) + ")");
 }
 
-std::pair<StateEstimate, Cell> Planner::locate_failure(const HandedAction& entry, const route::ExecReport& r) const {
+StateEstimate Planner::locate_failure(const HandedAction& entry, const route::ExecReport& r) const {
+  if (entry.action == Action::GoAhead) return estimate_state(model_, r, config_.odometry);
+  // A turn happens in place: where the planner knew the robot to stand.
   StateEstimate est;
-  Cell blocked;
-  if (entry.action == Action::GoAhead) {
-    est = estimate_state(model_, r, config_.odometry);
-    blocked = route::step(est.best().cell(), est.from.dir);
+  est.from = State{entry.state.x, entry.state.y, r.heading};
+  est.trusted = r.position_trusted;
+  return est;
+}
+
+Cell Planner::failure_cell(const HandedAction& entry, const StateEstimate& est) {
+  if (entry.action == Action::GoAhead) return route::step(est.best().cell(), est.from.dir);
+  return route::step(entry.state.cell(), entry.target.dir);
+}
+
+std::optional<OperatorQuestion> Planner::failure_question(const HandedAction& entry, const StateEstimate& est) const {
+  OperatorQuestion q;
+  const State best = est.best();
+  const bool wide = !est.trusted || est.along_lo != est.along_hi;
+  const bool repeated =
+      std::find(failure_places_.begin(), failure_places_.end(), entry.state.cell()) != failure_places_.end();
+  if (!wide && !repeated) return std::nullopt;
+  if (repeated) {
+    q.kind = "repeated-failure";
+    q.text = "a second failure setting out from " + cell_text(entry.state.cell()) + ": " +
+             (wide ? "where did the robot stop, or give up?" : "retry from " + route::to_string(best) + ", or give up?");
   } else {
-    // A turn happens in place: where the planner knew the robot to stand.
-    est.from = State{entry.state.x, entry.state.y, r.heading};
-    est.trusted = r.position_trusted;
-    blocked = route::step(entry.state.cell(), entry.target.dir);
+    q.kind = est.trusted ? "wide-estimate" : "lost";
+    q.text = est.trusted ? "where did the robot stop?" : "the robot is lost (its position is untrusted): where is it?";
   }
-  return {est, blocked};
+  if (wide) {
+    q.text += " " + est.to_string() + " spans " + std::to_string(est.along_hi - est.along_lo + 1) + " cells";
+    for (int a = est.along_lo; a <= est.along_hi; ++a) q.choices.push_back(state_choice(est.at(a)));
+    q.automatic = state_choice(best);
+  } else {
+    q.choices = {"retry"};
+    q.automatic = "retry";
+  }
+  q.choices.push_back("give-up");
+  return q;
+}
+
+void Planner::unreachable_or_ask(std::string why) {
+  if (!config_.ask_operator) return set_unreachable(std::move(why));
+  OperatorQuestion q{.kind = "unreachable", .text = why, .choices = {"give-up", "retry"}, .automatic = "give-up"};
+  for (const auto& f : history_.entries()) q.choices.push_back(cell_choice(f.cell));
+  ask(std::move(q));
+}
+
+void Planner::ask(OperatorQuestion q) {
+  q.id = ++questions_asked_;
+  emit({.type = TraceType::Question, .state = present_, .question = q});
+  question_ = std::move(q);
+}
+
+std::optional<std::string> Planner::answer_refusal(std::uint32_t id, const std::string& choice) const {
+  if (!question_) return "no question is open (question " + std::to_string(id) + ")";
+  if (question_->id != id)
+    return "question " + std::to_string(id) + " is not open (question " + std::to_string(question_->id) + " is)";
+  const auto& c = question_->choices;
+  if (std::find(c.begin(), c.end(), choice) != c.end()) return std::nullopt;
+  std::string all;
+  for (const auto& w : c) all += (all.empty() ? "" : ", ") + w;
+  return "'" + choice + "' is not an answer to question " + std::to_string(id) + " (choices: " + all + ")";
+}
+
+std::optional<std::string> Planner::answer(std::uint32_t id, const std::string& choice) {
+  if (auto why = answer_refusal(id, choice)) return why;
+  const OperatorQuestion q = *question_;
+  question_.reset();
+  const auto answered = [&](State s) { emit({.type = TraceType::Answer, .state = s, .question = q, .note = choice}); };
+  if (choice == "give-up") {
+    answered(present_);
+    pending_failure_.reset();
+    set_unreachable("the operator gave up (question " + std::to_string(q.id) + ": " + q.text + ")");
+  } else if (pending_failure_) {
+    take_failure_answer(choice, answered);
+  } else {
+    answered(present_);
+    if (choice.rfind("clear=", 0) == 0) {
+      if (const auto cell = route::parse_cell(std::string_view(choice).substr(6))) unblock_cell(*cell);
+    }
+    restart("the operator answered question " + std::to_string(q.id) + ": " + choice);
+  }
+  return std::nullopt;
+}
+
+void Planner::take_failure_answer(const std::string& choice, const std::function<void(State)>& answered) {
+  const PendingFailure f = *pending_failure_;
+  pending_failure_.reset();
+  StateEstimate est = f.estimate;
+  // A candidate state: the operator places the robot; the finding lies just ahead of it.
+  for (int a = est.along_lo; a <= est.along_hi; ++a)
+    if (state_choice(est.at(a)) == choice) est.along_lo = est.along_hi = est.along_best = a;
+  answered(est.best());
+  record_failure_finding(f.entry, f.report, est);
+  replan_after_failure(f.entry, f.report, est.best());
 }
 
 bool Planner::on_cancel_confirmed(std::uint32_t id) {

@@ -44,6 +44,12 @@ struct PlannerConfig {
   std::string criterion = "manhattan";    // see route_domain.hpp
   OdometryTolerance odometry{};
   std::size_t max_steps = 1'000'000;      // planning steps per call, a safety bound
+  // Abnormal states ask the operator (--ask-operator): the goal unreachable on what is
+  // known, an estimate S(?,y,d) wider than one cell, the robot lost (position untrusted),
+  // a second failure at one place. The planner raises a question and hands nothing out
+  // until it is answered. Off: it decides alone, as it always did (the question's
+  // `automatic` choice).
+  bool ask_operator = false;
 };
 
 struct Command {
@@ -90,6 +96,16 @@ class Planner {
   void set_mode(PlanMode mode) { config_.mode = mode; }
   PlanMode mode() const { return config_.mode; }
 
+  // The question waiting for the operator's answer (only with config.ask_operator).
+  const std::optional<OperatorQuestion>& open_question() const { return question_; }
+  bool asks_operator() const { return config_.ask_operator; }
+  // Why `choice` cannot answer question `id` now (nullopt: it can).
+  std::optional<std::string> answer_refusal(std::uint32_t id, const std::string& choice) const;
+  // The operator's answer: what the planner then uses (a candidate state is the present
+  // state and places the finding; give-up ends the run unreachable; retry re-plans;
+  // clear=X,Y forgets that history finding and re-plans). Refused as answer_refusal says.
+  std::optional<std::string> answer(std::uint32_t id, const std::string& choice);
+
   // Runs up to max_steps planning steps (fewer if the plan is complete, a cancellation
   // is awaited, or the goal is unreachable). For look-ahead between executions and tests.
   void plan(std::size_t max_steps);
@@ -129,8 +145,11 @@ class Planner {
   void take_held_reports();  // those DEQ_E's front now allows, in order
   void on_executed(const HandedAction& entry);
   void on_execution_failed(const HandedAction& entry, const route::ExecReport& r);
-  // Where the robot is after entry failed, and the cell that stopped it.
-  std::pair<StateEstimate, route::Cell> locate_failure(const HandedAction& entry, const route::ExecReport& r) const;
+  // Where the robot is after entry failed.
+  StateEstimate locate_failure(const HandedAction& entry, const route::ExecReport& r) const;
+  // The cell that stopped entry, with the robot at est.best().
+  static route::Cell failure_cell(const HandedAction& entry, const StateEstimate& est);
+  void unblock_cell(route::Cell c);
   // Hand out as soon as a prefix exists (stream mode, unless this episode is planned through).
   bool streaming() const { return config_.mode == PlanMode::Stream && !plan_through_; }
   void restart(std::string why);
@@ -140,6 +159,18 @@ class Planner {
   void block_cell(const HistoryEntry& finding);
   void emit(TraceEvent e) { trace_.push_back(std::move(e)); }
   void set_unreachable(std::string why);
+  // The goal is unreachable on what is known: ends the run, or asks the operator.
+  void unreachable_or_ask(std::string why);
+  // A failure the planner cannot place or judge alone, as a question (nullopt: none).
+  // A repeated failure: a second one setting out from the same cell.
+  std::optional<OperatorQuestion> failure_question(const HandedAction& entry, const StateEstimate& est) const;
+  void ask(OperatorQuestion q);
+  // The failure's finding (unless the report cannot support one), the robot at est.best().
+  void record_failure_finding(const HandedAction& entry, const route::ExecReport& r, const StateEstimate& est);
+  void drop_failed(const HandedAction& entry);
+  void replan_after_failure(const HandedAction& entry, const route::ExecReport& r, route::State present);
+  // A failure question's answer; `answered` traces it with the state the planner then uses.
+  void take_failure_answer(const std::string& choice, const std::function<void(route::State)>& answered);
 
   RouteModel model_;
   HistoryMap history_;
@@ -167,6 +198,15 @@ class Planner {
   std::vector<CellInstruction> taken_instructions_;  // taken in, applied after tracing it
   std::vector<std::uint32_t> cancel_emitted_;   // cancel requests already traced
   std::vector<TraceEvent> trace_;
+  std::optional<OperatorQuestion> question_;
+  std::uint32_t questions_asked_ = 0;
+  struct PendingFailure {  // a failure whose conclusion waits for the operator
+    HandedAction entry;
+    route::ExecReport report;
+    StateEstimate estimate;
+  };
+  std::optional<PendingFailure> pending_failure_;
+  std::vector<route::Cell> failure_places_;  // where each failed action set out from
 };
 
 }  // namespace rig::planning

@@ -87,6 +87,10 @@ void add_serve_options(CLI::App& app, ServeOptions& o) {
   app.add_option("--console-token-file", o.console_token_file,
                  "the console's token (first line, >= 16 characters): commands that change the plan need it")
       ->type_name("FILE");
+  app.add_flag("--ask-operator", o.config.ask_operator,
+               "abnormal states ask the operator on the console and wait for the answer (goal\n"
+               "unreachable, an estimate wider than one cell, the robot lost, a second failure\n"
+               "at one place); needs --console. Without it the planner decides alone");
   app.add_option("--console-web", o.console_web, "the console page's folder (default: the source tree's)")
       ->type_name("DIR");
 }
@@ -229,6 +233,8 @@ int run_serve_command(const std::vector<std::string>& args) {
     if (auto* e = std::get_if<route::MapError>(&h)) return bad(e->to_string());
     history = std::get<HistoryMap>(std::move(h));
   }
+  if (o.config.ask_operator && o.console_address.empty())
+    return bad("--ask-operator needs --console: nobody could answer the planner's questions");
   std::FILE* log = o.quiet ? nullptr : stderr;
   std::unique_ptr<Console> console;
   if (!o.console_address.empty()) {

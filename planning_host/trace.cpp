@@ -21,6 +21,8 @@ std::string_view trace_type_name(TraceType t) {
     case TraceType::Operator: return "operator";
     case TraceType::Goal: return "goal";
     case TraceType::Unreachable: return "unreachable";
+    case TraceType::Question: return "question";
+    case TraceType::Answer: return "answer";
   }
   return "invalid";
 }
@@ -68,6 +70,17 @@ std::string json_finding(const HistoryEntry& h) {
          ",\"when\":" + json_string(h.when) + ",\"source\":" + json_string(h.source) + "}";
 }
 
+std::string joined(const std::vector<std::string>& words, const char* sep, bool quote) {
+  std::string out;
+  for (const auto& w : words) out += (out.empty() ? "" : sep) + (quote ? json_string(w) : w);
+  return out;
+}
+
+std::string json_question(const OperatorQuestion& q) {
+  return ",\"id\":" + std::to_string(q.id) + ",\"kind\":" + json_string(q.kind) + ",\"text\":" + json_string(q.text) +
+         ",\"choices\":[" + joined(q.choices, ",", true) + "],\"automatic\":" + json_string(q.automatic);
+}
+
 }  // namespace
 
 std::string to_text(const TraceEvent& e) {
@@ -108,6 +121,11 @@ std::string to_text(const TraceEvent& e) {
     case TraceType::Operator: t += e.note; break;
     case TraceType::Goal: t += "reached " + route::to_string(e.state); break;
     case TraceType::Unreachable: t += e.note; break;
+    case TraceType::Question:
+      t += "#" + std::to_string(e.question->id) + " (" + e.question->kind + ") " + e.question->text + "; choices: " +
+           joined(e.question->choices, ", ", false);
+      break;
+    case TraceType::Answer: t += "#" + std::to_string(e.question->id) + " " + e.note; break;
   }
   return t;
 }
@@ -154,6 +172,12 @@ std::string to_json(const std::vector<TraceEvent>& events) {
       case TraceType::Operator: o += ",\"note\":" + json_string(e.note); break;
       case TraceType::Goal: o += ",\"state\":" + json_state(e.state); break;
       case TraceType::Unreachable: o += ",\"note\":" + json_string(e.note); break;
+      case TraceType::Question: o += ",\"state\":" + json_state(e.state) + json_question(*e.question); break;
+      case TraceType::Answer:
+        o += ",\"id\":" + std::to_string(e.question->id) + ",\"kind\":" + json_string(e.question->kind) +
+             ",\"choice\":" + json_string(e.note) + ",\"automatic\":" + json_string(e.question->automatic) +
+             ",\"state\":" + json_state(e.state);
+        break;
     }
     out += "  " + o + "}" + (i + 1 < events.size() ? ",\n" : "\n");
   }

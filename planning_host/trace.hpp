@@ -28,6 +28,8 @@ enum class TraceType : std::uint8_t {
   Operator,       // operator entries were taken in at a safe point
   Goal,           // the real robot reached the goal
   Unreachable,    // the goal cannot be reached on what is known
+  Question,       // the planner cannot decide alone and asks the operator (--ask-operator)
+  Answer,         // the operator's answer to a question, as the planner takes it
 };
 std::string_view trace_type_name(TraceType t);
 
@@ -38,6 +40,16 @@ struct RankedPossibility {
   route::Cell enters{};     // the cell the robot enters next (the paper's "(3,4)")
   route::State reached{};   // where SIM takes it
   pss::Score score{};
+};
+
+// A question to the operator (PAPER.md §2.1: the operator answers the system when the
+// robot is in an abnormal state). Choices are single words, each one an `answer N CHOICE`.
+struct OperatorQuestion {
+  std::uint32_t id = 0;               // 1, 2, ... in the order asked
+  std::string kind;                   // unreachable, wide-estimate, lost, repeated-failure
+  std::string text;                   // what the planner cannot decide
+  std::vector<std::string> choices;   // candidate states X,Y,D; retry; give-up; clear=X,Y
+  std::string automatic;              // what the planner does alone (without --ask-operator)
 };
 
 struct TraceEvent {
@@ -51,7 +63,8 @@ struct TraceEvent {
   route::ExecReport report{};               // Exec
   std::optional<StateEstimate> estimate;    // Estimate
   std::optional<HistoryEntry> finding;      // History
-  std::string note;                         // why (Replan, Cancel, Operator, Unreachable)
+  std::optional<OperatorQuestion> question; // Question, Answer (id = question.id)
+  std::string note;                         // why (Replan, Cancel, Operator, Unreachable); Answer: the choice
 };
 
 std::string to_text(const TraceEvent& e);                  // one readable line

@@ -169,6 +169,9 @@ std::string ConsoleView::snapshot(const Planner& planner, const PlannerLinkServe
                 {"low", state_json(s.at(s.along_lo))}, {"high", state_json(s.at(s.along_hi))}, {"trusted", s.trusted},
                 {"text", to_text(*estimate_)}};
   }
+  json question = nullptr;
+  if (const auto& q = planner.open_question())
+    question = {{"id", q->id}, {"kind", q->kind}, {"text", q->text}, {"choices", q->choices}, {"automatic", q->automatic}};
   json j = {
       {"type", "snapshot"},
       {"t_ms", now_us / 1000},
@@ -176,7 +179,8 @@ std::string ConsoleView::snapshot(const Planner& planner, const PlannerLinkServe
                    {"goal", state_json(planner.goal())}, {"mode", planner.mode() == PlanMode::Stream ? "stream" : "full"},
                    {"criterion", pss.criterion().name}, {"rules", rules}, {"paused", server.paused()},
                    {"plan_complete", planner.plan_complete()}, {"unreachable_reason", planner.unreachable_reason()},
-                   {"estimate", estimate}, {"trace_events", planner.trace().size()}}},
+                   {"estimate", estimate}, {"question", question}, {"ask_operator", planner.asks_operator()},
+                   {"trace_events", planner.trace().size()}}},
       {"route", route_json(pss)},
       {"deq_p", deq_p_json(pss)},
       {"deq_e", deq_e},

@@ -84,12 +84,36 @@ function drawSnapshot(s) {
     li.textContent = `(${h.cell[0]},${h.cell[1]}) impassable — ${h.source}, ${h.reason}, from ${st(h.from)} along [${h.along[0]},${h.along[1]}]`;
     $("history").appendChild(li);
   }
+  drawQuestion(p.question);
   const l = s.link;
   const errs = l.errors ? Object.entries(l.errors).map(([k, v]) => `${k} ${v}`).join(", ") : "";
   $("link").textContent = l.state === "none" ? "no link" :
     `${l.state} · epochs ${l.epoch}/${l.peer_epoch} · ${l.fps_sent.toFixed(0)} frames/s out, ${l.fps_received.toFixed(0)} in · ` +
     `${l.frames_retransmitted} retransmitted · up ${l.link_up}, down ${l.link_down}, peer restarts ${l.peer_restarts}` +
     ` · errors: ${errs || "none"} · console clients ${s.console.clients}, dropped ${s.console.dropped}`;
+}
+
+// An open question (--ask-operator): one button per candidate answer, each sending
+// `answer N CHOICE`. Rebuilt only when the question changes, so a click is not lost.
+function drawQuestion(q) {
+  const box = $("question");
+  box.hidden = !q;
+  if (!q) { box.dataset.id = ""; return; }
+  if (box.dataset.id === String(q.id)) return;
+  box.dataset.id = q.id;
+  $("question-id").textContent = `(question ${q.id}, ${q.kind})`;
+  $("question-text").textContent = q.text;
+  $("question-auto").textContent = q.automatic;
+  const c = $("question-choices");
+  c.innerHTML = "";
+  for (const choice of q.choices) {
+    const b = document.createElement("button");
+    b.type = "button";
+    b.textContent = choice;
+    b.dataset.choice = choice;
+    b.onclick = () => send(`answer ${q.id} ${choice}`);
+    c.appendChild(b);
+  }
 }
 
 function addEvent(m) {
