@@ -55,10 +55,22 @@ put("history_map", "one_finding.history",
     "; history map\nblocked 7 9 from=3,9,E along=2..4 reason=obstacle distance_m=1.400 when=2026-12-14T17:03:05Z source=exec\n")
 put("history_map", "operator.history", "blocked 12 3 from=12,0,S along=0..0 reason=obstacle distance_m=0.000 when=t source=operator\r\n")
 
+put("journal", "question.journal",
+    "rig-plan-journal 1\nstart 3,3,S 15,9,E\nrequest 8\nreport 1 ok 3 9 S 0\nreport 2 ok 3 9 E 0\n"
+    "report 3 obstacle 3 9 E 1.42\nquestion 1 wide-estimate: 5,9,E 6,9,E 7,9,E give-up\noperator answer 1 5,9,E\n")
 put("journal", "run.journal",
     "rig-plan-journal 1\nstart 3,3,S 15,9,E\n"
     "history blocked 7 9 from=3,9,E along=2..4 reason=obstacle distance_m=1.4 when=x source=exec\n"
     "request 8\nreport 3 obstacle 3 9 E 1.25\nreport 4 ok 9 9 E 0\ncancelled 4\nrequest 2\n")
+# operator_command: [0|1: the §3.1 failure reported, a question open][command lines].
+put("operator_command", "every_command", "\x00status\npause\nresume\nblock 9,9\nunblock 9,9\ngoal 3,15,N\n"
+    "criterion euclidean\nrule remove turn-around\nrule restore turn-around\ncancel\nmode stream\nanswer 1 retry\n")
+put("operator_command", "question_answers", "\x01answer 1 4,9,E\nanswer 2 5,9,E\ngoal 3,15,S\ncancel\n"
+    "block 9,9\nanswer 1 5,9,E\nanswer 1 5,9,E\n")
+put("operator_command", "give_up", "\x01pause\nanswer 1 give-up\nresume\nblock 9,9\ngoal 3,15,N\n")
+put("operator_command", "bad_input", "\x00block 9\ngoal 1,2\nanswer 0 x\nrule drop a\n  pause  \nBLOCK 9,9\nblock 99999999999,1\n"
+    "criterion nope\nmode fast\n\n\tstatus\n")
+put("operator_command", "unreachable", "\x00block 14,9\nblock 15,8\nblock 15,10\nanswer 1 retry\nanswer 2 clear=14,9\n")
 put("journal", "torn.journal", "rig-plan-journal 1\nstart 3,3,S 15,9,E\nrequest 8\nrepo")
 
 # core_memory: byte 0 odd = stamp a valid header and checksum over the rest (224 bytes).

@@ -38,10 +38,16 @@ rig_add_scenario(section31_faults
 
 # SIGKILL of the planning host as the robot drives south through (3,11) after the
 # re-plan; it resumes from its journal. No action runs twice or is skipped (truth log).
+# The planner asks the operator (--ask-operator): the estimate S(?,9,E) x in [5,7] after
+# the failure is wider than one cell. It waits (nothing handed out) until the operator
+# answers 5,9,E (not its own best guess, 6,9,E): it re-plans from S(5,9,E) and records
+# (6,9), the cell ahead of where the operator put the robot. The restarted planning host
+# replays the question and the answer from its journal and ends as the operator said.
 rig_add_scenario(kill_planner
   DEMO --map ${ETL} --from 3,3,S --to 15,9,E --block 7,9 --at enter=3,11:kill-planner
-  CHECK --goal 15,9,E --failures 1 --planner-restarts 1 --history-cell 7,9
-        --event enter=3,11:hold:kill-planner)
+       --ask-operator --at question=1:operator:answer:1:5,9,E
+  CHECK --goal 15,9,E --failures 1 --planner-restarts 1 --history-cell 6,9
+        --event enter=3,11:hold:kill-planner --answered 1:5,9,E --operator "answer 1 5,9,E")
 
 # SIGKILL of the control host in the middle of the go-ahead from (3,9) to (3,15), as the
 # robot enters (3,12); it resumes from its core memory, reports the action it was running

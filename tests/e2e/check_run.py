@@ -110,6 +110,42 @@ def check_operator(a, out, decoded, ticks, trace):
         expect(any(n in x for x in notes), f"no re-plan because of '{n}': {notes}")
 
 
+def check_answered(spec, out, decoded, trace):
+    """--answered N:CHOICE: the planner asked question N, waited (nothing handed out between
+    the question and the answer, in the trace and on the wire), and used the operator's
+    CHOICE, which is not what it would have chosen alone."""
+    n, choice = spec.split(":", 1)
+    n = int(n)
+    qs = [i for i, e in enumerate(trace) if e["type"] == "question" and e["id"] == n]
+    ans = [i for i, e in enumerate(trace) if e["type"] == "answer" and e["id"] == n]
+    expect(len(qs) == 1, f"the trace has {len(qs)} questions #{n}")
+    expect(len(ans) == 1, f"the trace has {len(ans)} answers to question #{n}")
+    if len(qs) != 1 or len(ans) != 1:
+        return
+    q, a = trace[qs[0]], trace[ans[0]]
+    expect(choice in q["choices"], f"'{choice}' is not among question {n}'s choices {q['choices']}")
+    expect(q["automatic"] != choice, f"the planner would have chosen '{choice}' alone: the check proves nothing")
+    expect(a["choice"] == choice, f"question {n} was answered '{a['choice']}', not '{choice}'")
+    between = [e for e in trace[qs[0]:ans[0]] if e["type"] == "transfer"]
+    expect(not between, f"{len(between)} actions handed out while question {n} was open: {between[:2]}")
+    if re.fullmatch(r"\d+,\d+,[NESW]", choice):
+        x, y, d = choice.split(",")
+        want = {"x": int(x), "y": int(y), "dir": d}
+        expect(a["state"] == want, f"the answer's state {a['state']} is not {want}")
+        replan = next((e for e in trace[ans[0]:] if e["type"] == "replan"), None)
+        expect(replan is not None and replan["state"] == want,
+               f"the planner did not re-plan from the operator's {choice}: {replan}")
+    # On the wire: no ActionAssign from the moment tools/demo saw the question to its answer.
+    seen = [float(line.split()[1]) for line in open(f"{out}/operator.log") if line.startswith(f"question ") and line.split()[2] == str(n)]
+    rows = [r for r in read_operator_log(out) if r[0] == f"answer {n} {choice}"]
+    expect(bool(seen) and bool(rows), f"operator.log has no question {n} seen and answered: {seen} {rows}")
+    if seen and rows:
+        expect(rows[0][3] == 0, f"the answer was refused (exit {rows[0][3]}): {rows[0][4]}")
+        window = [line for line in decoded if (ft := frame_time(line)) is not None and seen[0] <= ft < rows[0][2]]
+        assigns = [line for line in window if "action-assign" in line]
+        expect(not assigns, f"{len(assigns)} action-assign frames while question {n} was open: {assigns[:2]}")
+
+
 def angle_diff(a, b):
     return abs((a - b + math.pi) % (2 * math.pi) - math.pi)
 
@@ -225,6 +261,8 @@ def main():
                     help="the robot's true pose never enters this cell")
     ap.add_argument("--replan-note", action="append", default=[],
                     help="a text some re-plan's note in the trace contains")
+    ap.add_argument("--answered", action="append", default=[], metavar="N:CHOICE",
+                    help="the planner asked question N (--ask-operator), waited, and used the operator's CHOICE")
     ap.add_argument("--controllers", action="store_true",
                     help="the run was on the CAN controllers (tools/demo --bus controllers): the report "
                     "shows both controllers' state and the planner's transport counters")
@@ -362,6 +400,8 @@ def main():
         check_controllers(out, report, a.cable_pulled)
 
     check_operator(a, out, decoded, ticks, trace)
+    for spec in a.answered:
+        check_answered(spec, out, decoded, trace)
 
     for p in problems:
         print(f"check_run: {out}: {p}")
