@@ -2,6 +2,7 @@
 // control host's hardware port (hal/port_wire.hpp) and the world control socket
 // (world_control.hpp). It runs in real time, optionally scaled; the truth log is written
 // when it stops (SIGTERM/SIGINT).
+#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -30,7 +31,7 @@ const char* const kDescription =
 constexpr int kBadUsage = 1;
 
 struct RobotOptions {
-  std::string map_path, name = "rig", world_name = "rig-world", overlay, truth_log, frames, event_log;
+  std::string map_path, name = "rig", world_name = "rig-world", overlay, truth_log, frames, event_log, pose_file;
   std::optional<rig::route::State> start;
   std::vector<rig::route::Cell> blocks;
   std::vector<rig::sim::SimEvent> events;
@@ -65,6 +66,10 @@ void add_options(CLI::App& app, RobotOptions& o) {
                           "lockstep: the sim clock moves only when the control host\n"
                           "waits for its next tick (as fast as the hosts go, no overruns)");
   app.add_option("--truth-log", o.truth_log, "write the truth log here on exit")->type_name("FILE");
+  app.add_option("--pose-file", o.pose_file,
+                 "offer the true pose live: rewrite FILE (one line 't_s x_m y_m theta_rad pose',\n"
+                 "the truth log's form) every 100 ms of wall time, by rename (never torn)")
+      ->type_name("FILE");
   app.add_option("--frames", o.frames, "dump every camera frame as PNG")->type_name("DIR");
   rig::cli::add_repeated(app, "--event", o.events, event_form(),
                          "a world edit or a hold keyed to the simulation (repeatable):\n"
@@ -127,6 +132,31 @@ class HoldGate {
   std::optional<std::string> held_;
 };
 
+// The true pose offered live (--pose-file) for the operator console, which draws it as
+// "truth". A file, replaced by rename, crosses the rig's network namespaces and the VM's
+// shared filesystem; written at most every 100 ms of wall time, never from the physics.
+class PosePublisher {
+ public:
+  explicit PosePublisher(std::string path) : path_(std::move(path)) {}
+  void maybe_write(const rig::sim::Sim& sim) {
+    if (path_.empty()) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_ < std::chrono::milliseconds(100)) return;
+    last_ = now;
+    const auto p = sim.true_pose();
+    const std::string tmp = path_ + ".tmp";
+    std::FILE* f = std::fopen(tmp.c_str(), "w");
+    if (!f) return;
+    std::fprintf(f, "%.3f %.4f %.4f %.4f pose\n", sim.time_s(), p.x_m, p.y_m, p.theta_rad);
+    std::fclose(f);
+    std::rename(tmp.c_str(), path_.c_str());
+  }
+
+ private:
+  std::string path_;
+  std::chrono::steady_clock::time_point last_{};
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -134,7 +164,7 @@ int main(int argc, char** argv) {
   CLI::App app{"", "robot"};
   add_options(app, o);
   if (const auto status = rig::cli::parse(app, argc, argv, kBadUsage)) return *status;
-  auto& [map_path, name, world_name, overlay, truth_log, frames, event_log, start, blocks, events, seed,
+  auto& [map_path, name, world_name, overlay, truth_log, frames, event_log, pose_file, start, blocks, events, seed,
                time_scale] = o;
   auto loaded = rig::route::RouteMap::load(map_path);
   if (auto* e = std::get_if<rig::route::MapError>(&loaded)) {
@@ -180,7 +210,11 @@ int main(int argc, char** argv) {
   std::fprintf(stderr, "robot: %s at %s, port @rig-port-%s, world @%s, time x%.2f (0 = lockstep)\n",
                map_path.c_str(), rig::route::to_string(*start).c_str(), name.c_str(),
                world_name.c_str(), time_scale);
-  server->serve([] { return g_stop != 0; });
+  PosePublisher pose(pose_file);
+  server->serve([&] {
+    pose.maybe_write(sim);
+    return g_stop != 0;
+  });
   const auto& st = server->stats();
   std::fprintf(stderr, "robot: stopped at sim time %.2f s; %llu connections, %llu requests, %llu bad\n",
                sim.time_s(), static_cast<unsigned long long>(st.connections),

@@ -141,7 +141,11 @@ void PlannerLinkServer::take_request(std::uint32_t want) {
 void PlannerLinkServer::hand_out(std::uint32_t want) {
   if (handed_.size() >= link::kMaxUnreportedActions) return;
   want = std::min<std::uint32_t>(want, static_cast<std::uint32_t>(link::kMaxUnreportedActions - handed_.size()));
-  if (want == 0 || planner_.status() != PlannerStatus::Planning) return;
+  if (want == 0) return;
+  if (planner_.status() != PlannerStatus::Planning) {
+    held_want_ = want;  // an interactive run's next goal serves it
+    return;
+  }
   if (!record({.kind = JournalEvent::Kind::Request, .n = want})) return;
   const auto commands = planner_.request_actions(want);
   for (const Command& c : commands) {
@@ -282,6 +286,9 @@ std::optional<std::string> PlannerLinkServer::refusal(const OperatorCommand& c) 
     case OperatorVerb::Pause: if (paused_) return "the hand-over is already paused"; return std::nullopt;
     case OperatorVerb::Resume: if (!paused_) return "the hand-over is not paused"; return std::nullopt;
     case OperatorVerb::Answer: return planner_.answer_refusal(c.question, c.name);
+    case OperatorVerb::Quit:
+      if (!interactive_) return std::string("the run is not interactive (planning_host serve --interactive): it ends at the goal");
+      return std::nullopt;
     default: break;
   }
   if (const auto& q = planner_.open_question(); q && (c.verb == OperatorVerb::Goal || c.verb == OperatorVerb::Cancel))
@@ -315,6 +322,10 @@ std::optional<std::string> PlannerLinkServer::refusal(const OperatorCommand& c) 
 std::string PlannerLinkServer::apply(const OperatorCommand& c) {
   switch (c.verb) {
     case OperatorVerb::Status: return status_line();
+    case OperatorVerb::Quit:
+      quit_requested_ = true;
+      planner_.note_operator("quit: the interactive run ends");
+      return "the run ends: the planning host leaves the bus";
     case OperatorVerb::Pause:
       paused_ = true;
       planner_.note_operator("pause: no action is handed out until resume");
@@ -365,7 +376,7 @@ OperatorAnswer PlannerLinkServer::operate(const OperatorCommand& c) {
       return {false, *err};
     }
   }
-  if (c.verb != OperatorVerb::Status && !record({.kind = JournalEvent::Kind::Operator, .text = to_text(c)}))
+  if (c.verb != OperatorVerb::Status && c.verb != OperatorVerb::Quit && !record({.kind = JournalEvent::Kind::Operator, .text = to_text(c)}))
     return {false, "the journal could not be written"};
   live_goal_started_ = c.verb == OperatorVerb::Goal;
   std::string done = apply(c);

@@ -78,6 +78,10 @@ class PlannerLinkServer final : public link::LinkListener {
   OperatorAnswer operate(const OperatorCommand& c);
   // Hand-over paused: requests are held, nothing unsent goes on the wire.
   bool paused() const { return paused_; }
+  // An interactive run (serve --interactive) outlives its goal until the operator quits;
+  // `quit` is refused in any other run.
+  void set_interactive(bool on) { interactive_ = on; }
+  bool quit_requested() const { return quit_requested_; }
 
   // The run is over: the goal was reached and reported, or it is unreachable.
   bool finished() const;
@@ -120,6 +124,8 @@ class PlannerLinkServer final : public link::LinkListener {
   std::optional<link::ExecReportMsg> far_report_;  // waiting for its ResyncState
   std::uint32_t id_skip_ = 0;
   bool paused_ = false;
+  bool interactive_ = false;
+  bool quit_requested_ = false;
   bool live_goal_started_ = false;  // operate() has already started the new goal
   std::uint32_t held_want_ = 0;  // the last request that came in during a pause or an open question
   std::uint32_t questions_recorded_ = 0;  // the planner's questions journalled so far

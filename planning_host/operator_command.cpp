@@ -102,7 +102,7 @@ Parsed parse_bare(OperatorVerb verb, const std::vector<std::string_view>& w) {
 
 std::string_view operator_command_usage() {
   return "status | pause | resume | block X,Y | unblock X,Y | goal X,Y,D | criterion NAME | "
-         "rule remove NAME | rule restore NAME | cancel | mode full|stream | answer N CHOICE";
+         "rule remove NAME | rule restore NAME | cancel | mode full|stream | answer N CHOICE | quit";
 }
 
 std::variant<OperatorCommand, std::string> parse_operator_command(std::string_view text) {
@@ -118,6 +118,7 @@ std::variant<OperatorCommand, std::string> parse_operator_command(std::string_vi
   if (v == "pause") return parse_bare(OperatorVerb::Pause, w);
   if (v == "resume") return parse_bare(OperatorVerb::Resume, w);
   if (v == "cancel") return parse_bare(OperatorVerb::Cancel, w);
+  if (v == "quit") return parse_bare(OperatorVerb::Quit, w);
   if (v == "block") return parse_cell_command(OperatorVerb::Block, w);
   if (v == "unblock") return parse_cell_command(OperatorVerb::Unblock, w);
   if (v == "goal") {
@@ -140,6 +141,7 @@ std::string to_text(const OperatorCommand& c) {
     case OperatorVerb::Pause: return "pause";
     case OperatorVerb::Resume: return "resume";
     case OperatorVerb::Cancel: return "cancel";
+    case OperatorVerb::Quit: return "quit";
     case OperatorVerb::Block: return "block " + cell();
     case OperatorVerb::Unblock: return "unblock " + cell();
     case OperatorVerb::Goal:

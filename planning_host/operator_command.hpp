@@ -11,6 +11,8 @@
 //   cancel                  retract every handed action the robot has not started
 //   mode full|stream        plan the whole route first, or execute before planning ends
 //   answer N CHOICE         answer question N (only while one is open)
+//   quit                    end an interactive run (serve --interactive), at the goal or
+//                           not; the robot stops where it is
 // Parsing happens where the text arrives (the console's HTTP threads): text that does not
 // parse never reaches the planner. The planner side (PlannerLinkServer::operate) decides
 // whether a parsed command can be done now and answers accepted or refused-with-reason.
@@ -27,7 +29,7 @@
 namespace rig::planning {
 
 enum class OperatorVerb : std::uint8_t {
-  Status, Pause, Resume, Block, Unblock, Goal, Criterion, RuleRemove, RuleRestore, Cancel, Mode, Answer,
+  Status, Pause, Resume, Block, Unblock, Goal, Criterion, RuleRemove, RuleRestore, Cancel, Mode, Answer, Quit,
 };
 
 struct OperatorCommand {

@@ -28,7 +28,7 @@ const char* const kServeDescription =
     "actions from DEQ_E, takes in its execution reports, re-plans after failures, until\n"
     "the robot has reached the goal. Either host may start first.\n";
 const char* const kServeFooter =
-    "Exit status: 0 goal reached, 2 unreachable, 1 bad input, 3 timeout, 4 CAN failure.\n";
+    "Exit status: 0 goal reached, 2 unreachable, 1 bad input, 3 timeout (or quit before the goal), 4 CAN failure.\n";
 constexpr int kBadInput = 1;
 
 volatile std::sig_atomic_t g_stop = 0;
@@ -41,12 +41,13 @@ int bad(const std::string& what) {
 
 struct ServeOptions {
   std::string iface, map_path, history_path, journal_path, trace_path, report_path, auth_key_path;
-  std::string console_address, console_token_file, console_web = RIG_CONSOLE_WEB_DIR;
+  std::string console_address, console_token_file, console_web = RIG_CONSOLE_WEB_DIR, truth_log;
   std::optional<route::State> from, to;
   PlannerConfig config;
   int node = 1;
   double timeout_s = 600;
   bool quiet = false;
+  bool interactive = false;
 };
 
 void add_serve_options(CLI::App& app, ServeOptions& o) {
@@ -91,6 +92,13 @@ void add_serve_options(CLI::App& app, ServeOptions& o) {
                "abnormal states ask the operator on the console and wait for the answer (goal\n"
                "unreachable, an estimate wider than one cell, the robot lost, a second failure\n"
                "at one place); needs --console. Without it the planner decides alone");
+  app.add_flag("--interactive", o.interactive,
+               "at the goal (or unreachable) keep the rig up: the operator gives the next goal\n"
+               "on the console (goal X,Y,D) until `quit`; needs --console");
+  app.add_option("--console-truth", o.truth_log,
+                 "the robot's truth log (firmware_sim robot --truth-log): the console draws the\n"
+                 "simulator's true pose as 'truth', beside the planner's belief")
+      ->type_name("FILE");
   app.add_option("--console-web", o.console_web, "the console page's folder (default: the source tree's)")
       ->type_name("DIR");
 }
@@ -178,6 +186,7 @@ struct Console {
   ConsoleHub hub;
   ConsoleServer http{hub};
   ConsoleView view;
+  std::unique_ptr<TruthTail> truth;  // when the robot offers its truth log
 };
 
 std::optional<std::string> start_console(const ServeOptions& o, const route::RouteMap& map, Console& c) {
@@ -191,6 +200,7 @@ std::optional<std::string> start_console(const ServeOptions& o, const route::Rou
     if (auto err = read_token_file(o.console_token_file, co.token)) return "--console-token-file: " + *err;
   co.web_dir = o.console_web;
   c.hub.set_welcome(map_message(map));
+  if (!o.truth_log.empty()) c.truth = std::make_unique<TruthTail>(o.truth_log);
   return c.http.start(co);
 }
 
@@ -233,6 +243,10 @@ int run_serve_command(const std::vector<std::string>& args) {
     if (auto* e = std::get_if<route::MapError>(&h)) return bad(e->to_string());
     history = std::get<HistoryMap>(std::move(h));
   }
+  if (o.interactive && o.console_address.empty())
+    return bad("--interactive needs --console: the next goal and quit come from the operator");
+  if (!o.truth_log.empty() && o.console_address.empty())
+    return bad("--console-truth needs --console: only the console draws the truth");
   if (o.config.ask_operator && o.console_address.empty())
     return bad("--ask-operator needs --console: nobody could answer the planner's questions");
   std::FILE* log = o.quiet ? nullptr : stderr;
@@ -254,6 +268,8 @@ int run_serve_command(const std::vector<std::string>& args) {
   link::LinkEndpoint& endpoint = host->endpoint();
   link::EndpointLoop& loop = host->loop();
   server.attach(endpoint);
+  server.set_interactive(o.interactive);
+  bool announced = false;  // interactive: this goal's end was logged
 
   std::signal(SIGTERM, on_signal);
   std::signal(SIGINT, on_signal);
@@ -269,7 +285,10 @@ int run_serve_command(const std::vector<std::string>& args) {
     const std::uint64_t now = link::monotonic_now_us();
     if (console) take_operator_commands(*console, server);
     server.pump(now);
-    if (console) console->view.update(planner, server, &endpoint, now, console->hub);
+    if (console) {
+      if (console->truth) console->view.set_truth(console->truth->latest());
+      console->view.update(planner, server, &endpoint, now, console->hub);
+    }
     if (!o.history_path.empty() && planner.history().entries().size() != history_saved) {
       if (auto err = planner.history().save(o.history_path)) std::cerr << "planning_host serve: " << *err << "\n";
       history_saved = planner.history().entries().size();
@@ -278,14 +297,25 @@ int run_serve_command(const std::vector<std::string>& args) {
       std::fprintf(log, "[plan] status: %s\n", server.status_line().c_str());
       last_status = now;
     }
-    if (server.finished()) {
+    if (o.interactive && !server.quit_requested()) {
+      if (server.finished() && !announced && log)
+        std::fprintf(log, "[plan] %s; interactive: waiting for the operator's next goal (goal X,Y,D) or quit\n",
+                     planner.status() == PlannerStatus::AtGoal ? ("goal reached: " + route::to_string(planner.present_state())).c_str()
+                                                               : ("goal unreachable: " + planner.unreachable_reason()).c_str());
+      announced = server.finished();
+      continue;  // no timeout while the rig waits for its operator
+    }
+    if (server.finished() || server.quit_requested()) {
       // Let the last acknowledgements go out before leaving the bus.
       loop.run_for(300'000);
       const bool goal = planner.status() == PlannerStatus::AtGoal;
-      outcome = goal ? "goal" : "unreachable";
-      status = goal ? 0 : 2;
-      if (log) std::fprintf(log, "[plan] %s\n", goal ? ("goal reached: " + route::to_string(planner.present_state())).c_str()
-                                                        : ("goal unreachable: " + planner.unreachable_reason()).c_str());
+      const bool unreachable = planner.status() == PlannerStatus::Unreachable;
+      outcome = goal ? "goal" : unreachable ? "unreachable" : "quit";
+      status = goal ? 0 : unreachable ? 2 : 3;
+      if (log) std::fprintf(log, "[plan] %s%s\n", goal ? ("goal reached: " + route::to_string(planner.present_state())).c_str()
+                                                 : unreachable ? ("goal unreachable: " + planner.unreachable_reason()).c_str()
+                                                               : ("the operator quit at " + route::to_string(planner.present_state())).c_str(),
+                            server.quit_requested() ? " (the operator quit)" : "");
       break;
     }
     if (static_cast<double>(now - t0) > o.timeout_s * 1e6) {

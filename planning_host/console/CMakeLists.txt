@@ -8,7 +8,7 @@ target_include_directories(rig_civetweb SYSTEM INTERFACE ${CIVETWEB_INCLUDE_DIR}
 target_link_libraries(rig_civetweb INTERFACE ${CIVETWEB_LIBRARY})
 find_package(nlohmann_json 3 REQUIRED)
 
-add_library(rig_console console_hub.cpp console_view.cpp console_server.cpp operator_client.cpp)
+add_library(rig_console console_hub.cpp console_view.cpp console_server.cpp operator_client.cpp truth_tail.cpp)
 rig_public_headers(rig_console FOLDER planning_host/console)
 target_link_libraries(rig_console PUBLIC rig_planner_link Threads::Threads
                       PRIVATE rig_cli rig_civetweb nlohmann_json::nlohmann_json)

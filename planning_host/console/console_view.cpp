@@ -172,8 +172,13 @@ std::string ConsoleView::snapshot(const Planner& planner, const PlannerLinkServe
   json question = nullptr;
   if (const auto& q = planner.open_question())
     question = {{"id", q->id}, {"kind", q->kind}, {"text", q->text}, {"choices", q->choices}, {"automatic", q->automatic}};
+  json truth = nullptr;
+  if (truth_)  // in map cells (x east, y south, as the page draws) and the heading
+    truth = {{"t_s", truth_->t_s}, {"x", truth_->x_m / route::kCellPitch_m}, {"y", -truth_->y_m / route::kCellPitch_m},
+             {"theta_rad", truth_->theta_rad}};
   json j = {
       {"type", "snapshot"},
+      {"truth", truth},
       {"t_ms", now_us / 1000},
       {"planner", {{"status", status_name(planner.status())}, {"present", state_json(planner.present_state())},
                    {"goal", state_json(planner.goal())}, {"mode", planner.mode() == PlanMode::Stream ? "stream" : "full"},

@@ -135,13 +135,15 @@ def check_answered(spec, out, decoded, trace):
         replan = next((e for e in trace[ans[0]:] if e["type"] == "replan"), None)
         expect(replan is not None and replan["state"] == want,
                f"the planner did not re-plan from the operator's {choice}: {replan}")
-    # On the wire: no ActionAssign from the moment tools/demo saw the question to its answer.
+    # On the wire: no ActionAssign from the moment tools/demo saw the question until it sent
+    # the answer (the link kept running meanwhile: frames in that window).
     seen = [float(line.split()[1]) for line in open(f"{out}/operator.log") if line.startswith(f"question ") and line.split()[2] == str(n)]
     rows = [r for r in read_operator_log(out) if r[0] == f"answer {n} {choice}"]
     expect(bool(seen) and bool(rows), f"operator.log has no question {n} seen and answered: {seen} {rows}")
     if seen and rows:
         expect(rows[0][3] == 0, f"the answer was refused (exit {rows[0][3]}): {rows[0][4]}")
-        window = [line for line in decoded if (ft := frame_time(line)) is not None and seen[0] <= ft < rows[0][2]]
+        window = [line for line in decoded if (ft := frame_time(line)) is not None and seen[0] <= ft < rows[0][1]]
+        expect(bool(window), f"no frames on the wire while question {n} was open: the check would prove nothing")
         assigns = [line for line in window if "action-assign" in line]
         expect(not assigns, f"{len(assigns)} action-assign frames while question {n} was open: {assigns[:2]}")
 

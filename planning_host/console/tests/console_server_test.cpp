@@ -6,6 +6,9 @@
 #include <atomic>
 #include <fstream>
 #include <thread>
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include "planning_host/console/console_server.hpp"
@@ -22,7 +25,7 @@ struct Served {
   int port = 0;
   std::atomic<bool> stop{false};
   std::thread planner;
-  Served() {
+  explicit Served(std::size_t queue_capacity = 512) : hub(queue_capacity) {
     ConsoleOptions o;
     o.web_dir = RIG_CONSOLE_WEB_DIR;
     o.token = kToken;
@@ -62,6 +65,64 @@ TEST(ConsoleServer, TokenGuardsPlanChangingCommands) {
   EXPECT_EQ(s.run({"--token-file", tok, "resume"}), 2);   // refused by it
   EXPECT_EQ(s.run({"status"}), 0);                        // reading needs no token
   EXPECT_EQ(s.run({"launch", "1,2"}), 1);                 // does not parse: never sent
+}
+
+// A raw TCP client of /api/watch (the JSON-lines stream tools/operator watch reads; the
+// page's WebSocket clients have the same queue and writer): it asks, then never reads.
+// Its receive buffer is made small so the server's writes stall at once.
+int stalled_watcher(int port) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  const int small = 4096;
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &small, sizeof small);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(static_cast<std::uint16_t>(port));
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) return -1;
+  const std::string req = "GET /api/watch HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
+  if (::write(fd, req.data(), req.size()) != static_cast<ssize_t>(req.size())) return -1;
+  return fd;
+}
+
+// A console client that stops reading, then vanishes, costs the planner's thread nothing:
+// publish() never waits (the test's thread is the planner's: were it blocked, the test
+// would hang), the stalled client's queue drops its oldest messages and counts them, a
+// command from another client is answered meanwhile, and the vanished client is let go.
+TEST(ConsoleServer, SlowThenVanishedClientNeverBlocksThePlanner) {
+  constexpr std::size_t kQueue = 8, kMessages = 20000, kBytes = 1000;
+  Served s(kQueue);
+  ASSERT_NE(s.port, 0) << "no free port";
+  const int fd = stalled_watcher(s.port);
+  ASSERT_GE(fd, 0);
+  // The server has taken the client in when the hub counts it (the first line it writes
+  // is the welcome message; the client reads nothing).
+  s.hub.set_welcome("{\"type\":\"map\"}");
+  for (int i = 0; i < 1000 && s.hub.stats().clients == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_EQ(s.hub.stats().clients, 1u);
+  const std::string msg(kBytes, 'x');
+  for (std::size_t i = 0; i < kMessages; ++i) s.hub.publish(msg);  // 20 MB at a client reading nothing
+  // What the kernel's socket buffers can hold (well under 8 MB on loopback with a 4 KB
+  // receive buffer) plus the queue is all that can have left the queue undropped.
+  const std::uint64_t dropped = s.hub.stats().dropped;
+  EXPECT_GE(dropped, kMessages - kQueue - (8u << 20) / kBytes);
+  EXPECT_LE(dropped, kMessages);
+  // Another client's command is answered while the stalled one holds its writer.
+  const std::string tok = ::testing::TempDir() + "/console_server_test.slow.token";
+  std::ofstream(tok) << kToken << "\n";
+  EXPECT_EQ(s.run({"--token-file", tok, "pause"}), 0);
+  // The client vanishes (reset, not a polite close): the server's write fails, the hub
+  // lets the queue go, and publishing goes on costing one copy per remaining client.
+  linger l{1, 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_LINGER, &l, sizeof l);
+  ::close(fd);
+  for (int i = 0; i < 1000 && s.hub.stats().clients != 0; ++i) {
+    s.hub.publish(msg);
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_EQ(s.hub.stats().clients, 0u);
+  const std::uint64_t after = s.hub.stats().dropped;
+  for (std::size_t i = 0; i < 1000; ++i) s.hub.publish(msg);
+  EXPECT_EQ(s.hub.stats().dropped, after);  // no client: nothing queued, nothing dropped
 }
 
 TEST(ConsoleServer, UnreachableConsoleIsExitThree) {

@@ -27,13 +27,26 @@ function drawMap(m) {
     r.addEventListener("click", (ev) => send(`${ev.shiftKey ? "unblock" : "block"} ${x},${y}`));
   }
   for (const [x, y] of m.decision_points) el("rect", { x: x - 0.3, y: y - 0.3, width: 0.6, height: 0.6, fill: "#888", "pointer-events": "none" }, base);
-  for (const name of ["blocked", "estimate", "plan", "goal", "robot"]) layer[name] = el("g", { id: "layer-" + name, "pointer-events": "none" }, svg);
+  for (const name of ["blocked", "estimate", "plan", "goal", "robot", "truth"]) layer[name] = el("g", { id: "layer-" + name, "pointer-events": "none" }, svg);
 }
 
 function arrow(g, s, color, id) {
   const [dx, dy] = DIR[s.dir];
   el("circle", { cx: s.x, cy: s.y, r: 0.42, fill: color, id }, g);
   el("line", { x1: s.x, y1: s.y, x2: s.x + dx * 0.6, y2: s.y + dy * 0.6, stroke: "#000", "stroke-width": 0.12 }, g);
+}
+
+// The simulator's true pose (when the robot offers it): a hollow magenta ring with its
+// heading, labelled "truth" — what the planner cannot know, never mixed with its belief.
+function drawTruth(t) {
+  $("legend-truth").hidden = !t;
+  if (!t) return;
+  const g = el("g", { id: "truth" }, layer.truth);
+  el("circle", { cx: t.x, cy: t.y, r: 0.55, fill: "none", stroke: "#c0c", "stroke-width": 0.14 }, g);
+  el("line", { x1: t.x, y1: t.y, x2: t.x + Math.cos(t.theta_rad) * 0.8, y2: t.y - Math.sin(t.theta_rad) * 0.8,
+               stroke: "#c0c", "stroke-width": 0.14 }, g);
+  const label = el("text", { x: t.x + 0.6, y: t.y - 0.6, "font-size": 0.8, fill: "#c0c" }, g);
+  label.textContent = "truth";
 }
 
 function drawSnapshot(s) {
@@ -50,6 +63,7 @@ function drawSnapshot(s) {
   if (s.route.length > 1) el("polyline", { points: pts, fill: "none", stroke: "#39f", "stroke-width": 0.25, id: "plan" }, layer.plan);
   el("rect", { x: p.goal.x - 0.5, y: p.goal.y - 0.5, width: 1, height: 1, fill: "none", stroke: "#2a7a3a", "stroke-width": 0.15 }, layer.goal);
   arrow(layer.robot, p.present, "#e60", "robot");
+  drawTruth(s.truth);
 
   $("status").textContent = `${p.status} · ${st(p.present)} → ${st(p.goal)}`;
   $("paused").hidden = !p.paused;
