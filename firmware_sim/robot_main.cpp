@@ -139,10 +139,14 @@ class PosePublisher {
  public:
   explicit PosePublisher(std::string path) : path_(std::move(path)) {}
   void maybe_write(const rig::sim::Sim& sim) {
-    if (path_.empty()) return;
     const auto now = std::chrono::steady_clock::now();
     if (now - last_ < std::chrono::milliseconds(100)) return;
     last_ = now;
+    write(sim);
+  }
+  // At once: a hold freezes the simulation where the file must show it.
+  void write(const rig::sim::Sim& sim) {
+    if (path_.empty()) return;
     const auto p = sim.true_pose();
     const std::string tmp = path_ + ".tmp";
     std::FILE* f = std::fopen(tmp.c_str(), "w");
@@ -201,7 +205,11 @@ int main(int argc, char** argv) {
   for (auto& e : events) sim.events().add(std::move(e));
   rig::sim::SimHardwarePort port(sim, time_scale);
   HoldGate gate{sim, *control, event_log};
-  port.set_hold_handler([&gate](const std::string& hold) { gate.hold(hold); });
+  PosePublisher pose(pose_file);
+  port.set_hold_handler([&gate, &pose, &sim](const std::string& hold) {
+    pose.write(sim);
+    gate.hold(hold);
+  });
   auto server = rig::sim::PortServer::open(name, port, time_scale <= 0.0, &error);
   if (!server) { std::fprintf(stderr, "robot: %s\n", error.c_str()); return 1; }
 
@@ -210,7 +218,6 @@ int main(int argc, char** argv) {
   std::fprintf(stderr, "robot: %s at %s, port @rig-port-%s, world @%s, time x%.2f (0 = lockstep)\n",
                map_path.c_str(), rig::route::to_string(*start).c_str(), name.c_str(),
                world_name.c_str(), time_scale);
-  PosePublisher pose(pose_file);
   server->serve([&] {
     pose.maybe_write(sim);
     return g_stop != 0;

@@ -125,12 +125,16 @@ set_tests_properties(e2e_campaign_sample PROPERTIES LABELS can TIMEOUT 1800
 #    gets no ActionAssign until
 #  - entering (3,8): `resume`; the new route goes round (9,9), which the robot never enters;
 #  - entering (7,15): `goal 3,15,N`, off the planned route (it needs a turn-around): the
-#    queued go-ahead on to (15,15) is cancelled and the new goal is reached.
+#    queued go-ahead on to (15,15) is cancelled and the new goal is reached;
+#  - interactive (tools/demo --interactive, here in lockstep): at that goal the rig stays
+#    up and waits; the operator's next goal, `goal 3,9,N`, is reached; then `quit`.
 rig_add_scenario(operator_console
-  DEMO --map ${ETL} --from 3,3,S --to 15,9,E --block none
+  DEMO --map ${ETL} --from 3,3,S --to 15,9,E --block none --interactive --time-scale 0
        --at enter=3,5:operator:pause --at enter=3,6:operator:block:9,9
        --at enter=3,8:operator:resume --at enter=7,15:operator:goal:3,15,N
-  CHECK --goal 3,15,N --failures 0 --history-cell 9,9 --never-enters 9,9 --never-enters 11,15
+       --at goal=1:operator:goal:3,9,N --at goal=2:operator:quit
+  CHECK --goal 3,9,N --failures 0 --history-cell 9,9 --never-enters 9,9 --never-enters 11,15
         --replan-note "an operator instruction changed the model"
         --operator "block 9,9" --operator pause --operator resume --operator "goal 3,15,N"
+        --operator "goal 3,9,N" --operator quit --goals-reached 2
         --cancel-after-operator "block 9,9" --no-assign-while-paused)

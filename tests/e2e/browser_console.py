@@ -9,7 +9,12 @@ the first go-ahead). Meanwhile Chromium, driven by Selenium, opens the console a
   2. clicks Pause and sees it accepted (the "hand-over paused" badge);
   3. releases the robot, and when it holds again entering (4,9), sees its state and the
      DEQ_E list changed (go-ahead and turn-left done, present S(3,9,E));
-  4. resumes with the keyboard shortcut R, and releases the robot.
+     It also sees the simulator's true pose drawn as "truth" (the robot held entering
+     (4,9): the truth ring within a cell of (4,9)), apart from the planner's belief;
+  4. resumes with the keyboard shortcut R, and releases the robot;
+  5. the run asks the operator (--ask-operator): after the failure at (7,9) the question
+     panel shows the candidate states of S(?,9,E); it clicks 5,9,E (not the planner's own
+     guess), and the trace must hold that answer and the re-plan from S(5,9,E).
 Before that, over plain HTTP: a command that does not parse gets 400 and an oversized one
 413 (neither reaches the planner's trace); `rule remove go-ahead` is accepted, repeated it
 is refused with the reason, and `rule restore go-ahead` puts it back.
@@ -105,7 +110,7 @@ def main():
     (out / "robot-events.log").unlink(missing_ok=True)
     lane = a.lane if a.lane != "auto" else ("native" if can_native() else "vm")
     demo = [str(TOP / "tools/demo"), "--lane", "native", "--no-build", "--out", str(out),
-            "--at", "enter=3,5:wait:browser", "--at", "enter=4,9:wait:browser2"]
+            "--at", "enter=3,5:wait:browser", "--at", "enter=4,9:wait:browser2", "--ask-operator"]
     if lane == "vm":
         cmd = [str(TOP / "tools/canvm"), "--timeout", str(DEADLINE_S), "--forward", f"{a.port}:8470", "--"] + demo
     else:
@@ -158,12 +163,26 @@ def main():
                        sum(c == "done" for _, c in deq_e(d)) == 2)
             after = deq_e(driver)
             expect(after != before, f"DEQ_E did not change: {before} -> {after}")
+            page.until(lambda d: d.execute_script("return document.querySelector('#truth circle') !== null"))
+            tx, ty = driver.execute_script("const c = document.querySelector('#truth circle');"
+                                           "return [parseFloat(c.getAttribute('cx')), parseFloat(c.getAttribute('cy'))];")
+            expect(abs(tx - 4) <= 1 and abs(ty - 9) <= 0.5, f"the truth is drawn at ({tx:.2f},{ty:.2f}), not near (4,9)")
+            expect(shown(driver, "legend-truth"), "the truth has no legend entry")
             driver.save_screenshot(str(out / "console.png"))
             driver.find_element(By.TAG_NAME, "body").send_keys("r")
             page.until(lambda d: not shown(d, "paused"))
             answer = text(driver, "answer")
             expect(answer.startswith("accepted: resume"), f"resume answer: {answer!r}")
             (out / "release-browser2").touch()
+            page = WebDriverWait(driver, DEADLINE_S, poll_frequency=0.1)
+            page.until(lambda d: shown(d, "question"))
+            choices = [b.get_attribute("data-choice") for b in driver.find_elements(By.CSS_SELECTOR, "#question-choices button")]
+            expect(choices == ["5,9,E", "6,9,E", "7,9,E", "give-up"], f"question choices: {choices}")
+            driver.save_screenshot(str(out / "console-question.png"))
+            driver.find_element(By.CSS_SELECTOR, "#question-choices button[data-choice='5,9,E']").click()
+            page.until(lambda d: not shown(d, "question"))
+            answer = text(driver, "answer")
+            expect(answer.startswith("accepted: answer 1 5,9,E"), f"answer answer: {answer!r}")
         finally:
             driver.quit()
         rig.wait(timeout=DEADLINE_S)
@@ -188,10 +207,15 @@ def main():
         expect("remove rule go-ahead" in notes and "add rule go-ahead" in notes, f"rule remove/restore not in the trace: {notes}")
         report = json.load(open(out / "report.json"))
         expect(report["outcome"] == "goal", f"outcome {report['outcome']}")
+        answers = [e for e in trace if e["type"] == "answer"]
+        expect(len(answers) == 1 and answers[0]["choice"] == "5,9,E", f"answers in the trace: {answers}")
+        replan = next((e for e in trace if e["type"] == "replan" and answers and e["seq"] > answers[0]["seq"]), None)
+        expect(replan is not None and replan["state"] == {"x": 5, "y": 9, "dir": "E"}, f"re-plan after the answer: {replan}")
     for p in problems:
         print(f"browser_console: {p}")
     if not problems:
-        print(f"browser_console: ok (pause clicked, DEQ_E {before} -> {after}, resume by key R; trace agrees)")
+        print(f"browser_console: ok (pause clicked, DEQ_E {before} -> {after}, truth drawn, resume by key R, "
+              f"question answered by a click; trace agrees)")
     return 1 if problems else 0
 
 

@@ -263,6 +263,8 @@ def main():
                     help="the robot's true pose never enters this cell")
     ap.add_argument("--replan-note", action="append", default=[],
                     help="a text some re-plan's note in the trace contains")
+    ap.add_argument("--goals-reached", type=int,
+                    help="an interactive run: the number of goals reached (goal events in the trace)")
     ap.add_argument("--answered", action="append", default=[], metavar="N:CHOICE",
                     help="the planner asked question N (--ask-operator), waited, and used the operator's CHOICE")
     ap.add_argument("--controllers", action="store_true",
@@ -402,6 +404,9 @@ def main():
         check_controllers(out, report, a.cable_pulled)
 
     check_operator(a, out, decoded, ticks, trace)
+    if a.goals_reached is not None:
+        n = sum(1 for e in trace if e["type"] == "goal")
+        expect(n == a.goals_reached, f"{n} goals reached in the trace, expected {a.goals_reached}")
     for spec in a.answered:
         check_answered(spec, out, decoded, trace)
 
