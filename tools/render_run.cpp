@@ -1,13 +1,16 @@
 // render_run: one picture of a rig run — the map, the true blockages, each route the
 // planner planned (from its trace), the trajectory the robot really drove (from the
 // simulator's truth log), the failure points, the planner's S(?, y, dir) estimates and
-// the history map's findings. Reads the files the demo writes; writes a PNG.
+// the history map's findings. Reads the files the demo writes; writes a PNG and, with
+// --video, the run as an animation (MPEG-4 through OpenCV's videoio: the picture's map,
+// plans and findings under the truth trajectory as it grows, the robot at each moment).
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 #include <span>
 #include <sstream>
 #include <string>
@@ -87,10 +90,48 @@ bool read_truth(const std::string& path, std::vector<TruthPoint>& track,
   return true;
 }
 
+// The truth up to sim time t_s: the trajectory, the failure points, and (when `robot`)
+// the robot at t_s with its time.
+void draw_truth(cv::Mat& img, const std::vector<TruthPoint>& track, const std::vector<TruthEvent>& events,
+                double t_s, bool robot) {
+  const cv::Scalar kTruth(40, 40, 40), kFail(30, 30, 220), kRobot(0, 110, 230);
+  std::size_t i = 1;
+  for (; i < track.size() && track[i].t_s <= t_s; ++i)
+    cv::line(img, centre(track[i - 1].x_cells, track[i - 1].y_cells), centre(track[i].x_cells, track[i].y_cells),
+             kTruth, 2, cv::LINE_AA);
+  for (const auto& e : events)
+    if (e.kind == "end" && !e.ok && e.at.t_s <= t_s) cv::circle(img, centre(e.at.x_cells, e.at.y_cells), 8, kFail, 3);
+  if (!robot || track.empty()) return;
+  const TruthPoint& at = track[i - 1];
+  cv::circle(img, centre(at.x_cells, at.y_cells), 11, kRobot, cv::FILLED, cv::LINE_AA);
+  char label[32];
+  std::snprintf(label, sizeof label, "t = %.1f s", at.t_s);
+  cv::putText(img, label, {img.cols - 130, 16}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0});
+}
+
+// `frames` frames evenly over the truth's time span, `fps` a second; false + error when
+// OpenCV cannot write the file.
+bool write_video(const std::string& path, const cv::Mat& background, const std::vector<TruthPoint>& track,
+                 const std::vector<TruthEvent>& events, int frames, double fps, std::string& error) {
+  cv::VideoWriter video(path, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps, background.size());
+  if (!video.isOpened()) {
+    error = path + ": OpenCV cannot write an MPEG-4 video here";
+    return false;
+  }
+  const double t0 = track.empty() ? 0 : track.front().t_s, t1 = track.empty() ? 0 : track.back().t_s;
+  for (int k = 0; k < frames; ++k) {
+    cv::Mat frame = background.clone();
+    draw_truth(frame, track, events, t0 + (t1 - t0) * k / std::max(1, frames - 1), true);
+    video.write(frame);
+  }
+  return true;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string map_path, trace_path, truth_path, out_path, title;
+  std::string map_path, trace_path, truth_path, out_path, title, video_path;
+  int video_frames = 60;
   std::vector<Cell> blocks;
   CLI::App app{"", "render_run"};
   rig::cli::configure(app, kDescription, "");
@@ -102,6 +143,11 @@ int main(int argc, char** argv) {
                          "a cell that was really blocked (drawn as the truth; repeatable)");
   app.add_option("--title", title, "a line of text on top")->type_name("TEXT");
   app.add_option("--out", out_path, "the picture to write")->type_name("PNG")->required();
+  app.add_option("--video", video_path, "also the run as an animation (MPEG-4, 10 frames/s; needs --truth)")
+      ->type_name("MP4");
+  rig::cli::add_converted(app, "--video-frames", video_frames,
+                          rig::cli::number_form<int>("N", "2..2000", [](int n) { return n >= 2 && n <= 2000; }),
+                          "frames of the animation (default 60)");
   if (const auto status = rig::cli::parse(app, argc, argv, kBadUsage)) return *status;
   auto loaded = rig::route::RouteMap::load(map_path);
   if (auto* e = std::get_if<rig::route::MapError>(&loaded)) {
@@ -113,7 +159,7 @@ int main(int argc, char** argv) {
   const int w = map.width() * kPxPerCell + 2 * kMargin;
   const int h = map.height() * kPxPerCell + 2 * kMargin + kLegendH;
   cv::Mat img(h, w, CV_8UC3, cv::Scalar(245, 245, 240));
-  const cv::Scalar kRoute(170, 170, 170), kTruth(40, 40, 40), kFail(30, 30, 220),
+  const cv::Scalar kRoute(170, 170, 170), kTruth(40, 40, 40), kFail(30, 30, 220),  // kTruth, kFail: draw_truth's
       kEstimate(0, 140, 255), kHistory(140, 0, 140), kDp(110, 110, 110);
   const cv::Scalar kPlans[] = {{200, 120, 30}, {60, 170, 60}, {200, 60, 200}, {30, 170, 200}};
 
@@ -185,24 +231,20 @@ int main(int argc, char** argv) {
     }
   }
 
+  std::vector<TruthPoint> track;
+  std::vector<TruthEvent> events;
   if (!truth_path.empty()) {
-    std::vector<TruthPoint> track;
-    std::vector<TruthEvent> events;
     std::string error;
     if (!read_truth(truth_path, track, events, error)) {
       std::cerr << "render_run: " << error << "\n";
       return 1;
     }
-    for (std::size_t i = 1; i < track.size(); ++i)
-      cv::line(img, centre(track[i - 1].x_cells, track[i - 1].y_cells),
-               centre(track[i].x_cells, track[i].y_cells), kTruth, 2, cv::LINE_AA);
-    for (const auto& e : events)
-      if (e.kind == "end" && !e.ok) {
-        cv::circle(img, centre(e.at.x_cells, e.at.y_cells), 8, kFail, 3);
-        ++failures;
-      }
+    for (const auto& e : events) failures += e.kind == "end" && !e.ok;
   }
-
+  if (!video_path.empty() && truth_path.empty()) {
+    std::cerr << "render_run: --video needs --truth (the animation follows the robot's true pose)\n";
+    return 1;
+  }
   int ly = map.height() * kPxPerCell + 2 * kMargin + 4;
   auto legend = [&](const cv::Scalar& c, const std::string& text) {
     cv::rectangle(img, {kMargin, ly}, {kMargin + 18, ly + 10}, c, cv::FILLED);
@@ -219,6 +261,14 @@ int main(int argc, char** argv) {
   legend(kEstimate, "estimate S(?,y,dir): " + estimate_text);
   legend(kHistory, "history map findings (" + std::to_string(findings) + ")");
   std::string error;
+  if (!video_path.empty()) {
+    if (!write_video(video_path, img, track, events, video_frames, 10.0, error)) {
+      std::cerr << "render_run: " << error << "\n";
+      return 1;
+    }
+    std::cout << video_path << "\n";
+  }
+  draw_truth(img, track, events, track.empty() ? 0 : track.back().t_s, false);
   if (!rig::util::write_png(out_path, std::span<const std::uint8_t>(img.data, img.total() * img.elemSize()),
                             img.cols, img.rows, rig::util::PngColour::Bgr, &error)) {
     std::cerr << "render_run: " << error << "\n";
