@@ -39,10 +39,12 @@ TEST(OperatorCommand, ParsesEveryCommand) {
   const auto a = ok("answer 3 retry");
   EXPECT_EQ(a.question, 3u);
   EXPECT_EQ(a.name, "retry");
+  EXPECT_EQ(ok("answer 2 clear=7,9").name, "clear=7,9");
+  EXPECT_EQ(ok("quit").verb, OperatorVerb::Quit);
 }
 
 TEST(OperatorCommand, CanonicalTextRoundTrips) {
-  for (const char* t : {"status", "pause", "resume", "block 9,9", "unblock 0,12", "goal 15,9,E", "criterion fewest-turns",
+  for (const char* t : {"status", "quit", "answer 1 5,9,E", "pause", "resume", "block 9,9", "unblock 0,12", "goal 15,9,E", "criterion fewest-turns",
                         "rule remove go-ahead", "rule restore turn-right", "cancel", "mode full", "answer 12 give-up"}) {
     const auto c = ok(t);
     EXPECT_EQ(to_text(c), t);

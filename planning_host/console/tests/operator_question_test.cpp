@@ -210,5 +210,28 @@ TEST(AskOperator, ASecondFailureSettingOutFromOnePlaceIsAQuestion) {
   EXPECT_EQ(p.status(), PlannerStatus::Planning);
 }
 
+// serve --interactive: at the goal a new goal starts the next run (the control host's
+// request, held while the run was over, is served); quit only in an interactive run.
+TEST(Interactive, NextGoalAfterTheGoalAndQuit) {
+  Rig r(false);
+  EXPECT_NE(r.server.operate(cmd("quit")).text.find("not interactive"), std::string::npos);
+  r.server.set_interactive(true);
+  ASSERT_TRUE(r.server.operate(cmd("goal 3,9,S")).accepted);  // one go-ahead away
+  r.request(8);
+  ASSERT_EQ(r.server.handed(), 1u);
+  r.server.on_message(link::ExecReportMsg{.action_id = 1, .dp_dy = 6, .heading = route::Dir::S});
+  EXPECT_EQ(r.planner.status(), PlannerStatus::AtGoal);
+  EXPECT_TRUE(r.server.finished());
+  r.request(8);  // the control host asks while the run is over: held
+  EXPECT_EQ(r.server.handed(), 0u);
+  ASSERT_TRUE(r.server.operate(cmd("goal 3,15,S")).accepted);
+  r.server.pump(0);
+  EXPECT_GT(r.server.handed(), 0u);
+  EXPECT_FALSE(r.server.finished());
+  const auto q = r.server.operate(cmd("quit"));
+  EXPECT_TRUE(q.accepted) << q.text;
+  EXPECT_TRUE(r.server.quit_requested());
+}
+
 }  // namespace
 }  // namespace rig::planning
