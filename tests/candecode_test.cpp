@@ -114,6 +114,25 @@ TEST_F(CandecodeTest, ReadsStdinLikeAFile) {
   EXPECT_NE(b.err.find("<stdin>:5:27"), std::string::npos) << b.err;
 }
 
+// --json: one object per frame, the same frames as the text (the line is describe_frame's),
+// with the decoded fields under the Wireshark dissector's names (tools/wireshark/rig.lua).
+TEST_F(CandecodeTest, JsonGivesEveryFrameItsFields) {
+  const ToolRun r = run_tool("--json " + path_);
+  EXPECT_EQ(r.status, 1) << "an unreadable line makes the exit status 1 in JSON too";
+  const auto out = lines_of(r.out);
+  ASSERT_EQ(out.size(), 5u) << r.out;
+  EXPECT_EQ(out[0],
+            R"({"time":"1700000000.001000","iface":"vcan0","id":"213","data":"07000c0001d7",)"
+            R"("line":"213 up   n3 heartbeat epoch=7 peer=12 status=ready","sent":false,"repeat":false,)"
+            R"("fields":{"code":16,"prio":2,"type":"heartbeat","dir":"up","node":3,"crc":215,"crc_calc":215,)"
+            R"("hb.epoch":7,"hb.peer":12,"hb.status":"ready"}})");
+  EXPECT_NE(out[1].find(R"("tag":1,"seq":5,"aid":17,"action":"go-ahead","heading":"S","x":3,"y":3})"),
+            std::string::npos) << out[1];
+  EXPECT_NE(out[2].find(R"("repeat":true)"), std::string::npos) << out[2];
+  EXPECT_NE(out[3].find(R"("error":"bad-crc")"), std::string::npos) << out[3];
+  EXPECT_NE(out[4].find(R"("fields":{}})"), std::string::npos) << "not a rig frame: no fields " << out[4];
+}
+
 // The whole log of an authenticated session (in-process bus, 100 messages each way: the
 // 6-bit numbers wrap) decoded with the key: every Auth frame checks out; with another key
 // none does; without one they are marked unchecked.
@@ -132,9 +151,9 @@ TEST(Candecode, ChecksAuthFramesWithTheKey) {
     FrameTransport& hp = bus.add_port();
     FrameTransport& observer = bus.add_port();
     struct Sink final : LinkListener {
-      int got = 0;
+      int got = 0, large = 0;
       void on_message(const AppMessage&) override { ++got; }
-      void on_large_message(LargeKind, std::span<const std::uint8_t>) override {}
+      void on_large_message(LargeKind, std::span<const std::uint8_t>) override { ++large; }
       void on_link_event(const LinkEvent&) override {}
     } ps, hs;
     LinkConfig pc{.role = Role::Planner, .control_host_node = 3, .local_epoch = 40};
@@ -147,7 +166,12 @@ TEST(Candecode, ChecksAuthFramesWithTheKey) {
     ASSERT_NE(f, nullptr);
     CandumpRecorder rec(f, "vcan0", false);
     int sent = 0;
-    for (std::uint64_t now = 1000; now < 20'000'000 && (hs.got < 100 || ps.got < 100); now += 1000) {
+    bool map_sent = false;
+    const std::vector<std::uint8_t> map(1000, 0x5A);  // 143 SegmentData frames, 6 blocks
+    for (std::uint64_t now = 1000; now < 20'000'000 && (hs.got < 100 || ps.got < 100 || hs.large < 1);
+         now += 1000) {
+      if (!map_sent && planner.is_up())
+        map_sent = planner.send_large(LargeKind::MapUpdate, map, now) == SendStatus::Accepted;
       if (sent < 100 && planner.is_up() &&
           planner.send(ActionAssignMsg{.action_id = static_cast<ActionId>(sent), .action = route::Action::GoAhead,
                                        .state = {1, 1, route::Dir::N}}, now) == SendStatus::Accepted) {
@@ -168,6 +192,7 @@ TEST(Candecode, ChecksAuthFramesWithTheKey) {
     rec.flush();
     std::fclose(f);
     ASSERT_EQ(hs.got, 100);
+    ASSERT_EQ(hs.large, 1);
   }
   auto count = [](const std::string& out, const std::string& what) {
     int n = 0;
@@ -176,7 +201,10 @@ TEST(Candecode, ChecksAuthFramesWithTheKey) {
   };
   const ToolRun plain = run_tool(log_path);
   const int auth_lines = count(plain.out, "");
-  EXPECT_GT(auth_lines, 400);
+  // 200 messages, 143 SegmentData frames, their BlockAcks, Acks and heartbeats.
+  EXPECT_GT(auth_lines, 350);
+  EXPECT_GT(count(plain.out, "for=segment-data"), 142);
+  EXPECT_GT(count(plain.out, "for=block-ack"), 5);
   EXPECT_EQ(count(plain.out, "[mac unchecked]"), auth_lines);
   const ToolRun keyed = run_tool("--auth-key-file " + key_path + " " + log_path);
   EXPECT_EQ(keyed.status, 0) << keyed.err;

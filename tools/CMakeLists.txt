@@ -1,5 +1,7 @@
 # tools: targets are added by the subsystem's own work.
 
+find_package(nlohmann_json 3 REQUIRED)
+
 # ---- link-can: link_demo, candecode, bench_link (scripts tools/candecode, tools/bench-link)
 add_library(rig_link_tools STATIC link_print.cpp bench_support.cpp)
 rig_public_headers(rig_link_tools)
@@ -7,15 +9,60 @@ target_link_libraries(rig_link_tools PUBLIC rig_link)
 add_executable(link_demo link_demo.cpp)
 target_link_libraries(link_demo PRIVATE rig_link_tools rig_cli)
 add_executable(candecode candecode.cpp)
-target_link_libraries(candecode PRIVATE rig_link rig_cli)
+target_link_libraries(candecode PRIVATE rig_link rig_cli nlohmann_json::nlohmann_json)
 add_executable(canflood canflood.cpp)
 target_link_libraries(canflood PRIVATE rig_link rig_cli)
 add_executable(bench_link bench_link.cpp)
 target_link_libraries(bench_link PRIVATE rig_link_tools rig_cli Threads::Threads)
 # ---- end link-can
 
+# ---- decoders for the ecosystem (issue 12): the Wireshark dissector and the DBC, held to
+# candecode --json frame by frame on a committed log (real frames of a §3.1 run, the
+# examples of PROTOCOL.md §3.5 and §11.4, and malformed frames of every kind), and each
+# comparison shown to catch a decoder with one mistake (mutants.py). The can lane does the
+# same on the log of a real run after the can lane (e2e_section31_faults; tools/check).
+set(rig_decoder_tests ${CMAKE_CURRENT_SOURCE_DIR}/wireshark/tests)
+set(rig_decoder_sample ${rig_decoder_tests}/sample.candump.log)
+set(rig_all_types ack,heartbeat,auth,action-request,action-assign,exec-report,cancel,cancel-confirm,resync-state,segment,block-ack,segment-data)
+add_test(NAME Decoders.TsharkMatchesCandecode
+  COMMAND /usr/bin/python3 ${rig_decoder_tests}/compare_decoders.py tshark --log ${rig_decoder_sample}
+          --candecode $<TARGET_FILE:candecode> --lua ${CMAKE_CURRENT_SOURCE_DIR}/wireshark/rig.lua
+          --expect-types ${rig_all_types})
+add_test(NAME Decoders.DbcMatchesCandecode
+  COMMAND /usr/bin/python3 ${rig_decoder_tests}/compare_decoders.py dbc --log ${rig_decoder_sample}
+          --candecode $<TARGET_FILE:candecode> --dbc ${PROJECT_SOURCE_DIR}/link/rig.dbc
+          --expect-types ${rig_all_types})
+add_test(NAME Decoders.TsharkComparisonCatchesAWrongDissector
+  COMMAND /usr/bin/python3 ${rig_decoder_tests}/mutants.py tshark --log ${rig_decoder_sample}
+          --candecode $<TARGET_FILE:candecode> --file ${CMAKE_CURRENT_SOURCE_DIR}/wireshark/rig.lua)
+add_test(NAME Decoders.DbcComparisonCatchesAWrongDbc
+  COMMAND /usr/bin/python3 ${rig_decoder_tests}/mutants.py dbc --log ${rig_decoder_sample}
+          --candecode $<TARGET_FILE:candecode> --file ${PROJECT_SOURCE_DIR}/link/rig.dbc)
+# 3000 seeded random frames of the rig's id range (most with a valid CRC-8, so that the
+# field checks are reached): every decode_frame() path, beyond what a run sends.
+add_test(NAME Decoders.BothMatchCandecodeOnRandomFrames
+  COMMAND sh -c "/usr/bin/python3 $0/random_frames.py --count 3000 --seed 1 --out $1 && /usr/bin/python3 $0/compare_decoders.py tshark --log $1 --candecode $2 --lua $3 && /usr/bin/python3 $0/compare_decoders.py dbc --log $1 --candecode $2 --dbc $4"
+          ${rig_decoder_tests} ${CMAKE_CURRENT_BINARY_DIR}/decoders-random.candump.log $<TARGET_FILE:candecode>
+          ${CMAKE_CURRENT_SOURCE_DIR}/wireshark/rig.lua ${PROJECT_SOURCE_DIR}/link/rig.dbc)
+# MACs: the first 700 frames of an authenticated §3.1 run with faults and that run's
+# (throwaway) key: rig.lua checks every Auth frame as candecode --auth-key-file does.
+add_test(NAME Decoders.TsharkChecksMacsAsCandecode
+  COMMAND /usr/bin/python3 ${rig_decoder_tests}/compare_decoders.py tshark
+          --log ${rig_decoder_tests}/auth-run.candump.log --key-file ${rig_decoder_tests}/auth-run.key
+          --candecode $<TARGET_FILE:candecode> --lua ${CMAKE_CURRENT_SOURCE_DIR}/wireshark/rig.lua
+          --expect-types ack,heartbeat,auth,action-request,action-assign)
+add_test(NAME Decoders.MacComparisonCatchesAWrongCheck
+  COMMAND /usr/bin/python3 ${rig_decoder_tests}/mutants.py tshark-mac
+          --log ${rig_decoder_tests}/auth-run.candump.log --key-file ${rig_decoder_tests}/auth-run.key
+          --candecode $<TARGET_FILE:candecode> --file ${CMAKE_CURRENT_SOURCE_DIR}/wireshark/rig.lua)
+add_test(NAME Decoders.DbcIsWhatGenRigDbcWrites
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/gen-rig-dbc --check ${PROJECT_SOURCE_DIR}/link/rig.dbc)
+set_tests_properties(Decoders.TsharkMatchesCandecode Decoders.DbcMatchesCandecode
+  Decoders.TsharkComparisonCatchesAWrongDissector Decoders.DbcComparisonCatchesAWrongDbc
+  Decoders.BothMatchCandecodeOnRandomFrames Decoders.TsharkChecksMacsAsCandecode
+  Decoders.MacComparisonCatchesAWrongCheck Decoders.DbcIsWhatGenRigDbcWrites PROPERTIES LABELS unit)
+
 # ---- integration: the picture of a run
-find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 add_executable(render_run render_run.cpp)
 target_link_libraries(render_run PRIVATE rig_route_cli nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_videoio rig_png)

@@ -27,7 +27,9 @@ rig_add_scenario(section31
 # directions, and a 3-second partition as the robot drives back west through (4,9) after
 # the turn-around; the planning host starts first this time. The link is authenticated
 # (a fresh key, link/PROTOCOL.md §11): every frame is followed by its MAC frame, which
-# the faults lose, duplicate and separate from it as well.
+# the faults lose, duplicate and separate from it as well. tools/check then decodes this
+# run's candump log with the Wireshark dissector (tshark) and the DBC (canmatrix), natively,
+# each held to candecode frame by frame (issue 12; tools/wireshark/README.md).
 # Every --at below is keyed to the simulation (the robot's position), applied by the robot
 # process in lockstep: the same moment on a fast, a slow or a loaded machine.
 rig_add_scenario(section31_faults
