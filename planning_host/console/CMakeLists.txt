@@ -8,7 +8,7 @@ target_include_directories(rig_civetweb SYSTEM INTERFACE ${CIVETWEB_INCLUDE_DIR}
 target_link_libraries(rig_civetweb INTERFACE ${CIVETWEB_LIBRARY})
 find_package(nlohmann_json 3 REQUIRED)
 
-add_library(rig_console console_hub.cpp console_view.cpp console_server.cpp operator_client.cpp)
+add_library(rig_console console_hub.cpp console_view.cpp console_server.cpp operator_client.cpp truth_tail.cpp)
 rig_public_headers(rig_console FOLDER planning_host/console)
 target_link_libraries(rig_console PUBLIC rig_planner_link Threads::Threads
                       PRIVATE rig_cli rig_civetweb nlohmann_json::nlohmann_json)
@@ -16,7 +16,7 @@ target_compile_options(rig_console PRIVATE -Wno-missing-field-initializers)
 
 rig_add_gtest(console_test LABEL unit
   SOURCES tests/operator_command_test.cpp tests/console_hub_test.cpp tests/console_view_test.cpp
-          tests/console_server_test.cpp
+          tests/console_server_test.cpp tests/operator_question_test.cpp
   LIBS rig_console nlohmann_json::nlohmann_json)
 target_compile_definitions(console_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps"
                           RIG_CONSOLE_WEB_DIR="${CMAKE_CURRENT_SOURCE_DIR}/web")
