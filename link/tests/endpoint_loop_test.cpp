@@ -164,7 +164,9 @@ TEST_F(EndpointLoopTest, SteadyStateLoopAllocatesNothing) {
   loop.run_for(250'000);  // heartbeats and idle steps too
   const long allocated = g_allocations.load() - before;
   EXPECT_EQ(allocated, 0) << "operator new called in the steady-state loop";
-  EXPECT_GE(recorder.lines_written(), 800u);
+  // The recorder saw the traffic: each of the 200 round trips puts at least its ActionAssign
+  // and its ExecReport on the wire (Acks are delayed and ride along, PROTOCOL.md §12.4).
+  EXPECT_GE(recorder.lines_written(), 2u * 200u);
 }
 
 }  // namespace
