@@ -137,7 +137,10 @@ TEST_F(EndpointLoopTest, DeliversInOrderAndRecordsEveryFrame) {
   }
   EXPECT_TRUE(reader.error().empty()) << reader.error();
   EXPECT_EQ(lines, frames);
-  EXPECT_EQ(assigns_sent, 50u);  // a loss-free wire: no retransmissions
+  // A loss-free wire: each assign once, plus what the planner counted as retransmitted (a
+  // slow machine, e.g. under ASan, can outlast the adaptive RTO's 10 ms floor).
+  EXPECT_GE(assigns_sent, 50u);
+  EXPECT_LE(assigns_sent, 50u + planner.counters().frames_retransmitted);
 }
 
 TEST_F(EndpointLoopTest, RunUntilGivesUpAtTheTimeout) {
