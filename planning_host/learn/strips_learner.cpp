@@ -253,13 +253,19 @@ StripsLearner::Outcome StripsLearner::verify(int g, const Hypothesis& h, const s
   want.push_back(h.lit);
   say(depth, "experiment " + std::to_string(stats_.verifications) + ": make " + h.text + " true, then retry " +
                  task_.action_name(g));
-  const bool ran = run_with_replans(
-      now_ == h.planned_from ? std::optional<std::vector<int>>(h.plan) : std::nullopt,
+  return experiment_then_retry(
+      g, now_ == h.planned_from ? std::optional<std::vector<int>>(h.plan) : std::nullopt,
       [&] {
         return strips::search(task_, known_model(), now_, [&](const SState& s) { return strips::unsatisfied(want, s); },
                               options_.experiment_limits, g);
       },
-      "experiment", depth);
+      depth);
+}
+
+StripsLearner::Outcome StripsLearner::experiment_then_retry(
+    int g, std::optional<std::vector<int>> plan, const std::function<std::optional<std::vector<int>>()>& replan,
+    int depth) {
+  const bool ran = run_with_replans(std::move(plan), replan, "experiment", depth);
   if (!ran) {
     say(depth, "-> inconclusive: the experiment could not be run");
     return Outcome::Inconclusive;
@@ -295,14 +301,7 @@ StripsLearner::Outcome StripsLearner::verify_joint(int g, const std::vector<Hypo
   for (std::size_t i = 1; i < names.size(); ++i) what += (i + 1 == names.size() ? " and " : ", ") + names[i];
   say(depth, "experiment " + std::to_string(stats_.verifications) + ": make " + what +
                  (names.size() > 1 ? " true together" : " true") + ", then retry " + task_.action_name(g));
-  const bool ran = run_with_replans(plan, [&] { return plan_for(joined); }, "experiment", depth);
-  if (!ran) {
-    say(depth, "-> inconclusive: the experiment could not be run");
-    return Outcome::Inconclusive;
-  }
-  const bool ok = execute(g, "retry", depth);
-  say(depth, ok ? "-> verified" : "-> refuted (still fails)");
-  return ok ? Outcome::Verified : Outcome::Refuted;
+  return experiment_then_retry(g, plan, [&] { return plan_for(joined); }, depth);
 }
 
 void StripsLearner::drop_settled(int g, std::vector<GroundLiteral>& kept) const {

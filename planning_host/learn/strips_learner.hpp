@@ -127,6 +127,10 @@ class StripsLearner {
                                      const std::vector<strips::GroundLiteral>& excluded, int depth);
   enum class Outcome { Verified, Refuted, Inconclusive };
   Outcome verify(int g, const Hypothesis& h, const std::vector<strips::GroundLiteral>& kept, int depth);
+  // Runs an experiment's plan (re-planning with `replan`), then retries g: verified when it
+  // now succeeds, refuted when it still fails, inconclusive when the plan could not run.
+  Outcome experiment_then_retry(int g, std::optional<std::vector<int>> plan,
+                                const std::function<std::optional<std::vector<int>>()>& replan, int depth);
   // The learner's verification: the kept literals and as many candidates as one plan can
   // make true together, taken simplest first; one experiment tests them all (`joined`
   // receives them). A success ends the episode, a failure keeps them all true.
