@@ -367,15 +367,20 @@ void LinkEndpoint::handle_ack(const CanFrame& f, const AckMsg& ack, std::uint64_
   // before it was lost (CAN does not reorder), so it is resent now instead of after its
   // RTO; once resent its tx_order is newer, so the same ack cannot trigger it twice.
   std::uint64_t newest_acked = 0;
-  // RTT sample: the longest wait among newly acked frames sent once (Karn), so that a
-  // delayed Ack's wait is in the estimate.
-  std::optional<std::uint64_t> rtt_us;
+  // RTT sample: the wait of the newest newly acked transmission, if that frame was sent once
+  // (Karn). The newest is the frame whose arrival made the peer send this Ack (or a later
+  // one), so its wait is one round trip plus at most the peer's ack delay. An older frame's
+  // wait would also hold the time until the next Ack when an earlier Ack was lost: under
+  // loss those samples grow with the RTO itself and ratchet it up (issue 12: 3x slower than
+  // the fixed RTO at 20 % loss). The ack delay is covered by rto_min_us.
+  bool newest_sent_once = false;
+  std::uint64_t newest_sent_us = 0;
   auto mark = [&](std::uint64_t seq) {
     TxSlot& s = tx_[seq % kTxWindow];
-    if (!s.acked) {
-      newest_acked = std::max(newest_acked, s.tx_order);
-      if (s.sends == 1 && now_us >= s.first_sent_us)
-        rtt_us = std::max(rtt_us.value_or(0), now_us - s.first_sent_us);
+    if (!s.acked && s.tx_order > newest_acked) {
+      newest_acked = s.tx_order;
+      newest_sent_once = s.sends == 1 && now_us >= s.first_sent_us;
+      newest_sent_us = s.first_sent_us;
     }
     s.acked = true;
   };
@@ -391,8 +396,8 @@ void LinkEndpoint::handle_ack(const CanFrame& f, const AckMsg& ack, std::uint64_
       s.due_us = std::min(s.due_us, now_us);
     }
   }
-  if (rtt_us) {
-    rto_.sample(static_cast<std::uint32_t>(std::min<std::uint64_t>(*rtt_us, 0xFFFFFFFFu)));
+  if (newest_sent_once) {
+    rto_.sample(static_cast<std::uint32_t>(std::min<std::uint64_t>(now_us - newest_sent_us, 0xFFFFFFFFu)));
     ++counters_.rtt_samples;
   }
   while (tx_base_ < tx_next_ && tx_[tx_base_ % kTxWindow].acked) {

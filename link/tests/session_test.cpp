@@ -804,3 +804,83 @@ TEST(LinkSession, OlderEpochRestartIsAcceptedAfterTheLinkTimesOut) {
 
 }  // namespace
 }  // namespace rig::link
+
+namespace rig::link {
+namespace {
+
+// The benchmark's loss phase in simulated time: round trips (the host answers each
+// ActionAssign with an ExecReport at once) and then 4 KiB messages over a bus that drops
+// `drop` of the frames, every 100 us a step. Returns the simulated time it took.
+struct LossRun {
+  std::uint64_t round_trips_us = 0, transfers_us = 0;
+  std::uint32_t rto_after_us = 0;
+  std::uint64_t retransmitted = 0;
+  double rto_mean_us = 0;
+  std::uint32_t rto_max_us = 0;
+};
+LossRun run_under_loss(LinkConfig::RtoMode mode, double drop, std::uint64_t seed, int rounds, int transfers) {
+  BusFaults faults;
+  faults.drop = drop;
+  InprocBus bus(seed, faults);
+  Side planner, host;
+  planner.port = &bus.add_port();
+  host.port = &bus.add_port();
+  LinkConfig pc = config(Role::Planner, 100), hc = config(Role::ControlHost, 200);
+  pc.rto_mode = hc.rto_mode = mode;
+  planner.ep = std::make_unique<LinkEndpoint>(*planner.port, planner.rec, pc);
+  host.ep = std::make_unique<LinkEndpoint>(*host.port, host.rec, hc);
+  std::uint64_t now = 0;
+  std::size_t answered = 0;
+  auto step = [&] {
+    now += 100;
+    bus.advance_to(now);
+    for (Side* s : {&planner, &host}) {
+      CanFrame f;
+      while (s->port->receive(f)) s->ep->on_frame(f, now);
+      s->ep->poll(now);
+    }
+    for (; answered < host.rec.log.size(); ++answered)
+      if (host.rec.log[answered].msg) host.ep->send(report(static_cast<int>(answered)), now);
+  };
+  while (!(planner.ep->is_up() && host.ep->is_up())) step();
+  LossRun out;
+  const std::uint64_t t0 = now;
+  for (int i = 0; i < rounds; ++i) {
+    while (planner.ep->send(assign(i), now) != SendStatus::Accepted) step();
+    const std::size_t want = static_cast<std::size_t>(i) + 1;
+    while (planner.rec.log.size() < want) step();
+    out.rto_mean_us += planner.ep->current_rto_us() / double(rounds);
+    out.rto_max_us = std::max(out.rto_max_us, planner.ep->current_rto_us());
+  }
+  out.round_trips_us = now - t0;
+  const std::uint64_t t1 = now;
+  const auto bytes = blob(4096, 7);
+  for (int i = 0; i < transfers; ++i) {
+    while (planner.ep->send_large(LargeKind::MapUpdate, bytes, now) != SendStatus::Accepted) step();
+    while (planner.ep->large_in_progress()) step();
+  }
+  out.transfers_us = now - t1;
+  out.rto_after_us = planner.ep->current_rto_us();
+  out.retransmitted = planner.ep->counters().frames_retransmitted + host.ep->counters().frames_retransmitted;
+  return out;
+}
+
+// Requirement 3 of issue 12: under 20 % loss the adaptive RTO recovers faster than the
+// fixed 20 ms one, in simulated time (no machine speed in it), and stays near its floor: with
+// the RTT sample taken from the longest wait among the newly acked frames, a lost Ack made
+// samples as long as the RTO itself and seed 3 ratcheted it to 60 ms on average (163 ms at
+// most), slower than the fixed RTO.
+TEST(LinkRtoUnderLoss, AdaptiveRecoversFasterThanFixedAndStaysNearItsFloor) {
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const LossRun a = run_under_loss(LinkConfig::RtoMode::Adaptive, 0.2, seed, 200, 3);
+    const LossRun f = run_under_loss(LinkConfig::RtoMode::Fixed, 0.2, seed, 200, 3);
+    EXPECT_LT(a.round_trips_us, f.round_trips_us);
+    EXPECT_LT(a.transfers_us, f.transfers_us);
+    EXPECT_LT(a.rto_mean_us, 12'000.0);  // the floor is 10 ms; the fixed RTO 20 ms
+    EXPECT_GT(a.retransmitted, 0u);      // the loss was there
+  }
+}
+
+}  // namespace
+}  // namespace rig::link
