@@ -106,7 +106,10 @@ std::size_t mac_input(const CanFrame& frame, std::uint16_t planner_epoch,
   std::size_t n = 0;
   put_le(out, n, frame.id & 0x7FFu, 2);
   out[n++] = frame.len;
-  for (std::size_t i = 0; i + 1 < frame.len && i < 7; ++i) out[n++] = frame.data[i];
+  // A classic frame without its last byte (the crc8); a CAN FD frame longer than 8 bytes
+  // (SegmentData, which has none) whole (PROTOCOL.md §14).
+  const std::size_t covered = frame.len > kClassicMaxLen ? frame.len : frame.len > 0 ? frame.len - 1u : 0u;
+  for (std::size_t i = 0; i < covered; ++i) out[n++] = frame.data[i];
   put_le(out, n, planner_epoch, 2);
   put_le(out, n, host_epoch, 2);
   put_le(out, n, counter, 8);

@@ -21,8 +21,9 @@
 namespace rig::link {
 
 constexpr std::size_t kAuthKeyBytes = 16;  // = crypto_shorthash_KEYBYTES
-// Longest mac_input(): id (2) + len (1) + 7 data bytes + epochs (4) + counter (8).
-constexpr std::size_t kMaxMacInput = 22;
+// Longest mac_input(): id (2) + len (1) + 64 data bytes (a CAN FD SegmentData frame) +
+// epochs (4) + counter (8).
+constexpr std::size_t kMaxMacInput = 79;
 // The last epoch a counter file may hand out: after it the key must be replaced.
 constexpr std::uint16_t kLastAuthEpoch = 0xFFFF;
 

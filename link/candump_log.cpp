@@ -90,8 +90,12 @@ std::size_t format_candump_line(const CandumpRecord& record, std::span<char> out
     w.put_hex(f.id & kSffMask, 3);
   }
   w.put('#');
-  const std::uint8_t len = f.len > 8 ? 8 : f.len;
-  if (f.remote && !f.error) {
+  if (f.fd) {  // candump -L: id##F data, F = the flags digit (BRS 1, ESI 2)
+    w.put('#');
+    w.put(kHex[f.fd_flags & 0xF]);
+  }
+  const std::uint8_t len = f.len > (f.fd ? kFdMaxLen : kClassicMaxLen) ? (f.fd ? kFdMaxLen : kClassicMaxLen) : f.len;
+  if (f.remote && !f.error && !f.fd) {
     w.put('R');
     if (len != 0) w.put(kHex[len]);
   } else {
@@ -200,8 +204,16 @@ std::optional<CandumpRecord> parse_candump_line(std::string_view line, CandumpPa
   ++i;  // '#'
 
   // data
-  if (!at_end() && line[i] == '#') return fail(i, "CAN FD frame: the rig reads classic CAN only");
-  if (!at_end() && (line[i] == 'R' || line[i] == 'r')) {
+  if (!at_end() && line[i] == '#') {  // CAN FD: ##F, F one hex digit of flags
+    if (f.error) return fail(i, "an error frame cannot be a CAN FD frame");
+    ++i;
+    const int flags = at_end() ? -1 : hex_value(line[i]);
+    if (flags < 0) return fail(i, "CAN FD frame: expected one hex flags digit after '##'");
+    f.fd = true;
+    f.fd_flags = static_cast<std::uint8_t>(flags);
+    ++i;
+  }
+  if (!f.fd && !at_end() && (line[i] == 'R' || line[i] == 'r')) {
     if (f.error) return fail(i, "an error frame cannot be a remote frame");
     f.remote = true;
     ++i;
@@ -220,10 +232,12 @@ std::optional<CandumpRecord> parse_candump_line(std::string_view line, CandumpPa
       }
       const int lo = hex_value(line[i + 1]);
       if (lo < 0) return fail(i + 1, "expected a hex data digit");
-      if (f.len == 8) return fail(i, "more than 8 data bytes in a classic CAN frame");
+      if (f.len == (f.fd ? kFdMaxLen : kClassicMaxLen))
+        return fail(i, f.fd ? "more than 64 data bytes in a CAN FD frame" : "more than 8 data bytes in a classic CAN frame");
       f.data[f.len++] = static_cast<std::uint8_t>(hi << 4 | lo);
       i += 2;
     }
+    if (f.fd && !fd_len_ok(f.len)) return fail(i, "CAN FD frame: data length is not one of 0..8, 12, 16, 20, 24, 32, 48, 64");
   }
   f.timestamp_us = rec.timestamp_us;
 

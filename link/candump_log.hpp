@@ -44,7 +44,7 @@ struct CandumpParseError {
 
 // Longest line format_candump_line writes: "(" 20 digits "." 6 ")" " " IFNAMSIZ-1 " "
 // 8 "#" 16 " T" "\n" plus NUL, rounded up.
-inline constexpr std::size_t kCandumpLineMax = 96;  // [bytes]
+inline constexpr std::size_t kCandumpLineMax = 192;  // [bytes] (a CAN FD frame: 128 data digits)
 
 // Writes one line (with '\n', NUL-terminated) into out; returns its length without NUL,
 // or 0 when out is too small or the interface name is longer than 15 characters.

@@ -12,7 +12,7 @@ namespace {
 std::string hex_bytes(const CanFrame& f) {
   std::string s;
   char b[4];
-  for (int i = 0; i < f.len && i < 8; ++i) {
+  for (int i = 0; i < f.len && i < kFdMaxLen; ++i) {
     std::snprintf(b, sizeof b, i ? " %02X" : "%02X", f.data[i]);
     s += b;
   }

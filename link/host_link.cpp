@@ -7,8 +7,9 @@
 
 namespace rig::link {
 
-SocketCanOptions HostLink::options(const std::string& interface, Role role, std::uint8_t node) {
+SocketCanOptions HostLink::options(const std::string& interface, Role role, std::uint8_t node, bool fd) {
   SocketCanOptions o;
+  o.fd = fd;
   o.interface = interface;
   o.filters = {to_id_filter(role == Role::Planner ? kPlannerRxFilter : control_host_rx_filter(node))};
   return o;
@@ -20,8 +21,9 @@ std::optional<std::string> prepare_host_auth(const std::string& key_path, Role r
   return next_auth_epoch(auth_epoch_path(key_path, role == Role::Planner, node), out.epoch);
 }
 
-LinkConfig HostLink::config(Role role, std::uint8_t node, const std::optional<HostAuth>& auth) {
+LinkConfig HostLink::config(Role role, std::uint8_t node, const std::optional<HostAuth>& auth, bool fd) {
   LinkConfig c;
+  c.fd = fd;
   c.role = role;
   c.control_host_node = node;
   c.local_epoch = auth ? auth->epoch : epoch_from_clock(realtime_now_us());
@@ -42,9 +44,9 @@ void HostLink::Relay::on_frame_dropped(const CanFrame& f, FrameError why) {
 }
 
 HostLink::HostLink(const std::string& interface, Role role, std::uint8_t node, LinkListener& listener,
-                   const std::optional<HostAuth>& auth)
-    : relay_(listener), transport_(options(interface, role, node)),
-      endpoint_(transport_, relay_, config(role, node, auth)) {
+                   const std::optional<HostAuth>& auth, bool fd)
+    : relay_(listener), transport_(options(interface, role, node, fd)),
+      endpoint_(transport_, relay_, config(role, node, auth, fd)) {
   endpoint_.set_status(NodeStatus::Ready);
   loop_.add(endpoint_, transport_);
 }

@@ -37,8 +37,9 @@ class HostLink {
   // The planner of the session with control host `node`, or that control host; `listener`
   // must outlive the HostLink. The endpoint reports NodeStatus::Ready. Never throws: check
   // ok(); error() names the interface and the errno text, or the config field refused.
+  // fd: CAN FD (PROTOCOL.md §14; the interface's MTU must be 72, and the peer must use it too).
   HostLink(const std::string& interface, Role role, std::uint8_t node, LinkListener& listener,
-           const std::optional<HostAuth>& auth = std::nullopt);
+           const std::optional<HostAuth>& auth = std::nullopt, bool fd = false);
   bool ok() const { return transport_.is_open() && endpoint_.config_error().empty(); }
   std::string error() const {
     return !transport_.is_open() ? transport_.open_error() : endpoint_.config_error();
@@ -54,8 +55,8 @@ class HostLink {
   const SocketCanCounters& transport_counters() const { return transport_.counters(); }
 
  private:
-  static SocketCanOptions options(const std::string& interface, Role role, std::uint8_t node);
-  static LinkConfig config(Role role, std::uint8_t node, const std::optional<HostAuth>& auth);
+  static SocketCanOptions options(const std::string& interface, Role role, std::uint8_t node, bool fd);
+  static LinkConfig config(Role role, std::uint8_t node, const std::optional<HostAuth>& auth, bool fd);
 
   // Passes everything on to the host's listener; says once on stderr that a MAC failed.
   class Relay final : public LinkListener {

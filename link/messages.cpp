@@ -468,9 +468,13 @@ EncodeError encode_segment(const SegmentMsg& m, Direction d, std::uint8_t node, 
 EncodeError encode_segment_data(const SegmentDataMsg& m, Direction d, std::uint8_t node,
                                 CanFrame& out) {
   if (!node_ok(node)) return EncodeError::BadNode;
-  if (m.block_mod4 > 3 || m.index >= kBlockFrames || m.len < 1 || m.len > kDataPayload)
+  if (m.block_mod4 > 3 || m.index >= kBlockFrames || m.len < 1 || m.len > kFdDataPayload)
     return EncodeError::OutOfRange;
-  begin(out, MsgType::SegmentData, d, node, static_cast<std::uint8_t>(1 + m.len));
+  // Above 7 bytes a CAN FD frame, padded with zeros to a CAN FD length (§14).
+  const std::uint8_t frame_len = fd_len_round_up(1u + m.len);
+  begin(out, MsgType::SegmentData, d, node, frame_len);
+  out.fd = frame_len > kClassicMaxLen;
+  out.fd_flags = out.fd ? kFdBrs : 0;
   out.data[0] = static_cast<std::uint8_t>((m.block_mod4 << wire::kDataBlockShift) |
                                           (m.request_ack ? wire::kDataRequestBit : 0) | m.index);
   std::copy_n(m.bytes.begin(), m.len, out.data.begin() + 1);
@@ -504,7 +508,10 @@ FrameError decode_frame(const CanFrame& f, DecodedFrame& out) {
   out.node = static_cast<std::uint8_t>(f.id & wire::kIdNodeMask);
   if (out.node == kReservedNodeId) return FrameError::ReservedNode;
   if (!allowed_direction(out.type, out.direction)) return FrameError::WrongDirection;
-  if (f.len > 8) return FrameError::WrongLength;
+  // Only SegmentData is longer than 8 bytes, and only in a CAN FD frame (§14).
+  if (f.len > kClassicMaxLen &&
+      (!f.fd || !fd_len_ok(f.len) || f.len > kFdMaxLen || out.type != MsgType::SegmentData))
+    return FrameError::WrongLength;
   if (out.type == MsgType::SegmentData) {  // the one frame without a crc8 (§12.1)
     SegmentDataMsg m;
     const FrameError e = decode_segment_data(f, m);

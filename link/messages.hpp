@@ -202,13 +202,15 @@ enum class LargeKind : std::uint8_t { MapUpdate = 1, PlanUpdate = 2, OperatorTex
 constexpr std::uint8_t kLargeKindMax = 5;
 std::string_view large_kind_name(LargeKind k);
 constexpr std::size_t kMaxLargeMessage = 4096;   // [bytes]
-constexpr std::size_t kDataPayload = 7;          // payload bytes per SegmentData frame
+constexpr std::size_t kDataPayload = 7;          // payload bytes per SegmentData frame (classic CAN)
+constexpr std::size_t kFdDataPayload = 63;       // ... on a CAN FD link (PROTOCOL.md §14)
 constexpr std::size_t kBlockFrames = 24;         // SegmentData frames per block (one BlockAck)
-constexpr std::size_t data_frame_count(std::size_t len) {  // SegmentData frames of a message
-  return (len + kDataPayload - 1) / kDataPayload;
+// SegmentData frames of a message of `len` bytes, `payload` bytes per frame.
+constexpr std::size_t data_frame_count(std::size_t len, std::size_t payload = kDataPayload) {
+  return (len + payload - 1) / payload;
 }
-constexpr std::size_t block_count(std::size_t len) {
-  return (data_frame_count(len) + kBlockFrames - 1) / kBlockFrames;
+constexpr std::size_t block_count(std::size_t len, std::size_t payload = kDataPayload) {
+  return (data_frame_count(len, payload) + kBlockFrames - 1) / kBlockFrames;
 }
 constexpr std::size_t kMaxBlocks = block_count(kMaxLargeMessage);  // 25
 static_assert(kMaxBlocks <= 256, "the block number is one byte");
@@ -226,13 +228,16 @@ struct SegmentMsg {
   friend bool operator==(const SegmentMsg&, const SegmentMsg&) = default;
 };
 
-// SegmentData: [block mod 4:2 | req:1 | index:5] [1..7 payload bytes]; no crc8, no tag.
+// SegmentData: [block mod 4:2 | req:1 | index:5] [1..7 payload bytes]; no crc8, no tag. On
+// a CAN FD link up to 63 payload bytes, the frame padded with zeros to a CAN FD length
+// (§14): `len` is then the frame's length - 1, padding included (the receiver knows the
+// message's length and checks the padding).
 struct SegmentDataMsg {
   std::uint8_t block_mod4 = 0;  // block number mod 4
   bool request_ack = false;     // the sender asks for a BlockAck now
   std::uint8_t index = 0;       // frame within the block, 0..kBlockFrames-1
-  std::uint8_t len = 0;         // payload bytes, 1..7
-  std::array<std::uint8_t, kDataPayload> bytes{};
+  std::uint8_t len = 0;         // payload bytes, 1..7 (CAN FD: 1..63)
+  std::array<std::uint8_t, kFdDataPayload> bytes{};
   friend bool operator==(const SegmentDataMsg&, const SegmentDataMsg&) = default;
 };
 

@@ -11,15 +11,15 @@ namespace {
 
 constexpr unsigned kMaxProbeBackoff = 2;  // the probe wait is at most 4 RTOs
 
-// Payload bytes of frame k of a message of `len` bytes.
-std::size_t frame_len(std::size_t len, std::size_t k) {
-  return std::min(kDataPayload, len - k * kDataPayload);
+// Payload bytes of frame k of a message of `len` bytes, `payload` bytes per frame.
+std::size_t frame_len(std::size_t len, std::size_t k, std::size_t payload) {
+  return std::min(payload, len - k * payload);
 }
 
 std::uint16_t crc_of_block(const std::array<std::uint8_t, kMaxLargeMessage>& buf, std::size_t len,
-                           std::size_t block) {
-  const std::size_t from = block * kBlockFrames * kDataPayload;
-  const std::size_t to = std::min(len, from + kBlockFrames * kDataPayload);
+                           std::size_t block, std::size_t payload) {
+  const std::size_t from = block * kBlockFrames * payload;
+  const std::size_t to = std::min(len, from + kBlockFrames * payload);
   return crc16({buf.data() + from, to - from});
 }
 
@@ -35,8 +35,8 @@ bool BulkSender::start(LargeKind kind, std::span<const std::uint8_t> bytes,
   len_ = static_cast<std::uint16_t>(bytes.size());
   crc_ = crc16(bytes);
   transfer_id_ = transfer_id & 0x3;
-  frames_ = data_frame_count(len_);
-  blocks_ = block_count(len_);
+  frames_ = data_frame_count(len_, payload_);
+  blocks_ = block_count(len_, payload_);
   block_ = 0;
   backoff_ = 0;
   have_ = 0;
@@ -63,8 +63,8 @@ std::optional<SegmentDataMsg> BulkSender::peek() const {
   m.block_mod4 = static_cast<std::uint8_t>(block_ & 0x3);
   m.request_ack = (pending_ & (pending_ - 1)) == 0;  // the round's last frame
   const std::size_t k = block_ * kBlockFrames + m.index;
-  m.len = static_cast<std::uint8_t>(frame_len(len_, k));
-  std::copy_n(buf_.begin() + static_cast<std::ptrdiff_t>(k * kDataPayload), m.len, m.bytes.begin());
+  m.len = static_cast<std::uint8_t>(frame_len(len_, k, payload_));
+  std::copy_n(buf_.begin() + static_cast<std::ptrdiff_t>(k * payload_), m.len, m.bytes.begin());
   return m;
 }
 
@@ -109,6 +109,11 @@ BulkSender::AckResult BulkSender::on_block_ack(const BlockAckMsg& a, std::uint64
   }
   const bool next = a.block == block_ + 1 && block_ + 1 < blocks_;
   if (a.block != block_ && !next) return AckResult::Stale;
+  // Mid-round, a BlockAck of this block that holds nothing new answers an earlier round or
+  // probe (a probe that fired while that answer was on its way): acting on it would start
+  // the round again and send its frames twice.
+  const std::uint32_t held = a.have & block_mask(frames_, block_);
+  if (!next && !waiting_ && (held & ~have_) == 0 && held != block_mask(frames_, block_)) return AckResult::Stale;
   if (waiting_ && sample_ok_ && now_us >= sent_us_)
     rtt_sample_us = static_cast<std::uint32_t>(std::min<std::uint64_t>(now_us - sent_us_, 0xFFFFFFFFu));
   backoff_ = 0;
@@ -137,7 +142,9 @@ std::uint32_t BulkSender::pending_probe_mask() const {
   return block_mask(frames_, block_) & ~have_;
 }
 
-std::uint16_t BulkSender::block_crc(std::size_t block) const { return crc_of_block(buf_, len_, block); }
+std::uint16_t BulkSender::block_crc(std::size_t block) const {
+  return crc_of_block(buf_, len_, block, payload_);
+}
 
 // ---- receiver ----------------------------------------------------------------------------
 
@@ -165,8 +172,8 @@ ReassemblyResult BulkReceiver::open(const SegmentMsg& s) {
   transfer_id_ = s.transfer_id;
   total_len_ = s.total_len;
   crc_ = s.message_crc;
-  frames_ = data_frame_count(total_len_);
-  blocks_ = block_count(total_len_);
+  frames_ = data_frame_count(total_len_, payload_);
+  blocks_ = block_count(total_len_, payload_);
   block_ = 0;
   have_ = 0;
   if (total_len_ == 0) {  // the codec guarantees E = 1; its CRC must be the CRC of nothing
@@ -202,9 +209,14 @@ ReassemblyResult BulkReceiver::accept(const SegmentDataMsg& m, bool& reply) {
   }
   const std::size_t k = b * kBlockFrames + m.index;
   if (k >= frames_) return ReassemblyResult::BadIndex;
-  if (m.len != frame_len(total_len_, k)) return ReassemblyResult::LengthMismatch;
+  // On CAN FD the frame is padded to a CAN FD length with zeros (§14): m.len counts them.
+  const std::size_t n = frame_len(total_len_, k, payload_);
+  if (m.len != fd_len_round_up(1 + n) - 1u ||
+      !std::all_of(m.bytes.begin() + static_cast<std::ptrdiff_t>(n), m.bytes.begin() + m.len,
+                   [](std::uint8_t byte) { return byte == 0; }))
+    return ReassemblyResult::LengthMismatch;
   restart_ = false;
-  std::copy_n(m.bytes.begin(), m.len, buf_.begin() + static_cast<std::ptrdiff_t>(k * kDataPayload));
+  std::copy_n(m.bytes.begin(), n, buf_.begin() + static_cast<std::ptrdiff_t>(k * payload_));
   const bool was_complete = have_ == block_mask(frames_, b);
   have_ |= 1u << m.index;
   if (have_ != block_mask(frames_, b)) return ReassemblyResult::Accepted;
@@ -237,7 +249,7 @@ BlockAckMsg BulkReceiver::block_ack(std::uint8_t tag) const {
 }
 
 std::uint16_t BulkReceiver::block_crc(std::size_t block) const {
-  return crc_of_block(buf_, total_len_, block);
+  return crc_of_block(buf_, total_len_, block, payload_);
 }
 
 }  // namespace rig::link

@@ -30,6 +30,9 @@ constexpr std::uint32_t block_mask(std::size_t frames, std::size_t block) {
 
 class BulkSender {
  public:
+  // Payload bytes per SegmentData frame: kDataPayload (classic CAN) or kFdDataPayload (CAN
+  // FD, §14). Set before start().
+  void set_frame_payload(std::size_t bytes) { payload_ = bytes; }
   // False (and state unchanged) when bytes.size() > kMaxLargeMessage. O(len).
   bool start(LargeKind kind, std::span<const std::uint8_t> bytes, std::uint8_t transfer_id);
   SegmentMsg start_frame() const;
@@ -77,6 +80,7 @@ class BulkSender {
   std::uint64_t sent_us_ = 0, due_us_ = 0;
   std::uint32_t wait_us_ = 0, wait_max_us_ = 0;
   unsigned backoff_ = 0;
+  std::size_t payload_ = kDataPayload;
 };
 
 // What became of a received SegmentData frame (or start frame); counted per value in
@@ -89,7 +93,8 @@ enum class ReassemblyResult : std::uint8_t {
   Restarted,       // a start frame while a message was incomplete: the old one is dropped
   WrongTransfer,   // (unused since PROTOCOL.md §12: kept so the printed values stay)
   BadIndex,        // a frame of neither the current nor the next block, or past the end
-  LengthMismatch,  // not 8 bytes for a frame that is not the last, or the last one's length wrong
+  LengthMismatch,  // not 8 bytes (CAN FD: 64) for a frame that is not the last, the last one's
+                   // length wrong, or (CAN FD) padding that is not zero
   BadMessageCrc,   // the whole message's CRC-16 does not match: it is received again
   TooLong,         // (unused: the codec refuses an announced length above kMaxLargeMessage)
   Count
@@ -100,6 +105,8 @@ constexpr bool is_error(ReassemblyResult r) { return r >= ReassemblyResult::NoSt
 
 class BulkReceiver {
  public:
+  // As BulkSender's; the two ends of a link must agree. Set before open().
+  void set_frame_payload(std::size_t bytes) { payload_ = bytes; }
   // A start frame delivered in order opens its message (Complete for the empty message,
   // Restarted when it replaces an incomplete one, else Accepted). O(1).
   ReassemblyResult open(const SegmentMsg& s);
@@ -125,6 +132,7 @@ class BulkReceiver {
   std::uint16_t total_len_ = 0, crc_ = 0;
   std::size_t frames_ = 0, blocks_ = 0, block_ = 0;
   std::uint32_t have_ = 0;
+  std::size_t payload_ = kDataPayload;
 };
 
 }  // namespace rig::link

@@ -40,8 +40,11 @@ LinkEndpoint::LinkEndpoint(FrameTransport& transport, LinkListener& listener,
     : transport_(transport), listener_(listener), config_error_(check_config(config)),
       config_(config),
       rto_(config.rto_mode == LinkConfig::RtoMode::Fixed, config.rto_initial_us, config.rto_min_us,
-           config.rto_max_us) {
+           config.rto_max_us),
+      bulk_rto_(rto_) {
   tx_retry_us_ = config_.tx_retry_initial_us;
+  bulk_tx_.set_frame_payload(config_.fd ? kFdDataPayload : kDataPayload);
+  bulk_rx_.set_frame_payload(config_.fd ? kFdDataPayload : kDataPayload);
 }
 
 Direction LinkEndpoint::tx_direction() const {
@@ -165,7 +168,15 @@ bool LinkEndpoint::flush_auth(std::uint64_t now_us) {
 }
 
 bool LinkEndpoint::send_now(const CanFrame& f, std::uint64_t now_us) {
-  const SendResult r = transport_.send(f);
+  SendResult r;
+  if (config_.fd && !f.fd) {  // on a CAN FD link every frame is a CAN FD frame (§14)
+    CanFrame g = f;
+    g.fd = true;
+    g.fd_flags = kFdBrs;
+    r = transport_.send(g);
+  } else {
+    r = transport_.send(f);
+  }
   if (r == SendResult::Sent) {
     ++counters_.frames_sent;
     tx_retry_us_ = config_.tx_retry_initial_us;
@@ -218,7 +229,7 @@ void LinkEndpoint::transmit_data(std::uint64_t now_us) {
     if (!transmit(f, bulk_mac_counter(kDataMacBit, bulk_tx_start_seq_, bulk_tx_.frame_number(*m)), now_us))
       return;
     ++counters_.data_frames_sent;
-    bulk_tx_.sent(now_us, rto_.rto_us(), config_.rto_max_us);
+    bulk_tx_.sent(now_us, current_bulk_rto_us(), config_.rto_max_us);
   }
 }
 
@@ -422,7 +433,7 @@ void LinkEndpoint::handle_block_ack(const BlockAckMsg& a, std::uint64_t now_us) 
     case BulkSender::AckResult::Done: break;
   }
   if (rtt_us) {
-    rto_.sample(*rtt_us);
+    bulk_rto_.sample(*rtt_us);
     ++counters_.rtt_samples;
   }
 }

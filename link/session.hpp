@@ -19,7 +19,7 @@
 // on_frame()/poll(); they may call send()/send_large()/set_status() but never
 // on_frame()/poll() of the same endpoint.
 //
-// Memory: fixed at construction, no allocation ever (under 11 KiB per endpoint):
+// Memory: fixed at construction, no allocation ever (under 14 KiB per endpoint; frames hold 64 bytes for CAN FD):
 //   kTxWindow sequenced frames in flight, kRxWindow out-of-order frames buffered, one
 //   kMaxLargeMessage buffer for the outgoing and one for the incoming large message.
 // A full window is reported to the caller (SendStatus::WindowFull), never grown. A frame the
@@ -75,6 +75,10 @@ struct LinkConfig {
   // after its Auth frame verified. local_epoch must then come from next_auth_epoch() (never
   // reused under the key), and a peer epoch counts as a restart only when it is larger.
   std::optional<AuthKey> auth{};
+  // CAN FD (PROTOCOL.md §14): every frame goes out as a CAN FD frame and SegmentData
+  // carries kFdDataPayload bytes a frame. Both ends must agree (and their transports be
+  // opened with SocketCanOptions::fd).
+  bool fd = false;
 };
 
 enum class LinkState : std::uint8_t {
@@ -205,6 +209,12 @@ class LinkEndpoint {
   std::size_t tx_free_slots() const { return kTxWindow - tx_count_; }
   bool large_in_progress() const { return bulk_tx_.active() || large_unacked_; }
   std::uint32_t current_rto_us() const { return rto_.rto_us(); }
+  // The wait after a round of SegmentData frames (PROTOCOL.md §12.4): its own estimate from
+  // BlockAck round trips, which the peer sends at once (no ack delay in them); the sequenced
+  // stream's RTO until the first.
+  std::uint32_t current_bulk_rto_us() const {
+    return bulk_rto_.has_sample() ? bulk_rto_.rto_us() : rto_.rto_us();
+  }
   const LinkCounters& counters() const { return counters_; }
   const LinkConfig& config() const { return config_; }
   Direction tx_direction() const;
@@ -287,7 +297,8 @@ class LinkEndpoint {
   bool start_pending_ = false;           // its start frame waits for a free window slot
   std::uint8_t next_transfer_id_ = 0;
   bool large_unacked_ = false;  // the last large message's start frame still in the window
-  RtoEstimator rto_;
+  RtoEstimator rto_;       // sequenced frames: samples include the peer's ack delay
+  RtoEstimator bulk_rto_;  // SegmentData rounds: samples from BlockAcks only
 
   // rx: rx_next_ is the next seq to deliver (unwrapped); slots indexed by seq % kRxWindow.
   // The slot of rx_next_ is filled only while the listener holds delivery back.

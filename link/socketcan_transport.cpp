@@ -4,6 +4,7 @@
 #include <linux/can/error.h>
 #include <linux/can/raw.h>
 #include <net/if.h>
+#include <sys/ioctl.h>
 #include <poll.h>
 #include <sys/socket.h>
 #include <sys/time.h>
@@ -109,6 +110,17 @@ std::string SocketCanTransport::open_socket(const SocketCanOptions& options) {
     return where + ": setsockopt(" + option + "): " + errno_text(errno);
   };
   std::string e;
+  if (options.fd) {
+    ifreq ifr{};
+    std::memcpy(ifr.ifr_name, interface_.c_str(), interface_.size() + 1);
+    if (::ioctl(fd_, SIOCGIFMTU, &ifr) != 0) return where + ": SIOCGIFMTU: " + errno_text(errno);
+    if (ifr.ifr_mtu != static_cast<int>(CANFD_MTU))
+      return where + ": MTU " + std::to_string(ifr.ifr_mtu) + ", not CANFD_MTU " + std::to_string(CANFD_MTU) +
+             ": it carries no CAN FD frames (ip link set " + interface_ + " mtu 72)";
+    const int on = 1;
+    if (!(e = set(SOL_CAN_RAW, CAN_RAW_FD_FRAMES, &on, sizeof(on), "CAN_RAW_FD_FRAMES")).empty()) return e;
+  }
+  fd_frames_ = options.fd;
   const std::vector<can_filter> kernel_filters = kernel_filters_of(options.filters);
   if (!kernel_filters.empty() &&
       !(e = set(SOL_CAN_RAW, CAN_RAW_FILTER, kernel_filters.data(),
@@ -146,12 +158,16 @@ SendResult SocketCanTransport::send(const CanFrame& frame) {
     last_error_ = open_error_;
     return SendResult::Failed;
   }
-  if (frame.len > CAN_MAX_DLEN) {
+  if (frame.fd ? !fd_frames_ || !fd_len_ok(frame.len) || frame.len > CANFD_MAX_DLEN : frame.len > CAN_MAX_DLEN) {
     ++counters_.send_failed;
-    last_error_ = interface_ + ": send: data length " + std::to_string(frame.len) + " > 8";
+    last_error_ = interface_ + ": send: data length " + std::to_string(frame.len) +
+                  (frame.fd ? fd_frames_ ? " is no CAN FD length" : ": a CAN FD frame on a socket opened without fd"
+                            : " > 8");
     return SendResult::Failed;
   }
-  can_frame k{};
+  // One canfd_frame for both kinds: a classic frame is its first CAN_MTU bytes (the layouts
+  // agree up to the data; can_frame's len8_dlc/padding bytes are zero here).
+  canfd_frame k{};
   if (frame.extended) {
     k.can_id = (frame.id & CAN_EFF_MASK) | CAN_EFF_FLAG;
   } else {
@@ -160,11 +176,13 @@ SendResult SocketCanTransport::send(const CanFrame& frame) {
   if (frame.remote) k.can_id |= CAN_RTR_FLAG;
   if (frame.error) k.can_id = (frame.id & CAN_ERR_MASK) | CAN_ERR_FLAG;
   k.len = frame.len;
+  static_assert(kFdBrs == CANFD_BRS && kFdEsi == CANFD_ESI, "fd_flags are canfd_frame.flags");
+  if (frame.fd) k.flags = static_cast<std::uint8_t>(CANFD_FDF | (frame.fd_flags & (CANFD_BRS | CANFD_ESI)));
   std::memcpy(k.data, frame.data.data(), frame.len);
-
+  const std::size_t size = frame.fd ? CANFD_MTU : CAN_MTU;
   for (;;) {
-    const ssize_t n = ::write(fd_, &k, sizeof(k));
-    if (n == static_cast<ssize_t>(sizeof(k))) {
+    const ssize_t n = ::write(fd_, &k, size);
+    if (n == static_cast<ssize_t>(size)) {
       ++counters_.frames_sent;
       return SendResult::Sent;
     }
@@ -181,7 +199,7 @@ SendResult SocketCanTransport::send(const CanFrame& frame) {
 
 bool SocketCanTransport::receive(CanFrame& out) {
   if (fd_ < 0) return false;
-  can_frame k{};
+  canfd_frame k{};
   iovec iov{&k, sizeof(k)};
   // Room for SO_TIMESTAMP (timeval) and SO_RXQ_OVFL (u32) control messages.
   alignas(cmsghdr) unsigned char control[CMSG_SPACE(sizeof(timeval)) +
@@ -203,9 +221,12 @@ bool SocketCanTransport::receive(CanFrame& out) {
       }
       return false;
     }
-    if (n != static_cast<ssize_t>(sizeof(can_frame))) continue;  // not a classic frame
+    const bool fd_frame = n == static_cast<ssize_t>(CANFD_MTU);
+    if (n != static_cast<ssize_t>(CAN_MTU) && !fd_frame) continue;  // neither kind
 
     out = CanFrame{};
+    out.fd = fd_frame;
+    if (fd_frame) out.fd_flags = k.flags & (CANFD_BRS | CANFD_ESI);
     for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
       if (c->cmsg_level != SOL_SOCKET) continue;
       if (c->cmsg_type == SO_TIMESTAMP) {
@@ -219,12 +240,15 @@ bool SocketCanTransport::receive(CanFrame& out) {
         counters_.dropped_by_kernel = dropped;
       }
     }
-    out.len = k.len > CAN_MAX_DLEN ? CAN_MAX_DLEN : k.len;
+    const std::uint8_t max_len = fd_frame ? CANFD_MAX_DLEN : CAN_MAX_DLEN;
+    out.len = k.len > max_len ? max_len : k.len;
     std::memcpy(out.data.data(), k.data, out.len);
     if (k.can_id & CAN_ERR_FLAG) {
       out.error = true;
       out.id = k.can_id & CAN_ERR_MASK;
-      count_error_frame(k, counters_);
+      can_frame classic{};
+      std::memcpy(&classic, &k, CAN_MTU);
+      count_error_frame(classic, counters_);
     } else {
       out.extended = (k.can_id & CAN_EFF_FLAG) != 0;
       out.remote = (k.can_id & CAN_RTR_FLAG) != 0;

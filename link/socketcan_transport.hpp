@@ -1,5 +1,7 @@
 // SocketCanTransport: FrameTransport over a Linux CAN_RAW socket bound to one named
-// interface (vcan0, vxcan0, can0, ...). Classic CAN only (8 data bytes).
+// interface (vcan0, vxcan0, can0, ...). Classic CAN (8 data bytes); with `fd`, CAN FD as
+// well (CAN_RAW_FD_FRAMES: 64 data bytes, sent with bit-rate switch; the interface's MTU
+// must be CANFD_MTU, 72: `ip link set IF mtu 72`, checked at open).
 //
 // Contract:
 // - Non-blocking. fd() is pollable (POLLIN when receive() may return a frame).
@@ -53,6 +55,7 @@ struct SocketCanOptions {
   bool receive_error_frames = true;  // CAN_RAW_ERR_FILTER = CAN_ERR_MASK
   bool receive_own_frames = false;   // CAN_RAW_RECV_OWN_MSGS (echo of our own sends)
   int receive_buffer_bytes = 0;      // SO_RCVBUFFORCE, else SO_RCVBUF (capped by rmem_max); 0: default
+  bool fd = false;                   // CAN FD frames too (CAN_RAW_FD_FRAMES; interface MTU 72)
 };
 
 // The classes of a CAN error frame: the CAN_ERR_* bits of its id (linux/can/error.h), in
@@ -107,6 +110,7 @@ class SocketCanTransport final : public FrameTransport {
  private:
   std::string interface_;
   int fd_ = -1;
+  bool fd_frames_ = false;  // opened with SocketCanOptions::fd
   SocketCanCounters counters_;
   std::string last_error_;
   std::string open_error_;

@@ -11,6 +11,7 @@
 // and bus time per operation at 500 kbit/s and 1 Mbit/s (can-utils frame lengths) — figures
 // that do not depend on how fast this machine (or the VM) runs.
 // Writes the report to OUT.txt and OUT.json (default out/bench-link).
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
@@ -63,6 +64,7 @@ struct Phase {
   double bits_nominal_per_op = 0;
   std::uint64_t dropped = 0;    // monitor socket drops (frames not counted)
   std::string failure;          // why the phase could not finish ("" when it did)
+  std::string note;             // printed under the phase's row
 };
 
 Phase measured(std::string name, std::vector<double> samples, BusMonitor& mon) {
@@ -123,6 +125,8 @@ struct LinkResults {
   std::vector<double> transfer_s;
   std::uint64_t retransmitted = 0;
   std::uint64_t window_full = 0;
+  double planner_rto_mean_us = 0;  // the planner's RTO after each round trip, averaged
+  std::uint32_t planner_rto_max_us = 0;
   std::string planner_counters, host_counters;
   std::string error;
 };
@@ -131,15 +135,15 @@ struct LinkResults {
 LinkResults run_link(const std::string& iface, const std::string& peer_iface, int rtt_rounds, int transfers,
                      std::size_t size, BusMonitor& mon, Phase& rtt_phase, const std::optional<AuthKey>& key,
                      const std::string& label,
-                     LinkConfig::RtoMode rto_mode = LinkConfig::RtoMode::Adaptive) {
+                     LinkConfig::RtoMode rto_mode = LinkConfig::RtoMode::Adaptive, bool fd = false) {
   LinkResults out;
   const std::uint8_t node = 3;
   SocketCanTransport planner_can(SocketCanOptions{
       .interface = iface, .filters = {to_id_filter(kPlannerRxFilter)},
-      .receive_buffer_bytes = 1 << 20});
+      .receive_buffer_bytes = 1 << 20, .fd = fd});
   SocketCanTransport host_can(SocketCanOptions{
       .interface = peer_iface, .filters = {to_id_filter(control_host_rx_filter(node))},
-      .receive_buffer_bytes = 1 << 20});
+      .receive_buffer_bytes = 1 << 20, .fd = fd});
   for (const auto* can : {&planner_can, &host_can})
     if (!can->is_open()) throw std::runtime_error(can->open_error());
   PlannerSide planner_side;
@@ -150,6 +154,7 @@ LinkResults run_link(const std::string& iface, const std::string& peer_iface, in
   LinkConfig pc{.role = Role::Planner, .control_host_node = node, .local_epoch = epoch};
   pc.auth = key;
   pc.rto_mode = rto_mode;
+  pc.fd = fd;
   LinkConfig hc = pc;
   hc.role = Role::ControlHost;
   hc.local_epoch = static_cast<std::uint16_t>(epoch % 65535 + 1);
@@ -191,6 +196,8 @@ LinkResults run_link(const std::string& iface, const std::string& peer_iface, in
       break;
     }
     out.rtt_us.push_back((rig::bench::now_s() - t0) * 1e6);
+    out.planner_rto_mean_us += planner.current_rto_us() / static_cast<double>(rtt_rounds);
+    out.planner_rto_max_us = std::max(out.planner_rto_max_us, planner.current_rto_us());
   }
   // Let the last acks cross before counting; heartbeats during the phase are counted too.
   loop.run_for(100'000);
@@ -216,7 +223,8 @@ LinkResults run_link(const std::string& iface, const std::string& peer_iface, in
     loop.run_until([&] { return !planner.large_in_progress(); }, 10'000'000);
   }
   out.retransmitted = planner.counters().frames_retransmitted + host.counters().frames_retransmitted +
-                     planner.counters().data_frames_sent - planner.counters().large_accepted * data_frame_count(size);
+                     planner.counters().data_frames_sent -
+                     planner.counters().large_accepted * data_frame_count(size, fd ? kFdDataPayload : kDataPayload);
   out.window_full = planner.counters().window_full;
   out.planner_counters = describe_counters(planner.counters());
   out.host_counters = describe_counters(host.counters());
@@ -240,6 +248,38 @@ void set_loss(int pct) {
     sh(std::string("tc qdisc replace dev ") + dev + " root netem loss " + std::to_string(pct) + "%");
 }
 void remove_loss_pair() { (void)std::system((std::string("ip link del ") + kLossA + " 2>/dev/null").c_str()); }
+
+// Several runs of one phase as one: samples pooled, per-operation bus figures weighted by
+// each run's operations.
+struct Tally {
+  std::vector<double> samples;
+  double frames = 0, payload = 0, bits_worst = 0, bits_nominal = 0;
+  std::uint64_t dropped = 0;
+  std::string failure;
+  void add(const Phase& p, const std::vector<double>& s, const std::string& error) {
+    const double n = static_cast<double>(std::max<std::size_t>(p.s.n, 1));
+    frames += p.frames_per_op * n;
+    payload += p.payload_per_op * n;
+    bits_worst += p.bits_worst_per_op * n;
+    bits_nominal += p.bits_nominal_per_op * n;
+    dropped += p.dropped;
+    samples.insert(samples.end(), s.begin(), s.end());
+    if (failure.empty()) failure = error;
+  }
+  Phase phase(std::string name) const {
+    Phase p;
+    p.name = std::move(name);
+    p.s = summarize(samples);
+    const double n = static_cast<double>(std::max<std::size_t>(p.s.n, 1));
+    p.frames_per_op = frames / n;
+    p.payload_per_op = payload / n;
+    p.bits_worst_per_op = bits_worst / n;
+    p.bits_nominal_per_op = bits_nominal / n;
+    p.dropped = dropped;
+    p.failure = failure;
+    return p;
+  }
+};
 
 // Under loss: the link's transfer beside ISO-TP's (one attempt: it has no recovery), and the
 // link with the adaptive RTO beside the fixed 20 ms one (transfers and round trips).
@@ -267,14 +307,33 @@ void run_loss_phases(std::size_t size, std::vector<Phase>& out) {
     out.push_back(measured("kernel ISO-TP gap 0, 5 % loss", {}, mon));
     out.back().failure = e.what();
   }
-  for (const Run r : {Run{20, LinkConfig::RtoMode::Adaptive, "link, 20 % loss, adaptive RTO"},
-                      Run{20, LinkConfig::RtoMode::Fixed, "link, 20 % loss, fixed 20 ms RTO"}}) {
-    set_loss(r.loss);
-    Phase rtt;
-    LinkResults lr = run_link(kLossA, kLossB, kRounds, kTransfers, size, mon, rtt, std::nullopt, r.label, r.mode);
-    out.push_back(measured(std::string(r.label) + " large message", lr.transfer_s, mon));
-    out.back().failure = lr.error;
-    rtts.push_back(rtt);
+  // 20 %: adaptive and fixed RTO in alternation (kReps runs of each), so that a change in the
+  // machine's load during the phase weighs on both alike.
+  constexpr int kReps = 5;
+  const Run at20[2] = {Run{20, LinkConfig::RtoMode::Adaptive, "link, 20 % loss, adaptive RTO"},
+                       Run{20, LinkConfig::RtoMode::Fixed, "link, 20 % loss, fixed 20 ms RTO"}};
+  Tally transfer[2], rtt[2];
+  double rto_mean_us[2] = {0, 0};
+  std::uint32_t rto_max_us[2] = {0, 0};
+  set_loss(20);
+  for (int rep = 0; rep < kReps; ++rep)
+    for (int k = 0; k < 2; ++k) {
+      Phase rp;
+      LinkResults lr = run_link(kLossA, kLossB, kRounds / kReps, 2, size, mon, rp, std::nullopt,
+                                at20[k].label, at20[k].mode);
+      transfer[k].add(measured("", lr.transfer_s, mon), lr.transfer_s, lr.error);
+      rtt[k].add(rp, lr.rtt_us, lr.error);
+      rto_mean_us[k] += lr.planner_rto_mean_us / kReps;
+      rto_max_us[k] = std::max(rto_max_us[k], lr.planner_rto_max_us);
+    }
+  for (int k = 0; k < 2; ++k) {
+    out.push_back(transfer[k].phase(std::string(at20[k].label) + " large message"));
+    Phase rp = rtt[k].phase(std::string(at20[k].label) + " ActionAssign->ExecReport");
+    char note[112];
+    std::snprintf(note, sizeof note, "planner RTO over the round trips: mean %.1f ms, max %.1f ms; %d runs alternating",
+                  rto_mean_us[k] / 1e3, rto_max_us[k] / 1e3, kReps);
+    rp.note = note;
+    rtts.push_back(rp);
   }
   remove_loss_pair();
   // out[4..7]: the round trips of 5 %, (none for ISO-TP), 20 % adaptive, 20 % fixed.
@@ -287,6 +346,38 @@ void run_loss_phases(std::size_t size, std::vector<Phase>& out) {
     rtts[i].name += " (round trip)";
     out.push_back(rtts[i]);
   }
+}
+
+// CAN FD (--fd): a vcan of its own with MTU 72 (CANFD_MTU), the link with LinkConfig::fd
+// (64-byte SegmentData frames, PROTOCOL.md §14) beside kernel ISO-TP over CAN FD (tx_dl 64,
+// bit-rate switch), in the same run. Frames and goodput; the bus-bit columns are classic
+// CAN's and are not printed for these rows.
+constexpr const char* kFdIface = "rigfd0";
+void run_fd_phases(int rtt_rounds, int transfers, std::size_t size, std::vector<Phase>& out, std::string& counters) {
+  (void)std::system((std::string("ip link del ") + kFdIface + " 2>/dev/null").c_str());
+  sh(std::string("ip link add ") + kFdIface + " type vcan && ip link set " + kFdIface + " mtu 72 && ip link set " +
+     kFdIface + " up");
+  BusMonitor mon(kFdIface, true);
+  Phase rtt;
+  LinkResults lr = run_link(kFdIface, kFdIface, rtt_rounds, transfers, size, mon, rtt, std::nullopt, "link, CAN FD",
+                            LinkConfig::RtoMode::Adaptive, true);
+  out.push_back(rtt);
+  out.back().failure = lr.error;
+  out.push_back(measured("link, CAN FD, large message (" + std::to_string(size) + " B)", lr.transfer_s, mon));
+  out.back().failure = lr.error;
+  counters = "link, CAN FD planner:      " + lr.planner_counters + "\nlink, CAN FD control host: " + lr.host_counters + "\n";
+  for (const bool gap_zero : {false, true}) {
+    mon.reset();
+    const std::string name = gap_zero ? "kernel ISO-TP over CAN FD, frame gap 0" : "kernel ISO-TP over CAN FD, default gap";
+    try {
+      out.push_back(measured(name, rig::bench::isotp_transfer_s(kFdIface, kFdIface, size, transfers, gap_zero, 0x7B0,
+                                                                0x7B1, true), mon));
+    } catch (const std::exception& e) {
+      out.push_back(measured(name, {}, mon));
+      out.back().failure = e.what();
+    }
+  }
+  (void)std::system((std::string("ip link del ") + kFdIface + " 2>/dev/null").c_str());
 }
 
 std::string json_escape(const std::string& in) {
@@ -316,6 +407,9 @@ int main(int argc, char** argv) {
   std::string iface = "vcan0", peer_iface, prefix = "out/bench-link";
   int rtt_rounds = 1000, transfers = 20;
   bool loss_phases = true;
+  bool fd_phases = false;
+  std::vector<Phase> fd;
+  std::string fd_error, fd_counters;
   std::vector<Phase> loss;
   std::string loss_error;
   std::size_t size = 4096;
@@ -331,6 +425,9 @@ int main(int argc, char** argv) {
                           "transfers per method (default 20)");
   rig::cli::add_converted(app, "--size", size, rig::cli::range_form<std::size_t>("BYTES", 1, kMaxLargeMessage),
                           "the large message's size [bytes] (default 4096)");
+  app.add_flag("--fd", fd_phases,
+               "also CAN FD: the link with 64-byte frames beside kernel ISO-TP over CAN FD, on a vcan "
+               "rigfd0 with MTU 72 (needs root)");
   app.add_flag("!--no-loss", loss_phases,
                "skip the phases under netem loss (5 % and 20 %; they need root and tc)");
   app.add_option("--out", prefix, "write PREFIX.txt and PREFIX.json (default out/bench-link)")->type_name("PREFIX");
@@ -375,6 +472,14 @@ int main(int argc, char** argv) {
       } catch (const std::exception& e) {
         phases.push_back(measured(name, {}, mon));
         phases.back().failure = e.what();
+      }
+    }
+    if (fd_phases) {
+      try {
+        run_fd_phases(rtt_rounds, transfers, size, fd, fd_counters);
+      } catch (const std::exception& e) {
+        fd_error = e.what();
+        fd.clear();
       }
     }
     if (loss_phases) {
@@ -451,16 +556,18 @@ int main(int argc, char** argv) {
     // loss: 0 link 5 %, 1 ISO-TP 5 %, 2 link 20 % adaptive, 3 link 20 % fixed (each with its
     // round-trip phase after it: +4).
     txt << "\nunder netem loss on a vxcan pair " << kLossA << " <-> " << kLossB << " (every frame, both directions)\n"
-        << "phase                                        n  median     p99  frames/op\n";
+        << "phase                                        n  median     p99    mean  frames/op\n";
     for (const Phase& p : loss) {
       if (p.name.rfind("(", 0) == 0) continue;  // a placeholder that keeps the indices fixed
       char line[256];
       const bool transfer = p.name.find("round trip") == std::string::npos;
-      std::snprintf(line, sizeof line, "%-42s %4zu %7.1f %7.1f %9.1f %s\n", p.name.c_str(), p.s.n,
-                    transfer ? p.s.median * 1e3 : p.s.median, transfer ? p.s.p99 * 1e3 : p.s.p99,
-                    p.frames_per_op, transfer ? "[ms per transfer]" : "[us]");
+      const double k = transfer ? 1e3 : 1.0;
+      std::snprintf(line, sizeof line, "%-42s %4zu %7.1f %7.1f %7.1f %9.1f %s\n", p.name.c_str(), p.s.n,
+                    p.s.median * k, p.s.p99 * k, p.s.mean * k, p.frames_per_op,
+                    transfer ? "[ms per transfer]" : "[us]");
       txt << line;
       if (!p.failure.empty()) txt << "  (failed: " << p.failure << ")\n";
+      if (!p.note.empty()) txt << "  (" << p.note << ")\n";
     }
     auto goodput = [&](const Phase& p) { return p.s.n > 0 && p.s.median > 0 ? static_cast<double>(size) / p.s.median / 1000 : 0.0; };
     txt << "goodput at 5 % loss: link " << fmt(goodput(loss[0])) << " kB/s, ISO-TP " << fmt(goodput(loss[1]))
@@ -468,9 +575,35 @@ int main(int argc, char** argv) {
         << "at 20 % loss, adaptive / fixed 20 ms RTO: transfer time "
         << (loss[3].s.median > 0 ? fmt(loss[2].s.median / loss[3].s.median, 2) + "x" : std::string("n/a"))
         << ", round trip p99 " << (loss[7].s.p99 > 0 ? fmt(loss[6].s.p99 / loss[7].s.p99, 2) + "x" : std::string("n/a"))
-        << ", median " << (loss[7].s.median > 0 ? fmt(loss[6].s.median / loss[7].s.median, 2) + "x" : std::string("n/a")) << "\n";
+        << ", median " << (loss[7].s.median > 0 ? fmt(loss[6].s.median / loss[7].s.median, 2) + "x" : std::string("n/a"))
+        << ", mean " << (loss[7].s.mean > 0 ? fmt(loss[6].s.mean / loss[7].s.mean, 2) + "x" : std::string("n/a")) << "\n";
   }
   if (!loss_error.empty()) txt << "\nphases under loss not run: " << loss_error << "\n";
+  if (!fd.empty()) {
+    // fd: 0 link round trip, 1 link transfer, 2 ISO-TP FD default gap, 3 ISO-TP FD gap 0.
+    txt << "\nCAN FD on " << kFdIface << " (MTU 72; link with LinkConfig::fd, PROTOCOL.md §14; ISO-TP tx_dl 64, BRS)\n"
+        << "phase                                        n  median     p99  goodput[kB/s]  frames/op\n";
+    for (std::size_t i = 0; i < fd.size(); ++i) {
+      const Phase& p = fd[i];
+      const bool transfer = i > 0;
+      char line[256];
+      std::snprintf(line, sizeof line, "%-42s %4zu %7.1f %7.1f %14.1f %10.1f %s\n", p.name.c_str(), p.s.n,
+                    transfer ? p.s.median * 1e3 : p.s.median, transfer ? p.s.p99 * 1e3 : p.s.p99,
+                    transfer && p.s.median > 0 ? static_cast<double>(size) / p.s.median / 1000 : 0.0, p.frames_per_op,
+                    transfer ? "[ms per transfer]" : "[us]");
+      txt << line;
+      if (!p.failure.empty()) txt << "  (failed: " << p.failure << ")\n";
+    }
+    auto r = [&](std::size_t a, std::size_t b, bool frames) {
+      const double x = frames ? fd[a].frames_per_op : fd[a].s.median, y = frames ? fd[b].frames_per_op : fd[b].s.median;
+      return y > 0 && x > 0 ? fmt(x / y, 2) + "x" : std::string("n/a");
+    };
+    txt << "CAN FD: link frames per message / ISO-TP over FD's: " << r(1, 3, true) << "; transfer time / ISO-TP FD: "
+        << r(1, 2, false) << " default gap, " << r(1, 3, false) << " gap 0; link frames per message FD / classic: "
+        << (phases[3].frames_per_op > 0 ? fmt(fd[1].frames_per_op / phases[3].frames_per_op, 3) + "x" : std::string("n/a"))
+        << "\n" << fd_counters;
+  }
+  if (!fd_error.empty()) txt << "\nCAN FD phases not run: " << fd_error << "\n";
   txt << "\nlink frames per 4 KiB message / ISO-TP's (no loss): " << frames_ratio(3, 6) << "\n";
   txt << "link retransmissions during the run: " << retransmitted
       << "; planner sends refused (window full): " << window_full << "\n\nlink counters\n"
@@ -483,7 +616,14 @@ int main(int argc, char** argv) {
        << ", \"p99\": " << p.s.p99 << ", \"frames_per_op\": " << p.frames_per_op << ", \"failure\": \""
        << json_escape(p.failure) << "\"}" << (i + 1 < loss.size() ? "," : "") << "\n";
   }
-  js << "  ],\n  \"loss_error\": \"" << json_escape(loss_error) << "\"\n}\n";
+  js << "  ],\n  \"loss_error\": \"" << json_escape(loss_error) << "\",\n  \"fd_phases\": [\n";
+  for (std::size_t i = 0; i < fd.size(); ++i) {
+    const Phase& p = fd[i];
+    js << "    {\"name\": \"" << json_escape(p.name) << "\", \"n\": " << p.s.n << ", \"median\": " << p.s.median
+       << ", \"p99\": " << p.s.p99 << ", \"frames_per_op\": " << p.frames_per_op << ", \"failure\": \""
+       << json_escape(p.failure) << "\"}" << (i + 1 < fd.size() ? "," : "") << "\n";
+  }
+  js << "  ],\n  \"fd_error\": \"" << json_escape(fd_error) << "\"\n}\n";
 
   std::fputs(txt.str().c_str(), stdout);
   const std::filesystem::path out_prefix(prefix);

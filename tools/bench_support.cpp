@@ -35,9 +35,9 @@ double now_s() {
       .count();
 }
 
-BusMonitor::BusMonitor(const std::string& iface)
+BusMonitor::BusMonitor(const std::string& iface, bool can_fd)
     : link_(link::SocketCanOptions{.interface = iface, .receive_error_frames = false,
-                                   .receive_buffer_bytes = 8 << 20}),
+                                   .receive_buffer_bytes = 8 << 20, .fd = can_fd}),
       thread_([this] { run(); }) {}
 
 BusMonitor::~BusMonitor() {
@@ -135,7 +135,7 @@ class Fd {
 };
 
 int open_isotp(const std::string& iface, std::uint32_t tx_id, std::uint32_t rx_id,
-               bool txtime_zero) {
+               bool txtime_zero, bool can_fd) {
   const int fd = ::socket(PF_CAN, SOCK_DGRAM | SOCK_CLOEXEC, CAN_ISOTP);
   if (fd < 0) {
     throw std::runtime_error("isotp: socket(PF_CAN, SOCK_DGRAM, CAN_ISOTP): " +
@@ -149,6 +149,17 @@ int open_isotp(const std::string& iface, std::uint32_t tx_id, std::uint32_t rx_i
     const int err = errno;
     ::close(fd);
     throw std::runtime_error("isotp: CAN_ISOTP_OPTS: " + std::string(std::strerror(err)));
+  }
+  if (can_fd) {  // CAN FD link layer: 64-byte frames with bit-rate switch
+    can_isotp_ll_options ll{};
+    ll.mtu = CANFD_MTU;
+    ll.tx_dl = 64;
+    ll.tx_flags = CANFD_BRS;
+    if (::setsockopt(fd, SOL_CAN_ISOTP, CAN_ISOTP_LL_OPTS, &ll, sizeof ll) != 0) {
+      const int err = errno;
+      ::close(fd);
+      throw std::runtime_error("isotp: CAN_ISOTP_LL_OPTS (mtu 72, tx_dl 64): " + std::string(std::strerror(err)));
+    }
   }
   sockaddr_can addr{};
   addr.can_family = AF_CAN;
@@ -169,9 +180,9 @@ int open_isotp(const std::string& iface, std::uint32_t tx_id, std::uint32_t rx_i
 std::vector<double> isotp_transfer_s(const std::string& iface, const std::string& peer_iface, std::size_t size,
                                      int rounds,
                                      bool txtime_zero, std::uint32_t tx_id,
-                                     std::uint32_t rx_id) {
-  Fd tx(open_isotp(iface, tx_id, rx_id, txtime_zero));
-  Fd rx(open_isotp(peer_iface, rx_id, tx_id, txtime_zero));
+                                     std::uint32_t rx_id, bool can_fd) {
+  Fd tx(open_isotp(iface, tx_id, rx_id, txtime_zero, can_fd));
+  Fd rx(open_isotp(peer_iface, rx_id, tx_id, txtime_zero, can_fd));
   std::vector<std::uint8_t> msg(size), got(size + 16);
   for (std::size_t i = 0; i < size; ++i) msg[i] = static_cast<std::uint8_t>(i * 7 + 1);
   std::vector<double> out;

@@ -26,7 +26,9 @@ double now_s();  // steady clock [s]
 // without stuffing, 55 + 10n worst case, 3-bit interframe space included).
 class BusMonitor {
  public:
-  explicit BusMonitor(const std::string& iface);
+  // can_fd: CAN FD frames counted too (the interface's MTU must be 72). The bit counts
+  // below are classic CAN's: meaningless for CAN FD frames (the FD report gives frames).
+  explicit BusMonitor(const std::string& iface, bool can_fd = false);
   ~BusMonitor();
   BusMonitor(const BusMonitor&) = delete;
   BusMonitor& operator=(const BusMonitor&) = delete;
@@ -60,6 +62,7 @@ std::vector<double> raw_ping_pong_us(const std::string& iface, const std::string
 // Throws std::runtime_error with the reason when the sockets cannot be made.
 std::vector<double> isotp_transfer_s(const std::string& iface, const std::string& peer_iface, std::size_t size,
                                      int rounds,
-                                     bool txtime_zero, std::uint32_t tx_id, std::uint32_t rx_id);
+                                     bool txtime_zero, std::uint32_t tx_id, std::uint32_t rx_id,
+                                     bool can_fd = false);  // CAN FD: mtu 72, tx_dl 64, BRS
 
 }  // namespace rig::bench

@@ -163,7 +163,8 @@ TEST(CandumpParse, ErrorsNameTheColumn) {
       {"(1.0) vcan0 123#0G", 18, "hex data"},
       {"(1.0) vcan0 123#G0", 17, "hex data"},
       {"(1.0) vcan0 123#000102030405060708", 33, "8 data bytes"},
-      {"(1.0) vcan0 123##1DEAD", 17, "FD"},
+      {"(1.0) vcan0 123##G00", 18, "flags digit"},
+      {"(1.0) vcan0 123##1000102030405060708", 37, "CAN FD frame: data length"},
       {"(1.0) vcan0 123#R9", 18, "0..8"},
       {"(1.0) vcan0 123#00 X", 20, "after the frame"},
       {"(1.0) vcan0 123#00 R extra", 22, "after the frame"},
@@ -190,6 +191,14 @@ TEST(CandumpRoundTrip, EveryFrameKindSurvivesFormatThenParse) {
   rtr.remote = true;
   rtr.len = 3;
   frames.push_back(rtr);
+  for (const std::uint8_t len : {0, 12, 64}) {  // CAN FD (##F): BRS, and BRS + ESI
+    CanFrame fd = data_frame(0x3E3, {});
+    fd.fd = true;
+    fd.fd_flags = len == 12 ? kFdBrs | kFdEsi : kFdBrs;
+    fd.len = len;
+    for (std::uint8_t i = 0; i < len; ++i) fd.data[i] = static_cast<std::uint8_t>(i * 37 + 1);
+    frames.push_back(fd);
+  }
   CanFrame err = data_frame(0x20, {0, 0, 0, 0, 0, 0, 0, 0});  // CAN_ERR_BUSOFF
   err.error = true;
   frames.push_back(err);
@@ -206,6 +215,8 @@ TEST(CandumpRoundTrip, EveryFrameKindSurvivesFormatThenParse) {
     EXPECT_EQ(out.frame.remote, f.remote) << line;
     EXPECT_EQ(out.frame.error, f.error) << line;
     EXPECT_EQ(out.frame.len, f.len) << line;
+    EXPECT_EQ(out.frame.fd, f.fd) << line;
+    EXPECT_EQ(out.frame.fd_flags, f.fd_flags) << line;
     if (!f.remote) {
       EXPECT_EQ(out.frame.data, f.data) << line;
     }

@@ -33,12 +33,13 @@ struct Faults {
 // decodes as a frame for this receiver is dropped, as the session would.
 struct Transfer {
   std::vector<std::vector<std::uint8_t>> delivered;
-  std::size_t data_frames = 0, block_acks = 0, repairs = 0, restarts = 0;
+  std::size_t data_frames = 0, block_acks = 0, repairs = 0, restarts = 0, fd_frames = 0;
+  std::vector<std::uint8_t> frame_lens;  // of every SegmentData frame sent, in order
   bool finished = false;  // the sender was told the message arrived
 };
 
 CanFrame flip_one_bit(CanFrame f, std::mt19937& rng) {
-  const unsigned bit = rng() % (11 + 4 + 64);
+  const unsigned bit = rng() % (11 + 4 + 8u * std::max<unsigned>(8, f.len));
   if (bit < 11) f.id ^= 1u << bit;
   else if (bit < 15) f.len = static_cast<std::uint8_t>((f.len ^ (1u << (bit - 11))) & 0x0F);
   else f.data[(bit - 15) / 8] ^= static_cast<std::uint8_t>(1u << ((bit - 15) % 8));
@@ -59,16 +60,18 @@ std::vector<CanFrame> channel(const CanFrame& f, const Faults& x, std::mt19937& 
 
 template <class Msg>
 const Msg* decoded_as(const CanFrame& f, Direction dir, DecodedFrame& d) {
-  if (f.len > 8 || decode_frame(f, d) != FrameError::None) return nullptr;
+  if (decode_frame(f, d) != FrameError::None) return nullptr;
   if (d.node != kNode || d.direction != dir) return nullptr;
   return std::get_if<Msg>(&d.body);
 }
 
 Transfer transfer(const std::vector<std::uint8_t>& msg, const Faults& x, std::uint32_t seed,
-             std::size_t max_steps = 100'000) {
+                  std::size_t max_steps = 100'000, std::size_t payload = kDataPayload) {
   std::mt19937 rng(seed);
   BulkSender tx;
   BulkReceiver rx;
+  tx.set_frame_payload(payload);
+  rx.set_frame_payload(payload);
   Transfer run;
   EXPECT_TRUE(tx.start(LargeKind::PlanUpdate, msg, 1));
   // The start frame travels in the sequenced stream (reliable, tested in session_test).
@@ -81,6 +84,8 @@ Transfer transfer(const std::vector<std::uint8_t>& msg, const Faults& x, std::ui
       EXPECT_EQ(encode_segment_data(*m, Direction::Down, kNode, f), EncodeError::None);
       tx.sent(now, kRto_us, kRtoMax_us);
       ++run.data_frames;
+      run.frame_lens.push_back(f.len);
+      run.fd_frames += f.fd;
       for (const CanFrame& c : channel(f, x, rng)) {
         DecodedFrame d;
         const auto* dm = decoded_as<SegmentDataMsg>(c, Direction::Down, d);
@@ -148,6 +153,84 @@ TEST(LinkBulk, SeededFaultSweepDeliversExactlyOnceAndUnaltered) {
       EXPECT_TRUE(r.finished || msg.empty());
     }
   }
+}
+
+// CAN FD (PROTOCOL.md §14): 63 payload bytes a frame, 64-byte frames but the last, which is
+// padded to a CAN FD length; counted by hand from §14.
+TEST(LinkBulkFd, FrameCountsAndLengthsOfEverySizeClass) {
+  for (std::size_t n : {0u, 1u, 7u, 8u, 10u, 40u, 62u, 63u, 64u, 1512u, 1513u, 4095u, 4096u}) {
+    SCOPED_TRACE(n);
+    const auto msg = pattern(n, static_cast<std::uint32_t>(n) + 5);
+    const Transfer r = transfer(msg, {}, 1, 100'000, kFdDataPayload);
+    ASSERT_EQ(r.delivered.size(), 1u);
+    EXPECT_EQ(r.delivered[0], msg);
+    const std::size_t frames = (n + 62) / 63;
+    EXPECT_EQ(r.data_frames, frames);
+    EXPECT_EQ(r.block_acks, (frames + 23) / 24);
+    if (frames == 0) continue;
+    for (std::size_t k = 0; k + 1 < frames; ++k) EXPECT_EQ(r.frame_lens[k], 64u) << k;
+    const std::size_t last = n - 63 * (frames - 1);  // 1..63 payload bytes
+    const std::uint8_t want = last + 1 <= 8 ? last + 1 : last + 1 <= 12 ? 12 : last + 1 <= 16 ? 16
+                            : last + 1 <= 20 ? 20 : last + 1 <= 24 ? 24 : last + 1 <= 32 ? 32
+                            : last + 1 <= 48 ? 48 : 64;
+    EXPECT_EQ(r.frame_lens.back(), want);
+    // Frames above 8 bytes are CAN FD frames; the session marks the rest (§14).
+    EXPECT_EQ(r.fd_frames, frames - (want <= 8 ? 1 : 0));
+  }
+  EXPECT_EQ(data_frame_count(4096, kFdDataPayload), 66u);
+  EXPECT_EQ(block_count(4096, kFdDataPayload), 3u);
+}
+
+TEST(LinkBulkFd, SeededFaultSweepDeliversExactlyOnceAndUnaltered) {
+  const Faults kinds[] = {{0.20, 0, 0}, {0, 0.2, 0}, {0, 0, 0.05}, {0.3, 0.1, 0.05}};
+  for (const Faults& x : kinds) {
+    for (std::uint32_t seed = 1; seed <= 12; ++seed) {
+      SCOPED_TRACE("loss " + std::to_string(x.loss) + " dup " + std::to_string(x.duplicate) +
+                   " corrupt " + std::to_string(x.corrupt) + " seed " + std::to_string(seed));
+      const auto msg = pattern(seed * 331 % 4097, seed);
+      const Transfer r = transfer(msg, x, seed, 100'000, kFdDataPayload);
+      ASSERT_EQ(r.delivered.size(), 1u);
+      EXPECT_EQ(r.delivered[0], msg);
+      EXPECT_TRUE(r.finished || msg.empty());
+    }
+  }
+}
+
+// A classic receiver (7 bytes a frame) refuses CAN FD SegmentData, and the reverse: the
+// ends must agree (§14), and a mismatch delivers nothing.
+TEST(LinkBulkFd, EndsThatDisagreeDeliverNothing) {
+  const auto msg = pattern(500, 9);
+  BulkSender tx;
+  BulkReceiver rx;
+  tx.set_frame_payload(kFdDataPayload);
+  ASSERT_TRUE(tx.start(LargeKind::MapUpdate, msg, 0));
+  rx.open(tx.start_frame());
+  const auto m = tx.peek();
+  ASSERT_TRUE(m);
+  CanFrame f;
+  ASSERT_EQ(encode_segment_data(*m, Direction::Down, kNode, f), EncodeError::None);
+  DecodedFrame d;
+  const auto* dm = decoded_as<SegmentDataMsg>(f, Direction::Down, d);
+  ASSERT_TRUE(dm);
+  bool reply = false;
+  EXPECT_EQ(rx.accept(*dm, reply), ReassemblyResult::LengthMismatch);
+  // Padding must be zero: the last frame of a 10-byte message is 12 bytes long.
+  BulkSender tx2;
+  BulkReceiver rx2;
+  tx2.set_frame_payload(kFdDataPayload);
+  rx2.set_frame_payload(kFdDataPayload);
+  const auto small = pattern(10, 3);
+  ASSERT_TRUE(tx2.start(LargeKind::MapUpdate, small, 0));
+  rx2.open(tx2.start_frame());
+  ASSERT_EQ(encode_segment_data(*tx2.peek(), Direction::Down, kNode, f), EncodeError::None);
+  ASSERT_EQ(f.len, 12u);
+  f.data[11] = 0x01;
+  dm = decoded_as<SegmentDataMsg>(f, Direction::Down, d);
+  ASSERT_TRUE(dm);
+  EXPECT_EQ(rx2.accept(*dm, reply), ReassemblyResult::LengthMismatch);
+  // Above 8 bytes only SegmentData in a CAN FD frame decodes.
+  f.fd = false;
+  EXPECT_EQ(decode_frame(f, d), FrameError::WrongLength);
 }
 
 TEST(LinkBulk, LossRepeatsOnlyTheLostFrames) {

@@ -135,7 +135,7 @@ TEST(LinkSessionMemory, NoAllocationInSteadyStateAuthenticated) { steady_state(t
 
 TEST(LinkSessionMemory, FootprintIsFixedAndSmall) {
   std::printf("sizeof(LinkEndpoint) = %zu bytes\n", sizeof(LinkEndpoint));
-  EXPECT_LT(sizeof(LinkEndpoint), 11u * 1024u);  // PROTOCOL.md §5.4: under 11 KiB
+  EXPECT_LT(sizeof(LinkEndpoint), 14u * 1024u);  // PROTOCOL.md §5.4: under 14 KiB (64-byte CAN FD slots)
 }
 
 }  // namespace

@@ -884,3 +884,88 @@ TEST(LinkRtoUnderLoss, AdaptiveRecoversFasterThanFixedAndStaysNearItsFloor) {
 
 }  // namespace
 }  // namespace rig::link
+
+namespace rig::link {
+namespace {
+
+// CAN FD (PROTOCOL.md §14) through two sessions over the in-process bus, authenticated or
+// not, with loss and duplication: control messages and 4 KiB messages both ways arrive once
+// and unaltered (the oracle: what was sent); every frame on the bus is a CAN FD frame; a
+// message takes 66 SegmentData frames where classic CAN takes 586.
+void fd_session_run(bool auth, std::uint64_t seed) {
+  BusFaults faults;
+  faults.drop = 0.1;
+  faults.duplicate = 0.05;
+  InprocBus bus(seed, faults);
+  Side planner, host;
+  planner.port = &bus.add_port();
+  host.port = &bus.add_port();
+  FrameTransport& observer = bus.add_port();
+  LinkConfig pc = config(Role::Planner, 100), hc = config(Role::ControlHost, 200);
+  pc.fd = hc.fd = true;
+  if (auth) {
+    AuthKey key;
+    for (std::size_t i = 0; i < key.bytes.size(); ++i) key.bytes[i] = static_cast<std::uint8_t>(i * 29 + 3);
+    pc.auth = hc.auth = key;
+  }
+  planner.ep = std::make_unique<LinkEndpoint>(*planner.port, planner.rec, pc);
+  host.ep = std::make_unique<LinkEndpoint>(*host.port, host.rec, hc);
+  std::uint64_t now = 0;
+  std::size_t frames = 0, fd_frames = 0, long_frames = 0;
+  auto step = [&] {
+    now += 200;
+    bus.advance_to(now);
+    for (Side* s : {&planner, &host}) {
+      CanFrame f;
+      while (s->port->receive(f)) s->ep->on_frame(f, now);
+      s->ep->poll(now);
+    }
+    CanFrame f;
+    while (observer.receive(f)) {
+      ++frames;
+      fd_frames += f.fd;
+      long_frames += f.len > 8;
+    }
+  };
+  while (!(planner.ep->is_up() && host.ep->is_up())) step();
+  const auto down = blob(4096, 11), up = blob(4096, 12);
+  std::vector<Recorder::Item> want_host, want_planner;
+  for (int i = 0; i < 20; ++i) {
+    while (planner.ep->send(assign(i), now) != SendStatus::Accepted) step();
+    want_host.push_back({assign(i), {}, {}});
+    while (host.ep->send(report(i), now) != SendStatus::Accepted) step();
+    want_planner.push_back({report(i), {}, {}});
+    if (i % 10 == 5) {
+      while (planner.ep->send_large(LargeKind::MapUpdate, down, now) != SendStatus::Accepted) step();
+      want_host.push_back({std::nullopt, LargeKind::MapUpdate, down});
+      while (host.ep->send_large(LargeKind::OperatorText, up, now) != SendStatus::Accepted) step();
+      want_planner.push_back({std::nullopt, LargeKind::OperatorText, up});
+    }
+  }
+  for (int i = 0; i < 200'000 && (host.rec.log.size() < want_host.size() ||
+                                  planner.rec.log.size() < want_planner.size() ||
+                                  planner.ep->large_in_progress() || host.ep->large_in_progress());
+       ++i)
+    step();
+  EXPECT_TRUE(same_streams(host.rec.log, want_host, false));
+  EXPECT_TRUE(same_streams(planner.rec.log, want_planner, false));
+  EXPECT_EQ(fd_frames, frames);  // every frame on the bus
+  EXPECT_GT(long_frames, 0u);
+  // 2 messages each way, 66 SegmentData frames each sent at least once (and only the lost
+  // ones again: far below classic CAN's 586 a message).
+  EXPECT_GE(planner.ep->counters().data_frames_sent, 2u * 66u);
+  EXPECT_LT(planner.ep->counters().data_frames_sent, 2u * 66u * 2u);
+  EXPECT_EQ(planner.ep->counters().large_delivered, 2u);
+  EXPECT_EQ(host.ep->counters().large_delivered, 2u);
+}
+
+TEST(LinkSessionFd, ExactlyOnceOverCanFdPlainAndAuthenticatedUnderLoss) {
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    fd_session_run(false, seed);
+    fd_session_run(true, seed);
+  }
+}
+
+}  // namespace
+}  // namespace rig::link

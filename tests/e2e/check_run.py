@@ -278,6 +278,9 @@ def main():
                     "acks: link/PROTOCOL.md §12.4) and the decoded log shows no (repeat). For a run "
                     "on an idle machine only (a host stalled longer than its RTO retransmits): not "
                     "used by the CI scenarios, which must not depend on machine speed")
+    ap.add_argument("--fd", action="store_true",
+                    help="the run was on CAN FD (tools/demo --fd, link/PROTOCOL.md §14): every frame in "
+                    "candump.log is a CAN FD frame (ID##F...) and candecode decoded every one")
     a = ap.parse_args()
     out = a.out
     gx, gy, gd = parse_state(a.goal)
@@ -285,6 +288,15 @@ def main():
     report = json.load(open(f"{out}/report.json"))
     expect(report["outcome"] == "goal", f"planner outcome is {report['outcome']!r}, not 'goal'")
     expect(report["present"] == f"S({gx},{gy},{gd})", f"planner's present state {report['present']} is not the goal")
+
+    if a.fd:
+        lines = [l.split() for l in open(f"{out}/candump.log") if l.strip()]
+        frames = [l[2] for l in lines if len(l) >= 3]
+        classic = [f for f in frames if "##" not in f]
+        expect(frames != [], "candump.log holds no frames")
+        expect(not classic, f"{len(classic)} classic CAN frames on a CAN FD run: {classic[:3]}")
+        decoded = [l for l in open(f"{out}/candump.decoded.txt") if l.strip() and l.startswith("(")]
+        expect(len(decoded) >= len(frames), f"candecode decoded {len(decoded)} lines of {len(frames)} frames")
 
     if a.no_retransmissions:
         n = report["link"]["frames_retransmitted"]
