@@ -201,6 +201,7 @@ struct ServeOptions {
   int node = 1;
   double tick_hz = 20.0;
   bool quiet = false;
+  bool fd = false;  // --fd: CAN FD
 };
 
 void add_serve_options(CLI::App& app, ServeOptions& o) {
@@ -227,6 +228,10 @@ void add_serve_options(CLI::App& app, ServeOptions& o) {
                  "planning host needs the same key); the epoch counter is kept in\n"
                  "FILE.node<N>.epoch (link/PROTOCOL.md section 11). Off by default")
       ->type_name("FILE");
+  app.add_flag("--fd", o.fd,
+               "CAN FD: every link frame a CAN FD frame, 64-byte frames for large messages\n"
+               "(link/PROTOCOL.md section 14); the interface's MTU must be 72 and the\n"
+               "planning host must use --fd too. Off by default (classic CAN)");
   app.add_flag("--quiet", o.quiet, "no event log on stderr");
 }
 
@@ -266,7 +271,7 @@ int run_serve_command(const std::vector<std::string>& args) {
   }
   LinkActionSource source(map, log);
   if (core.is_open()) source.attach_core(core, image);
-  auto host = std::make_unique<link::HostLink>(o.iface, link::Role::ControlHost, static_cast<std::uint8_t>(o.node), source, auth);
+  auto host = std::make_unique<link::HostLink>(o.iface, link::Role::ControlHost, static_cast<std::uint8_t>(o.node), source, auth, o.fd);
   if (!host->ok()) {
     std::cerr << "control_host serve: " << host->error() << "\n";
     return 4;

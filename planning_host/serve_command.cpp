@@ -47,6 +47,7 @@ struct ServeOptions {
   int node = 1;
   double timeout_s = 600;
   bool quiet = false;
+  bool fd = false;  // --fd: CAN FD
   bool interactive = false;
 };
 
@@ -80,6 +81,10 @@ void add_serve_options(CLI::App& app, ServeOptions& o) {
                  "control host needs the same key); the epoch counter is kept in\n"
                  "FILE.planner.epoch (link/PROTOCOL.md section 11). Off by default")
       ->type_name("FILE");
+  app.add_flag("--fd", o.fd,
+               "CAN FD: every link frame a CAN FD frame, 64-byte frames for large messages\n"
+               "(link/PROTOCOL.md section 14); the interface's MTU must be 72 and the\n"
+               "control host must use --fd too. Off by default (classic CAN)");
   app.add_flag("--quiet", o.quiet, "no event log on stderr");
   app.add_option("--console", o.console_address,
                  "serve the operator console on ADDR:PORT (e.g. 127.0.0.1:" + std::to_string(kDefaultConsolePort) +
@@ -260,7 +265,7 @@ int run_serve_command(const std::vector<std::string>& args) {
   PlannerLinkServer server(planner, o.journal_path.empty() ? nullptr : &journal, log);
   if (auto err = server.begin(*o.from, *o.to, replay)) return bad(*err);
 
-  auto host = std::make_unique<link::HostLink>(o.iface, link::Role::Planner, static_cast<std::uint8_t>(o.node), server, auth);
+  auto host = std::make_unique<link::HostLink>(o.iface, link::Role::Planner, static_cast<std::uint8_t>(o.node), server, auth, o.fd);
   if (!host->ok()) {
     std::cerr << "planning_host serve: " << host->error() << "\n";
     return 4;

@@ -219,6 +219,48 @@ TEST(Candecode, ChecksAuthFramesWithTheKey) {
   for (const std::string& p : {log_path, key_path, other_path}) std::remove(p.c_str());
 }
 
+// CAN FD (link/PROTOCOL.md §14): candump -L writes an FD frame as ID##F DATA; candecode reads
+// it and decodes a 64-byte SegmentData frame and an 8-byte control frame carried as CAN FD,
+// with the payload as sent.
+TEST(Candecode, DecodesCanFdFrames) {
+  const std::string path = "/tmp/rig-candecode-fd-" + std::to_string(::getpid()) + ".log";
+  SegmentDataMsg m{.block_mod4 = 1, .request_ack = true, .index = 23, .len = 63, .bytes = {}};
+  for (std::size_t i = 0; i < m.len; ++i) m.bytes[i] = static_cast<std::uint8_t>(i + 1);
+  CanFrame data, ack;
+  ASSERT_EQ(encode_segment_data(m, Direction::Down, 3, data), EncodeError::None);
+  ASSERT_TRUE(data.fd);
+  ASSERT_EQ(data.len, 64u);
+  ASSERT_EQ(encode_ack(AckMsg{2, 9, 0}, Direction::Up, 3, ack), EncodeError::None);
+  ack.fd = true;
+  ack.fd_flags = kFdBrs;
+  {
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    CandumpRecorder rec(f, "vxcan0", false);
+    data.timestamp_us = 1'700'000'000'001'000;
+    ack.timestamp_us = 1'700'000'000'002'000;
+    rec.record(data, FrameDirection::Received);
+    rec.record(ack, FrameDirection::Received);
+    rec.flush();
+    std::fclose(f);
+  }
+  std::ifstream in(path);
+  std::string first;
+  std::getline(in, first);
+  EXPECT_NE(first.find(" 3E3##177010203"), std::string::npos) << first;  // candump -L's FD form
+  const ToolRun r = run_tool(path);
+  std::remove(path.c_str());
+  EXPECT_EQ(r.status, 0) << r.err;
+  const auto out = lines_of(r.out);
+  ASSERT_EQ(out.size(), 2u) << r.out;
+  EXPECT_NE(out[0].find("segment-data"), std::string::npos) << out[0];
+  EXPECT_NE(out[0].find("idx=23"), std::string::npos) << out[0];
+  EXPECT_NE(out[0].find("bytes=63"), std::string::npos) << out[0];
+  EXPECT_EQ(out[0].find("MALFORMED"), std::string::npos) << out[0];
+  EXPECT_NE(out[1].find("ack"), std::string::npos) << out[1];
+  EXPECT_EQ(out[1].find("MALFORMED"), std::string::npos) << out[1];
+}
+
 TEST(Candecode, HelpAndUsageErrors) {
   const ToolRun help = run_tool("--help");
   EXPECT_EQ(help.status, 0);

@@ -78,7 +78,7 @@ class RepeatTracker {
   struct Key {
     std::uint32_t id;
     std::uint8_t len;
-    std::array<std::uint8_t, 8> data;
+    decltype(CanFrame::data) data;
     bool operator==(const Key&) const = default;
   };
   std::map<std::string, std::vector<Key>> history_;
