@@ -117,6 +117,7 @@ endfunction()
 add_subdirectory(util)
 # Shared by both hosts: the route domain (map, directions, states, actions, reports).
 add_subdirectory(route)
+add_subdirectory(strips)
 add_subdirectory(link)
 # The robot's hardware as the control host sees it: the port interface, its wire protocol
 # and the camera model; the executive and the simulated body both build on it.

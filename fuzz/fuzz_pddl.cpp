@@ -1,4 +1,4 @@
-// fuzz_pddl: the PDDL reader (planning_host/learn/pddl.cpp) on arbitrary text, and what
+// fuzz_pddl: the PDDL reader (strips/pddl.cpp) on arbitrary text, and what
 // an accepted domain and problem drive: grounding, the true world, a few steps of the
 // learner. Input: a domain, optionally followed by a line ";;problem" and a problem.
 // Oracle: errors name "fuzz.pddl" or "fuzz-problem.pddl" with a line >= 1 and a message;
@@ -10,6 +10,7 @@
 #include "fuzz/fuzz_input.hpp"
 #include "planning_host/learn/strips_learner.hpp"
 
+using namespace rig;
 using namespace rig::learn;
 
 namespace {

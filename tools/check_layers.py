@@ -14,17 +14,19 @@ import re
 import sys
 
 # folder -> folders its library code may include (itself always). The order of the
-# layers, bottom up: util; route; hal and link; camera_emu; firmware_sim; the two hosts;
+# layers, bottom up: util; route and strips (the STRIPS/PDDL world both the learner and the
+# robot's manipulator use); hal and link; camera_emu; firmware_sim; the two hosts;
 # sim_harness (the executive on the simulated body); tools.
 ALLOWED = {
     "util": set(),
     "route": {"util"},
+    "strips": set(),
     "hal": {"util", "route"},
     "link": {"util", "route"},
     "camera_emu": {"util", "route", "hal"},
-    "firmware_sim": {"util", "route", "hal", "camera_emu"},
+    "firmware_sim": {"util", "route", "strips", "hal", "camera_emu"},
     "control_host": {"util", "route", "hal", "link"},
-    "planning_host": {"util", "route", "link"},
+    "planning_host": {"util", "route", "strips", "link"},
     "sim_harness": {"util", "route", "hal", "camera_emu", "firmware_sim", "control_host"},
     "tools": {"util", "route", "link"},
 }

@@ -1,10 +1,10 @@
 # learn: learning a rule's applicability condition by experiment (PAPER.md §3.2).
 add_library(rig_learn link_executor.cpp blocks.cpp world.cpp rules.cpp trace.cpp learner.cpp learn_cli.cpp
-  bench_worlds.cpp blocks_domain.cpp executor_text.cpp pddl.cpp strips.cpp strips_learner.cpp
+  bench_worlds.cpp blocks_domain.cpp executor_text.cpp strips_learner.cpp
   paper_executor.cpp pddl_worlds.cpp)
 rig_public_headers(rig_learn)
 # The blocks world is a second domain on the planner's PSS core (blocks_domain.hpp).
-target_link_libraries(rig_learn PUBLIC rig_pss rig_link PRIVATE rig_cli)
+target_link_libraries(rig_learn PUBLIC rig_pss rig_link rig_strips PRIVATE rig_cli)
 
 # Standalone front end for testing; the planning_host binary calls learn_main() too.
 add_executable(planning_host_learn learn_main.cpp)

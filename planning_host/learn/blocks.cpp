@@ -130,14 +130,6 @@ std::string Action::to_string() const {
   return s + ")";
 }
 
-std::string ParseError::to_string() const {
-  std::string s;
-  if (!file.empty()) s += file + ":";
-  s += std::to_string(line) + ":" + std::to_string(column) + ": " + message;
-  if (!token.empty()) s += " (at '" + token + "')";
-  return s;
-}
-
 bool is_object_name(std::string_view s) {
   if (s.empty() || !std::isalnum(static_cast<unsigned char>(s[0]))) return false;
   return std::all_of(s.begin(), s.end(), [](char c) {

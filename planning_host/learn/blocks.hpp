@@ -19,6 +19,8 @@
 #include <variant>
 #include <vector>
 
+#include "strips/pddl.hpp"  // ParseError
+
 namespace rig::learn {
 
 enum class Rel { At, On, Holding };
@@ -84,15 +86,8 @@ struct Action {
   std::string to_string() const;             // "puton(B D)"
 };
 
-// A parse error names where (1-based line and column) and the offending token.
-struct ParseError {
-  std::string file;  // "" for strings given on the command line
-  int line = 0;
-  int column = 0;
-  std::string token;
-  std::string message;
-  std::string to_string() const;  // "file:line:col: message (at 'token')"
-};
+// Parse errors are the PDDL reader's (strips/pddl.hpp): file, line, column, token.
+using ParseError = pddl::ParseError;
 
 // Goal text: actions separated by blanks or ';', e.g. "puton(B D)" or
 // "liftup(A) liftup(C)". Arguments are separated by blanks or ','.

@@ -65,7 +65,7 @@ void add_learn_options(CLI::App& app, LearnCliOptions& o) {
       ->type_name("FILE");
   app.add_option("--goal", o.goal_text, "actions to reach, e.g. \"puton(B D)\" or \"liftup(A) liftup(C)\"")
       ->type_name("TEXT");
-  app.add_option("--domain", o.domain_path, "true PDDL domain (STRIPS subset: planning_host/learn/pddl.hpp)")
+  app.add_option("--domain", o.domain_path, "true PDDL domain (STRIPS subset: strips/pddl.hpp)")
       ->type_name("FILE");
   app.add_option("--problem", o.problem_path, "PDDL problem: objects, initial state, goal")->type_name("FILE");
   app.add_option("--save-domain", o.save_domain_path, "write the learned domain as PDDL (with --domain)")

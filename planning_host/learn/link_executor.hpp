@@ -24,7 +24,7 @@
 
 #include "link/learn_wire.hpp"
 #include "link/session.hpp"
-#include "planning_host/learn/strips.hpp"
+#include "strips/strips.hpp"
 
 namespace rig::learn {
 

@@ -17,8 +17,8 @@
 #include <string>
 #include <variant>
 
-#include "planning_host/learn/pddl.hpp"
-#include "planning_host/learn/strips.hpp"
+#include "strips/pddl.hpp"
+#include "strips/strips.hpp"
 #include "planning_host/learn/world.hpp"
 
 namespace rig::learn {

@@ -5,7 +5,7 @@
 #include <set>
 #include <stdexcept>
 
-#include "planning_host/learn/strips.hpp"
+#include "strips/strips.hpp"
 
 namespace rig::learn {
 

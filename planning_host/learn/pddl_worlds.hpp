@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "planning_host/learn/pddl.hpp"
+#include "strips/pddl.hpp"
 
 namespace rig::learn {
 

@@ -39,8 +39,8 @@
 #include <string>
 #include <vector>
 
-#include "planning_host/learn/pddl.hpp"
-#include "planning_host/learn/strips.hpp"
+#include "strips/pddl.hpp"
+#include "strips/strips.hpp"
 
 namespace rig::learn {
 

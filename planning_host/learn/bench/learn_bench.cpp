@@ -38,8 +38,8 @@ struct PddlRow {
   bool learned = false;  // goal reached and the learned domain applies exactly like the true one
 };
 
-PddlRow run_pddl(const rig::learn::pddl::Domain& truth, const rig::learn::pddl::Problem& problem, bool exhaustive) {
-  namespace strips = rig::learn::strips;
+PddlRow run_pddl(const rig::pddl::Domain& truth, const rig::pddl::Problem& problem, bool exhaustive) {
+  namespace strips = rig::strips;
   const strips::Task task(truth.without_preconditions(), problem);
   strips::World world(task, truth, task.make_state(problem.init));
   strips::SimulatedActionExecutor ex(world);
@@ -65,14 +65,14 @@ void pddl_tables(const std::string& domains_dir, std::ostream& table, bool& all_
         << "the model by group tests with binary splitting (strips_learner.hpp).\n\n"
         << "| domain | objects | learner exp | verif | tests | learner prims | baseline exp | baseline prims | "
            "learner/baseline | learned (learner/baseline) |\n|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const auto& family : rig::learn::pddl_families()) {
-    auto d = rig::learn::pddl::load_domain(domains_dir + "/" + family + ".pddl");
+  for (const auto& family : rig::pddl_families()) {
+    auto d = rig::pddl::load_domain(domains_dir + "/" + family + ".pddl");
     if (const auto* e = std::get_if<rig::learn::ParseError>(&d)) {
       std::cerr << "learn_bench: " << e->to_string() << "\n";
       all_ok = false;
       continue;
     }
-    const auto& truth = std::get<rig::learn::pddl::Domain>(d);
+    const auto& truth = std::get<rig::pddl::Domain>(d);
     std::size_t last_size = 0;
     double last_ratio = 1.0;
     for (int n = 4; n <= 10; n += 2) {

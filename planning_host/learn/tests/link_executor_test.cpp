@@ -12,7 +12,7 @@
 #include "link/learn_wire.hpp"
 #include "link/session.hpp"
 #include "planning_host/learn/link_executor.hpp"
-#include "planning_host/learn/pddl.hpp"
+#include "strips/pddl.hpp"
 #include "planning_host/learn/pddl_worlds.hpp"
 #include "planning_host/learn/strips_learner.hpp"
 

@@ -15,9 +15,9 @@
 #include <unordered_map>
 #include <vector>
 
-#include "planning_host/learn/pddl.hpp"
+#include "strips/pddl.hpp"
 
-namespace rig::learn::strips {
+namespace rig::strips {
 
 // At most kMaxAtoms ground atoms: a state is a fixed bit set, so the planner copies and
 // hashes it without touching the heap (Task refuses larger problems).
@@ -147,4 +147,4 @@ std::optional<std::vector<int>> search(const Task& task, const Model& model, con
 // distance = number of literals of `goal` false in the state.
 int unsatisfied(const std::vector<GroundLiteral>& goal, const State& s);
 
-}  // namespace rig::learn::strips
+}  // namespace rig::strips

@@ -1,4 +1,4 @@
-#include "planning_host/learn/pddl.hpp"
+#include "strips/pddl.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -7,7 +7,16 @@
 #include <optional>
 #include <sstream>
 
-namespace rig::learn::pddl {
+namespace rig::pddl {
+
+std::string ParseError::to_string() const {
+  std::string s;
+  if (!file.empty()) s += file + ":";
+  s += std::to_string(line) + ":" + std::to_string(column) + ": " + message;
+  if (!token.empty()) s += " (at '" + token + "')";
+  return s;
+}
+
 
 namespace {
 
@@ -573,4 +582,4 @@ std::string to_pddl(const Problem& p) {
   return out + ")\n  (:goal " + conjunction_text(p.goal) + "))\n";
 }
 
-}  // namespace rig::learn::pddl
+}  // namespace rig::pddl

@@ -1,11 +1,11 @@
-#include "planning_host/learn/strips.hpp"
+#include "strips/strips.hpp"
 
 #include <algorithm>
 #include <queue>
 #include <stdexcept>
 #include <unordered_set>
 
-namespace rig::learn::strips {
+namespace rig::strips {
 
 namespace {
 
@@ -243,4 +243,4 @@ std::optional<std::vector<int>> search(const Task& task, const Model& model, con
   return std::nullopt;
 }
 
-}  // namespace rig::learn::strips
+}  // namespace rig::strips

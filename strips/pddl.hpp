@@ -20,9 +20,18 @@
 #include <variant>
 #include <vector>
 
-#include "planning_host/learn/blocks.hpp"  // ParseError
 
-namespace rig::learn::pddl {
+namespace rig::pddl {
+
+// A parse error names where (1-based line and column) and the offending token.
+struct ParseError {
+  std::string file;  // "" for strings given on the command line
+  int line = 0;
+  int column = 0;
+  std::string token;
+  std::string message;
+  std::string to_string() const;  // "file:line:col: message (at 'token')"
+};
 
 struct Typed {  // a parameter, constant or object: "?x - block", "a - block"
   std::string name;
@@ -104,4 +113,4 @@ std::variant<Problem, ParseError> load_problem(const std::string& path, const Do
 std::string to_pddl(const Domain& d, const std::vector<std::vector<std::string>>& comments = {});
 std::string to_pddl(const Problem& p);
 
-}  // namespace rig::learn::pddl
+}  // namespace rig::pddl
