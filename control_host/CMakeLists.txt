@@ -12,8 +12,14 @@ target_link_libraries(rig_control PUBLIC rig_route rig_hal rig_util)
 add_library(rig_control_link remote_port.cpp link_action_source.cpp core_memory.cpp serve_command.cpp)
 target_link_libraries(rig_control_link PUBLIC rig_control rig_link rig_hal PRIVATE rig_route_cli)
 
+# Learning by experiment (issue 11): the arm in another process (remote_manipulator,
+# hal/arm_wire.hpp), each LearnAssign performed once (experiment_server), `learn-world`.
+add_library(rig_control_learn experiment_server.cpp remote_manipulator.cpp learn_world_command.cpp)
+rig_public_headers(rig_control_learn)
+target_link_libraries(rig_control_learn PUBLIC rig_link rig_hal PRIVATE rig_cli)
+
 add_executable(control_host main.cpp)
-target_link_libraries(control_host PRIVATE rig_control_link rig_cli)
+target_link_libraries(control_host PRIVATE rig_control_link rig_control_learn rig_cli)
 
 rig_add_gtest(control_host_test LABEL unit
   SOURCES tests/control_host_test.cpp

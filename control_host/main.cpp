@@ -1,6 +1,6 @@
 // control_host: the control host's command. Subcommands: serve (the planner's actions over
-// the CAN link) and run (offline: a list of actions on the simulated robot). `run` is the
-// simulator harness, a separate binary (sim_harness/): this one carries no simulator.
+// the CAN link), learn-world (the planner's learning experiments on the arm process) and
+// run (offline: a list of actions on the simulated robot). `run` is the simulator harness, a separate binary (sim_harness/): this one carries no simulator.
 #include <unistd.h>
 
 #include <cerrno>
@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "control_host/learn_world_command.hpp"
 #include "control_host/serve_command.hpp"
 #include "util/cli.hpp"
 
@@ -46,6 +47,8 @@ int main(int argc, char** argv) {
       {"run", "execute a list of actions on the simulated robot (the harness control_host_run)", run_harness},
       {"serve", "execute the planner's actions over the CAN link on a robot process",
        rig::control::run_serve_command},
+      {"learn-world", "execute the planner's learning experiments over the CAN link on an arm process",
+       rig::control::run_learn_world_command},
   };
   return rig::cli::dispatch(app, subcommands, argc, argv, 1);
 }

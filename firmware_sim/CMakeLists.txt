@@ -26,3 +26,11 @@ add_library(rig_port_server port_server.cpp)
 target_link_libraries(rig_port_server PUBLIC rig_firmware_sim rig_hal)
 add_executable(robot robot_main.cpp)
 target_link_libraries(robot PRIVATE rig_port_server rig_route_cli)
+
+# The manipulator world of a learning run (issue 11): the true PDDL domain (strips/) behind
+# hal/manipulator.hpp, and `arm`, its own process serving it over hal/arm_wire.hpp.
+add_library(rig_manipulator manipulator_world.cpp)
+rig_public_headers(rig_manipulator)
+target_link_libraries(rig_manipulator PUBLIC rig_strips rig_hal)
+add_executable(arm arm_main.cpp)
+target_link_libraries(arm PRIVATE rig_manipulator rig_cli)

@@ -32,6 +32,6 @@ target_compile_definitions(pddl_test PRIVATE
 # seeded loss, duplication and a restart of the executing end.
 rig_add_gtest(link_executor_test LABEL unit
   SOURCES tests/link_executor_test.cpp
-  LIBS rig_learn rig_link_inproc)
+  LIBS rig_learn rig_link_inproc rig_manipulator rig_control_learn)
 target_compile_definitions(link_executor_test PRIVATE
   RIG_LEARN_DOMAINS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/domains")

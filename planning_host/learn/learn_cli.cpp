@@ -6,8 +6,11 @@
 #include <string>
 #include <variant>
 
+#include "link/endpoint_loop.hpp"
+#include "link/host_link.hpp"
 #include "planning_host/learn/blocks_domain.hpp"
 #include "planning_host/learn/learner.hpp"
+#include "planning_host/learn/link_executor.hpp"
 #include "planning_host/learn/paper_executor.hpp"
 #include "planning_host/learn/strips_learner.hpp"
 #include "util/cli.hpp"
@@ -19,6 +22,7 @@ namespace {
 const char* const kDescription =
     "usage: planning_host learn --domain D.pddl --problem P.pddl [--goal \"(...)\"] [--save-domain OUT.pddl]\n"
     "                           [--exhaustive] [--no-complete]\n"
+    "                           [--link IFACE [--node N] [--journal FILE]]\n"
     "       planning_host learn [--world FILE] --goal \"puton(B D)\" [--trace-json FILE]\n"
     "                           [--save-rules FILE] [--load-rules FILE]\n"
     "                           [--criterion simplest|order] [--exhaustive] [--no-generalise]\n"
@@ -28,12 +32,16 @@ const char* const kDescription =
     "it prints every hypothesis, experiment and proof, the safe learned preconditions and what\n"
     "is still uncertain. A goal in the paper's notation (\"puton(B D)\") on the §3.2 domain\n"
     "runs the paper's learner instead. Without --domain: the built-in §3.2 blocks world.\n"
+    "With --link, every primitive is executed by the arm of the control host on IFACE\n"
+    "(control_host learn-world), exactly once, and reported back with the facts it sees.\n"
     "\n"
     "example:\n"
     "  planning_host learn --domain planning_host/learn/domains/gripper.pddl \\\n"
     "      --problem planning_host/learn/domains/gripper-p1.pddl --save-domain learned.pddl\n"
     "  planning_host learn --domain planning_host/learn/domains/paper-blocks.pddl \\\n"
-    "      --problem planning_host/learn/domains/fig4.pddl --goal \"puton(B D)\"\n";
+    "      --problem planning_host/learn/domains/fig4.pddl --goal \"puton(B D)\"\n"
+    "  planning_host learn --domain planning_host/learn/domains/gripper.pddl \\\n"
+    "      --problem planning_host/learn/domains/gripper-p1.pddl --link vcan0 --journal learn.journal\n";
 const char* const kFooter = "exit: 0 learned, 1 learning failed, 2 bad usage or input\n";
 constexpr int kBadUsage = 2;
 
@@ -45,6 +53,9 @@ int fail(const std::string& why) {
 struct LearnCliOptions {
   std::string world_path, goal_text, trace_path, save_path, load_path;
   std::string domain_path, problem_path, save_domain_path;
+  std::string link_iface, journal_path;  // --link: the experiments on the control host's arm
+  int node = 1;
+  double link_timeout_s = 60.0;
   LearnOptions learn;
   StripsLearnOptions strips;
 };
@@ -70,6 +81,20 @@ void add_learn_options(CLI::App& app, LearnCliOptions& o) {
   app.add_option("--problem", o.problem_path, "PDDL problem: objects, initial state, goal")->type_name("FILE");
   app.add_option("--save-domain", o.save_domain_path, "write the learned domain as PDDL (with --domain)")
       ->type_name("FILE");
+  app.add_option("--link", o.link_iface,
+                 "with --domain: run the experiments on the arm of the control host on\n"
+                 "this SocketCAN interface (control_host learn-world; PROTOCOL.md §13)")
+      ->type_name("IFACE");
+  cli::add_converted(app, "--node", o.node,
+                     cli::number_form<int>("N", "1..15", [](int n) { return n >= 1 && n <= link::kMaxNodeId; }),
+                     "with --link: the control host's node id (default 1)");
+  app.add_option("--journal", o.journal_path,
+                 "with --link: every answered primitive, appended; started again with the\n"
+                 "same FILE after being killed, the learner replays it and carries on")
+      ->type_name("FILE");
+  cli::add_converted(app, "--link-timeout", o.link_timeout_s,
+                     cli::number_form<double>("S", "S > 0", [](double v) { return v > 0; }),
+                     "with --link: give up when one primitive has no report for S seconds (default 60)");
   app.add_flag_callback("--no-complete", [&o] { o.strips.complete_model = false; },
                         "with --domain: stop after the goal (no tests of uncertain literals)");
   app.add_option("--trace-json", o.trace_path, "also write the trace as JSON events (planning_host/learn/TRACE.md)")
@@ -114,8 +139,56 @@ void print_findings(const StripsLearnResult& r) {
             << s.hypotheses << " (" << s.contradictions << " contradictions)\n";
 }
 
+// The world the experiments run in: the simulated true world, or with --link the arm of the
+// control host over the CAN link (a LinkActionExecutor on a HostLink).
+class ExperimentWorld {
+ public:
+  // nullopt, or the reason it cannot be set up (interface, journal).
+  std::optional<std::string> open(const LearnCliOptions& o, const pddl::Domain& truth, const pddl::Problem& problem,
+                                  const strips::Task& task) {
+    if (o.link_iface.empty()) {
+      world_ = std::make_unique<strips::World>(task, truth, task.make_state(problem.init));
+      executor_ = std::make_unique<strips::SimulatedActionExecutor>(*world_);
+      return std::nullopt;
+    }
+    const std::uint64_t timeout_us = static_cast<std::uint64_t>(o.link_timeout_s * 1e6);
+    auto link_ex = std::make_unique<LinkActionExecutor>(task, [this, timeout_us] {
+      if (link_->primitives_sent() != waiting_for_) {
+        waiting_for_ = link_->primitives_sent();
+        deadline_us_ = link::monotonic_now_us() + timeout_us;
+      }
+      host_->loop().step(10'000);
+      return link::monotonic_now_us() < deadline_us_;
+    });
+    link_ = link_ex.get();
+    host_ = std::make_unique<link::HostLink>(o.link_iface, link::Role::Planner, static_cast<std::uint8_t>(o.node), *link_);
+    if (!host_->ok()) return "--link " + host_->error();
+    link_->attach(host_->endpoint(), link::monotonic_now_us);
+    if (!o.journal_path.empty())
+      if (auto err = link_->open_journal(o.journal_path)) return "--journal " + *err;
+    executor_ = std::move(link_ex);
+    return std::nullopt;
+  }
+  strips::ActionExecutor& executor() { return *executor_; }
+  // One line for the end of the run: how the link did (empty without --link).
+  std::string link_summary() const {
+    if (!link_) return "";
+    return "link: " + std::to_string(link_->primitives_sent()) + " primitives numbered, " +
+           std::to_string(link_->replayed()) + " replayed from the journal, " + std::to_string(link_->resends()) +
+           " sent again, " + std::to_string(link_->answered_from_log()) + " answered from the control host's memory\n";
+  }
+
+ private:
+  std::unique_ptr<strips::World> world_;
+  std::unique_ptr<strips::ActionExecutor> executor_;
+  LinkActionExecutor* link_ = nullptr;
+  std::unique_ptr<link::HostLink> host_;
+  std::uint32_t waiting_for_ = ~0u;
+  std::uint64_t deadline_us_ = 0;
+};
+
 // --domain/--problem with a goal in the paper's notation: the §3.2 learner, its world the
-// PDDL domain (paper_executor.hpp).
+// PDDL domain (paper_executor.hpp), simulated or on the arm (--link).
 int learn_paper_goal(const LearnCliOptions& o, const pddl::Domain& d, const pddl::Problem& p) {
   auto goal = parse_goal(o.goal_text);
   if (const auto* e = std::get_if<ParseError>(&goal)) {
@@ -123,13 +196,34 @@ int learn_paper_goal(const LearnCliOptions& o, const pddl::Domain& d, const pddl
     named.file = "--goal";
     return fail(named.to_string());
   }
-  auto ex = PaperExecutor::make(d, p);
-  if (const auto* why = std::get_if<std::string>(&ex)) return fail(o.domain_path + ": " + *why);
-  auto& executor = *std::get<std::unique_ptr<PaperExecutor>>(ex);
-  TextTrace text(std::cout);
-  Learner learner(executor, &text, o.learn);
-  const LearnResult result = learner.learn(std::get<std::vector<Action>>(goal));
-  return result.goal_achieved && result.all_failures_explained ? 0 : 1;
+  if (strips::Task::ground_atom_count(d, p) > strips::kMaxAtoms) return fail(o.problem_path + ": the problem is too large");
+  const strips::Task task(d.without_preconditions(), p);
+  ExperimentWorld world;
+  strips::ActionExecutor* remote = nullptr;
+  if (!o.link_iface.empty()) {
+    if (auto err = world.open(o, d, p, task)) return fail(*err);
+    remote = &world.executor();
+  }
+  try {
+    auto ex = PaperExecutor::make(d, p, remote);
+    if (const auto* why = std::get_if<std::string>(&ex)) return fail(o.domain_path + ": " + *why);
+    auto& executor = *std::get<std::unique_ptr<PaperExecutor>>(ex);
+    TextTrace text(std::cout);
+    RecordingTrace recording;
+    TeeTrace tee(&text, o.trace_path.empty() ? nullptr : &recording);
+    Learner learner(executor, &tee, o.learn);
+    const LearnResult result = learner.learn(std::get<std::vector<Action>>(goal));
+    std::cout << world.link_summary();
+    if (!o.trace_path.empty()) {
+      std::ofstream out(o.trace_path);
+      if (!out) return fail("cannot write trace file '" + o.trace_path + "'");
+      recording.write_json(out);
+    }
+    return result.goal_achieved && result.all_failures_explained ? 0 : 1;
+  } catch (const std::runtime_error& e) {  // the link gave up, or the journal is another run's
+    std::cout << std::flush;
+    return fail(e.what());
+  }
 }
 
 int learn_pddl(const LearnCliOptions& o) {
@@ -151,11 +245,18 @@ int learn_pddl(const LearnCliOptions& o) {
     return fail(o.problem_path + ": more than " + std::to_string(strips::kMaxAtoms) +
                 " ground atoms; the learner's states hold at most that many");
   const strips::Task task(domain.without_preconditions(), problem);
-  strips::World world(task, domain, task.make_state(problem.init));
-  strips::SimulatedActionExecutor executor(world);
-  StripsLearner learner(task, executor, &std::cout, o.strips);
-  const StripsLearnResult r = learner.learn(task.ground_all(goal));
+  ExperimentWorld world;
+  if (auto err = world.open(o, domain, problem, task)) return fail(*err);
+  StripsLearnResult r;
+  try {
+    StripsLearner learner(task, world.executor(), &std::cout, o.strips);
+    r = learner.learn(task.ground_all(goal));
+  } catch (const std::runtime_error& e) {  // the link gave up, or the journal is another run's
+    std::cout << std::flush;
+    return fail(e.what());
+  }
   print_findings(r);
+  std::cout << world.link_summary();
   if (!o.save_domain_path.empty()) {
     std::ofstream out(o.save_domain_path);
     if (!out) return fail("cannot write domain file '" + o.save_domain_path + "'");
@@ -172,6 +273,8 @@ int learn_main(int argc, char** argv) {
   CLI::App app{"", "planning_host learn"};
   add_learn_options(app, o);
   if (const auto status = cli::parse(app, argc, argv, kBadUsage)) return *status;
+  if (!o.link_iface.empty() && o.domain_path.empty()) return fail("--link needs --domain and --problem");
+  if (!o.journal_path.empty() && o.link_iface.empty()) return fail("--journal needs --link");
   if (!o.domain_path.empty()) return learn_pddl(o);
   if (!o.problem_path.empty() || !o.save_domain_path.empty()) return fail("--problem and --save-domain need --domain");
   if (o.goal_text.empty()) return fail("--goal is required (or --domain and --problem)");

@@ -8,7 +8,6 @@ namespace {
 
 constexpr std::string_view kObserve = "observe";  // an assignment that reads the facts only
 
-std::string facts_text(const strips::Task& task, const strips::State& s) { return task.to_string(s); }
 
 }  // namespace
 
@@ -45,10 +44,73 @@ void LinkActionExecutor::wait_for(std::uint32_t primitive) {
   }
 }
 
+LinkActionExecutor::~LinkActionExecutor() {
+  if (journal_file_) std::fclose(journal_file_);
+}
+
+std::optional<std::string> LinkActionExecutor::open_journal(const std::string& path) {
+  if (std::FILE* in = std::fopen(path.c_str(), "r")) {
+    std::string line;
+    int number = 0;
+    for (int c = std::fgetc(in); c != EOF; c = std::fgetc(in)) {
+      if (c != '\n') {
+        line += static_cast<char>(c);
+        continue;
+      }
+      ++number;
+      const std::string where = path + ":" + std::to_string(number) + ": ";
+      const std::size_t sp1 = line.find(' '), sp2 = line.find(' ', sp1 + 1), tab = line.find('\t');
+      if (sp1 == std::string::npos || sp2 == std::string::npos || tab == std::string::npos || tab < sp2 ||
+          line.substr(0, sp1) != std::to_string(journal_.size() + 1)) {
+        std::fclose(in);
+        return where + "expected \"" + std::to_string(journal_.size() + 1) + " applied|refused ACTION<TAB>FACTS\"";
+      }
+      const std::string verdict = line.substr(sp1 + 1, sp2 - sp1 - 1);
+      if (verdict != "applied" && verdict != "refused") {
+        std::fclose(in);
+        return where + "'" + verdict + "' is neither applied nor refused";
+      }
+      try {
+        journal_.push_back({line.substr(sp2 + 1, tab - sp2 - 1), verdict == "applied", parse_facts(line.substr(tab + 1))});
+      } catch (const std::runtime_error& e) {
+        std::fclose(in);
+        return where + e.what();
+      }
+      line.clear();
+    }
+    std::fclose(in);  // a last line without its newline was being written when the planner died: dropped
+  }
+  journal_file_ = std::fopen(path.c_str(), "a");
+  if (!journal_file_) return path + ": cannot append to the journal";
+  return std::nullopt;
+}
+
+bool LinkActionExecutor::replay(std::uint32_t primitive) {
+  if (primitive > journal_.size()) return false;
+  const Entry& e = journal_[primitive - 1];
+  if (e.action != action_text_)
+    throw std::runtime_error("learn over the link: the journal's primitive " + std::to_string(primitive) + " is " +
+                             e.action + ", this run asks for " + action_text_ + " (another run's journal?)");
+  applied_ = e.applied;
+  facts_ = e.facts;
+  ++replayed_;
+  return true;
+}
+
+void LinkActionExecutor::note() {
+  if (!journal_file_) return;
+  std::fprintf(journal_file_, "%u %s %s\t%s\n", next_, applied_ ? "applied" : "refused", action_text_.c_str(),
+               task_.to_string(facts_).c_str());
+  std::fflush(journal_file_);  // in the kernel before the next primitive goes out
+}
+
 bool LinkActionExecutor::try_action(int g) {
   ++next_;
   action_text_ = task_.action_name(g);
-  wait_for(next_);
+  if (!replay(next_)) {
+    wait_for(next_);
+    note();
+  }
   return applied_;
 }
 
@@ -56,7 +118,10 @@ strips::State LinkActionExecutor::observe() {
   if (next_ == 0) {  // nothing reported yet: ask for the facts
     ++next_;
     action_text_ = std::string(kObserve);
-    wait_for(next_);
+    if (!replay(next_)) {
+      wait_for(next_);
+      note();
+    }
   }
   return facts_;
 }
@@ -98,50 +163,6 @@ strips::State LinkActionExecutor::parse_facts(std::string_view facts) const {
     i = close + 1;
   }
   return s;
-}
-
-void ExperimentServer::attach(link::LinkEndpoint& endpoint, std::function<std::uint64_t()> now_us) {
-  endpoint_ = &endpoint;
-  now_us_ = std::move(now_us);
-}
-
-void ExperimentServer::report(bool from_log) {
-  const std::string facts = facts_text(task_, world_.state());
-  link::LearnBuffer buf;
-  const std::size_t n = link::encode_learn_report({last_, last_ok_, from_log, facts}, buf);
-  pending_from_log_ = from_log;
-  pending_ = n == 0 || endpoint_->send_large(link::LargeKind::LearnReport, std::span(buf.data(), n), now_us_()) !=
-                           link::SendStatus::Accepted;
-}
-
-void ExperimentServer::poll() {
-  if (pending_ && !endpoint_->large_in_progress()) report(pending_from_log_);
-}
-
-void ExperimentServer::on_large_message(link::LargeKind kind, std::span<const std::uint8_t> bytes) {
-  if (kind != link::LargeKind::LearnAssign) return;
-  link::LearnAssign a;
-  if (!link::decode_learn_assign(bytes, a).empty()) return;
-  if (a.primitive == last_) {  // the report was lost (or the planner restarted): answer again
-    ++repeats_;
-    report(true);
-    return;
-  }
-  if (a.primitive != last_ + 1) {  // older than the last: a stale copy
-    ++stale_;
-    return;
-  }
-  int g = -1;
-  if (a.action != kObserve) {
-    const std::string text(a.action);
-    for (int cand = 0; cand < static_cast<int>(task_.actions().size()) && g < 0; ++cand)
-      if (task_.action_name(cand) == text) g = cand;
-    if (g < 0) return;  // not an action of this task: never applied, never answered
-  }
-  last_ = a.primitive;
-  last_ok_ = g < 0 || world_.execute(g);
-  if (g >= 0) log_.push_back({a.primitive, g, last_ok_});
-  report(false);
 }
 
 }  // namespace rig::learn

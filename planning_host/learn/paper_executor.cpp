@@ -20,7 +20,8 @@ bool starts_with(const std::string& s, const std::string& prefix) { return s.rfi
 }  // namespace
 
 std::variant<std::unique_ptr<PaperExecutor>, std::string> PaperExecutor::make(const pddl::Domain& d,
-                                                                               const pddl::Problem& p) {
+                                                                               const pddl::Problem& p,
+                                                                               strips::ActionExecutor* world) {
   for (const char* pred : {"at", "on", "holding"})
     if (!d.predicate(pred)) return std::string("the paper's notation needs a predicate '") + pred + "'";
   for (const char* type : {"block", "place"})
@@ -34,11 +35,15 @@ std::variant<std::unique_ptr<PaperExecutor>, std::string> PaperExecutor::make(co
   }
   if (!lift || !release) return std::string("the paper's notation needs liftup-* and release-* actions");
   if (strips::Task::ground_atom_count(d, p) > strips::kMaxAtoms) return std::string("the problem is too large");
-  return std::unique_ptr<PaperExecutor>(new PaperExecutor(d, p));
+  return std::unique_ptr<PaperExecutor>(new PaperExecutor(d, p, world));
 }
 
-PaperExecutor::PaperExecutor(const pddl::Domain& d, const pddl::Problem& p)
-    : task_(d, p), world_(task_, d, task_.make_state(p.init)) {
+PaperExecutor::PaperExecutor(const pddl::Domain& d, const pddl::Problem& p, strips::ActionExecutor* world)
+    : task_(d, p),
+      own_world_(world ? nullptr : std::make_unique<strips::World>(task_, d, task_.make_state(p.init))),
+      own_executor_(world ? nullptr : std::make_unique<strips::SimulatedActionExecutor>(*own_world_)),
+      world_(world ? *world : *own_executor_),
+      state_(world_.observe()) {
   for (const auto& o : task_.objects()) {
     if (d.is_subtype(o.type, "place")) places_.push_back(o.name);
     if (d.is_subtype(o.type, "block")) blocks_.push_back(o.name);
@@ -58,7 +63,7 @@ std::optional<Fact> PaperExecutor::fact_of(int atom) const {
 
 bool PaperExecutor::deletes_hold(int g) const {
   for (const auto& [atom, added] : task_.actions()[static_cast<std::size_t>(g)].effect)
-    if (!added && fact_of(atom) && !world_.state().has(atom)) return false;
+    if (!added && fact_of(atom) && !state_.has(atom)) return false;
   return true;
 }
 
@@ -74,7 +79,8 @@ std::vector<int> PaperExecutor::candidates(const std::string& prefix, const std:
 }
 
 bool PaperExecutor::run(int g) {
-  if (!world_.execute(g)) return false;
+  if (!world_.try_action(g)) return false;
+  state_ = world_.observe();
   const auto& eff = task_.actions()[static_cast<std::size_t>(g)].effect;
   for (const auto& [atom, added] : eff)  // deletes first, then adds in written order
     if (!added)
@@ -99,7 +105,7 @@ bool PaperExecutor::try_primitive(const Primitive& p) {
   auto release_onto = [&](const std::string& target) {
     for (const int g : options) {
       const auto& args = task_.actions()[static_cast<std::size_t>(g)].args;
-      if (args.size() == 2 && args[1] == target && world_.applicable(g)) return run(g);
+      if (args.size() == 2 && args[1] == target && run(g)) return true;
     }
     return false;
   };

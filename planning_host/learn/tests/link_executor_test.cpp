@@ -1,13 +1,21 @@
 // The learner's primitives over the link (link_executor.hpp, PROTOCOL.md §13) on the
-// in-process bus: with seeded loss and duplication, and with the executing end's session
-// restarted at a primitive number, every primitive is applied to the true world exactly
-// once (oracle: the server's application log, beside the world's own count), and the
-// learned domain is the one the in-process run learns.
+// in-process bus, executed as on the rig: the control host's ExperimentServer in front of
+// firmware_sim's ManipulatorWorld (the arm). With seeded loss and duplication, with the
+// control host restarted at a primitive number (its session, its server and — from its
+// journal — its memory; also in the window after the arm acted and before the journal was
+// written), and with the planner killed and started again from its journal, every
+// primitive is performed by the arm exactly once (oracle: the arm's application log), and
+// the learned domain is the one the in-process run learns.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 #include <variant>
 
+#include "control_host/experiment_server.hpp"
+#include "firmware_sim/manipulator_world.hpp"
 #include "link/inproc_bus.hpp"
 #include "link/learn_wire.hpp"
 #include "link/session.hpp"
@@ -26,16 +34,35 @@ pddl::Domain domain_file(const std::string& name) {
   return std::get<pddl::Domain>(d);
 }
 
+std::string temp_path(const std::string& name) {
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("link_executor_test_" + std::to_string(::getpid()) + "_" + name)).string();
+  std::remove(path.c_str());
+  return path;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+void spit(const std::string& path, const std::string& bytes) { std::ofstream(path, std::ios::binary) << bytes; }
+
+// The rig on the in-process bus: the planner's executor, the control host (its endpoint and
+// ExperimentServer with a journal) and the arm (ManipulatorWorld, which outlives restarts).
 struct Rig {
-  Rig(const strips::Task& task, strips::World& world, std::uint64_t seed, const link::BusFaults& faults)
-      : bus(seed, faults), server(task, world),
-        executor(task, [this] { return step(); }) {
+  Rig(const strips::Task& task, sim::ManipulatorWorld& arm_world, std::uint64_t seed, const link::BusFaults& faults,
+      const std::string& name)
+      : arm(arm_world), bus(seed, faults), control_journal(temp_path(name + ".control")),
+        planner_journal(temp_path(name + ".planner")) {
     planner_port = &bus.add_port();
     host_port = &bus.add_port();
-    planner = std::make_unique<link::LinkEndpoint>(*planner_port, executor, config(link::Role::Planner, 1));
-    host = std::make_unique<link::LinkEndpoint>(*host_port, server, config(link::Role::ControlHost, 1));
-    executor.attach(*planner, [this] { return now_us; });
-    server.attach(*host, [this] { return now_us; });
+    start_planner(task, 1);
+    start_control_host(1);
+  }
+  ~Rig() {
+    std::remove(control_journal.c_str());
+    std::remove(planner_journal.c_str());
   }
   static link::LinkConfig config(link::Role role, std::uint16_t epoch) {
     link::LinkConfig c;
@@ -43,9 +70,27 @@ struct Rig {
     c.local_epoch = epoch;
     return c;
   }
-  // One millisecond of the rig; a restart of the executing end's link (a new incarnation
-  // of the control host; the world and its log are the robot's) when primitive
-  // `restart_at` has just been applied.
+  void start_planner(const strips::Task& task, std::uint16_t epoch) {
+    planner.reset();
+    executor = std::make_unique<LinkActionExecutor>(task, [this] { return step(); });
+    planner = std::make_unique<link::LinkEndpoint>(*planner_port, *executor, config(link::Role::Planner, epoch));
+    executor->attach(*planner, [this] { return now_us; });
+    ASSERT_EQ(executor->open_journal(planner_journal), std::nullopt);
+  }
+  void start_control_host(std::uint16_t epoch) {
+    host.reset();
+    server = std::make_unique<control::ExperimentServer>(arm);
+    ASSERT_EQ(server->open_journal(control_journal), std::nullopt);
+    host = std::make_unique<link::LinkEndpoint>(*host_port, *server, config(link::Role::ControlHost, epoch));
+    server->attach(*host, [this] { return now_us; });
+  }
+  std::size_t performed() const { return arm.application_log().size(); }
+  // One millisecond of the rig. The control host is killed and started again (a new
+  // incarnation; the arm and its log stay) once the arm has performed primitive
+  // `restart_at`; with `torn_journal` its journal is put back as it was before that
+  // primitive, as if the kill came between the arm's act and the journal's write. The
+  // planner is "killed" (step() returns false, the executor throws) once the arm has
+  // performed `kill_planner_at`.
   bool step() {
     now_us += 1000;
     bus.advance_to(now_us);
@@ -54,27 +99,34 @@ struct Rig {
     while (host_port->receive(f)) host->on_frame(f, now_us);
     planner->poll(now_us);
     host->poll(now_us);
-    server.poll();
-    if (!restarted && restart_at && !server.application_log().empty() &&
-        server.application_log().back().primitive == restart_at) {
+    server->poll();
+    const std::uint32_t last = performed() ? arm.application_log().back().primitive : 0;
+    if (restart_at && last + 1 == restart_at) journal_before = slurp(control_journal);
+    if (!restarted && restart_at && last == restart_at) {
       restarted = true;
       while (host_port->receive(f)) {}  // what the killed process had not read is gone
-      host = std::make_unique<link::LinkEndpoint>(*host_port, server, config(link::Role::ControlHost, 2));
-      server.attach(*host, [this] { return now_us; });
+      if (torn_journal) spit(control_journal, journal_before);
+      start_control_host(2);
+    }
+    if (!planner_killed && kill_planner_at && last == kill_planner_at) {
+      planner_killed = true;
+      return false;
     }
     return ++steps < 50'000'000;
   }
 
+  sim::ManipulatorWorld& arm;
   link::InprocBus bus;
-  ExperimentServer server;
-  LinkActionExecutor executor;
+  std::string control_journal, planner_journal, journal_before;
+  std::unique_ptr<control::ExperimentServer> server;
+  std::unique_ptr<LinkActionExecutor> executor;
   link::FrameTransport* planner_port = nullptr;
   link::FrameTransport* host_port = nullptr;
   std::unique_ptr<link::LinkEndpoint> planner, host;
   std::uint64_t now_us = 0;
   long steps = 0;
-  std::uint32_t restart_at = 0;
-  bool restarted = false;
+  std::uint32_t restart_at = 0, kill_planner_at = 0;
+  bool torn_journal = false, restarted = false, planner_killed = false;
 };
 
 StripsLearnResult learn_in_process(const pddl::Domain& truth, const pddl::Problem& p) {
@@ -89,7 +141,9 @@ struct Case {
   std::string family;
   std::uint64_t seed;
   double drop, duplicate;
-  std::uint32_t restart_at;
+  std::uint32_t restart_at = 0;
+  bool torn_journal = false;
+  std::uint32_t kill_planner_at = 0;
 };
 
 class LearnOverLink : public ::testing::TestWithParam<Case> {};
@@ -101,30 +155,50 @@ TEST_P(LearnOverLink, EveryPrimitiveIsAppliedExactlyOnceAndTheLearnedDomainIsThe
   const StripsLearnResult reference = learn_in_process(truth, p);
 
   const strips::Task task(truth.without_preconditions(), p);
-  strips::World world(task, truth, task.make_state(p.init));
+  sim::ManipulatorWorld arm(truth, p);
   link::BusFaults faults;
   faults.drop = c.drop;
   faults.duplicate = c.duplicate;
-  Rig rig(task, world, c.seed, faults);
+  Rig rig(task, arm, c.seed, faults, c.family + std::to_string(c.seed));
   rig.restart_at = c.restart_at;
-  StripsLearner learner(task, rig.executor, nullptr);
-  const StripsLearnResult r = learner.learn(task.ground_all(p.goal));
+  rig.torn_journal = c.torn_journal;
+  rig.kill_planner_at = c.kill_planner_at;
+  StripsLearnResult r;
+  try {
+    StripsLearner learner(task, *rig.executor, nullptr);
+    r = learner.learn(task.ground_all(p.goal));
+    ASSERT_EQ(c.kill_planner_at, 0u) << "the planner was to be killed";
+  } catch (const std::runtime_error&) {
+    ASSERT_TRUE(rig.planner_killed);
+    rig.start_planner(task, 2);  // a new incarnation, from the journal
+    StripsLearner learner(task, *rig.executor, nullptr);
+    r = learner.learn(task.ground_all(p.goal));
+    EXPECT_GE(rig.executor->replayed(), static_cast<int>(c.kill_planner_at) - 1);
+  }
 
   EXPECT_TRUE(r.goal_achieved);
   EXPECT_TRUE(same_preconditions(r.learned, reference.learned));
   EXPECT_EQ(r.stats.primitives, reference.stats.primitives);
-  // Exactly once: the log holds primitives 2, 3, ... (1 was the first observation), each
-  // once, in order, one per primitive the learner tried.
-  const auto& log = rig.server.application_log();
-  ASSERT_EQ(static_cast<int>(log.size()), r.stats.primitives);
-  for (std::size_t i = 0; i < log.size(); ++i) EXPECT_EQ(log[i].primitive, i + 2) << "at " << i;
+  // Exactly once: the arm performed 1 (the first observation), 2, 3, ..., each once, in
+  // order, one per primitive the learner tried.
+  const auto& log = arm.application_log();
+  ASSERT_EQ(static_cast<int>(log.size()), r.stats.primitives + 1);
+  for (std::size_t i = 0; i < log.size(); ++i) EXPECT_EQ(log[i].primitive, i + 1) << "at " << i;
+  EXPECT_EQ(log[0].action, -1);  // "observe"
   // The world agrees with the planner's last observation (nothing applied behind its back).
-  EXPECT_EQ(world.state(), rig.executor.observe());
+  EXPECT_EQ(arm.state(), rig.executor->observe());
   if (c.restart_at) {
     EXPECT_TRUE(rig.restarted);
-    // The report of the primitive applied at the restart was lost with the old session:
-    // the assignment came again and was answered from the log, not applied again.
-    EXPECT_GE(rig.server.repeats_answered(), 1);
+    // The report of the primitive performed at the restart was lost with the old session:
+    // the assignment came again and was answered from memory (the journal), or — the
+    // journal torn — by the arm as a repeat; never performed again.
+    if (c.torn_journal) {
+      EXPECT_EQ(rig.server->recovered_from_arm(), 1);
+      EXPECT_GE(arm.repeats(), 1);
+    } else {
+      EXPECT_TRUE(rig.server->resumed());
+      EXPECT_GE(rig.server->repeats_answered(), 1);
+    }
   }
   if (c.drop > 0) {
     EXPECT_GT(rig.bus.counters().dropped, 0u);
@@ -132,30 +206,35 @@ TEST_P(LearnOverLink, EveryPrimitiveIsAppliedExactlyOnceAndTheLearnedDomainIsThe
   if (c.duplicate > 0) {
     EXPECT_GT(rig.bus.counters().duplicated, 0u);
   }
-  std::cout << "[ " << c.family << " ] primitives " << r.stats.primitives << ", resent " << rig.executor.resends()
-            << ", answered from the log " << rig.server.repeats_answered() << ", stale ignored "
-            << rig.server.stale_ignored() << ", frames dropped " << rig.bus.counters().dropped << ", duplicated "
+  std::cout << "[ " << c.family << " ] primitives " << r.stats.primitives << ", resent " << rig.executor->resends()
+            << ", replayed " << rig.executor->replayed() << ", answered from memory "
+            << rig.server->repeats_answered() << ", stale ignored " << rig.server->stale_ignored()
+            << ", frames dropped " << rig.bus.counters().dropped << ", duplicated "
             << rig.bus.counters().duplicated << "\n";
 }
 
 INSTANTIATE_TEST_SUITE_P(Faults, LearnOverLink,
-                         ::testing::Values(Case{"gripper", 1, 0.0, 0.0, 0}, Case{"gripper", 7, 0.1, 0.1, 0},
-                                           Case{"keys", 11, 0.15, 0.05, 0}, Case{"workshop", 3, 0.05, 0.2, 0},
-                                           Case{"gripper", 5, 0.05, 0.05, 9}),
+                         ::testing::Values(Case{"gripper", 1, 0.0, 0.0}, Case{"gripper", 7, 0.1, 0.1},
+                                           Case{"keys", 11, 0.15, 0.05}, Case{"workshop", 3, 0.05, 0.2},
+                                           Case{"gripper", 5, 0.05, 0.05, 9},
+                                           Case{"keys", 13, 0.05, 0.05, 7, true},
+                                           Case{"workshop", 17, 0.05, 0.1, 0, false, 6},
+                                           Case{"gripper", 19, 0.1, 0.05, 5, true, 11}),
                          [](const auto& p) {
                            return p.param.family + "_seed" + std::to_string(p.param.seed) +
-                                  (p.param.restart_at ? "_restart" : "");
+                                  (p.param.restart_at ? (p.param.torn_journal ? "_restartTorn" : "_restart") : "") +
+                                  (p.param.kill_planner_at ? "_killPlanner" : "");
                          });
 
-// A report lost for good: the server answers the repeated assignment from its log and the
-// world is not touched twice.
+// A report lost for good: the server answers the repeated assignment from its memory and
+// the arm is not moved twice.
 TEST(ExperimentServer, ARepeatedAssignmentIsAnsweredFromTheLogNotApplied) {
   const pddl::Domain truth = domain_file("gripper");
   const pddl::Problem p = make_pddl_problem("gripper", 5, 1);
-  const strips::Task task(truth.without_preconditions(), p);
-  strips::World world(task, truth, task.make_state(p.init));
+  sim::ManipulatorWorld arm(truth, p);
+  const strips::Task& task = arm.task();
   link::InprocBus bus(1, {});
-  ExperimentServer server(task, world);
+  control::ExperimentServer server(arm);
   struct Sink final : link::LinkListener {
     std::vector<link::LearnReport> reports;
     std::vector<std::vector<std::uint8_t>> raw;
@@ -185,9 +264,8 @@ TEST(ExperimentServer, ARepeatedAssignmentIsAnsweredFromTheLogNotApplied) {
       server.poll();
     }
   };
-  int move = -1;
-  for (int g = 0; g < static_cast<int>(task.actions().size()); ++g)
-    if (world.applicable(g) && task.actions()[static_cast<std::size_t>(g)].schema == 0) move = g;
+  const bool in_a = task.to_string(arm.state()).find("(at-robby rooma)") != std::string::npos;
+  const int move = task.find_action("move", {in_a ? "rooma" : "roomb", in_a ? "roomb" : "rooma"});
   ASSERT_GE(move, 0);
   const std::string text = task.action_name(move);
   link::LearnBuffer buf;
@@ -198,8 +276,11 @@ TEST(ExperimentServer, ARepeatedAssignmentIsAnsweredFromTheLogNotApplied) {
       run(1);
     run(200);
   }
-  ASSERT_EQ(server.application_log().size(), 1u);
+  ASSERT_EQ(arm.application_log().size(), 1u);
+  EXPECT_EQ(arm.application_log()[0].action, move);
+  EXPECT_EQ(server.performed(), 1);
   EXPECT_EQ(server.repeats_answered(), 2);
+  EXPECT_EQ(arm.repeats(), 0);  // the server answered; the arm was only read
   ASSERT_EQ(sink.reports.size(), 3u);
   EXPECT_TRUE(sink.reports[0].applied);
   EXPECT_FALSE(sink.reports[0].from_log);
