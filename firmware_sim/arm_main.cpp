@@ -9,7 +9,12 @@
 #include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <chrono>
+#include <filesystem>
+#include <set>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "firmware_sim/manipulator_world.hpp"
 #include "hal/arm_wire.hpp"
@@ -19,6 +24,7 @@ namespace {
 
 const char* const kDescription =
     "usage: arm --domain D.pddl --problem P.pddl [--name NAME] [--log FILE]\n"
+    "           [--hold-at N --hold-dir DIR]...\n"
     "  The arm of a learning run: the true world of the PDDL domain D (with its\n"
     "  preconditions) over problem P, served to `control_host learn-world --arm NAME`\n"
     "  on the abstract socket @rig-arm-NAME. Each primitive is performed once, by number.\n"
@@ -34,15 +40,32 @@ int fail(const std::string& what) {
   return 1;
 }
 
+// Holds for tests and demos, keyed to a protocol event: after performing primitive N the
+// arm says "hold N" on stderr and answers only once DIR/release-arm-N exists — so a host
+// can be killed at exactly that moment (the arm has acted, no report has gone out).
+struct Holds {
+  std::set<std::uint32_t> at;
+  std::string dir;
+  void wait(std::uint32_t primitive) const {
+    if (!at.count(primitive)) return;
+    std::fprintf(stderr, "[arm] hold %u\n", primitive);
+    const std::filesystem::path release = std::filesystem::path(dir) / ("release-arm-" + std::to_string(primitive));
+    while (!g_stop && !std::filesystem::exists(release)) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    std::fprintf(stderr, "[arm] released %u\n", primitive);
+  }
+};
+
 // One connection's requests until it closes (or a signal).
-void serve_client(int fd, rig::control::Manipulator& arm) {
+void serve_client(int fd, rig::sim::ManipulatorWorld& arm, const Holds& holds) {
   static rig::control::ArmRequest request;
   static rig::control::ArmReply reply;
   while (!g_stop) {
     const ssize_t n = ::recv(fd, &request, sizeof request, 0);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) return;
+    const std::size_t before = arm.application_log().size();
     const std::size_t out = rig::control::serve_arm_request(arm, request, static_cast<std::size_t>(n), reply);
+    if (arm.application_log().size() > before) holds.wait(arm.application_log().back().primitive);
     if (::send(fd, &reply, out, MSG_NOSIGNAL) < 0) return;
   }
 }
@@ -57,7 +80,14 @@ int main(int argc, char** argv) {
   app.add_option("--problem", problem_path, "the PDDL problem: objects and initial state")->type_name("P.pddl")->required();
   app.add_option("--name", name, "the arm's socket @rig-arm-NAME (default rig)")->type_name("NAME");
   app.add_option("--log", log_path, "append every primitive performed as \"N applied|refused ACTION\"")->type_name("FILE");
+  Holds holds;
+  std::vector<std::uint32_t> hold_at;
+  app.add_option("--hold-at", hold_at, "after performing primitive N, wait for DIR/release-arm-N before answering")
+      ->type_name("N");
+  app.add_option("--hold-dir", holds.dir, "where --hold-at looks for its release files")->type_name("DIR");
   if (const auto status = rig::cli::parse(app, argc, argv, 1)) return *status;
+  holds.at.insert(hold_at.begin(), hold_at.end());
+  if (!holds.at.empty() && holds.dir.empty()) return fail("--hold-at needs --hold-dir");
   auto d = rig::pddl::load_domain(domain_path);
   if (auto* e = std::get_if<rig::pddl::ParseError>(&d)) return fail(e->to_string());
   const auto& domain = std::get<rig::pddl::Domain>(d);
@@ -89,7 +119,7 @@ int main(int argc, char** argv) {
       if (errno == EINTR) continue;
       return fail(std::string("accept: ") + std::strerror(errno));
     }
-    serve_client(fd, world);
+    serve_client(fd, world, holds);
     ::close(fd);
   }
   ::close(listen_fd);

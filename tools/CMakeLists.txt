@@ -71,6 +71,10 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 add_executable(render_run render_run.cpp)
 target_link_libraries(render_run PRIVATE rig_route_cli nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_videoio rig_png)
 
+# render_learn: the picture of a learning run's experiments (tools/demo --learn).
+add_executable(render_learn render_learn.cpp)
+target_link_libraries(render_learn PRIVATE rig_cli opencv_core opencv_imgproc rig_png)
+
 # genmap: large seeded route maps (route/map_generator.hpp) as map files.
 add_executable(genmap genmap.cpp)
 target_link_libraries(genmap PRIVATE rig_route_gen rig_cli)

@@ -219,6 +219,11 @@ int learn_paper_goal(const LearnCliOptions& o, const pddl::Domain& d, const pddl
       if (!out) return fail("cannot write trace file '" + o.trace_path + "'");
       recording.write_json(out);
     }
+    if (!o.save_path.empty()) {
+      std::ofstream out(o.save_path);
+      if (!out) return fail("cannot write rules file '" + o.save_path + "'");
+      out << result.rules.to_text();
+    }
     return result.goal_achieved && result.all_failures_explained ? 0 : 1;
   } catch (const std::runtime_error& e) {  // the link gave up, or the journal is another run's
     std::cout << std::flush;

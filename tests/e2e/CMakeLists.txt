@@ -140,3 +140,15 @@ rig_add_scenario(operator_console
         --operator "block 9,9" --operator pause --operator resume --operator "goal 3,15,N"
         --operator "goal 3,9,N" --operator quit --goals-reached 2
         --cancel-after-operator "block 9,9" --no-assign-while-paused)
+
+# Issue 11: PAPER.md §3.2 learned on the rig. Every primitive is a LearnAssign / LearnReport
+# over the cable with 10% loss and 5% duplication on both directions, performed by the arm
+# process (firmware_sim's arm, the true world of paper-blocks.pddl). The control host is
+# SIGKILLed after the arm performed primitive 12 and before its answer went out (the arm
+# holds it: keyed to the protocol, not the clock), then the planning host likewise at 25;
+# each restarts from its journal. check_learn.py: the arm's own log holds 1..N each once
+# (it never acted twice), the trace equals the golden in-process trace byte for byte, and
+# the learned rules equal the in-process run's. One run (~25 s in the VM).
+rig_add_scenario(learn_on_rig
+  DEMO --learn --fault "loss 10% duplicate 5%" --at primitive=12:kill-control --at primitive=25:kill-planner
+  CHECK --kill-control-at 12 --kill-planner-at 25)
