@@ -32,7 +32,7 @@ add_dependencies(control_host_test world)
 # Allocation counting replaces the global operator new: its own binary.
 rig_add_gtest(control_host_alloc_test LABEL unit
   SOURCES tests/control_host_alloc_test.cpp
-  LIBS rig_sim_harness rig_control_link rig_port_server)
+  LIBS rig_sim_harness rig_control_link rig_port_server rig_control_learn rig_link_inproc)
 target_compile_definitions(control_host_alloc_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
 
 # The hardware port across processes: a PortServer thread against RemoteHardwarePort.
