@@ -6,9 +6,9 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <chrono>
 #include <cstring>
-#include <thread>
+
+#include "hal/port_wire.hpp"  // connect_local_socket
 
 namespace rig::control {
 
@@ -20,30 +20,18 @@ std::unique_ptr<RemoteManipulator> RemoteManipulator::connect(const std::string&
     if (error) *error = "arm name '" + name + "' is too long";
     return nullptr;
   }
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
-  int last_errno = 0;
-  for (;;) {
-    const int fd = ::socket(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0);
-    if (fd < 0) {
-      if (error) *error = std::string("socket: ") + std::strerror(errno);
-      return nullptr;
-    }
-    if (::connect(fd, reinterpret_cast<sockaddr*>(&sa), len) == 0) {
-      std::unique_ptr<RemoteManipulator> arm(new RemoteManipulator(fd));
-      if (arm->query().status == ArmStatus::Broken) {
-        if (error) *error = "arm '" + name + "' does not answer in arm_wire version " + std::to_string(kArmWireVersion);
-        return nullptr;
-      }
-      return arm;
-    }
-    last_errno = errno;
-    ::close(fd);
-    if (std::chrono::steady_clock::now() >= deadline) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  std::string why;
+  const int fd = connect_local_socket(sa, len, timeout_ms, &why);
+  if (fd < 0) {
+    if (error) *error = "no arm '" + name + "' to connect to (" + why + "): is firmware_sim's arm running?";
+    return nullptr;
   }
-  if (error)
-    *error = "no arm '" + name + "' to connect to (" + std::strerror(last_errno) + "): is firmware_sim's arm running?";
-  return nullptr;
+  std::unique_ptr<RemoteManipulator> arm(new RemoteManipulator(fd));
+  if (arm->query().status == ArmStatus::Broken) {
+    if (error) *error = "arm '" + name + "' does not answer in arm_wire version " + std::to_string(kArmWireVersion);
+    return nullptr;
+  }
+  return arm;
 }
 
 RemoteManipulator::~RemoteManipulator() {

@@ -21,39 +21,26 @@ std::optional<RemoteHardwarePort> RemoteHardwarePort::connect(const std::string&
     if (error) *error = "robot name '" + name + "' is too long";
     return std::nullopt;
   }
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
-  int last_errno = 0;
-  for (;;) {
-    const int fd = ::socket(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0);
-    if (fd < 0) {
-      if (error) *error = std::string("socket: ") + std::strerror(errno);
-      return std::nullopt;
-    }
-    if (::connect(fd, reinterpret_cast<sockaddr*>(&sa), len) == 0) {
-      RemoteHardwarePort port(fd);
-      PortRequest req;
-      req.op = PortOp::Hello;
-      PortReply reply;
-      if (!port.call(req, reply) || reply.version != kPortWireVersion ||
-          reply.request_size != sizeof(PortRequest) || reply.reply_size != sizeof(PortReply)) {
-        if (error)
-          *error = "robot '" + name + "' speaks another port protocol (version " +
-                   std::to_string(reply.version) + ", want " + std::to_string(kPortWireVersion) + ")";
-        return std::nullopt;
-      }
-      port.body_ = reply.body;
-      port.lockstep_ = (reply.flags & kReplyLockstep) != 0;
-      return port;
-    }
-    last_errno = errno;
-    ::close(fd);
-    if (std::chrono::steady_clock::now() >= deadline) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  std::string why;
+  const int fd = connect_local_socket(sa, len, timeout_ms, &why);
+  if (fd < 0) {
+    if (error) *error = "no robot '" + name + "' to connect to (" + why + "): is firmware_sim's robot running?";
+    return std::nullopt;
   }
-  if (error)
-    *error = "no robot '" + name + "' to connect to (" + std::strerror(last_errno) +
-             "): is firmware_sim's robot running?";
-  return std::nullopt;
+  RemoteHardwarePort port(fd);
+  PortRequest req;
+  req.op = PortOp::Hello;
+  PortReply reply;
+  if (!port.call(req, reply) || reply.version != kPortWireVersion ||
+      reply.request_size != sizeof(PortRequest) || reply.reply_size != sizeof(PortReply)) {
+    if (error)
+      *error = "robot '" + name + "' speaks another port protocol (version " + std::to_string(reply.version) +
+               ", want " + std::to_string(kPortWireVersion) + ")";
+    return std::nullopt;
+  }
+  port.body_ = reply.body;
+  port.lockstep_ = (reply.flags & kReplyLockstep) != 0;
+  return port;
 }
 
 RemoteHardwarePort::RemoteHardwarePort(RemoteHardwarePort&& other) noexcept

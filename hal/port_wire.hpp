@@ -105,4 +105,9 @@ static_assert(kPortRequestBytesV1 == 32, "the version 1 request layout is fixed"
 // returns its length, or 0 when the name is too long for a sockaddr_un.
 socklen_t port_socket_address(const std::string& name, sockaddr_un& sa);
 
+// A SOCK_SEQPACKET connection to `sa`, retried every 50 ms for timeout_ms while nobody
+// listens there (the serving process may start later). The fd, or -1 with *error set to
+// the reason ("socket: ..." or the last connect's strerror text).
+int connect_local_socket(const sockaddr_un& sa, socklen_t len, int timeout_ms, std::string* error);
+
 }  // namespace rig::control

@@ -148,7 +148,8 @@ rig_add_scenario(operator_console
 # holds it: keyed to the protocol, not the clock), then the planning host likewise at 25;
 # each restarts from its journal. check_learn.py: the arm's own log holds 1..N each once
 # (it never acted twice), the trace equals the golden in-process trace byte for byte, and
-# the learned rules equal the in-process run's. One run (~25 s in the VM).
+# the learned rules equal the in-process run's. One run: the learning itself took 22 s in the VM
+# (64 s with the machine at load 8, where the whole test took 187 s).
 rig_add_scenario(learn_on_rig
   DEMO --learn --fault "loss 10% duplicate 5%" --at primitive=12:kill-control --at primitive=25:kill-planner
   CHECK --kill-control-at 12 --kill-planner-at 25)

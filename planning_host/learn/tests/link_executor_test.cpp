@@ -288,6 +288,37 @@ TEST(ExperimentServer, ARepeatedAssignmentIsAnsweredFromTheLogNotApplied) {
   EXPECT_TRUE(sink.reports[1].applied);
 }
 
+// A journal that is not this run's, or not a journal: the error names file and line, or
+// the primitive where the run and the journal part.
+TEST(LinkActionExecutorJournal, ABadOrForeignJournalIsNamed) {
+  const pddl::Domain truth = domain_file("gripper");
+  const pddl::Problem p = make_pddl_problem("gripper", 5, 1);
+  const strips::Task task(truth.without_preconditions(), p);
+  const std::string path = temp_path("bad.journal");
+  spit(path, "1 applied observe\t(free left)\n2 maybe (move rooma roomb)\t\n");
+  LinkActionExecutor ex(task, [] { return false; });
+  EXPECT_EQ(ex.open_journal(path), path + ":2: 'maybe' is neither applied nor refused");
+  spit(path, "1 applied observe\t(free middle)\n");
+  LinkActionExecutor ex2(task, [] { return false; });
+  const auto unknown = ex2.open_journal(path);
+  ASSERT_TRUE(unknown.has_value());
+  EXPECT_NE(unknown->find(path + ":1: "), std::string::npos) << *unknown;
+  EXPECT_NE(unknown->find("(free middle)"), std::string::npos) << *unknown;
+  // Another run's journal: its primitive 1 is no observation.
+  spit(path, "1 applied (move rooma roomb)\t(free left)\n");
+  LinkActionExecutor ex3(task, [] { return false; });
+  ASSERT_EQ(ex3.open_journal(path), std::nullopt);
+  try {
+    ex3.observe();
+    ADD_FAILURE() << "a foreign journal was replayed";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("the journal's primitive 1 is (move rooma roomb), this run asks for observe"),
+              std::string::npos)
+        << e.what();
+  }
+  std::remove(path.c_str());
+}
+
 TEST(LearnWire, RoundTripsAndNamesTheBadField) {
   link::LearnBuffer buf;
   const std::size_t n = link::encode_learn_assign({42, 7, "(pick ball0 rooma left)"}, buf);

@@ -212,6 +212,19 @@ TEST(PddlLearnCli, BadInputGivesOneLineAndExitTwo) {
   const auto stray = cli({"--problem", "x.pddl", "--goal", "puton(B D)"});
   EXPECT_EQ(stray.code, 2);
   EXPECT_NE(cli({"--help"}).out.find("--domain planning_host/learn/domains/gripper.pddl"), std::string::npos);
+  // The link's options: named, and no CAN needed to refuse them.
+  const auto link_alone = cli({"--goal", "puton(B D)", "--link", "vcan0"});
+  EXPECT_EQ(link_alone.code, 2);
+  EXPECT_EQ(link_alone.err, "planning_host learn: --link needs --domain and --problem\n");
+  const auto journal_alone = cli({"--domain", kDomains + "/gripper.pddl", "--problem", kDomains + "/gripper-p1.pddl",
+                                  "--journal", "j.txt"});
+  EXPECT_EQ(journal_alone.code, 2);
+  EXPECT_EQ(journal_alone.err, "planning_host learn: --journal needs --link\n");
+  const auto no_iface = cli({"--domain", kDomains + "/gripper.pddl", "--problem", kDomains + "/gripper-p1.pddl",
+                             "--link", "nosuchcan7"});
+  EXPECT_EQ(no_iface.code, 2);
+  EXPECT_NE(no_iface.err.find("planning_host learn: --link "), std::string::npos) << no_iface.err;
+  EXPECT_NE(no_iface.err.find("nosuchcan7"), std::string::npos) << no_iface.err;
 }
 
 }  // namespace
