@@ -139,6 +139,21 @@ void print_findings(const StripsLearnResult& r) {
             << s.hypotheses << " (" << s.contradictions << " contradictions)\n";
 }
 
+// The end of a §3.2 run: --trace-json and --save-rules written, the exit status.
+int finish_paper_run(const LearnCliOptions& o, const RecordingTrace& recording, const LearnResult& result) {
+  if (!o.trace_path.empty()) {
+    std::ofstream out(o.trace_path);
+    if (!out) return fail("cannot write trace file '" + o.trace_path + "'");
+    recording.write_json(out);
+  }
+  if (!o.save_path.empty()) {
+    std::ofstream out(o.save_path);
+    if (!out) return fail("cannot write rules file '" + o.save_path + "'");
+    out << result.rules.to_text();
+  }
+  return result.goal_achieved && result.all_failures_explained ? 0 : 1;
+}
+
 // The world the experiments run in: the simulated true world, or with --link the arm of the
 // control host over the CAN link (a LinkActionExecutor on a HostLink).
 class ExperimentWorld {
@@ -214,17 +229,7 @@ int learn_paper_goal(const LearnCliOptions& o, const pddl::Domain& d, const pddl
     Learner learner(executor, &tee, o.learn);
     const LearnResult result = learner.learn(std::get<std::vector<Action>>(goal));
     std::cout << world.link_summary();
-    if (!o.trace_path.empty()) {
-      std::ofstream out(o.trace_path);
-      if (!out) return fail("cannot write trace file '" + o.trace_path + "'");
-      recording.write_json(out);
-    }
-    if (!o.save_path.empty()) {
-      std::ofstream out(o.save_path);
-      if (!out) return fail("cannot write rules file '" + o.save_path + "'");
-      out << result.rules.to_text();
-    }
-    return result.goal_achieved && result.all_failures_explained ? 0 : 1;
+    return finish_paper_run(o, recording, result);
   } catch (const std::runtime_error& e) {  // the link gave up, or the journal is another run's
     std::cout << std::flush;
     return fail(e.what());
@@ -351,17 +356,7 @@ int learn_main(int argc, char** argv) {
   Learner learner(executor, &tee, o.learn);
   const LearnResult result = learner.learn(actions);
 
-  if (!o.trace_path.empty()) {
-    std::ofstream out(o.trace_path);
-    if (!out) return fail("cannot write trace file '" + o.trace_path + "'");
-    recording.write_json(out);
-  }
-  if (!o.save_path.empty()) {
-    std::ofstream out(o.save_path);
-    if (!out) return fail("cannot write rules file '" + o.save_path + "'");
-    out << result.rules.to_text();
-  }
-  return result.goal_achieved && result.all_failures_explained ? 0 : 1;
+  return finish_paper_run(o, recording, result);
 }
 
 int run_learn_command(const std::vector<std::string>& args) {
