@@ -12,6 +12,7 @@
 
 using namespace rig;
 using namespace rig::learn;
+using rig::pddl::ParseError;
 
 namespace {
 

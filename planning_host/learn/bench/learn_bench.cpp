@@ -65,7 +65,7 @@ void pddl_tables(const std::string& domains_dir, std::ostream& table, bool& all_
         << "the model by group tests with binary splitting (strips_learner.hpp).\n\n"
         << "| domain | objects | learner exp | verif | tests | learner prims | baseline exp | baseline prims | "
            "learner/baseline | learned (learner/baseline) |\n|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const auto& family : rig::pddl_families()) {
+  for (const auto& family : rig::learn::pddl_families()) {
     auto d = rig::pddl::load_domain(domains_dir + "/" + family + ".pddl");
     if (const auto* e = std::get_if<rig::learn::ParseError>(&d)) {
       std::cerr << "learn_bench: " << e->to_string() << "\n";
