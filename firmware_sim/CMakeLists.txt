@@ -2,7 +2,7 @@
 # the real world it drives on (map + truth overlay, editable over a control socket), and
 # SimHardwarePort, the control host's only way in (control_host/hardware_port.hpp).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-add_library(rig_firmware_sim diff_drive.cpp world.cpp world_control.cpp sim.cpp sim_events.cpp)
+add_library(rig_firmware_sim diff_drive.cpp world.cpp world_control.cpp sim.cpp sim_events.cpp truth_file.cpp)
 rig_public_headers(rig_firmware_sim)
 target_link_libraries(rig_firmware_sim PUBLIC rig_route rig_camera_emu Eigen3::Eigen)
 

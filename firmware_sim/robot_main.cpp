@@ -14,6 +14,7 @@
 
 #include "firmware_sim/port_server.hpp"
 #include "firmware_sim/sim.hpp"
+#include "firmware_sim/truth_file.hpp"
 #include "firmware_sim/world_control.hpp"
 #include "route/route_cli.hpp"
 #include "route/route_map.hpp"
@@ -67,8 +68,9 @@ void add_options(CLI::App& app, RobotOptions& o) {
                           "waits for its next tick (as fast as the hosts go, no overruns)");
   app.add_option("--truth-log", o.truth_log, "write the truth log here on exit")->type_name("FILE");
   app.add_option("--pose-file", o.pose_file,
-                 "offer the true pose live: rewrite FILE (one line 't_s x_m y_m theta_rad pose',\n"
-                 "the truth log's form) every 100 ms of wall time, by rename (never torn)")
+                 "offer the truth live: rewrite FILE every 100 ms of wall time, by rename (never\n"
+                 "torn): line 1 the true pose ('t_s x_m y_m theta_rad pose', the truth log's form),\n"
+                 "then the real world's edits ('world REVISION', 'world obstacle X Y SIDE', ...)")
       ->type_name("FILE");
   app.add_option("--frames", o.frames, "dump every camera frame as PNG")->type_name("DIR");
   rig::cli::add_repeated(app, "--event", o.events, event_form(),
@@ -132,35 +134,6 @@ class HoldGate {
   std::optional<std::string> held_;
 };
 
-// The true pose offered live (--pose-file) for the operator console, which draws it as
-// "truth". A file, replaced by rename, crosses the rig's network namespaces and the VM's
-// shared filesystem; written at most every 100 ms of wall time, never from the physics.
-class PosePublisher {
- public:
-  explicit PosePublisher(std::string path) : path_(std::move(path)) {}
-  void maybe_write(const rig::sim::Sim& sim) {
-    const auto now = std::chrono::steady_clock::now();
-    if (now - last_ < std::chrono::milliseconds(100)) return;
-    last_ = now;
-    write(sim);
-  }
-  // At once: a hold freezes the simulation where the file must show it.
-  void write(const rig::sim::Sim& sim) {
-    if (path_.empty()) return;
-    const auto p = sim.true_pose();
-    const std::string tmp = path_ + ".tmp";
-    std::FILE* f = std::fopen(tmp.c_str(), "w");
-    if (!f) return;
-    std::fprintf(f, "%.3f %.4f %.4f %.4f pose\n", sim.time_s(), p.x_m, p.y_m, p.theta_rad);
-    std::fclose(f);
-    std::rename(tmp.c_str(), path_.c_str());
-  }
-
- private:
-  std::string path_;
-  std::chrono::steady_clock::time_point last_{};
-};
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -205,7 +178,7 @@ int main(int argc, char** argv) {
   for (auto& e : events) sim.events().add(std::move(e));
   rig::sim::SimHardwarePort port(sim, time_scale);
   HoldGate gate{sim, *control, event_log};
-  PosePublisher pose(pose_file);
+  rig::sim::TruthFilePublisher pose(pose_file);
   port.set_hold_handler([&gate, &pose, &sim](const std::string& hold) {
     pose.write(sim);
     gate.hold(hold);

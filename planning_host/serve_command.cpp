@@ -96,8 +96,9 @@ void add_serve_options(CLI::App& app, ServeOptions& o) {
                "at the goal (or unreachable) keep the rig up: the operator gives the next goal\n"
                "on the console (goal X,Y,D) until `quit`; needs --console");
   app.add_option("--console-truth", o.truth_log,
-                 "the robot's truth log (firmware_sim robot --truth-log): the console draws the\n"
-                 "simulator's true pose as 'truth', beside the planner's belief")
+                 "the robot's truth file (firmware_sim robot --pose-file): the console draws the\n"
+                 "simulator's true pose as 'truth', beside the planner's belief, and the real\n"
+                 "world's edits in a 'world' panel")
       ->type_name("FILE");
   app.add_option("--console-web", o.console_web, "the console page's folder (default: the source tree's)")
       ->type_name("DIR");

@@ -16,8 +16,8 @@ target_compile_options(rig_console PRIVATE -Wno-missing-field-initializers)
 
 rig_add_gtest(console_test LABEL unit
   SOURCES tests/operator_command_test.cpp tests/console_hub_test.cpp tests/console_view_test.cpp
-          tests/console_server_test.cpp tests/operator_question_test.cpp
-  LIBS rig_console nlohmann_json::nlohmann_json)
+          tests/console_server_test.cpp tests/operator_question_test.cpp tests/truth_tail_test.cpp
+  LIBS rig_console rig_firmware_sim nlohmann_json::nlohmann_json)
 target_compile_definitions(console_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps"
                           RIG_CONSOLE_WEB_DIR="${CMAKE_CURRENT_SOURCE_DIR}/web")
 target_compile_options(console_test PRIVATE -Wno-missing-field-initializers)

@@ -139,6 +139,28 @@ void ConsoleView::note_rates(const link::LinkEndpoint* ep, std::uint64_t now_us)
   dirty_ = true;
 }
 
+namespace {
+json truth_pose_json(const std::optional<TruthPose>& pose) {
+  if (!pose) return nullptr;  // in map cells (x east, y south, as the page draws) and the heading
+  return {{"t_s", pose->t_s}, {"x", pose->x_m / route::kCellPitch_m}, {"y", -pose->y_m / route::kCellPitch_m},
+          {"theta_rad", pose->theta_rad}};
+}
+
+json world_json(const std::optional<WorldOffer>& world) {
+  if (!world) return nullptr;  // the robot offers no world: the page shows no world panel
+  json edits = json::array();
+  for (const WorldEdit& e : world->edits) {
+    json j = {{"kind", std::string(world_edit_kind_name(e.kind))}, {"x", e.x_cells}, {"y", e.y_cells}};
+    if (e.kind == WorldEdit::Kind::Obstacle) {
+      j["side_m"] = e.side_m;
+      j["side_cells"] = e.side_m / route::kCellPitch_m;
+    }
+    edits.push_back(std::move(j));
+  }
+  return {{"revision", world->revision}, {"edits", edits}, {"dropped", world->dropped}};
+}
+}  // namespace
+
 std::string ConsoleView::snapshot(const Planner& planner, const PlannerLinkServer& server,
                                   const link::LinkEndpoint* endpoint, const HubStats& hub, std::uint64_t now_us) const {
   const RoutePss& pss = planner.pss();
@@ -172,13 +194,10 @@ std::string ConsoleView::snapshot(const Planner& planner, const PlannerLinkServe
   json question = nullptr;
   if (const auto& q = planner.open_question())
     question = {{"id", q->id}, {"kind", q->kind}, {"text", q->text}, {"choices", q->choices}, {"automatic", q->automatic}};
-  json truth = nullptr;
-  if (truth_)  // in map cells (x east, y south, as the page draws) and the heading
-    truth = {{"t_s", truth_->t_s}, {"x", truth_->x_m / route::kCellPitch_m}, {"y", -truth_->y_m / route::kCellPitch_m},
-             {"theta_rad", truth_->theta_rad}};
   json j = {
       {"type", "snapshot"},
-      {"truth", truth},
+      {"truth", truth_pose_json(truth_.pose)},
+      {"world", world_json(truth_.world)},
       {"t_ms", now_us / 1000},
       {"planner", {{"status", status_name(planner.status())}, {"present", state_json(planner.present_state())},
                    {"goal", state_json(planner.goal())}, {"mode", planner.mode() == PlanMode::Stream ? "stream" : "full"},

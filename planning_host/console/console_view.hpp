@@ -30,10 +30,11 @@ class ConsoleView {
   // `endpoint` may be null (no link yet). Publishes into `hub`.
   void update(const Planner& planner, const PlannerLinkServer& server, const link::LinkEndpoint* endpoint,
               std::uint64_t now_us, ConsoleHub& hub);
-  // The simulator's true pose when the robot offers it (TruthTail); shown as "truth".
-  void set_truth(std::optional<TruthPose> truth) {
+  // What the robot offers of the simulator's truth (TruthTail): its pose, shown as
+  // "truth", and the real world's edits, shown as the "world" panel.
+  void set_truth(TruthOffer truth) {
     if (truth != truth_) dirty_ = true;
-    truth_ = truth;
+    truth_ = std::move(truth);
   }
   // The snapshot as update() would publish it now (tests, `status`).
   std::string snapshot(const Planner& planner, const PlannerLinkServer& server, const link::LinkEndpoint* endpoint,
@@ -55,7 +56,7 @@ class ConsoleView {
   bool dirty_ = true;
   std::deque<Recent> recent_;  // finished DEQ_E entries, newest last, bounded
   std::deque<std::pair<std::uint32_t, route::State>> targets_;  // id -> planned target, from transfers (bounded)
-  std::optional<TruthPose> truth_;
+  TruthOffer truth_;
   std::optional<TraceEvent> estimate_;  // the last failure's S(?,y,d), until an action succeeds
   // frames/s over the last second
   std::uint64_t rate_t_us_ = 0, rate_sent_ = 0, rate_received_ = 0;

@@ -5,7 +5,10 @@ Runs tools/demo (inside tools/canvm with the console's port forwarded out of the
 the rig-plan namespace, or natively where the kernel has CAN) with the robot held at a
 moment of the simulation (--at enter=3,5:wait:browser: it freezes as it enters (3,5) on
 the first go-ahead). Meanwhile Chromium, driven by Selenium, opens the console and:
-  1. sees the map, the robot's state S(3,3,S) and a running DEQ_E entry;
+  1. sees the map, the robot's state S(3,3,S) and a running DEQ_E entry; and the "world"
+     panel, apart from the planner's model: the real world's obstacle at (7,9) (the
+     demo's) and one put on (0,0) as the robot entered (3,4) (--at enter=3,4:block:0,0),
+     both drawn on the map, while the planner's history map is still empty;
   2. clicks Pause and sees it accepted (the "hand-over paused" badge);
   3. releases the robot, and when it holds again entering (4,9), sees its state and the
      DEQ_E list changed (go-ahead and turn-left done, present S(3,9,E));
@@ -97,6 +100,10 @@ def post_status(port, body, length=None):
         return e.code, json.load(e)
 
 
+def world_items(d):
+    return d.execute_script("return [...document.querySelectorAll('#world li')].map(li => li.textContent);")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--out", default=str(TOP / "build/e2e/browser_console"))
@@ -110,7 +117,8 @@ def main():
     (out / "robot-events.log").unlink(missing_ok=True)
     lane = a.lane if a.lane != "auto" else ("native" if can_native() else "vm")
     demo = [str(TOP / "tools/demo"), "--lane", "native", "--no-build", "--out", str(out),
-            "--at", "enter=3,5:wait:browser", "--at", "enter=4,9:wait:browser2", "--ask-operator"]
+            "--at", "enter=3,4:block:0,0", "--at", "enter=3,5:wait:browser", "--at", "enter=4,9:wait:browser2",
+            "--ask-operator"]
     if lane == "vm":
         cmd = [str(TOP / "tools/canvm"), "--timeout", str(DEADLINE_S), "--forward", f"{a.port}:8470", "--"] + demo
     else:
@@ -152,6 +160,12 @@ def main():
             before = deq_e(driver)
             cx = driver.execute_script("return document.getElementById('robot').getAttribute('cx');")
             expect(cx == "3", f"the robot is drawn at x={cx}, not 3")
+            page.until(lambda d: shown(d, "world-panel") and len(world_items(d)) == 2)
+            items = world_items(driver)
+            expect(items == ["obstacle at (7,9), 0.3 m square", "obstacle at (0,0), 0.3 m square"], f"world panel: {items}")
+            drawn = driver.execute_script("return [...document.querySelectorAll('#layer-world rect')].map(r => r.dataset.world);")
+            expect(drawn == ["obstacle 7,9", "obstacle 0,0"], f"world drawn on the map: {drawn}")
+            expect(text(driver, "history") == "", f"the planner's history is not empty: {text(driver, 'history')!r}")
             driver.save_screenshot(str(out / "console-held.png"))
             driver.find_element(By.ID, "pause").click()
             page.until(lambda d: shown(d, "paused"))
@@ -214,7 +228,7 @@ def main():
     for p in problems:
         print(f"browser_console: {p}")
     if not problems:
-        print(f"browser_console: ok (pause clicked, DEQ_E {before} -> {after}, truth drawn, resume by key R, "
+        print(f"browser_console: ok (world panel shown, pause clicked, DEQ_E {before} -> {after}, truth drawn, resume by key R, "
               f"question answered by a click; trace agrees)")
     return 1 if problems else 0
 

@@ -27,7 +27,7 @@ function drawMap(m) {
     r.addEventListener("click", (ev) => send(`${ev.shiftKey ? "unblock" : "block"} ${x},${y}`));
   }
   for (const [x, y] of m.decision_points) el("rect", { x: x - 0.3, y: y - 0.3, width: 0.6, height: 0.6, fill: "#888", "pointer-events": "none" }, base);
-  for (const name of ["blocked", "estimate", "plan", "goal", "robot", "truth"]) layer[name] = el("g", { id: "layer-" + name, "pointer-events": "none" }, svg);
+  for (const name of ["blocked", "world", "estimate", "plan", "goal", "robot", "truth"]) layer[name] = el("g", { id: "layer-" + name, "pointer-events": "none" }, svg);
 }
 
 function arrow(g, s, color, id) {
@@ -49,6 +49,28 @@ function drawTruth(t) {
   label.textContent = "truth";
 }
 
+// The real world's edits (when the robot offers them): dashed magenta outlines on the map,
+// the truth's colour, and a list in the "world" panel — never mixed with the planner's model.
+function drawWorld(w) {
+  $("legend-world").hidden = !w;
+  $("world-panel").hidden = !w;
+  $("world").innerHTML = "";
+  if (!w) return;
+  for (const e of w.edits) {
+    const side = e.kind === "obstacle" ? e.side_cells : 0.9;
+    el("rect", { x: e.x - side / 2, y: e.y - side / 2, width: side, height: side, fill: e.kind === "obstacle" ? "#c0c" : "none",
+                 "fill-opacity": 0.25, stroke: "#c0c", "stroke-width": 0.1, "stroke-dasharray": "0.2 0.1",
+                 "data-world": `${e.kind} ${e.x},${e.y}` }, layer.world);
+    const li = document.createElement("li");
+    li.dataset.kind = e.kind;
+    li.textContent = e.kind === "obstacle" ? `obstacle at (${e.x},${e.y}), ${e.side_m} m square` :
+      e.kind === "vanish" ? `line of (${e.x},${e.y}) has vanished` : `route at (${e.x},${e.y}) the map lacks`;
+    $("world").appendChild(li);
+  }
+  if (!w.edits.length) { const li = document.createElement("li"); li.textContent = "the plain map: no edits"; $("world").appendChild(li); }
+  if (w.dropped) { const li = document.createElement("li"); li.textContent = `${w.dropped} more not shown`; $("world").appendChild(li); }
+}
+
 function drawSnapshot(s) {
   if (!mapInfo || !s.planner) return;
   const p = s.planner;
@@ -64,6 +86,7 @@ function drawSnapshot(s) {
   el("rect", { x: p.goal.x - 0.5, y: p.goal.y - 0.5, width: 1, height: 1, fill: "none", stroke: "#2a7a3a", "stroke-width": 0.15 }, layer.goal);
   arrow(layer.robot, p.present, "#e60", "robot");
   drawTruth(s.truth);
+  drawWorld(s.world);
 
   $("status").textContent = `${p.status} · ${st(p.present)} → ${st(p.goal)}`;
   $("paused").hidden = !p.paused;
