@@ -71,6 +71,12 @@ put("operator_command", "give_up", "\x01pause\nanswer 1 give-up\nresume\nblock 9
 put("operator_command", "bad_input", "\x00block 9\ngoal 1,2\nanswer 0 x\nrule drop a\n  pause  \nBLOCK 9,9\nblock 99999999999,1\n"
     "criterion nope\nmode fast\n\n\tstatus\n")
 put("operator_command", "unreachable", "\x00block 14,9\nblock 15,8\nblock 15,10\nanswer 1 retry\nanswer 2 clear=14,9\n")
+# truth_file: the robot's truth file (firmware_sim/truth_file.hpp): pose, then world edits.
+put("truth_file", "pose_only", "12.345 1.5000 -4.5000 -1.5708 pose\n")
+put("truth_file", "world", "12.345 1.5000 -4.5000 -1.5708 pose\nworld 4\nworld vanish 3 12\nworld route 4 15\n"
+    "world obstacle 7 9 0.3\nworld obstacle 11.25 3.5 0.2\n")
+put("truth_file", "malformed", "x y pose\nworld obstacle 1 1 0.3\nworld 2\nworld obstacle 1 1\nworld teleport 1 1\n"
+    "world 3\nworld vanish 1e999 2\nworld route -0 -0\n")
 put("journal", "torn.journal", "rig-plan-journal 1\nstart 3,3,S 15,9,E\nrequest 8\nrepo")
 
 # core_memory: byte 0 odd = stamp a valid header and checksum over the rest (224 bytes).
