@@ -8,8 +8,18 @@
 run_learn() {
   local domains="$top/planning_host/learn/domains"
   local dom="$domains/paper-blocks.pddl" prob="$domains/fig4.pddl" goal="puton(B D)"
+  # Any other domain (--learn-domain): the PDDL learner, which writes the learned domain.
+  local learned="$out/learned.rules" save_args=()
+  if [ -n "$learn_domain" ]; then
+    dom="$learn_domain"; prob="$learn_problem"; goal="$learn_goal"; learned="$out/learned.pddl"
+    save_args=(--save-domain "$learned")
+  else
+    save_args=(--save-rules "$learned")
+  fi
+  local goal_args=() goal_text="the problem's goal"
+  [ -n "$goal" ] && goal_args=(--goal "$goal") && goal_text="$goal"
   rm -f "$out"/{arm.log,arm-performed.log,learn.journal,control.journal,learn-trace.txt,learn-trace.json} \
-        "$out"/{learned.rules,experiments.png,events.log,plan.log,control.log} "$out"/learn-trace.*.txt \
+        "$out"/{learned.rules,learned.pddl,experiments.png,events.log,plan.log,control.log} "$out"/learn-trace.*.txt \
         "$out"/release-arm-*
   local hold_args=() e n
   for e in "${learn_events[@]}"; do n="${e%%:*}"; hold_args+=(--hold-at "${n#primitive=}"); done
@@ -31,11 +41,11 @@ run_learn() {
   start_learner() {
     incarnation=$((incarnation + 1))
     ip netns exec rig-plan "$build/planning_host/planning_host" learn --domain "$dom" --problem "$prob" \
-      --goal "$goal" --link "$plan_if" --journal "$out/learn.journal" --trace-json "$out/learn-trace.json" \
-      --save-rules "$out/learned.rules" > "$out/learn-trace.$incarnation.txt" 2>> "$out/plan.log" &
+      "${goal_args[@]}" --link "$plan_if" --journal "$out/learn.journal" --trace-json "$out/learn-trace.json" \
+      "${save_args[@]}" > "$out/learn-trace.$incarnation.txt" 2>> "$out/plan.log" &
     plan_pid=$!; pids+=($plan_pid)
   }
-  echo "demo: §3.2 on the rig: $goal on $(basename "$dom") / $(basename "$prob"), faults: ${fault:-none}"
+  echo "demo: learning on the rig: $goal_text on $(basename "$dom") / $(basename "$prob"), faults: ${fault:-none}"
   local t0 t1; t0=$(date +%s.%N)
   start_learn_control
   start_learner
@@ -75,15 +85,15 @@ run_learn() {
   cp "$out/learn-trace.$incarnation.txt" "$out/learn-trace.txt"
   "$build/tools/candecode" "${auth_args[@]}" "$out/candump.log" > "$out/candump.decoded.txt" || echo "demo: candecode failed" >&2
   "$build/tools/render_learn" --journal "$out/learn.journal" --out "$out/experiments.png" \
-    --title "PAPER.md 3.2 on the rig: $goal, $(basename "$prob"), faults: ${fault:-none}" || echo "demo: render_learn failed" >&2
+    --title "learning on the rig: $goal_text, $(basename "$prob"), faults: ${fault:-none}" || echo "demo: render_learn failed" >&2
   {
-    echo "run: §3.2 learning, $goal on $(basename "$dom") / $(basename "$prob"), faults: ${fault:-none} ($plan_if <-> $ctrl_if)"
+    echo "run: learning, $goal_text on $(basename "$dom") / $(basename "$prob"), faults: ${fault:-none} ($plan_if <-> $ctrl_if)"
     echo "planning host exit status: $plan_rc; wall time: $(awk "BEGIN { printf \"%.1f\", $t1 - $t0 }") s; incarnations: $incarnation"
     echo "frames on the channel: $(wc -l < "$out/candump.log")"
     echo "primitives performed by the arm: $(wc -l < "$out/arm-performed.log")"
     [ -f "$out/events.log" ] && { echo "-- events"; cat "$out/events.log"; }
     echo "-- learned"
-    cat "$out/learned.rules" 2>/dev/null
+    cat "$learned" 2>/dev/null
     grep -E '^(summary|link):' "$out/learn-trace.txt"
     echo "-- control host"
     grep -E '^\[ctrl\] learn-world' "$out/control.log"
@@ -91,7 +101,7 @@ run_learn() {
     grep -E '^\[arm\] stopped' "$out/arm.log"
   } > "$out/report.txt"
   echo "demo: outputs in $out:"
-  for f in learn-trace.txt learned.rules experiments.png report.txt learn-trace.json arm-performed.log learn.journal candump.log candump.decoded.txt; do
+  for f in learn-trace.txt learned.rules learned.pddl experiments.png report.txt learn-trace.json arm-performed.log learn.journal candump.log candump.decoded.txt; do
     [ -e "$out/$f" ] && echo "  $out/$f"
   done
   return $plan_rc
