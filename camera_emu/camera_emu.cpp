@@ -80,6 +80,27 @@ void Floor::paint_square(double x_m, double y_m, double side_m, std::uint8_t gre
   image_->grey_t_stale = true;
 }
 
+void Floor::copy_from(const Floor& src) {
+  src.image_->grey.copyTo(image_->grey);
+  image_->grey_t_stale = true;
+}
+
+void Floor::copy_square_from(const Floor& src, double x_m, double y_m, double side_m) {
+  const double ppm = extent_.px_per_m;
+  const double h = 0.5 * side_m;
+  const cv::Mat& from = src.image_->grey;
+  cv::Mat& to = image_->grey;
+  // The square's pixel box, widened by 2 px for the anti-aliased edge.
+  const int c0 = std::max(0, static_cast<int>(std::floor((x_m - h - extent_.min_x_m) * ppm)) - 2);
+  const int r0 = std::max(0, static_cast<int>(std::floor((extent_.max_y_m - y_m - h) * ppm)) - 2);
+  const int c1 = std::min(to.cols, static_cast<int>(std::ceil((x_m + h - extent_.min_x_m) * ppm)) + 2);
+  const int r1 = std::min(to.rows, static_cast<int>(std::ceil((extent_.max_y_m - y_m + h) * ppm)) + 2);
+  if (c1 <= c0 || r1 <= r0 || from.size() != to.size()) return;
+  const cv::Rect box(c0, r0, c1 - c0, r1 - r0);
+  from(box).copyTo(to(box));
+  image_->grey_t_stale = true;
+}
+
 std::array<double, 9> Floor::pixel_to_world() const {
   const double s = 1.0 / extent_.px_per_m;
   // Pixel centres: col c covers [c, c+1) / ppm, its centre at (c + 0.5) / ppm.

@@ -33,6 +33,12 @@ class Floor {
                      std::uint8_t grey);
   // An axis-aligned filled square of side_m centred on (x, y) [m].
   void paint_square(double x_m, double y_m, double side_m, std::uint8_t grey);
+  // Copies every pixel of `src` (same extent) into this floor; allocation-free once sizes
+  // match. For a painted base kept aside under a layer that moves (firmware_sim's bodies).
+  void copy_from(const Floor& src);
+  // Copies from `src` (same extent) the pixels a paint_square(x_m, y_m, side_m) could have
+  // touched, anti-aliased edge included: undoes such a square over what `src` holds.
+  void copy_square_from(const Floor& src, double x_m, double y_m, double side_m);
 
   const FloorExtent& extent() const { return extent_; }
   // Row-major 3x3 matrix taking floor pixel (col, row, 1) to world (X, Y, 1).

@@ -2,7 +2,7 @@
 # the real world it drives on (map + truth overlay, editable over a control socket), and
 # SimHardwarePort, the control host's only way in (control_host/hardware_port.hpp).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-add_library(rig_firmware_sim diff_drive.cpp world.cpp world_control.cpp sim.cpp sim_events.cpp)
+add_library(rig_firmware_sim diff_drive.cpp world.cpp world_control.cpp sim.cpp sim_events.cpp fleet.cpp)
 rig_public_headers(rig_firmware_sim)
 target_link_libraries(rig_firmware_sim PUBLIC rig_route rig_camera_emu Eigen3::Eigen)
 
@@ -24,5 +24,12 @@ target_compile_definitions(sim_events_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURC
 # (port_server, control_host/port_wire.hpp) and the world control socket.
 add_library(rig_port_server port_server.cpp)
 target_link_libraries(rig_port_server PUBLIC rig_firmware_sim rig_hal)
-add_executable(robot robot_main.cpp)
+add_executable(robot robot_main.cpp robot_fleet.cpp)
 target_link_libraries(robot PRIVATE rig_port_server rig_route_cli)
+
+rig_add_gtest(fleet_sim_test LABEL unit
+  SOURCES tests/fleet_test.cpp
+  LIBS rig_firmware_sim)
+# fleet_truth: the closest approach of any two bodies over a fleet run's truth logs.
+add_executable(fleet_truth fleet_truth_main.cpp)
+target_link_libraries(fleet_truth PRIVATE rig_firmware_sim rig_cli)

@@ -47,7 +47,7 @@ std::optional<PortServer> PortServer::open(const std::string& name, control::Har
 PortServer::PortServer(PortServer&& other) noexcept
     : listen_fd_(other.listen_fd_), port_(other.port_), lockstep_(other.lockstep_),
       pixels_(std::move(other.pixels_)),
-      stats_(other.stats_) {
+      stats_(other.stats_), client_hook_(std::move(other.client_hook_)) {
   other.listen_fd_ = -1;
 }
 
@@ -153,6 +153,7 @@ void PortServer::serve(const std::function<bool()>& should_stop, std::uint64_t i
       if (::poll(&p, 1, static_cast<int>(idle_step_us / 1000)) > 0 && (p.revents & POLLIN)) {
         client = ::accept4(listen_fd_, nullptr, nullptr, SOCK_CLOEXEC);
         if (client >= 0) ++stats_.connections;
+        if (client >= 0 && client_hook_) client_hook_(true);
         continue;
       }
       // Nobody drives: keep the world's clock (and its control socket) going, wheels still.
@@ -173,6 +174,7 @@ void PortServer::serve(const std::function<bool()>& should_stop, std::uint64_t i
       ::close(client);
       client = -1;
       port_->set_wheel_command({});  // the watchdog: no controller, no motion
+      if (client_hook_) client_hook_(false);
     }
   }
   if (client >= 0) ::close(client);

@@ -47,6 +47,8 @@ class PortServer {
   ~PortServer();
 
   void serve(const std::function<bool()>& should_stop, std::uint64_t idle_step_us = 50'000);
+  // Told when a control host connects (true) and when it has gone (false), from serve().
+  void set_client_hook(std::function<void(bool connected)> hook) { client_hook_ = std::move(hook); }
   const PortServerStats& stats() const { return stats_; }
 
  private:
@@ -63,6 +65,7 @@ class PortServer {
   bool lockstep_ = false;
   std::vector<std::uint8_t> pixels_;  // the largest frame a client asked for
   PortServerStats stats_;
+  std::function<void(bool)> client_hook_;
 };
 
 }  // namespace rig::sim

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "firmware_sim/port_server.hpp"
+#include "firmware_sim/robot_fleet.hpp"
 #include "firmware_sim/sim.hpp"
 #include "firmware_sim/world_control.hpp"
 #include "route/route_cli.hpp"
@@ -25,9 +26,13 @@ void on_signal(int) { g_stop = 1; }
 
 const char* const kDescription =
     "usage: robot --map FILE --start X,Y,D [options]\n"
+    "       robot --map FILE --robot NAME:X,Y,D --robot NAME:X,Y,D ... [options]\n"
     "  The simulated robot (differential drive, camera) on the real world painted from\n"
     "  the map, served to a control host process (control_host serve --robot NAME).\n"
-    "  Runs until SIGTERM/SIGINT, then writes the truth log.\n";
+    "  Runs until SIGTERM/SIGINT, then writes the truth log.\n"
+    "  With --robot (repeated): several bodies in one world, each on its own port\n"
+    "  @rig-port-NAME, lockstep, one truth log per robot (--truth-log out/truth.log\n"
+    "  writes out/truth.NAME.log); see firmware_sim/fleet.hpp.\n";
 constexpr int kBadUsage = 1;
 
 struct RobotOptions {
@@ -35,6 +40,7 @@ struct RobotOptions {
   std::optional<rig::route::State> start;
   std::vector<rig::route::Cell> blocks;
   std::vector<rig::sim::SimEvent> events;
+  std::vector<rig::sim::FleetRobot> fleet;
   std::uint64_t seed = 1;
   double time_scale = 1.0;
 };
@@ -47,11 +53,25 @@ rig::cli::ValueForm<rig::sim::SimEvent> event_form() {
           }};
 }
 
+rig::cli::ValueForm<rig::sim::FleetRobot> fleet_robot_form() {
+  return {"NAME:X,Y,D", "NAME:X,Y,D", [](const std::string& text) {
+            const auto colon = text.find(':');
+            const std::string name = text.substr(0, colon);
+            const bool name_ok = colon != std::string::npos && !name.empty() &&
+                                 name.find_first_of(" /\t") == std::string::npos;
+            auto state = name_ok ? rig::route::parse_state(text.substr(colon + 1)) : std::nullopt;
+            if (!state) throw CLI::ValidationError("--robot '" + text + "': expected NAME:X,Y,D, e.g. a:3,3,S");
+            return std::optional(rig::sim::FleetRobot{name, *state});
+          }};
+}
+
 void add_options(CLI::App& app, RobotOptions& o) {
   rig::cli::configure(app, kDescription, "");
   app.add_option("--map", o.map_path, "the route map (maps/*.map)")->type_name("FILE")->required();
-  rig::cli::add_converted(app, "--start", o.start, rig::route::state_form(), "the robot's state at the start, e.g. 3,3,S")
-      ->required();
+  rig::cli::add_converted(app, "--start", o.start, rig::route::state_form(), "the robot's state at the start, e.g. 3,3,S");
+  rig::cli::add_repeated(app, "--robot", o.fleet, fleet_robot_form(),
+                         "one robot of several in one world, e.g. a:3,3,S (repeatable;\n"
+                         "instead of --start and --name; lockstep only)");
   app.add_option("--name", o.name, "hardware port name (default rig): socket @rig-port-NAME")->type_name("NAME");
   app.add_option("--world", o.world_name, "world control socket name (default rig-world), for tools/world")
       ->type_name("NAME");
@@ -161,6 +181,25 @@ class PosePublisher {
   std::chrono::steady_clock::time_point last_{};
 };
 
+// Why a fleet command line cannot run, naming the option; nullopt when it can.
+std::optional<std::string> fleet_usage_error(const CLI::App& app, const RobotOptions& o, const rig::sim::World& world) {
+  for (const char* single : {"--start", "--name", "--event", "--event-log", "--frames", "--pose-file"})
+    if (app.count(single) > 0) return std::string(single) + " is for one robot; not with --robot";
+  if (o.time_scale != 0.0 && app.count("--time-scale") > 0)
+    return std::string("--time-scale: several robots run in lockstep only (0)");
+  for (std::size_t i = 0; i < o.fleet.size(); ++i) {
+    const auto& r = o.fleet[i];
+    if (!world.model_map().is_route(r.start.cell()))
+      return "--robot " + r.name + ": start " + rig::route::to_string(r.start) + " is not on a route of " + o.map_path;
+    for (std::size_t j = 0; j < i; ++j) {
+      if (o.fleet[j].name == r.name) return "--robot " + r.name + ": the name is given twice";
+      if (o.fleet[j].start.cell() == r.start.cell())
+        return "--robot " + r.name + ": starts on the cell of robot " + o.fleet[j].name;
+    }
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -168,8 +207,8 @@ int main(int argc, char** argv) {
   CLI::App app{"", "robot"};
   add_options(app, o);
   if (const auto status = rig::cli::parse(app, argc, argv, kBadUsage)) return *status;
-  auto& [map_path, name, world_name, overlay, truth_log, frames, event_log, pose_file, start, blocks, events, seed,
-               time_scale] = o;
+  auto& [map_path, name, world_name, overlay, truth_log, frames, event_log, pose_file, start, blocks, events, fleet,
+               seed, time_scale] = o;
   auto loaded = rig::route::RouteMap::load(map_path);
   if (auto* e = std::get_if<rig::route::MapError>(&loaded)) {
     std::fprintf(stderr, "robot: %s\n", e->to_string().c_str());
@@ -186,6 +225,19 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "robot: --block %d,%d: %s\n", b.x, b.y, r.message.c_str());
       return 1;
     }
+  }
+  if (!fleet.empty()) {
+    if (const auto bad = fleet_usage_error(app, o, world)) {
+      std::fprintf(stderr, "robot: %s\n", bad->c_str());
+      return kBadUsage;
+    }
+    std::signal(SIGTERM, on_signal);
+    std::signal(SIGINT, on_signal);
+    return rig::sim::run_fleet(std::move(world), {fleet, world_name, truth_log, seed}, g_stop);
+  }
+  if (!start) {
+    std::fprintf(stderr, "robot: --start is required (or --robot NAME:X,Y,D for several robots)\n");
+    return kBadUsage;
   }
   if (!world.model_map().is_route(start->cell())) {
     std::fprintf(stderr, "robot: --start %s is not on a route of %s\n", rig::route::to_string(*start).c_str(),

@@ -54,6 +54,11 @@ camera::Pose2 Sim::true_pose() const {
 }
 
 void Sim::advance_to(double t_s) {
+  step_to(t_s);
+  finish_tick();
+}
+
+void Sim::step_to(double t_s) {
   const double dt = config_.physics_step_s;
   const double exposure = config_.camera.exposure_s;
   bool exposure_marked = exposure <= 0.0;
@@ -72,8 +77,11 @@ void Sim::advance_to(double t_s) {
   if (control_) control_->poll(world_);
   if (!exposure_marked) pose_exposure_start_ = true_pose();
   time_s_ = std::max(time_s_, t_s);
-  const auto render_start = std::chrono::steady_clock::now();
   timing_.physics_us += elapsed_us(physics_start);
+}
+
+void Sim::finish_tick() {
+  const auto render_start = std::chrono::steady_clock::now();
   render();
   timing_.render_us += elapsed_us(render_start);
   truth_.push_back({TruthEntry::Kind::Tick, time_s_, true_pose(), 0, route::Action::Stop, true});
@@ -99,7 +107,7 @@ void Sim::log_action(TruthEntry::Kind kind, std::uint16_t id, route::Action a, b
     ++dropped_events_;
 }
 
-bool Sim::write_truth_log(const std::string& path, std::string* error) const {
+bool Sim::write_truth_log(const std::string& path, std::string* error, std::string_view robot_name) const {
   std::ofstream out(path);
   if (!out) {
     if (error) *error = path + ": cannot write truth log";
@@ -107,6 +115,7 @@ bool Sim::write_truth_log(const std::string& path, std::string* error) const {
   }
   out << "# truth log: t_s x_m y_m theta_rad event [action_id action ok]\n"
          "# world frame: X east, Y north; cell (cx, cy) centre at (0.5 cx, -0.5 cy)\n";
+  if (!robot_name.empty()) out << "# robot " << robot_name << "\n";
   if (dropped_events_ > 0) out << "# WARNING: " << dropped_events_ << " action events dropped\n";
   char line[160];
   for (const TruthEntry& e : truth_) {

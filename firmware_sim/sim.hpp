@@ -20,6 +20,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "camera_emu/camera_emu.hpp"
@@ -75,6 +76,11 @@ class Sim {
   // Runs physics up to t_s [s] (no-op if t_s is not ahead), then renders the frame seen
   // there and logs a Tick entry.
   void advance_to(double t_s);
+  // advance_to in two halves, for several bodies in one world (fleet.hpp): physics (and
+  // events, world-socket polls) up to t_s, then the frame and the Tick entry, once every
+  // body has moved and the others are painted where they now are.
+  void step_to(double t_s);
+  void finish_tick();
   double time_s() const { return time_s_; }
   const SimTiming& timing() const { return timing_; }
 
@@ -88,7 +94,8 @@ class Sim {
   std::size_t dropped_events() const { return dropped_events_; }
   static constexpr std::size_t kProbeHeadroom = 64;
   // Writes the truth log as text (format in sim.cpp's header line). false + *error on failure.
-  bool write_truth_log(const std::string& path, std::string* error) const;
+  // A fleet robot's log names it in a header line ("# robot NAME").
+  bool write_truth_log(const std::string& path, std::string* error, std::string_view robot_name = {}) const;
 
   std::span<const std::uint8_t> frame() const { return frame_; }
   std::uint32_t frame_sequence() const { return frame_seq_; }

@@ -171,6 +171,27 @@ void World::repaint() {
   for (const Obstacle& o : obstacles_)
     floor_.paint_square(world_x(o.x_cells), world_y(o.y_cells), o.side_m, look_.obstacle_grey);
   painted_revision_ = revision_;
+  if (unbodied_) unbodied_->copy_from(floor_);
+  paint_bodies();
+}
+
+void World::paint_bodies() {
+  for (const Obstacle& b : bodies_)
+    floor_.paint_square(world_x(b.x_cells), world_y(b.y_cells), b.side_m, look_.obstacle_grey);
+}
+
+void World::set_bodies(std::span<const Obstacle> bodies) {
+  if (bodies_.empty() && bodies.empty()) return;
+  if (!unbodied_) {
+    unbodied_ = std::make_unique<camera::Floor>(floor_.extent(), look_.floor_grey);
+    unbodied_->copy_from(floor());  // (floor() has no bodies yet)
+  }
+  const bool fresh = painted_revision_ == revision_;
+  if (fresh)
+    for (const Obstacle& b : bodies_)
+      floor_.copy_square_from(*unbodied_, world_x(b.x_cells), world_y(b.y_cells), b.side_m);
+  bodies_.assign(bodies.begin(), bodies.end());
+  if (fresh) paint_bodies();  // (else the next floor() repaints everything)
 }
 
 }  // namespace rig::sim

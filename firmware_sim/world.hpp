@@ -20,6 +20,8 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <memory>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -75,8 +77,16 @@ class World {
   // The painted floor, repainted on first use after a change (allocation-free repaint).
   const camera::Floor& floor();
 
+  // Other robots' bodies (firmware_sim/fleet.hpp), painted as dark squares over
+  // everything like obstacles, but a layer of their own: moving them repaints only the
+  // squares they leave and enter (the floor under them is kept aside), not the map. Not
+  // commands and not in status(): bodies are where the robots are, not world edits.
+  void set_bodies(std::span<const Obstacle> bodies);
+  const std::vector<Obstacle>& bodies() const { return bodies_; }
+
  private:
   void repaint();
+  void paint_bodies();
   route::RouteMap model_;
   route::RouteMap truth_;
   std::vector<Obstacle> obstacles_;
@@ -84,6 +94,8 @@ class World {
   camera::Floor floor_;
   std::uint64_t revision_ = 1;
   std::uint64_t painted_revision_ = 0;
+  std::vector<Obstacle> bodies_;
+  std::unique_ptr<camera::Floor> unbodied_;  // the floor without bodies, once there are any
 };
 
 // World coordinates of a cell centre and of a state (camera_geometry.hpp frame).

@@ -1,0 +1,196 @@
+// FleetSim: several bodies in one world. The oracles are outside the code under test:
+// projective geometry (hal/camera_geometry.hpp's project_ground) says where robot B's
+// square must appear in robot A's view, and kinematics written out by hand says at which
+// tick two bodies driven at each other come closer than a body length.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <thread>
+#include <vector>
+
+#include "firmware_sim/fleet.hpp"
+
+namespace rig::sim {
+namespace {
+
+// Two parallel east-west routes, rows 1 and 3, cells 0..11.
+World two_lane_world() {
+  route::RouteMap m(12, 5);
+  for (int x = 0; x < 12; ++x) {
+    m.set_route({x, 1}, true);
+    m.set_route({x, 3}, true);
+  }
+  return World(std::move(m));
+}
+
+SimConfig noiseless_config() {
+  SimConfig c;
+  c.drive.noise = false;
+  c.camera.noise_sigma_grey = 0.0;
+  return c;
+}
+
+// The grey robot `viewer` sees where the floor point (x, y) [m] projects; -1 off the image.
+int grey_seen(const Sim& viewer, double x_m, double y_m) {
+  const auto& g = viewer.camera_geometry();
+  const auto px = camera::project_ground(g, viewer.true_pose(), x_m, y_m);
+  if (!px) {
+    ADD_FAILURE() << "(" << x_m << ", " << y_m << ") is behind the camera";
+    return -1;
+  }
+  const int u = static_cast<int>(std::lround(px->u)), v = static_cast<int>(std::lround(px->v));
+  if (u < 0 || v < 0 || u >= g.width_px || v >= g.height_px) {
+    ADD_FAILURE() << "(" << x_m << ", " << y_m << ") is off the image at (" << u << ", " << v << ")";
+    return -1;
+  }
+  return viewer.frame()[static_cast<std::size_t>(v * g.width_px + u)];
+}
+
+TEST(FleetSim, EachCameraSeesTheOtherBodyWhereProjectiveGeometrySaysAndNotItsOwn) {
+  const std::vector<FleetRobot> robots{{"a", {2, 1, route::Dir::E}}, {"b", {3, 1, route::Dir::E}}};
+  FleetSim fleet(two_lane_world(), robots, noiseless_config());
+  fleet.advance_to(0.05);
+  const camera::Pose2 b = fleet.sim(1).true_pose();  // 0.5 m ahead of a, on its line
+  const WorldLook look = fleet.sim(0).world().look();
+  // The centre of b's square, and a point 0.1 m inside its near edge, are obstacle-dark.
+  EXPECT_LT(grey_seen(fleet.sim(0), b.x_m, b.y_m), look.obstacle_grey + 10);
+  EXPECT_LT(grey_seen(fleet.sim(0), b.x_m - 0.05, b.y_m + 0.1), look.obstacle_grey + 10);
+  // 0.06 m beyond its side (off the route): plain floor grey.
+  const int beside = grey_seen(fleet.sim(0), b.x_m - 0.05, b.y_m + kBodySide_m / 2 + 0.06);
+  EXPECT_NEAR(beside, look.floor_grey, 10);
+  // b looks ahead along an empty line: its own body is not painted into its view.
+  EXPECT_NEAR(grey_seen(fleet.sim(1), b.x_m + 0.45, b.y_m), look.line_grey, 10);
+  EXPECT_TRUE(fleet.sim(1).world().bodies().size() == 1);
+
+  // The same pixel without b in the world: the route line, so the darkness was b's body.
+  Sim alone(two_lane_world(), noiseless_config());
+  alone.place_robot(route::State{2, 1, route::Dir::E});
+  alone.advance_to(0.05);
+  EXPECT_NEAR(grey_seen(alone, b.x_m, b.y_m), look.line_grey, 10);
+
+  // b leaves (beyond the view range): the line under where it stood is painted back.
+  fleet.sim(1).place_robot(world_pose({11, 3, route::Dir::E}));
+  fleet.advance_to(0.10);
+  EXPECT_TRUE(fleet.sim(0).world().bodies().empty());
+  EXPECT_NEAR(grey_seen(fleet.sim(0), b.x_m, b.y_m), look.line_grey, 10);
+}
+
+TEST(FleetSim, ABodyMovingInViewIsRepaintedWhereItNowIsWithoutATrail) {
+  const std::vector<FleetRobot> robots{{"a", {2, 1, route::Dir::E}}, {"b", {3, 1, route::Dir::E}}};
+  FleetSim fleet(two_lane_world(), robots, noiseless_config());
+  fleet.sim(1).set_wheel_command(0.4, 0.4);  // b drives east, away from a (which stands)
+  double t = 0.0;
+  for (int i = 0; i < 10; ++i) fleet.advance_to(t += 0.05);
+  const camera::Pose2 b = fleet.sim(1).true_pose();
+  const double start_x = world_pose({3, 1, route::Dir::E}).x_m;
+  // 0.4 s of ramp (0.08 m) and 0.1 s at 0.4 m/s: 0.12 m.
+  ASSERT_NEAR(b.x_m - start_x, 0.12, 1e-6);
+  const WorldLook look = fleet.sim(0).world().look();
+  EXPECT_LT(grey_seen(fleet.sim(0), b.x_m - 0.1, b.y_m), look.obstacle_grey + 10);
+  // Inside where b's trailing edge was at the start, now behind it: the line shows again.
+  EXPECT_NEAR(grey_seen(fleet.sim(0), start_x - 0.12, b.y_m), look.line_grey, 10);
+}
+
+TEST(FleetSim, WorldEditsReachEveryRobotsWorld) {
+  const std::vector<FleetRobot> robots{{"a", {0, 1, route::Dir::E}}, {"b", {0, 3, route::Dir::E}},
+                                       {"c", {11, 3, route::Dir::W}}};
+  World w = two_lane_world();
+  ASSERT_TRUE(w.apply("block 5 1").ok);  // an edit made before the fleet is copied too
+  FleetSim fleet(w, robots, noiseless_config());
+  EXPECT_TRUE(fleet.apply("block 7 3").ok);
+  EXPECT_FALSE(fleet.apply("block 99 3").ok);
+  for (std::size_t i = 0; i < fleet.size(); ++i) {
+    EXPECT_TRUE(fleet.sim(i).world().has_obstacle_in({5, 1})) << fleet.name(i);
+    EXPECT_TRUE(fleet.sim(i).world().has_obstacle_in({7, 3})) << fleet.name(i);
+  }
+}
+
+// a at cell 1 and b at cell 5 of one row face each other, 2.0 m apart, and both drive at
+// 0.3 m/s. The ramp at 1 m/s^2 takes 0.3 s and covers 0.045 m; then each covers 0.3 m/s.
+// They are closer than one body (0.30 m) once each has covered 0.85 m: at
+// t = 0.3 + (0.85 - 0.045) / 0.3 = 2.983 s, so at the tick of 3.00 s (ticks every 50 ms).
+TEST(FleetSim, BodiesDrivenAtEachOtherAreCloserThanABodyAtThePredictedTick) {
+  const std::vector<FleetRobot> robots{{"a", {1, 1, route::Dir::E}}, {"b", {5, 1, route::Dir::W}},
+                                       {"c", {1, 3, route::Dir::E}}};
+  FleetSim fleet(two_lane_world(), robots, noiseless_config());
+  fleet.sim(0).set_wheel_command(0.3, 0.3);
+  fleet.sim(1).set_wheel_command(0.3, 0.3);
+  fleet.sim(2).set_wheel_command(0.3, 0.3);  // c runs beside a, one lane (1 m) away
+  double t = 0.0;
+  for (int i = 0; i < 80; ++i) fleet.advance_to(t += 0.05);
+  const auto& a = fleet.sim(0).truth_log();
+  const auto& b = fleet.sim(1).truth_log();
+  const auto& c = fleet.sim(2).truth_log();
+  const auto when = first_closer_than(a, b, kBodySide_m);
+  ASSERT_TRUE(when.has_value());
+  EXPECT_NEAR(*when, 3.00, 1e-6);
+  EXPECT_FALSE(first_closer_than(a, c, kBodySide_m).has_value());
+  const std::vector<std::vector<TruthEntry>> logs{a, b, c};
+  const Approach near = closest_approach(logs);
+  EXPECT_EQ(near.a, 0u);
+  EXPECT_EQ(near.b, 1u);
+  EXPECT_LT(near.distance_m, 0.05);  // they pass through each other: no physics between bodies
+  EXPECT_EQ(near.common_ticks, 3u * 80u);  // 3 pairs, 80 ticks each
+  // c and b run opposite ways on lanes 1 m apart: never closer than the lane spacing.
+  const std::vector<std::vector<TruthEntry>> bc{b, c};
+  EXPECT_NEAR(closest_approach(bc).distance_m, 1.0, 0.03);
+}
+
+TEST(FleetSim, TruthLogsOnePerRobotNamedAndReadBack) {
+  const std::vector<FleetRobot> robots{{"north", {1, 1, route::Dir::E}}, {"south", {1, 3, route::Dir::E}}};
+  FleetSim fleet(two_lane_world(), robots, noiseless_config());
+  fleet.advance_to(0.05);
+  const std::string path = ::testing::TempDir() + "fleet_truth.log";
+  std::string error;
+  ASSERT_TRUE(write_fleet_truth_logs(fleet, path, &error)) << error;
+  EXPECT_EQ(fleet_truth_log_path(path, "south"), ::testing::TempDir() + "fleet_truth.south.log");
+  EXPECT_EQ(fleet_truth_log_path("x/run", "a"), "x/run.a.log");
+  for (std::size_t i = 0; i < fleet.size(); ++i) {
+    const std::string p = fleet_truth_log_path(path, fleet.name(i));
+    std::ifstream in(p);
+    std::string text((std::istreambuf_iterator<char>(in)), {});
+    EXPECT_NE(text.find("# robot " + fleet.name(i) + "\n"), std::string::npos) << p;
+    const auto back = read_truth_log(p, &error);
+    ASSERT_TRUE(back) << error;
+    ASSERT_EQ(back->size(), fleet.sim(i).truth_log().size());
+    EXPECT_NEAR(back->back().pose.y_m, fleet.sim(i).true_pose().y_m, 1e-4);
+  }
+}
+
+// Two control hosts ticking at 50 ms and 30 ms on their own threads: the shared clock
+// only ever stops at a time one of them waits for, the earliest first, never beyond, so
+// the fleet's ticks are exactly the union of both tick series, whatever the scheduling.
+// Then b leaves (detaches) and a goes on alone.
+TEST(FleetLockstep, TheClockStopsAtEveryTickEitherHostWaitsForAndADetachedOneHoldsNobody) {
+  const std::vector<FleetRobot> robots{{"a", {1, 1, route::Dir::E}}, {"b", {1, 3, route::Dir::E}}};
+  FleetSim fleet(two_lane_world(), robots, noiseless_config());
+  FleetLockstep clock(fleet);
+  clock.set_attached(0, true);
+  clock.set_attached(1, true);
+  auto run = [&clock](std::size_t i, std::uint64_t period_us, int ticks, std::vector<std::uint64_t>* seen) {
+    for (int k = 1; k <= ticks; ++k) {
+      clock.port(i).wait_until_us(period_us * static_cast<std::uint64_t>(k));
+      seen->push_back(clock.port(i).now_us());
+    }
+  };
+  std::vector<std::uint64_t> seen_a, seen_b;
+  std::thread tb([&] {
+    run(1, 30'000, 20, &seen_b);  // to 0.6 s
+    clock.set_attached(1, false);
+  });
+  run(0, 50'000, 20, &seen_a);  // to 1.0 s: the last 0.4 s without b
+  tb.join();
+  for (std::size_t k = 0; k < seen_a.size(); ++k) EXPECT_EQ(seen_a[k], 50'000 * (k + 1));
+  for (std::size_t k = 0; k < seen_b.size(); ++k) EXPECT_EQ(seen_b[k], 30'000 * (k + 1));
+  std::vector<long long> expected_ms;
+  for (int ms = 10; ms <= 1000; ms += 10)
+    if ((ms % 50 == 0) || (ms % 30 == 0 && ms <= 600)) expected_ms.push_back(ms);
+  std::vector<long long> ticks_ms;
+  for (const TruthEntry& e : fleet.sim(0).truth_log())
+    if (e.kind == TruthEntry::Kind::Tick) ticks_ms.push_back(std::llround(e.t_s * 1000));
+  EXPECT_EQ(ticks_ms, expected_ms);
+}
+
+}  // namespace
+}  // namespace rig::sim
