@@ -51,3 +51,9 @@ target_compile_definitions(protocol_examples_test PRIVATE RIG_PROTOCOL_MD="${CMA
 rig_add_gtest(link_alloc_test LABEL unit
   SOURCES tests/session_alloc_test.cpp
   LIBS rig_link)
+
+# ---- FleetLink: the planner's sessions with up to 15 control hosts on one interface
+target_sources(rig_link PRIVATE fleet_link.cpp)
+rig_add_gtest(fleet_link_test LABEL unit
+  SOURCES tests/fleet_link_test.cpp
+  LIBS rig_link rig_link_inproc)

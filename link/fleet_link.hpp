@@ -6,17 +6,18 @@
 // node's session. The transport should carry kPlannerRxFilter (Up frames of every node).
 //
 // Two control hosts with one node id (PROTOCOL.md §13): the planner watches the epochs in
-// each node's heartbeats. A restarted host comes back with a new epoch and the old one is
-// never heard again; two live hosts keep sending theirs, so an epoch the planner heard on
-// that node before comes back after another one within link_timeout_us. Then the node is
-// *in conflict*: its endpoint is no longer fed or polled (nothing more is handed to either
+// each node's heartbeats. A restarted host comes back with a new epoch and the old one
+// falls silent; two live hosts keep sending theirs, so the replaced epoch is heard again
+// (kConflictReturns heartbeats) while the newer one is alive (heard within
+// link_timeout_us). Then the node is *in conflict*: its endpoint is no longer fed or polled (nothing more is handed to either
 // host, neither can confuse the other's session), every later frame of it is counted, and
 // the conflict handler gets one message naming the node and both epochs. Other nodes go on.
 //
 // Concurrency and time as LinkEndpoint: single-threaded, time passed in [us]. step()
 // waits in poll() on the transport's fd (CLOCK_MONOTONIC), like EndpointLoop.
 // Memory: fixed at construction (15 endpoint slots, ~11 KiB each: allocate the FleetLink
-// itself once, e.g. with make_unique); on_frame(), poll() and step() never allocate.
+// itself once, e.g. with make_unique); on_frame(), poll() and step() never allocate, but
+// for the one message of a conflict.
 #pragma once
 
 #include <array>
@@ -42,6 +43,9 @@ struct FleetLinkCounters {
 class FleetLink {
  public:
   static constexpr std::size_t kSlots = kMaxNodeId + 1;  // index = node id; 0 unused
+  // Heartbeats of a replaced epoch, heard while the newer one is alive, that make a
+  // conflict: one may be a stray frame of a host that has just restarted; two are not.
+  static constexpr std::uint32_t kConflictReturns = 2;
 
   explicit FleetLink(FrameTransport& transport) : transport_(transport) {}
   FleetLink(const FleetLink&) = delete;
@@ -81,6 +85,7 @@ class FleetLink {
     // when each was last heard [us].
     std::array<std::uint16_t, 2> epochs{};
     std::array<std::uint64_t, 2> heard_us{};
+    std::uint32_t old_returns = 0;  // heartbeats of epochs[1] heard while epochs[0] lived
   };
   void watch_epochs(std::uint8_t node, Slot& slot, std::uint16_t epoch, std::uint64_t now_us);
 

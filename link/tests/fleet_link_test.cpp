@@ -1,0 +1,246 @@
+// FleetLink over the in-process bus: one planner port serving three control hosts, each
+// its own node, session and epoch, on one lossy bus. The oracle is per node and per
+// incarnation: the message numbers each side sent, and what the other side's listener got.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "link/fleet_link.hpp"
+#include "link/inproc_bus.hpp"
+
+namespace rig::link {
+namespace {
+
+// Message k, read back by its number (the action id carries it).
+AppMessage assign(int k) {
+  return ActionAssignMsg{static_cast<ActionId>(k), route::Action::GoAhead, {k % 20, 3, route::Dir::E}};
+}
+AppMessage report(int k) { return ExecReportMsg{.action_id = static_cast<ActionId>(k)}; }
+int number_of(const AppMessage& m) {
+  if (const auto* a = std::get_if<ActionAssignMsg>(&m)) return a->action_id;
+  if (const auto* r = std::get_if<ExecReportMsg>(&m)) return r->action_id;
+  return -1;
+}
+
+struct Recorder final : LinkListener {
+  std::vector<int> got;
+  std::vector<LinkEvent> events;
+  void on_message(const AppMessage& m) override { got.push_back(number_of(m)); }
+  void on_large_message(LargeKind, std::span<const std::uint8_t>) override {}
+  void on_link_event(const LinkEvent& e) override { events.push_back(e); }
+  std::size_t count(LinkEvent::Kind k) const {
+    std::size_t n = 0;
+    for (const auto& e : events) n += e.kind == k;
+    return n;
+  }
+};
+
+// One control host incarnation on its bus port; its messages are numbered from `first`.
+struct Host {
+  Host(FrameTransport& p, std::uint8_t node, std::uint16_t epoch, int first)
+      : port(p), ep(p, rx, LinkConfig{.role = Role::ControlHost, .control_host_node = node, .local_epoch = epoch}),
+        first_number(first) {}
+  FrameTransport& port;
+  Recorder rx;
+  LinkEndpoint ep;
+  int first_number;
+  int sent = 0;
+};
+
+constexpr int kMessages = 150;  // each way, per node (and per host incarnation)
+constexpr std::uint64_t kSendEvery_us = 4'000;
+
+std::vector<int> range(int from, int count) {
+  std::vector<int> v;
+  for (int i = 0; i < count; ++i) v.push_back(from + i);
+  return v;
+}
+
+class Rig {
+ public:
+  Rig(std::uint64_t seed, const BusFaults& faults)
+      : bus_(seed, faults), planner_port_(bus_.add_port()), observer_(bus_.add_port()) {
+    fleet = std::make_unique<FleetLink>(planner_port_);
+    fleet->set_conflict_handler([this](std::uint8_t node, const std::string& m) { conflicts[node] = m; });
+    for (std::uint8_t n = 1; n <= 3; ++n) {
+      EXPECT_EQ(fleet->add_node(n, planner_rx[n], LinkConfig{.local_epoch = 100}), "");
+      start_host(n, static_cast<std::uint16_t>(200 + n), 0);
+    }
+  }
+  // A control host for `node` on a port of its own (a new process on the bus); the one it
+  // replaces, if any, is kept (dead: never stepped again) for the assertions.
+  Host& start_host(std::uint8_t node, std::uint16_t epoch, int first_number) {
+    if (hosts[node]) retired.push_back(std::move(hosts[node]));
+    hosts[node] = std::make_unique<Host>(bus_.add_port(), node, epoch, first_number);
+    return *hosts[node];
+  }
+  Host& add_twin(std::uint8_t node, std::uint16_t epoch, int first_number) {
+    twins.push_back(std::make_unique<Host>(bus_.add_port(), node, epoch, first_number));
+    return *twins.back();
+  }
+  void run_for(std::uint64_t us) {
+    for (const std::uint64_t end = now_us + us; now_us < end;) step();
+  }
+
+  std::unique_ptr<FleetLink> fleet;
+  std::array<Recorder, 4> planner_rx;
+  std::array<int, 4> planner_sent{};
+  std::array<std::unique_ptr<Host>, 4> hosts;
+  std::vector<std::unique_ptr<Host>> retired;
+  std::vector<std::unique_ptr<Host>> twins;  // extra hosts claiming a node already taken
+  std::map<int, std::string> conflicts;
+  std::array<std::uint64_t, 16> down_frames{};  // Down frames on the bus, by node
+  std::uint64_t now_us = 0;
+
+ private:
+  template <class F>
+  void each_live_host(F&& f) {
+    for (std::uint8_t n = 1; n <= 3; ++n) f(*hosts[n]);
+    for (auto& t : twins) f(*t);
+  }
+  void step() {
+    now_us += 1'000;
+    bus_.advance_to(now_us);
+    CanFrame f;
+    while (planner_port_.receive(f)) fleet->on_frame(f, now_us);
+    while (observer_.receive(f))
+      if (const auto id = decode_can_id(f.id); id && id->direction == Direction::Down) ++down_frames[id->node];
+    each_live_host([&](Host& h) {
+      while (h.port.receive(f)) h.ep.on_frame(f, now_us);
+    });
+    if (now_us % kSendEvery_us == 0) send_round();
+    fleet->poll(now_us);
+    each_live_host([&](Host& h) { h.ep.poll(now_us); });
+  }
+  void send_round() {
+    for (std::uint8_t n = 1; n <= 3; ++n)
+      if (planner_sent[n] < kMessages && !fleet->in_conflict(n) &&
+          fleet->endpoint(n)->send(assign(planner_sent[n]), now_us) == SendStatus::Accepted)
+        ++planner_sent[n];
+    each_live_host([&](Host& h) {
+      if (h.sent < kMessages && h.ep.send(report(h.first_number + h.sent), now_us) == SendStatus::Accepted) ++h.sent;
+    });
+  }
+  InprocBus bus_;
+  FrameTransport& planner_port_;
+  FrameTransport& observer_;  // sees every frame, as candump would
+};
+
+BusFaults lossy() {
+  BusFaults f;
+  f.drop = 0.10;
+  f.duplicate = 0.02;
+  f.reorder = 0.02;
+  return f;
+}
+
+// 3 nodes, 10% loss plus duplicates and reordering; node 2's control host restarts at
+// 300 ms (a new incarnation, a new epoch, on a new port). Every message of nodes 1 and 3
+// arrives exactly once, in order, both ways, and neither side of their sessions sees any
+// event but the first LinkUp: they never notice. Node 2: its planner session sees the
+// restart; every planner message went to exactly one incarnation or was reported
+// discarded, none twice; the new incarnation gets every one sent after it came, and all of
+// its own reports arrive once. No restart is taken for two hosts on one node.
+TEST(FleetLink, ThreeNodesOneBusLossAndARestartEachMessageOncePerNodeOthersNeverNotice) {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    Rig rig(seed, lossy());
+    rig.run_for(300'000);
+    const int old_reports = rig.hosts[2]->sent;
+    ASSERT_GT(old_reports, 10);
+    rig.start_host(2, 250, 500);  // numbers 500.. for the new incarnation's reports
+    rig.run_for(3'000'000);
+
+    for (std::uint8_t n : {1, 3}) {
+      SCOPED_TRACE("node " + std::to_string(n));
+      EXPECT_EQ(rig.planner_rx[n].got, range(0, kMessages));
+      EXPECT_EQ(rig.hosts[n]->rx.got, range(0, kMessages));
+      ASSERT_EQ(rig.planner_rx[n].events.size(), 1u);
+      EXPECT_EQ(rig.planner_rx[n].events[0].kind, LinkEvent::Kind::LinkUp);
+      ASSERT_EQ(rig.hosts[n]->rx.events.size(), 1u);
+      EXPECT_EQ(rig.hosts[n]->rx.events[0].kind, LinkEvent::Kind::LinkUp);
+    }
+    // Node 2, up: the old incarnation's reports, a prefix, each once (the rest were lost
+    // with it), then every report of the new one, once, in order.
+    const auto& up = rig.planner_rx[2].got;
+    std::size_t split = 0;
+    while (split < up.size() && up[split] < 500) ++split;
+    EXPECT_EQ(std::vector<int>(up.begin(), up.begin() + static_cast<long>(split)), range(0, static_cast<int>(split)));
+    EXPECT_LE(split, static_cast<std::size_t>(old_reports));
+    EXPECT_EQ(std::vector<int>(up.begin() + static_cast<long>(split), up.end()), range(500, kMessages));
+    // Node 2, down: the two incarnations got disjoint, consecutive runs of the numbers, and
+    // every number neither got was reported discarded.
+    EXPECT_EQ(rig.planner_rx[2].count(LinkEvent::Kind::PeerRestarted), 1u);
+    std::uint32_t discarded = 0;
+    for (const auto& e : rig.planner_rx[2].events) discarded += e.discarded_messages;
+    const auto& old_got = rig.retired.at(0)->rx.got;
+    const auto& new_got = rig.hosts[2]->rx.got;
+    EXPECT_EQ(old_got, range(0, static_cast<int>(old_got.size())));
+    ASSERT_FALSE(new_got.empty());
+    EXPECT_EQ(new_got, range(new_got.front(), static_cast<int>(new_got.size())));
+    // The discarded are the unacknowledged at the restart: some may have reached the old
+    // incarnation (its ack was lost with it), none the new one.
+    EXPECT_LE(new_got.front() - static_cast<int>(discarded), static_cast<int>(old_got.size()));
+    EXPECT_LE(static_cast<int>(old_got.size()), new_got.front());
+    EXPECT_EQ(new_got.back(), kMessages - 1);
+    EXPECT_EQ(rig.fleet->counters().conflicts, 0u);
+    EXPECT_TRUE(rig.conflicts.empty());
+  }
+}
+
+// A second control host started with node 2 while the first lives: the planner names the
+// node and both epochs, stops that session (nothing more goes out to node 2), and nodes 1
+// and 3 go on as if nothing happened.
+TEST(FleetLink, TwoControlHostsClaimingOneNodeAreAClearErrorAndTheOthersGoOn) {
+  Rig rig(7, lossy());
+  rig.run_for(200'000);
+  rig.add_twin(2, 0x0777, 900);
+  rig.run_for(600'000);
+  ASSERT_EQ(rig.conflicts.size(), 1u);
+  const std::string& m = rig.conflicts.at(2);
+  EXPECT_NE(m.find("node 2 is claimed by two control hosts"), std::string::npos) << m;
+  EXPECT_NE(m.find("0x00ca"), std::string::npos) << m;  // 202, the first host's epoch
+  EXPECT_NE(m.find("0x0777"), std::string::npos) << m;
+  EXPECT_TRUE(rig.fleet->in_conflict(2));
+  rig.run_for(10'000);  // the bus holds a reordered frame for up to 5 ms
+  const auto down_before = rig.down_frames[2];
+  ASSERT_GT(down_before, 10u);
+  rig.run_for(2'500'000);
+  EXPECT_EQ(rig.down_frames[2], down_before);  // nothing more went out to node 2
+  EXPECT_GT(rig.down_frames[1], down_before);
+  EXPECT_GT(rig.fleet->counters().frames_conflicted_node, 20u);
+  for (std::uint8_t n : {1, 3}) {
+    EXPECT_EQ(rig.planner_rx[n].got, range(0, kMessages));
+    EXPECT_EQ(rig.hosts[n]->rx.got, range(0, kMessages));
+    EXPECT_EQ(rig.planner_rx[n].events.size(), 1u);
+  }
+  EXPECT_EQ(rig.fleet->counters().conflicts, 1u);
+}
+
+TEST(FleetLink, RefusesBadNodesAndCountsFramesOfNodesItDoesNotServe) {
+  InprocBus bus(1, {});
+  FrameTransport& port = bus.add_port();
+  FleetLink fleet(port);
+  Recorder r;
+  EXPECT_NE(fleet.add_node(0, r, {}).find("1..15"), std::string::npos);
+  EXPECT_NE(fleet.add_node(16, r, {}).find("1..15"), std::string::npos);
+  EXPECT_EQ(fleet.add_node(4, r, {}), "");
+  EXPECT_NE(fleet.add_node(4, r, {}).find("already open"), std::string::npos);
+  EXPECT_NE(fleet.add_node(5, r, LinkConfig{.local_epoch = 0}), "");
+  EXPECT_EQ(fleet.endpoint(5), nullptr);
+  CanFrame hb;
+  ASSERT_EQ(encode_heartbeat(HeartbeatMsg{.epoch = 9}, Direction::Up, 6, hb), EncodeError::None);
+  fleet.on_frame(hb, 0);  // node 6: no session here
+  ASSERT_EQ(encode_heartbeat(HeartbeatMsg{.epoch = 9}, Direction::Down, 4, hb), EncodeError::None);
+  fleet.on_frame(hb, 0);  // a Down frame: another planner's, not ours
+  EXPECT_EQ(fleet.counters().frames_unknown_node, 1u);
+  EXPECT_EQ(fleet.counters().frames_not_rig, 1u);
+  EXPECT_EQ(fleet.endpoint(4)->counters().frames_received, 0u);
+}
+
+}  // namespace
+}  // namespace rig::link
