@@ -5,7 +5,7 @@
 // (can_id.hpp: bits 3..0), so a node's loss, restart or silence never reaches another
 // node's session. The transport should carry kPlannerRxFilter (Up frames of every node).
 //
-// Two control hosts with one node id (PROTOCOL.md §13): the planner watches the epochs in
+// Two control hosts with one node id (PROTOCOL.md, "Several control hosts on one bus"): the planner watches the epochs in
 // each node's heartbeats. A restarted host comes back with a new epoch and the old one
 // falls silent; two live hosts keep sending theirs, so the replaced epoch is heard again
 // (kConflictReturns heartbeats) while the newer one is alive (heard within

@@ -80,3 +80,8 @@ add_test(NAME Layers.ControlHostBinaryHasNoSimulatorNorOpenCv
   COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/layers_test.py binary $<TARGET_FILE:control_host>)
 set_tests_properties(Layers.IncludeEdgesPointOneWay Layers.ControlHostBinaryHasNoSimulatorNorOpenCv
   PROPERTIES LABELS unit)
+
+# Several control hosts on one bus (issue 13): FleetLink on real SocketCAN.
+rig_add_gtest(fleet_link_can_test LABEL can
+  SOURCES fleet_link_can_test.cpp
+  LIBS rig_link)
