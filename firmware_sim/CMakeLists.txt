@@ -27,9 +27,11 @@ target_link_libraries(rig_port_server PUBLIC rig_firmware_sim rig_hal)
 add_executable(robot robot_main.cpp robot_fleet.cpp)
 target_link_libraries(robot PRIVATE rig_port_server rig_route_cli)
 
-rig_add_gtest(fleet_sim_test LABEL unit
-  SOURCES tests/fleet_test.cpp
-  LIBS rig_firmware_sim)
 # fleet_truth: the closest approach of any two bodies over a fleet run's truth logs.
 add_executable(fleet_truth fleet_truth_main.cpp)
 target_link_libraries(fleet_truth PRIVATE rig_firmware_sim rig_cli)
+rig_add_gtest(fleet_sim_test LABEL unit
+  SOURCES tests/fleet_test.cpp
+  LIBS rig_firmware_sim)
+add_dependencies(fleet_sim_test fleet_truth)
+target_compile_definitions(fleet_sim_test PRIVATE RIG_FLEET_TRUTH="$<TARGET_FILE:fleet_truth>")

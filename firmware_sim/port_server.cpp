@@ -177,7 +177,10 @@ void PortServer::serve(const std::function<bool()>& should_stop, std::uint64_t i
       if (client_hook_) client_hook_(false);
     }
   }
-  if (client >= 0) ::close(client);
+  if (client >= 0) {
+    ::close(client);
+    if (client_hook_) client_hook_(false);  // (a fleet's clock must not wait for it)
+  }
   port_->set_wheel_command({});
 }
 

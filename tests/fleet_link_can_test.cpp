@@ -13,25 +13,16 @@
 #include <vector>
 
 #include "link/fleet_link.hpp"
+#include "link/tests/fleet_link_support.hpp"
 #include "link/messages.hpp"
 #include "tests/can_test_support.hpp"
 
 namespace rig::link {
 namespace {
 
-int number_of(const AppMessage& m) {
-  if (const auto* a = std::get_if<ActionAssignMsg>(&m)) return a->action_id;
-  if (const auto* r = std::get_if<ExecReportMsg>(&m)) return r->action_id;
-  return -1;
-}
+using fleet_test::range;
+using fleet_test::Recorder;
 
-struct Recorder final : LinkListener {
-  std::vector<int> got;
-  std::vector<LinkEvent::Kind> events;
-  void on_message(const AppMessage& m) override { got.push_back(number_of(m)); }
-  void on_large_message(LargeKind, std::span<const std::uint8_t>) override {}
-  void on_link_event(const LinkEvent& e) override { events.push_back(e.kind); }
-};
 
 // A control host process: its own socket (node filter), endpoint and epoch.
 struct Host {
@@ -53,12 +44,6 @@ struct Host {
 };
 
 constexpr int kMessages = 80;
-
-std::vector<int> range(int from, int count) {
-  std::vector<int> v;
-  for (int i = 0; i < count; ++i) v.push_back(from + i);
-  return v;
-}
 
 TEST(FleetLinkCan, ThreeControlHostsOnOneVcanWithLossARestartAndATwin) {
   RIG_REQUIRE_CAN("vcan0");
@@ -122,8 +107,8 @@ TEST(FleetLinkCan, ThreeControlHostsOnOneVcanWithLossARestartAndATwin) {
     SCOPED_TRACE("node " + std::to_string(n));
     EXPECT_EQ(planner_rx[n].got, range(0, kMessages));
     EXPECT_EQ(hosts[n]->rx.got, range(0, kMessages));
-    EXPECT_EQ(planner_rx[n].events, std::vector{LinkEvent::Kind::LinkUp});
-    EXPECT_EQ(hosts[n]->rx.events, std::vector{LinkEvent::Kind::LinkUp});
+    EXPECT_TRUE(planner_rx[n].only_link_up());
+    EXPECT_TRUE(hosts[n]->rx.only_link_up());
   }
   // Node 2: each incarnation got a consecutive run, disjoint; the new one to the end.
   EXPECT_EQ(retired->rx.got, range(0, static_cast<int>(retired->rx.got.size())));

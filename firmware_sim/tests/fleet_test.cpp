@@ -4,7 +4,10 @@
 // tick two bodies driven at each other come closer than a body length.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <thread>
 #include <vector>
@@ -156,6 +159,42 @@ TEST(FleetSim, TruthLogsOnePerRobotNamedAndReadBack) {
     ASSERT_EQ(back->size(), fleet.sim(i).truth_log().size());
     EXPECT_NEAR(back->back().pose.y_m, fleet.sim(i).true_pose().y_m, 1e-4);
   }
+}
+
+// The fleet_truth command on logs written by a fleet: a and b driven at each other
+// (closer than a body: exit 1), a and c on lanes 1 m apart (never: exit 0), a bad log
+// (exit 2, named by file and line).
+TEST(FleetTruthCommand, ReportsTheClosestApproachAndExitsByTheVerdict) {
+  const std::vector<FleetRobot> robots{{"a", {1, 1, route::Dir::E}}, {"b", {5, 1, route::Dir::W}},
+                                       {"c", {1, 3, route::Dir::E}}};
+  FleetSim fleet(two_lane_world(), robots, noiseless_config());
+  for (std::size_t i = 0; i < 3; ++i) fleet.sim(i).set_wheel_command(0.3, 0.3);
+  double t = 0.0;
+  for (int i = 0; i < 80; ++i) fleet.advance_to(t += 0.05);
+  const std::string base = ::testing::TempDir() + "fleet_cmd.log";
+  std::string error;
+  ASSERT_TRUE(write_fleet_truth_logs(fleet, base, &error)) << error;
+  auto run = [](const std::string& args, std::string* out) {
+    std::string text;
+    FILE* p = ::popen((std::string(RIG_FLEET_TRUTH) + " " + args + " 2>&1").c_str(), "r");
+    char buf[512];
+    while (p && std::fgets(buf, sizeof buf, p)) text += buf;
+    const int st = p ? ::pclose(p) : -1;
+    *out = text;
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  };
+  const std::string a = fleet_truth_log_path(base, "a"), b = fleet_truth_log_path(base, "b"),
+                    c = fleet_truth_log_path(base, "c");
+  std::string out;
+  EXPECT_EQ(run(a + " " + b + " " + c, &out), 1) << out;
+  EXPECT_NE(out.find("CLOSER than 0.30 m"), std::string::npos) << out;
+  EXPECT_NE(out.find(a), std::string::npos) << out;
+  EXPECT_EQ(run(a + " " + c, &out), 0) << out;
+  EXPECT_NE(out.find("closest approach 1.000 m"), std::string::npos) << out;
+  const std::string bad = ::testing::TempDir() + "fleet_cmd_bad.log";
+  std::ofstream(bad) << "# robot x\n0.05 1 2 3 tick\n0.10 1 2 tick\n";
+  EXPECT_EQ(run(a + " " + bad, &out), 2) << out;
+  EXPECT_NE(out.find(bad + ":3: not a truth log line"), std::string::npos) << out;
 }
 
 // Two control hosts ticking at 50 ms and 30 ms on their own threads: the shared clock

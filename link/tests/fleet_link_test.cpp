@@ -10,34 +10,20 @@
 #include <vector>
 
 #include "link/fleet_link.hpp"
+#include "link/tests/fleet_link_support.hpp"
 #include "link/inproc_bus.hpp"
 
 namespace rig::link {
 namespace {
+
+using fleet_test::range;
+using fleet_test::Recorder;
 
 // Message k, read back by its number (the action id carries it).
 AppMessage assign(int k) {
   return ActionAssignMsg{static_cast<ActionId>(k), route::Action::GoAhead, {k % 20, 3, route::Dir::E}};
 }
 AppMessage report(int k) { return ExecReportMsg{.action_id = static_cast<ActionId>(k)}; }
-int number_of(const AppMessage& m) {
-  if (const auto* a = std::get_if<ActionAssignMsg>(&m)) return a->action_id;
-  if (const auto* r = std::get_if<ExecReportMsg>(&m)) return r->action_id;
-  return -1;
-}
-
-struct Recorder final : LinkListener {
-  std::vector<int> got;
-  std::vector<LinkEvent> events;
-  void on_message(const AppMessage& m) override { got.push_back(number_of(m)); }
-  void on_large_message(LargeKind, std::span<const std::uint8_t>) override {}
-  void on_link_event(const LinkEvent& e) override { events.push_back(e); }
-  std::size_t count(LinkEvent::Kind k) const {
-    std::size_t n = 0;
-    for (const auto& e : events) n += e.kind == k;
-    return n;
-  }
-};
 
 // One control host incarnation on its bus port; its messages are numbered from `first`.
 struct Host {
@@ -53,12 +39,6 @@ struct Host {
 
 constexpr int kMessages = 150;  // each way, per node (and per host incarnation)
 constexpr std::uint64_t kSendEvery_us = 4'000;
-
-std::vector<int> range(int from, int count) {
-  std::vector<int> v;
-  for (int i = 0; i < count; ++i) v.push_back(from + i);
-  return v;
-}
 
 class Rig {
  public:
