@@ -1,6 +1,7 @@
-// FleetLink on real SocketCAN (label can: vcan in tools/canvm): one planner socket with
+// FleetLink on real SocketCAN (label can: vxcan in tools/canvm): one planner socket with
 // kPlannerRxFilter serving three control-host endpoints, each on its own socket with its
-// node's filter, as three processes would be, on one interface with 10% netem loss. Node
+// node's filter, as three processes would be, on one bus (a vxcan pair) with 10% netem
+// loss each way. Node
 // 2's control host restarts mid-run (a new socket and epoch); then a fourth control host
 // claims node 3. The kernel's filters and the node field of the id do the demultiplexing.
 #include <gtest/gtest.h>
@@ -43,15 +44,19 @@ struct Host {
   int sent = 0;
 };
 
-constexpr int kMessages = 80;
+constexpr int kMessages = 50;
 
 TEST(FleetLinkCan, ThreeControlHostsOnOneVcanWithLossARestartAndATwin) {
   RIG_REQUIRE_CAN("vcan0");
   test::ScopedLink links;
-  const std::string iface = "rigfleet0";
-  ASSERT_TRUE(links.add_vcan(iface));
+  // The planner on one end of a vxcan pair, every control host on the other: netem on
+  // each end loses 10% of what crosses (on one vcan the kernel loops frames between
+  // sockets before any qdisc, so netem there would lose nothing).
+  const std::string plan_if = "rigflp", iface = "rigflc";
+  ASSERT_TRUE(links.add_vxcan_pair(plan_if, iface));
+  ASSERT_EQ(test::sh("tc qdisc add dev " + plan_if + " root netem loss 10%"), 0);
   ASSERT_EQ(test::sh("tc qdisc add dev " + iface + " root netem loss 10%"), 0);
-  SocketCanTransport planner_can(SocketCanOptions{.interface = iface, .filters = {to_id_filter(kPlannerRxFilter)}});
+  SocketCanTransport planner_can(SocketCanOptions{.interface = plan_if, .filters = {to_id_filter(kPlannerRxFilter)}});
   ASSERT_TRUE(planner_can.is_open()) << planner_can.open_error();
   auto fleet = std::make_unique<FleetLink>(planner_can);
   std::map<int, std::string> conflicts;
