@@ -35,3 +35,11 @@ rig_add_gtest(fleet_sim_test LABEL unit
   LIBS rig_firmware_sim)
 add_dependencies(fleet_sim_test fleet_truth)
 target_compile_definitions(fleet_sim_test PRIVATE RIG_FLEET_TRUTH="$<TARGET_FILE:fleet_truth>")
+
+# The manipulator world of a learning run (issue 11): the true PDDL domain (strips/) behind
+# hal/manipulator.hpp, and `arm`, its own process serving it over hal/arm_wire.hpp.
+add_library(rig_manipulator manipulator_world.cpp)
+rig_public_headers(rig_manipulator)
+target_link_libraries(rig_manipulator PUBLIC rig_strips rig_hal)
+add_executable(arm arm_main.cpp)
+target_link_libraries(arm PRIVATE rig_manipulator rig_cli)
