@@ -37,7 +37,7 @@ class HostLink {
   // The planner of the session with control host `node`, or that control host; `listener`
   // must outlive the HostLink. The endpoint reports NodeStatus::Ready. Never throws: check
   // ok(); error() names the interface and the errno text, or the config field refused.
-  // fd: CAN FD (PROTOCOL.md §14; the interface's MTU must be 72, and the peer must use it too).
+  // fd: CAN FD (PROTOCOL.md §15; the interface's MTU must be 72, and the peer must use it too).
   HostLink(const std::string& interface, Role role, std::uint8_t node, LinkListener& listener,
            const std::optional<HostAuth>& auth = std::nullopt, bool fd = false);
   bool ok() const { return transport_.is_open() && endpoint_.config_error().empty(); }

@@ -470,7 +470,7 @@ EncodeError encode_segment_data(const SegmentDataMsg& m, Direction d, std::uint8
   if (!node_ok(node)) return EncodeError::BadNode;
   if (m.block_mod4 > 3 || m.index >= kBlockFrames || m.len < 1 || m.len > kFdDataPayload)
     return EncodeError::OutOfRange;
-  // Above 7 bytes a CAN FD frame, padded with zeros to a CAN FD length (§14).
+  // Above 7 bytes a CAN FD frame, padded with zeros to a CAN FD length (§15).
   const std::uint8_t frame_len = fd_len_round_up(1u + m.len);
   begin(out, MsgType::SegmentData, d, node, frame_len);
   out.fd = frame_len > kClassicMaxLen;
@@ -508,7 +508,7 @@ FrameError decode_frame(const CanFrame& f, DecodedFrame& out) {
   out.node = static_cast<std::uint8_t>(f.id & wire::kIdNodeMask);
   if (out.node == kReservedNodeId) return FrameError::ReservedNode;
   if (!allowed_direction(out.type, out.direction)) return FrameError::WrongDirection;
-  // Only SegmentData is longer than 8 bytes, and only in a CAN FD frame (§14).
+  // Only SegmentData is longer than 8 bytes, and only in a CAN FD frame (§15).
   if (f.len > kClassicMaxLen &&
       (!f.fd || !fd_len_ok(f.len) || f.len > kFdMaxLen || out.type != MsgType::SegmentData))
     return FrameError::WrongLength;

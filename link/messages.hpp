@@ -203,7 +203,7 @@ constexpr std::uint8_t kLargeKindMax = 5;
 std::string_view large_kind_name(LargeKind k);
 constexpr std::size_t kMaxLargeMessage = 4096;   // [bytes]
 constexpr std::size_t kDataPayload = 7;          // payload bytes per SegmentData frame (classic CAN)
-constexpr std::size_t kFdDataPayload = 63;       // ... on a CAN FD link (PROTOCOL.md §14)
+constexpr std::size_t kFdDataPayload = 63;       // ... on a CAN FD link (PROTOCOL.md §15)
 constexpr std::size_t kBlockFrames = 24;         // SegmentData frames per block (one BlockAck)
 // SegmentData frames of a message of `len` bytes, `payload` bytes per frame.
 constexpr std::size_t data_frame_count(std::size_t len, std::size_t payload = kDataPayload) {
@@ -230,7 +230,7 @@ struct SegmentMsg {
 
 // SegmentData: [block mod 4:2 | req:1 | index:5] [1..7 payload bytes]; no crc8, no tag. On
 // a CAN FD link up to 63 payload bytes, the frame padded with zeros to a CAN FD length
-// (§14): `len` is then the frame's length - 1, padding included (the receiver knows the
+// (§15): `len` is then the frame's length - 1, padding included (the receiver knows the
 // message's length and checks the padding).
 struct SegmentDataMsg {
   std::uint8_t block_mod4 = 0;  // block number mod 4

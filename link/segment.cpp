@@ -209,7 +209,7 @@ ReassemblyResult BulkReceiver::accept(const SegmentDataMsg& m, bool& reply) {
   }
   const std::size_t k = b * kBlockFrames + m.index;
   if (k >= frames_) return ReassemblyResult::BadIndex;
-  // On CAN FD the frame is padded to a CAN FD length with zeros (§14): m.len counts them.
+  // On CAN FD the frame is padded to a CAN FD length with zeros (§15): m.len counts them.
   const std::size_t n = frame_len(total_len_, k, payload_);
   if (m.len != fd_len_round_up(1 + n) - 1u ||
       !std::all_of(m.bytes.begin() + static_cast<std::ptrdiff_t>(n), m.bytes.begin() + m.len,

@@ -31,7 +31,7 @@ constexpr std::uint32_t block_mask(std::size_t frames, std::size_t block) {
 class BulkSender {
  public:
   // Payload bytes per SegmentData frame: kDataPayload (classic CAN) or kFdDataPayload (CAN
-  // FD, §14). Set before start().
+  // FD, §15). Set before start().
   void set_frame_payload(std::size_t bytes) { payload_ = bytes; }
   // False (and state unchanged) when bytes.size() > kMaxLargeMessage. O(len).
   bool start(LargeKind kind, std::span<const std::uint8_t> bytes, std::uint8_t transfer_id);

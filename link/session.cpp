@@ -169,7 +169,7 @@ bool LinkEndpoint::flush_auth(std::uint64_t now_us) {
 
 bool LinkEndpoint::send_now(const CanFrame& f, std::uint64_t now_us) {
   SendResult r;
-  if (config_.fd && !f.fd) {  // on a CAN FD link every frame is a CAN FD frame (§14)
+  if (config_.fd && !f.fd) {  // on a CAN FD link every frame is a CAN FD frame (§15)
     CanFrame g = f;
     g.fd = true;
     g.fd_flags = kFdBrs;

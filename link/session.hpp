@@ -75,7 +75,7 @@ struct LinkConfig {
   // after its Auth frame verified. local_epoch must then come from next_auth_epoch() (never
   // reused under the key), and a peer epoch counts as a restart only when it is larger.
   std::optional<AuthKey> auth{};
-  // CAN FD (PROTOCOL.md §14): every frame goes out as a CAN FD frame and SegmentData
+  // CAN FD (PROTOCOL.md §15): every frame goes out as a CAN FD frame and SegmentData
   // carries kFdDataPayload bytes a frame. Both ends must agree (and their transports be
   // opened with SocketCanOptions::fd).
   bool fd = false;

@@ -83,7 +83,7 @@ void add_serve_options(CLI::App& app, ServeOptions& o) {
       ->type_name("FILE");
   app.add_flag("--fd", o.fd,
                "CAN FD: every link frame a CAN FD frame, 64-byte frames for large messages\n"
-               "(link/PROTOCOL.md section 14); the interface's MTU must be 72 and the\n"
+               "(link/PROTOCOL.md section 15); the interface's MTU must be 72 and the\n"
                "control host must use --fd too. Off by default (classic CAN)");
   app.add_flag("--quiet", o.quiet, "no event log on stderr");
   app.add_option("--console", o.console_address,

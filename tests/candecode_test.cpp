@@ -219,7 +219,7 @@ TEST(Candecode, ChecksAuthFramesWithTheKey) {
   for (const std::string& p : {log_path, key_path, other_path}) std::remove(p.c_str());
 }
 
-// CAN FD (link/PROTOCOL.md §14): candump -L writes an FD frame as ID##F DATA; candecode reads
+// CAN FD (link/PROTOCOL.md §15): candump -L writes an FD frame as ID##F DATA; candecode reads
 // it and decodes a 64-byte SegmentData frame and an 8-byte control frame carried as CAN FD,
 // with the payload as sent.
 TEST(Candecode, DecodesCanFdFrames) {

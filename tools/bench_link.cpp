@@ -349,7 +349,7 @@ void run_loss_phases(std::size_t size, std::vector<Phase>& out) {
 }
 
 // CAN FD (--fd): a vcan of its own with MTU 72 (CANFD_MTU), the link with LinkConfig::fd
-// (64-byte SegmentData frames, PROTOCOL.md §14) beside kernel ISO-TP over CAN FD (tx_dl 64,
+// (64-byte SegmentData frames, PROTOCOL.md §15) beside kernel ISO-TP over CAN FD (tx_dl 64,
 // bit-rate switch), in the same run. Frames and goodput; the bus-bit columns are classic
 // CAN's and are not printed for these rows.
 constexpr const char* kFdIface = "rigfd0";
@@ -581,7 +581,7 @@ int main(int argc, char** argv) {
   if (!loss_error.empty()) txt << "\nphases under loss not run: " << loss_error << "\n";
   if (!fd.empty()) {
     // fd: 0 link round trip, 1 link transfer, 2 ISO-TP FD default gap, 3 ISO-TP FD gap 0.
-    txt << "\nCAN FD on " << kFdIface << " (MTU 72; link with LinkConfig::fd, PROTOCOL.md §14; ISO-TP tx_dl 64, BRS)\n"
+    txt << "\nCAN FD on " << kFdIface << " (MTU 72; link with LinkConfig::fd, PROTOCOL.md §15; ISO-TP tx_dl 64, BRS)\n"
         << "phase                                        n  median     p99  goodput[kB/s]  frames/op\n";
     for (std::size_t i = 0; i < fd.size(); ++i) {
       const Phase& p = fd[i];

@@ -155,8 +155,8 @@ TEST(LinkBulk, SeededFaultSweepDeliversExactlyOnceAndUnaltered) {
   }
 }
 
-// CAN FD (PROTOCOL.md §14): 63 payload bytes a frame, 64-byte frames but the last, which is
-// padded to a CAN FD length; counted by hand from §14.
+// CAN FD (PROTOCOL.md §15): 63 payload bytes a frame, 64-byte frames but the last, which is
+// padded to a CAN FD length; counted by hand from §15.
 TEST(LinkBulkFd, FrameCountsAndLengthsOfEverySizeClass) {
   for (std::size_t n : {0u, 1u, 7u, 8u, 10u, 40u, 62u, 63u, 64u, 1512u, 1513u, 4095u, 4096u}) {
     SCOPED_TRACE(n);
@@ -174,7 +174,7 @@ TEST(LinkBulkFd, FrameCountsAndLengthsOfEverySizeClass) {
                             : last + 1 <= 20 ? 20 : last + 1 <= 24 ? 24 : last + 1 <= 32 ? 32
                             : last + 1 <= 48 ? 48 : 64;
     EXPECT_EQ(r.frame_lens.back(), want);
-    // Frames above 8 bytes are CAN FD frames; the session marks the rest (§14).
+    // Frames above 8 bytes are CAN FD frames; the session marks the rest (§15).
     EXPECT_EQ(r.fd_frames, frames - (want <= 8 ? 1 : 0));
   }
   EXPECT_EQ(data_frame_count(4096, kFdDataPayload), 66u);
@@ -197,7 +197,7 @@ TEST(LinkBulkFd, SeededFaultSweepDeliversExactlyOnceAndUnaltered) {
 }
 
 // A classic receiver (7 bytes a frame) refuses CAN FD SegmentData, and the reverse: the
-// ends must agree (§14), and a mismatch delivers nothing.
+// ends must agree (§15), and a mismatch delivers nothing.
 TEST(LinkBulkFd, EndsThatDisagreeDeliverNothing) {
   const auto msg = pattern(500, 9);
   BulkSender tx;

@@ -888,7 +888,7 @@ TEST(LinkRtoUnderLoss, AdaptiveRecoversFasterThanFixedAndStaysNearItsFloor) {
 namespace rig::link {
 namespace {
 
-// CAN FD (PROTOCOL.md §14) through two sessions over the in-process bus, authenticated or
+// CAN FD (PROTOCOL.md §15) through two sessions over the in-process bus, authenticated or
 // not, with loss and duplication: control messages and 4 KiB messages both ways arrive once
 // and unaltered (the oracle: what was sent); every frame on the bus is a CAN FD frame; a
 // message takes 66 SegmentData frames where classic CAN takes 586.

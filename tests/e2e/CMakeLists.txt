@@ -19,7 +19,7 @@ set(ETL ${PROJECT_SOURCE_DIR}/maps/etl1975.map)
 
 # PAPER.md §3.1: (7,9) impassable, unknown to the planner: the 3rd command fails, the
 # planner estimates S(?,9,E), records (7,9) and re-plans; exactly one failure, one re-plan.
-# On CAN FD (tools/demo --fd, link/PROTOCOL.md §14: both hosts --fd, the vxcan pair at MTU
+# On CAN FD (tools/demo --fd, link/PROTOCOL.md §15: both hosts --fd, the vxcan pair at MTU
 # 72; every other scenario runs on classic CAN, the default): every frame on the cable is a
 # CAN FD frame and candecode reads them all. (check_run --no-retransmissions is not used:
 # the last fresh-clone run of this scenario had 7 control-host retransmissions on a loaded

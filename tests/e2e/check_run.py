@@ -279,7 +279,7 @@ def main():
                     "on an idle machine only (a host stalled longer than its RTO retransmits): not "
                     "used by the CI scenarios, which must not depend on machine speed")
     ap.add_argument("--fd", action="store_true",
-                    help="the run was on CAN FD (tools/demo --fd, link/PROTOCOL.md §14): every frame in "
+                    help="the run was on CAN FD (tools/demo --fd, link/PROTOCOL.md §15): every frame in "
                     "candump.log is a CAN FD frame (ID##F...) and candecode decoded every one")
     a = ap.parse_args()
     out = a.out
