@@ -40,8 +40,11 @@ LinkEndpoint::LinkEndpoint(FrameTransport& transport, LinkListener& listener,
     : transport_(transport), listener_(listener), config_error_(check_config(config)),
       config_(config),
       rto_(config.rto_mode == LinkConfig::RtoMode::Fixed, config.rto_initial_us, config.rto_min_us,
-           config.rto_max_us) {
+           config.rto_max_us),
+      bulk_rto_(rto_) {
   tx_retry_us_ = config_.tx_retry_initial_us;
+  bulk_tx_.set_frame_payload(config_.fd ? kFdDataPayload : kDataPayload);
+  bulk_rx_.set_frame_payload(config_.fd ? kFdDataPayload : kDataPayload);
 }
 
 Direction LinkEndpoint::tx_direction() const {
@@ -165,7 +168,15 @@ bool LinkEndpoint::flush_auth(std::uint64_t now_us) {
 }
 
 bool LinkEndpoint::send_now(const CanFrame& f, std::uint64_t now_us) {
-  const SendResult r = transport_.send(f);
+  SendResult r;
+  if (config_.fd && !f.fd) {  // on a CAN FD link every frame is a CAN FD frame (§15)
+    CanFrame g = f;
+    g.fd = true;
+    g.fd_flags = kFdBrs;
+    r = transport_.send(g);
+  } else {
+    r = transport_.send(f);
+  }
   if (r == SendResult::Sent) {
     ++counters_.frames_sent;
     tx_retry_us_ = config_.tx_retry_initial_us;
@@ -218,7 +229,7 @@ void LinkEndpoint::transmit_data(std::uint64_t now_us) {
     if (!transmit(f, bulk_mac_counter(kDataMacBit, bulk_tx_start_seq_, bulk_tx_.frame_number(*m)), now_us))
       return;
     ++counters_.data_frames_sent;
-    bulk_tx_.sent(now_us, rto_.rto_us(), config_.rto_max_us);
+    bulk_tx_.sent(now_us, current_bulk_rto_us(), config_.rto_max_us);
   }
 }
 
@@ -367,15 +378,20 @@ void LinkEndpoint::handle_ack(const CanFrame& f, const AckMsg& ack, std::uint64_
   // before it was lost (CAN does not reorder), so it is resent now instead of after its
   // RTO; once resent its tx_order is newer, so the same ack cannot trigger it twice.
   std::uint64_t newest_acked = 0;
-  // RTT sample: the longest wait among newly acked frames sent once (Karn), so that a
-  // delayed Ack's wait is in the estimate.
-  std::optional<std::uint64_t> rtt_us;
+  // RTT sample: the wait of the newest newly acked transmission, if that frame was sent once
+  // (Karn). The newest is the frame whose arrival made the peer send this Ack (or a later
+  // one), so its wait is one round trip plus at most the peer's ack delay. An older frame's
+  // wait would also hold the time until the next Ack when an earlier Ack was lost: under
+  // loss those samples grow with the RTO itself and ratchet it up (issue 12: 3x slower than
+  // the fixed RTO at 20 % loss). The ack delay is covered by rto_min_us.
+  bool newest_sent_once = false;
+  std::uint64_t newest_sent_us = 0;
   auto mark = [&](std::uint64_t seq) {
     TxSlot& s = tx_[seq % kTxWindow];
-    if (!s.acked) {
-      newest_acked = std::max(newest_acked, s.tx_order);
-      if (s.sends == 1 && now_us >= s.first_sent_us)
-        rtt_us = std::max(rtt_us.value_or(0), now_us - s.first_sent_us);
+    if (!s.acked && s.tx_order > newest_acked) {
+      newest_acked = s.tx_order;
+      newest_sent_once = s.sends == 1 && now_us >= s.first_sent_us;
+      newest_sent_us = s.first_sent_us;
     }
     s.acked = true;
   };
@@ -391,8 +407,8 @@ void LinkEndpoint::handle_ack(const CanFrame& f, const AckMsg& ack, std::uint64_
       s.due_us = std::min(s.due_us, now_us);
     }
   }
-  if (rtt_us) {
-    rto_.sample(static_cast<std::uint32_t>(std::min<std::uint64_t>(*rtt_us, 0xFFFFFFFFu)));
+  if (newest_sent_once) {
+    rto_.sample(static_cast<std::uint32_t>(std::min<std::uint64_t>(now_us - newest_sent_us, 0xFFFFFFFFu)));
     ++counters_.rtt_samples;
   }
   while (tx_base_ < tx_next_ && tx_[tx_base_ % kTxWindow].acked) {
@@ -417,7 +433,7 @@ void LinkEndpoint::handle_block_ack(const BlockAckMsg& a, std::uint64_t now_us) 
     case BulkSender::AckResult::Done: break;
   }
   if (rtt_us) {
-    rto_.sample(*rtt_us);
+    bulk_rto_.sample(*rtt_us);
     ++counters_.rtt_samples;
   }
 }

@@ -804,3 +804,168 @@ TEST(LinkSession, OlderEpochRestartIsAcceptedAfterTheLinkTimesOut) {
 
 }  // namespace
 }  // namespace rig::link
+
+namespace rig::link {
+namespace {
+
+// The benchmark's loss phase in simulated time: round trips (the host answers each
+// ActionAssign with an ExecReport at once) and then 4 KiB messages over a bus that drops
+// `drop` of the frames, every 100 us a step. Returns the simulated time it took.
+struct LossRun {
+  std::uint64_t round_trips_us = 0, transfers_us = 0;
+  std::uint32_t rto_after_us = 0;
+  std::uint64_t retransmitted = 0;
+  double rto_mean_us = 0;
+  std::uint32_t rto_max_us = 0;
+};
+LossRun run_under_loss(LinkConfig::RtoMode mode, double drop, std::uint64_t seed, int rounds, int transfers) {
+  BusFaults faults;
+  faults.drop = drop;
+  InprocBus bus(seed, faults);
+  Side planner, host;
+  planner.port = &bus.add_port();
+  host.port = &bus.add_port();
+  LinkConfig pc = config(Role::Planner, 100), hc = config(Role::ControlHost, 200);
+  pc.rto_mode = hc.rto_mode = mode;
+  planner.ep = std::make_unique<LinkEndpoint>(*planner.port, planner.rec, pc);
+  host.ep = std::make_unique<LinkEndpoint>(*host.port, host.rec, hc);
+  std::uint64_t now = 0;
+  std::size_t answered = 0;
+  auto step = [&] {
+    now += 100;
+    bus.advance_to(now);
+    for (Side* s : {&planner, &host}) {
+      CanFrame f;
+      while (s->port->receive(f)) s->ep->on_frame(f, now);
+      s->ep->poll(now);
+    }
+    for (; answered < host.rec.log.size(); ++answered)
+      if (host.rec.log[answered].msg) host.ep->send(report(static_cast<int>(answered)), now);
+  };
+  while (!(planner.ep->is_up() && host.ep->is_up())) step();
+  LossRun out;
+  const std::uint64_t t0 = now;
+  for (int i = 0; i < rounds; ++i) {
+    while (planner.ep->send(assign(i), now) != SendStatus::Accepted) step();
+    const std::size_t want = static_cast<std::size_t>(i) + 1;
+    while (planner.rec.log.size() < want) step();
+    out.rto_mean_us += planner.ep->current_rto_us() / double(rounds);
+    out.rto_max_us = std::max(out.rto_max_us, planner.ep->current_rto_us());
+  }
+  out.round_trips_us = now - t0;
+  const std::uint64_t t1 = now;
+  const auto bytes = blob(4096, 7);
+  for (int i = 0; i < transfers; ++i) {
+    while (planner.ep->send_large(LargeKind::MapUpdate, bytes, now) != SendStatus::Accepted) step();
+    while (planner.ep->large_in_progress()) step();
+  }
+  out.transfers_us = now - t1;
+  out.rto_after_us = planner.ep->current_rto_us();
+  out.retransmitted = planner.ep->counters().frames_retransmitted + host.ep->counters().frames_retransmitted;
+  return out;
+}
+
+// Requirement 3 of issue 12: under 20 % loss the adaptive RTO recovers faster than the
+// fixed 20 ms one, in simulated time (no machine speed in it), and stays near its floor: with
+// the RTT sample taken from the longest wait among the newly acked frames, a lost Ack made
+// samples as long as the RTO itself and seed 3 ratcheted it to 60 ms on average (163 ms at
+// most), slower than the fixed RTO.
+TEST(LinkRtoUnderLoss, AdaptiveRecoversFasterThanFixedAndStaysNearItsFloor) {
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const LossRun a = run_under_loss(LinkConfig::RtoMode::Adaptive, 0.2, seed, 200, 3);
+    const LossRun f = run_under_loss(LinkConfig::RtoMode::Fixed, 0.2, seed, 200, 3);
+    EXPECT_LT(a.round_trips_us, f.round_trips_us);
+    EXPECT_LT(a.transfers_us, f.transfers_us);
+    EXPECT_LT(a.rto_mean_us, 12'000.0);  // the floor is 10 ms; the fixed RTO 20 ms
+    EXPECT_GT(a.retransmitted, 0u);      // the loss was there
+  }
+}
+
+}  // namespace
+}  // namespace rig::link
+
+namespace rig::link {
+namespace {
+
+// CAN FD (PROTOCOL.md §15) through two sessions over the in-process bus, authenticated or
+// not, with loss and duplication: control messages and 4 KiB messages both ways arrive once
+// and unaltered (the oracle: what was sent); every frame on the bus is a CAN FD frame; a
+// message takes 66 SegmentData frames where classic CAN takes 586.
+void fd_session_run(bool auth, std::uint64_t seed) {
+  BusFaults faults;
+  faults.drop = 0.1;
+  faults.duplicate = 0.05;
+  InprocBus bus(seed, faults);
+  Side planner, host;
+  planner.port = &bus.add_port();
+  host.port = &bus.add_port();
+  FrameTransport& observer = bus.add_port();
+  LinkConfig pc = config(Role::Planner, 100), hc = config(Role::ControlHost, 200);
+  pc.fd = hc.fd = true;
+  if (auth) {
+    AuthKey key;
+    for (std::size_t i = 0; i < key.bytes.size(); ++i) key.bytes[i] = static_cast<std::uint8_t>(i * 29 + 3);
+    pc.auth = hc.auth = key;
+  }
+  planner.ep = std::make_unique<LinkEndpoint>(*planner.port, planner.rec, pc);
+  host.ep = std::make_unique<LinkEndpoint>(*host.port, host.rec, hc);
+  std::uint64_t now = 0;
+  std::size_t frames = 0, fd_frames = 0, long_frames = 0;
+  auto step = [&] {
+    now += 200;
+    bus.advance_to(now);
+    for (Side* s : {&planner, &host}) {
+      CanFrame f;
+      while (s->port->receive(f)) s->ep->on_frame(f, now);
+      s->ep->poll(now);
+    }
+    CanFrame f;
+    while (observer.receive(f)) {
+      ++frames;
+      fd_frames += f.fd;
+      long_frames += f.len > 8;
+    }
+  };
+  while (!(planner.ep->is_up() && host.ep->is_up())) step();
+  const auto down = blob(4096, 11), up = blob(4096, 12);
+  std::vector<Recorder::Item> want_host, want_planner;
+  for (int i = 0; i < 20; ++i) {
+    while (planner.ep->send(assign(i), now) != SendStatus::Accepted) step();
+    want_host.push_back({assign(i), {}, {}});
+    while (host.ep->send(report(i), now) != SendStatus::Accepted) step();
+    want_planner.push_back({report(i), {}, {}});
+    if (i % 10 == 5) {
+      while (planner.ep->send_large(LargeKind::MapUpdate, down, now) != SendStatus::Accepted) step();
+      want_host.push_back({std::nullopt, LargeKind::MapUpdate, down});
+      while (host.ep->send_large(LargeKind::OperatorText, up, now) != SendStatus::Accepted) step();
+      want_planner.push_back({std::nullopt, LargeKind::OperatorText, up});
+    }
+  }
+  for (int i = 0; i < 200'000 && (host.rec.log.size() < want_host.size() ||
+                                  planner.rec.log.size() < want_planner.size() ||
+                                  planner.ep->large_in_progress() || host.ep->large_in_progress());
+       ++i)
+    step();
+  EXPECT_TRUE(same_streams(host.rec.log, want_host, false));
+  EXPECT_TRUE(same_streams(planner.rec.log, want_planner, false));
+  EXPECT_EQ(fd_frames, frames);  // every frame on the bus
+  EXPECT_GT(long_frames, 0u);
+  // 2 messages each way, 66 SegmentData frames each sent at least once (and only the lost
+  // ones again: far below classic CAN's 586 a message).
+  EXPECT_GE(planner.ep->counters().data_frames_sent, 2u * 66u);
+  EXPECT_LT(planner.ep->counters().data_frames_sent, 2u * 66u * 2u);
+  EXPECT_EQ(planner.ep->counters().large_delivered, 2u);
+  EXPECT_EQ(host.ep->counters().large_delivered, 2u);
+}
+
+TEST(LinkSessionFd, ExactlyOnceOverCanFdPlainAndAuthenticatedUnderLoss) {
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    fd_session_run(false, seed);
+    fd_session_run(true, seed);
+  }
+}
+
+}  // namespace
+}  // namespace rig::link
