@@ -1,5 +1,7 @@
 #include "link/auth.hpp"
 
+#include "link/can_id.hpp"
+
 #include <fcntl.h>
 #include <sodium.h>
 #include <sys/stat.h>
@@ -106,9 +108,13 @@ std::size_t mac_input(const CanFrame& frame, std::uint16_t planner_epoch,
   std::size_t n = 0;
   put_le(out, n, frame.id & 0x7FFu, 2);
   out[n++] = frame.len;
-  // A classic frame without its last byte (the crc8); a CAN FD frame longer than 8 bytes
-  // (SegmentData, which has none) whole (PROTOCOL.md §15).
-  const std::size_t covered = frame.len > kClassicMaxLen ? frame.len : frame.len > 0 ? frame.len - 1u : 0u;
+  // Every byte but the crc8, which is a function of the rest. SegmentData has no crc8
+  // (§12.1), classic or CAN FD, so it is covered whole: leaving its last byte out would let
+  // a forger change the last payload byte of frames and fix the block and message CRC-16s
+  // up, which are not cryptographic.
+  const bool has_crc8 = frame.len > 0 && frame.len <= kClassicMaxLen &&
+                        ((frame.id >> 5) & 0x1Fu) != static_cast<unsigned>(MsgType::SegmentData);
+  const std::size_t covered = has_crc8 ? frame.len - 1u : frame.len;
   for (std::size_t i = 0; i < covered; ++i) out[n++] = frame.data[i];
   put_le(out, n, planner_epoch, 2);
   put_le(out, n, host_epoch, 2);

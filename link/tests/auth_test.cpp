@@ -33,13 +33,14 @@ AuthKey key_from(std::uint8_t first) {
   return k;
 }
 
-// §11.2 by hand: id (2, LE), len, data without the crc8, planner epoch (2), host epoch (2),
-// counter (8), SipHash-2-4, first 6 bytes.
+// §11.2 by hand: id (2, LE), len, data without the crc8 (SegmentData, id code 0x1F, has
+// none: all of it), planner epoch (2), host epoch (2), counter (8), SipHash-2-4, first 6 bytes.
 Mac oracle_mac(const AuthKey& key, const CanFrame& f, std::uint16_t pe, std::uint16_t he,
                std::uint64_t counter) {
   std::vector<std::uint8_t> m{static_cast<std::uint8_t>(f.id & 0xFF),
                               static_cast<std::uint8_t>(f.id >> 8), f.len};
-  for (int i = 0; i + 1 < f.len; ++i) m.push_back(f.data[i]);
+  const bool segment_data = ((f.id >> 5) & 0x1F) == 0x1F;
+  for (int i = 0; i + (segment_data ? 0 : 1) < f.len; ++i) m.push_back(f.data[i]);
   for (std::uint16_t e : {pe, he}) {
     m.push_back(static_cast<std::uint8_t>(e & 0xFF));
     m.push_back(static_cast<std::uint8_t>(e >> 8));
@@ -80,6 +81,21 @@ TEST(LinkAuth, MacIsTruncatedSipHashOfTheDocumentedBytes) {
   other = f;
   other.data[7] ^= 0xFF;
   EXPECT_EQ(frame_mac(key, other, 101, 202, 169), base);
+}
+
+// SegmentData has no crc8 (§12.1): its last payload byte is covered like the rest, else a
+// forger could change the last byte of frames and fix the block and message CRC-16s up.
+TEST(LinkAuth, SegmentDataIsCoveredWholeItHasNoCrc8) {
+  ASSERT_GE(sodium_init(), 0);
+  const AuthKey key = key_from(0);
+  for (const char* text : {"3E1#0011223344556677", "3F2#4142", "3E1#80"}) {
+    const CanFrame f = frame(text);
+    const Mac base = frame_mac(key, f, 101, 202, 7);
+    EXPECT_EQ(base, oracle_mac(key, f, 101, 202, 7)) << text;
+    CanFrame other = f;
+    other.data[f.len - 1] ^= 0x01;
+    EXPECT_NE(frame_mac(key, other, 101, 202, 7), base) << text << ": the last byte is not covered";
+  }
 }
 
 // PROTOCOL.md §11.4's example, byte for byte: the key, the frame, its freshness, and the

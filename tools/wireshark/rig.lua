@@ -403,7 +403,9 @@ end
 -- SegmentData and BlockAck, §12.3), so that a Lua number holds it exactly.
 local function frame_mac(key, id, data, planner_epoch, host_epoch, counter, top)
   local msg = { bit32.band(id, 0xFF), bit32.rshift(id, 8), #data }
-  for i = 1, #data - 1 do msg[#msg + 1] = data[i] end
+  -- every byte but the crc8; SegmentData (code 0x1F) has none and is covered whole (§11.2)
+  local covered = bit32.band(bit32.rshift(id, 5), 0x1F) == 0x1F and #data or #data - 1
+  for i = 1, covered do msg[#msg + 1] = data[i] end
   for _, e in ipairs({ planner_epoch, host_epoch }) do
     msg[#msg + 1] = bit32.band(e, 0xFF); msg[#msg + 1] = bit32.rshift(e, 8)
   end

@@ -34,8 +34,8 @@ MUTANTS = {
     "tshark-mac": [
         ("epochs in the wrong order", "for _, e in ipairs({ planner_epoch, host_epoch }) do",
          "for _, e in ipairs({ host_epoch, planner_epoch }) do"),
-        ("the MAC over the crc8 byte too", "for i = 1, #data - 1 do msg[#msg + 1] = data[i] end",
-         "for i = 1, #data do msg[#msg + 1] = data[i] end"),
+        ("the MAC over the crc8 byte too", "== 0x1F and #data or #data - 1",
+         "== 0x1F and #data or #data"),
         ("no counter in the MAC", "for i = 0, 6 do msg[#msg + 1] = math.floor(counter / 2 ^ (8 * i)) % 256 end",
          "for _ = 0, 6 do msg[#msg + 1] = 0 end"),
         ("one SipHash round short", "  round(); round(); round(); round()\n", "  round(); round(); round()\n"),
