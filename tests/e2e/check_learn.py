@@ -12,7 +12,7 @@ Oracles independent of the hosts' claims:
     an in-process run's, made here by the same binary without the link;
   - the kills happened where asked and each host resumed from its journal: the control host
     killed after the arm acted and before it could note it (recovered from the arm), the
-    planner killed likewise (its primitive answered from the control host's memory).
+    planner killed likewise (it replays its journal up to the kill).
 Exit status 0 when everything holds; otherwise each broken expectation is printed.
 """
 import argparse
@@ -95,10 +95,15 @@ def main():
                f"the planning host was not killed at primitive {args.kill_planner_at}")
         m = re.search(r"link: (\d+) primitives numbered, (\d+) replayed from the journal, \d+ sent again, "
                       r"(\d+) answered from the control host's memory", final_trace)
-        expect(m is not None and int(m.group(2)) == args.kill_planner_at - 1 and int(m.group(3)) >= 1,
-               "the restarted planner should replay the journal up to the kill and have the killed primitive "
-               f"answered from the control host's memory: {m.group(0) if m else 'no link line'}")
-        expect(bool(stopped) and int(stopped[-1][2]) >= 1, "the control host answered nothing from memory")
+        # Replayed: exactly the primitives answered before the kill (the arm held primitive N's
+        # answer until the planner was dead). Whether primitive N itself is then answered from
+        # the control host's memory or as the held answer completes depends on whether the new
+        # planner asks before the arm is released: a race both ways of which are exactly once
+        # (the arm's log above), so neither is required here; link_executor_test covers both
+        # deterministically.
+        expect(m is not None and int(m.group(2)) == args.kill_planner_at - 1,
+               "the restarted planner should replay the journal up to the kill: "
+               f"{m.group(0) if m else 'no link line'}")
     if stopped:
         expect(int(stopped[-1][0]) == len(numbers), f"the control host's last primitive {stopped[-1][0]} != {len(numbers)}")
     # The faults reached the link (netem on both directions).
