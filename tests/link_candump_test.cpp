@@ -91,6 +91,8 @@ Bytes key_of(const CanFrame& f) {
   return k;
 }
 
+std::uint64_t abs_diff_us(std::uint64_t a, std::uint64_t b) { return a > b ? a - b : b - a; }
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0 : v[v.size() / 2];
@@ -233,10 +235,24 @@ TEST(LinkOverSocketCan, CandumpShowsIdsSequencesRetransmissionAndHeartbeats) {
     copies_total += sent.size();
     arrived_total += arrived.size();
     EXPECT_LE(arrived.size(), sent.size()) << "more arrivals than transmissions";
-    // The first copy was dropped when nothing arrived between it and the second copy.
+    // The first copy was dropped when no arrival belongs to it. An arrival belongs to the copy
+    // whose send it is nearest to: the peer gets a copy within microseconds of its send, while
+    // copies are a retransmission timeout apart. Not "arrived before the second send": can_send()
+    // hands the frame to the qdisc (netem, then vxcan, which stamps the peer's copy) before it
+    // loops the echo back to rigvx0's sockets, so an arrival can be stamped a few microseconds
+    // *before* the echo of its own send, and the order of the two stamps is a race.
     if (sent.size() >= 2 && !arrived.empty()) {
-      const bool first_lost = arrived.front()->ts_us >= sent[1]->ts_us;
-      if (first_lost) ++dropped_then_delivered;
+      bool first_copy_arrived = false;
+      for (const Seen* a : arrived) {
+        std::size_t nearest = 0;
+        for (std::size_t i = 1; i < sent.size(); ++i) {
+          if (abs_diff_us(a->ts_us, sent[i]->ts_us) < abs_diff_us(a->ts_us, sent[nearest]->ts_us)) {
+            nearest = i;
+          }
+        }
+        first_copy_arrived = first_copy_arrived || nearest == 0;
+      }
+      if (!first_copy_arrived) ++dropped_then_delivered;
     }
   }
   EXPECT_GT(dropped_then_delivered, 0u)
