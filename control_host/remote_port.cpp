@@ -40,11 +40,12 @@ std::optional<RemoteHardwarePort> RemoteHardwarePort::connect(const std::string&
   }
   port.body_ = reply.body;
   port.lockstep_ = (reply.flags & kReplyLockstep) != 0;
+  port.shared_clock_ = (reply.flags & kReplySharedClock) != 0;
   return port;
 }
 
 RemoteHardwarePort::RemoteHardwarePort(RemoteHardwarePort&& other) noexcept
-    : fd_(other.fd_), broken_(other.broken_), lockstep_(other.lockstep_), body_(other.body_),
+    : fd_(other.fd_), broken_(other.broken_), lockstep_(other.lockstep_), shared_clock_(other.shared_clock_), body_(other.body_),
       last_encoders_(other.last_encoders_), frame_buffer_(other.frame_buffer_),
       stats_(other.stats_), pending_wheels_(other.pending_wheels_),
       pending_probes_(other.pending_probes_), pending_probes_count_(other.pending_probes_count_),

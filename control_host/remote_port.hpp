@@ -64,7 +64,10 @@ class RemoteHardwarePort final : public HardwarePort {
   // the owner when its loop has stopped; a no-op in real time.
   void flush();
   bool lockstep() const { return lockstep_; }
-  bool broken() const { return broken_; }
+  // Whether an idle control host may hold the clock while it waits on the planner (see
+  // control_host/serve_command.cpp): only on a lockstep clock of its own; a fleet's shared
+  // clock (kReplySharedClock) would stop for every robot.
+  bool may_hold_clock() const { return lockstep_ && !shared_clock_; }  bool broken() const { return broken_; }
   const RemotePortStats& stats() const { return stats_; }
 
  private:
@@ -78,6 +81,7 @@ class RemoteHardwarePort final : public HardwarePort {
   int fd_ = -1;
   bool broken_ = false;
   bool lockstep_ = false;
+  bool shared_clock_ = false;
   BodyDescription body_{};
   EncoderCounts last_encoders_{};
   std::span<std::uint8_t> frame_buffer_{};

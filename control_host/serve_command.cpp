@@ -47,7 +47,10 @@ void on_signal(int) { g_stop = 1; }
 // inbox. Then it waits up to kHoldSlice_us for the planner and holds the clock
 // (hold_clock()), so no simulated time passes while the planner thinks, a message is
 // resent, or the planner restarts: the robot's truth for a seed does not depend on how
-// fast the planner and the link answer.
+// fast the planner and the link answer. Not on a fleet's shared clock
+// (RemoteHardwarePort::may_hold_clock): there an idle robot that held the clock would
+// freeze every other robot, so an idle robot ticks on, standing still, and its simulated
+// time passes with the fleet's.
 class LinkService final : public Executive::BetweenTicks {
  public:
   // [us] longest wall time one held call waits on the link before the executive asks its
@@ -115,7 +118,7 @@ class LinkService final : public Executive::BetweenTicks {
       source_.pump(start);
       step_loop(0);
       source_.pump(link::monotonic_now_us());
-      if (exec_.idle() && source_.inbox_size() == 0) {
+      if (port_.may_hold_clock() && exec_.idle() && source_.inbox_size() == 0) {
         for (std::uint64_t now = link::monotonic_now_us();
              source_.inbox_size() == 0 && now - start < kHoldSlice_us && !g_stop;
              now = link::monotonic_now_us()) {

@@ -22,9 +22,9 @@ target_compile_definitions(sim_events_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURC
 
 # robot: the simulated robot as its own process, serving the control host's hardware port
 # (port_server, control_host/port_wire.hpp) and the world control socket.
-add_library(rig_port_server port_server.cpp)
+add_library(rig_port_server port_server.cpp robot_fleet.cpp)
 target_link_libraries(rig_port_server PUBLIC rig_firmware_sim rig_hal)
-add_executable(robot robot_main.cpp robot_fleet.cpp)
+add_executable(robot robot_main.cpp)
 target_link_libraries(robot PRIVATE rig_port_server rig_route_cli)
 
 # fleet_truth: the closest approach of any two bodies over a fleet run's truth logs.
@@ -32,7 +32,7 @@ add_executable(fleet_truth fleet_truth_main.cpp)
 target_link_libraries(fleet_truth PRIVATE rig_firmware_sim rig_cli)
 rig_add_gtest(fleet_sim_test LABEL unit
   SOURCES tests/fleet_test.cpp
-  LIBS rig_firmware_sim)
+  LIBS rig_firmware_sim rig_port_server rig_control_link)
 add_dependencies(fleet_sim_test fleet_truth)
 target_compile_definitions(fleet_sim_test PRIVATE RIG_FLEET_TRUTH="$<TARGET_FILE:fleet_truth>")
 

@@ -46,7 +46,7 @@ std::optional<PortServer> PortServer::open(const std::string& name, control::Har
 
 PortServer::PortServer(PortServer&& other) noexcept
     : listen_fd_(other.listen_fd_), port_(other.port_), lockstep_(other.lockstep_),
-      pixels_(std::move(other.pixels_)),
+      shared_clock_(other.shared_clock_), pixels_(std::move(other.pixels_)),
       stats_(other.stats_), client_hook_(std::move(other.client_hook_)) {
   other.listen_fd_ = -1;
 }
@@ -94,6 +94,7 @@ bool PortServer::answer(int client) {
       case control::PortOp::Hello:
         reply.body = port_->describe();
         if (lockstep_) reply.flags |= control::kReplyLockstep;
+        if (lockstep_ && shared_clock_) reply.flags |= control::kReplySharedClock;
         break;
       case control::PortOp::ReadFrame:
         pixel_bytes = read_frame(req.max_frame_bytes, reply.frame);

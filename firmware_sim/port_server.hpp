@@ -41,6 +41,9 @@ class PortServer {
   // to the client at Hello, which may then serve reads from the last Step's reply.
   static std::optional<PortServer> open(const std::string& name, control::HardwarePort& port,
                                         bool lockstep, std::string* error);
+  // The port is one of a fleet on one shared lockstep clock (FleetLockstep): told to the
+  // client at Hello (kReplySharedClock), so an idle control host keeps ticking.
+  void set_shared_clock(bool shared) { shared_clock_ = shared; }
   PortServer(PortServer&& other) noexcept;
   PortServer& operator=(PortServer&&) = delete;
   PortServer(const PortServer&) = delete;
@@ -63,6 +66,7 @@ class PortServer {
   int listen_fd_ = -1;
   control::HardwarePort* port_;
   bool lockstep_ = false;
+  bool shared_clock_ = false;
   std::vector<std::uint8_t> pixels_;  // the largest frame a client asked for
   PortServerStats stats_;
   std::function<void(bool)> client_hook_;

@@ -23,6 +23,23 @@ void serve_world(WorldControlServer& control, FleetLockstep& clock, const volati
 
 }  // namespace
 
+std::optional<std::vector<PortServer>> open_fleet_ports(FleetSim& fleet, FleetLockstep& clock, std::string* error) {
+  std::vector<PortServer> servers;
+  servers.reserve(fleet.size());
+  for (std::size_t i = 0; i < fleet.size(); ++i) {
+    std::string why;
+    auto server = PortServer::open(fleet.name(i), clock.port(i), true, &why);
+    if (!server) {
+      if (error) *error = fleet.name(i) + ": " + why;
+      return std::nullopt;
+    }
+    server->set_shared_clock(true);  // an idle robot must not hold the others (fleet.hpp)
+    server->set_client_hook([&clock, i](bool connected) { clock.set_attached(i, connected); });
+    servers.push_back(std::move(*server));
+  }
+  return servers;
+}
+
 int run_fleet(World world, const FleetRunOptions& o, const volatile std::sig_atomic_t& stop) {
   SimConfig config;
   config.seed = o.seed;
@@ -34,19 +51,15 @@ int run_fleet(World world, const FleetRunOptions& o, const volatile std::sig_ato
     std::fprintf(stderr, "robot: world socket: %s\n", error.c_str());
     return 1;
   }
-  std::vector<PortServer> servers;
-  servers.reserve(fleet.size());
-  for (std::size_t i = 0; i < fleet.size(); ++i) {
-    auto server = PortServer::open(fleet.name(i), clock.port(i), true, &error);
-    if (!server) {
-      std::fprintf(stderr, "robot %s: %s\n", fleet.name(i).c_str(), error.c_str());
-      return 1;
-    }
-    server->set_client_hook([&clock, i](bool connected) { clock.set_attached(i, connected); });
-    servers.push_back(std::move(*server));
+  auto opened = open_fleet_ports(fleet, clock, &error);
+  if (!opened) {
+    std::fprintf(stderr, "robot %s\n", error.c_str());
+    return 1;
+  }
+  std::vector<PortServer>& servers = *opened;
+  for (std::size_t i = 0; i < fleet.size(); ++i)
     std::fprintf(stderr, "robot %s: at %s, port @rig-port-%s\n", fleet.name(i).c_str(),
                  route::to_string(o.robots[i].start).c_str(), fleet.name(i).c_str());
-  }
   std::fprintf(stderr, "robot: %zu robots in one world, world @%s, lockstep\n", fleet.size(),
                o.world_name.c_str());
   std::vector<std::thread> threads;

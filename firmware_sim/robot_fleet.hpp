@@ -5,10 +5,12 @@
 #pragma once
 
 #include <csignal>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "firmware_sim/fleet.hpp"
+#include "firmware_sim/port_server.hpp"
 
 namespace rig::sim {
 
@@ -18,6 +20,12 @@ struct FleetRunOptions {
   std::string truth_log;  // "" = none
   std::uint64_t seed = 1;
 };
+
+// One PortServer per robot on `clock`'s ports ("@rig-port-NAME"): each attaches its robot
+// to the clock while a control host is connected, and tells that host the clock is shared
+// (kReplySharedClock: an idle control host ticks on rather than hold every robot).
+// nullopt with *error naming the robot when its port name is taken.
+std::optional<std::vector<PortServer>> open_fleet_ports(FleetSim& fleet, FleetLockstep& clock, std::string* error);
 
 // Runs until `stop` is set (a signal handler's flag). Returns the process exit code;
 // errors (a port name taken, a truth log that cannot be written) go to stderr, named.

@@ -50,6 +50,11 @@ enum class PortOp : std::uint8_t {
 constexpr std::uint16_t kReplyLockstep = 1;  // Hello: the robot's clock moves only at
                                              // WaitUntil/Step (its time scale is 0)
 constexpr std::uint16_t kReplyFrame = 2;     // Step: a frame follows (frame is valid)
+constexpr std::uint16_t kReplySharedClock = 4;  // Hello: the lockstep clock is shared by a
+                                                // fleet (firmware_sim/fleet.hpp): it moves only
+                                                // when every robot's control host waits, so an
+                                                // idle control host must go on ticking, never
+                                                // hold it (it would freeze every robot)
 
 // One probe carried in a Step request (the single Probe op's fields).
 struct PortProbe {

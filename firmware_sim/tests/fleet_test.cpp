@@ -12,7 +12,13 @@
 #include <thread>
 #include <vector>
 
+#include <unistd.h>
+
+#include <atomic>
+
+#include "control_host/remote_port.hpp"
 #include "firmware_sim/fleet.hpp"
+#include "firmware_sim/robot_fleet.hpp"
 
 namespace rig::sim {
 namespace {
@@ -229,6 +235,65 @@ TEST(FleetLockstep, TheClockStopsAtEveryTickEitherHostWaitsForAndADetachedOneHol
   for (const TruthEntry& e : fleet.sim(0).truth_log())
     if (e.kind == TruthEntry::Kind::Tick) ticks_ms.push_back(std::llround(e.t_s * 1000));
   EXPECT_EQ(ticks_ms, expected_ms);
+}
+
+// The fleet clock with one robot done (the defect a two-robot run in the VM found: the
+// clock stopped when the first robot reached its goal). Two control hosts over the
+// robot process's own ports (open_fleet_ports, real sockets): host a is idle from the
+// start and follows the control host's rule for an idle lockstep host
+// (RemoteHardwarePort::may_hold_clock: hold the clock, i.e. no Step, while the planner has
+// nothing); host b drives 40 ticks of 50 ms. On a fleet's shared clock a must not hold,
+// so b's 40 ticks happen while a is still attached. Were a allowed to hold, b could not
+// tick at all until a gave up and left (after kMaxHolds held calls, no wall clock).
+TEST(FleetLockstep, AnIdleControlHostDoesNotHoldTheFleetsClock) {
+  const std::string tag = std::to_string(::getpid());
+  const std::vector<FleetRobot> robots{{"clk-a-" + tag, {1, 1, route::Dir::E}}, {"clk-b-" + tag, {1, 3, route::Dir::E}}};
+  FleetSim fleet(two_lane_world(), robots, noiseless_config());
+  FleetLockstep clock(fleet);
+  std::string error;
+  auto servers = open_fleet_ports(fleet, clock, &error);
+  ASSERT_TRUE(servers) << error;
+  std::atomic<bool> stop{false};
+  std::vector<std::thread> serving;
+  for (auto& s : *servers) serving.emplace_back([&s, &stop] { s.serve([&stop] { return stop.load(); }, 1'000); });
+  // Both attached before either ticks (connect returns after the Hello, which the server
+  // answers after its client hook attached the robot).
+  auto a = control::RemoteHardwarePort::connect(robots[0].name, 2000, &error);
+  ASSERT_TRUE(a) << error;
+  auto b = control::RemoteHardwarePort::connect(robots[1].name, 2000, &error);
+  ASSERT_TRUE(b) << error;
+  EXPECT_TRUE(a->lockstep());
+  EXPECT_FALSE(a->may_hold_clock());
+  std::atomic<bool> b_done{false};
+  bool a_gave_up = false;
+  std::uint64_t a_steps = 0;
+  std::thread idle_host([&] {
+    constexpr std::uint64_t kMaxHolds = 2'000'000;
+    std::uint64_t holds = 0, t_us = 0;
+    while (!b_done.load()) {
+      if (a->may_hold_clock()) {
+        if (++holds > kMaxHolds) {
+          a_gave_up = true;
+          break;
+        }
+        std::this_thread::yield();
+        continue;
+      }
+      a->wait_until_us(t_us += 50'000);  // an idle tick: wheels off, standing still
+      ++a_steps;
+    }
+    a.reset();  // leaves: the port server detaches robot a
+  });
+  for (std::uint64_t k = 1; k <= 40; ++k) b->wait_until_us(50'000 * k);
+  const std::uint64_t b_end_us = b->now_us();
+  b_done = true;
+  b.reset();  // b leaves, so a's tick in flight completes and a sees b_done
+  idle_host.join();
+  stop = true;
+  for (auto& t : serving) t.join();
+  EXPECT_FALSE(a_gave_up) << "the idle host held the clock: robot b could not move while it was attached";
+  EXPECT_EQ(b_end_us, 2'000'000u);
+  EXPECT_GE(a_steps, 39u);  // a ticked along with b's clock
 }
 
 }  // namespace
