@@ -24,7 +24,7 @@ void PlannerLinkServer::logf(const char* fmt, ...) {
   if (!log_) return;
   std::va_list ap;
   va_start(ap, fmt);
-  std::fprintf(log_, "[plan] ");
+  std::fputs(log_prefix_.c_str(), log_);
   std::vfprintf(log_, fmt, ap);
   std::fputc('\n', log_);
   va_end(ap);
@@ -131,7 +131,7 @@ void PlannerLinkServer::on_message(const link::AppMessage& m) {
 
 void PlannerLinkServer::take_request(std::uint32_t want) {
   ++stats_.requests;
-  if (paused_ || planner_.open_question()) {
+  if (paused_ || planner_.open_question() || !gate_open()) {
     held_want_ = want;
     return;
   }
@@ -243,7 +243,7 @@ void PlannerLinkServer::on_link_event(const link::LinkEvent& e) {
 
 void PlannerLinkServer::pump(std::uint64_t now_us) {
   now_us_ = now_us;
-  if (!paused_ && !planner_.open_question() && held_want_) hand_out(std::exchange(held_want_, 0));
+  if (!paused_ && !planner_.open_question() && held_want_ && gate_open()) hand_out(std::exchange(held_want_, 0));
   if (!endpoint_) return;
   const auto wanted_back = planner_.pending_cancellations();
   // Cancellations first, newest end of DEQ_E, one Cancel per contiguous run of ids.
@@ -384,6 +384,15 @@ OperatorAnswer PlannerLinkServer::operate(const OperatorCommand& c) {
   logf("operator %s: %s (%s)", to_text(c).c_str(), done.c_str(), status_line().c_str());
   note_question();
   return {true, std::move(done)};
+}
+
+std::optional<std::string> PlannerLinkServer::set_goal(route::State goal, const std::string& why) {
+  if (auto err = planner_.start(planner_.present_state(), goal)) return err;
+  const OperatorCommand c{.verb = OperatorVerb::Goal, .goal = goal};
+  if (!record({.kind = JournalEvent::Kind::Operator, .text = to_text(c)})) return "the journal could not be written";
+  planner_.note_operator("goal " + route::to_string(goal) + ": " + why);
+  logf("goal %s: %s (%s)", route::to_string(goal).c_str(), why.c_str(), status_line().c_str());
+  return std::nullopt;
 }
 
 std::optional<link::ActionId> PlannerLinkServer::on_wire(std::uint32_t planner_id) const {

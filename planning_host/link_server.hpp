@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <deque>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -83,6 +84,17 @@ class PlannerLinkServer final : public link::LinkListener {
   void set_interactive(bool on) { interactive_ = on; }
   bool quit_requested() const { return quit_requested_; }
 
+  // A fleet's robot (planning_host/fleet/fleet_serve.hpp). The robot's name opens every
+  // log line ("[plan NAME] ..."; unset: "[plan] ...").
+  void set_log_name(const std::string& name) { log_prefix_ = "[plan " + name + "] "; }
+  // Actions are handed out only while gate() is true; a request meanwhile is held, as
+  // in a pause, and served by the first pump() after the gate opens. Unset: always open.
+  void set_hand_out_gate(std::function<bool()> gate) { gate_ = std::move(gate); }
+  // A new goal from the present state (the fleet's next leg for this robot): the planner
+  // starts on it and the request held at the last goal is served at the next pump().
+  // Journalled as an operator goal, so a replay sets it again. Error: the planner's refusal.
+  std::optional<std::string> set_goal(route::State goal, const std::string& why);
+
   // The run is over: the goal was reached and reported, or it is unreachable.
   bool finished() const;
   const LinkServerStats& stats() const { return stats_; }
@@ -131,6 +143,9 @@ class PlannerLinkServer final : public link::LinkListener {
   std::uint32_t questions_recorded_ = 0;  // the planner's questions journalled so far
   std::vector<std::pair<std::uint32_t, link::ActionId>> wire_ids_;  // wire id = planner id + id_skip_; grows by the gap per failure
   LinkServerStats stats_;
+  std::string log_prefix_ = "[plan] ";
+  std::function<bool()> gate_;
+  bool gate_open() const { return !gate_ || gate_(); }
 };
 
 }  // namespace rig::planning

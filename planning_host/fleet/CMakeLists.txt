@@ -14,6 +14,15 @@ rig_add_gtest(fleet_test LABEL unit
   LIBS rig_fleet rig_fleet_cli rig_route_gen)
 target_compile_definitions(fleet_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
 
+# The planning host driving several robots over one FleetLink (fleet_serve.hpp).
+add_library(rig_fleet_serve fleet_serve.cpp)
+target_link_libraries(rig_fleet_serve PUBLIC rig_fleet rig_planner_link)
+
+rig_add_gtest(fleet_serve_test LABEL unit
+  SOURCES tests/fleet_serve_test.cpp
+  LIBS rig_fleet_serve rig_planner_sim rig_control_link rig_link_inproc)
+target_compile_definitions(fleet_serve_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+
 # Benchmark (not a test): prioritised planning vs CBS vs each robot alone, 2..15 robots.
 add_executable(fleet_bench bench/fleet_bench.cpp)
 target_link_libraries(fleet_bench PRIVATE rig_fleet rig_route_gen rig_cli)

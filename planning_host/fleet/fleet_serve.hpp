@@ -1,0 +1,117 @@
+// FleetServer: one planning host driving several robots, each behind its own control host
+// and link session (issue 13, link/fleet_link.hpp).
+//
+// Per robot, what one robot has in `planning_host serve`: its own Planner (DEQ_P/DEQ_E,
+// present state, failure -> estimate -> re-plan, history findings) and its own
+// PlannerLinkServer (requests, reports, cancellations, epochs and restarts of its node's
+// session). What the fleet adds on top, and nothing else:
+//   - the routes come from the fleet planner (plan_prioritised, a reservation table of
+//     cells in time, fleet_planner.hpp), not from each robot's planner alone: a robot's
+//     planner is given one step of its fleet plan at a time as its goal (a leg to the next
+//     decision point, a turn), and plans and hands out just that;
+//   - a step starts only when its execution dependencies (fleet_plan.hpp) have ended, i.e.
+//     when the planner has the reports that every robot which held one of the step's cells
+//     before has left it. A robot that is late makes the others wait, never collide;
+//   - a blockage one robot finds (a history finding of its planner) enters the shared
+//     history map. The robot goes back to where its step set out (within the leg it holds),
+//     every other robot finishes the step it is on, and then the whole fleet is planned again
+//     around the finding from where the robots stand.
+// Hand-out is gated per robot (PlannerLinkServer::set_hand_out_gate): nothing is handed out
+// between steps, nor after a failure until the robot is given its way back.
+//
+// Single-threaded, as PlannerLinkServer: the owner runs the FleetLink and calls pump()
+// after every loop step. Log lines: "[plan NAME] ..." from each robot's session,
+// "[fleet] ..." naming the robot for the fleet's own decisions.
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "planning_host/fleet/fleet_plan.hpp"
+#include "planning_host/fleet/space_time_search.hpp"
+#include "planning_host/history_map.hpp"
+#include "planning_host/link_server.hpp"
+#include "planning_host/planner.hpp"
+
+namespace rig::planning::fleet {
+
+struct FleetRobotSpec {
+  std::string name;       // names the robot in every log line
+  std::uint8_t node = 1;  // its control host's node id, 1..15
+  route::State start;
+  Goal goal;              // a decision point, facing a given way or any
+};
+
+struct FleetServeStats {
+  std::uint64_t plans = 0;          // fleet plans made (the first and every re-plan)
+  std::uint64_t steps_started = 0;  // steps handed to robots' planners (waits included)
+  std::uint64_t waits_for_others = 0;  // times a robot's next step waited for another robot
+  std::uint64_t findings_shared = 0;   // history findings entered into the shared map
+};
+
+class FleetServer {
+ public:
+  // `history` is the shared history map (findings from earlier runs); every robot's planner
+  // starts from it. `clock` stamps findings, as Planner's. `log` may be null.
+  FleetServer(const route::RouteMap& map, HistoryMap history, std::vector<FleetRobotSpec> robots,
+              PlannerConfig config, std::FILE* log, std::function<std::string()> clock = utc_now_iso8601);
+  ~FleetServer();
+  FleetServer(const FleetServer&) = delete;
+  FleetServer& operator=(const FleetServer&) = delete;
+
+  // Checks the robots (names, node ids, starts and goals: distinct, on decision points),
+  // starts each session and makes the first fleet plan. An error names the robot.
+  std::optional<std::string> begin();
+
+  std::size_t size() const { return robots_.size(); }
+  const FleetRobotSpec& spec(std::size_t i) const;
+  // Robot i's session: the LinkListener of its node on the FleetLink.
+  PlannerLinkServer& server(std::size_t i);
+  const PlannerLinkServer& server(std::size_t i) const;
+  const Planner& planner(std::size_t i) const;
+  void attach(std::size_t i, link::LinkEndpoint& endpoint);
+
+  // Starts the steps whose dependencies have ended, takes in failures and findings,
+  // re-plans the fleet when due, then pumps every session.
+  void pump(std::uint64_t now_us);
+
+  // Every robot at its goal with nothing handed out, or the fleet cannot be planned.
+  bool finished() const;
+  bool unreachable() const { return !unreachable_reason_.empty(); }
+  const std::string& unreachable_reason() const { return unreachable_reason_; }
+  bool at_goal(std::size_t i) const;
+  const FleetPlan& plan() const { return plan_; }
+  const HistoryMap& history() const { return shared_history_; }
+  const FleetServeStats& stats() const { return stats_; }
+  std::string status_line() const;
+
+ private:
+  struct Robot;
+  std::optional<std::string> make_plan();
+  void take_findings(Robot& r);
+  void take_failure(std::size_t i);
+  void finish_step(std::size_t i);
+  void start_steps(std::size_t i);
+  bool dependencies_ended(std::size_t i) const;
+  bool stands_at(std::size_t i, route::State s) const;
+  void logf(const char* fmt, ...) __attribute__((format(printf, 2, 3)));
+
+  route::RouteMap map_;
+  HistoryMap shared_history_;
+  PlannerConfig config_;
+  std::FILE* log_;
+  std::function<std::string()> clock_;
+  std::vector<std::unique_ptr<Robot>> robots_;
+  FleetPlan plan_;
+  Dependencies deps_;
+  bool replan_due_ = false;
+  std::string unreachable_reason_;
+  FleetServeStats stats_;
+};
+
+}  // namespace rig::planning::fleet

@@ -1,0 +1,275 @@
+// FleetServer over the in-process bus: one planning host (FleetServer on a FleetLink, one
+// port) and 2-3 control hosts (LinkActionSource, each its own node and port), each driving
+// a robot in a SimExecutor world of its own with an executive that takes simulated time
+// per cell. The oracle is the robots' execution, not the planner: every action's start and
+// end times and the cells it covers, and where each robot stood between actions, recorded
+// by the executives; no two robots may ever occupy one cell at once.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <deque>
+#include <limits>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "control_host/link_action_source.hpp"
+#include "link/fleet_link.hpp"
+#include "link/inproc_bus.hpp"
+#include "planning_host/fleet/fleet_serve.hpp"
+#include "planning_host/sim_executor.hpp"
+
+namespace rig::planning::fleet {
+namespace {
+
+using route::Dir;
+
+route::RouteMap etl1975() {
+  auto loaded = route::RouteMap::load(std::string(RIG_MAPS_DIR) + "/etl1975.map");
+  return std::get<route::RouteMap>(std::move(loaded));
+}
+
+constexpr std::uint64_t kNever = std::numeric_limits<std::uint64_t>::max();
+
+// A cell occupied by a robot over [from_us, to_us].
+struct Occupancy {
+  int robot = 0;
+  route::Cell cell;
+  std::uint64_t from_us = 0, to_us = 0;
+};
+
+// A control host's executive reduced to its contract with the ActionSource, with time: one
+// action at a time, `us_per_cell` of simulated time per cell driven (a turn counts as one
+// cell), the rest of the queue discarded after a failure. It records where its robot is.
+class TimedExecutive {
+ public:
+  TimedExecutive(int robot, control::ActionSource& source, SimExecutor& world, std::uint64_t us_per_cell,
+                 std::vector<Occupancy>& log)
+      : robot_(robot), source_(source), world_(world), us_per_cell_(us_per_cell), log_(log) {}
+
+  void step(std::uint64_t now_us) {
+    std::array<std::uint16_t, 8> cancel{};
+    const std::size_t nc = source_.poll_cancellations(cancel);
+    for (std::size_t i = 0; i < nc; ++i) {
+      auto it = std::find_if(queue_.begin(), queue_.end(), [&](auto& a) { return a.id == cancel[i]; });
+      const bool found = it != queue_.end();
+      if (found) queue_.erase(it);
+      source_.on_cancel_result(cancel[i], found);
+    }
+    if (queue_.size() < 2) {
+      std::array<control::ActionItem, 8> in{};
+      const std::size_t n = source_.request_actions(std::span(in).first(8 - queue_.size()));
+      queue_.insert(queue_.end(), in.begin(), in.begin() + static_cast<long>(n));
+    }
+    if (running_ && now_us >= running_end_us_) finish(now_us);
+    if (!running_ && !queue_.empty()) start(now_us);
+  }
+  // Where the robot stands from its last action's end on, for ever (the end of a run).
+  void park() { log_.push_back({robot_, world_.robot().cell(), since_us_, kNever}); }
+  std::size_t actions = 0;
+
+ private:
+  void start(std::uint64_t now_us) {
+    const control::ActionItem a = queue_.front();
+    queue_.pop_front();
+    source_.on_action_started(a.id);
+    const route::State before = world_.robot();
+    log_.push_back({robot_, before.cell(), since_us_, now_us});  // stood here until now
+    const int travelled0 = world_.cells_travelled();
+    report_ = world_.execute({a.id, a.from, a.action, a.to});
+    const int cells = world_.cells_travelled() - travelled0;
+    running_id_ = a.id;
+    running_ = true;
+    running_end_us_ = now_us + static_cast<std::uint64_t>(std::max(cells, 1)) * us_per_cell_;
+    // The action covers its start cell and every cell it drove through, start to end.
+    route::Cell c = before.cell();
+    log_.push_back({robot_, c, now_us, running_end_us_});
+    for (int k = 0; k < cells; ++k) {
+      c = route::step(c, a.action == route::Action::TurnAround ? route::turn_around(before.dir) : before.dir);
+      log_.push_back({robot_, c, now_us, running_end_us_});
+    }
+    ++actions;
+  }
+  void finish(std::uint64_t now_us) {
+    running_ = false;
+    since_us_ = now_us;
+    source_.on_action_finished(running_id_, report_);
+    if (!report_.ok) {
+      for (const auto& d : queue_) source_.on_action_discarded(d.id);
+      queue_.clear();
+    }
+  }
+
+  int robot_;
+  control::ActionSource& source_;
+  SimExecutor& world_;
+  std::uint64_t us_per_cell_;
+  std::vector<Occupancy>& log_;
+  std::deque<control::ActionItem> queue_;
+  bool running_ = false;
+  std::uint16_t running_id_ = 0;
+  std::uint64_t running_end_us_ = 0, since_us_ = 0;
+  route::ExecReport report_{};
+};
+
+struct RobotCase {
+  FleetRobotSpec spec;
+  std::uint64_t us_per_cell = 200'000;
+};
+
+// One control host: its world, source, endpoint and executive on a bus port of its own.
+struct ControlHost {
+  ControlHost(int robot, const RobotCase& rc, const route::RouteMap& map, const std::vector<route::Cell>& obstacles,
+              link::FrameTransport& p, std::vector<Occupancy>& log)
+      : port(p), world(map, obstacles, rc.spec.start), source(map, nullptr),
+        endpoint(p, source, link::LinkConfig{.role = link::Role::ControlHost, .control_host_node = rc.spec.node,
+                                             .local_epoch = static_cast<std::uint16_t>(300 + robot)}),
+        exec(robot, source, world, rc.us_per_cell, log) {
+    source.attach(endpoint);
+  }
+  link::FrameTransport& port;
+  SimExecutor world;
+  control::LinkActionSource source;
+  link::LinkEndpoint endpoint;
+  TimedExecutive exec;
+};
+
+struct Outcome {
+  bool finished = false;
+  std::vector<route::State> final_states;  // the worlds' truth
+  std::vector<Occupancy> occupancy;
+  FleetServeStats stats;
+  std::vector<std::size_t> actions;
+  std::size_t shared_findings = 0;
+  std::string error;
+};
+
+Outcome run_fleet(const std::vector<RobotCase>& cases, const std::vector<route::Cell>& obstacles, std::uint64_t seed,
+                  double loss) {
+  const route::RouteMap map = etl1975();
+  link::InprocBus bus(seed, link::BusFaults{.drop = loss});
+  link::FrameTransport& planner_port = bus.add_port();
+  std::vector<FleetRobotSpec> specs;
+  for (const auto& c : cases) specs.push_back(c.spec);
+  Outcome out;
+  FleetServer server(map, HistoryMap{}, specs, PlannerConfig{}, std::getenv("FLEET_LOG") ? stderr : nullptr, [] { return std::string("t"); });
+  if (auto err = server.begin()) {
+    out.error = *err;
+    return out;
+  }
+  auto link = std::make_unique<link::FleetLink>(planner_port);
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    EXPECT_EQ(link->add_node(cases[i].spec.node, server.server(i), link::LinkConfig{.local_epoch = 100}), "");
+    server.attach(i, *link->endpoint(cases[i].spec.node));
+  }
+  std::vector<std::unique_ptr<ControlHost>> hosts;
+  for (std::size_t i = 0; i < cases.size(); ++i)
+    hosts.push_back(std::make_unique<ControlHost>(static_cast<int>(i), cases[i], map, obstacles, bus.add_port(),
+                                                  out.occupancy));
+  for (std::uint64_t now = 1000; now < 900'000'000; now += 1000) {  // 1 ms steps, 900 s cap
+    bus.advance_to(now);
+    link::CanFrame f;
+    while (planner_port.receive(f)) link->on_frame(f, now);
+    for (auto& h : hosts)
+      while (h->port.receive(f)) h->endpoint.on_frame(f, now);
+    server.pump(now);
+    link->poll(now);
+    for (auto& h : hosts) {
+      h->source.pump(now);
+      h->endpoint.poll(now);
+      if (now % 20'000 == 0) h->exec.step(now);  // 50 Hz executives
+    }
+    if (server.finished()) {
+      out.finished = !server.unreachable();
+      out.error = server.unreachable_reason();
+      break;
+    }
+  }
+  for (auto& h : hosts) {
+    h->exec.park();
+    out.final_states.push_back(h->world.robot());
+    out.actions.push_back(h->exec.actions);
+  }
+  out.stats = server.stats();
+  out.shared_findings = server.history().entries().size();
+  return out;
+}
+
+// The independent oracle: two robots' occupancies of one cell never overlap in time.
+std::string first_overlap(const std::vector<Occupancy>& log) {
+  std::map<std::pair<int, int>, std::vector<const Occupancy*>> by_cell;
+  for (const Occupancy& o : log) by_cell[{o.cell.x, o.cell.y}].push_back(&o);
+  for (const auto& [cell, list] : by_cell)
+    for (std::size_t a = 0; a < list.size(); ++a)
+      for (std::size_t b = a + 1; b < list.size(); ++b)
+        if (list[a]->robot != list[b]->robot && list[a]->from_us <= list[b]->to_us && list[b]->from_us <= list[a]->to_us)
+          return "robots " + std::to_string(list[a]->robot) + " and " + std::to_string(list[b]->robot) + " both on (" +
+                 std::to_string(cell.first) + "," + std::to_string(cell.second) + ") at " +
+                 std::to_string(std::max(list[a]->from_us, list[b]->from_us)) + " us";
+  return "";
+}
+
+// Three robots whose lone routes cross on the paper's map (fleet_test's crossing case).
+std::vector<RobotCase> crossing() {
+  return {{{"a", 1, {3, 3, Dir::E}, {{15, 15}, {}}}},
+          {{"b", 2, {15, 3, Dir::W}, {{3, 15}, {}}}},
+          {{"c", 3, {9, 15, Dir::N}, {{9, 3}, {}}}}};
+}
+
+void expect_every_robot_at_its_goal(const Outcome& out, const std::vector<RobotCase>& cases) {
+  ASSERT_TRUE(out.finished) << out.error;
+  ASSERT_EQ(out.final_states.size(), cases.size());
+  for (std::size_t i = 0; i < cases.size(); ++i)
+    EXPECT_EQ(out.final_states[i].cell(), cases[i].spec.goal.cell) << "robot " << cases[i].spec.name;
+}
+
+TEST(FleetServe, ThreeCrossingRobotsReachTheirGoalsAndNeverShareACell) {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const auto cases = crossing();
+    const Outcome out = run_fleet(cases, {}, seed, 0.10);
+    expect_every_robot_at_its_goal(out, cases);
+    EXPECT_EQ(first_overlap(out.occupancy), "");
+    EXPECT_EQ(out.stats.plans, 1u);
+  }
+}
+
+// Robot c is five times slower than planned: the others' steps that need its cells wait
+// for its reports, and still nobody shares a cell. The oracle can fail: its own check
+// below; and with the dependencies switched off by hand (dependencies_ended() always true)
+// this run and the crossing runs put two robots on (9,3).
+TEST(FleetServe, ALateRobotMakesTheOthersWaitRatherThanCollide) {
+  auto cases = crossing();
+  cases[2].us_per_cell = 1'000'000;
+  const Outcome out = run_fleet(cases, {}, 4, 0.0);
+  expect_every_robot_at_its_goal(out, cases);
+  EXPECT_EQ(first_overlap(out.occupancy), "");
+  EXPECT_GT(out.stats.waits_for_others, 0u);
+  EXPECT_NE(first_overlap({{0, {5, 5}, 0, 100}, {1, {5, 5}, 100, 200}}), "");
+  EXPECT_EQ(first_overlap({{0, {5, 5}, 0, 100}, {1, {5, 5}, 101, 200}, {0, {5, 5}, 150, 160}}), "robots 1 and 0 both on (5,5) at 150 us");
+}
+
+// An obstacle the planner does not know on robot a's fleet route: a's go-ahead fails, the
+// finding enters the shared history map, a goes back to where its step set out, the fleet
+// re-plans around the cell, and every robot reaches its goal, apart at all times.
+TEST(FleetServe, ABlockageOneRobotFindsIsSharedAndTheFleetReplansAroundIt) {
+  const auto cases = crossing();
+  const Outcome out = run_fleet(cases, {{7, 3}}, 5, 0.05);
+  expect_every_robot_at_its_goal(out, cases);
+  EXPECT_EQ(first_overlap(out.occupancy), "");
+  EXPECT_EQ(out.shared_findings, 1u);
+  EXPECT_GE(out.stats.plans, 2u);
+}
+
+TEST(FleetServe, TwoRobotsGivenOneNodeIdAreRefusedByName) {
+  auto cases = crossing();
+  cases[1].spec.node = 1;
+  const Outcome out = run_fleet(cases, {}, 1, 0.0);
+  EXPECT_FALSE(out.finished);
+  EXPECT_EQ(out.error, "robot b: node id 1 is another robot's too");
+}
+
+}  // namespace
+}  // namespace rig::planning::fleet
