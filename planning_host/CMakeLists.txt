@@ -36,7 +36,7 @@ target_compile_options(rig_planner_serve PRIVATE -Wno-missing-field-initializers
 target_compile_definitions(rig_planner_serve PRIVATE RIG_CONSOLE_WEB_DIR="${CMAKE_CURRENT_SOURCE_DIR}/console/web")
 
 add_executable(planning_host main.cpp)
-target_link_libraries(planning_host PRIVATE rig_planner_sim rig_planner_serve rig_console rig_learn rig_fleet_cli rig_cli)
+target_link_libraries(planning_host PRIVATE rig_planner_sim rig_planner_serve rig_console rig_learn rig_fleet_cli rig_fleet_serve_cli rig_cli)
 
 rig_add_gtest(planner_test LABEL unit
   SOURCES tests/planner_test.cpp

@@ -1,6 +1,7 @@
 // planning_host: the planning host's command line. One binary, one subcommand per job.
 #include "planning_host/console/operator_client.hpp"
 #include "planning_host/fleet/fleet_command.hpp"
+#include "planning_host/fleet/fleet_serve_command.hpp"
 #include "planning_host/learn/learn_cli.hpp"
 #include "planning_host/plan_command.hpp"
 #include "planning_host/serve_command.hpp"
@@ -19,6 +20,8 @@ int main(int argc, char** argv) {
       {"operator", "talk to a running serve's operator console", rig::planning::run_operator_command},
       {"learn", "learn a rule's precondition by experiment (§3.2)", rig::learn::run_learn_command},
       {"fleet", "plan several robots on one map without conflicts", rig::planning::fleet::run_fleet_command},
+      {"fleet-serve", "plan for several control hosts on one CAN bus (one robot each)",
+       rig::planning::fleet::run_fleet_serve_command},
   };
   return rig::cli::dispatch(app, subcommands, argc, argv, 1);
 }

@@ -7,7 +7,7 @@ target_link_libraries(rig_fleet PUBLIC rig_planner PRIVATE rig_route_gen)
 
 # `planning_host fleet` (fleet_command.hpp).
 add_library(rig_fleet_cli fleet_command.cpp)
-target_link_libraries(rig_fleet_cli PUBLIC rig_fleet PRIVATE rig_cli rig_route_cli)
+target_link_libraries(rig_fleet_cli PUBLIC rig_fleet rig_cli PRIVATE rig_route_cli)
 
 rig_add_gtest(fleet_test LABEL unit
   SOURCES tests/fleet_test.cpp
@@ -17,6 +17,9 @@ target_compile_definitions(fleet_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR
 # The planning host driving several robots over one FleetLink (fleet_serve.hpp).
 add_library(rig_fleet_serve fleet_serve.cpp)
 target_link_libraries(rig_fleet_serve PUBLIC rig_fleet rig_planner_link)
+# `planning_host fleet-serve` (fleet_serve_command.hpp).
+add_library(rig_fleet_serve_cli fleet_serve_command.cpp)
+target_link_libraries(rig_fleet_serve_cli PUBLIC rig_fleet_serve PRIVATE rig_fleet_cli rig_cli)
 
 rig_add_gtest(fleet_serve_test LABEL unit
   SOURCES tests/fleet_serve_test.cpp

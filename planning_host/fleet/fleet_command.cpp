@@ -23,20 +23,6 @@ struct Options {
   int cbs_nodes = 20000;
 };
 
-// NAME:X,Y,D:X,Y[,D], e.g. a:3,3,E:15,15
-cli::ValueForm<RobotTask> robot_form() {
-  return {"NAME:X,Y,D:X,Y[,D]", "NAME:X,Y,D:X,Y or NAME:X,Y,D:X,Y,D (name, start state, goal cell and heading)",
-          [](const std::string& t) -> std::optional<RobotTask> {
-            const auto a = t.find(':'), b = t.rfind(':');
-            if (a == std::string::npos || a == 0 || b == a) return std::nullopt;
-            const auto start = route::parse_state(t.substr(a + 1, b - a - 1));
-            const std::string goal = t.substr(b + 1);
-            if (!start) return std::nullopt;
-            if (const auto g = route::parse_state(goal)) return RobotTask{t.substr(0, a), *start, {g->cell(), g->dir}};
-            if (const auto c = route::parse_cell(goal)) return RobotTask{t.substr(0, a), *start, {*c, std::nullopt}};
-            return std::nullopt;
-          }};
-}
 
 void add_options(CLI::App& app, Options& o) {
   cli::configure(app,
@@ -79,6 +65,21 @@ void print_plan(const FleetPlan& plan, const std::vector<RobotTask>& tasks) {
 }
 
 }  // namespace
+
+// NAME:X,Y,D:X,Y[,D], e.g. a:3,3,E:15,15
+cli::ValueForm<RobotTask> robot_form() {
+  return {"NAME:X,Y,D:X,Y[,D]", "NAME:X,Y,D:X,Y or NAME:X,Y,D:X,Y,D (name, start state, goal cell and heading)",
+          [](const std::string& t) -> std::optional<RobotTask> {
+            const auto a = t.find(':'), b = t.rfind(':');
+            if (a == std::string::npos || a == 0 || b == a) return std::nullopt;
+            const auto start = route::parse_state(t.substr(a + 1, b - a - 1));
+            const std::string goal = t.substr(b + 1);
+            if (!start) return std::nullopt;
+            if (const auto g = route::parse_state(goal)) return RobotTask{t.substr(0, a), *start, {g->cell(), g->dir}};
+            if (const auto c = route::parse_cell(goal)) return RobotTask{t.substr(0, a), *start, {*c, std::nullopt}};
+            return std::nullopt;
+          }};
+}
 
 int run_fleet_command(const std::vector<std::string>& args) {
   Options o;

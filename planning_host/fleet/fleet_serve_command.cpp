@@ -1,0 +1,173 @@
+#include "planning_host/fleet/fleet_serve_command.hpp"
+
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include "link/candump_log.hpp"
+#include "link/endpoint_loop.hpp"
+#include "link/fleet_link.hpp"
+#include "link/socketcan_transport.hpp"
+#include "planning_host/fleet/fleet_command.hpp"
+#include "planning_host/fleet/fleet_serve.hpp"
+#include "planning_host/planner_cli.hpp"
+#include "util/cli.hpp"
+
+namespace rig::planning::fleet {
+namespace {
+
+constexpr int kBadInput = 1;
+constexpr int kUnreachable = 2;
+constexpr int kTimeout = 3;
+constexpr int kCanFailure = 4;
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+struct Options {
+  std::string iface, map_path, history_path, report_path;
+  std::vector<RobotTask> robots;
+  PlannerConfig config;
+  double timeout_s = 600;
+  bool quiet = false;
+};
+
+void add_options(CLI::App& app, Options& o) {
+  cli::configure(app,
+                 "usage: planning_host fleet-serve --iface IFACE --map FILE --robot NAME:X,Y,D:X,Y[,D]... [options]\n"
+                 "\n"
+                 "One planning host for several robots on one bus: the k-th --robot is control host node k\n"
+                 "(1..15), each with its own planner (DEQ_P/DEQ_E), session and history findings; the routes\n"
+                 "come from the fleet's prioritised plan, each step handed out only once the robots that held\n"
+                 "its cells before have left them; a blockage one robot finds re-plans the fleet around it.\n"
+                 "Runs until every robot is at its goal. planning_host/fleet/README.md\n",
+                 "Exit status: 0 every robot at its goal, 2 the fleet cannot be planned, 1 bad input, 3 timeout,\n"
+                 "4 CAN failure.\n");
+  app.add_option("--iface", o.iface, "SocketCAN interface (vcan0, vxcan0, can0)")->type_name("IFACE")->required();
+  app.add_option("--map", o.map_path, "route map (maps/*.map format), the planner's knowledge")->type_name("FILE")->required();
+  cli::add_repeated(app, "--robot", o.robots, robot_form(), "a robot: name, start, goal; the k-th is node k")->required();
+  app.add_option("--history", o.history_path, "the shared history map: loaded at start (missing = empty), saved on findings")
+      ->type_name("FILE");
+  app.add_option("--report", o.report_path, "a JSON run report (per robot: outcome, present, reports, link), at the end")
+      ->type_name("FILE");
+  cli::add_converted(app, "--timeout", o.timeout_s, cli::number_form<double>("S", "seconds > 0", [](double t) { return t > 0; }),
+                     "give up after S seconds (default 600)");
+  app.add_flag("--quiet", o.quiet, "no event log on stderr");
+}
+
+int bad(const std::string& what) {
+  std::cerr << "planning_host fleet-serve: " << what << "\n";
+  return kBadInput;
+}
+
+void write_report(const std::string& path, const char* outcome, const FleetServer& fleet, const link::FleetLink& link,
+                  double elapsed_s) {
+  std::ofstream o(path);
+  o << "{\n  \"outcome\": \"" << outcome << "\",\n  \"elapsed_s\": " << elapsed_s
+    << ",\n  \"fleet_plans\": " << fleet.stats().plans << ",\n  \"steps_started\": " << fleet.stats().steps_started
+    << ",\n  \"waits_for_others\": " << fleet.stats().waits_for_others
+    << ",\n  \"findings_shared\": " << fleet.stats().findings_shared << ",\n  \"robots\": [";
+  for (std::size_t i = 0; i < fleet.size(); ++i) {
+    const FleetRobotSpec& s = fleet.spec(i);
+    const auto& st = fleet.server(i).stats();
+    const link::LinkEndpoint* ep = link.endpoint(s.node);
+    o << (i ? ",\n" : "\n") << "    {\"name\": \"" << s.name << "\", \"node\": " << int{s.node} << ", \"goal\": \""
+      << to_string(s.goal) << "\", \"at_goal\": " << (fleet.at_goal(i) ? "true" : "false") << ", \"present\": \""
+      << route::to_string(fleet.planner(i).present_state()) << "\", \"reports\": " << st.reports
+      << ", \"failures\": " << st.failures << ", \"peer_restarts\": " << st.peer_restarts
+      << ", \"frames_retransmitted\": " << (ep ? ep->counters().frames_retransmitted : 0)
+      << ", \"in_conflict\": " << (link.in_conflict(s.node) ? "true" : "false") << "}";
+  }
+  o << "\n  ]\n}\n";
+}
+
+}  // namespace
+
+int run_fleet_serve_command(const std::vector<std::string>& args) {
+  Options o;
+  CLI::App app{"", "planning_host fleet-serve"};
+  add_options(app, o);
+  if (const auto status = cli::parse(app, args, kBadInput)) return *status;
+  if (o.robots.size() > link::kMaxNodeId) return bad("at most 15 robots (node ids 1..15)");
+  auto loaded = route::RouteMap::load(o.map_path);
+  if (auto* e = std::get_if<route::MapError>(&loaded)) return bad(e->to_string());
+  HistoryMap history;
+  if (!o.history_path.empty()) {
+    auto h = HistoryMap::load(o.history_path);
+    if (auto* e = std::get_if<route::MapError>(&h)) return bad(e->to_string());
+    history = std::get<HistoryMap>(std::move(h));
+  }
+  std::vector<FleetRobotSpec> specs;
+  for (std::size_t k = 0; k < o.robots.size(); ++k)
+    specs.push_back({o.robots[k].name, static_cast<std::uint8_t>(k + 1), o.robots[k].start, o.robots[k].goal});
+  std::FILE* log = o.quiet ? nullptr : stderr;
+  FleetServer fleet(std::get<route::RouteMap>(loaded), std::move(history), specs, o.config, log);
+  if (auto err = fleet.begin()) return bad(*err);
+
+  link::SocketCanTransport can(
+      link::SocketCanOptions{.interface = o.iface, .filters = {link::to_id_filter(link::kPlannerRxFilter)}});
+  if (!can.is_open()) {
+    std::cerr << "planning_host fleet-serve: " << can.open_error() << "\n";
+    return kCanFailure;
+  }
+  auto link = std::make_unique<link::FleetLink>(can);
+  const auto epoch = link::epoch_from_clock(link::realtime_now_us());
+  for (std::size_t i = 0; i < fleet.size(); ++i) {
+    const std::string err = link->add_node(specs[i].node, fleet.server(i), link::LinkConfig{.local_epoch = epoch});
+    if (!err.empty()) return bad("robot " + specs[i].name + ": " + err);
+    fleet.attach(i, *link->endpoint(specs[i].node));
+  }
+  link->set_conflict_handler([log](std::uint8_t node, const std::string& message) {
+    if (log) std::fprintf(log, "[fleet] node %d: %s\n", node, message.c_str());
+  });
+  std::signal(SIGTERM, on_signal);
+  std::signal(SIGINT, on_signal);
+  if (log)
+    std::fprintf(log, "[fleet] serving %zu robots on %s (nodes 1..%zu, epoch %u)\n", fleet.size(), o.iface.c_str(),
+                 fleet.size(), epoch);
+  const std::uint64_t t0 = link::monotonic_now_us();
+  std::uint64_t last_status = t0;
+  std::size_t history_saved = fleet.history().entries().size();
+  const char* outcome = "timeout";
+  int status = kTimeout;
+  while (!g_stop) {
+    link->step(20'000);
+    const std::uint64_t now = link::monotonic_now_us();
+    fleet.pump(now);
+    if (!o.history_path.empty() && fleet.history().entries().size() != history_saved) {
+      if (auto err = fleet.history().save(o.history_path)) std::cerr << "planning_host fleet-serve: " << *err << "\n";
+      history_saved = fleet.history().entries().size();
+    }
+    if (log && now - last_status >= 1'000'000) {
+      std::fprintf(log, "[fleet] status: %s\n", fleet.status_line().c_str());
+      last_status = now;
+    }
+    if (fleet.finished()) {
+      // Let the last acknowledgements go out before leaving the bus.
+      for (const std::uint64_t end = now + 300'000; link::monotonic_now_us() < end;) link->step(20'000);
+      outcome = fleet.unreachable() ? "unreachable" : "goal";
+      status = fleet.unreachable() ? kUnreachable : 0;
+      if (log) {
+        for (std::size_t i = 0; i < fleet.size(); ++i)
+          std::fprintf(log, "[fleet] robot %s: %s at %s\n", specs[i].name.c_str(),
+                       fleet.at_goal(i) ? "goal reached" : "not at its goal",
+                       route::to_string(fleet.planner(i).present_state()).c_str());
+        if (fleet.unreachable()) std::fprintf(log, "[fleet] %s\n", fleet.unreachable_reason().c_str());
+      }
+      break;
+    }
+    if (static_cast<double>(now - t0) > o.timeout_s * 1e6) {
+      std::cerr << "planning_host fleet-serve: not every robot at its goal after " << o.timeout_s << " s ("
+                << fleet.status_line() << ")\n";
+      break;
+    }
+  }
+  if (g_stop) outcome = "stopped";
+  if (!o.report_path.empty())
+    write_report(o.report_path, outcome, fleet, *link, static_cast<double>(link::monotonic_now_us() - t0) / 1e6);
+  return status;
+}
+
+}  // namespace rig::planning::fleet
