@@ -93,8 +93,8 @@ bool read_truth(const std::string& path, std::vector<TruthPoint>& track,
 // The truth up to sim time t_s: the trajectory, the failure points, and (when `robot`)
 // the robot at t_s with its time.
 void draw_truth(cv::Mat& img, const std::vector<TruthPoint>& track, const std::vector<TruthEvent>& events,
-                double t_s, bool robot) {
-  const cv::Scalar kTruth(40, 40, 40), kFail(30, 30, 220), kRobot(0, 110, 230);
+                double t_s, bool robot, const cv::Scalar& kTruth = cv::Scalar(40, 40, 40)) {
+  const cv::Scalar kFail(30, 30, 220), kRobot(0, 110, 230);
   std::size_t i = 1;
   for (; i < track.size() && track[i].t_s <= t_s; ++i)
     cv::line(img, centre(track[i - 1].x_cells, track[i - 1].y_cells), centre(track[i].x_cells, track[i].y_cells),
@@ -107,6 +107,15 @@ void draw_truth(cv::Mat& img, const std::vector<TruthPoint>& track, const std::v
   char label[32];
   std::snprintf(label, sizeof label, "t = %.1f s", at.t_s);
   cv::putText(img, label, {img.cols - 130, 16}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0});
+}
+
+// A fleet robot's name, from its truth log's "# robot NAME" header ("" if none).
+std::string truth_robot_name(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line) && !line.empty() && line[0] == '#')
+    if (line.rfind("# robot ", 0) == 0) return line.substr(8);
+  return "";
 }
 
 // `frames` frames evenly over the truth's time span, `fps` a second; false + error when
@@ -131,6 +140,7 @@ bool write_video(const std::string& path, const cv::Mat& background, const std::
 
 int main(int argc, char** argv) {
   std::string map_path, trace_path, truth_path, out_path, title, video_path;
+  std::vector<std::string> robot_truths;
   int video_frames = 60;
   std::vector<Cell> blocks;
   CLI::App app{"", "render_run"};
@@ -139,6 +149,10 @@ int main(int argc, char** argv) {
   app.add_option("--trace", trace_path, "the planner's trace (planning_host plan|serve --trace-json)")
       ->type_name("JSON");
   app.add_option("--truth", truth_path, "the simulator's truth log (robot --truth-log)")->type_name("FILE");
+  app.add_option("--robot-truth", robot_truths,
+                 "a fleet robot's truth log (robot --robot ... --truth-log: truth.NAME.log), drawn in a\n"
+                 "colour of its own and named (repeatable)")
+      ->type_name("FILE");
   rig::cli::add_repeated(app, "--block", blocks, rig::route::cell_form(),
                          "a cell that was really blocked (drawn as the truth; repeatable)");
   app.add_option("--title", title, "a line of text on top")->type_name("TEXT");
@@ -157,7 +171,7 @@ int main(int argc, char** argv) {
   const auto& map = std::get<rig::route::RouteMap>(loaded);
 
   const int w = map.width() * kPxPerCell + 2 * kMargin;
-  const int h = map.height() * kPxPerCell + 2 * kMargin + kLegendH;
+  const int h = map.height() * kPxPerCell + 2 * kMargin + kLegendH + 16 * static_cast<int>(robot_truths.size());
   cv::Mat img(h, w, CV_8UC3, cv::Scalar(245, 245, 240));
   const cv::Scalar kRoute(170, 170, 170), kTruth(40, 40, 40), kFail(30, 30, 220),  // kTruth, kFail: draw_truth's
       kEstimate(0, 140, 255), kHistory(140, 0, 140), kDp(110, 110, 110);
@@ -269,6 +283,28 @@ int main(int argc, char** argv) {
     std::cout << video_path << "\n";
   }
   draw_truth(img, track, events, track.empty() ? 0 : track.back().t_s, false);
+  // The fleet's robots, each in its own colour, named at its last pose.
+  const cv::Scalar kFleet[] = {{200, 90, 20},  {40, 160, 40},  {170, 40, 170}, {20, 140, 220}, {140, 140, 0},
+                               {0, 80, 200},   {120, 60, 20},  {90, 90, 230},  {20, 110, 110}, {200, 40, 90},
+                               {60, 60, 60},   {0, 190, 190},  {160, 100, 200}, {100, 180, 120}, {40, 40, 140}};
+  for (std::size_t r = 0; r < robot_truths.size(); ++r) {
+    std::vector<TruthPoint> rt;
+    std::vector<TruthEvent> re;
+    if (!read_truth(robot_truths[r], rt, re, error)) {
+      std::cerr << "render_run: " << error << "\n";
+      return 1;
+    }
+    const cv::Scalar colour = kFleet[r % std::size(kFleet)];
+    draw_truth(img, rt, re, rt.empty() ? 0 : rt.back().t_s, false, colour);
+    std::string name = truth_robot_name(robot_truths[r]);
+    if (name.empty()) name = "robot " + std::to_string(r + 1);
+    int fails = 0;
+    for (const auto& e : re) fails += e.kind == "end" && !e.ok;
+    if (!rt.empty())
+      cv::putText(img, name, centre(rt.back().x_cells, rt.back().y_cells) + cv::Point(8, -8), cv::FONT_HERSHEY_SIMPLEX,
+                  0.5, colour, 2);
+    legend(colour, "robot " + name + ": driven trajectory (truth), " + std::to_string(fails) + " failures");
+  }
   if (!rig::util::write_png(out_path, std::span<const std::uint8_t>(img.data, img.total() * img.elemSize()),
                             img.cols, img.rows, rig::util::PngColour::Bgr, &error)) {
     std::cerr << "render_run: " << error << "\n";
