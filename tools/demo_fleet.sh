@@ -17,8 +17,9 @@ fleet_tasks() {
 }
 
 run_fleet() {
-  local tasks names=() froms=() tos=() t
-  mapfile -t tasks < <(fleet_tasks)
+  local tasks=() names=() froms=() tos=() t
+  local listed; listed="$(fleet_tasks)"  # (no process substitution: the VM has no /dev/fd)
+  [ -n "$listed" ] && mapfile -t tasks <<< "$listed"
   [ "${#tasks[@]}" -gt 0 ] || { echo "demo: no robots (the map has too few decision points?)" >&2; return 1; }
   for t in "${tasks[@]}"; do
     names+=("${t%%:*}"); local rest="${t#*:}"; froms+=("${rest%%:*}"); tos+=("${rest#*:}")
