@@ -159,3 +159,16 @@ rig_add_scenario(operator_console
 rig_add_scenario(learn_on_rig
   DEMO --learn --fault "loss 10% duplicate 5%" --at primitive=12:kill-control --at primitive=25:kill-planner
   CHECK --kill-control-at 12 --kill-planner-at 25)
+
+# Several robots on one bus (issue 13): three robots whose lone routes cross on the paper's
+# map (a east then south, b west then south, c north through both), one planning host
+# (planning_host fleet-serve) and three control hosts (nodes 1..3) on the one vxcan pair
+# with 20% loss both ways, one robot process with every body. Several checks in one run
+# (check_fleet.py): every body ends on its goal by its truth log, fleet_truth finds no two
+# bodies ever closer than one body length, the loss made the sessions retransmit, and at
+# least one robot's step waited for another robot to leave its cells. (Not yet here: the
+# SIGKILL of one control host keyed to a robot's position: robot --robot takes no --event.)
+rig_add_scenario(fleet3_loss
+  DEMO --map ${ETL} --robot a:3,3,E:15,15 --robot b:15,3,W:3,15 --robot c:9,15,N:9,3 --block none
+       --fault "loss 20%" --timeout 900
+  CHECK --robot a:15,15 --robot b:3,15 --robot c:9,3 --min-retransmissions 1 --min-waits 1)

@@ -2,7 +2,7 @@
 # scenario.sh OUT_DIR -- DEMO_ARGS... -- CHECK_ARGS...
 # One end-to-end `can` test: runs tools/demo natively (this test runs where SocketCAN
 # exists: inside tools/canvm here) into OUT_DIR, then checks the run with check_run.py
-# (check_learn.py when the demo ran with --learn).
+# (check_learn.py when the demo ran with --learn, check_fleet.py with --robot/--robots).
 # Fails loudly when there is no CAN: tools/canbus cannot bring the channel up.
 set -uo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -16,11 +16,14 @@ rm -rf "$out"; mkdir -p "$out"
 rc=$?
 if [ "$rc" != 0 ]; then
   echo "scenario: tools/demo exited $rc; last lines of its logs:"
-  for f in plan.log control.log robot.log arm.log events.log; do
+  for f in plan.log control.log robot.log arm.log events.log report.txt; do
     [ -f "$out/$f" ] && { echo "--- $f"; tail -n 15 "$out/$f"; }
   done
   exit 1
 fi
 checker=check_run.py
-for a in "${demo[@]}"; do [ "$a" = --learn ] && checker=check_learn.py; done
+for a in "${demo[@]}"; do
+  [ "$a" = --learn ] && checker=check_learn.py
+  { [ "$a" = --robot ] || [ "$a" = --robots ]; } && checker=check_fleet.py
+done
 exec /usr/bin/python3 "$here/$checker" --out "$out" "$@"
