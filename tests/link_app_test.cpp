@@ -15,6 +15,7 @@
 #include "control_host/core_memory.hpp"
 #include "control_host/link_action_source.hpp"
 #include "link/inproc_bus.hpp"
+#include "tests/action_source_support.hpp"
 #include "planning_host/link_server.hpp"
 #include "planning_host/sim_executor.hpp"
 
@@ -39,19 +40,7 @@ class InstantExecutive {
 
   void step() {
     if (dead) return;
-    std::array<std::uint16_t, 8> cancel{};
-    const std::size_t nc = source_.poll_cancellations(cancel);
-    for (std::size_t i = 0; i < nc; ++i) {
-      auto it = std::find_if(queue_.begin(), queue_.end(), [&](auto& a) { return a.id == cancel[i]; });
-      const bool found = it != queue_.end();
-      if (found) queue_.erase(it);
-      source_.on_cancel_result(cancel[i], found);
-    }
-    if (queue_.size() < 2) {
-      std::array<control::ActionItem, 8> in{};
-      const std::size_t n = source_.request_actions(std::span(in).first(8 - queue_.size()));
-      queue_.insert(queue_.end(), in.begin(), in.begin() + static_cast<long>(n));
-    }
+    test_support::serve_action_source(source_, queue_);
     if (queue_.empty()) return;
     const control::ActionItem a = queue_.front();
     queue_.pop_front();

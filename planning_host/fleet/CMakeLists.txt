@@ -25,6 +25,8 @@ rig_add_gtest(fleet_serve_test LABEL unit
   SOURCES tests/fleet_serve_test.cpp
   LIBS rig_fleet_serve rig_planner_sim rig_control_link rig_link_inproc)
 target_compile_definitions(fleet_serve_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+rig_folder_headers(tests top_tests_headers)  # tests/action_source_support.hpp
+target_include_directories(fleet_serve_test PRIVATE ${top_tests_headers})
 
 # Benchmark (not a test): prioritised planning vs CBS vs each robot alone, 2..15 robots.
 add_executable(fleet_bench bench/fleet_bench.cpp)

@@ -18,6 +18,7 @@
 #include "control_host/link_action_source.hpp"
 #include "link/fleet_link.hpp"
 #include "link/inproc_bus.hpp"
+#include "tests/action_source_support.hpp"
 #include "planning_host/fleet/fleet_serve.hpp"
 #include "planning_host/sim_executor.hpp"
 
@@ -50,19 +51,7 @@ class TimedExecutive {
       : robot_(robot), source_(source), world_(world), us_per_cell_(us_per_cell), log_(log) {}
 
   void step(std::uint64_t now_us) {
-    std::array<std::uint16_t, 8> cancel{};
-    const std::size_t nc = source_.poll_cancellations(cancel);
-    for (std::size_t i = 0; i < nc; ++i) {
-      auto it = std::find_if(queue_.begin(), queue_.end(), [&](auto& a) { return a.id == cancel[i]; });
-      const bool found = it != queue_.end();
-      if (found) queue_.erase(it);
-      source_.on_cancel_result(cancel[i], found);
-    }
-    if (queue_.size() < 2) {
-      std::array<control::ActionItem, 8> in{};
-      const std::size_t n = source_.request_actions(std::span(in).first(8 - queue_.size()));
-      queue_.insert(queue_.end(), in.begin(), in.begin() + static_cast<long>(n));
-    }
+    test_support::serve_action_source(source_, queue_);
     if (running_ && now_us >= running_end_us_) finish(now_us);
     if (!running_ && !queue_.empty()) start(now_us);
   }
