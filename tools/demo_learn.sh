@@ -84,8 +84,10 @@ run_learn() {
   # The last incarnation's output is the whole trace (a restarted learner replays its journal).
   cp "$out/learn-trace.$incarnation.txt" "$out/learn-trace.txt"
   "$build/tools/candecode" "${auth_args[@]}" "$out/candump.log" > "$out/candump.decoded.txt" || echo "demo: candecode failed" >&2
-  "$build/tools/render_learn" --journal "$out/learn.journal" --out "$out/experiments.png" \
-    --title "learning on the rig: $goal_text, $(basename "$prob"), faults: ${fault:-none}" || echo "demo: render_learn failed" >&2
+  if [ "$render" = 1 ]; then
+    "$build/tools/render_learn" --journal "$out/learn.journal" --out "$out/experiments.png" \
+      --title "learning on the rig: $goal_text, $(basename "$prob"), faults: ${fault:-none}" || echo "demo: render_learn failed" >&2
+  fi
   {
     echo "run: learning, $goal_text on $(basename "$dom") / $(basename "$prob"), faults: ${fault:-none} ($plan_if <-> $ctrl_if)"
     echo "planning host exit status: $plan_rc; wall time: $(awk "BEGIN { printf \"%.1f\", $t1 - $t0 }") s; incarnations: $incarnation"

@@ -116,7 +116,7 @@ def main():
         f.unlink()
     (out / "robot-events.log").unlink(missing_ok=True)
     lane = a.lane if a.lane != "auto" else ("native" if can_native() else "vm")
-    demo = [str(TOP / "tools/demo"), "--lane", "native", "--no-build", "--out", str(out),
+    demo = [str(TOP / "tools/demo"), "--lane", "native", "--no-build", "--no-render", "--out", str(out),
             "--at", "enter=3,4:block:0,0", "--at", "enter=3,5:wait:browser", "--at", "enter=4,9:wait:browser2",
             "--ask-operator"]
     if lane == "vm":

@@ -12,7 +12,7 @@ out="$1"; shift
 demo=(); while [ $# -gt 0 ] && [ "$1" != "--" ]; do demo+=("$1"); shift; done
 [ "${1:-}" = "--" ] && shift
 rm -rf "$out"; mkdir -p "$out"
-"$top/tools/demo" --lane native --no-build --out "$out" "${demo[@]}"
+"$top/tools/demo" --lane native --no-build --no-render --out "$out" "${demo[@]}"
 rc=$?
 if [ "$rc" != 0 ]; then
   echo "scenario: tools/demo exited $rc; last lines of its logs:"
