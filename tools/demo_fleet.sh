@@ -4,7 +4,7 @@
 # (firmware_sim/fleet.hpp) and one control host per robot (node k for the k-th robot) in
 # rig-ctrl, one planning host (planning_host fleet-serve) in rig-plan, all on the one pair.
 # Uses tools/demo's variables (map, seed, blocks, out, build, plan_if, ctrl_if, pids,
-# dump_pid, timeout_s, fleet_robots, fleet_draw).
+# dump_pid, timeout_s, render, fleet_robots, fleet_draw).
 
 # The robots as NAME:X,Y,D:X,Y[,D], one a line: given, or drawn (seeded) by the fleet planner.
 fleet_tasks() {
@@ -58,8 +58,9 @@ run_fleet() {
   local truths=()
   for ((i = 0; i < n; i++)); do truths+=(--robot-truth "$out/truth.${names[i]}.log"); done
   local block_draw=(); for b in "${blocks[@]}"; do block_draw+=(--block "$b"); done
-  "$build/tools/render_run" --map "$map" "${truths[@]}" "${block_draw[@]}" --out "$out/run.png" \
-    --title "$n robots, one bus: $(basename "$map")" > /dev/null || true
+  # shellcheck disable=SC2154  # render: tools/demo's (--no-render)
+  [ "$render" = 1 ] && { "$build/tools/render_run" --map "$map" "${truths[@]}" "${block_draw[@]}" --out "$out/run.png" \
+    --title "$n robots, one bus: $(basename "$map")" > /dev/null || echo "demo: render_run failed" >&2; }
   {
     echo "fleet run: $n robots on $(basename "$map"), planning host exit status $status"
     for ((i = 0; i < n; i++)); do
