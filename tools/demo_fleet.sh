@@ -6,13 +6,14 @@
 # Uses tools/demo's variables (map, seed, blocks, out, build, plan_if, ctrl_if, pids,
 # dump_pid, timeout_s, render, fleet_robots, fleet_draw).
 
-# The robots as NAME:X,Y,D:X,Y[,D], one a line: given, or drawn (seeded) by the fleet planner.
+# The robots as NAME:X,Y,D:X,Y[,D], one a line: given, or drawn (seeded) by the fleet planner
+# (the tasks only: whether the fleet can be planned, fleet-serve says).
 fleet_tasks() {
   if [ "${#fleet_robots[@]}" -gt 0 ]; then
     printf '%s\n' "${fleet_robots[@]}"
     return
   fi
-  "$build/planning_host/planning_host" fleet --map "$map" --robots "$fleet_draw" --seed "$seed" --planner prioritised |
+  "$build/planning_host/planning_host" fleet --map "$map" --robots "$fleet_draw" --seed "$seed" --planner alone |
     sed -n 's/^robot \([^ ]*\)  S(\([0-9]*,[0-9]*,[NESW]\)) -> S\{0,1\}(\([0-9,NESW]*\)):.*/\1:\2:\3/p'
 }
 
