@@ -7,12 +7,26 @@ target_link_libraries(rig_fleet PUBLIC rig_planner PRIVATE rig_route_gen)
 
 # `planning_host fleet` (fleet_command.hpp).
 add_library(rig_fleet_cli fleet_command.cpp)
-target_link_libraries(rig_fleet_cli PUBLIC rig_fleet PRIVATE rig_cli rig_route_cli)
+target_link_libraries(rig_fleet_cli PUBLIC rig_fleet rig_cli PRIVATE rig_route_cli)
 
 rig_add_gtest(fleet_test LABEL unit
   SOURCES tests/fleet_test.cpp
   LIBS rig_fleet rig_fleet_cli rig_route_gen)
 target_compile_definitions(fleet_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+
+# The planning host driving several robots over one FleetLink (fleet_serve.hpp).
+add_library(rig_fleet_serve fleet_serve.cpp)
+target_link_libraries(rig_fleet_serve PUBLIC rig_fleet rig_planner_link)
+# `planning_host fleet-serve` (fleet_serve_command.hpp).
+add_library(rig_fleet_serve_cli fleet_serve_command.cpp)
+target_link_libraries(rig_fleet_serve_cli PUBLIC rig_fleet_serve PRIVATE rig_fleet_cli rig_cli)
+
+rig_add_gtest(fleet_serve_test LABEL unit
+  SOURCES tests/fleet_serve_test.cpp
+  LIBS rig_fleet_serve rig_planner_sim rig_control_link rig_link_inproc)
+target_compile_definitions(fleet_serve_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+rig_folder_headers(tests top_tests_headers)  # tests/action_source_support.hpp
+target_include_directories(fleet_serve_test PRIVATE ${top_tests_headers})
 
 # Benchmark (not a test): prioritised planning vs CBS vs each robot alone, 2..15 robots.
 add_executable(fleet_bench bench/fleet_bench.cpp)
