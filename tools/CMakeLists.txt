@@ -14,6 +14,8 @@ add_executable(canflood canflood.cpp)
 target_link_libraries(canflood PRIVATE rig_link rig_cli)
 add_executable(bench_link bench_link.cpp)
 target_link_libraries(bench_link PRIVATE rig_link_tools rig_cli Threads::Threads)
+# The bench's bus-time formula against hand-computed CAN FD frame lengths.
+rig_add_gtest(bench_support_test LABEL unit SOURCES tests/bench_support_test.cpp LIBS rig_link_tools)
 # ---- end link-can
 
 # ---- decoders for the ecosystem (issue 12): the Wireshark dissector and the DBC, held to
@@ -44,6 +46,17 @@ add_test(NAME Decoders.BothMatchCandecodeOnRandomFrames
   COMMAND sh -c "/usr/bin/python3 $0/random_frames.py --count 3000 --seed 1 --out $1 && /usr/bin/python3 $0/compare_decoders.py tshark --log $1 --candecode $2 --lua $3 && /usr/bin/python3 $0/compare_decoders.py dbc --log $1 --candecode $2 --dbc $4"
           ${rig_decoder_tests} ${CMAKE_CURRENT_BINARY_DIR}/decoders-random.candump.log $<TARGET_FILE:candecode>
           ${CMAKE_CURRENT_SOURCE_DIR}/wireshark/rig.lua ${PROJECT_SOURCE_DIR}/link/rig.dbc)
+# The same with CAN FD frames among them (PROTOCOL.md §15: SegmentData up to 64 bytes, the
+# other types at their classic lengths in FD frames, FD frames with and without BRS), and
+# the FD length mutants of rig.lua, which must be caught on that log.
+add_test(NAME Decoders.BothMatchCandecodeOnRandomFdFrames
+  COMMAND sh -c "/usr/bin/python3 $0/random_frames.py --fd --count 3000 --seed 2 --out $1 && /usr/bin/python3 $0/compare_decoders.py tshark --log $1 --candecode $2 --lua $3 && /usr/bin/python3 $0/compare_decoders.py dbc --log $1 --candecode $2 --dbc $4"
+          ${rig_decoder_tests} ${CMAKE_CURRENT_BINARY_DIR}/decoders-random-fd.candump.log $<TARGET_FILE:candecode>
+          ${CMAKE_CURRENT_SOURCE_DIR}/wireshark/rig.lua ${PROJECT_SOURCE_DIR}/link/rig.dbc)
+add_test(NAME Decoders.FdComparisonCatchesAWrongDissector
+  COMMAND sh -c "/usr/bin/python3 $0/random_frames.py --fd --count 3000 --seed 2 --out $1 && /usr/bin/python3 $0/mutants.py tshark-fd --log $1 --candecode $2 --file $3"
+          ${rig_decoder_tests} ${CMAKE_CURRENT_BINARY_DIR}/decoders-random-fd-mutants.candump.log $<TARGET_FILE:candecode>
+          ${CMAKE_CURRENT_SOURCE_DIR}/wireshark/rig.lua)
 # MACs: the first 700 frames of an authenticated §3.1 run with faults and that run's
 # (throwaway) key: rig.lua checks every Auth frame as candecode --auth-key-file does.
 add_test(NAME Decoders.TsharkChecksMacsAsCandecode
@@ -58,13 +71,13 @@ add_test(NAME Decoders.MacComparisonCatchesAWrongCheck
 add_test(NAME Decoders.DbcIsWhatGenRigDbcWrites
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/gen-rig-dbc --check ${PROJECT_SOURCE_DIR}/link/rig.dbc)
 set_tests_properties(Decoders.TsharkMatchesCandecode Decoders.DbcMatchesCandecode
-  Decoders.BothMatchCandecodeOnRandomFrames Decoders.TsharkChecksMacsAsCandecode
+  Decoders.BothMatchCandecodeOnRandomFrames Decoders.BothMatchCandecodeOnRandomFdFrames Decoders.TsharkChecksMacsAsCandecode
   Decoders.DbcIsWhatGenRigDbcWrites PROPERTIES LABELS unit)
 # The mutant tests check the comparisons themselves (a broken dissector, MAC check or DBC
 # must be caught); label `meta`: the sanitizer lane skips them, as they test Lua and DBC
 # text, not the C++ it instruments (and cost it minutes under ASan).
 set_tests_properties(Decoders.TsharkComparisonCatchesAWrongDissector Decoders.DbcComparisonCatchesAWrongDbc
-  Decoders.MacComparisonCatchesAWrongCheck PROPERTIES LABELS "unit;meta")
+  Decoders.MacComparisonCatchesAWrongCheck Decoders.FdComparisonCatchesAWrongDissector PROPERTIES LABELS "unit;meta")
 
 # ---- integration: the picture of a run
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)

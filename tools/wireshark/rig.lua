@@ -3,6 +3,8 @@
 -- (0x000-0x3FF) is decoded into type, direction, node, session tag, sequence number, the
 -- fields of its message (§3), the CRC-8 check (§1), repeats and, on an authenticated link,
 -- the Auth frame (§11.3), its MAC checked when the preference rig.key_file names the key.
+-- CAN FD frames (candump's `id##F data`, a --fd run, §15) are decoded too: SegmentData of
+-- up to 64 bytes, every other frame at its classic length.
 --
 --   tshark -X lua_script:tools/wireshark/rig.lua -r out/demo/candump.log
 --   wireshark -X lua_script:tools/wireshark/rig.lua out/demo/candump.log
@@ -114,6 +116,12 @@ local can_rtr = Field.new("can.flags.rtr")
 local can_err = Field.new("can.flags.err")
 local can_xtd = Field.new("can.flags.xtd")
 local can_id = Field.new("can.id")
+-- Present only in a CAN FD frame (Wireshark's canfd dissector, candump's `id##F data`).
+local canfd_brs = Field.new("canfd.flags.brs")
+
+-- The data lengths a CAN FD frame can have (ISO 11898-1: 0..8, 12, 16, 20, 24, 32, 48, 64).
+local FD_LENGTHS = { [12] = true, [16] = true, [20] = true, [24] = true, [32] = true, [48] = true, [64] = true }
+local function fd_len_ok(len) return len <= 8 or FD_LENGTHS[len] == true end
 
 -- A flag of the CAN dissector's; absent (a CAN FD frame has no RTR flag) is false.
 local function flag(field)
@@ -285,7 +293,9 @@ BODY["segment"] = function(tvb)
            string.format(" crc16=%04X", crc16) .. (fin and " end" or "")
   end
 end
--- SegmentData (§12.1): [blk:2|req:1|idx:5] [1..7 payload bytes], no crc8.
+-- SegmentData (§12.1): [blk:2|req:1|idx:5] [1..7 payload bytes], no crc8; on CAN FD up
+-- to 63 payload bytes (§15; the padding of the last frame is payload here, as in
+-- decode_frame: only the reassembler knows where the message ends).
 BODY["segment-data"] = function(tvb, len)
   if len < 2 then return "wrong-length" end
   local b = tvb(0, 1):uint()
@@ -321,14 +331,18 @@ BODY["block-ack"] = function(tvb)
 end
 
 -- Direction, node and type from the id; then length, CRC and fields, in decode_frame's order.
-local function classify(id, tvb, len)
+-- fd: a CAN FD frame, in which SegmentData may be longer than 8 bytes (§15); every other
+-- frame keeps its classic length, FD or not.
+local function classify(id, tvb, len, fd)
   local code = bit32.rshift(id, 5)
   local t = TYPES[code]
   if t == nil then return "unknown-type", code end
   local dir = bit32.band(bit32.rshift(id, 4), 1) == 0 and "down" or "up"
   if bit32.band(id, 0x0F) == 0 then return "reserved-node", code, t, dir end
   if t.dirs ~= "both" and t.dirs ~= dir then return "wrong-direction", code, t, dir end
-  if len > 8 then return "wrong-length", code, t, dir end
+  if len > 8 and not (fd and fd_len_ok(len) and len <= 64 and t.name == "segment-data") then
+    return "wrong-length", code, t, dir
+  end
   if t.no_crc then
     local err, body = BODY[t.name](tvb, len)
     return err, code, t, dir, body
@@ -511,7 +525,7 @@ function rig.dissector(tvb, pinfo, tree)
   local id = can_id() and can_id()()
   if id == nil or id > 0x3FF then return 0 end
   local len = tvb:len()
-  local err, code, t, dir, body = classify(id, tvb, len)
+  local err, code, t, dir, body = classify(id, tvb, len, canfd_brs() ~= nil)
   local node = bit32.band(id, 0x0F)
   local st = tree:add(rig, tvb())
   st:add(F.code, code)

@@ -16,7 +16,8 @@ after the frame's type, direction and node, and every signal must equal candecod
 of the same name, every field of the message having its signal.
 
 --expect-types a,b,...: each of these types must occur in the log (so a log that lacks
-them cannot pass by having nothing to compare). Exit 0 when all holds; otherwise each
+them cannot pass by having nothing to compare). --expect-fd (tshark): every frame must be
+read as a CAN FD frame (Wireshark's canfd dissector), as on a --fd run's cable. Exit 0 when all holds; otherwise each
 disagreement is printed (at most 20) and the exit status is 1.
 """
 import argparse
@@ -130,7 +131,10 @@ def compare_tshark(a, records, report):
         mac = shown.pop("auth.mac_check", None)
         if mac != rec.get("mac"):
             report.add(f"{where}: MAC check {mac!r} in tshark, {rec.get('mac')!r} in candecode")
-        claimed = "rig" in cols[1].split(":")
+        protocols = cols[1].split(":")
+        if a.expect_fd and "canfd" not in protocols:
+            report.add(f"{where}: not a CAN FD frame in tshark (protocols {cols[1]}; --expect-fd)")
+        claimed = "rig" in protocols
         if not want:
             if claimed or shown:
                 report.add(f"{where}: not a rig frame, but the dissector decoded it: {shown}")
@@ -220,6 +224,8 @@ def main():
     ap.add_argument("--lua", help="the dissector (tshark)")
     ap.add_argument("--dbc", help="the DBC file (dbc)")
     ap.add_argument("--expect-types", default="", help="types that must occur, comma-separated")
+    ap.add_argument("--expect-fd", action="store_true",
+                    help="tshark: every frame of the log must be a CAN FD frame (a --fd run, PROTOCOL.md §15)")
     ap.add_argument("--key-file", help="the link's key: Auth frames are checked (candecode --auth-key-file, "
                                        "tshark -o rig.key_file:)")
     a = ap.parse_args()

@@ -3,7 +3,7 @@
 dissector or of the DBC with one plausible mistake, and compare_decoders.py must fail on
 it with a disagreement (exit 1), where it passes on the real file.
 
-  mutants.py tshark|dbc --log LOG --candecode BIN --file tools/wireshark/rig.lua|link/rig.dbc
+  mutants.py tshark|tshark-mac|tshark-fd|dbc --log LOG --candecode BIN --file tools/wireshark/rig.lua|link/rig.dbc
 """
 import argparse
 import os
@@ -39,6 +39,14 @@ MUTANTS = {
         ("no counter in the MAC", "for i = 0, 6 do msg[#msg + 1] = math.floor(counter / 2 ^ (8 * i)) % 256 end",
          "for _ = 0, 6 do msg[#msg + 1] = 0 end"),
         ("one SipHash round short", "  round(); round(); round(); round()\n", "  round(); round(); round()\n"),
+    ],
+    # on a log with CAN FD frames (random_frames.py --fd): the length rules of §15
+    "tshark-fd": [
+        ("SegmentData above 8 bytes refused on CAN FD",
+         'if len > 8 and not (fd and fd_len_ok(len) and len <= 64 and t.name == "segment-data") then',
+         "if len > 8 then"),
+        ("a CAN FD frame told by its BRS flag (an FD frame without bit-rate switch is FD too)",
+         "classify(id, tvb, len, canfd_brs() ~= nil)", "classify(id, tvb, len, flag(canfd_brs))"),
     ],
     "dbc": [
         ("ExecReport displacement unsigned", " SG_ disp_cm : 40|15@1- ", " SG_ disp_cm : 40|15@1+ "),
