@@ -62,6 +62,10 @@ struct Phase {
   double payload_per_op = 0;    // data bytes per op on the bus
   double bits_worst_per_op = 0;
   double bits_nominal_per_op = 0;
+  // Every frame's bits at the nominal and at the data rate over the phase ([0] no stuffing, [1]
+  // worst case): the bus time of a CAN FD phase (classic frames all at the nominal rate).
+  BusMonitor::RateBits rate_bits[2];
+  double op_count = 1;  // operations rate_bits is over
   std::uint64_t dropped = 0;    // monitor socket drops (frames not counted)
   std::string failure;          // why the phase could not finish ("" when it did)
   std::string note;             // printed under the phase's row
@@ -77,6 +81,9 @@ Phase measured(std::string name, std::vector<double> samples, BusMonitor& mon) {
   p.payload_per_op = static_cast<double>(mon.payload_bytes()) / n;
   p.bits_worst_per_op = static_cast<double>(mon.bits_worst()) / n;
   p.bits_nominal_per_op = static_cast<double>(mon.bits_nominal()) / n;
+  p.rate_bits[0] = mon.rate_bits(false);
+  p.rate_bits[1] = mon.rate_bits(true);
+  p.op_count = n;
   p.dropped = mon.dropped();
   return p;
 }
@@ -350,8 +357,8 @@ void run_loss_phases(std::size_t size, std::vector<Phase>& out) {
 
 // CAN FD (--fd): a vcan of its own with MTU 72 (CANFD_MTU), the link with LinkConfig::fd
 // (64-byte SegmentData frames, PROTOCOL.md §15) beside kernel ISO-TP over CAN FD (tx_dl 64,
-// bit-rate switch), in the same run. Frames and goodput; the bus-bit columns are classic
-// CAN's and are not printed for these rows.
+// bit-rate switch), in the same run. Frames, goodput and bus time at 500 kbit/s / 2 Mbit/s
+// (fd_bus_us_per_op: each frame's length by canfd_frame_bits).
 constexpr const char* kFdIface = "rigfd0";
 void run_fd_phases(int rtt_rounds, int transfers, std::size_t size, std::vector<Phase>& out, std::string& counters) {
   (void)std::system((std::string("ip link del ") + kFdIface + " 2>/dev/null").c_str());
@@ -378,6 +385,19 @@ void run_fd_phases(int rtt_rounds, int transfers, std::size_t size, std::vector<
     }
   }
   (void)std::system((std::string("ip link del ") + kFdIface + " 2>/dev/null").c_str());
+}
+
+// CAN FD bus time: the arbitration phase at 500 kbit/s, the data phase at 2 Mbit/s.
+constexpr double kFdNominalBps = 500e3, kFdDataBps = 2e6;
+double fd_bus_us_per_op(const Phase& p, bool worst) {
+  const BusMonitor::RateBits& b = p.rate_bits[worst];
+  return (static_cast<double>(b.nominal) / kFdNominalBps + static_cast<double>(b.data) / kFdDataBps) * 1e6 /
+         p.op_count;
+}
+// A transfer's goodput if the bus were the only limit [kB/s].
+double fd_bus_kBps(const Phase& p, std::size_t size, bool worst) {
+  const double us = fd_bus_us_per_op(p, worst);
+  return us > 0 ? static_cast<double>(size) / us * 1e3 : 0.0;
 }
 
 std::string json_escape(const std::string& in) {
@@ -582,14 +602,18 @@ int main(int argc, char** argv) {
   if (!fd.empty()) {
     // fd: 0 link round trip, 1 link transfer, 2 ISO-TP FD default gap, 3 ISO-TP FD gap 0.
     txt << "\nCAN FD on " << kFdIface << " (MTU 72; link with LinkConfig::fd, PROTOCOL.md §15; ISO-TP tx_dl 64, BRS)\n"
-        << "phase                                        n  median     p99  goodput[kB/s]  frames/op\n";
+        << "bus time per op at " << fmt(kFdNominalBps / 1e3, 0) << " kbit/s arbitration / " << fmt(kFdDataBps / 1e6, 0)
+        << " Mbit/s data phase (ISO 11898-1:2015 frame lengths, tools/bench_support.cpp; no stuffing..worst case)\n"
+        << "phase                                        n  median     p99  goodput[kB/s]  frames/op  bus us/op         bus kB/s\n";
     for (std::size_t i = 0; i < fd.size(); ++i) {
       const Phase& p = fd[i];
       const bool transfer = i > 0;
-      char line[256];
-      std::snprintf(line, sizeof line, "%-42s %4zu %7.1f %7.1f %14.1f %10.1f %s\n", p.name.c_str(), p.s.n,
-                    transfer ? p.s.median * 1e3 : p.s.median, transfer ? p.s.p99 * 1e3 : p.s.p99,
+      char line[320];
+      std::snprintf(line, sizeof line, "%-42s %4zu %7.1f %7.1f %14.1f %10.1f  %7.1f..%-7.1f %s %s\n", p.name.c_str(),
+                    p.s.n, transfer ? p.s.median * 1e3 : p.s.median, transfer ? p.s.p99 * 1e3 : p.s.p99,
                     transfer && p.s.median > 0 ? static_cast<double>(size) / p.s.median / 1000 : 0.0, p.frames_per_op,
+                    fd_bus_us_per_op(p, false), fd_bus_us_per_op(p, true),
+                    transfer ? (fmt(fd_bus_kBps(p, size, true)) + ".." + fmt(fd_bus_kBps(p, size, false))).c_str() : "   -",
                     transfer ? "[ms per transfer]" : "[us]");
       txt << line;
       if (!p.failure.empty()) txt << "  (failed: " << p.failure << ")\n";
@@ -598,6 +622,16 @@ int main(int argc, char** argv) {
       const double x = frames ? fd[a].frames_per_op : fd[a].s.median, y = frames ? fd[b].frames_per_op : fd[b].s.median;
       return y > 0 && x > 0 ? fmt(x / y, 2) + "x" : std::string("n/a");
     };
+    const auto bus_ratio = [&](std::size_t a, std::size_t b) {
+      const double y = fd_bus_us_per_op(fd[b], false);
+      return y > 0 ? fmt(fd_bus_us_per_op(fd[a], false) / y, 2) + "x" : std::string("n/a");
+    };
+    txt << "CAN FD: link bus time per message / ISO-TP over FD's: " << bus_ratio(1, 3)
+        << " (no stuffing); per round trip / the same pair on classic CAN at " << fmt(kFdNominalBps / 1e3, 0)
+        << " kbit/s: " << (phases[1].bits_nominal_per_op > 0
+                               ? fmt(fd_bus_us_per_op(fd[0], false) / (phases[1].bits_nominal_per_op / kFdNominalBps * 1e6), 2) + "x"
+                               : std::string("n/a"))
+        << "\n";
     txt << "CAN FD: link frames per message / ISO-TP over FD's: " << r(1, 3, true) << "; transfer time / ISO-TP FD: "
         << r(1, 2, false) << " default gap, " << r(1, 3, false) << " gap 0; link frames per message FD / classic: "
         << (phases[3].frames_per_op > 0 ? fmt(fd[1].frames_per_op / phases[3].frames_per_op, 3) + "x" : std::string("n/a"))
@@ -620,8 +654,9 @@ int main(int argc, char** argv) {
   for (std::size_t i = 0; i < fd.size(); ++i) {
     const Phase& p = fd[i];
     js << "    {\"name\": \"" << json_escape(p.name) << "\", \"n\": " << p.s.n << ", \"median\": " << p.s.median
-       << ", \"p99\": " << p.s.p99 << ", \"frames_per_op\": " << p.frames_per_op << ", \"failure\": \""
-       << json_escape(p.failure) << "\"}" << (i + 1 < fd.size() ? "," : "") << "\n";
+       << ", \"p99\": " << p.s.p99 << ", \"frames_per_op\": " << p.frames_per_op
+       << ", \"bus_us_per_op_500k_2M\": [" << fd_bus_us_per_op(p, false) << ", " << fd_bus_us_per_op(p, true)
+       << "], \"failure\": \"" << json_escape(p.failure) << "\"}" << (i + 1 < fd.size() ? "," : "") << "\n";
   }
   js << "  ],\n  \"fd_error\": \"" << json_escape(fd_error) << "\"\n}\n";
 

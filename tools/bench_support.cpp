@@ -35,6 +35,43 @@ double now_s() {
       .count();
 }
 
+FrameBits classic_frame_bits(std::size_t n, bool worst_case_stuffing) {
+  const auto bytes = static_cast<std::uint32_t>(n);
+  return {worst_case_stuffing ? 55 + 10 * bytes : 47 + 8 * bytes, 0};
+}
+
+// CAN FD frame length, base format (11-bit id), from the fields of ISO 11898-1:2015 §10.4
+// (frame fields) and §10.5 (frame coding: dynamic stuffing up to the data field, fixed stuff
+// bits in the CRC field of an FD frame):
+//   nominal rate: SOF 1, id 11, RRS 1, IDE 1, FDF 1, res 1, BRS 1           = 17
+//                 CRC delimiter 1, ACK slot 1, ACK delimiter 1, EOF 7, IFS 3 = 13
+//   data rate:    ESI 1, DLC 4, data 8n, stuff count 4 (3-bit gray count + parity),
+//                 CRC 17 (n <= 16) or 21 (n > 16), fixed stuff bits: one before the stuff
+//                 count and one after every 4 bits of stuff count + CRC (1 + floor((4 + CRC) / 4):
+//                 6 for CRC-17, 7 for CRC-21)
+// so nominal = 30 and data = 5 + 8n + 4 + 17 + 6 = 32 + 8n (n <= 16) or 37 + 8n, stuff bits
+// aside. The rate switches at the sample points of BRS and of the CRC delimiter; each of
+// the two bits is counted wholly at the nominal rate. Dynamic stuff bits, as for a classic
+// frame: none, or the worst case of one after every 4 bits past the first of the
+// dynamically stuffed span SOF .. last data bit (22 + 8n bits: floor((21 + 8n) / 4)); of
+// those, floor((17 - 1) / 4) = 4 fall in the 17 nominal-rate bits (SOF .. BRS) and the rest
+// in the data phase. (The CRC field has only the fixed stuff bits.)
+FrameBits canfd_frame_bits(std::size_t n, bool worst_case_stuffing) {
+  constexpr std::uint32_t kArbitrationHead = 17, kTail = 13;   // SOF .. BRS; CRC delim .. IFS
+  constexpr std::uint32_t kEsiDlc = 5, kStuffCount = 4;
+  const auto bytes = static_cast<std::uint32_t>(n);
+  const std::uint32_t crc = bytes <= 16 ? 17 : 21;
+  const std::uint32_t fixed_stuff = 1 + (kStuffCount + crc) / 4;
+  FrameBits b{kArbitrationHead + kTail, kEsiDlc + 8 * bytes + kStuffCount + crc + fixed_stuff};
+  if (worst_case_stuffing) {
+    const std::uint32_t dynamic_span = kArbitrationHead + kEsiDlc + 8 * bytes;
+    const std::uint32_t stuff = (dynamic_span - 1) / 4, stuff_in_head = (kArbitrationHead - 1) / 4;
+    b.nominal += stuff_in_head;
+    b.data += stuff - stuff_in_head;
+  }
+  return b;
+}
+
 BusMonitor::BusMonitor(const std::string& iface, bool can_fd)
     : link_(link::SocketCanOptions{.interface = iface, .receive_error_frames = false,
                                    .receive_buffer_bytes = 8 << 20, .fd = can_fd}),
@@ -56,6 +93,13 @@ void BusMonitor::run() {
     }
     payload_.fetch_add(f.len);
     frames_.fetch_add(1);
+    for (const bool worst : {false, true}) {
+      const FrameBits b = f.fd ? canfd_frame_bits(f.len, worst) : classic_frame_bits(f.len, worst);
+      // A CAN FD frame without bit-rate switch sends its data phase at the nominal rate.
+      const bool switched = f.fd && (f.fd_flags & link::kFdBrs);
+      nominal_bits_[worst].fetch_add(switched ? b.nominal : b.nominal + b.data);
+      data_bits_[worst].fetch_add(switched ? b.data : 0);
+    }
   }
 }
 
@@ -70,6 +114,14 @@ void BusMonitor::reset() {
   base_frames_ = frames_.load();
   base_payload_ = payload_.load();
   base_dropped_ = dropped_.load();
+  for (int w = 0; w < 2; ++w) {
+    base_nominal_bits_[w] = nominal_bits_[w].load();
+    base_data_bits_[w] = data_bits_[w].load();
+  }
+}
+
+BusMonitor::RateBits BusMonitor::rate_bits(bool worst) const {
+  return {nominal_bits_[worst].load() - base_nominal_bits_[worst], data_bits_[worst].load() - base_data_bits_[worst]};
 }
 
 std::vector<double> raw_ping_pong_us(const std::string& iface, const std::string& peer_iface, int iterations,

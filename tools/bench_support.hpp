@@ -21,13 +21,34 @@ Summary summarize(std::vector<double> samples);
 
 double now_s();  // steady clock [s]
 
+// The bits of one CAN frame with an 11-bit id on the cable, split by the rate they are sent
+// at: `nominal` at the arbitration (nominal) bit rate, `data` at the data bit rate (0 for a
+// classic frame, and for a CAN FD frame without bit-rate switch add it to nominal).
+struct FrameBits {
+  std::uint32_t nominal = 0, data = 0;
+};
+// A classic frame of n data bytes (can-utils' canframelen: 47 + 8n without stuffing, 55 + 10n
+// worst case; interframe space included).
+FrameBits classic_frame_bits(std::size_t n, bool worst_case_stuffing);
+// A CAN FD frame of n data bytes (n one of 0..8, 12, 16, 20, 24, 32, 48, 64), ISO 11898-1:2015
+// FBFF, with the rate switch at BRS and back at the CRC delimiter. Formula and reference
+// in bench_support.cpp.
+FrameBits canfd_frame_bits(std::size_t n, bool worst_case_stuffing);
+// Time on the cable [s] of `bits` at the two rates.
+inline double bus_time_s(const FrameBits& bits, double nominal_bps, double data_bps) {
+  return bits.nominal / nominal_bps + bits.data / data_bps;
+}
+
 // Counts every frame on the interface from its own thread (so its socket never overflows
 // while a phase runs); bits follow can-utils' canframelen rules for 11-bit ids (47 + 8n
-// without stuffing, 55 + 10n worst case, 3-bit interframe space included).
+// without stuffing, 55 + 10n worst case, 3-bit interframe space included) for classic
+// frames; with can_fd, each frame's bits at the two rates are summed as well
+// (classic_frame_bits / canfd_frame_bits), for the bus time of a CAN FD phase.
 class BusMonitor {
  public:
-  // can_fd: CAN FD frames counted too (the interface's MTU must be 72). The bit counts
-  // below are classic CAN's: meaningless for CAN FD frames (the FD report gives frames).
+  // can_fd: CAN FD frames counted too (the interface's MTU must be 72). bits_nominal() and
+  // bits_worst() are classic CAN's (meaningless for CAN FD frames); rate_bits() sums every
+  // frame's FrameBits, classic or FD.
   explicit BusMonitor(const std::string& iface, bool can_fd = false);
   ~BusMonitor();
   BusMonitor(const BusMonitor&) = delete;
@@ -39,13 +60,22 @@ class BusMonitor {
   std::uint64_t bits_nominal() const { return frames() * 47 + 8 * payload_bytes(); }
   std::uint64_t bits_worst() const { return frames() * 55 + 10 * payload_bytes(); }
   std::uint64_t dropped() const { return dropped_ - base_dropped_; }
+  // Bits at the nominal and at the data rate of every frame since reset(), with no stuff
+  // bits (worst false) or the worst case.
+  struct RateBits {
+    std::uint64_t nominal = 0, data = 0;
+  };
+  RateBits rate_bits(bool worst) const;
 
  private:
   void run();
   link::SocketCanTransport link_;
   std::atomic<bool> stop_{false};
   std::atomic<std::uint64_t> frames_{0}, payload_{0}, dropped_{0}, idle_rounds_{0};
+  // [0] without stuffing, [1] worst case: bits at the nominal rate, at the data rate
+  std::atomic<std::uint64_t> nominal_bits_[2]{}, data_bits_[2]{};
   std::uint64_t base_frames_ = 0, base_payload_ = 0, base_dropped_ = 0;
+  std::uint64_t base_nominal_bits_[2]{}, base_data_bits_[2]{};
   std::thread thread_;
 };
 
