@@ -27,6 +27,10 @@ LinkConfig HostLink::config(Role role, std::uint8_t node, const std::optional<Ho
   c.role = role;
   c.control_host_node = node;
   c.local_epoch = auth ? auth->epoch : epoch_from_clock(realtime_now_us());
+  // The planning host works on what it is handed (a journal write, a plan search: 30-200 ms
+  // in a loaded VM): its Acks leave before that work, or the control host's RTO times the
+  // planner instead of the bus and retransmits (PROTOCOL.md §12.4).
+  c.ack_before_delivery = role == Role::Planner;
   if (auth) c.auth = auth->key;
   return c;
 }

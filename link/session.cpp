@@ -485,12 +485,12 @@ void LinkEndpoint::handle_sequenced(const CanFrame& f, std::uint8_t seq6, std::u
     return;
   }
   slot = {f, true};
-  deliver_in_order();
+  deliver_in_order(now_us);
 }
 
 // Delivers the frame at rx_next_ and everything buffered behind it that is now in order,
 // while the listener takes them. True when anything was delivered (the ack must move).
-bool LinkEndpoint::deliver_in_order() {
+bool LinkEndpoint::deliver_in_order(std::uint64_t now_us) {
   bool any = false;
   while (rx_[rx_next_ % kRxWindow].filled) {
     if (!listener_.ready_for_message()) {
@@ -501,6 +501,12 @@ bool LinkEndpoint::deliver_in_order() {
     const CanFrame buffered = next.frame;
     next = RxSlot{};
     ++rx_next_;
+    // Acknowledged before the listener works on it (refused: poll() sends it when due).
+    if (config_.ack_before_delivery && state_ == LinkState::Up && now_us >= tx_blocked_until_us_ &&
+        flush_auth(now_us)) {
+      ack_pending_ = true;
+      send_ack(now_us);
+    }
     deliver(buffered);
     any = true;
   }
@@ -575,7 +581,7 @@ void LinkEndpoint::poll(std::uint64_t now_us) {
   if (state_ != LinkState::Down && now_us - last_heard_us_ >= config_.link_timeout_us)
     set_state(LinkState::Down, now_us);
   // A frame the listener held back goes up as soon as it is ready again.
-  if (state_ == LinkState::Up && deliver_in_order()) ack_soon(now_us, true);
+  if (state_ == LinkState::Up && deliver_in_order(now_us)) ack_soon(now_us, true);
   if (state_ == LinkState::Up) bulk_tx_.on_timer(now_us);
   if (now_us < tx_blocked_until_us_ || !flush_auth(now_us)) return;
 
@@ -591,22 +597,7 @@ void LinkEndpoint::poll(std::uint64_t now_us) {
     block_ack_pending_ = false;
   }
 
-  if (ack_pending_ && state_ == LinkState::Up && now_us >= ack_due_us_) {
-    AckMsg ack{current_tag(), static_cast<std::uint8_t>(rx_next_ % kSeqModulus), 0};
-    for (unsigned i = 0; i + 1 < kRxWindow; ++i)
-      if (rx_[(rx_next_ + 1 + i) % kRxWindow].filled) ack.selective |= static_cast<std::uint16_t>(1u << i);
-    CanFrame f;
-    // Encoding fails only on a node outside 1..15, which check_config() refused: counted,
-    // never sent.
-    if (encode_ack(ack, tx_direction(), config_.control_host_node, f) != EncodeError::None) {
-      ++counters_.encode_failures;
-    } else {
-      if (!transmit(f, rx_next_, now_us)) return;
-      ++counters_.acks_sent;
-    }
-    ack_pending_ = false;
-    unacked_in_order_ = 0;
-  }
+  if (ack_pending_ && state_ == LinkState::Up && now_us >= ack_due_us_ && !send_ack(now_us)) return;
 
   if (heartbeat_now_ || now_us >= next_heartbeat_us_) {
     CanFrame f;
@@ -622,6 +613,24 @@ void LinkEndpoint::poll(std::uint64_t now_us) {
   }
 
   transmit_window(now_us);
+}
+
+bool LinkEndpoint::send_ack(std::uint64_t now_us) {
+  AckMsg ack{current_tag(), static_cast<std::uint8_t>(rx_next_ % kSeqModulus), 0};
+  for (unsigned i = 0; i + 1 < kRxWindow; ++i)
+    if (rx_[(rx_next_ + 1 + i) % kRxWindow].filled) ack.selective |= static_cast<std::uint16_t>(1u << i);
+  CanFrame f;
+  // Encoding fails only on a node outside 1..15, which check_config() refused: counted,
+  // never sent.
+  if (encode_ack(ack, tx_direction(), config_.control_host_node, f) != EncodeError::None) {
+    ++counters_.encode_failures;
+  } else {
+    if (!transmit(f, rx_next_, now_us)) return false;
+    ++counters_.acks_sent;
+  }
+  ack_pending_ = false;
+  unacked_in_order_ = 0;
+  return true;
 }
 
 std::uint64_t LinkEndpoint::next_deadline_us(std::uint64_t now_us) const {

@@ -68,6 +68,12 @@ struct LinkConfig {
   // [us] an in-order frame's Ack may wait this long for more frames to cover (delayed ack);
   // 0 = acknowledge at the next poll().
   std::uint32_t ack_delay_us = 4'000;
+  // Set: a sequenced frame's Ack goes out before its message is handed to the listener
+  // instead of up to ack_delay_us later, for a host whose listener may block on the message
+  // (the planning host: a journal write and a plan search per report), so that the peer's
+  // round-trip samples and RTO do not time that work (PROTOCOL.md §12.4). Costs an Ack per
+  // delivered frame instead of one per kAckEvery frames or ack_delay_us.
+  bool ack_before_delivery = false;
   std::uint32_t tx_retry_initial_us = 1'000;      // [us] first retry after WouldBlock/Failed
   std::uint32_t tx_retry_max_us = 64'000;         // [us] its back-off cap (doubling)
   // Set: the link is authenticated (PROTOCOL.md §11). Every heartbeat, ack and sequenced
@@ -251,7 +257,8 @@ class LinkEndpoint {
   void handle_ack(const CanFrame& f, const AckMsg& ack, std::uint64_t now_us);
   void handle_sequenced(const CanFrame& f, std::uint8_t seq, std::uint64_t now_us);
   void deliver(const CanFrame& f);
-  bool deliver_in_order();
+  bool deliver_in_order(std::uint64_t now_us);
+  bool send_ack(std::uint64_t now_us);  // the Ack of rx_next_ now; false: transmit refused
   void reset_session(std::uint16_t new_peer_epoch);
   void set_state(LinkState s, std::uint64_t now_us);
   // Sends f and, on an authenticated link, its Auth frame (MAC over f with `mac_counter`).

@@ -776,6 +776,61 @@ namespace {
 // A restart with an OLDER epoch (a clock-derived epoch that wrapped, say) is not believed
 // while the link is up — it could be a stray frame — but once the old incarnation has been
 // silent for link_timeout the planner accepts it, and the session comes back.
+// The planning host's listener blocks on every message it is handed (a journal write and a
+// plan search: 25 ms in a loaded VM), during which its loop neither reads nor polls. Without
+// ack_before_delivery the delayed Ack waits for that work, the control host's RTO (10 ms
+// floor) fires and it retransmits frames the planner had: what e2e_section31 showed. With
+// it, the Ack leaves before the work: no retransmission, every report once, in order.
+struct BlockingRun {
+  std::uint64_t host_retransmissions = 0, planner_acks = 0;
+  std::vector<Recorder::Item> delivered;
+};
+BlockingRun run_with_blocking_planner(bool ack_before_delivery, bool auth) {
+  Rig rig(1, {});
+  LinkConfig pc = config(Role::Planner, 100), hc = config(Role::ControlHost, 200);
+  pc.ack_before_delivery = ack_before_delivery;
+  if (auth) pc.auth = hc.auth = AuthKey{};
+  rig.planner.ep = std::make_unique<LinkEndpoint>(*rig.planner.port, rig.planner.rec, pc);
+  rig.host.ep = std::make_unique<LinkEndpoint>(*rig.host.port, rig.host.rec, hc);
+  EXPECT_TRUE(rig.run_until_up());
+  constexpr std::uint64_t kWork_us = 25'000, kReportEvery_us = 60'000;
+  constexpr int kReports = 30;
+  std::uint64_t busy_until = 0, next_report = rig.now_us;
+  int sent = 0;
+  const std::uint64_t end = rig.now_us + kReports * kReportEvery_us + 500'000;
+  while (rig.now_us < end) {
+    rig.now_us += 500;
+    rig.bus.advance_to(rig.now_us);
+    if (sent < kReports && rig.now_us >= next_report) {
+      EXPECT_EQ(rig.host.ep->send(report(sent), rig.now_us), SendStatus::Accepted);
+      ++sent;
+      next_report += kReportEvery_us;
+    }
+    rig.pump(rig.host);
+    if (rig.now_us < busy_until) continue;  // the planner is working: nothing read or sent
+    const std::size_t before = rig.planner.rec.log.size();
+    rig.pump(rig.planner);
+    if (rig.planner.rec.log.size() > before) busy_until = rig.now_us + kWork_us;
+  }
+  return {rig.host.ep->counters().frames_retransmitted, rig.planner.ep->counters().acks_sent,
+          rig.planner.rec.log};
+}
+
+TEST(LinkSession, AckBeforeDeliveryKeepsABlockingListenerFromCausingRetransmissions) {
+  std::vector<Recorder::Item> want;
+  for (int i = 0; i < 30; ++i) want.push_back({report(i), {}, {}});
+  for (const bool auth : {false, true}) {
+    SCOPED_TRACE(auth ? "authenticated" : "plain");
+    const BlockingRun late = run_with_blocking_planner(false, auth);
+    EXPECT_GE(late.host_retransmissions, 25u);  // the cause, reproduced
+    EXPECT_EQ(late.delivered, want);
+    const BlockingRun first = run_with_blocking_planner(true, auth);
+    EXPECT_EQ(first.host_retransmissions, 0u);
+    EXPECT_EQ(first.delivered, want);
+    EXPECT_GE(first.planner_acks, 30u);  // one per report at least
+  }
+}
+
 TEST(LinkSession, OlderEpochRestartIsAcceptedAfterTheLinkTimesOut) {
   Rig rig(1, {});
   ASSERT_TRUE(rig.run_until_up());

@@ -21,13 +21,16 @@ set(ETL ${PROJECT_SOURCE_DIR}/maps/etl1975.map)
 # planner estimates S(?,9,E), records (7,9) and re-plans; exactly one failure, one re-plan.
 # On CAN FD (tools/demo --fd, link/PROTOCOL.md §15: both hosts --fd, the vxcan pair at MTU
 # 72; every other scenario runs on classic CAN, the default): every frame on the cable is a
-# CAN FD frame and candecode reads them all. (check_run --no-retransmissions is not used:
-# the last fresh-clone run of this scenario had 7 control-host retransmissions on a loaded
-# VM; issue 12, requirement 3, open.)
+# CAN FD frame and candecode reads them all. No fault, but not --no-retransmissions: in
+# the loaded VM the planning host does not read its socket for 30-480 ms at times (it
+# shares two TCG vCPUs with the simulation running at ~10x real time), longer than any RTO
+# that still recovers fast under loss, so the control host retransmits (9 and 13 frames in
+# two runs; PROTOCOL.md §12.4). What holds on any machine, and is checked
+# (--retransmissions-before-ack): each retransmission went out while its Ack was owed.
 rig_add_scenario(section31
   DEMO --map ${ETL} --from 3,3,S --to 15,9,E --block 7,9 --fd
   CHECK --goal 15,9,E --failures 1 --replans 1 --failure-then-replan --history-cell 7,9
-        --fd)
+        --fd --retransmissions-before-ack)
 
 # The same with 20% loss, 5% duplication, delay with jitter and 1% corruption on both
 # directions, and a 3-second partition as the robot drives back west through (4,9) after

@@ -230,6 +230,51 @@ def check_controllers(out, report, cable_pulled):
                f"can0 went down but the planner's socket reported no failure: {t}")
 
 
+SEQUENCED = re.compile(r"^\((\d+\.\d+)\) \S+ [0-9A-F]{3} (up|down) +n(\d+) [a-z-]+ tag=(\d) seq=(\d+)\b")
+ACK = re.compile(r"^\((\d+\.\d+)\) \S+ [0-9A-F]{3} (up|down) +n(\d+) ack tag=(\d) next=(\d+) sack=([0-9A-F]{4})")
+
+
+def ack_covers(nxt, sack, seq):
+    """An Ack (next expected, selective bits) confirms seq (6-bit numbers, PROTOCOL.md §3.1, §12.4)."""
+    behind = (nxt - seq) % 64
+    if 1 <= behind <= 32:
+        return True
+    ahead = (seq - nxt - 1) % 64
+    return ahead < 15 and bool(sack >> ahead & 1)
+
+
+def check_retransmissions_before_ack(decoded_lines):
+    """Every retransmitted sequenced frame in the log went out while its Ack was still owed:
+    no Ack confirming it (same node and tag, the other direction) was on the cable between
+    its first transmission and the repeat. A retransmission then comes from the receiver's
+    late Ack (a host that had not read its socket), never from the sender missing or
+    ignoring an Ack. Returns the number of repeats and the receivers' Ack latencies [ms]
+    (first transmission to the first Ack confirming it) of the repeated frames."""
+    first_sent, repeats, acks = {}, [], []
+    for line in decoded_lines:
+        m = SEQUENCED.match(line)
+        if m:
+            key = line.split(") ", 1)[1].replace(" (repeat)", "").strip()
+            if "(repeat)" not in line:
+                first_sent[key] = float(m[1])
+            elif key in first_sent:
+                repeats.append((float(m[1]), first_sent[key], m[2], int(m[3]), int(m[4]), int(m[5]), key))
+            continue
+        a = ACK.match(line)
+        if a:
+            acks.append((float(a[1]), a[2], int(a[3]), int(a[4]), int(a[5]), int(a[6], 16)))
+    latencies = []
+    for t, t0, d, node, tag, seq, key in repeats:
+        covering = [ta for ta, ad, an, at, nxt, sack in acks
+                    if ta > t0 and ad != d and an == node and at == tag and ack_covers(nxt, sack, seq)]
+        if not covering:
+            continue  # the log ended first (the last frames of a run)
+        expect(covering[0] > t, f"retransmission at {t:.6f} of a frame already acknowledged at "
+                                f"{covering[0]:.6f}: {key}")
+        latencies.append((covering[0] - t0) * 1e3)
+    return len(repeats), latencies
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--out", required=True, help="the run's output folder")
@@ -278,6 +323,12 @@ def main():
                     "acks: link/PROTOCOL.md §12.4) and the decoded log shows no (repeat). For a run "
                     "on an idle machine only (a host stalled longer than its RTO retransmits): not "
                     "used by the CI scenarios, which must not depend on machine speed")
+    ap.add_argument("--retransmissions-before-ack", action="store_true",
+                    help="every retransmission in the decoded log went out while its Ack was owed (no Ack "
+                    "confirming it on the cable before the repeat): what a fault-free run on a loaded "
+                    "machine can promise (a host that does not read its socket for longer than the "
+                    "peer's RTO makes the peer retransmit; link/PROTOCOL.md §12.4). Prints the count "
+                    "and the late Acks")
     ap.add_argument("--fd", action="store_true",
                     help="the run was on CAN FD (tools/demo --fd, link/PROTOCOL.md §15): every frame in "
                     "candump.log is a CAN FD frame (ID##F...) and candecode decoded every one")
@@ -306,6 +357,11 @@ def main():
         expect(all(int(c) == 0 for c in ctrl), f"the control host retransmitted {ctrl} frames in a fault-free run")
         repeats = [l for l in open(f"{out}/candump.decoded.txt") if "(repeat)" in l]
         expect(not repeats, f"{len(repeats)} repeated frames in the decoded log: {repeats[:3]}")
+
+    if a.retransmissions_before_ack:
+        n, late = check_retransmissions_before_ack(open(f"{out}/candump.decoded.txt").read().splitlines())
+        print(f"check_run: {n} retransmissions, each before its Ack; the receivers' Acks of those frames came "
+              f"{', '.join(f'{x:.1f}' for x in sorted(late)) or '-'} ms after the frame")
 
     trace = json.load(open(f"{out}/trace.json"))
     # The planner's ids, as the control host and the robot know them on the link.
