@@ -243,10 +243,16 @@ def ack_covers(nxt, sack, seq):
     return ahead < 15 and bool(sack >> ahead & 1)
 
 
+# A sender reads its socket, then runs its timers (link::EndpointLoop::step): an Ack that
+# lands in between crosses the repeat on the cable. Allowed for that long [s] (a VM's vCPU
+# can be descheduled between the two).
+CROSSING_S = 0.005
+
+
 def check_retransmissions_before_ack(decoded_lines):
     """Every retransmitted sequenced frame in the log went out while its Ack was still owed:
     no Ack confirming it (same node and tag, the other direction) was on the cable between
-    its first transmission and the repeat. A retransmission then comes from the receiver's
+    its first transmission and the repeat (CROSSING_S before it at most). A retransmission then comes from the receiver's
     late Ack (a host that had not read its socket), never from the sender missing or
     ignoring an Ack. Returns the number of repeats and the receivers' Ack latencies [ms]
     (first transmission to the first Ack confirming it) of the repeated frames."""
@@ -269,8 +275,8 @@ def check_retransmissions_before_ack(decoded_lines):
                     if ta > t0 and ad != d and an == node and at == tag and ack_covers(nxt, sack, seq)]
         if not covering:
             continue  # the log ended first (the last frames of a run)
-        expect(covering[0] > t, f"retransmission at {t:.6f} of a frame already acknowledged at "
-                                f"{covering[0]:.6f}: {key}")
+        expect(covering[0] > t - CROSSING_S, f"retransmission at {t:.6f} of a frame already acknowledged at "
+                                             f"{covering[0]:.6f}: {key}")
         latencies.append((covering[0] - t0) * 1e3)
     return len(repeats), latencies
 
