@@ -22,15 +22,16 @@ set(ETL ${PROJECT_SOURCE_DIR}/maps/etl1975.map)
 # On CAN FD (tools/demo --fd, link/PROTOCOL.md §15: both hosts --fd, the vxcan pair at MTU
 # 72; every other scenario runs on classic CAN, the default): every frame on the cable is a
 # CAN FD frame and candecode reads them all. No fault, but not --no-retransmissions: in
-# the loaded VM the planning host does not read its socket for 30-480 ms at times (it
-# shares two TCG vCPUs with the simulation running at ~10x real time), longer than any RTO
-# that still recovers fast under loss, so the control host retransmits (9 and 13 frames in
-# two runs; PROTOCOL.md §12.4). What holds on any machine, and is checked
-# (--retransmissions-before-ack): each retransmission went out while its Ack was owed.
+# the loaded VM either host at times does not read its socket for 30-490 ms (both share two
+# TCG vCPUs with the simulation running at ~10x real time, on a machine at load 5-8),
+# longer than any RTO that still recovers fast under loss, so the control host
+# retransmits (9, 13, 12 frames in three runs; PROTOCOL.md §12.4). What holds on any
+# machine, and is checked (--retransmissions-harmless): every repeat reached the other end
+# and was dropped there as a duplicate.
 rig_add_scenario(section31
   DEMO --map ${ETL} --from 3,3,S --to 15,9,E --block 7,9 --fd
   CHECK --goal 15,9,E --failures 1 --replans 1 --failure-then-replan --history-cell 7,9
-        --fd --retransmissions-before-ack)
+        --fd --retransmissions-harmless)
 
 # The same with 20% loss, 5% duplication, delay with jitter and 1% corruption on both
 # directions, and a 3-second partition as the robot drives back west through (4,9) after

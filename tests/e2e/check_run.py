@@ -243,19 +243,11 @@ def ack_covers(nxt, sack, seq):
     return ahead < 15 and bool(sack >> ahead & 1)
 
 
-# A sender reads its socket, then runs its timers (link::EndpointLoop::step): an Ack that
-# lands in between crosses the repeat on the cable. Allowed for that long [s] (a VM's vCPU
-# can be descheduled between the two).
-CROSSING_S = 0.005
-
-
-def check_retransmissions_before_ack(decoded_lines):
-    """Every retransmitted sequenced frame in the log went out while its Ack was still owed:
-    no Ack confirming it (same node and tag, the other direction) was on the cable between
-    its first transmission and the repeat (CROSSING_S before it at most). A retransmission then comes from the receiver's
-    late Ack (a host that had not read its socket), never from the sender missing or
-    ignoring an Ack. Returns the number of repeats and the receivers' Ack latencies [ms]
-    (first transmission to the first Ack confirming it) of the repeated frames."""
+def retransmissions_and_ack_latency(decoded_lines):
+    """The sequenced frames repeated in the log (Up: the control host's, Down: the planner's),
+    and for each repeat the receiver's Ack latency [ms] (first transmission to the first Ack
+    confirming it: same node and tag, the other direction) and whether that Ack was on the
+    cable before the repeat (the sender had not read it yet: it stalled)."""
     first_sent, repeats, acks = {}, [], []
     for line in decoded_lines:
         m = SEQUENCED.match(line)
@@ -264,21 +256,18 @@ def check_retransmissions_before_ack(decoded_lines):
             if "(repeat)" not in line:
                 first_sent[key] = float(m[1])
             elif key in first_sent:
-                repeats.append((float(m[1]), first_sent[key], m[2], int(m[3]), int(m[4]), int(m[5]), key))
+                repeats.append((float(m[1]), first_sent[key], m[2], int(m[3]), int(m[4]), int(m[5])))
             continue
         a = ACK.match(line)
         if a:
             acks.append((float(a[1]), a[2], int(a[3]), int(a[4]), int(a[5]), int(a[6], 16)))
-    latencies = []
-    for t, t0, d, node, tag, seq, key in repeats:
+    out = []
+    for t, t0, d, node, tag, seq in repeats:
         covering = [ta for ta, ad, an, at, nxt, sack in acks
                     if ta > t0 and ad != d and an == node and at == tag and ack_covers(nxt, sack, seq)]
-        if not covering:
-            continue  # the log ended first (the last frames of a run)
-        expect(covering[0] > t - CROSSING_S, f"retransmission at {t:.6f} of a frame already acknowledged at "
-                                             f"{covering[0]:.6f}: {key}")
-        latencies.append((covering[0] - t0) * 1e3)
-    return len(repeats), latencies
+        out.append({"dir": d, "latency_ms": (covering[0] - t0) * 1e3 if covering else None,
+                    "after_ack": bool(covering) and covering[0] < t})
+    return out
 
 
 def main():
@@ -329,12 +318,13 @@ def main():
                     "acks: link/PROTOCOL.md §12.4) and the decoded log shows no (repeat). For a run "
                     "on an idle machine only (a host stalled longer than its RTO retransmits): not "
                     "used by the CI scenarios, which must not depend on machine speed")
-    ap.add_argument("--retransmissions-before-ack", action="store_true",
-                    help="every retransmission in the decoded log went out while its Ack was owed (no Ack "
-                    "confirming it on the cable before the repeat): what a fault-free run on a loaded "
-                    "machine can promise (a host that does not read its socket for longer than the "
-                    "peer's RTO makes the peer retransmit; link/PROTOCOL.md §12.4). Prints the count "
-                    "and the late Acks")
+    ap.add_argument("--retransmissions-harmless", action="store_true",
+                    help="a fault-free run on a loaded machine: every retransmission in the decoded log "
+                    "reached its receiver and was dropped there as a duplicate (the planner's "
+                    "duplicates_dropped equals the control host's repeats, the control host's dup= the "
+                    "planner's), so nothing was delivered twice; prints the count and the receivers' "
+                    "Ack latencies (hosts that do not read their sockets for longer than the peer's RTO "
+                    "make it retransmit; link/PROTOCOL.md §12.4)")
     ap.add_argument("--fd", action="store_true",
                     help="the run was on CAN FD (tools/demo --fd, link/PROTOCOL.md §15): every frame in "
                     "candump.log is a CAN FD frame (ID##F...) and candecode decoded every one")
@@ -364,10 +354,21 @@ def main():
         repeats = [l for l in open(f"{out}/candump.decoded.txt") if "(repeat)" in l]
         expect(not repeats, f"{len(repeats)} repeated frames in the decoded log: {repeats[:3]}")
 
-    if a.retransmissions_before_ack:
-        n, late = check_retransmissions_before_ack(open(f"{out}/candump.decoded.txt").read().splitlines())
-        print(f"check_run: {n} retransmissions, each before its Ack; the receivers' Acks of those frames came "
-              f"{', '.join(f'{x:.1f}' for x in sorted(late)) or '-'} ms after the frame")
+    if a.retransmissions_harmless:
+        reps = retransmissions_and_ack_latency(open(f"{out}/candump.decoded.txt").read().splitlines())
+        up, down = [r for r in reps if r["dir"] == "up"], [r for r in reps if r["dir"] == "down"]
+        planner_dups = report["link"]["duplicates_dropped"]
+        expect(planner_dups == len(up), f"the control host's {len(up)} repeats reached the planner, which dropped "
+                                        f"{planner_dups} duplicates (a fault-free run: they must be equal)")
+        ctrl_dups = re.findall(r"link counters: .* dup=(\d+) ", open(f"{out}/control.log").read())
+        expect(ctrl_dups != [], "control.log has no link counters line")
+        expect(all(int(c) == len(down) for c in ctrl_dups),
+               f"the planner's {len(down)} repeats against the control host's dropped duplicates {ctrl_dups}")
+        late = sorted(r["latency_ms"] for r in reps if r["latency_ms"] is not None)
+        print(f"check_run: {len(up)} control-host and {len(down)} planner retransmissions, each dropped as a "
+              f"duplicate; {sum(r['after_ack'] for r in reps)} went out after their Ack was on the cable (the sender "
+              f"had stalled); the receivers' Acks of those frames came {', '.join(f'{x:.0f}' for x in late) or '-'} "
+              f"ms after the frame")
 
     trace = json.load(open(f"{out}/trace.json"))
     # The planner's ids, as the control host and the robot know them on the link.
