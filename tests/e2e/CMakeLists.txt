@@ -25,7 +25,7 @@ set(ETL ${PROJECT_SOURCE_DIR}/maps/etl1975.map)
 # the loaded VM either host at times does not read its socket for 30-490 ms (both share two
 # TCG vCPUs with the simulation running at ~10x real time, on a machine at load 5-8),
 # longer than any RTO that still recovers fast under loss, so the control host
-# retransmits (9, 13, 12 frames in three runs; PROTOCOL.md §12.4). What holds on any
+# retransmits (9, 13, 12, 5 frames in four runs; PROTOCOL.md §12.4). What holds on any
 # machine, and is checked (--retransmissions-harmless): every repeat reached the other end
 # and was dropped there as a duplicate.
 rig_add_scenario(section31
