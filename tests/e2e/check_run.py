@@ -230,6 +230,46 @@ def check_controllers(out, report, cable_pulled):
                f"can0 went down but the planner's socket reported no failure: {t}")
 
 
+SEQUENCED = re.compile(r"^\((\d+\.\d+)\) \S+ [0-9A-F]{3} (up|down) +n(\d+) [a-z-]+ tag=(\d) seq=(\d+)\b")
+ACK = re.compile(r"^\((\d+\.\d+)\) \S+ [0-9A-F]{3} (up|down) +n(\d+) ack tag=(\d) next=(\d+) sack=([0-9A-F]{4})")
+
+
+def ack_covers(nxt, sack, seq):
+    """An Ack (next expected, selective bits) confirms seq (6-bit numbers, PROTOCOL.md §3.1, §12.4)."""
+    behind = (nxt - seq) % 64
+    if 1 <= behind <= 32:
+        return True
+    ahead = (seq - nxt - 1) % 64
+    return ahead < 15 and bool(sack >> ahead & 1)
+
+
+def retransmissions_and_ack_latency(decoded_lines):
+    """The sequenced frames repeated in the log (Up: the control host's, Down: the planner's),
+    and for each repeat the receiver's Ack latency [ms] (first transmission to the first Ack
+    confirming it: same node and tag, the other direction) and whether that Ack was on the
+    cable before the repeat (the sender had not read it yet: it stalled)."""
+    first_sent, repeats, acks = {}, [], []
+    for line in decoded_lines:
+        m = SEQUENCED.match(line)
+        if m:
+            key = line.split(") ", 1)[1].replace(" (repeat)", "").strip()
+            if "(repeat)" not in line:
+                first_sent[key] = float(m[1])
+            elif key in first_sent:
+                repeats.append((float(m[1]), first_sent[key], m[2], int(m[3]), int(m[4]), int(m[5])))
+            continue
+        a = ACK.match(line)
+        if a:
+            acks.append((float(a[1]), a[2], int(a[3]), int(a[4]), int(a[5]), int(a[6], 16)))
+    out = []
+    for t, t0, d, node, tag, seq in repeats:
+        covering = [ta for ta, ad, an, at, nxt, sack in acks
+                    if ta > t0 and ad != d and an == node and at == tag and ack_covers(nxt, sack, seq)]
+        out.append({"dir": d, "latency_ms": (covering[0] - t0) * 1e3 if covering else None,
+                    "after_ack": bool(covering) and covering[0] < t})
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--out", required=True, help="the run's output folder")
@@ -278,6 +318,13 @@ def main():
                     "acks: link/PROTOCOL.md §12.4) and the decoded log shows no (repeat). For a run "
                     "on an idle machine only (a host stalled longer than its RTO retransmits): not "
                     "used by the CI scenarios, which must not depend on machine speed")
+    ap.add_argument("--retransmissions-harmless", action="store_true",
+                    help="a fault-free run on a loaded machine: every retransmission in the decoded log "
+                    "reached its receiver and was dropped there as a duplicate (the planner's "
+                    "duplicates_dropped equals the control host's repeats, the control host's dup= the "
+                    "planner's), so nothing was delivered twice; prints the count and the receivers' "
+                    "Ack latencies (hosts that do not read their sockets for longer than the peer's RTO "
+                    "make it retransmit; link/PROTOCOL.md §12.4)")
     ap.add_argument("--fd", action="store_true",
                     help="the run was on CAN FD (tools/demo --fd, link/PROTOCOL.md §15): every frame in "
                     "candump.log is a CAN FD frame (ID##F...) and candecode decoded every one")
@@ -306,6 +353,22 @@ def main():
         expect(all(int(c) == 0 for c in ctrl), f"the control host retransmitted {ctrl} frames in a fault-free run")
         repeats = [l for l in open(f"{out}/candump.decoded.txt") if "(repeat)" in l]
         expect(not repeats, f"{len(repeats)} repeated frames in the decoded log: {repeats[:3]}")
+
+    if a.retransmissions_harmless:
+        reps = retransmissions_and_ack_latency(open(f"{out}/candump.decoded.txt").read().splitlines())
+        up, down = [r for r in reps if r["dir"] == "up"], [r for r in reps if r["dir"] == "down"]
+        planner_dups = report["link"]["duplicates_dropped"]
+        expect(planner_dups == len(up), f"the control host's {len(up)} repeats reached the planner, which dropped "
+                                        f"{planner_dups} duplicates (a fault-free run: they must be equal)")
+        ctrl_dups = re.findall(r"link counters: .* dup=(\d+) ", open(f"{out}/control.log").read())
+        expect(ctrl_dups != [], "control.log has no link counters line")
+        expect(all(int(c) == len(down) for c in ctrl_dups),
+               f"the planner's {len(down)} repeats against the control host's dropped duplicates {ctrl_dups}")
+        late = sorted(r["latency_ms"] for r in reps if r["latency_ms"] is not None)
+        print(f"check_run: {len(up)} control-host and {len(down)} planner retransmissions, each dropped as a "
+              f"duplicate; {sum(r['after_ack'] for r in reps)} went out after their Ack was on the cable (the sender "
+              f"had stalled); the receivers' Acks of those frames came {', '.join(f'{x:.0f}' for x in late) or '-'} "
+              f"ms after the frame")
 
     trace = json.load(open(f"{out}/trace.json"))
     # The planner's ids, as the control host and the robot know them on the link.
