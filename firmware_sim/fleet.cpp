@@ -133,6 +133,28 @@ void FleetLockstep::set_attached(std::size_t i, bool attached) {
   advanced_.notify_all();  // a robot leaving may be the one the others waited for
 }
 
+void FleetLockstep::set_hold_handler(HoldHandler handler) {
+  std::lock_guard lock(mutex_);
+  hold_handler_ = std::move(handler);
+}
+
+CommandResult FleetLockstep::release(std::string_view name) {
+  std::lock_guard lock(mutex_);
+  if (held_.empty()) return {false, "nothing is held"};
+  if (name != held_.front()) return {false, "the hold is '" + held_.front() + "'"};
+  held_.erase(held_.begin());
+  advanced_.notify_all();
+  return {true, ""};
+}
+
+void FleetLockstep::take_holds() {
+  for (std::size_t i = 0; i < fleet_.size(); ++i)
+    while (auto hold = fleet_.sim(i).events().take_hold()) {
+      if (hold_handler_) hold_handler_(i, *hold, fleet_.time_s());
+      held_.push_back(std::move(*hold));
+    }
+}
+
 void FleetLockstep::wait_until(std::size_t i, double t_s) {
   std::unique_lock lock(mutex_);
   // Sim times are multiples of the physics step; half a step of slack absorbs rounding.
@@ -151,8 +173,9 @@ void FleetLockstep::wait_until(std::size_t i, double t_s) {
       all_waiting = all_waiting && blocked;
       if (blocked) earliest = std::min(earliest, s.target_s);
     }
-    if (all_waiting) {
+    if (all_waiting && held_.empty()) {
       fleet_.advance_to(earliest);
+      take_holds();
       advanced_.notify_all();
     } else {
       advanced_.wait(lock);

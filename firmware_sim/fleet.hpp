@@ -12,6 +12,11 @@
 // control host (not yet started, or killed) stands still with its wheels off and holds
 // nobody up. All port calls are serialised by one mutex.
 //
+// Holds (sim_events.hpp hold:NAME, each robot's own schedule keyed to its own body): a hold
+// that fires in a tick freezes the shared clock for every body at the end of that tick
+// until release(NAME); meanwhile control hosts may leave and attach (a kill and restart)
+// and every wait for a later tick blocks.
+//
 // Truth logs: one file per robot (write_fleet_truth_logs), in Sim's format with a header
 // line naming the robot, so every reader of one robot's log (read_truth_log,
 // check_action_sequence, render_run) reads a fleet robot's log unchanged.
@@ -19,6 +24,7 @@
 
 #include <condition_variable>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <span>
@@ -86,6 +92,13 @@ class FleetLockstep {
   // A control host attached to (true) or left (false) robot i's port; a robot counts in
   // the barrier only while attached.
   void set_attached(std::size_t i, bool attached);
+  // Called under the lock when a hold fires: the robot whose schedule held, the hold's
+  // name, the sim time the clock is frozen at.
+  using HoldHandler = std::function<void(std::size_t robot, const std::string& hold, double t_s)>;
+  void set_hold_handler(HoldHandler handler);
+  // Lets the clock go on after the hold `name` (`release NAME` on the world socket);
+  // refused, saying why, when nothing or another hold is held.
+  CommandResult release(std::string_view name);
   // Runs f(fleet) under the lock (world edits from the control socket, truth at exit).
   template <class F>
   auto locked(F&& f) {
@@ -96,7 +109,10 @@ class FleetLockstep {
  private:
   class Port;
   void wait_until(std::size_t i, double t_s);
+  void take_holds();
   FleetSim& fleet_;
+  HoldHandler hold_handler_;
+  std::vector<std::string> held_;  // fired holds not yet released, oldest first
   std::mutex mutex_;
   std::condition_variable advanced_;
   std::vector<std::unique_ptr<Port>> ports_;

@@ -13,12 +13,44 @@ namespace {
 
 // The world socket, polled on a thread of its own: every edit goes to all robots' worlds
 // under the fleet's lock, between ticks.
+// `release NAME` lets a hold go (FleetLockstep::release); anything else is a world edit.
 void serve_world(WorldControlServer& control, FleetLockstep& clock, const volatile std::sig_atomic_t& stop) {
   control.set_intercept([&clock](std::string_view command) {
+    if (command.starts_with("release ")) return std::optional(clock.release(command.substr(8)));
     return std::optional(clock.locked([&](FleetSim& fleet) { return fleet.apply(command); }));
   });
   World unused(route::RouteMap(1, 1));  // every command is intercepted
   while (stop == 0) control.wait_and_poll(unused, 100);
+}
+
+// Logs text on stderr (after "robot: ") and appends it to the event log at `path`.
+void append_to(const std::string& path, const std::string& text) {
+  std::fprintf(stderr, "robot: %s", text.c_str());
+  if (path.empty()) return;
+  if (std::FILE* f = std::fopen(path.c_str(), "a")) {
+    std::fputs(text.c_str(), f);
+    std::fclose(f);
+  }
+}
+
+// Each robot's events into its own schedule; each hold logged as it freezes the clock.
+void schedule_events(FleetSim& fleet, FleetLockstep& clock, const FleetRunOptions& o) {
+  for (const FleetEvent& e : o.events) fleet.sim(e.robot).events().add(e.event);
+  clock.set_hold_handler([&fleet, path = o.event_log](std::size_t robot, const std::string& hold, double t_s) {
+    char line[160];
+    std::snprintf(line, sizeof line, "hold %s t=%.3f robot=%s\n", hold.c_str(), t_s, fleet.name(robot).c_str());
+    append_to(path, line);
+  });
+}
+
+// At exit: what fired per robot, and what never did (a scenario whose moment never came).
+void log_schedules(FleetSim& fleet, const std::string& path) {
+  std::string text;
+  for (std::size_t i = 0; i < fleet.size(); ++i) {
+    for (const auto& f : fleet.sim(i).events().fired_log()) text += "fired " + fleet.name(i) + ": " + f + "\n";
+    if (!fleet.sim(i).events().all_fired()) text += "unfired events remain (" + fleet.name(i) + ")\n";
+  }
+  append_to(path, text);
 }
 
 }  // namespace
@@ -45,6 +77,7 @@ int run_fleet(World world, const FleetRunOptions& o, const volatile std::sig_ato
   config.seed = o.seed;
   FleetSim fleet(world, o.robots, config);
   FleetLockstep clock(fleet);
+  schedule_events(fleet, clock, o);
   std::string error;
   auto control = WorldControlServer::open(o.world_name, &error);
   if (!control) {
@@ -71,6 +104,7 @@ int run_fleet(World world, const FleetRunOptions& o, const volatile std::sig_ato
                  fleet.name(i).c_str(), fleet.sim(i).time_s(),
                  static_cast<unsigned long long>(servers[i].stats().connections),
                  static_cast<unsigned long long>(servers[i].stats().requests));
+  log_schedules(fleet, o.event_log);
   if (!o.truth_log.empty() && !write_fleet_truth_logs(fleet, o.truth_log, &error)) {
     std::fprintf(stderr, "robot: truth log: %s\n", error.c_str());
     return 1;

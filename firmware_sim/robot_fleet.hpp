@@ -14,8 +14,18 @@
 
 namespace rig::sim {
 
+// One robot's own event (sim_events.hpp), keyed to that robot's clock, body and actions.
+struct FleetEvent {
+  std::size_t robot = 0;  // index into FleetRunOptions::robots
+  SimEvent event;
+};
+
 struct FleetRunOptions {
   std::vector<FleetRobot> robots;
+  std::vector<FleetEvent> events;
+  // Appended: "hold NAME t=T robot=R" as a hold freezes the clock, and at exit every
+  // robot's fired events ("fired R: ...") and "unfired events remain (R)". "" = none.
+  std::string event_log;
   std::string world_name = "rig-world";
   std::string truth_log;  // "" = none
   std::uint64_t seed = 1;

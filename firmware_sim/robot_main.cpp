@@ -42,6 +42,7 @@ struct RobotOptions {
   std::vector<rig::route::Cell> blocks;
   std::vector<rig::sim::SimEvent> events;
   std::vector<rig::sim::FleetRobot> fleet;
+  std::vector<std::pair<std::string, rig::sim::SimEvent>> fleet_events;  // robot name, its event
   std::uint64_t seed = 1;
   double time_scale = 1.0;
 };
@@ -63,6 +64,17 @@ rig::cli::ValueForm<rig::sim::FleetRobot> fleet_robot_form() {
             auto state = name_ok ? rig::route::parse_state(text.substr(colon + 1)) : std::nullopt;
             if (!state) throw CLI::ValidationError("--robot '" + text + "': expected NAME:X,Y,D, e.g. a:3,3,S");
             return std::optional(rig::sim::FleetRobot{name, *state});
+          }};
+}
+
+rig::cli::ValueForm<std::pair<std::string, rig::sim::SimEvent>> fleet_event_form() {
+  return {"NAME:WHEN:WHAT", "NAME:WHEN:WHAT", [](const std::string& text) {
+            const auto colon = text.find(':');
+            if (colon == std::string::npos || colon == 0)
+              throw CLI::ValidationError("--robot-event '" + text + "': expected NAME:WHEN:WHAT, e.g. b:enter=9,9:hold:x");
+            auto parsed = rig::sim::parse_sim_event(text.substr(colon + 1));
+            if (auto* err = std::get_if<std::string>(&parsed)) throw CLI::ValidationError("--robot-event " + *err);
+            return std::optional(std::pair{text.substr(0, colon), std::get<rig::sim::SimEvent>(std::move(parsed))});
           }};
 }
 
@@ -98,6 +110,9 @@ void add_options(CLI::App& app, RobotOptions& o) {
                          "WHEN sim=T | enter=X,Y[*N] | action=N; WHAT block:X,Y |\n"
                          "unblock:X,Y | hold:NAME (the tick waits for `release NAME`\n"
                          "on the world socket; see firmware_sim/sim_events.hpp)");
+  rig::cli::add_repeated(app, "--robot-event", o.fleet_events, fleet_event_form(),
+                         "with --robot: an --event of robot NAME, keyed to its body and\n"
+                         "actions (repeatable); a hold freezes every body's clock");
   app.add_option("--event-log", o.event_log,
                  "append a line per hold as it happens ('hold NAME t=T') and\n"
                  "every fired or unfired event at exit")
@@ -154,9 +169,15 @@ class HoldGate {
   std::optional<std::string> held_;
 };
 
+std::size_t fleet_index(const RobotOptions& o, const std::string& robot) {
+  std::size_t i = 0;
+  while (i < o.fleet.size() && o.fleet[i].name != robot) ++i;
+  return i;
+}
+
 // Why a fleet command line cannot run, naming the option; nullopt when it can.
 std::optional<std::string> fleet_usage_error(const CLI::App& app, const RobotOptions& o, const rig::sim::World& world) {
-  for (const char* single : {"--start", "--name", "--event", "--event-log", "--frames", "--pose-file"})
+  for (const char* single : {"--start", "--name", "--event", "--frames", "--pose-file"})
     if (app.count(single) > 0) return std::string(single) + " is for one robot; not with --robot";
   if (o.time_scale != 0.0 && app.count("--time-scale") > 0)
     return std::string("--time-scale: several robots run in lockstep only (0)");
@@ -170,6 +191,8 @@ std::optional<std::string> fleet_usage_error(const CLI::App& app, const RobotOpt
         return "--robot " + r.name + ": starts on the cell of robot " + o.fleet[j].name;
     }
   }
+  for (const auto& [robot, event] : o.fleet_events)
+    if (fleet_index(o, robot) == o.fleet.size()) return "--robot-event " + robot + ": no --robot of that name";
   return std::nullopt;
 }
 
@@ -181,7 +204,7 @@ int main(int argc, char** argv) {
   add_options(app, o);
   if (const auto status = rig::cli::parse(app, argc, argv, kBadUsage)) return *status;
   auto& [map_path, name, world_name, overlay, truth_log, frames, event_log, pose_file, start, blocks, events, fleet,
-               seed, time_scale] = o;
+               fleet_events, seed, time_scale] = o;
   auto loaded = rig::route::RouteMap::load(map_path);
   if (auto* e = std::get_if<rig::route::MapError>(&loaded)) {
     std::fprintf(stderr, "robot: %s\n", e->to_string().c_str());
@@ -206,7 +229,14 @@ int main(int argc, char** argv) {
     }
     std::signal(SIGTERM, on_signal);
     std::signal(SIGINT, on_signal);
-    return rig::sim::run_fleet(std::move(world), {fleet, world_name, truth_log, seed}, g_stop);
+    std::vector<rig::sim::FleetEvent> robot_events;
+    for (auto& [robot, event] : o.fleet_events) robot_events.push_back({fleet_index(o, robot), std::move(event)});
+    return rig::sim::run_fleet(std::move(world), {fleet, std::move(robot_events), event_log, world_name, truth_log, seed},
+                               g_stop);
+  }
+  if (!fleet_events.empty()) {
+    std::fprintf(stderr, "robot: --robot-event is for several robots (--robot); one robot takes --event\n");
+    return kBadUsage;
   }
   if (!start) {
     std::fprintf(stderr, "robot: --start is required (or --robot NAME:X,Y,D for several robots)\n");

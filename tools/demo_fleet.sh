@@ -4,7 +4,7 @@
 # (firmware_sim/fleet.hpp) and one control host per robot (node k for the k-th robot) in
 # rig-ctrl, one planning host (planning_host fleet-serve) in rig-plan, all on the one pair.
 # Uses tools/demo's variables (map, seed, blocks, out, build, plan_if, ctrl_if, pids,
-# dump_pid, timeout_s, render, fleet_robots, fleet_draw).
+# dump_pid, timeout_s, render, fleet_robots, fleet_draw, fleet_events, top).
 
 # The robots as NAME:X,Y,D:X,Y[,D], one a line: given, or drawn (seeded) by the fleet planner
 # (the tasks only: whether the fleet can be planned, fleet-serve says).
@@ -17,8 +17,54 @@ fleet_tasks() {
     sed -n 's/^robot \([^ ]*\)  S(\([0-9]*,[0-9]*,[NESW]\)) -> S\{0,1\}(\([0-9,NESW]*\)):.*/\1:\2:\3/p'
 }
 
+# Control host i (node i+1) with its core memory in out/control.NAME.core (a restart resumes from it).
+start_fleet_control() {
+  ip netns exec rig-ctrl "$build/control_host/control_host" serve --iface "$ctrl_if" --robot "${names[$1]}" \
+    --node "$(($1 + 1))" --map "$map" --start "${froms[$1]}" --core "$out/control.${names[$1]}.core" \
+    2>> "$out/control.${names[$1]}.log" &
+  ctrl_pids[$1]=$!; pids+=($!)
+}
+
+# --at WHEN:kill-control:NAME as the robot's holds: the k-th is robot NAME's hold kill-control-k
+# (robot --robot-event NAME:WHEN:hold:kill-control-k), into hold_args. Refuses a NAME not in
+# the fleet (the array named by $1).
+fleet_hold_args() {
+  local -n fleet_names=$1
+  hold_args=()
+  local k e who
+  for k in "${!fleet_events[@]}"; do
+    e="${fleet_events[k]}"; who="${e##*:}"
+    [[ " ${fleet_names[*]} " == *" $who "* ]] ||
+      { echo "demo: --at $e: no robot $who in the fleet (${fleet_names[*]})" >&2; return 1; }
+    hold_args+=(--robot-event "$who:${e%%:kill-control:*}:hold:kill-control-$k")
+  done
+}
+
+# The robot's holds not yet acted on (robot-events.log "hold kill-control-k t=T robot=NAME"):
+# SIGKILL robot NAME's control host, start it again, release the hold. The clock of every
+# body stands still meanwhile, so the kill lands at its position whatever the machine's speed.
+fire_fleet_holds() {
+  [ -e "$out/robot-events.log" ] || return 0
+  local lines=() line hold who i
+  mapfile -t lines < "$out/robot-events.log"
+  for line in "${lines[@]}"; do
+    [[ "$line" == "hold "* ]] || continue
+    hold="${line#hold }"; hold="${hold%% *}"; who="${line##*robot=}"
+    [[ " ${fired_holds[*]} " == *" $hold "* ]] && continue
+    fired_holds+=("$hold")
+    for ((i = 0; i < ${#names[@]}; i++)); do [ "${names[i]}" = "$who" ] && break; done
+    local t="${line#* t=}"
+    echo "demo: event kill-control $who (robot held at sim ${t%% *} s)" | tee -a "$out/events.log"
+    kill -KILL "${ctrl_pids[i]}" 2>/dev/null || true; wait "${ctrl_pids[i]}" 2>/dev/null || true
+    echo "[demo] control host $who killed (SIGKILL); restarting" >> "$out/control.$who.log"
+    start_fleet_control "$i"
+    "$top/tools/world" release "$hold" >> "$out/events.log" 2>&1 || echo "demo: could not release the robot's hold $hold" >&2
+  done
+}
+
 run_fleet() {
-  local tasks=() names=() froms=() tos=() t
+  local tasks=() t
+  names=() froms=() tos=() fired_holds=()  # (global: start_fleet_control and fire_fleet_holds read them)
   local listed; listed="$(fleet_tasks)"  # (no process substitution: the VM has no /dev/fd)
   [ -n "$listed" ] && mapfile -t tasks <<< "$listed"
   [ "${#tasks[@]}" -gt 0 ] || { echo "demo: no robots (the map has too few decision points?)" >&2; return 1; }
@@ -32,25 +78,36 @@ run_fleet() {
   done
   local block_args=() b
   for b in "${blocks[@]}"; do block_args+=(--block "$b"); done
-  rm -f "$out"/truth.*.log "$out"/control.*.log "$out"/report.json "$out"/plan.log
+  fleet_hold_args names || return 1
+  block_args+=("${hold_args[@]}")
+  rm -f "$out"/truth.*.log "$out"/control.*.log "$out"/control.*.core "$out"/report.json "$out"/plan.log \
+    "$out"/robot-events.log "$out"/events.log
   echo "demo: $n robots on $(basename "$map"): $(printf '%s ' "${tasks[@]}")(blocked: ${blocks[*]:-none})"
   ip netns exec rig-ctrl "$build/firmware_sim/robot" --map "$map" "${robot_args[@]}" "${block_args[@]}" \
-    --seed "$seed" --time-scale 0 --truth-log "$out/truth.log" 2> "$out/robot.log" &
+    --seed "$seed" --time-scale 0 --truth-log "$out/truth.log" --event-log "$out/robot-events.log" 2> "$out/robot.log" &
   local robot_pid=$!; pids+=("$robot_pid")
   until grep -q "robots in one world" "$out/robot.log" 2>/dev/null; do
     kill -0 "$robot_pid" 2>/dev/null || { echo "demo: the robot exited at start:" >&2; cat "$out/robot.log" >&2; return 1; }
     sleep 0.1
   done
-  local ctrl_pids=()
-  for ((i = 0; i < n; i++)); do
-    ip netns exec rig-ctrl "$build/control_host/control_host" serve --iface "$ctrl_if" --robot "${names[i]}" \
-      --node "$((i + 1))" --map "$map" --start "${froms[i]}" 2> "$out/control.${names[i]}.log" &
-    ctrl_pids+=($!); pids+=($!)
-  done
+  ctrl_pids=()
+  for ((i = 0; i < n; i++)); do start_fleet_control "$i"; done
   local status=0
   ip netns exec rig-plan timeout "$timeout_s" "$build/planning_host/planning_host" fleet-serve --iface "$plan_if" \
-    --map "$map" "${plan_args[@]}" --history "$out/history.map" --report "$out/report.json" 2> "$out/plan.log" ||
-    status=$?
+    --map "$map" "${plan_args[@]}" --history "$out/history.map" --report "$out/report.json" 2> "$out/plan.log" &
+  local plan_pid=$!; pids+=("$plan_pid")
+  # The harness's poll (the robot holds the simulation until the demo acts, so the poll's
+  # period changes no outcome); it naps with read -t on a FIFO nobody writes, not sleep
+  # (each process start costs in the VM).
+  local nap_fifo nap_fd
+  nap_fifo="$(mktemp -u /tmp/rig-demo-nap.XXXXXX)"; mkfifo "$nap_fifo"
+  exec {nap_fd}<>"$nap_fifo"; rm -f "$nap_fifo"
+  while kill -0 "$plan_pid" 2>/dev/null; do
+    fire_fleet_holds
+    read -r -t 0.2 -u "$nap_fd" _ || true
+  done
+  exec {nap_fd}<&-
+  wait "$plan_pid" || status=$?
   for p in "${ctrl_pids[@]}"; do kill "$p" 2>/dev/null || true; done
   for p in "${ctrl_pids[@]}"; do wait "$p" 2>/dev/null || true; done
   kill "$robot_pid" 2>/dev/null || true; wait "$robot_pid" 2>/dev/null || true

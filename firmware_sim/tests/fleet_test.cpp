@@ -296,5 +296,67 @@ TEST(FleetLockstep, AnIdleControlHostDoesNotHoldTheFleetsClock) {
   EXPECT_GE(a_steps, 39u);  // a ticked along with b's clock
 }
 
+
+// A hold in one robot's schedule (sim_events.hpp, here robot b's sim=0.2:hold:kill) freezes
+// the shared clock for both bodies at the end of that tick: while it is held robot b's
+// control host leaves and a new one attaches (a kill and restart, as tools/demo does it),
+// robot a's host waits for its next tick and does not get it; a release of another name
+// is refused; after `release kill` both go on and every 50 ms tick of both is in the truth.
+TEST(FleetLockstep, AHoldOfOneRobotFreezesEveryBodyUntilReleased) {
+  const std::vector<FleetRobot> robots{{"a", {1, 1, route::Dir::E}}, {"b", {1, 3, route::Dir::E}}};
+  FleetSim fleet(two_lane_world(), robots, noiseless_config());
+  FleetLockstep clock(fleet);
+  auto parsed = parse_sim_event("sim=0.2:hold:kill");
+  ASSERT_TRUE(std::holds_alternative<SimEvent>(parsed));
+  fleet.sim(1).events().add(std::get<SimEvent>(parsed));
+  std::atomic<int> holds_seen{0};
+  std::size_t held_robot = 9;
+  double held_at_s = -1.0;
+  clock.set_hold_handler([&](std::size_t robot, const std::string& hold, double t_s) {
+    EXPECT_EQ(hold, "kill");
+    held_robot = robot;
+    held_at_s = t_s;
+    ++holds_seen;
+  });
+  EXPECT_FALSE(clock.release("kill").ok);  // nothing is held yet
+  clock.set_attached(0, true);
+  clock.set_attached(1, true);
+  std::atomic<std::uint64_t> a_at_us{0};
+  std::thread host_a([&] {
+    for (std::uint64_t k = 1; k <= 10; ++k) {
+      clock.port(0).wait_until_us(50'000 * k);
+      a_at_us = clock.port(0).now_us();
+    }
+  });
+  std::thread host_b([&] {  // b's first incarnation: ticks until the hold, then is "killed"
+    for (std::uint64_t k = 1; holds_seen.load() == 0; ++k) clock.port(1).wait_until_us(50'000 * k);
+  });
+  host_b.join();
+  clock.set_attached(1, false);  // SIGKILL: the port server sees the client go
+  clock.set_attached(1, true);   // the restarted control host
+  for (int i = 0; i < 10'000; ++i) std::this_thread::yield();  // give a every chance to run on
+  EXPECT_EQ(held_robot, 1u);
+  EXPECT_NEAR(held_at_s, 0.2, 1e-9);
+  EXPECT_NEAR(clock.locked([](FleetSim& f) { return f.time_s(); }), 0.2, 1e-9) << "the clock moved while held";
+  EXPECT_LE(a_at_us.load(), 200'000u);
+  EXPECT_FALSE(clock.release("other").ok);
+  std::thread host_b2([&] {
+    for (std::uint64_t k = 5; k <= 10; ++k) clock.port(1).wait_until_us(50'000 * k);
+  });
+  EXPECT_TRUE(clock.release("kill").ok);
+  host_a.join();
+  host_b2.join();
+  EXPECT_EQ(a_at_us.load(), 500'000u);
+  EXPECT_EQ(holds_seen.load(), 1);
+  for (std::size_t i = 0; i < 2; ++i) {
+    std::vector<long long> ticks_ms;
+    for (const TruthEntry& e : fleet.sim(i).truth_log())
+      if (e.kind == TruthEntry::Kind::Tick) ticks_ms.push_back(std::llround(e.t_s * 1000));
+    std::vector<long long> expected_ms;
+    for (long long ms = 50; ms <= 500; ms += 50) expected_ms.push_back(ms);
+    EXPECT_EQ(ticks_ms, expected_ms) << "robot " << i;
+  }
+}
+
 }  // namespace
 }  // namespace rig::sim

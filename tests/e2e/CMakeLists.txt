@@ -163,12 +163,18 @@ rig_add_scenario(learn_on_rig
 # Several robots on one bus (issue 13): three robots whose lone routes cross on the paper's
 # map (a east then south, b west then south, c north through both), one planning host
 # (planning_host fleet-serve) and three control hosts (nodes 1..3) on the one vxcan pair
-# with 20% loss both ways, one robot process with every body. Several checks in one run
-# (check_fleet.py): every body ends on its goal by its truth log, fleet_truth finds no two
-# bodies ever closer than one body length, the loss made the sessions retransmit, and at
-# least one robot's step waited for another robot to leave its cells. (Not yet here: the
-# SIGKILL of one control host keyed to a robot's position: robot --robot takes no --event.)
+# with 20% loss both ways, one robot process with every body. Robot c's control host is
+# SIGKILLed as c enters (9,12), in the middle of its go-ahead north from (9,15): the robot
+# process freezes every body's clock there (FleetLockstep's hold), tools/demo kills and
+# restarts that control host, which resumes from its core memory and reports the action
+# interrupted; the planner's FleetServer takes it as c's failure and re-plans c. Several
+# checks in one run (check_fleet.py): every body ends on its goal by its truth log (c
+# included: it resumed), every action started and ended once per robot on its truth log,
+# fleet_truth finds no two bodies ever closer than one body length, the hold fired once
+# with c's body on (9,12), c's control host resumed once from core memory and the planner
+# saw it restart, the loss made the sessions retransmit, and at least one robot's step
+# waited for another robot to leave its cells.
 rig_add_scenario(fleet3_loss
   DEMO --map ${ETL} --robot a:3,3,E:15,15 --robot b:15,3,W:3,15 --robot c:9,15,N:9,3 --block none
-       --fault "loss 20%" --timeout 900
-  CHECK --robot a:15,15 --robot b:3,15 --robot c:9,3 --min-retransmissions 1 --min-waits 1)
+       --fault "loss 20%" --at enter=9,12:kill-control:c --timeout 900
+  CHECK --robot a:15,15 --robot b:3,15 --robot c:9,3 --min-retransmissions 1 --min-waits 1 --kill c:9,12)

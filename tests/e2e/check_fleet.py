@@ -4,8 +4,10 @@
 Checks a fleet run of tools/demo (--robot/--robots): several robots, one planning host
 (planning_host fleet-serve), one robot process with every body. Independent of the
 planner where it can be: each robot's goal is checked on the simulator's truth log (the
-body's last pose), the bodies' distance by fleet_truth over every truth log, and the
-planner's report only for what only it knows (its result, retransmissions, waits).
+body's last pose), the bodies' distance by fleet_truth over every truth log, every action
+started and ended once per robot on its truth log, a --kill's hold on the robot's event log
+and its body's truth pose at that moment, and the planner's report only for what only it
+knows (its result, retransmissions, waits, the killed robot's restart).
 Exit 0 when every check holds; otherwise each failed check is printed, exit 1.
 """
 import argparse
@@ -14,6 +16,8 @@ import json
 import os
 import subprocess
 import sys
+
+from check_run import read_truth
 
 CELL_M = 0.5  # route::kCellPitch_m
 
@@ -32,6 +36,65 @@ def last_pose_cell(path):
     return (round(last[0] / CELL_M), round(-last[1] / CELL_M))
 
 
+def action_problems(path):
+    """What breaks "every action starts once and ends once before the next starts" on a
+    truth log (the simulator's record of the control host's probes), or []."""
+    _, events = read_truth(path)
+    problems, started, running = [], set(), None
+    for ev in events:
+        if ev["kind"] == "start":
+            if running is not None:
+                problems.append("line %d: action %d started while %d ran" % (ev["line"], ev["id"], running))
+            if ev["id"] in started:
+                problems.append("line %d: action %d started twice" % (ev["line"], ev["id"]))
+            started.add(ev["id"])
+            running = ev["id"]
+        else:
+            if running != ev["id"]:
+                problems.append("line %d: action %d ended but %s was running" % (ev["line"], ev["id"], running))
+            running = None
+    if running is not None:
+        problems.append("action %d never ended" % running)
+    if not started:
+        problems.append("no action ran")
+    return problems
+
+
+def cell_at(path, t_s):
+    """The cell of the body's tick pose nearest time t_s on its truth log."""
+    ticks, _ = read_truth(path)
+    if not ticks:
+        return None
+    _, x, y, _ = min(ticks, key=lambda tick: abs(tick[0] - t_s))
+    return (round(x / CELL_M), round(-y / CELL_M))
+
+
+def check_kill(check, out, report, spec):
+    """--kill NAME:X,Y: robot NAME's hold fired as its body entered (X,Y) (the robot's
+    event log, and the body's truth pose then), the control host was killed there and
+    resumed from its core memory, and the planner saw NAME's control host restart."""
+    name, cell = spec.split(":")
+    where = tuple(int(v) for v in cell.split(","))
+    events_path = os.path.join(out, "robot-events.log")
+    lines = open(events_path).read().splitlines() if os.path.exists(events_path) else []
+    holds = [ln for ln in lines if ln.startswith("hold kill-control-") and ln.endswith(" robot=" + name)]
+    fired = [ln for ln in lines if ln.startswith("fired %s: " % name) and "enter=%d,%d:hold:kill-control-" % where in ln]
+    check(len(holds) == 1 and len(fired) == 1,
+          "robot %s's hold fired once on entering %s (robot-events.log: %s)" % (name, where, holds + fired))
+    check(not any(ln.startswith("unfired events remain") for ln in lines), "no robot's event stayed unfired")
+    if holds:
+        t_s = float(holds[0].split(" t=")[1].split()[0])
+        at = cell_at(os.path.join(out, "truth.%s.log" % name), t_s)
+        check(at == where, "robot %s's body stood on %s at the hold (t=%.3f s) by its truth log (got %s)"
+              % (name, where, t_s, at))
+    control = open(os.path.join(out, "control.%s.log" % name)).read()
+    check(control.count("killed (SIGKILL)") == 1 and control.count("resumed from core memory") == 1,
+          "robot %s's control host was killed once and resumed once from its core memory" % name)
+    r = next((r for r in report["robots"] if r["name"] == name), None)
+    check(r is not None and r["peer_restarts"] >= 1,
+          "the planner's session of robot %s saw its control host restart (%s)" % (name, r and r["peer_restarts"]))
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--out", required=True)
@@ -39,6 +102,9 @@ def main():
     ap.add_argument("--min-retransmissions", type=int, default=0,
                     help="the planner's sessions retransmitted at least this many frames in all (loss acted)")
     ap.add_argument("--min-waits", type=int, default=0, help="robots' steps that waited for another robot")
+    ap.add_argument("--kill", action="append", default=[],
+                    help="NAME:X,Y, robot NAME's control host was SIGKILLed as it entered (X,Y) (tools/demo "
+                    "--at enter=X,Y:kill-control:NAME) and resumed")
     a = ap.parse_args()
     build = os.environ.get("RIG_BUILD_DIR", os.path.join(os.path.dirname(__file__), "..", "..", "build"))
     failed = []
@@ -61,6 +127,10 @@ def main():
         truth = os.path.join(a.out, "truth.%s.log" % name)
         at = last_pose_cell(truth) if os.path.exists(truth) else None
         check(at == goal, "robot %s's body ends on %s by its truth log (got %s)" % (name, goal, at))
+        problems = action_problems(truth) if os.path.exists(truth) else ["no truth log"]
+        check(not problems, "robot %s: every action started and ended once on its truth log %s" % (name, problems))
+    for spec in a.kill:
+        check_kill(check, a.out, report, spec)
     logs = sorted(glob.glob(os.path.join(a.out, "truth.*.log")))
     ft = subprocess.run([os.path.join(build, "firmware_sim", "fleet_truth")] + logs, capture_output=True, text=True)
     check(ft.returncode == 0, "fleet_truth: no two bodies closer than one body length (%s)" % ft.stdout.strip())
