@@ -98,9 +98,10 @@ run_fleet() {
   local plan_pid=$!; pids+=("$plan_pid")
   # The harness's poll (the robot holds the simulation until the demo acts, so the poll's
   # period changes no outcome); it naps with read -t on a FIFO nobody writes, not sleep
-  # (each process start costs in the VM).
+  # (each process start costs in the VM). In /dev/shm: a tmpfs in the VM too, where /tmp is
+  # the host's over 9p and takes no FIFO.
   local nap_fifo nap_fd
-  nap_fifo="$(mktemp -u /tmp/rig-demo-nap.XXXXXX)"; mkfifo "$nap_fifo"
+  nap_fifo="$(mktemp -u /dev/shm/rig-demo-nap.XXXXXX)"; mkfifo "$nap_fifo"
   exec {nap_fd}<>"$nap_fifo"; rm -f "$nap_fifo"
   while kill -0 "$plan_pid" 2>/dev/null; do
     fire_fleet_holds
