@@ -26,6 +26,9 @@ std::string FleetLink::add_node(std::uint8_t node, LinkListener& listener, LinkC
   if (slots_[node].endpoint) return "FleetLink: node " + std::to_string(node) + " is already open";
   config.role = Role::Planner;
   config.control_host_node = node;
+  // As HostLink's planner: Acks leave before the listener's work on a message (a fleet
+  // re-plan), or the control hosts' RTO would time that work (PROTOCOL.md §12.4).
+  config.ack_before_delivery = true;
   if (std::string e = LinkEndpoint::check_config(config); !e.empty()) return e;
   slots_[node].endpoint.emplace(transport_, listener, config);
   return "";

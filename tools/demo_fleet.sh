@@ -97,17 +97,11 @@ run_fleet() {
     --map "$map" "${plan_args[@]}" --history "$out/history.map" --report "$out/report.json" 2> "$out/plan.log" &
   local plan_pid=$!; pids+=("$plan_pid")
   # The harness's poll (the robot holds the simulation until the demo acts, so the poll's
-  # period changes no outcome); it naps with read -t on a FIFO nobody writes, not sleep
-  # (each process start costs in the VM). In /dev/shm: a tmpfs in the VM too, where /tmp is
-  # the host's over 9p and takes no FIFO.
-  local nap_fifo nap_fd
-  nap_fifo="$(mktemp -u /dev/shm/rig-demo-nap.XXXXXX)"; mkfifo "$nap_fifo"
-  exec {nap_fd}<>"$nap_fifo"; rm -f "$nap_fifo"
+  # period changes no outcome); tools/demo's nap starts no process.
   while kill -0 "$plan_pid" 2>/dev/null; do
     fire_fleet_holds
-    read -r -t 0.2 -u "$nap_fd" _ || true
+    nap
   done
-  exec {nap_fd}<&-
   wait "$plan_pid" || status=$?
   for p in "${ctrl_pids[@]}"; do kill "$p" 2>/dev/null || true; done
   for p in "${ctrl_pids[@]}"; do wait "$p" 2>/dev/null || true; done
