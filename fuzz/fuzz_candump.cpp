@@ -1,7 +1,7 @@
 // fuzz_candump: CandumpReader over arbitrary text (the whole log path a tool reads).
 // Oracles: the timestamp equals the line's "(S.F)" computed here in 128 bits (so a silent
 // 64-bit wrap shows); every record formats (format_candump_line) and parses back to the
-// same timestamp, frame and direction; an error names "source:line:col: message".
+// same timestamp, frame (classic or CAN FD, with its flags) and direction; an error names "source:line:col: message".
 #include <sstream>
 #include <string>
 #include <vector>
@@ -48,7 +48,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       RIG_FUZZ_CHECK(reader.error().rfind("fuzz.log:" + std::to_string(reader.line_number()) + ":", 0) == 0);
       continue;  // the reader goes on after a bad line
     }
-    RIG_FUZZ_CHECK(rec.frame.len <= 8 && rec.frame.timestamp_us == rec.timestamp_us);
+    // A classic frame holds 0..8 bytes; a CAN FD frame one of the FD lengths up to 64.
+    RIG_FUZZ_CHECK(rec.frame.fd ? (rec.frame.len <= kFdMaxLen && fd_len_ok(rec.frame.len))
+                                : rec.frame.len <= kClassicMaxLen);
+    RIG_FUZZ_CHECK(rec.frame.timestamp_us == rec.timestamp_us);
     const int at = reader.line_number() - 1;
     if (at >= 0 && static_cast<std::size_t>(at) < lines.size())
       RIG_FUZZ_CHECK(timestamp_oracle(lines[static_cast<std::size_t>(at)]) == static_cast<i128>(rec.timestamp_us));
@@ -62,7 +65,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     RIG_FUZZ_CHECK(back->direction == rec.direction);
     const CanFrame &a = back->frame, &b = rec.frame;
     RIG_FUZZ_CHECK(a.id == b.id && a.extended == b.extended && a.remote == b.remote &&
-                   a.error == b.error && a.len == b.len);
+                   a.error == b.error && a.len == b.len && a.fd == b.fd && a.fd_flags == b.fd_flags);
     if (!b.remote) RIG_FUZZ_CHECK(a.data == b.data);
   }
   return 0;

@@ -7,9 +7,12 @@
 //   (1700000000.123456) vcan0 20000080#0000...    error frame: 8 digits, CAN_ERR_FLAG set
 //   (1700000000.123456) vcan0 123#DEADBEEF T      optional direction: R received, T sent
 //
-// Data is 0..8 bytes as contiguous hex pairs (either case when reading, upper case when
-// written). Timestamps are written with 6 decimals; 1..9 decimals are read. CAN FD lines
-// ("123##1...") are reported as errors: the rig is classic CAN.
+//   (1700000000.123456) vcan0 123##1DEADBEEF      CAN FD: "##" then one hex digit of flags
+//                                                 (BRS 1, ESI 2), then the data
+//
+// Data is 0..8 bytes (CAN FD: 0..8, 12, 16, 20, 24, 32, 48 or 64) as contiguous hex pairs
+// (either case when reading, upper case when written). Timestamps are written with 6
+// decimals; 1..9 decimals are read.
 //
 // Memory: format_candump_line and parse_candump_line do not allocate (the record's
 // interface is a view into the parsed line); CandumpRecorder writes one formatted line per
@@ -43,7 +46,7 @@ struct CandumpParseError {
 };
 
 // Longest line format_candump_line writes: "(" 20 digits "." 6 ")" " " IFNAMSIZ-1 " "
-// 8 "#" 16 " T" "\n" plus NUL, rounded up.
+// 8 "##F" 128 " T" "\n" plus NUL = 189, rounded up.
 inline constexpr std::size_t kCandumpLineMax = 192;  // [bytes] (a CAN FD frame: 128 data digits)
 
 // Writes one line (with '\n', NUL-terminated) into out; returns its length without NUL,
