@@ -4,7 +4,7 @@
 # (firmware_sim/fleet.hpp) and one control host per robot (node k for the k-th robot) in
 # rig-ctrl, one planning host (planning_host fleet-serve) in rig-plan, all on the one pair.
 # Uses tools/demo's variables (map, seed, blocks, out, build, plan_if, ctrl_if, pids,
-# dump_pid, timeout_s, render, fleet_robots, fleet_draw, fleet_events, top).
+# dump_pid, timeout_s, render, fleet_robots, fleet_draw, fleet_events, fleet_leave_after, top).
 
 # The robots as NAME:X,Y,D:X,Y[,D], one a line: given, or drawn (seeded) by the fleet planner
 # (the tasks only: whether the fleet can be planned, fleet-serve says).
@@ -25,41 +25,67 @@ start_fleet_control() {
   ctrl_pids[$1]=$!; pids+=($!)
 }
 
-# --at WHEN:kill-control:NAME as the robot's holds: the k-th is robot NAME's hold kill-control-k
-# (robot --robot-event NAME:WHEN:hold:kill-control-k), into hold_args. Refuses a NAME not in
-# the fleet (the array named by $1).
+# --at [R/]WHEN:KIND:NAME (KIND kill-control, leave-control or join-control) as the robot's
+# holds: the k-th is a hold KIND-k on robot R's schedule (R defaults to NAME; robot
+# --robot-event R:WHEN:hold:KIND-k), into hold_args; hold_target[k] is NAME. Refuses a robot
+# not in the fleet (the array named by $1).
 fleet_hold_args() {
   local -n fleet_names=$1
-  hold_args=()
-  local k e who
+  hold_args=(); hold_target=()
+  local k e who kind when watcher r
   for k in "${!fleet_events[@]}"; do
-    e="${fleet_events[k]}"; who="${e##*:}"
-    [[ " ${fleet_names[*]} " == *" $who "* ]] ||
-      { echo "demo: --at $e: no robot $who in the fleet (${fleet_names[*]})" >&2; return 1; }
-    hold_args+=(--robot-event "$who:${e%%:kill-control:*}:hold:kill-control-$k")
+    e="${fleet_events[k]}"; who="${e##*:}"; kind="${e%:*}"; kind="${kind##*:}"; when="${e%%:"$kind":*}"
+    watcher="$who"
+    [[ "$when" == */* ]] && { watcher="${when%%/*}"; when="${when#*/}"; }
+    for r in "$who" "$watcher"; do
+      [[ " ${fleet_names[*]} " == *" $r "* ]] ||
+        { echo "demo: --at $e: no robot $r in the fleet (${fleet_names[*]})" >&2; return 1; }
+    done
+    hold_args+=(--robot-event "$watcher:$when:hold:$kind-$k")
+    hold_target[k]="$who"
   done
 }
 
-# The robot's holds not yet acted on (robot-events.log "hold kill-control-k t=T robot=NAME"):
-# SIGKILL robot NAME's control host, start it again, release the hold. The clock of every
-# body stands still meanwhile, so the kill lands at its position whatever the machine's speed.
+# The robot's holds not yet acted on (robot-events.log "hold KIND-k t=T robot=R"): act on the
+# control host of the event's robot, hold_target[k] (fleet_act), release the hold. The clock of every body stands
+# still meanwhile, so the kill lands at its position whatever the machine's speed.
 fire_fleet_holds() {
   [ -e "$out/robot-events.log" ] || return 0
   local lines=() line hold who i
   mapfile -t lines < "$out/robot-events.log"
   for line in "${lines[@]}"; do
     [[ "$line" == "hold "* ]] || continue
-    hold="${line#hold }"; hold="${hold%% *}"; who="${line##*robot=}"
+    hold="${line#hold }"; hold="${hold%% *}"; who="${hold_target[${hold##*-}]}"
     [[ " ${fired_holds[*]} " == *" $hold "* ]] && continue
     fired_holds+=("$hold")
     for ((i = 0; i < ${#names[@]}; i++)); do [ "${names[i]}" = "$who" ] && break; done
     local t="${line#* t=}"
-    echo "demo: event kill-control $who (robot held at sim ${t%% *} s)" | tee -a "$out/events.log"
-    kill -KILL "${ctrl_pids[i]}" 2>/dev/null || true; wait "${ctrl_pids[i]}" 2>/dev/null || true
-    echo "[demo] control host $who killed (SIGKILL); restarting" >> "$out/control.$who.log"
-    start_fleet_control "$i"
+    echo "demo: event ${hold%-*} $who (robot held at sim ${t%% *} s)" | tee -a "$out/events.log"
+    fleet_act "${hold%-*}" "$i"
     "$top/tools/world" release "$hold" >> "$out/events.log" 2>&1 || echo "demo: could not release the robot's hold $hold" >&2
   done
+}
+
+# fleet_act KIND I: robot I's control host is SIGKILLed and started again (kill-control),
+# SIGKILLed for good (leave-control), or started again (join-control). The demo does not wait
+# for the planning host to take a robot to have left or to have it back: while the clock is
+# held every control host waits for its next tick and sends no heartbeat, so after
+# --leave-after seconds of a hold the planner would take them all to have left.
+fleet_act() {
+  local who="${names[$2]}"
+  if [ "$1" != join-control ]; then
+    kill -KILL "${ctrl_pids[$2]}" 2>/dev/null || true; wait "${ctrl_pids[$2]}" 2>/dev/null || true
+  fi
+  case "$1" in
+    kill-control)
+      echo "[demo] control host $who killed (SIGKILL); restarting" >> "$out/control.$who.log"
+      start_fleet_control "$2" ;;
+    leave-control)
+      echo "[demo] control host $who killed (SIGKILL) for good" >> "$out/control.$who.log" ;;
+    join-control)
+      echo "[demo] control host $who started again: it joins the fleet" >> "$out/control.$who.log"
+      start_fleet_control "$2" ;;
+  esac
 }
 
 run_fleet() {
@@ -82,6 +108,7 @@ run_fleet() {
   block_args+=("${hold_args[@]}")
   rm -f "$out"/truth.*.log "$out"/control.*.log "$out"/control.*.core "$out"/report.json "$out"/plan.log \
     "$out"/robot-events.log "$out"/events.log
+  printf '%s\n' "${tasks[@]}" > "$out/fleet-tasks.txt"  # the tasks as given or drawn, for checkers
   echo "demo: $n robots on $(basename "$map"): $(printf '%s ' "${tasks[@]}")(blocked: ${blocks[*]:-none})"
   ip netns exec rig-ctrl "$build/firmware_sim/robot" --map "$map" "${robot_args[@]}" "${block_args[@]}" \
     --seed "$seed" --time-scale 0 --truth-log "$out/truth.log" --event-log "$out/robot-events.log" 2> "$out/robot.log" &
@@ -94,7 +121,8 @@ run_fleet() {
   for ((i = 0; i < n; i++)); do start_fleet_control "$i"; done
   local status=0
   ip netns exec rig-plan timeout "$timeout_s" "$build/planning_host/planning_host" fleet-serve --iface "$plan_if" \
-    --map "$map" "${plan_args[@]}" --history "$out/history.map" --report "$out/report.json" 2> "$out/plan.log" &
+    --map "$map" "${plan_args[@]}" --history "$out/history.map" --report "$out/report.json" \
+    --leave-after "$fleet_leave_after" 2> "$out/plan.log" &
   local plan_pid=$!; pids+=("$plan_pid")
   # The harness's poll (the robot holds the simulation until the demo acts, so the poll's
   # period changes no outcome); tools/demo's nap starts no process.
@@ -117,7 +145,7 @@ run_fleet() {
   {
     echo "fleet run: $n robots on $(basename "$map"), planning host exit status $status"
     for ((i = 0; i < n; i++)); do
-      echo "robot ${names[i]} (node $((i + 1))): ${froms[i]} -> ${tos[i]}: $(grep "^\[fleet\] robot ${names[i]}: \(goal reached\|not at its goal\)" "$out/plan.log" | tail -n 1 | sed 's/^\[fleet\] robot [^:]*: //')"
+      echo "robot ${names[i]} (node $((i + 1))): ${froms[i]} -> ${tos[i]}: $(grep "^\[fleet\] robot ${names[i]}: \(goal reached\|not at its goal\|left the fleet\)" "$out/plan.log" | tail -n 1 | sed 's/^\[fleet\] robot [^:]*: //')"
     done
     "$build/firmware_sim/fleet_truth" "$out"/truth.*.log 2>&1 || true
   } | tee "$out/report.txt"

@@ -20,7 +20,11 @@ struct FleetServer::Robot {
     Between,    // at a step boundary: nothing is handed out
     Driving,    // the planner's goal is the step's end
     Returning,  // after a failure: back to where the step set out, within the leg it holds
+    Left,       // its link down for leave_after: planned around, nothing handed out
+    Rejoining,  // back after leaving: finishing the step it was on (held)
   };
+  // Hand-out is open in a step, on the way back and while finishing the held step.
+  bool in_motion() const { return phase == Phase::Driving || phase == Phase::Returning || phase == Phase::Rejoining; }
   FleetRobotSpec spec;
   Planner planner;
   PlannerLinkServer server;
@@ -29,6 +33,11 @@ struct FleetServer::Robot {
   std::uint64_t failures_seen = 0;  // the session's failures the fleet has taken in
   std::size_t findings_seen = 0;    // the planner's history entries taken into the shared map
   bool waiting_noted = false;       // "waits for" logged for this step
+  link::LinkEndpoint* endpoint = nullptr;  // its node's session (attach)
+  std::optional<std::uint64_t> down_since_us;  // its link down since then (unset: up)
+  std::optional<Step> held;          // the step it was on when it left, until it ends
+  route::State left_at;              // Left: where it is taken to stand (a decision point)
+  std::vector<route::Cell> left_cells;  // Left: the cells its body may be on
 };
 
 FleetServer::FleetServer(const route::RouteMap& map, HistoryMap history, std::vector<FleetRobotSpec> robots,
@@ -40,9 +49,8 @@ FleetServer::FleetServer(const route::RouteMap& map, HistoryMap history, std::ve
     Robot* robot = r.get();
     // Hand out only inside a step, and not after a failure the fleet has yet to take in
     // (the robot's planner re-plans at once; its detour is not reserved for it).
-    robot->server.set_hand_out_gate([robot] {
-      return robot->phase != Robot::Phase::Between && robot->server.stats().failures == robot->failures_seen;
-    });
+    robot->server.set_hand_out_gate(
+        [robot] { return robot->in_motion() && robot->server.stats().failures == robot->failures_seen; });
     robot->findings_seen = robot->planner.history().entries().size();
   }
 }
@@ -53,7 +61,11 @@ const FleetRobotSpec& FleetServer::spec(std::size_t i) const { return robots_[i]
 PlannerLinkServer& FleetServer::server(std::size_t i) { return robots_[i]->server; }
 const PlannerLinkServer& FleetServer::server(std::size_t i) const { return robots_[i]->server; }
 const Planner& FleetServer::planner(std::size_t i) const { return robots_[i]->planner; }
-void FleetServer::attach(std::size_t i, link::LinkEndpoint& endpoint) { robots_[i]->server.attach(endpoint); }
+void FleetServer::attach(std::size_t i, link::LinkEndpoint& endpoint) {
+  robots_[i]->endpoint = &endpoint;
+  robots_[i]->server.attach(endpoint);
+}
+bool FleetServer::left(std::size_t i) const { return robots_[i]->phase == Robot::Phase::Left; }
 
 void FleetServer::logf(const char* fmt, ...) {
   if (!log_) return;
@@ -86,21 +98,39 @@ std::optional<std::string> FleetServer::begin() {
 
 // Plans every robot from where it stands (a decision point: a step's end, or where a step
 // that failed set out) to its goal around the cells the earlier robots hold in time.
+// A robot that has left is no task: its cells are obstacles of the model, and its plan is
+// to stand where it is, with no step.
 std::optional<std::string> FleetServer::make_plan() {
   RouteModel model(map_);
   shared_history_.apply_to(model);
-  SpaceTimeSearch search(model);
   std::vector<RobotTask> tasks;
-  for (const auto& r : robots_)
-    tasks.push_back({r->spec.name, r->planner.present_state(), r->spec.goal});
+  std::vector<std::size_t> planned;  // tasks[k] is robot planned[k]
+  for (std::size_t i = 0; i < robots_.size(); ++i) {
+    Robot& r = *robots_[i];
+    if (r.phase == Robot::Phase::Left) {
+      for (const route::Cell& c : r.left_cells) model.set_blocked(c, true);
+      continue;
+    }
+    r.held.reset();  // between steps: the step it held has ended
+    tasks.push_back({r.spec.name, r.planner.present_state(), r.spec.goal});
+    planned.push_back(i);
+  }
+  SpaceTimeSearch search(model);
   if (auto why = task_error(search, tasks)) return why;
   const FleetResult result = plan_prioritised(search, tasks);
   if (!result.plan) return "no fleet plan: " + result.error;
-  plan_ = *result.plan;
+  plan_.robots.assign(robots_.size(), RobotPlan{});
+  for (std::size_t i = 0; i < robots_.size(); ++i) plan_.robots[i].start = robots_[i]->left_at;
+  for (std::size_t k = 0; k < planned.size(); ++k) plan_.robots[planned[k]] = result.plan->robots[k];
   deps_ = execution_dependencies(plan_);
   ++stats_.plans;
   for (std::size_t i = 0; i < robots_.size(); ++i) {
     Robot& r = *robots_[i];
+    if (r.phase == Robot::Phase::Left) {
+      logf("plan %llu: robot %s has left: planned around, on %zu cells at %s", static_cast<unsigned long long>(stats_.plans),
+           r.spec.name.c_str(), r.left_cells.size(), route::to_string(r.left_at).c_str());
+      continue;
+    }
     r.next_step = 0;
     r.phase = Robot::Phase::Between;
     r.waiting_noted = false;
@@ -146,11 +176,13 @@ void FleetServer::take_failure(std::size_t i) {
   r.failures_seen = r.server.stats().failures;
   replan_due_ = true;
   const route::State present = r.planner.present_state();
-  if (r.next_step >= plan_.robots[i].steps.size()) {
+  const std::vector<Step>& steps = plan_.robots[i].steps;
+  const Step* step = r.held ? &*r.held : r.next_step < steps.size() ? &steps[r.next_step] : nullptr;
+  if (!step) {
     r.phase = Robot::Phase::Between;
     return;
   }
-  const route::State from = plan_.robots[i].steps[r.next_step].from;
+  const route::State from = step->from;
   if (present.cell() == from.cell()) {
     r.phase = Robot::Phase::Between;
     logf("robot %s: step %zu failed at its start %s; waiting for the fleet's re-plan", r.spec.name.c_str(), r.next_step,
@@ -171,15 +203,65 @@ void FleetServer::take_failure(std::size_t i) {
 
 void FleetServer::finish_step(std::size_t i) {
   Robot& r = *robots_[i];
+  const bool still = r.planner.status() == PlannerStatus::AtGoal && r.server.handed() == 0;
   if (r.phase == Robot::Phase::Driving && stands_at(i, plan_.robots[i].steps[r.next_step].to)) {
     ++r.next_step;
     r.phase = Robot::Phase::Between;
     r.waiting_noted = false;
-  } else if (r.phase == Robot::Phase::Returning && r.planner.status() == PlannerStatus::AtGoal && r.server.handed() == 0) {
-    r.phase = Robot::Phase::Between;
-    logf("robot %s: back at %s; waiting for the fleet's re-plan", r.spec.name.c_str(),
+  } else if ((r.phase == Robot::Phase::Returning || r.phase == Robot::Phase::Rejoining) && still) {
+    logf("robot %s: %s at %s; waiting for the fleet's re-plan", r.spec.name.c_str(),
+         r.phase == Robot::Phase::Returning ? "back" : "has ended the step it was on when it left",
          route::to_string(r.planner.present_state()).c_str());
+    r.phase = Robot::Phase::Between;
+    r.held.reset();
   }
+}
+
+// A robot's link down for leave_after (and not at its goal, where it stays parked either
+// way) leaves the fleet; its link up again brings it back.
+void FleetServer::watch_presence(std::size_t i, std::uint64_t now_us) {
+  Robot& r = *robots_[i];
+  const bool up = r.endpoint && r.endpoint->is_up();
+  if (up) {
+    r.down_since_us.reset();
+    if (r.phase == Robot::Phase::Left) rejoin(i);
+    return;
+  }
+  if (!r.down_since_us) r.down_since_us = now_us;
+  const bool parked = r.phase == Robot::Phase::Between && r.next_step >= plan_.robots[i].steps.size() &&
+                      r.server.handed() == 0;
+  if (r.phase != Robot::Phase::Left && !parked && now_us - *r.down_since_us >= leave_after_us_)
+    leave(i, now_us - *r.down_since_us);
+}
+
+void FleetServer::leave(std::size_t i, std::uint64_t down_us) {
+  Robot& r = *robots_[i];
+  const std::vector<Step>& steps = plan_.robots[i].steps;
+  // On a step only when an action of it went out: a robot that has had none (one that never
+  // joined) still stands where the step sets out.
+  if (!r.held && r.in_motion() && r.next_step < steps.size() && r.server.handed() > 0) r.held = steps[r.next_step];
+  r.left_at = r.held ? r.held->from : r.planner.present_state();
+  r.left_cells.clear();
+  if (r.held)
+    for_each_held_cell(*r.held, [&](route::Cell c) { r.left_cells.push_back(c); });
+  else
+    r.left_cells.push_back(r.left_at.cell());
+  r.phase = Robot::Phase::Left;
+  ++stats_.leaves;
+  replan_due_ = true;
+  std::string cells;
+  for (const route::Cell& c : r.left_cells) cells += "(" + std::to_string(c.x) + "," + std::to_string(c.y) + ")";
+  logf("robot %s left: its link down for %.1f s; its body is an obstacle on %s; the others are planned around it",
+       r.spec.name.c_str(), static_cast<double>(down_us) / 1e6, cells.c_str());
+}
+
+void FleetServer::rejoin(std::size_t i) {
+  Robot& r = *robots_[i];
+  r.phase = r.held ? Robot::Phase::Rejoining : Robot::Phase::Between;
+  ++stats_.rejoins;
+  replan_due_ = true;
+  logf("robot %s is back (link up)%s", r.spec.name.c_str(),
+       r.held ? ": it ends the step it was on, then the fleet is planned again with it" : ": the fleet is planned again with it");
 }
 
 // Starts robot i's next steps while their dependencies have ended (a wait ends at once:
@@ -220,13 +302,16 @@ void FleetServer::start_steps(std::size_t i) {
 void FleetServer::pump(std::uint64_t now_us) {
   for (std::size_t i = 0; i < robots_.size() && !unreachable(); ++i) {
     Robot& r = *robots_[i];
+    watch_presence(i, now_us);
+    if (r.phase == Robot::Phase::Left) continue;
     take_findings(r);
     if (r.server.stats().failures != r.failures_seen) take_failure(i);
     finish_step(i);
   }
   if (replan_due_ && !unreachable()) {
     bool all_between = true;
-    for (const auto& r : robots_) all_between = all_between && r->phase == Robot::Phase::Between;
+    for (const auto& r : robots_)
+      all_between = all_between && (r->phase == Robot::Phase::Between || r->phase == Robot::Phase::Left);
     if (all_between)
       if (auto err = make_plan()) {
         unreachable_reason_ = *err;
@@ -247,7 +332,7 @@ bool FleetServer::at_goal(std::size_t i) const {
 bool FleetServer::finished() const {
   if (unreachable()) return true;
   for (std::size_t i = 0; i < robots_.size(); ++i)
-    if (!at_goal(i)) return false;
+    if (!at_goal(i) && !left(i)) return false;
   return true;
 }
 
@@ -255,7 +340,8 @@ std::string FleetServer::status_line() const {
   std::string s;
   for (std::size_t i = 0; i < robots_.size(); ++i) {
     const Robot& r = *robots_[i];
-    s += (i ? "; " : "") + r.spec.name + " " + route::to_string(r.planner.present_state()) + " step " +
+    s += (i ? "; " : "") + r.spec.name + (r.phase == Robot::Phase::Left ? " (left)" : "") + " " +
+         route::to_string(r.planner.present_state()) + " step " +
          std::to_string(r.next_step) + "/" + std::to_string(plan_.robots.empty() ? 0 : plan_.robots[i].steps.size());
   }
   return s;

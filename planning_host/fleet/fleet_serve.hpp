@@ -19,6 +19,16 @@
 // Hand-out is gated per robot (PlannerLinkServer::set_hand_out_gate): nothing is handed out
 // between steps, nor after a failure until the robot is given its way back.
 //
+// A robot that leaves (its node's link down for leave_after, e.g. its control host killed
+// and not restarted, or a cable pulled) or has not joined yet: its body is taken to stand
+// where the planner last knew it, on every cell of the step it was on (a robot cannot stop
+// mid-leg, so the whole leg), and the others are planned again around those cells once they
+// have finished the steps they are on. The robot is left out of the plan. When its link
+// comes up again it is back: it finishes the step it was on (or, after a failure its
+// control host reports, goes back to where that step set out), and then the whole fleet,
+// it included, is planned again. A robot at its goal is not taken to leave: it stays
+// parked on its goal cell either way.
+//
 // Single-threaded, as PlannerLinkServer: the owner runs the FleetLink and calls pump()
 // after every loop step. Log lines: "[plan NAME] ..." from each robot's session,
 // "[fleet] ..." naming the robot for the fleet's own decisions.
@@ -52,7 +62,14 @@ struct FleetServeStats {
   std::uint64_t steps_started = 0;  // steps handed to robots' planners (waits included)
   std::uint64_t waits_for_others = 0;  // times a robot's next step waited for another robot
   std::uint64_t findings_shared = 0;   // history findings entered into the shared map
+  std::uint64_t leaves = 0;            // robots taken to have left (link down for leave_after)
+  std::uint64_t rejoins = 0;           // robots back after leaving (or joining late)
 };
+
+// How long a robot's link may be down before the fleet plans around it: longer than a
+// control host's restart from core memory takes (1-5 s on a loaded emulated machine), so a
+// kill and restart is a restart, not a leave.
+constexpr std::uint64_t kDefaultLeaveAfter_us = 15'000'000;
 
 class FleetServer {
  public:
@@ -74,14 +91,18 @@ class FleetServer {
   PlannerLinkServer& server(std::size_t i);
   const PlannerLinkServer& server(std::size_t i) const;
   const Planner& planner(std::size_t i) const;
+  // The endpoint of robot i's node: its link state tells the fleet whether the robot is there.
   void attach(std::size_t i, link::LinkEndpoint& endpoint);
+  void set_leave_after(std::uint64_t us) { leave_after_us_ = us; }
 
   // Starts the steps whose dependencies have ended, takes in failures and findings,
   // re-plans the fleet when due, then pumps every session.
   void pump(std::uint64_t now_us);
 
-  // Every robot at its goal with nothing handed out, or the fleet cannot be planned.
+  // Every robot at its goal with nothing handed out or left, or the fleet cannot be planned.
   bool finished() const;
+  // Robot i has left (and is not back): planned around, not for.
+  bool left(std::size_t i) const;
   bool unreachable() const { return !unreachable_reason_.empty(); }
   const std::string& unreachable_reason() const { return unreachable_reason_; }
   bool at_goal(std::size_t i) const;
@@ -96,6 +117,9 @@ class FleetServer {
   void take_findings(Robot& r);
   void take_failure(std::size_t i);
   void finish_step(std::size_t i);
+  void watch_presence(std::size_t i, std::uint64_t now_us);
+  void leave(std::size_t i, std::uint64_t down_us);
+  void rejoin(std::size_t i);
   void start_steps(std::size_t i);
   bool dependencies_ended(std::size_t i) const;
   bool stands_at(std::size_t i, route::State s) const;
@@ -110,6 +134,7 @@ class FleetServer {
   FleetPlan plan_;
   Dependencies deps_;
   bool replan_due_ = false;
+  std::uint64_t leave_after_us_ = kDefaultLeaveAfter_us;
   std::string unreachable_reason_;
   FleetServeStats stats_;
 };

@@ -22,6 +22,7 @@ constexpr int kBadInput = 1;
 constexpr int kUnreachable = 2;
 constexpr int kTimeout = 3;
 constexpr int kCanFailure = 4;
+constexpr int kSomeLeft = 5;
 
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
@@ -31,6 +32,7 @@ struct Options {
   std::vector<RobotTask> robots;
   PlannerConfig config;
   double timeout_s = 600;
+  double leave_after_s = static_cast<double>(kDefaultLeaveAfter_us) / 1e6;
   bool quiet = false;
 };
 
@@ -42,9 +44,12 @@ void add_options(CLI::App& app, Options& o) {
                  "(1..15), each with its own planner (DEQ_P/DEQ_E), session and history findings; the routes\n"
                  "come from the fleet's prioritised plan, each step handed out only once the robots that held\n"
                  "its cells before have left them; a blockage one robot finds re-plans the fleet around it.\n"
-                 "Runs until every robot is at its goal. planning_host/fleet/README.md\n",
+                 "A robot whose link is down for --leave-after seconds has left: its body stays an obstacle\n"
+                 "where it was last known and the others are planned around it; when its link is up again it\n"
+                 "is back and planned with them. Runs until every robot is at its goal or has left.\n"
+                 "planning_host/fleet/README.md\n",
                  "Exit status: 0 every robot at its goal, 2 the fleet cannot be planned, 1 bad input, 3 timeout,\n"
-                 "4 CAN failure.\n");
+                 "4 CAN failure, 5 every robot still in the fleet at its goal, but some left.\n");
   app.add_option("--iface", o.iface, "SocketCAN interface (vcan0, vxcan0, can0)")->type_name("IFACE")->required();
   app.add_option("--map", o.map_path, "route map (maps/*.map format), the planner's knowledge")->type_name("FILE")->required();
   cli::add_repeated(app, "--robot", o.robots, robot_form(), "a robot: name, start, goal; the k-th is node k")->required();
@@ -54,6 +59,9 @@ void add_options(CLI::App& app, Options& o) {
       ->type_name("FILE");
   cli::add_converted(app, "--timeout", o.timeout_s, cli::number_form<double>("S", "seconds > 0", [](double t) { return t > 0; }),
                      "give up after S seconds (default 600)");
+  cli::add_converted(app, "--leave-after", o.leave_after_s,
+                     cli::number_form<double>("S", "seconds > 0", [](double t) { return t > 0; }),
+                     "a robot whose link is down this long has left the fleet (default 15)");
   app.add_flag("--quiet", o.quiet, "no event log on stderr");
 }
 
@@ -68,7 +76,8 @@ void write_report(const std::string& path, const char* outcome, const FleetServe
   o << "{\n  \"outcome\": \"" << outcome << "\",\n  \"elapsed_s\": " << elapsed_s
     << ",\n  \"fleet_plans\": " << fleet.stats().plans << ",\n  \"steps_started\": " << fleet.stats().steps_started
     << ",\n  \"waits_for_others\": " << fleet.stats().waits_for_others
-    << ",\n  \"findings_shared\": " << fleet.stats().findings_shared << ",\n  \"robots\": [";
+    << ",\n  \"findings_shared\": " << fleet.stats().findings_shared << ",\n  \"leaves\": " << fleet.stats().leaves
+    << ",\n  \"rejoins\": " << fleet.stats().rejoins << ",\n  \"robots\": [";
   for (std::size_t i = 0; i < fleet.size(); ++i) {
     const FleetRobotSpec& s = fleet.spec(i);
     const auto& st = fleet.server(i).stats();
@@ -76,7 +85,8 @@ void write_report(const std::string& path, const char* outcome, const FleetServe
     o << (i ? ",\n" : "\n") << "    {\"name\": \"" << s.name << "\", \"node\": " << int{s.node} << ", \"goal\": \""
       << to_string(s.goal) << "\", \"at_goal\": " << (fleet.at_goal(i) ? "true" : "false") << ", \"present\": \""
       << route::to_string(fleet.planner(i).present_state()) << "\", \"reports\": " << st.reports
-      << ", \"failures\": " << st.failures << ", \"peer_restarts\": " << st.peer_restarts
+      << ", \"left\": " << (fleet.left(i) ? "true" : "false") << ", \"failures\": " << st.failures
+      << ", \"peer_restarts\": " << st.peer_restarts
       << ", \"frames_retransmitted\": " << (ep ? ep->counters().frames_retransmitted : 0)
       << ", \"in_conflict\": " << (link.in_conflict(s.node) ? "true" : "false") << "}";
   }
@@ -104,6 +114,7 @@ int run_fleet_serve_command(const std::vector<std::string>& args) {
     specs.push_back({o.robots[k].name, static_cast<std::uint8_t>(k + 1), o.robots[k].start, o.robots[k].goal});
   std::FILE* log = o.quiet ? nullptr : stderr;
   FleetServer fleet(std::get<route::RouteMap>(loaded), std::move(history), specs, o.config, log);
+  fleet.set_leave_after(static_cast<std::uint64_t>(o.leave_after_s * 1e6));
   if (auto err = fleet.begin()) return bad(*err);
 
   link::SocketCanTransport can(
@@ -147,12 +158,14 @@ int run_fleet_serve_command(const std::vector<std::string>& args) {
     if (fleet.finished()) {
       // Let the last acknowledgements go out before leaving the bus.
       for (const std::uint64_t end = now + 300'000; link::monotonic_now_us() < end;) link->step(20'000);
-      outcome = fleet.unreachable() ? "unreachable" : "goal";
-      status = fleet.unreachable() ? kUnreachable : 0;
+      bool some_left = false;
+      for (std::size_t i = 0; i < fleet.size(); ++i) some_left = some_left || fleet.left(i);
+      outcome = fleet.unreachable() ? "unreachable" : some_left ? "left" : "goal";
+      status = fleet.unreachable() ? kUnreachable : some_left ? kSomeLeft : 0;
       if (log) {
         for (std::size_t i = 0; i < fleet.size(); ++i)
           std::fprintf(log, "[fleet] robot %s: %s at %s\n", specs[i].name.c_str(),
-                       fleet.at_goal(i) ? "goal reached" : "not at its goal",
+                       fleet.at_goal(i) ? "goal reached" : fleet.left(i) ? "left the fleet, last known" : "not at its goal",
                        route::to_string(fleet.planner(i).present_state()).c_str());
         if (fleet.unreachable()) std::fprintf(log, "[fleet] %s\n", fleet.unreachable_reason().c_str());
       }

@@ -182,3 +182,31 @@ rig_add_scenario(fleet3_loss
   DEMO --map ${ETL} --robot a:3,3,E:15,15 --robot b:15,3,W:3,15 --robot c:9,15,N:9,3 --block none
        --fault "loss 20%" --at enter=9,12:kill-control:c --timeout 900
   CHECK --robot a:15,15 --robot b:3,15 --robot c:9,3 --min-retransmissions 1 --min-waits 1 --kill c:9,12)
+
+# Five robots on a generated map (21 x 21 cells, maps/grid4x5_seed7.map), their starts and
+# goals drawn by the fleet planner with seed 21 (tools/demo --robots 5: r1 (5,0) -> (15,15),
+# r2 (0,10) -> (15,5), r3 (10,5) -> (15,20), r4 (20,20) -> (20,15), r5 (0,5) -> (10,10); the
+# routes of r1, r2, r3 and r5 share cells). check_fleet reads the drawn tasks from the run's
+# fleet-tasks.txt and checks every body on its goal by its truth log, every action once, no
+# two bodies closer than one body length, and that steps waited for other robots.
+rig_add_scenario(fleet5_generated
+  DEMO --map ${PROJECT_SOURCE_DIR}/maps/grid4x5_seed7.map --robots 5 --seed 21 --block none
+  CHECK --min-waits 1)
+
+# A robot that leaves and comes back (issue 13 item 1): robot b drives north from (9,15)
+# through (9,9) to (9,3), robot a south from (3,3) and east along y = 9 through (9,9) to
+# (15,9); b is planned first, so a's way east waits for b's leg to end. As b enters (9,12),
+# in the middle of that leg, its control host is SIGKILLed for good (--at
+# enter=9,12:leave-control:b). b's step never ends, so a waits for it whatever the
+# machine's speed, until the planning host has had b's link down for 5 s (--leave-after 5)
+# and takes b to have left: a is planned around b's body, on every cell of b's leg (back
+# north, along y = 3, down x = 15). As a enters (6,3) on that detour, b's control host
+# starts again from its core memory (--at a/enter=6,3:join-control:b): it reports the
+# action interrupted, b goes back to where its leg set out, the fleet is planned again
+# with b, and both reach their goals. check_fleet --leave: b's body stood on (9,12) at the
+# kill, came to rest and stood until the join, the planner took b to have left, planned
+# around it and had it back.
+rig_add_scenario(fleet_leave_join
+  DEMO --map ${ETL} --robot b:9,15,N:9,3 --robot a:3,3,S:15,9 --block none --leave-after 5
+       --at enter=9,12:leave-control:b --at a/enter=6,3:join-control:b
+  CHECK --robot b:9,3 --robot a:15,9 --leave b:9,12)

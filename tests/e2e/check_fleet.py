@@ -13,6 +13,7 @@ Exit 0 when every check holds; otherwise each failed check is printed, exit 1.
 import argparse
 import glob
 import json
+import math
 import os
 import subprocess
 import sys
@@ -95,17 +96,77 @@ def check_kill(check, out, report, spec):
           "the planner's session of robot %s saw its control host restart (%s)" % (name, r and r["peer_restarts"]))
 
 
+def hold_time(lines, kind, name=None):
+    """The simulated time of the one hold of KIND (robot-events.log; on robot NAME's schedule
+    when given), or None."""
+    holds = [ln for ln in lines if ln.startswith("hold %s-" % kind) and (name is None or ln.endswith(" robot=" + name))]
+    return float(holds[0].split(" t=")[1].split()[0]) if len(holds) == 1 else None
+
+
+def check_leave(check, out, report, spec):
+    """--leave NAME:X,Y: robot NAME's control host was SIGKILLed for good as its body entered
+    (X,Y) (tools/demo --at enter=X,Y:leave-control:NAME), the planning host took NAME to have
+    left and planned the others around it, the body stood still from then until NAME's
+    control host joined again (--at [R/]WHEN:join-control:NAME, the one join), and the
+    planner had it back."""
+    name, cell = spec.split(":")
+    where = tuple(int(v) for v in cell.split(","))
+    events_path = os.path.join(out, "robot-events.log")
+    lines = open(events_path).read().splitlines() if os.path.exists(events_path) else []
+    t_leave, t_join = hold_time(lines, "leave-control", name), hold_time(lines, "join-control")
+    check(t_leave is not None and t_join is not None and t_leave < t_join,
+          "robot %s left once and joined once, in that order (holds at %s and %s s)" % (name, t_leave, t_join))
+    truth = os.path.join(out, "truth.%s.log" % name)
+    if t_leave is not None:
+        at = cell_at(truth, t_leave)
+        check(at == where, "robot %s's body stood on %s as it left (t=%.3f s) by its truth log (got %s)"
+              % (name, where, t_leave, at))
+    if t_leave is not None and t_join is not None:
+        # With its wheels off the body coasts to rest (the drive's motor lag, firmware_sim/diff_drive)
+        # within half a second, then stands.
+        ticks, _ = read_truth(truth)
+        away = [(t, x, y) for t, x, y, _ in ticks if t_leave <= t <= t_join]
+        rest = [(x, y) for t, x, y in away if t >= t_leave + 0.5]
+
+        def spread(points):
+            return max((math.hypot(x - points[0][0], y - points[0][1]) for x, y in points), default=0.0)
+        coast, moved = spread([(x, y) for _, x, y in away]), spread(rest)
+        check(rest and coast < 0.1 and moved < 0.002,
+              "robot %s's body came to rest and stood while it was gone (%d ticks; coasted %.3f m, then moved %.4f m)"
+              % (name, len(away), coast, moved))
+    plan = open(os.path.join(out, "plan.log")).read()
+    check("[fleet] robot %s left" % name in plan and "robot %s has left: planned around" % name in plan,
+          "the planning host took robot %s to have left and planned the others around it" % name)
+    check("[fleet] robot %s is back" % name in plan, "the planning host had robot %s back" % name)
+    check(report.get("leaves", 0) >= 1 and report.get("rejoins", 0) >= 1,
+          "the report counts the leave and the rejoin (%s, %s)" % (report.get("leaves"), report.get("rejoins")))
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--out", required=True)
     ap.add_argument("--robot", action="append", default=[], help="NAME:X,Y, a robot and its goal cell")
+    ap.add_argument("--tasks", help="FILE: the robots and their goals as tools/demo gave or drew them "
+                    "(one NAME:X,Y,D:X,Y[,D] a line), besides any --robot; without --robot and --tasks: "
+                    "OUT/fleet-tasks.txt, the tasks tools/demo --robots N drew")
     ap.add_argument("--min-retransmissions", type=int, default=0,
                     help="the planner's sessions retransmitted at least this many frames in all (loss acted)")
     ap.add_argument("--min-waits", type=int, default=0, help="robots' steps that waited for another robot")
+    ap.add_argument("--leave", action="append", default=[],
+                    help="NAME:X,Y, robot NAME's control host was SIGKILLed for good as it entered (X,Y) "
+                    "(--at enter=X,Y:leave-control:NAME) and later joined again (join-control)")
     ap.add_argument("--kill", action="append", default=[],
                     help="NAME:X,Y, robot NAME's control host was SIGKILLed as it entered (X,Y) (tools/demo "
                     "--at enter=X,Y:kill-control:NAME) and resumed")
     a = ap.parse_args()
+    if not a.robot and not a.tasks:
+        a.tasks = os.path.join(a.out, "fleet-tasks.txt")
+    if a.tasks:
+        for line in open(a.tasks).read().split():
+            name, _, goal = line.split(":")
+            a.robot.append("%s:%s" % (name, ",".join(goal.split(",")[:2])))
+    if not a.robot:
+        ap.error("no robots in %s" % a.tasks)
     build = os.environ.get("RIG_BUILD_DIR", os.path.join(os.path.dirname(__file__), "..", "..", "build"))
     failed = []
 
@@ -131,6 +192,8 @@ def main():
         check(not problems, "robot %s: every action started and ended once on its truth log %s" % (name, problems))
     for spec in a.kill:
         check_kill(check, a.out, report, spec)
+    for spec in a.leave:
+        check_leave(check, a.out, report, spec)
     logs = sorted(glob.glob(os.path.join(a.out, "truth.*.log")))
     ft = subprocess.run([os.path.join(build, "firmware_sim", "fleet_truth")] + logs, capture_output=True, text=True)
     check(ft.returncode == 0, "fleet_truth: no two bodies closer than one body length (%s)" % ft.stdout.strip())

@@ -55,8 +55,26 @@ class TimedExecutive {
     if (running_ && now_us >= running_end_us_) finish(now_us);
     if (!running_ && !queue_.empty()) start(now_us);
   }
-  // Where the robot stands from its last action's end on, for ever (the end of a run).
-  void park() { log_.push_back({robot_, world_.robot().cell(), since_us_, kNever}); }
+  // Where the robot stands from its last action's end on, for ever (the end of a run); a
+  // robot frozen mid-action stays on every cell of that action for ever.
+  void park() {
+    if (frozen_ && running_) hold_running_cells(frozen_at_us_, kNever);
+    else log_.push_back({robot_, world_.robot().cell(), since_us_, kNever});
+  }
+  // The control host is gone from now on (killed, cable pulled): its body stops where it
+  // is, which for a running action may be any of its cells.
+  void freeze(std::uint64_t now_us) {
+    frozen_ = true;
+    frozen_at_us_ = now_us;
+  }
+  // Back: a running action resumes where it stopped, so it ends that much later.
+  void thaw(std::uint64_t now_us) {
+    if (running_) {
+      hold_running_cells(frozen_at_us_, now_us);
+      running_end_us_ += now_us - frozen_at_us_;
+    }
+    frozen_ = false;
+  }
   std::size_t actions = 0;
 
  private:
@@ -74,12 +92,16 @@ class TimedExecutive {
     running_end_us_ = now_us + static_cast<std::uint64_t>(std::max(cells, 1)) * us_per_cell_;
     // The action covers its start cell and every cell it drove through, start to end.
     route::Cell c = before.cell();
-    log_.push_back({robot_, c, now_us, running_end_us_});
+    running_cells_.assign(1, c);
     for (int k = 0; k < cells; ++k) {
       c = route::step(c, a.action == route::Action::TurnAround ? route::turn_around(before.dir) : before.dir);
-      log_.push_back({robot_, c, now_us, running_end_us_});
+      running_cells_.push_back(c);
     }
+    hold_running_cells(now_us, running_end_us_);
     ++actions;
+  }
+  void hold_running_cells(std::uint64_t from_us, std::uint64_t to_us) {
+    for (const route::Cell& c : running_cells_) log_.push_back({robot_, c, from_us, to_us});
   }
   void finish(std::uint64_t now_us) {
     running_ = false;
@@ -97,7 +119,10 @@ class TimedExecutive {
   std::uint64_t us_per_cell_;
   std::vector<Occupancy>& log_;
   std::deque<control::ActionItem> queue_;
+  std::vector<route::Cell> running_cells_;  // the running action's start cell and the cells it drives through
   bool running_ = false;
+  bool frozen_ = false;
+  std::uint64_t frozen_at_us_ = 0;
   std::uint16_t running_id_ = 0;
   std::uint64_t running_end_us_ = 0, since_us_ = 0;
   route::ExecReport report_{};
@@ -125,8 +150,18 @@ struct ControlHost {
   TimedExecutive exec;
 };
 
+// Robot `robot`'s control host is gone over [from_us, until_us): it neither hears nor sends
+// a frame, and its executive stands still (kNever: gone for good).
+struct Away {
+  std::size_t robot = 0;
+  std::uint64_t from_us = 0;
+  std::uint64_t until_us = kNever;
+  bool covers(std::uint64_t now_us) const { return now_us >= from_us && now_us < until_us; }
+};
+
 struct Outcome {
   bool finished = false;
+  std::vector<bool> left;   // by the server, at the end
   std::vector<route::State> final_states;  // the worlds' truth
   std::vector<Occupancy> occupancy;
   FleetServeStats stats;
@@ -136,7 +171,7 @@ struct Outcome {
 };
 
 Outcome run_fleet(const std::vector<RobotCase>& cases, const std::vector<route::Cell>& obstacles, std::uint64_t seed,
-                  double loss) {
+                  double loss, const std::vector<Away>& away = {}, std::uint64_t leave_after_us = 2'000'000) {
   const route::RouteMap map = etl1975();
   link::InprocBus bus(seed, link::BusFaults{.drop = loss});
   link::FrameTransport& planner_port = bus.add_port();
@@ -144,6 +179,7 @@ Outcome run_fleet(const std::vector<RobotCase>& cases, const std::vector<route::
   for (const auto& c : cases) specs.push_back(c.spec);
   Outcome out;
   FleetServer server(map, HistoryMap{}, specs, PlannerConfig{}, std::getenv("FLEET_LOG") ? stderr : nullptr, [] { return std::string("t"); });
+  server.set_leave_after(leave_after_us);
   if (auto err = server.begin()) {
     out.error = *err;
     return out;
@@ -157,15 +193,26 @@ Outcome run_fleet(const std::vector<RobotCase>& cases, const std::vector<route::
   for (std::size_t i = 0; i < cases.size(); ++i)
     hosts.push_back(std::make_unique<ControlHost>(static_cast<int>(i), cases[i], map, obstacles, bus.add_port(),
                                                   out.occupancy));
+  auto gone = [&](std::size_t i, std::uint64_t now) {
+    return std::any_of(away.begin(), away.end(), [&](const Away& a) { return a.robot == i && a.covers(now); });
+  };
+  std::vector<bool> was_gone(cases.size(), false);
   for (std::uint64_t now = 1000; now < 900'000'000; now += 1000) {  // 1 ms steps, 900 s cap
     bus.advance_to(now);
     link::CanFrame f;
     while (planner_port.receive(f)) link->on_frame(f, now);
-    for (auto& h : hosts)
-      while (h->port.receive(f)) h->endpoint.on_frame(f, now);
+    for (std::size_t i = 0; i < hosts.size(); ++i) {
+      const bool is_gone = gone(i, now);
+      if (is_gone != was_gone[i]) is_gone ? hosts[i]->exec.freeze(now) : hosts[i]->exec.thaw(now);
+      was_gone[i] = is_gone;
+      while (hosts[i]->port.receive(f))
+        if (!is_gone) hosts[i]->endpoint.on_frame(f, now);
+    }
     server.pump(now);
     link->poll(now);
-    for (auto& h : hosts) {
+    for (std::size_t i = 0; i < hosts.size(); ++i) {
+      if (was_gone[i]) continue;
+      auto& h = hosts[i];
       h->source.pump(now);
       h->endpoint.poll(now);
       if (now % 20'000 == 0) h->exec.step(now);  // 50 Hz executives
@@ -181,6 +228,7 @@ Outcome run_fleet(const std::vector<RobotCase>& cases, const std::vector<route::
     out.final_states.push_back(h->world.robot());
     out.actions.push_back(h->exec.actions);
   }
+  for (std::size_t i = 0; i < cases.size(); ++i) out.left.push_back(server.left(i));
   out.stats = server.stats();
   out.shared_findings = server.history().entries().size();
   return out;
@@ -250,6 +298,65 @@ TEST(FleetServe, ABlockageOneRobotFindsIsSharedAndTheFleetReplansAroundIt) {
   EXPECT_EQ(first_overlap(out.occupancy), "");
   EXPECT_EQ(out.shared_findings, 1u);
   EXPECT_GE(out.stats.plans, 2u);
+}
+
+// Robot b drives north from (9,15) through (9,9) to (9,3); robot a south from (3,3) to (3,9)
+// and then east along y = 9 through (9,9) to (15,9). Robot b is planned first, so its leg
+// (9,15) -> (9,9) starts at once and a's way east waits for it.
+std::vector<RobotCase> through_the_centre() {
+  return {{{"b", 1, {9, 15, Dir::N}, {{9, 3}, {}}}},
+          {{"a", 2, {3, 3, Dir::S}, {{15, 9}, {}}}}};
+}
+
+// Robot b's control host goes for good 0.6 s in, in the middle of b's leg (9,15) -> (9,9).
+// After 2 s of link down the fleet takes b to have left, its body an obstacle on every cell
+// of that leg, (9,9) included, and plans a around it (back north, along y = 3, down x = 15);
+// a reaches its goal, and never comes onto a cell b's body may be on (b's executive holds
+// them for ever from the moment it froze).
+TEST(FleetServe, ARobotThatLeavesIsPlannedAroundAndTheOthersReachTheirGoals) {
+  const auto cases = through_the_centre();
+  const Outcome out = run_fleet(cases, {}, 6, 0.05, {{0, 600'000}});
+  ASSERT_TRUE(out.finished) << out.error;
+  EXPECT_EQ(out.left, (std::vector<bool>{true, false}));
+  EXPECT_EQ(out.final_states[1].cell(), cases[1].spec.goal.cell);
+  EXPECT_EQ(first_overlap(out.occupancy), "");
+  EXPECT_EQ(out.stats.leaves, 1u);
+  EXPECT_EQ(out.stats.rejoins, 0u);
+  EXPECT_GE(out.stats.plans, 2u);
+}
+
+// The same robot away for 4 s, then back with its link (a cable pulled and plugged in
+// again): it ends the step it was on, the fleet is planned again with it, and both reach
+// their goals, apart at all times.
+TEST(FleetServe, ARobotThatComesBackIsPlannedAgainAndReachesItsGoal) {
+  const auto cases = through_the_centre();
+  const Outcome out = run_fleet(cases, {}, 7, 0.05, {{0, 600'000, 4'600'000}});
+  expect_every_robot_at_its_goal(out, cases);
+  EXPECT_EQ(out.left, (std::vector<bool>{false, false}));
+  EXPECT_EQ(first_overlap(out.occupancy), "");
+  EXPECT_EQ(out.stats.leaves, 1u);
+  EXPECT_EQ(out.stats.rejoins, 1u);
+  EXPECT_GE(out.stats.plans, 3u);  // the first, around c, with c again
+}
+
+// Robot b's control host starts 3 s late: b is planned around where it stands until it
+// joins, then with a; both reach their goals.
+TEST(FleetServe, ARobotJoiningLateIsPlannedAroundUntilItJoins) {
+  const auto cases = through_the_centre();
+  const Outcome out = run_fleet(cases, {}, 8, 0.0, {{0, 0, 3'000'000}});
+  expect_every_robot_at_its_goal(out, cases);
+  EXPECT_EQ(first_overlap(out.occupancy), "");
+  EXPECT_EQ(out.stats.leaves, 1u);
+  EXPECT_EQ(out.stats.rejoins, 1u);
+}
+
+// A kill and restart shorter than leave_after is no leave (fleet3_loss's case).
+TEST(FleetServe, ALinkDownShorterThanLeaveAfterIsNoLeave) {
+  const auto cases = crossing();
+  const Outcome out = run_fleet(cases, {}, 9, 0.0, {{2, 1'500'000, 2'500'000}});
+  expect_every_robot_at_its_goal(out, cases);
+  EXPECT_EQ(first_overlap(out.occupancy), "");
+  EXPECT_EQ(out.stats.leaves, 0u);
 }
 
 TEST(FleetServe, TwoRobotsGivenOneNodeIdAreRefusedByName) {
