@@ -261,6 +261,54 @@ TEST(Candecode, DecodesCanFdFrames) {
   EXPECT_EQ(out[1].find("MALFORMED"), std::string::npos) << out[1];
 }
 
+// --node N on one bus of three control hosts: only node 2's frames, both directions, with
+// its retransmission still marked; foreign frames and the other nodes' are left out.
+TEST(Candecode, NodeSplitsAFleetsLog) {
+  const std::string path = "/tmp/rig-candecode-node-" + std::to_string(::getpid()) + ".log";
+  {
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    CandumpRecorder rec(f, "vxcan0", false);
+    std::uint64_t ts = 1'700'000'000'000'000;
+    auto put = [&](CanFrame c) {
+      c.timestamp_us = ts += 1000;
+      rec.record(c, FrameDirection::Received);
+    };
+    for (std::uint8_t node : {1, 2, 3}) {
+      CanFrame hb, assign;
+      ASSERT_EQ(encode_heartbeat(HeartbeatMsg{.epoch = node, .peer_epoch = 9, .status = NodeStatus::Ready}, Direction::Up,
+                                 node, hb),
+                EncodeError::None);
+      ASSERT_EQ(encode_app(ActionAssignMsg{.action_id = node, .action = route::Action::GoAhead, .state = {3, 3, route::Dir::S}},
+                           Direction::Down, node, SeqHeader{1, 5}, assign),
+                EncodeError::None);
+      put(hb);
+      put(assign);
+      if (node == 2) put(assign);  // node 2's retransmission
+    }
+    CanFrame foreign;
+    foreign.id = 0x5A2;  // ends in 2, but no rig id
+    foreign.len = 1;
+    put(foreign);
+    rec.flush();
+    std::fclose(f);
+  }
+  const ToolRun r = run_tool("--node 2 " + path);
+  const ToolRun all = run_tool(path);
+  std::remove(path.c_str());
+  EXPECT_EQ(r.status, 0) << r.err;
+  const auto out = lines_of(r.out);
+  ASSERT_EQ(out.size(), 3u) << r.out;
+  EXPECT_NE(out[0].find("212 up   n2 heartbeat epoch=2"), std::string::npos) << out[0];
+  EXPECT_NE(out[1].find("102 down n2 action-assign"), std::string::npos) << out[1];
+  EXPECT_EQ(out[1].find("(repeat)"), std::string::npos) << out[1];
+  EXPECT_NE(out[2].find("(repeat)"), std::string::npos) << out[2];
+  EXPECT_EQ(lines_of(all.out).size(), 8u) << all.out;
+  const ToolRun zero = run_tool("--node 0 " + path);
+  EXPECT_EQ(zero.status, 2);
+  EXPECT_NE(zero.err.find("--node"), std::string::npos) << zero.err;
+}
+
 TEST(Candecode, HelpAndUsageErrors) {
   const ToolRun help = run_tool("--help");
   EXPECT_EQ(help.status, 0);

@@ -44,7 +44,9 @@ const char* const kDescription =
     "  the log must begin before the session does, as tools/demo's does).\n"
     "  --json writes one JSON object per frame and line instead: time, iface, id, data, the line,\n"
     "  sent, repeat, mac (ok, BAD, unchecked, or absent), and 'fields', the decoded fields\n"
-    "  named as the Wireshark dissector's (tools/wireshark/rig.lua, without 'rig.').\n";
+    "  named as the Wireshark dissector's (tools/wireshark/rig.lua, without 'rig.').\n"
+    "  --node N splits a fleet's log (one bus, several control hosts): only the frames of node N,\n"
+    "  both directions (in Wireshark: the display filter rig.node == N).\n";
 constexpr int kBadUsage = 2;
 
 volatile std::sig_atomic_t g_stop = 0;
@@ -302,6 +304,12 @@ Json frame_fields(const CanFrame& f) {
 }
 
 bool g_json = false;  // --json: one JSON object per frame instead of the text line
+int g_node = 0;       // --node N: print only rig frames of node N (0: every frame)
+
+// A rig frame (11-bit id in the rig's range, link/PROTOCOL.md §2) of control host node n.
+bool of_node(const CanFrame& f, int n) {
+  return !f.extended && !f.error && f.id <= 0x3FF && static_cast<int>(f.id & wire::kIdNodeMask) == n;
+}
 
 void print_line(const CandumpRecord& r, RepeatTracker& repeats, MacChecker& macs) {
   char ts[40];
@@ -312,6 +320,7 @@ void print_line(const CandumpRecord& r, RepeatTracker& repeats, MacChecker& macs
   const bool sent = r.direction == FrameDirection::Sent;
   const bool repeat = repeats.seen_before(r.interface, r.frame);
   const std::string mac = macs.note(r.interface, r.frame);
+  if (g_node != 0 && !of_node(r.frame, g_node)) return;  // (seen above: repeats and MACs stay right)
   if (g_json) {
     const CanFrame& f = r.frame;
     char id[16];
@@ -409,6 +418,10 @@ int main(int argc, char** argv) {
   app.add_option("--auth-key-file", key_path, "check Auth frames with this key file (as the hosts take it)")
       ->type_name("FILE");
   app.add_flag("--json", g_json, "one JSON object per frame (the dissector's field names) instead of text");
+  rig::cli::add_converted(app, "--node", g_node,
+                          rig::cli::number_form<int>("N", "a node id 1..15", [](int n) { return n >= 1 && n <= 15; }),
+                          "only the frames of control host node N (a fleet's robot: tools/demo --robots gives the "
+                          "k-th robot node k), both directions");
   app.add_option("file", file, "a candump -L log; '-' or absent: stdin")->type_name("FILE|-")->excludes(live_option);
   if (const auto status = rig::cli::parse(app, argc, argv, kBadUsage)) return *status;
   std::optional<AuthKey> key;
