@@ -6,21 +6,37 @@
 #include <thread>
 
 #include "firmware_sim/port_server.hpp"
+#include "firmware_sim/truth_file.hpp"
 #include "firmware_sim/world_control.hpp"
 
 namespace rig::sim {
 namespace {
 
+// Every robot's truth file (robot --pose-file with --robot: FILE.NAME each).
+struct FleetTruthFiles {
+  std::vector<TruthFilePublisher> files;
+  FleetTruthFiles(const FleetSim& fleet, const std::string& pose_file) {
+    for (std::size_t i = 0; i < fleet.size(); ++i) files.emplace_back(pose_file.empty() ? "" : pose_file + "." + fleet.name(i));
+  }
+  void write(FleetSim& fleet, bool now) {
+    for (std::size_t i = 0; i < files.size(); ++i) now ? files[i].write(fleet.sim(i)) : files[i].maybe_write(fleet.sim(i));
+  }
+};
+
 // The world socket, polled on a thread of its own: every edit goes to all robots' worlds
-// under the fleet's lock, between ticks.
+// under the fleet's lock, between ticks; so are the truth files written.
 // `release NAME` lets a hold go (FleetLockstep::release); anything else is a world edit.
-void serve_world(WorldControlServer& control, FleetLockstep& clock, const volatile std::sig_atomic_t& stop) {
+void serve_world(WorldControlServer& control, FleetLockstep& clock, FleetTruthFiles& truth,
+                 const volatile std::sig_atomic_t& stop) {
   control.set_intercept([&clock](std::string_view command) {
     if (command.starts_with("release ")) return std::optional(clock.release(command.substr(8)));
     return std::optional(clock.locked([&](FleetSim& fleet) { return fleet.apply(command); }));
   });
   World unused(route::RouteMap(1, 1));  // every command is intercepted
-  while (stop == 0) control.wait_and_poll(unused, 100);
+  while (stop == 0) {
+    control.wait_and_poll(unused, 100);
+    clock.locked([&truth](FleetSim& fleet) { truth.write(fleet, false); });
+  }
 }
 
 // Logs text on stderr (after "robot: ") and appends it to the event log at `path`.
@@ -33,10 +49,12 @@ void append_to(const std::string& path, const std::string& text) {
   }
 }
 
-// Each robot's events into its own schedule; each hold logged as it freezes the clock.
-void schedule_events(FleetSim& fleet, FleetLockstep& clock, const FleetRunOptions& o) {
+// Each robot's events into its own schedule; each hold logged as it freezes the clock, the
+// truth files written where the clock stands still.
+void schedule_events(FleetSim& fleet, FleetLockstep& clock, FleetTruthFiles& truth, const FleetRunOptions& o) {
   for (const FleetEvent& e : o.events) fleet.sim(e.robot).events().add(e.event);
-  clock.set_hold_handler([&fleet, path = o.event_log](std::size_t robot, const std::string& hold, double t_s) {
+  clock.set_hold_handler([&fleet, &truth, path = o.event_log](std::size_t robot, const std::string& hold, double t_s) {
+    truth.write(fleet, true);  // (under the clock's lock)
     char line[160];
     std::snprintf(line, sizeof line, "hold %s t=%.3f robot=%s\n", hold.c_str(), t_s, fleet.name(robot).c_str());
     append_to(path, line);
@@ -77,7 +95,8 @@ int run_fleet(World world, const FleetRunOptions& o, const volatile std::sig_ato
   config.seed = o.seed;
   FleetSim fleet(world, o.robots, config);
   FleetLockstep clock(fleet);
-  schedule_events(fleet, clock, o);
+  FleetTruthFiles truth(fleet, o.pose_file);
+  schedule_events(fleet, clock, truth, o);
   std::string error;
   auto control = WorldControlServer::open(o.world_name, &error);
   if (!control) {
@@ -97,7 +116,7 @@ int run_fleet(World world, const FleetRunOptions& o, const volatile std::sig_ato
                o.world_name.c_str());
   std::vector<std::thread> threads;
   for (auto& s : servers) threads.emplace_back([&s, &stop] { s.serve([&stop] { return stop != 0; }); });
-  serve_world(*control, clock, stop);
+  serve_world(*control, clock, truth, stop);
   for (auto& t : threads) t.join();
   for (std::size_t i = 0; i < fleet.size(); ++i)
     std::fprintf(stderr, "robot %s: stopped at sim time %.2f s; %llu connections, %llu requests\n",

@@ -29,6 +29,9 @@ struct FleetRunOptions {
   std::string world_name = "rig-world";
   std::string truth_log;  // "" = none
   std::uint64_t seed = 1;
+  // The truth offered live for the operator console (truth_file.hpp), one file a robot:
+  // POSE_FILE.NAME, rewritten every 100 ms of wall time and at every hold. "" = none.
+  std::string pose_file;
 };
 
 // One PortServer per robot on `clock`'s ports ("@rig-port-NAME"): each attaches its robot

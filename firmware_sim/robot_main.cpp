@@ -102,7 +102,8 @@ void add_options(CLI::App& app, RobotOptions& o) {
   app.add_option("--pose-file", o.pose_file,
                  "offer the truth live: rewrite FILE every 100 ms of wall time, by rename (never\n"
                  "torn): line 1 the true pose ('t_s x_m y_m theta_rad pose', the truth log's form),\n"
-                 "then the real world's edits ('world REVISION', 'world obstacle X Y SIDE', ...)")
+                 "then the real world's edits ('world REVISION', 'world obstacle X Y SIDE', ...);\n"
+                 "with --robot one file a robot, FILE.NAME")
       ->type_name("FILE");
   app.add_option("--frames", o.frames, "dump every camera frame as PNG")->type_name("DIR");
   rig::cli::add_repeated(app, "--event", o.events, event_form(),
@@ -177,7 +178,7 @@ std::size_t fleet_index(const RobotOptions& o, const std::string& robot) {
 
 // Why a fleet command line cannot run, naming the option; nullopt when it can.
 std::optional<std::string> fleet_usage_error(const CLI::App& app, const RobotOptions& o, const rig::sim::World& world) {
-  for (const char* single : {"--start", "--name", "--event", "--frames", "--pose-file"})
+  for (const char* single : {"--start", "--name", "--event", "--frames"})
     if (app.count(single) > 0) return std::string(single) + " is for one robot; not with --robot";
   if (o.time_scale != 0.0 && app.count("--time-scale") > 0)
     return std::string("--time-scale: several robots run in lockstep only (0)");
@@ -231,8 +232,8 @@ int main(int argc, char** argv) {
     std::signal(SIGINT, on_signal);
     std::vector<rig::sim::FleetEvent> robot_events;
     for (auto& [robot, event] : o.fleet_events) robot_events.push_back({fleet_index(o, robot), std::move(event)});
-    return rig::sim::run_fleet(std::move(world), {fleet, std::move(robot_events), event_log, world_name, truth_log, seed},
-                               g_stop);
+    return rig::sim::run_fleet(std::move(world),
+                               {fleet, std::move(robot_events), event_log, world_name, truth_log, seed, pose_file}, g_stop);
   }
   if (!fleet_events.empty()) {
     std::fprintf(stderr, "robot: --robot-event is for several robots (--robot); one robot takes --event\n");

@@ -25,9 +25,6 @@ const rig::route::RouteMap& etl() {
   return map;
 }
 
-bool same(const OperatorCommand& a, const OperatorCommand& b) {
-  return a.verb == b.verb && a.cell == b.cell && a.goal == b.goal && a.name == b.name && a.question == b.question;
-}
 
 struct Rig {
   PlannerConfig config = [] {
@@ -69,7 +66,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const std::string canonical = to_text(c);
     const auto back = parse_operator_command(canonical);
     RIG_FUZZ_CHECK(std::holds_alternative<OperatorCommand>(back));
-    RIG_FUZZ_CHECK(same(std::get<OperatorCommand>(back), c));
+    RIG_FUZZ_CHECK(std::get<OperatorCommand>(back) == c);
     RIG_FUZZ_CHECK(to_text(std::get<OperatorCommand>(back)) == canonical);
     const std::size_t trace_before = rig.planner.trace().size();
     const OperatorAnswer a = rig.server.operate(c);

@@ -281,6 +281,8 @@ std::optional<std::string> PlannerLinkServer::refusal(const OperatorCommand& c) 
   const RouteModel& m = planner_.model();
   const auto cell_text = [](route::Cell x) { return "(" + std::to_string(x.x) + "," + std::to_string(x.y) + ")"; };
   const bool running = planner_.status() == PlannerStatus::Planning;
+  if (!c.robot.empty())
+    return "this planning host serves one robot: a command names no robot (got '" + c.robot + ":')";
   switch (c.verb) {
     case OperatorVerb::Status: return std::nullopt;
     case OperatorVerb::Pause: if (paused_) return "the hand-over is already paused"; return std::nullopt;

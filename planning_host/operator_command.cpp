@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <optional>
 #include <vector>
 
 #include "planning_host/route_domain.hpp"
@@ -53,6 +54,7 @@ const std::vector<std::string>& rule_names() {
 }
 
 using Parsed = std::variant<OperatorCommand, std::string>;
+Parsed parse_unnamed(std::string_view text);  // one command without its robot's name
 
 Parsed need_args(std::string_view verb, std::size_t got, std::string_view form) {
   return std::string(verb) + ": expected '" + std::string(form) + "', got " + std::to_string(got) +
@@ -102,8 +104,33 @@ Parsed parse_bare(OperatorVerb verb, const std::vector<std::string_view>& w) {
 
 std::string_view operator_command_usage() {
   return "status | pause | resume | block X,Y | unblock X,Y | goal X,Y,D | criterion NAME | "
-         "rule remove NAME | rule restore NAME | cancel | mode full|stream | answer N CHOICE | quit";
+         "rule remove NAME | rule restore NAME | cancel | mode full|stream | answer N CHOICE | quit; "
+         "for a fleet's robot: NAME: COMMAND";
 }
+
+namespace {
+
+bool name_char(char c) {
+  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-' || c == '.';
+}
+
+// "NAME: rest" or "NAME:rest" (a fleet's robot first); no ':' in the first word: no name.
+std::optional<std::string> take_robot_name(std::string_view& text, std::string& robot) {
+  std::size_t i = 0;
+  while (i < text.size() && (text[i] == ' ' || text[i] == '\t')) ++i;
+  std::size_t j = i;
+  while (j < text.size() && text[j] != ' ' && text[j] != '\t' && text[j] != ':') ++j;
+  if (j >= text.size() || text[j] != ':') return std::nullopt;
+  const std::string_view name = text.substr(i, j - i);
+  if (name.empty()) return std::string("robot name expected before ':', got none");
+  if (!std::all_of(name.begin(), name.end(), name_char))
+    return "robot name " + quoted(name) + ": letters, digits, '_', '-', '.' only";
+  robot = std::string(name);
+  text.remove_prefix(j + 1);
+  return std::nullopt;
+}
+
+}  // namespace
 
 std::variant<OperatorCommand, std::string> parse_operator_command(std::string_view text) {
   if (text.size() > kMaxOperatorCommandBytes)
@@ -111,6 +138,17 @@ std::variant<OperatorCommand, std::string> parse_operator_command(std::string_vi
            std::to_string(kMaxOperatorCommandBytes) + ")";
   while (!text.empty() && (text.back() == '\n' || text.back() == '\r')) text.remove_suffix(1);
   if (!printable(text)) return std::string("command has a control or non-ASCII character");
+  std::string robot;
+  if (auto err = take_robot_name(text, robot)) return *err;
+  auto parsed = parse_unnamed(text);
+  if (auto* c = std::get_if<OperatorCommand>(&parsed)) c->robot = std::move(robot);
+  else if (!robot.empty()) return "robot " + robot + ": " + std::get<std::string>(parsed);
+  return parsed;
+}
+
+namespace {
+
+Parsed parse_unnamed(std::string_view text) {
   const auto w = words_of(text);
   if (w.empty()) return "empty command (one of: " + std::string(operator_command_usage()) + ")";
   const std::string_view v = w[0];
@@ -134,7 +172,14 @@ std::variant<OperatorCommand, std::string> parse_operator_command(std::string_vi
   return "unknown command " + quoted(v) + " (one of: " + std::string(operator_command_usage()) + ")";
 }
 
+}  // namespace
+
 std::string to_text(const OperatorCommand& c) {
+  if (!c.robot.empty()) {
+    OperatorCommand unnamed = c;
+    unnamed.robot.clear();
+    return c.robot + ": " + to_text(unnamed);
+  }
   const auto cell = [&] { return std::to_string(c.cell.x) + "," + std::to_string(c.cell.y); };
   switch (c.verb) {
     case OperatorVerb::Status: return "status";

@@ -13,6 +13,10 @@
 //   answer N CHOICE         answer question N (only while one is open)
 //   quit                    end an interactive run (serve --interactive), at the goal or
 //                           not; the robot stops where it is
+// For a fleet (planning_host fleet-serve) a command names its robot first: `NAME: pause`
+// (also `NAME:pause`). `block`/`unblock` and `status` may go without a name (the planner's
+// model is the fleet's); FleetServer::operate refuses the others without one, naming the
+// robots. `planning_host serve` (one robot) refuses a named command.
 // Parsing happens where the text arrives (the console's HTTP threads): text that does not
 // parse never reaches the planner. The planner side (PlannerLinkServer::operate) decides
 // whether a parsed command can be done now and answers accepted or refused-with-reason.
@@ -38,12 +42,15 @@ struct OperatorCommand {
   route::State goal{};        // Goal
   std::string name;           // Criterion, RuleRemove, RuleRestore, Mode (full|stream), Answer's choice
   std::uint32_t question = 0; // Answer
+  std::string robot;          // the robot it is for ("NAME: ..."), empty: unnamed
+  friend bool operator==(const OperatorCommand&, const OperatorCommand&) = default;
 };
 
 // Longest command line accepted (bytes); longer input is refused before it is parsed.
 constexpr std::size_t kMaxOperatorCommandBytes = 200;
 
-// The command, or an error naming what is wrong and where ("block 9: 'X,Y' expected, got '9'").
+// The command, or an error naming what is wrong and where ("block 9: 'X,Y' expected, got '9'";
+// "robot a: pause: takes no arguments, got 'x'").
 std::variant<OperatorCommand, std::string> parse_operator_command(std::string_view text);
 // The canonical text (parse_operator_command(to_text(c)) == c); the journal stores it.
 std::string to_text(const OperatorCommand& c);

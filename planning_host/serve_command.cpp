@@ -9,8 +9,7 @@
 #include <optional>
 
 #include "link/host_link.hpp"
-#include "planning_host/console/console_hub.hpp"
-#include "planning_host/console/console_server.hpp"
+#include "planning_host/console/console_cli.hpp"
 #include "planning_host/console/console_view.hpp"
 #include "planning_host/link_server.hpp"
 #include "planning_host/planner.hpp"
@@ -41,7 +40,8 @@ int bad(const std::string& what) {
 
 struct ServeOptions {
   std::string iface, map_path, history_path, journal_path, trace_path, report_path, auth_key_path;
-  std::string console_address, console_token_file, console_web = RIG_CONSOLE_WEB_DIR, truth_log;
+  ConsoleCliOptions console;
+  std::string truth_log;
   std::optional<route::State> from, to;
   PlannerConfig config;
   int node = 1;
@@ -86,13 +86,7 @@ void add_serve_options(CLI::App& app, ServeOptions& o) {
                "(link/PROTOCOL.md section 15); the interface's MTU must be 72 and the\n"
                "control host must use --fd too. Off by default (classic CAN)");
   app.add_flag("--quiet", o.quiet, "no event log on stderr");
-  app.add_option("--console", o.console_address,
-                 "serve the operator console on ADDR:PORT (e.g. 127.0.0.1:" + std::to_string(kDefaultConsolePort) +
-                     "; 'default' for that); an address other than 127.0.0.1 needs --console-token-file")
-      ->type_name("ADDR:PORT");
-  app.add_option("--console-token-file", o.console_token_file,
-                 "the console's token (first line, >= 16 characters): commands that change the plan need it")
-      ->type_name("FILE");
+  add_console_options(app, o.console, RIG_CONSOLE_WEB_DIR);
   app.add_flag("--ask-operator", o.config.ask_operator,
                "abnormal states ask the operator on the console and wait for the answer (goal\n"
                "unreachable, an estimate wider than one cell, the robot lost, a second failure\n"
@@ -105,8 +99,6 @@ void add_serve_options(CLI::App& app, ServeOptions& o) {
                  "simulator's true pose as 'truth', beside the planner's belief, and the real\n"
                  "world's edits in a 'world' panel")
       ->type_name("FILE");
-  app.add_option("--console-web", o.console_web, "the console page's folder (default: the source tree's)")
-      ->type_name("DIR");
 }
 
 std::string json_escape(const std::string& s) {
@@ -186,36 +178,15 @@ void write_report(const std::string& path, const char* outcome, const Planner& p
   o << "}}\n}\n";
 }
 
-// The console beside the link loop: its server runs on CivetWeb's threads; the planner's
-// thread only drains the inbox at its safe point and publishes (never waits on a client).
-struct Console {
-  ConsoleHub hub;
-  ConsoleServer http{hub};
+// The console (console_cli.hpp) and what the planner's thread keeps for it.
+struct Console : ConsoleEndpoint {
   ConsoleView view;
   std::unique_ptr<TruthTail> truth;  // when the robot offers its truth log
 };
 
 std::optional<std::string> start_console(const ServeOptions& o, const route::RouteMap& map, Console& c) {
-  ConsoleOptions co;
-  if (o.console_address != "default") {
-    auto a = parse_console_address(o.console_address);
-    if (auto* e = std::get_if<std::string>(&a)) return "--console: " + *e;
-    co.address = std::get<ConsoleAddress>(a);
-  }
-  if (!o.console_token_file.empty())
-    if (auto err = read_token_file(o.console_token_file, co.token)) return "--console-token-file: " + *err;
-  co.web_dir = o.console_web;
-  c.hub.set_welcome(map_message(map));
   if (!o.truth_log.empty()) c.truth = std::make_unique<TruthTail>(o.truth_log);
-  return c.http.start(co);
-}
-
-void take_operator_commands(Console& c, PlannerLinkServer& server) {
-  for (const auto& p : c.hub.drain()) {
-    const OperatorAnswer a = server.operate(p->command);
-    c.hub.publish(answer_message(p->command, a.accepted, a.text));
-    ConsoleHub::answer(*p, a.accepted, a.text);
-  }
+  return start_console(o.console, map_message(map), c);
 }
 
 }  // namespace
@@ -249,15 +220,15 @@ int run_serve_command(const std::vector<std::string>& args) {
     if (auto* e = std::get_if<route::MapError>(&h)) return bad(e->to_string());
     history = std::get<HistoryMap>(std::move(h));
   }
-  if (o.interactive && o.console_address.empty())
+  if (o.interactive && !o.console.on())
     return bad("--interactive needs --console: the next goal and quit come from the operator");
-  if (!o.truth_log.empty() && o.console_address.empty())
+  if (!o.truth_log.empty() && !o.console.on())
     return bad("--console-truth needs --console: only the console draws the truth");
-  if (o.config.ask_operator && o.console_address.empty())
+  if (o.config.ask_operator && !o.console.on())
     return bad("--ask-operator needs --console: nobody could answer the planner's questions");
   std::FILE* log = o.quiet ? nullptr : stderr;
   std::unique_ptr<Console> console;
-  if (!o.console_address.empty()) {
+  if (o.console.on()) {
     console = std::make_unique<Console>();
     if (auto err = start_console(o, std::get<route::RouteMap>(loaded), *console)) return bad(*err);
     if (log) std::fprintf(log, "[plan] console: %s\n", console->http.url().c_str());
@@ -289,7 +260,7 @@ int run_serve_command(const std::vector<std::string>& args) {
   while (!g_stop) {
     loop.step(20'000);
     const std::uint64_t now = link::monotonic_now_us();
-    if (console) take_operator_commands(*console, server);
+    if (console) take_operator_commands(console->hub, [&server](const OperatorCommand& c) { return server.operate(c); });
     server.pump(now);
     if (console) {
       if (console->truth) console->view.set_truth(console->truth->latest());

@@ -82,7 +82,7 @@ set_tests_properties(Decoders.TsharkComparisonCatchesAWrongDissector Decoders.Db
 # ---- integration: the picture of a run
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 add_executable(render_run render_run.cpp)
-target_link_libraries(render_run PRIVATE rig_route_cli nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_videoio rig_png)
+target_link_libraries(render_run PRIVATE rig_route_cli nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_videoio rig_png rig_util)
 
 # render_learn: the picture of a learning run's experiments (tools/demo --learn).
 add_executable(render_learn render_learn.cpp)

@@ -4,7 +4,8 @@
 # (firmware_sim/fleet.hpp) and one control host per robot (node k for the k-th robot) in
 # rig-ctrl, one planning host (planning_host fleet-serve) in rig-plan, all on the one pair.
 # Uses tools/demo's variables (map, seed, blocks, out, build, plan_if, ctrl_if, pids,
-# dump_pid, timeout_s, render, fleet_robots, fleet_draw, fleet_events, top).
+# dump_pid, timeout_s, render, fleet_robots, fleet_draw, fleet_events, console, truth_args,
+# truth_dir, top) and its start_console_relay and nap.
 
 # The robots as NAME:X,Y,D:X,Y[,D], one a line: given, or drawn (seeded) by the fleet planner
 # (the tasks only: whether the fleet can be planned, fleet-serve says).
@@ -25,24 +26,27 @@ start_fleet_control() {
   ctrl_pids[$1]=$!; pids+=($!)
 }
 
-# --at WHEN:kill-control:NAME as the robot's holds: the k-th is robot NAME's hold kill-control-k
-# (robot --robot-event NAME:WHEN:hold:kill-control-k), into hold_args. Refuses a NAME not in
-# the fleet (the array named by $1).
+# --at WHEN:kill-control:NAME and WHEN:wait:TAG:NAME as the robot's holds (robot
+# --robot-event NAME:WHEN:hold:HOLD): the k-th kill is robot NAME's hold kill-control-k, a
+# wait the hold wait-TAG; into hold_args. Refuses a NAME not in the fleet (the array named by $1).
 fleet_hold_args() {
   local -n fleet_names=$1
   hold_args=()
-  local k e who
+  local k e who what hold
   for k in "${!fleet_events[@]}"; do
-    e="${fleet_events[k]}"; who="${e##*:}"
+    e="${fleet_events[k]}"; who="${e##*:}"; what="${e#*:}"; what="${what%:*}"
     [[ " ${fleet_names[*]} " == *" $who "* ]] ||
       { echo "demo: --at $e: no robot $who in the fleet (${fleet_names[*]})" >&2; return 1; }
-    hold_args+=(--robot-event "$who:${e%%:kill-control:*}:hold:kill-control-$k")
+    if [ "$what" = kill-control ]; then hold="kill-control-$k"; else hold="wait-${what#wait:}"; fi
+    hold_args+=(--robot-event "$who:${e%%:*}:hold:$hold")
   done
 }
 
-# The robot's holds not yet acted on (robot-events.log "hold kill-control-k t=T robot=NAME"):
-# SIGKILL robot NAME's control host, start it again, release the hold. The clock of every
-# body stands still meanwhile, so the kill lands at its position whatever the machine's speed.
+# The robot's holds not yet acted on (robot-events.log "hold HOLD t=T robot=NAME"): for
+# kill-control-k SIGKILL robot NAME's control host and start it again; for wait-TAG wait until
+# OUT/release-TAG exists (another program, e.g. the fleet browser test, acts on the console
+# meanwhile); then release the hold. The clock of every body stands still meanwhile, so the
+# event lands at its position whatever the machine's speed.
 fire_fleet_holds() {
   [ -e "$out/robot-events.log" ] || return 0
   local lines=() line hold who i
@@ -54,10 +58,19 @@ fire_fleet_holds() {
     fired_holds+=("$hold")
     for ((i = 0; i < ${#names[@]}; i++)); do [ "${names[i]}" = "$who" ] && break; done
     local t="${line#* t=}"
-    echo "demo: event kill-control $who (robot held at sim ${t%% *} s)" | tee -a "$out/events.log"
-    kill -KILL "${ctrl_pids[i]}" 2>/dev/null || true; wait "${ctrl_pids[i]}" 2>/dev/null || true
-    echo "[demo] control host $who killed (SIGKILL); restarting" >> "$out/control.$who.log"
-    start_fleet_control "$i"
+    if [[ "$hold" == wait-* ]]; then
+      echo "demo: event wait ${hold#wait-} (robot $who held at sim ${t%% *} s): waiting for $out/release-${hold#wait-}" |
+        tee -a "$out/events.log"
+      until [ -e "$out/release-${hold#wait-}" ]; do
+        kill -0 "$plan_pid" 2>/dev/null || break
+        nap
+      done
+    else
+      echo "demo: event kill-control $who (robot held at sim ${t%% *} s)" | tee -a "$out/events.log"
+      kill -KILL "${ctrl_pids[i]}" 2>/dev/null || true; wait "${ctrl_pids[i]}" 2>/dev/null || true
+      echo "[demo] control host $who killed (SIGKILL); restarting" >> "$out/control.$who.log"
+      start_fleet_control "$i"
+    fi
     "$top/tools/world" release "$hold" >> "$out/events.log" 2>&1 || echo "demo: could not release the robot's hold $hold" >&2
   done
 }
@@ -81,10 +94,11 @@ run_fleet() {
   fleet_hold_args names || return 1
   block_args+=("${hold_args[@]}")
   rm -f "$out"/truth.*.log "$out"/control.*.log "$out"/control.*.core "$out"/report.json "$out"/plan.log \
-    "$out"/robot-events.log "$out"/events.log
+    "$out"/robot-events.log "$out"/events.log "$out"/release-* "$out"/console-relay.log
   echo "demo: $n robots on $(basename "$map"): $(printf '%s ' "${tasks[@]}")(blocked: ${blocks[*]:-none})"
   ip netns exec rig-ctrl "$build/firmware_sim/robot" --map "$map" "${robot_args[@]}" "${block_args[@]}" \
-    --seed "$seed" --time-scale 0 --truth-log "$out/truth.log" --event-log "$out/robot-events.log" 2> "$out/robot.log" &
+    --seed "$seed" --time-scale 0 --truth-log "$out/truth.log" "${truth_args[@]}" --event-log "$out/robot-events.log" \
+    2> "$out/robot.log" &
   local robot_pid=$!; pids+=("$robot_pid")
   until grep -q "robots in one world" "$out/robot.log" 2>/dev/null; do
     kill -0 "$robot_pid" 2>/dev/null || { echo "demo: the robot exited at start:" >&2; cat "$out/robot.log" >&2; return 1; }
@@ -92,10 +106,19 @@ run_fleet() {
   done
   ctrl_pids=()
   for ((i = 0; i < n; i++)); do start_fleet_control "$i"; done
-  local status=0
+  local status=0 console_args=()
+  # shellcheck disable=SC2154  # console: tools/demo's (--console)
+  if [ "$console" != none ]; then
+    # Each robot's truth, as the robot process offers it (--pose-file FILE: FILE.NAME a robot).
+    console_args=(--console "$console")
+    # shellcheck disable=SC2154  # truth_dir: tools/demo's
+    for ((i = 0; i < n; i++)); do console_args+=(--console-truth "${names[i]}:$truth_dir/pose.txt.${names[i]}"); done
+  fi
   ip netns exec rig-plan timeout "$timeout_s" "$build/planning_host/planning_host" fleet-serve --iface "$plan_if" \
-    --map "$map" "${plan_args[@]}" --history "$out/history.map" --report "$out/report.json" 2> "$out/plan.log" &
-  local plan_pid=$!; pids+=("$plan_pid")
+    --map "$map" "${plan_args[@]}" --history "$out/history.map" --report "$out/report.json" "${console_args[@]}" \
+    2> "$out/plan.log" &
+  plan_pid=$!; pids+=("$plan_pid")  # (global: fire_fleet_holds reads it)
+  start_console_relay
   # The harness's poll (the robot holds the simulation until the demo acts, so the poll's
   # period changes no outcome); tools/demo's nap starts no process.
   while kill -0 "$plan_pid" 2>/dev/null; do

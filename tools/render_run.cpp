@@ -18,6 +18,7 @@
 
 #include "route/route_cli.hpp"
 #include "route/route_map.hpp"
+#include "util/fleet_colours.hpp"
 #include "util/png_file.hpp"
 
 namespace {
@@ -284,9 +285,6 @@ int main(int argc, char** argv) {
   }
   draw_truth(img, track, events, track.empty() ? 0 : track.back().t_s, false);
   // The fleet's robots, each in its own colour, named at its last pose.
-  const cv::Scalar kFleet[] = {{200, 90, 20},  {40, 160, 40},  {170, 40, 170}, {20, 140, 220}, {140, 140, 0},
-                               {0, 80, 200},   {120, 60, 20},  {90, 90, 230},  {20, 110, 110}, {200, 40, 90},
-                               {60, 60, 60},   {0, 190, 190},  {160, 100, 200}, {100, 180, 120}, {40, 40, 140}};
   for (std::size_t r = 0; r < robot_truths.size(); ++r) {
     std::vector<TruthPoint> rt;
     std::vector<TruthEvent> re;
@@ -294,7 +292,8 @@ int main(int argc, char** argv) {
       std::cerr << "render_run: " << error << "\n";
       return 1;
     }
-    const cv::Scalar colour = kFleet[r % std::size(kFleet)];
+    const rig::util::Rgb c = rig::util::fleet_colour(r);  // (the console's too)
+    const cv::Scalar colour{double(c.b), double(c.g), double(c.r)};  // OpenCV's BGR
     draw_truth(img, rt, re, rt.empty() ? 0 : rt.back().t_s, false, colour);
     std::string name = truth_robot_name(robot_truths[r]);
     if (name.empty()) name = "robot " + std::to_string(r + 1);

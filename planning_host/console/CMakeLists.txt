@@ -8,10 +8,10 @@ target_include_directories(rig_civetweb SYSTEM INTERFACE ${CIVETWEB_INCLUDE_DIR}
 target_link_libraries(rig_civetweb INTERFACE ${CIVETWEB_LIBRARY})
 find_package(nlohmann_json 3 REQUIRED)
 
-add_library(rig_console console_hub.cpp console_view.cpp console_server.cpp operator_client.cpp truth_tail.cpp)
+add_library(rig_console console_hub.cpp console_view.cpp console_server.cpp console_cli.cpp operator_client.cpp truth_tail.cpp)
 rig_public_headers(rig_console FOLDER planning_host/console)
-target_link_libraries(rig_console PUBLIC rig_planner_link Threads::Threads
-                      PRIVATE rig_cli rig_civetweb nlohmann_json::nlohmann_json)
+target_link_libraries(rig_console PUBLIC rig_planner_link rig_cli Threads::Threads
+                      PRIVATE rig_civetweb nlohmann_json::nlohmann_json)
 target_compile_options(rig_console PRIVATE -Wno-missing-field-initializers)
 
 rig_add_gtest(console_test LABEL unit

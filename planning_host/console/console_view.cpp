@@ -95,7 +95,9 @@ void ConsoleView::take_events(const Planner& planner, ConsoleHub& hub) {
     const TraceEvent& e = trace[events_seen_];
     json ev = json::parse(to_json({e}))[0];
     ev["seq"] = events_seen_;
-    hub.publish(json{{"type", "event"}, {"seq", events_seen_}, {"text", to_text(e)}, {"event", ev}}.dump());
+    json m = {{"type", "event"}, {"seq", events_seen_}, {"text", to_text(e)}, {"event", ev}};
+    if (!robot_.empty()) m["robot"] = robot_;
+    hub.publish(m.dump());
     dirty_ = true;
     const auto target = [&] {
       for (const auto& [id, t] : targets_)
@@ -218,6 +220,19 @@ std::string ConsoleView::snapshot(const Planner& planner, const PlannerLinkServe
 
 void ConsoleView::update(const Planner& planner, const PlannerLinkServer& server, const link::LinkEndpoint* endpoint,
                          std::uint64_t now_us, ConsoleHub& hub) {
+  if (!pacer_.due(observe(planner, server, endpoint, now_us, hub), now_us)) return;
+  hub.publish_snapshot(snapshot(planner, server, endpoint, hub.stats(), now_us));
+  pacer_.sent(now_us);
+  published();
+}
+
+bool SnapshotPacer::due(bool dirty, std::uint64_t now_us) const {
+  const std::uint64_t gap = now_us - last_us_;
+  return gap >= min_interval_us_ && (dirty || gap >= kMaxSnapshotGap_us);
+}
+
+bool ConsoleView::observe(const Planner& planner, const PlannerLinkServer& server, const link::LinkEndpoint* endpoint,
+                          std::uint64_t now_us, ConsoleHub& hub) {
   take_events(planner, hub);
   note_rates(endpoint, now_us);
   const auto& st = server.stats();
@@ -228,12 +243,7 @@ void ConsoleView::update(const Planner& planner, const PlannerLinkServer& server
     last_key_ = std::move(key);
     dirty_ = true;
   }
-  const bool due = now_us - last_snapshot_us_ >= min_interval_us_;
-  const bool stale = now_us - last_snapshot_us_ >= kMaxSnapshotGap_us;
-  if (!due || (!dirty_ && !stale)) return;
-  hub.publish_snapshot(snapshot(planner, server, endpoint, hub.stats(), now_us));
-  last_snapshot_us_ = now_us;
-  dirty_ = false;
+  return dirty_;
 }
 
 }  // namespace rig::planning

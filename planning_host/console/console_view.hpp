@@ -24,12 +24,33 @@ std::string map_message(const route::RouteMap& map);
 // {"type":"answer", "command", "accepted", "text"}: the planner's answer, for every client.
 std::string answer_message(const OperatorCommand& c, bool accepted, const std::string& text);
 
+// When a snapshot goes out: something changed and `min_interval_us` has passed since the
+// last, or a second has passed (link rates).
+class SnapshotPacer {
+ public:
+  explicit SnapshotPacer(std::uint64_t min_interval_us) : min_interval_us_(min_interval_us) {}
+  bool due(bool dirty, std::uint64_t now_us) const;
+  void sent(std::uint64_t now_us) { last_us_ = now_us; }
+
+ private:
+  std::uint64_t min_interval_us_;
+  std::uint64_t last_us_ = 0;
+};
+
 class ConsoleView {
  public:
-  explicit ConsoleView(std::uint64_t min_interval_us = 50'000) : min_interval_us_(min_interval_us) {}
+  explicit ConsoleView(std::uint64_t min_interval_us = 50'000) : pacer_(min_interval_us) {}
   // `endpoint` may be null (no link yet). Publishes into `hub`.
   void update(const Planner& planner, const PlannerLinkServer& server, const link::LinkEndpoint* endpoint,
               std::uint64_t now_us, ConsoleHub& hub);
+  // update() in two halves, for a view that publishes several robots' snapshots as one
+  // (planning_host/fleet/fleet_console.hpp): observe() publishes the new trace events and
+  // says whether anything changed since the last snapshot; published() notes one went out.
+  bool observe(const Planner& planner, const PlannerLinkServer& server, const link::LinkEndpoint* endpoint,
+               std::uint64_t now_us, ConsoleHub& hub);
+  void published() { dirty_ = false; }
+  // A fleet's robot: its events carry "robot": NAME.
+  void set_robot(std::string name) { robot_ = std::move(name); }
   // What the robot offers of the simulator's truth (TruthTail): its pose, shown as
   // "truth", and the real world's edits, shown as the "world" panel.
   void set_truth(TruthOffer truth) {
@@ -50,9 +71,9 @@ class ConsoleView {
   void take_events(const Planner& planner, ConsoleHub& hub);
   void note_rates(const link::LinkEndpoint* endpoint, std::uint64_t now_us);
 
-  std::uint64_t min_interval_us_;
+  SnapshotPacer pacer_;
+  std::string robot_;  // empty: the one robot of `planning_host serve`
   std::size_t events_seen_ = 0;
-  std::uint64_t last_snapshot_us_ = 0;
   bool dirty_ = true;
   std::deque<Recent> recent_;  // finished DEQ_E entries, newest last, bounded
   std::deque<std::pair<std::uint32_t, route::State>> targets_;  // id -> planned target, from transfers (bounded)

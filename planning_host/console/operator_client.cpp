@@ -25,7 +25,9 @@ constexpr int kOk = 0, kBad = 1, kRefused = 2, kUnreachable = 3, kForbidden = 4;
 const char* const kDescription =
     "usage: planning_host operator [--console ADDR:PORT] [--token-file FILE] [--json] COMMAND...\n"
     "\n"
-    "Talks to a running `planning_host serve --console`. COMMAND is one of\n"
+    "Talks to a running `planning_host serve --console` (or `fleet-serve --console`: a command\n"
+    "for one robot of the fleet names it first, `NAME: pause`; block, unblock and status need\n"
+    "no name). COMMAND is one of\n"
     "  status                    present state, plan, DEQ_E, history, link (--json: the snapshot)\n"
     "  watch [--count N]         the event stream, one line per trace event (--json: every message)\n"
     "  pause | resume            stop / restart handing actions to the control host\n"
@@ -112,7 +114,7 @@ std::string state_text(const json& s) {
          s["dir"].get<std::string>() + ")";
 }
 
-void print_status(const json& snap) {
+void print_robot_status(const json& snap) {
   const json& p = snap["planner"];
   if (!p.is_object()) {
     std::cout << "no snapshot yet (the planner has not published)\n";
@@ -140,7 +142,32 @@ void print_status(const json& snap) {
   std::cout << "\n";
 }
 
-int do_status(const ConsoleAddress& a, const Options& o) {
+// A fleet's snapshot: the fleet's counts, then each robot (or only `robot`) as one robot's.
+void print_fleet_status(const json& snap, const std::string& robot) {
+  const json& f = snap["fleet"];
+  std::cout << "fleet: " << snap["robots"].size() << " robots, plan " << f["plans"].get<std::uint64_t>() << ", "
+            << f["waits_for_others"].get<std::uint64_t>() << " waits for another robot"
+            << (f["replan_due"].get<bool>() ? ", re-plan due" : "") << (f["finished"].get<bool>() ? ", finished" : "") << "\n";
+  for (const auto& r : snap["robots"]) {
+    if (!robot.empty() && r["name"] != robot) continue;
+    const json& q = r["fleet"];
+    std::cout << "robot " << r["name"].get<std::string>() << " (node " << r["node"].get<int>() << "): step "
+              << q["step"].get<std::size_t>() << "/" << q["steps"].get<std::size_t>() << ", "
+              << (q["at_goal"].get<bool>() ? "at goal" : q["phase"].get<std::string>()) << ", goal "
+              << q["goal"].get<std::string>();
+    for (const auto& w : q["waits_for"])
+      std::cout << ", waits for " << w["robot"].get<std::string>() << "#" << w["step"].get<int>();
+    std::cout << "\n";
+    print_robot_status(r["robot"]);
+  }
+}
+
+void print_status(const json& snap, const std::string& robot) {
+  if (snap.contains("robots")) print_fleet_status(snap, robot);
+  else print_robot_status(snap);
+}
+
+int do_status(const ConsoleAddress& a, const Options& o, const std::string& robot) {
   std::string err;
   Connection c(a, &err);
   if (!c.get()) return fail(kUnreachable, err);
@@ -150,7 +177,7 @@ int do_status(const ConsoleAddress& a, const Options& o) {
   const json snap = json::parse(body, nullptr, false);
   if (*status != 200 || snap.is_discarded()) return fail(kUnreachable, "the console answered " + std::to_string(*status));
   if (o.json) std::cout << body << "\n";
-  else print_status(snap);
+  else print_status(snap, robot);
   return kOk;
 }
 
@@ -160,7 +187,9 @@ bool print_message(const std::string& line, const Options& o, int& events) {
   if (m.is_discarded() || !m.contains("type")) return false;
   const std::string type = m["type"].get<std::string>();
   if (o.json) std::cout << line << "\n";
-  else if (type == "event") std::cout << m["seq"].get<std::uint64_t>() << ": " << m["text"].get<std::string>() << "\n";
+  else if (type == "event")
+    std::cout << (m.contains("robot") ? "[" + m["robot"].get<std::string>() + "] " : std::string()) << m["seq"].get<std::uint64_t>()
+              << ": " << m["text"].get<std::string>() << "\n";
   else if (type == "answer")
     std::cout << "operator " << m["command"].get<std::string>() << ": "
               << (m["accepted"].get<bool>() ? "accepted" : "refused") << ": " << m["text"].get<std::string>() << "\n";
@@ -240,7 +269,7 @@ int run_operator_command(const std::vector<std::string>& args) {
   if (const auto* e = std::get_if<std::string>(&parsed)) return fail(kBad, *e);
   mg_init_library(0);
   const int rc = watch ? do_watch(a, o)
-                 : std::get<OperatorCommand>(parsed).verb == OperatorVerb::Status ? do_status(a, o)
+                 : std::get<OperatorCommand>(parsed).verb == OperatorVerb::Status ? do_status(a, o, std::get<OperatorCommand>(parsed).robot)
                                                                                   : do_command(a, o, line);
   mg_exit_library();
   return rc;

@@ -90,11 +90,9 @@ std::optional<std::string> FleetServer::make_plan() {
   RouteModel model(map_);
   shared_history_.apply_to(model);
   SpaceTimeSearch search(model);
-  std::vector<RobotTask> tasks;
-  for (const auto& r : robots_)
-    tasks.push_back({r->spec.name, r->planner.present_state(), r->spec.goal});
-  if (auto why = task_error(search, tasks)) return why;
-  const FleetResult result = plan_prioritised(search, tasks);
+  const std::vector<RobotTask> all = tasks();
+  if (auto why = task_error(search, all)) return why;
+  const FleetResult result = plan_prioritised(search, all);
   if (!result.plan) return "no fleet plan: " + result.error;
   plan_ = *result.plan;
   deps_ = execution_dependencies(plan_);
@@ -117,11 +115,19 @@ bool FleetServer::stands_at(std::size_t i, route::State s) const {
   return r.planner.status() == PlannerStatus::AtGoal && r.server.handed() == 0 && r.planner.present_state() == s;
 }
 
-bool FleetServer::dependencies_ended(std::size_t i) const {
+std::vector<RobotTask> FleetServer::tasks() const {
+  std::vector<RobotTask> out;
+  for (const auto& r : robots_) out.push_back({r->spec.name, r->planner.present_state(), r->spec.goal});
+  return out;
+}
+
+std::vector<StepRef> FleetServer::waiting_on(std::size_t i) const {
   const Robot& r = *robots_[i];
+  std::vector<StepRef> out;
+  if (i >= deps_.size() || r.next_step >= deps_[i].size()) return out;
   for (const StepRef& d : deps_[i][r.next_step])
-    if (robots_[static_cast<std::size_t>(d.robot)]->next_step <= static_cast<std::size_t>(d.step)) return false;
-  return true;
+    if (robots_[static_cast<std::size_t>(d.robot)]->next_step <= static_cast<std::size_t>(d.step)) out.push_back(d);
+  return out;
 }
 
 // New findings of robot r's planner go into the shared map; the fleet re-plans around them.
@@ -192,9 +198,8 @@ void FleetServer::start_steps(std::size_t i) {
       if (!r.waiting_noted) {
         ++stats_.waits_for_others;
         std::string on;
-        for (const StepRef& d : deps_[i][r.next_step])
-          if (robots_[static_cast<std::size_t>(d.robot)]->next_step <= static_cast<std::size_t>(d.step))
-            on += (on.empty() ? "" : ", ") + robots_[static_cast<std::size_t>(d.robot)]->spec.name + "#" + std::to_string(d.step);
+        for (const StepRef& d : waiting_on(i))
+          on += (on.empty() ? "" : ", ") + robots_[static_cast<std::size_t>(d.robot)]->spec.name + "#" + std::to_string(d.step);
         logf("robot %s: step %zu waits for %s to leave its cells", r.spec.name.c_str(), r.next_step, on.c_str());
         r.waiting_noted = true;
       }
@@ -259,6 +264,119 @@ std::string FleetServer::status_line() const {
          std::to_string(r.next_step) + "/" + std::to_string(plan_.robots.empty() ? 0 : plan_.robots[i].steps.size());
   }
   return s;
+}
+
+FleetServer::RobotProgress FleetServer::progress(std::size_t i) const {
+  const Robot& r = *robots_[i];
+  RobotProgress p;
+  p.step = r.next_step;
+  p.steps = i < plan_.robots.size() ? plan_.robots[i].steps.size() : 0;
+  p.phase = r.phase == Robot::Phase::Driving ? "driving" : r.phase == Robot::Phase::Returning ? "returning" : "between";
+  if (p.step < p.steps) p.current = plan_.robots[i].steps[p.step];
+  if (r.phase == Robot::Phase::Between && !replan_due_) p.waits_for = waiting_on(i);
+  return p;
+}
+
+std::optional<std::size_t> FleetServer::robot_index(const std::string& name) const {
+  for (std::size_t i = 0; i < robots_.size(); ++i)
+    if (robots_[i]->spec.name == name) return i;
+  return std::nullopt;
+}
+
+std::string FleetServer::robot_names() const {
+  std::string s;
+  for (const auto& r : robots_) s += (s.empty() ? "" : ", ") + r->spec.name;
+  return s;
+}
+
+OperatorAnswer FleetServer::operate(const OperatorCommand& c) {
+  const auto answer = [&](bool accepted, std::string text) {
+    logf("operator %s: %s: %s", to_text(c).c_str(), accepted ? "accepted" : "refused", text.c_str());
+    return OperatorAnswer{accepted, std::move(text)};
+  };
+  if (c.verb == OperatorVerb::Status && c.robot.empty()) return {true, status_line()};
+  if (c.verb == OperatorVerb::Block || c.verb == OperatorVerb::Unblock) return operate_cell(c);
+  if (c.robot.empty())
+    return answer(false, "a fleet: name the robot first ('NAME: " + to_text(c) + "'; robots: " + robot_names() + ")");
+  const auto i = robot_index(c.robot);
+  if (!i) return answer(false, "no robot '" + c.robot + "' in the fleet (robots: " + robot_names() + ")");
+  OperatorCommand unnamed = c;
+  unnamed.robot.clear();
+  switch (c.verb) {
+    case OperatorVerb::Status:
+    case OperatorVerb::Pause:
+    case OperatorVerb::Resume: return robots_[*i]->server.operate(unnamed);  // logged by the session, named
+    case OperatorVerb::Goal: return set_robot_goal(*i, c.goal);
+    case OperatorVerb::Cancel:
+      return answer(false, "cancel is not for a fleet's robot: its actions are its fleet plan's steps (pause " + c.robot +
+                               " holds its hand-over; goal gives it another)");
+    case OperatorVerb::Criterion:
+    case OperatorVerb::RuleRemove:
+    case OperatorVerb::RuleRestore:
+    case OperatorVerb::Mode:
+      return answer(false, "the fleet plan chooses every robot's route (prioritised planning over the shared model); "
+                           "criterion, rules and mode are planning_host serve's");
+    case OperatorVerb::Answer: return answer(false, "no question is open: fleet-serve asks the operator none");
+    case OperatorVerb::Quit:
+      return answer(false, "fleet-serve ends when every robot is at its goal; quit is planning_host serve --interactive's");
+    case OperatorVerb::Block:
+    case OperatorVerb::Unblock: break;  // above
+  }
+  return answer(false, "not a fleet command");
+}
+
+// The fleet's model is the shared history map: an operator's block is a finding of its own
+// (source "operator"), an unblock forgets one. Like a robot's finding, the fleet re-plans once
+// every robot has ended the step it is on (a robot already on a step through the cell ends
+// it: the model is the planner's, the world is not changed).
+OperatorAnswer FleetServer::operate_cell(const OperatorCommand& c) {
+  const auto answer = [&](bool accepted, std::string text) {
+    logf("operator %s: %s: %s", to_text(c).c_str(), accepted ? "accepted" : "refused", text.c_str());
+    return OperatorAnswer{accepted, std::move(text)};
+  };
+  const std::string cell = "(" + std::to_string(c.cell.x) + "," + std::to_string(c.cell.y) + ")";
+  if (!c.robot.empty() && !robot_index(c.robot))
+    return answer(false, "no robot '" + c.robot + "' in the fleet (robots: " + robot_names() + ")");
+  if (unreachable()) return answer(false, "the fleet cannot be planned any more: " + unreachable_reason_);
+  if (!map_.is_route(c.cell)) return answer(false, cell + " is not on a route of the map");
+  if (c.verb == OperatorVerb::Block) {
+    if (shared_history_.records_blocked(c.cell)) return answer(false, cell + " is already impassable in the fleet's model");
+    for (const auto& r : robots_)
+      if (r->planner.present_state().cell() == c.cell) return answer(false, "robot " + r->spec.name + " stands on " + cell);
+    shared_history_.record(HistoryEntry{c.cell, robots_.front()->planner.present_state(), 0, 0, route::FailReason::None,
+                                        0.0, clock_(), "operator"});
+    replan_due_ = true;
+    return answer(true, cell + " impassable in the fleet's model (every robot's): each robot ends the step it is on, "
+                        "then the fleet re-plans around it");
+  }
+  if (!shared_history_.records_blocked(c.cell)) return answer(false, cell + " is not impassable in the fleet's model");
+  for (const auto& r : robots_)
+    if (r->planner.model().blocked(c.cell))
+      return answer(false, cell + " is in robot " + r->spec.name + "'s own planner's model (its finding or the history "
+                           "it started from): the fleet cannot clear it there");
+  shared_history_.forget(c.cell);
+  replan_due_ = true;
+  return answer(true, cell + " passable again in the fleet's model: the fleet re-plans once each robot has ended its step");
+}
+
+OperatorAnswer FleetServer::set_robot_goal(std::size_t i, route::State goal) {
+  Robot& r = *robots_[i];
+  const auto answer = [&](bool accepted, std::string text) {
+    logf("operator %s: goal %s: %s: %s", r.spec.name.c_str(), route::to_string(goal).c_str(),
+         accepted ? "accepted" : "refused", text.c_str());
+    return OperatorAnswer{accepted, std::move(text)};
+  };
+  if (unreachable()) return answer(false, "the fleet cannot be planned any more: " + unreachable_reason_);
+  RouteModel model(map_);
+  shared_history_.apply_to(model);
+  const SpaceTimeSearch search(model);
+  std::vector<RobotTask> all = tasks();
+  all[i].goal = Goal{goal.cell(), goal.dir};
+  if (auto why = task_error(search, all)) return answer(false, *why);
+  r.spec.goal = all[i].goal;
+  replan_due_ = true;
+  return answer(true, "robot " + r.spec.name + "'s goal is " + route::to_string(goal) +
+                          ": the fleet re-plans once each robot has ended the step it is on");
 }
 
 }  // namespace rig::planning::fleet

@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "planning_host/fleet/fleet_plan.hpp"
+#include "planning_host/fleet/fleet_planner.hpp"
 #include "planning_host/fleet/space_time_search.hpp"
 #include "planning_host/history_map.hpp"
 #include "planning_host/link_server.hpp"
@@ -89,6 +90,31 @@ class FleetServer {
   const HistoryMap& history() const { return shared_history_; }
   const FleetServeStats& stats() const { return stats_; }
   std::string status_line() const;
+  // A re-plan waits for every robot to end the step it is on (a finding, a new goal).
+  bool replan_due() const { return replan_due_; }
+
+  // An operator command (console, tools/operator), on the loop's thread at its safe point
+  // (between two pump()s). A robot's command names it ("a: pause"):
+  //   status, pause, resume   that robot's session, as `planning_host serve`;
+  //   goal X,Y,D              that robot's goal; the fleet re-plans once every robot has
+  //                           ended the step it is on;
+  //   block X,Y | unblock X,Y the fleet's model (the shared history map), with or
+  //                           without a name; re-planned as a shared finding;
+  //   status (no name)        the fleet's status line.
+  // Everything else is refused with the reason (the fleet plan chooses the routes: no
+  // criterion, rules, mode or cancel per robot; no questions, no quit); a command for a
+  // robot without its name is refused naming the robots.
+  OperatorAnswer operate(const OperatorCommand& c);
+
+  // Robot i's place in the fleet plan, as the console shows it.
+  struct RobotProgress {
+    std::size_t step = 0;             // steps of the current plan ended
+    std::size_t steps = 0;            // steps in the current plan
+    const char* phase = "between";    // between (a step boundary), driving, returning
+    std::optional<Step> current;      // the step it is on, or waits to start
+    std::vector<StepRef> waits_for;   // the other robots' steps that step waits for
+  };
+  RobotProgress progress(std::size_t i) const;
 
  private:
   struct Robot;
@@ -97,7 +123,13 @@ class FleetServer {
   void take_failure(std::size_t i);
   void finish_step(std::size_t i);
   void start_steps(std::size_t i);
-  bool dependencies_ended(std::size_t i) const;
+  bool dependencies_ended(std::size_t i) const { return waiting_on(i).empty(); }
+  std::vector<StepRef> waiting_on(std::size_t i) const;  // dependencies of i's next step not yet ended
+  std::vector<RobotTask> tasks() const;                  // every robot from where it stands to its goal
+  std::optional<std::size_t> robot_index(const std::string& name) const;
+  std::string robot_names() const;
+  OperatorAnswer operate_cell(const OperatorCommand& c);
+  OperatorAnswer set_robot_goal(std::size_t i, route::State goal);
   bool stands_at(std::size_t i, route::State s) const;
   void logf(const char* fmt, ...) __attribute__((format(printf, 2, 3)));
 

@@ -10,7 +10,10 @@
 #include "link/endpoint_loop.hpp"
 #include "link/fleet_link.hpp"
 #include "link/socketcan_transport.hpp"
+#include "planning_host/console/console_cli.hpp"
+#include "planning_host/console/truth_tail.hpp"
 #include "planning_host/fleet/fleet_command.hpp"
+#include "planning_host/fleet/fleet_console.hpp"
 #include "planning_host/fleet/fleet_serve.hpp"
 #include "planning_host/planner_cli.hpp"
 #include "util/cli.hpp"
@@ -29,6 +32,8 @@ void on_signal(int) { g_stop = 1; }
 struct Options {
   std::string iface, map_path, history_path, report_path;
   std::vector<RobotTask> robots;
+  ConsoleCliOptions console;
+  std::vector<std::pair<std::string, std::string>> truths;  // --console-truth NAME:FILE
   PlannerConfig config;
   double timeout_s = 600;
   bool quiet = false;
@@ -55,6 +60,34 @@ void add_options(CLI::App& app, Options& o) {
   cli::add_converted(app, "--timeout", o.timeout_s, cli::number_form<double>("S", "seconds > 0", [](double t) { return t > 0; }),
                      "give up after S seconds (default 600)");
   app.add_flag("--quiet", o.quiet, "no event log on stderr");
+  add_console_options(app, o.console, RIG_CONSOLE_WEB_DIR);
+  cli::add_repeated(app, "--console-truth", o.truths,
+                    {"NAME:FILE", "NAME:FILE (a robot's name, its truth file)",
+                     [](const std::string& t) -> std::optional<std::pair<std::string, std::string>> {
+                       const auto c = t.find(':');
+                       if (c == std::string::npos || c == 0 || c + 1 == t.size()) return std::nullopt;
+                       return std::pair{t.substr(0, c), t.substr(c + 1)};
+                     }},
+                    "robot NAME's truth file (the form of firmware_sim robot --pose-file): the console\n"
+                    "draws its true pose in the robot's colour beside the planner's belief (repeatable)");
+}
+
+// The console (console_cli.hpp) and what the loop keeps for it.
+struct Console : ConsoleEndpoint {
+  explicit Console(const FleetServer& fleet) : view(fleet) {}
+  FleetConsoleView view;
+  std::vector<std::pair<std::size_t, std::unique_ptr<TruthTail>>> truths;  // robot index, its truth file
+};
+
+std::optional<std::string> start_console(const Options& o, const route::RouteMap& map, const FleetServer& fleet,
+                                         Console& c) {
+  for (const auto& [name, path] : o.truths) {
+    std::size_t i = 0;
+    while (i < fleet.size() && fleet.spec(i).name != name) ++i;
+    if (i == fleet.size()) return "--console-truth " + name + ":" + path + ": no robot " + name + " in the fleet";
+    c.truths.emplace_back(i, std::make_unique<TruthTail>(path));
+  }
+  return start_console(o.console, fleet_map_message(map, fleet), c);
 }
 
 int bad(const std::string& what) {
@@ -102,9 +135,16 @@ int run_fleet_serve_command(const std::vector<std::string>& args) {
   std::vector<FleetRobotSpec> specs;
   for (std::size_t k = 0; k < o.robots.size(); ++k)
     specs.push_back({o.robots[k].name, static_cast<std::uint8_t>(k + 1), o.robots[k].start, o.robots[k].goal});
+  if (!o.truths.empty() && !o.console.on()) return bad("--console-truth needs --console: only the console draws the truth");
   std::FILE* log = o.quiet ? nullptr : stderr;
   FleetServer fleet(std::get<route::RouteMap>(loaded), std::move(history), specs, o.config, log);
   if (auto err = fleet.begin()) return bad(*err);
+  std::unique_ptr<Console> console;
+  if (o.console.on()) {
+    console = std::make_unique<Console>(fleet);
+    if (auto err = start_console(o, std::get<route::RouteMap>(loaded), fleet, *console)) return bad(*err);
+    if (log) std::fprintf(log, "[fleet] console: %s\n", console->http.url().c_str());
+  }
 
   link::SocketCanTransport can(
       link::SocketCanOptions{.interface = o.iface, .filters = {link::to_id_filter(link::kPlannerRxFilter)}});
@@ -135,7 +175,12 @@ int run_fleet_serve_command(const std::vector<std::string>& args) {
   while (!g_stop) {
     link->step(20'000);
     const std::uint64_t now = link::monotonic_now_us();
+    if (console) take_operator_commands(console->hub, [&fleet](const OperatorCommand& c) { return fleet.operate(c); });
     fleet.pump(now);
+    if (console) {
+      for (const auto& [i, tail] : console->truths) console->view.set_truth(i, tail->latest());
+      console->view.update(fleet, link.get(), now, console->hub);
+    }
     if (!o.history_path.empty() && fleet.history().entries().size() != history_saved) {
       if (auto err = fleet.history().save(o.history_path)) std::cerr << "planning_host fleet-serve: " << *err << "\n";
       history_saved = fleet.history().entries().size();
@@ -165,6 +210,7 @@ int run_fleet_serve_command(const std::vector<std::string>& args) {
     }
   }
   if (g_stop) outcome = "stopped";
+  if (console) console->view.update(fleet, link.get(), link::monotonic_now_us() + 1'000'000, console->hub);
   if (!o.report_path.empty())
     write_report(o.report_path, outcome, fleet, *link, static_cast<double>(link::monotonic_now_us() - t0) / 1e6);
   return status;

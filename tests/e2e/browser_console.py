@@ -30,47 +30,13 @@ exit status: 0 pass, 1 fail.
 """
 import argparse
 import json
-import os
 import pathlib
-import subprocess
 import sys
-import time
-import urllib.error
-import urllib.request
 
-from selenium import webdriver
-from selenium.webdriver.chrome.options import Options
-from selenium.webdriver.chrome.service import Service
 from selenium.webdriver.common.by import By
 from selenium.webdriver.support.ui import WebDriverWait
 
-TOP = pathlib.Path(__file__).resolve().parents[2]
-DEADLINE_S = 900  # for failure only: a VM run on a loaded machine takes minutes
-
-
-def can_native():
-    if os.geteuid() != 0:
-        return False
-    r = subprocess.run(["ip", "link", "add", "dev", "rigprobe0", "type", "vxcan", "peer", "name", "rigprobe1"],
-                       capture_output=True)
-    if r.returncode != 0:
-        return False
-    subprocess.run(["ip", "link", "del", "rigprobe0"], capture_output=True)
-    return True
-
-
-def wait_for_file_line(path, prefix, proc):
-    end = time.monotonic() + DEADLINE_S
-    while time.monotonic() < end:
-        if proc.poll() is not None:
-            raise SystemExit(f"browser_console: the rig ended (exit {proc.returncode}) before '{prefix}'")
-        try:
-            if any(line.startswith(prefix) for line in path.read_text().splitlines()):
-                return
-        except FileNotFoundError:
-            pass
-        time.sleep(0.2)
-    raise SystemExit(f"browser_console: no '{prefix}' in {path}")
+from browser_rig import DEADLINE_S, TOP, chrome, post_status, shown, start_rig, text, wait_for_file_line
 
 
 # The page redraws on every snapshot: read it in one script call, not element by element
@@ -78,26 +44,6 @@ def wait_for_file_line(path, prefix, proc):
 def deq_e(driver):
     return [tuple(r) for r in driver.execute_script(
         "return Array.from(document.querySelectorAll('#deqe tbody tr')).map(r => [r.dataset.id, r.className]);")]
-
-
-def text(driver, element_id):
-    return driver.execute_script(f"const e = document.getElementById('{element_id}'); return e ? e.textContent : '';")
-
-
-def shown(driver, element_id):
-    return driver.execute_script(f"return !document.getElementById('{element_id}').hidden;")
-
-
-def post_status(port, body, length=None):
-    """The HTTP status of POST /api/command with this body (and a forged Content-Length)."""
-    req = urllib.request.Request(f"http://127.0.0.1:{port}/api/command", data=body, method="POST")
-    if length is not None:
-        req.add_header("Content-Length", str(length))
-    try:
-        with urllib.request.urlopen(req, timeout=60) as r:
-            return r.status, json.load(r)
-    except urllib.error.HTTPError as e:
-        return e.code, json.load(e)
 
 
 def world_items(d):
@@ -111,20 +57,8 @@ def main():
     ap.add_argument("--lane", default="auto", choices=["auto", "vm", "native"])
     a = ap.parse_args()
     out = pathlib.Path(a.out)
-    out.mkdir(parents=True, exist_ok=True)
-    for f in out.glob("release-*"):
-        f.unlink()
-    (out / "robot-events.log").unlink(missing_ok=True)
-    lane = a.lane if a.lane != "auto" else ("native" if can_native() else "vm")
-    demo = [str(TOP / "tools/demo"), "--lane", "native", "--no-build", "--no-render", "--out", str(out),
-            "--at", "enter=3,4:block:0,0", "--at", "enter=3,5:wait:browser", "--at", "enter=4,9:wait:browser2",
-            "--ask-operator"]
-    if lane == "vm":
-        cmd = [str(TOP / "tools/canvm"), "--timeout", str(DEADLINE_S), "--forward", f"{a.port}:8470", "--"] + demo
-    else:
-        cmd = demo + ["--console", f"127.0.0.1:{a.port}"]
-    log = open(out / "browser-rig.log", "w")
-    rig = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT)
+    rig = start_rig(["--at", "enter=3,4:block:0,0", "--at", "enter=3,5:wait:browser", "--at", "enter=4,9:wait:browser2",
+                     "--ask-operator"], out, a.port, a.lane)
     problems = []
 
     def expect(ok, what):
@@ -146,10 +80,7 @@ def main():
                f"rule remove again: {code} {body}")
         code, body = post_status(a.port, b"rule restore go-ahead")
         expect(code == 200 and body.get("accepted") is True, f"rule restore: {code} {body}")
-        opts = Options()
-        for arg in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--window-size=1500,1000"):
-            opts.add_argument(arg)
-        driver = webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=opts)
+        driver = chrome()
         try:
             page = WebDriverWait(driver, 120, poll_frequency=0.1)
             driver.get(f"http://127.0.0.1:{a.port}/")

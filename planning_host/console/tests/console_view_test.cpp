@@ -110,6 +110,16 @@ TEST(ConsoleView, PauseHoldsRequestsUntilResume) {
   EXPECT_EQ(r.server.handed(), 2u);  // the held request is served on resume
 }
 
+// planning_host serve has one robot: a command naming one is refused, and changes nothing.
+TEST(ConsoleView, OneRobotRefusesACommandThatNamesARobot) {
+  Rig r;
+  const auto a = r.server.operate(cmd("a: pause"));
+  EXPECT_FALSE(a.accepted);
+  EXPECT_EQ(a.text, "this planning host serves one robot: a command names no robot (got 'a:')");
+  EXPECT_FALSE(r.server.paused());
+  EXPECT_TRUE(r.server.operate(cmd("pause")).accepted);
+}
+
 TEST(ConsoleView, GoalCriterionRulesAndModeAreAnswered) {
   Rig r;
   const auto bad = r.server.operate(cmd("goal 7,9,E"));

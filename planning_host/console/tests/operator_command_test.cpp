@@ -71,6 +71,26 @@ TEST(OperatorCommand, BadInputIsNamed) {
   EXPECT_NE(error(std::string(kMaxOperatorCommandBytes + 1, 'a')).find("command too long"), std::string::npos);
 }
 
+// A fleet's command names its robot first (fleet-serve routes it, FleetServer::operate).
+TEST(OperatorCommand, AFleetsRobotIsNamedFirst) {
+  const auto p = ok("a: pause");
+  EXPECT_EQ(p.robot, "a");
+  EXPECT_EQ(p.verb, OperatorVerb::Pause);
+  EXPECT_EQ(ok("robot-2:goal 3,15,N").robot, "robot-2");
+  EXPECT_EQ(ok("robot-2:goal 3,15,N").goal, (route::State{3, 15, route::Dir::N}));
+  EXPECT_EQ(ok("  b:   block 9,9").cell, (route::Cell{9, 9}));
+  EXPECT_EQ(ok("pause").robot, "");
+  for (const char* t : {"a: pause", "c: goal 3,15,N", "b: block 9,9", "a: answer 1 5,9,E", "x.1: status"})
+    EXPECT_EQ(to_text(ok(t)), t);
+  EXPECT_EQ(ok("a: pause"), ok("a:pause"));
+  EXPECT_FALSE(ok("a: pause") == ok("b: pause"));
+  EXPECT_EQ(error(": pause"), "robot name expected before ':', got none");
+  EXPECT_EQ(error("a!: pause"), "robot name 'a!': letters, digits, '_', '-', '.' only");
+  EXPECT_EQ(error("a: pause now"), "robot a: pause: takes no arguments, got 'now'");
+  EXPECT_NE(error("a: fly").find("robot a: unknown command 'fly'"), std::string::npos);
+  EXPECT_NE(error("a:").find("robot a: empty command"), std::string::npos);
+}
+
 TEST(OperatorCommand, OnlyStatusLeavesThePlanAlone) {
   EXPECT_FALSE(changes_plan(OperatorVerb::Status));
   for (auto v : {OperatorVerb::Pause, OperatorVerb::Block, OperatorVerb::Goal, OperatorVerb::Cancel, OperatorVerb::Answer})

@@ -1,6 +1,8 @@
 // The operator console page: draws what the planning host publishes on /ws (map, snapshot,
 // event, answer messages: planning_host/console/README.md) and sends commands to
-// /api/command. Plain JS, no libraries, works offline.
+// /api/command. Plain JS, no libraries, works offline. A fleet (planning_host fleet-serve
+// --console: the map lists robots, a snapshot has one part per robot) is drawn every robot
+// in its own colour; the buttons and keys are for the robot chosen in the robot selector.
 "use strict";
 const NS = "http://www.w3.org/2000/svg";
 const $ = (id) => document.getElementById(id);
@@ -8,6 +10,7 @@ const DIR = { N: [0, -1], E: [1, 0], S: [0, 1], W: [-1, 0] };
 const st = (s) => s ? `S(${s.x},${s.y},${s.dir})` : "-";
 let mapInfo = null;
 let layer = {};
+let fleet = null;  // the map's robots [{name, node, colour}] when the page shows a fleet
 
 function el(tag, attrs, parent) {
   const e = document.createElementNS(NS, tag);
@@ -28,25 +31,38 @@ function drawMap(m) {
   }
   for (const [x, y] of m.decision_points) el("rect", { x: x - 0.3, y: y - 0.3, width: 0.6, height: 0.6, fill: "#888", "pointer-events": "none" }, base);
   for (const name of ["blocked", "world", "estimate", "plan", "goal", "robot", "truth"]) layer[name] = el("g", { id: "layer-" + name, "pointer-events": "none" }, svg);
+  fleet = m.robots || null;
+  $("single").hidden = !!fleet;
+  $("fleet").hidden = !fleet;
+  const sel = $("robot-select");
+  sel.hidden = !fleet;
+  if (fleet && sel.options.length !== fleet.length) {
+    sel.innerHTML = "";
+    for (const r of fleet) { const o = document.createElement("option"); o.value = o.textContent = r.name; sel.appendChild(o); }
+    $("command").placeholder = `${fleet[0].name}: goal 3,9,E · ${fleet[0].name}: pause · block 9,9 (every robot's model)`;
+  }
 }
+
+// The buttons' and keys' commands name the chosen robot in a fleet.
+const forRobot = (line) => fleet ? `${$("robot-select").value}: ${line}` : line;
 
 function arrow(g, s, color, id) {
   const [dx, dy] = DIR[s.dir];
-  el("circle", { cx: s.x, cy: s.y, r: 0.42, fill: color, id }, g);
+  el("circle", { cx: s.x, cy: s.y, r: 0.42, fill: color, id, "data-state": `${s.x},${s.y},${s.dir}` }, g);
   el("line", { x1: s.x, y1: s.y, x2: s.x + dx * 0.6, y2: s.y + dy * 0.6, stroke: "#000", "stroke-width": 0.12 }, g);
 }
 
 // The simulator's true pose (when the robot offers it): a hollow magenta ring with its
 // heading, labelled "truth" — what the planner cannot know, never mixed with its belief.
-function drawTruth(t) {
-  $("legend-truth").hidden = !t;
+function drawTruth(t, colour = "#c0c", name = "") {
   if (!t) return;
-  const g = el("g", { id: "truth" }, layer.truth);
-  el("circle", { cx: t.x, cy: t.y, r: 0.55, fill: "none", stroke: "#c0c", "stroke-width": 0.14 }, g);
+  $("legend-truth").hidden = false;
+  const g = el("g", { id: name ? "truth-" + name : "truth" }, layer.truth);
+  el("circle", { cx: t.x, cy: t.y, r: 0.55, fill: "none", stroke: colour, "stroke-width": 0.14 }, g);
   el("line", { x1: t.x, y1: t.y, x2: t.x + Math.cos(t.theta_rad) * 0.8, y2: t.y - Math.sin(t.theta_rad) * 0.8,
-               stroke: "#c0c", "stroke-width": 0.14 }, g);
-  const label = el("text", { x: t.x + 0.6, y: t.y - 0.6, "font-size": 0.8, fill: "#c0c" }, g);
-  label.textContent = "truth";
+               stroke: colour, "stroke-width": 0.14 }, g);
+  const label = el("text", { x: t.x + 0.6, y: t.y - 0.6, "font-size": 0.8, fill: colour }, g);
+  label.textContent = name ? `${name} truth` : "truth";
 }
 
 // The real world's edits (when the robot offers them): dashed magenta outlines on the map,
@@ -72,10 +88,12 @@ function drawWorld(w) {
 }
 
 function drawSnapshot(s) {
+  if (mapInfo && s.robots) return drawFleet(s);
   if (!mapInfo || !s.planner) return;
   const p = s.planner;
   for (const g of Object.values(layer)) g.innerHTML = "";
-  for (const h of s.history) el("rect", { x: h.cell[0] - 0.45, y: h.cell[1] - 0.45, width: 0.9, height: 0.9, fill: "#000" }, layer.blocked);
+  $("legend-truth").hidden = true;
+  drawBlocked(s.history);
   if (p.estimate) {
     const e = p.estimate, lo = e.low, hi = e.high;
     el("rect", { x: Math.min(lo.x, hi.x) - 0.45, y: Math.min(lo.y, hi.y) - 0.45, width: Math.abs(hi.x - lo.x) + 0.9,
@@ -98,36 +116,122 @@ function drawSnapshot(s) {
   for (const [k, v] of rows) { const tr = t.insertRow(); tr.insertCell().textContent = k; tr.insertCell().textContent = v; }
   $("planner").appendChild(t);
 
-  const body = $("deqe").tBodies[0];
+  fillDeqE($("deqe").tBodies[0], s.deq_e);
+  fillDeqP($("deqp"), s.deq_p, s.deq_p.length);
+  fillHistory(s.history);
+  drawQuestion(p.question);
+  $("link").textContent = linkText(s.link) + ` · console clients ${s.console.clients}, dropped ${s.console.dropped}`;
+}
+
+function drawBlocked(history) {
+  for (const h of history) el("rect", { x: h.cell[0] - 0.45, y: h.cell[1] - 0.45, width: 0.9, height: 0.9, fill: "#000" }, layer.blocked);
+}
+
+function fillDeqE(body, deqE) {
   body.innerHTML = "";
-  for (const e of s.deq_e) {
+  for (const e of deqE) {
     const tr = body.insertRow();
     tr.className = e.status;
     tr.dataset.id = e.id;
     for (const v of [e.id, st(e.state), e.action, st(e.target), e.status]) tr.insertCell().textContent = v;
   }
-  $("deqp").innerHTML = "";
-  for (const n of s.deq_p) {
+}
+
+function fillDeqP(div, deqP, shown) {
+  div.innerHTML = "";
+  for (const n of deqP.slice(0, shown)) {
     const d = document.createElement("div");
     d.className = "deqp-node";
     const untried = n.untried.map((u) => `${u.rule}→${st(u.reached)} [${u.score.join(",")}]`).join("; ");
     d.textContent = `${st(n.state)}${n.chosen ? " —" + n.chosen.action + "→ " + st(n.chosen.reached) : ""}` +
       `${n.deq_e_id ? " (DEQ_E #" + n.deq_e_id + ")" : ""}${n.retracting ? " retracting" : ""}${untried ? " · untried: " + untried : ""}`;
-    $("deqp").appendChild(d);
+    div.appendChild(d);
   }
+}
+
+function fillHistory(history) {
   $("history").innerHTML = "";
-  for (const h of s.history) {
+  for (const h of history) {
     const li = document.createElement("li");
     li.textContent = `(${h.cell[0]},${h.cell[1]}) impassable — ${h.source}, ${h.reason}, from ${st(h.from)} along [${h.along[0]},${h.along[1]}]`;
     $("history").appendChild(li);
   }
-  drawQuestion(p.question);
-  const l = s.link;
+}
+
+function linkText(l) {
   const errs = l.errors ? Object.entries(l.errors).map(([k, v]) => `${k} ${v}`).join(", ") : "";
-  $("link").textContent = l.state === "none" ? "no link" :
+  return l.state === "none" ? "no link" :
     `${l.state} · epochs ${l.epoch}/${l.peer_epoch} · ${l.fps_sent.toFixed(0)} frames/s out, ${l.fps_received.toFixed(0)} in · ` +
     `${l.frames_retransmitted} retransmitted · up ${l.link_up}, down ${l.link_down}, peer restarts ${l.peer_restarts}` +
-    ` · errors: ${errs || "none"} · console clients ${s.console.clients}, dropped ${s.console.dropped}`;
+    ` · errors: ${errs || "none"}`;
+}
+
+// A fleet's snapshot: every robot in its colour on the map (belief, route, goal, truth),
+// the fleet's table (step, phase, who waits for whom), and per robot its DEQ_E, the top of
+// its DEQ_P and its node's link.
+function drawFleet(s) {
+  for (const g of Object.values(layer)) g.innerHTML = "";
+  $("legend-truth").hidden = true;
+  drawBlocked(s.fleet.history);
+  let world = null;
+  for (const r of s.robots) {
+    const p = r.robot.planner;
+    const pts = r.robot.route.map((q) => `${q.x},${q.y}`).join(" ");
+    if (r.robot.route.length > 1)
+      el("polyline", { points: pts, fill: "none", stroke: r.colour, "stroke-width": 0.25, "stroke-opacity": 0.7, id: "plan-" + r.name }, layer.plan);
+    el("rect", { x: p.goal.x - 0.5, y: p.goal.y - 0.5, width: 1, height: 1, fill: "none", stroke: r.colour, "stroke-width": 0.15,
+                 id: "goal-" + r.name }, layer.goal);
+    arrow(layer.robot, p.present, r.colour, "robot-" + r.name);
+    const label = el("text", { x: p.present.x + 0.5, y: p.present.y + 0.9, "font-size": 0.8, fill: r.colour }, layer.robot);
+    label.textContent = r.name;
+    drawTruth(r.robot.truth, r.colour, r.name);
+    world = world || r.robot.world;
+  }
+  drawWorld(world);
+  const f = s.fleet;
+  const paused = s.robots.filter((r) => r.robot.planner.paused).map((r) => r.name);
+  $("status").textContent = `${s.robots.length} robots · fleet plan ${f.plans}` +
+    (f.replan_due ? " · re-plan due" : "") + (f.finished ? " · finished" : "") + (f.unreachable_reason ? ` · ${f.unreachable_reason}` : "");
+  $("paused").hidden = !paused.length;
+  $("paused").textContent = `hand-over paused: ${paused.join(", ")}`;
+  const t = document.createElement("table");
+  const head = t.insertRow();
+  for (const h of ["robot", "present (belief)", "goal", "fleet step", "phase", "waits for", "hand-over"]) head.insertCell().textContent = h;
+  for (const r of s.robots) {
+    const p = r.robot.planner, q = r.fleet;
+    const tr = t.insertRow();
+    tr.dataset.robot = r.name;
+    const name = tr.insertCell();
+    name.innerHTML = `<span class="swatch" style="background:${r.colour}"></span>`;
+    name.appendChild(document.createTextNode(`${r.name} (node ${r.node})`));
+    const step = q.current ? `${q.step}/${q.steps}: ${q.current.motion} ${st(q.current.from)} → ${st(q.current.to)}` : `${q.step}/${q.steps}`;
+    const waits = q.waits_for.map((w) => `${w.robot}#${w.step}`).join(", ");
+    for (const v of [st(p.present), q.goal, step, q.at_goal ? "at goal" : q.phase, waits || "-", p.paused ? "paused" : "on"]) tr.insertCell().textContent = v;
+    tr.cells[5].className = "waits";
+  }
+  $("fleet-table").innerHTML = "";
+  $("fleet-table").appendChild(t);
+  const box = $("fleet-robots");
+  for (const r of s.robots) {
+    let d = $("fleet-robot-" + r.name);
+    if (!d) {
+      d = document.createElement("div");
+      d.id = "fleet-robot-" + r.name;
+      d.className = "fleet-robot";
+      d.style.borderLeftColor = r.colour;
+      d.innerHTML = `<h3><span class="swatch" style="background:${r.colour}"></span>${r.name}: DEQ_E — handed actions</h3>` +
+        `<table class="deqe"><thead><tr><th>id</th><th>state</th><th>action</th><th>target</th><th>status</th></tr></thead><tbody></tbody></table>` +
+        `<h3>${r.name}: DEQ_P — top</h3><div class="deqp"></div><p class="link hint"></p>`;
+      box.appendChild(d);
+    }
+    fillDeqE(d.querySelector("tbody"), r.robot.deq_e);
+    fillDeqP(d.querySelector(".deqp"), r.robot.deq_p, 3);
+    d.querySelector(".link").textContent = `link (node ${r.node}): ` + linkText(r.robot.link) + (r.fleet.in_conflict ? " · NODE CLAIMED TWICE" : "");
+  }
+  fillHistory(f.history);
+  drawQuestion(null);
+  $("link").textContent = `console clients ${s.console.clients}, dropped ${s.console.dropped} · fleet: ${f.steps_started} steps started, ` +
+    `${f.waits_for_others} waits for another robot, ${f.findings_shared} findings shared`;
 }
 
 // An open question (--ask-operator): one button per candidate answer, each sending
@@ -156,8 +260,9 @@ function drawQuestion(q) {
 function addEvent(m) {
   const li = document.createElement("li");
   li.value = m.seq;
-  li.textContent = m.text;
+  li.textContent = m.robot ? `[${m.robot}] ${m.text}` : m.text;
   li.dataset.type = m.event.type;
+  if (m.robot) li.dataset.robot = m.robot;
   const list = $("events");
   list.insertBefore(li, list.firstChild);
   while (list.children.length > 300) list.removeChild(list.lastChild);
@@ -196,15 +301,15 @@ function connect() {
   };
 }
 
-$("pause").onclick = () => send("pause");
-$("resume").onclick = () => send("resume");
-$("cancel").onclick = () => send("cancel");
-$("mode").onclick = () => send("mode " + $("mode-select").value);
+$("pause").onclick = () => send(forRobot("pause"));
+$("resume").onclick = () => send(forRobot("resume"));
+$("cancel").onclick = () => send(forRobot("cancel"));
+$("mode").onclick = () => send(forRobot("mode " + $("mode-select").value));
 $("controls").onsubmit = (ev) => { ev.preventDefault(); const c = $("command").value.trim(); if (c) send(c); };
 document.addEventListener("keydown", (ev) => {
   if (ev.target.tagName === "INPUT" || ev.target.tagName === "SELECT") return;
-  if (ev.key === "p") send("pause");
-  if (ev.key === "r") send("resume");
+  if (ev.key === "p") send(forRobot("pause"));
+  if (ev.key === "r") send(forRobot("resume"));
 });
 const m = /token=([^&]+)/.exec(location.hash);
 if (m) $("token").value = decodeURIComponent(m[1]);

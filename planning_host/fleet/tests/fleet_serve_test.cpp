@@ -9,6 +9,8 @@
 #include <algorithm>
 #include <cstdlib>
 #include <deque>
+#include <functional>
+#include <set>
 #include <limits>
 #include <map>
 #include <memory>
@@ -19,8 +21,12 @@
 #include "link/fleet_link.hpp"
 #include "link/inproc_bus.hpp"
 #include "tests/action_source_support.hpp"
+#include <nlohmann/json.hpp>
+
+#include "planning_host/fleet/fleet_console.hpp"
 #include "planning_host/fleet/fleet_serve.hpp"
 #include "planning_host/sim_executor.hpp"
+#include "util/fleet_colours.hpp"
 
 namespace rig::planning::fleet {
 namespace {
@@ -135,8 +141,20 @@ struct Outcome {
   std::string error;
 };
 
+// What a test sees at every 1 ms step, before the planner's pump (its safe point: where
+// fleet-serve takes the operator's commands), and once at the end: the fleet, its link,
+// the simulated time and each control host's actions started so far.
+struct Probe {
+  FleetServer& fleet;
+  link::FleetLink& link;
+  std::uint64_t now_us;
+  std::vector<std::size_t> actions;
+  bool end = false;  // the fleet has finished
+};
+using ProbeFn = std::function<void(Probe&)>;
+
 Outcome run_fleet(const std::vector<RobotCase>& cases, const std::vector<route::Cell>& obstacles, std::uint64_t seed,
-                  double loss) {
+                  double loss, const ProbeFn& probe = {}) {
   const route::RouteMap map = etl1975();
   link::InprocBus bus(seed, link::BusFaults{.drop = loss});
   link::FrameTransport& planner_port = bus.add_port();
@@ -163,6 +181,13 @@ Outcome run_fleet(const std::vector<RobotCase>& cases, const std::vector<route::
     while (planner_port.receive(f)) link->on_frame(f, now);
     for (auto& h : hosts)
       while (h->port.receive(f)) h->endpoint.on_frame(f, now);
+    const auto look = [&](bool end) {
+      if (!probe) return;
+      Probe p{server, *link, now, {}, end};
+      for (auto& h : hosts) p.actions.push_back(h->exec.actions);
+      probe(p);
+    };
+    look(false);
     server.pump(now);
     link->poll(now);
     for (auto& h : hosts) {
@@ -171,6 +196,7 @@ Outcome run_fleet(const std::vector<RobotCase>& cases, const std::vector<route::
       if (now % 20'000 == 0) h->exec.step(now);  // 50 Hz executives
     }
     if (server.finished()) {
+      look(true);  // once more: the end
       out.finished = !server.unreachable();
       out.error = server.unreachable_reason();
       break;
@@ -260,5 +286,223 @@ TEST(FleetServe, TwoRobotsGivenOneNodeIdAreRefusedByName) {
   EXPECT_EQ(out.error, "robot b: node id 1 is another robot's too");
 }
 
+// ---- The operator's commands for a fleet (FleetServer::operate) and the console's messages
+// (FleetConsoleView). Commands are given from the probe, i.e. where fleet-serve takes them:
+// on the loop's thread before the fleet's pump.
+
+OperatorCommand cmd(std::string_view text) { return std::get<OperatorCommand>(parse_operator_command(text)); }
+
+std::vector<FleetRobotSpec> specs_of(const std::vector<RobotCase>& cases) {
+  std::vector<FleetRobotSpec> s;
+  for (const auto& c : cases) s.push_back(c.spec);
+  return s;
+}
+
+TEST(FleetOperator, ARobotsCommandNamesItAndTheRestAreRefusedWithTheReason) {
+  FleetServer fleet(etl1975(), HistoryMap{}, specs_of(crossing()), PlannerConfig{}, nullptr, [] { return std::string("t"); });
+  ASSERT_FALSE(fleet.begin());
+  const auto refused = [&](std::string_view text) {
+    const OperatorAnswer a = fleet.operate(cmd(text));
+    EXPECT_FALSE(a.accepted) << text << ": " << a.text;
+    return a.text;
+  };
+  EXPECT_EQ(refused("pause"), "a fleet: name the robot first ('NAME: pause'; robots: a, b, c)");
+  EXPECT_EQ(refused("goal 3,9,E"), "a fleet: name the robot first ('NAME: goal 3,9,E'; robots: a, b, c)");
+  EXPECT_EQ(refused("d: pause"), "no robot 'd' in the fleet (robots: a, b, c)");
+  EXPECT_TRUE(fleet.operate(cmd("b: pause")).accepted);
+  EXPECT_TRUE(fleet.server(1).paused());
+  EXPECT_FALSE(fleet.server(0).paused());
+  EXPECT_EQ(refused("b: pause"), "the hand-over is already paused");
+  EXPECT_TRUE(fleet.operate(cmd("b: resume")).accepted);
+  EXPECT_FALSE(fleet.server(1).paused());
+  EXPECT_NE(refused("a: cancel").find("its actions are its fleet plan's steps"), std::string::npos);
+  for (const char* t : {"a: criterion euclidean", "a: rule remove go-ahead", "a: mode stream"})
+    EXPECT_NE(refused(t).find("the fleet plan chooses every robot's route"), std::string::npos) << t;
+  EXPECT_EQ(refused("a: answer 1 retry"), "no question is open: fleet-serve asks the operator none");
+  EXPECT_NE(refused("a: quit").find("fleet-serve ends when every robot is at its goal"), std::string::npos);
+  // A goal: a decision point nobody else parks on.
+  EXPECT_NE(refused("a: goal 7,9,E").find("robot a: "), std::string::npos);
+  EXPECT_EQ(refused("a: goal 9,3,N"), "robots a and c have the same goal cell (each parks on its own)");
+  EXPECT_FALSE(fleet.replan_due());
+  EXPECT_TRUE(fleet.operate(cmd("a: goal 3,9,E")).accepted);
+  EXPECT_TRUE(fleet.replan_due());
+  EXPECT_EQ(to_string(fleet.spec(0).goal), "S(3,9,E)");
+  // The model is the fleet's: block and unblock, with or without a name.
+  EXPECT_EQ(refused("block 4,4"), "(4,4) is not on a route of the map");
+  EXPECT_EQ(refused("block 3,3"), "robot a stands on (3,3)");
+  EXPECT_EQ(refused("x: block 7,3"), "no robot 'x' in the fleet (robots: a, b, c)");
+  EXPECT_TRUE(fleet.operate(cmd("block 7,3")).accepted);
+  EXPECT_TRUE(fleet.history().records_blocked({7, 3}));
+  EXPECT_EQ(fleet.history().entries().back().source, "operator");
+  EXPECT_EQ(refused("a: block 7,3"), "(7,3) is already impassable in the fleet's model");
+  EXPECT_TRUE(fleet.operate(cmd("c: unblock 7,3")).accepted);
+  EXPECT_FALSE(fleet.history().records_blocked({7, 3}));
+  EXPECT_EQ(refused("unblock 7,3"), "(7,3) is not impassable in the fleet's model");
+  const OperatorAnswer status = fleet.operate(cmd("status"));
+  EXPECT_TRUE(status.accepted);
+  EXPECT_EQ(status.text, fleet.status_line());
+  EXPECT_TRUE(fleet.operate(cmd("c: status")).accepted);
+}
+
+// Robot b paused from the start: it is handed nothing while a and c drive their first
+// steps, and a then waits for b (its next step needs the cell b stands on, fleet_plan.hpp:
+// b was to make way into the siding at (18,3) first); resumed, every robot reaches its
+// goal and nobody ever shares a cell.
+TEST(FleetOperator, PausingOneRobotHoldsItWhileTheOthersDriveOn) {
+  const auto cases = crossing();
+  bool resumed = false;
+  std::size_t b_actions_while_paused = 99;
+  const Outcome out = run_fleet(cases, {}, 1, 0.0, [&](Probe& p) {
+    if (p.now_us == 1000) {
+      ASSERT_TRUE(p.fleet.operate(cmd("b: pause")).accepted);
+    }
+    const auto a = p.fleet.progress(0);
+    const bool a_waits_for_b = std::any_of(a.waits_for.begin(), a.waits_for.end(), [](const StepRef& d) { return d.robot == 1; });
+    if (!resumed && a.step >= 1 && a_waits_for_b && p.actions[2] >= 1) {
+      b_actions_while_paused = p.actions[1];
+      ASSERT_TRUE(p.fleet.operate(cmd("b: resume")).accepted);
+      resumed = true;
+    }
+  });
+  ASSERT_TRUE(resumed) << "a and c did not drive on, or a did not wait for b, while b was paused";
+  EXPECT_EQ(b_actions_while_paused, 0u);
+  expect_every_robot_at_its_goal(out, cases);
+  EXPECT_EQ(first_overlap(out.occupancy), "");
+}
+
+// Robot c is given a new goal once it has started: the fleet re-plans when every robot has
+// ended the step it is on, and c ends on the new goal, facing as asked (the worlds' truth).
+TEST(FleetOperator, ANewGoalForOneRobotIsReachedAfterTheFleetReplans) {
+  auto cases = crossing();
+  bool given = false;
+  const Outcome out = run_fleet(cases, {}, 2, 0.05, [&](Probe& p) {
+    if (!given && p.actions[2] >= 1) {
+      const OperatorAnswer a = p.fleet.operate(cmd("c: goal 3,9,E"));
+      ASSERT_TRUE(a.accepted) << a.text;
+      given = true;
+    }
+  });
+  ASSERT_TRUE(given);
+  cases[2].spec.goal = {{3, 9}, Dir::E};
+  expect_every_robot_at_its_goal(out, cases);
+  EXPECT_EQ(out.final_states[2], (route::State{3, 9, Dir::E}));
+  EXPECT_EQ(first_overlap(out.occupancy), "");
+  EXPECT_EQ(out.stats.plans, 2u);
+}
+
+// The operator blocks (7,3), on robot a's first route, before any step starts: the fleet
+// re-plans around it and no robot ever stands on it (the world would let them: it is
+// the planner's model only).
+TEST(FleetOperator, AnOperatorsBlockIsTheFleetsAndNoRobotEntersTheCell) {
+  const auto cases = crossing();
+  const Outcome out = run_fleet(cases, {}, 3, 0.05, [&](Probe& p) {
+    if (p.now_us == 1000) {
+      ASSERT_TRUE(p.fleet.operate(cmd("block 7,3")).accepted);
+    }
+  });
+  expect_every_robot_at_its_goal(out, cases);
+  EXPECT_EQ(first_overlap(out.occupancy), "");
+  EXPECT_EQ(out.stats.plans, 2u);
+  EXPECT_EQ(out.shared_findings, 1u);
+  for (const Occupancy& o : out.occupancy)
+    EXPECT_FALSE(o.cell == (route::Cell{7, 3})) << "robot " << o.robot << " on (7,3)";
+  // The oracle can fail: without the block, robot a's plan drives through (7,3).
+  const Outcome plain = run_fleet(cases, {}, 3, 0.05);
+  EXPECT_TRUE(std::any_of(plain.occupancy.begin(), plain.occupancy.end(),
+                          [](const Occupancy& o) { return o.cell == route::Cell{7, 3}; }));
+}
+
+// What the console receives during a crossing run with a slow robot c: the map once with
+// every robot's colour (run.png's), then snapshots of every robot (its belief, route,
+// DEQ_E, its node's link) and of the fleet (steps, who waits for whom), and every robot's
+// trace events, named.
+TEST(FleetConsole, ShowsEveryRobotItsQueueAndWhoWaitsForWhom) {
+  using nlohmann::json;
+  auto cases = crossing();
+  cases[2].us_per_cell = 1'000'000;
+  ConsoleHub hub(1 << 20);
+  std::shared_ptr<ClientQueue> client;
+  std::unique_ptr<FleetConsoleView> view;
+  std::vector<json> messages;
+  const auto take = [&] {
+    while (auto m = client->pop(std::chrono::milliseconds(0))) messages.push_back(json::parse(*m));
+  };
+  const Outcome out = run_fleet(cases, {}, 4, 0.0, [&](Probe& p) {
+    if (!view) {
+      hub.set_welcome(fleet_map_message(etl1975(), p.fleet));
+      client = hub.connect();
+      view = std::make_unique<FleetConsoleView>(p.fleet);  // 50 ms between snapshots, as fleet-serve
+    }
+    // As fleet-serve: an update every loop step (at most 20 ms), and one at the end.
+    if (p.now_us % 20'000 != 0 && !p.end) return;
+    view->update(p.fleet, &p.link, p.end ? p.now_us + 1'000'000 : p.now_us, hub);
+    take();
+  });
+  expect_every_robot_at_its_goal(out, cases);
+  ASSERT_FALSE(messages.empty());
+  const json& map = messages.front();
+  ASSERT_EQ(map["type"], "map");
+  ASSERT_EQ(map["robots"].size(), 3u);
+  EXPECT_FALSE(map["routes"].empty());
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(map["robots"][i]["name"], cases[i].spec.name);
+    EXPECT_EQ(map["robots"][i]["colour"], util::hex(util::fleet_colour(i)));
+  }
+  EXPECT_EQ(util::hex(util::fleet_colour(0)), "#145ac8");  // run.png's first robot, BGR (200,90,20)
+  std::vector<std::set<std::uint32_t>> deq_e_ids(3);
+  std::vector<std::set<std::string>> presents(3);
+  std::vector<bool> at_goal(3, false), link_up(3, false), events(3, false);
+  std::set<std::string> waits;  // "a waits for c#2"
+  std::size_t snapshots = 0;
+  for (const json& m : messages) {
+    if (m["type"] == "event") {
+      for (std::size_t i = 0; i < 3; ++i) events[i] = events[i] || m["robot"] == cases[i].spec.name;
+      continue;
+    }
+    if (m["type"] != "snapshot") continue;
+    ++snapshots;
+    ASSERT_EQ(m["robots"].size(), 3u);
+    EXPECT_EQ(m["fleet"]["plans"], 1u);
+    for (std::size_t i = 0; i < 3; ++i) {
+      const json& r = m["robots"][i];
+      EXPECT_EQ(r["name"], cases[i].spec.name);
+      for (const json& e : r["robot"]["deq_e"]) deq_e_ids[i].insert(e["id"].get<std::uint32_t>());
+      presents[i].insert(r["robot"]["planner"]["present"].dump());
+      at_goal[i] = at_goal[i] || r["fleet"]["at_goal"].get<bool>();
+      link_up[i] = link_up[i] || r["robot"]["link"]["state"] == "up";
+      for (const json& w : r["fleet"]["waits_for"])
+        waits.insert(cases[i].spec.name + " waits for " + w["robot"].get<std::string>() + "#" + std::to_string(w["step"].get<int>()));
+    }
+  }
+  EXPECT_GT(snapshots, 10u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    SCOPED_TRACE("robot " + cases[i].spec.name);
+    EXPECT_GE(deq_e_ids[i].size(), 2u);  // its DEQ_E changed
+    EXPECT_GE(presents[i].size(), 2u);   // its present state moved
+    EXPECT_TRUE(at_goal[i]);
+    EXPECT_TRUE(link_up[i]);
+    EXPECT_TRUE(events[i]);
+  }
+  EXPECT_FALSE(waits.empty());
+  for (const std::string& w : waits) EXPECT_NE(w.substr(0, 1), w.substr(12, 1)) << w;  // nobody waits for itself
+  EXPECT_EQ(out.stats.waits_for_others > 0, !waits.empty());
+}
+
+// The truth the robot process offers for one robot is drawn for that robot only.
+TEST(FleetConsole, ARobotsTruthIsItsOwn) {
+  using nlohmann::json;
+  FleetServer fleet(etl1975(), HistoryMap{}, specs_of(crossing()), PlannerConfig{}, nullptr, [] { return std::string("t"); });
+  ASSERT_FALSE(fleet.begin());
+  FleetConsoleView view(fleet, 0);
+  view.set_truth(1, TruthOffer{.pose = TruthPose{.t_s = 1.0, .x_m = 7.5, .y_m = -1.5, .theta_rad = 3.14}, .world = {}});
+  const json s = json::parse(view.snapshot(fleet, nullptr, HubStats{}, 0));
+  EXPECT_TRUE(s["robots"][0]["robot"]["truth"].is_null());
+  EXPECT_DOUBLE_EQ(s["robots"][1]["robot"]["truth"]["x"].get<double>(), 15.0);  // 7.5 m / 0.5 m per cell
+  EXPECT_DOUBLE_EQ(s["robots"][1]["robot"]["truth"]["y"].get<double>(), 3.0);
+  EXPECT_TRUE(s["robots"][2]["robot"]["truth"].is_null());
+  EXPECT_EQ(s["robots"][1]["robot"]["link"]["state"], "none");
+  EXPECT_EQ(s["fleet"]["plans"], 1u);
+  EXPECT_EQ(s["robots"][1]["fleet"]["goal"], "(3,15)");
+}
 }  // namespace
 }  // namespace rig::planning::fleet

@@ -1,0 +1,89 @@
+"""browser_rig: what the browser tests of the operator console share (browser_console.py,
+one robot; browser_fleet.py, a fleet): the rig started by tools/demo (inside tools/canvm
+with the console's port forwarded out of the VM and the rig-plan namespace, or natively
+where the kernel has CAN), waits on the rig's files, headless Chromium, and reading the
+page in one script call (the page redraws on every snapshot: an element found a moment
+ago may have been replaced). Every wait is for a state of the page or of the run, with a
+deadline only for failure."""
+import json
+import os
+import pathlib
+import subprocess
+import time
+import urllib.error
+import urllib.request
+
+from selenium import webdriver
+from selenium.webdriver.chrome.options import Options
+from selenium.webdriver.chrome.service import Service
+
+TOP = pathlib.Path(__file__).resolve().parents[2]
+DEADLINE_S = 900  # for failure only: a VM run on a loaded machine takes minutes
+
+
+def can_native():
+    if os.geteuid() != 0:
+        return False
+    r = subprocess.run(["ip", "link", "add", "dev", "rigprobe0", "type", "vxcan", "peer", "name", "rigprobe1"],
+                       capture_output=True)
+    if r.returncode != 0:
+        return False
+    subprocess.run(["ip", "link", "del", "rigprobe0"], capture_output=True)
+    return True
+
+
+def start_rig(demo_args, out, port, lane):
+    """tools/demo with `demo_args`, its console on this machine's `port`; returns the process."""
+    out.mkdir(parents=True, exist_ok=True)
+    for f in out.glob("release-*"):
+        f.unlink()
+    (out / "robot-events.log").unlink(missing_ok=True)
+    lane = lane if lane != "auto" else ("native" if can_native() else "vm")
+    demo = [str(TOP / "tools/demo"), "--lane", "native", "--no-build", "--no-render", "--out", str(out)] + demo_args
+    if lane == "vm":
+        cmd = [str(TOP / "tools/canvm"), "--timeout", str(DEADLINE_S), "--forward", f"{port}:8470", "--"] + demo
+    else:
+        cmd = demo + ["--console", f"127.0.0.1:{port}"]
+    log = open(out / "browser-rig.log", "w")
+    return subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT)
+
+
+def wait_for_file_line(path, prefix, proc, who="browser_console"):
+    end = time.monotonic() + DEADLINE_S
+    while time.monotonic() < end:
+        if proc.poll() is not None:
+            raise SystemExit(f"{who}: the rig ended (exit {proc.returncode}) before '{prefix}'")
+        try:
+            if any(line.startswith(prefix) for line in path.read_text().splitlines()):
+                return
+        except FileNotFoundError:
+            pass
+        time.sleep(0.2)
+    raise SystemExit(f"{who}: no '{prefix}' in {path}")
+
+
+def chrome():
+    opts = Options()
+    for arg in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--window-size=1500,1000"):
+        opts.add_argument(arg)
+    return webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=opts)
+
+
+def text(driver, element_id):
+    return driver.execute_script(f"const e = document.getElementById('{element_id}'); return e ? e.textContent : '';")
+
+
+def shown(driver, element_id):
+    return driver.execute_script(f"return !document.getElementById('{element_id}').hidden;")
+
+
+def post_status(port, body, length=None):
+    """The HTTP status of POST /api/command with this body (and a forged Content-Length)."""
+    req = urllib.request.Request(f"http://127.0.0.1:{port}/api/command", data=body, method="POST")
+    if length is not None:
+        req.add_header("Content-Length", str(length))
+    try:
+        with urllib.request.urlopen(req, timeout=60) as r:
+            return r.status, json.load(r)
+    except urllib.error.HTTPError as e:
+        return e.code, json.load(e)
