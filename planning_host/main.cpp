@@ -17,7 +17,7 @@ int main(int argc, char** argv) {
   const std::vector<rig::cli::Subcommand> subcommands = {
       {"plan", "plan and execute a route on a simulated robot (§2, §3.1)", rig::planning::run_plan_command},
       {"serve", "plan for a control host over the CAN data channel", rig::planning::run_serve_command},
-      {"operator", "talk to a running serve's operator console", rig::planning::run_operator_command},
+      {"operator", "talk to a running serve's or fleet-serve's operator console", rig::planning::run_operator_command},
       {"learn", "learn a rule's precondition by experiment (§3.2)", rig::learn::run_learn_command},
       {"fleet", "plan several robots on one map without conflicts", rig::planning::fleet::run_fleet_command},
       {"fleet-serve", "plan for several control hosts on one CAN bus (one robot each)",

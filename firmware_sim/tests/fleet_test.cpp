@@ -15,6 +15,9 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
+#include <csignal>
+#include <string>
 
 #include "control_host/remote_port.hpp"
 #include "firmware_sim/fleet.hpp"
@@ -164,6 +167,36 @@ TEST(FleetSim, TruthLogsOnePerRobotNamedAndReadBack) {
     ASSERT_TRUE(back) << error;
     ASSERT_EQ(back->size(), fleet.sim(i).truth_log().size());
     EXPECT_NEAR(back->back().pose.y_m, fleet.sim(i).true_pose().y_m, 1e-4);
+  }
+}
+
+// robot --robot ... --pose-file FILE: every robot's truth offered live as FILE.NAME (for
+// the fleet's console), its line 1 the robot's true pose, before any control host attached.
+TEST(FleetRun, EveryRobotsTruthFileIsWrittenBesideTheOthers) {
+  const std::string pose = ::testing::TempDir() + "fleet_pose." + std::to_string(::getpid());
+  const std::vector<FleetRobot> robots{{"pa" + std::to_string(::getpid()), {1, 1, route::Dir::E}},
+                                       {"pb" + std::to_string(::getpid()), {4, 3, route::Dir::W}}};
+  for (const auto& r : robots) std::remove((pose + "." + r.name).c_str());
+  volatile std::sig_atomic_t stop = 0;
+  int status = -1;
+  std::thread run([&] {
+    status = run_fleet(two_lane_world(), {robots, {}, "", "rig-world-test" + std::to_string(::getpid()), "", 1, pose}, stop);
+  });
+  const auto exists = [](const std::string& p) { return std::ifstream(p).good(); };
+  for (int i = 0; i < 2000 && !(exists(pose + "." + robots[0].name) && exists(pose + "." + robots[1].name)); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));  // a deadline for failure only (20 s)
+  stop = 1;
+  run.join();
+  EXPECT_EQ(status, 0);
+  for (const auto& r : robots) {
+    std::ifstream in(pose + "." + r.name);
+    double t_s = -1, x_m = -1, y_m = -1, theta = -1;
+    std::string kind;
+    ASSERT_TRUE(in >> t_s >> x_m >> y_m >> theta >> kind) << r.name;
+    EXPECT_EQ(kind, "pose");
+    EXPECT_NEAR(x_m, 0.5 * r.start.x, 1e-3) << r.name;   // cell (x, y) centre at (0.5 x, -0.5 y) m
+    EXPECT_NEAR(y_m, -0.5 * r.start.y, 1e-3) << r.name;
+    std::remove((pose + "." + r.name).c_str());
   }
 }
 

@@ -289,11 +289,14 @@ std::string FleetServer::robot_names() const {
   return s;
 }
 
+// Every answer of the fleet's own is logged: "[fleet] operator COMMAND: accepted|refused: TEXT".
+OperatorAnswer FleetServer::answered(const std::string& command, bool accepted, std::string text) {
+  logf("operator %s: %s: %s", command.c_str(), accepted ? "accepted" : "refused", text.c_str());
+  return {accepted, std::move(text)};
+}
+
 OperatorAnswer FleetServer::operate(const OperatorCommand& c) {
-  const auto answer = [&](bool accepted, std::string text) {
-    logf("operator %s: %s: %s", to_text(c).c_str(), accepted ? "accepted" : "refused", text.c_str());
-    return OperatorAnswer{accepted, std::move(text)};
-  };
+  const auto answer = [&](bool accepted, std::string text) { return answered(to_text(c), accepted, std::move(text)); };
   if (c.verb == OperatorVerb::Status && c.robot.empty()) return {true, status_line()};
   if (c.verb == OperatorVerb::Block || c.verb == OperatorVerb::Unblock) return operate_cell(c);
   if (c.robot.empty())
@@ -330,10 +333,7 @@ OperatorAnswer FleetServer::operate(const OperatorCommand& c) {
 // every robot has ended the step it is on (a robot already on a step through the cell ends
 // it: the model is the planner's, the world is not changed).
 OperatorAnswer FleetServer::operate_cell(const OperatorCommand& c) {
-  const auto answer = [&](bool accepted, std::string text) {
-    logf("operator %s: %s: %s", to_text(c).c_str(), accepted ? "accepted" : "refused", text.c_str());
-    return OperatorAnswer{accepted, std::move(text)};
-  };
+  const auto answer = [&](bool accepted, std::string text) { return answered(to_text(c), accepted, std::move(text)); };
   const std::string cell = "(" + std::to_string(c.cell.x) + "," + std::to_string(c.cell.y) + ")";
   if (!c.robot.empty() && !robot_index(c.robot))
     return answer(false, "no robot '" + c.robot + "' in the fleet (robots: " + robot_names() + ")");
@@ -362,9 +362,7 @@ OperatorAnswer FleetServer::operate_cell(const OperatorCommand& c) {
 OperatorAnswer FleetServer::set_robot_goal(std::size_t i, route::State goal) {
   Robot& r = *robots_[i];
   const auto answer = [&](bool accepted, std::string text) {
-    logf("operator %s: goal %s: %s: %s", r.spec.name.c_str(), route::to_string(goal).c_str(),
-         accepted ? "accepted" : "refused", text.c_str());
-    return OperatorAnswer{accepted, std::move(text)};
+    return answered(r.spec.name + ": goal " + route::to_string(goal), accepted, std::move(text));
   };
   if (unreachable()) return answer(false, "the fleet cannot be planned any more: " + unreachable_reason_);
   RouteModel model(map_);

@@ -128,6 +128,7 @@ class FleetServer {
   std::vector<RobotTask> tasks() const;                  // every robot from where it stands to its goal
   std::optional<std::size_t> robot_index(const std::string& name) const;
   std::string robot_names() const;
+  OperatorAnswer answered(const std::string& command, bool accepted, std::string text);
   OperatorAnswer operate_cell(const OperatorCommand& c);
   OperatorAnswer set_robot_goal(std::size_t i, route::State goal);
   bool stands_at(std::size_t i, route::State s) const;

@@ -16,7 +16,8 @@ Chromium, driven by Selenium:
      S(9,9,N), paused, nothing handed (no queued or running DEQ_E entry), while a has moved
      on; every robot's DEQ_E has changed since (1); it types `c: goal 15,9,E` (accepted)
      and resumes c with the key R (accepted).
-Then the run must end with every robot at its goal, c's the new one: fleet-serve's report
+tools/operator, on this machine, prints every robot's status (one robot's with its name)
+and refuses a robot the fleet has not. Then the run must end with every robot at its goal, c's the new one: fleet-serve's report
 says c stands on S(15,9,E), its log holds the accepted commands and more than one fleet
 plan, and c's truth log (the simulator's) ends within a cell of (15,9).
 Every wait is for a state of the page or of the run, with a deadline only for failure.
@@ -24,15 +25,14 @@ Every wait is for a state of the page or of the run, with a deadline only for fa
 usage: tests/e2e/browser_fleet.py [--out DIR] [--port N] [--lane auto|vm|native]
 exit status: 0 pass, 1 fail.
 """
-import argparse
 import json
-import pathlib
+import subprocess
 import sys
 
 from selenium.webdriver.common.by import By
-from selenium.webdriver.support.ui import WebDriverWait
 
-from browser_rig import DEADLINE_S, TOP, chrome, post_status, shown, start_rig, text, wait_for_file_line
+from browser_rig import (DEADLINE_S, TOP, Checks, chrome, end_rig, open_console, parse_args, post_status, shown,
+                         start_rig, text, wait_for_file_line)
 
 ROBOTS = ["a:3,3,E:15,15", "b:15,3,W:3,15", "c:9,15,N:9,3"]
 NAMES = [r.split(":")[0] for r in ROBOTS]
@@ -61,22 +61,20 @@ def last_cell(truth_log):
     return x_m / 0.5, -y_m / 0.5
 
 
+def operator(port, *words):
+    """tools/operator against the console: (exit status, output)."""
+    r = subprocess.run([str(TOP / "tools/operator"), "--console", f"127.0.0.1:{port}", *words],
+                       capture_output=True, text=True, timeout=120)
+    return r.returncode, r.stdout + r.stderr
+
+
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--out", default=str(TOP / "build/e2e/browser_fleet"))
-    ap.add_argument("--port", type=int, default=18471, help="the console's port on this machine")
-    ap.add_argument("--lane", default="auto", choices=["auto", "vm", "native"])
-    a = ap.parse_args()
-    out = pathlib.Path(a.out)
+    a, out = parse_args(__doc__, "browser_fleet", 18471)
     args = [x for r in ROBOTS for x in ("--robot", r)]
     rig = start_rig(args + ["--block", "none", "--at", "enter=9,12:wait:fleet1:c", "--at", "enter=15,12:wait:fleet2:a"],
                     out, a.port, a.lane)
-    problems = []
-
-    def expect(ok, what):
-        if not ok:
-            problems.append(what)
-        return ok
+    checks = Checks("browser_fleet")
+    expect = checks.expect
 
     seen1 = seen2 = None
     try:
@@ -84,12 +82,14 @@ def main():
         code, body = post_status(a.port, b"pause")
         expect(code == 200 and body.get("accepted") is False and "robots: a, b, c" in body.get("text", ""),
                f"a command without a robot's name: {code} {body}")
+        rc, said = operator(a.port, "status")
+        expect(rc == 0 and all(f"robot {n} (node {k + 1}): step " in said for k, n in enumerate(NAMES)),
+               f"tools/operator status: {rc} {said!r}")
+        rc, said = operator(a.port, "d:", "pause")
+        expect(rc == 2 and "no robot 'd' in the fleet (robots: a, b, c)" in said, f"tools/operator d: pause: {rc} {said!r}")
         driver = chrome()
         try:
-            page = WebDriverWait(driver, 120, poll_frequency=0.1)
-            driver.get(f"http://127.0.0.1:{a.port}/")
-            page.until(lambda d: text(d, "conn") == "live")
-            page.until(lambda d: d.execute_script("return document.querySelectorAll('#map rect[data-cell]').length") > 50)
+            page = open_console(driver, a.port)
             colours = driver.execute_script(
                 "return fetch('/api/status').then(r => r.json()).then(s => s.robots.map(r => r.colour));")
             page.until(lambda d: all(v["fill"] and v["row"] and v["deqe"] for v in fleet_view(d).values()))
@@ -118,6 +118,9 @@ def main():
             page.until(c_waits)
             seen2 = fleet_view(driver)
             expect(seen2["c"]["row"][6] == "paused", f"c's row: {seen2['c']['row']}")
+            rc, said = operator(a.port, "c:", "status")
+            expect(rc == 0 and "robot c (node 3): step 8/24, driving" in said and "hand-over paused" in said
+                   and "robot a " not in said, f"tools/operator c: status: {rc} {said!r}")
             for n in NAMES:
                 expect(seen2[n]["deqe"] != seen1[n]["deqe"], f"robot {n}'s DEQ_E did not change: {seen1[n]['deqe']}")
             driver.save_screenshot(str(out / "fleet-held2.png"))
@@ -134,11 +137,7 @@ def main():
         (out / "release-fleet2").touch()
         rig.wait(timeout=DEADLINE_S)
     finally:
-        (out / "release-fleet1").touch()
-        (out / "release-fleet2").touch()
-        if rig.poll() is None:
-            rig.terminate()
-            rig.wait()
+        end_rig(rig, out, ("fleet1", "fleet2"))
     expect(rig.returncode == 0, f"the rig exited {rig.returncode} (see {out}/browser-rig.log)")
     if rig.returncode == 0:
         report = json.load(open(out / "report.json"))
@@ -151,12 +150,9 @@ def main():
             expect(what in log, f"plan.log lacks '{what}'")
         x, y = last_cell(out / "truth.c.log")
         expect(abs(x - 15) <= 1 and abs(y - 9) <= 1, f"c's truth ends at ({x:.2f},{y:.2f}), not near (15,9)")
-    for p in problems:
-        print(f"browser_fleet: {p}")
-    if not problems:
-        print(f"browser_fleet: ok (3 robots drawn in their colours, c paused and waiting at S(9,9,N) while a moved on to "
-              f"{seen2['a']['state']}, every DEQ_E changed, c's new goal S(15,9,E) reached; report and truth agree)")
-    return 1 if problems else 0
+    return checks.verdict(lambda: (
+        f"3 robots drawn in their colours, c paused and waiting at S(9,9,N) while a moved on to "
+        f"{seen2['a']['state']}, every DEQ_E changed, c's new goal S(15,9,E) reached; report and truth agree"))
 
 
 if __name__ == "__main__":

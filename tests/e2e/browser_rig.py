@@ -5,6 +5,7 @@ where the kernel has CAN), waits on the rig's files, headless Chromium, and read
 page in one script call (the page redraws on every snapshot: an element found a moment
 ago may have been replaced). Every wait is for a state of the page or of the run, with a
 deadline only for failure."""
+import argparse
 import json
 import os
 import pathlib
@@ -16,6 +17,7 @@ import urllib.request
 from selenium import webdriver
 from selenium.webdriver.chrome.options import Options
 from selenium.webdriver.chrome.service import Service
+from selenium.webdriver.support.ui import WebDriverWait
 
 TOP = pathlib.Path(__file__).resolve().parents[2]
 DEADLINE_S = 900  # for failure only: a VM run on a loaded machine takes minutes
@@ -87,3 +89,55 @@ def post_status(port, body, length=None):
             return r.status, json.load(r)
     except urllib.error.HTTPError as e:
         return e.code, json.load(e)
+
+
+def end_rig(rig, out, holds):
+    """Releases every hold (a test that failed midway leaves none held), ends the rig if it
+    still runs, and returns its exit status."""
+    for h in holds:
+        (out / f"release-{h}").touch()
+    if rig.poll() is None:
+        rig.terminate()
+        rig.wait()
+    return rig.returncode
+
+
+class Checks:
+    """A test's findings: expect() notes every check that failed and goes on; verdict()
+    prints them (or the test's ok line) and gives the exit status."""
+
+    def __init__(self, who):
+        self.who = who
+        self.problems = []
+
+    def expect(self, ok, what):
+        if not ok:
+            self.problems.append(what)
+        return ok
+
+    def verdict(self, ok_line):
+        for p in self.problems:
+            print(f"{self.who}: {p}")
+        if not self.problems:
+            print(f"{self.who}: ok ({ok_line()})")
+        return 1 if self.problems else 0
+
+
+def parse_args(doc, name, port):
+    """The tests' options (--out, --port, --lane); returns them and the out folder."""
+    ap = argparse.ArgumentParser(description=doc.split("\n\n")[0])
+    ap.add_argument("--out", default=str(TOP / "build/e2e" / name))
+    ap.add_argument("--port", type=int, default=port, help="the console's port on this machine")
+    ap.add_argument("--lane", default="auto", choices=["auto", "vm", "native"])
+    a = ap.parse_args()
+    return a, pathlib.Path(a.out)
+
+
+def open_console(driver, port):
+    """Opens the console's page and waits until it is live with the map drawn; returns the
+    page's wait (a deadline for failure only)."""
+    page = WebDriverWait(driver, 120, poll_frequency=0.1)
+    driver.get(f"http://127.0.0.1:{port}/")
+    page.until(lambda d: text(d, "conn") == "live")
+    page.until(lambda d: d.execute_script("return document.querySelectorAll('#map rect[data-cell]').length") > 50)
+    return page
