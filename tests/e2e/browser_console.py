@@ -28,15 +28,14 @@ or of the run, with a deadline only for failure.
 usage: tests/e2e/browser_console.py [--out DIR] [--port N] [--lane auto|vm|native]
 exit status: 0 pass, 1 fail.
 """
-import argparse
 import json
-import pathlib
 import sys
 
 from selenium.webdriver.common.by import By
 from selenium.webdriver.support.ui import WebDriverWait
 
-from browser_rig import DEADLINE_S, TOP, chrome, post_status, shown, start_rig, text, wait_for_file_line
+from browser_rig import (DEADLINE_S, Checks, chrome, end_rig, open_console, parse_args, post_status, shown,
+                         start_rig, text, wait_for_file_line)
 
 
 # The page redraws on every snapshot: read it in one script call, not element by element
@@ -51,20 +50,11 @@ def world_items(d):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--out", default=str(TOP / "build/e2e/browser_console"))
-    ap.add_argument("--port", type=int, default=18470, help="the console's port on this machine")
-    ap.add_argument("--lane", default="auto", choices=["auto", "vm", "native"])
-    a = ap.parse_args()
-    out = pathlib.Path(a.out)
+    a, out = parse_args(__doc__, "browser_console", 18470)
     rig = start_rig(["--at", "enter=3,4:block:0,0", "--at", "enter=3,5:wait:browser", "--at", "enter=4,9:wait:browser2",
                      "--ask-operator"], out, a.port, a.lane)
-    problems = []
-
-    def expect(ok, what):
-        if not ok:
-            problems.append(what)
-        return ok
+    checks = Checks("browser_console")
+    expect = checks.expect
 
     try:
         wait_for_file_line(out / "robot-events.log", "hold wait:browser", rig)
@@ -82,10 +72,7 @@ def main():
         expect(code == 200 and body.get("accepted") is True, f"rule restore: {code} {body}")
         driver = chrome()
         try:
-            page = WebDriverWait(driver, 120, poll_frequency=0.1)
-            driver.get(f"http://127.0.0.1:{a.port}/")
-            page.until(lambda d: text(d, "conn") == "live")
-            page.until(lambda d: d.execute_script("return document.querySelectorAll('#map rect[data-cell]').length") > 50)
+            page = open_console(driver, a.port)
             page.until(lambda d: "S(3,3,S)" in text(d, "status"))
             page.until(lambda d: any(c == "running" for _, c in deq_e(d)))
             before = deq_e(driver)
@@ -132,11 +119,7 @@ def main():
             driver.quit()
         rig.wait(timeout=DEADLINE_S)
     finally:
-        (out / "release-browser").touch()
-        (out / "release-browser2").touch()
-        if rig.poll() is None:
-            rig.terminate()
-            rig.wait()
+        end_rig(rig, out, ("browser", "browser2"))
     expect(rig.returncode == 0, f"the rig exited {rig.returncode} (see {out}/browser-rig.log)")
     if rig.returncode == 0:
         trace = json.load(open(out / "trace.json"))
@@ -156,12 +139,9 @@ def main():
         expect(len(answers) == 1 and answers[0]["choice"] == "5,9,E", f"answers in the trace: {answers}")
         replan = next((e for e in trace if e["type"] == "replan" and answers and e["seq"] > answers[0]["seq"]), None)
         expect(replan is not None and replan["state"] == {"x": 5, "y": 9, "dir": "E"}, f"re-plan after the answer: {replan}")
-    for p in problems:
-        print(f"browser_console: {p}")
-    if not problems:
-        print(f"browser_console: ok (world panel shown, pause clicked, DEQ_E {before} -> {after}, truth drawn, resume by key R, "
-              f"question answered by a click; trace agrees)")
-    return 1 if problems else 0
+    return checks.verdict(lambda: (
+        f"world panel shown, pause clicked, DEQ_E {before} -> {after}, truth drawn, resume by key R, "
+        f"question answered by a click; trace agrees"))
 
 
 if __name__ == "__main__":
