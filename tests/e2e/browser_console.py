@@ -28,49 +28,14 @@ or of the run, with a deadline only for failure.
 usage: tests/e2e/browser_console.py [--out DIR] [--port N] [--lane auto|vm|native]
 exit status: 0 pass, 1 fail.
 """
-import argparse
 import json
-import os
-import pathlib
-import subprocess
 import sys
-import time
-import urllib.error
-import urllib.request
 
-from selenium import webdriver
-from selenium.webdriver.chrome.options import Options
-from selenium.webdriver.chrome.service import Service
 from selenium.webdriver.common.by import By
 from selenium.webdriver.support.ui import WebDriverWait
 
-TOP = pathlib.Path(__file__).resolve().parents[2]
-DEADLINE_S = 900  # for failure only: a VM run on a loaded machine takes minutes
-
-
-def can_native():
-    if os.geteuid() != 0:
-        return False
-    r = subprocess.run(["ip", "link", "add", "dev", "rigprobe0", "type", "vxcan", "peer", "name", "rigprobe1"],
-                       capture_output=True)
-    if r.returncode != 0:
-        return False
-    subprocess.run(["ip", "link", "del", "rigprobe0"], capture_output=True)
-    return True
-
-
-def wait_for_file_line(path, prefix, proc):
-    end = time.monotonic() + DEADLINE_S
-    while time.monotonic() < end:
-        if proc.poll() is not None:
-            raise SystemExit(f"browser_console: the rig ended (exit {proc.returncode}) before '{prefix}'")
-        try:
-            if any(line.startswith(prefix) for line in path.read_text().splitlines()):
-                return
-        except FileNotFoundError:
-            pass
-        time.sleep(0.2)
-    raise SystemExit(f"browser_console: no '{prefix}' in {path}")
+from browser_rig import (DEADLINE_S, Checks, chrome, end_rig, open_console, parse_args, post_status, shown,
+                         start_rig, text, wait_for_file_line)
 
 
 # The page redraws on every snapshot: read it in one script call, not element by element
@@ -80,57 +45,16 @@ def deq_e(driver):
         "return Array.from(document.querySelectorAll('#deqe tbody tr')).map(r => [r.dataset.id, r.className]);")]
 
 
-def text(driver, element_id):
-    return driver.execute_script(f"const e = document.getElementById('{element_id}'); return e ? e.textContent : '';")
-
-
-def shown(driver, element_id):
-    return driver.execute_script(f"return !document.getElementById('{element_id}').hidden;")
-
-
-def post_status(port, body, length=None):
-    """The HTTP status of POST /api/command with this body (and a forged Content-Length)."""
-    req = urllib.request.Request(f"http://127.0.0.1:{port}/api/command", data=body, method="POST")
-    if length is not None:
-        req.add_header("Content-Length", str(length))
-    try:
-        with urllib.request.urlopen(req, timeout=60) as r:
-            return r.status, json.load(r)
-    except urllib.error.HTTPError as e:
-        return e.code, json.load(e)
-
-
 def world_items(d):
     return d.execute_script("return [...document.querySelectorAll('#world li')].map(li => li.textContent);")
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--out", default=str(TOP / "build/e2e/browser_console"))
-    ap.add_argument("--port", type=int, default=18470, help="the console's port on this machine")
-    ap.add_argument("--lane", default="auto", choices=["auto", "vm", "native"])
-    a = ap.parse_args()
-    out = pathlib.Path(a.out)
-    out.mkdir(parents=True, exist_ok=True)
-    for f in out.glob("release-*"):
-        f.unlink()
-    (out / "robot-events.log").unlink(missing_ok=True)
-    lane = a.lane if a.lane != "auto" else ("native" if can_native() else "vm")
-    demo = [str(TOP / "tools/demo"), "--lane", "native", "--no-build", "--no-render", "--out", str(out),
-            "--at", "enter=3,4:block:0,0", "--at", "enter=3,5:wait:browser", "--at", "enter=4,9:wait:browser2",
-            "--ask-operator"]
-    if lane == "vm":
-        cmd = [str(TOP / "tools/canvm"), "--timeout", str(DEADLINE_S), "--forward", f"{a.port}:8470", "--"] + demo
-    else:
-        cmd = demo + ["--console", f"127.0.0.1:{a.port}"]
-    log = open(out / "browser-rig.log", "w")
-    rig = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT)
-    problems = []
-
-    def expect(ok, what):
-        if not ok:
-            problems.append(what)
-        return ok
+    a, out = parse_args(__doc__, "browser_console", 18470)
+    rig = start_rig(["--at", "enter=3,4:block:0,0", "--at", "enter=3,5:wait:browser", "--at", "enter=4,9:wait:browser2",
+                     "--ask-operator"], out, a.port, a.lane)
+    checks = Checks("browser_console")
+    expect = checks.expect
 
     try:
         wait_for_file_line(out / "robot-events.log", "hold wait:browser", rig)
@@ -146,15 +70,9 @@ def main():
                f"rule remove again: {code} {body}")
         code, body = post_status(a.port, b"rule restore go-ahead")
         expect(code == 200 and body.get("accepted") is True, f"rule restore: {code} {body}")
-        opts = Options()
-        for arg in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--window-size=1500,1000"):
-            opts.add_argument(arg)
-        driver = webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=opts)
+        driver = chrome()
         try:
-            page = WebDriverWait(driver, 120, poll_frequency=0.1)
-            driver.get(f"http://127.0.0.1:{a.port}/")
-            page.until(lambda d: text(d, "conn") == "live")
-            page.until(lambda d: d.execute_script("return document.querySelectorAll('#map rect[data-cell]').length") > 50)
+            page = open_console(driver, a.port)
             page.until(lambda d: "S(3,3,S)" in text(d, "status"))
             page.until(lambda d: any(c == "running" for _, c in deq_e(d)))
             before = deq_e(driver)
@@ -201,11 +119,7 @@ def main():
             driver.quit()
         rig.wait(timeout=DEADLINE_S)
     finally:
-        (out / "release-browser").touch()
-        (out / "release-browser2").touch()
-        if rig.poll() is None:
-            rig.terminate()
-            rig.wait()
+        end_rig(rig, out, ("browser", "browser2"))
     expect(rig.returncode == 0, f"the rig exited {rig.returncode} (see {out}/browser-rig.log)")
     if rig.returncode == 0:
         trace = json.load(open(out / "trace.json"))
@@ -225,12 +139,9 @@ def main():
         expect(len(answers) == 1 and answers[0]["choice"] == "5,9,E", f"answers in the trace: {answers}")
         replan = next((e for e in trace if e["type"] == "replan" and answers and e["seq"] > answers[0]["seq"]), None)
         expect(replan is not None and replan["state"] == {"x": 5, "y": 9, "dir": "E"}, f"re-plan after the answer: {replan}")
-    for p in problems:
-        print(f"browser_console: {p}")
-    if not problems:
-        print(f"browser_console: ok (world panel shown, pause clicked, DEQ_E {before} -> {after}, truth drawn, resume by key R, "
-              f"question answered by a click; trace agrees)")
-    return 1 if problems else 0
+    return checks.verdict(lambda: (
+        f"world panel shown, pause clicked, DEQ_E {before} -> {after}, truth drawn, resume by key R, "
+        f"question answered by a click; trace agrees"))
 
 
 if __name__ == "__main__":
