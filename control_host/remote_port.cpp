@@ -1,5 +1,6 @@
 #include "control_host/remote_port.hpp"
 
+#include <poll.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <unistd.h>
@@ -45,7 +46,8 @@ std::optional<RemoteHardwarePort> RemoteHardwarePort::connect(const std::string&
 }
 
 RemoteHardwarePort::RemoteHardwarePort(RemoteHardwarePort&& other) noexcept
-    : fd_(other.fd_), broken_(other.broken_), lockstep_(other.lockstep_), shared_clock_(other.shared_clock_), body_(other.body_),
+    : fd_(other.fd_), wake_fd_(other.wake_fd_), wake_period_ms_(other.wake_period_ms_),
+      wait_service_(std::move(other.wait_service_)), broken_(other.broken_), lockstep_(other.lockstep_), shared_clock_(other.shared_clock_), body_(other.body_),
       last_encoders_(other.last_encoders_), frame_buffer_(other.frame_buffer_),
       stats_(other.stats_), pending_wheels_(other.pending_wheels_),
       pending_probes_(other.pending_probes_), pending_probes_count_(other.pending_probes_count_),
@@ -59,7 +61,7 @@ RemoteHardwarePort::~RemoteHardwarePort() {
 }
 
 bool RemoteHardwarePort::call(const PortRequest& req, PortReply& reply,
-                              std::span<std::uint8_t> pixels, std::size_t* pixel_bytes) {
+                              std::span<std::uint8_t> pixels, std::size_t* pixel_bytes, bool serve_while_waiting) {
   if (broken_ || fd_ < 0) return false;
   const auto t0 = std::chrono::steady_clock::now();
   ++stats_.requests;
@@ -67,6 +69,7 @@ bool RemoteHardwarePort::call(const PortRequest& req, PortReply& reply,
     broken_ = true;
     return false;
   }
+  if (serve_while_waiting) await_reply();
   iovec iov[2] = {{&reply, sizeof reply}, {pixels.data(), pixels.size()}};
   msghdr msg{};
   msg.msg_iov = iov;
@@ -85,6 +88,23 @@ bool RemoteHardwarePort::call(const PortRequest& req, PortReply& reply,
   }
   if (pixel_bytes) *pixel_bytes = static_cast<std::size_t>(n) - sizeof reply;
   return true;
+}
+
+void RemoteHardwarePort::set_wait_service(int wake_fd, int period_ms, std::function<void()> service) {
+  wake_fd_ = wake_fd;
+  wake_period_ms_ = period_ms;
+  wait_service_ = std::move(service);
+}
+
+void RemoteHardwarePort::await_reply() {
+  if (!wait_service_) return;  // recvmsg blocks
+  for (;;) {
+    pollfd fds[2] = {{fd_, POLLIN, 0}, {wake_fd_, POLLIN, 0}};
+    const int n = ::poll(fds, wake_fd_ >= 0 ? 2 : 1, wake_period_ms_);
+    if (n < 0 && errno != EINTR) return;      // recvmsg reports what is wrong
+    if (n > 0 && fds[0].revents != 0) return;  // the reply (or a hang-up) is there
+    wait_service_();
+  }
 }
 
 bool RemoteHardwarePort::read_camera_frame(std::span<std::uint8_t> buffer, FrameInfo& info) {
@@ -142,7 +162,7 @@ void RemoteHardwarePort::wait_until_us(std::uint64_t t_us) {
   if (!lockstep_) {
     req.op = PortOp::WaitUntil;
     req.t_us = t_us;
-    call(req, reply);
+    call(req, reply, {}, nullptr, /*serve_while_waiting=*/true);
     return;
   }
   req.op = PortOp::Step;
@@ -154,7 +174,7 @@ void RemoteHardwarePort::wait_until_us(std::uint64_t t_us) {
   req.max_frame_bytes = static_cast<std::uint32_t>(frame_buffer_.size());
   std::size_t pixel_bytes = 0;
   ++stats_.steps;
-  if (!call(req, reply, frame_buffer_, &pixel_bytes) || !reply.ok) {
+  if (!call(req, reply, frame_buffer_, &pixel_bytes, /*serve_while_waiting=*/true) || !reply.ok) {
     broken_ = broken_ || !reply.ok;  // a robot that refuses Step is not one to drive
     step_has_frame_ = false;
     return;

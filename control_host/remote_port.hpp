@@ -19,6 +19,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <span>
 #include <string>
@@ -67,18 +68,36 @@ class RemoteHardwarePort final : public HardwarePort {
   // Whether an idle control host may hold the clock while it waits on the planner (see
   // control_host/serve_command.cpp): only on a lockstep clock of its own; a fleet's shared
   // clock (kReplySharedClock) would stop for every robot.
-  bool may_hold_clock() const { return lockstep_ && !shared_clock_; }  bool broken() const { return broken_; }
+  bool may_hold_clock() const { return lockstep_ && !shared_clock_; }
+  bool broken() const { return broken_; }
+  // While a wait (wait_until_us: WaitUntil, or lockstep's Step) waits for the robot's reply,
+  // `service()` runs whenever `wake_fd` (the CAN
+  // socket) is readable, and at least every period_ms: the owner serves its link there, so
+  // acknowledgements and heartbeats go out while the emulated hardware keeps the executive
+  // waiting, as real hardware, which answers at once, would not. A lockstep Step waits for
+  // the slowest body of a fleet and through every hold of the shared clock (a kill in the
+  // fleet holds every body while the demo acts): without this the planner heard nothing
+  // from any control host meanwhile, took their links down, and retransmitted to them. The
+  // hook must not call the port. Set once, before the loop (no allocation per call).
+  void set_wait_service(int wake_fd, int period_ms, std::function<void()> service);
   const RemotePortStats& stats() const { return stats_; }
 
  private:
   explicit RemoteHardwarePort(int fd) : fd_(fd) {}
   // One round trip; `pixels` (may be empty) receives what follows the reply; *pixel_bytes
-  // (optional) how many came. false: broken.
+  // (optional) how many came. serve_while_waiting: the waits (WaitUntil, Step), which end the
+  // executive's tick, run the wait service; calls inside a tick do not. false: broken.
   bool call(const PortRequest& req, PortReply& reply, std::span<std::uint8_t> pixels = {},
-            std::size_t* pixel_bytes = nullptr);
+            std::size_t* pixel_bytes = nullptr, bool serve_while_waiting = false);
   void send_probe(const PortProbe& p);
 
+  // Blocks until fd_ is readable, running wait_service_ meanwhile (set_wait_service).
+  void await_reply();
+
   int fd_ = -1;
+  int wake_fd_ = -1;
+  int wake_period_ms_ = 0;
+  std::function<void()> wait_service_;
   bool broken_ = false;
   bool lockstep_ = false;
   bool shared_clock_ = false;

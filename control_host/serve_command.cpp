@@ -70,6 +70,7 @@ class LinkService final : public Executive::BetweenTicks {
     std::uint64_t held_us = 0;
     std::uint64_t holds = 0;  // between_ticks calls that held the clock
     std::uint64_t outside_us = 0;
+    std::uint64_t port_wait_link_us = 0;  // of outside: the link served while the port waited
   };
   const Timing& timing() const { return timing_; }
 
@@ -86,6 +87,16 @@ class LinkService final : public Executive::BetweenTicks {
     return go_on;
   }
   bool hold_clock() override { return held_; }
+
+  // While the port waits for the robot (RemoteHardwarePort::set_wait_service): the link
+  // only, as between ticks in lockstep, without waiting.
+  void serve_link_while_port_waits() {
+    const std::uint64_t t0 = link::monotonic_now_us();
+    source_.pump(t0);
+    loop_.step(0);
+    source_.pump(link::monotonic_now_us());
+    timing_.port_wait_link_us += link::monotonic_now_us() - t0;
+  }
 
  private:
   void step_loop(std::uint64_t max_wait_us) {
@@ -181,14 +192,16 @@ void print_timing(std::FILE* to, std::uint64_t wall_us, std::uint64_t sim_us,
   const std::uint64_t accounted = link.link_us + link.outside_us;
   std::fprintf(to,
                "[ctrl] timing: %.2f s simulated in %.2f s wall (%.2fx real time) over %llu ticks; "
-               "robot port %.2f s (%llu round trips, %.2f per tick, %llu of them Step, max %.1f ms), "
+               "robot port %.2f s (%llu round trips, %.2f per tick, %llu of them Step, max %.1f ms; "
+               "the link served meanwhile %.2f s), "
                "executive %.2f s, "
                "link pumping %.2f s, waiting on the link %.2f s (of it held idle for the planner %.2f s, "
                "%llu times), other %.2f s\n",
                sim_s, wall_s, wall_s > 0 ? sim_s / wall_s : 0.0, static_cast<unsigned long long>(exec.ticks),
                port.round_trip_us * 1e-6, static_cast<unsigned long long>(port.requests),
                exec.ticks ? static_cast<double>(port.requests) / static_cast<double>(exec.ticks) : 0.0,
-               static_cast<unsigned long long>(port.steps), port.max_round_trip_us * 1e-3, executive_us * 1e-6,
+               static_cast<unsigned long long>(port.steps), port.max_round_trip_us * 1e-3,
+               link.port_wait_link_us * 1e-6, executive_us * 1e-6,
                (link.link_us - link.link_wait_us) * 1e-6, link.link_wait_us * 1e-6,
                link.held_us * 1e-6, static_cast<unsigned long long>(link.holds), wall_us > accounted ? (wall_us - accounted) * 1e-6 : 0.0);
 }
@@ -324,6 +337,10 @@ int run_serve_command(const std::vector<std::string>& args) {
                  o.iface.c_str(), o.node, host->epoch(), auth ? ", authenticated" : "", o.robot.c_str(),
                  route::to_string(*o.start).c_str(), o.tick_hz);
   LinkService service(loop, source, exec, *port, core.is_open() ? &core : nullptr, image, log);
+  // [ms] while the robot keeps a call waiting: often enough for the link's timers (the
+  // delayed Ack waits 4 ms, heartbeats go every 100 ms).
+  constexpr int kPortWaitServicePeriod_ms = 2;
+  port->set_wait_service(host->fd(), kPortWaitServicePeriod_ms, [&service] { service.serve_link_while_port_waits(); });
   const std::uint64_t sim_start_us = port->now_us();
   const std::uint64_t wall_start_us = link::monotonic_now_us();
   exec.run(~0ull, &service);

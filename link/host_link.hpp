@@ -49,6 +49,7 @@ class HostLink {
 
   LinkEndpoint& endpoint() { return endpoint_; }
   EndpointLoop& loop() { return loop_; }
+  int fd() const { return transport_.fd(); }  // the socket, pollable (POLLIN: a frame may be read)
   std::uint16_t epoch() const { return endpoint_.local_epoch(); }
   // The socket's own counters: would-block (a full driver queue), failed sends (controller
   // down), CAN error frames by class, kernel receive drops.

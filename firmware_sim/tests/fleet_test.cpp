@@ -297,6 +297,72 @@ TEST(FleetLockstep, AnIdleControlHostDoesNotHoldTheFleetsClock) {
 }
 
 
+// A control host's link while the fleet's clock is held (the defect a 5 s --leave-after found
+// in the loaded VM: the demo's kill held every body 8.5 s, no control host sent a heartbeat
+// meanwhile, and the planner took them all to have left). RemoteHardwarePort's wait service
+// runs while a Step waits: here robot a's own hold at 0.1 s freezes the clock, the hold
+// handler makes the wake fd (a pipe, standing in for the CAN socket) readable, and the
+// service, woken by it alone (its period is a minute), runs three times before it releases
+// the hold; a's Step returns only after that, and every 50 ms tick is in the truth log.
+TEST(FleetLockstep, APortWaitingOnAHeldClockServesTheLinkMeanwhile) {
+  const std::string tag = std::to_string(::getpid());
+  const std::vector<FleetRobot> robots{{"svc-a-" + tag, {1, 1, route::Dir::E}}};
+  FleetSim fleet(two_lane_world(), robots, noiseless_config());
+  auto parsed = parse_sim_event("sim=0.1:hold:h");
+  ASSERT_TRUE(std::holds_alternative<SimEvent>(parsed));
+  fleet.sim(0).events().add(std::get<SimEvent>(parsed));
+  FleetLockstep clock(fleet);
+  int wake[2];
+  ASSERT_EQ(::pipe(wake), 0);
+  std::atomic<int> holds_seen{0};
+  clock.set_hold_handler([&](std::size_t, const std::string&, double) {
+    ++holds_seen;
+    const char byte = 1;
+    EXPECT_EQ(::write(wake[1], &byte, 1), 1);
+  });
+  std::string error;
+  auto servers = open_fleet_ports(fleet, clock, &error);
+  ASSERT_TRUE(servers) << error;
+  std::atomic<bool> stop{false};
+  std::vector<std::thread> serving;
+  for (auto& s : *servers) serving.emplace_back([&s, &stop] { s.serve([&stop] { return stop.load(); }, 1'000); });
+  auto a = control::RemoteHardwarePort::connect(robots[0].name, 2000, &error);
+  ASSERT_TRUE(a) << error;
+  std::atomic<int> waits_returned{0};
+  std::vector<int> returned_at_service;  // waits_returned at each service call
+  a->set_wait_service(wake[0], 60'000, [&] {
+    char byte = 0;
+    EXPECT_EQ(::read(wake[0], &byte, 1), 1);  // only woken by the fd
+    returned_at_service.push_back(waits_returned.load());
+    if (returned_at_service.size() < 3) {
+      EXPECT_EQ(::write(wake[1], &byte, 1), 1);  // another frame arrives
+    } else {
+      EXPECT_TRUE(clock.release("h").ok);
+    }
+  });
+  for (std::uint64_t k = 1; k <= 10; ++k) {
+    a->wait_until_us(50'000 * k);
+    ++waits_returned;
+  }
+  const std::uint64_t end_us = a->now_us();
+  a.reset();
+  stop = true;
+  for (auto& t : serving) t.join();
+  ::close(wake[0]);
+  ::close(wake[1]);
+  EXPECT_EQ(holds_seen.load(), 1);
+  ASSERT_EQ(returned_at_service.size(), 3u);
+  EXPECT_EQ(returned_at_service[0], returned_at_service[2]) << "a's wait returned while the clock was held";
+  EXPECT_LE(returned_at_service[0], 2);  // held at the end of the 0.1 s tick
+  EXPECT_EQ(end_us, 500'000u);
+  std::vector<long long> ticks_ms;
+  for (const TruthEntry& e : fleet.sim(0).truth_log())
+    if (e.kind == TruthEntry::Kind::Tick) ticks_ms.push_back(std::llround(e.t_s * 1000));
+  std::vector<long long> expected_ms;
+  for (long long ms = 50; ms <= 500; ms += 50) expected_ms.push_back(ms);
+  EXPECT_EQ(ticks_ms, expected_ms);
+}
+
 // A hold in one robot's schedule (sim_events.hpp, here robot b's sim=0.2:hold:kill) freezes
 // the shared clock for both bodies at the end of that tick: while it is held robot b's
 // control host leaves and a new one attaches (a kill and restart, as tools/demo does it),
