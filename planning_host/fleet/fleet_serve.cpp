@@ -369,7 +369,7 @@ FleetServer::RobotProgress FleetServer::progress(std::size_t i) const {
   RobotProgress p;
   p.step = r.next_step;
   p.steps = i < plan_.robots.size() ? plan_.robots[i].steps.size() : 0;
-  p.phase = phase_name(r.phase);
+  p.phase = Robot::phase_name(r.phase);
   if (p.step < p.steps) p.current = plan_.robots[i].steps[p.step];
   if (r.phase == Robot::Phase::Between && !replan_due_) p.waits_for = waiting_on(i);
   return p;
