@@ -31,6 +31,7 @@ std::string FleetLink::add_node(std::uint8_t node, LinkListener& listener, LinkC
   config.ack_before_delivery = true;
   if (std::string e = LinkEndpoint::check_config(config); !e.empty()) return e;
   slots_[node].endpoint.emplace(transport_, listener, config);
+  slots_[node].endpoint->set_status(NodeStatus::Ready);  // as HostLink's: its heartbeats say "ready"
   return "";
 }
 

@@ -222,5 +222,30 @@ TEST(FleetLink, RefusesBadNodesAndCountsFramesOfNodesItDoesNotServe) {
   EXPECT_EQ(fleet.endpoint(4)->counters().frames_received, 0u);
 }
 
+// Each session's heartbeats say "ready", as a HostLink's do (they said "starting" for the
+// whole run: the fleet's candump logs showed the planner starting for ever).
+TEST(FleetLink, ItsSessionsSayReadyInTheirHeartbeats) {
+  InprocBus bus(1, {});
+  FrameTransport& port = bus.add_port();
+  FrameTransport& other = bus.add_port();
+  FleetLink fleet(port);
+  Recorder r;
+  ASSERT_EQ(fleet.add_node(4, r, LinkConfig{.local_epoch = 7}), "");
+  fleet.poll(1000);
+  bus.advance_to(2000);
+  int heartbeats = 0;
+  CanFrame f;
+  while (other.receive(f)) {
+    DecodedFrame d;
+    ASSERT_EQ(decode_frame(f, d), FrameError::None);
+    if (const auto* hb = std::get_if<HeartbeatMsg>(&d.body)) {
+      EXPECT_EQ(hb->status, NodeStatus::Ready);
+      EXPECT_EQ(d.node, 4);
+      ++heartbeats;
+    }
+  }
+  EXPECT_EQ(heartbeats, 1);
+}
+
 }  // namespace
 }  // namespace rig::link
