@@ -17,6 +17,7 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <optional>
 #include <string>
 
 #include "control_host/remote_port.hpp"
@@ -42,6 +43,45 @@ SimConfig noiseless_config() {
   c.camera.noise_sigma_grey = 0.0;
   return c;
 }
+
+// The simulated times [ms] of robot i's ticks on its truth log.
+std::vector<long long> tick_times_ms(const FleetSim& fleet, std::size_t i) {
+  std::vector<long long> ticks_ms;
+  for (const TruthEntry& e : fleet.sim(i).truth_log())
+    if (e.kind == TruthEntry::Kind::Tick) ticks_ms.push_back(std::llround(e.t_s * 1000));
+  return ticks_ms;
+}
+
+// Every multiple of step_ms from step_ms to last_ms.
+std::vector<long long> every_ms(long long step_ms, long long last_ms) {
+  std::vector<long long> out;
+  for (long long ms = step_ms; ms <= last_ms; ms += step_ms) out.push_back(ms);
+  return out;
+}
+
+// The robot process's own ports for the fleet (open_fleet_ports, real sockets), each served
+// on a thread of its own until stop().
+class ServedPorts {
+ public:
+  ServedPorts(FleetSim& fleet, FleetLockstep& clock) : servers_(open_fleet_ports(fleet, clock, &error_)) {
+    if (servers_)
+      for (auto& s : *servers_) threads_.emplace_back([&s, this] { s.serve([this] { return stop_.load(); }, 1'000); });
+  }
+  ~ServedPorts() { stop(); }
+  bool ok() const { return servers_.has_value(); }
+  const std::string& error() const { return error_; }
+  void stop() {
+    stop_ = true;
+    for (auto& t : threads_) t.join();
+    threads_.clear();
+  }
+
+ private:
+  std::string error_;
+  std::optional<std::vector<PortServer>> servers_;
+  std::atomic<bool> stop_{false};
+  std::vector<std::thread> threads_;
+};
 
 // The grey robot `viewer` sees where the floor point (x, y) [m] projects; -1 off the image.
 int grey_seen(const Sim& viewer, double x_m, double y_m) {
@@ -264,10 +304,7 @@ TEST(FleetLockstep, TheClockStopsAtEveryTickEitherHostWaitsForAndADetachedOneHol
   std::vector<long long> expected_ms;
   for (int ms = 10; ms <= 1000; ms += 10)
     if ((ms % 50 == 0) || (ms % 30 == 0 && ms <= 600)) expected_ms.push_back(ms);
-  std::vector<long long> ticks_ms;
-  for (const TruthEntry& e : fleet.sim(0).truth_log())
-    if (e.kind == TruthEntry::Kind::Tick) ticks_ms.push_back(std::llround(e.t_s * 1000));
-  EXPECT_EQ(ticks_ms, expected_ms);
+  EXPECT_EQ(tick_times_ms(fleet, 0), expected_ms);
 }
 
 // The fleet clock with one robot done (the defect a two-robot run in the VM found: the
@@ -283,12 +320,9 @@ TEST(FleetLockstep, AnIdleControlHostDoesNotHoldTheFleetsClock) {
   const std::vector<FleetRobot> robots{{"clk-a-" + tag, {1, 1, route::Dir::E}}, {"clk-b-" + tag, {1, 3, route::Dir::E}}};
   FleetSim fleet(two_lane_world(), robots, noiseless_config());
   FleetLockstep clock(fleet);
+  ServedPorts ports(fleet, clock);
+  ASSERT_TRUE(ports.ok()) << ports.error();
   std::string error;
-  auto servers = open_fleet_ports(fleet, clock, &error);
-  ASSERT_TRUE(servers) << error;
-  std::atomic<bool> stop{false};
-  std::vector<std::thread> serving;
-  for (auto& s : *servers) serving.emplace_back([&s, &stop] { s.serve([&stop] { return stop.load(); }, 1'000); });
   // Both attached before either ticks (connect returns after the Hello, which the server
   // answers after its client hook attached the robot).
   auto a = control::RemoteHardwarePort::connect(robots[0].name, 2000, &error);
@@ -322,8 +356,7 @@ TEST(FleetLockstep, AnIdleControlHostDoesNotHoldTheFleetsClock) {
   b_done = true;
   b.reset();  // b leaves, so a's tick in flight completes and a sees b_done
   idle_host.join();
-  stop = true;
-  for (auto& t : serving) t.join();
+  ports.stop();
   EXPECT_FALSE(a_gave_up) << "the idle host held the clock: robot b could not move while it was attached";
   EXPECT_EQ(b_end_us, 2'000'000u);
   EXPECT_GE(a_steps, 39u);  // a ticked along with b's clock
@@ -353,12 +386,9 @@ TEST(FleetLockstep, APortWaitingOnAHeldClockServesTheLinkMeanwhile) {
     const char byte = 1;
     EXPECT_EQ(::write(wake[1], &byte, 1), 1);
   });
+  ServedPorts ports(fleet, clock);
+  ASSERT_TRUE(ports.ok()) << ports.error();
   std::string error;
-  auto servers = open_fleet_ports(fleet, clock, &error);
-  ASSERT_TRUE(servers) << error;
-  std::atomic<bool> stop{false};
-  std::vector<std::thread> serving;
-  for (auto& s : *servers) serving.emplace_back([&s, &stop] { s.serve([&stop] { return stop.load(); }, 1'000); });
   auto a = control::RemoteHardwarePort::connect(robots[0].name, 2000, &error);
   ASSERT_TRUE(a) << error;
   std::atomic<int> waits_returned{0};
@@ -379,8 +409,7 @@ TEST(FleetLockstep, APortWaitingOnAHeldClockServesTheLinkMeanwhile) {
   }
   const std::uint64_t end_us = a->now_us();
   a.reset();
-  stop = true;
-  for (auto& t : serving) t.join();
+  ports.stop();
   ::close(wake[0]);
   ::close(wake[1]);
   EXPECT_EQ(holds_seen.load(), 1);
@@ -388,12 +417,7 @@ TEST(FleetLockstep, APortWaitingOnAHeldClockServesTheLinkMeanwhile) {
   EXPECT_EQ(returned_at_service[0], returned_at_service[2]) << "a's wait returned while the clock was held";
   EXPECT_LE(returned_at_service[0], 2);  // held at the end of the 0.1 s tick
   EXPECT_EQ(end_us, 500'000u);
-  std::vector<long long> ticks_ms;
-  for (const TruthEntry& e : fleet.sim(0).truth_log())
-    if (e.kind == TruthEntry::Kind::Tick) ticks_ms.push_back(std::llround(e.t_s * 1000));
-  std::vector<long long> expected_ms;
-  for (long long ms = 50; ms <= 500; ms += 50) expected_ms.push_back(ms);
-  EXPECT_EQ(ticks_ms, expected_ms);
+  EXPECT_EQ(tick_times_ms(fleet, 0), every_ms(50, 500));
 }
 
 // A hold in one robot's schedule (sim_events.hpp, here robot b's sim=0.2:hold:kill) freezes
@@ -447,14 +471,7 @@ TEST(FleetLockstep, AHoldOfOneRobotFreezesEveryBodyUntilReleased) {
   host_b2.join();
   EXPECT_EQ(a_at_us.load(), 500'000u);
   EXPECT_EQ(holds_seen.load(), 1);
-  for (std::size_t i = 0; i < 2; ++i) {
-    std::vector<long long> ticks_ms;
-    for (const TruthEntry& e : fleet.sim(i).truth_log())
-      if (e.kind == TruthEntry::Kind::Tick) ticks_ms.push_back(std::llround(e.t_s * 1000));
-    std::vector<long long> expected_ms;
-    for (long long ms = 50; ms <= 500; ms += 50) expected_ms.push_back(ms);
-    EXPECT_EQ(ticks_ms, expected_ms) << "robot " << i;
-  }
+  for (std::size_t i = 0; i < 2; ++i) EXPECT_EQ(tick_times_ms(fleet, i), every_ms(50, 500)) << "robot " << i;
 }
 
 }  // namespace
