@@ -29,6 +29,7 @@ std::string FleetLink::add_node(std::uint8_t node, LinkListener& listener, LinkC
   // As HostLink's planner: Acks leave before the listener's work on a message (a fleet
   // re-plan), or the control hosts' RTO would time that work (PROTOCOL.md §12.4).
   config.ack_before_delivery = true;
+  config.rto_initial_us = kHostRtoInitial_us;
   if (std::string e = LinkEndpoint::check_config(config); !e.empty()) return e;
   slots_[node].endpoint.emplace(transport_, listener, config);
   slots_[node].endpoint->set_status(NodeStatus::Ready);  // as HostLink's: its heartbeats say "ready"

@@ -31,6 +31,7 @@ LinkConfig HostLink::config(Role role, std::uint8_t node, const std::optional<Ho
   // in a loaded VM): its Acks leave before that work, or the control host's RTO times the
   // planner instead of the bus and retransmits (PROTOCOL.md §12.4).
   c.ack_before_delivery = role == Role::Planner;
+  c.rto_initial_us = kHostRtoInitial_us;
   if (auth) c.auth = auth->key;
   return c;
 }

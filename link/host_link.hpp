@@ -48,6 +48,7 @@ class HostLink {
   HostLink& operator=(const HostLink&) = delete;
 
   LinkEndpoint& endpoint() { return endpoint_; }
+  const LinkEndpoint& endpoint() const { return endpoint_; }
   EndpointLoop& loop() { return loop_; }
   int fd() const { return transport_.fd(); }  // the socket, pollable (POLLIN: a frame may be read)
   std::uint16_t epoch() const { return endpoint_.local_epoch(); }

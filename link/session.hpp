@@ -87,6 +87,13 @@ struct LinkConfig {
   bool fd = false;
 };
 
+// The hosts' RTO before the first round trip is measured (HostLink, FleetLink). A peer
+// that has just started answers late (21 ms for the first Ack of a control host starting
+// its lockstep, in the VM), and LinkConfig's 20 ms repeated a session's first frames.
+// RFC 6298 starts at 1 s; a tenth of that costs a lost first frame 80 ms more, once per
+// session.
+constexpr std::uint32_t kHostRtoInitial_us = 100'000;
+
 enum class LinkState : std::uint8_t {
   Down,       // no peer heard (or silent for link_timeout_us); heartbeats only
   Handshake,  // peer epoch known, peer has not yet confirmed ours
@@ -181,7 +188,33 @@ enum class SendStatus : std::uint8_t {
   Invalid,     // wrong direction for this role, or a field out of range; never accepted
 };
 
-class LinkEndpoint {
+// What an application does with its end of a session: send, and ask how the session is.
+// LinkEndpoint is one (called on its owner's thread); LinkThread (link_thread.hpp) another,
+// whose endpoint runs on a thread of its own and whose calls take that thread's lock. The
+// planning host's code is written against this, so it runs over either.
+struct SessionSnapshot {
+  LinkState state = LinkState::Down;
+  std::uint16_t local_epoch = 0;
+  std::uint16_t peer_epoch = 0;
+  std::uint32_t rto_us = 0;  // [us] the sequenced stream's retransmission timeout now
+  LinkCounters counters;
+};
+
+class Session {
+ public:
+  virtual SendStatus send(const AppMessage& m, std::uint64_t now_us) = 0;
+  virtual SendStatus send_large(LargeKind kind, std::span<const std::uint8_t> bytes,
+                                std::uint64_t now_us) = 0;
+  virtual LinkState state() const = 0;
+  virtual bool large_in_progress() const = 0;
+  virtual SessionSnapshot snapshot() const = 0;  // a copy: O(sizeof(LinkCounters))
+  bool is_up() const { return state() == LinkState::Up; }
+
+ protected:
+  ~Session() = default;  // not owned through this interface
+};
+
+class LinkEndpoint final : public Session {
  public:
   // Both references must outlive the endpoint. O(1); sends nothing until poll(). Never
   // throws: a config that check_config() refuses leaves the endpoint inert — config_error()
@@ -193,11 +226,11 @@ class LinkEndpoint {
   const std::string& config_error() const { return config_error_; }
 
   // O(1). Accepted while Down/Handshake too: the frame goes out once the session is up.
-  SendStatus send(const AppMessage& m, std::uint64_t now_us);
+  SendStatus send(const AppMessage& m, std::uint64_t now_us) override;
   // O(len) copy; one large message in flight per direction (WindowFull while one is).
   // Invalid when longer than kMaxLargeMessage.
   SendStatus send_large(LargeKind kind, std::span<const std::uint8_t> bytes,
-                        std::uint64_t now_us);
+                        std::uint64_t now_us) override;
 
   // O(kRxWindow) worst case. Counts and drops anything malformed or stale; may deliver
   // messages and events to the listener. Never transmits (acks go out at the next poll()).
@@ -208,12 +241,14 @@ class LinkEndpoint {
   std::uint64_t next_deadline_us(std::uint64_t now_us) const;
 
   void set_status(NodeStatus s) { status_ = s; }  // goes out in the next heartbeat
-  LinkState state() const { return state_; }
-  bool is_up() const { return state_ == LinkState::Up; }
+  LinkState state() const override { return state_; }
   std::uint16_t local_epoch() const { return config_.local_epoch; }
   std::uint16_t peer_epoch() const { return peer_epoch_; }
   std::size_t tx_free_slots() const { return kTxWindow - tx_count_; }
-  bool large_in_progress() const { return bulk_tx_.active() || large_unacked_; }
+  bool large_in_progress() const override { return bulk_tx_.active() || large_unacked_; }
+  SessionSnapshot snapshot() const override {
+    return {state_, config_.local_epoch, peer_epoch_, rto_.rto_us(), counters_};
+  }
   std::uint32_t current_rto_us() const { return rto_.rto_us(); }
   // The wait after a round of SegmentData frames (PROTOCOL.md §12.4): its own estimate from
   // BlockAck round trips, which the peer sends at once (no ack delay in them); the sequenced

@@ -63,7 +63,8 @@ class PlannerLinkServer final : public link::LinkListener {
   std::optional<std::string> begin(route::State present, route::State goal,
                                    const std::vector<JournalEvent>& replay);
 
-  void attach(link::LinkEndpoint& endpoint) { endpoint_ = &endpoint; }
+  // The session it sends on: a LinkEndpoint on this thread, or a LinkThread.
+  void attach(link::Session& session) { endpoint_ = &session; }
 
   void on_message(const link::AppMessage& m) override;
   void on_large_message(link::LargeKind kind, std::span<const std::uint8_t> bytes) override;
@@ -129,7 +130,7 @@ class PlannerLinkServer final : public link::LinkListener {
   Planner& planner_;
   PlanJournal* journal_;
   std::FILE* log_;
-  link::LinkEndpoint* endpoint_ = nullptr;
+  link::Session* endpoint_ = nullptr;
   std::deque<Handed> handed_;                  // oldest first
   std::vector<std::uint32_t> cancel_sent_;     // planner ids a Cancel went out for
   std::uint64_t now_us_ = 0;

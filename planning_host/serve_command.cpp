@@ -8,7 +8,7 @@
 #include <memory>
 #include <optional>
 
-#include "link/host_link.hpp"
+#include "link/link_thread.hpp"
 #include "planning_host/console/console_cli.hpp"
 #include "planning_host/console/console_view.hpp"
 #include "planning_host/link_server.hpp"
@@ -128,11 +128,12 @@ void write_transport(std::ostream& o, const link::SocketCanCounters& t) {
 }
 
 void write_report(const std::string& path, const char* outcome, const Planner& planner,
-                  const PlannerLinkServer& server, const link::LinkEndpoint& ep,
+                  const PlannerLinkServer& server, const link::Session& session,
                   const link::SocketCanCounters& transport, double elapsed_s) {
   std::ofstream o(path);
   const auto& s = server.stats();
-  const auto& c = ep.counters();
+  const link::SessionSnapshot snap = session.snapshot();
+  const auto& c = snap.counters;
   o << "{\n  \"outcome\": \"" << outcome << "\",\n"
     << "  \"goal\": \"" << route::to_string(planner.goal()) << "\",\n"
     << "  \"present\": \"" << route::to_string(planner.present_state()) << "\",\n"
@@ -237,14 +238,15 @@ int run_serve_command(const std::vector<std::string>& args) {
   PlannerLinkServer server(planner, o.journal_path.empty() ? nullptr : &journal, log);
   if (auto err = server.begin(*o.from, *o.to, replay)) return bad(*err);
 
-  auto host = std::make_unique<link::HostLink>(o.iface, link::Role::Planner, static_cast<std::uint8_t>(o.node), server, auth, o.fd);
+  // The session runs on a thread of its own (link_thread.hpp): it keeps acknowledging the
+  // control host while this thread plans and journals on what it delivered.
+  auto host = std::make_unique<link::LinkThread>(o.iface, link::Role::Planner, static_cast<std::uint8_t>(o.node), auth, o.fd);
   if (!host->ok()) {
     std::cerr << "planning_host serve: " << host->error() << "\n";
     return 4;
   }
-  link::LinkEndpoint& endpoint = host->endpoint();
-  link::EndpointLoop& loop = host->loop();
-  server.attach(endpoint);
+  server.attach(*host);
+  host->start();
   server.set_interactive(o.interactive);
   bool announced = false;  // interactive: this goal's end was logged
 
@@ -258,13 +260,13 @@ int run_serve_command(const std::vector<std::string>& args) {
   const char* outcome = "timeout";
   int status = 3;
   while (!g_stop) {
-    loop.step(20'000);
+    host->deliver(server, 20'000);
     const std::uint64_t now = link::monotonic_now_us();
     if (console) take_operator_commands(console->hub, [&server](const OperatorCommand& c) { return server.operate(c); });
     server.pump(now);
     if (console) {
       if (console->truth) console->view.set_truth(console->truth->latest());
-      console->view.update(planner, server, &endpoint, now, console->hub);
+      console->view.update(planner, server, host.get(), now, console->hub);
     }
     if (!o.history_path.empty() && planner.history().entries().size() != history_saved) {
       if (auto err = planner.history().save(o.history_path)) std::cerr << "planning_host serve: " << *err << "\n";
@@ -284,7 +286,7 @@ int run_serve_command(const std::vector<std::string>& args) {
     }
     if (server.finished() || server.quit_requested()) {
       // Let the last acknowledgements go out before leaving the bus.
-      loop.run_for(300'000);
+      host->deliver_for(server, 300'000);
       const bool goal = planner.status() == PlannerStatus::AtGoal;
       const bool unreachable = planner.status() == PlannerStatus::Unreachable;
       outcome = goal ? "goal" : unreachable ? "unreachable" : "quit";
@@ -301,7 +303,7 @@ int run_serve_command(const std::vector<std::string>& args) {
     }
   }
   if (g_stop) { outcome = "stopped"; status = 3; }
-  if (console) console->view.update(planner, server, &endpoint, link::monotonic_now_us() + 1'000'000, console->hub);
+  if (console) console->view.update(planner, server, host.get(), link::monotonic_now_us() + 1'000'000, console->hub);
   const double elapsed = static_cast<double>(link::monotonic_now_us() - t0) / 1e6;
   if (!o.trace_path.empty()) {
     std::ofstream t(o.trace_path);
@@ -309,7 +311,7 @@ int run_serve_command(const std::vector<std::string>& args) {
   }
   if (log) std::fprintf(log, "[plan] transport counters: %s\n", link::describe_socketcan_counters(host->transport_counters()).c_str());
   if (!o.report_path.empty())
-    write_report(o.report_path, outcome, planner, server, endpoint, host->transport_counters(), elapsed);
+    write_report(o.report_path, outcome, planner, server, *host, host->transport_counters(), elapsed);
   return status;
 }
 

@@ -40,6 +40,11 @@ rig_add_gtest(link_backpressure_test LABEL can
   SOURCES link_backpressure_test.cpp
   LIBS rig_link)
 
+# The planning host's session on its own thread (link/link_thread.hpp).
+rig_add_gtest(link_thread_test LABEL can
+  SOURCES link_thread_test.cpp
+  LIBS rig_link)
+
 rig_add_gtest(candecode_live_test LABEL can
   SOURCES candecode_live_test.cpp
   LIBS rig_link)

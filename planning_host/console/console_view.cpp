@@ -51,14 +51,15 @@ json route_json(const RoutePss& pss) {
   return out;
 }
 
-json link_json(const link::LinkEndpoint* ep, double fps_sent, double fps_received) {
+json link_json(const link::Session* ep, double fps_sent, double fps_received) {
   if (!ep) return {{"state", "none"}};
-  const auto& c = ep->counters();
+  const link::SessionSnapshot snap = ep->snapshot();
+  const auto& c = snap.counters;
   json errors = json::object();
   for (std::size_t i = 1; i < link::kFrameErrorCount; ++i)
     if (c.frame_errors[i]) errors[std::string(link::frame_error_name(static_cast<link::FrameError>(i)))] = c.frame_errors[i];
-  return {{"state", std::string(link::link_state_name(ep->state()))}, {"epoch", ep->local_epoch()},
-          {"peer_epoch", ep->peer_epoch()}, {"frames_sent", c.frames_sent}, {"frames_received", c.frames_received},
+  return {{"state", std::string(link::link_state_name(snap.state))}, {"epoch", snap.local_epoch},
+          {"peer_epoch", snap.peer_epoch}, {"frames_sent", c.frames_sent}, {"frames_received", c.frames_received},
           {"frames_retransmitted", c.frames_retransmitted}, {"duplicates_dropped", c.duplicates_dropped},
           {"link_up", c.link_up}, {"link_down", c.link_down}, {"peer_restarts", c.peer_restarts},
           {"fps_sent", fps_sent}, {"fps_received", fps_received}, {"errors", errors}};
@@ -122,9 +123,10 @@ void ConsoleView::take_events(const Planner& planner, ConsoleHub& hub) {
   }
 }
 
-void ConsoleView::note_rates(const link::LinkEndpoint* ep, std::uint64_t now_us) {
+void ConsoleView::note_rates(const link::Session* ep, std::uint64_t now_us) {
   if (!ep) return;
-  const auto& c = ep->counters();
+  const link::SessionSnapshot snap = ep->snapshot();
+  const auto& c = snap.counters;
   if (rate_t_us_ == 0) {
     rate_t_us_ = now_us;
     rate_sent_ = c.frames_sent;
@@ -164,7 +166,7 @@ json world_json(const std::optional<WorldOffer>& world) {
 }  // namespace
 
 std::string ConsoleView::snapshot(const Planner& planner, const PlannerLinkServer& server,
-                                  const link::LinkEndpoint* endpoint, const HubStats& hub, std::uint64_t now_us) const {
+                                  const link::Session* endpoint, const HubStats& hub, std::uint64_t now_us) const {
   const RoutePss& pss = planner.pss();
   json deq_e = json::array();
   for (const Recent& r : recent_)
@@ -218,7 +220,7 @@ std::string ConsoleView::snapshot(const Planner& planner, const PlannerLinkServe
   return j.dump();
 }
 
-void ConsoleView::update(const Planner& planner, const PlannerLinkServer& server, const link::LinkEndpoint* endpoint,
+void ConsoleView::update(const Planner& planner, const PlannerLinkServer& server, const link::Session* endpoint,
                          std::uint64_t now_us, ConsoleHub& hub) {
   if (!pacer_.due(observe(planner, server, endpoint, now_us, hub), now_us)) return;
   hub.publish_snapshot(snapshot(planner, server, endpoint, hub.stats(), now_us));
@@ -231,7 +233,7 @@ bool SnapshotPacer::due(bool dirty, std::uint64_t now_us) const {
   return gap >= min_interval_us_ && (dirty || gap >= kMaxSnapshotGap_us);
 }
 
-bool ConsoleView::observe(const Planner& planner, const PlannerLinkServer& server, const link::LinkEndpoint* endpoint,
+bool ConsoleView::observe(const Planner& planner, const PlannerLinkServer& server, const link::Session* endpoint,
                           std::uint64_t now_us, ConsoleHub& hub) {
   take_events(planner, hub);
   note_rates(endpoint, now_us);

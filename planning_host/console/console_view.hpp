@@ -41,12 +41,12 @@ class ConsoleView {
  public:
   explicit ConsoleView(std::uint64_t min_interval_us = 50'000) : pacer_(min_interval_us) {}
   // `endpoint` may be null (no link yet). Publishes into `hub`.
-  void update(const Planner& planner, const PlannerLinkServer& server, const link::LinkEndpoint* endpoint,
+  void update(const Planner& planner, const PlannerLinkServer& server, const link::Session* endpoint,
               std::uint64_t now_us, ConsoleHub& hub);
   // update() in two halves, for a view that publishes several robots' snapshots as one
   // (planning_host/fleet/fleet_console.hpp): observe() publishes the new trace events and
   // says whether anything changed since the last snapshot; published() notes one went out.
-  bool observe(const Planner& planner, const PlannerLinkServer& server, const link::LinkEndpoint* endpoint,
+  bool observe(const Planner& planner, const PlannerLinkServer& server, const link::Session* endpoint,
                std::uint64_t now_us, ConsoleHub& hub);
   void published() { dirty_ = false; }
   // A fleet's robot: its events carry "robot": NAME.
@@ -58,7 +58,7 @@ class ConsoleView {
     truth_ = std::move(truth);
   }
   // The snapshot as update() would publish it now (tests, `status`).
-  std::string snapshot(const Planner& planner, const PlannerLinkServer& server, const link::LinkEndpoint* endpoint,
+  std::string snapshot(const Planner& planner, const PlannerLinkServer& server, const link::Session* endpoint,
                        const HubStats& hub, std::uint64_t now_us) const;
 
  private:
@@ -69,7 +69,7 @@ class ConsoleView {
     std::string status;  // done, failed, cancelled
   };
   void take_events(const Planner& planner, ConsoleHub& hub);
-  void note_rates(const link::LinkEndpoint* endpoint, std::uint64_t now_us);
+  void note_rates(const link::Session* endpoint, std::uint64_t now_us);
 
   SnapshotPacer pacer_;
   std::string robot_;  // empty: the one robot of `planning_host serve`

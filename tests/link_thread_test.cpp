@@ -1,0 +1,154 @@
+// LinkThread on real SocketCAN (label can): the planner's session keeps acknowledging while
+// its owner is busy on a delivery, and the bounded queue between them loses nothing.
+// The owner here blocks on its first message until the test releases it — an event, not a
+// time — so "acknowledged while the owner works" is checked without any clock: with the
+// endpoint on the owner's thread (HostLink), no Ack could leave until the release.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <future>
+#include <mutex>
+#include <thread>
+
+#include "link/host_link.hpp"
+#include "link/link_thread.hpp"
+#include "link/messages.hpp"
+#include "tests/can_test_support.hpp"
+
+namespace rig::link {
+namespace {
+
+constexpr std::uint8_t kNode = 7;
+
+// The planner's owner: blocks in its first on_message until released; records everything.
+class BlockingOwner final : public LinkListener {
+ public:
+  explicit BlockingOwner(std::shared_future<void> release) : release_(std::move(release)) {}
+  void on_message(const AppMessage& m) override {
+    if (!blocked_once_) {
+      blocked_once_ = true;
+      blocking_ = true;
+      release_.wait();
+      blocking_ = false;
+    }
+    std::lock_guard lock(mutex_);
+    messages_.push_back(m);
+  }
+  void on_large_message(LargeKind, std::span<const std::uint8_t>) override {}
+  void on_link_event(const LinkEvent&) override {}
+  bool blocking() const { return blocking_; }
+  std::vector<AppMessage> messages() const {
+    std::lock_guard lock(mutex_);
+    return messages_;
+  }
+
+ private:
+  std::shared_future<void> release_;
+  bool blocked_once_ = false;
+  std::atomic<bool> blocking_{false};
+  mutable std::mutex mutex_;
+  std::vector<AppMessage> messages_;
+};
+
+struct Ignore final : LinkListener {
+  void on_message(const AppMessage&) override {}
+  void on_large_message(LargeKind, std::span<const std::uint8_t>) override {}
+  void on_link_event(const LinkEvent&) override {}
+};
+
+ExecReportMsg report(std::uint32_t i) {
+  return ExecReportMsg{.action_id = static_cast<ActionId>(i), .heading = route::Dir::E};
+}
+
+// The owner's thread: hands the planner's deliveries to the owner until destroyed, which
+// releases the owner first (so a failed assertion never leaves a thread blocked).
+class OwnerThread {
+ public:
+  OwnerThread(LinkThread& link, std::promise<void>& release, BlockingOwner& owner)
+      : release_(release), thread_([this, &link, &owner] {
+          while (!stop_) link.deliver(owner, 20'000);
+        }) {}
+  ~OwnerThread() {
+    release();
+    stop_ = true;
+    thread_.join();
+  }
+  void release() {
+    if (!released_) release_.set_value();
+    released_ = true;
+  }
+
+ private:
+  std::promise<void>& release_;
+  bool released_ = false;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+TEST(LinkThread, AcknowledgesWhileTheOwnerWorksAndLosesNothingPastItsQueue) {
+  RIG_REQUIRE_CAN("vcan0");
+  test::ScopedLink links;
+  ASSERT_TRUE(links.add_vcan("rigthr0"));
+
+  LinkThread planner("rigthr0", Role::Planner, kNode);
+  ASSERT_TRUE(planner.ok()) << planner.error();
+  Ignore host_rx;
+  HostLink host("rigthr0", Role::ControlHost, kNode, host_rx);
+  ASSERT_TRUE(host.ok()) << host.error();
+  std::promise<void> release;
+  BlockingOwner owner(release.get_future().share());
+  planner.start();
+  OwnerThread owner_thread(planner, release, owner);
+
+  LinkEndpoint& ep = host.endpoint();
+  ASSERT_TRUE(host.loop().run_until([&] { return ep.is_up() && planner.is_up(); }, 30'000'000));
+
+  // 1. The first report reaches the owner, who blocks on it.
+  ASSERT_EQ(ep.send(report(0), monotonic_now_us()), SendStatus::Accepted);
+  ASSERT_TRUE(host.loop().run_until([&] { return owner.blocking(); }, 30'000'000));
+
+  // 2. While it blocks, more reports go out and every one is acknowledged: the session
+  //    runs without the owner. More are sent than the queue holds, so the queue fills and
+  //    the planner's endpoint holds the rest unacknowledged (back-pressure).
+  constexpr std::uint32_t kReports = LinkThread::kMaxQueued + 40;
+  std::uint32_t sent = 1;
+  const auto send_more = [&] {
+    while (sent < kReports && ep.send(report(sent), monotonic_now_us()) == SendStatus::Accepted) ++sent;
+  };
+  // The end state is exact: one report with the owner, kMaxQueued queued, and the
+  // sender's whole window held behind them (reached once the sender has read the Acks of
+  // the queued ones; an unbounded queue would take all kReports).
+  const bool held = host.loop().run_until(
+      [&] {
+        send_more();
+        return planner.deliveries_queued_max() >= LinkThread::kMaxQueued && ep.tx_free_slots() == 0 &&
+               sent >= 1 + LinkThread::kMaxQueued + kTxWindow;
+      },
+      60'000'000);
+  ASSERT_TRUE(held) << "the queue never filled while the owner blocked: " << sent << " sent, "
+                    << ep.counters().acks_received << " acks received, queue high-water mark "
+                    << planner.deliveries_queued_max();
+  EXPECT_TRUE(owner.blocking());
+  EXPECT_EQ(planner.deliveries_queued_max(), LinkThread::kMaxQueued) << "the queue outgrew its bound";
+  EXPECT_EQ(sent, 1 + LinkThread::kMaxQueued + kTxWindow);
+  EXPECT_GE(ep.counters().acks_received, 1u);
+
+  // 3. Released, the owner gets every report exactly once, in order.
+  owner_thread.release();
+  const bool all = host.loop().run_until(
+      [&] {
+        send_more();
+        return owner.messages().size() == kReports;
+      },
+      60'000'000);
+  ASSERT_TRUE(all) << owner.messages().size() << " of " << kReports << " delivered";
+  const std::vector<AppMessage> got = owner.messages();
+  for (std::uint32_t i = 0; i < kReports; ++i) EXPECT_EQ(got[i], AppMessage(report(i))) << "report " << i;
+  EXPECT_EQ(planner.snapshot().counters.messages_delivered, kReports);
+  std::printf("LinkThread: %u reports, queue high-water mark %llu, control host retransmitted %llu frames\n",
+              kReports, static_cast<unsigned long long>(planner.deliveries_queued_max()),
+              static_cast<unsigned long long>(ep.counters().frames_retransmitted));
+}
+
+}  // namespace
+}  // namespace rig::link
