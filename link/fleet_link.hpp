@@ -40,7 +40,18 @@ struct FleetLinkCounters {
   std::uint64_t conflicts = 0;               // nodes found claimed by two control hosts
 };
 
-class FleetLink {
+// A fleet's sessions as the planning host's code reads them: a FleetLink on its own thread,
+// or a ThreadedFleetLink (link_thread.hpp) from the planner's thread under its lock.
+class FleetSessions {
+ public:
+  virtual const Session* session(std::uint8_t node) const = 0;  // nullptr: no session
+  virtual bool in_conflict(std::uint8_t node) const = 0;
+
+ protected:
+  ~FleetSessions() = default;
+};
+
+class FleetLink final : public FleetSessions {
  public:
   static constexpr std::size_t kSlots = kMaxNodeId + 1;  // index = node id; 0 unused
   // Heartbeats of a replaced epoch, heard while the newer one is alive, that make a
@@ -68,7 +79,9 @@ class FleetLink {
   // deadline is due), handles up to 256 frames, polls. Returns the frames handled.
   std::size_t step(std::uint64_t max_wait_us);
 
-  bool in_conflict(std::uint8_t node) const { return node < kSlots && slots_[node].conflict; }
+  bool in_conflict(std::uint8_t node) const override { return node < kSlots && slots_[node].conflict; }
+  const Session* session(std::uint8_t node) const override { return endpoint(node); }
+  int fd() const { return transport_.fd(); }  // the transport's socket (-1: none)
   // Called once per node found in conflict, with a message naming it; may allocate.
   void set_conflict_handler(std::function<void(std::uint8_t node, const std::string& message)> h) {
     conflict_handler_ = std::move(h);

@@ -131,6 +131,7 @@ void PlannerLinkServer::on_message(const link::AppMessage& m) {
 
 void PlannerLinkServer::take_request(std::uint32_t want) {
   ++stats_.requests;
+  asked_since_report_ = true;
   if (paused_ || planner_.open_question() || !gate_open()) {
     held_want_ = want;
     return;
@@ -174,6 +175,7 @@ void PlannerLinkServer::take_report(const link::ExecReportMsg& m) {
     ++stats_.duplicate_reports;
     return;
   }
+  asked_since_report_ = false;
   if (m.far_decision_point()) {
     // The absolute decision point comes in the ResyncState right behind it.
     far_report_ = m;

@@ -98,6 +98,11 @@ class PlannerLinkServer final : public link::LinkListener {
 
   // The run is over: the goal was reached and reported, or it is unreachable.
   bool finished() const;
+  // The control host has asked for actions since its last report. At the end of a run it
+  // does so once it has reported the last action: a planner that leaves the bus before
+  // that request is in leaves it repeating the request to nobody (seen 445 ms after the
+  // last report in the loaded VM, 145 ms after the planner's 300 ms drain).
+  bool asked_since_last_report() const { return asked_since_report_; }
   const LinkServerStats& stats() const { return stats_; }
   std::size_t handed() const { return handed_.size(); }
   // The link id of a handed action the control host holds (sent in this session).
@@ -139,7 +144,8 @@ class PlannerLinkServer final : public link::LinkListener {
   bool paused_ = false;
   bool interactive_ = false;
   bool quit_requested_ = false;
-  bool live_goal_started_ = false;  // operate() has already started the new goal
+  bool live_goal_started_ = false;
+  bool asked_since_report_ = false;  // an ActionRequest came after the last new report  // operate() has already started the new goal
   std::uint32_t held_want_ = 0;  // the last request that came in during a pause or an open question
   std::uint32_t questions_recorded_ = 0;  // the planner's questions journalled so far
   std::vector<std::pair<std::uint32_t, link::ActionId>> wire_ids_;  // wire id = planner id + id_skip_; grows by the gap per failure

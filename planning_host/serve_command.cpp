@@ -29,6 +29,9 @@ const char* const kServeDescription =
 const char* const kServeFooter =
     "Exit status: 0 goal reached, 2 unreachable, 1 bad input, 3 timeout (or quit before the goal), 4 CAN failure.\n";
 constexpr int kBadInput = 1;
+// [us] the longest the planner waits at the end for the control host's last request (a
+// control host that died meanwhile is not waited for longer).
+constexpr std::uint64_t kSettle_us = 5'000'000;
 
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
@@ -240,12 +243,13 @@ int run_serve_command(const std::vector<std::string>& args) {
 
   // The session runs on a thread of its own (link_thread.hpp): it keeps acknowledging the
   // control host while this thread plans and journals on what it delivered.
-  auto host = std::make_unique<link::LinkThread>(o.iface, link::Role::Planner, static_cast<std::uint8_t>(o.node), auth, o.fd);
+  auto host = std::make_unique<link::ThreadedHostLink>(o.iface, link::Role::Planner, static_cast<std::uint8_t>(o.node),
+                                                      server, auth, o.fd);
   if (!host->ok()) {
     std::cerr << "planning_host serve: " << host->error() << "\n";
     return 4;
   }
-  server.attach(*host);
+  server.attach(host->session());
   host->start();
   server.set_interactive(o.interactive);
   bool announced = false;  // interactive: this goal's end was logged
@@ -260,13 +264,13 @@ int run_serve_command(const std::vector<std::string>& args) {
   const char* outcome = "timeout";
   int status = 3;
   while (!g_stop) {
-    host->deliver(server, 20'000);
+    host->deliver(20'000);
     const std::uint64_t now = link::monotonic_now_us();
     if (console) take_operator_commands(console->hub, [&server](const OperatorCommand& c) { return server.operate(c); });
     server.pump(now);
     if (console) {
       if (console->truth) console->view.set_truth(console->truth->latest());
-      console->view.update(planner, server, host.get(), now, console->hub);
+      console->view.update(planner, server, &host->session(), now, console->hub);
     }
     if (!o.history_path.empty() && planner.history().entries().size() != history_saved) {
       if (auto err = planner.history().save(o.history_path)) std::cerr << "planning_host serve: " << *err << "\n";
@@ -285,8 +289,12 @@ int run_serve_command(const std::vector<std::string>& args) {
       continue;  // no timeout while the rig waits for its operator
     }
     if (server.finished() || server.quit_requested()) {
-      // Let the last acknowledgements go out before leaving the bus.
-      host->deliver_for(server, 300'000);
+      // Stay until the control host has asked for more after its last report (it then
+      // holds nothing; leaving earlier leaves it repeating that request to nobody), at most
+      // kSettle_us; then let the last acknowledgements go out before leaving the bus.
+      for (const std::uint64_t end = now + kSettle_us; !server.asked_since_last_report() && link::monotonic_now_us() < end;)
+        host->deliver(20'000);
+      host->deliver_for(300'000);
       const bool goal = planner.status() == PlannerStatus::AtGoal;
       const bool unreachable = planner.status() == PlannerStatus::Unreachable;
       outcome = goal ? "goal" : unreachable ? "unreachable" : "quit";
@@ -303,7 +311,7 @@ int run_serve_command(const std::vector<std::string>& args) {
     }
   }
   if (g_stop) { outcome = "stopped"; status = 3; }
-  if (console) console->view.update(planner, server, host.get(), link::monotonic_now_us() + 1'000'000, console->hub);
+  if (console) console->view.update(planner, server, &host->session(), link::monotonic_now_us() + 1'000'000, console->hub);
   const double elapsed = static_cast<double>(link::monotonic_now_us() - t0) / 1e6;
   if (!o.trace_path.empty()) {
     std::ofstream t(o.trace_path);
@@ -311,7 +319,7 @@ int run_serve_command(const std::vector<std::string>& args) {
   }
   if (log) std::fprintf(log, "[plan] transport counters: %s\n", link::describe_socketcan_counters(host->transport_counters()).c_str());
   if (!o.report_path.empty())
-    write_report(o.report_path, outcome, planner, server, *host, host->transport_counters(), elapsed);
+    write_report(o.report_path, outcome, planner, server, host->session(), host->transport_counters(), elapsed);
   return status;
 }
 

@@ -147,11 +147,17 @@ struct Outcome {
   bool goal = false;
   std::vector<std::uint16_t> executed;
   std::size_t failures = 0, reported = 0, restarts_seen = 0, stale_dropped = 0;
+  // settle: at the goal, the planner goes on until the control host has asked for more.
+  bool asked_when_finished = false;         // asked_since_last_report() at finished()
+  std::uint64_t asked_after_us = 0;         // how long after finished() it asked [us, simulated]
+  std::size_t ctrl_unacked_at_the_end = 0;  // control host frames unacknowledged when the planner left
+  std::uint64_t ctrl_retransmitted = 0;
 };
 
 // Runs §3.1 with (7,9) blocked. kill_after_reports > 0: the planning host is dropped (as by
 // SIGKILL: nothing flushed but its journal) after that many reports and a new one resumes.
-Outcome run_section31(std::uint64_t seed, const link::BusFaults& faults, std::size_t kill_after_reports) {
+Outcome run_section31(std::uint64_t seed, const link::BusFaults& faults, std::size_t kill_after_reports,
+                      bool settle = false) {
   const route::RouteMap map = etl_map();
   const route::State from{3, 3, route::Dir::S}, to{15, 9, route::Dir::E};
   const std::string journal = (std::filesystem::temp_directory_path() /
@@ -190,11 +196,27 @@ Outcome run_section31(std::uint64_t seed, const link::BusFaults& faults, std::si
       host = std::make_unique<PlanningHost>(map, plan_port, 200, journal, from, to);
       EXPECT_TRUE(host->resumed);
     }
-    if (host->server.finished()) {
+    if (host->server.finished() && !out.goal) {
       out.goal = host->planner.status() == planning::PlannerStatus::AtGoal;
+      out.asked_when_finished = host->server.asked_since_last_report();
+      out.asked_after_us = now;
+      if (!settle) break;
+    }
+    // As serve: once the control host has asked, 300 ms for the last Acks, then leave.
+    if (settle && out.goal && host->server.asked_since_last_report() && out.asked_after_us < now) {
+      out.asked_after_us = now - out.asked_after_us;
+      for (const std::uint64_t end = now + 300'000; now < end; now += 1000) {
+        bus.advance_to(now);
+        while (plan_port.receive(f)) host->endpoint->on_frame(f, now);
+        while (ctrl_port.receive(f)) ctrl.on_frame(f, now);
+        host->endpoint->poll(now);
+        ctrl.poll(now);
+      }
+      out.ctrl_unacked_at_the_end = link::kTxWindow - ctrl.tx_free_slots();
       break;
     }
   }
+  out.ctrl_retransmitted = ctrl.counters().frames_retransmitted;
   out.executed = exec.executed;
   for (const auto& e : host->planner.trace()) {
     if (e.type == planning::TraceType::Exec && !e.ok) ++out.failures;
@@ -224,6 +246,20 @@ TEST(LinkApp, Section31ReachesTheGoalWithOneFailure) {
   // go-ahead, turn-left, go-ahead (fails at (7,9)); then the re-planned route.
   ASSERT_GE(o.executed.size(), 4u);
   EXPECT_EQ(o.executed[2], 3);
+}
+
+// The end of a run (serve's settle): the final report finishes the run before the control
+// host's request for more is in; a planner that left then would leave that request
+// unacknowledged, repeated to nobody. Waiting for asked_since_last_report() leaves
+// nothing unacknowledged and nothing repeated.
+TEST(LinkApp, AtTheGoalThePlannerWaitsForTheControlHostsLastRequest) {
+  const Outcome o = run_section31(1, {}, 0, true);
+  ASSERT_TRUE(o.goal);
+  EXPECT_FALSE(o.asked_when_finished) << "the request came before the last report";
+  EXPECT_GT(o.asked_after_us, 0u) << "the planner never saw the control host ask after the goal";
+  EXPECT_LT(o.asked_after_us, 1'000'000u);
+  EXPECT_EQ(o.ctrl_unacked_at_the_end, 0u);
+  EXPECT_EQ(o.ctrl_retransmitted, 0u) << "a fault-free run";
 }
 
 TEST(LinkApp, ExactlyOnceUnderLossDuplicationReorderCorruption) {

@@ -64,9 +64,9 @@ ExecReportMsg report(std::uint32_t i) {
 // releases the owner first (so a failed assertion never leaves a thread blocked).
 class OwnerThread {
  public:
-  OwnerThread(LinkThread& link, std::promise<void>& release, BlockingOwner& owner)
-      : release_(release), thread_([this, &link, &owner] {
-          while (!stop_) link.deliver(owner, 20'000);
+  OwnerThread(ThreadedHostLink& link, std::promise<void>& release)
+      : release_(release), thread_([this, &link] {
+          while (!stop_) link.deliver(20'000);
         }) {}
   ~OwnerThread() {
     release();
@@ -90,18 +90,18 @@ TEST(LinkThread, AcknowledgesWhileTheOwnerWorksAndLosesNothingPastItsQueue) {
   test::ScopedLink links;
   ASSERT_TRUE(links.add_vcan("rigthr0"));
 
-  LinkThread planner("rigthr0", Role::Planner, kNode);
+  std::promise<void> release;
+  BlockingOwner owner(release.get_future().share());
+  ThreadedHostLink planner("rigthr0", Role::Planner, kNode, owner);
   ASSERT_TRUE(planner.ok()) << planner.error();
   Ignore host_rx;
   HostLink host("rigthr0", Role::ControlHost, kNode, host_rx);
   ASSERT_TRUE(host.ok()) << host.error();
-  std::promise<void> release;
-  BlockingOwner owner(release.get_future().share());
   planner.start();
-  OwnerThread owner_thread(planner, release, owner);
+  OwnerThread owner_thread(planner, release);
 
   LinkEndpoint& ep = host.endpoint();
-  ASSERT_TRUE(host.loop().run_until([&] { return ep.is_up() && planner.is_up(); }, 30'000'000));
+  ASSERT_TRUE(host.loop().run_until([&] { return ep.is_up() && planner.session().is_up(); }, 30'000'000));
 
   // 1. The first report reaches the owner, who blocks on it.
   ASSERT_EQ(ep.send(report(0), monotonic_now_us()), SendStatus::Accepted);
@@ -144,7 +144,7 @@ TEST(LinkThread, AcknowledgesWhileTheOwnerWorksAndLosesNothingPastItsQueue) {
   ASSERT_TRUE(all) << owner.messages().size() << " of " << kReports << " delivered";
   const std::vector<AppMessage> got = owner.messages();
   for (std::uint32_t i = 0; i < kReports; ++i) EXPECT_EQ(got[i], AppMessage(report(i))) << "report " << i;
-  EXPECT_EQ(planner.snapshot().counters.messages_delivered, kReports);
+  EXPECT_EQ(planner.session().snapshot().counters.messages_delivered, kReports);
   std::printf("LinkThread: %u reports, queue high-water mark %llu, control host retransmitted %llu frames\n",
               kReports, static_cast<unsigned long long>(planner.deliveries_queued_max()),
               static_cast<unsigned long long>(ep.counters().frames_retransmitted));

@@ -12,8 +12,8 @@ namespace {
 
 json state_json(const route::State& s) { return {{"x", s.x}, {"y", s.y}, {"dir", std::string(1, route::dir_letter(s.dir))}}; }
 
-const link::LinkEndpoint* endpoint_of(const link::FleetLink* link, const FleetServer& fleet, std::size_t i) {
-  return link ? link->endpoint(fleet.spec(i).node) : nullptr;
+const link::Session* endpoint_of(const link::FleetSessions* link, const FleetServer& fleet, std::size_t i) {
+  return link ? link->session(fleet.spec(i).node) : nullptr;
 }
 
 json robot_head(const FleetServer& fleet, std::size_t i) {
@@ -21,7 +21,7 @@ json robot_head(const FleetServer& fleet, std::size_t i) {
 }
 
 // Robot i's place in the fleet plan.
-json progress_json(const FleetServer& fleet, const link::FleetLink* link, std::size_t i) {
+json progress_json(const FleetServer& fleet, const link::FleetSessions* link, std::size_t i) {
   const FleetServer::RobotProgress p = fleet.progress(i);
   json waits = json::array();
   for (const StepRef& d : p.waits_for)
@@ -63,7 +63,7 @@ FleetConsoleView::FleetConsoleView(const FleetServer& fleet, std::uint64_t min_i
   }
 }
 
-std::string FleetConsoleView::snapshot(const FleetServer& fleet, const link::FleetLink* link, const HubStats& hub,
+std::string FleetConsoleView::snapshot(const FleetServer& fleet, const link::FleetSessions* link, const HubStats& hub,
                                        std::uint64_t now_us) const {
   json robots = json::array();
   for (std::size_t i = 0; i < fleet.size(); ++i) {
@@ -89,7 +89,7 @@ std::string FleetConsoleView::snapshot(const FleetServer& fleet, const link::Fle
       .dump();
 }
 
-void FleetConsoleView::update(const FleetServer& fleet, const link::FleetLink* link, std::uint64_t now_us,
+void FleetConsoleView::update(const FleetServer& fleet, const link::FleetSessions* link, std::uint64_t now_us,
                               ConsoleHub& hub) {
   std::string key = fleet.status_line() + " " + std::to_string(fleet.stats().plans) + " " +
                     std::to_string(fleet.replan_due());

@@ -30,10 +30,10 @@ class FleetConsoleView {
  public:
   explicit FleetConsoleView(const FleetServer& fleet, std::uint64_t min_interval_us = 50'000);
   // `link` may be null (no bus yet): every robot's link shows "none".
-  void update(const FleetServer& fleet, const link::FleetLink* link, std::uint64_t now_us, ConsoleHub& hub);
+  void update(const FleetServer& fleet, const link::FleetSessions* link, std::uint64_t now_us, ConsoleHub& hub);
   // What the robot process offers of robot i's truth (its pose; the world is one for all).
   void set_truth(std::size_t i, TruthOffer truth) { views_[i].set_truth(std::move(truth)); }
-  std::string snapshot(const FleetServer& fleet, const link::FleetLink* link, const HubStats& hub,
+  std::string snapshot(const FleetServer& fleet, const link::FleetSessions* link, const HubStats& hub,
                        std::uint64_t now_us) const;
 
  private:

@@ -43,7 +43,7 @@ struct FleetServer::Robot {
   std::uint64_t failures_seen = 0;  // the session's failures the fleet has taken in
   std::size_t findings_seen = 0;    // the planner's history entries taken into the shared map
   bool waiting_noted = false;       // "waits for" logged for this step
-  link::LinkEndpoint* endpoint = nullptr;  // its node's session (attach)
+  link::Session* endpoint = nullptr;  // its node's session (attach)
   std::optional<std::uint64_t> down_since_us;  // its link down since then (unset: up)
   std::optional<Step> held;          // the step it was on when it left, until it ends
   route::State left_at;              // Left: where it is taken to stand (a decision point)
@@ -71,7 +71,7 @@ const FleetRobotSpec& FleetServer::spec(std::size_t i) const { return robots_[i]
 PlannerLinkServer& FleetServer::server(std::size_t i) { return robots_[i]->server; }
 const PlannerLinkServer& FleetServer::server(std::size_t i) const { return robots_[i]->server; }
 const Planner& FleetServer::planner(std::size_t i) const { return robots_[i]->planner; }
-void FleetServer::attach(std::size_t i, link::LinkEndpoint& endpoint) {
+void FleetServer::attach(std::size_t i, link::Session& endpoint) {
   robots_[i]->endpoint = &endpoint;
   robots_[i]->server.attach(endpoint);
 }

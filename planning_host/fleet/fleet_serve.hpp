@@ -92,8 +92,8 @@ class FleetServer {
   PlannerLinkServer& server(std::size_t i);
   const PlannerLinkServer& server(std::size_t i) const;
   const Planner& planner(std::size_t i) const;
-  // The endpoint of robot i's node: its link state tells the fleet whether the robot is there.
-  void attach(std::size_t i, link::LinkEndpoint& endpoint);
+  // The session of robot i's node: its link state tells the fleet whether the robot is there.
+  void attach(std::size_t i, link::Session& session);
   void set_leave_after(std::uint64_t us) { leave_after_us_ = us; }
 
   // Starts the steps whose dependencies have ended, takes in failures and findings,

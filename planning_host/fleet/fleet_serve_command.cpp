@@ -8,6 +8,7 @@
 
 #include "link/candump_log.hpp"
 #include "link/endpoint_loop.hpp"
+#include "link/link_thread.hpp"
 #include "link/fleet_link.hpp"
 #include "link/socketcan_transport.hpp"
 #include "planning_host/console/console_cli.hpp"
@@ -22,6 +23,8 @@ namespace rig::planning::fleet {
 namespace {
 
 constexpr int kBadInput = 1;
+// [us] the longest fleet-serve waits at the end for the control hosts' last requests.
+constexpr std::uint64_t kSettle_us = 5'000'000;
 constexpr int kUnreachable = 2;
 constexpr int kTimeout = 3;
 constexpr int kCanFailure = 4;
@@ -103,7 +106,7 @@ int bad(const std::string& what) {
   return kBadInput;
 }
 
-void write_report(const std::string& path, const char* outcome, const FleetServer& fleet, const link::FleetLink& link,
+void write_report(const std::string& path, const char* outcome, const FleetServer& fleet, const link::FleetSessions& link,
                   double elapsed_s) {
   std::ofstream o(path);
   o << "{\n  \"outcome\": \"" << outcome << "\",\n  \"elapsed_s\": " << elapsed_s
@@ -114,13 +117,13 @@ void write_report(const std::string& path, const char* outcome, const FleetServe
   for (std::size_t i = 0; i < fleet.size(); ++i) {
     const FleetRobotSpec& s = fleet.spec(i);
     const auto& st = fleet.server(i).stats();
-    const link::LinkEndpoint* ep = link.endpoint(s.node);
+    const link::Session* ep = link.session(s.node);
     o << (i ? ",\n" : "\n") << "    {\"name\": \"" << s.name << "\", \"node\": " << int{s.node} << ", \"goal\": \""
       << to_string(s.goal) << "\", \"at_goal\": " << (fleet.at_goal(i) ? "true" : "false") << ", \"present\": \""
       << route::to_string(fleet.planner(i).present_state()) << "\", \"reports\": " << st.reports
       << ", \"left\": " << (fleet.left(i) ? "true" : "false") << ", \"failures\": " << st.failures
       << ", \"peer_restarts\": " << st.peer_restarts
-      << ", \"frames_retransmitted\": " << (ep ? ep->counters().frames_retransmitted : 0)
+      << ", \"frames_retransmitted\": " << (ep ? ep->snapshot().counters.frames_retransmitted : 0)
       << ", \"in_conflict\": " << (link.in_conflict(s.node) ? "true" : "false") << "}";
   }
   o << "\n  ]\n}\n";
@@ -163,16 +166,19 @@ int run_fleet_serve_command(const std::vector<std::string>& args) {
     std::cerr << "planning_host fleet-serve: " << can.open_error() << "\n";
     return kCanFailure;
   }
-  auto link = std::make_unique<link::FleetLink>(can);
+  // The sessions run on a thread of their own (link/link_thread.hpp): they keep
+  // acknowledging the control hosts while this thread plans the fleet.
+  auto link = std::make_unique<link::ThreadedFleetLink>(can);
   const auto epoch = link::epoch_from_clock(link::realtime_now_us());
   for (std::size_t i = 0; i < fleet.size(); ++i) {
     const std::string err = link->add_node(specs[i].node, fleet.server(i), link::LinkConfig{.local_epoch = epoch});
     if (!err.empty()) return bad("robot " + specs[i].name + ": " + err);
-    fleet.attach(i, *link->endpoint(specs[i].node));
+    fleet.attach(i, *link->session(specs[i].node));
   }
   link->set_conflict_handler([log](std::uint8_t node, const std::string& message) {
     if (log) std::fprintf(log, "[fleet] node %d: %s\n", node, message.c_str());
   });
+  link->start();
   std::signal(SIGTERM, on_signal);
   std::signal(SIGINT, on_signal);
   if (log)
@@ -184,7 +190,7 @@ int run_fleet_serve_command(const std::vector<std::string>& args) {
   const char* outcome = "timeout";
   int status = kTimeout;
   while (!g_stop) {
-    link->step(20'000);
+    link->deliver(20'000);
     const std::uint64_t now = link::monotonic_now_us();
     if (console) take_operator_commands(console->hub, [&fleet](const OperatorCommand& c) { return fleet.operate(c); });
     fleet.pump(now);
@@ -201,8 +207,15 @@ int run_fleet_serve_command(const std::vector<std::string>& args) {
       last_status = now;
     }
     if (fleet.finished()) {
-      // Let the last acknowledgements go out before leaving the bus.
-      for (const std::uint64_t end = now + 300'000; link::monotonic_now_us() < end;) link->step(20'000);
+      // As serve: stay until every robot's control host still here has asked for more
+      // after its last report (at most kSettle_us), then let the last Acks go out.
+      const auto asked = [&fleet] {
+        for (std::size_t i = 0; i < fleet.size(); ++i)
+          if (!fleet.left(i) && !fleet.server(i).asked_since_last_report()) return false;
+        return true;
+      };
+      for (const std::uint64_t end = now + kSettle_us; !asked() && link::monotonic_now_us() < end;) link->deliver(20'000);
+      link->deliver_for(300'000);
       bool some_left = false;
       for (std::size_t i = 0; i < fleet.size(); ++i) some_left = some_left || fleet.left(i);
       outcome = fleet.unreachable() ? "unreachable" : some_left ? "left" : "goal";

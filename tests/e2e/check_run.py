@@ -231,6 +231,7 @@ def check_controllers(out, report, cable_pulled):
 
 
 SEQUENCED = re.compile(r"^\((\d+\.\d+)\) \S+ [0-9A-F]{3} (up|down) +n(\d+) [a-z-]+ tag=(\d) seq=(\d+)\b")
+FRAME_DIR = re.compile(r"^\((\d+\.\d+)\) \S+ [0-9A-F]{3} (up|down) ")
 ACK = re.compile(r"^\((\d+\.\d+)\) \S+ [0-9A-F]{3} (up|down) +n(\d+) ack tag=(\d) next=(\d+) sack=([0-9A-F]{4})")
 
 
@@ -249,7 +250,11 @@ def retransmissions_and_ack_latency(decoded_lines):
     confirming it: same node and tag, the other direction) and whether that Ack was on the
     cable before the repeat (the sender had not read it yet: it stalled)."""
     first_sent, repeats, acks = {}, [], []
+    last_down = 0.0  # the planner's last frame on the cable: after it, the planner has left
     for line in decoded_lines:
+        d = FRAME_DIR.match(line)
+        if d and d[2] == "down":
+            last_down = max(last_down, float(d[1]))
         m = SEQUENCED.match(line)
         if m:
             key = line.split(") ", 1)[1].replace(" (repeat)", "").strip()
@@ -266,7 +271,8 @@ def retransmissions_and_ack_latency(decoded_lines):
         covering = [ta for ta, ad, an, at, nxt, sack in acks
                     if ta > t0 and ad != d and an == node and at == tag and ack_covers(nxt, sack, seq)]
         out.append({"dir": d, "latency_ms": (covering[0] - t0) * 1e3 if covering else None,
-                    "after_ack": bool(covering) and covering[0] < t})
+                    "after_ack": bool(covering) and covering[0] < t,
+                    "after_planner_left": d == "up" and t > last_down})
     return out
 
 
@@ -356,7 +362,11 @@ def main():
 
     if a.retransmissions_harmless:
         reps = retransmissions_and_ack_latency(open(f"{out}/candump.decoded.txt").read().splitlines())
-        up, down = [r for r in reps if r["dir"] == "up"], [r for r in reps if r["dir"] == "down"]
+        # A repeat sent after the planner's last frame went to nobody (the planner had left
+        # the bus: it waits for the control host's last request, at most 5 s).
+        gone = [r for r in reps if r["after_planner_left"]]
+        up = [r for r in reps if r["dir"] == "up" and not r["after_planner_left"]]
+        down = [r for r in reps if r["dir"] == "down"]
         planner_dups = report["link"]["duplicates_dropped"]
         expect(planner_dups == len(up), f"the control host's {len(up)} repeats reached the planner, which dropped "
                                         f"{planner_dups} duplicates (a fault-free run: they must be equal)")
@@ -368,7 +378,7 @@ def main():
         print(f"check_run: {len(up)} control-host and {len(down)} planner retransmissions, each dropped as a "
               f"duplicate; {sum(r['after_ack'] for r in reps)} went out after their Ack was on the cable (the sender "
               f"had stalled); the receivers' Acks of those frames came {', '.join(f'{x:.0f}' for x in late) or '-'} "
-              f"ms after the frame")
+              f"ms after the frame; {len(gone)} control-host repeats after the planner had left the bus")
 
     trace = json.load(open(f"{out}/trace.json"))
     # The planner's ids, as the control host and the robot know them on the link.
