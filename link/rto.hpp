@@ -1,6 +1,7 @@
 // rto: the retransmission timeout of RFC 6298 (SRTT/RTTVAR from measured round trips), in
 // integer microseconds, bounded to [min, max]; or a fixed value (the link before issue 12),
-// kept selectable for comparison. PROTOCOL.md §12.4. O(1), no allocation.
+// kept selectable for comparison; and the probe timeout of RFC 8985 from the same SRTT.
+// PROTOCOL.md §12.4. O(1), no allocation.
 #pragma once
 
 #include <algorithm>
@@ -34,6 +35,14 @@ class RtoEstimator {
     if (fixed_ || !have_sample_) return initial_us_;
     const std::int64_t rto = srtt_us_ + std::max<std::int64_t>(kGranularity_us, 4 * rttvar_us_);
     return static_cast<std::uint32_t>(std::clamp<std::int64_t>(rto, min_us_, max_us_));
+  }
+  // The probe timeout of a tail loss probe (RFC 8985 §7.2), for a wait whose timeout costs
+  // one probe frame rather than a round of data: PTO = 2 SRTT + G, never later than the RTO
+  // (and the RTO itself before the first sample, or in fixed mode). For a peer that answers
+  // at once (no ack delay in the samples: the bulk stream's BlockAcks).
+  std::uint32_t probe_timeout_us() const {
+    if (fixed_ || !have_sample_) return rto_us();
+    return static_cast<std::uint32_t>(std::min<std::int64_t>(2 * srtt_us_ + kGranularity_us, rto_us()));
   }
   bool has_sample() const { return have_sample_; }
   std::int64_t srtt_us() const { return srtt_us_; }

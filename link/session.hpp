@@ -250,11 +250,12 @@ class LinkEndpoint final : public Session {
     return {state_, config_.local_epoch, peer_epoch_, rto_.rto_us(), counters_};
   }
   std::uint32_t current_rto_us() const { return rto_.rto_us(); }
-  // The wait after a round of SegmentData frames (PROTOCOL.md §12.4): its own estimate from
-  // BlockAck round trips, which the peer sends at once (no ack delay in them); the sequenced
-  // stream's RTO until the first.
+  // The wait after a round of SegmentData frames before its probe (PROTOCOL.md §12.4): a
+  // tail loss probe's timeout (RFC 8985: 2 SRTT + 1 ms, at most the RTO) from BlockAck round
+  // trips, which the peer sends at once (no ack delay in them); the sequenced stream's RTO
+  // until the first. A timeout there costs one probe frame, not a round: it may be early.
   std::uint32_t current_bulk_rto_us() const {
-    return bulk_rto_.has_sample() ? bulk_rto_.rto_us() : rto_.rto_us();
+    return bulk_rto_.has_sample() ? bulk_rto_.probe_timeout_us() : rto_.rto_us();
   }
   const LinkCounters& counters() const { return counters_; }
   const LinkConfig& config() const { return config_; }

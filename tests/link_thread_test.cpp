@@ -10,6 +10,7 @@
 #include <mutex>
 #include <thread>
 
+#include "link/fleet_link.hpp"
 #include "link/host_link.hpp"
 #include "link/link_thread.hpp"
 #include "link/messages.hpp"
@@ -64,7 +65,8 @@ ExecReportMsg report(std::uint32_t i) {
 // releases the owner first (so a failed assertion never leaves a thread blocked).
 class OwnerThread {
  public:
-  OwnerThread(ThreadedHostLink& link, std::promise<void>& release)
+  template <class Link>
+  OwnerThread(Link& link, std::promise<void>& release)
       : release_(release), thread_([this, &link] {
           while (!stop_) link.deliver(20'000);
         }) {}
@@ -148,6 +150,60 @@ TEST(LinkThread, AcknowledgesWhileTheOwnerWorksAndLosesNothingPastItsQueue) {
   std::printf("LinkThread: %u reports, queue high-water mark %llu, control host retransmitted %llu frames\n",
               kReports, static_cast<unsigned long long>(planner.deliveries_queued_max()),
               static_cast<unsigned long long>(ep.counters().frames_retransmitted));
+}
+
+// A fleet (ThreadedFleetLink, a slot per node): while robot 1's owner blocks, robot 2's
+// session goes on acknowledging, and after the release each owner has its own node's
+// reports, each once and in order (the slots never mix).
+TEST(LinkThread, AFleetsSessionsAcknowledgeWhileOneRobotsOwnerWorks) {
+  RIG_REQUIRE_CAN("vcan0");
+  test::ScopedLink links;
+  ASSERT_TRUE(links.add_vcan("rigthr1"));
+  std::promise<void> release;
+  BlockingOwner owner1(release.get_future().share());
+  std::promise<void> never_blocks;
+  never_blocks.set_value();
+  BlockingOwner owner2(never_blocks.get_future().share());
+  SocketCanTransport can(SocketCanOptions{.interface = "rigthr1", .filters = {to_id_filter(kPlannerRxFilter)}});
+  ASSERT_TRUE(can.is_open()) << can.open_error();
+  auto fleet = std::make_unique<ThreadedFleetLink>(can);
+  ASSERT_EQ(fleet->add_node(1, owner1, LinkConfig{.local_epoch = 900}), "");
+  ASSERT_EQ(fleet->add_node(2, owner2, LinkConfig{.local_epoch = 900}), "");
+  EXPECT_NE(fleet->add_node(16, owner2, LinkConfig{.local_epoch = 900}), "");
+  EXPECT_EQ(fleet->session(3), nullptr);
+  Ignore rx1, rx2;
+  HostLink host1("rigthr1", Role::ControlHost, 1, rx1), host2("rigthr1", Role::ControlHost, 2, rx2);
+  ASSERT_TRUE(host1.ok() && host2.ok());
+  LinkEndpoint &ep1 = host1.endpoint(), &ep2 = host2.endpoint();
+  // Both control hosts stepped in turn until `done` (checked between rounds) or 60 s.
+  const auto run_until = [&](auto done) {
+    for (const std::uint64_t end = monotonic_now_us() + 60'000'000; monotonic_now_us() < end;) {
+      if (done()) return true;
+      host1.loop().step(1'000);
+      host2.loop().step(1'000);
+    }
+    return done();
+  };
+  fleet->start();
+  OwnerThread owner_thread(*fleet, release);
+  ASSERT_TRUE(run_until([&] { return ep1.is_up() && ep2.is_up() && fleet->session(1)->is_up() && fleet->session(2)->is_up(); }));
+
+  ASSERT_EQ(ep1.send(report(0), monotonic_now_us()), SendStatus::Accepted);
+  ASSERT_TRUE(run_until([&] { return owner1.blocking(); }));
+  constexpr std::uint32_t kReports = 10;  // fewer than a window: all can be in flight
+  for (std::uint32_t i = 0; i < kReports; ++i) ASSERT_EQ(ep2.send(report(100 + i), monotonic_now_us()), SendStatus::Accepted);
+  ASSERT_TRUE(run_until([&] { return ep2.tx_free_slots() == kTxWindow; }))
+      << "robot 2's reports were not acknowledged while robot 1's owner worked";
+  EXPECT_TRUE(owner1.blocking());
+  EXPECT_TRUE(owner2.messages().empty()) << "one owner thread: robot 2's owner waits for robot 1's";
+
+  owner_thread.release();
+  ASSERT_TRUE(run_until([&] { return owner1.messages().size() == 1 && owner2.messages().size() == kReports; }));
+  EXPECT_EQ(owner1.messages().front(), AppMessage(report(0)));
+  const std::vector<AppMessage> got2 = owner2.messages();
+  for (std::uint32_t i = 0; i < kReports; ++i) EXPECT_EQ(got2[i], AppMessage(report(100 + i))) << "report " << i;
+  EXPECT_EQ(fleet->session(2)->snapshot().counters.messages_delivered, kReports);
+  EXPECT_FALSE(fleet->in_conflict(1));
 }
 
 }  // namespace

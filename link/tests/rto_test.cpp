@@ -49,6 +49,33 @@ TEST(LinkRto, FollowsRfc6298OverSeededSeries) {
   }
 }
 
+// The probe timeout against RFC 8985 §7.2 written out again: 2 SRTT + G, capped by the
+// RTO; the RTO itself before a sample and in fixed mode.
+TEST(LinkRto, ProbeTimeoutIsTwiceSrttCappedByTheRto) {
+  RtoEstimator fixed(true, 20'000, 10'000, 640'000);
+  fixed.sample(1'000);
+  EXPECT_EQ(fixed.probe_timeout_us(), 20'000u);
+  RtoEstimator est(false, 20'000, 10'000, 640'000);
+  EXPECT_EQ(est.probe_timeout_us(), 20'000u);  // no sample yet: the initial RTO
+  for (std::uint32_t seed = 1; seed <= 20; ++seed) {
+    std::mt19937 rng(seed);
+    std::lognormal_distribution<double> rtt(std::log(3000.0), 0.8);
+    RtoEstimator e(false, 20'000, 10'000, 640'000);
+    Rfc6298Model model;
+    for (int i = 0; i < 100; ++i) {
+      const auto r = static_cast<std::uint32_t>(std::min(rtt(rng), 1e6));
+      e.sample(r);
+      model.sample(r);
+      const double pto = std::min(2 * model.srtt + 1000, model.rto(1000, 10'000, 640'000));
+      EXPECT_NEAR(static_cast<double>(e.probe_timeout_us()), pto, 40.0) << "seed " << seed << " i " << i;
+      EXPECT_LE(e.probe_timeout_us(), e.rto_us());
+    }
+  }
+  RtoEstimator steady(false, 20'000, 10'000, 640'000);
+  for (int i = 0; i < 100; ++i) steady.sample(2'000);
+  EXPECT_EQ(steady.probe_timeout_us(), 5'000u);  // 2 x 2 ms + 1 ms, under the 10 ms floor of the RTO
+}
+
 TEST(LinkRto, BoundsFixedModeAndTheFirstSample) {
   RtoEstimator est(false, 20'000, 10'000, 640'000);
   est.sample(1'000);  // SRTT 1 ms, RTTVAR 0.5 ms: 3 ms, below the floor
