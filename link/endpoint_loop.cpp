@@ -47,18 +47,20 @@ std::size_t EndpointLoop::step(std::uint64_t max_wait_us) {
     ::nanosleep(&ts, nullptr);
   }
 
+  // One clock read for what arrived and the timers after it: in a VM the clock is an HPET
+  // read (2.8 us each under QEMU TCG, 11 % of a round-trip benchmark's CPU samples), and
+  // the frames of one wake-up arrived together.
+  now = monotonic_now_us();
   std::size_t handled = 0;
   CanFrame f;
   for (std::size_t i = 0; i < count_; ++i) {
     // Bounded per round so one flooded transport cannot starve the others' timers.
     for (int n = 0; n < 256 && entries_[i].transport->receive(f); ++n) {
-      now = monotonic_now_us();
       if (hook_) hook_(i, f);
       entries_[i].endpoint->on_frame(f, now);
       ++handled;
     }
   }
-  now = monotonic_now_us();
   for (std::size_t i = 0; i < count_; ++i) entries_[i].endpoint->poll(now);
   return handled;
 }

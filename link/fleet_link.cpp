@@ -116,14 +116,16 @@ std::size_t FleetLink::step(std::uint64_t max_wait_us) {
   // Rounded up, as EndpointLoop does, so a deadline under 1 ms away is no busy spin.
   while (::poll(&p, transport_.fd() < 0 ? 0 : 1, static_cast<int>((wait_us + 999) / 1000)) < 0 && errno == EINTR) {
   }
+  // One clock read for the frames of this wake-up and the timers (as EndpointLoop::step).
+  now = monotonic_now_us();
   std::size_t handled = 0;
   CanFrame f;
   // Bounded per round so a flooded bus cannot starve the sessions' timers.
   for (; handled < 256 && transport_.receive(f); ++handled) {
     if (hook_) hook_(f);
-    on_frame(f, monotonic_now_us());
+    on_frame(f, now);
   }
-  poll(monotonic_now_us());
+  poll(now);
   return handled;
 }
 

@@ -54,6 +54,9 @@ const char* const kDescription =
     "  writes PREFIX-vcan.*, PREFIX-controllers.* and PREFIX-compare.txt.\n";
 constexpr int kBadUsage = 2;
 constexpr std::size_t kFirstTransfer = 3;  // phases before it are round trips
+constexpr int kWarmupRounds = 50;  // round trips run before the measured ones (run_link)
+constexpr int kRawBlock = 100;     // bare ping-pongs per block interleaved with the link's
+constexpr std::uint32_t kRawPing = 0x7A0, kRawPong = 0x7A1;  // the bare ping-pong's ids
 
 struct Phase {
   std::string name;
@@ -129,6 +132,9 @@ class PlannerSide final : public LinkListener {
 
 struct LinkResults {
   std::vector<double> rtt_us;
+  // interleave_raw: bare ping-pongs run in blocks between the link's round trips (the same
+  // count), so that a change in the VM's scheduling weighs on both alike.
+  std::vector<double> raw_interleaved_us;
   std::vector<double> transfer_s;
   std::uint64_t retransmitted = 0;
   std::uint64_t window_full = 0;
@@ -142,7 +148,8 @@ struct LinkResults {
 LinkResults run_link(const std::string& iface, const std::string& peer_iface, int rtt_rounds, int transfers,
                      std::size_t size, BusMonitor& mon, Phase& rtt_phase, const std::optional<AuthKey>& key,
                      const std::string& label,
-                     LinkConfig::RtoMode rto_mode = LinkConfig::RtoMode::Adaptive, bool fd = false) {
+                     LinkConfig::RtoMode rto_mode = LinkConfig::RtoMode::Adaptive, bool fd = false,
+                     bool interleave_raw = false) {
   LinkResults out;
   const std::uint8_t node = 3;
   SocketCanTransport planner_can(SocketCanOptions{
@@ -182,8 +189,18 @@ LinkResults run_link(const std::string& iface, const std::string& peer_iface, in
   }
   loop.run_for(200'000);
   mon.reset();
-  for (int i = 0; out.error.empty() && i < rtt_rounds; ++i) {
-    const ActionId aid = static_cast<ActionId>(i % kActionIdModulus);
+  // The first kWarmupRounds round trips are not measured (nor their frames counted): under
+  // QEMU TCG the first runs of a code path include its translation, and the link's path is
+  // longer than the bare ping-pong's (with 100 round trips the medians read 1.5-3.1x).
+  if (interleave_raw) mon.ignore_ids(kRawPing, kRawPong);
+  const auto raw_block = [&] {
+    const auto r = rig::bench::raw_ping_pong_us(iface, peer_iface, kRawBlock, kRawPing, kRawPong);
+    out.raw_interleaved_us.insert(out.raw_interleaved_us.end(), r.begin(), r.end());
+  };
+  for (int i = -kWarmupRounds; out.error.empty() && i < rtt_rounds; ++i) {
+    if (i == 0) mon.reset();
+    if (interleave_raw && i >= 0 && i % kRawBlock == 0) raw_block();
+    const ActionId aid = static_cast<ActionId>((i + kWarmupRounds) % kActionIdModulus);
     const double t0 = rig::bench::now_s();
     const ActionAssignMsg m{.action_id = aid, .action = rig::route::Action::GoAhead,
                             .state = {1, 1, rig::route::Dir::E}};
@@ -202,6 +219,7 @@ LinkResults run_link(const std::string& iface, const std::string& peer_iface, in
       out.error = "no report for round trip " + std::to_string(i);
       break;
     }
+    if (i < 0) continue;
     out.rtt_us.push_back((rig::bench::now_s() - t0) * 1e6);
     out.planner_rto_mean_us += planner.current_rto_us() / static_cast<double>(rtt_rounds);
     out.planner_rto_max_us = std::max(out.planner_rto_max_us, planner.current_rto_us());
@@ -209,6 +227,7 @@ LinkResults run_link(const std::string& iface, const std::string& peer_iface, in
   // Let the last acks cross before counting; heartbeats during the phase are counted too.
   loop.run_for(100'000);
   rtt_phase = measured(label + " ActionAssign->ExecReport", out.rtt_us, mon);
+  mon.ignore_ids(1, 0);
 
   std::vector<std::uint8_t> payload(size);
   for (std::size_t i = 0; i < size; ++i) payload[i] = static_cast<std::uint8_t>(i * 13 + 5);
@@ -455,6 +474,7 @@ int main(int argc, char** argv) {
   if (peer_iface.empty()) peer_iface = iface;
 
   std::vector<Phase> phases;
+  rig::bench::Summary raw_interleaved;  // bare ping-pongs run between the plain link's round trips
   std::string link_error;
   std::uint64_t retransmitted = 0, window_full = 0;
   std::string link_counters;
@@ -462,16 +482,21 @@ int main(int argc, char** argv) {
     BusMonitor mon(iface);
     mon.reset();
     phases.push_back(measured("raw CAN_RAW ping-pong",
-                              rig::bench::raw_ping_pong_us(iface, peer_iface, rtt_rounds, 0x7A0, 0x7A1), mon));
+                              rig::bench::raw_ping_pong_us(iface, peer_iface, rtt_rounds, 0x7A0, 0x7A1, kWarmupRounds,
+                                                                           [&mon] { mon.reset(); }),
+                              mon));
     // The plain link, then the same with a key (a fixed one: nothing here is secret).
     std::vector<Phase> transfers_phases;
+    raw_interleaved = {};
     for (const bool auth : {false, true}) {
       const std::string label = auth ? "link+auth" : "link";
       std::optional<AuthKey> key;
       if (auth) key = AuthKey{};
       Phase link_rtt;
-      LinkResults lr = run_link(iface, peer_iface, rtt_rounds, transfers, size, mon, link_rtt, key, label);
+      LinkResults lr = run_link(iface, peer_iface, rtt_rounds, transfers, size, mon, link_rtt, key, label,
+                                LinkConfig::RtoMode::Adaptive, false, !auth);
       phases.push_back(link_rtt);
+      if (!auth) raw_interleaved = rig::bench::summarize(lr.raw_interleaved_us);
       transfers_phases.push_back(measured(label + " large message (" + std::to_string(size) + " B)",
                                           lr.transfer_s, mon));
       if (link_error.empty()) link_error = lr.error;
@@ -523,7 +548,9 @@ int main(int argc, char** argv) {
       << "\n\nround trip [us]                        n  median     p99     min     max  frames/op\n";
   js << "{\n  \"interface\": \"" << iface << "\",\n  \"peer_interface\": \"" << peer_iface << "\",\n  \"in_vm\": " << (in_vm ? "true" : "false")
      << ",\n  \"message_bytes\": " << size << ",\n  \"link_retransmissions\": " << retransmitted
-     << ",\n  \"link_window_full\": " << window_full << ",\n  \"link_error\": \"" << json_escape(link_error) << "\",\n  \"phases\": [\n";
+     << ",\n  \"link_window_full\": " << window_full << ",\n  \"link_error\": \"" << json_escape(link_error)
+     << "\",\n  \"raw_interleaved\": {\"n\": " << raw_interleaved.n << ", \"median\": " << raw_interleaved.median
+     << ", \"p99\": " << raw_interleaved.p99 << "},\n  \"phases\": [\n";
   for (std::size_t i = 0; i < phases.size(); ++i) {
     const Phase& p = phases[i];
     const bool transfer = i >= kFirstTransfer;
@@ -567,6 +594,10 @@ int main(int argc, char** argv) {
   };
   // Phases: 0 raw, 1 link, 2 link+auth round trips; 3 link, 4 link+auth, 5-6 ISO-TP transfers.
   txt << "\nlink round trip / raw ping-pong (median): " << ratio(1, 0) << "\n"
+      << "link round trip / raw ping-pong interleaved with it (blocks of " << kRawBlock << ", median "
+      << fmt(raw_interleaved.median) << " us of " << raw_interleaved.n << "): "
+      << (raw_interleaved.median > 0 && phases.size() > 1 ? fmt(phases[1].s.median / raw_interleaved.median, 2) + "x" : std::string("n/a"))
+      << "\n"
       << "authenticated / plain link: round trip " << ratio(2, 1) << ", frames per round trip "
       << frames_ratio(2, 1) << "; transfer time " << ratio(4, 3) << ", frames per transfer "
       << frames_ratio(4, 3) << "\n"

@@ -91,6 +91,7 @@ void BusMonitor::run() {
       link_.wait_readable(20);
       continue;
     }
+    if (f.id >= ignore_lo_.load() && f.id <= ignore_hi_.load()) continue;
     payload_.fetch_add(f.len);
     frames_.fetch_add(1);
     for (const bool worst : {false, true}) {
@@ -125,7 +126,8 @@ BusMonitor::RateBits BusMonitor::rate_bits(bool worst) const {
 }
 
 std::vector<double> raw_ping_pong_us(const std::string& iface, const std::string& peer_iface, int iterations,
-                                     std::uint32_t ping_id, std::uint32_t pong_id) {
+                                     std::uint32_t ping_id, std::uint32_t pong_id, int warmup,
+                                     const std::function<void()>& after_warmup) {
   using link::CanFrame;
   using link::SendResult;
   link::SocketCanTransport pinger(
@@ -148,7 +150,8 @@ std::vector<double> raw_ping_pong_us(const std::string& iface, const std::string
   CanFrame ping;
   ping.id = ping_id;
   ping.len = 8;
-  for (int i = 0; i < iterations; ++i) {
+  for (int i = -warmup; i < iterations; ++i) {
+    if (i == 0 && after_warmup) after_warmup();
     std::memcpy(ping.data.data(), &i, sizeof i);
     const double t0 = now_s();
     while (pinger.send(ping) == SendResult::WouldBlock) std::this_thread::yield();
@@ -163,7 +166,7 @@ std::vector<double> raw_ping_pong_us(const std::string& iface, const std::string
       }
     }
     if (!got) break;  // lost pong on a bus without loss: stop rather than skew the numbers
-    rtt.push_back((now_s() - t0) * 1e6);
+    if (i >= 0) rtt.push_back((now_s() - t0) * 1e6);
   }
   stop = true;
   echo.join();

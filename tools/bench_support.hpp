@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -55,6 +56,12 @@ class BusMonitor {
   BusMonitor& operator=(const BusMonitor&) = delete;
   void drain();  // waits until the thread has read everything queued so far
   void reset();  // drain, then zero the tallies
+  // Frames with lo <= id <= hi are not counted (a baseline's frames interleaved with a
+  // measured phase's); ignore_ids(1, 0) counts everything again.
+  void ignore_ids(std::uint32_t lo, std::uint32_t hi) {
+    ignore_lo_ = lo;
+    ignore_hi_ = hi;
+  }
   std::uint64_t frames() const { return frames_ - base_frames_; }
   std::uint64_t payload_bytes() const { return payload_ - base_payload_; }
   std::uint64_t bits_nominal() const { return frames() * 47 + 8 * payload_bytes(); }
@@ -72,6 +79,7 @@ class BusMonitor {
   link::SocketCanTransport link_;
   std::atomic<bool> stop_{false};
   std::atomic<std::uint64_t> frames_{0}, payload_{0}, dropped_{0}, idle_rounds_{0};
+  std::atomic<std::uint32_t> ignore_lo_{1}, ignore_hi_{0};
   // [0] without stuffing, [1] worst case: bits at the nominal rate, at the data rate
   std::atomic<std::uint64_t> nominal_bits_[2]{}, data_bits_[2]{};
   std::uint64_t base_frames_ = 0, base_payload_ = 0, base_dropped_ = 0;
@@ -81,9 +89,11 @@ class BusMonitor {
 
 // Bare CAN_RAW: one socket on `iface` sends an 8-byte ping (id ping_id), a second thread's
 // socket on `peer_iface` (the same interface, or the other controller on the bus) answers
-// with pong_id; round trip per ping [us].
+// with pong_id; round trip per ping [us]. The first `warmup` pings are not measured;
+// after_warmup (if set) runs between them and the measured ones (a bus monitor's reset).
 std::vector<double> raw_ping_pong_us(const std::string& iface, const std::string& peer_iface, int iterations,
-                                     std::uint32_t ping_id, std::uint32_t pong_id);
+                                     std::uint32_t ping_id, std::uint32_t pong_id, int warmup = 0,
+                                     const std::function<void()>& after_warmup = {});
 
 // Kernel ISO-TP: SOCK_DGRAM CAN_ISOTP sockets (tx_id -> rx_id; the sender on iface, the
 // receiver on peer_iface), one PDU of `size` bytes per round, time from write() to the
