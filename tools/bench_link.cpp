@@ -194,6 +194,9 @@ LinkResults run_link(const std::string& iface, const std::string& peer_iface, in
   // longer than the bare ping-pong's (with 100 round trips the medians read 1.5-3.1x).
   if (interleave_raw) mon.ignore_ids(kRawPing, kRawPong);
   const auto raw_block = [&] {
+    // The planner's endpoint is not stepped during the block: first let its delayed Ack
+    // (ack_delay) go out, or the control host would repeat its last report meanwhile.
+    loop.run_for(2 * LinkConfig{}.ack_delay_us + 2'000);
     const auto r = rig::bench::raw_ping_pong_us(iface, peer_iface, kRawBlock, kRawPing, kRawPong);
     out.raw_interleaved_us.insert(out.raw_interleaved_us.end(), r.begin(), r.end());
   };
