@@ -178,6 +178,7 @@ LinkResults run_link(const std::string& iface, const std::string& peer_iface, in
 
   std::atomic<bool> stop{false};
   std::thread host_thread([&] {
+    rig::bench::pin_this_thread(rig::bench::kAnswererCpu);
     EndpointLoop loop;
     loop.add(host, host_can);
     while (!stop.load()) loop.step(20'000);
@@ -475,6 +476,7 @@ int main(int argc, char** argv) {
   app.add_option("--out", prefix, "write PREFIX.txt and PREFIX.json (default out/bench-link)")->type_name("PREFIX");
   if (const auto status = rig::cli::parse(app, argc, argv, kBadUsage)) return *status;
   if (peer_iface.empty()) peer_iface = iface;
+  rig::bench::pin_this_thread(rig::bench::kRequesterCpu);  // the requesting side (bench_support.hpp)
 
   std::vector<Phase> phases;
   rig::bench::Summary raw_interleaved;  // bare ping-pongs run between the plain link's round trips

@@ -1,5 +1,8 @@
 #include "tools/bench_support.hpp"
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <linux/can.h>
 #include <linux/can/isotp.h>
 #include <net/if.h>
@@ -75,7 +78,10 @@ FrameBits canfd_frame_bits(std::size_t n, bool worst_case_stuffing) {
 BusMonitor::BusMonitor(const std::string& iface, bool can_fd)
     : link_(link::SocketCanOptions{.interface = iface, .receive_error_frames = false,
                                    .receive_buffer_bytes = 8 << 20, .fd = can_fd}),
-      thread_([this] { run(); }) {}
+      thread_([this] {
+        pin_this_thread(kAnswererCpu);
+        run();
+      }) {}
 
 BusMonitor::~BusMonitor() {
   stop_ = true;
@@ -125,6 +131,14 @@ BusMonitor::RateBits BusMonitor::rate_bits(bool worst) const {
   return {nominal_bits_[worst].load() - base_nominal_bits_[worst], data_bits_[worst].load() - base_data_bits_[worst]};
 }
 
+void pin_this_thread(unsigned cpu) {
+  if (std::thread::hardware_concurrency() <= cpu) return;
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(cpu, &set);
+  (void)pthread_setaffinity_np(pthread_self(), sizeof set, &set);  // a refusal leaves it unpinned
+}
+
 std::vector<double> raw_ping_pong_us(const std::string& iface, const std::string& peer_iface, int iterations,
                                      std::uint32_t ping_id, std::uint32_t pong_id, int warmup,
                                      const std::function<void()>& after_warmup) {
@@ -136,6 +150,7 @@ std::vector<double> raw_ping_pong_us(const std::string& iface, const std::string
       link::SocketCanOptions{.interface = peer_iface, .filters = {{ping_id, 0x7FF, false}}});
   std::atomic<bool> stop{false};
   std::thread echo([&] {
+    pin_this_thread(kAnswererCpu);
     CanFrame f;
     while (!stop.load(std::memory_order_relaxed)) {
       if (!ponger.wait_readable(100)) continue;

@@ -22,6 +22,14 @@ Summary summarize(std::vector<double> samples);
 
 double now_s();  // steady clock [s]
 
+// Pins the calling thread to CPU `cpu` when the machine has more than `cpu` CPUs (else
+// nothing). The benchmarks put the requesting side on CPU 0 and the answering side and the
+// bus monitor on CPU 1, for the bare ping-pong and the link alike: where the scheduler puts
+// two threads (one vCPU or two, a wake-up by context switch or by IPI) moved the VM's
+// round-trip medians by 2x between runs.
+void pin_this_thread(unsigned cpu);
+constexpr unsigned kRequesterCpu = 0, kAnswererCpu = 1;
+
 // The bits of one CAN frame with an 11-bit id on the cable, split by the rate they are sent
 // at: `nominal` at the arbitration (nominal) bit rate, `data` at the data bit rate (0 for a
 // classic frame, and for a CAN FD frame without bit-rate switch add it to nominal).
