@@ -103,6 +103,9 @@ class PlannerLinkServer final : public link::LinkListener {
   // that request is in leaves it repeating the request to nobody (seen 445 ms after the
   // last report in the loaded VM, 145 ms after the planner's 300 ms drain).
   bool asked_since_last_report() const { return asked_since_report_; }
+  // [us] the longest a serve command waits at the end for that request (a control host
+  // that died meanwhile is not waited for longer); serve and fleet-serve alike.
+  static constexpr std::uint64_t kLastRequestWait_us = 5'000'000;
   const LinkServerStats& stats() const { return stats_; }
   std::size_t handed() const { return handed_.size(); }
   // The link id of a handed action the control host holds (sent in this session).

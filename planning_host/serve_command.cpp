@@ -29,9 +29,6 @@ const char* const kServeDescription =
 const char* const kServeFooter =
     "Exit status: 0 goal reached, 2 unreachable, 1 bad input, 3 timeout (or quit before the goal), 4 CAN failure.\n";
 constexpr int kBadInput = 1;
-// [us] the longest the planner waits at the end for the control host's last request (a
-// control host that died meanwhile is not waited for longer).
-constexpr std::uint64_t kSettle_us = 5'000'000;
 
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
@@ -291,8 +288,8 @@ int run_serve_command(const std::vector<std::string>& args) {
     if (server.finished() || server.quit_requested()) {
       // Stay until the control host has asked for more after its last report (it then
       // holds nothing; leaving earlier leaves it repeating that request to nobody), at most
-      // kSettle_us; then let the last acknowledgements go out before leaving the bus.
-      for (const std::uint64_t end = now + kSettle_us; !server.asked_since_last_report() && link::monotonic_now_us() < end;)
+      // PlannerLinkServer::kLastRequestWait_us; then let the last acknowledgements go out before leaving the bus.
+      for (const std::uint64_t end = now + PlannerLinkServer::kLastRequestWait_us; !server.asked_since_last_report() && link::monotonic_now_us() < end;)
         host->deliver(20'000);
       host->deliver_for(300'000);
       const bool goal = planner.status() == PlannerStatus::AtGoal;

@@ -23,8 +23,6 @@ namespace rig::planning::fleet {
 namespace {
 
 constexpr int kBadInput = 1;
-// [us] the longest fleet-serve waits at the end for the control hosts' last requests.
-constexpr std::uint64_t kSettle_us = 5'000'000;
 constexpr int kUnreachable = 2;
 constexpr int kTimeout = 3;
 constexpr int kCanFailure = 4;
@@ -208,13 +206,13 @@ int run_fleet_serve_command(const std::vector<std::string>& args) {
     }
     if (fleet.finished()) {
       // As serve: stay until every robot's control host still here has asked for more
-      // after its last report (at most kSettle_us), then let the last Acks go out.
+      // after its last report (at most PlannerLinkServer::kLastRequestWait_us), then let the last Acks go out.
       const auto asked = [&fleet] {
         for (std::size_t i = 0; i < fleet.size(); ++i)
           if (!fleet.left(i) && !fleet.server(i).asked_since_last_report()) return false;
         return true;
       };
-      for (const std::uint64_t end = now + kSettle_us; !asked() && link::monotonic_now_us() < end;) link->deliver(20'000);
+      for (const std::uint64_t end = now + PlannerLinkServer::kLastRequestWait_us; !asked() && link::monotonic_now_us() < end;) link->deliver(20'000);
       link->deliver_for(300'000);
       bool some_left = false;
       for (std::size_t i = 0; i < fleet.size(); ++i) some_left = some_left || fleet.left(i);
