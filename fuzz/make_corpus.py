@@ -41,6 +41,14 @@ handshake = bytes([0, 10]) + bytes([2, 0x82] * 6)
 put("session", "handshake_and_assign", handshake + bytes([10, 0, 10, 2, 0x82, 2, 0x82, 0, 40]))
 put("session", "both_ways", handshake + bytes([10, 12, 2, 0x82, 0, 30, 2, 0x82, 12, 10, 5, 2, 0x82, 0, 100]))
 put("session", "faults", handshake + bytes([10, 10, 10, 6, 7, 8, 1, 5, 0, 7, 9, 0, 0x23, 0x01, 3, 1, 2, 3, 14, 10, 2, 0, 50, 0x8E, 15, 12, 0, 9, 15, 2, 0x82]))
+# session_auth: the same ops on a keyed link, and the attacker's (0x70 | what, see
+# fuzz_session_auth.cpp): a forged Auth after each genuine one, a forged frame between a
+# frame and its Auth frame, a forged restart, a forged sequenced frame, replays.
+for name, ops in [("forged_auth_after_genuine", [0x70, 2, 0x78, 0x82] * 8),
+                  ("forged_between", [10, 0x72, 1, 2, 2, 2, 0x82, 0x82] * 4),
+                  ("forged_restart", [0x75, 0, 0, 0x7D, 0, 0, 10, 2, 2, 0x82, 0x82]),
+                  ("forged_sequenced_and_replay", [10, 2, 2, 0x76, 3, 0, 0x77, 0, 0x7F, 1, 0x82, 0x82, 0, 90])]:
+    put("session_auth", name, handshake * 3 + bytes(ops))
 
 # reassembly: [n][segments...][message]
 start = bytes([0x80 | 0x40, 3]) + struct.pack("<HH", 0, 0xFFFF)

@@ -41,6 +41,11 @@ rig_add_gtest(link_auth_test LABEL unit
   SOURCES tests/auth_test.cpp
   LIBS rig_link rig_link_inproc PkgConfig::SODIUM)
 target_compile_definitions(link_auth_test PRIVATE RIG_PROTOCOL_MD="${CMAKE_CURRENT_SOURCE_DIR}/PROTOCOL.md")
+# The epoch counter's durability: every fsync(2) of rig_link seen through -Wl,--wrap=fsync.
+rig_add_gtest(link_auth_durability_test LABEL unit
+  SOURCES tests/auth_durability_test.cpp
+  LIBS rig_link)
+target_link_options(link_auth_durability_test PRIVATE -Wl,--wrap=fsync)
 rig_add_gtest(link_session_test LABEL unit
   SOURCES tests/session_test.cpp tests/inproc_bus_test.cpp
   LIBS rig_link rig_link_inproc)

@@ -4,6 +4,7 @@
 
 #include <fcntl.h>
 #include <sodium.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -69,7 +70,22 @@ std::string auth_epoch_path(const std::string& key_path, bool planner, std::uint
   return key_path + (planner ? std::string(".planner") : ".node" + std::to_string(node)) + ".epoch";
 }
 
+// The directory that holds `path`, for the fsync that makes a rename in it durable.
+std::string directory_of(const std::string& path) {
+  const auto slash = path.rfind('/');
+  if (slash == std::string::npos) return ".";
+  return slash == 0 ? "/" : path.substr(0, slash);
+}
+
 std::optional<std::string> next_auth_epoch(const std::string& path, std::uint16_t& epoch) {
+  // Two hosts started at once on one key and role must not both read epoch n and both take
+  // n + 1: the read, the write and the rename happen under an exclusive lock on a file
+  // beside the counter (flock(2); released when the descriptor closes, or the process dies).
+  const std::string lock_path = path + ".lock";
+  Fd lock{::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0600)};
+  if (lock.fd < 0) return errno_text(lock_path, "cannot open the epoch counter's lock");
+  while (::flock(lock.fd, LOCK_EX) != 0)
+    if (errno != EINTR) return errno_text(lock_path, "cannot lock the epoch counter");
   unsigned long last = 0;
   if (std::FILE* in = std::fopen(path.c_str(), "r")) {
     char buf[32] = {};
@@ -98,6 +114,11 @@ std::optional<std::string> next_auth_epoch(const std::string& path, std::uint16_
       return errno_text(tmp, "cannot write the epoch counter");
   }
   if (::rename(tmp.c_str(), path.c_str()) != 0) return errno_text(path, "cannot replace the epoch counter");
+  // The rename is durable only once its directory is: after a power cut the old counter
+  // could come back, and with it an epoch already used under the key.
+  const std::string dir = directory_of(path);
+  Fd d{::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC)};
+  if (d.fd < 0 || ::fsync(d.fd) != 0) return errno_text(dir, "cannot make the epoch counter's directory durable");
   epoch = static_cast<std::uint16_t>(last + 1);
   return std::nullopt;
 }

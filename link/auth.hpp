@@ -39,8 +39,9 @@ std::optional<std::string> load_auth_key(const std::string& path, AuthKey& out);
 // "<key path>.node<N>.epoch" (an ASCII decimal epoch and a newline).
 std::string auth_epoch_path(const std::string& key_path, bool planner, std::uint8_t node);
 // Takes the next epoch from the counter file at `path` (1 when it does not exist), writes it
-// back durably (temp file, fsync, rename) before returning, so no two incarnations under the
-// key ever share an epoch. nullopt on success; else "PATH: what is wrong" — including an
+// back durably (temp file, fsync, rename, fsync of the directory) before returning, under an
+// exclusive flock of "<path>.lock" (hosts started at once take turns), so no two
+// incarnations under the key ever share an epoch. nullopt on success; else "PATH: what is wrong" — including an
 // exhausted counter (kLastAuthEpoch handed out already: provision a new key).
 std::optional<std::string> next_auth_epoch(const std::string& path, std::uint16_t& epoch);
 

@@ -140,6 +140,8 @@ std::uint64_t LinkEndpoint::bulk_mac_counter(std::uint64_t kind_bit, std::uint64
 }
 constexpr std::uint64_t kDataMacBit = 1ull << 63;
 constexpr std::uint64_t kBlockAckMacBit = 1ull << 62;
+// Only in the input of a heartbeat's pairing bits, never of a MAC on the wire.
+constexpr std::uint64_t kHeartbeatPairingBit = 1ull << 61;
 
 // The MAC's counter (§11.2): a sequenced frame's unwrapped sequence number, an ack's
 // unwrapped next_expected, 0 for a heartbeat (whose payload holds the epochs).
@@ -148,7 +150,7 @@ bool LinkEndpoint::transmit(const CanFrame& f, std::uint64_t mac_counter, std::u
   if (!config_.auth) return true;
   AuthMsg a;
   a.for_code = static_cast<std::uint8_t>(f.id >> wire::kIdCodeShift);
-  a.for_low3 = f.data[0] & 7;
+  a.for_low3 = auth_pairing_bits(f, mac_counter);
   a.mac = frame_mac(*config_.auth, f, planner_epoch(), host_epoch(), mac_counter);
   if (encode_auth(a, tx_direction(), config_.control_host_node, auth_tx_) != EncodeError::None) {
     ++counters_.encode_failures;  // cannot happen with a checked config
@@ -253,41 +255,108 @@ void LinkEndpoint::on_frame(const CanFrame& f, std::uint64_t now_us) {
 
 // A frame that passed every check that needs no trust (so dropping it early is safe) is
 // acted on once it has met its Auth frame, which its sender sends right after it (a link
-// that reorders may deliver the Auth frame first: it then waits for the frame). One of
-// each may wait; whatever waited and is displaced never met its partner (a forger's frame
-// without a MAC, a lost frame or Auth frame: the peer's retransmission recovers it).
+// that reorders may deliver the Auth frame first: it then waits for the frame). Up to
+// kAuthWaitSlots of each wait, each for kAuthWait_us at most. A MAC check that fails is
+// counted as bad-mac and consumes neither side: the frame goes on waiting for its own Auth
+// frame and the Auth frame for its own frame, so a forger who sends a frame or an Auth
+// frame between a genuine pair, or one that pairs with the next genuine frame, only adds a
+// count (PROTOCOL.md §11.3, §11.7). What expires or is pushed out unmet never met its
+// partner (a forger's frame without a MAC, a lost frame or Auth frame: the peer's
+// retransmission recovers it). At most kAuthWaitSlots MAC computations per frame.
 void LinkEndpoint::await_auth(const CanFrame& f, const DecodedFrame& d, std::uint64_t now_us) {
   if (d.type != MsgType::Heartbeat) {
     if (state_ != LinkState::Up) return drop(f, FrameError::NotUp);
     if (d.type != MsgType::SegmentData && d.header.tag != current_tag())
       return drop(f, FrameError::StaleSession);
   }
-  if (auth_waiting_) {
-    auth_waiting_ = false;
-    if (pairs_with(auth_wait_, f, d)) return verify(f, d, auth_wait_, now_us);
-    drop(auth_wait_frame_, FrameError::UnexpectedMac);
+  expire_auth_waits(now_us);
+  bool failed = false;
+  for (AuthWait& w : auth_rx_macs_) {
+    if (!w.used) continue;
+    DecodedFrame ad;
+    decode_frame(w.frame, ad);  // passed when it was parked
+    const auto& a = std::get<AuthMsg>(ad.body);
+    if (!pairs_with(a, f, d)) continue;
+    if (mac_verifies(f, d, a)) {
+      w = AuthWait{};
+      ++counters_.auth_verified;
+      return accept(f, d, now_us);
+    }
+    w.failed = failed = true;
+    drop(f, FrameError::BadMac);
   }
-  if (rx_waiting_) drop(rx_wait_, FrameError::MissingMac);
-  rx_wait_ = f;
-  rx_wait_decoded_ = d;
-  rx_waiting_ = true;
+  park(auth_rx_frames_, f, failed, FrameError::MissingMac, now_us);
 }
 
 void LinkEndpoint::handle_auth(const CanFrame& f, const AuthMsg& a, std::uint64_t now_us) {
-  if (rx_waiting_ && pairs_with(a, rx_wait_, rx_wait_decoded_)) {
-    rx_waiting_ = false;
-    const CanFrame waiting = rx_wait_;
-    const DecodedFrame d = rx_wait_decoded_;
-    return verify(waiting, d, a, now_us);
+  expire_auth_waits(now_us);
+  bool failed = false;
+  for (AuthWait& w : auth_rx_frames_) {
+    if (!w.used) continue;
+    DecodedFrame d;
+    decode_frame(w.frame, d);  // passed when it was parked
+    if (!pairs_with(a, w.frame, d)) continue;
+    if (mac_verifies(w.frame, d, a)) {
+      const CanFrame waiting = w.frame;
+      w = AuthWait{};
+      ++counters_.auth_verified;
+      return accept(waiting, d, now_us);
+    }
+    w.failed = failed = true;
+    drop(w.frame, FrameError::BadMac);
   }
-  if (auth_waiting_) drop(auth_wait_frame_, FrameError::UnexpectedMac);
-  auth_wait_frame_ = f;
-  auth_wait_ = a;
-  auth_waiting_ = true;
+  park(auth_rx_macs_, f, failed, FrameError::UnexpectedMac, now_us);
 }
 
+// Into a free slot, else in place of one that has failed a check, else of the oldest; what
+// it replaces is dropped as `if_unmet` unless a failed check has counted it already.
+void LinkEndpoint::park(std::array<AuthWait, kAuthWaitSlots>& slots, const CanFrame& f, bool failed,
+                        FrameError if_unmet, std::uint64_t now_us) {
+  AuthWait* to = &slots[0];
+  for (AuthWait& w : slots) {
+    if (!w.used) {
+      to = &w;
+      break;
+    }
+    if ((w.failed != to->failed) ? w.failed : (w.since_us < to->since_us)) to = &w;
+  }
+  if (to->used && !to->failed) drop(to->frame, if_unmet);
+  *to = AuthWait{f, now_us, true, failed};
+}
+
+std::size_t LinkEndpoint::auth_waiting() const {
+  std::size_t n = 0;
+  for (const auto* slots : {&auth_rx_frames_, &auth_rx_macs_})
+    for (const AuthWait& w : *slots) n += w.used ? 1 : 0;
+  return n;
+}
+
+void LinkEndpoint::expire_auth_waits(std::uint64_t now_us) {
+  for (auto* slots : {&auth_rx_frames_, &auth_rx_macs_})
+    for (AuthWait& w : *slots) {
+      if (!w.used || now_us - w.since_us < kAuthWait_us) continue;
+      if (!w.failed)
+        drop(w.frame, slots == &auth_rx_frames_ ? FrameError::MissingMac : FrameError::UnexpectedMac);
+      w = AuthWait{};
+    }
+}
+
+// The code must match; so must the low 3 bits of byte 0, except for a heartbeat, whose
+// Auth frame carries keyed pairing bits instead (auth_pairing_bits): its byte 0 is the
+// epoch, a constant of the session that a forger could aim at.
 bool LinkEndpoint::pairs_with(const AuthMsg& a, const CanFrame& f, const DecodedFrame& d) {
-  return a.for_code == static_cast<std::uint8_t>(d.type) && a.for_low3 == (f.data[0] & 7);
+  if (a.for_code != static_cast<std::uint8_t>(d.type)) return false;
+  return d.type == MsgType::Heartbeat || a.for_low3 == (f.data[0] & 7);
+}
+
+// A heartbeat's MAC counter is 0, so its MAC is the same for the whole session; its pairing
+// bits are keyed over a count of this end's heartbeats instead, so no one without the key
+// can tell them in advance. Every other frame: the low 3 bits of its byte 0.
+std::uint8_t LinkEndpoint::auth_pairing_bits(const CanFrame& f, std::uint64_t mac_counter) {
+  if ((f.id >> wire::kIdCodeShift) != static_cast<std::uint32_t>(MsgType::Heartbeat)) return f.data[0] & 7;
+  const Mac m = frame_mac(*config_.auth, f, planner_epoch(), host_epoch(),
+                          mac_counter | kHeartbeatPairingBit | ++heartbeats_authenticated_);  // counter 0
+  return m[0] & 7;
 }
 
 // The 64-bit counter the sender put into the MAC, rebuilt from the 6 bits on the wire and
@@ -306,17 +375,13 @@ std::uint64_t LinkEndpoint::rx_mac_counter(const DecodedFrame& d) const {
   return base + diff;
 }
 
-void LinkEndpoint::verify(const CanFrame& f, const DecodedFrame& d, const AuthMsg& a,
-                          std::uint64_t now_us) {
+bool LinkEndpoint::mac_verifies(const CanFrame& f, const DecodedFrame& d, const AuthMsg& a) const {
   std::uint16_t p = planner_epoch(), h = host_epoch();
   if (const auto* hb = std::get_if<HeartbeatMsg>(&d.body)) {  // the epochs it announces
     p = config_.role == Role::Planner ? hb->peer_epoch : hb->epoch;
     h = config_.role == Role::Planner ? hb->epoch : hb->peer_epoch;
   }
-  if (!mac_equal(frame_mac(*config_.auth, f, p, h, rx_mac_counter(d)), a.mac))
-    return drop(f, FrameError::BadMac);
-  ++counters_.auth_verified;
-  accept(f, d, now_us);
+  return mac_equal(frame_mac(*config_.auth, f, p, h, rx_mac_counter(d)), a.mac);
 }
 
 void LinkEndpoint::accept(const CanFrame& f, const DecodedFrame& d, std::uint64_t now_us) {
@@ -578,6 +643,7 @@ void LinkEndpoint::set_state(LinkState s, std::uint64_t now_us) {
 
 void LinkEndpoint::poll(std::uint64_t now_us) {
   if (!config_error_.empty()) return;
+  if (config_.auth) expire_auth_waits(now_us);
   if (state_ != LinkState::Down && now_us - last_heard_us_ >= config_.link_timeout_us)
     set_state(LinkState::Down, now_us);
   // A frame the listener held back goes up as soon as it is ready again.

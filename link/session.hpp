@@ -42,6 +42,13 @@ namespace rig::link {
 
 constexpr std::size_t kTxWindow = 16;            // sequenced frames in flight per direction
 constexpr std::size_t kRxWindow = 16;            // = kTxWindow; 2*16 <= 64 seq numbers
+// Authenticated link (PROTOCOL.md §11.3): received frames that may wait for their Auth
+// frame at once, and Auth frames that may wait for their frame; and for how long. The wait
+// outlasts the sender's longest transmit back-off (tx_retry_max_us, 64 ms), after which its
+// Auth frame goes out first, and netem's jitter in the tests; it ends well before the next
+// retransmission of a lost frame could need the slot (rto_max_us).
+constexpr std::size_t kAuthWaitSlots = 4;
+constexpr std::uint64_t kAuthWait_us = 250'000;
 constexpr std::size_t kAckEvery = 8;             // in-order frames an Ack may wait for
 static_assert(kTxWindow + kRxWindow <= kSeqModulus, "selective repeat needs 2W <= 2^bits");
 static_assert(kTxWindow <= 16, "selective ack bitmap has 16 bits");
@@ -258,6 +265,8 @@ class LinkEndpoint final : public Session {
     return bulk_rto_.has_sample() ? bulk_rto_.probe_timeout_us() : rto_.rto_us();
   }
   const LinkCounters& counters() const { return counters_; }
+  // Authenticated link: received frames and Auth frames waiting for their partner (§11.3).
+  std::size_t auth_waiting() const;
   const LinkConfig& config() const { return config_; }
   Direction tx_direction() const;
   Direction rx_direction() const;
@@ -280,12 +289,23 @@ class LinkEndpoint final : public Session {
     CanFrame frame;
     bool filled = false;
   };
+  // A received frame waiting for its Auth frame, or an Auth frame waiting for its frame.
+  struct AuthWait {
+    CanFrame frame;               // the frame, or the Auth frame
+    std::uint64_t since_us = 0;   // when it began to wait
+    bool used = false;
+    bool failed = false;          // a MAC check with it failed (counted then as bad-mac)
+  };
 
   void accept(const CanFrame& f, const DecodedFrame& d, std::uint64_t now_us);
   void await_auth(const CanFrame& f, const DecodedFrame& d, std::uint64_t now_us);
   void handle_auth(const CanFrame& f, const AuthMsg& a, std::uint64_t now_us);
   static bool pairs_with(const AuthMsg& a, const CanFrame& f, const DecodedFrame& d);
-  void verify(const CanFrame& f, const DecodedFrame& d, const AuthMsg& a, std::uint64_t now_us);
+  bool mac_verifies(const CanFrame& f, const DecodedFrame& d, const AuthMsg& a) const;
+  void park(std::array<AuthWait, kAuthWaitSlots>& slots, const CanFrame& f, bool failed,
+            FrameError if_unmet, std::uint64_t now_us);
+  void expire_auth_waits(std::uint64_t now_us);
+  std::uint8_t auth_pairing_bits(const CanFrame& f, std::uint64_t mac_counter);
   std::uint64_t rx_mac_counter(const DecodedFrame& d) const;
   std::uint16_t planner_epoch() const;
   std::uint16_t host_epoch() const;
@@ -355,16 +375,16 @@ class LinkEndpoint final : public Session {
   bool block_ack_pending_ = false;
 
   // Authenticated link: the Auth frame still to send after the frame it belongs to (the
-  // transport refused it); the received frame waiting for its Auth frame, and an Auth
-  // frame that came before its frame.
+  // transport refused it), and how many heartbeats this end has authenticated (the keyed
+  // pairing bits of their Auth frames, PROTOCOL.md §11.3).
   CanFrame auth_tx_{};
   bool auth_tx_pending_ = false;
-  CanFrame rx_wait_{};
-  DecodedFrame rx_wait_decoded_{};
-  bool rx_waiting_ = false;
-  CanFrame auth_wait_frame_{};
-  AuthMsg auth_wait_{};
-  bool auth_waiting_ = false;
+  std::uint64_t heartbeats_authenticated_ = 0;
+  // Received frames waiting for their Auth frame and Auth frames waiting for their frame
+  // (§11.3): kAuthWaitSlots of each, each for at most kAuthWait_us. A check that fails
+  // consumes neither side, so a forged frame or Auth frame cannot displace a genuine one.
+  std::array<AuthWait, kAuthWaitSlots> auth_rx_frames_{};
+  std::array<AuthWait, kAuthWaitSlots> auth_rx_macs_{};
 
   LinkCounters counters_;
 };

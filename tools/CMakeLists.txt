@@ -12,6 +12,8 @@ add_executable(candecode candecode.cpp)
 target_link_libraries(candecode PRIVATE rig_link rig_cli nlohmann_json::nlohmann_json)
 add_executable(canflood canflood.cpp)
 target_link_libraries(canflood PRIVATE rig_link rig_cli)
+add_executable(canforge canforge.cpp)
+target_link_libraries(canforge PRIVATE rig_link rig_cli nlohmann_json::nlohmann_json)
 add_executable(bench_link bench_link.cpp)
 target_link_libraries(bench_link PRIVATE rig_link_tools rig_cli Threads::Threads)
 # The bench's bus-time formula against hand-computed CAN FD frame lengths.

@@ -8,11 +8,15 @@
 #include <gtest/gtest.h>
 #include <sodium.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -249,6 +253,7 @@ TEST(LinkAuth, EveryFrameIsFollowedByItsAuthFrameWithTheOracleMac) {
   // The wire: data frame, then its Auth frame, with the MAC the oracle computes from the
   // documented freshness (fewer than 64 frames: the counter is the 6-bit field itself).
   std::size_t checked = 0;
+  std::uint64_t heartbeats[2] = {0, 0};  // sent down, up
   ASSERT_FALSE(rig.seen.empty());
   for (std::size_t i = 0; i + 1 < rig.seen.size(); i += 2) {
     DecodedFrame d, a;
@@ -258,13 +263,18 @@ TEST(LinkAuth, EveryFrameIsFollowedByItsAuthFrameWithTheOracleMac) {
     ASSERT_EQ(a.direction, d.direction);
     const auto& auth = std::get<AuthMsg>(a.body);
     EXPECT_EQ(auth.for_code, static_cast<std::uint8_t>(d.type));
-    EXPECT_EQ(auth.for_low3, rig.seen[i].data[0] & 7);
     std::uint16_t pe = 101, he = 202;
     std::uint64_t counter = d.header.seq;
     if (const auto* hb = std::get_if<HeartbeatMsg>(&d.body)) {
       pe = d.direction == Direction::Down ? hb->epoch : hb->peer_epoch;
       he = d.direction == Direction::Down ? hb->peer_epoch : hb->epoch;
       counter = 0;
+      // §11.3: a heartbeat's pairing bits are keyed over the sender's heartbeat count.
+      const std::uint64_t n = ++heartbeats[d.direction == Direction::Down ? 0 : 1];
+      EXPECT_EQ(auth.for_low3, oracle_mac(key, rig.seen[i], pe, he, (1ull << 61) | n)[0] & 7)
+          << "heartbeat " << n << ": " << describe_frame(rig.seen[i]);
+    } else {
+      EXPECT_EQ(auth.for_low3, rig.seen[i].data[0] & 7);
     }
     EXPECT_EQ(auth.mac, oracle_mac(key, rig.seen[i], pe, he, counter)) << describe_frame(rig.seen[i]);
     ++checked;
@@ -298,13 +308,24 @@ TEST(LinkAuth, ForgedFramesAreRejectedCountedByKindAndNotDelivered) {
   rig.bus.inject(wrong_auth);
   rig.step();
   EXPECT_EQ(rig.host.errors(FrameError::BadMac), 1u);
-  rig.bus.inject(forged);  // no MAC at all: dropped when the next frame from "the planner" comes
-  rig.run(300'000);
+  // Both wait on (either may still meet its own partner, §11.3) until kAuthWait_us, then
+  // leave without another count: the failed check counted them.
+  EXPECT_EQ(rig.host.ep->auth_waiting(), 2u);
+  rig.run(kAuthWait_us + 10'000);
+  EXPECT_EQ(rig.host.ep->auth_waiting(), 0u);
+  EXPECT_EQ(rig.host.errors(FrameError::BadMac), 1u);
+  EXPECT_EQ(rig.host.errors(FrameError::MissingMac), 0u);
+  EXPECT_EQ(rig.host.errors(FrameError::UnexpectedMac), 0u);
+  rig.bus.inject(forged);  // no MAC at all: dropped when its wait ends
+  rig.run(kAuthWait_us - 10'000);
+  EXPECT_EQ(rig.host.errors(FrameError::MissingMac), 0u);
+  rig.run(20'000);
   EXPECT_EQ(rig.host.errors(FrameError::MissingMac), 1u);
-  // An Auth frame alone: it waits for a frame it belongs to, and is dropped when the next
-  // frame from "the planner" is not that frame.
+  // An Auth frame alone: it waits for a frame it belongs to, and expires as well.
   rig.bus.inject(wrong_auth);
-  rig.run(300'000);
+  rig.run(kAuthWait_us - 10'000);
+  EXPECT_EQ(rig.host.errors(FrameError::UnexpectedMac), 0u);
+  rig.run(20'000);
   EXPECT_EQ(rig.host.errors(FrameError::UnexpectedMac), 1u);
   EXPECT_EQ(rig.host.log.got.size(), 3u);
   // The genuine seq 3 still gets through: the forgeries took nothing from the stream.
@@ -422,6 +443,153 @@ TEST(LinkAuth, ExactlyOnceUnderSeededFaults_200Seeds) {
   EXPECT_GT(missing, 100u);  // the reordering really separated pairs
 }
 
+// A transport that puts the attacker's frame on the bus right after each genuine frame
+// of one type its owner sends, before that frame's Auth frame (displacement, §11.7).
+struct Interposer final : FrameTransport {
+  FrameTransport& inner;
+  InprocBus& bus;
+  MsgType type;
+  std::function<CanFrame(const CanFrame&)> forge;
+  std::size_t forged = 0;
+  Interposer(FrameTransport& i, InprocBus& b, MsgType t, std::function<CanFrame(const CanFrame&)> f)
+      : inner(i), bus(b), type(t), forge(std::move(f)) {}
+  SendResult send(const CanFrame& f) override {
+    const SendResult r = inner.send(f);
+    if (r == SendResult::Sent && (f.id >> 5) == static_cast<std::uint32_t>(type)) {
+      bus.inject(forge(f), &inner);
+      ++forged;
+    }
+    return r;
+  }
+  bool receive(CanFrame& out) override { return inner.receive(out); }
+};
+
+// Issue 26: one forged Auth frame right after each genuine one, aimed at the next frame of
+// the same type and low bits (for a heartbeat: the epoch, constant for the session). It
+// used to be checked against that next genuine frame first, fail, and take the frame with
+// it: every heartbeat was lost and the link never came up. Now a failed check takes
+// nothing: the link comes up, every message arrives once, and each forgery is counted.
+TEST(LinkAuth, AForgedAuthAfterEachGenuineOneDisplacesNothing) {
+  const AuthKey key = key_from(21);
+  Rig rig(101, 202, key, key);
+  std::size_t forged = 0, done = 0;
+  std::uint64_t x = 0x9E3779B97F4A7C15ull;
+  auto forge_after_auths = [&] {
+    // Every Auth frame the observer saw since the last call gets its forged twin, delivered
+    // to both ends: same id, same byte 0, a made-up MAC, a valid crc8.
+    for (; done < rig.seen.size(); ++done) {
+      const CanFrame& g = rig.seen[done];
+      if ((g.id >> 5) != static_cast<std::uint32_t>(MsgType::Auth)) continue;
+      CanFrame f = g;
+      for (int i = 1; i <= 6; ++i) f.data[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>((x = x * 6364136223846793005ull + 1) >> 56);
+      f.data[7] = frame_crc8(f);
+      if (f.data == g.data) continue;
+      rig.bus.inject(f, rig.observer);
+      ++forged;
+    }
+  };
+  for (int i = 0; i < 3000 && !rig.up(); ++i) {
+    rig.step();
+    forge_after_auths();
+  }
+  ASSERT_TRUE(rig.up()) << "the link did not come up under " << forged << " forged Auth frames";
+  int down = 0, up = 0;
+  for (int i = 0; i < 20'000 && (rig.host.log.got.size() < 30 || rig.planner.log.got.size() < 30); ++i) {
+    if (down < 30 && rig.planner.ep->send(assign(down), rig.now_us) == SendStatus::Accepted) ++down;
+    if (up < 30 && rig.host.ep->send(report(up), rig.now_us) == SendStatus::Accepted) ++up;
+    rig.step();
+    forge_after_auths();
+  }
+  ASSERT_EQ(rig.host.log.got.size(), 30u);
+  ASSERT_EQ(rig.planner.log.got.size(), 30u);
+  for (int i = 0; i < 30; ++i) {
+    EXPECT_EQ(rig.host.log.got[static_cast<std::size_t>(i)], assign(i));
+    EXPECT_EQ(rig.planner.log.got[static_cast<std::size_t>(i)], report(i));
+  }
+  rig.run(kAuthWait_us + 10'000);
+  // Each forgery was either checked against a genuine frame and failed (bad-mac) or met
+  // none and expired (unexpected-mac); none verified.
+  std::size_t counted = 0;
+  for (const End* e : {&rig.planner, &rig.host})
+    counted += e->errors(FrameError::BadMac) + e->errors(FrameError::UnexpectedMac);
+  EXPECT_GE(counted, forged) << forged << " forged";
+  EXPECT_GT(rig.host.errors(FrameError::BadMac), 0u);
+  EXPECT_EQ(rig.host.ep->counters().auth_verified, rig.planner.ep->counters().auth_sent);
+  EXPECT_EQ(rig.host.ep->counters().peer_restarts + rig.planner.ep->counters().peer_restarts, 0u);
+}
+
+// A forged frame between a genuine frame and its Auth frame (same type, same byte 0, other
+// content): both wait, the genuine Auth frame verifies the genuine one, the forgery expires.
+TEST(LinkAuth, AForgedFrameBetweenAFrameAndItsAuthFrameDisplacesNothing) {
+  const AuthKey key = key_from(23);
+  Rig rig(101, 202, key, key);
+  Interposer attacker(*rig.planner.port, rig.bus, MsgType::ActionAssign, [](const CanFrame& g) {
+    CanFrame f = g;
+    f.data[2] ^= 0x08;  // another action, same sequence number and tag
+    f.data[7] = frame_crc8(f);
+    return f;
+  });
+  rig.planner.ep = std::make_unique<LinkEndpoint>(attacker, rig.planner.log, config(Role::Planner, 101, key));
+  ASSERT_TRUE(rig.run_until_up());
+  exchange(rig, 20);
+  ASSERT_EQ(rig.host.log.got.size(), 20u);
+  for (int i = 0; i < 20; ++i) EXPECT_EQ(rig.host.log.got[static_cast<std::size_t>(i)], assign(i));
+  EXPECT_GE(attacker.forged, 20u);
+  rig.run(kAuthWait_us + 10'000);
+  EXPECT_EQ(rig.host.ep->auth_waiting(), 0u);
+  // Every forgery was counted: checked against the genuine Auth frame (bad-mac) or left
+  // unmet (missing-mac); the genuine frames were never resent for it.
+  EXPECT_GE(rig.host.errors(FrameError::BadMac) + rig.host.errors(FrameError::MissingMac), attacker.forged);
+  EXPECT_EQ(rig.planner.ep->counters().frames_retransmitted, 0u);
+}
+
+// §11.3: a heartbeat's pairing bits are not the epoch's, and they change from one heartbeat
+// to the next (keyed: 30 heartbeats with one value would happen by chance with 8^-29).
+TEST(LinkAuth, AHeartbeatsPairingBitsCannotBePredictedFromTheSession) {
+  const AuthKey key = key_from(25);
+  Rig rig(101, 202, key, key);
+  rig.run(3'000'000);
+  ASSERT_TRUE(rig.up());
+  std::set<unsigned> values;
+  std::size_t heartbeats = 0;
+  for (std::size_t i = 0; i + 1 < rig.seen.size(); ++i) {
+    if ((rig.seen[i].id >> 5) != static_cast<std::uint32_t>(MsgType::Heartbeat)) continue;
+    DecodedFrame a;
+    ASSERT_EQ(decode_frame(rig.seen[i + 1], a), FrameError::None);
+    values.insert(std::get<AuthMsg>(a.body).for_low3);
+    ++heartbeats;
+  }
+  EXPECT_GE(heartbeats, 30u);
+  EXPECT_GE(values.size(), 2u);
+}
+
+// The waits are bounded however many forgeries come: kAuthWaitSlots of each, the oldest
+// unmet one pushed out (and counted) first; a genuine pair still verifies right after.
+TEST(LinkAuth, WaitingIsBoundedAndAGenuinePairStillVerifiesAfterAForgedBurst) {
+  const AuthKey key = key_from(27);
+  Rig rig(101, 202, key, key);
+  ASSERT_TRUE(rig.run_until_up());
+  exchange(rig, 2);
+  const std::uint8_t tag = session_tag(101, 202);
+  for (int i = 0; i < 10; ++i) {
+    CanFrame forged, auth_frame;
+    ASSERT_EQ(encode_app(ActionAssignMsg{static_cast<ActionId>(700 + i), route::Action::TurnAround, {1, 1, route::Dir::N}},
+                         Direction::Down, kNode, {tag, static_cast<std::uint8_t>(10 + i)}, forged), EncodeError::None);
+    AuthMsg a;
+    a.for_code = static_cast<std::uint8_t>(MsgType::Ack);
+    a.for_low3 = static_cast<std::uint8_t>(i & 7);
+    ASSERT_EQ(encode_auth(a, Direction::Down, kNode, auth_frame), EncodeError::None);
+    rig.bus.inject(forged);
+    rig.bus.inject(auth_frame);
+  }
+  rig.step();
+  EXPECT_LE(rig.host.ep->auth_waiting(), 2 * kAuthWaitSlots);
+  EXPECT_GE(rig.host.errors(FrameError::MissingMac), 10u - kAuthWaitSlots);
+  exchange(rig, 3, 2);
+  ASSERT_EQ(rig.host.log.got.size(), 5u);
+  EXPECT_EQ(rig.host.log.got[4], assign(4));
+}
+
 // ---- key file and epoch counter -------------------------------------------------------------
 
 struct TempDir {
@@ -484,6 +652,51 @@ TEST(LinkAuth, EpochCounterCountsPersistsAndRefusesExhaustionOrGarbage) {
     ASSERT_TRUE(err) << "'" << bad << "'";
     EXPECT_EQ(err->rfind(b + ": not an epoch counter", 0), 0u) << *err;
   }
+}
+
+// Issue 26: two hosts started at once on one key (and one role) both read epoch n and both
+// took n + 1 — one epoch, hence one freshness space, used twice under the key. Four
+// processes taking 40 epochs each at once now get 160 distinct ones.
+TEST(LinkAuth, HostsStartedAtOnceNeverShareAnEpoch) {
+  TempDir t;
+  const std::string p = auth_epoch_path((t.dir / "k").string(), true, 0);
+  constexpr int kHosts = 4, kEach = 40;
+  int fds[2];
+  ASSERT_EQ(::pipe(fds), 0);
+  std::vector<pid_t> kids;
+  for (int h = 0; h < kHosts; ++h) {
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      for (int i = 0; i < kEach; ++i) {
+        std::uint16_t e = 0;
+        if (next_auth_epoch(p, e)) e = 0;  // 0: failed
+        if (::write(fds[1], &e, sizeof e) != sizeof e) ::_exit(2);
+      }
+      ::_exit(0);
+    }
+    kids.push_back(pid);
+  }
+  ::close(fds[1]);
+  std::set<std::uint16_t> got;
+  std::size_t n = 0;
+  std::uint16_t e = 0;
+  while (::read(fds[0], &e, sizeof e) == sizeof e) {
+    EXPECT_NE(e, 0) << "a host could not take an epoch";
+    got.insert(e);
+    ++n;
+  }
+  ::close(fds[0]);
+  for (pid_t k : kids) {
+    int status = 0;
+    ::waitpid(k, &status, 0);
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  }
+  EXPECT_EQ(n, static_cast<std::size_t>(kHosts * kEach));
+  EXPECT_EQ(got.size(), n) << "two hosts took the same epoch";
+  std::ifstream in(p);
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_EQ(text, std::to_string(kHosts * kEach) + "\n");
 }
 
 }  // namespace

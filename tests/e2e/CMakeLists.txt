@@ -98,6 +98,17 @@ rig_add_scenario(flood
 # The flooders hear a small share of the live traffic (the kernel drops most frames under
 # the flood); what they do not hear in time they make with the rig's codec (canflood.cpp).
 
+# Issue 26: a hostile node answers every genuine Auth frame with a forged one (the same id
+# and byte 0, a made-up MAC) for the whole authenticated §3.1 run (tools/canforge). Before,
+# the forgery waited for the next frame of its kind and low bits, was checked against it,
+# failed, and took the genuine frame with it: every heartbeat was lost and the link never
+# came up. Now a failed check takes nothing (link/PROTOCOL.md §11.3): the link comes up, the
+# run ends as without the forger, and the hosts count every forgery.
+rig_add_scenario(forged_auth
+  DEMO --map ${ETL} --from 3,3,S --to 15,9,E --block 7,9 --auth --forge-auth
+  CHECK --goal 15,9,E --failures 1 --replans 1 --failure-then-replan --history-cell 7,9
+        --auth --forged-auth --planner-restarts 0 --control-restarts 0)
+
 # On two real CAN controller drivers (label controllers; tools/canvm --controllers 2: SJA1000
 # boards on one emulated bus at 500 kbit/s, bus time emulated, transmit queue 10): §3.1 as
 # above, and §3.1 with the faults of section31_faults plus the planner's controller taken

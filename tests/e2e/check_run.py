@@ -212,6 +212,37 @@ def check_flood(out, report):
               f"{over} overruns in {n} ticks ({100.0 * over / max(n, 1):.2f}%)")
 
 
+def check_forged_auth(out, report):
+    """A forging node answered every genuine Auth frame with a forged one (tools/demo
+    --forge-auth): it forged throughout the run, and the hosts counted the forgeries (a
+    failed MAC check, bad-mac, or an Auth frame that met no frame, unexpected-mac) without
+    losing the run: the goal and every other check hold as without it."""
+    try:
+        stats = json.load(open(f"{out}/forge.json"))
+    except (FileNotFoundError, json.JSONDecodeError) as e:
+        expect(False, f"forge.json: {e}")
+        return
+    forged = stats.get("forged", 0)
+    expect(forged >= 100, f"the forging node forged only {forged} Auth frames: {stats}")
+    errors = report["link"].get("frame_errors", {})
+    planner = errors.get("bad-mac", 0) + errors.get("unexpected-mac", 0)
+    control = open(f"{out}/control.log").read()
+    counters = re.findall(r"\[ctrl\] link counters: (.*)", control)
+    expect(bool(counters), "the control host printed no link counters")
+    ctrl = {}
+    if counters:
+        ctrl = {k: int(v) for k, v in re.findall(r"([a-z-]+)=(\d+)", counters[-1].split(" errors:")[-1])}
+    host = ctrl.get("bad-mac", 0) + ctrl.get("unexpected-mac", 0)
+    expect(planner > 0, f"the planning host counted no forged Auth frame: {errors}")
+    expect(host > 0, f"the control host counted no forged Auth frame: {counters[-1:] }")
+    # Each forgery is counted once by the host it was aimed at, except the few still
+    # waiting (at most kAuthWaitSlots per host) when a host stopped.
+    expect(planner + host + 8 >= forged,
+           f"{forged} forged Auth frames, but only {planner} + {host} counted by the hosts")
+    print(f"check_run: {out}: {forged} forged Auth frames; counted by the planning host {planner} "
+          f"({errors}), by the control host {host}")
+
+
 def check_controllers(out, report, cable_pulled):
     """Both controllers are named with their bus state in report.txt; the transport counters are
     in report.json, and a pulled cable shows as failed socket calls at the planner's end."""
@@ -296,6 +327,9 @@ def main():
     ap.add_argument("--auth", action="store_true",
                     help="the link was authenticated (tools/demo --auth): both hosts said so, the "
                          "planner verified MACs, and the candump log carries Auth frames")
+    ap.add_argument("--forged-auth", action="store_true",
+                    help="a node forged an Auth frame after every genuine one (tools/demo "
+                         "--forge-auth): it forged throughout, and the hosts counted every forgery")
     ap.add_argument("--true-blocks", help="X,Y;X,Y... the cells blocked in the real world: every "
                     "history finding must be one of them ('' for none)")
     ap.add_argument("--operator", action="append", default=[],
@@ -499,6 +533,8 @@ def main():
         check_flood(out, report)
     if a.auth:
         check_auth(out, report, decoded)
+    if a.forged_auth:
+        check_forged_auth(out, report)
     if a.controllers:
         check_controllers(out, report, a.cable_pulled)
 
