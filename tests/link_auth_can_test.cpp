@@ -133,7 +133,10 @@ TEST(LinkAuthCan, ForgedAndAlteredFramesAreRejectedCountedAndNotDelivered) {
   }
   ASSERT_EQ(test::run_while_pumping(host_only, "canplayer -t -I " + forged_path), 0);
   ASSERT_TRUE(host_only.run_until([&] { return errors(*p.host, FrameError::BadMac) > bad_before; }, 10'000'000));
-  // ... and with none (cansend): dropped when the planner's next heartbeat comes.
+  // Both wait on for their own partners (PROTOCOL.md §11.3) until their wait ends, then
+  // leave uncounted: the failed check counted them.
+  ASSERT_TRUE(host_only.run_until([&] { return p.host->auth_waiting() == 0; }, 10'000'000));
+  // ... and with none (cansend): dropped as missing-mac when its wait ends.
   ASSERT_EQ(test::run_while_pumping(host_only, "cansend rigauth0 " + test::cansend_arg(forged)), 0);
   ASSERT_TRUE(p.loop.run_until([&] { return errors(*p.host, FrameError::MissingMac) > missing_before; }, 10'000'000));
 
