@@ -2,6 +2,7 @@
 // Oracles: the timestamp equals the line's "(S.F)" computed here in 128 bits (so a silent
 // 64-bit wrap shows); every record formats (format_candump_line) and parses back to the
 // same timestamp, frame (classic or CAN FD, with its flags) and direction; an error names "source:line:col: message".
+#include <cstring>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -58,6 +59,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     char line[kCandumpLineMax];
     const std::size_t len = format_candump_line(rec, line, true);
     RIG_FUZZ_CHECK(len > 0);
+    // The text it wrote is what it says: one line of printable ASCII, NUL-terminated.
+    RIG_FUZZ_CHECK(std::strlen(line) == len && line[len - 1] == '\n');
+    for (std::size_t k = 0; k + 1 < len; ++k)
+      RIG_FUZZ_CHECK(static_cast<unsigned char>(line[k]) >= 0x20 && static_cast<unsigned char>(line[k]) < 0x7F);
     CandumpParseError e;
     const auto back = parse_candump_line(std::string_view(line, len), e);
     RIG_FUZZ_CHECK(back.has_value());

@@ -24,19 +24,24 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (h == 0xFF) {  // a start frame
       SegmentMsg s;
       s.kind = static_cast<LargeKind>(1 + in.u8() % 3);
-      s.total_len = in.u16() % (kMaxLargeMessage + 1);
+      // Any 16-bit length: the receiver bounds it itself, not only the codec (issue 32).
+      s.total_len = in.u16();
       s.end = s.total_len == 0;
       s.message_crc = in.u16();
+      const ReassemblyResult res = r.open(s);
+      RIG_FUZZ_CHECK((res == ReassemblyResult::TooLong) == (s.total_len > kMaxLargeMessage));
+      if (res == ReassemblyResult::TooLong) continue;  // the message open before stays open
       announced_len = s.total_len;
       announced_crc = s.message_crc;
-      const ReassemblyResult res = r.open(s);
       RIG_FUZZ_CHECK(res != ReassemblyResult::Complete || (announced_len == 0 && announced_crc == crc16({})));
       continue;
     }
     SegmentDataMsg m;
     m.block_mod4 = h >> 6;
     m.request_ack = h & 0x20;
-    m.index = static_cast<std::uint8_t>((h & 0x1F) % kBlockFrames);
+    // The 5-bit field's whole range (24..31 are past a block), and now and then any byte:
+    // the receiver must bound the index itself (issue 32).
+    m.index = static_cast<std::uint8_t>((h & 0x1F) == 0x1F ? in.u8() : (h & 0x1F));
     m.len = static_cast<std::uint8_t>(1 + in.u8() % kDataPayload);
     for (auto& b : m.bytes) b = in.u8();
     bool reply = false;

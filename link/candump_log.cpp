@@ -70,9 +70,22 @@ std::uint64_t realtime_now_us() {
          static_cast<std::uint64_t>(ts.tv_nsec) / 1000u;
 }
 
+// The first byte of `name` that an interface name cannot hold (NUL, a control byte, a
+// blank, DEL or beyond ASCII: candump writes names as text, and a reader splits on blanks),
+// or npos.
+std::size_t bad_interface_byte(std::string_view name) {
+  for (std::size_t i = 0; i < name.size(); ++i) {
+    const auto c = static_cast<unsigned char>(name[i]);
+    if (c <= 0x20 || c >= 0x7F) return i;
+  }
+  return std::string_view::npos;
+}
+
 std::size_t format_candump_line(const CandumpRecord& record, std::span<char> out,
                                 bool write_direction) {
-  if (record.interface.empty() || record.interface.size() > kIfNameMax) return 0;
+  if (record.interface.empty() || record.interface.size() > kIfNameMax ||
+      bad_interface_byte(record.interface) != std::string_view::npos)
+    return 0;
   const CanFrame& f = record.frame;
   LineWriter w(out);
   w.put('(');
@@ -168,6 +181,8 @@ std::optional<CandumpRecord> parse_candump_line(std::string_view line, CandumpPa
   if (i == if_start) return fail(i, "expected an interface name");
   if (i - if_start > kIfNameMax) return fail(if_start, "interface name longer than 15 characters");
   rec.interface = line.substr(if_start, i - if_start);
+  if (const std::size_t bad = bad_interface_byte(rec.interface); bad != std::string_view::npos)
+    return fail(if_start + bad, "interface name holds a control or non-ASCII byte");
   if (at_end()) return fail(i, "expected a frame after the interface");
   while (!at_end() && is_blank(line[i])) ++i;
 

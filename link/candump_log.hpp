@@ -50,7 +50,8 @@ struct CandumpParseError {
 inline constexpr std::size_t kCandumpLineMax = 192;  // [bytes] (a CAN FD frame: 128 data digits)
 
 // Writes one line (with '\n', NUL-terminated) into out; returns its length without NUL,
-// or 0 when out is too small or the interface name is longer than 15 characters.
+// or 0 when out is too small or the interface name is empty, longer than 15 characters or
+// holds a byte outside printable ASCII (NUL, control bytes, blanks, DEL, >= 0x80).
 // Error frames are written as candump does: 8 digits, id | CAN_ERR_FLAG.
 std::size_t format_candump_line(const CandumpRecord& record, std::span<char> out,
                                 bool write_direction = false);

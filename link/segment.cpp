@@ -165,6 +165,9 @@ std::string_view reassembly_result_name(ReassemblyResult r) {
 }
 
 ReassemblyResult BulkReceiver::open(const SegmentMsg& s) {
+  // decode_frame bounds total_len; a caller that builds a SegmentMsg itself may not, and
+  // buf_ holds kMaxLargeMessage bytes: refused, the open message (if any) kept.
+  if (s.total_len > kMaxLargeMessage) return ReassemblyResult::TooLong;
   const bool restarted = open_ && !delivered_;
   open_ = true;
   delivered_ = restart_ = false;
@@ -199,6 +202,8 @@ ReassemblyResult BulkReceiver::accept(const SegmentDataMsg& m, bool& reply) {
   reply = m.request_ack && open_;
   if (!open_) return ReassemblyResult::NoStart;
   if (delivered_) return ReassemblyResult::Accepted;  // a late copy: the answer is the final ack
+  // decode_frame bounds the index; another caller may not, and have_ has kBlockFrames bits.
+  if (m.index >= kBlockFrames) return ReassemblyResult::BadIndex;
   const std::size_t b = block_of(m);
   if (b == kMaxBlocks) return ReassemblyResult::BadIndex;
   // A frame of the next block: the sender accepted this one (its CRC matched), move on.

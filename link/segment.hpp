@@ -96,7 +96,8 @@ enum class ReassemblyResult : std::uint8_t {
   LengthMismatch,  // not 8 bytes (CAN FD: 64) for a frame that is not the last, the last one's
                    // length wrong, or (CAN FD) padding that is not zero
   BadMessageCrc,   // the whole message's CRC-16 does not match: it is received again
-  TooLong,         // (unused: the codec refuses an announced length above kMaxLargeMessage)
+  TooLong,         // open() of a length above kMaxLargeMessage (the codec refuses those
+                   // first; open() holds the same bound for any other caller)
   Count
 };
 constexpr std::size_t kReassemblyResultCount = static_cast<std::size_t>(ReassemblyResult::Count);

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cstdio>
 #include <sstream>
 #include <string>
@@ -136,6 +137,26 @@ TEST(CandumpParse, DirectionSuffixAndLowerCaseHex) {
   EXPECT_EQ(r.frame.data[0], 0xDE);
   EXPECT_EQ(parse_ok("(0.1) vcan0 123#R R").direction, FrameDirection::Received);
   EXPECT_TRUE(parse_ok("(0.1) vcan0 123#R R").frame.remote);
+}
+
+// Issue 32 (an independent fuzz run): the interface name was any run of non-blank bytes,
+// NUL and control bytes included, and the line written from such a record was shorter by
+// strlen than by its length. Both ends now refuse what a name cannot hold.
+TEST(CandumpParse, AnInterfaceNameHoldsPrintableAsciiOnly) {
+  using namespace std::string_view_literals;
+  for (const auto& [line, column] : {std::pair{"(1.0) vc\0n0 123#"sv, 9}, std::pair{"(1.0) vcan\x01 123#"sv, 11},
+                                     std::pair{"(1.0) \x7f 123#"sv, 7}, std::pair{"(1.0) can\xc3\xa9 123#"sv, 10}}) {
+    const CandumpParseError e = parse_fail(line);
+    EXPECT_EQ(e.column, column);
+    EXPECT_NE(std::string(e.message).find("interface name holds"), std::string::npos) << e.message;
+  }
+  for (std::string_view name : {"a\0b"sv, "can\n"sv, "x\x7f"sv}) {
+    CandumpRecord r = record_of(data_frame(0x123, {0x01}), 1000000);
+    r.interface = name;
+    std::array<char, kCandumpLineMax> out{};
+    EXPECT_EQ(format_candump_line(r, out), 0u);
+  }
+  EXPECT_EQ(parse_ok("(1.0) can-0_x.1 123#").interface, "can-0_x.1");
 }
 
 TEST(CandumpParse, ErrorsNameTheColumn) {

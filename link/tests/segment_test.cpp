@@ -120,6 +120,27 @@ Transfer transfer(const std::vector<std::uint8_t>& msg, const Faults& x, std::ui
   return run;
 }
 
+// Issue 32 (an independent fuzz run): BulkReceiver trusted decode_frame to bound what it is
+// given. A SegmentDataMsg built by any other caller with an index of 24..31 (the 5-bit
+// field's range) shifted a 32-bit mask by up to 31 — 188 with a wider index — and open()
+// took a total length above the 4096-byte buffer. Both are refused now, whatever the caller.
+TEST(LinkBulk, TheReceiverBoundsWhatTheCodecBoundsForAnyCaller) {
+  BulkReceiver rx;
+  SegmentMsg start;
+  start.total_len = static_cast<std::uint16_t>(kMaxLargeMessage + 1);
+  EXPECT_EQ(rx.open(start), ReassemblyResult::TooLong);
+  EXPECT_FALSE(rx.is_open());
+  start.total_len = static_cast<std::uint16_t>(kMaxLargeMessage);  // 586 frames: k = index is in range
+  ASSERT_EQ(rx.open(start), ReassemblyResult::Accepted);
+  for (unsigned index : {24u, 25u, 31u, 188u, 255u}) {
+    SegmentDataMsg m;
+    m.index = static_cast<std::uint8_t>(index);
+    m.len = 7;
+    bool reply = false;
+    EXPECT_EQ(rx.accept(m, reply), ReassemblyResult::BadIndex) << "index " << index;
+  }
+}
+
 TEST(LinkBulk, FrameAndBlockCountsOfEverySizeClass) {
   for (std::size_t n : {0u, 1u, 6u, 7u, 8u, 167u, 168u, 169u, 333u, 4095u, 4096u}) {
     SCOPED_TRACE(n);
