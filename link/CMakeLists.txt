@@ -17,7 +17,8 @@ pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
 target_link_libraries(rig_link PUBLIC rig_route PRIVATE PkgConfig::SODIUM)
 
 # ---- link-can: SocketCAN transport, candump -L log, endpoint loop
-target_sources(rig_link PRIVATE socketcan_transport.cpp candump_log.cpp endpoint_loop.cpp host_link.cpp link_thread.cpp)
+target_sources(rig_link PRIVATE socketcan_transport.cpp candump_log.cpp endpoint_loop.cpp host_link.cpp link_thread.cpp
+  relay_listener.cpp)
 # LinkThread (the planning host's session on a thread of its own) needs the thread library.
 find_package(Threads REQUIRED)
 target_link_libraries(rig_link PUBLIC Threads::Threads)

@@ -7,7 +7,6 @@
 #include <cstdio>
 
 #include "link/endpoint_loop.hpp"
-#include "link/messages.hpp"
 
 namespace rig::link {
 namespace {
@@ -31,7 +30,8 @@ std::string FleetLink::add_node(std::uint8_t node, LinkListener& listener, LinkC
   config.ack_before_delivery = true;
   config.rto_initial_us = kHostRtoInitial_us;
   if (std::string e = LinkEndpoint::check_config(config); !e.empty()) return e;
-  slots_[node].endpoint.emplace(transport_, listener, config);
+  slots_[node].relay.emplace(*this, node, listener);
+  slots_[node].endpoint.emplace(transport_, *slots_[node].relay, config);
   slots_[node].endpoint->set_status(NodeStatus::Ready);  // as HostLink's: its heartbeats say "ready"
   return "";
 }
@@ -55,11 +55,6 @@ void FleetLink::on_frame(const CanFrame& f, std::uint64_t now_us) {
     ++counters_.frames_unknown_node;
     return;
   }
-  if (id->type == MsgType::Heartbeat) {
-    DecodedFrame d;
-    if (decode_frame(f, d) == FrameError::None)
-      if (const auto* hb = std::get_if<HeartbeatMsg>(&d.body)) watch_epochs(id->node, slot, hb->epoch, now_us);
-  }
   if (slot.conflict) {
     ++counters_.frames_conflicted_node;
     return;
@@ -67,6 +62,14 @@ void FleetLink::on_frame(const CanFrame& f, std::uint64_t now_us) {
   slot.endpoint->on_frame(f, now_us);
 }
 
+void FleetLink::NodeRelay::on_heartbeat(const HeartbeatMsg& hb, std::uint64_t now_us) {
+  fleet_.watch_epochs(node_, fleet_.slots_[node_], hb.epoch, now_us);
+  RelayListener::on_heartbeat(hb, now_us);
+}
+
+// Called with the heartbeats the node's endpoint acts on, never with a frame that failed
+// (or lacks) its MAC on an authenticated fleet: counting those would let anyone on the bus
+// stop a node's session for good with two or three made-up heartbeats.
 // epochs[0] is the newest epoch heard on this node, epochs[1] the one it replaced. A
 // restart brings a new epoch and the old one falls silent; at most one stray heartbeat of
 // it may still arrive after the new one (it was on its way). Two live control hosts keep

@@ -5,13 +5,21 @@
 // (can_id.hpp: bits 3..0), so a node's loss, restart or silence never reaches another
 // node's session. The transport should carry kPlannerRxFilter (Up frames of every node).
 //
-// Two control hosts with one node id (PROTOCOL.md, "Several control hosts on one bus"): the planner watches the epochs in
-// each node's heartbeats. A restarted host comes back with a new epoch and the old one
-// falls silent; two live hosts keep sending theirs, so the replaced epoch is heard again
-// (kConflictReturns heartbeats) while the newer one is alive (heard within
-// link_timeout_us). Then the node is *in conflict*: its endpoint is no longer fed or polled (nothing more is handed to either
-// host, neither can confuse the other's session), every later frame of it is counted, and
-// the conflict handler gets one message naming the node and both epochs. Other nodes go on.
+// Two control hosts with one node id (PROTOCOL.md §14): the planner watches the epochs in
+// the heartbeats each node's session acts on (LinkListener::on_heartbeat: on an
+// authenticated fleet only those whose MAC verified, so made-up epochs from anything
+// without the key never count). A restarted host comes back with a new epoch and the old
+// one falls silent; two live hosts keep sending theirs, so the replaced epoch is heard
+// again (kConflictReturns heartbeats) while the newer one is alive (heard within
+// link_timeout_us). Then the node is *in conflict*: its endpoint is no longer fed or
+// polled (nothing more is handed to either host, neither can confuse the other's session),
+// every later frame of it is counted, and the conflict handler gets one message naming
+// the node and both epochs. Other nodes go on.
+//
+// Authenticated (LinkConfig::auth, PROTOCOL.md §11.4 and §14): each node's session MACs its
+// frames under its own freshness (the planner's one epoch, that node's host epoch, its own
+// counters); the first frame of a node that fails its MAC is reported on stderr (once per
+// node), as HostLink does.
 //
 // Concurrency and time as LinkEndpoint: single-threaded, time passed in [us]. step()
 // waits in poll() on the transport's fd (CLOCK_MONOTONIC), like EndpointLoop.
@@ -28,6 +36,7 @@
 
 #include "link/can_frame.hpp"
 #include "link/can_id.hpp"
+#include "link/relay_listener.hpp"
 #include "link/session.hpp"
 
 namespace rig::link {
@@ -91,7 +100,19 @@ class FleetLink final : public FleetSessions {
   const FleetLinkCounters& counters() const { return counters_; }
 
  private:
+  // In front of the node's listener: its verified heartbeats go to watch_epochs().
+  class NodeRelay final : public RelayListener {
+   public:
+    NodeRelay(FleetLink& fleet, std::uint8_t node, LinkListener& inner)
+        : RelayListener(inner, "link node " + std::to_string(node)), fleet_(fleet), node_(node) {}
+    void on_heartbeat(const HeartbeatMsg& hb, std::uint64_t now_us) override;
+
+   private:
+    FleetLink& fleet_;
+    std::uint8_t node_;
+  };
   struct Slot {
+    std::optional<NodeRelay> relay;  // before the endpoint, which refers to it
     std::optional<LinkEndpoint> endpoint;
     bool conflict = false;
     // The last two distinct epochs heard in this node's heartbeats, newest first, and

@@ -1,9 +1,6 @@
 #include "link/host_link.hpp"
 
-#include <cstdio>
-
 #include "link/candump_log.hpp"
-#include "link/describe.hpp"
 
 namespace rig::link {
 
@@ -36,21 +33,9 @@ LinkConfig HostLink::config(Role role, std::uint8_t node, const std::optional<Ho
   return c;
 }
 
-void HostLink::Relay::on_frame_dropped(const CanFrame& f, FrameError why) {
-  if (why == FrameError::BadMac && !warned_) {
-    warned_ = true;
-    std::fprintf(stderr,
-                 "link: a frame failed authentication (bad-mac): the peer has another key, "
-                 "something on the bus forges frames, or a link that reorders frames paired it "
-                 "with the wrong MAC; first one: %s\n",
-                 describe_frame(f).c_str());
-  }
-  inner_.on_frame_dropped(f, why);
-}
-
 HostLink::HostLink(const std::string& interface, Role role, std::uint8_t node, LinkListener& listener,
                    const std::optional<HostAuth>& auth, bool fd)
-    : relay_(listener), transport_(options(interface, role, node, fd)),
+    : relay_(listener, "link"), transport_(options(interface, role, node, fd)),
       endpoint_(transport_, relay_, config(role, node, auth, fd)) {
   endpoint_.set_status(NodeStatus::Ready);
   loop_.add(endpoint_, transport_);

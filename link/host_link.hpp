@@ -17,6 +17,7 @@
 
 #include "link/auth.hpp"
 #include "link/endpoint_loop.hpp"
+#include "link/relay_listener.hpp"
 #include "link/session.hpp"
 #include "link/socketcan_transport.hpp"
 
@@ -60,22 +61,7 @@ class HostLink {
   static SocketCanOptions options(const std::string& interface, Role role, std::uint8_t node, bool fd);
   static LinkConfig config(Role role, std::uint8_t node, const std::optional<HostAuth>& auth, bool fd);
 
-  // Passes everything on to the host's listener; says once on stderr that a MAC failed.
-  class Relay final : public LinkListener {
-   public:
-    explicit Relay(LinkListener& inner) : inner_(inner) {}
-    void on_message(const AppMessage& m) override { inner_.on_message(m); }
-    void on_large_message(LargeKind k, std::span<const std::uint8_t> b) override { inner_.on_large_message(k, b); }
-    void on_link_event(const LinkEvent& e) override { inner_.on_link_event(e); }
-    void on_frame_dropped(const CanFrame& f, FrameError why) override;
-    bool ready_for_message() const override { return inner_.ready_for_message(); }
-
-   private:
-    LinkListener& inner_;
-    bool warned_ = false;
-  };
-
-  Relay relay_;
+  RelayListener relay_;  // says once on stderr that a MAC failed
   SocketCanTransport transport_;
   LinkEndpoint endpoint_;
   EndpointLoop loop_;

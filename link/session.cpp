@@ -333,6 +333,7 @@ void LinkEndpoint::accept(const CanFrame& f, const DecodedFrame& d, std::uint64_
 void LinkEndpoint::handle_heartbeat(const CanFrame& f, const HeartbeatMsg& hb,
                                     std::uint64_t now_us) {
   ++counters_.heartbeats_received;
+  listener_.on_heartbeat(hb, now_us);
   if (peer_epoch_ == 0) {
     peer_epoch_ = hb.epoch;
     heartbeat_now_ = true;

@@ -164,6 +164,11 @@ class LinkListener {
   // Every frame the endpoint drops as malformed or stale, with the reason (already counted
   // in LinkCounters::frame_errors). For logging; the default ignores it.
   virtual void on_frame_dropped(const CanFrame& /*frame*/, FrameError /*why*/) {}
+  // Every heartbeat the endpoint acts on, before it looks at the epochs (a stale one is
+  // reported here too, then dropped): on an authenticated link only those whose MAC
+  // verified, so no one without the key can show up here. For watching who speaks for
+  // the node (FleetLink's two-hosts check); the default ignores it.
+  virtual void on_heartbeat(const HeartbeatMsg& /*hb*/, std::uint64_t /*now_us*/) {}
   // Back-pressure: false while the listener cannot take another message (its own queues
   // are full). The endpoint then holds the next in-order frame in its receive window
   // without acknowledging it (the peer resends it, its window fills, its send() reports

@@ -1,11 +1,13 @@
 // FleetLink over the in-process bus: one planner port serving three control hosts, each
-// its own node, session and epoch, on one lossy bus. The oracle is per node and per
-// incarnation: the message numbers each side sent, and what the other side's listener got.
+// its own node, session and epoch, on one lossy bus, plain or authenticated (one key for
+// all, PROTOCOL.md §11 and §14). The oracle is per node and per incarnation: the message
+// numbers each side sent, and what the other side's listener got.
 #include <gtest/gtest.h>
 
 #include <array>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,8 +29,9 @@ AppMessage report(int k) { return ExecReportMsg{.action_id = static_cast<ActionI
 
 // One control host incarnation on its bus port; its messages are numbered from `first`.
 struct Host {
-  Host(FrameTransport& p, std::uint8_t node, std::uint16_t epoch, int first)
-      : port(p), ep(p, rx, LinkConfig{.role = Role::ControlHost, .control_host_node = node, .local_epoch = epoch}),
+  Host(FrameTransport& p, std::uint8_t node, std::uint16_t epoch, int first, const std::optional<AuthKey>& key)
+      : port(p),
+        ep(p, rx, LinkConfig{.role = Role::ControlHost, .control_host_node = node, .local_epoch = epoch, .auth = key}),
         first_number(first) {}
   FrameTransport& port;
   Recorder rx;
@@ -40,14 +43,24 @@ struct Host {
 constexpr int kMessages = 150;  // each way, per node (and per host incarnation)
 constexpr std::uint64_t kSendEvery_us = 4'000;
 
+// The fleet's key when authenticated (any 16 bytes: every host of the test has it).
+AuthKey test_key() {
+  AuthKey k;
+  for (std::size_t i = 0; i < k.bytes.size(); ++i) k.bytes[i] = static_cast<std::uint8_t>(0xA0 + i);
+  return k;
+}
+
+constexpr std::uint16_t kPlannerEpoch = 100;
+
 class Rig {
  public:
-  Rig(std::uint64_t seed, const BusFaults& faults)
-      : bus_(seed, faults), planner_port_(bus_.add_port()), observer_(bus_.add_port()) {
+  Rig(std::uint64_t seed, const BusFaults& faults, std::optional<AuthKey> key = std::nullopt)
+      : key_(key), bus_(seed, faults), planner_port_(bus_.add_port()), observer_(bus_.add_port()),
+        forger_(bus_.add_port()) {
     fleet = std::make_unique<FleetLink>(planner_port_);
     fleet->set_conflict_handler([this](std::uint8_t node, const std::string& m) { conflicts[node] = m; });
     for (std::uint8_t n = 1; n <= 3; ++n) {
-      EXPECT_EQ(fleet->add_node(n, planner_rx[n], LinkConfig{.local_epoch = 100}), "");
+      EXPECT_EQ(fleet->add_node(n, planner_rx[n], LinkConfig{.local_epoch = kPlannerEpoch, .auth = key_}), "");
       start_host(n, static_cast<std::uint16_t>(200 + n), 0);
     }
   }
@@ -55,13 +68,18 @@ class Rig {
   // replaces, if any, is kept (dead: never stepped again) for the assertions.
   Host& start_host(std::uint8_t node, std::uint16_t epoch, int first_number) {
     if (hosts[node]) retired.push_back(std::move(hosts[node]));
-    hosts[node] = std::make_unique<Host>(bus_.add_port(), node, epoch, first_number);
+    hosts[node] = std::make_unique<Host>(bus_.add_port(), node, epoch, first_number, key_);
     return *hosts[node];
   }
+  // A genuine second host (with the key, when the fleet has one).
   Host& add_twin(std::uint8_t node, std::uint16_t epoch, int first_number) {
-    twins.push_back(std::make_unique<Host>(bus_.add_port(), node, epoch, first_number));
+    twins.push_back(std::make_unique<Host>(bus_.add_port(), node, epoch, first_number, key_));
     return *twins.back();
   }
+  // From now on, something on the bus without the key sends a heartbeat for `node` every
+  // 100 ms with the made-up `epoch` (and the planner's, seen on the bus, as its peer's);
+  // with_mac: each followed by an Auth frame for it whose MAC is made up too.
+  void forge_heartbeats(std::uint8_t node, std::uint16_t epoch, bool with_mac) { forgery_ = {node, epoch, with_mac}; }
   void run_for(std::uint64_t us) {
     for (const std::uint64_t end = now_us + us; now_us < end;) step();
   }
@@ -75,8 +93,29 @@ class Rig {
   std::map<int, std::string> conflicts;
   std::array<std::uint64_t, 16> down_frames{};  // Down frames on the bus, by node
   std::uint64_t now_us = 0;
+  std::uint64_t forged_frames = 0;
 
  private:
+  struct Forgery {
+    std::uint8_t node;
+    std::uint16_t epoch;
+    bool with_mac;
+  };
+  void forge() {
+    CanFrame hb, auth;
+    ASSERT_EQ(encode_heartbeat({.epoch = forgery_->epoch, .peer_epoch = kPlannerEpoch, .status = NodeStatus::Ready},
+                               Direction::Up, forgery_->node, hb),
+              EncodeError::None);
+    forger_.send(hb);
+    ++forged_frames;
+    if (!forgery_->with_mac) return;
+    const AuthMsg a{.for_code = static_cast<std::uint8_t>(MsgType::Heartbeat),
+                    .for_low3 = static_cast<std::uint8_t>(hb.data[0] & 7),
+                    .mac = {0x13, 0x57, 0x9B, 0xDF, 0x24, 0x68}};
+    ASSERT_EQ(encode_auth(a, Direction::Up, forgery_->node, auth), EncodeError::None);
+    forger_.send(auth);
+    ++forged_frames;
+  }
   template <class F>
   void each_live_host(F&& f) {
     for (std::uint8_t n = 1; n <= 3; ++n) f(*hosts[n]);
@@ -89,10 +128,13 @@ class Rig {
     while (planner_port_.receive(f)) fleet->on_frame(f, now_us);
     while (observer_.receive(f))
       if (const auto id = decode_can_id(f.id); id && id->direction == Direction::Down) ++down_frames[id->node];
+    while (forger_.receive(f)) {
+    }
     each_live_host([&](Host& h) {
       while (h.port.receive(f)) h.ep.on_frame(f, now_us);
     });
     if (now_us % kSendEvery_us == 0) send_round();
+    if (forgery_ && now_us % 100'000 == 50'000) forge();
     fleet->poll(now_us);
     each_live_host([&](Host& h) { h.ep.poll(now_us); });
   }
@@ -105,9 +147,12 @@ class Rig {
       if (h.sent < kMessages && h.ep.send(report(h.first_number + h.sent), now_us) == SendStatus::Accepted) ++h.sent;
     });
   }
+  std::optional<AuthKey> key_;
   InprocBus bus_;
   FrameTransport& planner_port_;
   FrameTransport& observer_;  // sees every frame, as candump would
+  FrameTransport& forger_;    // a node without the key
+  std::optional<Forgery> forgery_;
 };
 
 BusFaults lossy() {
@@ -125,10 +170,13 @@ BusFaults lossy() {
 // restart; every planner message went to exactly one incarnation or was reported
 // discarded, none twice; the new incarnation gets every one sent after it came, and all of
 // its own reports arrive once. No restart is taken for two hosts on one node.
+// Authenticated (one key, one planner epoch for every node): the same, and every node's
+// session verified MACs of its own.
 TEST(FleetLink, ThreeNodesOneBusLossAndARestartEachMessageOncePerNodeOthersNeverNotice) {
+  for (const bool auth : {false, true})
   for (std::uint64_t seed : {1u, 2u, 3u}) {
-    SCOPED_TRACE("seed " + std::to_string(seed));
-    Rig rig(seed, lossy());
+    SCOPED_TRACE(std::string(auth ? "authenticated" : "plain") + ", seed " + std::to_string(seed));
+    Rig rig(seed, lossy(), auth ? std::optional(test_key()) : std::nullopt);
     rig.run_for(300'000);
     const int old_reports = rig.hosts[2]->sent;
     ASSERT_GT(old_reports, 10);
@@ -169,14 +217,26 @@ TEST(FleetLink, ThreeNodesOneBusLossAndARestartEachMessageOncePerNodeOthersNever
     EXPECT_EQ(new_got.back(), kMessages - 1);
     EXPECT_EQ(rig.fleet->counters().conflicts, 0u);
     EXPECT_TRUE(rig.conflicts.empty());
+    for (std::uint8_t n = 1; n <= 3; ++n) {
+      const LinkCounters& c = rig.fleet->endpoint(n)->counters();
+      if (auth) {
+        EXPECT_GT(c.auth_verified, std::uint64_t{kMessages}) << "node " << int{n};  // reports, acks, heartbeats
+        EXPECT_GT(c.auth_sent, std::uint64_t{kMessages}) << "node " << int{n};
+      } else {
+        EXPECT_EQ(c.auth_verified + c.auth_sent, 0u);
+      }
+    }
   }
 }
 
 // A second control host started with node 2 while the first lives: the planner names the
 // node and both epochs, stops that session (nothing more goes out to node 2), and nodes 1
 // and 3 go on as if nothing happened.
+// Authenticated, both hosts with the key: their heartbeats verify, so the same.
 TEST(FleetLink, TwoControlHostsClaimingOneNodeAreAClearErrorAndTheOthersGoOn) {
-  Rig rig(7, lossy());
+  for (const bool auth : {false, true}) {
+  SCOPED_TRACE(auth ? "authenticated" : "plain");
+  Rig rig(7, lossy(), auth ? std::optional(test_key()) : std::nullopt);
   rig.run_for(200'000);
   rig.add_twin(2, 0x0777, 900);
   rig.run_for(600'000);
@@ -199,6 +259,45 @@ TEST(FleetLink, TwoControlHostsClaimingOneNodeAreAClearErrorAndTheOthersGoOn) {
     EXPECT_EQ(rig.planner_rx[n].events.size(), 1u);
   }
   EXPECT_EQ(rig.fleet->counters().conflicts, 1u);
+  }
+}
+
+// Something on the bus without the key sends heartbeats for node 2 with a made-up epoch,
+// every 100 ms for 3 s, alone or each with a made-up Auth frame. On a plain fleet that
+// is two hosts on node 2 (the genuine host's epoch keeps returning while the made-up one
+// lives): node 2 is stopped for good. On an authenticated fleet those heartbeats never
+// verify, so they never count: no conflict, no restart, every message of node 2 arrives
+// once both ways, and the forgeries are counted as dropped (bad-mac, missing-mac).
+TEST(FleetLink, ForgedHeartbeatsWithAMadeUpEpochStopNoNodeOfAnAuthenticatedFleet) {
+  {
+    Rig plain(11, lossy());
+    plain.run_for(200'000);
+    plain.forge_heartbeats(2, 0x0999, false);
+    plain.run_for(1'000'000);
+    EXPECT_TRUE(plain.fleet->in_conflict(2)) << "the attack works where nothing is authenticated";
+  }
+  for (const bool with_mac : {false, true}) {
+    SCOPED_TRACE(with_mac ? "each with a made-up MAC" : "without MACs");
+    Rig rig(11, lossy(), test_key());
+    rig.run_for(200'000);
+    rig.forge_heartbeats(2, 0x0999, with_mac);
+    rig.run_for(3'000'000);
+    EXPECT_GE(rig.forged_frames, 29u);
+    EXPECT_FALSE(rig.fleet->in_conflict(2));
+    EXPECT_EQ(rig.fleet->counters().conflicts, 0u);
+    EXPECT_TRUE(rig.conflicts.empty());
+    for (std::uint8_t n = 1; n <= 3; ++n) {
+      SCOPED_TRACE("node " + std::to_string(n));
+      EXPECT_EQ(rig.planner_rx[n].got, range(0, kMessages));
+      EXPECT_EQ(rig.hosts[n]->rx.got, range(0, kMessages));
+      EXPECT_TRUE(rig.planner_rx[n].only_link_up());
+      EXPECT_EQ(rig.fleet->endpoint(n)->peer_epoch(), 200 + n);
+    }
+    const LinkCounters& c = rig.fleet->endpoint(2)->counters();
+    const auto dropped = [&c](FrameError e) { return c.frame_errors[static_cast<std::size_t>(e)]; };
+    if (with_mac) EXPECT_GE(dropped(FrameError::BadMac), 20u);
+    else EXPECT_GE(dropped(FrameError::MissingMac), 20u);
+  }
 }
 
 TEST(FleetLink, RefusesBadNodesAndCountsFramesOfNodesItDoesNotServe) {
