@@ -1,4 +1,5 @@
-// planner_cli: the planner's settings on a command line (`plan` and `serve` share them).
+// planner_cli: the planner's settings on a command line (`plan`, `serve` and `fleet-serve`
+// share them).
 #pragma once
 
 #include <string>
@@ -24,6 +25,16 @@ inline cli::ValueForm<std::string> criterion_form() {
             if (!criterion_by_name(t)) return std::nullopt;
             return t;
           }};
+}
+
+// --auth-key-file FILE for the planning host's commands that open links (serve,
+// fleet-serve): one key for every session, one planner epoch counter (PROTOCOL.md §11.4, §14).
+inline void add_auth_key_option(CLI::App& app, std::string& path) {
+  app.add_option("--auth-key-file", path,
+                 "authenticate every link frame with this 16-byte key (mode 0600; every\n"
+                 "control host needs the same key); the epoch counter is kept in\n"
+                 "FILE.planner.epoch (link/PROTOCOL.md section 11). Off by default")
+      ->type_name("FILE");
 }
 
 }  // namespace rig::planning

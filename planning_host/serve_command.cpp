@@ -76,11 +76,7 @@ void add_serve_options(CLI::App& app, ServeOptions& o) {
   cli::add_converted(app, "--timeout", o.timeout_s,
                      cli::number_form<double>("S", "seconds > 0", [](double t) { return t > 0; }),
                      "give up after S seconds (default 600)");
-  app.add_option("--auth-key-file", o.auth_key_path,
-                 "authenticate every link frame with this 16-byte key (mode 0600; the\n"
-                 "control host needs the same key); the epoch counter is kept in\n"
-                 "FILE.planner.epoch (link/PROTOCOL.md section 11). Off by default")
-      ->type_name("FILE");
+  add_auth_key_option(app, o.auth_key_path);
   app.add_flag("--fd", o.fd,
                "CAN FD: every link frame a CAN FD frame, 64-byte frames for large messages\n"
                "(link/PROTOCOL.md section 15); the interface's MTU must be 72 and the\n"

@@ -5,11 +5,13 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "link/candump_log.hpp"
 #include "link/endpoint_loop.hpp"
 #include "link/link_thread.hpp"
 #include "link/fleet_link.hpp"
+#include "link/host_link.hpp"
 #include "link/socketcan_transport.hpp"
 #include "planning_host/console/console_cli.hpp"
 #include "planning_host/console/truth_tail.hpp"
@@ -32,7 +34,7 @@ volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
 
 struct Options {
-  std::string iface, map_path, history_path, report_path;
+  std::string iface, map_path, history_path, report_path, auth_key_path;
   std::vector<RobotTask> robots;
   ConsoleCliOptions console;
   std::vector<std::pair<std::string, std::string>> truths;  // --console-truth NAME:FILE
@@ -68,6 +70,7 @@ void add_options(CLI::App& app, Options& o) {
   cli::add_converted(app, "--leave-after", o.leave_after_s,
                      cli::number_form<double>("S", "seconds > 0", [](double t) { return t > 0; }),
                      "a robot whose link is down this long has left the fleet (default 15)");
+  add_auth_key_option(app, o.auth_key_path);
   app.add_flag("--quiet", o.quiet, "no event log on stderr");
   add_console_options(app, o.console, RIG_CONSOLE_WEB_DIR);
   cli::add_repeated(app, "--console-truth", o.truths,
@@ -105,9 +108,10 @@ int bad(const std::string& what) {
 }
 
 void write_report(const std::string& path, const char* outcome, const FleetServer& fleet, const link::FleetSessions& link,
-                  double elapsed_s) {
+                  bool authenticated, double elapsed_s) {
   std::ofstream o(path);
   o << "{\n  \"outcome\": \"" << outcome << "\",\n  \"elapsed_s\": " << elapsed_s
+    << ",\n  \"authenticated\": " << (authenticated ? "true" : "false")
     << ",\n  \"fleet_plans\": " << fleet.stats().plans << ",\n  \"steps_started\": " << fleet.stats().steps_started
     << ",\n  \"waits_for_others\": " << fleet.stats().waits_for_others
     << ",\n  \"findings_shared\": " << fleet.stats().findings_shared << ",\n  \"leaves\": " << fleet.stats().leaves
@@ -116,12 +120,15 @@ void write_report(const std::string& path, const char* outcome, const FleetServe
     const FleetRobotSpec& s = fleet.spec(i);
     const auto& st = fleet.server(i).stats();
     const link::Session* ep = link.session(s.node);
+    const link::LinkCounters c = ep ? ep->snapshot().counters : link::LinkCounters{};
     o << (i ? ",\n" : "\n") << "    {\"name\": \"" << s.name << "\", \"node\": " << int{s.node} << ", \"goal\": \""
       << to_string(s.goal) << "\", \"at_goal\": " << (fleet.at_goal(i) ? "true" : "false") << ", \"present\": \""
       << route::to_string(fleet.planner(i).present_state()) << "\", \"reports\": " << st.reports
       << ", \"left\": " << (fleet.left(i) ? "true" : "false") << ", \"failures\": " << st.failures
       << ", \"peer_restarts\": " << st.peer_restarts
-      << ", \"frames_retransmitted\": " << (ep ? ep->snapshot().counters.frames_retransmitted : 0)
+      << ", \"frames_retransmitted\": " << c.frames_retransmitted << ", \"auth_sent\": " << c.auth_sent
+      << ", \"auth_verified\": " << c.auth_verified
+      << ", \"bad_mac\": " << c.frame_errors[static_cast<std::size_t>(link::FrameError::BadMac)]
       << ", \"in_conflict\": " << (link.in_conflict(s.node) ? "true" : "false") << "}";
   }
   o << "\n  ]\n}\n";
@@ -135,6 +142,14 @@ int run_fleet_serve_command(const std::vector<std::string>& args) {
   add_options(app, o);
   if (const auto status = cli::parse(app, args, kBadInput)) return *status;
   if (o.robots.size() > link::kMaxNodeId) return bad("at most 15 robots (node ids 1..15)");
+  // One planner epoch for every node's session (PROTOCOL.md §11.4, §14): the MAC covers the
+  // CAN id, so the sessions' freshness values never meet.
+  std::optional<link::HostAuth> auth;
+  if (!o.auth_key_path.empty()) {
+    auth.emplace();
+    if (auto err = link::prepare_host_auth(o.auth_key_path, link::Role::Planner, 1, *auth))
+      return bad("--auth-key-file " + *err);
+  }
   auto loaded = route::RouteMap::load(o.map_path);
   if (auto* e = std::get_if<route::MapError>(&loaded)) return bad(e->to_string());
   HistoryMap history;
@@ -167,9 +182,11 @@ int run_fleet_serve_command(const std::vector<std::string>& args) {
   // The sessions run on a thread of their own (link/link_thread.hpp): they keep
   // acknowledging the control hosts while this thread plans the fleet.
   auto link = std::make_unique<link::ThreadedFleetLink>(can);
-  const auto epoch = link::epoch_from_clock(link::realtime_now_us());
+  const std::uint16_t epoch = auth ? auth->epoch : link::epoch_from_clock(link::realtime_now_us());
   for (std::size_t i = 0; i < fleet.size(); ++i) {
-    const std::string err = link->add_node(specs[i].node, fleet.server(i), link::LinkConfig{.local_epoch = epoch});
+    link::LinkConfig config{.local_epoch = epoch};
+    if (auth) config.auth = auth->key;
+    const std::string err = link->add_node(specs[i].node, fleet.server(i), config);
     if (!err.empty()) return bad("robot " + specs[i].name + ": " + err);
     fleet.attach(i, *link->session(specs[i].node));
   }
@@ -180,8 +197,8 @@ int run_fleet_serve_command(const std::vector<std::string>& args) {
   std::signal(SIGTERM, on_signal);
   std::signal(SIGINT, on_signal);
   if (log)
-    std::fprintf(log, "[fleet] serving %zu robots on %s (nodes 1..%zu, epoch %u)\n", fleet.size(), o.iface.c_str(),
-                 fleet.size(), epoch);
+    std::fprintf(log, "[fleet] serving %zu robots on %s (nodes 1..%zu, epoch %u%s)\n", fleet.size(), o.iface.c_str(),
+                 fleet.size(), epoch, auth ? ", authenticated" : "");
   const std::uint64_t t0 = link::monotonic_now_us();
   std::uint64_t last_status = t0;
   std::size_t history_saved = fleet.history().entries().size();
@@ -236,7 +253,7 @@ int run_fleet_serve_command(const std::vector<std::string>& args) {
   if (g_stop) outcome = "stopped";
   if (console) console->view.update(fleet, link.get(), link::monotonic_now_us() + 1'000'000, console->hub);
   if (!o.report_path.empty())
-    write_report(o.report_path, outcome, fleet, *link, static_cast<double>(link::monotonic_now_us() - t0) / 1e6);
+    write_report(o.report_path, outcome, fleet, *link, auth.has_value(), static_cast<double>(link::monotonic_now_us() - t0) / 1e6);
   return status;
 }
 
