@@ -76,6 +76,7 @@ foreach(command IN LISTS rig_commands)
   string(TOUPPER "${command}" command_upper)
   target_compile_definitions(command_line_test PRIVATE RIG_${command_upper}="$<TARGET_FILE:${command}>")
 endforeach()
+target_compile_definitions(command_line_test PRIVATE RIG_TOOLS_DEMO="${PROJECT_SOURCE_DIR}/tools/demo")
 
 # Layering (issue 9): include edges between folders point one way, and the shipped
 # control_host binary carries no OpenCV and no simulator: unit.

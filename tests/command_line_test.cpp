@@ -11,6 +11,8 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace {
 
@@ -125,6 +127,34 @@ TEST(CommandLine, BadAuthKeyFileIsRefusedNamingTheFile) {
   }
   std::remove(open_key.c_str());
   std::remove(short_key.c_str());
+}
+
+// tools/demo's fleet run (--robots/--robot) refuses, before building or starting anything,
+// each option it cannot honour, naming it and why (they were silently ignored), and one
+// robot's run refuses the fleet's --leave-after. `--auth` is honoured: not refused.
+TEST(CommandLine, DemoRefusesOptionsItsFleetRunCannotHonour) {
+  const std::string demo = std::string(RIG_TOOLS_DEMO) + " --no-build --out " + ::testing::TempDir() + "demo_refusals";
+  for (const auto& [option, named] : std::vector<std::pair<std::string, std::string>>{
+           {"--from 3,3,S", "--from/--to"},
+           {"--to 15,9,E", "--from/--to"},
+           {"--time-scale 1", "--time-scale 1"},
+           {"--mode stream", "--mode stream"},
+           {"--ask-operator", "--ask-operator"},
+           {"--flood 100", "--flood"},
+           {"--fd", "--fd"},
+           {"--learn", "--learn"},
+           {"--planner-first", "--planner-first"}}) {
+    for (const std::string fleet : {"--robots 3", "--robot a:3,3,E:15,15"}) {
+      const CommandRun r = run(demo + " " + fleet + " --auth " + option);
+      EXPECT_EQ(r.status, 1) << fleet << " " << option << "\n" << r.err;
+      EXPECT_NE(r.err.find("demo: " + named + " is not available with --robots/--robot: "), std::string::npos)
+          << fleet << " " << option << "\n" << r.err;
+      EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    }
+  }
+  const CommandRun one = run(demo + " --leave-after 5");
+  EXPECT_EQ(one.status, 1);
+  EXPECT_NE(one.err.find("demo: --leave-after is for a fleet (--robot/--robots)"), std::string::npos) << one.err;
 }
 
 }  // namespace

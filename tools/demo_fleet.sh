@@ -5,7 +5,9 @@
 # rig-ctrl, one planning host (planning_host fleet-serve) in rig-plan, all on the one pair.
 # Uses tools/demo's variables (map, seed, blocks, out, build, plan_if, ctrl_if, pids,
 # dump_pid, timeout_s, render, fleet_robots, fleet_draw, fleet_events, fleet_leave_after,
-# console, truth_args, truth_dir, top) and its start_console_relay and nap.
+# console, truth_args, truth_dir, auth_args, auth_key, top) and its start_console_relay and nap.
+# Authenticated (--auth, --auth-key-file): every host gets the one key; each control host
+# keeps its epoch counter in KEY.node<N>.epoch, the planning host one in KEY.planner.epoch.
 
 # The robots as NAME:X,Y,D:X,Y[,D], one a line: given, or drawn (seeded) by the fleet planner
 # (the tasks only: whether the fleet can be planned, fleet-serve says).
@@ -22,7 +24,7 @@ fleet_tasks() {
 start_fleet_control() {
   ip netns exec rig-ctrl "$build/control_host/control_host" serve --iface "$ctrl_if" --robot "${names[$1]}" \
     --node "$(($1 + 1))" --map "$map" --start "${froms[$1]}" --core "$out/control.${names[$1]}.core" \
-    2>> "$out/control.${names[$1]}.log" &
+    "${auth_args[@]}" 2>> "$out/control.${names[$1]}.log" &
   ctrl_pids[$1]=$!; pids+=($!)
 }
 
@@ -145,7 +147,7 @@ run_fleet() {
   fi
   ip netns exec rig-plan timeout "$timeout_s" "$build/planning_host/planning_host" fleet-serve --iface "$plan_if" \
     --map "$map" "${plan_args[@]}" --history "$out/history.map" --report "$out/report.json" "${console_args[@]}" \
-    --leave-after "$fleet_leave_after" 2> "$out/plan.log" &
+    --leave-after "$fleet_leave_after" "${auth_args[@]}" 2> "$out/plan.log" &
   plan_pid=$!; pids+=("$plan_pid")  # (global: fire_fleet_holds reads it)
   start_console_relay
   # The harness's poll (the robot holds the simulation until the demo acts, so the poll's
@@ -159,7 +161,7 @@ run_fleet() {
   for p in "${ctrl_pids[@]}"; do wait "$p" 2>/dev/null || true; done
   kill "$robot_pid" 2>/dev/null || true; wait "$robot_pid" 2>/dev/null || true
   kill "$dump_pid" 2>/dev/null || true; wait "$dump_pid" 2>/dev/null || true
-  "$build/tools/candecode" "$out/candump.log" > "$out/candump.decoded.txt" 2>/dev/null || true
+  "$build/tools/candecode" "${auth_args[@]}" "$out/candump.log" > "$out/candump.decoded.txt" 2>/dev/null || true
   local truths=()
   for ((i = 0; i < n; i++)); do truths+=(--robot-truth "$out/truth.${names[i]}.log"); done
   local block_draw=(); for b in "${blocks[@]}"; do block_draw+=(--block "$b"); done
@@ -168,6 +170,7 @@ run_fleet() {
     --title "$n robots, one bus: $(basename "$map")" > /dev/null || echo "demo: render_run failed" >&2; }
   {
     echo "fleet run: $n robots on $(basename "$map"), planning host exit status $status"
+    echo "link authentication: $( [ -n "$auth_key" ] && echo "on (key file $auth_key)" || echo off)"
     for ((i = 0; i < n; i++)); do
       echo "robot ${names[i]} (node $((i + 1))): ${froms[i]} -> ${tos[i]}: $(grep "^\[fleet\] robot ${names[i]}: \(goal reached\|not at its goal\|left the fleet\)" "$out/plan.log" | tail -n 1 | sed 's/^\[fleet\] robot [^:]*: //')"
     done

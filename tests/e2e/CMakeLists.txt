@@ -177,11 +177,14 @@ rig_add_scenario(learn_on_rig
 # fleet_truth finds no two bodies ever closer than one body length, the hold fired once
 # with c's body on (9,12), c's control host resumed once from core memory and the planner
 # saw it restart, the loss made the sessions retransmit, and at least one robot's step
-# waited for another robot to leave its cells.
+# waited for another robot to leave its cells. The fleet is authenticated (--auth: one
+# fresh key for every host, link/PROTOCOL.md §11.4 and §14): check_fleet --auth checks
+# that every host said so, every robot's session verified MACs (c's after its restart
+# too, under its new epoch) and the Auth frames on the wire check out with the key.
 rig_add_scenario(fleet3_loss
   DEMO --map ${ETL} --robot a:3,3,E:15,15 --robot b:15,3,W:3,15 --robot c:9,15,N:9,3 --block none
-       --fault "loss 20%" --at enter=9,12:kill-control:c --timeout 900
-  CHECK --robot a:15,15 --robot b:3,15 --robot c:9,3 --min-retransmissions 1 --min-waits 1 --kill c:9,12)
+       --fault "loss 20%" --at enter=9,12:kill-control:c --timeout 900 --auth
+  CHECK --robot a:15,15 --robot b:3,15 --robot c:9,3 --min-retransmissions 1 --min-waits 1 --kill c:9,12 --auth)
 
 # Five robots on a generated map (21 x 21 cells, maps/grid4x5_seed7.map), their starts and
 # goals drawn by the fleet planner with seed 21 (tools/demo --robots 5: r1 (5,0) -> (15,15),

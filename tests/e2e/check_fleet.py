@@ -18,7 +18,7 @@ import os
 import subprocess
 import sys
 
-from check_run import read_truth
+from check_run import auth_on_the_wire, read_truth
 
 CELL_M = 0.5  # route::kCellPitch_m
 
@@ -142,6 +142,28 @@ def check_leave(check, out, report, spec):
           "the report counts the leave and the rejoin (%s, %s)" % (report.get("leaves"), report.get("rejoins")))
 
 
+def check_auth(check, out, report):
+    """--auth: the fleet ran authenticated (tools/demo --auth): the planning host and every
+    control host incarnation said so at its start, every robot's session sent Auth frames
+    and verified MACs, and the Auth frames on the wire check out with the key (candecode)."""
+    check(report.get("authenticated") is True, "the planning host's report says authenticated")
+    for r in report["robots"]:
+        check(r.get("auth_sent", 0) > 0 and r.get("auth_verified", 0) > 0,
+              "robot %s's session sent Auth frames and verified MACs (sent %s, verified %s, bad-mac %s)"
+              % (r["name"], r.get("auth_sent"), r.get("auth_verified"), r.get("bad_mac")))
+    starts = [ln for ln in open(os.path.join(out, "plan.log")).read().splitlines() if ln.startswith("[fleet] serving")]
+    check(starts and all("authenticated" in ln for ln in starts), "the planning host says authenticated: %s" % starts)
+    for r in report["robots"]:
+        log = os.path.join(out, "control.%s.log" % r["name"])
+        lines = [ln for ln in open(log).read().splitlines() if ln.startswith("[ctrl] serving on")] if os.path.exists(log) else []
+        check(lines and all("authenticated" in ln for ln in lines),
+              "every start of robot %s's control host says authenticated: %s" % (r["name"], lines))
+    decoded = [ln for ln in open(os.path.join(out, "candump.decoded.txt")) if ln.strip() and ln.startswith("(")]
+    auth, ok, wrong = auth_on_the_wire(decoded)
+    check(not wrong, "%d of %d frames on the wire are Auth frames, %d of them check out with the key %s"
+          % (auth, len(decoded), ok, wrong))
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--out", required=True)
@@ -158,6 +180,9 @@ def main():
     ap.add_argument("--kill", action="append", default=[],
                     help="NAME:X,Y, robot NAME's control host was SIGKILLed as it entered (X,Y) (tools/demo "
                     "--at enter=X,Y:kill-control:NAME) and resumed")
+    ap.add_argument("--auth", action="store_true",
+                    help="the fleet ran authenticated (tools/demo --auth): every host said so, every session "
+                    "verified MACs, the Auth frames on the wire check out with the key")
     a = ap.parse_args()
     if not a.robot and not a.tasks:
         a.tasks = os.path.join(a.out, "fleet-tasks.txt")
@@ -194,6 +219,8 @@ def main():
         check_kill(check, a.out, report, spec)
     for spec in a.leave:
         check_leave(check, a.out, report, spec)
+    if a.auth:
+        check_auth(check, a.out, report)
     logs = sorted(glob.glob(os.path.join(a.out, "truth.*.log")))
     ft = subprocess.run([os.path.join(build, "firmware_sim", "fleet_truth")] + logs, capture_output=True, text=True)
     check(ft.returncode == 0, "fleet_truth: no two bodies closer than one body length (%s)" % ft.stdout.strip())

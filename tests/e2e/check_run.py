@@ -152,6 +152,22 @@ def angle_diff(a, b):
     return abs((a - b + math.pi) % (2 * math.pi) - math.pi)
 
 
+def auth_on_the_wire(decoded):
+    """The Auth frames of a decoded candump log of an authenticated run (candecode
+    --auth-key-file): (their number, how many checked ok, what is wrong). At least 40% of
+    the frames must be Auth frames and at least half of those check out with the key."""
+    auth = sum(1 for l in decoded if " auth for=" in l)
+    # candecode checked them with the key (tools/demo passes it): netem may separate a frame
+    # from its Auth frame, but a wrong key or a broken MAC would leave none ok.
+    ok = sum(1 for l in decoded if " auth for=" in l and "[mac ok]" in l)
+    wrong = []
+    if auth * 5 < len(decoded) * 2:
+        wrong.append(f"only {auth} of {len(decoded)} frames on the wire are Auth frames")
+    if ok * 2 < auth:
+        wrong.append(f"only {ok} of {auth} Auth frames check out with the key (candecode)")
+    return auth, ok, wrong
+
+
 def check_auth(out, report, decoded):
     """Authenticated run: every host incarnation said so at its start, the planner sent
     Auth frames and verified MACs, at least 40% of the frames on the wire are Auth frames,
@@ -164,12 +180,9 @@ def check_auth(out, report, decoded):
         lines = [l for l in open(f"{out}/{log}").read().splitlines() if l.startswith(tag)]
         expect(lines and all("authenticated" in l for l in lines),
                f"{log}: not every start says 'authenticated': {lines}")
-    auth = sum(1 for l in decoded if " auth for=" in l)
-    expect(auth * 5 >= len(decoded) * 2, f"only {auth} of {len(decoded)} frames on the wire are Auth frames")
-    # candecode checked them with the key (tools/demo passes it): netem may separate a frame
-    # from its Auth frame, but a wrong key or a broken MAC would leave none ok.
-    ok = sum(1 for l in decoded if " auth for=" in l and "[mac ok]" in l)
-    expect(ok * 2 >= auth, f"only {ok} of {auth} Auth frames check out with the key (candecode)")
+    auth, ok, wire_problems = auth_on_the_wire(decoded)
+    for p in wire_problems:
+        expect(False, p)
     # Figures for the log, on stderr: tools/campaign reads every stdout line as a verdict.
     print(f"check_run: {out}: authenticated: {link.get('auth_sent')} Auth frames sent, "
           f"{link.get('auth_verified')} MACs verified by the planner, {auth} of {len(decoded)} frames are "
