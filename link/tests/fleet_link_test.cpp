@@ -233,9 +233,7 @@ TEST(FleetLink, ThreeNodesOneBusLossAndARestartEachMessageOncePerNodeOthersNever
 // node and both epochs, stops that session (nothing more goes out to node 2), and nodes 1
 // and 3 go on as if nothing happened.
 // Authenticated, both hosts with the key: their heartbeats verify, so the same.
-TEST(FleetLink, TwoControlHostsClaimingOneNodeAreAClearErrorAndTheOthersGoOn) {
-  for (const bool auth : {false, true}) {
-  SCOPED_TRACE(auth ? "authenticated" : "plain");
+void two_hosts_claim_node_2(bool auth) {
   Rig rig(7, lossy(), auth ? std::optional(test_key()) : std::nullopt);
   rig.run_for(200'000);
   rig.add_twin(2, 0x0777, 900);
@@ -259,6 +257,12 @@ TEST(FleetLink, TwoControlHostsClaimingOneNodeAreAClearErrorAndTheOthersGoOn) {
     EXPECT_EQ(rig.planner_rx[n].events.size(), 1u);
   }
   EXPECT_EQ(rig.fleet->counters().conflicts, 1u);
+}
+
+TEST(FleetLink, TwoControlHostsClaimingOneNodeAreAClearErrorAndTheOthersGoOn) {
+  for (const bool auth : {false, true}) {
+    SCOPED_TRACE(auth ? "authenticated" : "plain");
+    two_hosts_claim_node_2(auth);
   }
 }
 
