@@ -103,7 +103,8 @@ TEST(CommandLine, BadValuesNameTheOption) {
 }
 
 // --auth-key-file: a key file readable by others, or of the wrong size, is refused at
-// start-up by both hosts, before anything else, with the file's name and what is wrong.
+// start-up by both hosts (and a fleet's planning host), before anything else, with the
+// file's name and what is wrong.
 TEST(CommandLine, BadAuthKeyFileIsRefusedNamingTheFile) {
   const std::string dir = ::testing::TempDir();
   const std::string open_key = dir + "command_line_open_" + std::to_string(::getpid()) + ".key";
@@ -114,7 +115,8 @@ TEST(CommandLine, BadAuthKeyFileIsRefusedNamingTheFile) {
   ::chmod(short_key.c_str(), 0600);
   const std::string plan = std::string(RIG_PLANNING_HOST) + " serve --iface vcan0 --map none.map --from 3,3,S --to 15,9,E";
   const std::string ctrl = std::string(RIG_CONTROL_HOST) + " serve --iface vcan0 --map none.map --start 3,3,S";
-  for (const std::string& host : {plan, ctrl}) {
+  const std::string fleet = std::string(RIG_PLANNING_HOST) + " fleet-serve --iface vcan0 --map none.map --robot a:3,3,E:15,15";
+  for (const std::string& host : {plan, ctrl, fleet}) {
     const CommandRun readable = run(host + " --auth-key-file " + open_key);
     EXPECT_EQ(readable.status, 1) << host;
     EXPECT_NE(readable.err.find(open_key + ": the key file is accessible by group or others (mode 0644)"),
