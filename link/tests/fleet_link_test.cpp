@@ -4,6 +4,7 @@
 // numbers each side sent, and what the other side's listener got.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <map>
 #include <memory>
@@ -301,6 +302,69 @@ TEST(FleetLink, ForgedHeartbeatsWithAMadeUpEpochStopNoNodeOfAnAuthenticatedFleet
     const auto dropped = [&c](FrameError e) { return c.frame_errors[static_cast<std::size_t>(e)]; };
     if (with_mac) EXPECT_GE(dropped(FrameError::BadMac), 20u);
     else EXPECT_GE(dropped(FrameError::MissingMac), 20u);
+  }
+}
+
+// The hook the conflict check stands on (session.hpp): LinkListener::on_heartbeat sees every
+// heartbeat the endpoint acts on, and on an authenticated link none that failed or lacks
+// its MAC. A planner endpoint and a control host (epoch 202) on a clean bus, and a forger
+// sending heartbeats with epoch 0x0999 every 50 ms, every other one with a made-up Auth
+// frame, for 1 s.
+TEST(FleetLink, OnHeartbeatSeesOnlyHeartbeatsWhoseMacVerified) {
+  struct Heard final : LinkListener {
+    std::vector<std::uint16_t> epochs;
+    void on_message(const AppMessage&) override {}
+    void on_large_message(LargeKind, std::span<const std::uint8_t>) override {}
+    void on_link_event(const LinkEvent&) override {}
+    void on_heartbeat(const HeartbeatMsg& hb, std::uint64_t) override { epochs.push_back(hb.epoch); }
+  };
+  for (const bool auth : {false, true}) {
+    SCOPED_TRACE(auth ? "authenticated" : "plain");
+    const std::optional<AuthKey> key = auth ? std::optional(test_key()) : std::nullopt;
+    InprocBus bus(3, {});
+    FrameTransport& planner_port = bus.add_port();
+    FrameTransport& host_port = bus.add_port();
+    FrameTransport& forger = bus.add_port();
+    Heard heard;
+    Recorder host_rx;
+    LinkEndpoint planner(planner_port, heard,
+                         LinkConfig{.control_host_node = 2, .local_epoch = kPlannerEpoch, .auth = key});
+    LinkEndpoint host(host_port, host_rx,
+                      LinkConfig{.role = Role::ControlHost, .control_host_node = 2, .local_epoch = 202, .auth = key});
+    CanFrame f;
+    for (std::uint64_t now = 1'000; now <= 1'000'000; now += 1'000) {
+      if (now % 50'000 == 0) {
+        ASSERT_EQ(encode_heartbeat({.epoch = 0x0999, .peer_epoch = kPlannerEpoch}, Direction::Up, 2, f),
+                  EncodeError::None);
+        forger.send(f);
+        if (now % 100'000 == 0) {
+          CanFrame a;
+          ASSERT_EQ(encode_auth({.for_code = static_cast<std::uint8_t>(MsgType::Heartbeat),
+                                 .for_low3 = static_cast<std::uint8_t>(f.data[0] & 7), .mac = {1, 2, 3, 4, 5, 6}},
+                                Direction::Up, 2, a),
+                    EncodeError::None);
+          forger.send(a);
+        }
+      }
+      bus.advance_to(now);
+      while (planner_port.receive(f)) planner.on_frame(f, now);
+      while (host_port.receive(f)) host.on_frame(f, now);
+      while (forger.receive(f)) {
+      }
+      planner.poll(now);
+      host.poll(now);
+    }
+    EXPECT_EQ(heard.epochs.size(), planner.counters().heartbeats_received);
+    const auto forged = std::count(heard.epochs.begin(), heard.epochs.end(), std::uint16_t{0x0999});
+    const auto genuine = std::count(heard.epochs.begin(), heard.epochs.end(), std::uint16_t{202});
+    EXPECT_GE(genuine, 9);
+    EXPECT_EQ(forged + genuine, static_cast<long>(heard.epochs.size()));
+    if (auth) {
+      EXPECT_EQ(forged, 0);
+      EXPECT_GE(planner.counters().frame_errors[static_cast<std::size_t>(FrameError::BadMac)], 9u);
+    } else {
+      EXPECT_EQ(forged, 20);  // a plain link cannot tell them from the host's
+    }
   }
 }
 
