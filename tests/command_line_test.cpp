@@ -11,6 +11,8 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace {
 
@@ -101,7 +103,8 @@ TEST(CommandLine, BadValuesNameTheOption) {
 }
 
 // --auth-key-file: a key file readable by others, or of the wrong size, is refused at
-// start-up by both hosts, before anything else, with the file's name and what is wrong.
+// start-up by both hosts (and a fleet's planning host), before anything else, with the
+// file's name and what is wrong.
 TEST(CommandLine, BadAuthKeyFileIsRefusedNamingTheFile) {
   const std::string dir = ::testing::TempDir();
   const std::string open_key = dir + "command_line_open_" + std::to_string(::getpid()) + ".key";
@@ -112,7 +115,8 @@ TEST(CommandLine, BadAuthKeyFileIsRefusedNamingTheFile) {
   ::chmod(short_key.c_str(), 0600);
   const std::string plan = std::string(RIG_PLANNING_HOST) + " serve --iface vcan0 --map none.map --from 3,3,S --to 15,9,E";
   const std::string ctrl = std::string(RIG_CONTROL_HOST) + " serve --iface vcan0 --map none.map --start 3,3,S";
-  for (const std::string& host : {plan, ctrl}) {
+  const std::string fleet = std::string(RIG_PLANNING_HOST) + " fleet-serve --iface vcan0 --map none.map --robot a:3,3,E:15,15";
+  for (const std::string& host : {plan, ctrl, fleet}) {
     const CommandRun readable = run(host + " --auth-key-file " + open_key);
     EXPECT_EQ(readable.status, 1) << host;
     EXPECT_NE(readable.err.find(open_key + ": the key file is accessible by group or others (mode 0644)"),
@@ -125,6 +129,34 @@ TEST(CommandLine, BadAuthKeyFileIsRefusedNamingTheFile) {
   }
   std::remove(open_key.c_str());
   std::remove(short_key.c_str());
+}
+
+// tools/demo's fleet run (--robots/--robot) refuses, before building or starting anything,
+// each option it cannot honour, naming it and why (they were silently ignored), and one
+// robot's run refuses the fleet's --leave-after. `--auth` is honoured: not refused.
+TEST(CommandLine, DemoRefusesOptionsItsFleetRunCannotHonour) {
+  const std::string demo = std::string(RIG_TOOLS_DEMO) + " --no-build --out " + ::testing::TempDir() + "demo_refusals";
+  for (const auto& [option, named] : std::vector<std::pair<std::string, std::string>>{
+           {"--from 3,3,S", "--from/--to"},
+           {"--to 15,9,E", "--from/--to"},
+           {"--time-scale 1", "--time-scale 1"},
+           {"--mode stream", "--mode stream"},
+           {"--ask-operator", "--ask-operator"},
+           {"--flood 100", "--flood"},
+           {"--fd", "--fd"},
+           {"--learn", "--learn"},
+           {"--planner-first", "--planner-first"}}) {
+    for (const std::string fleet : {"--robots 3", "--robot a:3,3,E:15,15"}) {
+      const CommandRun r = run(demo + " " + fleet + " --auth " + option);
+      EXPECT_EQ(r.status, 1) << fleet << " " << option << "\n" << r.err;
+      EXPECT_NE(r.err.find("demo: " + named + " is not available with --robots/--robot: "), std::string::npos)
+          << fleet << " " << option << "\n" << r.err;
+      EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    }
+  }
+  const CommandRun one = run(demo + " --leave-after 5");
+  EXPECT_EQ(one.status, 1);
+  EXPECT_NE(one.err.find("demo: --leave-after is for a fleet (--robot/--robots)"), std::string::npos) << one.err;
 }
 
 }  // namespace
