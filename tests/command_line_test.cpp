@@ -143,6 +143,7 @@ TEST(CommandLine, DemoRefusesOptionsItsFleetRunCannotHonour) {
            {"--mode stream", "--mode stream"},
            {"--ask-operator", "--ask-operator"},
            {"--flood 100", "--flood"},
+           {"--forge-auth", "--forge-auth"},
            {"--fd", "--fd"},
            {"--learn", "--learn"},
            {"--planner-first", "--planner-first"}}) {
@@ -154,6 +155,14 @@ TEST(CommandLine, DemoRefusesOptionsItsFleetRunCannotHonour) {
       EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     }
   }
+  // The forging node (issue 26.3) needs a key to forge against, and is for the route run.
+  const CommandRun keyless = run(demo + " --forge-auth");
+  EXPECT_EQ(keyless.status, 1);
+  EXPECT_NE(keyless.err.find("demo: --forge-auth forges MACs: it needs an authenticated link"), std::string::npos)
+      << keyless.err;
+  const CommandRun learn = run(demo + " --learn --auth --forge-auth");
+  EXPECT_EQ(learn.status, 1);
+  EXPECT_NE(learn.err.find("demo: --forge-auth is for the route run, not --learn"), std::string::npos) << learn.err;
   const CommandRun one = run(demo + " --leave-after 5");
   EXPECT_EQ(one.status, 1);
   EXPECT_NE(one.err.find("demo: --leave-after is for a fleet (--robot/--robots)"), std::string::npos) << one.err;
