@@ -187,7 +187,8 @@ struct Console : ConsoleEndpoint {
 
 std::optional<std::string> start_console(const ServeOptions& o, const route::RouteMap& map, Console& c) {
   if (!o.truth_log.empty()) c.truth = std::make_unique<TruthTail>(o.truth_log);
-  return start_console(o.console, map_message(map), c);
+  return start_console(o.console, map_message(map), c,
+                       console_token_beside({o.trace_path, o.journal_path, o.report_path, o.history_path}));
 }
 
 }  // namespace
@@ -232,7 +233,7 @@ int run_serve_command(const std::vector<std::string>& args) {
   if (o.console.on()) {
     console = std::make_unique<Console>();
     if (auto err = start_console(o, std::get<route::RouteMap>(loaded), *console)) return bad(*err);
-    if (log) std::fprintf(log, "[plan] console: %s\n", console->http.url().c_str());
+    if (log) std::fprintf(log, "[plan] console: %s (its token: %s)\n", console->http.url().c_str(), console->token_file.c_str());
   }
   Planner planner(std::get<route::RouteMap>(std::move(loaded)), std::move(history), o.config);
   PlannerLinkServer server(planner, o.journal_path.empty() ? nullptr : &journal, log);

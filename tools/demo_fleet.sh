@@ -139,7 +139,8 @@ run_fleet() {
   # shellcheck disable=SC2154  # console: tools/demo's (--console)
   if [ "$console" != none ]; then
     # Each robot's truth, as the robot process offers it (--pose-file FILE: FILE.NAME a robot).
-    console_args=(--console "$console")
+    # shellcheck disable=SC2154  # console_token: tools/demo's (the run's console token)
+    console_args=(--console "$console" --console-token-file "$console_token")
     # shellcheck disable=SC2154  # truth_dir: tools/demo's
     for ((i = 0; i < n; i++)); do console_args+=(--console-truth "${names[i]}:$truth_dir/pose.txt.${names[i]}"); done
   fi

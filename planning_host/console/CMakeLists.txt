@@ -8,7 +8,8 @@ target_include_directories(rig_civetweb SYSTEM INTERFACE ${CIVETWEB_INCLUDE_DIR}
 target_link_libraries(rig_civetweb INTERFACE ${CIVETWEB_LIBRARY})
 find_package(nlohmann_json 3 REQUIRED)
 
-add_library(rig_console console_hub.cpp console_view.cpp console_server.cpp console_cli.cpp operator_client.cpp truth_tail.cpp)
+add_library(rig_console console_hub.cpp console_view.cpp console_server.cpp console_token.cpp console_cli.cpp operator_client.cpp
+                        truth_tail.cpp)
 rig_public_headers(rig_console FOLDER planning_host/console)
 target_link_libraries(rig_console PUBLIC rig_planner_link rig_cli Threads::Threads
                       PRIVATE rig_civetweb nlohmann_json::nlohmann_json)
@@ -21,3 +22,7 @@ rig_add_gtest(console_test LABEL unit
 target_compile_definitions(console_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps"
                           RIG_CONSOLE_WEB_DIR="${CMAKE_CURRENT_SOURCE_DIR}/web")
 target_compile_options(console_test PRIVATE -Wno-missing-field-initializers)
+# The page itself in headless Chromium, fed messages by hand (no rig): text from the
+# planning host (a fleet robot's name) is drawn as text, never run as HTML.
+add_test(NAME console_page_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tests/console_page_test.py)
+set_tests_properties(console_page_test PROPERTIES LABELS unit TIMEOUT 120)

@@ -141,9 +141,14 @@ void ConsoleHub::shut_down() {
   for (const auto& p : inbox) answer(*p, false, "the planning host is shutting down");
 }
 
+void ConsoleHub::count_refused() {
+  std::lock_guard lock(mu_);
+  ++refused_;
+}
+
 HubStats ConsoleHub::stats() const {
   std::lock_guard lock(mu_);
-  HubStats s{.clients = clients_.size(), .dropped = dropped_gone_, .inbox_refused = inbox_refused_};
+  HubStats s{.clients = clients_.size(), .dropped = dropped_gone_, .inbox_refused = inbox_refused_, .refused = refused_};
   for (const auto& c : clients_) s.dropped += c->dropped();
   return s;
 }

@@ -62,6 +62,7 @@ struct HubStats {
   std::size_t clients = 0;
   std::uint64_t dropped = 0;            // messages dropped from full client queues, all clients
   std::uint64_t inbox_refused = 0;      // commands refused because the inbox was full
+  std::uint64_t refused = 0;            // requests the server refused: foreign Host or Origin, no token
 };
 
 class ConsoleHub {
@@ -86,6 +87,9 @@ class ConsoleHub {
   // Waits for the planner's answer; false on timeout.
   static bool wait_answer(PendingCommand& p, std::chrono::milliseconds wait);
 
+  // The server refused a request (console_server.hpp); counted for the snapshot.
+  void count_refused();
+
   // Closes every client queue (their writers end) and refuses new clients.
   void shut_down();
   HubStats stats() const;
@@ -98,6 +102,7 @@ class ConsoleHub {
   std::size_t queue_capacity_, inbox_capacity_;
   std::uint64_t dropped_gone_ = 0;  // dropped counts of clients that have left
   std::uint64_t inbox_refused_ = 0;
+  std::uint64_t refused_ = 0;
   bool shut_ = false;
 };
 

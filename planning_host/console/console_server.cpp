@@ -4,12 +4,16 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstdio>
 #include <fstream>
 #include <mutex>
+#include <set>
 #include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
+
+#include "planning_host/console/console_json.hpp"
 
 namespace rig::planning {
 
@@ -21,6 +25,11 @@ constexpr std::size_t kMaxClients = 16;
 constexpr auto kAnswerWait = std::chrono::seconds(10);
 constexpr auto kWriterPoll = std::chrono::milliseconds(500);
 constexpr unsigned kWebSocketFeature = 16;  // mg_check_feature: WebSocket support compiled in
+// The page offers both subprotocols; CivetWeb answers the first that is in this list, and
+// the token one never is: it is read from the request's header instead (admission()).
+constexpr const char* kWsProtocol = "rig-console";
+constexpr std::string_view kWsTokenPrefix = "rig-token.";
+constexpr std::size_t kMaxLoggedRefusals = 64;  // distinct origins/hosts logged; then counted only
 
 void send_json(mg_connection* conn, int status, const char* reason, const std::string& body) {
   mg_printf(conn,
@@ -31,8 +40,53 @@ void send_json(mg_connection* conn, int status, const char* reason, const std::s
 }
 
 void send_error(mg_connection* conn, int status, const char* reason, const std::string& what) {
-  send_json(conn, status, reason, json{{"error", what}}.dump());
+  send_json(conn, status, reason, console_json_text(json{{"error", what}}));
 }
+
+std::string lower(std::string_view s) {
+  std::string o(s);
+  for (char& c : o)
+    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
+  return o;
+}
+
+// A header's value as it may appear in our log line: printable ASCII, at most 120 bytes.
+std::string loggable(std::string_view v) {
+  std::string o;
+  for (char c : v.substr(0, 120)) o += (c >= 0x20 && c < 0x7f) ? c : '?';
+  return o;
+}
+
+// The Host values this console answers to: its loopback names and the configured address,
+// each with the port (a browser leaves out only :80).
+std::vector<std::string> own_hosts(const ConsoleAddress& a) {
+  std::vector<std::string> names{"127.0.0.1", "localhost"};
+  if (std::find(names.begin(), names.end(), lower(a.host)) == names.end()) names.push_back(lower(a.host));
+  std::vector<std::string> out;
+  for (const auto& n : names) {
+    out.push_back(n + ":" + std::to_string(a.port));
+    if (a.port == 80) out.push_back(n);
+  }
+  return out;
+}
+
+// The token an upgrade presents among its subprotocols ("rig-console, rig-token.TOKEN").
+std::string ws_token(const char* protocols) {
+  std::string_view p = protocols ? protocols : "";
+  while (!p.empty()) {
+    const std::size_t comma = p.find(',');
+    std::string_view item = p.substr(0, comma);
+    while (!item.empty() && item.front() == ' ') item.remove_prefix(1);
+    while (!item.empty() && item.back() == ' ') item.remove_suffix(1);
+    if (item.substr(0, kWsTokenPrefix.size()) == kWsTokenPrefix) return std::string(item.substr(kWsTokenPrefix.size()));
+    if (comma == std::string_view::npos) break;
+    p.remove_prefix(comma + 1);
+  }
+  return {};
+}
+
+// Everything but the page's static files: the API and the WebSocket.
+bool needs_token(std::string_view uri) { return uri.substr(0, 4) == "/api" || uri.substr(0, 3) == "/ws"; }
 
 bool valid_host(std::string_view h) {
   if (h == "localhost") return true;
@@ -71,29 +125,11 @@ std::variant<ConsoleAddress, std::string> parse_console_address(std::string_view
   return a;
 }
 
-std::optional<std::string> read_token_file(const std::string& path, std::string& token) {
-  std::ifstream f(path);
-  if (!f) return path + ": cannot read the console token file";
-  std::string line;
-  std::getline(f, line);
-  while (!line.empty() && (line.back() == ' ' || line.back() == '\r' || line.back() == '\t')) line.pop_back();
-  if (line.size() < 16) return path + ":1: the token must be at least 16 characters";
-  token = line;
-  return std::nullopt;
-}
-
 std::optional<std::string> console_options_refusal(const ConsoleOptions& o) {
-  if (!o.address.loopback() && o.token.empty())
-    return "console address " + o.address.host + " is not 127.0.0.1: serving it needs --console-token-file";
+  if (auto why = console_token_refusal(o.token)) return "the console needs a token on every address: " + *why;
+  if (o.address.host == "0.0.0.0")
+    return "console address 0.0.0.0: give the address clients use (it must be the Host of their requests)";
   return std::nullopt;
-}
-
-bool token_matches(std::string_view presented, std::string_view expected) {
-  unsigned diff = presented.size() == expected.size() ? 0u : 1u;
-  for (std::size_t i = 0; i < expected.size(); ++i)
-    diff |= static_cast<unsigned>(static_cast<unsigned char>(expected[i]) ^
-                                  static_cast<unsigned char>(i < presented.size() ? presented[i] : 0));
-  return diff == 0;
 }
 
 struct ConsoleServer::Impl {
@@ -106,9 +142,69 @@ struct ConsoleServer::Impl {
     std::thread writer;
   };
 
+  std::vector<std::string> hosts;  // own_hosts(options.address)
+  std::mutex log_mu;
+  std::set<std::string> logged;  // the refusals' keys already logged
+
   explicit Impl(ConsoleHub& h) : hub(h) {}
 
   bool full() const { return hub.stats().clients >= kMaxClients; }
+
+  struct Refusal {
+    std::string why;  // to the client, and in the log line
+    std::string key;  // logged once per key: "origin X", "host X", "token PATH"
+  };
+
+  std::optional<Refusal> admission(const mg_connection* conn) const {
+    const mg_request_info* ri = mg_get_request_info(conn);
+    const char* host = mg_get_header(conn, "Host");
+    if (!host || std::find(hosts.begin(), hosts.end(), lower(host)) == hosts.end())
+      return Refusal{"Host '" + loggable(host ? host : "") + "' is not this console's (" + hosts.front() + ")",
+                     "host " + loggable(host ? host : "")};
+    if (const char* origin = mg_get_header(conn, "Origin")) {
+      const std::string o = lower(origin);
+      const bool own = o.rfind("http://", 0) == 0 && std::find(hosts.begin(), hosts.end(), o.substr(7)) != hosts.end();
+      if (!own)
+        return Refusal{"origin '" + loggable(origin) + "' is not this console's (http://" + hosts.front() + ")",
+                       "origin " + loggable(origin)};
+    }
+    const std::string_view uri = ri->local_uri ? ri->local_uri : "";
+    if (needs_token(uri)) {
+      const bool ws = uri.substr(0, 3) == "/ws";
+      const char* header = ws ? nullptr : mg_get_header(conn, "X-Console-Token");
+      const std::string presented = ws ? ws_token(mg_get_header(conn, "Sec-WebSocket-Protocol")) : header ? header : "";
+      if (!token_matches(presented, options.token))
+        return Refusal{std::string(presented.empty() ? "no" : "wrong") + " console token (" +
+                           (ws ? "WebSocket subprotocol rig-token.TOKEN" : "header X-Console-Token") +
+                           "; tools/demo prints the console's URL with it, tools/operator reads its file)",
+                       "token " + loggable(uri)};
+    }
+    return std::nullopt;
+  }
+
+  void log_refusal(const mg_connection* conn, const Refusal& r) {
+    std::lock_guard lock(log_mu);
+    if (logged.size() > kMaxLoggedRefusals || logged.count(r.key)) return;
+    const mg_request_info* ri = mg_get_request_info(conn);
+    if (logged.size() == kMaxLoggedRefusals)
+      std::fprintf(stderr, "console: %zu kinds of refused request logged; further ones are only counted\n", logged.size());
+    else
+      std::fprintf(stderr, "console: refused %s %s from %s: %s (refusals like it are counted, not logged)\n",
+                   ri->request_method, loggable(ri->local_uri ? ri->local_uri : "").c_str(), ri->remote_addr,
+                   r.why.c_str());
+    logged.insert(r.key);
+  }
+
+  // CivetWeb's begin_request: every request, upgrades included, before any handler.
+  static int on_request(mg_connection* conn) {
+    auto& s = *static_cast<Impl*>(mg_get_request_info(conn)->user_data);
+    const auto refused = s.admission(conn);
+    if (!refused) return 0;  // CivetWeb goes on: a handler or a static file
+    s.hub.count_refused();
+    s.log_refusal(conn, *refused);
+    send_error(conn, 403, "Forbidden", refused->why);
+    return 403;
+  }
 
   static int on_status(mg_connection* conn, void* self) {
     auto& s = *static_cast<Impl*>(self);
@@ -117,7 +213,7 @@ struct ConsoleServer::Impl {
       return 1;
     }
     const std::string snap = s.hub.latest_snapshot();
-    send_json(conn, 200, "OK", snap.empty() ? json{{"type", "snapshot"}, {"planner", nullptr}}.dump() : snap);
+    send_json(conn, 200, "OK", snap.empty() ? console_json_text(json{{"type", "snapshot"}, {"planner", nullptr}}) : snap);
     return 1;
   }
 
@@ -150,14 +246,6 @@ struct ConsoleServer::Impl {
       return 1;
     }
     OperatorCommand cmd = std::get<OperatorCommand>(std::move(parsed));
-    if (changes_plan(cmd.verb) && !s.options.token.empty()) {
-      const char* t = mg_get_header(conn, "X-Console-Token");
-      if (!t || !token_matches(t, s.options.token)) {
-        send_error(conn, 403, "Forbidden", std::string(t ? "wrong" : "no") + " console token: '" + to_text(cmd) +
-                                               "' changes the plan (send X-Console-Token)");
-        return 1;
-      }
-    }
     auto pending = s.hub.submit(std::move(cmd), std::string("http ") + ri->remote_addr);
     if (!pending) {
       send_error(conn, 503, "Service Unavailable", "the planner's inbox is full; try again");
@@ -168,8 +256,8 @@ struct ConsoleServer::Impl {
       return 1;
     }
     std::lock_guard lock(pending->mu);
-    send_json(conn, 200, "OK", json{{"accepted", pending->accepted}, {"text", pending->text},
-                                    {"command", to_text(pending->command)}}.dump());
+    send_json(conn, 200, "OK", console_json_text(json{{"accepted", pending->accepted}, {"text", pending->text},
+                                                      {"command", to_text(pending->command)}}));
     return 1;
   }
 
@@ -229,6 +317,7 @@ std::optional<std::string> ConsoleServer::start(const ConsoleOptions& o) {
   if (!mg_check_feature(kWebSocketFeature)) return std::string("this CivetWeb has no WebSocket support");
   if (!std::ifstream(o.web_dir + "/index.html")) return "console page " + o.web_dir + "/index.html not found";
   impl_->options = o;
+  impl_->hosts = own_hosts(o.address);
   mg_init_library(0);
   const std::string ports = (o.address.host == "localhost" ? std::string("127.0.0.1") : o.address.host) + ":" +
                             std::to_string(o.address.port);
@@ -236,14 +325,17 @@ std::optional<std::string> ConsoleServer::start(const ConsoleOptions& o) {
                            "num_threads", "24", "enable_directory_listing", "no",
                            "request_timeout_ms", "15000", "max_request_size", "8192", nullptr};
   mg_callbacks callbacks{};
+  callbacks.begin_request = &Impl::on_request;
   callbacks.log_message = [](const mg_connection*, const char*) { return 1; };  // errors go back to start()
   impl_->ctx = mg_start(&callbacks, impl_.get(), options);
   if (!impl_->ctx) return "console: cannot listen on " + ports + " (address in use or not local?)";
   mg_set_request_handler(impl_->ctx, "/api/status$", &Impl::on_status, impl_.get());
   mg_set_request_handler(impl_->ctx, "/api/command$", &Impl::on_command, impl_.get());
   mg_set_request_handler(impl_->ctx, "/api/watch$", &Impl::on_watch, impl_.get());
-  mg_set_websocket_handler(impl_->ctx, "/ws$", &Impl::on_ws_connect, &Impl::on_ws_ready, &Impl::on_ws_data,
-                           &Impl::on_ws_close, impl_.get());
+  static const char* protocols[] = {kWsProtocol};
+  static mg_websocket_subprotocols subprotocols{1, protocols};
+  mg_set_websocket_handler_with_subprotocols(impl_->ctx, "/ws$", &subprotocols, &Impl::on_ws_connect, &Impl::on_ws_ready,
+                                             &Impl::on_ws_data, &Impl::on_ws_close, impl_.get());
   return std::nullopt;
 }
 

@@ -7,9 +7,22 @@
 //   GET  /api/watch        the hub's messages as a stream of JSON lines (tools/operator watch)
 //   POST /api/command      one command line (operator_command.hpp) as the body, at most
 //                          kMaxOperatorCommandBytes; answer {"accepted", "text"} or
-//                          {"error"} with 400 (does not parse), 403 (no/wrong token),
+//                          {"error"} with 400 (does not parse), 403 (refused, below),
 //                          413 (too long), 503 (inbox full), 504 (no answer in time)
-// With a token, commands that change the plan need the header `X-Console-Token: TOKEN`.
+//
+// Who may use it (the console obeys only its own page and its own operator): before any
+// handler runs, every request and every WebSocket upgrade is refused with 403 when
+//   - its Host is not one of the console's own: 127.0.0.1:PORT, localhost:PORT or the
+//     configured ADDR:PORT (a DNS-rebinding page has the attacker's name there);
+//   - it has an Origin that is not http:// and one of those (a page of another site or
+//     port: a browser sends Origin on every POST and WebSocket upgrade, and the no-cors
+//     fetch or form POST it cannot stop from being sent carries one);
+//   - it is not one of the page's static files and lacks the token (console_token.hpp):
+//     the header `X-Console-Token: TOKEN`, or on /ws, where a browser cannot set headers,
+//     the WebSocket subprotocols "rig-console" and "rig-token.TOKEN" (the server answers
+//     "rig-console"). Reading the state needs it as much as commands do.
+// Each refusal is counted (HubStats::refused, in every snapshot) and the first of each
+// origin or host is logged to stderr.
 #pragma once
 
 #include <memory>
@@ -19,6 +32,7 @@
 #include <variant>
 
 #include "planning_host/console/console_hub.hpp"
+#include "planning_host/console/console_token.hpp"
 
 namespace rig::planning {
 
@@ -35,15 +49,10 @@ std::variant<ConsoleAddress, std::string> parse_console_address(std::string_view
 struct ConsoleOptions {
   ConsoleAddress address;
   std::string web_dir;  // the page's files
-  std::string token;    // empty: no token (loopback only)
+  std::string token;    // required, on every address (console_token.hpp)
 };
-// Reads the token (the file's first line, trimmed, at least 16 characters) into `token`;
-// an error naming the file otherwise.
-std::optional<std::string> read_token_file(const std::string& path, std::string& token);
-// Why these options may not be served (a non-loopback address without a token), if so.
+// Why these options may not be served (no usable token), if so.
 std::optional<std::string> console_options_refusal(const ConsoleOptions& o);
-// Constant-time comparison of a presented token with the expected one.
-bool token_matches(std::string_view presented, std::string_view expected);
 
 class ConsoleServer {
  public:

@@ -2,6 +2,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "planning_host/console/console_json.hpp"
+
 namespace rig::planning {
 
 using nlohmann::json;
@@ -82,23 +84,26 @@ std::string map_message(const route::RouteMap& map) {
       routes.push_back(cell_json(c));
       if (map.is_decision_point(c)) points.push_back(cell_json(c));
     }
-  return json{{"type", "map"}, {"width", map.width()}, {"height", map.height()}, {"routes", routes},
-              {"decision_points", points}}.dump();
+  return console_json_text(json{{"type", "map"}, {"width", map.width()}, {"height", map.height()}, {"routes", routes},
+              {"decision_points", points}});
 }
 
 std::string answer_message(const OperatorCommand& c, bool accepted, const std::string& text) {
-  return json{{"type", "answer"}, {"command", to_text(c)}, {"accepted", accepted}, {"text", text}}.dump();
+  return console_json_text(json{{"type", "answer"}, {"command", to_text(c)}, {"accepted", accepted}, {"text", text}});
 }
 
 void ConsoleView::take_events(const Planner& planner, ConsoleHub& hub) {
   const auto& trace = planner.trace();
   for (; events_seen_ < trace.size(); ++events_seen_) {
     const TraceEvent& e = trace[events_seen_];
-    json ev = json::parse(to_json({e}))[0];
+    // Not json::parse's throwing form: the event's text holds strings from files (a
+    // finding's when=, source=) that may not be UTF-8; then the event goes by type only.
+    json ev = json::parse(to_json({e}), nullptr, false);
+    ev = ev.is_array() && !ev.empty() ? json(ev[0]) : json{{"type", std::string(trace_type_name(e.type))}};
     ev["seq"] = events_seen_;
     json m = {{"type", "event"}, {"seq", events_seen_}, {"text", to_text(e)}, {"event", ev}};
     if (!robot_.empty()) m["robot"] = robot_;
-    hub.publish(m.dump());
+    hub.publish(console_json_text(m));
     dirty_ = true;
     const auto target = [&] {
       for (const auto& [id, t] : targets_)
@@ -215,9 +220,10 @@ std::string ConsoleView::snapshot(const Planner& planner, const PlannerLinkServe
       {"history", history},
       {"link", link_json(endpoint, fps_sent_, fps_received_)},
       {"server", server_json(server.stats())},
-      {"console", {{"clients", hub.clients}, {"dropped", hub.dropped}, {"inbox_refused", hub.inbox_refused}}},
+      {"console", {{"clients", hub.clients}, {"dropped", hub.dropped}, {"inbox_refused", hub.inbox_refused},
+                   {"refused", hub.refused}}},
   };
-  return j.dump();
+  return console_json_text(j);
 }
 
 void ConsoleView::update(const Planner& planner, const PlannerLinkServer& server, const link::Session* endpoint,

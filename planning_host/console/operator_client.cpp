@@ -39,7 +39,8 @@ const char* const kDescription =
     "  mode full|stream          plan the whole route first, or execute before planning completes\n"
     "  answer N CHOICE           answer question N\n"
     "--console defaults to $RIG_CONSOLE or 127.0.0.1:8470; --token-file (or\n"
-    "$RIG_CONSOLE_TOKEN_FILE) holds the token that commands changing the plan need.\n";
+    "$RIG_CONSOLE_TOKEN_FILE; tools/operator: out/demo/console.token, tools/demo's) holds the\n"
+    "console's token, which every command, status and watch need (mode 0600).\n";
 const char* const kFooter =
     "Exit status: 0 accepted (status/watch ran), 1 bad command or usage, 2 refused by the planner\n"
     "(the reason is printed), 3 console unreachable or no answer, 4 console token missing or wrong.\n";
@@ -55,6 +56,14 @@ struct Options {
 int fail(int code, const std::string& what) {
   std::cerr << "planning_host operator: " << what << "\n";
   return code;
+}
+
+// The console refused the request (403: its token, or this client's Host): exit 4.
+int forbidden(const std::string& body) {
+  const json j = json::parse(body, nullptr, false);
+  return fail(kForbidden, "refused by the console: " +
+                              (j.is_object() && j.contains("error") && j["error"].is_string() ? j["error"].get<std::string>()
+                                                                                                : std::string("403")));
 }
 
 struct Response {
@@ -167,13 +176,14 @@ void print_status(const json& snap, const std::string& robot) {
   else print_robot_status(snap);
 }
 
-int do_status(const ConsoleAddress& a, const Options& o, const std::string& robot) {
+int do_status(const ConsoleAddress& a, const Options& o, const std::string& token, const std::string& robot) {
   std::string err;
   Connection c(a, &err);
   if (!c.get()) return fail(kUnreachable, err);
-  const auto status = c.exchange(head("GET", "/api/status", a, 0, ""), "", static_cast<int>(o.timeout_s * 1000), &err);
+  const auto status = c.exchange(head("GET", "/api/status", a, 0, token), "", static_cast<int>(o.timeout_s * 1000), &err);
   if (!status) return fail(kUnreachable, err);
   const std::string body = c.read_all();
+  if (*status == 403) return forbidden(body);
   const json snap = json::parse(body, nullptr, false);
   if (*status != 200 || snap.is_discarded()) return fail(kUnreachable, "the console answered " + std::to_string(*status));
   if (o.json) std::cout << body << "\n";
@@ -197,12 +207,13 @@ bool print_message(const std::string& line, const Options& o, int& events) {
   return type == "event" && o.count > 0 && ++events >= o.count;
 }
 
-int do_watch(const ConsoleAddress& a, const Options& o) {
+int do_watch(const ConsoleAddress& a, const Options& o, const std::string& token) {
   std::string err;
   Connection c(a, &err);
   if (!c.get()) return fail(kUnreachable, err);
-  const auto status = c.exchange(head("GET", "/api/watch", a, 0, ""), "", static_cast<int>(o.timeout_s * 1000), &err);
+  const auto status = c.exchange(head("GET", "/api/watch", a, 0, token), "", static_cast<int>(o.timeout_s * 1000), &err);
   if (!status) return fail(kUnreachable, err);
+  if (*status == 403) return forbidden(c.read_all());
   if (*status != 200) return fail(kUnreachable, "the console answered " + std::to_string(*status) + ": " + c.read_all());
   std::string pending;
   char buf[4096];
@@ -218,10 +229,7 @@ int do_watch(const ConsoleAddress& a, const Options& o) {
   return kOk;  // the planning host ended the stream: the run is over
 }
 
-int do_command(const ConsoleAddress& a, const Options& o, const std::string& line) {
-  std::string token;
-  if (!o.token_file.empty())
-    if (auto err = read_token_file(o.token_file, token)) return fail(kBad, "--token-file: " + *err);
+int do_command(const ConsoleAddress& a, const Options& o, const std::string& token, const std::string& line) {
   std::string err;
   Connection c(a, &err);
   if (!c.get()) return fail(kUnreachable, err);
@@ -267,10 +275,17 @@ int run_operator_command(const std::vector<std::string>& args) {
   const bool watch = line == "watch";
   const auto parsed = parse_operator_command(watch ? "status" : line);
   if (const auto* e = std::get_if<std::string>(&parsed)) return fail(kBad, *e);
+  // Without a token the console answers nothing but its page: say so here, not as a 403.
+  if (o.token_file.empty())
+    return fail(kForbidden, "no console token: give --token-file FILE (tools/demo writes OUT/console.token; "
+                            "planning_host serve, its --console-token-out)");
+  std::string token;
+  if (auto err = read_token_file(o.token_file, token)) return fail(kForbidden, "--token-file: " + *err);
   mg_init_library(0);
-  const int rc = watch ? do_watch(a, o)
-                 : std::get<OperatorCommand>(parsed).verb == OperatorVerb::Status ? do_status(a, o, std::get<OperatorCommand>(parsed).robot)
-                                                                                  : do_command(a, o, line);
+  const auto& cmd = std::get<OperatorCommand>(parsed);
+  const int rc = watch                                ? do_watch(a, o, token)
+                 : cmd.verb == OperatorVerb::Status ? do_status(a, o, token, cmd.robot)
+                                                      : do_command(a, o, token, line);
   mg_exit_library();
   return rc;
 }

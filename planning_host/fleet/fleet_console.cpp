@@ -2,6 +2,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "planning_host/console/console_json.hpp"
+
 #include "util/fleet_colours.hpp"
 
 namespace rig::planning::fleet {
@@ -52,7 +54,7 @@ std::string fleet_map_message(const route::RouteMap& map, const FleetServer& fle
   json robots = json::array();
   for (std::size_t i = 0; i < fleet.size(); ++i) robots.push_back(robot_head(fleet, i));
   m["robots"] = robots;
-  return m.dump();
+  return console_json_text(m);
 }
 
 FleetConsoleView::FleetConsoleView(const FleetServer& fleet, std::uint64_t min_interval_us) : pacer_(min_interval_us) {
@@ -81,12 +83,12 @@ std::string FleetConsoleView::snapshot(const FleetServer& fleet, const link::Fle
             {"unreachable_reason", fleet.unreachable_reason()},
             {"finished", fleet.finished()},
             {"history", history_json(fleet.history())}};
-  return json{{"type", "snapshot"},
+  return console_json_text(json{{"type", "snapshot"},
               {"t_ms", now_us / 1000},
               {"robots", robots},
               {"fleet", f},
-              {"console", {{"clients", hub.clients}, {"dropped", hub.dropped}, {"inbox_refused", hub.inbox_refused}}}}
-      .dump();
+              {"console", {{"clients", hub.clients}, {"dropped", hub.dropped}, {"inbox_refused", hub.inbox_refused},
+                   {"refused", hub.refused}}}});
 }
 
 void FleetConsoleView::update(const FleetServer& fleet, const link::FleetSessions* link, std::uint64_t now_us,

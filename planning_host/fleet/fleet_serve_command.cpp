@@ -96,7 +96,7 @@ std::optional<std::string> start_console(const Options& o, const route::RouteMap
     if (i == fleet.size()) return "--console-truth " + name + ":" + path + ": no robot " + name + " in the fleet";
     c.truths.emplace_back(i, std::make_unique<TruthTail>(path));
   }
-  return start_console(o.console, fleet_map_message(map, fleet), c);
+  return start_console(o.console, fleet_map_message(map, fleet), c, console_token_beside({o.report_path, o.history_path}));
 }
 
 int bad(const std::string& what) {
@@ -155,7 +155,7 @@ int run_fleet_serve_command(const std::vector<std::string>& args) {
   if (o.console.on()) {
     console = std::make_unique<Console>(fleet);
     if (auto err = start_console(o, std::get<route::RouteMap>(loaded), fleet, *console)) return bad(*err);
-    if (log) std::fprintf(log, "[fleet] console: %s\n", console->http.url().c_str());
+    if (log) std::fprintf(log, "[fleet] console: %s (its token: %s)\n", console->http.url().c_str(), console->token_file.c_str());
   }
 
   link::SocketCanTransport can(

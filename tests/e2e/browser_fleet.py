@@ -31,8 +31,8 @@ import sys
 
 from selenium.webdriver.common.by import By
 
-from browser_rig import (DEADLINE_S, TOP, Checks, chrome, end_rig, open_console, parse_args, post_status, shown,
-                         start_rig, text, wait_for_file_line)
+from browser_rig import (DEADLINE_S, TOP, Checks, chrome, console_token, end_rig, open_console, parse_args, post_status,
+                         shown, start_rig, text, wait_for_file_line)
 
 ROBOTS = ["a:3,3,E:15,15", "b:15,3,W:3,15", "c:9,15,N:9,3"]
 NAMES = [r.split(":")[0] for r in ROBOTS]
@@ -61,9 +61,10 @@ def last_cell(truth_log):
     return x_m / 0.5, -y_m / 0.5
 
 
-def operator(port, *words):
-    """tools/operator against the console: (exit status, output)."""
-    r = subprocess.run([str(TOP / "tools/operator"), "--console", f"127.0.0.1:{port}", *words],
+def operator(port, out, *words):
+    """tools/operator against the console, with the run's token file: (exit status, output)."""
+    r = subprocess.run([str(TOP / "tools/operator"), "--console", f"127.0.0.1:{port}", "--token-file",
+                        str(out / "console.token"), *words],
                        capture_output=True, text=True, timeout=120)
     return r.returncode, r.stdout + r.stderr
 
@@ -79,19 +80,21 @@ def main():
     seen1 = seen2 = None
     try:
         wait_for_file_line(out / "robot-events.log", "hold wait-fleet1", rig, "browser_fleet")
-        code, body = post_status(a.port, b"pause")
+        token = console_token(out, rig)
+        code, body = post_status(a.port, b"pause", token)
         expect(code == 200 and body.get("accepted") is False and "robots: a, b, c" in body.get("text", ""),
                f"a command without a robot's name: {code} {body}")
-        rc, said = operator(a.port, "status")
+        rc, said = operator(a.port, out, "status")
         expect(rc == 0 and all(f"robot {n} (node {k + 1}): step " in said for k, n in enumerate(NAMES)),
                f"tools/operator status: {rc} {said!r}")
-        rc, said = operator(a.port, "d:", "pause")
+        rc, said = operator(a.port, out, "d:", "pause")
         expect(rc == 2 and "no robot 'd' in the fleet (robots: a, b, c)" in said, f"tools/operator d: pause: {rc} {said!r}")
         driver = chrome()
         try:
-            page = open_console(driver, a.port)
+            page = open_console(driver, a.port, token)
             colours = driver.execute_script(
-                "return fetch('/api/status').then(r => r.json()).then(s => s.robots.map(r => r.colour));")
+                "return fetch('/api/status', {headers: {'X-Console-Token': arguments[0]}})"
+                ".then(r => r.json()).then(s => s.robots.map(r => r.colour));", token)
             page.until(lambda d: all(v["fill"] and v["row"] and v["deqe"] for v in fleet_view(d).values()))
             seen1 = fleet_view(driver)
             expect([seen1[n]["fill"] for n in NAMES] == colours and len(set(colours)) == 3,
@@ -118,7 +121,7 @@ def main():
             page.until(c_waits)
             seen2 = fleet_view(driver)
             expect(seen2["c"]["row"][6] == "paused", f"c's row: {seen2['c']['row']}")
-            rc, said = operator(a.port, "c:", "status")
+            rc, said = operator(a.port, out, "c:", "status")
             expect(rc == 0 and "robot c (node 3): step 8/24, driving" in said and "hand-over paused" in said
                    and "robot a " not in said, f"tools/operator c: status: {rc} {said!r}")
             for n in NAMES:

@@ -4,7 +4,13 @@ with the console's port forwarded out of the VM and the rig-plan namespace, or n
 where the kernel has CAN), waits on the rig's files, headless Chromium, and reading the
 page in one script call (the page redraws on every snapshot: an element found a moment
 ago may have been replaced). Every wait is for a state of the page or of the run, with a
-deadline only for failure."""
+deadline only for failure.
+
+The console obeys only its token (planning_host/console/console_token.hpp): tools/demo
+writes it to OUT/console.token; the tests open the page as tools/demo prints its URL
+(#token=...), send it with their own requests (X-Console-Token) and give the file to
+tools/operator. The console's port is the same inside the VM as on this machine: the
+console answers only requests whose Host names its own address."""
 import argparse
 import json
 import os
@@ -41,11 +47,13 @@ def start_rig(demo_args, out, port, lane):
         f.unlink()
     (out / "robot-events.log").unlink(missing_ok=True)
     lane = lane if lane != "auto" else ("native" if can_native() else "vm")
-    demo = [str(TOP / "tools/demo"), "--lane", "native", "--no-build", "--no-render", "--out", str(out)] + demo_args
+    (out / "console.token").unlink(missing_ok=True)
+    demo = [str(TOP / "tools/demo"), "--lane", "native", "--no-build", "--no-render", "--out", str(out),
+            "--console", f"127.0.0.1:{port}"] + demo_args
     if lane == "vm":
-        cmd = [str(TOP / "tools/canvm"), "--timeout", str(DEADLINE_S), "--forward", f"{port}:8470", "--"] + demo
+        cmd = [str(TOP / "tools/canvm"), "--timeout", str(DEADLINE_S), "--forward", f"{port}:{port}", "--"] + demo
     else:
-        cmd = demo + ["--console", f"127.0.0.1:{port}"]
+        cmd = demo
     log = open(out / "browser-rig.log", "w")
     return subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT)
 
@@ -64,9 +72,26 @@ def wait_for_file_line(path, prefix, proc, who="browser_console"):
     raise SystemExit(f"{who}: no '{prefix}' in {path}")
 
 
-def chrome():
+def console_token(out, proc=None):
+    """The run's console token (OUT/console.token, written by tools/demo at its start)."""
+    end = time.monotonic() + DEADLINE_S
+    while time.monotonic() < end:
+        if proc is not None and proc.poll() is not None:
+            raise SystemExit(f"the rig ended (exit {proc.returncode}) before writing {out}/console.token")
+        try:
+            token = (out / "console.token").read_text().strip()
+            if token:
+                return token
+        except FileNotFoundError:
+            pass
+        time.sleep(0.2)
+    raise SystemExit(f"no {out}/console.token")
+
+
+def chrome(*extra_args):
     opts = Options()
-    for arg in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--window-size=1500,1000"):
+    for arg in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--window-size=1500,1000",
+                *extra_args):
         opts.add_argument(arg)
     return webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=opts)
 
@@ -79,9 +104,10 @@ def shown(driver, element_id):
     return driver.execute_script(f"return !document.getElementById('{element_id}').hidden;")
 
 
-def post_status(port, body, length=None):
-    """The HTTP status of POST /api/command with this body (and a forged Content-Length)."""
-    req = urllib.request.Request(f"http://127.0.0.1:{port}/api/command", data=body, method="POST")
+def post_status(port, body, token, length=None):
+    """The HTTP status of POST /api/command with this body and token (and a forged Content-Length)."""
+    req = urllib.request.Request(f"http://127.0.0.1:{port}/api/command", data=body, method="POST",
+                                 headers={"X-Console-Token": token})
     if length is not None:
         req.add_header("Content-Length", str(length))
     try:
@@ -133,11 +159,22 @@ def parse_args(doc, name, port):
     return a, pathlib.Path(a.out)
 
 
-def open_console(driver, port):
-    """Opens the console's page and waits until it is live with the map drawn; returns the
-    page's wait (a deadline for failure only)."""
+def get_status(port, token):
+    """GET /api/status with this token: (HTTP status, the JSON body)."""
+    req = urllib.request.Request(f"http://127.0.0.1:{port}/api/status", headers={"X-Console-Token": token})
+    try:
+        with urllib.request.urlopen(req, timeout=60) as r:
+            return r.status, json.load(r)
+    except urllib.error.HTTPError as e:
+        return e.code, json.load(e)
+
+
+def open_console(driver, port, token):
+    """Opens the console's page with the URL tools/demo prints (the token in its fragment)
+    and waits until it is live with the map drawn; returns the page's wait (a deadline for
+    failure only)."""
     page = WebDriverWait(driver, 120, poll_frequency=0.1)
-    driver.get(f"http://127.0.0.1:{port}/")
+    driver.get(f"http://127.0.0.1:{port}/#token={token}")
     page.until(lambda d: text(d, "conn") == "live")
     page.until(lambda d: d.execute_script("return document.querySelectorAll('#map rect[data-cell]').length") > 50)
     return page

@@ -89,13 +89,20 @@ TEST(ConsoleAddress, ParsesAndRefusesNamed) {
   EXPECT_NE(std::get<std::string>(parse_console_address("1.2.3:80")).find("host must be"), std::string::npos);
 }
 
-TEST(ConsoleAddress, NonLoopbackNeedsAToken) {
+// Every address needs a token, the loopback too (issue 26: any web page can reach it).
+TEST(ConsoleAddress, EveryAddressNeedsAToken) {
   ConsoleOptions o;
-  o.address.host = "0.0.0.0";
   ASSERT_TRUE(console_options_refusal(o));
-  EXPECT_NE(console_options_refusal(o)->find("--console-token-file"), std::string::npos);
+  EXPECT_NE(console_options_refusal(o)->find("needs a token"), std::string::npos);
+  o.address.host = "192.168.1.5";
+  ASSERT_TRUE(console_options_refusal(o));
   o.token = "0123456789abcdef";
   EXPECT_FALSE(console_options_refusal(o));
+  // Every address: no Host a client sends is 0.0.0.0, so the Host check would refuse all
+  // but the loopback's. The address the clients use is what to give.
+  o.address.host = "0.0.0.0";
+  ASSERT_TRUE(console_options_refusal(o));
+  EXPECT_NE(console_options_refusal(o)->find("the address clients use"), std::string::npos);
   EXPECT_TRUE(token_matches("0123456789abcdef", o.token));
   EXPECT_FALSE(token_matches("0123456789abcdeX", o.token));
   EXPECT_FALSE(token_matches("0123456789abcde", o.token));

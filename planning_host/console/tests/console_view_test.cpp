@@ -168,3 +168,40 @@ TEST(ConsoleView, JournalledOperatorCommandsReplayToTheSamePlanner) {
 
 }  // namespace
 }  // namespace rig::planning
+
+namespace rig::planning {
+namespace {
+
+// A history file whose when= is not UTF-8 (here: Latin-1 bytes) made the snapshot's dump()
+// throw on the planner's thread: the planning host died, and again on each restart, the
+// journal holding that history. Now the bytes become U+FFFD and the rest is intact.
+TEST(ConsoleView, HistoryThatIsNotUtf8DoesNotThrow) {
+  const std::string text = "blocked 9 9 from=3,9,E along=4..6 reason=obstacle distance_m=1.2 when=2026-12-\xff\xfe" "T00:00 "
+                           "source=exec\n";
+  auto parsed = HistoryMap::parse(text, "bad.map");
+  ASSERT_TRUE(std::holds_alternative<HistoryMap>(parsed)) << std::get<route::MapError>(parsed).to_string();
+  Planner planner{etl(), std::get<HistoryMap>(std::move(parsed)), PlannerConfig{},
+                  [] { return std::string("2026-12-16T00:00:\xc3Z"); }};  // a finding's clock text, cut mid-character
+  PlannerLinkServer server(planner, nullptr, nullptr);
+  ASSERT_FALSE(server.begin(kStart, kGoal, {}));
+  ConsoleHub hub;
+  ConsoleView view{0};
+  auto q = hub.connect();
+  std::string snap;
+  ASSERT_NO_THROW(snap = view.snapshot(planner, server, nullptr, hub.stats(), 0));
+  const json s = json::parse(snap);
+  ASSERT_EQ(s["history"].size(), 1u);
+  EXPECT_EQ(s["history"][0]["when"], "2026-12-\xef\xbf\xbd\xef\xbf\xbdT00:00");
+  // An operator's finding takes the clock's text into the trace: the events go out too.
+  EXPECT_TRUE(server.operate(cmd("block 11,15")).accepted);
+  ASSERT_NO_THROW(view.update(planner, server, nullptr, 1'000'000, hub));
+  bool history_event = false;
+  while (auto m = q->pop(std::chrono::milliseconds(0))) {
+    const json j = json::parse(*m);  // what reached the client is valid JSON
+    history_event = history_event || (j["type"] == "event" && j["event"]["type"] == "history");
+  }
+  EXPECT_TRUE(history_event);
+}
+
+}  // namespace
+}  // namespace rig::planning

@@ -3,6 +3,12 @@
 // /api/command. Plain JS, no libraries, works offline. A fleet (planning_host fleet-serve
 // --console: the map lists robots, a snapshot has one part per robot) is drawn every robot
 // in its own colour; the buttons and keys are for the robot chosen in the robot selector.
+// Every request but this page's files needs the console's token (console_server.hpp): it
+// comes in the URL's fragment (#token=..., which the browser never sends to a server) or
+// the token field, and goes out as the header X-Console-Token and, on the WebSocket, as
+// the subprotocol rig-token.TOKEN. Text from the planning host goes in as text (textContent,
+// text nodes), never as HTML: a robot's name is whatever fleet-serve was given. (innerHTML
+// only ever empties an element here.)
 "use strict";
 const NS = "http://www.w3.org/2000/svg";
 const $ = (id) => document.getElementById(id);
@@ -11,6 +17,20 @@ const st = (s) => s ? `S(${s.x},${s.y},${s.dir})` : "-";
 let mapInfo = null;
 let layer = {};
 let fleet = null;  // the map's robots [{name, node, colour}] when the page shows a fleet
+
+// An HTML element with its class and children (strings become text nodes).
+function h(tag, cls, ...children) {
+  const e = document.createElement(tag);
+  if (cls) e.className = cls;
+  for (const c of children) e.append(c);
+  return e;
+}
+
+function swatch(colour) {
+  const s = h("span", "swatch");
+  s.style.background = colour;
+  return s;
+}
 
 function el(tag, attrs, parent) {
   const e = document.createElementNS(NS, tag);
@@ -120,7 +140,7 @@ function drawSnapshot(s) {
   fillDeqP($("deqp"), s.deq_p, s.deq_p.length);
   fillHistory(s.history);
   drawQuestion(p.question);
-  $("link").textContent = linkText(s.link) + ` · console clients ${s.console.clients}, dropped ${s.console.dropped}`;
+  $("link").textContent = linkText(s.link) + " · " + consoleText(s.console);
 }
 
 function drawBlocked(history) {
@@ -156,6 +176,10 @@ function fillHistory(history) {
     li.textContent = `(${h.cell[0]},${h.cell[1]}) impassable — ${h.source}, ${h.reason}, from ${st(h.from)} along [${h.along[0]},${h.along[1]}]`;
     $("history").appendChild(li);
   }
+}
+
+function consoleText(c) {
+  return `console clients ${c.clients}, dropped ${c.dropped}, refused requests ${c.refused}`;
 }
 
 function linkText(l) {
@@ -201,9 +225,7 @@ function drawFleet(s) {
     const p = r.robot.planner, q = r.fleet;
     const tr = t.insertRow();
     tr.dataset.robot = r.name;
-    const name = tr.insertCell();
-    name.innerHTML = `<span class="swatch" style="background:${r.colour}"></span>`;
-    name.appendChild(document.createTextNode(`${r.name} (node ${r.node})`));
+    tr.insertCell().append(swatch(r.colour), `${r.name} (node ${r.node})`);
     const step = q.current ? `${q.step}/${q.steps}: ${q.current.motion} ${st(q.current.from)} → ${st(q.current.to)}` : `${q.step}/${q.steps}`;
     const waits = q.waits_for.map((w) => `${w.robot}#${w.step}`).join(", ");
     for (const v of [st(p.present), q.goal, step, q.at_goal ? "at goal" : q.phase, waits || "-", p.paused ? "paused" : "on"]) tr.insertCell().textContent = v;
@@ -219,9 +241,10 @@ function drawFleet(s) {
       d.id = "fleet-robot-" + r.name;
       d.className = "fleet-robot";
       d.style.borderLeftColor = r.colour;
-      d.innerHTML = `<h3><span class="swatch" style="background:${r.colour}"></span>${r.name}: DEQ_E — handed actions</h3>` +
-        `<table class="deqe"><thead><tr><th>id</th><th>state</th><th>action</th><th>target</th><th>status</th></tr></thead><tbody></tbody></table>` +
-        `<h3>${r.name}: DEQ_P — top</h3><div class="deqp"></div><p class="link hint"></p>`;
+      const table = h("table", "deqe", h("thead", "", h("tr", "", ...["id", "state", "action", "target", "status"].map((t) => h("th", "", t)))),
+                      h("tbody", ""));
+      d.append(h("h3", "", swatch(r.colour), `${r.name}: DEQ_E — handed actions`), table,
+               h("h3", "", `${r.name}: DEQ_P — top`), h("div", "deqp"), h("p", "link hint"));
       box.appendChild(d);
     }
     fillDeqE(d.querySelector("tbody"), r.robot.deq_e);
@@ -230,7 +253,7 @@ function drawFleet(s) {
   }
   fillHistory(f.history);
   drawQuestion(null);
-  $("link").textContent = `console clients ${s.console.clients}, dropped ${s.console.dropped} · fleet: ${f.steps_started} steps started, ` +
+  $("link").textContent = consoleText(s.console) + ` · fleet: ${f.steps_started} steps started, ` +
     `${f.waits_for_others} waits for another robot, ${f.findings_shared} findings shared`;
 }
 
@@ -275,9 +298,7 @@ function showAnswer(ok, text) {
 }
 
 async function send(line) {
-  const headers = { "Content-Type": "text/plain" };
-  const token = $("token").value;
-  if (token) headers["X-Console-Token"] = token;
+  const headers = { "Content-Type": "text/plain", "X-Console-Token": $("token").value.trim() };
   try {
     const r = await fetch("/api/command", { method: "POST", headers, body: line });
     const j = await r.json();
@@ -289,9 +310,23 @@ async function send(line) {
 }
 
 function connect() {
-  const ws = new WebSocket(`ws://${location.host}/ws`);
+  const token = $("token").value.trim();
+  let ws;
+  try {
+    ws = new WebSocket(`ws://${location.host}/ws`, ["rig-console", "rig-token." + token]);
+  } catch (e) {  // a token that cannot be a subprotocol name (no console takes one)
+    $("conn").textContent = `cannot connect: ${e.message}`;
+    $("conn").className = "badge down";
+    $("token").onchange = connect;
+    return;
+  }
   ws.onopen = () => { $("conn").textContent = "live"; $("conn").className = "badge up"; };
-  ws.onclose = () => { $("conn").textContent = "disconnected"; $("conn").className = "badge down"; setTimeout(connect, 1000); };
+  ws.onclose = () => {
+    // The console refuses an upgrade without its token: say what to do, and try again.
+    $("conn").textContent = token ? "disconnected" : "no token: open the URL tools/demo printed (…/#token=…)";
+    $("conn").className = "badge down";
+    setTimeout(connect, 1000);
+  };
   ws.onmessage = (ev) => {
     const m = JSON.parse(ev.data);
     if (m.type === "map") drawMap(m);
