@@ -612,5 +612,29 @@ TEST(FleetConsole, ARobotsTruthIsItsOwn) {
   EXPECT_EQ(s["fleet"]["plans"], 1u);
   EXPECT_EQ(s["robots"][1]["fleet"]["goal"], "(3,15)");
 }
+
+// The fleet's snapshot holds its shared history (a file's when= and source=) and every
+// robot's name (fleet-serve's --robot): bytes that are not UTF-8 in them made dump()
+// throw on the loop's thread. They are replaced by U+FFFD; the messages stay JSON.
+TEST(FleetConsole, HistoryAndNamesThatAreNotUtf8DoNotThrow) {
+  using nlohmann::json;
+  auto history = HistoryMap::parse("blocked 0 0 from=0,1,N along=0..0 reason=obstacle distance_m=0.5 when=\xff\xfe "
+                                   "source=exec\n", "bad.map");
+  ASSERT_TRUE(std::holds_alternative<HistoryMap>(history)) << std::get<route::MapError>(history).to_string();
+  auto specs = specs_of(crossing());
+  specs[0].name = "a\xc3";  // cut mid-character
+  FleetServer fleet(etl1975(), std::get<HistoryMap>(std::move(history)), specs, PlannerConfig{}, nullptr,
+                    [] { return std::string("t"); });
+  ASSERT_FALSE(fleet.begin());
+  FleetConsoleView view(fleet, 0);
+  std::string map, snap;
+  ASSERT_NO_THROW(map = fleet_map_message(etl1975(), fleet));
+  ASSERT_NO_THROW(snap = view.snapshot(fleet, nullptr, HubStats{}, 0));
+  EXPECT_EQ(json::parse(map)["robots"][0]["name"], "a\xef\xbf\xbd");
+  const json s = json::parse(snap);
+  EXPECT_EQ(s["robots"][0]["name"], "a\xef\xbf\xbd");
+  ASSERT_EQ(s["fleet"]["history"].size(), 1u);
+  EXPECT_EQ(s["fleet"]["history"][0]["when"], "\xef\xbf\xbd\xef\xbf\xbd");
+}
 }  // namespace
 }  // namespace rig::planning::fleet
