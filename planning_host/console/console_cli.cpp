@@ -40,6 +40,8 @@ std::optional<std::string> start_console(const ConsoleCliOptions& o, std::string
     if (auto* e = std::get_if<std::string>(&a)) return "--console: " + *e;
     co.address = std::get<ConsoleAddress>(a);
   }
+  if (!o.token_file.empty() && !o.token_out.empty())
+    return "--console-token-out writes a token made at start; with --console-token-file none is made";
   if (!o.token_file.empty()) {
     if (auto err = read_token_file(o.token_file, co.token)) return "--console-token-file: " + *err;
     c.token_file = o.token_file;

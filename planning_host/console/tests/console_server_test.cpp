@@ -247,6 +247,10 @@ TEST(ConsoleServer, TokenFileMustBePrivateAndHoldAToken) {
   EXPECT_TRUE(read_token_file(private_file("short", "too-short\n"), token));
   EXPECT_TRUE(read_token_file(private_file("spaces", "0123456789 abcdef 0123\n"), token));  // not a subprotocol name
   EXPECT_TRUE(read_token_file(::testing::TempDir(), token));                                 // a folder
+  o.token_out = ::testing::TempDir() + "/console_server_test.unused";  // nothing to write with a given token
+  const auto both = start_console(o, "{}", c, "");
+  ASSERT_TRUE(both);
+  EXPECT_NE(both->find("--console-token-out"), std::string::npos) << *both;
   ConsoleOptions none;
   none.web_dir = RIG_CONSOLE_WEB_DIR;
   EXPECT_TRUE(console_options_refusal(none));  // no token: not served, on the loopback neither
