@@ -86,7 +86,10 @@ std::string ws_token(const char* protocols) {
 }
 
 // Everything but the page's static files: the API and the WebSocket.
-bool needs_token(std::string_view uri) { return uri.substr(0, 4) == "/api" || uri.substr(0, 3) == "/ws"; }
+// Everything but the page's files. CivetWeb matches handler patterns without regard to
+// case ("/API/command" reaches on_command), so neither do these.
+bool is_websocket_path(std::string_view uri) { return lower(uri.substr(0, 3)) == "/ws"; }
+bool needs_token(std::string_view uri) { return lower(uri.substr(0, 4)) == "/api" || is_websocket_path(uri); }
 
 bool valid_host(std::string_view h) {
   if (h == "localhost") return true;
@@ -170,7 +173,7 @@ struct ConsoleServer::Impl {
     }
     const std::string_view uri = ri->local_uri ? ri->local_uri : "";
     if (needs_token(uri)) {
-      const bool ws = uri.substr(0, 3) == "/ws";
+      const bool ws = is_websocket_path(uri);
       const char* header = ws ? nullptr : mg_get_header(conn, "X-Console-Token");
       const std::string presented = ws ? ws_token(mg_get_header(conn, "Sec-WebSocket-Protocol")) : header ? header : "";
       if (!token_matches(presented, options.token))

@@ -223,6 +223,26 @@ TEST(ConsoleServer, StatusAndWatchNeedTheToken) {
   EXPECT_EQ(status_of(http_exchange(s.port, request("GET", "/api/status", own_host(s.port) + kTokenHeader))), 200);
 }
 
+// CivetWeb matches handler patterns without regard to case, so the token check must not
+// regard it either: every spelling that reaches a handler needs the token (a request that
+// reaches none is a missing static file, 404, and takes nothing).
+TEST(ConsoleServer, EverySpellingOfAnApiPathNeedsTheToken) {
+  Served s;
+  ASSERT_NE(s.port, 0) << "no free port";
+  for (const char* path : {"/API/status", "/Api/Status", "/api/STATUS", "/WS", "//api/status", "/./api/status",
+                           "/api/../api/status", "/%61pi/status"}) {
+    const int status = status_of(http_exchange(s.port, request("GET", path, own_host(s.port))));
+    EXPECT_TRUE(status == 403 || status == 404) << path << ": " << status;
+  }
+  for (const char* path : {"/API/command", "/api/COMMAND", "/%61pi/command", "//api/command"}) {
+    const int status = status_of(http_exchange(
+        s.port, request("POST", path, own_host(s.port) + "Content-Type: text/plain\r\n", "pause")));
+    EXPECT_TRUE(status == 403 || status == 404) << path << ": " << status;
+  }
+  EXPECT_EQ(s.taken, 0);
+  EXPECT_EQ(s.hub.stats().clients, 0u);
+}
+
 // A token file others can read is no secret: refused as link/auth.cpp refuses a key file,
 // naming the file and the fix; so is a file whose first line is not a token.
 TEST(ConsoleServer, TokenFileMustBePrivateAndHoldAToken) {
