@@ -43,12 +43,6 @@ if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
 endif()
 
-find_package(Threads REQUIRED)
-find_package(GTest REQUIRED)
-# Eigen, OpenCV and nlohmann_json are found by the folders that use them (hal, firmware_sim;
-# camera_emu, tools), so the lower layers (util, route, link) configure and build without.
-find_package(CLI11 REQUIRED CONFIG)  # Debian libcli11-dev: the option parser of every command
-
 # Each library exposes only its own folder's headers: its public include directory is a
 # directory in the build tree that holds one link, <folder> -> the source folder. A target
 # sees "x/y.hpp" only when it links a library of folder x, so an include of a folder the
@@ -89,6 +83,25 @@ function(rig_own_headers target)
   rig_folder_headers(${folder} exposed)
   target_include_directories(${target} PRIVATE ${exposed})
 endfunction()
+
+# What this build is for. host: the Linux programs and their tests (everything below).
+# mcu: the control host as bare-metal firmware (issue 27), selected by the toolchain file
+# cmake/arm-none-eabi-cortex-m3.cmake in a build directory of its own; only the portable
+# control-host code and the board support (control_host/board/<RIG_BOARD>/) are built.
+set(RIG_TARGET host CACHE STRING "What to build: host (Linux) or mcu (bare-metal firmware)")
+set_property(CACHE RIG_TARGET PROPERTY STRINGS host mcu)
+if(RIG_TARGET STREQUAL "mcu")
+  add_subdirectory(control_host/board)
+  return()
+elseif(NOT RIG_TARGET STREQUAL "host")
+  message(FATAL_ERROR "RIG_TARGET must be host or mcu (mcu: use cmake/arm-none-eabi-cortex-m3.cmake)")
+endif()
+
+find_package(Threads REQUIRED)
+find_package(GTest REQUIRED)
+# Eigen, OpenCV and nlohmann_json are found by the folders that use them (hal, firmware_sim;
+# camera_emu, tools), so the lower layers (util, route, link) configure and build without.
+find_package(CLI11 REQUIRED CONFIG)  # Debian libcli11-dev: the option parser of every command
 
 enable_testing()
 include(GoogleTest)

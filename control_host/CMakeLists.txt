@@ -50,3 +50,7 @@ rig_add_gtest(core_memory_test LABEL unit
   SOURCES tests/core_memory_test.cpp
   LIBS rig_control_link rig_link_inproc)
 target_compile_definitions(core_memory_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+
+# The control host as firmware (issue 27): its Linux-side reference and tests. The image is
+# built by the RIG_TARGET=mcu configuration (control_host/board/).
+add_subdirectory(firmware)
