@@ -357,6 +357,10 @@ def step_bench(args):
     print(f"run report: {timing}")
     print(f"run report: {memory}")
     print(f"run report: wall time to DONE {wall:.1f} s under QEMU")
+    sizes = section_sizes(os.path.join(args.build, IMAGE))
+    ram = sum(sizes.get(n, (0, 0))[0] for n in (".stack", ".data", ".bss")) + 64
+    flash = sum(sizes.get(n, (0, 0))[0] for n in (".isr_vector", ".text", ".ARM.exidx", ".init_array", ".data"))
+    print(f"run report: image RAM {ram} B of {RAM_BUDGET} (PDP-12 core {PDP12_CORE}), flash {flash} B of {FLASH_BUDGET}")
     print(f"run report: {exact} of {len(theirs)} lines identical to the Linux build's, byte for byte")
     if problems:
         for p in problems:
