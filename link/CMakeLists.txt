@@ -29,6 +29,14 @@ rig_add_gtest(endpoint_loop_test LABEL unit
   LIBS rig_link)
 # ---- end link-can
 
+# SipHash-2-4 written out freestanding (no libsodium, no heap) for the firmware control host
+# (issue 27; control_host/board/ builds it for the Cortex-M3), held against libsodium here.
+add_library(rig_siphash siphash.cpp)
+rig_public_headers(rig_siphash)
+rig_add_gtest(siphash_test LABEL unit
+  SOURCES tests/siphash_test.cpp
+  LIBS rig_siphash PkgConfig::SODIUM)
+
 # The in-process bus with seeded faults: for unit tests only (never linked into the hosts).
 add_library(rig_link_inproc inproc_bus.cpp)
 target_link_libraries(rig_link_inproc PUBLIC rig_link)

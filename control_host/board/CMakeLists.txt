@@ -3,7 +3,8 @@
 #
 #   rig_mcu_portable  the control host's portable code: the SAME source files the Linux
 #                     build compiles (route, hal's camera model, line vision, the executive
-#                     with its fixed tick, deadline monitor and action queue), unchanged
+#                     with its fixed tick, deadline monitor and action queue; link's
+#                     freestanding SipHash-2-4, the first piece of the link's port), unchanged
 #   rig_mcu_bench     the firmware's bench (control_host/firmware/bench.cpp): a synthetic
 #                     robot for the executive, also built for Linux as firmware_reference
 #   <RIG_BOARD>/      the board support and the image: the only code that knows the board
@@ -15,11 +16,12 @@ find_path(RIG_EIGEN_INCLUDE_DIR Eigen/Dense PATHS /usr/include/eigen3 NO_DEFAULT
   NO_CMAKE_FIND_ROOT_PATH REQUIRED)
 
 add_library(rig_mcu_portable STATIC
+  ${top}/link/siphash.cpp
   ${top}/route/route.cpp
   ${top}/hal/camera_geometry.cpp
   ${top}/control_host/line_vision.cpp
   ${top}/control_host/executive.cpp)
-foreach(folder util route hal control_host)
+foreach(folder util route hal link control_host)
   rig_public_headers(rig_mcu_portable FOLDER ${folder})
 endforeach()
 set_source_files_properties(${top}/hal/camera_geometry.cpp PROPERTIES

@@ -1,10 +1,12 @@
 #include "control_host/firmware/bench.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <new>
 
 #include "control_host/firmware/text_line.hpp"
+#include "link/siphash.hpp"
 
 namespace rig::firmware {
 namespace {
@@ -323,6 +325,26 @@ bool run_executive(BenchMemory& memory, ExecutiveBenchStorage& storage, Hook bet
   source.~ListSource();
   port.~BenchPort();
   return all_ok;
+}
+
+void run_siphash_check(LineSink out) {
+  std::uint8_t key[link::kSipHashKeyBytes];
+  std::uint8_t msg[64];
+  for (std::size_t i = 0; i < sizeof key; ++i) key[i] = static_cast<std::uint8_t>(i);
+  for (std::size_t i = 0; i < 15; ++i) msg[i] = static_cast<std::uint8_t>(i);
+  TextLine t;
+  const auto bytes = [&t](const std::array<std::uint8_t, link::kSipHashTagBytes>& tag) {
+    static constexpr char kHex[] = "0123456789abcdef";
+    for (std::uint8_t b : tag) t.str(std::string_view(&kHex[b >> 4], 1)).str(std::string_view(&kHex[b & 15], 1));
+  };
+  t.str("SIPHASH").key("paper");
+  bytes(link::siphash24(std::span(msg, 15), key));
+  Noise noise(27);
+  for (auto& k : key) k = static_cast<std::uint8_t>(noise.next());
+  for (auto& m : msg) m = static_cast<std::uint8_t>(noise.next());
+  t.key("seeded");
+  bytes(link::siphash24(msg, key));
+  out(t.view());
 }
 
 }  // namespace rig::firmware

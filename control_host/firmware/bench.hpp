@@ -137,6 +137,10 @@ struct ExecutiveBenchStorage {
 bool run_executive(BenchMemory& memory, ExecutiveBenchStorage& storage, Hook between_ticks,
                    LineSink out, bool print_timing);
 
+// The link's freestanding SipHash-2-4 (link/siphash.hpp) on the paper's test vector and a
+// seeded 64-byte frame: one SIPHASH line (the host test holds siphash24 to libsodium).
+void run_siphash_check(LineSink out);
+
 // The bench camera (the datasheet camera of hal/hardware_port.hpp: 64 x 48).
 inline constexpr std::size_t kBenchFrameBytes = 64 * 48;
 

@@ -51,6 +51,7 @@ void kick() { rig::board::watchdog_kick(); }
 [[gnu::noinline]] bool run_bench() {
   rig::firmware::BenchMemory memory{*new (g_vision_storage) rig::control::LineVision, g_frame};
   rig::firmware::run_vision_cases(memory, console_line, kick);
+  rig::firmware::run_siphash_check(console_line);
   kick();
   return rig::firmware::run_executive(memory, g_executive_bench, kick, console_line, true);
 }

@@ -29,6 +29,7 @@ void stdout_line(std::string_view line) {
 int main() {
   rig::firmware::BenchMemory memory{*new (g_vision_storage) rig::control::LineVision, g_frame};
   rig::firmware::run_vision_cases(memory, stdout_line, nullptr);
+  rig::firmware::run_siphash_check(stdout_line);
   const bool ok = rig::firmware::run_executive(memory, g_executive_bench, nullptr, stdout_line, false);
   stdout_line(ok ? "DONE ok" : "DONE failed");
   return ok ? 0 : 1;

@@ -348,7 +348,7 @@ def step_bench(args):
         fail(f"first line is not a power-on BOOT line: {lines[0]}")
     if lines[-1] != "DONE ok":
         fail(f"the image's bench did not end ok: {lines[-1]}")
-    keep = ("VISION", "ACTION", "EXEC", "DONE")
+    keep = ("VISION", "SIPHASH", "ACTION", "EXEC", "DONE")
     mine = [l for l in lines if l.split(" ", 1)[0] in keep]
     theirs = [l for l in ref.stdout.splitlines() if l.split(" ", 1)[0] in keep]
     problems, exact = compare(mine, theirs)
