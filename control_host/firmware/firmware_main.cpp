@@ -3,6 +3,7 @@
 // its memory figures and DONE, then serves one-letter console commands (for the tests):
 //   f  provoke a hard fault (the fault handler records it and resets)
 //   w  hang without kicking the watchdog (it resets; the record says watchdog)
+//   s  overflow the stack (it sits at the bottom of SRAM: the overflow faults, recorded)
 //   r  request a reset
 // Board-agnostic: the board is reached only through control_host/board/board.hpp.
 #include <cstddef>
@@ -47,6 +48,13 @@ void kick() { rig::board::watchdog_kick(); }
   console_line(t.view());
 }
 
+// Recursion without end (until the stack runs off SRAM): the 's' command.
+[[gnu::noinline]] unsigned overflow_stack(unsigned depth) {
+  volatile std::uint8_t pad[64];
+  pad[0] = static_cast<std::uint8_t>(depth);
+  return depth == 0 ? pad[0] : overflow_stack(depth + 1) + pad[0];
+}
+
 // Not inlined into main: their TextLines stay off main's frame during the bench.
 [[gnu::noinline]] bool run_bench() {
   rig::firmware::BenchMemory memory{*new (g_vision_storage) rig::control::LineVision, g_frame};
@@ -88,6 +96,7 @@ int main() {
         console_line("HANG");
         for (;;) {}
       }
+      if (c == 's' && overflow_stack(1) != 0) console_line("STACK survived");  // never printed
       if (c == 'r') rig::board::system_reset();
     }
     rig::board::wait_for_interrupt();

@@ -12,9 +12,10 @@ Steps (one per CTest test; `build` is the others' fixture):
   bench    the image under qemu-system-arm -M lm3s6965evb until it prints DONE; its VISION,
            ACTION and EXEC lines are held against the Linux build of the same bench
            (firmware_reference) field by field
-  resets   the reset record: after DONE, 'f' provokes a hard fault and 'w' a hang; each
-           must come back as a BOOT line naming the cause (hard-fault with UNDEFINSTR,
-           watchdog), the image starting over each time
+  resets   the reset record: after DONE, 'f' provokes a hard fault, 'w' a hang and 's' a
+           stack overflow; each must come back as a BOOT line naming the cause (hard-fault
+           with UNDEFINSTR, watchdog, hard-fault with STKERR: the stack sits at the bottom
+           of SRAM), the image starting over each time
 
 Waits are keyed to what the image prints (DONE, BOOT ...), each capped so a hung image
 fails rather than hangs the suite. A missing tool fails the step; nothing here skips.
@@ -396,9 +397,17 @@ def step_resets(args):
         print("after 'w': " + boot)
         if "reset=watchdog" not in boot or "resets=2" not in boot:
             fail(f"the hang did not end in a recorded watchdog reset: {boot}")
+        img.wait_for(r"^DONE", WAIT_DONE_S, "DONE after the watchdog reset")
+        img.send("s")
+        boot = img.wait_for(r"^BOOT ", WAIT_BOOT_S, "a BOOT line after the stack overflow")[-1]
+        print("after 's': " + boot)
+        m = re.search(r"reset=(\S+) cfsr=0x([0-9a-f]+)", boot)
+        if not m or m.group(1) != "hard-fault" or not int(m.group(2), 16) & (1 << 12) \
+                or "resets=3" not in boot:
+            fail(f"the stack overflow is not recorded as a hard fault with CFSR.STKERR: {boot}")
     finally:
         img.stop()
-    print("firmware_test: fault and watchdog resets recorded")
+    print("firmware_test: fault, watchdog and stack-overflow resets recorded")
 
 
 def main():
