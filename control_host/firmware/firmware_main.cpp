@@ -37,7 +37,16 @@ void console_line(std::string_view line) {
   rig::board::console_write("\n", 1);
 }
 
-void kick() { rig::board::watchdog_kick(); }
+// The watchdog's margin: the longest time between two kicks during the bench.
+std::uint64_t g_last_kick_us = 0;
+std::uint64_t g_max_kick_gap_us = 0;
+
+void kick() {
+  const std::uint64_t now = rig::board::now_us();
+  if (g_last_kick_us != 0 && now - g_last_kick_us > g_max_kick_gap_us) g_max_kick_gap_us = now - g_last_kick_us;
+  g_last_kick_us = now;
+  rig::board::watchdog_kick();
+}
 
 [[gnu::noinline]] void print_reset() {
   const rig::board::ResetRecord& r = rig::board::last_reset();
@@ -73,6 +82,7 @@ void kick() { rig::board::watchdog_kick(); }
       .key("stack").unum(rig::board::stack_bytes()).key("stack_peak").unum(rig::board::stack_peak_bytes())
       .key("rx_dropped").unum(rig::board::console_rx_dropped())
       .key("watchdog_ms").unum(rig::board::watchdog_timeout_ms())
+      .key("max_kick_gap_us").unum(g_max_kick_gap_us)
       .key("bench_us").unum(bench_us);
   console_line(t.view());
 }
