@@ -184,15 +184,17 @@ std::uint32_t console_rx_dropped() { return g_rx_dropped.load(std::memory_order_
 
 std::uint64_t now_us() {
   // With interrupts masked, a SysTick wrap not yet counted shows as PENDSTSET; the counter
-  // is then read again after the wrap.
-  asm volatile("cpsid i" ::: "memory");
+  // is then read again after the wrap. PRIMASK is restored, not cleared: callable with
+  // interrupts already masked.
+  std::uint32_t primask;
+  asm volatile("mrs %0, primask\n cpsid i" : "=r"(primask)::"memory");
   std::uint64_t ms = g_ms.load(std::memory_order_relaxed);
   std::uint32_t val = reg(kSysTickVal);
   if (reg(kScbIcsr) & kIcsrPendStSet) {
     ++ms;
     val = reg(kSysTickVal);
   }
-  asm volatile("cpsie i" ::: "memory");
+  asm volatile("msr primask, %0" ::"r"(primask) : "memory");
   constexpr std::uint32_t kCyclesPerMs = kSysTickReload + 1;
   return ms * 1000 + static_cast<std::uint64_t>(kSysTickReload - val) * 1000 / kCyclesPerMs;
 }
