@@ -2,6 +2,7 @@
 # Protocol core (codec, segmentation, session, in-process test bus): see PROTOCOL.md.
 add_library(rig_link
   auth.cpp
+  auth_mac.cpp
   can_id.cpp
   crc.cpp
   describe.cpp
@@ -14,7 +15,7 @@ rig_public_headers(rig_link)
 # libsodium (Debian libsodium-dev): SipHash-2-4 for the frame MACs and constant-time compare.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
-target_link_libraries(rig_link PUBLIC rig_route PRIVATE PkgConfig::SODIUM)
+target_link_libraries(rig_link PUBLIC rig_route PRIVATE PkgConfig::SODIUM rig_siphash)
 
 # ---- link-can: SocketCAN transport, candump -L log, endpoint loop
 target_sources(rig_link PRIVATE socketcan_transport.cpp candump_log.cpp endpoint_loop.cpp host_link.cpp link_thread.cpp)

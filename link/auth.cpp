@@ -14,6 +14,8 @@
 
 namespace rig::link {
 
+// The MAC itself is link/auth_mac.cpp's (freestanding SipHash-2-4, link/siphash.hpp),
+// the same function as libsodium's crypto_shorthash (link/tests/siphash_test.cpp).
 static_assert(kAuthKeyBytes == crypto_shorthash_KEYBYTES);
 static_assert(kMacBytes <= crypto_shorthash_BYTES);
 
@@ -30,11 +32,6 @@ struct Fd {
     if (fd >= 0) ::close(fd);
   }
 };
-
-void put_le(std::array<std::uint8_t, kMaxMacInput>& out, std::size_t& n, std::uint64_t v,
-            int bytes) {
-  for (int i = 0; i < bytes; ++i) out[n++] = static_cast<std::uint8_t>(v >> (8 * i));
-}
 
 }  // namespace
 
@@ -100,41 +97,6 @@ std::optional<std::string> next_auth_epoch(const std::string& path, std::uint16_
   if (::rename(tmp.c_str(), path.c_str()) != 0) return errno_text(path, "cannot replace the epoch counter");
   epoch = static_cast<std::uint16_t>(last + 1);
   return std::nullopt;
-}
-
-std::size_t mac_input(const CanFrame& frame, std::uint16_t planner_epoch,
-                      std::uint16_t host_epoch, std::uint64_t counter,
-                      std::array<std::uint8_t, kMaxMacInput>& out) {
-  std::size_t n = 0;
-  put_le(out, n, frame.id & 0x7FFu, 2);
-  out[n++] = frame.len;
-  // Every byte but the crc8, which is a function of the rest. SegmentData has no crc8
-  // (§12.1), classic or CAN FD, so it is covered whole: leaving its last byte out would let
-  // a forger change the last payload byte of frames and fix the block and message CRC-16s
-  // up, which are not cryptographic.
-  const bool has_crc8 = frame.len > 0 && frame.len <= kClassicMaxLen &&
-                        ((frame.id >> 5) & 0x1Fu) != static_cast<unsigned>(MsgType::SegmentData);
-  const std::size_t covered = has_crc8 ? frame.len - 1u : frame.len;
-  for (std::size_t i = 0; i < covered; ++i) out[n++] = frame.data[i];
-  put_le(out, n, planner_epoch, 2);
-  put_le(out, n, host_epoch, 2);
-  put_le(out, n, counter, 8);
-  return n;
-}
-
-Mac frame_mac(const AuthKey& key, const CanFrame& frame, std::uint16_t planner_epoch,
-              std::uint16_t host_epoch, std::uint64_t counter) {
-  std::array<std::uint8_t, kMaxMacInput> in{};
-  const std::size_t n = mac_input(frame, planner_epoch, host_epoch, counter, in);
-  std::array<std::uint8_t, crypto_shorthash_BYTES> full{};
-  crypto_shorthash(full.data(), in.data(), n, key.bytes.data());
-  Mac mac{};
-  std::copy_n(full.begin(), kMacBytes, mac.begin());
-  return mac;
-}
-
-bool mac_equal(const Mac& a, const Mac& b) {
-  return sodium_memcmp(a.data(), b.data(), kMacBytes) == 0;
 }
 
 }  // namespace rig::link

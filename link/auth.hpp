@@ -5,7 +5,10 @@
 // MAC = the first kMacBytes bytes of SipHash-2-4 (libsodium's crypto_shorthash, 128-bit
 // key) over the byte string of mac_input(): the authenticated frame's id, length and data
 // without its crc8, then the freshness value (planner epoch, host epoch, 64-bit counter).
-// Pure and allocation-free once the key is loaded; the cryptography is libsodium's.
+// Pure and allocation-free once the key is loaded. The MAC (mac_input, frame_mac,
+// mac_equal: auth_mac.cpp) is freestanding SipHash-2-4 (siphash.hpp, the function
+// libsodium's crypto_shorthash computes, held to it by the tests); the key file and the
+// epoch counter (auth.cpp) use POSIX files.
 #pragma once
 
 #include <array>
@@ -51,7 +54,7 @@ std::size_t mac_input(const CanFrame& frame, std::uint16_t planner_epoch,
                       std::array<std::uint8_t, kMaxMacInput>& out);
 Mac frame_mac(const AuthKey& key, const CanFrame& frame, std::uint16_t planner_epoch,
               std::uint16_t host_epoch, std::uint64_t counter);
-// Constant-time comparison (sodium_memcmp).
+// Constant-time comparison.
 bool mac_equal(const Mac& a, const Mac& b);
 
 }  // namespace rig::link

@@ -4,7 +4,8 @@
 #   rig_mcu_portable  the control host's portable code: the SAME source files the Linux
 #                     build compiles (route, hal's camera model, line vision, the executive
 #                     with its fixed tick, deadline monitor and action queue; link's
-#                     freestanding SipHash-2-4, the first piece of the link's port), unchanged
+#                     freestanding SipHash-2-4 and frame MAC, the first pieces of the
+#                     link's port), unchanged
 #   rig_mcu_bench     the firmware's bench (control_host/firmware/bench.cpp): a synthetic
 #                     robot for the executive, also built for Linux as firmware_reference
 #   <RIG_BOARD>/      the board support and the image: the only code that knows the board
@@ -17,6 +18,7 @@ find_path(RIG_EIGEN_INCLUDE_DIR Eigen/Dense PATHS /usr/include/eigen3 NO_DEFAULT
 
 add_library(rig_mcu_portable STATIC
   ${top}/link/siphash.cpp
+  ${top}/link/auth_mac.cpp
   ${top}/route/route.cpp
   ${top}/hal/camera_geometry.cpp
   ${top}/control_host/line_vision.cpp

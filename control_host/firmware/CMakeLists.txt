@@ -8,7 +8,7 @@
 # gcc-arm-none-eabi, newlib and qemu-system-arm, which tools/install-deps installs: a
 # missing tool FAILS them, it never skips them.
 add_executable(firmware_reference reference_main.cpp bench.cpp text_line.cpp)
-target_link_libraries(firmware_reference PRIVATE rig_control rig_siphash)
+target_link_libraries(firmware_reference PRIVATE rig_control rig_link rig_siphash)
 
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 set(firmware_test ${CMAKE_CURRENT_SOURCE_DIR}/tests/firmware_test.py)

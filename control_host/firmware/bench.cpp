@@ -6,6 +6,7 @@
 #include <new>
 
 #include "control_host/firmware/text_line.hpp"
+#include "link/auth.hpp"
 #include "link/siphash.hpp"
 
 namespace rig::firmware {
@@ -344,6 +345,16 @@ void run_siphash_check(LineSink out) {
   for (auto& m : msg) m = static_cast<std::uint8_t>(noise.next());
   t.key("seeded");
   bytes(link::siphash24(msg, key));
+  // An Auth frame's MAC (PROTOCOL.md §11.2) of a seeded classic frame.
+  link::AuthKey auth_key;
+  for (auto& k : auth_key.bytes) k = static_cast<std::uint8_t>(noise.next());
+  link::CanFrame frame;
+  frame.id = 0x123;
+  frame.len = 8;
+  for (std::size_t i = 0; i < 8; ++i) frame.data[i] = static_cast<std::uint8_t>(noise.next());
+  t.key("frame_mac");
+  for (std::uint8_t b : link::frame_mac(auth_key, frame, 7, 9, 0x0102030405060708ull))
+    t.str(std::string_view(&"0123456789abcdef"[b >> 4], 1)).str(std::string_view(&"0123456789abcdef"[b & 15], 1));
   out(t.view());
 }
 
