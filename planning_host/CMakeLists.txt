@@ -54,6 +54,12 @@ rig_add_gtest(local_mode_test LABEL unit
   LIBS rig_planner_sim)
 target_compile_definitions(local_mode_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
 
+# Liveness as a property (issue 32): seeded maps, blockages and fault mixes; every run ends.
+rig_add_gtest(liveness_test LABEL unit
+  SOURCES tests/liveness_test.cpp
+  LIBS rig_planner_sim)
+target_compile_definitions(liveness_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+
 rig_add_gtest(pfs_global_test LABEL unit
   SOURCES tests/pfs_global_test.cpp
   LIBS rig_planner_sim)

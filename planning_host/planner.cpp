@@ -71,6 +71,7 @@ std::optional<std::string> Planner::start(State present, State goal) {
   status_ = PlannerStatus::Planning;
   unreachable_reason_.clear();
   global_.reset(goal);
+  fruitless_.clear();  // another goal, another plan
   restart("");
   return std::nullopt;
 }
@@ -138,8 +139,16 @@ void Planner::restart(std::string why) {
   }
 }
 
+void Planner::note_model_changed() {
+  ++model_changes_;
+  fruitless_.clear();
+}
+
 void Planner::block_cell(const HistoryEntry& finding) {
-  if (model_.set_blocked(finding.cell, true)) global_.cell_changed(finding.cell);
+  if (model_.set_blocked(finding.cell, true)) {
+    global_.cell_changed(finding.cell);
+    note_model_changed();
+  }
   model_changed_since_start_ = true;
   history_.record(finding);
   emit({.type = TraceType::History, .state = finding.from, .finding = finding});
@@ -182,6 +191,7 @@ void Planner::take_in_operator(std::size_t entries) {
     operator_notes_.erase(operator_notes_.begin());
   }
   emit({.type = TraceType::Operator, .state = present_, .note = "taken in at the safe point: " + what});
+  note_model_changed();  // a rule or the criterion: the next plan may differ
   restrict_global_to_rule_book();
   apply_taken_instructions();
 }
@@ -199,7 +209,10 @@ void Planner::apply_taken_instructions() {
 }
 
 void Planner::unblock_cell(Cell c) {
-  if (model_.set_blocked(c, false)) global_.cell_changed(c);
+  if (model_.set_blocked(c, false)) {
+    global_.cell_changed(c);
+    note_model_changed();
+  }
   history_.forget(c);
   model_changed_since_start_ = true;
 }
@@ -337,9 +350,34 @@ void Planner::on_execution_failed(const HandedAction& entry, const route::ExecRe
     ask(std::move(*q));
     return;
   }
+  // Re-planning (step 0) learns from a failure only through the model: the finding it
+  // writes into the history map (PAPER.md §3.1). A failure that writes none, from the
+  // same state, gives step 0 the same input, and planning is a deterministic simulation
+  // on the model: the same possibility list, the same choice, the same action. Taking a
+  // worse possibility instead, with nothing against the best, would be a guess rather
+  // than trial and error; the paper leaves the abnormal states the planner cannot judge
+  // to the operator's instructions (§2.3: --ask-operator). Without an operator the
+  // planner retries a few times (transients) and then says why it cannot go on.
+  const std::uint64_t model_before = model_changes_;
   record_failure_finding(entry, r, est);
   drop_failed(entry);
+  if (model_changes_ == model_before && another_fruitless_failure(entry)) {
+    present_ = est.best();
+    set_unreachable(std::string(route::action_name(entry.action)) + " from " + route::to_string(entry.state) +
+                    " failed " + std::to_string(config_.tries_without_change) + " times (last " +
+                    std::string(route::fail_reason_name(r.reason)) +
+                    ") and nothing was learned: no finding, the model unchanged, so re-planning from " +
+                    route::to_string(present_) + " would only hand it out again");
+    return;
+  }
   replan_after_failure(entry, r, est.best());
+}
+
+bool Planner::another_fruitless_failure(const HandedAction& entry) {
+  auto it = std::find_if(fruitless_.begin(), fruitless_.end(),
+                         [&](const FruitlessFailures& f) { return f.state == entry.state && f.action == entry.action; });
+  if (it == fruitless_.end()) it = fruitless_.insert(fruitless_.end(), {entry.state, entry.action, 0});
+  return ++it->count >= config_.tries_without_change;
 }
 
 void Planner::record_failure_finding(const HandedAction& entry, const route::ExecReport& r, const StateEstimate& est) {
@@ -430,6 +468,7 @@ std::optional<std::string> Planner::answer(std::uint32_t id, const std::string& 
   if (auto why = answer_refusal(id, choice)) return why;
   const OperatorQuestion q = *question_;
   question_.reset();
+  fruitless_.clear();  // the operator's word is something new: counts start afresh
   const auto answered = [&](State s) { emit({.type = TraceType::Answer, .state = s, .question = q, .note = choice}); };
   if (choice == "give-up") {
     answered(present_);

@@ -50,6 +50,16 @@ struct PlannerConfig {
   // until it is answered. Off: it decides alone, as it always did (the question's
   // `automatic` choice).
   bool ask_operator = false;
+  // A failure that teaches nothing (no finding changed the model, no operator answer
+  // since) leaves re-planning the same input: the same present state gives the same plan
+  // and the same action, for ever (issue 32: a go-ahead refused as target-not-ahead). The
+  // planner tries one (state, action) this many times in all while its failures change
+  // nothing (the retries are for a transient on the executor's side: its restart, a pose
+  // it re-synchronises); the last such failure ends the run unreachable, with a reason
+  // naming the state and the action. Counts start afresh whenever the model changes or
+  // the operator answers. With ask_operator the repeated-failure question comes first.
+  // 0 counts as 1.
+  std::size_t tries_without_change = 3;
 };
 
 struct Command {
@@ -207,6 +217,18 @@ class Planner {
   };
   std::optional<PendingFailure> pending_failure_;
   std::vector<route::Cell> failure_places_;  // where each failed action set out from
+  // Failures that changed nothing, per (state, action), since the model last changed or
+  // the operator last answered (config.tries_without_change).
+  struct FruitlessFailures {
+    route::State state;
+    route::Action action;
+    std::size_t count = 0;
+  };
+  std::vector<FruitlessFailures> fruitless_;
+  std::uint64_t model_changes_ = 0;  // cells whose passability changed, operator changes
+  // Counts a failure of entry that changed nothing; true when it used the last try.
+  bool another_fruitless_failure(const HandedAction& entry);
+  void note_model_changed();
 };
 
 }  // namespace rig::planning

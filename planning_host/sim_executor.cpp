@@ -1,5 +1,6 @@
 #include "planning_host/sim_executor.hpp"
 
+#include <algorithm>
 #include <deque>
 
 namespace rig::planning {
@@ -27,25 +28,37 @@ bool SimExecutor::obstacle(Cell c) const {
 }
 
 ExecReport SimExecutor::execute(const Command& cmd, int max_cells) {
+  const SimFault fault = faults_ ? faults_(cmd, robot_) : SimFault{};
+  const bool go_ahead = cmd.action == Action::GoAhead;
+  const bool refused = go_ahead && fault.kind == SimFault::Kind::RefuseGoAhead;
+  const bool interrupted = go_ahead && fault.kind == SimFault::Kind::Interrupt;
+  ExecReport r = refused ? report(false, FailReason::TargetNotAhead)
+                         : run(cmd, interrupted ? std::min(max_cells, fault.cells) : max_cells);
+  if (refused || fault.kind == SimFault::Kind::Untrusted) r.position_trusted = false;
+  return r;
+}
+
+ExecReport SimExecutor::report(bool ok, FailReason why) {
   ExecReport r;
-  auto finish = [&](bool ok, FailReason why) {
-    r.ok = ok;
-    r.reason = why;
-    r.last_decision_point = last_dp_;
-    r.heading = robot_.dir;
-    double d = along_ * route::kCellPitch_m;  // signed, as a real executor's odometry
-    if (noise_m_ > 0.0 && along_ != 0) d += (2.0 * rng_.uniform01() - 1.0) * noise_m_;
-    r.distance_since_dp_m = d;
-    return r;
-  };
+  r.ok = ok;
+  r.reason = why;
+  r.last_decision_point = last_dp_;
+  r.heading = robot_.dir;
+  double d = along_ * route::kCellPitch_m;  // signed, as a real executor's odometry
+  if (noise_m_ > 0.0 && along_ != 0) d += (2.0 * rng_.uniform01() - 1.0) * noise_m_;
+  r.distance_since_dp_m = d;
+  return r;
+}
+
+ExecReport SimExecutor::run(const Command& cmd, int max_cells) {
   switch (cmd.action) {
     case Action::GoAhead: {
       Cell c = robot_.cell();
       for (int moved = 0;; ++moved) {
-        if (moved == max_cells) return finish(false, FailReason::Interrupted);
+        if (moved == max_cells) return report(false, FailReason::Interrupted);
         const Cell n = route::step(c, robot_.dir);
-        if (!lines_.is_route(n)) return finish(false, FailReason::LineEnded);
-        if (obstacle(n)) return finish(false, FailReason::Obstacle);
+        if (!lines_.is_route(n)) return report(false, FailReason::LineEnded);
+        if (obstacle(n)) return report(false, FailReason::Obstacle);
         c = n;
         robot_ = {c.x, c.y, robot_.dir};
         ++along_;
@@ -53,7 +66,7 @@ ExecReport SimExecutor::execute(const Command& cmd, int max_cells) {
         if (lines_.is_decision_point(c)) {
           last_dp_ = c;
           along_ = 0;
-          return finish(true, FailReason::None);
+          return report(true, FailReason::None);
         }
       }
     }
@@ -63,7 +76,7 @@ ExecReport SimExecutor::execute(const Command& cmd, int max_cells) {
       const Dir d = cmd.action == Action::TurnLeft    ? route::turn_left(robot_.dir)
                     : cmd.action == Action::TurnRight ? route::turn_right(robot_.dir)
                                                       : route::turn_around(robot_.dir);
-      if (!lines_.is_route(route::step(robot_.cell(), d))) return finish(false, FailReason::LineLost);
+      if (!lines_.is_route(route::step(robot_.cell(), d))) return report(false, FailReason::LineLost);
       robot_.dir = d;
       if (lines_.is_decision_point(robot_.cell())) {
         last_dp_ = robot_.cell();
@@ -71,11 +84,11 @@ ExecReport SimExecutor::execute(const Command& cmd, int max_cells) {
       } else if (cmd.action == Action::TurnAround) {
         along_ = -along_;  // mid-edge: the decision point passed is now behind the robot
       }
-      return finish(true, FailReason::None);
+      return report(true, FailReason::None);
     }
-    case Action::Stop: return finish(true, FailReason::None);
+    case Action::Stop: return report(true, FailReason::None);
   }
-  return finish(false, FailReason::Timeout);
+  return report(false, FailReason::Timeout);
 }
 
 SimRun drive(Planner& planner, SimExecutor& world, std::size_t window, const std::function<void(std::size_t)>& after_round,

@@ -21,8 +21,25 @@
 
 namespace rig::planning {
 
+// What the execution side does instead of an action as planned (tests: fault mixes). A
+// go-ahead's fault leaves any other action alone.
+struct SimFault {
+  enum class Kind : std::uint8_t {
+    None,
+    RefuseGoAhead,  // a go-ahead refused as target-not-ahead, as the executive does when its
+                    // pose and the plan disagree: nothing driven, the position untrusted
+    Interrupt,      // a go-ahead cut short after `cells` cells (the executor's restart)
+    Untrusted,      // the action runs; its report does not vouch for the position
+  };
+  Kind kind = Kind::None;
+  int cells = 0;  // Interrupt [cells]
+};
+
 class SimExecutor {
  public:
+  // Asked before every action with the command and the robot's true state.
+  using FaultFn = std::function<SimFault(const Command&, route::State robot)>;
+
   SimExecutor(route::RouteMap lines, const std::vector<route::Cell>& obstacles, route::State robot,
               double odometry_noise_m = 0.0, std::uint64_t seed = 1);
   // Runs one action from the robot's true state (the command's `state` is the planner's
@@ -30,11 +47,14 @@ class SimExecutor {
   // decision point and reports Interrupted: what the executor knew when its host was
   // killed mid-action (tests).
   route::ExecReport execute(const Command& cmd, int max_cells = std::numeric_limits<int>::max());
+  void set_faults(FaultFn f) { faults_ = std::move(f); }
   route::State robot() const { return robot_; }
   int cells_travelled() const { return cells_travelled_; }  // [cells], all actions so far
   bool obstacle(route::Cell c) const;
 
  private:
+  route::ExecReport run(const Command& cmd, int max_cells);  // the action as the world allows it
+  route::ExecReport report(bool ok, route::FailReason why);  // what the executor knows now
   route::RouteMap lines_;
   std::vector<unsigned char> obstacle_;
   route::State robot_;
@@ -43,6 +63,7 @@ class SimExecutor {
   int cells_travelled_ = 0;
   double noise_m_;
   route::SplitMix64 rng_;
+  FaultFn faults_;
 };
 
 // Drives the planner with the simulated executor until the goal is reached or found

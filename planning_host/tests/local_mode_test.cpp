@@ -66,30 +66,6 @@ bool reachable_in_world(const World& w, State start, State goal, bool stop_at_ob
   return false;
 }
 
-bool adjacent_or_same(Cell a, Cell b) { return route::manhattan(a, b) <= 1; }
-
-// A state on a route with its heading along a line through the cell (a goal the planner
-// accepts); a decision point when asked.
-State random_state(const RouteMap& m, route::SplitMix64& rng, bool decision_point) {
-  for (;;) {
-    const Cell c{rng.below(m.width()), rng.below(m.height())};
-    if (!m.is_route(c) || (decision_point && !m.is_decision_point(c))) continue;
-    const Dir d = static_cast<Dir>(rng.below(4));
-    if (m.is_route(route::step(c, d)) || m.is_route(route::step(c, route::turn_around(d)))) return {c.x, c.y, d};
-  }
-}
-
-// Obstacles on route cells, none on or next to the start or the goal (a goal facing an
-// obstacle is reachable only while the planner does not know it: a race, not a verdict).
-std::vector<Cell> random_obstacles(const RouteMap& m, route::SplitMix64& rng, State start, State goal, int n) {
-  std::vector<Cell> out;
-  for (int tries = 0; static_cast<int>(out.size()) < n && tries < 1000; ++tries) {
-    const Cell c{rng.below(m.width()), rng.below(m.height())};
-    if (m.is_route(c) && !adjacent_or_same(c, start.cell()) && !adjacent_or_same(c, goal.cell())) out.push_back(c);
-  }
-  return out;
-}
-
 struct Tally {
   int reached = 0, unreachable = 0, ambiguous = 0;
 };
@@ -97,9 +73,9 @@ struct Tally {
 void check_map(std::uint64_t seed, PlanMode mode, std::size_t window, Tally& tally) {
   const RouteMap m = route::generate_grid_map({3 + static_cast<int>(seed % 3), 3 + static_cast<int>(seed % 2), 0.3, seed});
   route::SplitMix64 rng(seed * 104729 + 7);
-  const State start = random_state(m, rng, false);
-  const State goal = random_state(m, rng, true);
-  const World world_truth{m, random_obstacles(m, rng, start, goal, static_cast<int>(seed % 4))};
+  const State start = testing::random_state(m, rng, false);
+  const State goal = testing::random_state(m, rng, true);
+  const World world_truth{m, testing::random_obstacles(m, rng, start, goal, static_cast<int>(seed % 4))};
   const bool expected = reachable_in_world(world_truth, start, goal, false);
   // Reachable only by running into an obstacle unawares: whether the planner gets there
   // depends on what it learns first, so there is no verdict to check.

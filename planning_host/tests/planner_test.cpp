@@ -549,5 +549,73 @@ TEST(Planner, AnUntrustedFailureRecordsNoFinding) {
   EXPECT_EQ(p.status(), PlannerStatus::Planning);
 }
 
+// Issue 32: a go-ahead refused as target-not-ahead from the same estimate records no
+// finding and leaves the model as it was, so re-planning handed out the same go-ahead
+// for ever (without --ask-operator nothing counted the repetitions). Now the run ends
+// after config.tries_without_change such failures, with a reason naming the state and
+// the action.
+TEST(Liveness, AGoAheadRefusedForEverEndsWithAReasonNamingIt) {
+  const route::RouteMap map = load_map("etl1975.map");
+  for (const PlanMode mode : {PlanMode::Full, PlanMode::Stream}) {
+    Planner p(map, {}, config(mode), fixed_clock);
+    ASSERT_FALSE(p.start(kStart, kGoal));
+    SimExecutor world(map, {}, kStart);
+    world.set_faults([](const Command&, State robot) {
+      return robot == kStart ? SimFault{SimFault::Kind::RefuseGoAhead} : SimFault{};
+    });
+    const SimRun run = drive(p, world, mode == PlanMode::Full ? 100 : 1, {}, 1000);
+    ASSERT_TRUE(run.error.empty()) << run.error;
+    EXPECT_EQ(run.status, PlannerStatus::Unreachable);
+    EXPECT_EQ(run.executed.size(), PlannerConfig{}.tries_without_change);
+    EXPECT_NE(p.unreachable_reason().find("go-ahead from S(3,3,S) failed 3 times (last target-not-ahead)"),
+              std::string::npos)
+        << p.unreachable_reason();
+    EXPECT_TRUE(p.history().entries().empty()) << "a refusal says nothing about the route";
+    EXPECT_EQ(p.present_state(), kStart);
+  }
+}
+
+// The tries are for transients: a go-ahead refused twice and then let through is the run
+// of §3.1 with two failures more.
+TEST(Liveness, ARefusalThatPassesIsRetried) {
+  const route::RouteMap map = load_map("etl1975.map");
+  Planner p(map, {}, config(), fixed_clock);
+  ASSERT_FALSE(p.start(kStart, kGoal));
+  SimExecutor world(map, {}, kStart);
+  int refusals = 2;
+  world.set_faults([&](const Command& c, State) {
+    return c.action == Action::GoAhead && refusals-- > 0 ? SimFault{SimFault::Kind::RefuseGoAhead} : SimFault{};
+  });
+  const SimRun run = drive(p, world, 100);
+  ASSERT_TRUE(run.error.empty()) << run.error;
+  EXPECT_EQ(run.status, PlannerStatus::AtGoal);
+  EXPECT_EQ(world.robot(), kGoal);
+  EXPECT_EQ(run.executed.size(), 4u + 2u);
+}
+
+// Something new starts the count afresh: the operator's instruction (a cell the plan does
+// not use) after two refusals gives the go-ahead its three tries again.
+TEST(Liveness, AModelChangeStartsTheCountAfresh) {
+  const route::RouteMap map = load_map("etl1975.map");
+  Planner p(map, {}, config(), fixed_clock);
+  ASSERT_FALSE(p.start(kStart, kGoal));
+  SimExecutor world(map, {}, kStart);
+  world.set_faults([](const Command&, State robot) {
+    return robot == kStart ? SimFault{SimFault::Kind::RefuseGoAhead} : SimFault{};
+  });
+  bool instructed = false;
+  const SimRun run = drive(p, world, 100, [&](std::size_t executed) {
+    if (executed == 2 && !instructed) {
+      instructed = true;
+      p.interrupt({RouteOperatorEntry::Instruct{CellInstruction{{15, 14}, true}}});
+    }
+  }, 1000);
+  ASSERT_TRUE(run.error.empty()) << run.error;
+  ASSERT_TRUE(instructed);
+  EXPECT_EQ(run.status, PlannerStatus::Unreachable);
+  EXPECT_EQ(run.executed.size(), 2u + 3u);
+  EXPECT_NE(p.unreachable_reason().find("go-ahead from S(3,3,S) failed 3 times"), std::string::npos)
+      << p.unreachable_reason();
+}
 }  // namespace
 }  // namespace rig::planning

@@ -9,6 +9,7 @@
 #include "planning_host/planner.hpp"
 #include "planning_host/route_model.hpp"
 #include "planning_host/sim_executor.hpp"
+#include "route/map_generator.hpp"
 #include "route/route_map.hpp"
 
 namespace rig::planning::testing {
@@ -51,6 +52,31 @@ inline std::vector<TraceEvent> events_of(const Planner& p, TraceType t) {
 inline std::vector<route::Cell> entered(const TraceEvent& possibilities) {
   std::vector<route::Cell> out;
   for (const auto& r : possibilities.ranked) out.push_back(r.enters);
+  return out;
+}
+
+// A state on a route with its heading along a line through the cell (a goal the planner
+// accepts); a decision point when asked. Precondition: the map has such a cell.
+inline route::State random_state(const route::RouteMap& m, route::SplitMix64& rng, bool decision_point) {
+  for (;;) {
+    const route::Cell c{rng.below(m.width()), rng.below(m.height())};
+    if (!m.is_route(c) || (decision_point && !m.is_decision_point(c))) continue;
+    const auto d = static_cast<route::Dir>(rng.below(4));
+    if (m.is_route(route::step(c, d)) || m.is_route(route::step(c, route::turn_around(d)))) return {c.x, c.y, d};
+  }
+}
+
+// Up to n obstacles on route cells, none on or next to the start or the goal (a goal
+// facing an obstacle is reachable only while the planner does not know it: a race, not a
+// verdict). A cell may be drawn twice.
+inline std::vector<route::Cell> random_obstacles(const route::RouteMap& m, route::SplitMix64& rng, route::State start,
+                                                 route::State goal, int n) {
+  const auto near = [](route::Cell a, route::Cell b) { return route::manhattan(a, b) <= 1; };
+  std::vector<route::Cell> out;
+  for (int tries = 0; static_cast<int>(out.size()) < n && tries < 1000; ++tries) {
+    const route::Cell c{rng.below(m.width()), rng.below(m.height())};
+    if (m.is_route(c) && !near(c, start.cell()) && !near(c, goal.cell())) out.push_back(c);
+  }
   return out;
 }
 
