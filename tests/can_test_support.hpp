@@ -98,47 +98,86 @@ class ScopedLink {
   std::vector<std::string> names_;
 };
 
-// `candump -L IFACE...` as a child process writing to a file; stop() ends it with SIGINT
-// (candump flushes and exits) and returns the captured log.
-class CandumpCapture {
+// A command (PATH searched) as a child process, its stdout (and with `with_stderr` its
+// stderr) written to `path`. interrupt() ends it with SIGINT and returns its exit status
+// (-1 when it did not exit normally); the destructor does so if nobody did.
+class OutputChild {
  public:
-  CandumpCapture(const std::vector<std::string>& interfaces, std::string path)
-      : path_(std::move(path)) {
+  OutputChild(std::vector<std::string> args, std::string path, bool with_stderr = false) : path_(std::move(path)) {
     pid_ = ::fork();
     if (pid_ == 0) {
       std::FILE* out = std::freopen(path_.c_str(), "w", stdout);
       if (out == nullptr) ::_exit(127);
-      // -r: a large socket receive buffer (SO_RCVBUFFORCE as root), so a candump starved of
-      // CPU in the slow VM does not drop a burst.
-      std::vector<std::string> args = {"candump", "-L", "-r", "8388608"};
-      args.insert(args.end(), interfaces.begin(), interfaces.end());
+      if (with_stderr && ::dup2(::fileno(out), STDERR_FILENO) < 0) ::_exit(127);
       std::vector<char*> argv;
       for (std::string& a : args) argv.push_back(a.data());
       argv.push_back(nullptr);
-      ::execvp("candump", argv.data());
+      ::execvp(argv[0], argv.data());
       ::_exit(127);
     }
-    // candump opens its sockets right after start; give it time on a slow VM.
-    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   }
-  ~CandumpCapture() {
-    if (pid_ > 0 && !stopped_) stop();
-  }
+  OutputChild(const OutputChild&) = delete;
+  OutputChild& operator=(const OutputChild&) = delete;
+  ~OutputChild() { interrupt(); }
   bool started() const { return pid_ > 0; }
-  std::string stop() {
+  const std::string& path() const { return path_; }
+  std::string output() const { return read_file(path_); }
+  int interrupt() {
     if (pid_ > 0 && !stopped_) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(500));  // let it read the tail
       ::kill(pid_, SIGINT);
-      int st = 0;
-      ::waitpid(pid_, &st, 0);
+      ::waitpid(pid_, &status_, 0);
       stopped_ = true;
     }
-    return read_file(path_);
+    return stopped_ && WIFEXITED(status_) ? WEXITSTATUS(status_) : -1;
   }
 
  private:
   std::string path_;
   pid_t pid_ = -1;
+  bool stopped_ = false;
+  int status_ = 0;
+};
+
+// Polls `done` every 20 ms until it holds or timeout_ms passes; returns its last value.
+// For waiting on a state (a line in a file), not for a time.
+template <class Done>
+bool wait_until(Done&& done, int timeout_ms = kReceiveTimeout_ms) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
+  while (!done()) {
+    if (std::chrono::steady_clock::now() >= end) return done();
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return true;
+}
+
+// `candump -L IFACE...` as a child process writing to a file; stop() ends it with SIGINT
+// (candump flushes and exits) and returns the captured log.
+class CandumpCapture {
+ public:
+  // -r: a large socket receive buffer (SO_RCVBUFFORCE as root), so a candump starved of
+  // CPU in the slow VM does not drop a burst.
+  CandumpCapture(const std::vector<std::string>& interfaces, std::string path)
+      : child_(with_interfaces({"candump", "-L", "-r", "8388608"}, interfaces), std::move(path)) {
+    // candump opens its sockets right after start; give it time on a slow VM.
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  }
+  bool started() const { return child_.started(); }
+  std::string stop() {
+    if (!stopped_) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(500));  // let it read the tail
+      child_.interrupt();
+      stopped_ = true;
+    }
+    return child_.output();
+  }
+
+ private:
+  static std::vector<std::string> with_interfaces(std::vector<std::string> args,
+                                                  const std::vector<std::string>& interfaces) {
+    args.insert(args.end(), interfaces.begin(), interfaces.end());
+    return args;
+  }
+  OutputChild child_;
   bool stopped_ = false;
 };
 

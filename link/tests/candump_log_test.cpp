@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <time.h>
+
 #include <array>
 #include <cstdio>
 #include <sstream>
@@ -303,6 +305,13 @@ class ScriptedTransport final : public FrameTransport {
   }
 };
 
+// CLOCK_REALTIME [us], read here rather than through the code under test.
+std::uint64_t wall_clock_us() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<std::uint64_t>(ts.tv_sec) * 1000000u + static_cast<std::uint64_t>(ts.tv_nsec) / 1000u;
+}
+
 TEST(RecordingTransport, LogsAcceptedSendsAndReceivesOnly) {
   std::FILE* tmp = std::tmpfile();
   ASSERT_NE(tmp, nullptr);
@@ -310,7 +319,11 @@ TEST(RecordingTransport, LogsAcceptedSendsAndReceivesOnly) {
   CandumpRecorder recorder(tmp, "vcan0");
   RecordingTransport rec(inner, recorder);
 
+  // The recorder stamps a sent frame with the wall clock: the test's own reading of it
+  // before and after bounds the stamp (a year-independent check).
+  const std::uint64_t before_us = wall_clock_us();
   EXPECT_EQ(rec.send(data_frame(0x101, {0x11})), SendResult::Sent);
+  const std::uint64_t after_us = wall_clock_us();
   inner.next_send = SendResult::WouldBlock;
   EXPECT_EQ(rec.send(data_frame(0x102, {0x22})), SendResult::WouldBlock);  // not logged
   CanFrame in = data_frame(0x201, {0x33, 0x44});
@@ -334,7 +347,8 @@ TEST(RecordingTransport, LogsAcceptedSendsAndReceivesOnly) {
   ASSERT_TRUE(reader.next(r)) << reader.error();
   EXPECT_EQ(r.frame.id, 0x101u);
   EXPECT_EQ(r.direction, FrameDirection::Sent);
-  EXPECT_GT(r.timestamp_us, 1700000000000000u);  // stamped with the wall clock
+  EXPECT_GE(r.timestamp_us, before_us);
+  EXPECT_LE(r.timestamp_us, after_us);
   ASSERT_TRUE(reader.next(r)) << reader.error();
   EXPECT_EQ(r.frame.id, 0x201u);
   EXPECT_EQ(r.direction, FrameDirection::Received);
