@@ -88,8 +88,8 @@ void add_serve_options(CLI::App& app, ServeOptions& o) {
                "unreachable, an estimate wider than one cell, the robot lost, a second failure\n"
                "at one place); needs --console. Without it the planner decides alone, and a\n"
                "failure that teaches nothing (no finding: target-not-ahead, an interrupted or\n"
-               "untrusted report) is retried from the same state at most 3 times in all before\n"
-               "the run ends unreachable, naming the state and the action");
+               "untrusted report) is tried from the same state 3 times in all; then the run\n"
+               "ends unreachable, naming the state and the action");
   app.add_flag("--interactive", o.interactive,
                "at the goal (or unreachable) keep the rig up: the operator gives the next goal\n"
                "on the console (goal X,Y,D) until `quit`; needs --console");
