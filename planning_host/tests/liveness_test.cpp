@@ -18,10 +18,11 @@
 // K = tries_without_change times per state of the model, which changes at most B times:
 //   failures <= B + F + P K (B + 1),   actions <= 2 (1 + failures) S,
 // B blockages, F transient faults, P = 1 with a go-ahead refused for ever (else 0).
-// Before the fix of issue 32 a run with P = 1 never ended.
+// Before the fix of issue 32 about a quarter of these runs never ended (P = 1: the
+// planner handed out the refused go-ahead again and again).
 #include <gtest/gtest.h>
 
-#include <algorithm>
+#include <optional>
 #include <string>
 #include <vector>
 
