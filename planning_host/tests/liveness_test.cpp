@@ -22,6 +22,7 @@
 // planner handed out the refused go-ahead again and again).
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <optional>
 #include <string>
 #include <vector>
@@ -149,6 +150,7 @@ TEST(Liveness, EveryRunEndsWithinTheBoundOfItsMap) {
   const std::string tally = "reached " + std::to_string(t.reached) + " (" + std::to_string(t.reached_despite_faults) +
                             " despite faults), verdict " + std::to_string(t.verdict) + ", gave up on a refusal " +
                             std::to_string(t.gave_up_refused);
+  std::printf("%s\n", tally.c_str());
   EXPECT_GT(t.reached, 300) << tally;
   EXPECT_GT(t.reached_despite_faults, 100) << tally;
   EXPECT_GT(t.verdict, 50) << tally;
