@@ -152,10 +152,11 @@ def angle_diff(a, b):
     return abs((a - b + math.pi) % (2 * math.pi) - math.pi)
 
 
-def auth_on_the_wire(decoded):
+def auth_on_the_wire(decoded, forged=0):
     """The Auth frames of a decoded candump log of an authenticated run (candecode
     --auth-key-file): (their number, how many checked ok, what is wrong). At least 40% of
-    the frames must be Auth frames and at least half of those check out with the key."""
+    the frames must be Auth frames and at least half of the genuine ones (all but the
+    `forged` a forging node added, tools/demo --forge-auth) check out with the key."""
     auth = sum(1 for l in decoded if " auth for=" in l)
     # candecode checked them with the key (tools/demo passes it): netem may separate a frame
     # from its Auth frame, but a wrong key or a broken MAC would leave none ok.
@@ -163,12 +164,12 @@ def auth_on_the_wire(decoded):
     wrong = []
     if auth * 5 < len(decoded) * 2:
         wrong.append(f"only {auth} of {len(decoded)} frames on the wire are Auth frames")
-    if ok * 2 < auth:
-        wrong.append(f"only {ok} of {auth} Auth frames check out with the key (candecode)")
+    if ok * 2 < auth - forged:
+        wrong.append(f"only {ok} of {auth} Auth frames ({forged} of them forged) check out with the key (candecode)")
     return auth, ok, wrong
 
 
-def check_auth(out, report, decoded):
+def check_auth(out, report, decoded, forged=0):
     """Authenticated run: every host incarnation said so at its start, the planner sent
     Auth frames and verified MACs, at least 40% of the frames on the wire are Auth frames,
     and at least half of those check out with the key (candecode --auth-key-file, which
@@ -180,7 +181,7 @@ def check_auth(out, report, decoded):
         lines = [l for l in open(f"{out}/{log}").read().splitlines() if l.startswith(tag)]
         expect(lines and all("authenticated" in l for l in lines),
                f"{log}: not every start says 'authenticated': {lines}")
-    auth, ok, wire_problems = auth_on_the_wire(decoded)
+    auth, ok, wire_problems = auth_on_the_wire(decoded, forged)
     for p in wire_problems:
         expect(False, p)
     # Figures for the log, on stderr: tools/campaign reads every stdout line as a verdict.
@@ -545,7 +546,13 @@ def main():
     if a.flood:
         check_flood(out, report)
     if a.auth:
-        check_auth(out, report, decoded)
+        forged = 0
+        if a.forged_auth:  # the forger's twins are Auth frames too, and never check out
+            try:
+                forged = json.load(open(f"{out}/forge.json")).get("forged", 0)
+            except (FileNotFoundError, json.JSONDecodeError):
+                pass  # check_forged_auth names the missing file
+        check_auth(out, report, decoded, forged)
     if a.forged_auth:
         check_forged_auth(out, report)
     if a.controllers:
