@@ -226,7 +226,7 @@ def check_flood(out, report):
               f"{over} overruns in {n} ticks ({100.0 * over / max(n, 1):.2f}%)")
 
 
-def check_forged_auth(out, report):
+def check_forged_auth(out, report, decoded):
     """A forging node answered every genuine Auth frame with a forged one (tools/demo
     --forge-auth): it forged throughout the run, and the hosts counted the forgeries (a
     failed MAC check, bad-mac, or an Auth frame that met no frame, unexpected-mac) without
@@ -237,7 +237,11 @@ def check_forged_auth(out, report):
         expect(False, f"forge.json: {e}")
         return
     forged = stats.get("forged", 0)
-    expect(forged >= 100, f"the forging node forged only {forged} Auth frames: {stats}")
+    # Throughout the run: it answered at least half of the genuine Auth frames on the wire
+    # (a share of the run's own frames, not a count that a faster machine would not reach).
+    genuine = sum(1 for l in decoded if " auth for=" in l) - forged
+    expect(forged > 0 and forged * 2 >= genuine,
+           f"the forging node forged {forged} Auth frames for {genuine} genuine ones: {stats}")
     errors = report["link"].get("frame_errors", {})
     planner = errors.get("bad-mac", 0) + errors.get("unexpected-mac", 0)
     control = open(f"{out}/control.log").read()
@@ -343,7 +347,8 @@ def main():
                          "planner verified MACs, and the candump log carries Auth frames")
     ap.add_argument("--forged-auth", action="store_true",
                     help="a node forged an Auth frame after every genuine one (tools/demo "
-                         "--forge-auth): it forged throughout, and the hosts counted every forgery")
+                         "--forge-auth): it answered at least half the genuine Auth frames, and the "
+                         "hosts counted every forgery")
     ap.add_argument("--true-blocks", help="X,Y;X,Y... the cells blocked in the real world: every "
                     "history finding must be one of them ('' for none)")
     ap.add_argument("--operator", action="append", default=[],
@@ -554,7 +559,7 @@ def main():
                 pass  # check_forged_auth names the missing file
         check_auth(out, report, decoded, forged)
     if a.forged_auth:
-        check_forged_auth(out, report)
+        check_forged_auth(out, report, decoded)
     if a.controllers:
         check_controllers(out, report, a.cable_pulled)
 
