@@ -202,7 +202,7 @@ bool World::execute(int g) {
 
 std::optional<std::vector<int>> search(const Task& task, const Model& model, const State& start,
                                        const std::function<int(const State&)>& distance, SearchLimits limits,
-                                       int forbidden) {
+                                       int forbidden, bool* exhausted) {
   struct Node {
     State s;
     int parent;
@@ -240,6 +240,7 @@ std::optional<std::vector<int>> search(const Task& task, const Model& model, con
       open.emplace(f, order++, static_cast<int>(nodes.size()) - 1);
     }
   }
+  if (exhausted) *exhausted = open.empty();
   return std::nullopt;
 }
 

@@ -140,10 +140,12 @@ struct SearchLimits {
 
 // Best-first search from `start` for a state where `distance` is 0 (distance is also the
 // heuristic: e.g. unsatisfied goal literals). Never uses ground action `forbidden`.
-// nullopt when no plan within the limits.
+// nullopt when no plan within the limits; `exhausted` (if given) is then set true when every
+// state the model reaches was expanded (no plan exists under the model), false when the
+// node limit stopped the search.
 std::optional<std::vector<int>> search(const Task& task, const Model& model, const State& start,
                                        const std::function<int(const State&)>& distance, SearchLimits limits,
-                                       int forbidden = -1);
+                                       int forbidden = -1, bool* exhausted = nullptr);
 // distance = number of literals of `goal` false in the state.
 int unsatisfied(const std::vector<GroundLiteral>& goal, const State& s);
 

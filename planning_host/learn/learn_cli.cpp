@@ -42,7 +42,12 @@ const char* const kDescription =
     "      --problem planning_host/learn/domains/fig4.pddl --goal \"puton(B D)\"\n"
     "  planning_host learn --domain planning_host/learn/domains/gripper.pddl \\\n"
     "      --problem planning_host/learn/domains/gripper-p1.pddl --link vcan0 --journal learn.journal\n";
-const char* const kFooter = "exit: 0 learned, 1 learning failed, 2 bad usage or input\n";
+const char* const kFooter =
+    "exit: 0 learned (goal reached), 1 learning failed (a failure no STRIPS precondition explains,\n"
+    "      or the §3.2 learner's goal missed), 2 bad usage or input; with --domain and a PDDL goal:\n"
+    "      3 no plan for the goal exists from the start state (in the true domain or any other the\n"
+    "      observations allow), 4 the experiment budget (--max-experiments) is spent, 5 the goal is\n"
+    "      unreachable from where the experiments left the world, or undecided within the search limit\n";
 constexpr int kBadUsage = 2;
 
 int fail(const std::string& why) {
@@ -95,6 +100,9 @@ void add_learn_options(CLI::App& app, LearnCliOptions& o) {
   cli::add_converted(app, "--link-timeout", o.link_timeout_s,
                      cli::number_form<double>("S", "S > 0", [](double v) { return v > 0; }),
                      "with --link: give up when one primitive has no report for S seconds (default 60)");
+  cli::add_converted(app, "--max-experiments", o.strips.max_experiments,
+                     cli::number_form<int>("N", "N >= 0", [](int n) { return n >= 0; }),
+                     "with --domain: the experiment budget (default 2000)");
   app.add_flag_callback("--no-complete", [&o] { o.strips.complete_model = false; },
                         "with --domain: stop after the goal (no tests of uncertain literals)");
   app.add_option("--trace-json", o.trace_path, "also write the trace as JSON events (planning_host/learn/TRACE.md)")
@@ -133,9 +141,31 @@ void print_findings(const StripsLearnResult& r) {
     if (!f.ever_succeeded) std::cout << "    never seen to succeed\n";
   }
   const auto& s = r.stats;
+  if (!r.goal_achieved) {
+    std::cout << "goal NOT reached: " << to_string(r.status);
+    switch (r.status) {
+      case GoalStatus::NoPlan:
+        std::cout << " (no plan from the start state even with only the preconditions the failures proved"
+                     " needed: none exists in the true domain)";
+        break;
+      case GoalStatus::DeadEnd: std::cout << " (a plan existed from the start state)"; break;
+      case GoalStatus::Budget: std::cout << " (" << s.experiments() << " experiments)"; break;
+      default: break;
+    }
+    std::cout << "; literals still uncertain:";
+    bool any = false;
+    for (const auto& f : r.findings)
+      if (!f.uncertain.empty() || !f.ever_succeeded) {
+        any = true;
+        std::cout << "\n  " << f.action << ":";
+        for (const auto& l : f.uncertain) std::cout << " " << l.to_string();
+        if (!f.ever_succeeded) std::cout << " (never seen to succeed)";
+      }
+    std::cout << (any ? "\n" : " none\n");
+  }
   std::cout << "summary: goal " << (r.goal_achieved ? "reached" : "NOT reached") << "; experiments "
             << s.experiments() << " (verifications " << s.verifications << ", tests " << s.tests << ", probes "
-            << s.probes << "); primitives " << s.primitives << "; failures " << s.failures << "; hypotheses "
+            << s.probes << ", goal attempts " << s.attempts << "); primitives " << s.primitives << "; failures " << s.failures << "; hypotheses "
             << s.hypotheses << " (" << s.contradictions << " contradictions)\n";
 }
 
@@ -273,7 +303,15 @@ int learn_pddl(const LearnCliOptions& o) {
     out << "; learned by planning_host learn from " << o.domain_path << " and " << o.problem_path << "\n"
         << pddl::to_pddl(r.learned, r.comments());
   }
-  return r.goal_achieved && r.consistent ? 0 : 1;
+  if (!r.consistent) return 1;
+  switch (r.status) {
+    case GoalStatus::Reached: return 0;
+    case GoalStatus::NoPlan: return 3;
+    case GoalStatus::Budget: return 4;
+    case GoalStatus::DeadEnd:
+    case GoalStatus::SearchLimit: return 5;
+  }
+  return 1;
 }
 
 }  // namespace

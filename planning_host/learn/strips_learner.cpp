@@ -16,7 +16,8 @@ constexpr int kMaxRounds = 10;      // hypothesis rounds of one episode
 constexpr std::size_t kMaxConjunction = 4;  // literals a conjunction hypothesis grows to
 constexpr int kMaxEpisodeTries = 8; // verifications of one episode (learner; baseline: all)
 constexpr int kMaxGoalRounds = 12;
-constexpr int kMaxPasses = 4;       // step-3 passes over the actions  // re-plans of the goal after failures
+constexpr int kMaxPasses = 4;       // step-3 passes over the actions
+constexpr int kMaxFinishRounds = 400;  // plans of the last phase (each ends at the goal or teaches)
 
 std::string roman(std::size_t i) {
   static const char* const kNames[] = {"i", "ii", "iii", "iv", "v", "vi", "vii", "viii", "ix", "x"};
@@ -45,6 +46,18 @@ StripsLearner::StripsLearner(const strips::Task& task, strips::ActionExecutor& e
     : task_(task), executor_(executor), trace_(trace), options_(options) {
   build_candidates();
   now_ = executor_.observe();
+  start_ = now_;
+}
+
+const char* to_string(GoalStatus s) {
+  switch (s) {
+    case GoalStatus::Reached: return "reached";
+    case GoalStatus::NoPlan: return "no plan exists";
+    case GoalStatus::DeadEnd: return "unreachable from the present state";
+    case GoalStatus::Budget: return "experiment budget spent";
+    case GoalStatus::SearchLimit: return "undecided within the search limit";
+  }
+  return "?";
 }
 
 void StripsLearner::build_candidates() {
@@ -129,6 +142,38 @@ const strips::Model& StripsLearner::known_model() {
   }
   known_dirty_ = false;
   return known_;
+}
+
+strips::Model StripsLearner::relaxed_model() const {
+  strips::Model m(task_.actions().size());
+  for (std::size_t g = 0; g < task_.actions().size(); ++g) {
+    const auto& k = know_[static_cast<std::size_t>(task_.actions()[g].schema)];
+    for (const auto& clause : k.clauses) {
+      strips::Clause ground;
+      for (const int c : clause) ground.push_back(grounded_[g][static_cast<std::size_t>(c)]);
+      m[g].push_back(std::move(ground));
+    }
+  }
+  return m;
+}
+
+strips::Model StripsLearner::safe_model() const {
+  strips::Model m(task_.actions().size());
+  for (std::size_t g = 0; g < task_.actions().size(); ++g) {
+    const auto& k = know_[static_cast<std::size_t>(task_.actions()[g].schema)];
+    for (std::size_t c = 0; c < k.candidates.size(); ++c)
+      if (k.possible[c]) m[g].push_back({grounded_[g][c]});
+  }
+  return m;
+}
+
+std::optional<std::vector<int>> StripsLearner::plan_goal(const std::vector<GroundLiteral>& goal, bool* exhausted) {
+  const auto distance = [&](const SState& s) { return strips::unsatisfied(goal, s); };
+  if (auto plan = strips::search(task_, known_model(), now_, distance, options_.goal_limits)) return plan;
+  if (options_.exhaustive) return strips::search(task_, known_model(), now_, distance, options_.goal_limits, -1, exhausted);
+  // The known model also avoids bindings whose fixed literals are only suspected: without
+  // that preference the plan may still exist.
+  return strips::search(task_, relaxed_model(), now_, distance, options_.goal_limits, -1, exhausted);
 }
 
 void StripsLearner::observe_success(int g, const SState& s) {
@@ -382,10 +427,10 @@ bool StripsLearner::episode(int g, int depth) {
 bool StripsLearner::pursue_goal(const std::vector<GroundLiteral>& goal) {
   for (int round = 0; round < kMaxGoalRounds; ++round) {
     if (strips::satisfied(goal, now_)) return true;
-    const auto plan = strips::search(task_, known_model(), now_, [&](const SState& s) { return strips::unsatisfied(goal, s); },
-                                     options_.goal_limits);
+    if (!budget_left()) return false;
+    const auto plan = plan_goal(goal, nullptr);
     if (!plan) {
-      say(0, "no plan for the goal with what is known");
+      say(0, "no plan for the goal with what is known: testing literals first");
       return false;
     }
     std::string line = "plan for the goal:";
@@ -417,15 +462,60 @@ int StripsLearner::test_distance(int schema, int c, const SState& s, int* best_g
   return best;
 }
 
+bool StripsLearner::goal_stays_reachable(const std::vector<int>& plan, int last) const {
+  if (!guard_goal_) return true;
+  // What would be known if every step so far succeeded (a success excludes every literal
+  // false before it): the safe model of that knowledge must reach the goal from each state.
+  std::vector<std::vector<char>> possible;
+  for (const auto& k : know_) possible.push_back(k.possible);
+  const auto reachable = [&](const SState& s) {
+    if (strips::satisfied(*guard_goal_, s)) return true;
+    strips::Model safe(task_.actions().size());
+    for (std::size_t g = 0; g < task_.actions().size(); ++g) {
+      const auto& poss = possible[static_cast<std::size_t>(task_.actions()[g].schema)];
+      for (std::size_t c = 0; c < poss.size(); ++c)
+        if (poss[c]) safe[g].push_back({grounded_[g][c]});
+    }
+    return strips::search(task_, safe, s, [&](const SState& x) { return strips::unsatisfied(*guard_goal_, x); },
+                          {10 * options_.experiment_limits.max_nodes, 2})
+        .has_value();
+  };
+  const auto succeed = [&](SState& s, int g) {
+    auto& poss = possible[static_cast<std::size_t>(task_.actions()[static_cast<std::size_t>(g)].schema)];
+    for (std::size_t c = 0; c < poss.size(); ++c)
+      if (!grounded_[static_cast<std::size_t>(g)][c].holds(s)) poss[c] = 0;
+    s = task_.apply(s, g);
+  };
+  // A step may fail (the world then stays where it was) or succeed: every prefix's state.
+  SState s = now_;
+  for (const int g : plan) {
+    succeed(s, g);
+    if (!reachable(s)) return false;
+  }
+  if (last < 0) return true;
+  succeed(s, last);
+  return reachable(s);
+}
+
 void StripsLearner::probe(int schema) {
   ++stats_.probes;
-  int g = task_.of_schema(schema).front();
+  int g = -1;
   for (const int cand : task_.of_schema(schema))
-    if (strips::satisfied(known_model()[static_cast<std::size_t>(cand)], now_)) {
+    if (strips::satisfied(known_model()[static_cast<std::size_t>(cand)], now_) && goal_stays_reachable({}, cand)) {
       g = cand;
       break;
     }
+  if (g < 0)
+    for (const int cand : task_.of_schema(schema))
+      if (goal_stays_reachable({}, cand)) {
+        g = cand;
+        break;
+      }
   say(0, "probe: " + task_.domain().actions[static_cast<std::size_t>(schema)].name + " has never succeeded");
+  if (g < 0) {
+    say(0, "-> not tried: every binding could leave the goal unreachable");
+    return;
+  }
   if (!execute(g, "probe", 0) && std::find(in_episode_.begin(), in_episode_.end(), g) == in_episode_.end())
     episode(g, 1);
 }
@@ -435,7 +525,16 @@ void StripsLearner::test_literal(int schema, int c) {
   const std::string what = task_.domain().actions[static_cast<std::size_t>(schema)].name + ": " +
                            k.candidates[static_cast<std::size_t>(c)].to_string();
   auto distance = [&](const SState& s) { return test_distance(schema, c, s, nullptr); };
-  const auto plan = strips::search(task_, known_model(), now_, distance, options_.experiment_limits);
+  auto guarded = [&](std::optional<std::vector<int>> plan) {
+    if (!plan || !guard_goal_) return plan;
+    SState end = now_;
+    for (const int step : *plan) end = task_.apply(end, step);
+    int last = -1;
+    test_distance(schema, c, end, &last);
+    if (!goal_stays_reachable(*plan, last)) plan.reset();
+    return plan;
+  };
+  const auto plan = guarded(strips::search(task_, known_model(), now_, distance, options_.experiment_limits));
   if (!plan) {
     k.untestable[static_cast<std::size_t>(c)] = 1;
     say(0, "test " + what + ": no reachable state separates it (uncertain, kept)");
@@ -446,7 +545,7 @@ void StripsLearner::test_literal(int schema, int c) {
   const bool ran = run_with_replans(
       plan,
       [&]() -> std::optional<std::vector<int>> {
-        return strips::search(task_, known_model(), now_, distance, options_.experiment_limits);
+        return guarded(strips::search(task_, known_model(), now_, distance, options_.experiment_limits));
       },
       "setup", 0);
   int g = -1;
@@ -512,7 +611,24 @@ StripsLearner::TestOutcome StripsLearner::test_group(int schema, const std::vect
   const auto& k = know_[static_cast<std::size_t>(schema)];
   const std::vector<char> keep_true = strict ? std::vector<char>(k.candidates.size(), 1) : suspects(schema);
   auto distance = [&](const SState& s) { return group_distance(schema, group, keep_true, s, nullptr); };
-  auto replan = [&]() { return strips::search(task_, known_model(), now_, distance, options_.experiment_limits); };
+  auto replan = [&]() {
+    auto plan = strips::search(task_, known_model(), now_, distance, options_.experiment_limits);
+    // The known model's avoided bindings may hide the only separating states.
+    // The safe model first (its plans surely run, and it branches least), then the relaxed one.
+    if (!plan && !options_.exhaustive) plan = strips::search(task_, safe_model(), now_, distance, options_.experiment_limits);
+    if (!plan && !options_.exhaustive) plan = strips::search(task_, relaxed_model(), now_, distance, options_.experiment_limits);
+    if (plan && guard_goal_) {  // after the goal: no test that could leave it unreachable
+      SState end = now_;
+      for (const int step : *plan) end = task_.apply(end, step);
+      int last = -1;
+      group_distance(schema, group, keep_true, end, &last);
+      if (!goal_stays_reachable(*plan, last)) {
+        say(0, "test " + group_text(schema, group) + ": its setup could leave the goal unreachable (not run)");
+        plan.reset();
+      }
+    }
+    return plan;
+  };
   const auto plan = replan();
   if (!plan || !budget_left()) return TestOutcome::Unplannable;
   ++stats_.tests;
@@ -617,17 +733,70 @@ void StripsLearner::complete_model() {
   }
 }
 
+GoalStatus StripsLearner::finish_goal(const std::vector<GroundLiteral>& goal) {
+  for (int round = 0;; ++round) {
+    if (strips::satisfied(goal, now_)) return GoalStatus::Reached;
+    if (!budget_left() || round >= kMaxFinishRounds) return GoalStatus::Budget;
+    const auto distance = [&](const SState& s) { return strips::unsatisfied(goal, s); };
+    if (const auto safe = strips::search(task_, safe_model(), now_, distance, options_.goal_limits)) {
+      std::string line = "plan for the goal with the safe model:";
+      for (const int g : *safe) line += " " + task_.action_name(g);
+      say(0, line);
+      for (const int g : *safe)
+        if (!execute(g, "goal", 0)) {  // cannot happen in a deterministic world of the subset
+          say(0, "a step of a safe plan failed: the world is not a STRIPS world of the given domain");
+          consistent_ = false;
+          break;
+        }
+      continue;
+    }
+    // No plan that surely works: an optimistic one (the known, else the relaxed model).
+    bool exhausted = false;
+    const auto plan = plan_goal(goal, &exhausted);
+    if (!plan) {
+      if (!exhausted) return GoalStatus::SearchLimit;
+      if (now_ == start_) return GoalStatus::NoPlan;
+      bool from_start_exhausted = false;
+      const auto from_start = strips::search(task_, relaxed_model(), start_, distance, options_.goal_limits, -1,
+                                             &from_start_exhausted);
+      if (!from_start) return from_start_exhausted ? GoalStatus::NoPlan : GoalStatus::SearchLimit;
+      return GoalStatus::DeadEnd;
+    }
+    std::string line = "no plan for the goal with the safe model; an optimistic plan:";
+    for (const int g : *plan) line += " " + task_.action_name(g);
+    say(0, line);
+    for (const int g : *plan) {
+      if (execute(g, "goal", 0)) continue;
+      ++stats_.attempts;  // what the failure taught is in its clause; an episode adds to it
+      if (std::find(in_episode_.begin(), in_episode_.end(), g) == in_episode_.end()) episode(g, 1);
+      break;
+    }
+  }
+}
+
 StripsLearnResult StripsLearner::learn(const std::vector<GroundLiteral>& goal) {
   say(0, "state: " + task_.to_string(now_));
   const bool reached = pursue_goal(goal);
-  say(0, reached ? "goal reached" : "goal NOT reached");
-  if (options_.complete_model) complete_model();
-  return result(reached);
+  say(0, reached ? "goal reached" : "goal NOT reached yet: going on with what is learnt");
+  if (options_.complete_model) {
+    // Once at the goal, the tests keep it reachable under the safe model (a test in an
+    // irreversible domain could otherwise undo what was reached).
+    if (reached) guard_goal_ = &goal;
+    complete_model();
+    guard_goal_ = nullptr;
+  }
+  // The tests moved the world (or the goal was not reached): plan the goal again, with
+  // the safe model first.
+  GoalStatus status = reached && strips::satisfied(goal, now_) ? GoalStatus::Reached : finish_goal(goal);
+  if (!(reached && status == GoalStatus::Reached && !options_.complete_model))
+    say(0, status == GoalStatus::Reached ? "end: goal reached" : std::string("end: goal NOT reached: ") + to_string(status));
+  return result(status);
 }
 
-StripsLearnResult StripsLearner::result(bool goal_achieved) const {
+StripsLearnResult StripsLearner::result(GoalStatus status) const {
   StripsLearnResult r;
-  r.goal_achieved = goal_achieved;
+  r.goal_achieved = status == GoalStatus::Reached;
+  r.status = status;
   r.consistent = consistent_;
   r.stats = stats_;
   r.learned = task_.domain();

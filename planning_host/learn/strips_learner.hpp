@@ -60,8 +60,9 @@ struct StripsLearnStats {
   int verifications = 0;   // hypothesis experiments (plan + retry)
   int tests = 0;           // step-3 experiments (plan + try)
   int probes = 0;          // tries of an action never seen to succeed
+  int attempts = 0;        // optimistic goal plans of the last phase that a step of failed
   int primitives = 0;      // every ground action tried on the world
-  int experiments() const { return verifications + tests + probes; }
+  int experiments() const { return verifications + tests + probes + attempts; }
 };
 
 struct ActionFindings {
@@ -72,8 +73,21 @@ struct ActionFindings {
   bool ever_succeeded = false;
 };
 
+// How a run ended (issue 28): the learner stops short of the goal only when it can say why.
+enum class GoalStatus {
+  Reached,
+  NoPlan,       // no plan from the start state under any domain consistent with the
+                // observations (the relaxed model, searched exhaustively): none in the true one
+  DeadEnd,      // a plan existed from the start, none from the present state: the
+                // experiments led where the goal cannot be reached from (irreversible domains)
+  Budget,       // the experiment budget (max_experiments) is spent
+  SearchLimit,  // the planner's node limit stopped it before deciding
+};
+const char* to_string(GoalStatus s);
+
 struct StripsLearnResult {
   bool goal_achieved = false;
+  GoalStatus status = GoalStatus::Reached;
   bool consistent = true;  // false: a failure no candidate explains (outside the subset)
   pddl::Domain learned;    // the given domain with the possible literals as preconditions
   std::vector<ActionFindings> findings;  // per action, domain order
@@ -115,6 +129,17 @@ class StripsLearner {
   // needed), grounded; the proved literals are the clauses of one literal. Optimistic:
   // an action no clause rules out is planned as if applicable.
   const strips::Model& known_model();
+  // Only the recorded clauses: a relaxation of the true model (the true precondition makes
+  // every clause hold), so no plan under it means no plan in the true world.
+  strips::Model relaxed_model() const;
+  // Every possible literal required: the safe model (a plan under it never fails).
+  strips::Model safe_model() const;
+  // A plan for the goal with what is known, falling back on the relaxed model (the known
+  // model also avoids bindings the learner only suspects); `exhausted` as strips::search.
+  std::optional<std::vector<int>> plan_goal(const std::vector<strips::GroundLiteral>& goal, bool* exhausted);
+  // After the tests: the goal planned with the safe model, else an optimistic plan tried
+  // (its failure learned from), until the goal or a reason it cannot be reached.
+  GoalStatus finish_goal(const std::vector<strips::GroundLiteral>& goal);
   bool run_plan(const std::vector<int>& plan, const std::string& purpose, int depth);
   // Runs `first` (or replan()'s plan when there is none), re-planning with `replan` after a
   // failed step, at most twice; true when all ran.
@@ -139,6 +164,9 @@ class StripsLearner {
   bool pursue_goal(const std::vector<strips::GroundLiteral>& goal);
   void complete_model();
   void probe(int schema);
+  // With guard_goal_ set: from every state `plan` (then `last`, if >= 0) can leave the world
+  // in, a plan under the safe model reaches the goal.
+  bool goal_stays_reachable(const std::vector<int>& plan, int last) const;
   void test_literal(int schema, int c);
   int test_distance(int schema, int c, const strips::State& s, int* best_g) const;
   // Step 3 by group testing (the learner; the baseline tests literal by literal).
@@ -160,7 +188,7 @@ class StripsLearner {
   void complete_by_groups(int schema);
   std::string lit_text(const strips::GroundLiteral& l) const;
   void say(int depth, const std::string& line);
-  StripsLearnResult result(bool goal_achieved) const;
+  StripsLearnResult result(GoalStatus status) const;
   bool budget_left() const { return stats_.experiments() < options_.max_experiments; }
 
   const strips::Task& task_;
@@ -170,8 +198,10 @@ class StripsLearner {
   std::vector<Knowledge> know_;  // per schema
   std::vector<std::vector<strips::GroundLiteral>> grounded_;  // [g][candidate]
   strips::State now_;
+  strips::State start_;
   strips::Model known_;
   bool known_dirty_ = true;
+  const std::vector<strips::GroundLiteral>* guard_goal_ = nullptr;  // during the tests after the goal
   std::vector<int> in_episode_;  // failing actions being learned (no recursion into them)
   bool consistent_ = true;
   StripsLearnStats stats_;

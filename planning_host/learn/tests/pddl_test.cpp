@@ -2,6 +2,7 @@
 // strips/tests/strips_test.cpp.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -225,6 +226,67 @@ TEST(PddlLearnCli, BadInputGivesOneLineAndExitTwo) {
   EXPECT_EQ(no_iface.code, 2);
   EXPECT_NE(no_iface.err.find("planning_host learn: --link "), std::string::npos) << no_iface.err;
   EXPECT_NE(no_iface.err.find("nosuchcan7"), std::string::npos) << no_iface.err;
+}
+
+// --- issue 28: complete where it can be -----------------------------------------------
+
+pddl::Problem problem_file(const std::string& name, const pddl::Domain& d) {
+  auto r = pddl::load_problem(kDomains + "/" + name + ".pddl", d);
+  if (auto* e = std::get_if<ParseError>(&r)) ADD_FAILURE() << e->to_string();
+  return std::get<pddl::Problem>(r);
+}
+
+bool keeps_every_true_literal(const pddl::Domain& truth, const pddl::Domain& learned) {
+  for (std::size_t a = 0; a < truth.actions.size(); ++a)
+    for (const auto& l : truth.actions[a].precondition)
+      if (std::find(learned.actions[a].precondition.begin(), learned.actions[a].precondition.end(), l) ==
+          learned.actions[a].precondition.end())
+        return false;
+  return true;
+}
+
+// The issue's domain, written from its description before the learner ran on it: before
+// the fix both problems ended "goal NOT reached" (exit 1) after inconclusive experiments.
+TEST(PddlComplete, LampsReachTheGoalAndTheModelIsSafe) {
+  const pddl::Domain truth = domain_file("lamps");
+  for (const std::string name : {"lamps-p1", "lamps-p2"}) {
+    const auto run = cli({"--domain", kDomains + "/lamps.pddl", "--problem", kDomains + "/" + name + ".pddl"});
+    EXPECT_EQ(run.code, 0) << name << "\n" << run.out.substr(run.out.size() > 3000 ? run.out.size() - 3000 : 0);
+    EXPECT_NE(run.out.find("summary: goal reached"), std::string::npos) << name;
+    const pddl::Problem p = problem_file(name, truth);
+    const Learned l = learn_on(truth, p);
+    EXPECT_TRUE(l.result.goal_achieved) << name;
+    EXPECT_EQ(l.result.status, GoalStatus::Reached) << name;
+    EXPECT_TRUE(keeps_every_true_literal(truth, l.result.learned)) << name;  // safe
+    EXPECT_EQ(l.result.stats.primitives, l.world_primitives);
+  }
+}
+
+// Tests that could undo the goal are not run, and a goal the tests moved away from is
+// planned again with the safe model.
+TEST(PddlComplete, AfterItsTestsItPlansTheGoalAgainWithTheSafeModel) {
+  const auto run = cli({"--domain", kDomains + "/lamps.pddl", "--problem", kDomains + "/lamps-p1.pddl", "--goal",
+                        "(and (robot-at store) (holding-bulb) (not (switch-on hall)))"});
+  EXPECT_EQ(run.code, 0) << run.out;
+  EXPECT_NE(run.out.find("plan for the goal with the safe model:"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("end: goal reached"), std::string::npos);
+}
+
+TEST(PddlComplete, WhereItCannotItSaysWhyWithTheUncertainLiteralsAndADistinctStatus) {
+  const auto none = cli({"--domain", kDomains + "/lamps.pddl", "--problem", kDomains + "/lamps-noplan.pddl"});
+  EXPECT_EQ(none.code, 3) << none.out;
+  EXPECT_NE(none.out.find("goal NOT reached: no plan exists"), std::string::npos) << none.out;
+  EXPECT_NE(none.out.find("literals still uncertain:"), std::string::npos);
+  EXPECT_NE(none.out.find("take-bulb:"), std::string::npos);
+  const auto budget = cli({"--domain", kDomains + "/lamps.pddl", "--problem", kDomains + "/lamps-p1.pddl",
+                           "--max-experiments", "3"});
+  EXPECT_EQ(budget.code, 4) << budget.out;
+  EXPECT_NE(budget.out.find("goal NOT reached: experiment budget spent (3 experiments)"), std::string::npos)
+      << budget.out;
+  EXPECT_NE(budget.out.find("literals still uncertain:"), std::string::npos);
+  const auto bad = cli({"--domain", kDomains + "/lamps.pddl", "--problem", kDomains + "/lamps-p1.pddl",
+                        "--max-experiments", "-1"});
+  EXPECT_EQ(bad.code, 2);
 }
 
 }  // namespace
