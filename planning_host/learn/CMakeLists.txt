@@ -35,3 +35,15 @@ rig_add_gtest(link_executor_test LABEL unit
   LIBS rig_learn rig_link_inproc rig_manipulator rig_control_learn)
 target_compile_definitions(link_executor_test PRIVATE
   RIG_LEARN_DOMAINS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/domains")
+
+# Issue 28.2: the classic STRIPS benchmark (bench/domains), its generators and the
+# independent checker; strips_bench writes the results, strips_bench_test runs a sample.
+add_library(rig_learn_bench bench/checker.cpp bench/generators.cpp bench/run.cpp)
+target_link_libraries(rig_learn_bench PUBLIC rig_learn rig_strips)
+target_compile_definitions(rig_learn_bench PRIVATE
+  RIG_LEARN_BENCH_DOMAINS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/bench/domains")
+add_executable(strips_bench bench/strips_bench.cpp)
+target_link_libraries(strips_bench PRIVATE rig_learn_bench)
+rig_add_gtest(strips_bench_test LABEL unit
+  SOURCES tests/strips_bench_test.cpp
+  LIBS rig_learn_bench)

@@ -1,0 +1,5 @@
+(define (problem logistics-p2) (:domain logistics)
+  (:objects c1 c2 - city ap1 ap2 - airport po1 po2 - location t1 t2 - truck pl - airplane pk1 pk2 - package)
+  (:init (in-city ap1 c1) (in-city po1 c1) (in-city ap2 c2) (in-city po2 c2)
+         (at t1 ap1) (at t2 po2) (at pl ap2) (at pk1 po1) (at pk2 po2))
+  (:goal (and (at pk1 ap2) (at pk2 po1))))

@@ -1,0 +1,5 @@
+(define (problem miconic-p2) (:domain miconic)
+  (:objects p1 p2 p3 - passenger f0 f1 f2 f3 - floor)
+  (:init (lift-at f1) (above f0 f1) (above f0 f2) (above f0 f3) (above f1 f2) (above f1 f3) (above f2 f3)
+         (origin p1 f3) (destin p1 f0) (origin p2 f1) (destin p2 f2) (origin p3 f0) (destin p3 f3))
+  (:goal (and (served p1) (served p2) (served p3))))
