@@ -229,6 +229,12 @@ bool StripsLearner::execute(int g, const std::string& purpose, int depth) {
 
 bool StripsLearner::run_plan(const std::vector<int>& plan, const std::string& purpose, int depth) {
   for (const int g : plan) {
+    // After the goal (guard_goal_), also the steps of episodes nested in a test: none that
+    // could leave the goal unreachable under the safe model.
+    if (guard_goal_ && !goal_stays_reachable({}, g)) {
+      say(depth, purpose + " " + task_.action_name(g) + " not tried: it could leave the goal unreachable");
+      return false;
+    }
     if (execute(g, purpose, depth)) continue;
     if (depth < options_.max_depth && std::find(in_episode_.begin(), in_episode_.end(), g) == in_episode_.end())
       episode(g, depth + 1);
@@ -311,7 +317,7 @@ StripsLearner::Outcome StripsLearner::experiment_then_retry(
     int g, std::optional<std::vector<int>> plan, const std::function<std::optional<std::vector<int>>()>& replan,
     int depth) {
   const bool ran = run_with_replans(std::move(plan), replan, "experiment", depth);
-  if (!ran) {
+  if (!ran || (guard_goal_ && !goal_stays_reachable({}, g))) {
     say(depth, "-> inconclusive: the experiment could not be run");
     return Outcome::Inconclusive;
   }
