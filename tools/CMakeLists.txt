@@ -99,3 +99,11 @@ rig_add_gtest(render_run_video_test LABEL unit SOURCES tests/render_run_video_te
 target_compile_definitions(render_run_video_test PRIVATE RIG_RENDER_RUN="$<TARGET_FILE:render_run>"
                           RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
 add_dependencies(render_run_video_test render_run)
+
+# The campaign's shards (issue 32 item 1) without the rig: selection, the Kubernetes
+# Indexed Job's index mapping, GNU parallel with --sshloginfile/--joblog/--resume-failed,
+# merge, and the CTest shard tests (tools/tests/campaign_shard_test.py). The same on the
+# rig: e2e_campaign_shards (label can).
+add_test(NAME Campaign.ShardsMergeAndFanOuts
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tests/campaign_shard_test.py --build ${CMAKE_BINARY_DIR})
+set_tests_properties(Campaign.ShardsMergeAndFanOuts PROPERTIES LABELS "unit;meta" TIMEOUT 300)
