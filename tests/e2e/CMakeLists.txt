@@ -131,12 +131,42 @@ rig_add_scenario(controllers_section31_faults
 # random faults (loss, duplication, delay with jitter, 1% corruption, a partition) and a
 # SIGKILL of either host at a seeded moment of the simulation, each checked against the
 # simulator's truth, on an authenticated link (a restarted host takes a new epoch from its
-# key's counter). The long campaigns are run by hand (tools/campaign --runs 50).
+# key's counter). Two at a time (--jobs 2: each run in namespaces of its own, both vCPUs
+# busy). The long campaigns are run by hand (tools/campaign --runs 50).
 add_test(NAME e2e_campaign_sample
-  COMMAND ${PROJECT_SOURCE_DIR}/tools/campaign --inside --runs 3 --seed 1 --auth
+  COMMAND ${PROJECT_SOURCE_DIR}/tools/campaign --inside --runs 3 --seed 1 --auth --jobs 2
           --out ${CMAKE_BINARY_DIR}/e2e/campaign_sample --timeout 600)
 set_tests_properties(e2e_campaign_sample PROPERTIES LABELS can TIMEOUT 1800
-  ENVIRONMENT "RIG_BUILD_DIR=${CMAKE_BINARY_DIR}")
+  ENVIRONMENT "RIG_BUILD_DIR=${CMAKE_BINARY_DIR}" FIXTURES_SETUP campaign_sample)
+
+# Issue 32 item 1: the same three runs as two shards under GNU parallel (two jobs at once,
+# each shard in namespaces of its own, through parallel's --sshloginfile with the local
+# machine ':' and its --joblog), merged with `tools/campaign merge`; the merged report must
+# hold the same runs with the same faults, events and verdicts as e2e_campaign_sample's
+# unsharded one (tests/e2e/campaign_shards.sh).
+add_test(NAME e2e_campaign_shards
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/campaign_shards.sh ${CMAKE_BINARY_DIR}/e2e/campaign_shards
+          ${CMAKE_BINARY_DIR}/e2e/campaign_sample --runs 3 --seed 1 --auth --timeout 600)
+set_tests_properties(e2e_campaign_shards PROPERTIES LABELS can TIMEOUT 1800
+  ENVIRONMENT "RIG_BUILD_DIR=${CMAKE_BINARY_DIR}" FIXTURES_REQUIRED campaign_sample)
+
+# The campaign fanned out with CTest (tools/README.md): RIG_CAMPAIGN_SHARDS tests
+# campaign_shard_I_of_N, each `tools/campaign --shard I/N` of one seeded campaign, labels
+# `campaign` and `campaign_shard_I` (no lane runs them: tools/check runs unit, can and
+# controllers). On machine I: `ctest -L campaign_shard_I` (or `ctest -I I,I -L campaign`);
+# on one machine: `ctest -L campaign -j N`; then `tools/campaign merge build/campaign/shard-*`.
+set(RIG_CAMPAIGN_SHARDS 2 CACHE STRING "shards of the CTest-driven campaign (tests campaign_shard_I_of_N)")
+set(RIG_CAMPAIGN_RUNS 10 CACHE STRING "runs of the CTest-driven campaign")
+set(RIG_CAMPAIGN_SEED 1 CACHE STRING "seed of the CTest-driven campaign")
+set(RIG_CAMPAIGN_ARGS "" CACHE STRING "more tools/campaign options for it (a ;-list, e.g. --auth;--jobs;2)")
+foreach(i RANGE 1 ${RIG_CAMPAIGN_SHARDS})
+  add_test(NAME campaign_shard_${i}_of_${RIG_CAMPAIGN_SHARDS}
+    COMMAND ${PROJECT_SOURCE_DIR}/tools/campaign --no-build --shard ${i}/${RIG_CAMPAIGN_SHARDS}
+            --runs ${RIG_CAMPAIGN_RUNS} --seed ${RIG_CAMPAIGN_SEED}
+            --out ${CMAKE_BINARY_DIR}/campaign/shard-${i} ${RIG_CAMPAIGN_ARGS})
+  set_tests_properties(campaign_shard_${i}_of_${RIG_CAMPAIGN_SHARDS} PROPERTIES
+    LABELS "campaign;campaign_shard_${i}" ENVIRONMENT "RIG_BUILD_DIR=${CMAKE_BINARY_DIR}")
+endforeach()
 
 # The operator console, live (issue 10), one run for several checks, each operator command
 # keyed to the robot's true position (the robot holds the simulation while tools/demo runs
