@@ -10,16 +10,18 @@ add_library(rig_link
   messages.cpp
   segment.cpp
   session.cpp
+  slcan.cpp
+  slcan_transport.cpp
 )
 rig_public_headers(rig_link)
 # libsodium (Debian libsodium-dev): SipHash-2-4 for the frame MACs and constant-time compare.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
-target_link_libraries(rig_link PUBLIC rig_route PRIVATE PkgConfig::SODIUM rig_siphash)
+target_link_libraries(rig_link PUBLIC rig_route rig_util PRIVATE PkgConfig::SODIUM rig_siphash)
 
 # ---- link-can: SocketCAN transport, candump -L log, endpoint loop
 target_sources(rig_link PRIVATE socketcan_transport.cpp candump_log.cpp endpoint_loop.cpp host_link.cpp link_thread.cpp
-  relay_listener.cpp)
+  relay_listener.cpp serial_stream.cpp)
 # LinkThread (the planning host's session on a thread of its own) needs the thread library.
 find_package(Threads REQUIRED)
 target_link_libraries(rig_link PUBLIC Threads::Threads)
@@ -38,6 +40,13 @@ rig_public_headers(rig_siphash)
 rig_add_gtest(siphash_test LABEL unit
   SOURCES tests/siphash_test.cpp
   LIBS rig_siphash PkgConfig::SODIUM)
+
+# slcan (Lawicel) adapter side: codec, adapter, and a conversation with python-can's slcan
+# interface on a pty (Debian python3-can, run as /usr/bin/python3).
+rig_add_gtest(slcan_test LABEL unit
+  SOURCES tests/slcan_test.cpp
+  LIBS rig_link)
+target_compile_definitions(slcan_test PRIVATE RIG_LINK_TESTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tests")
 
 # The in-process bus with seeded faults: for unit tests only (never linked into the hosts).
 add_library(rig_link_inproc inproc_bus.cpp)

@@ -29,7 +29,8 @@ std::string FleetLink::add_node(std::uint8_t node, LinkListener& listener, LinkC
   // re-plan), or the control hosts' RTO would time that work (PROTOCOL.md §12.4).
   config.ack_before_delivery = true;
   config.rto_initial_us = kHostRtoInitial_us;
-  if (std::string e = LinkEndpoint::check_config(config); !e.empty()) return e;
+  if (const std::string_view e = LinkEndpoint::check_config(config); !e.empty())
+    return std::string(e) + " (node " + std::to_string(node) + ")";
   slots_[node].relay.emplace(*this, node, listener);
   slots_[node].endpoint.emplace(transport_, *slots_[node].relay, config);
   slots_[node].endpoint->set_status(NodeStatus::Ready);  // as HostLink's: its heartbeats say "ready"

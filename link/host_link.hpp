@@ -43,7 +43,7 @@ class HostLink {
            const std::optional<HostAuth>& auth = std::nullopt, bool fd = false);
   bool ok() const { return transport_.is_open() && endpoint_.config_error().empty(); }
   std::string error() const {
-    return !transport_.is_open() ? transport_.open_error() : endpoint_.config_error();
+    return !transport_.is_open() ? transport_.open_error() : std::string(endpoint_.config_error());
   }
   HostLink(const HostLink&) = delete;
   HostLink& operator=(const HostLink&) = delete;

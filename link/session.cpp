@@ -21,9 +21,9 @@ std::uint64_t LinkCounters::frame_errors_total() const {
   return n;
 }
 
-std::string LinkEndpoint::check_config(const LinkConfig& c) {
+std::string_view LinkEndpoint::check_config(const LinkConfig& c) {
   if (c.control_host_node < 1 || c.control_host_node > kMaxNodeId)
-    return "LinkConfig: control_host_node must be 1..15, not " + std::to_string(c.control_host_node);
+    return "LinkConfig: control_host_node must be 1..15";
   if (c.local_epoch == 0) return "LinkConfig: local_epoch must not be 0 (0 means unknown on the wire)";
   if (c.heartbeat_interval_us == 0 || c.link_timeout_us == 0 || c.rto_initial_us == 0 ||
       c.tx_retry_initial_us == 0)

@@ -31,6 +31,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 
 #include "link/auth.hpp"
 #include "link/can_frame.hpp"
@@ -233,9 +234,10 @@ class LinkEndpoint final : public Session {
   // says why, send()/send_large() answer Invalid, on_frame() and poll() do nothing.
   LinkEndpoint(FrameTransport& transport, LinkListener& listener, const LinkConfig& config);
   // "" when `config` is usable, else what is wrong, naming the field (a node outside
-  // 1..15, epoch 0, a zero interval or timeout, a back-off cap below its start).
-  static std::string check_config(const LinkConfig& config);
-  const std::string& config_error() const { return config_error_; }
+  // 1..15, epoch 0, a zero interval or timeout, a back-off cap below its start). A static
+  // string: the firmware's endpoint builds it without a heap.
+  static std::string_view check_config(const LinkConfig& config);
+  std::string_view config_error() const { return config_error_; }
 
   // O(1). Accepted while Down/Handshake too: the frame goes out once the session is up.
   SendStatus send(const AppMessage& m, std::uint64_t now_us) override;
@@ -343,7 +345,7 @@ class LinkEndpoint final : public Session {
 
   FrameTransport& transport_;
   LinkListener& listener_;
-  std::string config_error_;  // "" = usable
+  std::string_view config_error_;  // "" = usable (a static string)
   LinkConfig config_;
   NodeStatus status_ = NodeStatus::Starting;
   LinkState state_ = LinkState::Down;
