@@ -14,6 +14,12 @@ rig_add_gtest(link_candump_test LABEL can
   SOURCES link_candump_test.cpp
   LIBS rig_link)
 
+# The firmware's CAN path through the kernel's slcan driver and slcand (issue 27).
+rig_add_gtest(slcan_kernel_test LABEL can
+  SOURCES slcan_kernel_test.cpp
+  LIBS rig_planner_link rig_planner_sim rig_control_link)
+target_compile_definitions(slcan_kernel_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+
 rig_add_gtest(link_bad_input_test LABEL can
   SOURCES link_bad_input_test.cpp
   LIBS rig_link)
