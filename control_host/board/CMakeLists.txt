@@ -19,6 +19,13 @@ find_path(RIG_EIGEN_INCLUDE_DIR Eigen/Dense PATHS /usr/include/eigen3 NO_DEFAULT
 add_library(rig_mcu_portable STATIC
   ${top}/link/siphash.cpp
   ${top}/link/auth_mac.cpp
+  ${top}/link/can_id.cpp
+  ${top}/link/crc.cpp
+  ${top}/link/messages.cpp
+  ${top}/link/segment.cpp
+  ${top}/link/session.cpp
+  ${top}/link/slcan.cpp
+  ${top}/link/slcan_transport.cpp
   ${top}/route/route.cpp
   ${top}/hal/camera_geometry.cpp
   ${top}/control_host/line_vision.cpp
@@ -32,7 +39,7 @@ set_source_files_properties(${top}/hal/camera_geometry.cpp PROPERTIES
 target_compile_options(rig_mcu_portable PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-isystem${RIG_EIGEN_INCLUDE_DIR}>)
 
 add_library(rig_mcu_bench STATIC ${top}/control_host/firmware/bench.cpp
-  ${top}/control_host/firmware/text_line.cpp)
+  ${top}/control_host/firmware/text_line.cpp ${top}/control_host/firmware/link_check.cpp)
 target_link_libraries(rig_mcu_bench PUBLIC rig_mcu_portable)
 
 add_subdirectory(${RIG_BOARD})

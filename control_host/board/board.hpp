@@ -49,11 +49,18 @@ const ResetRecord& last_reset();
 // Executes an undefined instruction: the fault handler records it and resets (for tests).
 [[noreturn]] void provoke_hard_fault();
 
-// Console: polled transmit (blocks while the UART's FIFO is full), interrupt-driven receive
-// into a fixed ring (bytes beyond its capacity are dropped and counted).
+// Serial lines: polled transmit (blocks while the UART's FIFO is full), interrupt-driven
+// receive into a fixed ring. Nothing is dropped: a full ring stops taking bytes until a
+// read makes room (the sender waits); *_rx_stalls counts the times that happened.
+// The console (UART0 on lm3s6965evb): the run's text, one-letter test commands.
 void console_write(const char* text, std::size_t n);
 std::size_t console_read(char* out, std::size_t max);  // non-blocking; bytes copied
-std::uint32_t console_rx_dropped();
+std::uint32_t console_rx_stalls();
+// The CAN channel's serial line (UART1 on lm3s6965evb): slcan to the host's slcand and
+// kernel driver (link/slcan.hpp, PROTOCOL.md §16).
+void can_serial_write(const char* bytes, std::size_t n);
+std::size_t can_serial_read(char* out, std::size_t max);  // non-blocking; bytes copied
+std::uint32_t can_serial_rx_stalls();
 
 // Monotonic microseconds since init() (the system tick counts milliseconds; the counter
 // within one gives the rest).

@@ -1,6 +1,9 @@
 // The control-host firmware's main: boots the board, says why it last reset, runs the
 // bench (the line vision cases and the executive on the synthetic robot, bench.hpp), prints
-// its memory figures and DONE, then serves one-letter console commands (for the tests):
+// its memory figures and DONE, then is a node on the CAN channel — the link session over
+// the slcan line (UART1; link_check.hpp until the action source is ported) — and serves
+// one-letter console commands (for the tests):
+//   l  print the link's figures (a LINK line)
 //   f  provoke a hard fault (the fault handler records it and resets)
 //   w  hang without kicking the watchdog (it resets; the record says watchdog)
 //   s  overflow the stack (it sits at the bottom of SRAM: the overflow faults, recorded)
@@ -14,8 +17,11 @@
 #include "control_host/board/board.hpp"
 #include "control_host/executive.hpp"
 #include "control_host/firmware/bench.hpp"
+#include "control_host/firmware/link_check.hpp"
 #include "control_host/firmware/text_line.hpp"
 #include "control_host/line_vision.hpp"
+#include "link/session.hpp"
+#include "link/slcan_transport.hpp"
 
 namespace {
 
@@ -31,6 +37,19 @@ rig::firmware::ExecutiveBenchStorage g_executive_bench;  // the port, the source
 // placement: a LineVision has non-zero defaults, so a plain global would sit in .data and
 // cost its 2 KB twice, once in RAM and once in flash for the initial copy.
 alignas(rig::control::LineVision) std::byte g_vision_storage[sizeof(rig::control::LineVision)];
+
+// The CAN channel: the slcan line on the board's CAN serial port, the session's endpoint
+// (about 13 KB: its windows and large-message buffers; constructed in place, so the map
+// names it) and the link check application.
+class CanSerial final : public rig::link::ByteStream {
+ public:
+  std::size_t read(std::span<char> out) override { return rig::board::can_serial_read(out.data(), out.size()); }
+  void write(std::string_view bytes) override { rig::board::can_serial_write(bytes.data(), bytes.size()); }
+};
+CanSerial g_can_serial;
+alignas(rig::link::SlcanTransport) std::byte g_slcan_storage[sizeof(rig::link::SlcanTransport)];
+alignas(rig::link::LinkEndpoint) std::byte g_endpoint_storage[sizeof(rig::link::LinkEndpoint)];
+alignas(rig::firmware::LinkCheck) std::byte g_link_check_storage[sizeof(rig::firmware::LinkCheck)];
 
 void console_line(std::string_view line) {
   rig::board::console_write(line.data(), line.size());
@@ -80,10 +99,59 @@ void kick() {
       .key("bench_port").unum(sizeof(rig::firmware::BenchPort))
       .key("list_source").unum(sizeof(rig::firmware::ListSource))
       .key("stack").unum(rig::board::stack_bytes()).key("stack_peak").unum(rig::board::stack_peak_bytes())
-      .key("rx_dropped").unum(rig::board::console_rx_dropped())
+      .key("rx_stalls").unum(rig::board::console_rx_stalls())
       .key("watchdog_ms").unum(rig::board::watchdog_timeout_ms())
       .key("max_kick_gap_us").unum(g_max_kick_gap_us)
       .key("bench_us").unum(bench_us);
+  console_line(t.view());
+}
+
+struct LinkNode {
+  rig::link::SlcanTransport& transport;
+  rig::link::LinkEndpoint& endpoint;
+  rig::firmware::LinkCheck& app;
+};
+
+// The session's epoch: it must differ on every restart. The reset count does across resets;
+// a power cycle starts it again (core memory in flash will keep a boot counter: issue 27).
+[[gnu::noinline]] LinkNode start_link() {
+  auto* transport = new (g_slcan_storage) rig::link::SlcanTransport(g_can_serial);
+  auto* app = new (g_link_check_storage) rig::firmware::LinkCheck;
+  rig::link::LinkConfig config;
+  config.role = rig::link::Role::ControlHost;
+  config.control_host_node = 1;
+  config.local_epoch = static_cast<std::uint16_t>(1 + rig::board::last_reset().resets % 65535);
+  auto* endpoint = new (g_endpoint_storage) rig::link::LinkEndpoint(*transport, *app, config);
+  app->attach(*endpoint);
+  endpoint->set_status(rig::link::NodeStatus::Ready);
+  return {*transport, *endpoint, *app};
+}
+
+void service_link(LinkNode& n) {
+  const std::uint64_t now = rig::board::now_us();
+  rig::link::CanFrame f;
+  while (n.transport.receive(f)) n.endpoint.on_frame(f, now);
+  n.app.pump(now);
+  n.endpoint.poll(now);
+}
+
+[[gnu::noinline]] void print_link(const LinkNode& n) {
+  const rig::link::LinkCounters& c = n.endpoint.counters();
+  const rig::firmware::LinkCheckStats& a = n.app.stats();
+  const rig::link::SlcanCounters& s = n.transport.adapter().counters();
+  TextLine t;
+  t.str("LINK state=").str(rig::link::link_state_name(n.endpoint.state()))
+      .key("epoch").unum(n.endpoint.local_epoch()).key("peer_epoch").unum(n.endpoint.peer_epoch())
+      .key("frames_sent").unum(c.frames_sent).key("frames_received").unum(c.frames_received)
+      .key("retransmitted").unum(c.frames_retransmitted)
+      .key("link_ups").unum(a.link_ups).key("assigns").unum(a.assigns).key("out_of_order").unum(a.out_of_order)
+      .key("last_id").unum(n.app.last_id()).key("reports").unum(a.reports).key("requests").unum(a.requests)
+      .key("slcan_lines").unum(s.lines).key("slcan_refused").unum(s.refused)
+      .key("slcan_open").unum(n.transport.adapter().open() ? 1 : 0)
+      .key("bitrate_index").num(n.transport.adapter().bitrate_index())
+      .key("rx_stalls").unum(rig::board::can_serial_rx_stalls())
+      .key("stack_peak").unum(rig::board::stack_peak_bytes())
+      .key("endpoint_bytes").unum(sizeof(rig::link::LinkEndpoint));
   console_line(t.view());
 }
 
@@ -97,10 +165,13 @@ int main() {
   print_memory(rig::board::now_us() - t0);
   console_line(ok ? "DONE ok" : "DONE failed");
 
+  LinkNode link = start_link();
   for (;;) {
     kick();
+    service_link(link);
     char c = 0;
     if (rig::board::console_read(&c, 1) == 1) {
+      if (c == 'l') print_link(link);
       if (c == 'f') rig::board::provoke_hard_fault();
       if (c == 'w') {
         console_line("HANG");

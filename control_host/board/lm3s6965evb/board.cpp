@@ -1,5 +1,6 @@
 // Board support of the Stellaris LM3S6965 evaluation board (QEMU's lm3s6965evb): UART0 as
-// the console, SysTick as the clock, watchdog timer 0, and the reset record.
+// the console, UART1 as the CAN channel's slcan line, SysTick as the clock, watchdog timer
+// 0, and the reset record.
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
@@ -14,6 +15,7 @@ extern std::uint32_t __stack_top[], __stack_bottom[];
 extern std::uint32_t __reset_record[];  // RESET_RECORD_BYTES outside every section
 void SysTick_Handler();
 void UART0_Handler();
+void UART1_Handler();
 }
 
 namespace rig::board {
@@ -49,18 +51,89 @@ void store(const ResetRecord& r) {
 
 ResetRecord g_last_reset;
 
-// ---- console -------------------------------------------------------------------------
-// Receive ring, filled by UART0_Handler only, drained by console_read only (one producer,
-// one consumer: the indices need no lock). Size: the console carries one-letter commands;
-// 32 bytes hold two full PL011 receive FIFOs (16 each), so a burst the interrupt empties
-// twice before main reads never overflows.
+// ---- serial lines --------------------------------------------------------------------
+// A PL011 with an interrupt-driven receive ring: filled by its interrupt only, drained by
+// serial_read only (one producer, one consumer: the indices need no lock). A full ring is
+// never overrun: the interrupt masks itself and leaves the bytes in the UART's FIFO, and
+// the next read unmasks it — flow control, so a sender that outruns the firmware waits
+// (QEMU's serial back-end holds the bytes; on a board, RTS/CTS would).
 constexpr std::size_t kPl011FifoBytes = 16;
-constexpr std::size_t kRxRingBytes = 2 * kPl011FifoBytes;
-static_assert((kRxRingBytes & (kRxRingBytes - 1)) == 0, "ring indices wrap by masking");
-std::uint8_t g_rx_ring[kRxRingBytes];
-std::atomic<std::uint32_t> g_rx_head{0};  // written by the interrupt
-std::atomic<std::uint32_t> g_rx_tail{0};  // written by console_read
-std::atomic<std::uint32_t> g_rx_dropped{0};
+template <std::size_t RingBytes>
+struct Uart {
+  static_assert((RingBytes & (RingBytes - 1)) == 0, "ring indices wrap by masking");
+  std::uint32_t base;
+  std::uint8_t ring[RingBytes];
+  std::atomic<std::uint32_t> head{0};     // written by the interrupt
+  std::atomic<std::uint32_t> tail{0};     // written by serial_read
+  std::atomic<std::uint32_t> stalls{0};   // times the ring filled and the interrupt masked itself
+  std::atomic<bool> masked{false};
+};
+// The console carries one-letter commands: two FIFOs' worth.
+Uart<2 * kPl011FifoBytes> g_console{kUart0, {}};
+// The slcan line: the host's driver sends at most the session's window of frames
+// (link::kTxWindow = 16, each line at most link::kSlcanMaxLine = 27 bytes) and their Acks
+// before it must wait for ours; 512 bytes hold that (432), so a window never stalls it.
+constexpr std::size_t kCanSerialRingBytes = 512;
+static_assert(kCanSerialRingBytes >= 16 * 27);
+Uart<kCanSerialRingBytes> g_can_serial{kUart1, {}};
+
+void set_bits(std::uint32_t address, std::uint32_t bits);
+
+template <std::size_t N>
+void uart_init(Uart<N>& u) {
+  // 115200 8N1 from the core clock (divisor = clock / (16 * baud), 6-bit fraction).
+  constexpr std::uint32_t kBaud = 115200;
+  constexpr std::uint32_t kDiv64 = (kCoreClockHz * 4 + kBaud / 2) / kBaud;  // 64 * divisor
+  reg(u.base + kUartCtl) = 0;
+  reg(u.base + kUartIbrd) = kDiv64 / 64;
+  reg(u.base + kUartFbrd) = kDiv64 % 64;
+  reg(u.base + kUartLcrh) = (3u << 5) | (1u << 4);  // 8 bits, FIFOs on
+  reg(u.base + kUartIm) = kUartImRx;
+  reg(u.base + kUartCtl) = (1u << 0) | (1u << 8) | (1u << 9);
+}
+
+template <std::size_t N>
+void uart_write(Uart<N>& u, const char* bytes, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) {
+    while (reg(u.base + kUartFr) & kUartFrTxff) {}
+    reg(u.base + kUartDr) = static_cast<std::uint8_t>(bytes[i]);
+  }
+}
+
+template <std::size_t N>
+std::size_t uart_read(Uart<N>& u, char* out, std::size_t max) {
+  std::size_t n = 0;
+  std::uint32_t tail = u.tail.load(std::memory_order_relaxed);
+  const std::uint32_t head = u.head.load(std::memory_order_acquire);
+  while (n < max && tail != head) {
+    out[n++] = static_cast<char>(u.ring[tail % N]);
+    ++tail;
+  }
+  u.tail.store(tail, std::memory_order_release);
+  if (n > 0 && u.masked.load(std::memory_order_acquire)) {  // room again: let it fill
+    u.masked.store(false, std::memory_order_relaxed);
+    reg(u.base + kUartIm) = kUartImRx;
+  }
+  return n;
+}
+
+template <std::size_t N>
+void uart_receive_interrupt(Uart<N>& u) {
+  std::uint32_t head = u.head.load(std::memory_order_relaxed);
+  const std::uint32_t tail = u.tail.load(std::memory_order_acquire);
+  while (!(reg(u.base + kUartFr) & kUartFrRxfe)) {
+    if (head - tail == N) {  // full: stop taking bytes until a read makes room
+      reg(u.base + kUartIm) = 0;
+      u.masked.store(true, std::memory_order_release);
+      u.stalls.store(u.stalls.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
+      break;
+    }
+    u.ring[head % N] = static_cast<std::uint8_t>(reg(u.base + kUartDr));
+    ++head;
+  }
+  reg(u.base + kUartIcr) = kUartImRx;
+  u.head.store(head, std::memory_order_release);
+}
 
 // ---- clock ---------------------------------------------------------------------------
 constexpr std::uint32_t kSysTickHz = 1000;
@@ -120,21 +193,16 @@ void init() {
   store(armed);
 
   set_bits(kRcgc0, kRcgc0Wdt);
-  set_bits(kRcgc1, kRcgc1Uart0);
-  set_bits(kRcgc2, kRcgc2GpioA);
-  set_bits(kGpioAfsel, 0x3);
-  set_bits(kGpioDen, 0x3);
-
-  // UART0: 115200 8N1 from the core clock (divisor = clock / (16 * baud), 6-bit fraction).
-  constexpr std::uint32_t kBaud = 115200;
-  constexpr std::uint32_t kDiv64 = (kCoreClockHz * 4 + kBaud / 2) / kBaud;  // 64 * divisor
-  reg(kUartCtl) = 0;
-  reg(kUartIbrd) = kDiv64 / 64;
-  reg(kUartFbrd) = kDiv64 % 64;
-  reg(kUartLcrh) = (3u << 5) | (1u << 4);  // 8 bits, FIFOs on
-  reg(kUartIm) = kUartImRx;
-  reg(kUartCtl) = (1u << 0) | (1u << 8) | (1u << 9);
+  set_bits(kRcgc1, kRcgc1Uart0 | kRcgc1Uart1);
+  set_bits(kRcgc2, kRcgc2GpioA | kRcgc2GpioD);
+  set_bits(kGpioA + kGpioAfsel, 0x3);        // PA0/PA1: U0Rx/U0Tx
+  set_bits(kGpioA + kGpioDen, 0x3);
+  set_bits(kGpioD + kGpioAfsel, 0xC);        // PD2/PD3: U1Rx/U1Tx
+  set_bits(kGpioD + kGpioDen, 0xC);
+  uart_init(g_console);
+  uart_init(g_can_serial);
   nvic_enable(kIrqUart0);
+  nvic_enable(kIrqUart1);
 
   reg(kSysTickLoad) = kSysTickReload;
   reg(kSysTickVal) = 0;
@@ -161,26 +229,13 @@ const ResetRecord& last_reset() { return g_last_reset; }
   for (;;) {}
 }
 
-void console_write(const char* text, std::size_t n) {
-  for (std::size_t i = 0; i < n; ++i) {
-    while (reg(kUartFr) & kUartFrTxff) {}
-    reg(kUartDr) = static_cast<std::uint8_t>(text[i]);
-  }
-}
+void console_write(const char* text, std::size_t n) { uart_write(g_console, text, n); }
+std::size_t console_read(char* out, std::size_t max) { return uart_read(g_console, out, max); }
+std::uint32_t console_rx_stalls() { return g_console.stalls.load(std::memory_order_relaxed); }
 
-std::size_t console_read(char* out, std::size_t max) {
-  std::size_t n = 0;
-  std::uint32_t tail = g_rx_tail.load(std::memory_order_relaxed);
-  const std::uint32_t head = g_rx_head.load(std::memory_order_acquire);
-  while (n < max && tail != head) {
-    out[n++] = static_cast<char>(g_rx_ring[tail % kRxRingBytes]);
-    ++tail;
-  }
-  g_rx_tail.store(tail, std::memory_order_release);
-  return n;
-}
-
-std::uint32_t console_rx_dropped() { return g_rx_dropped.load(std::memory_order_relaxed); }
+void can_serial_write(const char* bytes, std::size_t n) { uart_write(g_can_serial, bytes, n); }
+std::size_t can_serial_read(char* out, std::size_t max) { return uart_read(g_can_serial, out, max); }
+std::uint32_t can_serial_rx_stalls() { return g_can_serial.stalls.load(std::memory_order_relaxed); }
 
 std::uint64_t now_us() {
   // With interrupts masked, a SysTick wrap not yet counted shows as PENDSTSET; the counter
@@ -230,19 +285,5 @@ extern "C" void SysTick_Handler() {
   rig::board::g_ms.store(rig::board::g_ms.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
 }
 
-extern "C" void UART0_Handler() {
-  using namespace rig::board;
-  std::uint32_t head = g_rx_head.load(std::memory_order_relaxed);
-  const std::uint32_t tail = g_rx_tail.load(std::memory_order_acquire);
-  while (!(reg(kUartFr) & kUartFrRxfe)) {
-    const auto byte = static_cast<std::uint8_t>(reg(kUartDr));
-    if (head - tail < kRxRingBytes) {
-      g_rx_ring[head % kRxRingBytes] = byte;
-      ++head;
-    } else {
-      g_rx_dropped.store(g_rx_dropped.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
-    }
-  }
-  reg(kUartIcr) = kUartImRx;
-  g_rx_head.store(head, std::memory_order_release);
-}
+extern "C" void UART0_Handler() { rig::board::uart_receive_interrupt(rig::board::g_console); }
+extern "C" void UART1_Handler() { rig::board::uart_receive_interrupt(rig::board::g_can_serial); }

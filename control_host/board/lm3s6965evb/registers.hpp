@@ -25,24 +25,31 @@ constexpr std::uint32_t kCoreClockHz = 12'500'000;
 
 // GPIO port A: PA0 = U0Rx, PA1 = U0Tx as their alternate function.
 constexpr std::uint32_t kGpioA = 0x40004000;
-constexpr std::uint32_t kGpioAfsel = kGpioA + 0x420;
-constexpr std::uint32_t kGpioDen = kGpioA + 0x51C;
+constexpr std::uint32_t kGpioAfsel = 0x420;  // offsets from a port's base
+constexpr std::uint32_t kGpioDen = 0x51C;
 
-// UART0 (an ARM PrimeCell PL011).
+// UART0 (console) and UART1 (the CAN channel's slcan line): ARM PrimeCell PL011s. Each
+// register is its UART's base + the offset.
 constexpr std::uint32_t kUart0 = 0x4000C000;
-constexpr std::uint32_t kUartDr = kUart0 + 0x000;
-constexpr std::uint32_t kUartFr = kUart0 + 0x018;    // flags: bit 4 RXFE, bit 5 TXFF
-constexpr std::uint32_t kUartIbrd = kUart0 + 0x024;
-constexpr std::uint32_t kUartFbrd = kUart0 + 0x028;
-constexpr std::uint32_t kUartLcrh = kUart0 + 0x02C;  // bits 5-6 WLEN (3: 8 bits), bit 4 FEN
-constexpr std::uint32_t kUartCtl = kUart0 + 0x030;   // bit 0 UARTEN, bit 8 TXE, bit 9 RXE
-constexpr std::uint32_t kUartIm = kUart0 + 0x038;    // bit 4 RXIM, bit 6 RTIM
-constexpr std::uint32_t kUartMis = kUart0 + 0x040;
-constexpr std::uint32_t kUartIcr = kUart0 + 0x044;
+constexpr std::uint32_t kUart1 = 0x4000D000;
+constexpr std::uint32_t kUartDr = 0x000;
+constexpr std::uint32_t kUartFr = 0x018;    // flags: bit 4 RXFE, bit 5 TXFF
+constexpr std::uint32_t kUartIbrd = 0x024;
+constexpr std::uint32_t kUartFbrd = 0x028;
+constexpr std::uint32_t kUartLcrh = 0x02C;  // bits 5-6 WLEN (3: 8 bits), bit 4 FEN
+constexpr std::uint32_t kUartCtl = 0x030;   // bit 0 UARTEN, bit 8 TXE, bit 9 RXE
+constexpr std::uint32_t kUartIm = 0x038;    // bit 4 RXIM, bit 6 RTIM
+constexpr std::uint32_t kUartMis = 0x040;
+constexpr std::uint32_t kUartIcr = 0x044;
 constexpr std::uint32_t kUartFrRxfe = 1u << 4;
 constexpr std::uint32_t kUartFrTxff = 1u << 5;
 constexpr std::uint32_t kUartImRx = (1u << 4) | (1u << 6);
 constexpr int kIrqUart0 = 5;
+constexpr int kIrqUart1 = 6;
+// UART1's pins: PD2 = U1Rx, PD3 = U1Tx (alternate function of GPIO port D).
+constexpr std::uint32_t kRcgc1Uart1 = 1u << 1;
+constexpr std::uint32_t kRcgc2GpioD = 1u << 3;
+constexpr std::uint32_t kGpioD = 0x40007000;
 
 // Watchdog timer 0: counts the core clock down from LOAD; the first time-out raises its
 // interrupt, the second (with RESEN) resets the chip.

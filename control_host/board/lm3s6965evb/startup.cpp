@@ -24,6 +24,7 @@ void Reset_Handler();
 void HardFault_Handler();
 void SysTick_Handler();
 void UART0_Handler();
+void UART1_Handler();
 void Watchdog_Handler();
 void Default_Handler();
 void rig_fault_record(const std::uint32_t* frame, std::uint32_t exception);
@@ -54,6 +55,7 @@ constexpr VectorTable make_table() {
   t.system[14] = SysTick_Handler;
   for (int i = 0; i < kIrqCount; ++i) t.irq[i] = Default_Handler;
   t.irq[kIrqUart0] = UART0_Handler;
+  t.irq[kIrqUart1] = UART1_Handler;
   t.irq[kIrqWatchdog] = Watchdog_Handler;
   return t;
 }
