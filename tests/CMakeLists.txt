@@ -20,6 +20,14 @@ rig_add_gtest(slcan_kernel_test LABEL can
   LIBS rig_planner_link rig_planner_sim rig_control_link)
 target_compile_definitions(slcan_kernel_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
 
+# The firmware image on the CAN channel: QEMU, slcand, the kernel's slcan driver (issue 27). The
+# image is built by the unit lane (mcu_image_build), which runs first.
+rig_add_gtest(firmware_link_test LABEL can
+  SOURCES firmware_link_test.cpp
+  LIBS rig_link)
+target_compile_definitions(firmware_link_test PRIVATE
+  RIG_FIRMWARE_ELF="${PROJECT_BINARY_DIR}/firmware-arm/control_host/board/lm3s6965evb/rig_firmware.elf")
+
 rig_add_gtest(link_bad_input_test LABEL can
   SOURCES link_bad_input_test.cpp
   LIBS rig_link)
