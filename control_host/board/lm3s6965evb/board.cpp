@@ -58,10 +58,13 @@ ResetRecord g_last_reset;
 // the next read unmasks it — flow control, so a sender that outruns the firmware waits
 // (QEMU's serial back-end holds the bytes; on a board, RTS/CTS would).
 constexpr std::size_t kPl011FifoBytes = 16;
-template <std::size_t RingBytes>
+// The base address is a template argument, so that a Uart is all zeros at start-up and
+// sits in .bss (a member initialised to it would put the whole ring in .data: RAM and flash).
+template <std::uint32_t Base, std::size_t RingBytes>
 struct Uart {
   static_assert((RingBytes & (RingBytes - 1)) == 0, "ring indices wrap by masking");
-  std::uint32_t base;
+  static constexpr std::uint32_t base = Base;
+  static constexpr std::size_t kRingBytes = RingBytes;
   std::uint8_t ring[RingBytes];
   std::atomic<std::uint32_t> head{0};     // written by the interrupt
   std::atomic<std::uint32_t> tail{0};     // written by serial_read
@@ -69,18 +72,18 @@ struct Uart {
   std::atomic<bool> masked{false};
 };
 // The console carries one-letter commands: two FIFOs' worth.
-Uart<2 * kPl011FifoBytes> g_console{kUart0, {}};
+Uart<kUart0, 2 * kPl011FifoBytes> g_console;
 // The slcan line: the host's driver sends at most the session's window of frames
 // (link::kTxWindow = 16, each line at most link::kSlcanMaxLine = 27 bytes) and their Acks
 // before it must wait for ours; 512 bytes hold that (432), so a window never stalls it.
 constexpr std::size_t kCanSerialRingBytes = 512;
 static_assert(kCanSerialRingBytes >= 16 * 27);
-Uart<kCanSerialRingBytes> g_can_serial{kUart1, {}};
+Uart<kUart1, kCanSerialRingBytes> g_can_serial;
 
 void set_bits(std::uint32_t address, std::uint32_t bits);
 
-template <std::size_t N>
-void uart_init(Uart<N>& u) {
+template <class U>
+void uart_init(U& u) {
   // 115200 8N1 from the core clock (divisor = clock / (16 * baud), 6-bit fraction).
   constexpr std::uint32_t kBaud = 115200;
   constexpr std::uint32_t kDiv64 = (kCoreClockHz * 4 + kBaud / 2) / kBaud;  // 64 * divisor
@@ -92,16 +95,17 @@ void uart_init(Uart<N>& u) {
   reg(u.base + kUartCtl) = (1u << 0) | (1u << 8) | (1u << 9);
 }
 
-template <std::size_t N>
-void uart_write(Uart<N>& u, const char* bytes, std::size_t n) {
+template <class U>
+void uart_write(U& u, const char* bytes, std::size_t n) {
   for (std::size_t i = 0; i < n; ++i) {
     while (reg(u.base + kUartFr) & kUartFrTxff) {}
     reg(u.base + kUartDr) = static_cast<std::uint8_t>(bytes[i]);
   }
 }
 
-template <std::size_t N>
-std::size_t uart_read(Uart<N>& u, char* out, std::size_t max) {
+template <class U>
+std::size_t uart_read(U& u, char* out, std::size_t max) {
+  constexpr std::size_t N = U::kRingBytes;
   std::size_t n = 0;
   std::uint32_t tail = u.tail.load(std::memory_order_relaxed);
   const std::uint32_t head = u.head.load(std::memory_order_acquire);
@@ -117,8 +121,9 @@ std::size_t uart_read(Uart<N>& u, char* out, std::size_t max) {
   return n;
 }
 
-template <std::size_t N>
-void uart_receive_interrupt(Uart<N>& u) {
+template <class U>
+void uart_receive_interrupt(U& u) {
+  constexpr std::size_t N = U::kRingBytes;
   std::uint32_t head = u.head.load(std::memory_order_relaxed);
   const std::uint32_t tail = u.tail.load(std::memory_order_acquire);
   while (!(reg(u.base + kUartFr) & kUartFrRxfe)) {
