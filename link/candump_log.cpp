@@ -1,5 +1,7 @@
 #include "link/candump_log.hpp"
 
+#include "link/hex_digits.hpp"
+
 #include <ctime>
 
 namespace rig::link {
@@ -11,14 +13,8 @@ constexpr std::uint32_t kEffMask = 0x1FFFFFFFu;  // CAN_EFF_MASK (= CAN_ERR_MASK
 constexpr std::uint32_t kSffMask = 0x7FFu;
 constexpr std::size_t kIfNameMax = 15;  // IFNAMSIZ - 1
 
-constexpr char kHex[] = "0123456789ABCDEF";
-
-int hex_value(char c) {
-  if (c >= '0' && c <= '9') return c - '0';
-  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-  return -1;
-}
+constexpr const char* kHex = hex::kUpperDigits;
+constexpr auto hex_value = hex::digit_value;
 
 bool is_blank(char c) { return c == ' ' || c == '\t'; }
 

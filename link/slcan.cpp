@@ -1,5 +1,7 @@
 #include "link/slcan.hpp"
 
+#include "link/hex_digits.hpp"
+
 namespace rig::link {
 
 namespace {
@@ -12,14 +14,8 @@ constexpr std::size_t kStandardIdDigits = 3;
 constexpr std::size_t kExtendedIdDigits = 8;
 constexpr int kBitrateIndexCount = 9;
 constexpr int kCustomBitrate = -2;
-constexpr char kHexDigits[] = "0123456789ABCDEF";
-
-int hex_value(char c) {
-  if (c >= '0' && c <= '9') return c - '0';
-  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-  return -1;
-}
+constexpr const char* kHexDigits = hex::kUpperDigits;
+constexpr auto hex_value = hex::digit_value;
 
 // The value of `digits` hex digits at the front of `s`; false if one is not a hex digit.
 bool parse_hex(std::string_view s, std::size_t digits, std::uint32_t& out) {
