@@ -1,6 +1,5 @@
 #include "control_host/learn_world_command.hpp"
 
-#include <csignal>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -11,6 +10,7 @@
 #include "link/describe.hpp"
 #include "link/host_link.hpp"
 #include "util/cli.hpp"
+#include "util/stop_signal.hpp"
 
 namespace rig::control {
 
@@ -30,9 +30,6 @@ const char* const kDescription =
 const char* const kFooter = "Exit status: 0 stopped by a signal, 1 bad input, 4 CAN failure, 5 the arm went away.\n";
 constexpr int kBadInput = 1;
 constexpr std::uint64_t kStep_us = 20'000;  // [us] longest wait in the link loop per round
-
-volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
 
 struct Options {
   std::string iface, arm = "rig", journal, auth_key_path;
@@ -91,13 +88,12 @@ int run_learn_world_command(const std::vector<std::string>& args) {
     return 4;
   }
   server.attach(host->endpoint(), link::monotonic_now_us);
-  std::signal(SIGTERM, on_signal);
-  std::signal(SIGINT, on_signal);
+  util::catch_stop_signals();
   if (log)
     std::fprintf(log, "[ctrl] learn-world on %s (node %d, epoch %u), arm %s, %s primitive %u\n", o.iface.c_str(), o.node,
                  host->epoch(), o.arm.c_str(), server.resumed() ? "resumed from the journal after" : "last",
                  server.last_primitive());
-  while (!g_stop && !arm->broken()) {
+  while (!util::stop_requested() && !arm->broken()) {
     host->loop().step(kStep_us);
     server.poll();
   }

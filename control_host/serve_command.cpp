@@ -2,7 +2,6 @@
 
 #include <array>
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <ctime>
 #include <iostream>
@@ -17,6 +16,7 @@
 #include "link/describe.hpp"
 #include "link/host_link.hpp"
 #include "route/route_cli.hpp"
+#include "util/stop_signal.hpp"
 
 namespace rig::control {
 
@@ -31,9 +31,6 @@ const char* const kServeDescription =
 const char* const kServeFooter =
     "Exit status: 0 stopped by a signal, 1 bad input, 4 CAN failure, 5 the robot went away.\n";
 constexpr int kBadInput = 1;
-
-volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
 
 // Services the link between ticks.
 //
@@ -131,7 +128,7 @@ class LinkService final : public Executive::BetweenTicks {
       source_.pump(link::monotonic_now_us());
       if (port_.may_hold_clock() && exec_.idle() && source_.inbox_size() == 0) {
         for (std::uint64_t now = link::monotonic_now_us();
-             source_.inbox_size() == 0 && now - start < kHoldSlice_us && !g_stop;
+             source_.inbox_size() == 0 && now - start < kHoldSlice_us && !util::stop_requested();
              now = link::monotonic_now_us()) {
           step_loop(kHoldSlice_us - (now - start));
           source_.pump(link::monotonic_now_us());
@@ -151,7 +148,7 @@ class LinkService final : public Executive::BetweenTicks {
         const std::uint64_t spent = now - start;
         step_loop(spent < budget ? std::min<std::uint64_t>(budget - spent, 5'000) : 0);
         source_.pump(link::monotonic_now_us());
-      } while (link::monotonic_now_us() - start < budget && !g_stop);
+      } while (link::monotonic_now_us() - start < budget && !util::stop_requested());
     }
     if (log_ && start - last_status_us_ >= 1'000'000) {
       last_status_us_ = start;
@@ -162,7 +159,7 @@ class LinkService final : public Executive::BetweenTicks {
                    st.actions_failed, static_cast<unsigned long long>(st.ticks),
                    static_cast<unsigned long long>(st.overruns));
     }
-    return !g_stop && !port_.broken();
+    return !util::stop_requested() && !port_.broken();
   }
 
   link::EndpointLoop& loop_;
@@ -330,8 +327,7 @@ int run_serve_command(const std::vector<std::string>& args) {
                    was_running ? ", an action was running" : "");
   }
   source.set_present_report(exec.present_report());
-  std::signal(SIGTERM, on_signal);
-  std::signal(SIGINT, on_signal);
+  util::catch_stop_signals();
   if (log)
     std::fprintf(log, "[ctrl] serving on %s (node %d, epoch %u%s), robot %s at %s, %.0f Hz\n",
                  o.iface.c_str(), o.node, host->epoch(), auth ? ", authenticated" : "", o.robot.c_str(),

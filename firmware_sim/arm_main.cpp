@@ -6,7 +6,6 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <chrono>
@@ -19,6 +18,7 @@
 #include "firmware_sim/manipulator_world.hpp"
 #include "hal/arm_wire.hpp"
 #include "util/cli.hpp"
+#include "util/stop_signal.hpp"
 
 namespace {
 
@@ -31,9 +31,6 @@ const char* const kDescription =
     "  example: arm --domain planning_host/learn/domains/gripper.pddl \\\n"
     "               --problem planning_host/learn/domains/gripper-p1.pddl --name rig\n";
 const char* const kFooter = "exit status: 0 stopped by SIGTERM/SIGINT, 1 bad input or the socket is taken\n";
-
-volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
 
 int fail(const std::string& what) {
   std::fprintf(stderr, "arm: %s\n", what.c_str());
@@ -50,7 +47,7 @@ struct Holds {
     if (!at.count(primitive)) return;
     std::fprintf(stderr, "[arm] hold %u\n", primitive);
     const std::filesystem::path release = std::filesystem::path(dir) / ("release-arm-" + std::to_string(primitive));
-    while (!g_stop && !std::filesystem::exists(release)) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    while (!rig::util::stop_requested() && !std::filesystem::exists(release)) std::this_thread::sleep_for(std::chrono::milliseconds(20));
     std::fprintf(stderr, "[arm] released %u\n", primitive);
   }
 };
@@ -59,7 +56,7 @@ struct Holds {
 void serve_client(int fd, rig::sim::ManipulatorWorld& arm, const Holds& holds) {
   static rig::control::ArmRequest request;
   static rig::control::ArmReply reply;
-  while (!g_stop) {
+  while (!rig::util::stop_requested()) {
     const ssize_t n = ::recv(fd, &request, sizeof request, 0);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) return;
@@ -107,13 +104,11 @@ int main(int argc, char** argv) {
   if (::bind(listen_fd, reinterpret_cast<sockaddr*>(&sa), len) != 0 || ::listen(listen_fd, 2) != 0)
     return fail("cannot serve arm '" + name + "': " + std::strerror(errno) +
                 (errno == EADDRINUSE ? " (another arm of that name runs)" : ""));
-  struct sigaction act{};
-  act.sa_handler = on_signal;  // no SA_RESTART: a signal ends a blocking accept or recv
-  sigaction(SIGTERM, &act, nullptr);
-  sigaction(SIGINT, &act, nullptr);
+  // A signal ends a blocking accept or recv.
+  rig::util::catch_stop_signals(rig::util::BlockingCalls::Interrupt);
   std::fprintf(stderr, "[arm] serving @rig-arm-%s: %d ground actions, %d atoms\n", name.c_str(),
                static_cast<int>(world.task().actions().size()), world.task().atom_count());
-  while (!g_stop) {
+  while (!rig::util::stop_requested()) {
     const int fd = ::accept4(listen_fd, nullptr, nullptr, SOCK_CLOEXEC);
     if (fd < 0) {
       if (errno == EINTR) continue;

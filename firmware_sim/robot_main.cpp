@@ -4,7 +4,6 @@
 // when it stops (SIGTERM/SIGINT).
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <optional>
@@ -19,11 +18,9 @@
 #include "firmware_sim/world_control.hpp"
 #include "route/route_cli.hpp"
 #include "route/route_map.hpp"
+#include "util/stop_signal.hpp"
 
 namespace {
-
-volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
 
 const char* const kDescription =
     "usage: robot --map FILE --start X,Y,D [options]\n"
@@ -136,7 +133,7 @@ class HoldGate {
     std::snprintf(line, sizeof line, "hold %s t=%.3f\n", name.c_str(), sim_.time_s());
     std::fprintf(stderr, "robot: %s", line);
     append(line);
-    while (held_ && g_stop == 0) control_.wait_and_poll(sim_.world(), 100);
+    while (held_ && !rig::util::stop_requested()) control_.wait_and_poll(sim_.world(), 100);
   }
 
   // At exit: what fired, and what never did (a scenario whose moment never came).
@@ -228,12 +225,11 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "robot: %s\n", bad->c_str());
       return kBadUsage;
     }
-    std::signal(SIGTERM, on_signal);
-    std::signal(SIGINT, on_signal);
+    rig::util::catch_stop_signals();
     std::vector<rig::sim::FleetEvent> robot_events;
     for (auto& [robot, event] : o.fleet_events) robot_events.push_back({fleet_index(o, robot), std::move(event)});
     return rig::sim::run_fleet(std::move(world),
-                               {fleet, std::move(robot_events), event_log, world_name, truth_log, seed, pose_file}, g_stop);
+                               {fleet, std::move(robot_events), event_log, world_name, truth_log, seed, pose_file}, rig::util::stop_flag());
   }
   if (!fleet_events.empty()) {
     std::fprintf(stderr, "robot: --robot-event is for several robots (--robot); one robot takes --event\n");
@@ -269,14 +265,13 @@ int main(int argc, char** argv) {
   auto server = rig::sim::PortServer::open(name, port, time_scale <= 0.0, &error);
   if (!server) { std::fprintf(stderr, "robot: %s\n", error.c_str()); return 1; }
 
-  std::signal(SIGTERM, on_signal);
-  std::signal(SIGINT, on_signal);
+  rig::util::catch_stop_signals();
   std::fprintf(stderr, "robot: %s at %s, port @rig-port-%s, world @%s, time x%.2f (0 = lockstep)\n",
                map_path.c_str(), rig::route::to_string(*start).c_str(), name.c_str(),
                world_name.c_str(), time_scale);
   server->serve([&] {
     pose.maybe_write(sim);
-    return g_stop != 0;
+    return rig::util::stop_requested();
   });
   const auto& st = server->stats();
   std::fprintf(stderr, "robot: stopped at sim time %.2f s; %llu connections, %llu requests, %llu bad\n",

@@ -1,6 +1,5 @@
 #include "planning_host/serve_command.hpp"
 
-#include <csignal>
 #include <cstdio>
 #include <ctime>
 #include <fstream>
@@ -15,6 +14,7 @@
 #include "planning_host/planner.hpp"
 #include "planning_host/planner_cli.hpp"
 #include "route/route_cli.hpp"
+#include "util/stop_signal.hpp"
 
 namespace rig::planning {
 
@@ -29,9 +29,6 @@ const char* const kServeDescription =
 const char* const kServeFooter =
     "Exit status: 0 goal reached, 2 unreachable, 1 bad input, 3 timeout (or quit before the goal), 4 CAN failure.\n";
 constexpr int kBadInput = 1;
-
-volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
 
 int bad(const std::string& what) {
   std::cerr << "planning_host serve: " << what << "\n";
@@ -251,8 +248,7 @@ int run_serve_command(const std::vector<std::string>& args) {
   server.set_interactive(o.interactive);
   bool announced = false;  // interactive: this goal's end was logged
 
-  std::signal(SIGTERM, on_signal);
-  std::signal(SIGINT, on_signal);
+  util::catch_stop_signals();
   const std::uint64_t t0 = link::monotonic_now_us();
   std::uint64_t last_status = t0;
   std::size_t history_saved = planner.history().entries().size();
@@ -260,7 +256,7 @@ int run_serve_command(const std::vector<std::string>& args) {
                         auth ? ", authenticated" : "");
   const char* outcome = "timeout";
   int status = 3;
-  while (!g_stop) {
+  while (!util::stop_requested()) {
     host->deliver(20'000);
     const std::uint64_t now = link::monotonic_now_us();
     if (console) take_operator_commands(console->hub, [&server](const OperatorCommand& c) { return server.operate(c); });
@@ -307,7 +303,7 @@ int run_serve_command(const std::vector<std::string>& args) {
       break;
     }
   }
-  if (g_stop) { outcome = "stopped"; status = 3; }
+  if (util::stop_requested()) { outcome = "stopped"; status = 3; }
   if (console) console->view.update(planner, server, &host->session(), link::monotonic_now_us() + 1'000'000, console->hub);
   const double elapsed = static_cast<double>(link::monotonic_now_us() - t0) / 1e6;
   if (!o.trace_path.empty()) {

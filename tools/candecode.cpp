@@ -7,7 +7,6 @@
 // or, with --auth-key-file, "[mac ok]" / "[mac BAD]" after checking it against the frame
 // before it with the freshness rebuilt from the log itself. With --json, each frame is one
 // JSON object per line instead (the fields of tools/wireshark/rig.lua, by the same names).
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -25,6 +24,7 @@
 #include "link/socketcan_transport.hpp"
 #include "link/wire_layout.hpp"
 #include "util/cli.hpp"
+#include "util/stop_signal.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -48,9 +48,6 @@ const char* const kDescription =
     "  --node N splits a fleet's log (one bus, several control hosts): only the frames of node N,\n"
     "  both directions (in Wireshark: the display filter rig.node == N).\n";
 constexpr int kBadUsage = 2;
-
-volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
 
 // Remembers the last kHistory sequenced frames per interface to mark repeats. Tool-side
 // state, allocation allowed.
@@ -371,14 +368,13 @@ int decode_live(const std::string& iface, long count, double seconds, MacChecker
       std::fprintf(stderr, "candecode: %s\n", can.open_error().c_str());
       return 1;
     }
-    std::signal(SIGINT, on_signal);
-    std::signal(SIGTERM, on_signal);
+    rig::util::catch_stop_signals();
     RepeatTracker repeats;
     const std::uint64_t end_us =
         seconds > 0 ? realtime_now_us() + static_cast<std::uint64_t>(seconds * 1e6) : 0;
     long n = 0;
     CanFrame f;
-    while (!g_stop && (count <= 0 || n < count)) {
+    while (!rig::util::stop_requested() && (count <= 0 || n < count)) {
       if (end_us != 0 && realtime_now_us() >= end_us) break;
       if (!can.receive(f)) {
         can.wait_readable(100);

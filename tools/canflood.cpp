@@ -17,7 +17,6 @@
 // Prints what it sent by kind; --stats FILE writes the same as JSON.
 #include <algorithm>
 #include <array>
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -31,6 +30,7 @@
 #include "link/messages.hpp"
 #include "link/socketcan_transport.hpp"
 #include "util/cli.hpp"
+#include "util/stop_signal.hpp"
 
 namespace {
 
@@ -39,9 +39,6 @@ using namespace rig::link;
 enum Kind { kNoise, kBadCrc, kBadLength, kBadField, kStaleTag, kReplay, kKindCount };
 constexpr const char* kKindNames[kKindCount] = {"noise", "bad-crc", "bad-length", "bad-field",
                                                 "stale-tag", "replay"};
-
-volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
 
 const char* const kDescription =
     "usage: canflood --iface IFACE [--rate FPS] [--seconds S] [--node N] [--seed N]\n"
@@ -256,8 +253,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "canflood: %s\n", can.open_error().c_str());
     return 1;
   }
-  std::signal(SIGTERM, on_signal);
-  std::signal(SIGINT, on_signal);
+  rig::util::catch_stop_signals();
 
   Heard heard;
   Flood flood(static_cast<std::uint8_t>(node), seed);
@@ -271,7 +267,7 @@ int main(int argc, char** argv) {
   // of the live session, and decodable rig frames of another tag (ours come back from the
   // far end's flooder, and the previous session's).
   std::uint64_t heard_heartbeats = 0, heard_sequenced = 0, heard_off_tag = 0, heard_undecodable = 0;
-  while (g_stop == 0) {
+  while (!rig::util::stop_requested()) {
     const std::uint64_t t = now_us();
     if (seconds > 0.0 && static_cast<double>(t - t0) >= seconds * 1e6) break;
     // Hear the genuine traffic: frames that decode and carry the live session's tag (our
@@ -307,7 +303,7 @@ int main(int argc, char** argv) {
     }
     // Send what is due by now (a burst after a late wake-up keeps the mean rate).
     const auto due = static_cast<std::uint64_t>(static_cast<double>(t - t0) / period_us);
-    for (; n < due && g_stop == 0; ++n) {
+    for (; n < due && !rig::util::stop_requested(); ++n) {
       const int kind = kinds[choose() % kinds.size()];
       CanFrame f;
       if (!flood.make(static_cast<Kind>(kind), heard, t, current_tag, f) &&

@@ -10,7 +10,6 @@
 // costs the link nothing.
 #include <poll.h>
 
-#include <csignal>
 #include <cstdio>
 #include <ctime>
 #include <fstream>
@@ -23,13 +22,11 @@
 #include "link/messages.hpp"
 #include "link/socketcan_transport.hpp"
 #include "util/cli.hpp"
+#include "util/stop_signal.hpp"
 
 namespace {
 
 using namespace rig::link;
-
-volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
 
 const char* const kDescription =
     "usage: canforge --iface IFACE [--node N] [--seed N] [--seconds S] [--stats FILE]\n"
@@ -83,14 +80,13 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "canforge: %s\n", can.open_error().c_str());
     return 1;
   }
-  std::signal(SIGTERM, on_signal);
-  std::signal(SIGINT, on_signal);
+  rig::util::catch_stop_signals();
 
   std::mt19937_64 rng(seed);
   std::uint64_t heard_auth = 0, forged = 0, would_block = 0, failed = 0;
   timespec t0;
   clock_gettime(CLOCK_MONOTONIC, &t0);
-  while (g_stop == 0 && (seconds <= 0.0 || seconds_since(t0) < seconds)) {
+  while (!rig::util::stop_requested() && (seconds <= 0.0 || seconds_since(t0) < seconds)) {
     pollfd p{can.fd(), POLLIN, 0};
     if (::poll(&p, 1, kPollGrain_ms) <= 0) continue;
     CanFrame heard;

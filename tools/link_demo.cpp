@@ -2,7 +2,6 @@
 // exchange a stream of action assignments and execution reports (plus, optionally, one
 // large map update), printing link events and, at the end, both endpoints' counters.
 // Exit 0 when every report came back in order, 1 otherwise, 2 on bad usage.
-#include <csignal>
 
 #include <cstdio>
 #include <cstdlib>
@@ -19,6 +18,7 @@
 #include "link/socketcan_transport.hpp"
 #include "tools/link_print.hpp"
 #include "util/cli.hpp"
+#include "util/stop_signal.hpp"
 
 namespace {
 
@@ -34,9 +34,6 @@ const char* const kDescription =
     "  (<= 4096) first. Prints link events, then both endpoints' counters.\n";
 const char* const kFooter = "exit: 0 all reports received in order; 1 not; 2 bad usage or no interface\n";
 constexpr int kBadUsage = 2;
-
-volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
 
 struct Options {
   std::string iface = "vcan0";
@@ -106,8 +103,7 @@ int main(int argc, char** argv) {
   add_options(app, o);
   if (const auto status = rig::cli::parse(app, argc, argv, kBadUsage)) return *status;
   if (o.peer_iface.empty()) o.peer_iface = o.iface;
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  rig::util::catch_stop_signals();
 
   const auto node = static_cast<std::uint8_t>(o.node);
   auto planner_can = std::make_unique<SocketCanTransport>(SocketCanOptions{
@@ -171,7 +167,7 @@ int main(int argc, char** argv) {
   const std::uint64_t timeout_us = static_cast<std::uint64_t>(o.timeout_s * 1e6);
   const bool done = loop.run_until(
       [&] {
-        if (g_stop) return true;
+        if (rig::util::stop_requested()) return true;
         const std::uint64_t now = monotonic_now_us();
         if (!large_sent && planner.send_large(LargeKind::MapUpdate, map_update, now) ==
                                SendStatus::Accepted) {
@@ -218,8 +214,8 @@ int main(int argc, char** argv) {
   }
 
   // Verify: the host got exactly what was assigned, the planner one report per action, in order.
-  bool ok = done && !g_stop;
-  std::string why = g_stop ? "interrupted" : (!done ? "timed out" : "");
+  bool ok = done && !rig::util::stop_requested();
+  std::string why = rig::util::stop_requested() ? "interrupted" : (!done ? "timed out" : "");
   if (ok && host_side.received != sent_to_host) {
     ok = false;
     why = "the control host received other assignments than were sent";

@@ -4,12 +4,17 @@ add_library(rig_cli INTERFACE)
 rig_public_headers(rig_cli)
 target_link_libraries(rig_cli INTERFACE CLI11::CLI11)
 
-# rig_util: FixedRing (fixed_ring.hpp), header-only; no heap, for the real-time paths.
+# rig_util: FixedRing (fixed_ring.hpp), header-only; no heap, for the real-time paths;
+# stop_signal.hpp, the SIGTERM/SIGINT flag of every command.
 add_library(rig_util INTERFACE)
 rig_public_headers(rig_util)
 
 rig_add_gtest(fixed_ring_test LABEL unit
   SOURCES tests/fixed_ring_test.cpp
+  LIBS rig_util)
+
+rig_add_gtest(stop_signal_test LABEL unit
+  SOURCES tests/stop_signal_test.cpp
   LIBS rig_util)
 
 # rig_png: write_png (png_file.hpp) over Debian's libpng16, for camera frames and run.png.

@@ -1,6 +1,5 @@
 #include "planning_host/fleet/fleet_serve_command.hpp"
 
-#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -20,6 +19,7 @@
 #include "planning_host/fleet/fleet_serve.hpp"
 #include "planning_host/planner_cli.hpp"
 #include "util/cli.hpp"
+#include "util/stop_signal.hpp"
 
 namespace rig::planning::fleet {
 namespace {
@@ -29,9 +29,6 @@ constexpr int kUnreachable = 2;
 constexpr int kTimeout = 3;
 constexpr int kCanFailure = 4;
 constexpr int kSomeLeft = 5;
-
-volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
 
 struct Options {
   std::string iface, map_path, history_path, report_path, auth_key_path;
@@ -194,8 +191,7 @@ int run_fleet_serve_command(const std::vector<std::string>& args) {
     if (log) std::fprintf(log, "[fleet] node %d: %s\n", node, message.c_str());
   });
   link->start();
-  std::signal(SIGTERM, on_signal);
-  std::signal(SIGINT, on_signal);
+  util::catch_stop_signals();
   if (log)
     std::fprintf(log, "[fleet] serving %zu robots on %s (nodes 1..%zu, epoch %u%s)\n", fleet.size(), o.iface.c_str(),
                  fleet.size(), epoch, auth ? ", authenticated" : "");
@@ -204,7 +200,7 @@ int run_fleet_serve_command(const std::vector<std::string>& args) {
   std::size_t history_saved = fleet.history().entries().size();
   const char* outcome = "timeout";
   int status = kTimeout;
-  while (!g_stop) {
+  while (!util::stop_requested()) {
     link->deliver(20'000);
     const std::uint64_t now = link::monotonic_now_us();
     if (console) take_operator_commands(console->hub, [&fleet](const OperatorCommand& c) { return fleet.operate(c); });
@@ -250,7 +246,7 @@ int run_fleet_serve_command(const std::vector<std::string>& args) {
       break;
     }
   }
-  if (g_stop) outcome = "stopped";
+  if (util::stop_requested()) outcome = "stopped";
   if (console) console->view.update(fleet, link.get(), link::monotonic_now_us() + 1'000'000, console->hub);
   if (!o.report_path.empty())
     write_report(o.report_path, outcome, fleet, *link, auth.has_value(), static_cast<double>(link::monotonic_now_us() - t0) / 1e6);
