@@ -61,12 +61,9 @@ int run_learn_world_command(const std::vector<std::string>& args) {
   add_options(app, o);
   if (const auto status = cli::parse(app, args, kBadInput)) return *status;
   std::optional<link::HostAuth> auth;
-  if (!o.auth_key_path.empty()) {
-    auth.emplace();
-    if (auto err = link::prepare_host_auth(o.auth_key_path, link::Role::ControlHost, static_cast<std::uint8_t>(o.node), *auth)) {
-      std::cerr << "control_host learn-world: --auth-key-file " << *err << "\n";
-      return kBadInput;
-    }
+  if (auto err = link::prepare_host_auth(o.auth_key_path, link::Role::ControlHost, static_cast<std::uint8_t>(o.node), auth)) {
+    std::cerr << "control_host learn-world: " << *err << "\n";
+    return kBadInput;
   }
   std::string error;
   auto arm = RemoteManipulator::connect(o.arm, 10'000, &error);

@@ -256,11 +256,8 @@ int run_serve_command(const std::vector<std::string>& args) {
   add_serve_options(app, o);
   if (const auto status = cli::parse(app, args, kBadInput)) return *status;
   std::optional<link::HostAuth> auth;
-  if (!o.auth_key_path.empty()) {
-    auth.emplace();
-    if (auto err = link::prepare_host_auth(o.auth_key_path, link::Role::ControlHost, static_cast<std::uint8_t>(o.node), *auth))
-      return bad("--auth-key-file " + *err);
-  }
+  if (auto err = link::prepare_host_auth(o.auth_key_path, link::Role::ControlHost, static_cast<std::uint8_t>(o.node), auth))
+    return bad(*err);
   auto loaded = route::RouteMap::load(o.map_path);
   if (auto* e = std::get_if<route::MapError>(&loaded)) return bad(e->to_string());
   const route::RouteMap map = std::get<route::RouteMap>(std::move(loaded));

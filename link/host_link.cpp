@@ -13,9 +13,15 @@ SocketCanOptions HostLink::options(const std::string& interface, Role role, std:
 }
 
 std::optional<std::string> prepare_host_auth(const std::string& key_path, Role role,
-                                             std::uint8_t node, HostAuth& out) {
-  if (auto err = load_auth_key(key_path, out.key)) return err;
-  return next_auth_epoch(auth_epoch_path(key_path, role == Role::Planner, node), out.epoch);
+                                             std::uint8_t node, std::optional<HostAuth>& out) {
+  out.reset();
+  if (key_path.empty()) return std::nullopt;
+  HostAuth auth;
+  auto err = load_auth_key(key_path, auth.key);
+  if (!err) err = next_auth_epoch(auth_epoch_path(key_path, role == Role::Planner, node), auth.epoch);
+  if (err) return "--auth-key-file " + *err;
+  out = auth;
+  return std::nullopt;
 }
 
 LinkConfig HostLink::config(Role role, std::uint8_t node, const std::optional<HostAuth>& auth, bool fd) {

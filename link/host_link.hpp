@@ -28,10 +28,12 @@ struct HostAuth {
   AuthKey key;
   std::uint16_t epoch = 0;
 };
-// Loads the key file and takes the next epoch from its counter for this role and node
-// (auth_epoch_path). nullopt on success, else "FILE: what is wrong" (never the key).
+// A host command's --auth-key-file, the one set-up of every command that opens a link:
+// an empty key_path is no authentication (out stays nullopt); otherwise loads the key file
+// and takes the next epoch from its counter for this role and node (auth_epoch_path).
+// nullopt on success, else "--auth-key-file FILE: what is wrong" (never the key).
 std::optional<std::string> prepare_host_auth(const std::string& key_path, Role role,
-                                             std::uint8_t node, HostAuth& out);
+                                             std::uint8_t node, std::optional<HostAuth>& out);
 
 class HostLink {
  public:

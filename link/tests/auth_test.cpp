@@ -22,6 +22,7 @@
 
 #include "link/auth.hpp"
 #include "link/describe.hpp"
+#include "link/host_link.hpp"
 #include "link/inproc_bus.hpp"
 #include "link/session.hpp"
 #include "link/tests/protocol_doc.hpp"
@@ -652,6 +653,30 @@ TEST(LinkAuth, EpochCounterCountsPersistsAndRefusesExhaustionOrGarbage) {
     ASSERT_TRUE(err) << "'" << bad << "'";
     EXPECT_EQ(err->rfind(b + ": not an epoch counter", 0), 0u) << *err;
   }
+}
+
+// The commands' one --auth-key-file set-up: no file is no authentication; a bad file is
+// refused naming the option and the file; a good one gives the key and the role's epoch.
+TEST(LinkAuth, HostAuthSetUpOfTheCommands) {
+  TempDir t;
+  std::optional<HostAuth> auth = HostAuth{};
+  EXPECT_EQ(prepare_host_auth("", Role::Planner, 1, auth), std::nullopt);
+  EXPECT_FALSE(auth.has_value());
+  const std::string open = t.write("open.key", std::string(16, 'Z'), 0644);
+  const auto err = prepare_host_auth(open, Role::ControlHost, 3, auth);
+  ASSERT_TRUE(err.has_value());
+  EXPECT_EQ(err->rfind("--auth-key-file " + open + ": ", 0), 0u) << *err;
+  EXPECT_FALSE(auth.has_value());
+  const std::string good = t.write("good.key", std::string(16, '\x5A'), 0600);
+  ASSERT_EQ(prepare_host_auth(good, Role::ControlHost, 3, auth), std::nullopt);
+  ASSERT_TRUE(auth.has_value());
+  EXPECT_EQ(auth->key.bytes[0], 0x5A);
+  EXPECT_EQ(auth->epoch, 1);
+  ASSERT_EQ(prepare_host_auth(good, Role::ControlHost, 3, auth), std::nullopt);
+  EXPECT_EQ(auth->epoch, 2);
+  EXPECT_TRUE(std::filesystem::exists(auth_epoch_path(good, false, 3)));
+  ASSERT_EQ(prepare_host_auth(good, Role::Planner, 1, auth), std::nullopt);
+  EXPECT_EQ(auth->epoch, 1) << "the planner's epoch counter is its own";
 }
 
 // Issue 26: two hosts started at once on one key (and one role) both read epoch n and both

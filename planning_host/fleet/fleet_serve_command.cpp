@@ -142,11 +142,7 @@ int run_fleet_serve_command(const std::vector<std::string>& args) {
   // One planner epoch for every node's session (PROTOCOL.md §11.4, §14): the MAC covers the
   // CAN id, so the sessions' freshness values never meet.
   std::optional<link::HostAuth> auth;
-  if (!o.auth_key_path.empty()) {
-    auth.emplace();
-    if (auto err = link::prepare_host_auth(o.auth_key_path, link::Role::Planner, 1, *auth))
-      return bad("--auth-key-file " + *err);
-  }
+  if (auto err = link::prepare_host_auth(o.auth_key_path, link::Role::Planner, 1, auth)) return bad(*err);
   auto loaded = route::RouteMap::load(o.map_path);
   if (auto* e = std::get_if<route::MapError>(&loaded)) return bad(e->to_string());
   HistoryMap history;
