@@ -10,6 +10,7 @@
 #include "link/describe.hpp"
 #include "link/host_link.hpp"
 #include "util/cli.hpp"
+#include "util/exit_status.hpp"
 #include "util/stop_signal.hpp"
 
 namespace rig::control {
@@ -27,8 +28,9 @@ const char* const kDescription =
     "example: arm --domain planning_host/learn/domains/paper-blocks.pddl \\\n"
     "             --problem planning_host/learn/domains/fig4.pddl &\n"
     "         control_host learn-world --iface vcan0 --journal learn.journal\n";
-const char* const kFooter = "Exit status: 0 stopped by a signal, 1 bad input, 4 CAN failure, 5 the arm went away.\n";
-constexpr int kBadInput = 1;
+const std::string kFooter = exit_status_footer({{ExitStatus::Ok, "stopped by a signal"}, {ExitStatus::BadInput, "bad input"},
+                                                {ExitStatus::CanFailure, "CAN failure"}, {ExitStatus::PeerGone, "the arm went away"}});
+constexpr int kBadInput = code(ExitStatus::BadInput);
 constexpr std::uint64_t kStep_us = 20'000;  // [us] longest wait in the link loop per round
 
 struct Options {
@@ -69,7 +71,7 @@ int run_learn_world_command(const std::vector<std::string>& args) {
   auto arm = RemoteManipulator::connect(o.arm, 10'000, &error);
   if (!arm) {
     std::cerr << "control_host learn-world: " << error << "\n";
-    return 5;
+    return code(ExitStatus::PeerGone);
   }
   std::FILE* log = o.quiet ? nullptr : stderr;
   ExperimentServer server(*arm, log);
@@ -82,7 +84,7 @@ int run_learn_world_command(const std::vector<std::string>& args) {
   auto host = std::make_unique<link::HostLink>(o.iface, link::Role::ControlHost, static_cast<std::uint8_t>(o.node), server, auth);
   if (!host->ok()) {
     std::cerr << "control_host learn-world: " << host->error() << "\n";
-    return 4;
+    return code(ExitStatus::CanFailure);
   }
   server.attach(host->endpoint(), link::monotonic_now_us);
   util::catch_stop_signals();
@@ -99,7 +101,7 @@ int run_learn_world_command(const std::vector<std::string>& args) {
                "from the arm, %d stale ignored, %d rejected; link %s\n",
                server.last_primitive(), server.performed(), server.repeats_answered(), server.recovered_from_arm(),
                server.stale_ignored(), server.rejected(), link::describe_counters(host->endpoint().counters()).c_str());
-  return arm->broken() ? 5 : 0;
+  return code(arm->broken() ? ExitStatus::PeerGone : ExitStatus::Ok);
 }
 
 }  // namespace rig::control

@@ -10,12 +10,13 @@
 
 #include "control_host/core_memory.hpp"
 #include "control_host/executive.hpp"
-#include "control_host/link_action_source.hpp"
 #include "control_host/line_vision.hpp"
+#include "control_host/link_action_source.hpp"
 #include "control_host/remote_port.hpp"
 #include "link/describe.hpp"
 #include "link/host_link.hpp"
 #include "route/route_cli.hpp"
+#include "util/exit_status.hpp"
 #include "util/stop_signal.hpp"
 
 namespace rig::control {
@@ -28,9 +29,9 @@ const char* const kServeDescription =
     "Runs the executive on the robot process NAME (firmware_sim's robot --name NAME) and\n"
     "asks the planner for its actions over the CAN data channel; reports every outcome.\n"
     "Runs until SIGTERM or SIGINT. Either host may start first.\n";
-const char* const kServeFooter =
-    "Exit status: 0 stopped by a signal, 1 bad input, 4 CAN failure, 5 the robot went away.\n";
-constexpr int kBadInput = 1;
+const std::string kServeFooter = exit_status_footer({{ExitStatus::Ok, "stopped by a signal"}, {ExitStatus::BadInput, "bad input"},
+                                                     {ExitStatus::CanFailure, "CAN failure"}, {ExitStatus::PeerGone, "the robot went away"}});
+constexpr int kBadInput = code(ExitStatus::BadInput);
 
 // Services the link between ticks.
 //
@@ -268,7 +269,7 @@ int run_serve_command(const std::vector<std::string>& args) {
   auto port = RemoteHardwarePort::connect(o.robot, 10'000, &error);
   if (!port) {
     std::cerr << "control_host serve: " << error << "\n";
-    return 5;
+    return code(ExitStatus::PeerGone);
   }
   std::FILE* log = o.quiet ? nullptr : stderr;
   CoreMemory core;
@@ -284,7 +285,7 @@ int run_serve_command(const std::vector<std::string>& args) {
   auto host = std::make_unique<link::HostLink>(o.iface, link::Role::ControlHost, static_cast<std::uint8_t>(o.node), source, auth, o.fd);
   if (!host->ok()) {
     std::cerr << "control_host serve: " << host->error() << "\n";
-    return 4;
+    return code(ExitStatus::CanFailure);
   }
   link::LinkEndpoint& endpoint = host->endpoint();
   link::EndpointLoop& loop = host->loop();
@@ -297,7 +298,7 @@ int run_serve_command(const std::vector<std::string>& args) {
   Executive exec(*port, source, frame, config);
   if (!exec.ready()) {
     std::cerr << "control_host serve: " << exec.config_error() << "\n";
-    return 1;
+    return kBadInput;
   }
   exec.set_present_state(*o.start);
   // The source checks every field against its range and this map first; a rejected image
@@ -358,7 +359,7 @@ int run_serve_command(const std::vector<std::string>& args) {
   std::fprintf(stderr, "[ctrl] transport counters: %s\n", link::describe_socketcan_counters(host->transport_counters()).c_str());
   print_timing(stderr, wall_us, sim_end_us > sim_start_us ? sim_end_us - sim_start_us : 0, st,
                port->stats(), service.timing());
-  return port->broken() ? 5 : 0;
+  return code(port->broken() ? ExitStatus::PeerGone : ExitStatus::Ok);
 }
 
 }  // namespace rig::control

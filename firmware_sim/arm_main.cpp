@@ -18,6 +18,7 @@
 #include "firmware_sim/manipulator_world.hpp"
 #include "hal/arm_wire.hpp"
 #include "util/cli.hpp"
+#include "util/exit_status.hpp"
 #include "util/stop_signal.hpp"
 
 namespace {
@@ -30,11 +31,12 @@ const char* const kDescription =
     "  on the abstract socket @rig-arm-NAME. Each primitive is performed once, by number.\n"
     "  example: arm --domain planning_host/learn/domains/gripper.pddl \\\n"
     "               --problem planning_host/learn/domains/gripper-p1.pddl --name rig\n";
-const char* const kFooter = "exit status: 0 stopped by SIGTERM/SIGINT, 1 bad input or the socket is taken\n";
+const std::string kFooter = rig::exit_status_footer(
+    {{rig::ExitStatus::Ok, "stopped by SIGTERM/SIGINT"}, {rig::ExitStatus::BadInput, "bad input or the socket is taken"}});
 
 int fail(const std::string& what) {
   std::fprintf(stderr, "arm: %s\n", what.c_str());
-  return 1;
+  return rig::code(rig::ExitStatus::BadInput);
 }
 
 // Holds for tests and demos, keyed to a protocol event: after performing primitive N the
@@ -120,5 +122,5 @@ int main(int argc, char** argv) {
   ::close(listen_fd);
   std::fprintf(stderr, "[arm] stopped: %zu primitives performed, %d answered again from memory, %d refused\n",
                world.application_log().size(), world.repeats(), world.refused());
-  return 0;
+  return rig::code(rig::ExitStatus::Ok);
 }

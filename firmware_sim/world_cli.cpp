@@ -5,6 +5,7 @@
 
 #include "firmware_sim/world_control.hpp"
 #include "util/cli.hpp"
+#include "util/exit_status.hpp"
 
 namespace {
 
@@ -14,8 +15,10 @@ const char* const kDescription =
     "  control_host run --world-socket NAME) and prints its reply.\n"
     "  COMMAND: block X Y | unblock X Y | vanish X Y | restore X Y | route X Y |\n"
     "           obstacle X Y SIDE_M | clear | status   (X Y are map cells)\n";
-const char* const kFooter = "exit status: 0 ok, 2 the simulator refused the command, 1 usage or no simulator\n";
-constexpr int kBadUsage = 1;
+const std::string kFooter = rig::exit_status_footer({{rig::ExitStatus::Ok, "ok"},
+                                                     {rig::ExitStatus::Unreachable, "the simulator refused the command"},
+                                                     {rig::ExitStatus::BadInput, "usage or no simulator"}});
+constexpr int kBadUsage = rig::code(rig::ExitStatus::BadInput);
 constexpr int kDefaultTimeout_ms = 1000;
 
 }  // namespace
@@ -48,8 +51,8 @@ int main(int argc, char** argv) {
       rig::sim::world_request(name, command, timeout_ms > 0 ? timeout_ms : kDefaultTimeout_ms, &error);
   if (!reply) {
     std::fprintf(stderr, "world: %s\n", error.c_str());
-    return 1;
+    return kBadUsage;
   }
   std::printf("%s\n", reply->c_str());
-  return reply->rfind("ok", 0) == 0 ? 0 : 2;
+  return rig::code(reply->rfind("ok", 0) == 0 ? rig::ExitStatus::Ok : rig::ExitStatus::Unreachable);
 }

@@ -12,6 +12,7 @@
 #include "planning_host/planner_cli.hpp"
 #include "planning_host/sim_executor.hpp"
 #include "route/route_cli.hpp"
+#include "util/exit_status.hpp"
 
 namespace rig::planning {
 
@@ -23,7 +24,8 @@ const char* const kPlanDescription =
     "Plans a route with the PSS planner and executes it on a simulated robot whose world\n"
     "has the --block cells impassable (unknown to the planner until the robot runs into\n"
     "them); prints a readable trace.\n";
-const char* const kPlanFooter = "Exit status: 0 goal reached, 2 goal unreachable, 1 bad input.\n";
+const std::string kPlanFooter = exit_status_footer(
+    {{ExitStatus::Ok, "goal reached"}, {ExitStatus::Unreachable, "goal unreachable"}, {ExitStatus::BadInput, "bad input"}});
 
 struct Interrupt {
   std::size_t after_executed = 0;
@@ -42,7 +44,7 @@ struct Options {
   std::vector<Interrupt> interrupts;
 };
 
-constexpr int kBadInput = 1;
+constexpr int kBadInput = code(ExitStatus::BadInput);
 
 int bad(const std::string& what) {
   std::cerr << "planning_host plan: " << what << "\n";
@@ -178,10 +180,10 @@ int run_plan_command(const std::vector<std::string>& args) {
     std::cout << "goal reached: " << route::to_string(world.robot()) << " after " << run.executed.size() << " actions, "
               << world.cells_travelled() << " cells travelled, " << planner.history().entries().size()
               << " finding(s) in the history map\n";
-    return 0;
+    return code(ExitStatus::Ok);
   }
   std::cout << "goal unreachable: " << planner.unreachable_reason() << "\n";
-  return 2;
+  return code(ExitStatus::Unreachable);
 }
 
 }  // namespace rig::planning

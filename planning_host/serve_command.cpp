@@ -14,6 +14,7 @@
 #include "planning_host/planner.hpp"
 #include "planning_host/planner_cli.hpp"
 #include "route/route_cli.hpp"
+#include "util/exit_status.hpp"
 #include "util/stop_signal.hpp"
 
 namespace rig::planning {
@@ -26,9 +27,10 @@ const char* const kServeDescription =
     "Runs the planner behind the CAN data channel: answers the control host's requests for\n"
     "actions from DEQ_E, takes in its execution reports, re-plans after failures, until\n"
     "the robot has reached the goal. Either host may start first.\n";
-const char* const kServeFooter =
-    "Exit status: 0 goal reached, 2 unreachable, 1 bad input, 3 timeout (or quit before the goal), 4 CAN failure.\n";
-constexpr int kBadInput = 1;
+const std::string kServeFooter = exit_status_footer(
+    {{ExitStatus::Ok, "goal reached"}, {ExitStatus::Unreachable, "unreachable"}, {ExitStatus::BadInput, "bad input"},
+     {ExitStatus::NotDone, "timeout (or quit before the goal)"}, {ExitStatus::CanFailure, "CAN failure"}});
+constexpr int kBadInput = code(ExitStatus::BadInput);
 
 int bad(const std::string& what) {
   std::cerr << "planning_host serve: " << what << "\n";
@@ -238,7 +240,7 @@ int run_serve_command(const std::vector<std::string>& args) {
                                                       server, auth, o.fd);
   if (!host->ok()) {
     std::cerr << "planning_host serve: " << host->error() << "\n";
-    return 4;
+    return code(ExitStatus::CanFailure);
   }
   server.attach(host->session());
   host->start();
@@ -252,7 +254,7 @@ int run_serve_command(const std::vector<std::string>& args) {
   if (log) std::fprintf(log, "[plan] serving on %s (node %d, epoch %u%s)\n", o.iface.c_str(), o.node, host->epoch(),
                         auth ? ", authenticated" : "");
   const char* outcome = "timeout";
-  int status = 3;
+  int status = code(ExitStatus::NotDone);
   while (!util::stop_requested()) {
     host->deliver(20'000);
     const std::uint64_t now = link::monotonic_now_us();
@@ -288,7 +290,7 @@ int run_serve_command(const std::vector<std::string>& args) {
       const bool goal = planner.status() == PlannerStatus::AtGoal;
       const bool unreachable = planner.status() == PlannerStatus::Unreachable;
       outcome = goal ? "goal" : unreachable ? "unreachable" : "quit";
-      status = goal ? 0 : unreachable ? 2 : 3;
+      status = code(goal ? ExitStatus::Ok : unreachable ? ExitStatus::Unreachable : ExitStatus::NotDone);
       if (log) std::fprintf(log, "[plan] %s%s\n", goal ? ("goal reached: " + route::to_string(planner.present_state())).c_str()
                                                  : unreachable ? ("goal unreachable: " + planner.unreachable_reason()).c_str()
                                                                : ("the operator quit at " + route::to_string(planner.present_state())).c_str(),
@@ -300,7 +302,7 @@ int run_serve_command(const std::vector<std::string>& args) {
       break;
     }
   }
-  if (util::stop_requested()) { outcome = "stopped"; status = 3; }
+  if (util::stop_requested()) { outcome = "stopped"; status = code(ExitStatus::NotDone); }
   if (console) console->view.update(planner, server, &host->session(), link::monotonic_now_us() + 1'000'000, console->hub);
   const double elapsed = static_cast<double>(link::monotonic_now_us() - t0) / 1e6;
   if (!o.trace_path.empty()) {

@@ -10,6 +10,7 @@
 #include "control_host/executive.hpp"
 #include "control_host/offline_action_source.hpp"
 #include "util/cli.hpp"
+#include "util/exit_status.hpp"
 
 namespace rig::control {
 
@@ -25,9 +26,10 @@ const char* const kRunDescription =
     "usage: control_host run --map FILE --start X,Y,D --actions A[,A...] [options]\n"
     "  Executes the actions on the simulated robot and prints each outcome and the final\n"
     "  pose estimate. Actions: go-ahead, turn-left, turn-right, turn-around, stop.\n";
-const char* const kRunFooter =
-    "exit status: 0 all actions succeeded, 3 an action failed (report printed), 1 bad input\n";
-constexpr int kBadInput = 1;
+const std::string kRunFooter = exit_status_footer({{ExitStatus::Ok, "all actions succeeded"},
+                                                   {ExitStatus::NotDone, "an action failed (report printed)"},
+                                                   {ExitStatus::BadInput, "bad input"}});
+constexpr int kBadInput = code(ExitStatus::BadInput);
 
 
 // A[,A...]: the actions in order.
@@ -81,12 +83,12 @@ int run_offline(const RunOptions& o, std::ostream& out, std::ostream& err) {
   auto robot = make_simulated_robot(o.robot, &error);
   if (!robot) {
     err << "control_host run: " << error << "\n";
-    return 1;
+    return kBadInput;
   }
   auto source = OfflineActionSource::build(robot->map, o.robot.start, o.actions, &error);
   if (!source) {
     err << "control_host run: " << error << "\n";
-    return 1;
+    return kBadInput;
   }
   auto frame = std::make_unique<std::uint8_t[]>(kMaxFrameBytes);
   ExecutiveConfig config;
@@ -94,7 +96,7 @@ int run_offline(const RunOptions& o, std::ostream& out, std::ostream& err) {
   Executive exec(*robot->port, *source, std::span(frame.get(), kMaxFrameBytes), config);
   if (!exec.ready()) {
     err << "control_host run: " << exec.config_error() << "\n";
-    return 1;
+    return kBadInput;
   }
   exec.set_present_state(o.robot.start);
   exec.run(static_cast<std::uint64_t>(o.max_seconds * exec.config().tick_hz));
@@ -129,18 +131,18 @@ int run_offline(const RunOptions& o, std::ostream& out, std::ostream& err) {
       << ", max tick " << st.max_work_us << " us of " << 1e6 / exec.config().tick_hz << " us\n";
   if (!o.robot.trace_path.empty() && !robot->sim->write_truth_log(o.robot.trace_path, &error)) {
     err << "control_host run: " << error << "\n";
-    return 1;
+    return kBadInput;
   }
   if (!robot->sim->frame_dump_error().empty()) {
     err << "control_host run: --frames: " << robot->sim->frame_dump_error() << "\n";
-    return 1;
+    return kBadInput;
   }
-  if (failed) return 3;
+  if (failed) return code(ExitStatus::NotDone);
   if (ran < o.actions.size()) {
     err << "control_host run: time limit of " << o.max_seconds << " s reached\n";
-    return 3;
+    return code(ExitStatus::NotDone);
   }
-  return 0;
+  return code(ExitStatus::Ok);
 }
 
 }  // namespace rig::control

@@ -30,6 +30,7 @@
 #include "link/messages.hpp"
 #include "link/socketcan_transport.hpp"
 #include "util/cli.hpp"
+#include "util/exit_status.hpp"
 #include "util/stop_signal.hpp"
 
 namespace {
@@ -45,8 +46,9 @@ const char* const kDescription =
     "                [--kinds LIST] [--stats FILE]\n"
     "  A hostile node: floods IFACE with frames the rig must drop (see the kinds below),\n"
     "  imitating the live traffic it hears, until S seconds pass or SIGTERM/SIGINT.\n";
-const char* const kFooter = "exit status: 0 done, 1 bad usage or the interface cannot be opened\n";
-constexpr int kBadUsage = 1;
+const std::string kFooter = rig::exit_status_footer(
+    {{rig::ExitStatus::Ok, "done"}, {rig::ExitStatus::BadInput, "bad usage or the interface cannot be opened"}});
+constexpr int kBadUsage = rig::code(rig::ExitStatus::BadInput);
 
 bool is_sequenced(MsgType t) { return t != MsgType::Heartbeat; }
 
@@ -251,7 +253,7 @@ int main(int argc, char** argv) {
   SocketCanTransport can(opts);
   if (!can.is_open()) {
     std::fprintf(stderr, "canflood: %s\n", can.open_error().c_str());
-    return 1;
+    return kBadUsage;
   }
   rig::util::catch_stop_signals();
 
@@ -338,5 +340,5 @@ int main(int argc, char** argv) {
       std::fclose(f);
     }
   }
-  return 0;
+  return rig::code(rig::ExitStatus::Ok);
 }

@@ -22,6 +22,7 @@
 #include "link/messages.hpp"
 #include "link/socketcan_transport.hpp"
 #include "util/cli.hpp"
+#include "util/exit_status.hpp"
 #include "util/stop_signal.hpp"
 
 namespace {
@@ -32,8 +33,9 @@ const char* const kDescription =
     "usage: canforge --iface IFACE [--node N] [--seed N] [--seconds S] [--stats FILE]\n"
     "  A hostile node: answers every Auth frame it hears on IFACE with a forged one (same id\n"
     "  and byte 0, a random MAC, a valid crc8), until S seconds pass or SIGTERM/SIGINT.\n";
-const char* const kFooter = "exit status: 0 done, 1 bad usage or the interface cannot be opened\n";
-constexpr int kBadUsage = 1;
+const std::string kFooter = rig::exit_status_footer(
+    {{rig::ExitStatus::Ok, "done"}, {rig::ExitStatus::BadInput, "bad usage or the interface cannot be opened"}});
+constexpr int kBadUsage = rig::code(rig::ExitStatus::BadInput);
 constexpr int kPollGrain_ms = 100;  // how often a stop or the end of --seconds is noticed
 
 double seconds_since(const timespec& t0) {
@@ -78,7 +80,7 @@ int main(int argc, char** argv) {
   SocketCanTransport can(opts);
   if (!can.is_open()) {
     std::fprintf(stderr, "canforge: %s\n", can.open_error().c_str());
-    return 1;
+    return kBadUsage;
   }
   rig::util::catch_stop_signals();
 
@@ -106,5 +108,5 @@ int main(int argc, char** argv) {
                                 {"seconds", seconds_since(t0)}};
   std::printf("canforge: %s: %s\n", iface.c_str(), stats.dump().c_str());
   if (!stats_path.empty()) std::ofstream(stats_path) << stats.dump() << "\n";
-  return 0;
+  return rig::code(rig::ExitStatus::Ok);
 }

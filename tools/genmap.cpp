@@ -8,6 +8,7 @@
 
 #include "route/map_generator.hpp"
 #include "util/cli.hpp"
+#include "util/exit_status.hpp"
 
 namespace {
 
@@ -16,11 +17,12 @@ const char* const kDescription =
     "  A lattice of route lines every S cells (N x N city blocks, (N*S+1) cells a side);\n"
     "  each segment between crossings is removed with probability P, leaving a stub.\n"
     "  Writes to stdout unless --out.\n";
-constexpr int kBadUsage = 1;
+constexpr int kBadUsage = rig::code(rig::ExitStatus::BadInput);
 constexpr int kMaxSide_cells = 16384;
 
 void add_options(CLI::App& app, rig::route::GridMapSpec& spec, std::string& out) {
-  rig::cli::configure(app, kDescription, "");
+  rig::cli::configure(app, kDescription,
+                      rig::exit_status_footer({{rig::ExitStatus::Ok, "written"}, {rig::ExitStatus::BadInput, "bad input or the file cannot be written"}}));
   rig::cli::add_converted(app, "--blocks", spec.blocks,
                           rig::cli::number_form<int>("N", "an integer >= 1", [](int n) { return n >= 1; }),
                           "city blocks a side (default 8)");
@@ -54,12 +56,12 @@ int main(int argc, char** argv) {
                      map.to_text() + "\n";
   if (out.empty()) {
     std::cout << text;
-    return 0;
+    return rig::code(rig::ExitStatus::Ok);
   }
   std::ofstream f(out);
   if (!(f << text)) {
     std::cerr << "genmap: cannot write " << out << "\n";
-    return 1;
+    return kBadUsage;
   }
-  return 0;
+  return rig::code(rig::ExitStatus::Ok);
 }

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "util/cli.hpp"
+#include "util/exit_status.hpp"
 #include "util/png_file.hpp"
 
 namespace {
@@ -44,7 +45,7 @@ int main(int argc, char** argv) {
   rig::cli::configure(app,
                       "usage: render_learn --journal FILE --out PNG [--title TEXT]\n"
                       "  Draws the facts after every primitive of a learning run (planner journal).\n",
-                      "exit status: 0 written, 1 bad input\n");
+                      rig::exit_status_footer({{rig::ExitStatus::Ok, "written"}, {rig::ExitStatus::BadInput, "bad input"}}));
   app.add_option("--journal", journal_path, "the planner's journal")->type_name("FILE")->required();
   app.add_option("--out", out_path, "the PNG to write")->type_name("PNG")->required();
   app.add_option("--title", title, "a line at the top")->type_name("TEXT");
@@ -52,7 +53,7 @@ int main(int argc, char** argv) {
   std::ifstream in(journal_path);
   if (!in) {
     std::fprintf(stderr, "render_learn: cannot read %s\n", journal_path.c_str());
-    return 1;
+    return rig::code(rig::ExitStatus::BadInput);
   }
   std::vector<Step> steps;
   std::vector<std::string> rows;
@@ -63,7 +64,7 @@ int main(int argc, char** argv) {
     if (sp1 == std::string::npos || sp2 == std::string::npos || tab == std::string::npos) {
       std::fprintf(stderr, "render_learn: %s:%d: expected \"N applied|refused ACTION<TAB>FACTS\"\n",
                    journal_path.c_str(), number);
-      return 1;
+      return rig::code(rig::ExitStatus::BadInput);
     }
     Step s;
     s.applied = line.compare(sp1 + 1, sp2 - sp1 - 1, "applied") == 0;
@@ -76,7 +77,7 @@ int main(int argc, char** argv) {
   }
   if (steps.empty()) {
     std::fprintf(stderr, "render_learn: %s holds no primitive\n", journal_path.c_str());
-    return 1;
+    return rig::code(rig::ExitStatus::BadInput);
   }
   constexpr int kCell = 12, kLabel = 190, kTop = 48, kBar = 10;
   const int width = kLabel + kCell * static_cast<int>(steps.size()) + 10;
@@ -109,7 +110,7 @@ int main(int argc, char** argv) {
   if (!rig::util::write_png(out_path, {img.data, img.total() * img.elemSize()}, img.cols, img.rows,
                             rig::util::PngColour::Bgr, &error)) {
     std::fprintf(stderr, "render_learn: %s\n", error.c_str());
-    return 1;
+    return rig::code(rig::ExitStatus::BadInput);
   }
-  return 0;
+  return rig::code(rig::ExitStatus::Ok);
 }

@@ -18,6 +18,7 @@
 
 #include "route/route_cli.hpp"
 #include "route/route_map.hpp"
+#include "util/exit_status.hpp"
 #include "util/fleet_colours.hpp"
 #include "util/png_file.hpp"
 
@@ -34,7 +35,7 @@ const char* const kDescription =
     "usage: render_run --map FILE --out PNG [--trace JSON] [--truth FILE] [--block X,Y]...\n"
     "  The picture of a run: the map, the planned routes, the driven trajectory, failures,\n"
     "  estimates and history findings.\n";
-constexpr int kBadUsage = 1;
+constexpr int kBadUsage = rig::code(rig::ExitStatus::BadInput);
 
 cv::Point centre(double x_cells, double y_cells) {
   return {kMargin + static_cast<int>(std::lround((x_cells + 0.5) * kPxPerCell)),
@@ -145,7 +146,8 @@ int main(int argc, char** argv) {
   int video_frames = 60;
   std::vector<Cell> blocks;
   CLI::App app{"", "render_run"};
-  rig::cli::configure(app, kDescription, "");
+  rig::cli::configure(app, kDescription,
+                      rig::exit_status_footer({{rig::ExitStatus::Ok, "written"}, {rig::ExitStatus::BadInput, "bad input"}}));
   app.add_option("--map", map_path, "the route map of the run")->type_name("FILE")->required();
   app.add_option("--trace", trace_path, "the planner's trace (planning_host plan|serve --trace-json)")
       ->type_name("JSON");
@@ -167,7 +169,7 @@ int main(int argc, char** argv) {
   auto loaded = rig::route::RouteMap::load(map_path);
   if (auto* e = std::get_if<rig::route::MapError>(&loaded)) {
     std::cerr << "render_run: " << e->to_string() << "\n";
-    return 1;
+    return kBadUsage;
   }
   const auto& map = std::get<rig::route::RouteMap>(loaded);
 
@@ -206,7 +208,7 @@ int main(int argc, char** argv) {
       in >> trace;
     } catch (const std::exception& e) {
       std::cerr << "render_run: " << trace_path << ": not a JSON trace: " << e.what() << "\n";
-      return 1;
+      return kBadUsage;
     }
     // A planned route is the chain of transfers between two re-plans.
     std::vector<std::vector<State>> routes(1);
@@ -252,13 +254,13 @@ int main(int argc, char** argv) {
     std::string error;
     if (!read_truth(truth_path, track, events, error)) {
       std::cerr << "render_run: " << error << "\n";
-      return 1;
+      return kBadUsage;
     }
     for (const auto& e : events) failures += e.kind == "end" && !e.ok;
   }
   if (!video_path.empty() && truth_path.empty()) {
     std::cerr << "render_run: --video needs --truth (the animation follows the robot's true pose)\n";
-    return 1;
+    return kBadUsage;
   }
   int ly = map.height() * kPxPerCell + 2 * kMargin + 4;
   auto legend = [&](const cv::Scalar& c, const std::string& text) {
@@ -279,7 +281,7 @@ int main(int argc, char** argv) {
   if (!video_path.empty()) {
     if (!write_video(video_path, img, track, events, video_frames, 10.0, error)) {
       std::cerr << "render_run: " << error << "\n";
-      return 1;
+      return kBadUsage;
     }
     std::cout << video_path << "\n";
   }
@@ -290,7 +292,7 @@ int main(int argc, char** argv) {
     std::vector<TruthEvent> re;
     if (!read_truth(robot_truths[r], rt, re, error)) {
       std::cerr << "render_run: " << error << "\n";
-      return 1;
+      return kBadUsage;
     }
     const rig::util::Rgb c = rig::util::fleet_colour(r);  // (the console's too)
     const cv::Scalar colour{double(c.b), double(c.g), double(c.r)};  // OpenCV's BGR
@@ -307,8 +309,8 @@ int main(int argc, char** argv) {
   if (!rig::util::write_png(out_path, std::span<const std::uint8_t>(img.data, img.total() * img.elemSize()),
                             img.cols, img.rows, rig::util::PngColour::Bgr, &error)) {
     std::cerr << "render_run: " << error << "\n";
-    return 1;
+    return kBadUsage;
   }
   std::cout << out_path << "\n";
-  return 0;
+  return rig::code(rig::ExitStatus::Ok);
 }

@@ -1,5 +1,6 @@
 # util: low-level pieces with no domain in them, for every host, the link and the tools.
-# rig_cli is the one option parser of every command (util/cli.hpp over Debian's CLI11).
+# rig_cli is the one option parser of every command (util/cli.hpp over Debian's CLI11),
+# with the commands' named exit statuses (exit_status.hpp).
 add_library(rig_cli INTERFACE)
 rig_public_headers(rig_cli)
 target_link_libraries(rig_cli INTERFACE CLI11::CLI11)
@@ -12,6 +13,10 @@ rig_public_headers(rig_util)
 rig_add_gtest(fixed_ring_test LABEL unit
   SOURCES tests/fixed_ring_test.cpp
   LIBS rig_util)
+
+rig_add_gtest(exit_status_test LABEL unit
+  SOURCES tests/exit_status_test.cpp
+  LIBS rig_cli)
 
 rig_add_gtest(stop_signal_test LABEL unit
   SOURCES tests/stop_signal_test.cpp

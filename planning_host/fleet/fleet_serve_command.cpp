@@ -8,9 +8,9 @@
 
 #include "link/candump_log.hpp"
 #include "link/endpoint_loop.hpp"
-#include "link/link_thread.hpp"
 #include "link/fleet_link.hpp"
 #include "link/host_link.hpp"
+#include "link/link_thread.hpp"
 #include "link/socketcan_transport.hpp"
 #include "planning_host/console/console_cli.hpp"
 #include "planning_host/console/truth_tail.hpp"
@@ -19,16 +19,13 @@
 #include "planning_host/fleet/fleet_serve.hpp"
 #include "planning_host/planner_cli.hpp"
 #include "util/cli.hpp"
+#include "util/exit_status.hpp"
 #include "util/stop_signal.hpp"
 
 namespace rig::planning::fleet {
 namespace {
 
-constexpr int kBadInput = 1;
-constexpr int kUnreachable = 2;
-constexpr int kTimeout = 3;
-constexpr int kCanFailure = 4;
-constexpr int kSomeLeft = 5;
+constexpr int kBadInput = code(ExitStatus::BadInput);
 
 struct Options {
   std::string iface, map_path, history_path, report_path, auth_key_path;
@@ -53,8 +50,11 @@ void add_options(CLI::App& app, Options& o) {
                  "where it was last known and the others are planned around it; when its link is up again it\n"
                  "is back and planned with them. Runs until every robot is at its goal or has left.\n"
                  "planning_host/fleet/README.md\n",
-                 "Exit status: 0 every robot at its goal, 2 the fleet cannot be planned, 1 bad input, 3 timeout,\n"
-                 "4 CAN failure, 5 every robot still in the fleet at its goal, but some left.\n");
+                 exit_status_footer({{ExitStatus::Ok, "every robot at its goal"},
+                                     {ExitStatus::Unreachable, "the fleet cannot be planned"},
+                                     {ExitStatus::BadInput, "bad input"}, {ExitStatus::NotDone, "timeout"},
+                                     {ExitStatus::CanFailure, "CAN failure"},
+                                     {ExitStatus::PeerGone, "every robot still in the fleet at its goal, but some left"}}));
   app.add_option("--iface", o.iface, "SocketCAN interface (vcan0, vxcan0, can0)")->type_name("IFACE")->required();
   app.add_option("--map", o.map_path, "route map (maps/*.map format), the planner's knowledge")->type_name("FILE")->required();
   cli::add_repeated(app, "--robot", o.robots, robot_form(), "a robot: name, start, goal; the k-th is node k")->required();
@@ -170,7 +170,7 @@ int run_fleet_serve_command(const std::vector<std::string>& args) {
       link::SocketCanOptions{.interface = o.iface, .filters = {link::to_id_filter(link::kPlannerRxFilter)}});
   if (!can.is_open()) {
     std::cerr << "planning_host fleet-serve: " << can.open_error() << "\n";
-    return kCanFailure;
+    return code(ExitStatus::CanFailure);
   }
   // The sessions run on a thread of their own (link/link_thread.hpp): they keep
   // acknowledging the control hosts while this thread plans the fleet.
@@ -195,7 +195,7 @@ int run_fleet_serve_command(const std::vector<std::string>& args) {
   std::uint64_t last_status = t0;
   std::size_t history_saved = fleet.history().entries().size();
   const char* outcome = "timeout";
-  int status = kTimeout;
+  int status = code(ExitStatus::NotDone);
   while (!util::stop_requested()) {
     link->deliver(20'000);
     const std::uint64_t now = link::monotonic_now_us();
@@ -226,7 +226,7 @@ int run_fleet_serve_command(const std::vector<std::string>& args) {
       bool some_left = false;
       for (std::size_t i = 0; i < fleet.size(); ++i) some_left = some_left || fleet.left(i);
       outcome = fleet.unreachable() ? "unreachable" : some_left ? "left" : "goal";
-      status = fleet.unreachable() ? kUnreachable : some_left ? kSomeLeft : 0;
+      status = code(fleet.unreachable() ? ExitStatus::Unreachable : some_left ? ExitStatus::PeerGone : ExitStatus::Ok);
       if (log) {
         for (std::size_t i = 0; i < fleet.size(); ++i)
           std::fprintf(log, "[fleet] robot %s: %s at %s\n", specs[i].name.c_str(),
