@@ -29,9 +29,17 @@ target_compile_options(rig_planner_link PRIVATE -Wno-missing-field-initializers)
 # The live operator console (console/README.md).
 add_subdirectory(console)
 
+# The one loop of the serve commands, one robot's and the fleet's (serve_loop.hpp).
+add_library(rig_serve_loop serve_loop.cpp)
+target_link_libraries(rig_serve_loop PUBLIC rig_planner_link rig_console PRIVATE rig_util)
+
+rig_add_gtest(serve_loop_test LABEL unit
+  SOURCES tests/serve_loop_test.cpp
+  LIBS rig_serve_loop rig_util)
+
 # `planning_host serve`: the link server's loop, with the console beside it.
 add_library(rig_planner_serve serve_command.cpp)
-target_link_libraries(rig_planner_serve PUBLIC rig_planner_link PRIVATE rig_console rig_route_cli)
+target_link_libraries(rig_planner_serve PUBLIC rig_planner_link PRIVATE rig_serve_loop rig_console rig_route_cli)
 target_compile_options(rig_planner_serve PRIVATE -Wno-missing-field-initializers)
 target_compile_definitions(rig_planner_serve PRIVATE RIG_CONSOLE_WEB_DIR="${CMAKE_CURRENT_SOURCE_DIR}/console/web")
 

@@ -13,6 +13,7 @@
 #include "planning_host/link_server.hpp"
 #include "planning_host/planner.hpp"
 #include "planning_host/planner_cli.hpp"
+#include "planning_host/serve_loop.hpp"
 #include "route/route_cli.hpp"
 #include "util/exit_status.hpp"
 #include "util/stop_signal.hpp"
@@ -183,11 +184,56 @@ struct Console : ConsoleEndpoint {
   std::unique_ptr<TruthTail> truth;  // when the robot offers its truth log
 };
 
-std::optional<std::string> start_console(const ServeOptions& o, const route::RouteMap& map, Console& c) {
+std::optional<std::string> start_console(const ServeOptions& o, const route::RouteMap& map, Console& c,
+                                         std::FILE* log) {
   if (!o.truth_log.empty()) c.truth = std::make_unique<TruthTail>(o.truth_log);
-  return start_console(o.console, map_message(map), c,
-                       console_token_beside({o.trace_path, o.journal_path, o.report_path, o.history_path}));
+  return start_serve_console(o.console, map_message(map), c,
+                             console_token_beside({o.trace_path, o.journal_path, o.report_path, o.history_path}),
+                             log, "[plan]");
 }
+
+// One robot's run as the serve loop (serve_loop.hpp) drives it.
+class OneRobotRun final : public ServedRun {
+ public:
+  OneRobotRun(Planner& planner, PlannerLinkServer& server, link::ThreadedHostLink& host, Console* console,
+              bool interactive, std::FILE* log)
+      : planner_(planner), server_(server), host_(host), console_(console), interactive_(interactive), log_(log) {}
+
+  void deliver(std::uint64_t max_wait_us) override { host_.deliver(max_wait_us); }
+  void deliver_for(std::uint64_t us) override { host_.deliver_for(us); }
+  OperatorAnswer operate(const OperatorCommand& c) override { return server_.operate(c); }
+  void pump(std::uint64_t now_us) override { server_.pump(now_us); }
+  void take_truth() override {
+    if (console_->truth) console_->view.set_truth(console_->truth->latest());
+  }
+  void update_console(std::uint64_t now_us) override {
+    console_->view.update(planner_, server_, &host_.session(), now_us, console_->hub);
+  }
+  const HistoryMap& history() const override { return planner_.history(); }
+  std::string status_line() const override { return server_.status_line(); }
+  bool finished() const override { return server_.finished() || server_.quit_requested(); }
+  bool asked_since_last_report() const override { return server_.asked_since_last_report(); }
+  // --interactive: at the goal (or unreachable) the rig waits for the operator's next goal
+  // or quit; the wait is logged once per goal.
+  bool holds_for_operator() override {
+    if (!interactive_ || server_.quit_requested()) return false;
+    if (server_.finished() && !announced_ && log_)
+      std::fprintf(log_, "[plan] %s; interactive: waiting for the operator's next goal (goal X,Y,D) or quit\n",
+                   planner_.status() == PlannerStatus::AtGoal ? ("goal reached: " + route::to_string(planner_.present_state())).c_str()
+                                                              : ("goal unreachable: " + planner_.unreachable_reason()).c_str());
+    announced_ = server_.finished();
+    return true;
+  }
+
+ private:
+  Planner& planner_;
+  PlannerLinkServer& server_;
+  link::ThreadedHostLink& host_;
+  Console* console_;  // nullptr without --console
+  bool interactive_;
+  std::FILE* log_;
+  bool announced_ = false;  // interactive: this goal's end was logged
+};
 
 }  // namespace
 
@@ -212,10 +258,8 @@ int run_serve_command(const std::vector<std::string>& args) {
     auto h = HistoryMap::parse(initial_history_text(replay), o.journal_path);
     if (auto* e = std::get_if<route::MapError>(&h)) return bad(e->to_string());
     history = std::get<HistoryMap>(std::move(h));
-  } else if (!o.history_path.empty()) {
-    auto h = HistoryMap::load(o.history_path);
-    if (auto* e = std::get_if<route::MapError>(&h)) return bad(e->to_string());
-    history = std::get<HistoryMap>(std::move(h));
+  } else if (auto err = load_start_history(o.history_path, history)) {
+    return bad(*err);
   }
   if (o.interactive && !o.console.on())
     return bad("--interactive needs --console: the next goal and quit come from the operator");
@@ -227,8 +271,7 @@ int run_serve_command(const std::vector<std::string>& args) {
   std::unique_ptr<Console> console;
   if (o.console.on()) {
     console = std::make_unique<Console>();
-    if (auto err = start_console(o, std::get<route::RouteMap>(loaded), *console)) return bad(*err);
-    if (log) std::fprintf(log, "[plan] console: %s (its token: %s)\n", console->http.url().c_str(), console->token_file.c_str());
+    if (auto err = start_console(o, std::get<route::RouteMap>(loaded), *console, log)) return bad(*err);
   }
   Planner planner(std::get<route::RouteMap>(std::move(loaded)), std::move(history), o.config);
   PlannerLinkServer server(planner, o.journal_path.empty() ? nullptr : &journal, log);
@@ -245,65 +288,30 @@ int run_serve_command(const std::vector<std::string>& args) {
   server.attach(host->session());
   host->start();
   server.set_interactive(o.interactive);
-  bool announced = false;  // interactive: this goal's end was logged
 
   util::catch_stop_signals();
   const std::uint64_t t0 = link::monotonic_now_us();
-  std::uint64_t last_status = t0;
-  std::size_t history_saved = planner.history().entries().size();
   if (log) std::fprintf(log, "[plan] serving on %s (node %d, epoch %u%s)\n", o.iface.c_str(), o.node, host->epoch(),
                         auth ? ", authenticated" : "");
+  OneRobotRun run(planner, server, *host, console.get(), o.interactive, log);
+  const ServeEnd end = serve_loop(run, {.command = "planning_host serve", .tag = "[plan]", .history_path = o.history_path,
+                                        .timeout_s = o.timeout_s, .log = log, .console = console ? &console->hub : nullptr},
+                                  t0);
   const char* outcome = "timeout";
   int status = code(ExitStatus::NotDone);
-  while (!util::stop_requested()) {
-    host->deliver(20'000);
-    const std::uint64_t now = link::monotonic_now_us();
-    if (console) take_operator_commands(console->hub, [&server](const OperatorCommand& c) { return server.operate(c); });
-    server.pump(now);
-    if (console) {
-      if (console->truth) console->view.set_truth(console->truth->latest());
-      console->view.update(planner, server, &host->session(), now, console->hub);
-    }
-    if (!o.history_path.empty() && planner.history().entries().size() != history_saved) {
-      if (auto err = planner.history().save(o.history_path)) std::cerr << "planning_host serve: " << *err << "\n";
-      history_saved = planner.history().entries().size();
-    }
-    if (log && now - last_status >= 1'000'000) {
-      std::fprintf(log, "[plan] status: %s\n", server.status_line().c_str());
-      last_status = now;
-    }
-    if (o.interactive && !server.quit_requested()) {
-      if (server.finished() && !announced && log)
-        std::fprintf(log, "[plan] %s; interactive: waiting for the operator's next goal (goal X,Y,D) or quit\n",
-                     planner.status() == PlannerStatus::AtGoal ? ("goal reached: " + route::to_string(planner.present_state())).c_str()
-                                                               : ("goal unreachable: " + planner.unreachable_reason()).c_str());
-      announced = server.finished();
-      continue;  // no timeout while the rig waits for its operator
-    }
-    if (server.finished() || server.quit_requested()) {
-      // Stay until the control host has asked for more after its last report (it then
-      // holds nothing; leaving earlier leaves it repeating that request to nobody), at most
-      // PlannerLinkServer::kLastRequestWait_us; then let the last acknowledgements go out before leaving the bus.
-      for (const std::uint64_t end = now + PlannerLinkServer::kLastRequestWait_us; !server.asked_since_last_report() && link::monotonic_now_us() < end;)
-        host->deliver(20'000);
-      host->deliver_for(300'000);
-      const bool goal = planner.status() == PlannerStatus::AtGoal;
-      const bool unreachable = planner.status() == PlannerStatus::Unreachable;
-      outcome = goal ? "goal" : unreachable ? "unreachable" : "quit";
-      status = code(goal ? ExitStatus::Ok : unreachable ? ExitStatus::Unreachable : ExitStatus::NotDone);
-      if (log) std::fprintf(log, "[plan] %s%s\n", goal ? ("goal reached: " + route::to_string(planner.present_state())).c_str()
-                                                 : unreachable ? ("goal unreachable: " + planner.unreachable_reason()).c_str()
-                                                               : ("the operator quit at " + route::to_string(planner.present_state())).c_str(),
-                            server.quit_requested() ? " (the operator quit)" : "");
-      break;
-    }
-    if (static_cast<double>(now - t0) > o.timeout_s * 1e6) {
-      std::cerr << "planning_host serve: no goal after " << o.timeout_s << " s (" << server.status_line() << ")\n";
-      break;
-    }
+  if (end == ServeEnd::Finished) {
+    const bool goal = planner.status() == PlannerStatus::AtGoal;
+    const bool unreachable = planner.status() == PlannerStatus::Unreachable;
+    outcome = goal ? "goal" : unreachable ? "unreachable" : "quit";
+    status = code(goal ? ExitStatus::Ok : unreachable ? ExitStatus::Unreachable : ExitStatus::NotDone);
+    if (log) std::fprintf(log, "[plan] %s%s\n", goal ? ("goal reached: " + route::to_string(planner.present_state())).c_str()
+                                               : unreachable ? ("goal unreachable: " + planner.unreachable_reason()).c_str()
+                                                             : ("the operator quit at " + route::to_string(planner.present_state())).c_str(),
+                          server.quit_requested() ? " (the operator quit)" : "");
+  } else if (end == ServeEnd::TimedOut) {
+    std::cerr << "planning_host serve: no goal after " << o.timeout_s << " s (" << server.status_line() << ")\n";
   }
   if (util::stop_requested()) { outcome = "stopped"; status = code(ExitStatus::NotDone); }
-  if (console) console->view.update(planner, server, &host->session(), link::monotonic_now_us() + 1'000'000, console->hub);
   const double elapsed = static_cast<double>(link::monotonic_now_us() - t0) / 1e6;
   if (!o.trace_path.empty()) {
     std::ofstream t(o.trace_path);

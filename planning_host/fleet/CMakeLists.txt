@@ -20,7 +20,7 @@ add_library(rig_fleet_serve fleet_serve.cpp)
 target_link_libraries(rig_fleet_serve PUBLIC rig_fleet rig_planner_link)
 # `planning_host fleet-serve` (fleet_serve_command.hpp).
 add_library(rig_fleet_serve_cli fleet_serve_command.cpp)
-target_link_libraries(rig_fleet_serve_cli PUBLIC rig_fleet_serve PRIVATE rig_fleet_cli rig_fleet_console rig_cli)
+target_link_libraries(rig_fleet_serve_cli PUBLIC rig_fleet_serve PRIVATE rig_serve_loop rig_fleet_cli rig_fleet_console rig_cli)
 target_compile_definitions(rig_fleet_serve_cli PRIVATE RIG_CONSOLE_WEB_DIR="${PROJECT_SOURCE_DIR}/planning_host/console/web")
 
 rig_add_gtest(fleet_serve_test LABEL unit

@@ -18,6 +18,7 @@
 #include "planning_host/fleet/fleet_console.hpp"
 #include "planning_host/fleet/fleet_serve.hpp"
 #include "planning_host/planner_cli.hpp"
+#include "planning_host/serve_loop.hpp"
 #include "util/cli.hpp"
 #include "util/exit_status.hpp"
 #include "util/stop_signal.hpp"
@@ -89,15 +90,46 @@ struct Console : ConsoleEndpoint {
 };
 
 std::optional<std::string> start_console(const Options& o, const route::RouteMap& map, const FleetServer& fleet,
-                                         Console& c) {
+                                         Console& c, std::FILE* log) {
   for (const auto& [name, path] : o.truths) {
     std::size_t i = 0;
     while (i < fleet.size() && fleet.spec(i).name != name) ++i;
     if (i == fleet.size()) return "--console-truth " + name + ":" + path + ": no robot " + name + " in the fleet";
     c.truths.emplace_back(i, std::make_unique<TruthTail>(path));
   }
-  return start_console(o.console, fleet_map_message(map, fleet), c, console_token_beside({o.report_path, o.history_path}));
+  return start_serve_console(o.console, fleet_map_message(map, fleet), c,
+                             console_token_beside({o.report_path, o.history_path}), log, "[fleet]");
 }
+
+// The fleet's run as the serve loop (serve_loop.hpp) drives it.
+class FleetRun final : public ServedRun {
+ public:
+  FleetRun(FleetServer& fleet, link::ThreadedFleetLink& link, Console* console)
+      : fleet_(fleet), link_(link), console_(console) {}
+
+  void deliver(std::uint64_t max_wait_us) override { link_.deliver(max_wait_us); }
+  void deliver_for(std::uint64_t us) override { link_.deliver_for(us); }
+  OperatorAnswer operate(const OperatorCommand& c) override { return fleet_.operate(c); }
+  void pump(std::uint64_t now_us) override { fleet_.pump(now_us); }
+  void take_truth() override {
+    for (const auto& [i, tail] : console_->truths) console_->view.set_truth(i, tail->latest());
+  }
+  void update_console(std::uint64_t now_us) override { console_->view.update(fleet_, &link_, now_us, console_->hub); }
+  const HistoryMap& history() const override { return fleet_.history(); }
+  std::string status_line() const override { return fleet_.status_line(); }
+  bool finished() const override { return fleet_.finished(); }
+  // Every robot's control host still here (not left).
+  bool asked_since_last_report() const override {
+    for (std::size_t i = 0; i < fleet_.size(); ++i)
+      if (!fleet_.left(i) && !fleet_.server(i).asked_since_last_report()) return false;
+    return true;
+  }
+
+ private:
+  FleetServer& fleet_;
+  link::ThreadedFleetLink& link_;
+  Console* console_;  // nullptr without --console
+};
 
 int bad(const std::string& what) {
   std::cerr << "planning_host fleet-serve: " << what << "\n";
@@ -146,11 +178,7 @@ int run_fleet_serve_command(const std::vector<std::string>& args) {
   auto loaded = route::RouteMap::load(o.map_path);
   if (auto* e = std::get_if<route::MapError>(&loaded)) return bad(e->to_string());
   HistoryMap history;
-  if (!o.history_path.empty()) {
-    auto h = HistoryMap::load(o.history_path);
-    if (auto* e = std::get_if<route::MapError>(&h)) return bad(e->to_string());
-    history = std::get<HistoryMap>(std::move(h));
-  }
+  if (auto err = load_start_history(o.history_path, history)) return bad(*err);
   std::vector<FleetRobotSpec> specs;
   for (std::size_t k = 0; k < o.robots.size(); ++k)
     specs.push_back({o.robots[k].name, static_cast<std::uint8_t>(k + 1), o.robots[k].start, o.robots[k].goal});
@@ -162,8 +190,7 @@ int run_fleet_serve_command(const std::vector<std::string>& args) {
   std::unique_ptr<Console> console;
   if (o.console.on()) {
     console = std::make_unique<Console>(fleet);
-    if (auto err = start_console(o, std::get<route::RouteMap>(loaded), fleet, *console)) return bad(*err);
-    if (log) std::fprintf(log, "[fleet] console: %s (its token: %s)\n", console->http.url().c_str(), console->token_file.c_str());
+    if (auto err = start_console(o, std::get<route::RouteMap>(loaded), fleet, *console, log)) return bad(*err);
   }
 
   link::SocketCanTransport can(
@@ -192,58 +219,30 @@ int run_fleet_serve_command(const std::vector<std::string>& args) {
     std::fprintf(log, "[fleet] serving %zu robots on %s (nodes 1..%zu, epoch %u%s)\n", fleet.size(), o.iface.c_str(),
                  fleet.size(), epoch, auth ? ", authenticated" : "");
   const std::uint64_t t0 = link::monotonic_now_us();
-  std::uint64_t last_status = t0;
-  std::size_t history_saved = fleet.history().entries().size();
+  FleetRun run(fleet, *link, console.get());
+  const ServeEnd end = serve_loop(run, {.command = "planning_host fleet-serve", .tag = "[fleet]",
+                                        .history_path = o.history_path, .timeout_s = o.timeout_s, .log = log,
+                                        .console = console ? &console->hub : nullptr},
+                                  t0);
   const char* outcome = "timeout";
   int status = code(ExitStatus::NotDone);
-  while (!util::stop_requested()) {
-    link->deliver(20'000);
-    const std::uint64_t now = link::monotonic_now_us();
-    if (console) take_operator_commands(console->hub, [&fleet](const OperatorCommand& c) { return fleet.operate(c); });
-    fleet.pump(now);
-    if (console) {
-      for (const auto& [i, tail] : console->truths) console->view.set_truth(i, tail->latest());
-      console->view.update(fleet, link.get(), now, console->hub);
+  if (end == ServeEnd::Finished) {
+    bool some_left = false;
+    for (std::size_t i = 0; i < fleet.size(); ++i) some_left = some_left || fleet.left(i);
+    outcome = fleet.unreachable() ? "unreachable" : some_left ? "left" : "goal";
+    status = code(fleet.unreachable() ? ExitStatus::Unreachable : some_left ? ExitStatus::PeerGone : ExitStatus::Ok);
+    if (log) {
+      for (std::size_t i = 0; i < fleet.size(); ++i)
+        std::fprintf(log, "[fleet] robot %s: %s at %s\n", specs[i].name.c_str(),
+                     fleet.at_goal(i) ? "goal reached" : fleet.left(i) ? "left the fleet, last known" : "not at its goal",
+                     route::to_string(fleet.planner(i).present_state()).c_str());
+      if (fleet.unreachable()) std::fprintf(log, "[fleet] %s\n", fleet.unreachable_reason().c_str());
     }
-    if (!o.history_path.empty() && fleet.history().entries().size() != history_saved) {
-      if (auto err = fleet.history().save(o.history_path)) std::cerr << "planning_host fleet-serve: " << *err << "\n";
-      history_saved = fleet.history().entries().size();
-    }
-    if (log && now - last_status >= 1'000'000) {
-      std::fprintf(log, "[fleet] status: %s\n", fleet.status_line().c_str());
-      last_status = now;
-    }
-    if (fleet.finished()) {
-      // As serve: stay until every robot's control host still here has asked for more
-      // after its last report (at most PlannerLinkServer::kLastRequestWait_us), then let the last Acks go out.
-      const auto asked = [&fleet] {
-        for (std::size_t i = 0; i < fleet.size(); ++i)
-          if (!fleet.left(i) && !fleet.server(i).asked_since_last_report()) return false;
-        return true;
-      };
-      for (const std::uint64_t end = now + PlannerLinkServer::kLastRequestWait_us; !asked() && link::monotonic_now_us() < end;) link->deliver(20'000);
-      link->deliver_for(300'000);
-      bool some_left = false;
-      for (std::size_t i = 0; i < fleet.size(); ++i) some_left = some_left || fleet.left(i);
-      outcome = fleet.unreachable() ? "unreachable" : some_left ? "left" : "goal";
-      status = code(fleet.unreachable() ? ExitStatus::Unreachable : some_left ? ExitStatus::PeerGone : ExitStatus::Ok);
-      if (log) {
-        for (std::size_t i = 0; i < fleet.size(); ++i)
-          std::fprintf(log, "[fleet] robot %s: %s at %s\n", specs[i].name.c_str(),
-                       fleet.at_goal(i) ? "goal reached" : fleet.left(i) ? "left the fleet, last known" : "not at its goal",
-                       route::to_string(fleet.planner(i).present_state()).c_str());
-        if (fleet.unreachable()) std::fprintf(log, "[fleet] %s\n", fleet.unreachable_reason().c_str());
-      }
-      break;
-    }
-    if (static_cast<double>(now - t0) > o.timeout_s * 1e6) {
-      std::cerr << "planning_host fleet-serve: not every robot at its goal after " << o.timeout_s << " s ("
-                << fleet.status_line() << ")\n";
-      break;
-    }
+  } else if (end == ServeEnd::TimedOut) {
+    std::cerr << "planning_host fleet-serve: not every robot at its goal after " << o.timeout_s << " s ("
+              << fleet.status_line() << ")\n";
   }
   if (util::stop_requested()) outcome = "stopped";
-  if (console) console->view.update(fleet, link.get(), link::monotonic_now_us() + 1'000'000, console->hub);
   if (!o.report_path.empty())
     write_report(o.report_path, outcome, fleet, *link, auth.has_value(), static_cast<double>(link::monotonic_now_us() - t0) / 1e6);
   return status;
