@@ -12,7 +12,7 @@ rig_add_gtest(pss_test LABEL unit
 add_library(rig_planner
   operator_command.cpp route_domain.cpp pfs_global.cpp decision_graph.cpp dp_search.cpp history_map.cpp estimate.cpp trace.cpp planner.cpp)
 rig_public_headers(rig_planner)
-target_link_libraries(rig_planner PUBLIC rig_pss rig_route)
+target_link_libraries(rig_planner PUBLIC rig_pss rig_route PRIVATE rig_json)
 # Trace events are built with designated initializers; the omitted members have default
 # member initializers, which GCC 12 still warns about.
 target_compile_options(rig_planner PRIVATE -Wno-missing-field-initializers)
@@ -77,6 +77,11 @@ rig_add_gtest(dp_search_test LABEL unit
   SOURCES tests/dp_search_test.cpp
   LIBS rig_planner_sim)
 target_compile_definitions(dp_search_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+
+rig_add_gtest(trace_json_test LABEL unit
+  SOURCES tests/trace_json_test.cpp
+  LIBS rig_planner rig_json)
+target_compile_options(trace_json_test PRIVATE -Wno-missing-field-initializers)
 
 rig_add_gtest(plan_command_test LABEL unit
   SOURCES tests/plan_command_test.cpp

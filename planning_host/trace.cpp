@@ -2,6 +2,8 @@
 
 #include <cstdio>
 
+#include "util/json_text.hpp"
+
 namespace rig::planning {
 
 using route::Cell;
@@ -37,48 +39,100 @@ std::string num(double v) {
   return b;
 }
 
-std::string json_string(std::string_view s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) {
-      char b[8];
-      std::snprintf(b, sizeof b, "\\u%04x", c);
-      out += b;
-      continue;
-    }
-    out += c;
-  }
-  return out + "\"";
+using json::Json;
+
+Json json_state(State s) { return {{"x", s.x}, {"y", s.y}, {"dir", std::string(1, route::dir_letter(s.dir))}}; }
+Json json_cell(Cell c) { return Json::array({c.x, c.y}); }
+Json json_along(int lo, int hi) { return Json::array({lo, hi}); }
+
+Json json_estimate(const StateEstimate& e) {
+  return {{"from", json_state(e.from)}, {"along", json_along(e.along_lo, e.along_hi)}, {"best", json_state(e.best())},
+          {"low", json_state(e.at(e.along_lo))}, {"high", json_state(e.at(e.along_hi))}, {"trusted", e.trusted},
+          {"text", e.to_string()}};
 }
 
-std::string json_state(State s) {
-  return "{\"x\":" + std::to_string(s.x) + ",\"y\":" + std::to_string(s.y) + ",\"dir\":\"" + route::dir_letter(s.dir) + "\"}";
-}
-std::string json_cell(Cell c) { return "[" + std::to_string(c.x) + "," + std::to_string(c.y) + "]"; }
-
-std::string json_estimate(const StateEstimate& e) {
-  return "{\"from\":" + json_state(e.from) + ",\"along\":[" + std::to_string(e.along_lo) + "," +
-         std::to_string(e.along_hi) + "],\"best\":" + json_state(e.best()) + ",\"low\":" + json_state(e.at(e.along_lo)) +
-         ",\"high\":" + json_state(e.at(e.along_hi)) + ",\"trusted\":" + (e.trusted ? "true" : "false") + ",\"text\":" + json_string(e.to_string()) + "}";
+Json json_finding(const HistoryEntry& h) {
+  return {{"cell", json_cell(h.cell)}, {"from", json_state(h.from)}, {"along", json_along(h.along_lo, h.along_hi)},
+          {"reason", route::fail_reason_name(h.reason)}, {"distance_m", json::significant(h.distance_m)},
+          {"when", h.when}, {"source", h.source}};
 }
 
-std::string json_finding(const HistoryEntry& h) {
-  return "{\"cell\":" + json_cell(h.cell) + ",\"from\":" + json_state(h.from) + ",\"along\":[" +
-         std::to_string(h.along_lo) + "," + std::to_string(h.along_hi) + "],\"reason\":" +
-         json_string(route::fail_reason_name(h.reason)) + ",\"distance_m\":" + num(h.distance_m) +
-         ",\"when\":" + json_string(h.when) + ",\"source\":" + json_string(h.source) + "}";
-}
-
-std::string joined(const std::vector<std::string>& words, const char* sep, bool quote) {
+std::string joined(const std::vector<std::string>& words, const char* sep) {
   std::string out;
-  for (const auto& w : words) out += (out.empty() ? "" : sep) + (quote ? json_string(w) : w);
+  for (const auto& w : words) out += (out.empty() ? "" : sep) + w;
   return out;
 }
 
-std::string json_question(const OperatorQuestion& q) {
-  return ",\"id\":" + std::to_string(q.id) + ",\"kind\":" + json_string(q.kind) + ",\"text\":" + json_string(q.text) +
-         ",\"choices\":[" + joined(q.choices, ",", true) + "],\"automatic\":" + json_string(q.automatic);
+Json json_possibility(const RankedPossibility& p) {
+  return {{"rule", p.rule}, {"action", route::action_name(p.action)}, {"state", json_state(p.state)},
+          {"enters", json_cell(p.enters)}, {"reached", json_state(p.reached)},
+          {"score", Json::array({json::significant(p.score.v[0]), json::significant(p.score.v[1]),
+                                 json::significant(p.score.v[2])})}};
+}
+
+// The event's fields after seq and type, in TRACE.md's order.
+void add_fields(const TraceEvent& e, Json& o) {
+  switch (e.type) {
+    case TraceType::Possibilities: {
+      o["state"] = json_state(e.state);
+      o["subgoal"] = json_state(e.other.value_or(e.state));
+      Json ranked = Json::array();
+      for (const auto& p : e.ranked) ranked.push_back(json_possibility(p));
+      o["ranked"] = std::move(ranked);
+      break;
+    }
+    case TraceType::DeqPPush:
+      o["state"] = json_state(e.state);
+      o["action"] = e.action ? Json(route::action_name(*e.action)) : Json(nullptr);
+      o["from"] = e.other ? json_state(*e.other) : Json(nullptr);
+      break;
+    case TraceType::Transfer:
+      o["id"] = e.id;
+      o["state"] = json_state(e.state);
+      o["action"] = route::action_name(*e.action);
+      o["target"] = json_state(e.other.value_or(e.state));
+      break;
+    case TraceType::Exec:
+      o["id"] = e.id;
+      o["state"] = json_state(e.state);
+      o["action"] = route::action_name(*e.action);
+      o["result"] = e.ok ? "ok" : "fail";
+      o["reason"] = route::fail_reason_name(e.report.reason);
+      o["last_decision_point"] = json_cell(e.report.last_decision_point);
+      o["heading"] = std::string(1, route::dir_letter(e.report.heading));
+      o["distance_m"] = json::significant(e.report.distance_since_dp_m);
+      o["position_trusted"] = e.report.position_trusted;
+      break;
+    case TraceType::Estimate: o["estimate"] = json_estimate(*e.estimate); break;
+    case TraceType::History: o["finding"] = json_finding(*e.finding); break;
+    case TraceType::Backtrack: o["state"] = json_state(e.state); break;
+    case TraceType::Cancel:
+      o["id"] = e.id;
+      o["note"] = e.note;
+      break;
+    case TraceType::Replan:
+      o["state"] = json_state(e.state);
+      o["note"] = e.note;
+      break;
+    case TraceType::Operator: o["note"] = e.note; break;
+    case TraceType::Goal: o["state"] = json_state(e.state); break;
+    case TraceType::Unreachable: o["note"] = e.note; break;
+    case TraceType::Question:
+      o["state"] = json_state(e.state);
+      o["id"] = e.question->id;
+      o["kind"] = e.question->kind;
+      o["text"] = e.question->text;
+      o["choices"] = e.question->choices;
+      o["automatic"] = e.question->automatic;
+      break;
+    case TraceType::Answer:
+      o["id"] = e.question->id;
+      o["kind"] = e.question->kind;
+      o["choice"] = e.note;
+      o["automatic"] = e.question->automatic;
+      o["state"] = json_state(e.state);
+      break;
+  }
 }
 
 }  // namespace
@@ -123,7 +177,7 @@ std::string to_text(const TraceEvent& e) {
     case TraceType::Unreachable: t += e.note; break;
     case TraceType::Question:
       t += "#" + std::to_string(e.question->id) + " (" + e.question->kind + ") " + e.question->text + "; choices: " +
-           joined(e.question->choices, ", ", false);
+           joined(e.question->choices, ", ");
       break;
     case TraceType::Answer: t += "#" + std::to_string(e.question->id) + " " + e.note; break;
   }
@@ -131,55 +185,12 @@ std::string to_text(const TraceEvent& e) {
 }
 
 std::string to_json(const std::vector<TraceEvent>& events) {
+  // One event per line (compact), as TRACE.md shows them.
   std::string out = "[\n";
   for (std::size_t i = 0; i < events.size(); ++i) {
-    const TraceEvent& e = events[i];
-    std::string o = "{\"seq\":" + std::to_string(i) + ",\"type\":\"" + std::string(trace_type_name(e.type)) + "\"";
-    switch (e.type) {
-      case TraceType::Possibilities:
-        o += ",\"state\":" + json_state(e.state) + ",\"subgoal\":" + json_state(e.other.value_or(e.state)) + ",\"ranked\":[";
-        for (std::size_t k = 0; k < e.ranked.size(); ++k) {
-          const auto& p = e.ranked[k];
-          o += std::string(k ? "," : "") + "{\"rule\":" + json_string(p.rule) + ",\"action\":" +
-               json_string(route::action_name(p.action)) + ",\"state\":" + json_state(p.state) + ",\"enters\":" +
-               json_cell(p.enters) + ",\"reached\":" + json_state(p.reached) + ",\"score\":[" + num(p.score.v[0]) + "," +
-               num(p.score.v[1]) + "," + num(p.score.v[2]) + "]}";
-        }
-        o += "]";
-        break;
-      case TraceType::DeqPPush:
-        o += ",\"state\":" + json_state(e.state) + ",\"action\":" +
-             (e.action ? json_string(route::action_name(*e.action)) : "null") + ",\"from\":" +
-             (e.other ? json_state(*e.other) : "null");
-        break;
-      case TraceType::Transfer:
-        o += ",\"id\":" + std::to_string(e.id) + ",\"state\":" + json_state(e.state) + ",\"action\":" +
-             json_string(route::action_name(*e.action)) + ",\"target\":" + json_state(e.other.value_or(e.state));
-        break;
-      case TraceType::Exec:
-        o += ",\"id\":" + std::to_string(e.id) + ",\"state\":" + json_state(e.state) + ",\"action\":" +
-             json_string(route::action_name(*e.action)) + ",\"result\":\"" + (e.ok ? "ok" : "fail") + "\",\"reason\":" +
-             json_string(route::fail_reason_name(e.report.reason)) + ",\"last_decision_point\":" +
-             json_cell(e.report.last_decision_point) + ",\"heading\":\"" + route::dir_letter(e.report.heading) +
-             "\",\"distance_m\":" + num(e.report.distance_since_dp_m) +
-             ",\"position_trusted\":" + (e.report.position_trusted ? "true" : "false");
-        break;
-      case TraceType::Estimate: o += ",\"estimate\":" + json_estimate(*e.estimate); break;
-      case TraceType::History: o += ",\"finding\":" + json_finding(*e.finding); break;
-      case TraceType::Backtrack: o += ",\"state\":" + json_state(e.state); break;
-      case TraceType::Cancel: o += ",\"id\":" + std::to_string(e.id) + ",\"note\":" + json_string(e.note); break;
-      case TraceType::Replan: o += ",\"state\":" + json_state(e.state) + ",\"note\":" + json_string(e.note); break;
-      case TraceType::Operator: o += ",\"note\":" + json_string(e.note); break;
-      case TraceType::Goal: o += ",\"state\":" + json_state(e.state); break;
-      case TraceType::Unreachable: o += ",\"note\":" + json_string(e.note); break;
-      case TraceType::Question: o += ",\"state\":" + json_state(e.state) + json_question(*e.question); break;
-      case TraceType::Answer:
-        o += ",\"id\":" + std::to_string(e.question->id) + ",\"kind\":" + json_string(e.question->kind) +
-             ",\"choice\":" + json_string(e.note) + ",\"automatic\":" + json_string(e.question->automatic) +
-             ",\"state\":" + json_state(e.state);
-        break;
-    }
-    out += "  " + o + "}" + (i + 1 < events.size() ? ",\n" : "\n");
+    Json o = {{"seq", i}, {"type", trace_type_name(events[i].type)}};
+    add_fields(events[i], o);
+    out += "  " + json::text(o) + (i + 1 < events.size() ? ",\n" : "\n");
   }
   return out + "]\n";
 }

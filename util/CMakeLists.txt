@@ -31,3 +31,18 @@ target_link_libraries(rig_png PRIVATE PNG::PNG)
 rig_add_gtest(png_file_test LABEL unit
   SOURCES tests/png_file_test.cpp
   LIBS rig_png PNG::PNG)
+
+# rig_json: json_text.hpp, how the rig's JSON documents (traces, run reports, statistics)
+# are built (nlohmann's ordered_json, Debian's nlohmann-json3-dev) and made text. Only for
+# the commands and the planner: the real-time code links no JSON. Without nlohmann the
+# layers below the hosts still configure and build.
+find_package(nlohmann_json 3 QUIET)
+if(nlohmann_json_FOUND)
+  add_library(rig_json INTERFACE)
+  rig_public_headers(rig_json)
+  target_link_libraries(rig_json INTERFACE nlohmann_json::nlohmann_json)
+
+  rig_add_gtest(json_text_test LABEL unit
+    SOURCES tests/json_text_test.cpp
+    LIBS rig_json)
+endif()
