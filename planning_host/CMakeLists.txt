@@ -37,9 +37,19 @@ rig_add_gtest(serve_loop_test LABEL unit
   SOURCES tests/serve_loop_test.cpp
   LIBS rig_serve_loop rig_util)
 
+# `planning_host serve --report` (serve_report.hpp).
+add_library(rig_serve_report serve_report.cpp)
+target_link_libraries(rig_serve_report PUBLIC rig_planner_link PRIVATE rig_json)
+
+rig_add_gtest(serve_report_test LABEL unit
+  SOURCES tests/serve_report_test.cpp
+  LIBS rig_serve_report rig_json)
+target_compile_definitions(serve_report_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+target_compile_options(serve_report_test PRIVATE -Wno-missing-field-initializers)
+
 # `planning_host serve`: the link server's loop, with the console beside it.
 add_library(rig_planner_serve serve_command.cpp)
-target_link_libraries(rig_planner_serve PUBLIC rig_planner_link PRIVATE rig_serve_loop rig_console rig_route_cli)
+target_link_libraries(rig_planner_serve PUBLIC rig_planner_link PRIVATE rig_serve_loop rig_serve_report rig_console rig_route_cli)
 target_compile_options(rig_planner_serve PRIVATE -Wno-missing-field-initializers)
 target_compile_definitions(rig_planner_serve PRIVATE RIG_CONSOLE_WEB_DIR="${CMAKE_CURRENT_SOURCE_DIR}/console/web")
 

@@ -14,6 +14,7 @@
 #include "planning_host/planner.hpp"
 #include "planning_host/planner_cli.hpp"
 #include "planning_host/serve_loop.hpp"
+#include "planning_host/serve_report.hpp"
 #include "route/route_cli.hpp"
 #include "util/exit_status.hpp"
 #include "util/stop_signal.hpp"
@@ -98,84 +99,6 @@ void add_serve_options(CLI::App& app, ServeOptions& o) {
                  "simulator's true pose as 'truth', beside the planner's belief, and the real\n"
                  "world's edits in a 'world' panel")
       ->type_name("FILE");
-}
-
-std::string json_escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) { o += ' '; continue; }
-    o += c;
-  }
-  return o;
-}
-
-void write_transport(std::ostream& o, const link::SocketCanCounters& t) {
-  o << "  \"transport\": {\"frames_sent\": " << t.frames_sent << ", \"send_would_block\": " << t.send_would_block
-    << ", \"send_failed\": " << t.send_failed << ", \"receive_failed\": " << t.receive_failed
-    << ", \"frames_received\": " << t.frames_received << ", \"error_frames\": " << t.error_frames_received
-    << ", \"error_classes\": {";
-  bool first = true;
-  for (std::size_t i = 0; i < link::kCanErrorClassCount; ++i) {
-    if (!t.error_classes[i]) continue;
-    o << (first ? "" : ", ") << "\"" << link::can_error_class_name(static_cast<link::CanErrorClass>(i))
-      << "\": " << t.error_classes[i];
-    first = false;
-  }
-  o << "}, \"controller_rx_overflows\": " << t.controller_rx_overflows
-    << ", \"dropped_by_kernel\": " << t.dropped_by_kernel << "},\n";
-}
-
-void write_report(const std::string& path, const char* outcome, const Planner& planner,
-                  const PlannerLinkServer& server, const link::Session& session,
-                  const link::SocketCanCounters& transport, double elapsed_s) {
-  std::ofstream o(path);
-  const auto& s = server.stats();
-  const link::SessionSnapshot snap = session.snapshot();
-  const auto& c = snap.counters;
-  o << "{\n  \"outcome\": \"" << outcome << "\",\n"
-    << "  \"goal\": \"" << route::to_string(planner.goal()) << "\",\n"
-    << "  \"present\": \"" << route::to_string(planner.present_state()) << "\",\n"
-    << "  \"elapsed_s\": " << elapsed_s << ",\n"
-    << "  \"unreachable_reason\": \"" << json_escape(planner.unreachable_reason()) << "\",\n"
-    << "  \"planner\": {\"requests\": " << s.requests << ", \"assigns_sent\": " << s.assigns_sent
-    << ", \"assigns_resent\": " << s.assigns_resent << ", \"reports\": " << s.reports
-    << ", \"failures\": " << s.failures << ", \"duplicate_reports\": " << s.duplicate_reports
-    << ", \"cancels_sent\": " << s.cancels_sent << ", \"cancelled\": " << s.cancelled
-    << ", \"peer_restarts\": " << s.peer_restarts << ", \"resyncs\": " << s.resyncs
-    << ", \"global_expansions\": " << planner.global_expansions() << "},\n"
-    << "  \"history\": [";
-  bool first = true;
-  for (const auto& h : planner.history().entries()) {
-    o << (first ? "" : ", ") << "{\"x\": " << h.cell.x << ", \"y\": " << h.cell.y
-      << ", \"from\": \"" << route::to_string(h.from) << "\", \"along\": [" << h.along_lo << ", "
-      << h.along_hi << "], \"reason\": \"" << route::fail_reason_name(h.reason) << "\"}";
-    first = false;
-  }
-  o << "],\n";
-  write_transport(o, transport);
-  o << "  \"wire_ids\": {";
-  first = true;
-  for (const auto& [id, wire] : server.wire_ids()) {
-    o << (first ? "" : ", ") << "\"" << id << "\": " << wire;
-    first = false;
-  }
-  o << "},\n  \"link\": {\"frames_sent\": " << c.frames_sent
-    << ", \"frames_retransmitted\": " << c.frames_retransmitted
-    << ", \"frames_received\": " << c.frames_received
-    << ", \"messages_delivered\": " << c.messages_delivered
-    << ", \"duplicates_dropped\": " << c.duplicates_dropped
-    << ", \"link_up\": " << c.link_up << ", \"link_down\": " << c.link_down
-    << ", \"peer_restarts\": " << c.peer_restarts << ", \"auth_sent\": " << c.auth_sent
-    << ", \"auth_verified\": " << c.auth_verified << ", \"frame_errors\": {";
-  first = true;
-  for (std::size_t i = 1; i < link::kFrameErrorCount; ++i) {
-    if (!c.frame_errors[i]) continue;
-    o << (first ? "" : ", ") << "\"" << link::frame_error_name(static_cast<link::FrameError>(i))
-      << "\": " << c.frame_errors[i];
-    first = false;
-  }
-  o << "}}\n}\n";
 }
 
 // The console (console_cli.hpp) and what the planner's thread keeps for it.
@@ -319,7 +242,8 @@ int run_serve_command(const std::vector<std::string>& args) {
   }
   if (log) std::fprintf(log, "[plan] transport counters: %s\n", link::describe_socketcan_counters(host->transport_counters()).c_str());
   if (!o.report_path.empty())
-    write_report(o.report_path, outcome, planner, server, host->session(), host->transport_counters(), elapsed);
+    std::ofstream(o.report_path) << serve_report_json(outcome, planner, server, host->session().snapshot(),
+                                                      host->transport_counters(), elapsed);
   return status;
 }
 

@@ -16,8 +16,8 @@ rig_add_gtest(fleet_test LABEL unit
 target_compile_definitions(fleet_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
 
 # The planning host driving several robots over one FleetLink (fleet_serve.hpp).
-add_library(rig_fleet_serve fleet_serve.cpp)
-target_link_libraries(rig_fleet_serve PUBLIC rig_fleet rig_planner_link)
+add_library(rig_fleet_serve fleet_serve.cpp fleet_report.cpp)
+target_link_libraries(rig_fleet_serve PUBLIC rig_fleet rig_planner_link PRIVATE rig_json)
 # `planning_host fleet-serve` (fleet_serve_command.hpp).
 add_library(rig_fleet_serve_cli fleet_serve_command.cpp)
 target_link_libraries(rig_fleet_serve_cli PUBLIC rig_fleet_serve PRIVATE rig_serve_loop rig_fleet_cli rig_fleet_console rig_cli)

@@ -16,6 +16,7 @@
 #include "planning_host/console/truth_tail.hpp"
 #include "planning_host/fleet/fleet_command.hpp"
 #include "planning_host/fleet/fleet_console.hpp"
+#include "planning_host/fleet/fleet_report.hpp"
 #include "planning_host/fleet/fleet_serve.hpp"
 #include "planning_host/planner_cli.hpp"
 #include "planning_host/serve_loop.hpp"
@@ -136,32 +137,6 @@ int bad(const std::string& what) {
   return kBadInput;
 }
 
-void write_report(const std::string& path, const char* outcome, const FleetServer& fleet, const link::FleetSessions& link,
-                  bool authenticated, double elapsed_s) {
-  std::ofstream o(path);
-  o << "{\n  \"outcome\": \"" << outcome << "\",\n  \"elapsed_s\": " << elapsed_s
-    << ",\n  \"authenticated\": " << (authenticated ? "true" : "false")
-    << ",\n  \"fleet_plans\": " << fleet.stats().plans << ",\n  \"steps_started\": " << fleet.stats().steps_started
-    << ",\n  \"waits_for_others\": " << fleet.stats().waits_for_others
-    << ",\n  \"findings_shared\": " << fleet.stats().findings_shared << ",\n  \"leaves\": " << fleet.stats().leaves
-    << ",\n  \"rejoins\": " << fleet.stats().rejoins << ",\n  \"robots\": [";
-  for (std::size_t i = 0; i < fleet.size(); ++i) {
-    const FleetRobotSpec& s = fleet.spec(i);
-    const auto& st = fleet.server(i).stats();
-    const link::Session* ep = link.session(s.node);
-    const link::LinkCounters c = ep ? ep->snapshot().counters : link::LinkCounters{};
-    o << (i ? ",\n" : "\n") << "    {\"name\": \"" << s.name << "\", \"node\": " << int{s.node} << ", \"goal\": \""
-      << to_string(s.goal) << "\", \"at_goal\": " << (fleet.at_goal(i) ? "true" : "false") << ", \"present\": \""
-      << route::to_string(fleet.planner(i).present_state()) << "\", \"reports\": " << st.reports
-      << ", \"left\": " << (fleet.left(i) ? "true" : "false") << ", \"failures\": " << st.failures
-      << ", \"peer_restarts\": " << st.peer_restarts
-      << ", \"frames_retransmitted\": " << c.frames_retransmitted << ", \"auth_sent\": " << c.auth_sent
-      << ", \"auth_verified\": " << c.auth_verified
-      << ", \"bad_mac\": " << c.frame_errors[static_cast<std::size_t>(link::FrameError::BadMac)]
-      << ", \"in_conflict\": " << (link.in_conflict(s.node) ? "true" : "false") << "}";
-  }
-  o << "\n  ]\n}\n";
-}
 
 }  // namespace
 
@@ -244,7 +219,8 @@ int run_fleet_serve_command(const std::vector<std::string>& args) {
   }
   if (util::stop_requested()) outcome = "stopped";
   if (!o.report_path.empty())
-    write_report(o.report_path, outcome, fleet, *link, auth.has_value(), static_cast<double>(link::monotonic_now_us() - t0) / 1e6);
+    std::ofstream(o.report_path) << fleet_report_json(outcome, fleet, *link, auth.has_value(),
+                                                      static_cast<double>(link::monotonic_now_us() - t0) / 1e6);
   return status;
 }
 

@@ -24,6 +24,7 @@
 #include <nlohmann/json.hpp>
 
 #include "planning_host/fleet/fleet_console.hpp"
+#include "planning_host/fleet/fleet_report.hpp"
 #include "planning_host/fleet/fleet_serve.hpp"
 #include "planning_host/sim_executor.hpp"
 #include "util/fleet_colours.hpp"
@@ -635,6 +636,58 @@ TEST(FleetConsole, HistoryAndNamesThatAreNotUtf8DoNotThrow) {
   EXPECT_EQ(s["robots"][0]["name"], "a\xef\xbf\xbd");
   ASSERT_EQ(s["fleet"]["history"].size(), 1u);
   EXPECT_EQ(s["fleet"]["history"][0]["when"], "\xef\xbf\xbd\xef\xbf\xbd");
+}
+
+// fleet-serve --report without links (every robot's session absent, node 2 claimed twice).
+struct NoSessions final : link::FleetSessions {
+  const link::Session* session(std::uint8_t) const override { return nullptr; }
+  bool in_conflict(std::uint8_t node) const override { return node == 2; }
+};
+
+// What the report was before it was built with nlohmann, for the crossing fleet at its
+// start, byte for byte (the layout, not the content, has changed since: nlohmann's indentation).
+const char* const kFleetReport = R"json({
+  "outcome": "goal",
+  "elapsed_s": 3.14159,
+  "authenticated": true,
+  "fleet_plans": 1,
+  "steps_started": 0,
+  "waits_for_others": 0,
+  "findings_shared": 0,
+  "leaves": 0,
+  "rejoins": 0,
+  "robots": [
+    {"name": "a", "node": 1, "goal": "(15,15)", "at_goal": false, "present": "S(3,3,E)", "reports": 0, "left": false, "failures": 0, "peer_restarts": 0, "frames_retransmitted": 0, "auth_sent": 0, "auth_verified": 0, "bad_mac": 0, "in_conflict": false},
+    {"name": "b", "node": 2, "goal": "(3,15)", "at_goal": false, "present": "S(15,3,W)", "reports": 0, "left": false, "failures": 0, "peer_restarts": 0, "frames_retransmitted": 0, "auth_sent": 0, "auth_verified": 0, "bad_mac": 0, "in_conflict": true},
+    {"name": "c", "node": 3, "goal": "(9,3)", "at_goal": false, "present": "S(9,15,N)", "reports": 0, "left": false, "failures": 0, "peer_restarts": 0, "frames_retransmitted": 0, "auth_sent": 0, "auth_verified": 0, "bad_mac": 0, "in_conflict": false}
+  ]
+}
+)json";
+
+TEST(FleetReport, FieldsOrderAndNumbersAsTheCommandWroteThem) {
+  FleetServer fleet(etl1975(), HistoryMap{}, specs_of(crossing()), PlannerConfig{}, nullptr, [] { return std::string("t"); });
+  ASSERT_FALSE(fleet.begin());
+  const std::string text = fleet_report_json("goal", fleet, NoSessions{}, true, 3.14159265);
+  const nlohmann::ordered_json got = nlohmann::ordered_json::parse(text, nullptr, false);
+  ASSERT_FALSE(got.is_discarded()) << text;
+  EXPECT_EQ(got, nlohmann::ordered_json::parse(kFleetReport)) << text;  // the order of the fields too
+}
+
+// A robot's name comes from the command line (--robot NAME:...): it was written into the
+// report unescaped, so a quote or a backslash in it made the report invalid JSON, and bytes
+// that are not UTF-8 made it unreadable to check_fleet.py.
+TEST(FleetReport, ARobotsNameIsEscaped) {
+  auto specs = specs_of(crossing());
+  specs[0].name = "a \"quoted\" \\ name";
+  specs[1].name = "b\xc3";  // cut mid-character
+  FleetServer fleet(etl1975(), HistoryMap{}, specs, PlannerConfig{}, nullptr, [] { return std::string("t"); });
+  ASSERT_FALSE(fleet.begin());
+  const std::string text = fleet_report_json("goal", fleet, NoSessions{}, false, 1.0);
+  const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+  ASSERT_FALSE(j.is_discarded()) << text;
+  EXPECT_EQ(j["robots"][0]["name"], "a \"quoted\" \\ name");
+  EXPECT_EQ(j["robots"][1]["name"], "b\xef\xbf\xbd");
+  EXPECT_EQ(j["robots"][2]["name"], specs[2].name);
 }
 }  // namespace
 }  // namespace rig::planning::fleet
