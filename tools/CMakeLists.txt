@@ -11,11 +11,11 @@ target_link_libraries(link_demo PRIVATE rig_link_tools rig_cli)
 add_executable(candecode candecode.cpp)
 target_link_libraries(candecode PRIVATE rig_link rig_cli nlohmann_json::nlohmann_json)
 add_executable(canflood canflood.cpp)
-target_link_libraries(canflood PRIVATE rig_link rig_cli)
+target_link_libraries(canflood PRIVATE rig_link rig_cli rig_json)
 add_executable(canforge canforge.cpp)
 target_link_libraries(canforge PRIVATE rig_link rig_cli nlohmann_json::nlohmann_json)
 add_executable(bench_link bench_link.cpp)
-target_link_libraries(bench_link PRIVATE rig_link_tools rig_cli Threads::Threads)
+target_link_libraries(bench_link PRIVATE rig_link_tools rig_cli rig_json Threads::Threads)
 # The bench's bus-time formula against hand-computed CAN FD frame lengths.
 rig_add_gtest(bench_support_test LABEL unit SOURCES tests/bench_support_test.cpp LIBS rig_link_tools)
 # ---- end link-can

@@ -32,6 +32,7 @@
 #include "tools/bench_support.hpp"
 #include "tools/link_print.hpp"
 #include "util/cli.hpp"
+#include "util/json_text.hpp"
 
 namespace {
 
@@ -423,25 +424,84 @@ double fd_bus_kBps(const Phase& p, std::size_t size, bool worst) {
   return us > 0 ? static_cast<double>(size) / us * 1e3 : 0.0;
 }
 
-std::string json_escape(const std::string& in) {
-  std::string o;
-  for (char c : in) {
-    if (c == '"' || c == '\\') {
-      o += '\\';
-      o += c;
-    } else if (c == '\n') {
-      o += "\\n";
-    } else if (static_cast<unsigned char>(c) >= 0x20) {
-      o += c;
-    }
-  }
-  return o;
-}
-
 std::string fmt(double v, int prec = 1) {
   char b[64];
   std::snprintf(b, sizeof b, "%.*f", prec, v);
   return b;
+}
+
+// The results in PREFIX.json. Round trips in [us], transfers in [s] (each phase's "unit");
+// numbers to 6 significant digits.
+struct Results {
+  std::string iface, peer_iface;
+  bool in_vm = false;
+  std::size_t size = 0;
+  std::uint64_t retransmitted = 0, window_full = 0;
+  std::string link_error;
+  rig::bench::Summary raw_interleaved;
+  const std::vector<Phase>* phases = nullptr;
+  const std::vector<Phase>* loss = nullptr;
+  std::string loss_error;
+  const std::vector<Phase>* fd = nullptr;
+  std::string fd_error;
+};
+
+std::string results_json(const Results& r) {
+  using rig::json::Json;
+  using rig::json::significant;
+  Json phases = Json::array();
+  for (std::size_t i = 0; i < r.phases->size(); ++i) {
+    const Phase& p = (*r.phases)[i];
+    phases.push_back({{"name", p.name},
+                      {"unit", i >= kFirstTransfer ? "s" : "us"},
+                      {"n", p.s.n},
+                      {"median", significant(p.s.median)},
+                      {"p99", significant(p.s.p99)},
+                      {"min", significant(p.s.min)},
+                      {"max", significant(p.s.max)},
+                      {"mean", significant(p.s.mean)},
+                      {"frames_per_op", significant(p.frames_per_op)},
+                      {"payload_bytes_per_op", significant(p.payload_per_op)},
+                      {"bus_bits_worst_per_op", significant(p.bits_worst_per_op)},
+                      {"bus_bits_nominal_per_op", significant(p.bits_nominal_per_op)},
+                      {"monitor_dropped", p.dropped},
+                      {"failure", p.failure}});
+  }
+  Json loss = Json::array();
+  for (const Phase& p : *r.loss)
+    loss.push_back({{"name", p.name},
+                    {"n", p.s.n},
+                    {"median", significant(p.s.median)},
+                    {"p99", significant(p.s.p99)},
+                    {"frames_per_op", significant(p.frames_per_op)},
+                    {"failure", p.failure}});
+  Json fd = Json::array();
+  for (const Phase& p : *r.fd)
+    fd.push_back({{"name", p.name},
+                  {"n", p.s.n},
+                  {"median", significant(p.s.median)},
+                  {"p99", significant(p.s.p99)},
+                  {"frames_per_op", significant(p.frames_per_op)},
+                  {"bus_us_per_op_500k_2M",
+                   Json::array({significant(fd_bus_us_per_op(p, false)), significant(fd_bus_us_per_op(p, true))})},
+                  {"failure", p.failure}});
+  const Json doc = {{"interface", r.iface},
+                    {"peer_interface", r.peer_iface},
+                    {"in_vm", r.in_vm},
+                    {"message_bytes", r.size},
+                    {"link_retransmissions", r.retransmitted},
+                    {"link_window_full", r.window_full},
+                    {"link_error", r.link_error},
+                    {"raw_interleaved",
+                     {{"n", r.raw_interleaved.n},
+                      {"median", significant(r.raw_interleaved.median)},
+                      {"p99", significant(r.raw_interleaved.p99)}}},
+                    {"phases", std::move(phases)},
+                    {"loss_phases", std::move(loss)},
+                    {"loss_error", r.loss_error},
+                    {"fd_phases", std::move(fd)},
+                    {"fd_error", r.fd_error}};
+  return rig::json::text(doc, 2) + "\n";
 }
 
 }  // namespace
@@ -547,15 +607,10 @@ int main(int argc, char** argv) {
   }
 
   const bool in_vm = std::getenv("CANVM") != nullptr;
-  std::ostringstream txt, js;
+  std::ostringstream txt;
   txt << "bench-link on " << iface << (peer_iface != iface ? " <-> " + peer_iface : std::string()) << (in_vm ? " (inside tools/canvm: QEMU TCG, hpet clock; "
                                                "compare ratios, not absolute times)" : "")
       << "\n\nround trip [us]                        n  median     p99     min     max  frames/op\n";
-  js << "{\n  \"interface\": \"" << iface << "\",\n  \"peer_interface\": \"" << peer_iface << "\",\n  \"in_vm\": " << (in_vm ? "true" : "false")
-     << ",\n  \"message_bytes\": " << size << ",\n  \"link_retransmissions\": " << retransmitted
-     << ",\n  \"link_window_full\": " << window_full << ",\n  \"link_error\": \"" << json_escape(link_error)
-     << "\",\n  \"raw_interleaved\": {\"n\": " << raw_interleaved.n << ", \"median\": " << raw_interleaved.median
-     << ", \"p99\": " << raw_interleaved.p99 << "},\n  \"phases\": [\n";
   for (std::size_t i = 0; i < phases.size(); ++i) {
     const Phase& p = phases[i];
     const bool transfer = i >= kFirstTransfer;
@@ -581,13 +636,6 @@ int main(int argc, char** argv) {
     txt << line;
     if (!p.failure.empty()) txt << "  (failed: " << p.failure << ")\n";
     if (p.dropped > 0) txt << "  (monitor dropped " << p.dropped << " frames: frames/op is low)\n";
-    js << "    {\"name\": \"" << p.name << "\", \"unit\": \"" << (transfer ? "s" : "us")
-       << "\", \"n\": " << p.s.n << ", \"median\": " << p.s.median << ", \"p99\": " << p.s.p99
-       << ", \"min\": " << p.s.min << ", \"max\": " << p.s.max << ", \"mean\": " << p.s.mean
-       << ", \"frames_per_op\": " << p.frames_per_op << ", \"payload_bytes_per_op\": "
-       << p.payload_per_op << ", \"bus_bits_worst_per_op\": " << p.bits_worst_per_op
-       << ", \"bus_bits_nominal_per_op\": " << p.bits_nominal_per_op
-       << ", \"monitor_dropped\": " << p.dropped << ", \"failure\": \"" << json_escape(p.failure) << "\"}" << (i + 1 < phases.size() ? "," : "") << "\n";
   }
   auto ratio = [&](std::size_t a, std::size_t b) {
     return phases[a].s.median > 0 && phases[b].s.median > 0 ? fmt(phases[a].s.median / phases[b].s.median, 2) + "x"
@@ -679,22 +727,6 @@ int main(int argc, char** argv) {
       << "; planner sends refused (window full): " << window_full << "\n\nlink counters\n"
       << link_counters;
   if (!link_error.empty()) txt << "LINK ERROR: " << link_error << "\n";
-  js << "  ],\n  \"loss_phases\": [\n";
-  for (std::size_t i = 0; i < loss.size(); ++i) {
-    const Phase& p = loss[i];
-    js << "    {\"name\": \"" << json_escape(p.name) << "\", \"n\": " << p.s.n << ", \"median\": " << p.s.median
-       << ", \"p99\": " << p.s.p99 << ", \"frames_per_op\": " << p.frames_per_op << ", \"failure\": \""
-       << json_escape(p.failure) << "\"}" << (i + 1 < loss.size() ? "," : "") << "\n";
-  }
-  js << "  ],\n  \"loss_error\": \"" << json_escape(loss_error) << "\",\n  \"fd_phases\": [\n";
-  for (std::size_t i = 0; i < fd.size(); ++i) {
-    const Phase& p = fd[i];
-    js << "    {\"name\": \"" << json_escape(p.name) << "\", \"n\": " << p.s.n << ", \"median\": " << p.s.median
-       << ", \"p99\": " << p.s.p99 << ", \"frames_per_op\": " << p.frames_per_op
-       << ", \"bus_us_per_op_500k_2M\": [" << fd_bus_us_per_op(p, false) << ", " << fd_bus_us_per_op(p, true)
-       << "], \"failure\": \"" << json_escape(p.failure) << "\"}" << (i + 1 < fd.size() ? "," : "") << "\n";
-  }
-  js << "  ],\n  \"fd_error\": \"" << json_escape(fd_error) << "\"\n}\n";
 
   std::fputs(txt.str().c_str(), stdout);
   const std::filesystem::path out_prefix(prefix);
@@ -703,7 +735,12 @@ int main(int argc, char** argv) {
     std::filesystem::create_directories(out_prefix.parent_path(), ec);
   }
   std::ofstream(prefix + ".txt") << txt.str();
-  std::ofstream(prefix + ".json") << js.str();
+  std::ofstream(prefix + ".json") << results_json({.iface = iface, .peer_iface = peer_iface, .in_vm = in_vm,
+                                                    .size = size, .retransmitted = retransmitted,
+                                                    .window_full = window_full, .link_error = link_error,
+                                                    .raw_interleaved = raw_interleaved, .phases = &phases,
+                                                    .loss = &loss, .loss_error = loss_error, .fd = &fd,
+                                                    .fd_error = fd_error});
   if (!std::ifstream(prefix + ".json")) {
     std::fprintf(stderr, "bench-link: cannot write %s.json\n", prefix.c_str());
     return 1;

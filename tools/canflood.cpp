@@ -31,6 +31,7 @@
 #include "link/socketcan_transport.hpp"
 #include "util/cli.hpp"
 #include "util/exit_status.hpp"
+#include "util/json_text.hpp"
 #include "util/stop_signal.hpp"
 
 namespace {
@@ -319,20 +320,27 @@ int main(int argc, char** argv) {
     const timespec nap{0, 200'000};  // 0.2 ms: the pacing grain
     nanosleep(&nap, nullptr);
   }
-  std::string json = "{";
+  // The statistics (tools/demo's flood-SIDE.json, read by tests/e2e/check_run.py): frames
+  // sent per kind, then the totals and what was heard.
+  rig::json::Json stats;
   std::uint64_t total = 0;
   for (int j = 0; j < kKindCount; ++j) {
-    json += std::string(j ? ", " : "") + "\"" + kKindNames[j] + "\": " + std::to_string(sent[j]);
+    stats[kKindNames[j]] = sent[j];
     total += sent[j];
   }
   const double elapsed_s = static_cast<double>(now_us() - t0) * 1e-6;
-  json += ", \"total\": " + std::to_string(total) + ", \"would_block\": " + std::to_string(would_block) +
-          ", \"failed\": " + std::to_string(failed) + ", \"seconds\": " + std::to_string(elapsed_s) +
-          ", \"heard\": " + std::to_string(heard.count) + ", \"heard_heartbeats\": " +
-          std::to_string(heard_heartbeats) + ", \"heard_sequenced\": " + std::to_string(heard_sequenced) +
-          ", \"heard_off_tag\": " + std::to_string(heard_off_tag) + ", \"heard_undecodable\": " +
-          std::to_string(heard_undecodable) + ", \"dropped_by_kernel\": " +
-          std::to_string(can.counters().dropped_by_kernel) + ", \"current_tag\": " + std::to_string(current_tag) + "}";
+  stats["total"] = total;
+  stats["would_block"] = would_block;
+  stats["failed"] = failed;
+  stats["seconds"] = rig::json::decimals6(elapsed_s);
+  stats["heard"] = heard.count;
+  stats["heard_heartbeats"] = heard_heartbeats;
+  stats["heard_sequenced"] = heard_sequenced;
+  stats["heard_off_tag"] = heard_off_tag;
+  stats["heard_undecodable"] = heard_undecodable;
+  stats["dropped_by_kernel"] = can.counters().dropped_by_kernel;
+  stats["current_tag"] = current_tag;
+  const std::string json = rig::json::text(stats);
   std::printf("canflood: %s: %s\n", iface.c_str(), json.c_str());
   if (!stats_path.empty()) {
     if (std::FILE* f = std::fopen(stats_path.c_str(), "w")) {
