@@ -4,7 +4,7 @@ add_library(rig_learn link_executor.cpp blocks.cpp world.cpp rules.cpp trace.cpp
   paper_executor.cpp pddl_worlds.cpp)
 rig_public_headers(rig_learn)
 # The blocks world is a second domain on the planner's PSS core (blocks_domain.hpp).
-target_link_libraries(rig_learn PUBLIC rig_pss rig_link rig_strips PRIVATE rig_cli)
+target_link_libraries(rig_learn PUBLIC rig_pss rig_link rig_strips PRIVATE rig_cli rig_json)
 
 # Standalone front end for testing; the planning_host binary calls learn_main() too.
 add_executable(planning_host_learn learn_main.cpp)

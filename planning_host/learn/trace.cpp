@@ -1,6 +1,6 @@
 #include "planning_host/learn/trace.hpp"
 
-#include <cstdio>
+#include "util/json_text.hpp"
 
 namespace rig::learn {
 
@@ -104,42 +104,26 @@ void TextTrace::emit(const TraceEvent& e) {
   }
 }
 
-std::string json_escape(std::string_view s) {
-  std::string out;
-  for (const char c : s) {
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", c);
-          out += buf;
-        } else {
-          out += c;
-        }
-    }
-  }
-  return out;
-}
+namespace {
+// A JSON string, quotes included, escaped by nlohmann (util/json_text.hpp).
+std::string json_string(std::string_view s) { return rig::json::text(std::string(s)); }
+}  // namespace
 
 void RecordingTrace::write_json(std::ostream& out) const {
   out << "{\"schema\": \"rig.learn.trace/1\", \"events\": [\n";
   for (std::size_t i = 0; i < events_.size(); ++i) {
     const auto& e = events_[i];
-    out << "  {\"type\": \"" << json_escape(e.type) << "\", \"depth\": " << e.depth;
+    out << "  {\"type\": " << json_string(e.type) << ", \"depth\": " << e.depth;
     for (const auto& [k, v] : e.fields) {
-      out << ", \"" << json_escape(k) << "\": ";
-      if (const auto* s = std::get_if<std::string>(&v)) out << '"' << json_escape(*s) << '"';
+      out << ", " << json_string(k) << ": ";
+      if (const auto* s = std::get_if<std::string>(&v)) out << json_string(*s);
       else if (const auto* n = std::get_if<long>(&v)) out << *n;
       else if (const auto* b = std::get_if<bool>(&v)) out << (*b ? "true" : "false");
       else {
         const auto& l = std::get<std::vector<std::string>>(v);
         out << '[';
         for (std::size_t j = 0; j < l.size(); ++j)
-          out << (j ? ", " : "") << '"' << json_escape(l[j]) << '"';
+          out << (j ? ", " : "") << json_string(l[j]);
         out << ']';
       }
     }

@@ -74,6 +74,4 @@ class TeeTrace final : public TraceSink {
   TraceSink* b_;
 };
 
-std::string json_escape(std::string_view s);
-
 }  // namespace rig::learn

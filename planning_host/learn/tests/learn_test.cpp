@@ -511,6 +511,24 @@ TEST(LearnCli, PrintsTheTraceAndWritesJsonAndRules) {
   std::remove(rules.c_str());
 }
 
+// --trace-json's strings (facts, primitives, a world file's names) escaped by nlohmann: a
+// quote, a backslash and control characters as JSON escapes, and a byte that is not UTF-8
+// as U+FFFD (the old escaper copied it, which made the document unreadable JSON).
+TEST(LearnTrace, JsonStringsAreEscaped) {
+  RecordingTrace trace;
+  TraceEvent e;
+  e.type = "goal";
+  e.set("goal", std::string("a \"b\" \\ c\n\x01 d\xff")).set("n", 3L).set("ok", true);
+  e.set("state", std::vector<std::string>{"(AT B 1)", "x\ty"});
+  trace.emit(e);
+  std::ostringstream out;
+  trace.write_json(out);
+  EXPECT_EQ(out.str(), "{\"schema\": \"rig.learn.trace/1\", \"events\": [\n"
+                       "  {\"type\": \"goal\", \"depth\": 0, \"goal\": \"a \\\"b\\\" \\\\ c\\n\\u0001 d\xef\xbf\xbd\", "
+                       "\"n\": 3, \"ok\": true, \"state\": [\"(AT B 1)\", \"x\\ty\"]}\n"
+                       "]}\n");
+}
+
 TEST(LearnCli, BadInputGivesOneLineAndExitTwo) {
   EXPECT_EQ(cli({"--help"}).code, 0);
   EXPECT_NE(cli({"--help"}).out.find("usage: planning_host learn"), std::string::npos);
