@@ -467,24 +467,27 @@ std::string results_json(const Results& r) {
                       {"monitor_dropped", p.dropped},
                       {"failure", p.failure}});
   }
+  // The loss and CAN FD phases: name, n, median, p99, frames_per_op, then their own fields.
+  const auto short_phase = [](const Phase& p) -> Json {
+    return {{"name", p.name},
+            {"n", p.s.n},
+            {"median", significant(p.s.median)},
+            {"p99", significant(p.s.p99)},
+            {"frames_per_op", significant(p.frames_per_op)}};
+  };
   Json loss = Json::array();
-  for (const Phase& p : *r.loss)
-    loss.push_back({{"name", p.name},
-                    {"n", p.s.n},
-                    {"median", significant(p.s.median)},
-                    {"p99", significant(p.s.p99)},
-                    {"frames_per_op", significant(p.frames_per_op)},
-                    {"failure", p.failure}});
+  for (const Phase& p : *r.loss) {
+    Json j = short_phase(p);
+    j["failure"] = p.failure;
+    loss.push_back(std::move(j));
+  }
   Json fd = Json::array();
-  for (const Phase& p : *r.fd)
-    fd.push_back({{"name", p.name},
-                  {"n", p.s.n},
-                  {"median", significant(p.s.median)},
-                  {"p99", significant(p.s.p99)},
-                  {"frames_per_op", significant(p.frames_per_op)},
-                  {"bus_us_per_op_500k_2M",
-                   Json::array({significant(fd_bus_us_per_op(p, false)), significant(fd_bus_us_per_op(p, true))})},
-                  {"failure", p.failure}});
+  for (const Phase& p : *r.fd) {
+    Json j = short_phase(p);
+    j["bus_us_per_op_500k_2M"] = Json::array({significant(fd_bus_us_per_op(p, false)), significant(fd_bus_us_per_op(p, true))});
+    j["failure"] = p.failure;
+    fd.push_back(std::move(j));
+  }
   const Json doc = {{"interface", r.iface},
                     {"peer_interface", r.peer_iface},
                     {"in_vm", r.in_vm},
