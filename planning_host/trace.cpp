@@ -2,6 +2,7 @@
 
 #include <cstdio>
 
+#include "planning_host/trace_json.hpp"
 #include "util/json_text.hpp"
 
 namespace rig::planning {
@@ -184,14 +185,17 @@ std::string to_text(const TraceEvent& e) {
   return t;
 }
 
+nlohmann::ordered_json trace_event_json(const TraceEvent& e, std::size_t seq) {
+  Json o = {{"seq", seq}, {"type", trace_type_name(e.type)}};
+  add_fields(e, o);
+  return o;
+}
+
 std::string to_json(const std::vector<TraceEvent>& events) {
   // One event per line (compact), as TRACE.md shows them.
   std::string out = "[\n";
-  for (std::size_t i = 0; i < events.size(); ++i) {
-    Json o = {{"seq", i}, {"type", trace_type_name(events[i].type)}};
-    add_fields(events[i], o);
-    out += "  " + json::text(o) + (i + 1 < events.size() ? ",\n" : "\n");
-  }
+  for (std::size_t i = 0; i < events.size(); ++i)
+    out += "  " + json::text(trace_event_json(events[i], i)) + (i + 1 < events.size() ? ",\n" : "\n");
   return out + "]\n";
 }
 

@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "planning_host/console/console_json.hpp"
+#include "planning_host/trace_json.hpp"
 
 namespace rig::planning {
 
@@ -96,11 +97,9 @@ void ConsoleView::take_events(const Planner& planner, ConsoleHub& hub) {
   const auto& trace = planner.trace();
   for (; events_seen_ < trace.size(); ++events_seen_) {
     const TraceEvent& e = trace[events_seen_];
-    // Not json::parse's throwing form: the event's text holds strings from files (a
-    // finding's when=, source=) that may not be UTF-8; then the event goes by type only.
-    json ev = json::parse(to_json({e}), nullptr, false);
-    ev = ev.is_array() && !ev.empty() ? json(ev[0]) : json{{"type", std::string(trace_type_name(e.type))}};
-    ev["seq"] = events_seen_;
+    // Strings from files (a finding's when=, source=) that are not UTF-8 become U+FFFD when
+    // the message is made text (console_json.hpp).
+    const json ev = json(trace_event_json(e, events_seen_));
     json m = {{"type", "event"}, {"seq", events_seen_}, {"text", to_text(e)}, {"event", ev}};
     if (!robot_.empty()) m["robot"] = robot_;
     hub.publish(console_json_text(m));
