@@ -18,6 +18,7 @@
 #include "firmware_sim/world_control.hpp"
 #include "route/route_cli.hpp"
 #include "route/route_map.hpp"
+#include "util/exit_status.hpp"
 #include "util/stop_signal.hpp"
 
 namespace {
@@ -31,7 +32,7 @@ const char* const kDescription =
     "  With --robot (repeated): several bodies in one world, each on its own port\n"
     "  @rig-port-NAME, lockstep, one truth log per robot (--truth-log out/truth.log\n"
     "  writes out/truth.NAME.log); see firmware_sim/fleet.hpp.\n";
-constexpr int kBadUsage = 1;
+constexpr int kBadUsage = rig::code(rig::ExitStatus::BadInput);
 
 struct RobotOptions {
   std::string map_path, name = "rig", world_name = "rig-world", overlay, truth_log, frames, event_log, pose_file;
@@ -76,7 +77,10 @@ rig::cli::ValueForm<std::pair<std::string, rig::sim::SimEvent>> fleet_event_form
 }
 
 void add_options(CLI::App& app, RobotOptions& o) {
-  rig::cli::configure(app, kDescription, "");
+  rig::cli::configure(app, kDescription,
+                      rig::exit_status_footer({{rig::ExitStatus::Ok, "stopped by SIGTERM/SIGINT"},
+                                               {rig::ExitStatus::BadInput,
+                                                "bad input, a socket taken or the truth log not written"}}));
   app.add_option("--map", o.map_path, "the route map (maps/*.map)")->type_name("FILE")->required();
   rig::cli::add_converted(app, "--start", o.start, rig::route::state_form(), "the robot's state at the start, e.g. 3,3,S");
   rig::cli::add_repeated(app, "--robot", o.fleet, fleet_robot_form(),
@@ -206,18 +210,18 @@ int main(int argc, char** argv) {
   auto loaded = rig::route::RouteMap::load(map_path);
   if (auto* e = std::get_if<rig::route::MapError>(&loaded)) {
     std::fprintf(stderr, "robot: %s\n", e->to_string().c_str());
-    return 1;
+    return kBadUsage;
   }
   rig::sim::World world(std::get<rig::route::RouteMap>(std::move(loaded)));
   if (!overlay.empty()) {
     auto r = world.load_overlay(overlay);
-    if (!r.ok) { std::fprintf(stderr, "robot: %s\n", r.message.c_str()); return 1; }
+    if (!r.ok) { std::fprintf(stderr, "robot: %s\n", r.message.c_str()); return kBadUsage; }
   }
   for (const auto& b : blocks) {
     auto r = world.apply("block " + std::to_string(b.x) + " " + std::to_string(b.y));
     if (!r.ok) {
       std::fprintf(stderr, "robot: --block %d,%d: %s\n", b.x, b.y, r.message.c_str());
-      return 1;
+      return kBadUsage;
     }
   }
   if (!fleet.empty()) {
@@ -242,7 +246,7 @@ int main(int argc, char** argv) {
   if (!world.model_map().is_route(start->cell())) {
     std::fprintf(stderr, "robot: --start %s is not on a route of %s\n", rig::route::to_string(*start).c_str(),
                  map_path.c_str());
-    return 1;
+    return kBadUsage;
   }
 
   rig::sim::SimConfig config;
@@ -252,7 +256,7 @@ int main(int argc, char** argv) {
   if (!frames.empty()) sim.set_frame_dump_dir(frames);
   std::string error;
   auto control = rig::sim::WorldControlServer::open(world_name, &error);
-  if (!control) { std::fprintf(stderr, "robot: world socket: %s\n", error.c_str()); return 1; }
+  if (!control) { std::fprintf(stderr, "robot: world socket: %s\n", error.c_str()); return kBadUsage; }
   sim.attach_control(&*control);
   for (auto& e : events) sim.events().add(std::move(e));
   rig::sim::SimHardwarePort port(sim, time_scale);
@@ -263,7 +267,7 @@ int main(int argc, char** argv) {
     gate.hold(hold);
   });
   auto server = rig::sim::PortServer::open(name, port, time_scale <= 0.0, &error);
-  if (!server) { std::fprintf(stderr, "robot: %s\n", error.c_str()); return 1; }
+  if (!server) { std::fprintf(stderr, "robot: %s\n", error.c_str()); return kBadUsage; }
 
   rig::util::catch_stop_signals();
   std::fprintf(stderr, "robot: %s at %s, port @rig-port-%s, world @%s, time x%.2f (0 = lockstep)\n",
@@ -290,7 +294,7 @@ int main(int argc, char** argv) {
   gate.log_schedule();
   if (!truth_log.empty() && !sim.write_truth_log(truth_log, &error)) {
     std::fprintf(stderr, "robot: truth log: %s\n", error.c_str());
-    return 1;
+    return kBadUsage;
   }
-  return 0;
+  return rig::code(rig::ExitStatus::Ok);
 }
