@@ -1,6 +1,5 @@
 #include "control_host/learn_world_command.hpp"
 
-#include <csignal>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -11,6 +10,8 @@
 #include "link/describe.hpp"
 #include "link/host_link.hpp"
 #include "util/cli.hpp"
+#include "util/exit_status.hpp"
+#include "util/stop_signal.hpp"
 
 namespace rig::control {
 
@@ -27,12 +28,10 @@ const char* const kDescription =
     "example: arm --domain planning_host/learn/domains/paper-blocks.pddl \\\n"
     "             --problem planning_host/learn/domains/fig4.pddl &\n"
     "         control_host learn-world --iface vcan0 --journal learn.journal\n";
-const char* const kFooter = "Exit status: 0 stopped by a signal, 1 bad input, 4 CAN failure, 5 the arm went away.\n";
-constexpr int kBadInput = 1;
+const std::string kFooter = exit_status_footer({{ExitStatus::Ok, "stopped by a signal"}, {ExitStatus::BadInput, "bad input"},
+                                                {ExitStatus::CanFailure, "CAN failure"}, {ExitStatus::PeerGone, "the arm went away"}});
+constexpr int kBadInput = code(ExitStatus::BadInput);
 constexpr std::uint64_t kStep_us = 20'000;  // [us] longest wait in the link loop per round
-
-volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
 
 struct Options {
   std::string iface, arm = "rig", journal, auth_key_path;
@@ -64,18 +63,15 @@ int run_learn_world_command(const std::vector<std::string>& args) {
   add_options(app, o);
   if (const auto status = cli::parse(app, args, kBadInput)) return *status;
   std::optional<link::HostAuth> auth;
-  if (!o.auth_key_path.empty()) {
-    auth.emplace();
-    if (auto err = link::prepare_host_auth(o.auth_key_path, link::Role::ControlHost, static_cast<std::uint8_t>(o.node), *auth)) {
-      std::cerr << "control_host learn-world: --auth-key-file " << *err << "\n";
-      return kBadInput;
-    }
+  if (auto err = link::prepare_host_auth(o.auth_key_path, link::Role::ControlHost, static_cast<std::uint8_t>(o.node), auth)) {
+    std::cerr << "control_host learn-world: " << *err << "\n";
+    return kBadInput;
   }
   std::string error;
   auto arm = RemoteManipulator::connect(o.arm, 10'000, &error);
   if (!arm) {
     std::cerr << "control_host learn-world: " << error << "\n";
-    return 5;
+    return code(ExitStatus::PeerGone);
   }
   std::FILE* log = o.quiet ? nullptr : stderr;
   ExperimentServer server(*arm, log);
@@ -88,16 +84,15 @@ int run_learn_world_command(const std::vector<std::string>& args) {
   auto host = std::make_unique<link::HostLink>(o.iface, link::Role::ControlHost, static_cast<std::uint8_t>(o.node), server, auth);
   if (!host->ok()) {
     std::cerr << "control_host learn-world: " << host->error() << "\n";
-    return 4;
+    return code(ExitStatus::CanFailure);
   }
   server.attach(host->endpoint(), link::monotonic_now_us);
-  std::signal(SIGTERM, on_signal);
-  std::signal(SIGINT, on_signal);
+  util::catch_stop_signals();
   if (log)
     std::fprintf(log, "[ctrl] learn-world on %s (node %d, epoch %u), arm %s, %s primitive %u\n", o.iface.c_str(), o.node,
                  host->epoch(), o.arm.c_str(), server.resumed() ? "resumed from the journal after" : "last",
                  server.last_primitive());
-  while (!g_stop && !arm->broken()) {
+  while (!util::stop_requested() && !arm->broken()) {
     host->loop().step(kStep_us);
     server.poll();
   }
@@ -106,7 +101,7 @@ int run_learn_world_command(const std::vector<std::string>& args) {
                "from the arm, %d stale ignored, %d rejected; link %s\n",
                server.last_primitive(), server.performed(), server.repeats_answered(), server.recovered_from_arm(),
                server.stale_ignored(), server.rejected(), link::describe_counters(host->endpoint().counters()).c_str());
-  return arm->broken() ? 5 : 0;
+  return code(arm->broken() ? ExitStatus::PeerGone : ExitStatus::Ok);
 }
 
 }  // namespace rig::control

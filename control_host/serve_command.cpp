@@ -2,7 +2,6 @@
 
 #include <array>
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <ctime>
 #include <iostream>
@@ -11,12 +10,14 @@
 
 #include "control_host/core_memory.hpp"
 #include "control_host/executive.hpp"
-#include "control_host/link_action_source.hpp"
 #include "control_host/line_vision.hpp"
+#include "control_host/link_action_source.hpp"
 #include "control_host/remote_port.hpp"
 #include "link/describe.hpp"
 #include "link/host_link.hpp"
 #include "route/route_cli.hpp"
+#include "util/exit_status.hpp"
+#include "util/stop_signal.hpp"
 
 namespace rig::control {
 
@@ -28,12 +29,9 @@ const char* const kServeDescription =
     "Runs the executive on the robot process NAME (firmware_sim's robot --name NAME) and\n"
     "asks the planner for its actions over the CAN data channel; reports every outcome.\n"
     "Runs until SIGTERM or SIGINT. Either host may start first.\n";
-const char* const kServeFooter =
-    "Exit status: 0 stopped by a signal, 1 bad input, 4 CAN failure, 5 the robot went away.\n";
-constexpr int kBadInput = 1;
-
-volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
+const std::string kServeFooter = exit_status_footer({{ExitStatus::Ok, "stopped by a signal"}, {ExitStatus::BadInput, "bad input"},
+                                                     {ExitStatus::CanFailure, "CAN failure"}, {ExitStatus::PeerGone, "the robot went away"}});
+constexpr int kBadInput = code(ExitStatus::BadInput);
 
 // Services the link between ticks.
 //
@@ -131,7 +129,7 @@ class LinkService final : public Executive::BetweenTicks {
       source_.pump(link::monotonic_now_us());
       if (port_.may_hold_clock() && exec_.idle() && source_.inbox_size() == 0) {
         for (std::uint64_t now = link::monotonic_now_us();
-             source_.inbox_size() == 0 && now - start < kHoldSlice_us && !g_stop;
+             source_.inbox_size() == 0 && now - start < kHoldSlice_us && !util::stop_requested();
              now = link::monotonic_now_us()) {
           step_loop(kHoldSlice_us - (now - start));
           source_.pump(link::monotonic_now_us());
@@ -151,7 +149,7 @@ class LinkService final : public Executive::BetweenTicks {
         const std::uint64_t spent = now - start;
         step_loop(spent < budget ? std::min<std::uint64_t>(budget - spent, 5'000) : 0);
         source_.pump(link::monotonic_now_us());
-      } while (link::monotonic_now_us() - start < budget && !g_stop);
+      } while (link::monotonic_now_us() - start < budget && !util::stop_requested());
     }
     if (log_ && start - last_status_us_ >= 1'000'000) {
       last_status_us_ = start;
@@ -162,7 +160,7 @@ class LinkService final : public Executive::BetweenTicks {
                    st.actions_failed, static_cast<unsigned long long>(st.ticks),
                    static_cast<unsigned long long>(st.overruns));
     }
-    return !g_stop && !port_.broken();
+    return !util::stop_requested() && !port_.broken();
   }
 
   link::EndpointLoop& loop_;
@@ -259,11 +257,8 @@ int run_serve_command(const std::vector<std::string>& args) {
   add_serve_options(app, o);
   if (const auto status = cli::parse(app, args, kBadInput)) return *status;
   std::optional<link::HostAuth> auth;
-  if (!o.auth_key_path.empty()) {
-    auth.emplace();
-    if (auto err = link::prepare_host_auth(o.auth_key_path, link::Role::ControlHost, static_cast<std::uint8_t>(o.node), *auth))
-      return bad("--auth-key-file " + *err);
-  }
+  if (auto err = link::prepare_host_auth(o.auth_key_path, link::Role::ControlHost, static_cast<std::uint8_t>(o.node), auth))
+    return bad(*err);
   auto loaded = route::RouteMap::load(o.map_path);
   if (auto* e = std::get_if<route::MapError>(&loaded)) return bad(e->to_string());
   const route::RouteMap map = std::get<route::RouteMap>(std::move(loaded));
@@ -274,7 +269,7 @@ int run_serve_command(const std::vector<std::string>& args) {
   auto port = RemoteHardwarePort::connect(o.robot, 10'000, &error);
   if (!port) {
     std::cerr << "control_host serve: " << error << "\n";
-    return 5;
+    return code(ExitStatus::PeerGone);
   }
   std::FILE* log = o.quiet ? nullptr : stderr;
   CoreMemory core;
@@ -290,7 +285,7 @@ int run_serve_command(const std::vector<std::string>& args) {
   auto host = std::make_unique<link::HostLink>(o.iface, link::Role::ControlHost, static_cast<std::uint8_t>(o.node), source, auth, o.fd);
   if (!host->ok()) {
     std::cerr << "control_host serve: " << host->error() << "\n";
-    return 4;
+    return code(ExitStatus::CanFailure);
   }
   link::LinkEndpoint& endpoint = host->endpoint();
   link::EndpointLoop& loop = host->loop();
@@ -303,7 +298,7 @@ int run_serve_command(const std::vector<std::string>& args) {
   Executive exec(*port, source, frame, config);
   if (!exec.ready()) {
     std::cerr << "control_host serve: " << exec.config_error() << "\n";
-    return 1;
+    return kBadInput;
   }
   exec.set_present_state(*o.start);
   // The source checks every field against its range and this map first; a rejected image
@@ -330,8 +325,7 @@ int run_serve_command(const std::vector<std::string>& args) {
                    was_running ? ", an action was running" : "");
   }
   source.set_present_report(exec.present_report());
-  std::signal(SIGTERM, on_signal);
-  std::signal(SIGINT, on_signal);
+  util::catch_stop_signals();
   if (log)
     std::fprintf(log, "[ctrl] serving on %s (node %d, epoch %u%s), robot %s at %s, %.0f Hz\n",
                  o.iface.c_str(), o.node, host->epoch(), auth ? ", authenticated" : "", o.robot.c_str(),
@@ -365,7 +359,7 @@ int run_serve_command(const std::vector<std::string>& args) {
   std::fprintf(stderr, "[ctrl] transport counters: %s\n", link::describe_socketcan_counters(host->transport_counters()).c_str());
   print_timing(stderr, wall_us, sim_end_us > sim_start_us ? sim_end_us - sim_start_us : 0, st,
                port->stats(), service.timing());
-  return port->broken() ? 5 : 0;
+  return code(port->broken() ? ExitStatus::PeerGone : ExitStatus::Ok);
 }
 
 }  // namespace rig::control

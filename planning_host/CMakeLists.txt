@@ -12,7 +12,7 @@ rig_add_gtest(pss_test LABEL unit
 add_library(rig_planner
   operator_command.cpp route_domain.cpp pfs_global.cpp decision_graph.cpp dp_search.cpp history_map.cpp estimate.cpp trace.cpp planner.cpp)
 rig_public_headers(rig_planner)
-target_link_libraries(rig_planner PUBLIC rig_pss rig_route)
+target_link_libraries(rig_planner PUBLIC rig_pss rig_route PRIVATE rig_json)
 # Trace events are built with designated initializers; the omitted members have default
 # member initializers, which GCC 12 still warns about.
 target_compile_options(rig_planner PRIVATE -Wno-missing-field-initializers)
@@ -29,9 +29,27 @@ target_compile_options(rig_planner_link PRIVATE -Wno-missing-field-initializers)
 # The live operator console (console/README.md).
 add_subdirectory(console)
 
+# The one loop of the serve commands, one robot's and the fleet's (serve_loop.hpp).
+add_library(rig_serve_loop serve_loop.cpp)
+target_link_libraries(rig_serve_loop PUBLIC rig_planner_link rig_console PRIVATE rig_util)
+
+rig_add_gtest(serve_loop_test LABEL unit
+  SOURCES tests/serve_loop_test.cpp
+  LIBS rig_serve_loop rig_util)
+
+# `planning_host serve --report` (serve_report.hpp).
+add_library(rig_serve_report serve_report.cpp)
+target_link_libraries(rig_serve_report PUBLIC rig_planner_link PRIVATE rig_json)
+
+rig_add_gtest(serve_report_test LABEL unit
+  SOURCES tests/serve_report_test.cpp
+  LIBS rig_serve_report rig_json)
+target_compile_definitions(serve_report_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+target_compile_options(serve_report_test PRIVATE -Wno-missing-field-initializers)
+
 # `planning_host serve`: the link server's loop, with the console beside it.
 add_library(rig_planner_serve serve_command.cpp)
-target_link_libraries(rig_planner_serve PUBLIC rig_planner_link PRIVATE rig_console rig_route_cli)
+target_link_libraries(rig_planner_serve PUBLIC rig_planner_link PRIVATE rig_serve_loop rig_serve_report rig_console rig_route_cli)
 target_compile_options(rig_planner_serve PRIVATE -Wno-missing-field-initializers)
 target_compile_definitions(rig_planner_serve PRIVATE RIG_CONSOLE_WEB_DIR="${CMAKE_CURRENT_SOURCE_DIR}/console/web")
 
@@ -69,6 +87,11 @@ rig_add_gtest(dp_search_test LABEL unit
   SOURCES tests/dp_search_test.cpp
   LIBS rig_planner_sim)
 target_compile_definitions(dp_search_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+
+rig_add_gtest(trace_json_test LABEL unit
+  SOURCES tests/trace_json_test.cpp
+  LIBS rig_planner rig_json)
+target_compile_options(trace_json_test PRIVATE -Wno-missing-field-initializers)
 
 rig_add_gtest(plan_command_test LABEL unit
   SOURCES tests/plan_command_test.cpp

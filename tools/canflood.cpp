@@ -17,7 +17,6 @@
 // Prints what it sent by kind; --stats FILE writes the same as JSON.
 #include <algorithm>
 #include <array>
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -31,6 +30,9 @@
 #include "link/messages.hpp"
 #include "link/socketcan_transport.hpp"
 #include "util/cli.hpp"
+#include "util/exit_status.hpp"
+#include "util/json_text.hpp"
+#include "util/stop_signal.hpp"
 
 namespace {
 
@@ -40,16 +42,14 @@ enum Kind { kNoise, kBadCrc, kBadLength, kBadField, kStaleTag, kReplay, kKindCou
 constexpr const char* kKindNames[kKindCount] = {"noise", "bad-crc", "bad-length", "bad-field",
                                                 "stale-tag", "replay"};
 
-volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
-
 const char* const kDescription =
     "usage: canflood --iface IFACE [--rate FPS] [--seconds S] [--node N] [--seed N]\n"
     "                [--kinds LIST] [--stats FILE]\n"
     "  A hostile node: floods IFACE with frames the rig must drop (see the kinds below),\n"
     "  imitating the live traffic it hears, until S seconds pass or SIGTERM/SIGINT.\n";
-const char* const kFooter = "exit status: 0 done, 1 bad usage or the interface cannot be opened\n";
-constexpr int kBadUsage = 1;
+const std::string kFooter = rig::exit_status_footer(
+    {{rig::ExitStatus::Ok, "done"}, {rig::ExitStatus::BadInput, "bad usage or the interface cannot be opened"}});
+constexpr int kBadUsage = rig::code(rig::ExitStatus::BadInput);
 
 bool is_sequenced(MsgType t) { return t != MsgType::Heartbeat; }
 
@@ -254,10 +254,9 @@ int main(int argc, char** argv) {
   SocketCanTransport can(opts);
   if (!can.is_open()) {
     std::fprintf(stderr, "canflood: %s\n", can.open_error().c_str());
-    return 1;
+    return kBadUsage;
   }
-  std::signal(SIGTERM, on_signal);
-  std::signal(SIGINT, on_signal);
+  rig::util::catch_stop_signals();
 
   Heard heard;
   Flood flood(static_cast<std::uint8_t>(node), seed);
@@ -271,7 +270,7 @@ int main(int argc, char** argv) {
   // of the live session, and decodable rig frames of another tag (ours come back from the
   // far end's flooder, and the previous session's).
   std::uint64_t heard_heartbeats = 0, heard_sequenced = 0, heard_off_tag = 0, heard_undecodable = 0;
-  while (g_stop == 0) {
+  while (!rig::util::stop_requested()) {
     const std::uint64_t t = now_us();
     if (seconds > 0.0 && static_cast<double>(t - t0) >= seconds * 1e6) break;
     // Hear the genuine traffic: frames that decode and carry the live session's tag (our
@@ -307,7 +306,7 @@ int main(int argc, char** argv) {
     }
     // Send what is due by now (a burst after a late wake-up keeps the mean rate).
     const auto due = static_cast<std::uint64_t>(static_cast<double>(t - t0) / period_us);
-    for (; n < due && g_stop == 0; ++n) {
+    for (; n < due && !rig::util::stop_requested(); ++n) {
       const int kind = kinds[choose() % kinds.size()];
       CanFrame f;
       if (!flood.make(static_cast<Kind>(kind), heard, t, current_tag, f) &&
@@ -321,20 +320,27 @@ int main(int argc, char** argv) {
     const timespec nap{0, 200'000};  // 0.2 ms: the pacing grain
     nanosleep(&nap, nullptr);
   }
-  std::string json = "{";
+  // The statistics (tools/demo's flood-SIDE.json, read by tests/e2e/check_run.py): frames
+  // sent per kind, then the totals and what was heard.
+  rig::json::Json stats;
   std::uint64_t total = 0;
   for (int j = 0; j < kKindCount; ++j) {
-    json += std::string(j ? ", " : "") + "\"" + kKindNames[j] + "\": " + std::to_string(sent[j]);
+    stats[kKindNames[j]] = sent[j];
     total += sent[j];
   }
   const double elapsed_s = static_cast<double>(now_us() - t0) * 1e-6;
-  json += ", \"total\": " + std::to_string(total) + ", \"would_block\": " + std::to_string(would_block) +
-          ", \"failed\": " + std::to_string(failed) + ", \"seconds\": " + std::to_string(elapsed_s) +
-          ", \"heard\": " + std::to_string(heard.count) + ", \"heard_heartbeats\": " +
-          std::to_string(heard_heartbeats) + ", \"heard_sequenced\": " + std::to_string(heard_sequenced) +
-          ", \"heard_off_tag\": " + std::to_string(heard_off_tag) + ", \"heard_undecodable\": " +
-          std::to_string(heard_undecodable) + ", \"dropped_by_kernel\": " +
-          std::to_string(can.counters().dropped_by_kernel) + ", \"current_tag\": " + std::to_string(current_tag) + "}";
+  stats["total"] = total;
+  stats["would_block"] = would_block;
+  stats["failed"] = failed;
+  stats["seconds"] = rig::json::decimals6(elapsed_s);
+  stats["heard"] = heard.count;
+  stats["heard_heartbeats"] = heard_heartbeats;
+  stats["heard_sequenced"] = heard_sequenced;
+  stats["heard_off_tag"] = heard_off_tag;
+  stats["heard_undecodable"] = heard_undecodable;
+  stats["dropped_by_kernel"] = can.counters().dropped_by_kernel;
+  stats["current_tag"] = current_tag;
+  const std::string json = rig::json::text(stats);
   std::printf("canflood: %s: %s\n", iface.c_str(), json.c_str());
   if (!stats_path.empty()) {
     if (std::FILE* f = std::fopen(stats_path.c_str(), "w")) {
@@ -342,5 +348,5 @@ int main(int argc, char** argv) {
       std::fclose(f);
     }
   }
-  return 0;
+  return rig::code(rig::ExitStatus::Ok);
 }

@@ -1,6 +1,5 @@
 #include "planning_host/fleet/fleet_serve_command.hpp"
 
-#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -9,29 +8,26 @@
 
 #include "link/candump_log.hpp"
 #include "link/endpoint_loop.hpp"
-#include "link/link_thread.hpp"
 #include "link/fleet_link.hpp"
 #include "link/host_link.hpp"
+#include "link/link_thread.hpp"
 #include "link/socketcan_transport.hpp"
 #include "planning_host/console/console_cli.hpp"
 #include "planning_host/console/truth_tail.hpp"
 #include "planning_host/fleet/fleet_command.hpp"
 #include "planning_host/fleet/fleet_console.hpp"
+#include "planning_host/fleet/fleet_report.hpp"
 #include "planning_host/fleet/fleet_serve.hpp"
 #include "planning_host/planner_cli.hpp"
+#include "planning_host/serve_loop.hpp"
 #include "util/cli.hpp"
+#include "util/exit_status.hpp"
+#include "util/stop_signal.hpp"
 
 namespace rig::planning::fleet {
 namespace {
 
-constexpr int kBadInput = 1;
-constexpr int kUnreachable = 2;
-constexpr int kTimeout = 3;
-constexpr int kCanFailure = 4;
-constexpr int kSomeLeft = 5;
-
-volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
+constexpr int kBadInput = code(ExitStatus::BadInput);
 
 struct Options {
   std::string iface, map_path, history_path, report_path, auth_key_path;
@@ -56,8 +52,11 @@ void add_options(CLI::App& app, Options& o) {
                  "where it was last known and the others are planned around it; when its link is up again it\n"
                  "is back and planned with them. Runs until every robot is at its goal or has left.\n"
                  "planning_host/fleet/README.md\n",
-                 "Exit status: 0 every robot at its goal, 2 the fleet cannot be planned, 1 bad input, 3 timeout,\n"
-                 "4 CAN failure, 5 every robot still in the fleet at its goal, but some left.\n");
+                 exit_status_footer({{ExitStatus::Ok, "every robot at its goal"},
+                                     {ExitStatus::Unreachable, "the fleet cannot be planned"},
+                                     {ExitStatus::BadInput, "bad input"}, {ExitStatus::NotDone, "timeout"},
+                                     {ExitStatus::CanFailure, "CAN failure"},
+                                     {ExitStatus::PeerGone, "every robot still in the fleet at its goal, but some left"}}));
   app.add_option("--iface", o.iface, "SocketCAN interface (vcan0, vxcan0, can0)")->type_name("IFACE")->required();
   app.add_option("--map", o.map_path, "route map (maps/*.map format), the planner's knowledge")->type_name("FILE")->required();
   cli::add_repeated(app, "--robot", o.robots, robot_form(), "a robot: name, start, goal; the k-th is node k")->required();
@@ -92,47 +91,52 @@ struct Console : ConsoleEndpoint {
 };
 
 std::optional<std::string> start_console(const Options& o, const route::RouteMap& map, const FleetServer& fleet,
-                                         Console& c) {
+                                         Console& c, std::FILE* log) {
   for (const auto& [name, path] : o.truths) {
     std::size_t i = 0;
     while (i < fleet.size() && fleet.spec(i).name != name) ++i;
     if (i == fleet.size()) return "--console-truth " + name + ":" + path + ": no robot " + name + " in the fleet";
     c.truths.emplace_back(i, std::make_unique<TruthTail>(path));
   }
-  return start_console(o.console, fleet_map_message(map, fleet), c, console_token_beside({o.report_path, o.history_path}));
+  return start_serve_console(o.console, fleet_map_message(map, fleet), c,
+                             console_token_beside({o.report_path, o.history_path}), log, "[fleet]");
 }
+
+// The fleet's run as the serve loop (serve_loop.hpp) drives it.
+class FleetRun final : public ServedRun {
+ public:
+  FleetRun(FleetServer& fleet, link::ThreadedFleetLink& link, Console* console)
+      : fleet_(fleet), link_(link), console_(console) {}
+
+  void deliver(std::uint64_t max_wait_us) override { link_.deliver(max_wait_us); }
+  void deliver_for(std::uint64_t us) override { link_.deliver_for(us); }
+  OperatorAnswer operate(const OperatorCommand& c) override { return fleet_.operate(c); }
+  void pump(std::uint64_t now_us) override { fleet_.pump(now_us); }
+  void take_truth() override {
+    for (const auto& [i, tail] : console_->truths) console_->view.set_truth(i, tail->latest());
+  }
+  void update_console(std::uint64_t now_us) override { console_->view.update(fleet_, &link_, now_us, console_->hub); }
+  const HistoryMap& history() const override { return fleet_.history(); }
+  std::string status_line() const override { return fleet_.status_line(); }
+  bool finished() const override { return fleet_.finished(); }
+  // Every robot's control host still here (not left).
+  bool asked_since_last_report() const override {
+    for (std::size_t i = 0; i < fleet_.size(); ++i)
+      if (!fleet_.left(i) && !fleet_.server(i).asked_since_last_report()) return false;
+    return true;
+  }
+
+ private:
+  FleetServer& fleet_;
+  link::ThreadedFleetLink& link_;
+  Console* console_;  // nullptr without --console
+};
 
 int bad(const std::string& what) {
   std::cerr << "planning_host fleet-serve: " << what << "\n";
   return kBadInput;
 }
 
-void write_report(const std::string& path, const char* outcome, const FleetServer& fleet, const link::FleetSessions& link,
-                  bool authenticated, double elapsed_s) {
-  std::ofstream o(path);
-  o << "{\n  \"outcome\": \"" << outcome << "\",\n  \"elapsed_s\": " << elapsed_s
-    << ",\n  \"authenticated\": " << (authenticated ? "true" : "false")
-    << ",\n  \"fleet_plans\": " << fleet.stats().plans << ",\n  \"steps_started\": " << fleet.stats().steps_started
-    << ",\n  \"waits_for_others\": " << fleet.stats().waits_for_others
-    << ",\n  \"findings_shared\": " << fleet.stats().findings_shared << ",\n  \"leaves\": " << fleet.stats().leaves
-    << ",\n  \"rejoins\": " << fleet.stats().rejoins << ",\n  \"robots\": [";
-  for (std::size_t i = 0; i < fleet.size(); ++i) {
-    const FleetRobotSpec& s = fleet.spec(i);
-    const auto& st = fleet.server(i).stats();
-    const link::Session* ep = link.session(s.node);
-    const link::LinkCounters c = ep ? ep->snapshot().counters : link::LinkCounters{};
-    o << (i ? ",\n" : "\n") << "    {\"name\": \"" << s.name << "\", \"node\": " << int{s.node} << ", \"goal\": \""
-      << to_string(s.goal) << "\", \"at_goal\": " << (fleet.at_goal(i) ? "true" : "false") << ", \"present\": \""
-      << route::to_string(fleet.planner(i).present_state()) << "\", \"reports\": " << st.reports
-      << ", \"left\": " << (fleet.left(i) ? "true" : "false") << ", \"failures\": " << st.failures
-      << ", \"peer_restarts\": " << st.peer_restarts
-      << ", \"frames_retransmitted\": " << c.frames_retransmitted << ", \"auth_sent\": " << c.auth_sent
-      << ", \"auth_verified\": " << c.auth_verified
-      << ", \"bad_mac\": " << c.frame_errors[static_cast<std::size_t>(link::FrameError::BadMac)]
-      << ", \"in_conflict\": " << (link.in_conflict(s.node) ? "true" : "false") << "}";
-  }
-  o << "\n  ]\n}\n";
-}
 
 }  // namespace
 
@@ -145,19 +149,11 @@ int run_fleet_serve_command(const std::vector<std::string>& args) {
   // One planner epoch for every node's session (PROTOCOL.md §11.4, §14): the MAC covers the
   // CAN id, so the sessions' freshness values never meet.
   std::optional<link::HostAuth> auth;
-  if (!o.auth_key_path.empty()) {
-    auth.emplace();
-    if (auto err = link::prepare_host_auth(o.auth_key_path, link::Role::Planner, 1, *auth))
-      return bad("--auth-key-file " + *err);
-  }
+  if (auto err = link::prepare_host_auth(o.auth_key_path, link::Role::Planner, 1, auth)) return bad(*err);
   auto loaded = route::RouteMap::load(o.map_path);
   if (auto* e = std::get_if<route::MapError>(&loaded)) return bad(e->to_string());
   HistoryMap history;
-  if (!o.history_path.empty()) {
-    auto h = HistoryMap::load(o.history_path);
-    if (auto* e = std::get_if<route::MapError>(&h)) return bad(e->to_string());
-    history = std::get<HistoryMap>(std::move(h));
-  }
+  if (auto err = load_start_history(o.history_path, history)) return bad(*err);
   std::vector<FleetRobotSpec> specs;
   for (std::size_t k = 0; k < o.robots.size(); ++k)
     specs.push_back({o.robots[k].name, static_cast<std::uint8_t>(k + 1), o.robots[k].start, o.robots[k].goal});
@@ -169,15 +165,14 @@ int run_fleet_serve_command(const std::vector<std::string>& args) {
   std::unique_ptr<Console> console;
   if (o.console.on()) {
     console = std::make_unique<Console>(fleet);
-    if (auto err = start_console(o, std::get<route::RouteMap>(loaded), fleet, *console)) return bad(*err);
-    if (log) std::fprintf(log, "[fleet] console: %s (its token: %s)\n", console->http.url().c_str(), console->token_file.c_str());
+    if (auto err = start_console(o, std::get<route::RouteMap>(loaded), fleet, *console, log)) return bad(*err);
   }
 
   link::SocketCanTransport can(
       link::SocketCanOptions{.interface = o.iface, .filters = {link::to_id_filter(link::kPlannerRxFilter)}});
   if (!can.is_open()) {
     std::cerr << "planning_host fleet-serve: " << can.open_error() << "\n";
-    return kCanFailure;
+    return code(ExitStatus::CanFailure);
   }
   // The sessions run on a thread of their own (link/link_thread.hpp): they keep
   // acknowledging the control hosts while this thread plans the fleet.
@@ -194,66 +189,38 @@ int run_fleet_serve_command(const std::vector<std::string>& args) {
     if (log) std::fprintf(log, "[fleet] node %d: %s\n", node, message.c_str());
   });
   link->start();
-  std::signal(SIGTERM, on_signal);
-  std::signal(SIGINT, on_signal);
+  util::catch_stop_signals();
   if (log)
     std::fprintf(log, "[fleet] serving %zu robots on %s (nodes 1..%zu, epoch %u%s)\n", fleet.size(), o.iface.c_str(),
                  fleet.size(), epoch, auth ? ", authenticated" : "");
   const std::uint64_t t0 = link::monotonic_now_us();
-  std::uint64_t last_status = t0;
-  std::size_t history_saved = fleet.history().entries().size();
+  FleetRun run(fleet, *link, console.get());
+  const ServeEnd end = serve_loop(run, {.command = "planning_host fleet-serve", .tag = "[fleet]",
+                                        .history_path = o.history_path, .timeout_s = o.timeout_s, .log = log,
+                                        .console = console ? &console->hub : nullptr},
+                                  t0);
   const char* outcome = "timeout";
-  int status = kTimeout;
-  while (!g_stop) {
-    link->deliver(20'000);
-    const std::uint64_t now = link::monotonic_now_us();
-    if (console) take_operator_commands(console->hub, [&fleet](const OperatorCommand& c) { return fleet.operate(c); });
-    fleet.pump(now);
-    if (console) {
-      for (const auto& [i, tail] : console->truths) console->view.set_truth(i, tail->latest());
-      console->view.update(fleet, link.get(), now, console->hub);
+  int status = code(ExitStatus::NotDone);
+  if (end == ServeEnd::Finished) {
+    bool some_left = false;
+    for (std::size_t i = 0; i < fleet.size(); ++i) some_left = some_left || fleet.left(i);
+    outcome = fleet.unreachable() ? "unreachable" : some_left ? "left" : "goal";
+    status = code(fleet.unreachable() ? ExitStatus::Unreachable : some_left ? ExitStatus::PeerGone : ExitStatus::Ok);
+    if (log) {
+      for (std::size_t i = 0; i < fleet.size(); ++i)
+        std::fprintf(log, "[fleet] robot %s: %s at %s\n", specs[i].name.c_str(),
+                     fleet.at_goal(i) ? "goal reached" : fleet.left(i) ? "left the fleet, last known" : "not at its goal",
+                     route::to_string(fleet.planner(i).present_state()).c_str());
+      if (fleet.unreachable()) std::fprintf(log, "[fleet] %s\n", fleet.unreachable_reason().c_str());
     }
-    if (!o.history_path.empty() && fleet.history().entries().size() != history_saved) {
-      if (auto err = fleet.history().save(o.history_path)) std::cerr << "planning_host fleet-serve: " << *err << "\n";
-      history_saved = fleet.history().entries().size();
-    }
-    if (log && now - last_status >= 1'000'000) {
-      std::fprintf(log, "[fleet] status: %s\n", fleet.status_line().c_str());
-      last_status = now;
-    }
-    if (fleet.finished()) {
-      // As serve: stay until every robot's control host still here has asked for more
-      // after its last report (at most PlannerLinkServer::kLastRequestWait_us), then let the last Acks go out.
-      const auto asked = [&fleet] {
-        for (std::size_t i = 0; i < fleet.size(); ++i)
-          if (!fleet.left(i) && !fleet.server(i).asked_since_last_report()) return false;
-        return true;
-      };
-      for (const std::uint64_t end = now + PlannerLinkServer::kLastRequestWait_us; !asked() && link::monotonic_now_us() < end;) link->deliver(20'000);
-      link->deliver_for(300'000);
-      bool some_left = false;
-      for (std::size_t i = 0; i < fleet.size(); ++i) some_left = some_left || fleet.left(i);
-      outcome = fleet.unreachable() ? "unreachable" : some_left ? "left" : "goal";
-      status = fleet.unreachable() ? kUnreachable : some_left ? kSomeLeft : 0;
-      if (log) {
-        for (std::size_t i = 0; i < fleet.size(); ++i)
-          std::fprintf(log, "[fleet] robot %s: %s at %s\n", specs[i].name.c_str(),
-                       fleet.at_goal(i) ? "goal reached" : fleet.left(i) ? "left the fleet, last known" : "not at its goal",
-                       route::to_string(fleet.planner(i).present_state()).c_str());
-        if (fleet.unreachable()) std::fprintf(log, "[fleet] %s\n", fleet.unreachable_reason().c_str());
-      }
-      break;
-    }
-    if (static_cast<double>(now - t0) > o.timeout_s * 1e6) {
-      std::cerr << "planning_host fleet-serve: not every robot at its goal after " << o.timeout_s << " s ("
-                << fleet.status_line() << ")\n";
-      break;
-    }
+  } else if (end == ServeEnd::TimedOut) {
+    std::cerr << "planning_host fleet-serve: not every robot at its goal after " << o.timeout_s << " s ("
+              << fleet.status_line() << ")\n";
   }
-  if (g_stop) outcome = "stopped";
-  if (console) console->view.update(fleet, link.get(), link::monotonic_now_us() + 1'000'000, console->hub);
+  if (util::stop_requested()) outcome = "stopped";
   if (!o.report_path.empty())
-    write_report(o.report_path, outcome, fleet, *link, auth.has_value(), static_cast<double>(link::monotonic_now_us() - t0) / 1e6);
+    std::ofstream(o.report_path) << fleet_report_json(outcome, fleet, *link, auth.has_value(),
+                                                      static_cast<double>(link::monotonic_now_us() - t0) / 1e6);
   return status;
 }
 
