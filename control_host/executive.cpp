@@ -377,6 +377,7 @@ std::uint64_t Executive::run(std::uint64_t max_ticks, BetweenTicks* between) {
         std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0).count());
     stats_.total_work_us += work_us;
     stats_.max_work_us = std::max(stats_.max_work_us, work_us);
+    last_tick_work_us_ = work_us;
     const std::uint64_t now = port_.now_us();
     due_us += period_us_;
     if (work_us > period_us_ || now > due_us) {

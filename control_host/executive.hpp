@@ -135,6 +135,9 @@ class Executive {
   bool idle() const { return !running_ && queue_.empty(); }
   bool finished() const { return idle() && source_.exhausted(); }
   const ExecutiveStats& stats() const { return stats_; }
+  // [us] the work of the last tick run() timed (0 before the first): for a caller's own
+  // distribution of tick costs (the firmware bench's median), beside stats()' max and total.
+  std::uint64_t last_tick_work_us() const { return last_tick_work_us_; }
   const LineObservation& last_observation() const { return obs_; }
   const ExecutiveConfig& config() const { return config_; }
 
@@ -232,6 +235,7 @@ class Executive {
   route::ExecReport last_report_{};
   std::uint16_t last_action_id_ = 0;
   ExecutiveStats stats_{};
+  std::uint64_t last_tick_work_us_ = 0;  // [us]
 };
 
 }  // namespace rig::control

@@ -120,6 +120,7 @@ class OutputChild {
   OutputChild& operator=(const OutputChild&) = delete;
   ~OutputChild() { interrupt(); }
   bool started() const { return pid_ > 0; }
+  pid_t pid() const { return pid_; }
   const std::string& path() const { return path_; }
   std::string output() const { return read_file(path_); }
   int interrupt() {
@@ -158,8 +159,7 @@ class CandumpCapture {
   // CPU in the slow VM does not drop a burst.
   CandumpCapture(const std::vector<std::string>& interfaces, std::string path)
       : child_(with_interfaces({"candump", "-L", "-r", "8388608"}, interfaces), std::move(path)) {
-    // candump opens its sockets right after start; give it time on a slow VM.
-    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    wait_until_listening();
   }
   bool started() const { return child_.started(); }
   std::string stop() {
@@ -172,6 +172,17 @@ class CandumpCapture {
   }
 
  private:
+  // candump has bound its sockets once it sleeps in select(2): its kernel wait channel
+  // (/proc/PID/wchan) names a select or poll function. Polled for that state, capped at
+  // kReceiveTimeout_ms (a candump that never gets there: the test's frame counts fail).
+  void wait_until_listening() {
+    const std::string wchan = "/proc/" + std::to_string(child_.pid()) + "/wchan";
+    for (int waited_ms = 0; child_.started() && waited_ms < kReceiveTimeout_ms; waited_ms += 5) {
+      const std::string w = read_file(wchan);
+      if (w.find("select") != std::string::npos || w.find("poll") != std::string::npos) return;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  }
   static std::vector<std::string> with_interfaces(std::vector<std::string> args,
                                                   const std::vector<std::string>& interfaces) {
     args.insert(args.end(), interfaces.begin(), interfaces.end());
@@ -179,6 +190,36 @@ class CandumpCapture {
   }
   OutputChild child_;
   bool stopped_ = false;
+};
+
+// can-utils' slcand in the foreground (-F) on serial device `tty`, making the interface
+// `iface` with the channel opened (-o) at 500 kbit/s (-s6); stopped (SIGTERM) at the end.
+class Slcand {
+ public:
+  Slcand(const std::string& tty, const std::string& iface) : iface_(iface) {
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      ::execlp("slcand", "slcand", "-o", "-s6", "-F", tty.c_str(), iface.c_str(), nullptr);
+      ::_exit(127);
+    }
+  }
+  ~Slcand() {
+    if (running()) ::kill(pid_, SIGTERM);
+    if (pid_ > 0) ::waitpid(pid_, nullptr, 0);
+  }
+  Slcand(const Slcand&) = delete;
+  Slcand& operator=(const Slcand&) = delete;
+  bool interface_exists() const { return ::access(("/sys/class/net/" + iface_).c_str(), F_OK) == 0; }
+  // False once slcand has exited (reaped here).
+  bool running() {
+    if (pid_ > 0 && !exited_ && ::waitpid(pid_, nullptr, WNOHANG) == pid_) exited_ = true;
+    return pid_ > 0 && !exited_;
+  }
+
+ private:
+  std::string iface_;
+  pid_t pid_ = -1;
+  bool exited_ = false;
 };
 
 // Starts `sh -c command` and keeps the endpoints running until it exits (or timeout_us

@@ -186,12 +186,8 @@ LinkRun run(const std::string& netem) {
   if (pty.empty()) return out;
   std::string line;
   EXPECT_TRUE(image.wait_for(std::regex("^DONE ok"), end, line)) << image.console();
-  const pid_t slcand = ::fork();
-  if (slcand == 0) {
-    ::execlp("slcand", "slcand", "-o", "-s6", "-F", pty.c_str(), kIface, nullptr);
-    ::_exit(127);
-  }
-  while (!std::filesystem::exists(std::string("/sys/class/net/") + kIface) && link::monotonic_now_us() < end)
+  test::Slcand slcand(pty, kIface);
+  while (!slcand.interface_exists() && slcand.running() && link::monotonic_now_us() < end)
     ::usleep(10'000);  // polled for a state (the interface), capped by `end`
   EXPECT_EQ(test::sh(std::string("ip link set ") + kIface + " up"), 0);
   if (!netem.empty()) {
@@ -228,8 +224,6 @@ LinkRun run(const std::string& netem) {
     image.send('l');
     EXPECT_TRUE(image.wait_for(std::regex("^LINK "), end, out.link_line)) << status_lines(image.console());
   }
-  ::kill(slcand, SIGTERM);
-  ::waitpid(slcand, nullptr, 0);
   return out;
 }
 

@@ -44,33 +44,21 @@ class SlcanInterface {
     if (!pty_.error.empty()) return;
     stream_ = std::make_unique<link::SerialStream>(pty_.master_fd);
     transport_ = std::make_unique<link::SlcanTransport>(*stream_);
-    slcand_ = ::fork();
-    if (slcand_ == 0) {
-      ::execlp("slcand", "slcand", "-o", "-s6", "-F", pty_.slave_path.c_str(), kIface, nullptr);
-      ::_exit(127);
-    }
-  }
-  ~SlcanInterface() {
-    if (slcand_ > 0) {
-      ::kill(slcand_, SIGTERM);
-      ::waitpid(slcand_, nullptr, 0);
-    }
+    slcand_ = std::make_unique<test::Slcand>(pty_.slave_path, kIface);
   }
   // Serves the line until the interface exists and the adapter is open, then brings the
   // interface up. False (and why) when that does not happen within the cap.
   bool bring_up(std::string& why) {
     if (!pty_.error.empty()) return why = pty_.error, false;
     const std::uint64_t end = link::monotonic_now_us() + kUpCap_us;
-    const std::string sys = std::string("/sys/class/net/") + kIface;
-    while (!(std::filesystem::exists(sys) && transport_->adapter().open())) {
+    while (!(slcand_->interface_exists() && transport_->adapter().open())) {
       if (link::monotonic_now_us() > end) {
-        why = std::string(std::filesystem::exists(sys) ? "" : "no ") + kIface + ", adapter " +
+        why = std::string(slcand_->interface_exists() ? "" : "no ") + kIface + ", adapter " +
               (transport_->adapter().open() ? "open" : "closed") + " after " +
               std::to_string(transport_->adapter().counters().lines) + " lines";
         return false;
       }
-      int st = 0;
-      if (::waitpid(slcand_, &st, WNOHANG) == slcand_) return why = "slcand exited", slcand_ = -1, false;
+      if (!slcand_->running()) return why = "slcand exited", false;
       serve(10);
       link::CanFrame f;
       while (transport_->receive(f)) {}  // takes the commands (no frame before the interface is up)
@@ -90,7 +78,7 @@ class SlcanInterface {
   link::PtyPair pty_;
   std::unique_ptr<link::SerialStream> stream_;
   std::unique_ptr<link::SlcanTransport> transport_;
-  pid_t slcand_ = -1;
+  std::unique_ptr<test::Slcand> slcand_;
 };
 
 link::CanFrame frame(std::uint32_t id, std::initializer_list<std::uint8_t> bytes) {

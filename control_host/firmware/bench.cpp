@@ -286,16 +286,38 @@ bool run_executive(BenchMemory& memory, ExecutiveBenchStorage& storage, Hook bet
     return false;
   }
   exec->set_present_state(State{1, 0, Dir::E});
+  // Before each tick: the caller's hook, and the previous tick's work into the samples.
   struct Between final : control::Executive::BetweenTicks {
     Hook hook;
+    const control::Executive* exec;
+    ExecutiveBenchStorage* storage;
+    std::uint64_t ticks_seen = 0;  // ticks run() had timed at the last call
+    std::size_t samples = 0;
+    std::uint64_t unsampled = 0;
     bool between_ticks() override {
       if (hook) hook();
+      sample();
       return true;
+    }
+    void sample() {  // the last tick's work, once per tick
+      const std::uint64_t ticks = exec->stats().ticks;
+      if (ticks != ticks_seen) {
+        ticks_seen = ticks;
+        const std::uint64_t w = exec->last_tick_work_us();
+        if (samples < ExecutiveBenchStorage::kTimedTicks) {
+          storage->tick_work_us[samples++] = static_cast<std::uint16_t>(w > 0xFFFF ? 0xFFFF : w);
+        } else {
+          ++unsampled;
+        }
+      }
     }
   } between;
   between.hook = between_ticks;
+  between.exec = exec;
+  between.storage = &storage;
   constexpr std::uint64_t kMaxTicks = 2000;  // 100 s of robot time at 20 Hz
   const std::uint64_t ticks = exec->run(kMaxTicks, &between);
+  between.sample();  // run() ends after a tick, without a call of the hook
   bool all_ok = exec->finished();
   for (const ListSource::Outcome& o : source.outcomes()) {
     const route::ExecReport& r = o.report;
@@ -317,9 +339,14 @@ bool run_executive(BenchMemory& memory, ExecutiveBenchStorage& storage, Hook bet
   if (print_timing) {
     // The deadline monitor on this target's clock: not compared between targets.
     t.clear();
+    std::uint16_t* first = storage.tick_work_us;
+    std::uint16_t* middle = first + between.samples / 2;
+    std::nth_element(first, middle, first + between.samples);  // in place: no allocation
     t.str("TIMING").key("ticks").unum(s.ticks).key("overruns").unum(s.overruns)
         .key("max_work_us").unum(s.max_work_us)
-        .key("mean_work_us").unum(s.ticks ? s.total_work_us / s.ticks : 0);
+        .key("mean_work_us").unum(s.ticks ? s.total_work_us / s.ticks : 0)
+        .key("median_work_us").unum(between.samples ? *middle : 0)
+        .key("sampled").unum(between.samples).key("unsampled").unum(between.unsampled);
     out(t.view());
   }
   exec->~Executive();

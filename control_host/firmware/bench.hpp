@@ -128,10 +128,16 @@ struct ExecutiveBenchStorage {
   alignas(BenchPort) std::byte port[sizeof(BenchPort)];
   alignas(ListSource) std::byte source[sizeof(ListSource)];
   alignas(control::Executive) std::byte executive[sizeof(control::Executive)];
+  // Each tick's work [us], saturated at 65 535 (the worst is the executive's own max): the
+  // run's median. Room for more ticks than the route takes (300 at 20 Hz); ticks beyond
+  // it are not sampled (counted in the TIMING line, and the host test fails on them).
+  static constexpr std::size_t kTimedTicks = 384;
+  std::uint16_t tick_work_us[kTimedTicks];
 };
 
 // The executive on BenchPort through a route (go-ahead, turn-around, go-ahead): prints an
-// ACTION line per action and an EXEC line of the run's counters. `between_ticks` runs
+// ACTION line per action and an EXEC line of the run's counters (and, with print_timing, a
+// TIMING line: ticks, overruns, worst, mean and median work per tick on this target's clock). `between_ticks` runs
 // between ticks (the firmware kicks its watchdog there). Returns true when every action
 // ended ok.
 bool run_executive(BenchMemory& memory, ExecutiveBenchStorage& storage, Hook between_ticks,

@@ -1,6 +1,7 @@
 // firmware_reference: the firmware's bench (bench.hpp) built for Linux with the host's
 // compiler and libraries — the reference the QEMU run of the image is held against
-// (tests/firmware_test.py). Prints the VISION, ACTION and EXEC lines the image prints.
+// (tests/firmware_test.py). Prints the VISION, ACTION and EXEC lines the image prints, and
+// its TIMING line on this host's clock (the tick's cost beside the image's).
 #include <cstddef>
 #include <cstdio>
 #include <new>
@@ -30,7 +31,7 @@ int main() {
   rig::firmware::BenchMemory memory{*new (g_vision_storage) rig::control::LineVision, g_frame};
   rig::firmware::run_vision_cases(memory, stdout_line, nullptr);
   rig::firmware::run_siphash_check(stdout_line);
-  const bool ok = rig::firmware::run_executive(memory, g_executive_bench, nullptr, stdout_line, false);
+  const bool ok = rig::firmware::run_executive(memory, g_executive_bench, nullptr, stdout_line, true);
   stdout_line(ok ? "DONE ok" : "DONE failed");
   return ok ? 0 : 1;
 }

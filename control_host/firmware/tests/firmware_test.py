@@ -370,7 +370,39 @@ def step_bench(args):
     m = re.search(r"overruns=(\d+)", timing)
     if not m:
         fail("no TIMING line")
+    report_tick_cost(timing, next((l for l in ref.stdout.splitlines() if l.startswith("TIMING")), ""))
     print("firmware_test: the image's bench matches the Linux build's")
+
+
+# Under -icount shift=7 (QEMU) the image's clock advances 2^7 ns per instruction.
+NS_PER_INSTRUCTION = 2 ** 7
+TICK_US = 50_000
+
+
+def report_tick_cost(image_timing, linux_timing):
+    """The executive's work per tick, median and worst, on the image (in its clock's
+    microseconds and so in instructions) beside the Linux build's on this host."""
+    if not linux_timing:
+        fail("the Linux reference printed no TIMING line")
+    img, lin = fields(image_timing)[2], fields(linux_timing)[2]
+    for name, t in (("image", img), ("Linux build", lin)):
+        for k in ("ticks", "max_work_us", "median_work_us", "sampled", "unsampled"):
+            if k not in t:
+                fail(f"{name}'s TIMING line has no {k}: {t}")
+        if int(t["sampled"]) != int(t["ticks"]) or int(t["unsampled"]) != 0:
+            fail(f"{name}: {t['sampled']} of {t['ticks']} ticks sampled")
+        if int(t["median_work_us"]) > int(t["max_work_us"]):
+            fail(f"{name}: median above the worst: {t}")
+    def insns(us):
+        return int(us) * 1000 // NS_PER_INSTRUCTION
+    tick_insns = TICK_US * 1000 // NS_PER_INSTRUCTION
+    print(f"run report: tick work, image (QEMU -icount shift=7, {NS_PER_INSTRUCTION} ns an instruction): "
+          f"median {img['median_work_us']} us = {insns(img['median_work_us'])} instructions, "
+          f"worst {img['max_work_us']} us = {insns(img['max_work_us'])} instructions, "
+          f"of the 50 ms tick's {tick_insns} ({100 * insns(img['max_work_us']) / tick_insns:.1f} % at worst)")
+    ratio = int(img["median_work_us"]) / max(1, int(lin["median_work_us"]))
+    print(f"run report: tick work, Linux build on this host: median {lin['median_work_us']} us, "
+          f"worst {lin['max_work_us']} us; image/Linux median {ratio:.0f}x")
 
 
 def step_resets(args):
