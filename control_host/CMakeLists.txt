@@ -9,8 +9,9 @@ target_link_libraries(rig_control PUBLIC rig_route rig_hal rig_util)
 
 # The control host behind the CAN link (integration): the robot in another process
 # (remote_port, hal/port_wire.hpp), actions from the planner (link_action_source), `serve`.
-add_library(rig_control_link remote_port.cpp link_action_source.cpp core_memory.cpp serve_command.cpp)
-target_link_libraries(rig_control_link PUBLIC rig_control rig_link rig_hal PRIVATE rig_route_cli)
+add_library(rig_control_link port_client.cpp remote_port.cpp stream_port.cpp link_action_source.cpp link_service.cpp core_image.cpp core_memory.cpp serve_command.cpp
+  mcu_config_command.cpp firmware/control_config.cpp)
+target_link_libraries(rig_control_link PUBLIC rig_control rig_link rig_hal PRIVATE rig_route_cli rig_cli)
 
 # Learning by experiment (issue 11): the arm in another process (remote_manipulator,
 # hal/arm_wire.hpp), each LearnAssign performed once (experiment_server), `learn-world`.

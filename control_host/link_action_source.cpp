@@ -11,8 +11,12 @@ constexpr std::uint16_t kIdMod = link::kActionIdModulus;
 std::uint16_t id_add(std::uint16_t id, unsigned k) { return static_cast<std::uint16_t>((id + k) % kIdMod); }
 }  // namespace
 
-LinkActionSource::LinkActionSource(const route::RouteMap& model_map, std::FILE* log)
+LinkActionSource::LinkActionSource(const route::RouteMap& model_map, util::LogSink* log)
     : map_(model_map), log_(log) {}
+
+void LinkActionSource::log(const util::TextLine& t) const {
+  if (log_) log_->line(t.view());
+}
 
 bool LinkActionSource::is_new_id(std::uint16_t id) const {
   if (!have_id_) return true;
@@ -160,27 +164,29 @@ void LinkActionSource::keep_report(const link::ExecReportMsg& m) {
   for (std::size_t i = 0; i < reports_.size(); ++i) image_->reports[i] = reports_[i];
 }
 
-std::optional<std::string> LinkActionSource::restore_problem(const CoreImage& image) const {
+std::optional<util::TextLine> LinkActionSource::restore_problem(const CoreImage& image) const {
   if (auto e = core_image_problem(image)) return e;
   // On this map: a position elsewhere cannot be the robot's.
-  const auto on_map = [&](const char* what, std::int32_t x, std::int32_t y) -> std::optional<std::string> {
+  const auto on_map = [&](const char* what, std::int32_t x, std::int32_t y) -> std::optional<util::TextLine> {
     if (map_.in_bounds({x, y})) return std::nullopt;
-    return std::string(what) + " (" + std::to_string(x) + "," + std::to_string(y) + ") is off the " +
-           std::to_string(map_.width()) + "x" + std::to_string(map_.height()) + " map";
+    util::TextLine t;
+    t.str(what).str(" (").num(x).str(",").num(y).str(") is off the ").num(map_.width()).str("x")
+        .num(map_.height()).str(" map");
+    return t;
   };
   if (auto e = on_map("decision point", image.dp_x, image.dp_y)) return e;
   if (image.running)
     if (auto e = on_map("running action's cell", image.running_from_x, image.running_from_y)) return e;
   const double reach_m = (map_.width() + map_.height()) * route::kCellPitch_m;
   if (std::fabs(image.distance_since_dp_m) > reach_m)
-    return "distance_since_dp_m " + std::to_string(image.distance_since_dp_m) + " m leaves the map";
+    return util::TextLine().str("distance_since_dp_m ").fixed(image.distance_since_dp_m, 6).str(" m leaves the map");
   return std::nullopt;
 }
 
 RestoreResult LinkActionSource::restore(const CoreImage& image) {
   if (auto problem = restore_problem(image)) {
     // Nothing of it is used: as if there were no core (the executive keeps --start).
-    if (log_) std::fprintf(log_, "[ctrl] core memory image rejected: %s; starting afresh\n", problem->c_str());
+    log(util::TextLine().str("[ctrl] core memory image rejected: ").str(problem->view()).str("; starting afresh"));
     return RestoreResult::Rejected;
   }
   present_ = {.ok = true, .reason = route::FailReason::None,
@@ -241,13 +247,13 @@ void LinkActionSource::on_action_finished(std::uint16_t id, const route::ExecRep
       inbox_.pop_front();
     }
   }
-  if (log_)
-    // No std::string here: this runs inside the executive's tick.
-    std::fprintf(log_, "[ctrl] #%u %.*s at (%d,%d) heading %c, %.2f m since\n", id,
-                 static_cast<int>(report.ok ? 2 : route::fail_reason_name(report.reason).size()),
-                 report.ok ? "ok" : route::fail_reason_name(report.reason).data(),
-                 report.last_decision_point.x, report.last_decision_point.y,
-                 route::dir_letter(report.heading), report.distance_since_dp_m);
+  if (log_) {  // no heap here: this runs inside the executive's tick
+    const char heading[2] = {route::dir_letter(report.heading), 0};
+    log(util::TextLine().str("[ctrl] #").unum(id).str(" ")
+            .str(report.ok ? std::string_view("ok") : route::fail_reason_name(report.reason))
+            .str(" at (").num(report.last_decision_point.x).str(",").num(report.last_decision_point.y)
+            .str(") heading ").str(heading).str(", ").fixed(report.distance_since_dp_m, 2).str(" m since"));
+  }
 }
 
 void LinkActionSource::on_action_discarded(std::uint16_t id) {
@@ -368,8 +374,8 @@ void LinkActionSource::finish_range_if_done(CancelRange& r) {
   if (!r.used || r.settled < r.count) return;
   queue_out(link::CancelConfirmMsg{.first_action_id = r.first, .count = r.count,
                                    .cancelled = r.cancelled});
-  if (log_)
-    std::fprintf(log_, "[ctrl] cancel #%u+%u: %u cancelled\n", r.first, r.count, r.cancelled);
+  log(util::TextLine().str("[ctrl] cancel #").unum(r.first).str("+").unum(r.count).str(": ")
+          .unum(r.cancelled).str(" cancelled"));
   r.used = false;
 }
 
@@ -382,10 +388,10 @@ void LinkActionSource::on_link_event(const link::LinkEvent& e) {
       request_open_ = false;
       request_retry_us_ = kRequestRetry_us;
       for (CancelRange& r : cancels_) r.used = false;
-      if (log_) std::fprintf(log_, "[ctrl] planner restarted (epoch %u)\n", e.peer_epoch);
+      log(util::TextLine().str("[ctrl] planner restarted (epoch ").unum(e.peer_epoch).str(")"));
       break;
     case link::LinkEvent::Kind::LinkUp:
-      if (log_) std::fprintf(log_, "[ctrl] link up (planner epoch %u)\n", e.peer_epoch);
+      log(util::TextLine().str("[ctrl] link up (planner epoch ").unum(e.peer_epoch).str(")"));
       if (resync_due_) {
         resync_due_ = false;
         queue_resync(present_);
@@ -409,12 +415,13 @@ void LinkActionSource::on_link_event(const link::LinkEvent& e) {
             image_->running = 0;
             save_core();
           }
-          if (log_) std::fprintf(log_, "[ctrl] #%u was running when the last incarnation stopped: reported interrupted\n", interrupted_id_);
+          log(util::TextLine().str("[ctrl] #").unum(interrupted_id_)
+                  .str(" was running when the last incarnation stopped: reported interrupted"));
         }
       }
       break;
     case link::LinkEvent::Kind::LinkDown:
-      if (log_) std::fprintf(log_, "[ctrl] link down\n");
+      log(util::TextLine().str("[ctrl] link down"));
       break;
   }
 }

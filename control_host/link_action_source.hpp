@@ -18,21 +18,22 @@
 // count as cancelled; ids in the executive's queue are asked of the executive
 // (poll_cancellations / on_cancel_result); started or finished ones are not cancelled.
 //
-// Memory: fixed arrays only (sizes below); no allocation after construction. Single
-// thread: the control host's loop.
+// Memory: fixed arrays only (sizes below); no allocation, ever: it builds for the firmware
+// too (control_host/board/). Its log lines go to a util::LogSink. Single thread: the
+// control host's loop.
 #pragma once
 
 #include <array>
 #include <cstdint>
-#include <cstdio>
 #include <optional>
-#include <string>
 
 #include "control_host/action_source.hpp"
-#include "control_host/core_memory.hpp"
+#include "control_host/core_image.hpp"
 #include "link/session.hpp"
 #include "route/route_map.hpp"
 #include "util/fixed_ring.hpp"
+#include "util/log_sink.hpp"
+#include "util/text_line.hpp"
 
 namespace rig::control {
 
@@ -86,7 +87,7 @@ class LinkActionSource final : public ActionSource, public link::LinkListener {
 
   // `model_map` is the planner's map (not the truth): it gives each go-ahead the decision
   // point to stop at. Both must outlive the source. `log` may be null.
-  LinkActionSource(const route::RouteMap& model_map, std::FILE* log);
+  LinkActionSource(const route::RouteMap& model_map, util::LogSink* log);
   void attach(link::LinkEndpoint& endpoint) { endpoint_ = &endpoint; }
   // The control host's estimate, sent in ResyncState after a planner restart.
   void set_present_report(const route::ExecReport& r) { present_ = r; }
@@ -94,7 +95,7 @@ class LinkActionSource final : public ActionSource, public link::LinkListener {
   // Core memory (core_memory.hpp): the source keeps `image`'s action fields current and
   // writes it at every action start and end; the owner fills the present-state fields and
   // writes it every tick. Both must outlive the source.
-  void attach_core(CoreMemory& core, CoreImage& image) { core_ = &core; image_ = &image; }
+  void attach_core(CoreStore& core, CoreImage& image) { core_ = &core; image_ = &image; }
   // After a restart, from the image the killed incarnation left: actions up to the last
   // one started are not run again, the last reports are sent again, and an action that
   // was running is reported as failed (FailReason::Interrupted) once the link is up.
@@ -102,7 +103,7 @@ class LinkActionSource final : public ActionSource, public link::LinkListener {
   // all. ResumedInterrupted: the caller closes the running action in the truth log.
   RestoreResult restore(const CoreImage& image);
   // Why `image` cannot be restored here: core_image_problem, or a position off this map.
-  std::optional<std::string> restore_problem(const CoreImage& image) const;
+  std::optional<util::TextLine> restore_problem(const CoreImage& image) const;
 
   // ActionSource
   std::size_t request_actions(std::span<ActionItem> out) override;
@@ -143,6 +144,7 @@ class LinkActionSource final : public ActionSource, public link::LinkListener {
     bool used = false;
   };
 
+  void log(const util::TextLine& t) const;
   void queue_out(const link::AppMessage& m);
   std::size_t committed_outbox() const;  // the left side of kOutboxCapacity's bound
   void keep_report(const link::ExecReportMsg& m);
@@ -162,7 +164,7 @@ class LinkActionSource final : public ActionSource, public link::LinkListener {
   void queue_resync(const route::ExecReport& where);
 
   const route::RouteMap& map_;
-  std::FILE* log_;
+  util::LogSink* log_;
   link::LinkEndpoint* endpoint_ = nullptr;
   route::ExecReport present_{};
   std::uint64_t now_us_ = 0;
@@ -181,7 +183,7 @@ class LinkActionSource final : public ActionSource, public link::LinkListener {
   std::uint64_t request_sent_us_ = 0;
   std::uint64_t request_retry_us_ = kRequestRetry_us;
   bool resync_due_ = false;
-  CoreMemory* core_ = nullptr;
+  CoreStore* core_ = nullptr;
   CoreImage* image_ = nullptr;
   bool interrupted_due_ = false;       // report the action the last incarnation was running
   std::uint16_t interrupted_id_ = 0;

@@ -1,5 +1,6 @@
 // control_host: the control host's command. Subcommands: serve (the planner's actions over
-// the CAN link), learn-world (the planner's learning experiments on the arm process) and
+// the CAN link), learn-world (the planner's learning experiments on the arm process),
+// mcu-config (the firmware's configuration sector) and
 // run (offline: a list of actions on the simulated robot). `run` is the simulator harness, a separate binary (sim_harness/): this one carries no simulator.
 #include <unistd.h>
 
@@ -10,6 +11,7 @@
 #include <vector>
 
 #include "control_host/learn_world_command.hpp"
+#include "control_host/mcu_config_command.hpp"
 #include "control_host/serve_command.hpp"
 #include "util/cli.hpp"
 
@@ -49,6 +51,8 @@ int main(int argc, char** argv) {
        rig::control::run_serve_command},
       {"learn-world", "execute the planner's learning experiments over the CAN link on an arm process",
        rig::control::run_learn_world_command},
+      {"mcu-config", "write the control-host firmware's configuration sector (map, start, node)",
+       rig::control::run_mcu_config_command},
   };
   return rig::cli::dispatch(app, subcommands, argc, argv, 1);
 }

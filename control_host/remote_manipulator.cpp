@@ -8,7 +8,7 @@
 #include <cerrno>
 #include <cstring>
 
-#include "hal/port_wire.hpp"  // connect_local_socket
+#include "hal/local_socket.hpp"  // connect_local_socket
 
 namespace rig::control {
 

@@ -12,11 +12,13 @@
 #include "control_host/executive.hpp"
 #include "control_host/line_vision.hpp"
 #include "control_host/link_action_source.hpp"
+#include "control_host/link_service.hpp"
 #include "control_host/remote_port.hpp"
 #include "link/describe.hpp"
 #include "link/host_link.hpp"
 #include "route/route_cli.hpp"
 #include "util/exit_status.hpp"
+#include "util/file_log_sink.hpp"
 #include "util/stop_signal.hpp"
 
 namespace rig::control {
@@ -33,148 +35,16 @@ const std::string kServeFooter = exit_status_footer({{ExitStatus::Ok, "stopped b
                                                      {ExitStatus::CanFailure, "CAN failure"}, {ExitStatus::PeerGone, "the robot went away"}});
 constexpr int kBadInput = code(ExitStatus::BadInput);
 
-// Services the link between ticks.
-//
-// Real time: for 60% of the last tick cycle (an average), so acknowledgements go out
-// promptly and the port's wait sleeps only the rest of the period.
-//
-// Lockstep: the robot's clock moves only when the executive ticks, so waiting here buys
-// nothing but wall time — the old 60% of a cycle that a lockstep cycle is made of grew the
-// cycle it was measured on (cycle = work + 0.6 cycle, 2.5 x the work). The link is serviced
-// without waiting, except when the executive waits on the link: idle, with nothing in the
-// inbox. Then it waits up to kHoldSlice_us for the planner and holds the clock
-// (hold_clock()), so no simulated time passes while the planner thinks, a message is
-// resent, or the planner restarts: the robot's truth for a seed does not depend on how
-// fast the planner and the link answer. Not on a fleet's shared clock
-// (RemoteHardwarePort::may_hold_clock): there an idle robot that held the clock would
-// freeze every other robot, so an idle robot ticks on, standing still, and its simulated
-// time passes with the fleet's.
-class LinkService final : public Executive::BetweenTicks {
+// The Linux control host's link: the endpoint's poll loop on the CAN socket.
+class SocketLinkDriver final : public LinkDriver {
  public:
-  // [us] longest wall time one held call waits on the link before the executive asks its
-  // source again (which repeats an unanswered request on the wall clock, 300 ms and up).
-  static constexpr std::uint64_t kHoldSlice_us = 20'000;
-
-  LinkService(link::EndpointLoop& loop, LinkActionSource& source, const Executive& exec,
-              const RemoteHardwarePort& port, CoreMemory* core, CoreImage& image, std::FILE* log)
-      : loop_(loop), source_(source), exec_(exec), port_(port), core_(core), image_(image), log_(log) {}
-
-  // Wall time [us] by stage, for the timing line at exit: inside between_ticks (of it
-  // blocked in the link loop's poll, and of that held for the planner), and outside it
-  // (the port's wait and the tick).
-  struct Timing {
-    std::uint64_t link_us = 0;
-    std::uint64_t link_wait_us = 0;
-    std::uint64_t held_us = 0;
-    std::uint64_t holds = 0;  // between_ticks calls that held the clock
-    std::uint64_t outside_us = 0;
-    std::uint64_t port_wait_link_us = 0;  // of outside: the link served while the port waited
-  };
-  const Timing& timing() const { return timing_; }
-
-  bool between_ticks() override {
-    const std::uint64_t start = link::monotonic_now_us();
-    if (end_us_ != 0) timing_.outside_us += start - end_us_;
-    const bool go_on = service(start);
-    end_us_ = link::monotonic_now_us();
-    timing_.link_us += end_us_ - start;
-    if (held_) {
-      timing_.held_us += end_us_ - start;
-      ++timing_.holds;
-    }
-    return go_on;
-  }
-  bool hold_clock() override { return held_; }
-
-  // While the port waits for the robot (RemoteHardwarePort::set_wait_service): the link
-  // only, as between ticks in lockstep, without waiting.
-  void serve_link_while_port_waits() {
-    const std::uint64_t t0 = link::monotonic_now_us();
-    source_.pump(t0);
-    loop_.step(0);
-    source_.pump(link::monotonic_now_us());
-    timing_.port_wait_link_us += link::monotonic_now_us() - t0;
-  }
+  explicit SocketLinkDriver(link::EndpointLoop& loop) : loop_(loop) {}
+  void step(std::uint64_t max_wait_us) override { loop_.step(max_wait_us); }
+  std::uint64_t now_us() override { return link::monotonic_now_us(); }
+  bool stop_requested() override { return util::stop_requested(); }
 
  private:
-  void step_loop(std::uint64_t max_wait_us) {
-    const std::uint64_t t0 = link::monotonic_now_us();
-    loop_.step(max_wait_us);
-    timing_.link_wait_us += link::monotonic_now_us() - t0;
-  }
-
-  bool service(std::uint64_t start) {
-    const route::ExecReport present = exec_.present_report();
-    source_.set_present_report(present);
-    // Once per tick (and at the first call): a held call follows no tick, nothing changed.
-    if (core_ && exec_.stats().ticks != ticks_at_core_write_) {
-      ticks_at_core_write_ = exec_.stats().ticks;
-      const OdometryEstimate odo = exec_.odometry();
-      image_.dp_x = present.last_decision_point.x;
-      image_.dp_y = present.last_decision_point.y;
-      image_.heading = static_cast<std::uint8_t>(present.heading);
-      image_.distance_since_dp_m = present.distance_since_dp_m;
-      image_.flags = present.position_trusted ? 0 : CoreImage::kFlagPositionUntrusted;
-      image_.pos_x_cells = exec_.position_x_cells();
-      image_.pos_y_cells = exec_.position_y_cells();
-      image_.odo_x_cells = odo.x_cells;
-      image_.odo_y_cells = odo.y_cells;
-      image_.odo_theta_rad = odo.theta_rad;
-      core_->write(image_);
-    }
-    held_ = false;
-    if (port_.lockstep()) {
-      source_.pump(start);
-      step_loop(0);
-      source_.pump(link::monotonic_now_us());
-      if (port_.may_hold_clock() && exec_.idle() && source_.inbox_size() == 0) {
-        for (std::uint64_t now = link::monotonic_now_us();
-             source_.inbox_size() == 0 && now - start < kHoldSlice_us && !util::stop_requested();
-             now = link::monotonic_now_us()) {
-          step_loop(kHoldSlice_us - (now - start));
-          source_.pump(link::monotonic_now_us());
-        }
-        held_ = source_.inbox_size() == 0;
-      }
-    } else {
-      if (last_us_ != 0) {
-        const std::uint64_t cycle = start - last_us_;
-        cycle_us_ = cycle_us_ == 0 ? cycle : (cycle_us_ * 7 + cycle) / 8;
-      }
-      last_us_ = start;
-      const std::uint64_t budget = cycle_us_ * 6 / 10;
-      do {
-        const std::uint64_t now = link::monotonic_now_us();
-        source_.pump(now);
-        const std::uint64_t spent = now - start;
-        step_loop(spent < budget ? std::min<std::uint64_t>(budget - spent, 5'000) : 0);
-        source_.pump(link::monotonic_now_us());
-      } while (link::monotonic_now_us() - start < budget && !util::stop_requested());
-    }
-    if (log_ && start - last_status_us_ >= 1'000'000) {
-      last_status_us_ = start;
-      const route::State s = exec_.estimated_state();
-      const auto& st = exec_.stats();
-      std::fprintf(log_, "[ctrl] status: estimate S(%d,%d,%c), inbox %zu, ok %u, failed %u, ticks %llu, overruns %llu\n",
-                   s.x, s.y, route::dir_letter(s.dir), source_.inbox_size(), st.actions_ok,
-                   st.actions_failed, static_cast<unsigned long long>(st.ticks),
-                   static_cast<unsigned long long>(st.overruns));
-    }
-    return !util::stop_requested() && !port_.broken();
-  }
-
   link::EndpointLoop& loop_;
-  LinkActionSource& source_;
-  const Executive& exec_;
-  const RemoteHardwarePort& port_;
-  CoreMemory* core_;
-  CoreImage& image_;
-  std::FILE* log_;
-  std::uint64_t last_us_ = 0, cycle_us_ = 0, last_status_us_ = 0;
-  std::uint64_t end_us_ = 0;  // [us] when between_ticks last returned
-  std::uint64_t ticks_at_core_write_ = ~0ull;
-  bool held_ = false;
-  Timing timing_;
 };
 
 // Where the run's wall time went, one line: the ratio of simulated to wall time, then each
@@ -280,7 +150,8 @@ int run_serve_command(const std::vector<std::string>& args) {
     if (auto err = core.open(o.core_path, &previous, &rejected)) return bad(*err);
     if (!rejected.empty() && log) std::fprintf(log, "[ctrl] %s\n", rejected.c_str());
   }
-  LinkActionSource source(map, log);
+  util::FileLogSink log_sink(stderr);
+  LinkActionSource source(map, log ? &log_sink : nullptr);
   if (core.is_open()) source.attach_core(core, image);
   auto host = std::make_unique<link::HostLink>(o.iface, link::Role::ControlHost, static_cast<std::uint8_t>(o.node), source, auth, o.fd);
   if (!host->ok()) {
@@ -303,20 +174,10 @@ int run_serve_command(const std::vector<std::string>& args) {
   exec.set_present_state(*o.start);
   // The source checks every field against its range and this map first; a rejected image
   // is not used at all (logged), and the host starts from --start as with no core.
-  const RestoreResult restored = previous ? source.restore(*previous) : RestoreResult::Rejected;
+  const RestoreResult restored = previous ? resume_from_core(*previous, source, exec, *port) : RestoreResult::Rejected;
   if (restored != RestoreResult::Rejected) {
-    const route::ExecReport where{
-        .ok = true, .reason = route::FailReason::None,
-        .last_decision_point = {previous->dp_x, previous->dp_y},
-        .heading = static_cast<route::Dir>(previous->heading),
-        .distance_since_dp_m = previous->distance_since_dp_m,
-        .position_trusted = (previous->flags & CoreImage::kFlagPositionUntrusted) == 0};
-    exec.restore_present(where, previous->pos_x_cells, previous->pos_y_cells,
-                         {previous->odo_x_cells, previous->odo_y_cells, previous->odo_theta_rad});
+    const route::ExecReport where = core_present_report(*previous);
     const bool was_running = restored == RestoreResult::ResumedInterrupted;
-    if (was_running)  // the truth log closes what the killed incarnation left open
-      port->probe(ProbeEvent::ActionEnded, previous->last_started_id,
-                  static_cast<route::Action>(previous->running_action % route::kActionCount), false);
     if (log)
       std::fprintf(log, "[ctrl] resumed from core memory %s (%u writes): estimate S(%d,%d,%c) %+.2f m along%s%s\n",
                    o.core_path.c_str(), previous->writes, previous->dp_x, previous->dp_y,
@@ -330,7 +191,9 @@ int run_serve_command(const std::vector<std::string>& args) {
     std::fprintf(log, "[ctrl] serving on %s (node %d, epoch %u%s), robot %s at %s, %.0f Hz\n",
                  o.iface.c_str(), o.node, host->epoch(), auth ? ", authenticated" : "", o.robot.c_str(),
                  route::to_string(*o.start).c_str(), o.tick_hz);
-  LinkService service(loop, source, exec, *port, core.is_open() ? &core : nullptr, image, log);
+  SocketLinkDriver driver(loop);
+  LinkService service(driver, source, exec, *port, core.is_open() ? &core : nullptr, image,
+                      log ? &log_sink : nullptr);
   // [ms] while the robot keeps a call waiting: often enough for the link's timers (the
   // delayed Ack waits 4 ms, heartbeats go every 100 ms).
   constexpr int kPortWaitServicePeriod_ms = 2;

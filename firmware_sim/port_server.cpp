@@ -5,14 +5,67 @@
 #include <sys/un.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstddef>
 #include <cstring>
 
+#include "hal/local_socket.hpp"
+
 namespace rig::sim {
 
 namespace {
+
+int listen_on(const sockaddr_un& sa, socklen_t len, int type, const std::string& name, std::string* error) {
+  const int fd = ::socket(AF_UNIX, type | SOCK_CLOEXEC, 0);
+  if (fd < 0) {
+    if (error) *error = std::string("socket: ") + std::strerror(errno);
+    return -1;
+  }
+  if (::bind(fd, reinterpret_cast<const sockaddr*>(&sa), len) != 0 || ::listen(fd, 2) != 0) {
+    if (error)
+      *error = "cannot serve robot '" + name + "': " + std::strerror(errno) +
+               (errno == EADDRINUSE ? " (another robot of that name runs)" : "");
+    ::close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+// Reads exactly out.size() bytes from a stream socket (blocking); false at EOF or error.
+bool read_all(int fd, void* out, std::size_t n) {
+  auto* p = static_cast<std::uint8_t*>(out);
+  while (n > 0) {
+    const ssize_t got = ::recv(fd, p, n, 0);
+    if (got < 0 && errno == EINTR) continue;
+    if (got <= 0) return false;
+    p += got;
+    n -= static_cast<std::size_t>(got);
+  }
+  return true;
+}
+
+bool send_all(int fd, iovec* iov, int count) {
+  while (count > 0) {
+    msghdr msg{};
+    msg.msg_iov = iov;
+    msg.msg_iovlen = static_cast<std::size_t>(count);
+    ssize_t sent = ::sendmsg(fd, &msg, MSG_NOSIGNAL);
+    if (sent < 0 && errno == EINTR) continue;
+    if (sent < 0) return false;
+    while (count > 0 && static_cast<std::size_t>(sent) >= iov->iov_len) {
+      sent -= static_cast<ssize_t>(iov->iov_len);
+      ++iov;
+      --count;
+    }
+    if (count > 0) {
+      iov->iov_base = static_cast<std::uint8_t*>(iov->iov_base) + sent;
+      iov->iov_len -= static_cast<std::size_t>(sent);
+    }
+  }
+  return true;
+}
 
 std::uint64_t wall_now_us() {
   return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
@@ -29,30 +82,78 @@ std::optional<PortServer> PortServer::open(const std::string& name, control::Har
     if (error) *error = "robot name '" + name + "' is too long";
     return std::nullopt;
   }
-  const int fd = ::socket(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0);
-  if (fd < 0) {
-    if (error) *error = std::string("socket: ") + std::strerror(errno);
+  sockaddr_un serial_sa{};
+  const socklen_t serial_len = control::port_serial_socket_address(name, serial_sa);
+  if (serial_len == 0) {
+    if (error) *error = "robot name '" + name + "' is too long";
     return std::nullopt;
   }
-  if (::bind(fd, reinterpret_cast<sockaddr*>(&sa), len) != 0 || ::listen(fd, 2) != 0) {
-    if (error)
-      *error = "cannot serve robot '" + name + "': " + std::strerror(errno) +
-               (errno == EADDRINUSE ? " (another robot of that name runs)" : "");
+  const int fd = listen_on(sa, len, SOCK_SEQPACKET, name, error);
+  if (fd < 0) return std::nullopt;
+  const int serial_fd = listen_on(serial_sa, serial_len, SOCK_STREAM, name, error);
+  if (serial_fd < 0) {
     ::close(fd);
     return std::nullopt;
   }
-  return PortServer(fd, port, lockstep);
+  return PortServer(fd, serial_fd, port, lockstep);
 }
 
 PortServer::PortServer(PortServer&& other) noexcept
-    : listen_fd_(other.listen_fd_), port_(other.port_), lockstep_(other.lockstep_),
+    : listen_fd_(other.listen_fd_), serial_listen_fd_(other.serial_listen_fd_), port_(other.port_),
+      lockstep_(other.lockstep_),
       shared_clock_(other.shared_clock_), pixels_(std::move(other.pixels_)),
       stats_(other.stats_), client_hook_(std::move(other.client_hook_)) {
   other.listen_fd_ = -1;
+  other.serial_listen_fd_ = -1;
+  nv_ = other.nv_;
 }
 
 PortServer::~PortServer() {
   if (listen_fd_ >= 0) ::close(listen_fd_);
+  if (serial_listen_fd_ >= 0) ::close(serial_listen_fd_);
+}
+
+// One request in, as a datagram or a stream frame: the request struct and what follows
+// it. The byte count received (request + payload), or -1 when the client is gone or a
+// stream frame is out of step (the connection is then dropped: there is no resyncing).
+ssize_t PortServer::receive(int client, bool stream, control::PortRequest& req) {
+  iovec iov[2] = {{&req, sizeof req}, {nv_in_.data(), nv_in_.size()}};
+  if (!stream) {
+    msghdr msg{};
+    msg.msg_iov = iov;
+    msg.msg_iovlen = 2;
+    const ssize_t n = ::recvmsg(client, &msg, 0);
+    if (n > 0 && (msg.msg_flags & MSG_TRUNC)) return 0;  // too long: answered as bad
+    return n <= 0 ? -1 : n;
+  }
+  std::uint8_t header[control::kPortFrameHeaderBytes];
+  if (!read_all(client, header, sizeof header)) return -1;
+  const auto length = control::port_frame_length(header);
+  if (!length) {
+    ++stats_.bad_requests;
+    return -1;
+  }
+  if (*length > sizeof req + nv_in_.size()) {
+    ++stats_.bad_requests;
+    return -1;
+  }
+  const std::size_t head = std::min(*length, sizeof req);
+  if (!read_all(client, &req, head) || !read_all(client, nv_in_.data(), *length - head)) return -1;
+  return static_cast<ssize_t>(*length);
+}
+
+bool PortServer::send(int client, bool stream, const control::PortReply& reply,
+                      const std::uint8_t* after, std::size_t after_bytes) {
+  std::uint8_t header[control::kPortFrameHeaderBytes];
+  control::port_frame_header(sizeof reply + after_bytes, header);
+  iovec iov[3] = {{header, sizeof header},
+                  {const_cast<control::PortReply*>(&reply), sizeof reply},
+                  {const_cast<std::uint8_t*>(after), after_bytes}};
+  if (stream) return send_all(client, iov, after_bytes ? 3 : 2);
+  msghdr msg{};
+  msg.msg_iov = iov + 1;
+  msg.msg_iovlen = after_bytes ? 2 : 1;
+  return ::sendmsg(client, &msg, MSG_NOSIGNAL) >= 0;
 }
 
 std::size_t PortServer::read_frame(std::uint32_t max_bytes, control::FrameInfo& info) {
@@ -61,14 +162,16 @@ std::size_t PortServer::read_frame(std::uint32_t max_bytes, control::FrameInfo& 
   return static_cast<std::size_t>(info.width_px) * static_cast<std::size_t>(info.height_px);
 }
 
-bool PortServer::answer(int client) {
+bool PortServer::answer(int client, bool stream) {
   control::PortRequest req;
-  const ssize_t n = ::recv(client, &req, sizeof req, 0);
-  if (n <= 0) return false;
+  const ssize_t n = receive(client, stream, req);
+  if (n < 0) return false;
   ++stats_.requests;
   // A version 1 request is the version 2 one cut short before probe_count: the fields it
-  // lacks keep their defaults (no probes), and Step is refused to it.
-  const bool v2 = n == static_cast<ssize_t>(sizeof req) && req.version == control::kPortWireVersion;
+  // lacks keep their defaults (no probes), and Step is refused to it. Only NvWrite carries
+  // bytes after the request.
+  const std::size_t payload_bytes = req.op == control::PortOp::NvWrite ? control::kPortNvBytes : 0;
+  const bool v2 = n == static_cast<ssize_t>(sizeof req + payload_bytes) && req.version == control::kPortWireVersion;
   const bool v1 = n == static_cast<ssize_t>(control::kPortRequestBytesV1) &&
                   req.version == control::kPortWireVersionV1;
   if (v1) {
@@ -133,26 +236,35 @@ bool PortServer::answer(int client) {
         pixel_bytes = read_frame(req.max_frame_bytes, reply.frame);
         if (pixel_bytes > 0) reply.flags |= control::kReplyFrame;
         break;
+      case control::PortOp::NvRead:
+        reply.ok = v2 ? 1 : 0;
+        if (v2) return send(client, stream, reply, nv_.data(), nv_.size());
+        break;
+      case control::PortOp::NvWrite:
+        reply.ok = v2 ? 1 : 0;
+        if (v2) {
+          nv_ = nv_in_;
+          ++stats_.nv_writes;
+        }
+        break;
       default:
         ++stats_.bad_requests;
         reply.ok = 0;
     }
   }
-  iovec iov[2] = {{&reply, sizeof reply}, {pixels_.data(), pixel_bytes}};
-  msghdr msg{};
-  msg.msg_iov = iov;
-  msg.msg_iovlen = pixel_bytes ? 2 : 1;
-  return ::sendmsg(client, &msg, MSG_NOSIGNAL) >= 0;
+  return send(client, stream, reply, pixels_.data(), pixel_bytes);
 }
 
 void PortServer::serve(const std::function<bool()>& should_stop, std::uint64_t idle_step_us) {
   int client = -1;
+  bool stream = false;  // the client came over the serial socket (framed stream)
   while (!should_stop()) {
     if (client < 0) {
-      pollfd p{listen_fd_, POLLIN, 0};
+      pollfd p[2] = {{listen_fd_, POLLIN, 0}, {serial_listen_fd_, POLLIN, 0}};
       // Waiting a wall-clock step keeps a lockstep clock from racing while nobody drives.
-      if (::poll(&p, 1, static_cast<int>(idle_step_us / 1000)) > 0 && (p.revents & POLLIN)) {
-        client = ::accept4(listen_fd_, nullptr, nullptr, SOCK_CLOEXEC);
+      if (::poll(p, 2, static_cast<int>(idle_step_us / 1000)) > 0 && ((p[0].revents | p[1].revents) & POLLIN)) {
+        stream = (p[0].revents & POLLIN) == 0;
+        client = ::accept4(stream ? serial_listen_fd_ : listen_fd_, nullptr, nullptr, SOCK_CLOEXEC);
         if (client >= 0) ++stats_.connections;
         if (client >= 0 && client_hook_) client_hook_(true);
         continue;
@@ -169,7 +281,7 @@ void PortServer::serve(const std::function<bool()>& should_stop, std::uint64_t i
     stats_.wait_us += answer_start_us - wait_start_us;
     if (r < 0 && errno != EINTR) break;
     if (r <= 0) continue;
-    const bool alive = answer(client);
+    const bool alive = answer(client, stream);
     stats_.answer_us += wall_now_us() - answer_start_us;
     if (!alive) {
       ::close(client);

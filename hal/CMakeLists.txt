@@ -4,6 +4,6 @@
 # (camera_geometry.hpp, plain numbers; the renderer in camera_emu/ builds on it). No
 # OpenCV and no simulator here: the control host links this and nothing of the robot.
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-add_library(rig_hal camera_geometry.cpp port_wire.cpp arm_wire.cpp)
+add_library(rig_hal camera_geometry.cpp local_socket.cpp arm_wire.cpp)
 rig_public_headers(rig_hal)
 target_link_libraries(rig_hal PUBLIC rig_route PRIVATE Eigen3::Eigen)

@@ -3,12 +3,22 @@
 // — as the PDP-12 and its devices were separate machines. Killing the control host leaves
 // the robot and its world where they are; a restarted control host connects again.
 //
-// Transport: one SOCK_SEQPACKET connection on the abstract Unix socket "\0rig-port-<name>"
-// (abstract, because the CAN test VM cannot bind sockets on its shared filesystem). One
-// PortRequest datagram per exchange, answered by one PortReply datagram; a ReadFrame or
-// Step reply carries the pixels right after the PortReply. Both ends are this project's
-// binaries on the same machine, so the structs travel in host byte order; kPortWireVersion
-// and the struct sizes are checked at Hello and a mismatch is refused.
+// Transports (hal/local_socket.hpp has the Linux addresses):
+// - datagrams: one SOCK_SEQPACKET connection on the abstract Unix socket
+//   "\0rig-port-<name>" (abstract, because the CAN test VM cannot bind sockets on its
+//   shared filesystem). One PortRequest datagram per exchange, answered by one PortReply
+//   datagram; a ReadFrame or Step reply carries the pixels right after the PortReply.
+// - a byte stream: the firmware's robot UART (control_host/board/), which QEMU connects to
+//   the SOCK_STREAM socket "\0rig-port-serial-<name>". Each message is one frame: the two
+//   bytes of kPortFrameMagic, the payload's length (uint16, little-endian), the payload —
+//   exactly what one datagram holds.
+// Both ends are this project's code on little-endian machines (x86-64, the Cortex-M), so
+// the structs travel in that byte order; the layouts are asserted below for both
+// compilers, and kPortWireVersion and the struct sizes are checked at Hello.
+//
+// NvRead / NvWrite: the port's battery-backed RAM, kPortNvBytes that survive the control
+// computer's power loss while the robot (its battery) lives. The firmware keeps its core
+// memory there (control_host/core_image.hpp); the Linux control host keeps it in a file.
 //
 // Version 2 adds Step, the whole port traffic of one lockstep tick in one round trip: the
 // tick's probes and wheel command, then wait-until, then the clock, encoders and frame
@@ -19,12 +29,9 @@
 // fields after `wheels`).
 #pragma once
 
-#include <sys/socket.h>
-#include <sys/un.h>
-
 #include <cstddef>
 #include <cstdint>
-#include <string>
+#include <optional>
 #include <type_traits>
 
 #include "hal/hardware_port.hpp"
@@ -44,7 +51,12 @@ enum class PortOp : std::uint8_t {
   Probe = 7,         // probe_event, action_id, action, probe_ok -> (ack)
   Step = 8,          // v2: probes[probe_count], wheels, t_us, max_frame_bytes -> t_us,
                      //     encoders, frame (+ kReplyFrame), then the pixels
+  NvRead = 9,        // v2: -> the kPortNvBytes of battery-backed RAM after the reply
+  NvWrite = 10,      // v2: the kPortNvBytes after the request -> (ack)
 };
+
+// The port's battery-backed RAM [bytes]: all zero until first written.
+constexpr std::size_t kPortNvBytes = 512;
 
 // PortReply.flags bits.
 constexpr std::uint16_t kReplyLockstep = 1;  // Hello: the robot's clock moves only at
@@ -106,13 +118,30 @@ static_assert(std::is_trivially_copyable_v<PortRequest>);
 static_assert(std::is_trivially_copyable_v<PortReply>);
 static_assert(kPortRequestBytesV1 == 32, "the version 1 request layout is fixed");
 
-// The abstract socket "\0rig-port-<name>" as an address for bind/connect: fills `sa` and
-// returns its length, or 0 when the name is too long for a sockaddr_un.
-socklen_t port_socket_address(const std::string& name, sockaddr_un& sa);
+// The layouts both compilers must agree on (x86-64 SysV and the Cortex-M's AAPCS align
+// 8-byte fields alike): a changed struct fails the build on both, not the Hello at run time.
+static_assert(sizeof(PortRequest) == 64 && offsetof(PortRequest, probes) == 40);
+static_assert(sizeof(PortReply) == 136 && offsetof(PortReply, encoders) == 120);
 
-// A SOCK_SEQPACKET connection to `sa`, retried every 50 ms for timeout_ms while nobody
-// listens there (the serving process may start later). The fd, or -1 with *error set to
-// the reason ("socket: ..." or the last connect's strerror text).
-int connect_local_socket(const sockaddr_un& sa, socklen_t len, int timeout_ms, std::string* error);
+
+// Stream framing: magic, length (little-endian), payload.
+constexpr std::uint8_t kPortFrameMagic[2] = {'R', 'P'};
+constexpr std::size_t kPortFrameHeaderBytes = 4;
+// The longest payload a frame carries: a reply with the largest camera frame.
+constexpr std::size_t kPortFrameMaxPayload = 0xFFFF;
+
+inline void port_frame_header(std::size_t payload_bytes, std::uint8_t out[kPortFrameHeaderBytes]) {
+  out[0] = kPortFrameMagic[0];
+  out[1] = kPortFrameMagic[1];
+  out[2] = static_cast<std::uint8_t>(payload_bytes & 0xFF);
+  out[3] = static_cast<std::uint8_t>(payload_bytes >> 8);
+}
+// The payload length a header announces; nullopt when it is not a frame's header (the
+// stream is out of step: the peer must drop the connection, there is no resynchronising
+// on a local line).
+inline std::optional<std::size_t> port_frame_length(const std::uint8_t header[kPortFrameHeaderBytes]) {
+  if (header[0] != kPortFrameMagic[0] || header[1] != kPortFrameMagic[1]) return std::nullopt;
+  return static_cast<std::size_t>(header[2]) | static_cast<std::size_t>(header[3]) << 8;
+}
 
 }  // namespace rig::control

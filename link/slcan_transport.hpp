@@ -19,18 +19,13 @@
 
 #include "link/can_frame.hpp"
 #include "link/slcan.hpp"
+#include "util/byte_stream.hpp"
 #include "util/fixed_ring.hpp"
 
 namespace rig::link {
 
-// A serial line: non-blocking read, write of whole lines.
-class ByteStream {
- public:
-  virtual ~ByteStream() = default;
-  virtual std::size_t read(std::span<char> out) = 0;  // bytes copied; 0: none waiting
-  virtual void write(std::string_view bytes) = 0;
-  virtual int fd() const { return -1; }  // pollable when readable, or -1
-};
+// A serial line: non-blocking read, write of whole lines (util/byte_stream.hpp).
+using util::ByteStream;
 
 struct SlcanTransportCounters {
   std::uint32_t frames_sent = 0;       // lines written for the endpoint's frames

@@ -1,5 +1,5 @@
 # route: the route domain shared by both hosts (see route.hpp, route_map.hpp).
-add_library(rig_route route.cpp route_map.cpp)
+add_library(rig_route route.cpp route_map.cpp route_map_text.cpp)
 rig_public_headers(rig_route)
 
 rig_add_gtest(route_test LABEL unit

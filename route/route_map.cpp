@@ -1,89 +1,50 @@
 #include "route/route_map.hpp"
 
-#include <algorithm>
-#include <cstdio>
-#include <fstream>
-#include <sstream>
+#include <cassert>
 
 namespace rig::route {
 
-std::string MapError::to_string() const {
-  std::string s = file + ":" + std::to_string(line);
-  if (column > 0) s += ":" + std::to_string(column);
-  return s + ": " + message;
-}
-
 RouteMap::RouteMap(int width, int height)
     : width_(width), height_(height),
-      grid_(static_cast<std::size_t>(width) * static_cast<std::size_t>(height), 0) {}
+      grid_(static_cast<std::size_t>(width) * static_cast<std::size_t>(height), 0),
+      cells_(grid_.data()) {}
 
-std::variant<RouteMap, MapError> RouteMap::parse(std::string_view text, std::string_view file) {
-  struct Row {
-    std::string_view cells;
-    int line;
-  };
-  std::vector<Row> rows;
-  int line_no = 0;
-  std::size_t width = 0;
-  std::size_t pos = 0;
-  while (pos <= text.size()) {
-    auto eol = text.find('\n', pos);
-    if (eol == std::string_view::npos) eol = text.size();
-    std::string_view line = text.substr(pos, eol - pos);
-    ++line_no;
-    pos = eol + 1;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    if (!line.empty() && line.front() == ';') continue;
-    while (!line.empty() && line.back() == ' ') line.remove_suffix(1);
-    if (eol == text.size() && line.empty()) break;  // no row after the last newline
-    for (std::size_t i = 0; i < line.size(); ++i) {
-      const char c = line[i];
-      if (c == '.' || c == ' ' || c == '#' || c == '+' || c == '-' || c == '|') continue;
-      std::string shown = (c >= 0x21 && c < 0x7f) ? std::string("'") + c + "'"
-                                                   : "byte 0x" + [c] {
-                                                       char b[3];
-                                                       std::snprintf(b, sizeof b, "%02x", static_cast<unsigned char>(c));
-                                                       return std::string(b);
-                                                     }();
-      return MapError{std::string(file), line_no, static_cast<int>(i) + 1,
-                      "unexpected character " + shown +
-                          " (expected '.' floor or one of '#', '+', '-', '|' route)"};
-    }
-    rows.push_back({line, line_no});
-    width = std::max(width, line.size());
-  }
-  // Trailing empty rows carry no cells.
-  while (!rows.empty() && rows.back().cells.empty()) rows.pop_back();
-  if (rows.empty() || width == 0)
-    return MapError{std::string(file), line_no, 0, "map has no rows"};
-  constexpr std::size_t kMaxSide = 1 << 14;
-  if (width > kMaxSide || rows.size() > kMaxSide)
-    return MapError{std::string(file), rows.size() > kMaxSide ? rows[kMaxSide].line : rows[0].line,
-                    0, "map larger than 16384 x 16384 cells"};
-  RouteMap map(static_cast<int>(width), static_cast<int>(rows.size()));
-  int routes = 0;
-  for (std::size_t y = 0; y < rows.size(); ++y)
-    for (std::size_t x = 0; x < rows[y].cells.size(); ++x) {
-      const char c = rows[y].cells[x];
-      if (c != '.' && c != ' ') {
-        map.set_route({static_cast<int>(x), static_cast<int>(y)}, true);
-        ++routes;
-      }
-    }
-  if (routes == 0) return MapError{std::string(file), rows.front().line, 0, "map has no route cells"};
-  return map;
+RouteMap RouteMap::view(int width, int height, const unsigned char* cells) {
+  RouteMap m;
+  m.width_ = width;
+  m.height_ = height;
+  m.cells_ = cells;
+  return m;
 }
 
-std::variant<RouteMap, MapError> RouteMap::load(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return MapError{path, 0, 0, "cannot open map file"};
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse(ss.str(), path);
+// A copy of an owning map owns its own cells; a copy of a view is the same view.
+RouteMap::RouteMap(const RouteMap& other)
+    : width_(other.width_), height_(other.height_), grid_(other.grid_),
+      cells_(other.is_view() ? other.cells_ : grid_.data()) {}
+
+// The vector's buffer moves with it, so cells_ stays valid; the source is left empty.
+RouteMap::RouteMap(RouteMap&& other) noexcept { *this = std::move(other); }
+
+RouteMap& RouteMap::operator=(const RouteMap& other) {
+  if (this != &other) *this = RouteMap(other);
+  return *this;
+}
+
+RouteMap& RouteMap::operator=(RouteMap&& other) noexcept {
+  if (this == &other) return *this;
+  const bool view = other.is_view();
+  width_ = other.width_;
+  height_ = other.height_;
+  grid_ = std::move(other.grid_);
+  cells_ = view ? other.cells_ : grid_.data();
+  other.width_ = other.height_ = 0;
+  other.cells_ = nullptr;
+  return *this;
 }
 
 void RouteMap::set_route(Cell c, bool route) {
-  if (in_bounds(c)) grid_[index(c)] = route ? 1 : 0;
+  assert(!is_view() && "a RouteMap view is read-only");
+  if (in_bounds(c) && !is_view()) grid_[index(c)] = route ? 1 : 0;
 }
 
 int RouteMap::route_degree(Cell c) const {
@@ -111,16 +72,6 @@ std::optional<Leg> RouteMap::next_decision_point(State s) const {
   } while (!is_decision_point(c));
   leg.end = c;
   return leg;
-}
-
-std::string RouteMap::to_text() const {
-  std::string out;
-  out.reserve(static_cast<std::size_t>(width_ + 1) * height_);
-  for (int y = 0; y < height_; ++y) {
-    for (int x = 0; x < width_; ++x) out += is_route({x, y}) ? '#' : '.';
-    if (y + 1 < height_) out += '\n';
-  }
-  return out;
 }
 
 }  // namespace rig::route

@@ -9,8 +9,10 @@
 // two route neighbours, a corner, or a dead end (PAPER.md §3.1). Between decision points
 // the robot just follows the line straight on.
 //
-// Memory: width*height bytes, owned by the map. Queries are O(1) except
-// next_decision_point, O(cells followed).
+// Memory: width*height bytes, owned by the map — or, for a view (RouteMap::view), by
+// someone else: the firmware's map lives in its configuration sector in flash and is read
+// in place, with no copy and no heap. Queries are O(1) except next_decision_point,
+// O(cells followed). A view's cells are read-only (set_route on it is refused).
 #pragma once
 
 #include <optional>
@@ -41,6 +43,14 @@ class RouteMap {
  public:
   RouteMap() = default;
   RouteMap(int width, int height);  // all floor
+  // A read-only map over `cells` (width*height bytes, row-major, nonzero = route), which
+  // must outlive the map and every copy of it.
+  static RouteMap view(int width, int height, const unsigned char* cells);
+  RouteMap(const RouteMap& other);
+  RouteMap(RouteMap&& other) noexcept;
+  RouteMap& operator=(const RouteMap& other);
+  RouteMap& operator=(RouteMap&& other) noexcept;
+  ~RouteMap() = default;
 
   // Parses map text; `file` only names the source in errors.
   static std::variant<RouteMap, MapError> parse(std::string_view text, std::string_view file);
@@ -50,8 +60,9 @@ class RouteMap {
   int width() const { return width_; }
   int height() const { return height_; }
   bool in_bounds(Cell c) const { return c.x >= 0 && c.y >= 0 && c.x < width_ && c.y < height_; }
-  bool is_route(Cell c) const { return in_bounds(c) && grid_[index(c)] != 0; }
-  void set_route(Cell c, bool route);  // no-op outside the map
+  bool is_route(Cell c) const { return in_bounds(c) && cells_[index(c)] != 0; }
+  void set_route(Cell c, bool route);  // no-op outside the map; asserts on a view
+  bool is_view() const { return cells_ != nullptr && cells_ != grid_.data(); }
 
   bool has_route_towards(Cell c, Dir d) const { return is_route(c) && is_route(step(c, d)); }
   int route_degree(Cell c) const;      // route neighbours of c, 0..4
@@ -68,7 +79,8 @@ class RouteMap {
   std::size_t index(Cell c) const { return static_cast<std::size_t>(c.y) * width_ + c.x; }
   int width_ = 0;
   int height_ = 0;
-  std::vector<unsigned char> grid_;  // 1 = route, row-major
+  std::vector<unsigned char> grid_;        // owned cells, 1 = route, row-major (empty for a view)
+  const unsigned char* cells_ = nullptr;   // what queries read: grid_.data() or the view's
 };
 
 }  // namespace rig::route

@@ -5,13 +5,18 @@ add_library(rig_cli INTERFACE)
 rig_public_headers(rig_cli)
 target_link_libraries(rig_cli INTERFACE CLI11::CLI11)
 
-# rig_util: FixedRing (fixed_ring.hpp), header-only; no heap, for the real-time paths;
+# rig_util: FixedRing (fixed_ring.hpp) and TextLine (text_line.hpp), no heap, for the
+# real-time paths and the firmware; log_sink.hpp, where the control host's log lines go;
 # stop_signal.hpp, the SIGTERM/SIGINT flag of every command.
-add_library(rig_util INTERFACE)
+add_library(rig_util STATIC text_line.cpp)
 rig_public_headers(rig_util)
 
 rig_add_gtest(fixed_ring_test LABEL unit
   SOURCES tests/fixed_ring_test.cpp
+  LIBS rig_util)
+
+rig_add_gtest(text_line_test LABEL unit
+  SOURCES tests/text_line_test.cpp
   LIBS rig_util)
 
 rig_add_gtest(exit_status_test LABEL unit

@@ -17,6 +17,7 @@ find_path(RIG_EIGEN_INCLUDE_DIR Eigen/Dense PATHS /usr/include/eigen3 NO_DEFAULT
   NO_CMAKE_FIND_ROOT_PATH REQUIRED)
 
 add_library(rig_mcu_portable STATIC
+  ${top}/util/text_line.cpp
   ${top}/link/siphash.cpp
   ${top}/link/auth_mac.cpp
   ${top}/link/can_id.cpp
@@ -27,9 +28,15 @@ add_library(rig_mcu_portable STATIC
   ${top}/link/slcan.cpp
   ${top}/link/slcan_transport.cpp
   ${top}/route/route.cpp
+  ${top}/route/route_map.cpp
   ${top}/hal/camera_geometry.cpp
   ${top}/control_host/line_vision.cpp
-  ${top}/control_host/executive.cpp)
+  ${top}/control_host/executive.cpp
+  ${top}/control_host/core_image.cpp
+  ${top}/control_host/link_action_source.cpp
+  ${top}/control_host/link_service.cpp
+  ${top}/control_host/port_client.cpp
+  ${top}/control_host/stream_port.cpp)
 foreach(folder util route hal link control_host)
   rig_public_headers(rig_mcu_portable FOLDER ${folder})
 endforeach()
@@ -38,8 +45,18 @@ set_source_files_properties(${top}/hal/camera_geometry.cpp PROPERTIES
 # Eigen's own headers are not held to this project's warnings.
 target_compile_options(rig_mcu_portable PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-isystem${RIG_EIGEN_INCLUDE_DIR}>)
 
+# rig_mcu_console: the console's lines and BOOT line (control_host/firmware/console.hpp).
+add_library(rig_mcu_console STATIC ${top}/control_host/firmware/console.cpp)
+target_link_libraries(rig_mcu_console PUBLIC rig_mcu_portable)
+
 add_library(rig_mcu_bench STATIC ${top}/control_host/firmware/bench.cpp
-  ${top}/control_host/firmware/text_line.cpp ${top}/control_host/firmware/link_check.cpp)
-target_link_libraries(rig_mcu_bench PUBLIC rig_mcu_portable)
+  ${top}/control_host/firmware/link_check.cpp)
+target_link_libraries(rig_mcu_bench PUBLIC rig_mcu_console)
+
+# rig_mcu_control: what the control-host image adds to the portable code: its
+# configuration sector, core memory in the robot port's RAM, the console.
+add_library(rig_mcu_control STATIC ${top}/control_host/firmware/control_config.cpp
+  ${top}/control_host/firmware/port_core_store.cpp)
+target_link_libraries(rig_mcu_control PUBLIC rig_mcu_console)
 
 add_subdirectory(${RIG_BOARD})

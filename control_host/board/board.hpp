@@ -12,6 +12,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <span>
 
 namespace rig::board {
 
@@ -61,6 +62,15 @@ std::uint32_t console_rx_stalls();
 void can_serial_write(const char* bytes, std::size_t n);
 std::size_t can_serial_read(char* out, std::size_t max);  // non-blocking; bytes copied
 std::uint32_t can_serial_rx_stalls();
+// The robot's port (UART2 on lm3s6965evb): hal/port_wire.hpp's framed stream to the robot
+// process (firmware_sim's robot), which QEMU connects to its serial socket.
+void robot_serial_write(const char* bytes, std::size_t n);
+std::size_t robot_serial_read(char* out, std::size_t max);  // non-blocking; bytes copied
+std::uint32_t robot_serial_rx_stalls();
+
+// The configuration sector: flash the image only reads, written by the flashing tool
+// (control_host/firmware/control_config.hpp says what it holds).
+std::span<const std::uint8_t> config_sector();
 
 // Monotonic microseconds since init() (the system tick counts milliseconds; the counter
 // within one gives the rest).

@@ -7,7 +7,7 @@
 # map, prove the no-heap guard, and run it in qemu-system-arm -M lm3s6965evb. They need
 # gcc-arm-none-eabi, newlib and qemu-system-arm, which tools/install-deps installs: a
 # missing tool FAILS them, it never skips them.
-add_executable(firmware_reference reference_main.cpp bench.cpp text_line.cpp)
+add_executable(firmware_reference reference_main.cpp bench.cpp)
 target_link_libraries(firmware_reference PRIVATE rig_control rig_link rig_siphash)
 
 find_package(Python3 REQUIRED COMPONENTS Interpreter)

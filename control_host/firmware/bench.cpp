@@ -5,12 +5,14 @@
 #include <cmath>
 #include <new>
 
-#include "control_host/firmware/text_line.hpp"
+#include "util/text_line.hpp"
 #include "link/auth.hpp"
 #include "link/siphash.hpp"
 
 namespace rig::firmware {
 namespace {
+
+using util::TextLine;
 
 // xorshift32: the noise of one frame, from its seed alone.
 struct Noise {

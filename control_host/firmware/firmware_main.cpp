@@ -16,16 +16,18 @@
 
 #include "control_host/board/board.hpp"
 #include "control_host/executive.hpp"
+#include "control_host/firmware/board_streams.hpp"
+#include "control_host/firmware/console.hpp"
 #include "control_host/firmware/bench.hpp"
 #include "control_host/firmware/link_check.hpp"
-#include "control_host/firmware/text_line.hpp"
+#include "util/text_line.hpp"
 #include "control_host/line_vision.hpp"
 #include "link/session.hpp"
 #include "link/slcan_transport.hpp"
 
 namespace {
 
-using rig::firmware::TextLine;
+using rig::util::TextLine;
 
 // Everything big is here, in .bss, each under its own name in the map file.
 // The camera frame: the bench camera's, not LineVision's largest (kMaxFrameBytes = 19200
@@ -41,20 +43,12 @@ alignas(rig::control::LineVision) std::byte g_vision_storage[sizeof(rig::control
 // The CAN channel: the slcan line on the board's CAN serial port, the session's endpoint
 // (about 13 KB: its windows and large-message buffers; constructed in place, so the map
 // names it) and the link check application.
-class CanSerial final : public rig::link::ByteStream {
- public:
-  std::size_t read(std::span<char> out) override { return rig::board::can_serial_read(out.data(), out.size()); }
-  void write(std::string_view bytes) override { rig::board::can_serial_write(bytes.data(), bytes.size()); }
-};
-CanSerial g_can_serial;
+rig::firmware::CanSerial g_can_serial;
 alignas(rig::link::SlcanTransport) std::byte g_slcan_storage[sizeof(rig::link::SlcanTransport)];
 alignas(rig::link::LinkEndpoint) std::byte g_endpoint_storage[sizeof(rig::link::LinkEndpoint)];
 alignas(rig::firmware::LinkCheck) std::byte g_link_check_storage[sizeof(rig::firmware::LinkCheck)];
 
-void console_line(std::string_view line) {
-  rig::board::console_write(line.data(), line.size());
-  rig::board::console_write("\n", 1);
-}
+using rig::firmware::console_line;
 
 // The watchdog's margin: the longest time between two kicks during the bench.
 std::uint64_t g_last_kick_us = 0;
@@ -67,14 +61,6 @@ void kick() {
   rig::board::watchdog_kick();
 }
 
-[[gnu::noinline]] void print_reset() {
-  const rig::board::ResetRecord& r = rig::board::last_reset();
-  TextLine t;
-  t.str("BOOT board=").str(rig::board::name()).key("reset").str(rig::board::reset_cause_name(r.cause))
-      .key("cfsr").hex(r.cfsr).key("hfsr").hex(r.hfsr).key("pc").hex(r.pc).key("lr").hex(r.lr)
-      .key("exception").unum(r.irq).key("resets").unum(r.resets);
-  console_line(t.view());
-}
 
 // Recursion without end (until the stack runs off SRAM): the 's' command.
 [[gnu::noinline]] unsigned overflow_stack(unsigned depth) {
@@ -159,7 +145,7 @@ void service_link(LinkNode& n) {
 
 int main() {
   rig::board::init();
-  print_reset();
+  rig::firmware::print_boot_line();
   const std::uint64_t t0 = rig::board::now_us();
   const bool ok = run_bench();
   print_memory(rig::board::now_us() - t0);

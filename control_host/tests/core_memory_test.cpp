@@ -142,7 +142,7 @@ TEST(CoreMemory, AFieldOutOfRangeRejectsTheWholeImage) {
   };
   {
     CoreImage good = sane_image();
-    EXPECT_FALSE(core_image_problem(good)) << *core_image_problem(good);
+    EXPECT_FALSE(core_image_problem(good)) << core_image_problem(good)->view();
   }
   for (const auto& c : cases) {
     SCOPED_TRACE(c.field);
@@ -180,7 +180,7 @@ TEST(LinkActionSourceRestore, RejectsAnImageOffItsMapOrOutOfRange) {
   LinkActionSource a(map, nullptr);
   EXPECT_EQ(a.restore(off), RestoreResult::Rejected);
   ASSERT_TRUE(a.restore_problem(off));
-  EXPECT_NE(a.restore_problem(off)->find("off the"), std::string::npos) << *a.restore_problem(off);
+  EXPECT_NE(a.restore_problem(off)->view().find("off the"), std::string::npos) << a.restore_problem(off)->view();
   CoreImage nan_distance = sane_image();
   nan_distance.distance_since_dp_m = std::numeric_limits<double>::quiet_NaN();
   LinkActionSource b(map, nullptr);

@@ -4,10 +4,17 @@
 // client is still served.
 #include <gtest/gtest.h>
 
+#include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <array>
+#include <cerrno>
+#include <cstring>
+
 #include "control_host/tests/remote_rig.hpp"
+#include "control_host/stream_port.hpp"
+#include "hal/local_socket.hpp"
 
 namespace rig::control {
 namespace {
@@ -165,6 +172,119 @@ TEST(LockstepHold, HoldingTheClockWhileIdleMakesTheRunIndependentOfTheSourcesSpe
   // Without the hold the robot stands through the waits and its noise draws move on.
   const auto unheld = slow_source_truth(40, false);
   EXPECT_GT(unheld.size(), quick.size());
+}
+
+// The firmware's side of the line (control_host/stream_port.hpp): a stream socket to the
+// robot's serial address, as QEMU connects the image's robot UART to it.
+class SerialLine final : public util::ByteStream, public StreamHardwarePort::Waiter {
+ public:
+  explicit SerialLine(const std::string& robot) {
+    sockaddr_un sa{};
+    const socklen_t len = port_serial_socket_address(robot, sa);
+    fd_ = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
+    EXPECT_EQ(::connect(fd_, reinterpret_cast<const sockaddr*>(&sa), len), 0) << std::strerror(errno);
+  }
+  ~SerialLine() override { ::close(fd_); }
+  std::size_t read(std::span<char> out) override {
+    const ssize_t n = ::recv(fd_, out.data(), out.size(), 0);
+    return n > 0 ? static_cast<std::size_t>(n) : 0;
+  }
+  void write(std::string_view bytes) override {
+    // A stream socket to a local reader: the bytes go out whole or the test fails.
+    EXPECT_EQ(::send(fd_, bytes.data(), bytes.size(), MSG_NOSIGNAL), static_cast<ssize_t>(bytes.size()));
+  }
+  void serve() override { ++serves; }
+  // Waits for the robot's bytes; gives up after 10 s without any (the robot is gone).
+  bool idle() override {
+    pollfd p{fd_, POLLIN, 0};
+    if (::poll(&p, 1, 10'000) == 1) return (p.revents & POLLIN) != 0;
+    return false;
+  }
+  void close_now() { ::shutdown(fd_, SHUT_RDWR); }
+  // The robot hung up: within 10 s the socket reads end-of-file, or ECONNRESET when it
+  // closed with bytes of ours unread (Linux's Unix sockets say so).
+  bool hung_up() {
+    pollfd p{fd_, POLLIN, 0};
+    if (::poll(&p, 1, 10'000) != 1) return false;
+    char c;
+    const ssize_t n = ::recv(fd_, &c, 1, 0);
+    return n == 0 || (n < 0 && errno == ECONNRESET);
+  }
+  int serves = 0;
+
+ private:
+  int fd_ = -1;
+};
+
+TEST(StreamPort, LockstepOverTheSerialLineIsTheInProcessRun) {
+  std::uint64_t ticks = 0;
+  const auto want = in_process_truth(&ticks);
+  testing::RobotThread robot(kStart, {}, /*tell_lockstep=*/true);
+  SerialLine line(robot.name);
+  StreamHardwarePort port(line, line);
+  ASSERT_TRUE(port.connect());
+  EXPECT_TRUE(port.lockstep());
+  auto frame = std::make_unique<std::uint8_t[]>(kMaxFrameBytes);
+  port.bind_frame_buffer(std::span(frame.get(), kMaxFrameBytes));
+  std::string error;
+  const route::RouteMap map = testing::etl_map();
+  auto source = OfflineActionSource::build(map, kStart, kActions, &error);
+  ASSERT_TRUE(source) << error;
+  Executive exec(port, *source, std::span(frame.get(), kMaxFrameBytes), {});
+  ASSERT_TRUE(exec.ready()) << exec.config_error();
+  exec.set_present_state(kStart);
+  exec.run(12'000);
+  EXPECT_FALSE(port.broken());
+  EXPECT_EQ(exec.stats().ticks, ticks);
+  EXPECT_EQ(port.stats().steps, ticks);
+  EXPECT_GT(line.serves, 0);  // the Steps' waits let the owner serve its link
+  port.flush();
+  robot.join();
+  expect_same_truth(want, robot.sim->truth_log());
+  EXPECT_EQ(robot.server->stats().bad_requests, 0u);
+}
+
+// The battery-backed RAM: zero at first, then what was written, across a new connection
+// (a restarted firmware); a control host over the datagram socket sees the same RAM.
+TEST(StreamPort, NvRamKeepsItsBytesAcrossConnections) {
+  testing::RobotThread robot(kStart, {}, /*tell_lockstep=*/true);
+  std::array<std::uint8_t, kPortNvBytes> bytes{};
+  {
+    SerialLine line(robot.name);
+    StreamHardwarePort port(line, line);
+    ASSERT_TRUE(port.connect());
+    bytes.fill(0xEE);
+    ASSERT_TRUE(port.nv_read(bytes));
+    EXPECT_EQ(bytes, (std::array<std::uint8_t, kPortNvBytes>{}));
+    for (std::size_t i = 0; i < bytes.size(); ++i) bytes[i] = static_cast<std::uint8_t>(i * 7 + 1);
+    ASSERT_TRUE(port.nv_write(bytes));
+    line.close_now();
+  }
+  SerialLine again(robot.name);
+  StreamHardwarePort port(again, again);
+  ASSERT_TRUE(port.connect());
+  std::array<std::uint8_t, kPortNvBytes> read_back{};
+  ASSERT_TRUE(port.nv_read(read_back));
+  EXPECT_EQ(read_back, bytes);
+  again.close_now();
+  testing::RemoteRig linux_host(robot.name, kStart, kActions);
+  ASSERT_TRUE(linux_host.port);
+  std::array<std::uint8_t, kPortNvBytes> over_datagrams{};
+  ASSERT_TRUE(linux_host.port->nv_read(over_datagrams));
+  EXPECT_EQ(over_datagrams, bytes);
+  robot.join();
+  EXPECT_EQ(robot.server->stats().nv_writes, 1u);
+  EXPECT_EQ(robot.server->stats().bad_requests, 0u);
+}
+
+// A line out of step (bytes that are no frame) is dropped by the robot, not guessed at.
+TEST(StreamPort, ABadFrameDropsTheConnection) {
+  testing::RobotThread robot(kStart, {}, /*tell_lockstep=*/true);
+  SerialLine line(robot.name);
+  line.write("XXXXXXXXXXXXXXXXXXXXXXXXX");
+  EXPECT_TRUE(line.hung_up());
+  robot.join();
+  EXPECT_EQ(robot.server->stats().bad_requests, 1u);
 }
 
 }  // namespace

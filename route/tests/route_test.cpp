@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <vector>
+
 #include "route/route_map.hpp"
 
 namespace rig::route {
@@ -121,6 +123,45 @@ TEST(RouteMap, RaggedRowsPadWithFloorAndTextRoundTrips) {
   EXPECT_EQ(m.width(), 3);
   EXPECT_EQ(m.height(), 3);
   EXPECT_EQ(m.to_text(), "###\n#..\n###");
+}
+
+}  // namespace
+}  // namespace rig::route
+
+namespace rig::route {
+namespace {
+
+// A view over someone else's cells answers every query as the owning map does; copies and
+// moves keep owning maps independent and views pointing at their cells.
+TEST(RouteMapView, AnswersAsTheOwningMapAndSurvivesCopies) {
+  const RouteMap owned = load_etl();
+  std::vector<unsigned char> cells;
+  for (int y = 0; y < owned.height(); ++y)
+    for (int x = 0; x < owned.width(); ++x) cells.push_back(owned.is_route({x, y}) ? 1 : 0);
+  const RouteMap view = RouteMap::view(owned.width(), owned.height(), cells.data());
+  ASSERT_TRUE(view.is_view());
+  EXPECT_FALSE(owned.is_view());
+  RouteMap copy = view;
+  RouteMap moved = std::move(copy);
+  EXPECT_TRUE(moved.is_view());
+  for (int y = -1; y <= owned.height(); ++y)
+    for (int x = -1; x <= owned.width(); ++x)
+      for (Dir d : {Dir::N, Dir::E, Dir::S, Dir::W}) {
+        const State s{x, y, d};
+        EXPECT_EQ(moved.is_decision_point({x, y}), owned.is_decision_point({x, y}));
+        const auto a = moved.next_decision_point(s), b = owned.next_decision_point(s);
+        ASSERT_EQ(a.has_value(), b.has_value());
+        if (a) {
+          EXPECT_EQ(a->end, b->end);
+        }
+      }
+  RouteMap owned_copy = owned;
+  owned_copy.set_route({0, 0}, !owned.is_route({0, 0}));
+  EXPECT_NE(owned_copy.is_route({0, 0}), owned.is_route({0, 0}));  // its own cells
+  RouteMap owned_moved = std::move(owned_copy);
+  EXPECT_NE(owned_moved.is_route({0, 0}), owned.is_route({0, 0}));
+  EXPECT_EQ(owned_copy.width(), 0);  // NOLINT: the moved-from map is empty, not dangling
+  EXPECT_FALSE(owned_copy.is_route({0, 0}));
 }
 
 }  // namespace

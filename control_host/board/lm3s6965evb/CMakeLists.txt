@@ -25,6 +25,16 @@ add_custom_command(TARGET rig_firmware POST_BUILD
   COMMAND ${CMAKE_SIZE} -A -x $<TARGET_FILE:rig_firmware>
   VERBATIM)
 
+# The control host itself (control_host/firmware/control_main.cpp): what a robot's board
+# runs — the executive, the link over slcan (UART1), the robot over UART2.
+add_executable(rig_control_host ${top}/control_host/firmware/control_main.cpp)
+target_link_libraries(rig_control_host PRIVATE rig_mcu_control)
+rig_link_image(rig_control_host)
+add_custom_command(TARGET rig_control_host POST_BUILD
+  COMMAND ${CMAKE_OBJCOPY} -O binary $<TARGET_FILE:rig_control_host> $<TARGET_FILE_DIR:rig_control_host>/rig_control_host.bin
+  COMMAND ${CMAKE_SIZE} -A -x $<TARGET_FILE:rig_control_host>
+  VERBATIM)
+
 # The no-heap guard's own test: each of these programs reaches the heap by another path and
 # must FAIL to link (control_host/firmware/tests/firmware_test.py builds them one by one).
 foreach(probe malloc new printf)

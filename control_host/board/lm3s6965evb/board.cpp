@@ -1,6 +1,6 @@
 // Board support of the Stellaris LM3S6965 evaluation board (QEMU's lm3s6965evb): UART0 as
-// the console, UART1 as the CAN channel's slcan line, SysTick as the clock, watchdog timer
-// 0, and the reset record.
+// the console, UART1 as the CAN channel's slcan line, UART2 as the robot's port, SysTick as
+// the clock, watchdog timer 0, the reset record and the configuration sector.
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
@@ -13,9 +13,11 @@ using namespace rig::board::lm3s6965;
 extern "C" {
 extern std::uint32_t __stack_top[], __stack_bottom[];
 extern std::uint32_t __reset_record[];  // RESET_RECORD_BYTES outside every section
+extern const std::uint8_t __config_sector[], __config_sector_end[];  // the flash sector it names
 void SysTick_Handler();
 void UART0_Handler();
 void UART1_Handler();
+void UART2_Handler();
 }
 
 namespace rig::board {
@@ -79,6 +81,12 @@ Uart<kUart0, 2 * kPl011FifoBytes> g_console;
 constexpr std::size_t kCanSerialRingBytes = 512;
 static_assert(kCanSerialRingBytes >= 16 * 27);
 Uart<kUart1, kCanSerialRingBytes> g_can_serial;
+// The robot's port: a Step's reply (a PortReply and a camera frame, 140 + 3072 bytes for the
+// 64 x 48 camera) arrives while the firmware reads it in a loop (StreamHardwarePort), so
+// the ring only bridges the gaps between reads; flow control holds the rest. 512 bytes
+// are 32 PL011 FIFOs.
+constexpr std::size_t kRobotSerialRingBytes = 512;
+Uart<kUart2, kRobotSerialRingBytes> g_robot_serial;
 
 void set_bits(std::uint32_t address, std::uint32_t bits);
 
@@ -198,16 +206,20 @@ void init() {
   store(armed);
 
   set_bits(kRcgc0, kRcgc0Wdt);
-  set_bits(kRcgc1, kRcgc1Uart0 | kRcgc1Uart1);
-  set_bits(kRcgc2, kRcgc2GpioA | kRcgc2GpioD);
+  set_bits(kRcgc1, kRcgc1Uart0 | kRcgc1Uart1 | kRcgc1Uart2);
+  set_bits(kRcgc2, kRcgc2GpioA | kRcgc2GpioD | kRcgc2GpioG);
   set_bits(kGpioA + kGpioAfsel, 0x3);        // PA0/PA1: U0Rx/U0Tx
   set_bits(kGpioA + kGpioDen, 0x3);
   set_bits(kGpioD + kGpioAfsel, 0xC);        // PD2/PD3: U1Rx/U1Tx
   set_bits(kGpioD + kGpioDen, 0xC);
+  set_bits(kGpioG + kGpioAfsel, 0x3);        // PG0/PG1: U2Rx/U2Tx
+  set_bits(kGpioG + kGpioDen, 0x3);
   uart_init(g_console);
   uart_init(g_can_serial);
+  uart_init(g_robot_serial);
   nvic_enable(kIrqUart0);
   nvic_enable(kIrqUart1);
+  nvic_enable(kIrqUart2);
 
   reg(kSysTickLoad) = kSysTickReload;
   reg(kSysTickVal) = 0;
@@ -241,6 +253,14 @@ std::uint32_t console_rx_stalls() { return g_console.stalls.load(std::memory_ord
 void can_serial_write(const char* bytes, std::size_t n) { uart_write(g_can_serial, bytes, n); }
 std::size_t can_serial_read(char* out, std::size_t max) { return uart_read(g_can_serial, out, max); }
 std::uint32_t can_serial_rx_stalls() { return g_can_serial.stalls.load(std::memory_order_relaxed); }
+
+void robot_serial_write(const char* bytes, std::size_t n) { uart_write(g_robot_serial, bytes, n); }
+std::size_t robot_serial_read(char* out, std::size_t max) { return uart_read(g_robot_serial, out, max); }
+std::uint32_t robot_serial_rx_stalls() { return g_robot_serial.stalls.load(std::memory_order_relaxed); }
+
+std::span<const std::uint8_t> config_sector() {
+  return {__config_sector, static_cast<std::size_t>(__config_sector_end - __config_sector)};
+}
 
 std::uint64_t now_us() {
   // With interrupts masked, a SysTick wrap not yet counted shows as PENDSTSET; the counter
@@ -292,3 +312,4 @@ extern "C" void SysTick_Handler() {
 
 extern "C" void UART0_Handler() { rig::board::uart_receive_interrupt(rig::board::g_console); }
 extern "C" void UART1_Handler() { rig::board::uart_receive_interrupt(rig::board::g_can_serial); }
+extern "C" void UART2_Handler() { rig::board::uart_receive_interrupt(rig::board::g_robot_serial); }

@@ -13,18 +13,32 @@
  *   (free)   up to the reset record; no heap: nothing may call malloc (see no_heap.cpp)
  *   reset record  RESET_RECORD_BYTES at the top of the budget, outside every section, so
  *            neither start-up nor the loader touches it: it survives a reset
+ *
+ * Flash above the image's budget: the configuration sector, CONFIG_SECTOR_BYTES at
+ * 0x00020000, which the image only reads. The flashing tool writes it (here QEMU's
+ * -device loader,file=config.bin,addr=0x20000; control_host mcu-config makes the file):
+ * the control host's node id, start state and model map (control_host/firmware/
+ * control_config.hpp). All 0xFF or zero, as erased or never written, reads as "no
+ * configuration".
  */
 ENTRY(Reset_Handler)
 
 RIG_STACK_BYTES = 2048;
 RESET_RECORD_BYTES = 64;
+CONFIG_SECTOR_BYTES = 16K;
 
 MEMORY
 {
   FLASH (rx)  : ORIGIN = 0x00000000, LENGTH = 128K
+  CONFIG (r)  : ORIGIN = 0x00020000, LENGTH = 16K
   RAM   (rwx) : ORIGIN = 0x20000000, LENGTH = 32K - 64
   NOINIT (rw) : ORIGIN = 0x20000000 + 32K - 64, LENGTH = 64
 }
+
+/* The configuration sector: only its bounds, no section (the image never writes it). */
+__config_sector = ORIGIN(CONFIG);
+__config_sector_end = ORIGIN(CONFIG) + LENGTH(CONFIG);
+ASSERT(LENGTH(CONFIG) == CONFIG_SECTOR_BYTES, "CONFIG must be the configuration sector")
 
 /* The reset record: only its address, no section (the loader and start-up never write it). */
 __reset_record = ORIGIN(NOINIT);

@@ -28,10 +28,11 @@ constexpr std::uint32_t kGpioA = 0x40004000;
 constexpr std::uint32_t kGpioAfsel = 0x420;  // offsets from a port's base
 constexpr std::uint32_t kGpioDen = 0x51C;
 
-// UART0 (console) and UART1 (the CAN channel's slcan line): ARM PrimeCell PL011s. Each
+// UART0 (console), UART1 (the CAN channel's slcan line), UART2 (the robot): PL011s. Each
 // register is its UART's base + the offset.
 constexpr std::uint32_t kUart0 = 0x4000C000;
 constexpr std::uint32_t kUart1 = 0x4000D000;
+constexpr std::uint32_t kUart2 = 0x4000E000;  // the robot's port (hal/port_wire.hpp framing)
 constexpr std::uint32_t kUartDr = 0x000;
 constexpr std::uint32_t kUartFr = 0x018;    // flags: bit 4 RXFE, bit 5 TXFF
 constexpr std::uint32_t kUartIbrd = 0x024;
@@ -46,10 +47,15 @@ constexpr std::uint32_t kUartFrTxff = 1u << 5;
 constexpr std::uint32_t kUartImRx = (1u << 4) | (1u << 6);
 constexpr int kIrqUart0 = 5;
 constexpr int kIrqUart1 = 6;
+constexpr int kIrqUart2 = 33;
 // UART1's pins: PD2 = U1Rx, PD3 = U1Tx (alternate function of GPIO port D).
 constexpr std::uint32_t kRcgc1Uart1 = 1u << 1;
 constexpr std::uint32_t kRcgc2GpioD = 1u << 3;
 constexpr std::uint32_t kGpioD = 0x40007000;
+// UART2's pins: PG0 = U2Rx, PG1 = U2Tx (alternate function of GPIO port G).
+constexpr std::uint32_t kRcgc1Uart2 = 1u << 2;
+constexpr std::uint32_t kRcgc2GpioG = 1u << 6;
+constexpr std::uint32_t kGpioG = 0x40026000;
 
 // Watchdog timer 0: counts the core clock down from LOAD; the first time-out raises its
 // interrupt, the second (with RESEN) resets the chip.

@@ -25,6 +25,7 @@ void HardFault_Handler();
 void SysTick_Handler();
 void UART0_Handler();
 void UART1_Handler();
+void UART2_Handler();
 void Watchdog_Handler();
 void Default_Handler();
 void rig_fault_record(const std::uint32_t* frame, std::uint32_t exception);
@@ -56,6 +57,7 @@ constexpr VectorTable make_table() {
   for (int i = 0; i < kIrqCount; ++i) t.irq[i] = Default_Handler;
   t.irq[kIrqUart0] = UART0_Handler;
   t.irq[kIrqUart1] = UART1_Handler;
+  t.irq[kIrqUart2] = UART2_Handler;
   t.irq[kIrqWatchdog] = Watchdog_Handler;
   return t;
 }

@@ -1,4 +1,4 @@
-#include "hal/port_wire.hpp"
+#include "hal/local_socket.hpp"
 #include "hal/arm_wire.hpp"
 
 #include <unistd.h>
@@ -25,6 +25,12 @@ socklen_t abstract_address(const std::string& addr, sockaddr_un& sa) {
 
 socklen_t port_socket_address(const std::string& name, sockaddr_un& sa) {
   return abstract_address(std::string(1, '\0') + "rig-port-" + name, sa);
+}
+
+std::string port_serial_socket_name(const std::string& robot_name) { return "rig-port-serial-" + robot_name; }
+
+socklen_t port_serial_socket_address(const std::string& name, sockaddr_un& sa) {
+  return abstract_address(std::string(1, '\0') + port_serial_socket_name(name), sa);
 }
 
 socklen_t arm_socket_address(const std::string& name, sockaddr_un& sa) {

@@ -1,8 +1,8 @@
-#include "control_host/firmware/text_line.hpp"
+#include "util/text_line.hpp"
 
 #include <cstring>
 
-namespace rig::firmware {
+namespace rig::util {
 
 void TextLine::put(char c) {
   if (overflowed_) return;
@@ -47,22 +47,32 @@ TextLine& TextLine::hex(std::uint32_t v) {
   return *this;
 }
 
-TextLine& TextLine::micro(double v) {
+TextLine& TextLine::fixed(double v, unsigned decimals) {
+  if (decimals > 9) decimals = 9;
+  std::uint64_t scale = 1;
+  for (unsigned i = 0; i < decimals; ++i) scale *= 10;
   const bool negative = v < 0.0;
-  const double a = (negative ? -v : v) * 1e6 + 0.5;
+  const double a = (negative ? -v : v) * static_cast<double>(scale) + 0.5;
   if (!(a < 9.0e18)) return str(negative ? "-inf" : "inf");  // NaN lands here as well
   const auto u = static_cast<std::uint64_t>(a);
   if (negative && u != 0) put('-');
-  unum(u / 1000000);
+  unum(u / scale);
+  if (decimals == 0) return *this;
   put('.');
-  char d[6];
-  std::uint64_t f = u % 1000000;
-  for (int i = 5; i >= 0; --i) {
+  char d[9];
+  std::uint64_t f = u % scale;
+  for (int i = static_cast<int>(decimals) - 1; i >= 0; --i) {
     d[i] = static_cast<char>('0' + f % 10);
     f /= 10;
   }
-  for (char c : d) put(c);
+  for (unsigned i = 0; i < decimals; ++i) put(d[i]);
   return *this;
+}
+
+TextLine& TextLine::real(double v) {
+  if (v >= -9.0e18 && v <= 9.0e18 && static_cast<double>(static_cast<std::int64_t>(v)) == v)
+    return num(static_cast<std::int64_t>(v));
+  return fixed(v, 6);
 }
 
 TextLine& TextLine::bits(float v) {
@@ -72,4 +82,4 @@ TextLine& TextLine::bits(float v) {
   return hex(b);
 }
 
-}  // namespace rig::firmware
+}  // namespace rig::util

@@ -1,0 +1,128 @@
+#include "control_host/core_image.hpp"
+
+#include <cmath>
+#include <cstddef>
+#include <cstring>
+
+#include "control_host/executive.hpp"
+
+namespace rig::control {
+
+std::uint32_t core_checksum(const CoreImage& image) {
+  const auto* p = reinterpret_cast<const unsigned char*>(&image);
+  std::uint32_t h = 2166136261u;
+  for (std::size_t i = 0; i < offsetof(CoreImage, checksum); ++i) h = (h ^ p[i]) * 16777619u;
+  return h;
+}
+
+namespace {
+
+using Problem = std::optional<util::TextLine>;
+
+util::TextLine range_text(const char* field, double v, double lo, double hi) {
+  util::TextLine t;
+  t.str(field).str(" ").real(v).str(" not in ").real(lo).str("..").real(hi);
+  return t;
+}
+
+util::TextLine text(std::string_view s) {
+  util::TextLine t;
+  t.str(s);
+  return t;
+}
+
+}  // namespace
+
+Problem core_image_problem(const CoreImage& m) {
+  const double max_coord = link::kMaxCoord;
+  // A robot on a map of at most 65536 cells a side stands within it (one cell of slack
+  // for overshoot at the edge); its displacement from a decision point is at most a side.
+  const auto coord = [&](const char* f, std::int32_t v) -> Problem {
+    if (v < 0 || v > static_cast<std::int64_t>(link::kMaxCoord)) return range_text(f, v, 0, max_coord);
+    return std::nullopt;
+  };
+  const auto real = [&](const char* f, double v, double lo, double hi) -> Problem {
+    if (!(v >= lo && v <= hi)) return range_text(f, v, lo, hi);  // NaN fails too
+    return std::nullopt;
+  };
+  const auto flag = [&](const char* f, std::uint8_t v) -> Problem {
+    if (v > 1) return range_text(f, v, 0, 1);
+    return std::nullopt;
+  };
+  const double side_m = (max_coord + 1.0) * route::kCellPitch_m;
+  constexpr double kPi = 3.14159265358979323846;
+  if (auto e = coord("dp_x", m.dp_x)) return e;
+  if (auto e = coord("dp_y", m.dp_y)) return e;
+  if (m.heading > 3) return range_text("heading", m.heading, 0, 3);
+  if (auto e = flag("have_started", m.have_started)) return e;
+  if (auto e = flag("running", m.running)) return e;
+  if (m.running && !m.have_started) return text("running without have_started");
+  if (m.running_action >= route::kActionCount)
+    return range_text("running_action", m.running_action, 0, route::kActionCount - 1);
+  if (m.last_started_id >= link::kActionIdModulus)
+    return range_text("last_started_id", m.last_started_id, 0, link::kActionIdModulus - 1);
+  if ((m.flags & ~CoreImage::kFlagPositionUntrusted) != 0)
+    return range_text("flags", m.flags, 0, CoreImage::kFlagPositionUntrusted);
+  if (auto e = coord("running_from_x", m.running_from_x)) return e;
+  if (auto e = coord("running_from_y", m.running_from_y)) return e;
+  if (auto e = real("distance_since_dp_m", m.distance_since_dp_m, -side_m, side_m)) return e;
+  if (auto e = real("pos_x_cells", m.pos_x_cells, -1.0, max_coord + 1.0)) return e;
+  if (auto e = real("pos_y_cells", m.pos_y_cells, -1.0, max_coord + 1.0)) return e;
+  if (auto e = real("odo_x_cells", m.odo_x_cells, -1.0, max_coord + 1.0)) return e;
+  if (auto e = real("odo_y_cells", m.odo_y_cells, -1.0, max_coord + 1.0)) return e;
+  if (auto e = real("odo_theta_rad", m.odo_theta_rad, -kPi - 1e-6, kPi + 1e-6)) return e;
+  if (m.report_count > CoreImage::kReports)
+    return range_text("report_count", m.report_count, 0, CoreImage::kReports);
+  for (std::size_t i = 0; i < m.report_count; ++i) {
+    // A bool read from a file may hold any byte, and loading one that is neither 0 nor 1
+    // is undefined (found by fuzz_core_memory): look at the byte, not the bool.
+    std::uint8_t untrusted_byte = 0;
+    std::memcpy(&untrusted_byte, &m.reports[i].position_untrusted, 1);
+    if (untrusted_byte > 1)
+      return text("reports[").unum(i).str("].position_untrusted is ").unum(untrusted_byte).str(", want 0 or 1");
+    link::CanFrame f;
+    if (link::encode_app(m.reports[i], link::Direction::Up, 1, {}, f) != link::EncodeError::None)
+      return text("reports[").unum(i).str("] cannot be sent (a field out of range)");
+  }
+  return std::nullopt;
+}
+
+void core_stamp(CoreImage& image) {
+  ++image.writes;
+  image.checksum = core_checksum(image);
+}
+
+Problem core_image_damage(const CoreImage& image) {
+  util::TextLine t;
+  if (image.magic != CoreImage::kMagic) return t.str("bad magic ").hex(image.magic);
+  if (image.version != CoreImage::kVersion)
+    return t.str("version ").unum(image.version).str(", want ").unum(CoreImage::kVersion);
+  if (image.size != sizeof image) return t.str("size ").unum(image.size).str(", want ").unum(sizeof image);
+  if (image.checksum != core_checksum(image)) return t.str("bad checksum");
+  return std::nullopt;
+}
+
+void core_fill_present(CoreImage& image, const Executive& exec) {
+  const route::ExecReport present = exec.present_report();
+  const OdometryEstimate odo = exec.odometry();
+  image.dp_x = present.last_decision_point.x;
+  image.dp_y = present.last_decision_point.y;
+  image.heading = static_cast<std::uint8_t>(present.heading);
+  image.distance_since_dp_m = present.distance_since_dp_m;
+  image.flags = present.position_trusted ? 0 : CoreImage::kFlagPositionUntrusted;
+  image.pos_x_cells = exec.position_x_cells();
+  image.pos_y_cells = exec.position_y_cells();
+  image.odo_x_cells = odo.x_cells;
+  image.odo_y_cells = odo.y_cells;
+  image.odo_theta_rad = odo.theta_rad;
+}
+
+route::ExecReport core_present_report(const CoreImage& image) {
+  return {.ok = true, .reason = route::FailReason::None,
+          .last_decision_point = {image.dp_x, image.dp_y},
+          .heading = static_cast<route::Dir>(image.heading),
+          .distance_since_dp_m = image.distance_since_dp_m,
+          .position_trusted = (image.flags & CoreImage::kFlagPositionUntrusted) == 0};
+}
+
+}  // namespace rig::control
