@@ -81,7 +81,8 @@ void LinkService::log_status(std::uint64_t start) {
   t.str("[ctrl] status: estimate S(").num(s.x).str(",").num(s.y).str(",").str(heading)
       .str("), inbox ").unum(source_.inbox_size()).str(", ok ").unum(st.actions_ok)
       .str(", failed ").unum(st.actions_failed).str(", ticks ").unum(st.ticks)
-      .str(", overruns ").unum(st.overruns);
+      .str(", overruns ").unum(st.overruns).str(", max tick ").unum(st.max_work_us)
+      .str(" us, mean tick ").unum(st.ticks ? st.total_work_us / st.ticks : 0).str(" us");
   log_->line(t.view());
 }
 

@@ -40,7 +40,13 @@ class StreamHardwarePort final : public PortClient {
   StreamHardwarePort(util::ByteStream& line, Waiter& waiter) : line_(line), waiter_(waiter) {}
   // Hello over the line. false: no robot answered (idle() gave up), or it speaks another
   // version (*wrong_version, when given; 0 when nothing came).
-  bool connect(std::uint32_t* wrong_version = nullptr) { return hello(wrong_version); }
+  // First drops what the line still holds (the tail of a reply to an earlier incarnation,
+  // cut off by its reset), until it has been quiet for kQuietIdles waits.
+  bool connect(std::uint32_t* wrong_version = nullptr);
+  // Why the last round trip failed ("time-out", "not a frame", ...), or "" if none did.
+  const char* last_failure() const { return failure_; }
+
+  static constexpr int kQuietIdles = 50;
 
  private:
   bool transfer(const PortRequest& req, std::span<const std::uint8_t> payload, PortReply& reply,
@@ -48,8 +54,14 @@ class StreamHardwarePort final : public PortClient {
   // Reads exactly out.size() bytes, waiting as the Waiter says. false: it gave up.
   bool read_exact(std::uint8_t* out, std::size_t n, bool serve);
 
+  bool fail(const char* why) {
+    failure_ = why;
+    return false;
+  }
+
   util::ByteStream& line_;
   Waiter& waiter_;
+  const char* failure_ = "";
   std::array<char, kOutBytes> out_{};
 };
 

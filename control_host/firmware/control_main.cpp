@@ -41,7 +41,8 @@ namespace link = rig::link;
 
 // [us] a robot that has not answered a round trip for this long is gone (its process
 // ended or the line broke): the firmware stops, resets and waits for it again.
-constexpr std::uint64_t kRobotTimeout_us = 5'000'000;
+// Generous: under emulation inside a loaded VM a lockstep robot's answer has taken seconds.
+constexpr std::uint64_t kRobotTimeout_us = 30'000'000;
 // The camera frame: the datasheet camera's 64 x 48 (hal/camera_geometry.hpp), not
 // LineVision's largest (kMaxFrameBytes = 19200 bytes would not fit the 32 KiB budget).
 constexpr std::size_t kFrameBytes = 64 * 48;
@@ -266,6 +267,7 @@ int main() {
   node.exec.run(~0ull, service);
   port.flush();
   print_status(node.endpoint, node.exec, node.source);
-  console_line("STOPPED the robot is gone: resetting to wait for it");
+  console_line(TextLine().str("STOPPED the robot is gone (").str(port.last_failure())
+                   .str("): resetting to wait for it").view());
   rig::board::system_reset();
 }

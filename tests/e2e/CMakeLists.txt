@@ -2,7 +2,9 @@
 # pair between two network namespaces, driven by tools/demo, checked by check_run.py
 # against the simulator's truth log, the planner's trace and the decoded candump log.
 # rig_add_scenario(NAME DEMO args... CHECK args...)
-# LABEL: can (default) or controllers (the SJA1000 controllers of tools/canvm --controllers 2).
+# LABEL: can (default), controllers (the SJA1000 controllers of tools/canvm --controllers 2)
+# or mcu (the control host as firmware in qemu-system-arm, tools/demo --control-host mcu;
+# its image is built by the unit test mcu_image_build).
 function(rig_add_scenario name)
   cmake_parse_arguments(S "" "LABEL" "DEMO;CHECK" ${ARGN})
   if(NOT S_LABEL)
@@ -126,6 +128,30 @@ rig_add_scenario(controllers_section31_faults
        --fault "loss 20% duplicate 5% delay 3ms 2ms corrupt 1%" --at enter=4,9*2:unplug:3
   CHECK --goal 15,9,E --failures 1 --replans 1 --failure-then-replan --history-cell 7,9
         --event enter=4,9*2:hold:unplug:3 --controllers --cable-pulled)
+
+# The control host as firmware (issue 27, label mcu; run in the VM's boot after the
+# controllers lane): the Cortex-M3 image in qemu-system-arm -M lm3s6965evb, on the bus
+# through slcand, the kernel's slcan driver and can-gw, its robot over UART2. §3.1 as the
+# Linux control host runs it; the same with the faults of section31_faults (but
+# unauthenticated: the firmware has no link key yet); and a SIGKILL of the emulator (the
+# board's power cut) as the robot enters (3,12): the image boots again, resumes from the
+# core memory it keeps in the robot port's battery-backed RAM, reports the interrupted
+# action, and every action still starts and ends once in the truth log.
+rig_add_scenario(mcu_section31
+  LABEL mcu
+  DEMO --control-host mcu --map ${ETL} --from 3,3,S --to 15,9,E --block 7,9
+  CHECK --goal 15,9,E --failures 1 --replans 1 --failure-then-replan --history-cell 7,9)
+rig_add_scenario(mcu_section31_faults
+  LABEL mcu
+  DEMO --control-host mcu --map ${ETL} --from 3,3,S --to 15,9,E --block 7,9 --planner-first
+       --fault "loss 20% duplicate 5% delay 3ms 2ms corrupt 1%" --at enter=4,9*2:partition:3
+  CHECK --goal 15,9,E --failures 1 --replans 1 --failure-then-replan --history-cell 7,9
+        --event enter=4,9*2:hold:partition:3)
+rig_add_scenario(mcu_kill_control
+  LABEL mcu
+  DEMO --control-host mcu --map ${ETL} --from 3,3,S --to 15,9,E --block 7,9 --at enter=3,12:kill-control
+  CHECK --goal 15,9,E --min-failures 1 --control-restarts 1 --history-cell 7,9
+        --event enter=3,12:hold:kill-control)
 
 # A small sample of the fault campaign (tools/campaign): three runs of §3.1 with seeded
 # random faults (loss, duplication, delay with jitter, 1% corruption, a partition) and a

@@ -111,6 +111,31 @@ void uart_write(U& u, const char* bytes, std::size_t n) {
   }
 }
 
+// Moves bytes from the UART's receive FIFO into the ring until the FIFO is empty (true) or
+// the ring is full (false: the rest waits in the FIFO). Run by the receive interrupt, and by
+// a read that made room while the interrupt was masked (it cannot run then).
+template <class U>
+bool uart_drain_fifo(U& u) {
+  constexpr std::size_t N = U::kRingBytes;
+  std::uint32_t head = u.head.load(std::memory_order_relaxed);
+  const std::uint32_t tail = u.tail.load(std::memory_order_acquire);
+  bool emptied = true;
+  while (!(reg(u.base + kUartFr) & kUartFrRxfe)) {
+    if (head - tail == N) {
+      emptied = false;
+      break;
+    }
+    u.ring[head % N] = static_cast<std::uint8_t>(reg(u.base + kUartDr));
+    ++head;
+  }
+  u.head.store(head, std::memory_order_release);
+  return emptied;
+}
+
+// A full ring masks the interrupt and leaves the bytes in the FIFO (flow control). The read
+// that makes room drains the FIFO itself before it unmasks: the PL011 (QEMU's model, and a
+// real one below its trigger level) raises no new receive interrupt for bytes that were
+// already waiting, so unmasking alone could leave them there for ever — a dead line.
 template <class U>
 std::size_t uart_read(U& u, char* out, std::size_t max) {
   constexpr std::size_t N = U::kRingBytes;
@@ -122,8 +147,9 @@ std::size_t uart_read(U& u, char* out, std::size_t max) {
     ++tail;
   }
   u.tail.store(tail, std::memory_order_release);
-  if (n > 0 && u.masked.load(std::memory_order_acquire)) {  // room again: let it fill
+  if (n > 0 && u.masked.load(std::memory_order_acquire) && uart_drain_fifo(u)) {
     u.masked.store(false, std::memory_order_relaxed);
+    reg(u.base + kUartIcr) = kUartImRx;
     reg(u.base + kUartIm) = kUartImRx;
   }
   return n;
@@ -131,21 +157,14 @@ std::size_t uart_read(U& u, char* out, std::size_t max) {
 
 template <class U>
 void uart_receive_interrupt(U& u) {
-  constexpr std::size_t N = U::kRingBytes;
-  std::uint32_t head = u.head.load(std::memory_order_relaxed);
-  const std::uint32_t tail = u.tail.load(std::memory_order_acquire);
-  while (!(reg(u.base + kUartFr) & kUartFrRxfe)) {
-    if (head - tail == N) {  // full: stop taking bytes until a read makes room
-      reg(u.base + kUartIm) = 0;
-      u.masked.store(true, std::memory_order_release);
-      u.stalls.store(u.stalls.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
-      break;
-    }
-    u.ring[head % N] = static_cast<std::uint8_t>(reg(u.base + kUartDr));
-    ++head;
+  if (uart_drain_fifo(u)) {
+    reg(u.base + kUartIcr) = kUartImRx;
+    return;
   }
-  reg(u.base + kUartIcr) = kUartImRx;
-  u.head.store(head, std::memory_order_release);
+  // Full: stop taking bytes until a read makes room.
+  reg(u.base + kUartIm) = 0;
+  u.masked.store(true, std::memory_order_release);
+  u.stalls.store(u.stalls.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
 }
 
 // ---- clock ---------------------------------------------------------------------------

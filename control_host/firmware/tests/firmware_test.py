@@ -32,6 +32,10 @@ import time
 
 IMAGE = "control_host/board/lm3s6965evb/rig_firmware.elf"
 MAP = "control_host/board/lm3s6965evb/rig_firmware.map"
+# Every image the board builds, each held to the budget: the bench and link-check image
+# (rig_firmware, the QEMU tests below) and the control host itself (rig_control_host,
+# tools/demo --control-host mcu and the mcu lane).
+IMAGES = ("rig_firmware", "rig_control_host")
 RAM_BUDGET = 32 * 1024
 FLASH_BUDGET = 128 * 1024
 PDP12_CORE = 12 * 1024
@@ -75,7 +79,7 @@ def configure(args):
 
 def step_build(args):
     configure(args)
-    r = run(["cmake", "--build", args.build, "--target", "rig_firmware"])
+    r = run(["cmake", "--build", args.build, "--target", *IMAGES])
     print(r.stdout[-4000:], r.stderr[-4000:])
     if r.returncode != 0:
         fail("building the image failed")
@@ -145,8 +149,13 @@ def short_object(obj):
 
 
 def step_budget(args):
-    elf = os.path.join(args.build, IMAGE)
-    mapfile = os.path.join(args.build, MAP)
+    for image in IMAGES:
+        print(f"==== {image}")
+        budget_one(os.path.join(args.build, f"control_host/board/lm3s6965evb/{image}.elf"),
+                   os.path.join(args.build, f"control_host/board/lm3s6965evb/{image}.map"))
+
+
+def budget_one(elf, mapfile):
     for p in (elf, mapfile):
         if not os.path.exists(p):
             fail(f"{p} missing (the build step makes it)")
@@ -199,7 +208,8 @@ def step_budget(args):
     for sym in ("_malloc_r", "__malloc_free_list", "_Znwj"):
         if re.search(r"^\s+0x[0-9a-f]+\s+" + re.escape(sym) + r"$", text, re.M):
             fail(f"{sym} is in the image (the no-heap guard should have failed the link)")
-    print(f"firmware_test: budget ok: RAM {ram} B <= {RAM_BUDGET} B, flash {flash} B <= {FLASH_BUDGET} B")
+    print(f"firmware_test: budget ok: {os.path.basename(elf)}: RAM {ram} B <= {RAM_BUDGET} B, "
+          f"flash {flash} B <= {FLASH_BUDGET} B")
 
 
 # ---- no heap --------------------------------------------------------------------------
