@@ -50,9 +50,12 @@ bool PortClient::nv_read(std::span<std::uint8_t, kPortNvBytes> out) {
   return call(req, reply, out, &got) && reply.ok && got == kPortNvBytes;
 }
 
-bool PortClient::nv_write(std::span<const std::uint8_t, kPortNvBytes> bytes) {
+bool PortClient::nv_write(std::size_t offset, std::span<const std::uint8_t> bytes) {
+  if (bytes.empty() || offset > kPortNvBytes || bytes.size() > kPortNvBytes - offset) return false;
   PortRequest req;
   req.op = PortOp::NvWrite;
+  req.t_us = offset;
+  req.max_frame_bytes = static_cast<std::uint32_t>(bytes.size());
   PortReply reply;
   return call(req, reply, {}, nullptr, false, bytes) && reply.ok;
 }

@@ -64,7 +64,8 @@ class PortClient : public HardwarePort {
   // The port's battery-backed RAM (kPortNvBytes, PortOp::NvRead / NvWrite). false: the
   // round trip failed (the port is then broken) or the robot refused.
   bool nv_read(std::span<std::uint8_t, kPortNvBytes> out);
-  bool nv_write(std::span<const std::uint8_t, kPortNvBytes> bytes);
+  // Writes `bytes` at `offset` (offset + size <= kPortNvBytes; false otherwise, unsent).
+  bool nv_write(std::size_t offset, std::span<const std::uint8_t> bytes);
 
  protected:
   PortClient() = default;

@@ -170,8 +170,11 @@ bool PortServer::answer(int client, bool stream) {
   // A version 1 request is the version 2 one cut short before probe_count: the fields it
   // lacks keep their defaults (no probes), and Step is refused to it. Only NvWrite carries
   // bytes after the request.
-  const std::size_t payload_bytes = req.op == control::PortOp::NvWrite ? control::kPortNvBytes : 0;
-  const bool v2 = n == static_cast<ssize_t>(sizeof req + payload_bytes) && req.version == control::kPortWireVersion;
+  const bool nv_write = req.op == control::PortOp::NvWrite;
+  const std::size_t payload_bytes = nv_write ? req.max_frame_bytes : 0;
+  const bool v2 = n == static_cast<ssize_t>(sizeof req + payload_bytes) && req.version == control::kPortWireVersion &&
+                  (!nv_write || (payload_bytes >= 1 && req.t_us <= control::kPortNvBytes &&
+                                 payload_bytes <= control::kPortNvBytes - req.t_us));
   const bool v1 = n == static_cast<ssize_t>(control::kPortRequestBytesV1) &&
                   req.version == control::kPortWireVersionV1;
   if (v1) {
@@ -243,7 +246,7 @@ bool PortServer::answer(int client, bool stream) {
       case control::PortOp::NvWrite:
         reply.ok = v2 ? 1 : 0;
         if (v2) {
-          nv_ = nv_in_;
+          std::copy_n(nv_in_.begin(), req.max_frame_bytes, nv_.begin() + static_cast<std::ptrdiff_t>(req.t_us));
           ++stats_.nv_writes;
         }
         break;

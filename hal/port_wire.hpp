@@ -52,7 +52,8 @@ enum class PortOp : std::uint8_t {
   Step = 8,          // v2: probes[probe_count], wheels, t_us, max_frame_bytes -> t_us,
                      //     encoders, frame (+ kReplyFrame), then the pixels
   NvRead = 9,        // v2: -> the kPortNvBytes of battery-backed RAM after the reply
-  NvWrite = 10,      // v2: the kPortNvBytes after the request -> (ack)
+  NvWrite = 10,      // v2: max_frame_bytes (1..kPortNvBytes) bytes after the request, to
+                     //     the RAM at offset t_us (offset + count <= kPortNvBytes) -> (ack)
 };
 
 // The port's battery-backed RAM [bytes]: all zero until first written.

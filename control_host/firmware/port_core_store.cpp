@@ -12,7 +12,7 @@ bool PortCoreStore::start() {
   boots_ = (valid ? r.boots : 0) + 1;
   r = {kBootMagic, boots_, ~(kBootMagic ^ boots_)};
   std::memcpy(nv_.data() + kBootRecordOffset, &r, sizeof r);
-  return port_.nv_write(nv_);
+  return port_.nv_write(0, nv_);
 }
 
 std::optional<control::CoreImage> PortCoreStore::previous(util::TextLine* damage) const {
@@ -29,7 +29,7 @@ std::optional<control::CoreImage> PortCoreStore::previous(util::TextLine* damage
 bool PortCoreStore::write(control::CoreImage& image) {
   control::core_stamp(image);
   std::memcpy(nv_.data(), &image, sizeof image);
-  return port_.nv_write(nv_);
+  return port_.nv_write(0, std::span(nv_).first(sizeof image));  // every tick: only the image
 }
 
 }  // namespace rig::firmware

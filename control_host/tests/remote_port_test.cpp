@@ -8,6 +8,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
 #include <cstring>
@@ -257,7 +258,13 @@ TEST(StreamPort, NvRamKeepsItsBytesAcrossConnections) {
     ASSERT_TRUE(port.nv_read(bytes));
     EXPECT_EQ(bytes, (std::array<std::uint8_t, kPortNvBytes>{}));
     for (std::size_t i = 0; i < bytes.size(); ++i) bytes[i] = static_cast<std::uint8_t>(i * 7 + 1);
-    ASSERT_TRUE(port.nv_write(bytes));
+    ASSERT_TRUE(port.nv_write(0, bytes));
+    // A part, at an offset: only those bytes change; past the end is refused unsent.
+    const std::array<std::uint8_t, 3> part = {9, 8, 7};
+    ASSERT_TRUE(port.nv_write(100, part));
+    std::copy(part.begin(), part.end(), bytes.begin() + 100);
+    EXPECT_FALSE(port.nv_write(kPortNvBytes - 2, part));
+    EXPECT_FALSE(port.broken());
     line.close_now();
   }
   SerialLine again(robot.name);
@@ -273,7 +280,7 @@ TEST(StreamPort, NvRamKeepsItsBytesAcrossConnections) {
   ASSERT_TRUE(linux_host.port->nv_read(over_datagrams));
   EXPECT_EQ(over_datagrams, bytes);
   robot.join();
-  EXPECT_EQ(robot.server->stats().nv_writes, 1u);
+  EXPECT_EQ(robot.server->stats().nv_writes, 2u);
   EXPECT_EQ(robot.server->stats().bad_requests, 0u);
 }
 

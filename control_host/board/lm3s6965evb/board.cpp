@@ -114,9 +114,13 @@ void uart_write(U& u, const char* bytes, std::size_t n) {
 // Moves bytes from the UART's receive FIFO into the ring until the FIFO is empty (true) or
 // the ring is full (false: the rest waits in the FIFO). Run by the receive interrupt, and by
 // a read that made room while the interrupt was masked (it cannot run then).
+// The interrupt is cleared FIRST: a byte that lands after the last look at the FIFO then
+// raises it again. Cleared after the loop, such a byte's interrupt was lost with it — and
+// QEMU's PL011 raises none for the bytes that follow into a non-empty FIFO: a dead line.
 template <class U>
 bool uart_drain_fifo(U& u) {
   constexpr std::size_t N = U::kRingBytes;
+  reg(u.base + kUartIcr) = kUartImRx;
   std::uint32_t head = u.head.load(std::memory_order_relaxed);
   const std::uint32_t tail = u.tail.load(std::memory_order_acquire);
   bool emptied = true;
@@ -149,7 +153,6 @@ std::size_t uart_read(U& u, char* out, std::size_t max) {
   u.tail.store(tail, std::memory_order_release);
   if (n > 0 && u.masked.load(std::memory_order_acquire) && uart_drain_fifo(u)) {
     u.masked.store(false, std::memory_order_relaxed);
-    reg(u.base + kUartIcr) = kUartImRx;
     reg(u.base + kUartIm) = kUartImRx;
   }
   return n;
@@ -157,10 +160,7 @@ std::size_t uart_read(U& u, char* out, std::size_t max) {
 
 template <class U>
 void uart_receive_interrupt(U& u) {
-  if (uart_drain_fifo(u)) {
-    reg(u.base + kUartIcr) = kUartImRx;
-    return;
-  }
+  if (uart_drain_fifo(u)) return;
   // Full: stop taking bytes until a read makes room.
   reg(u.base + kUartIm) = 0;
   u.masked.store(true, std::memory_order_release);
