@@ -144,6 +144,8 @@ add_subdirectory(planning_host)
 add_subdirectory(control_host)
 # The offline harness: the executive on the in-process simulated robot (control_host run).
 add_subdirectory(sim_harness)
+# Runs as MCAP files for Foxglove and Lichtblick (issue 31).
+add_subdirectory(record)
 add_subdirectory(tools)
 add_subdirectory(tests)
 # Fuzz targets (RIG_FUZZ) and, in every build, the unit tests that replay their corpus

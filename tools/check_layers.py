@@ -16,7 +16,7 @@ import sys
 # folder -> folders its library code may include (itself always). The order of the
 # layers, bottom up: util; route and strips (the STRIPS/PDDL world both the learner and the
 # robot's manipulator use); hal and link; camera_emu; firmware_sim; the two hosts;
-# sim_harness (the executive on the simulated body); tools.
+# sim_harness (the executive on the simulated body); tools and record.
 ALLOWED = {
     "util": set(),
     "route": {"util"},
@@ -29,6 +29,9 @@ ALLOWED = {
     "planning_host": {"util", "route", "strips", "link"},
     "sim_harness": {"util", "route", "hal", "camera_emu", "firmware_sim", "control_host"},
     "tools": {"util", "route", "link"},
+    # run.mcap (issue 31): reads a run's artefacts of every layer below, renders the
+    # camera's view from the truth; nothing below includes it.
+    "record": {"util", "route", "hal", "link", "camera_emu", "firmware_sim"},
 }
 # Code that only builds fixtures, measurements and fuzz targets: free to include anything.
 TEST_PARTS = {"tests", "bench"}
