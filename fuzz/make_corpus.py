@@ -113,3 +113,14 @@ for dom in sorted(ddir.glob("*.pddl")):
     prob = ddir / (stem + ".pddl")
     if prob.exists():
         put("pddl", dom.stem + "+" + prob.name, text + "\n;;problem\n" + prob.read_text())
+
+# mcap: chunk size byte, schemas, channels, then messages (fuzz_mcap.cpp's layout): two
+# schemas, three channels (one with metadata), messages forwards and back in time.
+def text(t):
+    return bytes([len(t)]) + t.encode()
+mcap_head = text("") + bytes([2]) + bytes([1]) + text("s1") + text("{}") + text("s2") + text('{"type":"object"}')
+mcap_head += bytes([2]) + bytes([1]) + text("/a") + bytes([1]) + text("k") + text("v")
+mcap_head += bytes([2]) + text("/b") + bytes([0]) + bytes([0]) + text("/none") + bytes([0])
+mcap_msgs = b"".join(bytes([c, d & 0xFF, d >> 8, 3]) + b"xyz" for c, d in [(0, 10), (1, 0x8005), (2, 300), (0, 0)])
+put("mcap", "three_channels", mcap_head + mcap_msgs)
+put("mcap", "one_empty_message", bytes([0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]))

@@ -14,3 +14,24 @@ target_link_libraries(rig_run_recording PUBLIC rig_mcap rig_link rig_firmware_si
                       nlohmann_json::nlohmann_json)
 add_executable(run_mcap run_mcap.cpp)
 target_link_libraries(run_mcap PRIVATE rig_run_recording rig_route_cli rig_cli rig_util)
+
+# run.mcap of a real §3.1 run (tests/run-section31/) held to that run's files.
+set(rig_record_fixture ${CMAKE_CURRENT_SOURCE_DIR}/tests/run-section31)
+rig_add_gtest(run_recording_test LABEL unit SOURCES tests/run_recording_test.cpp LIBS rig_run_recording)
+target_compile_definitions(run_recording_test PRIVATE RIG_RECORD_FIXTURE="${rig_record_fixture}"
+                           RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+# The same file read by MCAP's own reader, @mcap/core (npm; tools/install-deps installs it
+# into record/tests/node_modules), under node: channels, schemas, CRCs, the summary, and
+# /can/frames equal to candump.log frame for frame. No node or no @mcap/core fails the test.
+set(rig_record_topics /map,/routes,/deq,/belief/pose,/estimate/poses,/truth/pose,/tf,/camera/image,/log,/can/frames)
+add_test(NAME Record.McapCoreReadsRunMcap
+  COMMAND sh -c "$0 --run $1 --map $2 --block 7,9 --out $3 && node $4/check_mcap.mjs --mcap $3 --candump $1/candump.log --topics $5 --min-chunks 2"
+          $<TARGET_FILE:run_mcap> ${rig_record_fixture} ${PROJECT_SOURCE_DIR}/maps/etl1975.map
+          ${CMAKE_CURRENT_BINARY_DIR}/section31.mcap ${CMAKE_CURRENT_SOURCE_DIR}/tests ${rig_record_topics})
+# The check itself must catch a recording that is not the log: one data byte of one frame
+# changed in the log it is compared with, and one channel too many asked for.
+add_test(NAME Record.McapCheckCatchesAWrongFrame
+  COMMAND sh -c "$0 --run $1 --map $2 --block 7,9 --out $3.mcap && sed '100s/#\\(.\\)/#F/' $1/candump.log > $3.log && ! cmp -s $1/candump.log $3.log && node $4/check_mcap.mjs --mcap $3.mcap --candump $3.log --topics $5 > $3.out; test $? = 1 && grep -q '1 CAN messages differ' $3.out && ! node $4/check_mcap.mjs --mcap $3.mcap --candump $1/candump.log --topics $5,/extra"
+          $<TARGET_FILE:run_mcap> ${rig_record_fixture} ${PROJECT_SOURCE_DIR}/maps/etl1975.map
+          ${CMAKE_CURRENT_BINARY_DIR}/wrong-frame ${CMAKE_CURRENT_SOURCE_DIR}/tests ${rig_record_topics})
+set_tests_properties(Record.McapCoreReadsRunMcap Record.McapCheckCatchesAWrongFrame PROPERTIES LABELS unit)

@@ -40,8 +40,11 @@ std::uint64_t SimClock::to_bus_ns(double sim_s) const {
   hi = std::clamp(hi, anchors_.begin() + 1, anchors_.end() - 1);
   const auto lo = hi - 1;
   const double rate = static_cast<double>(hi->bus_ns - lo->bus_ns) / std::max(1e-9, hi->sim_s - lo->sim_s);
-  const double ns = static_cast<double>(lo->bus_ns) + (sim_s - lo->sim_s) * rate;
-  return static_cast<std::uint64_t>(std::clamp(ns, static_cast<double>(first_ns_), static_cast<double>(last_ns_)));
+  // The offset in doubles, the epoch time in integers: doubles near 1.8e18 ns step by 256.
+  const auto offset_ns = static_cast<std::int64_t>(std::llround((sim_s - lo->sim_s) * rate));
+  const auto ns = static_cast<std::int64_t>(lo->bus_ns) + offset_ns;
+  return static_cast<std::uint64_t>(
+      std::clamp(ns, static_cast<std::int64_t>(first_ns_), static_cast<std::int64_t>(last_ns_)));
 }
 
 std::optional<std::vector<CanLine>> read_can_lines(const std::string& path, std::string* error) {

@@ -163,6 +163,7 @@ run_fleet() {
   kill "$robot_pid" 2>/dev/null || true; wait "$robot_pid" 2>/dev/null || true
   kill "$dump_pid" 2>/dev/null || true; wait "$dump_pid" 2>/dev/null || true
   "$build/tools/candecode" "${auth_args[@]}" "$out/candump.log" > "$out/candump.decoded.txt" 2>/dev/null || true
+  write_mcap  # tools/demo's
   local truths=()
   for ((i = 0; i < n; i++)); do truths+=(--robot-truth "$out/truth.${names[i]}.log"); done
   local block_draw=(); for b in "${blocks[@]}"; do block_draw+=(--block "$b"); done
@@ -176,7 +177,8 @@ run_fleet() {
       echo "robot ${names[i]} (node $((i + 1))): ${froms[i]} -> ${tos[i]}: $(grep "^\[fleet\] robot ${names[i]}: \(goal reached\|not at its goal\|left the fleet\)" "$out/plan.log" | tail -n 1 | sed 's/^\[fleet\] robot [^:]*: //')"
     done
     "$build/firmware_sim/fleet_truth" "$out"/truth.*.log 2>&1 || true
+    [ -s "$out/mcap.log" ] && echo "recording: $(tail -n 1 "$out/mcap.log")"
   } | tee "$out/report.txt"
-  echo "demo: outputs in $out (run.png, report.txt, report.json, plan.log, control.NAME.log, truth.NAME.log, candump.log)"
+  echo "demo: outputs in $out (run.mcap, run.png, report.txt, report.json, plan.log, control.NAME.log, truth.NAME.log, candump.log)"
   return "$status"
 }
