@@ -35,3 +35,10 @@ add_test(NAME Record.McapCheckCatchesAWrongFrame
           $<TARGET_FILE:run_mcap> ${rig_record_fixture} ${PROJECT_SOURCE_DIR}/maps/etl1975.map
           ${CMAKE_CURRENT_BINARY_DIR}/wrong-frame ${CMAKE_CURRENT_SOURCE_DIR}/tests ${rig_record_topics})
 set_tests_properties(Record.McapCoreReadsRunMcap Record.McapCheckCatchesAWrongFrame PROPERTIES LABELS unit)
+# The README's page (record/viewer/) in headless Chromium over the same recording: the
+# counts it reads with @mcap/core in the browser equal the run's truth entries and frames.
+add_test(NAME Record.ViewerPageReadsRunMcap
+  COMMAND sh -c "$0 --run $1 --map $2 --block 7,9 --out $3 && /usr/bin/python3 $4/viewer_page.py --mcap $3 --expect /truth/pose=$(grep -vc '^#' $1/truth.log) --expect /tf=$(grep -vc '^#' $1/truth.log) --expect /can/frames=$(wc -l < $1/candump.log) --expect /map=1"
+          $<TARGET_FILE:run_mcap> ${rig_record_fixture} ${PROJECT_SOURCE_DIR}/maps/etl1975.map
+          ${CMAKE_CURRENT_BINARY_DIR}/viewer.mcap ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+set_tests_properties(Record.ViewerPageReadsRunMcap PROPERTIES LABELS unit)

@@ -121,7 +121,7 @@ SchemaText log_schema() {
 SchemaText can_frame_schema() {
   return named("rig.CanFrame",
                object("", {{"timestamp", time_schema()}, {"interface", string()}, {"id", integer()},
-                           {"extended", boolean()}, {"remote", boolean()}, {"error", boolean()}, {"fd", boolean()},
+                           {"extended", boolean()}, {"remote", boolean()}, {"error", boolean()}, {"fd", boolean()}, {"flags", integer()},
                            {"brs", boolean()}, {"esi", boolean()}, {"direction", string()},
                            {"data", array_of(integer())}, {"text", string()}}));
 }

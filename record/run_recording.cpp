@@ -158,7 +158,7 @@ void write_can(const RecordingInputs& in, Channels& ch) {
                             : c.direction == link::FrameDirection::Received ? "R" : "";
     ch.write(channel, c.t_ns, {{"timestamp", time_json(c.t_ns)}, {"interface", c.interface},
                                {"id", c.frame.id}, {"extended", c.frame.extended}, {"remote", c.frame.remote},
-                               {"error", c.frame.error}, {"fd", c.frame.fd}, {"brs", (c.frame.fd_flags & 1) != 0},
+                               {"error", c.frame.error}, {"fd", c.frame.fd}, {"flags", c.frame.fd_flags}, {"brs", (c.frame.fd_flags & 1) != 0},
                                {"esi", (c.frame.fd_flags & 2) != 0}, {"direction", direction},
                                {"data", data}, {"text", link::describe_frame(c.frame)}}, latest_ns);
   }

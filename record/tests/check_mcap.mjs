@@ -113,7 +113,9 @@ for (let i = 0; i < Math.min(can.length, log.length); i++) {
   const m = can[i], f = log[i], j = m.json;
   const same = m.sequence === i && m.logTime === f.t_ns && BigInt(j.timestamp.sec) * 1000000000n + BigInt(j.timestamp.nsec) === f.t_ns &&
     j.id === (parseInt(f.idText, 16) & 0x1fffffff) && j.extended === (f.idText.length === 8 && !j.error) &&
-    j.fd === f.fd && (j.brs ? 1 : 0) + (j.esi ? 2 : 0) === f.flags && j.interface === f.iface &&
+    // flags: candump's flags digit as it is (BRS 1, ESI 2, FDF 4 on Linux's FD frames).
+    j.fd === f.fd && j.flags === f.flags && (j.brs ? 1 : 0) + (j.esi ? 2 : 0) === (f.flags & 3) &&
+    j.interface === f.iface &&
     JSON.stringify(j.data) === JSON.stringify(f.data);
   if (!same && mismatches++ < 5) console.log(`frame ${i}: ${JSON.stringify(j)} at ${m.logTime} is not ${JSON.stringify(f, (k, v) => (typeof v === "bigint" ? v.toString() : v))}`);
 }

@@ -3,16 +3,22 @@
 # against the simulator's truth log, the planner's trace and the decoded candump log.
 # rig_add_scenario(NAME DEMO args... CHECK args...)
 # LABEL: can (default) or controllers (the SJA1000 controllers of tools/canvm --controllers 2).
+# MCAP: also read the run's run.mcap with @mcap/core against its candump.log (issue 31;
+# scenario.sh), on two scenarios only: the recording is the same code on every run.
 function(rig_add_scenario name)
-  cmake_parse_arguments(S "" "LABEL" "DEMO;CHECK" ${ARGN})
+  cmake_parse_arguments(S "MCAP" "LABEL" "DEMO;CHECK" ${ARGN})
   if(NOT S_LABEL)
     set(S_LABEL can)
   endif()
   add_test(NAME e2e_${name}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scenario.sh ${CMAKE_BINARY_DIR}/e2e/${name}
             -- ${S_DEMO} -- ${S_CHECK})
+  set(check_mcap 0)
+  if(S_MCAP)
+    set(check_mcap 1)
+  endif()
   set_tests_properties(e2e_${name} PROPERTIES LABELS ${S_LABEL} TIMEOUT 1200
-    ENVIRONMENT "RIG_BUILD_DIR=${CMAKE_BINARY_DIR}")
+    ENVIRONMENT "RIG_BUILD_DIR=${CMAKE_BINARY_DIR};RIG_CHECK_MCAP=${check_mcap}")
 endfunction()
 
 set(ETL ${PROJECT_SOURCE_DIR}/maps/etl1975.map)
@@ -28,7 +34,7 @@ set(ETL ${PROJECT_SOURCE_DIR}/maps/etl1975.map)
 # retransmits (9, 13, 12, 5 frames in four runs; PROTOCOL.md §12.4). What holds on any
 # machine, and is checked (--retransmissions-harmless): every repeat reached the other end
 # and was dropped there as a duplicate.
-rig_add_scenario(section31
+rig_add_scenario(section31 MCAP
   DEMO --map ${ETL} --from 3,3,S --to 15,9,E --block 7,9 --fd
   CHECK --goal 15,9,E --failures 1 --replans 1 --failure-then-replan --history-cell 7,9
         --fd --retransmissions-harmless)
@@ -222,7 +228,7 @@ rig_add_scenario(learn_on_rig
 # fresh key for every host, link/PROTOCOL.md §11.4 and §14): check_fleet --auth checks
 # that every host said so, every robot's session verified MACs (c's after its restart
 # too, under its new epoch) and the Auth frames on the wire check out with the key.
-rig_add_scenario(fleet3_loss
+rig_add_scenario(fleet3_loss MCAP
   DEMO --map ${ETL} --robot a:3,3,E:15,15 --robot b:15,3,W:3,15 --robot c:9,15,N:9,3 --block none
        --fault "loss 20%" --at enter=9,12:kill-control:c --timeout 900 --auth
   CHECK --robot a:15,15 --robot b:3,15 --robot c:9,3 --min-retransmissions 1 --min-waits 1 --kill c:9,12 --auth)

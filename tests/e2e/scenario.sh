@@ -21,6 +21,20 @@ if [ "$rc" != 0 ]; then
   done
   exit 1
 fi
+# RIG_CHECK_MCAP=1: run.mcap read by @mcap/core (record/tests/check_mcap.mjs) against this
+# run's candump.log, with the channels this kind of run has (record/run_recording.hpp).
+if [ "${RIG_CHECK_MCAP:-0}" = 1 ]; then
+  if [ -s "$out/fleet-tasks.txt" ]; then
+    topics="/map,/tf,/can/frames"
+    while IFS=: read -r name _; do topics+=",/$name/truth/pose,/$name/camera/image"; done < "$out/fleet-tasks.txt"
+    [ -s "$out/operator.log" ] && topics+=",/log"
+  else
+    topics="/map,/routes,/deq,/belief/pose,/truth/pose,/tf,/camera/image,/log,/can/frames"
+    grep -q '"type":"estimate"' "$out/trace.json" && topics+=",/estimate/poses"
+  fi
+  node "$top/record/tests/check_mcap.mjs" --mcap "$out/run.mcap" --candump "$out/candump.log" \
+    --topics "$topics" --min-chunks 2 || { echo "scenario: run.mcap does not hold the run"; exit 1; }
+fi
 checker=check_run.py
 for a in "${demo[@]}"; do
   [ "$a" = --learn ] && checker=check_learn.py
