@@ -34,11 +34,15 @@ add_test(NAME Record.McapCheckCatchesAWrongFrame
   COMMAND sh -c "$0 --run $1 --map $2 --block 7,9 --out $3.mcap && sed '100s/#\\(.\\)/#F/' $1/candump.log > $3.log && ! cmp -s $1/candump.log $3.log && node $4/check_mcap.mjs --mcap $3.mcap --candump $3.log --topics $5 > $3.out; test $? = 1 && grep -q '1 CAN messages differ' $3.out && ! node $4/check_mcap.mjs --mcap $3.mcap --candump $1/candump.log --topics $5,/extra"
           $<TARGET_FILE:run_mcap> ${rig_record_fixture} ${PROJECT_SOURCE_DIR}/maps/etl1975.map
           ${CMAKE_CURRENT_BINARY_DIR}/wrong-frame ${CMAKE_CURRENT_SOURCE_DIR}/tests ${rig_record_topics})
-set_tests_properties(Record.McapCoreReadsRunMcap Record.McapCheckCatchesAWrongFrame PROPERTIES LABELS unit)
+set_tests_properties(Record.McapCoreReadsRunMcap PROPERTIES LABELS unit)
+# Label meta as well (tools/check): it tests the JavaScript check, not the C++ the sanitizer
+# lane instruments.
+set_tests_properties(Record.McapCheckCatchesAWrongFrame PROPERTIES LABELS "unit;meta")
 # The README's page (record/viewer/) in headless Chromium over the same recording: the
 # counts it reads with @mcap/core in the browser equal the run's truth entries and frames.
 add_test(NAME Record.ViewerPageReadsRunMcap
   COMMAND sh -c "$0 --run $1 --map $2 --block 7,9 --out $3 && /usr/bin/python3 $4/viewer_page.py --mcap $3 --expect /truth/pose=$(grep -vc '^#' $1/truth.log) --expect /tf=$(grep -vc '^#' $1/truth.log) --expect /can/frames=$(wc -l < $1/candump.log) --expect /map=1"
           $<TARGET_FILE:run_mcap> ${rig_record_fixture} ${PROJECT_SOURCE_DIR}/maps/etl1975.map
           ${CMAKE_CURRENT_BINARY_DIR}/viewer.mcap ${CMAKE_CURRENT_SOURCE_DIR}/tests)
-set_tests_properties(Record.ViewerPageReadsRunMcap PROPERTIES LABELS unit)
+# meta too: Chromium under the sanitizer lane would test the browser, not the C++.
+set_tests_properties(Record.ViewerPageReadsRunMcap PROPERTIES LABELS "unit;meta")

@@ -4,8 +4,10 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <iterator>
 #include <sstream>
 
+#include "record/mcap_reader.hpp"
 #include "record/run_recording.hpp"
 #include "route/route_cli.hpp"
 #include "util/cli.hpp"
@@ -22,7 +24,8 @@ constexpr const char* kDescription = R"(usage: run_mcap --run DIR --map FILE [--
   simulator's truth as poses in one frame, the camera's frames, the trace and operator
   commands as logs, DEQ_P/DEQ_E snapshots and every CAN frame of candump.log at its bus
   time. Reads DIR/candump.log, DIR/truth.log (a fleet: DIR/fleet-tasks.txt and
-  DIR/truth.NAME.log), DIR/trace.json and DIR/operator.log when present.)";
+  DIR/truth.NAME.log), DIR/trace.json and DIR/operator.log when present; reads the file
+  it wrote back (record/mcap_reader.hpp) before it says it is done.)";
 
 struct Options {
   std::string run_dir, map_path, out_path;
@@ -75,6 +78,17 @@ RecordingInputs read_inputs(const Options& o) {
   return in;
 }
 
+// The file as written, read back by read_mcap (every offset, index and CRC): a recording
+// that would not open is an error here, not in the user's viewer.
+void check_written(const std::string& path, std::uint64_t messages) {
+  std::ifstream in(path, std::ios::binary);
+  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string error;
+  const auto contents = rig::record::read_mcap(bytes, &error);
+  if (!contents) throw std::runtime_error(path + ": " + error);
+  if (contents->messages.size() != messages) throw std::runtime_error(path + ": messages lost in writing");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -99,6 +113,8 @@ int main(int argc, char** argv) {
     if (!out) throw std::runtime_error(o.out_path + ": cannot write");
     rig::record::McapWriter writer(out, {"", "rig run_mcap", 256 * 1024});
     const auto counts = rig::record::write_recording(in, writer);
+    out.close();
+    check_written(o.out_path, counts.messages);
     const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::cout << "run_mcap: " << o.out_path << ": " << counts.messages << " messages in " << counts.chunks
               << " chunks (" << in.can.size() << " CAN frames, " << counts.camera_frames << " camera frames), "
