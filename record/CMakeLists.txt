@@ -9,11 +9,16 @@ rig_add_gtest(mcap_test LABEL unit SOURCES tests/mcap_test.cpp LIBS rig_mcap)
 
 find_package(nlohmann_json 3 REQUIRED)
 add_library(rig_run_recording STATIC foxglove_schemas.cpp run_sources.cpp run_recording.cpp)
+# The live view (issue 31 point 2, first part) on CivetWeb, the WebSocket server the operator
+# console already uses (rig_civetweb, planning_host/console/CMakeLists.txt).
+add_library(rig_run_live STATIC foxglove_live.cpp live_follow.cpp)
+rig_public_headers(rig_run_live)
+target_link_libraries(rig_run_live PUBLIC rig_run_recording PRIVATE rig_civetweb)
 rig_public_headers(rig_run_recording)
 target_link_libraries(rig_run_recording PUBLIC rig_mcap rig_link rig_firmware_sim rig_camera_emu rig_route
                       nlohmann_json::nlohmann_json)
 add_executable(run_mcap run_mcap.cpp)
-target_link_libraries(run_mcap PRIVATE rig_run_recording rig_route_cli rig_cli rig_util)
+target_link_libraries(run_mcap PRIVATE rig_run_recording rig_run_live rig_route_cli rig_cli rig_util)
 
 # run.mcap of a real §3.1 run (tests/run-section31/) held to that run's files.
 set(rig_record_fixture ${CMAKE_CURRENT_SOURCE_DIR}/tests/run-section31)
@@ -46,3 +51,9 @@ add_test(NAME Record.ViewerPageReadsRunMcap
           ${CMAKE_CURRENT_BINARY_DIR}/viewer.mcap ${CMAKE_CURRENT_SOURCE_DIR}/tests)
 # meta too: Chromium under the sanitizer lane would test the browser, not the C++.
 set_tests_properties(Record.ViewerPageReadsRunMcap PROPERTIES LABELS "unit;meta")
+# The live view: run_mcap --foxglove against a Foxglove WebSocket client in headless
+# Chromium, fed the §3.1 run's candump.log as candump would write it (tests/live_view.py).
+add_test(NAME Record.LiveViewServesTheRun
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tests/live_view.py --run-mcap $<TARGET_FILE:run_mcap>
+          --map ${PROJECT_SOURCE_DIR}/maps/etl1975.map --candump ${rig_record_fixture}/candump.log)
+set_tests_properties(Record.LiveViewServesTheRun PROPERTIES LABELS unit TIMEOUT 300)

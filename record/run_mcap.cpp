@@ -7,11 +7,13 @@
 #include <iterator>
 #include <sstream>
 
+#include "record/live_follow.hpp"
 #include "record/mcap_reader.hpp"
 #include "record/run_recording.hpp"
 #include "route/route_cli.hpp"
 #include "util/cli.hpp"
 #include "util/exit_status.hpp"
+#include "util/stop_signal.hpp"
 
 namespace {
 
@@ -28,7 +30,7 @@ constexpr const char* kDescription = R"(usage: run_mcap --run DIR --map FILE [--
   it wrote back (record/mcap_reader.hpp) before it says it is done.)";
 
 struct Options {
-  std::string run_dir, map_path, out_path;
+  std::string run_dir, map_path, out_path, foxglove, pose_file;
   std::vector<rig::route::Cell> blocks;
   int camera_every = 4;
 };
@@ -89,6 +91,35 @@ void check_written(const std::string& path, std::uint64_t messages) {
   if (contents->messages.size() != messages) throw std::runtime_error(path + ": messages lost in writing");
 }
 
+// --foxglove: the live view (record/live_follow.hpp).
+int serve_live(const Options& o) {
+  const auto colon = o.foxglove.rfind(':');
+  int port = 0;
+  if (colon == std::string::npos || !(std::istringstream(o.foxglove.substr(colon + 1)) >> port) || port <= 0 || port > 65535) {
+    std::cerr << "run_mcap: --foxglove '" << o.foxglove << "': expected HOST:PORT (see --help)\n";
+    return rig::code(rig::ExitStatus::BadInput);
+  }
+  try {
+    rig::record::FollowInputs in;
+    auto map = rig::route::RouteMap::load(o.map_path);
+    if (const auto* e = std::get_if<rig::route::MapError>(&map)) throw std::runtime_error(e->to_string());
+    in.map = std::get<rig::route::RouteMap>(std::move(map));
+    in.true_blocks = o.blocks;
+    in.candump_path = (fs::path(o.run_dir) / "candump.log").string();
+    in.pose_path = o.pose_file;
+    rig::util::catch_stop_signals();
+    std::cout << "run_mcap: serving " << o.run_dir << " live on ws://" << o.foxglove << "/ (foxglove.websocket.v1)" << std::endl;
+    if (auto why = rig::record::serve_run_live(in, o.foxglove.substr(0, colon), port, rig::util::stop_flag())) {
+      std::cerr << "run_mcap: " << *why << "\n";
+      return rig::code(rig::ExitStatus::BadInput);
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "run_mcap: " << e.what() << "\n";
+    return rig::code(rig::ExitStatus::BadInput);
+  }
+  return rig::code(rig::ExitStatus::Ok);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -101,11 +132,19 @@ int main(int argc, char** argv) {
   rig::cli::add_repeated(app, "--block", o.blocks, rig::route::cell_form(),
                          "a cell that was really blocked (drawn and seen by the camera; repeatable)");
   app.add_option("--out", o.out_path, "the file to write (default DIR/run.mcap)")->type_name("FILE");
+  app.add_option("--foxglove", o.foxglove,
+                 "instead: serve the run live while it runs, over the Foxglove WebSocket protocol on\n"
+                 "HOST:PORT (loopback only): /map, /can/frames as DIR/candump.log grows, and\n"
+                 "/truth/pose from --pose-file; until SIGTERM or SIGINT")
+      ->type_name("HOST:PORT");
+  app.add_option("--pose-file", o.pose_file, "with --foxglove: the robot's live pose file (robot --pose-file)")
+      ->type_name("FILE");
   rig::cli::add_converted(app, "--camera-every", o.camera_every, rig::cli::range_form<int>("N", 0, 1000),
                           "a camera frame every N ticks of the truth log (default 4: 5 frames/s of the\n"
                           "20 Hz tick); 0 = no camera channel");
   if (const auto status = rig::cli::parse(app, argc, argv, rig::code(rig::ExitStatus::BadInput))) return *status;
   if (o.out_path.empty()) o.out_path = (fs::path(o.run_dir) / "run.mcap").string();
+  if (!o.foxglove.empty()) return serve_live(o);
   try {
     const auto start = std::chrono::steady_clock::now();
     const RecordingInputs in = read_inputs(o);

@@ -84,20 +84,7 @@ Json line_primitive(int type, double thickness_m, const Json& color) {
 Json point(double x_m, double y_m, double z_m = 0.0) { return {{"x", x_m}, {"y", y_m}, {"z", z_m}}; }
 
 void write_map(const RecordingInputs& in, Channels& ch, std::uint64_t t_ns) {
-  Json e = scene_entity(t_ns, kWorld, "map");
-  Json lines = line_primitive(2, 0.05, color_json(0.85, 0.85, 0.85, 1));
-  for (int y = 0; y < in.map.height(); ++y)
-    for (int x = 0; x < in.map.width(); ++x)
-      for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{0, 1}}) {
-        if (!in.map.is_route({x, y}) || !in.map.is_route({x + dx, y + dy})) continue;
-        lines["points"].push_back(point(cell_x_m(x), cell_y_m(y)));
-        lines["points"].push_back(point(cell_x_m(x + dx), cell_y_m(y + dy)));
-      }
-  e["lines"].push_back(lines);
-  for (const route::Cell& b : in.true_blocks)
-    e["cubes"].push_back({{"pose", pose_json(cell_x_m(b.x), cell_y_m(b.y), 0)},
-                          {"size", point(0.3, 0.3, 0.2)}, {"color", color_json(0.8, 0.1, 0.1, 1)}});
-  ch.write(ch.get("/map", scene_update_schema()), t_ns, {{"deletions", Json::array()}, {"entities", {e}}});
+  ch.write(ch.get("/map", scene_update_schema()), t_ns, map_update(in, t_ns));
 }
 
 // Camera frames of one robot rendered from its true pose on the real floor.
@@ -133,7 +120,7 @@ std::uint64_t write_truth(const RecordingInputs& in, const RobotTruth& robot, Ch
   for (const sim::TruthEntry& e : robot.entries) {
     const std::uint64_t t_ns = clock.to_bus_ns(e.t_s);
     const Json pose = pose_json(e.pose.x_m, e.pose.y_m, e.pose.theta_rad);
-    ch.write(pose_channel, t_ns, {{"timestamp", time_json(t_ns)}, {"frame_id", kWorld}, {"pose", pose}});
+    ch.write(pose_channel, t_ns, pose_message(t_ns, e.pose.x_m, e.pose.y_m, e.pose.theta_rad));
     ch.write(tf_channel, t_ns, {{"timestamp", time_json(t_ns)}, {"parent_frame_id", kWorld},
                                 {"child_frame_id", robot.name}, {"translation", pose["position"]},
                                 {"rotation", pose["orientation"]}});
@@ -152,15 +139,7 @@ void write_can(const RecordingInputs& in, Channels& ch) {
   std::uint64_t latest_ns = 0;
   for (const CanLine& c : in.can) {
     latest_ns = std::max(latest_ns, c.t_ns);
-    Json data = Json::array();
-    for (std::size_t i = 0; i < c.frame.len; ++i) data.push_back(c.frame.data[i]);
-    const char* direction = c.direction == link::FrameDirection::Sent ? "T"
-                            : c.direction == link::FrameDirection::Received ? "R" : "";
-    ch.write(channel, c.t_ns, {{"timestamp", time_json(c.t_ns)}, {"interface", c.interface},
-                               {"id", c.frame.id}, {"extended", c.frame.extended}, {"remote", c.frame.remote},
-                               {"error", c.frame.error}, {"fd", c.frame.fd}, {"flags", c.frame.fd_flags}, {"brs", (c.frame.fd_flags & 1) != 0},
-                               {"esi", (c.frame.fd_flags & 2) != 0}, {"direction", direction},
-                               {"data", data}, {"text", link::describe_frame(c.frame)}}, latest_ns);
+    ch.write(channel, c.t_ns, can_message(c), latest_ns);
   }
 }
 
@@ -253,6 +232,39 @@ void PlannerReplay::event(const Json& e) {
 }
 
 }  // namespace
+
+Json map_update(const RecordingInputs& in, std::uint64_t t_ns) {
+  Json e = scene_entity(t_ns, kWorld, "map");
+  Json lines = line_primitive(2, 0.05, color_json(0.85, 0.85, 0.85, 1));
+  for (int y = 0; y < in.map.height(); ++y)
+    for (int x = 0; x < in.map.width(); ++x)
+      for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{0, 1}}) {
+        if (!in.map.is_route({x, y}) || !in.map.is_route({x + dx, y + dy})) continue;
+        lines["points"].push_back(point(cell_x_m(x), cell_y_m(y)));
+        lines["points"].push_back(point(cell_x_m(x + dx), cell_y_m(y + dy)));
+      }
+  e["lines"].push_back(lines);
+  for (const route::Cell& b : in.true_blocks)
+    e["cubes"].push_back({{"pose", pose_json(cell_x_m(b.x), cell_y_m(b.y), 0)},
+                          {"size", point(0.3, 0.3, 0.2)}, {"color", color_json(0.8, 0.1, 0.1, 1)}});
+  return {{"deletions", Json::array()}, {"entities", {e}}};
+}
+
+Json can_message(const CanLine& c) {
+  Json data = Json::array();
+  for (std::size_t i = 0; i < c.frame.len; ++i) data.push_back(c.frame.data[i]);
+  const char* direction = c.direction == link::FrameDirection::Sent ? "T"
+                          : c.direction == link::FrameDirection::Received ? "R" : "";
+  return {{"timestamp", time_json(c.t_ns)}, {"interface", c.interface},
+          {"id", c.frame.id}, {"extended", c.frame.extended}, {"remote", c.frame.remote},
+          {"error", c.frame.error}, {"fd", c.frame.fd}, {"flags", c.frame.fd_flags},
+          {"brs", (c.frame.fd_flags & 1) != 0}, {"esi", (c.frame.fd_flags & 2) != 0},
+          {"direction", direction}, {"data", data}, {"text", link::describe_frame(c.frame)}};
+}
+
+Json pose_message(std::uint64_t t_ns, double x_m, double y_m, double theta_rad) {
+  return {{"timestamp", time_json(t_ns)}, {"frame_id", kWorld}, {"pose", pose_json(x_m, y_m, theta_rad)}};
+}
 
 RecordingCounts write_recording(const RecordingInputs& in, McapWriter& out) {
   Channels ch(out);

@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "record/foxglove_schemas.hpp"
 #include "record/mcap_writer.hpp"
 #include "record/run_sources.hpp"
 #include "route/route_map.hpp"
@@ -42,6 +43,12 @@ struct RecordingCounts {
   std::uint32_t chunks = 0;
   std::uint64_t camera_frames = 0;
 };
+
+// The payloads of /map, of one CAN frame and of one pose, as every channel above has them
+// (shared with the live view, live_follow.hpp).
+Json map_update(const RecordingInputs& in, std::uint64_t t_ns);
+Json can_message(const CanLine& c);
+Json pose_message(std::uint64_t t_ns, double x_m, double y_m, double theta_rad);
 
 // Writes every channel above. Throws std::runtime_error naming what is wrong (a truth pose
 // off the floor the camera cannot render is not an error: that frame is black).
