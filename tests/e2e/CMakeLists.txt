@@ -2,15 +2,11 @@
 # pair between two network namespaces, driven by tools/demo, checked by check_run.py
 # against the simulator's truth log, the planner's trace and the decoded candump log.
 # rig_add_scenario(NAME DEMO args... CHECK args...)
-<<<<<<< HEAD
 # LABEL: can (default), controllers (the SJA1000 controllers of tools/canvm --controllers 2)
 # or mcu (the control host as firmware in qemu-system-arm, tools/demo --control-host mcu;
 # its image is built by the unit test mcu_image_build).
-=======
-# LABEL: can (default) or controllers (the SJA1000 controllers of tools/canvm --controllers 2).
 # MCAP: also read the run's run.mcap with @mcap/core against its candump.log (issue 31;
 # scenario.sh), on two scenarios only: the recording is the same code on every run.
->>>>>>> main
 function(rig_add_scenario name)
   cmake_parse_arguments(S "MCAP" "LABEL" "DEMO;CHECK" ${ARGN})
   if(NOT S_LABEL)
