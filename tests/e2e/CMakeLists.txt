@@ -19,7 +19,11 @@ function(rig_add_scenario name)
   if(S_MCAP)
     set(check_mcap 1)
   endif()
-  set_tests_properties(e2e_${name} PROPERTIES LABELS ${S_LABEL} TIMEOUT 1200
+  set(timeout 1200)
+  if(S_LABEL STREQUAL "mcu")
+    set(timeout 2400)  # a firmware run under nested emulation: about 15 minutes
+  endif()
+  set_tests_properties(e2e_${name} PROPERTIES LABELS ${S_LABEL} TIMEOUT ${timeout}
     ENVIRONMENT "RIG_BUILD_DIR=${CMAKE_BINARY_DIR};RIG_CHECK_MCAP=${check_mcap}")
 endfunction()
 
@@ -147,11 +151,11 @@ rig_add_scenario(controllers_section31_faults
 # (control_host/board/lm3s6965evb/README.md, "Speed").
 rig_add_scenario(mcu_section31
   LABEL mcu
-  DEMO --control-host mcu --map ${ETL} --from 3,3,S --to 15,9,E --block 7,9
+  DEMO --control-host mcu --timeout 2100 --map ${ETL} --from 3,3,S --to 15,9,E --block 7,9
   CHECK --goal 15,9,E --failures 1 --replans 1 --failure-then-replan --history-cell 7,9)
 rig_add_scenario(mcu_faults_kill
   LABEL mcu
-  DEMO --control-host mcu --map ${ETL} --from 3,3,S --to 15,9,E --block 7,9
+  DEMO --control-host mcu --timeout 2100 --map ${ETL} --from 3,3,S --to 15,9,E --block 7,9
        --fault "loss 20% duplicate 5% delay 3ms 2ms corrupt 1%" --at enter=3,12:kill-control
   CHECK --goal 15,9,E --min-failures 1 --control-restarts 1 --history-cell 7,9
         --event enter=3,12:hold:kill-control)
