@@ -136,7 +136,7 @@ std::optional<RobotPlan> SpaceTimeSearch::plan(State start, const Goal& goal, co
       for (std::int32_t i = index; records[static_cast<std::size_t>(i)].parent >= 0; i = records[static_cast<std::size_t>(i)].parent) {
         const Record& r = records[static_cast<std::size_t>(i)];
         const Record& p = records[static_cast<std::size_t>(r.parent)];
-        out.steps.push_back({r.via.motion, graph_.state(p.node), graph_.state(r.node), p.tick, r.tick, r.via.cells});
+        out.steps.push_back(step(p.node, r.via, p.tick));
       }
       std::reverse(out.steps.begin(), out.steps.end());
       return out;
@@ -145,7 +145,7 @@ std::optional<RobotPlan> SpaceTimeSearch::plan(State start, const Goal& goal, co
       const Tick next = rec.tick + e.ticks;
       if (next > horizon || h[e.to] == kForever || closed.count(key(e.to, next))) continue;
       bool clear = true;
-      Step probe{e.motion, graph_.state(rec.node), graph_.state(e.to), rec.tick, next, e.cells};
+      const Step probe = step(rec.node, e, rec.tick);
       for_each_held_cell(probe, [&](Cell c) { clear = clear && table.free(c, rec.tick, next); });
       if (!clear) continue;
       const std::int32_t turns = rec.turns + (e.motion == Motion::GoAhead || e.motion == Motion::Wait ? 0 : 1);
