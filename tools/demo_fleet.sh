@@ -150,6 +150,7 @@ run_fleet() {
     --map "$map" "${plan_args[@]}" --history "$out/history.map" --report "$out/report.json" "${console_args[@]}" \
     --leave-after "$fleet_leave_after" "${auth_args[@]}" 2> "$out/plan.log" &
   plan_pid=$!; pids+=("$plan_pid")  # (global: fire_fleet_holds reads it)
+  echo "$plan_pid" > "$out/plan.pid"  # (timeout's: fleet-serve is its child)
   start_console_relay
   # The harness's poll (the robot holds the simulation until the demo acts, so the poll's
   # period changes no outcome); tools/demo's nap starts no process.
@@ -158,10 +159,14 @@ run_fleet() {
     nap
   done
   wait "$plan_pid" || status=$?
-  for p in "${ctrl_pids[@]}"; do kill "$p" 2>/dev/null || true; done
-  for p in "${ctrl_pids[@]}"; do wait "$p" 2>/dev/null || true; done
-  kill "$robot_pid" 2>/dev/null || true; wait "$robot_pid" 2>/dev/null || true
-  kill "$dump_pid" 2>/dev/null || true; wait "$dump_pid" 2>/dev/null || true
+  # Everything else ends with the planner (tools/demo's stop_all: SIGKILL after a grace):
+  # the control hosts, the robot, the console relay; candump last.
+  local rest=("${ctrl_pids[@]}" "$robot_pid") p
+  for p in "${pids[@]}"; do [ "$p" != "$dump_pid" ] && [ "$p" != "$plan_pid" ] && rest+=("$p"); done
+  stop_all "${rest[@]}"
+  local rest_s=$stopped_s rest_killed=$stopped_killed
+  stop_all "$dump_pid"
+  stopped_s=$rest_s; stopped_killed=$rest_killed
   "$build/tools/candecode" "${auth_args[@]}" "$out/candump.log" > "$out/candump.decoded.txt" 2>/dev/null || true
   local truths=()
   for ((i = 0; i < n; i++)); do truths+=(--robot-truth "$out/truth.${names[i]}.log"); done
@@ -178,5 +183,6 @@ run_fleet() {
     "$build/firmware_sim/fleet_truth" "$out"/truth.*.log 2>&1 || true
   } | tee "$out/report.txt"
   echo "demo: outputs in $out (run.png, report.txt, report.json, plan.log, control.NAME.log, truth.NAME.log, candump.log)"
+  planner_ended "$status"
   return "$status"
 }

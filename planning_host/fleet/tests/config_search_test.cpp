@@ -10,23 +10,15 @@
 #include "planning_host/fleet/fleet_planner.hpp"
 #include "planning_host/fleet/tests/plan_checker.hpp"
 #include "route/map_generator.hpp"
+#include "planning_host/fleet/tests/test_maps.hpp"
 
 namespace rig::planning::fleet {
 namespace {
 
 using route::Dir;
 
-route::RouteMap map_of(const char* text) {
-  auto parsed = route::RouteMap::parse(text, "inline");
-  if (auto* e = std::get_if<route::MapError>(&parsed)) ADD_FAILURE() << e->to_string();
-  return std::get<route::RouteMap>(parsed);
-}
-
-route::RouteMap etl1975() {
-  auto loaded = route::RouteMap::load(std::string(RIG_MAPS_DIR) + "/etl1975.map");
-  if (auto* e = std::get_if<route::MapError>(&loaded)) ADD_FAILURE() << e->to_string();
-  return std::get<route::RouteMap>(loaded);
-}
+using test::etl1975;
+using test::map_of;
 
 const std::vector<RobotTask> kCrossing{{"a", {3, 3, Dir::E}, {{15, 15}, {}}},
                                        {"b", {15, 3, Dir::W}, {{3, 15}, {}}},
