@@ -177,6 +177,8 @@ run_fleet() {
   {
     echo "fleet run: $n robots on $(basename "$map"), planning host exit status $status"
     echo "link authentication: $( [ -n "$auth_key" ] && echo "on (key file $auth_key)" || echo off)"
+    # The last fleet plan's cost against its lower bound (fleet-serve's log line).
+    grep '^\[fleet\] plan [0-9]*: sum of arrivals' "$out/plan.log" | tail -n 1 | sed 's/^\[fleet\] /fleet /' || true
     for ((i = 0; i < n; i++)); do
       echo "robot ${names[i]} (node $((i + 1))): ${froms[i]} -> ${tos[i]}: $(grep "^\[fleet\] robot ${names[i]}: \(goal reached\|not at its goal\|left the fleet\)" "$out/plan.log" | tail -n 1 | sed 's/^\[fleet\] robot [^:]*: //')"
     done
