@@ -99,11 +99,13 @@ bool Lns::round(bool targeted) {
     if (std::find(chosen.begin(), chosen.end(), static_cast<int>(r)) == chosen.end()) table.hold_plan(plan_.robots[r]);
   std::vector<RobotPlan> replanned;
   Tick before = 0, after = 0;
+  // Those not yet re-planned stand on their starts at tick 0 (held first: nothing merges
+  // into a tick-0 interval, so each can be released for its own robot).
+  for (int r : chosen) table.hold(tasks_[static_cast<std::size_t>(r)].start.cell(), 0, 0);
   for (std::size_t i = 0; i < chosen.size(); ++i) {
     const RobotTask& t = tasks_[static_cast<std::size_t>(chosen[i])];
-    ReservationTable with_starts = table;  // those not yet re-planned stand on their starts at tick 0
-    for (std::size_t j = i + 1; j < chosen.size(); ++j) with_starts.hold(tasks_[static_cast<std::size_t>(chosen[j])].start.cell(), 0, 0);
-    auto p = search_.plan(t.start, t.goal, with_starts, horizon_);
+    table.release(t.start.cell(), 0, 0);
+    auto p = search_.plan(t.start, t.goal, table, horizon_);
     if (!p) return false;
     table.hold_plan(*p);
     before += plan_.robots[static_cast<std::size_t>(chosen[i])].arrival();

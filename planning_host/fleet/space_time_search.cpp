@@ -17,8 +17,20 @@ ReservationTable::ReservationTable(int width, int height)
 
 void ReservationTable::hold(Cell c, Tick from, Tick to) {
   if (c.x < 0 || c.y < 0 || c.x >= width_ || c.y >= height_) return;
-  held_[static_cast<std::size_t>(c.y) * static_cast<std::size_t>(width_) + static_cast<std::size_t>(c.x)].emplace_back(from, to);
+  auto& cell = held_[static_cast<std::size_t>(c.y) * static_cast<std::size_t>(width_) + static_cast<std::size_t>(c.x)];
+  // A plan's consecutive steps on one cell (a robot waiting there tick after tick) become
+  // one interval: free() scans a cell's intervals, and a long wait would be hundreds.
+  if (!cell.empty() && cell.back().first <= from && from <= cell.back().second + 1 && cell.back().second != kForever)
+    cell.back().second = std::max(cell.back().second, to);
+  else
+    cell.emplace_back(from, to);
   if (to != kForever) latest_finite_end_ = std::max(latest_finite_end_, to);
+}
+
+void ReservationTable::release(Cell c, Tick from, Tick to) {
+  if (c.x < 0 || c.y < 0 || c.x >= width_ || c.y >= height_) return;
+  auto& cell = held_[static_cast<std::size_t>(c.y) * static_cast<std::size_t>(width_) + static_cast<std::size_t>(c.x)];
+  if (auto it = std::find(cell.begin(), cell.end(), std::pair{from, to}); it != cell.end()) cell.erase(it);
 }
 
 void ReservationTable::hold_plan(const RobotPlan& plan) {

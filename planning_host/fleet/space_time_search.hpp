@@ -31,6 +31,9 @@ class ReservationTable {
   ReservationTable(int width, int height);
   void hold(route::Cell c, Tick from, Tick to);  // to may be kForever; ignored outside the map
   void hold_plan(const RobotPlan& plan);         // every step's cells and the parking
+  // Removes an interval held by hold(c, from, to) exactly and not merged since (each
+  // robot's start at tick 0, held before any plan).
+  void release(route::Cell c, Tick from, Tick to);
   bool free(route::Cell c, Tick from, Tick to) const;
   Tick latest_finite_end() const { return latest_finite_end_; }  // [tick] 0 when none
 
