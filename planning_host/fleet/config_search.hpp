@@ -22,12 +22,15 @@
 //
 // The successor (PIBT): deciders in priority order (robots not at their goal gain
 // priority each configuration, a robot at its goal drops to the bottom) take their motion
-// with the least lone cost to go; one whose better motion is blocked only by an idle
-// robot asks it to move (priority inheritance) and waits meanwhile.
+// with the least lone cost to go; one whose better motion is blocked by an idle robot asks
+// it to move (priority inheritance) and waits meanwhile, claiming the cells it wants so that
+// robots decided after it do not drive into them (a robot here cannot vacate a cell in the
+// tick it leaves it, unlike PIBT's agents).
 //
 // Cost: per configuration generated O(robots * motions * cells of a leg) time; memory per
-// configuration kept: 8 bytes per robot twice (its key in the explored set), 4 per
-// robot of priority, plus 12 bytes per constraint node grown. Single-threaded.
+// configuration kept: 8 bytes per robot twice (its slots and its key in the explored set),
+// 4 per robot of priority and 4 per decider, plus 12 bytes per constraint node grown
+// (freed when the configuration is dropped). Single-threaded.
 #pragma once
 
 #include <vector>
