@@ -12,7 +12,7 @@ namespace rig::planning::fleet {
 namespace {
 
 constexpr std::size_t kNeighbourhoods[] = {4, 8, 12};  // robots re-planned per round
-constexpr Tick kHorizonSlack = 64;         // [tick] beyond the plan's makespan a re-plan may use
+constexpr Tick kHorizonSlack = 64;  // [tick] beyond the plan's makespan, and beyond its own arrival, a re-plan may use
 
 std::size_t draw(route::SplitMix64& rng, std::size_t n) { return static_cast<std::size_t>(rng.below(static_cast<int>(n))); }
 
@@ -105,7 +105,10 @@ bool Lns::round(bool targeted) {
   for (std::size_t i = 0; i < chosen.size(); ++i) {
     const RobotTask& t = tasks_[static_cast<std::size_t>(chosen[i])];
     table.release(t.start.cell(), 0, 0);
-    auto p = search_.plan(t.start, t.goal, table, horizon_);
+    // A robot re-planned much later than it arrived now cannot pay off in a round meant
+    // to lower the sum; bounding its search there ends failing searches early.
+    const Tick old_arrival = plan_.robots[static_cast<std::size_t>(chosen[i])].arrival();
+    auto p = search_.plan(t.start, t.goal, table, std::min(horizon_, old_arrival + kHorizonSlack));
     if (!p) return false;
     table.hold_plan(*p);
     before += plan_.robots[static_cast<std::size_t>(chosen[i])].arrival();
