@@ -81,7 +81,7 @@ report_mcu() {
     $1 == ".data" { flash += $2; ram += $2 } $1 == ".bss" || $1 == ".stack" { ram += $2 }
     END { ram += 64; printf "firmware memory: RAM %d B of 32768 (%.1f%%, reset record included), flash %d B of 131072 (%.1f%%)\n",
           ram, 100 * ram / 32768, flash, 100 * flash / 131072 }'
-  local status; status="$(grep -E '^\[ctrl\] status:' "$out/control.log" | tail -n 1)"
+  local status; status="$(grep -E '^\[ctrl\] status:' "$out/control.log" | tail -n 1 || true)"
   [ -n "$status" ] && echo "firmware tick (board clock = instructions x 128 ns): ${status#*ticks }"
-  grep -E '^(BOOT|MEMORY|STOPPED|CONFIG|ROBOT)' "$out/control.log" | sort | uniq -c | sed 's/^ */firmware console: /'
+  grep -E '^(BOOT|MEMORY|STOPPED|CONFIG|ROBOT)' "$out/control.log" | sort | uniq -c | sed 's/^ */firmware console: /' || true
 }
