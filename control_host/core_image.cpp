@@ -19,72 +19,65 @@ namespace {
 
 using Problem = std::optional<util::TextLine>;
 
-util::TextLine range_text(const char* field, double v, double lo, double hi) {
-  util::TextLine t;
+// Writes "field v not in lo..hi" into t; true (the problem was found) for chaining.
+bool range_text(util::TextLine& t, const char* field, double v, double lo, double hi) {
   t.str(field).str(" ").real(v).str(" not in ").real(lo).str("..").real(hi);
-  return t;
+  return true;
 }
 
-util::TextLine text(std::string_view s) {
-  util::TextLine t;
-  t.str(s);
-  return t;
-}
-
-}  // namespace
-
-Problem core_image_problem(const CoreImage& m) {
+// The first problem of `m` into `t`. One TextLine for all the checks: the stack frame of
+// a chain of optional<TextLine> returns was several KB, past the firmware's 3 KB stack.
+bool find_problem(const CoreImage& m, util::TextLine& t) {
   const double max_coord = link::kMaxCoord;
   // A robot on a map of at most 65536 cells a side stands within it (one cell of slack
   // for overshoot at the edge); its displacement from a decision point is at most a side.
-  const auto coord = [&](const char* f, std::int32_t v) -> Problem {
-    if (v < 0 || v > static_cast<std::int64_t>(link::kMaxCoord)) return range_text(f, v, 0, max_coord);
-    return std::nullopt;
+  const auto coord = [&](const char* f, std::int32_t v) {
+    return (v < 0 || v > static_cast<std::int64_t>(link::kMaxCoord)) && range_text(t, f, v, 0, max_coord);
   };
-  const auto real = [&](const char* f, double v, double lo, double hi) -> Problem {
-    if (!(v >= lo && v <= hi)) return range_text(f, v, lo, hi);  // NaN fails too
-    return std::nullopt;
+  const auto real = [&](const char* f, double v, double lo, double hi) {
+    return !(v >= lo && v <= hi) && range_text(t, f, v, lo, hi);  // NaN fails too
   };
-  const auto flag = [&](const char* f, std::uint8_t v) -> Problem {
-    if (v > 1) return range_text(f, v, 0, 1);
-    return std::nullopt;
-  };
+  const auto small = [&](const char* f, unsigned v, unsigned hi) { return v > hi && range_text(t, f, v, 0, hi); };
   const double side_m = (max_coord + 1.0) * route::kCellPitch_m;
   constexpr double kPi = 3.14159265358979323846;
-  if (auto e = coord("dp_x", m.dp_x)) return e;
-  if (auto e = coord("dp_y", m.dp_y)) return e;
-  if (m.heading > 3) return range_text("heading", m.heading, 0, 3);
-  if (auto e = flag("have_started", m.have_started)) return e;
-  if (auto e = flag("running", m.running)) return e;
-  if (m.running && !m.have_started) return text("running without have_started");
-  if (m.running_action >= route::kActionCount)
-    return range_text("running_action", m.running_action, 0, route::kActionCount - 1);
-  if (m.last_started_id >= link::kActionIdModulus)
-    return range_text("last_started_id", m.last_started_id, 0, link::kActionIdModulus - 1);
+  if (coord("dp_x", m.dp_x) || coord("dp_y", m.dp_y) || small("heading", m.heading, 3) ||
+      small("have_started", m.have_started, 1) || small("running", m.running, 1))
+    return true;
+  if (m.running && !m.have_started) return t.str("running without have_started"), true;
+  if (small("running_action", m.running_action, route::kActionCount - 1) ||
+      small("last_started_id", m.last_started_id, link::kActionIdModulus - 1))
+    return true;
   if ((m.flags & ~CoreImage::kFlagPositionUntrusted) != 0)
-    return range_text("flags", m.flags, 0, CoreImage::kFlagPositionUntrusted);
-  if (auto e = coord("running_from_x", m.running_from_x)) return e;
-  if (auto e = coord("running_from_y", m.running_from_y)) return e;
-  if (auto e = real("distance_since_dp_m", m.distance_since_dp_m, -side_m, side_m)) return e;
-  if (auto e = real("pos_x_cells", m.pos_x_cells, -1.0, max_coord + 1.0)) return e;
-  if (auto e = real("pos_y_cells", m.pos_y_cells, -1.0, max_coord + 1.0)) return e;
-  if (auto e = real("odo_x_cells", m.odo_x_cells, -1.0, max_coord + 1.0)) return e;
-  if (auto e = real("odo_y_cells", m.odo_y_cells, -1.0, max_coord + 1.0)) return e;
-  if (auto e = real("odo_theta_rad", m.odo_theta_rad, -kPi - 1e-6, kPi + 1e-6)) return e;
-  if (m.report_count > CoreImage::kReports)
-    return range_text("report_count", m.report_count, 0, CoreImage::kReports);
+    return range_text(t, "flags", m.flags, 0, CoreImage::kFlagPositionUntrusted);
+  if (coord("running_from_x", m.running_from_x) || coord("running_from_y", m.running_from_y) ||
+      real("distance_since_dp_m", m.distance_since_dp_m, -side_m, side_m) ||
+      real("pos_x_cells", m.pos_x_cells, -1.0, max_coord + 1.0) ||
+      real("pos_y_cells", m.pos_y_cells, -1.0, max_coord + 1.0) ||
+      real("odo_x_cells", m.odo_x_cells, -1.0, max_coord + 1.0) ||
+      real("odo_y_cells", m.odo_y_cells, -1.0, max_coord + 1.0) ||
+      real("odo_theta_rad", m.odo_theta_rad, -kPi - 1e-6, kPi + 1e-6) ||
+      small("report_count", m.report_count, CoreImage::kReports))
+    return true;
   for (std::size_t i = 0; i < m.report_count; ++i) {
     // A bool read from a file may hold any byte, and loading one that is neither 0 nor 1
     // is undefined (found by fuzz_core_memory): look at the byte, not the bool.
     std::uint8_t untrusted_byte = 0;
     std::memcpy(&untrusted_byte, &m.reports[i].position_untrusted, 1);
     if (untrusted_byte > 1)
-      return text("reports[").unum(i).str("].position_untrusted is ").unum(untrusted_byte).str(", want 0 or 1");
+      return t.str("reports[").unum(i).str("].position_untrusted is ").unum(untrusted_byte).str(", want 0 or 1"), true;
     link::CanFrame f;
     if (link::encode_app(m.reports[i], link::Direction::Up, 1, {}, f) != link::EncodeError::None)
-      return text("reports[").unum(i).str("] cannot be sent (a field out of range)");
+      return t.str("reports[").unum(i).str("] cannot be sent (a field out of range)"), true;
   }
-  return std::nullopt;
+  return false;
+}
+
+}  // namespace
+
+Problem core_image_problem(const CoreImage& m) {
+  Problem p(std::in_place);
+  if (!find_problem(m, *p)) p.reset();
+  return p;
 }
 
 void core_stamp(CoreImage& image) {

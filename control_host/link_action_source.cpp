@@ -165,21 +165,25 @@ void LinkActionSource::keep_report(const link::ExecReportMsg& m) {
 }
 
 std::optional<util::TextLine> LinkActionSource::restore_problem(const CoreImage& image) const {
-  if (auto e = core_image_problem(image)) return e;
+  auto problem = core_image_problem(image);
+  if (problem) return problem;
+  problem.emplace();  // one TextLine for every check below (the firmware's stack is small)
+  util::TextLine& t = *problem;
   // On this map: a position elsewhere cannot be the robot's.
-  const auto on_map = [&](const char* what, std::int32_t x, std::int32_t y) -> std::optional<util::TextLine> {
-    if (map_.in_bounds({x, y})) return std::nullopt;
-    util::TextLine t;
+  const auto off_map = [&](const char* what, std::int32_t x, std::int32_t y) {
+    if (map_.in_bounds({x, y})) return false;
     t.str(what).str(" (").num(x).str(",").num(y).str(") is off the ").num(map_.width()).str("x")
         .num(map_.height()).str(" map");
-    return t;
+    return true;
   };
-  if (auto e = on_map("decision point", image.dp_x, image.dp_y)) return e;
-  if (image.running)
-    if (auto e = on_map("running action's cell", image.running_from_x, image.running_from_y)) return e;
+  if (off_map("decision point", image.dp_x, image.dp_y)) return problem;
+  if (image.running && off_map("running action's cell", image.running_from_x, image.running_from_y))
+    return problem;
   const double reach_m = (map_.width() + map_.height()) * route::kCellPitch_m;
-  if (std::fabs(image.distance_since_dp_m) > reach_m)
-    return util::TextLine().str("distance_since_dp_m ").fixed(image.distance_since_dp_m, 6).str(" m leaves the map");
+  if (std::fabs(image.distance_since_dp_m) > reach_m) {
+    t.str("distance_since_dp_m ").fixed(image.distance_since_dp_m, 6).str(" m leaves the map");
+    return problem;
+  }
   return std::nullopt;
 }
 
