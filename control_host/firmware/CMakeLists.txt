@@ -28,8 +28,13 @@ add_test(NAME mcu_qemu_bench
     --reference $<TARGET_FILE:firmware_reference>)
 add_test(NAME mcu_qemu_resets
   COMMAND ${Python3_EXECUTABLE} ${firmware_test} ${firmware_args} resets)
+# The control host image against a real robot process: configuration sector, robot port,
+# resume from the port's battery-backed RAM after SIGKILL of QEMU.
+add_test(NAME mcu_control_host_resume
+  COMMAND ${Python3_EXECUTABLE} ${firmware_test} ${firmware_args} resume
+    --robot $<TARGET_FILE:robot> --control-host $<TARGET_FILE:control_host>)
 set_tests_properties(mcu_image_budget mcu_no_heap_guard mcu_qemu_bench
-  mcu_qemu_resets PROPERTIES LABELS unit TIMEOUT 900 FIXTURES_REQUIRED mcu_image)
+  mcu_qemu_resets mcu_control_host_resume PROPERTIES LABELS unit TIMEOUT 900 FIXTURES_REQUIRED mcu_image)
 # One nested build at a time: the no-heap probes build in the same tree as the image.
 set_tests_properties(mcu_image_build mcu_no_heap_guard PROPERTIES
   RESOURCE_LOCK firmware_arm_tree)

@@ -27,6 +27,7 @@ import re
 import shutil
 import subprocess
 import sys
+import tempfile
 import threading
 import time
 
@@ -241,12 +242,12 @@ def step_no_heap(args):
 class Image:
     """The image under QEMU; lines of its console arrive on a queue."""
 
-    def __init__(self, args):
+    def __init__(self, args, image=IMAGE, extra=(), qemu=None):
         need("qemu-system-arm")
-        elf = os.path.join(args.build, IMAGE)
+        elf = os.path.join(args.build, image)
         if not os.path.exists(elf):
             fail(f"{elf} missing (the build step makes it)")
-        self.proc = subprocess.Popen(QEMU + ["-kernel", elf], stdin=subprocess.PIPE,
+        self.proc = subprocess.Popen((qemu or QEMU) + list(extra) + ["-kernel", elf], stdin=subprocess.PIPE,
                                      stdout=subprocess.PIPE, stderr=subprocess.PIPE)
         self.lines = queue.Queue()
         self.log = []
@@ -452,15 +453,84 @@ def step_resets(args):
     print("firmware_test: fault, watchdog and stack-overflow resets recorded")
 
 
+# ---- the control host image: configuration, robot port, power loss ----------------------
+
+CONTROL_IMAGE = "control_host/board/lm3s6965evb/rig_control_host.elf"
+
+
+def step_resume(args):
+    """rig_control_host.elf against a real robot process over UART2 (no CAN needed: the
+    link stays down and the executive idles). An erased configuration sector stops it with
+    a CONFIG line; with one flashed, it serves; SIGKILL of QEMU (the power cut) and a new
+    QEMU: it resumes from the core image in the robot port's battery-backed RAM, with a new
+    link epoch from the boot record there."""
+    for tool in ("robot", "control_host"):
+        if not getattr(args, tool) or not os.path.exists(getattr(args, tool)):
+            fail(f"--{tool} missing")
+    with tempfile.TemporaryDirectory() as tmp:
+        cfg = os.path.join(tmp, "cfg.bin")
+        r = run([args.control_host, "mcu-config", "--map", os.path.join(args.source, "maps/etl1975.map"),
+                 "--start", "3,3,S", "--node", "3", "--out", cfg])
+        if r.returncode != 0:
+            fail(f"control_host mcu-config failed: {r.stderr}")
+        name = f"fwtest-{os.getpid()}"
+        robot = subprocess.Popen([args.robot, "--name", name, "--world", name + "-world", "--map",
+                                  os.path.join(args.source, "maps/etl1975.map"), "--start", "3,3,S",
+                                  "--time-scale", "0"], stderr=subprocess.PIPE)
+        try:
+            line = robot.stderr.readline().decode()  # its start-up line: the port listens
+            if "port @rig-port-" not in line:
+                fail(f"the robot did not start: {line}")
+            port = ["-serial", "null", "-chardev",
+                    f"socket,id=robot,path=rig-port-serial-{name},abstract=on,reconnect=1",
+                    "-serial", "chardev:robot"]
+            # sleep=on: while the image waits for the robot its clock follows the host's (with
+            # sleep=off an idle wait would race through its 30 s time-out at once).
+            qemu = [("shift=7" if a == "shift=7,sleep=off" else a) for a in QEMU]
+            erased = Image(args, CONTROL_IMAGE, port, qemu)
+            got = erased.wait_for(r"^CONFIG ", WAIT_BOOT_S, "the CONFIG line of an erased sector")
+            erased.stop()
+            if "erased sector" not in got[-1]:
+                fail(f"an erased sector: {got[-1]}")
+            flashed = port + ["-device", f"loader,file={cfg},addr=0x20000"]
+            epochs = []
+            for boot in range(2):
+                img = Image(args, CONTROL_IMAGE, flashed, qemu)
+                # Its first status line comes from the link service, after the core image's
+                # first write (between the ticks, which the idle executive holds).
+                got = img.wait_for(r"^\[ctrl\] status:", WAIT_BOOT_S, f"boot {boot + 1} serving")
+                img.proc.kill()  # SIGKILL: the board loses power
+                img.proc.wait()
+                serving = [l for l in got if l.startswith("[ctrl] serving on")]
+                if not serving or "(node 3," not in serving[0]:
+                    fail(f"boot {boot + 1}: no serving line with node 3: {got}")
+                epochs.append(int(re.search(r"epoch (\d+)", serving[0]).group(1)))
+                resumed = [l for l in got if "resumed from core memory" in l]
+                if boot == 0 and resumed:
+                    fail(f"the first boot resumed from an empty RAM: {resumed}")
+                if boot == 1 and not resumed:
+                    fail(f"the second boot did not resume from core memory: {got}")
+                print("\n".join(l for l in got if not l.startswith("[ctrl] status")))
+            if epochs[1] == epochs[0]:
+                fail(f"the link epoch did not change across the power cut: {epochs}")
+        finally:
+            robot.terminate()
+            robot.wait(timeout=10)
+    print("firmware_test: control host image ok: CONFIG refused when erased; resumed from the port's RAM "
+          f"after SIGKILL, epochs {epochs}")
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--source", required=True)
     p.add_argument("--build", required=True)
     p.add_argument("--reference")
-    p.add_argument("step", choices=["build", "budget", "no-heap", "bench", "resets"])
+    p.add_argument("--robot")
+    p.add_argument("--control-host", dest="control_host")
+    p.add_argument("step", choices=["build", "budget", "no-heap", "bench", "resets", "resume"])
     args = p.parse_args()
     {"build": step_build, "budget": step_budget, "no-heap": step_no_heap,
-     "bench": step_bench, "resets": step_resets}[args.step](args)
+     "bench": step_bench, "resets": step_resets, "resume": step_resume}[args.step](args)
 
 
 if __name__ == "__main__":
