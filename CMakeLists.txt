@@ -140,6 +140,7 @@ add_subdirectory(link)
 add_subdirectory(hal)
 add_subdirectory(camera_emu)
 add_subdirectory(firmware_sim)
+add_subdirectory(foxglove)
 add_subdirectory(planning_host)
 add_subdirectory(control_host)
 # The offline harness: the executive on the in-process simulated robot (control_host run).

@@ -8,14 +8,13 @@ target_link_libraries(rig_mcap PUBLIC ZLIB::ZLIB)
 rig_add_gtest(mcap_test LABEL unit SOURCES tests/mcap_test.cpp LIBS rig_mcap)
 
 find_package(nlohmann_json 3 REQUIRED)
-add_library(rig_run_recording STATIC foxglove_schemas.cpp run_sources.cpp run_recording.cpp)
-# The live view (issue 31 point 2, first part) on CivetWeb, the WebSocket server the operator
-# console already uses (rig_civetweb, planning_host/console/CMakeLists.txt).
-add_library(rig_run_live STATIC foxglove_live.cpp live_follow.cpp)
+add_library(rig_run_recording STATIC run_sources.cpp run_recording.cpp)
+# run_mcap --foxglove: a run's files followed live, on the Foxglove server (foxglove/).
+add_library(rig_run_live STATIC live_follow.cpp)
 rig_public_headers(rig_run_live)
-target_link_libraries(rig_run_live PUBLIC rig_run_recording PRIVATE rig_civetweb)
+target_link_libraries(rig_run_live PUBLIC rig_run_recording rig_foxglove_server)
 rig_public_headers(rig_run_recording)
-target_link_libraries(rig_run_recording PUBLIC rig_mcap rig_link rig_firmware_sim rig_camera_emu rig_route
+target_link_libraries(rig_run_recording PUBLIC rig_foxglove rig_mcap rig_link rig_firmware_sim rig_camera_emu rig_route
                       nlohmann_json::nlohmann_json)
 add_executable(run_mcap run_mcap.cpp)
 target_link_libraries(run_mcap PRIVATE rig_run_recording rig_run_live rig_route_cli rig_cli rig_util)

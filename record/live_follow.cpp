@@ -7,9 +7,11 @@
 #include <thread>
 
 #include "link/candump_log.hpp"
-#include "record/run_recording.hpp"
+#include "foxglove/planner_streams.hpp"
 
 namespace rig::record {
+
+using namespace foxglove;
 
 namespace {
 
@@ -45,23 +47,20 @@ class LineTail {
 
 }  // namespace
 
-std::optional<std::string> serve_run_live(const FollowInputs& in, const std::string& host, int port,
+std::optional<std::string> serve_run_live(const FollowInputs& in, const foxglove::ServerAccess& access,
                                           const volatile std::sig_atomic_t& stop_flag) {
   FoxgloveServer server;
-  RecordingInputs scene;
-  scene.map = in.map;
-  scene.true_blocks = in.true_blocks;
   const auto map_channel = server.add_channel({"/map", scene_update_schema().name, scene_update_schema().text});
   const auto can_channel = server.add_channel({"/can/frames", can_frame_schema().name, can_frame_schema().text});
   const auto pose_channel = server.add_channel({"/truth/pose", pose_in_frame_schema().name, pose_in_frame_schema().text});
-  if (auto why = server.start(host, port)) return why;
+  if (auto why = server.start(access)) return why;
   LineTail candump(in.candump_path);
   std::string last_pose;
   auto last_map = std::chrono::steady_clock::now() - std::chrono::seconds(1);
   while (!stop_flag) {
     if (std::chrono::steady_clock::now() - last_map >= std::chrono::seconds(1)) {
       const auto t = wall_ns();
-      server.publish(map_channel, t, map_update(scene, t).dump());
+      server.publish(map_channel, t, map_update(in.map, in.true_blocks, t).dump());
       last_map = std::chrono::steady_clock::now();
     }
     candump.poll([&](const std::string& line, int number) {
@@ -70,8 +69,8 @@ std::optional<std::string> serve_run_live(const FollowInputs& in, const std::str
       const auto r = link::parse_candump_line(line, error);
       if (!r) throw std::runtime_error(in.candump_path + ":" + std::to_string(number) + ":" +
                                        std::to_string(error.column) + ": " + std::string(error.message));
-      const CanLine c{r->timestamp_us * 1000, std::string(r->interface), r->frame, r->direction};
-      server.publish(can_channel, c.t_ns, can_message(c).dump());
+      const std::uint64_t t_ns = r->timestamp_us * 1000;
+      server.publish(can_channel, t_ns, can_message(t_ns, std::string(r->interface), r->frame, r->direction).dump());
     });
     if (!in.pose_path.empty()) {
       std::ifstream pose(in.pose_path);

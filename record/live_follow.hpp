@@ -4,7 +4,7 @@
 //   /map          foxglove.SceneUpdate   once a second (a viewer that joins late sees it)
 //   /can/frames   rig.CanFrame           every new line of candump.log, at its bus time
 //   /truth/pose   foxglove.PoseInFrame   each new pose of the pose file, at the wall clock
-// The same schemas and payloads as run.mcap (record/run_recording.hpp). Polls every 50 ms
+// The same schemas and payloads as run.mcap (foxglove/planner_streams.hpp). Polls every 50 ms
 // until stop_flag is set; a file that does not exist yet is waited for.
 #pragma once
 
@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "record/foxglove_live.hpp"
+#include "foxglove/foxglove_server.hpp"
 #include "route/route_map.hpp"
 
 namespace rig::record {
@@ -25,9 +25,9 @@ struct FollowInputs {
   std::string pose_path;  // "" = none
 };
 
-// Serves on host:port until stop_flag is set: nullopt then, or why it could not listen.
+// Serves on `access` until stop_flag is set: nullopt then, or why it could not listen.
 // Throws std::runtime_error on a malformed candump line.
-std::optional<std::string> serve_run_live(const FollowInputs& in, const std::string& host, int port,
+std::optional<std::string> serve_run_live(const FollowInputs& in, const foxglove::ServerAccess& access,
                                           const volatile std::sig_atomic_t& stop_flag);
 
 }  // namespace rig::record

@@ -109,8 +109,8 @@ int serve_live(const Options& o) {
     in.pose_path = o.pose_file;
     rig::util::catch_stop_signals();
     std::cout << "run_mcap: serving " << o.run_dir << " live on ws://" << o.foxglove << "/ (foxglove.websocket.v1)" << std::endl;
-    if (auto why = rig::record::serve_run_live(in, o.foxglove.substr(0, colon), port, rig::util::stop_flag())) {
-      std::cerr << "run_mcap: " << *why << "\n";
+    if (auto why = rig::record::serve_run_live(in, {.host = o.foxglove.substr(0, colon), .port = port, .token = ""}, rig::util::stop_flag())) {
+      std::cerr << "run_mcap: --foxglove " << *why << "\n";
       return rig::code(rig::ExitStatus::BadInput);
     }
   } catch (const std::exception& e) {

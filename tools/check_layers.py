@@ -15,7 +15,7 @@ import sys
 
 # folder -> folders its library code may include (itself always). The order of the
 # layers, bottom up: util; route and strips (the STRIPS/PDDL world both the learner and the
-# robot's manipulator use); hal and link; camera_emu; firmware_sim; the two hosts;
+# robot's manipulator use); hal and link; foxglove; camera_emu; firmware_sim; the two hosts;
 # sim_harness (the executive on the simulated body); tools and record.
 ALLOWED = {
     "util": set(),
@@ -26,12 +26,15 @@ ALLOWED = {
     "camera_emu": {"util", "route", "hal"},
     "firmware_sim": {"util", "route", "strips", "hal", "camera_emu"},
     "control_host": {"util", "route", "hal", "link"},
-    "planning_host": {"util", "route", "strips", "link"},
+    # the Foxglove schemas, the planner's stream payloads and the live server (issue 31):
+    # one code for run.mcap (record) and the planner's live view (planning_host).
+    "foxglove": {"util", "route", "link"},
+    "planning_host": {"util", "route", "strips", "link", "foxglove"},
     "sim_harness": {"util", "route", "hal", "camera_emu", "firmware_sim", "control_host"},
     "tools": {"util", "route", "link"},
     # run.mcap (issue 31): reads a run's artefacts of every layer below, renders the
     # camera's view from the truth; nothing below includes it.
-    "record": {"util", "route", "hal", "link", "camera_emu", "firmware_sim"},
+    "record": {"util", "route", "hal", "link", "camera_emu", "firmware_sim", "foxglove"},
 }
 # Code that only builds fixtures, measurements and fuzz targets: free to include anything.
 TEST_PARTS = {"tests", "bench"}

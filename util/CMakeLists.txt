@@ -6,7 +6,8 @@ rig_public_headers(rig_cli)
 target_link_libraries(rig_cli INTERFACE CLI11::CLI11)
 
 # rig_util: FixedRing (fixed_ring.hpp), header-only; no heap, for the real-time paths;
-# stop_signal.hpp, the SIGTERM/SIGINT flag of every command.
+# stop_signal.hpp, the SIGTERM/SIGINT flag of every command; constant_time.hpp, the one
+# credential comparison (the console's token, the live view's).
 add_library(rig_util INTERFACE)
 rig_public_headers(rig_util)
 

@@ -11,6 +11,8 @@
 #include <cstring>
 #include <fstream>
 
+#include "util/constant_time.hpp"
+
 namespace rig::planning {
 
 namespace {
@@ -95,11 +97,7 @@ std::optional<std::string> write_token_file(const std::string& path, const std::
 }
 
 bool token_matches(std::string_view presented, std::string_view expected) {
-  unsigned diff = presented.size() == expected.size() ? 0u : 1u;
-  for (std::size_t i = 0; i < expected.size(); ++i)
-    diff |= static_cast<unsigned>(static_cast<unsigned char>(expected[i]) ^
-                                  static_cast<unsigned char>(i < presented.size() ? presented[i] : 0));
-  return diff == 0;
+  return util::equal_constant_time(presented, expected);
 }
 
 }  // namespace rig::planning

@@ -1,4 +1,4 @@
-#include "record/foxglove_live.hpp"
+#include "foxglove/foxglove_server.hpp"
 
 #include <civetweb.h>
 
@@ -8,29 +8,71 @@
 
 #include <nlohmann/json.hpp>
 
-namespace rig::record {
+#include "util/constant_time.hpp"
+
+namespace rig::foxglove {
 
 namespace {
 constexpr const char* kSubprotocol = "foxglove.websocket.v1";
 constexpr std::uint8_t kMessageData = 0x01;  // the protocol's binary opcode for a message
+
+bool loopback(const std::string& host) { return host == "localhost" || host.rfind("127.", 0) == 0; }
+
+// The token of a request's query string ("token=..." among &-separated fields), or "".
+std::string_view query_token(const char* query) {
+  std::string_view q = query ? query : "";
+  while (!q.empty()) {
+    const auto amp = q.find('&');
+    const std::string_view field = q.substr(0, amp);
+    if (field.starts_with("token=")) return field.substr(6);
+    q = amp == std::string_view::npos ? std::string_view{} : q.substr(amp + 1);
+  }
+  return {};
+}
+
+nlohmann::json channel_json(std::size_t id, const LiveChannel& c) {
+  return {{"id", id}, {"topic", c.topic}, {"encoding", "json"}, {"schemaName", c.schema_name},
+          {"schema", c.schema}, {"schemaEncoding", "jsonschema"}};
+}
 }  // namespace
+
+std::optional<std::string> access_refusal(const ServerAccess& a) {
+  if (a.token.empty() && !loopback(a.host))
+    return a.host + ": the live view serves other addresses than loopback (127.0.0.1) only with a token "
+           "(clients then connect to ws://" + a.host + ":PORT/?token=TOKEN)";
+  if (a.host == "0.0.0.0") return "0.0.0.0: give the address clients use";
+  return std::nullopt;
+}
 
 struct FoxgloveServer::Impl {
   struct Client {
     std::map<std::uint32_t, std::uint32_t> subscription_of;  // channel id -> subscription id
   };
+  mutable std::mutex mu;                      // channels, clients and their subscriptions
   std::vector<LiveChannel> channels;
-  mutable std::mutex mu;                      // clients and their subscriptions
   std::map<mg_connection*, Client> clients;
+  std::string token;
+  std::uint64_t refused = 0;
   mg_context* ctx = nullptr;
 
-  std::string advertise() const {
+  std::string advertise(std::size_t first) const {
     nlohmann::json list = nlohmann::json::array();
-    for (std::size_t i = 0; i < channels.size(); ++i)
-      list.push_back({{"id", i + 1}, {"topic", channels[i].topic}, {"encoding", "json"},
-                      {"schemaName", channels[i].schema_name}, {"schema", channels[i].schema},
-                      {"schemaEncoding", "jsonschema"}});
+    for (std::size_t i = first; i < channels.size(); ++i) list.push_back(channel_json(i + 1, channels[i]));
     return nlohmann::json{{"op", "advertise"}, {"channels", list}}.dump();
+  }
+
+  // Before the upgrade: a token, when there is one, in the URL's query (403 otherwise).
+  static int on_connect(const mg_connection* conn, void* self) {
+    auto& s = *static_cast<Impl*>(self);
+    if (s.token.empty() || util::equal_constant_time(query_token(mg_get_request_info(conn)->query_string), s.token))
+      return 0;
+    {
+      std::lock_guard lock(s.mu);
+      ++s.refused;
+    }
+    mg_send_http_error(const_cast<mg_connection*>(conn), 403, "%s",
+                       "the live view needs its token: ws://HOST:PORT/?token=TOKEN\n");
+    return 1;
   }
 
   static void send_text(mg_connection* conn, const std::string& text) {
@@ -39,14 +81,12 @@ struct FoxgloveServer::Impl {
 
   static void on_ready(mg_connection* conn, void* self) {
     auto& s = *static_cast<Impl*>(self);
-    {
-      std::lock_guard lock(s.mu);
-      s.clients[conn] = {};
-    }
+    std::lock_guard lock(s.mu);
+    s.clients[conn] = {};
     send_text(conn, nlohmann::json{{"op", "serverInfo"}, {"name", "rig run"}, {"capabilities", nlohmann::json::array()},
                                    {"supportedEncodings", nlohmann::json::array()},
                                    {"metadata", nlohmann::json::object()}}.dump());
-    send_text(conn, s.advertise());
+    send_text(conn, s.advertise(0));
   }
 
   // Text frames: subscribe / unsubscribe; anything else is ignored (the protocol's other
@@ -83,24 +123,28 @@ FoxgloveServer::FoxgloveServer() : impl_(std::make_unique<Impl>()) {}
 FoxgloveServer::~FoxgloveServer() { stop(); }
 
 std::uint32_t FoxgloveServer::add_channel(LiveChannel channel) {
+  std::lock_guard lock(impl_->mu);
   impl_->channels.push_back(std::move(channel));
+  const std::string text = impl_->advertise(impl_->channels.size() - 1);
+  for (auto& [conn, client] : impl_->clients) Impl::send_text(conn, text);
   return static_cast<std::uint32_t>(impl_->channels.size());
 }
 
-std::optional<std::string> FoxgloveServer::start(const std::string& host, int port) {
-  if (host != "localhost" && host.rfind("127.", 0) != 0)
-    return "--foxglove " + host + ": the live view takes no credential, so it listens on loopback only (127.0.0.1)";
+std::optional<std::string> FoxgloveServer::start(const ServerAccess& access) {
+  if (auto why = access_refusal(access)) return why;
   if (!mg_check_feature(16)) return std::string("this CivetWeb has no WebSocket support");
+  impl_->token = access.token;
   mg_init_library(0);
-  const std::string ports = (host == "localhost" ? std::string("127.0.0.1") : host) + ":" + std::to_string(port);
+  const std::string ports =
+      (access.host == "localhost" ? std::string("127.0.0.1") : access.host) + ":" + std::to_string(access.port);
   const char* options[] = {"listening_ports", ports.c_str(), "num_threads", "8", nullptr};
   mg_callbacks callbacks{};
   callbacks.log_message = [](const mg_connection*, const char*) { return 1; };
   impl_->ctx = mg_start(&callbacks, impl_.get(), options);
-  if (!impl_->ctx) return "--foxglove: cannot listen on " + ports + " (address in use?)";
+  if (!impl_->ctx) return "cannot listen on " + ports + " (address in use?)";
   static const char* protocols[] = {kSubprotocol};
   static mg_websocket_subprotocols subprotocols{1, protocols};
-  mg_set_websocket_handler_with_subprotocols(impl_->ctx, "/$", &subprotocols, nullptr, &Impl::on_ready,
+  mg_set_websocket_handler_with_subprotocols(impl_->ctx, "/$", &subprotocols, &Impl::on_connect, &Impl::on_ready,
                                              &Impl::on_data, &Impl::on_close, impl_.get());
   return std::nullopt;
 }
@@ -124,9 +168,14 @@ std::size_t FoxgloveServer::clients() const {
   return impl_->clients.size();
 }
 
+std::uint64_t FoxgloveServer::refused() const {
+  std::lock_guard lock(impl_->mu);
+  return impl_->refused;
+}
+
 void FoxgloveServer::stop() {
   if (impl_->ctx) mg_stop(impl_->ctx);
   impl_->ctx = nullptr;
 }
 
-}  // namespace rig::record
+}  // namespace rig::foxglove

@@ -14,7 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
-namespace rig::record {
+namespace rig::foxglove {
 
 using Json = nlohmann::ordered_json;
 
@@ -44,4 +44,4 @@ Json color_json(double r, double g, double b, double a);
 // A SceneEntity with every primitive list present and empty.
 Json scene_entity(std::uint64_t t_ns, std::string_view frame_id, std::string_view id);
 
-}  // namespace rig::record
+}  // namespace rig::foxglove

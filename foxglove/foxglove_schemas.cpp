@@ -1,8 +1,8 @@
-#include "record/foxglove_schemas.hpp"
+#include "foxglove/foxglove_schemas.hpp"
 
 #include <cmath>
 
-namespace rig::record {
+namespace rig::foxglove {
 
 namespace {
 
@@ -133,4 +133,4 @@ SchemaText deq_snapshot_schema() {
                                               {"deq_p", array_of(state)}, {"deq_e", array_of(entry)}}));
 }
 
-}  // namespace rig::record
+}  // namespace rig::foxglove
