@@ -102,22 +102,30 @@ void PlannerStreams::write_queues(std::uint64_t t_ns, std::uint64_t seq) {
   }
   Json entity = scene_entity(t_ns, kWorldFrame, "routes");
   entity["lines"] = {chain, handed};
-  sink_.write(sink_.channel("/routes", scene_update_schema()), t_ns,
+  sink_.write(routes(), t_ns,
               {{"deletions", Json::array()}, {"entities", {entity}}});
-  sink_.write(sink_.channel("/deq", deq_snapshot_schema()), t_ns,
+  sink_.write(deq(), t_ns,
               {{"timestamp", time_json(t_ns)}, {"seq", seq}, {"deq_p", Json(deq_p_)}, {"deq_e", deq_e}});
 }
 
 void PlannerStreams::write_belief(std::uint64_t t_ns, const Json& state) {
-  sink_.write(sink_.channel("/belief/pose", pose_in_frame_schema()), t_ns,
+  sink_.write(belief(), t_ns,
               {{"timestamp", time_json(t_ns)}, {"frame_id", kWorldFrame}, {"pose", state_pose(state)}});
+}
+
+void PlannerStreams::declare_channels() {
+  routes();
+  deq();
+  belief();
+  estimate();
+  log();
 }
 
 void PlannerStreams::event(const Json& e) {
   const std::string type = e["type"];
   const std::uint64_t t_ns = e["t_ns"];
   const bool failed = type == "exec" && e.value("result", "") == "fail";
-  sink_.write(sink_.channel("/log", log_schema()), t_ns,
+  sink_.write(log(), t_ns,
               log_message(t_ns, failed || type == "unreachable" ? LogLevel::Warning : LogLevel::Info, "planner",
                           type + " " + e.dump()));
   if (type == "exec" && !failed) {
@@ -128,7 +136,7 @@ void PlannerStreams::event(const Json& e) {
   if (type == "estimate") {
     const auto& est = e["estimate"];
     write_belief(t_ns, est["best"]);
-    sink_.write(sink_.channel("/estimate/poses", poses_in_frame_schema()), t_ns,
+    sink_.write(estimate(), t_ns,
                 {{"timestamp", time_json(t_ns)}, {"frame_id", kWorldFrame},
                  {"poses", {state_pose(est["low"]), state_pose(est["best"]), state_pose(est["high"])}}});
   }

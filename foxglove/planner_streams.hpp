@@ -61,12 +61,20 @@ Json point(double x_m, double y_m, double z_m = 0.0);
 class PlannerStreams {
  public:
   explicit PlannerStreams(StreamSink& sink) : sink_(sink) {}
+  // Makes every channel above now (a live view advertises them before the first event;
+  // run.mcap makes only those it writes).
+  void declare_channels();
   void event(const Json& e);
 
  private:
   bool apply(const std::string& type, const Json& e);  // true: a queue changed
   void write_queues(std::uint64_t t_ns, std::uint64_t seq);
   void write_belief(std::uint64_t t_ns, const Json& state);
+  std::uint32_t routes() { return sink_.channel("/routes", scene_update_schema()); }
+  std::uint32_t deq() { return sink_.channel("/deq", deq_snapshot_schema()); }
+  std::uint32_t belief() { return sink_.channel("/belief/pose", pose_in_frame_schema()); }
+  std::uint32_t estimate() { return sink_.channel("/estimate/poses", poses_in_frame_schema()); }
+  std::uint32_t log() { return sink_.channel("/log", log_schema()); }
 
   StreamSink& sink_;
   std::deque<Json> deq_p_;   // states, oldest first

@@ -47,9 +47,14 @@ rig_add_gtest(serve_report_test LABEL unit
 target_compile_definitions(serve_report_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
 target_compile_options(serve_report_test PRIVATE -Wno-missing-field-initializers)
 
-# `planning_host serve`: the link server's loop, with the console beside it.
+# The live view (live_view.hpp): the planner's streams on the Foxglove server (foxglove/).
+add_library(rig_live_view live_view.cpp)
+target_link_libraries(rig_live_view PUBLIC rig_planner rig_cli PRIVATE rig_foxglove rig_foxglove_server rig_console rig_json)
+target_compile_options(rig_live_view PRIVATE -Wno-missing-field-initializers)
+
+# `planning_host serve`: the link server's loop, with the console and the live view beside it.
 add_library(rig_planner_serve serve_command.cpp)
-target_link_libraries(rig_planner_serve PUBLIC rig_planner_link PRIVATE rig_serve_loop rig_serve_report rig_console rig_route_cli)
+target_link_libraries(rig_planner_serve PUBLIC rig_planner_link PRIVATE rig_serve_loop rig_serve_report rig_console rig_live_view rig_route_cli)
 target_compile_options(rig_planner_serve PRIVATE -Wno-missing-field-initializers)
 target_compile_definitions(rig_planner_serve PRIVATE RIG_CONSOLE_WEB_DIR="${CMAKE_CURRENT_SOURCE_DIR}/console/web")
 
@@ -107,3 +112,10 @@ add_subdirectory(learn)
 
 # Several robots on one route map: coordinated plans (fleet/README.md).
 add_subdirectory(fleet)
+
+# The live view against a Foxglove WebSocket client (CivetWeb's), over the §3.1 run.
+rig_add_gtest(live_view_test LABEL unit
+  SOURCES tests/live_view_test.cpp
+  LIBS rig_live_view rig_planner_sim rig_foxglove rig_foxglove_server rig_civetweb rig_json)
+target_compile_definitions(live_view_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+target_compile_options(live_view_test PRIVATE -Wno-missing-field-initializers)

@@ -11,6 +11,7 @@
 #include "planning_host/console/console_cli.hpp"
 #include "planning_host/console/console_view.hpp"
 #include "planning_host/link_server.hpp"
+#include "planning_host/live_view.hpp"
 #include "planning_host/planner.hpp"
 #include "planning_host/planner_cli.hpp"
 #include "planning_host/serve_loop.hpp"
@@ -43,6 +44,7 @@ struct ServeOptions {
   std::string iface, map_path, history_path, journal_path, trace_path, report_path, auth_key_path;
   ConsoleCliOptions console;
   std::string truth_log;
+  std::string foxglove;  // --foxglove ADDR:PORT ("" = none)
   std::optional<route::State> from, to;
   PlannerConfig config;
   int node = 1;
@@ -99,6 +101,7 @@ void add_serve_options(CLI::App& app, ServeOptions& o) {
                  "simulator's true pose as 'truth', beside the planner's belief, and the real\n"
                  "world's edits in a 'world' panel")
       ->type_name("FILE");
+  add_live_view_option(app, o.foxglove);
 }
 
 // The console (console_cli.hpp) and what the planner's thread keeps for it.
@@ -119,8 +122,9 @@ std::optional<std::string> start_console(const ServeOptions& o, const route::Rou
 class OneRobotRun final : public ServedRun {
  public:
   OneRobotRun(Planner& planner, PlannerLinkServer& server, link::ThreadedHostLink& host, Console* console,
-              bool interactive, std::FILE* log)
-      : planner_(planner), server_(server), host_(host), console_(console), interactive_(interactive), log_(log) {}
+              PlannerLiveView* live, bool interactive, std::FILE* log)
+      : planner_(planner), server_(server), host_(host), console_(console), live_(live), interactive_(interactive),
+        log_(log) {}
 
   void deliver(std::uint64_t max_wait_us) override { host_.deliver(max_wait_us); }
   void deliver_for(std::uint64_t us) override { host_.deliver_for(us); }
@@ -128,6 +132,9 @@ class OneRobotRun final : public ServedRun {
   void pump(std::uint64_t now_us) override { server_.pump(now_us); }
   void take_truth() override {
     if (console_->truth) console_->view.set_truth(console_->truth->latest());
+  }
+  void publish_live() override {
+    if (live_) live_->publish(planner_.trace());
   }
   void update_console(std::uint64_t now_us) override {
     console_->view.update(planner_, server_, &host_.session(), now_us, console_->hub);
@@ -153,6 +160,7 @@ class OneRobotRun final : public ServedRun {
   PlannerLinkServer& server_;
   link::ThreadedHostLink& host_;
   Console* console_;  // nullptr without --console
+  PlannerLiveView* live_;  // nullptr without --foxglove
   bool interactive_;
   std::FILE* log_;
   bool announced_ = false;  // interactive: this goal's end was logged
@@ -196,6 +204,13 @@ int run_serve_command(const std::vector<std::string>& args) {
     console = std::make_unique<Console>();
     if (auto err = start_console(o, std::get<route::RouteMap>(loaded), *console, log)) return bad(*err);
   }
+  std::unique_ptr<PlannerLiveView> live;
+  if (!o.foxglove.empty()) {
+    live = std::make_unique<PlannerLiveView>();
+    if (auto err = live->start(o.foxglove, console ? console->token_file : "", std::get<route::RouteMap>(loaded)))
+      return bad(*err);
+    if (log) std::fprintf(log, "[plan] live view: %s (foxglove.websocket.v1)\n", live->url().c_str());
+  }
   Planner planner(std::get<route::RouteMap>(std::move(loaded)), std::move(history), o.config);
   PlannerLinkServer server(planner, o.journal_path.empty() ? nullptr : &journal, log);
   if (auto err = server.begin(*o.from, *o.to, replay)) return bad(*err);
@@ -216,7 +231,7 @@ int run_serve_command(const std::vector<std::string>& args) {
   const std::uint64_t t0 = link::monotonic_now_us();
   if (log) std::fprintf(log, "[plan] serving on %s (node %d, epoch %u%s)\n", o.iface.c_str(), o.node, host->epoch(),
                         auth ? ", authenticated" : "");
-  OneRobotRun run(planner, server, *host, console.get(), o.interactive, log);
+  OneRobotRun run(planner, server, *host, console.get(), live.get(), o.interactive, log);
   const ServeEnd end = serve_loop(run, {.command = "planning_host serve", .tag = "[plan]", .history_path = o.history_path,
                                         .timeout_s = o.timeout_s, .log = log, .console = console ? &console->hub : nullptr},
                                   t0);

@@ -26,6 +26,7 @@ ServeEnd serve_loop(ServedRun& run, const ServeLoopConfig& c, std::uint64_t t0_u
     const std::uint64_t now = link::monotonic_now_us();
     if (c.console) take_operator_commands(*c.console, [&run](const OperatorCommand& cmd) { return run.operate(cmd); });
     run.pump(now);
+    run.publish_live();
     if (c.console) {
       run.take_truth();
       run.update_console(now);
@@ -55,6 +56,7 @@ ServeEnd serve_loop(ServedRun& run, const ServeLoopConfig& c, std::uint64_t t0_u
       break;
     }
   }
+  run.publish_live();
   if (c.console) run.update_console(link::monotonic_now_us() + kStatusPeriod_us);
   return end;
 }

@@ -1,7 +1,8 @@
 // serve_loop: the loop of the planning host's serve commands, once, with what differs
 // between one robot (`planning_host serve`) and a fleet (`planning_host fleet-serve`) as
 // the hooks of a ServedRun. Each round: the link thread's deliveries, the operator's
-// commands from the console, the planner's pump, the console's view, the history map saved
+// commands from the console, the planner's pump, the live view, the console's view, the
+// history map saved
 // when it has grown, a status line every second; at the end of the run it stays until
 // every control host has asked for more after its last report (at most
 // PlannerLinkServer::kLastRequestWait_us), then lets the last acknowledgements go out.
@@ -37,6 +38,9 @@ class ServedRun {
   virtual void update_console(std::uint64_t now_us) = 0;
   // Takes the robots' true poses in for the console's next view (their truth files).
   virtual void take_truth() {}
+  // Publishes what is new to the live view (--foxglove), if there is one: each round after
+  // pump(), and once more when the loop ends.
+  virtual void publish_live() {}
   virtual const HistoryMap& history() const = 0;
   virtual std::string status_line() const = 0;
   // The run is over (the goal, unreachable, the operator quit): the loop ends it.
