@@ -116,6 +116,6 @@ add_subdirectory(fleet)
 # The live view against a Foxglove WebSocket client (CivetWeb's), over the §3.1 run.
 rig_add_gtest(live_view_test LABEL unit
   SOURCES tests/live_view_test.cpp
-  LIBS rig_live_view rig_planner_sim rig_foxglove rig_foxglove_server rig_civetweb rig_json)
+  LIBS rig_live_view rig_planner_sim rig_console rig_foxglove rig_foxglove_server rig_civetweb rig_json)
 target_compile_definitions(live_view_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
 target_compile_options(live_view_test PRIVATE -Wno-missing-field-initializers)

@@ -56,8 +56,8 @@ void add_live_view_option(CLI::App& app, std::string& address) {
                  "also serve the planner's streams live over the Foxglove WebSocket protocol\n"
                  "(foxglove.websocket.v1; Foxglove or Lichtblick): /map, /routes, /deq,\n"
                  "/belief/pose, /estimate/poses, /log as run.mcap has them (record/README.md).\n"
-                 "Loopback without a credential; another address only with --console, whose\n"
-                 "token the client gives in the URL: ws://ADDR:PORT/?token=TOKEN")
+                 "With --console it needs the console's token on every address, given in the\n"
+                 "URL: ws://ADDR:PORT/?token=TOKEN; without, it serves loopback only, to anyone")
       ->type_name("ADDR:PORT");
 }
 
@@ -71,11 +71,13 @@ std::optional<std::string> PlannerLiveView::start(const std::string& address, co
   const auto& a = std::get<ConsoleAddress>(parsed);
   if (address.find(':') == std::string::npos) return "--foxglove '" + address + "': expected ADDR:PORT";
   foxglove::ServerAccess access{.host = a.host, .port = a.port, .token = ""};
-  if (!a.loopback() && a.host.rfind("127.", 0) != 0) {
-    if (console_token_file.empty())
-      return "--foxglove " + address + ": an address other than loopback needs a credential, the console's token: "
-             "add --console (clients then connect to ws://" + address + "/?token=TOKEN)";
+  // The console's rule (issue 26): with a console, reading the run's state needs its token
+  // on every address, loopback included; without one only loopback is served.
+  if (!console_token_file.empty()) {
     if (auto err = read_token_file(console_token_file, access.token)) return "--foxglove: " + *err;
+  } else if (!a.loopback() && a.host.rfind("127.", 0) != 0) {
+    return "--foxglove " + address + ": an address other than loopback needs a credential, the console's token: "
+           "add --console (clients then connect to ws://" + address + "/?token=TOKEN)";
   }
   if (auto err = impl_->server.start(access)) return "--foxglove " + *err;
   impl_->map = map;

@@ -5,10 +5,12 @@
 // that joins late still gets it). Each trace event is stamped with CLOCK_REALTIME [ns] when
 // the planner's thread takes it, the clock candump stamps the bus with.
 //
-// Credential: on loopback the view is served without one (it is read only and takes no
-// command); any other address needs the console's token (its rules: console_token.hpp),
-// which the client puts in the URL, ws://ADDR:PORT/?token=TOKEN, as a Foxglove client cannot
-// send a header. Without --console there is no token and such an address is refused.
+// Credential, the console's rules (console_server.hpp; issue 26: reading the state needs
+// the token as much as commands do): with --console the view needs the console's token on
+// every address, loopback included, which the client puts in the URL,
+// ws://ADDR:PORT/?token=TOKEN, as a Foxglove client cannot send a header. Without a
+// console there is no token: the view is served on loopback only, to anyone who reaches it
+// there (read only, it takes no command), and any other address is refused.
 #pragma once
 
 #include <cstdint>

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <condition_variable>
 #include <map>
 #include <mutex>
@@ -13,6 +14,7 @@
 
 #include "foxglove/foxglove_server.hpp"
 #include "foxglove/planner_streams.hpp"
+#include "planning_host/console/console_token.hpp"
 #include "planning_host/live_view.hpp"
 #include "planning_host/trace_json.hpp"
 #include "test_support.hpp"
@@ -163,6 +165,22 @@ TEST(LiveView, RefusesAnAddressOtherThanLoopbackWithoutTheConsolesToken) {
   EXPECT_NE(err->find("--console"), std::string::npos) << *err;
   EXPECT_NE(err->find("?token=TOKEN"), std::string::npos) << *err;
   EXPECT_TRUE(live.start("127.0.0.1", "", load_map("etl1975.map")).has_value());  // no port
+}
+
+// With a console its token is needed on loopback too (the console's reads need it).
+TEST(LiveView, WithAConsoleNeedsItsTokenOnLoopbackToo) {
+  const std::string dir = ::testing::TempDir() + "live_view_token." + std::to_string(getpid());
+  const std::string token = "fedcba9876543210fedcba9876543210";
+  ASSERT_EQ(write_token_file(dir, token), std::nullopt);
+  PlannerLiveView live;
+  const int port = test_port(3);
+  ASSERT_EQ(live.start("127.0.0.1:" + std::to_string(port), dir, load_map("etl1975.map")), std::nullopt);
+  Client without;
+  EXPECT_FALSE(without.connect(port, "/"));
+  Client with;
+  ASSERT_TRUE(with.connect(port, "/?token=" + token));
+  EXPECT_TRUE(with.wait([&] { return with.server_info && with.channel_of.contains("/deq"); }));
+  std::remove(dir.c_str());
 }
 
 TEST(FoxgloveServer, WithATokenServesOnlyAUrlThatCarriesIt) {
