@@ -7,7 +7,8 @@ target_link_libraries(rig_cli INTERFACE CLI11::CLI11)
 
 # rig_util: FixedRing (fixed_ring.hpp) and TextLine (text_line.hpp), no heap, for the
 # real-time paths and the firmware; log_sink.hpp, where the control host's log lines go;
-# stop_signal.hpp, the SIGTERM/SIGINT flag of every command.
+# stop_signal.hpp, the SIGTERM/SIGINT flag of every command; constant_time.hpp, the one
+# credential comparison (the console's token, the live view's).
 add_library(rig_util STATIC text_line.cpp)
 rig_public_headers(rig_util)
 
