@@ -46,6 +46,7 @@ void LinkService::service_lockstep(std::uint64_t start) {
   step_driver(0);
   source_.pump(driver_.now_us());
   if (!port_.may_hold_clock() || !exec_.idle() || source_.inbox_size() != 0) return;
+  if (port_.has_pending_probes()) port_.flush();
   for (std::uint64_t now = driver_.now_us();
        source_.inbox_size() == 0 && now - start < kHoldSlice_us && !driver_.stop_requested();
        now = driver_.now_us()) {

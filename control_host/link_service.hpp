@@ -17,7 +17,10 @@
 // fast the planner and the link answer. Not on a fleet's shared clock
 // (PortClient::may_hold_clock): there an idle robot that held the clock would freeze every
 // other robot, so an idle robot ticks on, standing still, and its simulated time passes
-// with the fleet's.
+// with the fleet's. Before it holds the clock it sends the probes that wait for the next
+// Step (PortClient::flush): the clock stands still, so they land at the same moment, and
+// a host that is then stopped from outside (the firmware's power cut at the end of a run)
+// has still closed its last action in the robot's truth log.
 //
 // No heap; single thread (the control host's loop).
 #pragma once
@@ -51,7 +54,7 @@ class LinkService final : public Executive::BetweenTicks {
 
   // All must outlive the service; `core` and `log` may be null.
   LinkService(LinkDriver& driver, LinkActionSource& source, const Executive& exec,
-              const PortClient& port, CoreStore* core, CoreImage& image, util::LogSink* log)
+              PortClient& port, CoreStore* core, CoreImage& image, util::LogSink* log)
       : driver_(driver), source_(source), exec_(exec), port_(port), core_(core), image_(image), log_(log) {}
 
   // Time [us] by stage, for the timing line at exit: inside between_ticks (of it blocked
@@ -85,7 +88,7 @@ class LinkService final : public Executive::BetweenTicks {
   LinkDriver& driver_;
   LinkActionSource& source_;
   const Executive& exec_;
-  const PortClient& port_;
+  PortClient& port_;
   CoreStore* core_;
   CoreImage& image_;
   util::LogSink* log_;

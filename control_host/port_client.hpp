@@ -53,6 +53,8 @@ class PortClient : public HardwarePort {
   // end, when the loop stops right after it) and the wheel command — as single ops. For
   // the owner when its loop has stopped; a no-op in real time.
   void flush();
+  // Lockstep: probes wait for the next Step (the truth log's action ends).
+  bool has_pending_probes() const { return pending_probes_count_ > 0; }
   bool lockstep() const { return lockstep_; }
   // Whether an idle control host may hold the clock while it waits on the planner
   // (control_host/link_service.hpp): only on a lockstep clock of its own; a fleet's shared
