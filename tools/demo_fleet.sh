@@ -150,7 +150,6 @@ run_fleet() {
     --map "$map" "${plan_args[@]}" --history "$out/history.map" --report "$out/report.json" "${console_args[@]}" \
     --leave-after "$fleet_leave_after" "${auth_args[@]}" 2> "$out/plan.log" &
   plan_pid=$!; pids+=("$plan_pid")  # (global: fire_fleet_holds reads it)
-  echo "$plan_pid" > "$out/plan.pid"  # (timeout's: fleet-serve is its child)
   start_console_relay
   # The harness's poll (the robot holds the simulation until the demo acts, so the poll's
   # period changes no outcome); tools/demo's nap starts no process.
@@ -159,14 +158,10 @@ run_fleet() {
     nap
   done
   wait "$plan_pid" || status=$?
-  # Everything else ends with the planner (tools/demo's stop_all: SIGKILL after a grace):
-  # the control hosts, the robot, the console relay; candump last.
-  local rest=("${ctrl_pids[@]}" "$robot_pid") p
-  for p in "${pids[@]}"; do [ "$p" != "$dump_pid" ] && [ "$p" != "$plan_pid" ] && rest+=("$p"); done
-  stop_all "${rest[@]}"
-  local rest_s=$stopped_s rest_killed=$stopped_killed
-  stop_all "$dump_pid"
-  stopped_s=$rest_s; stopped_killed=$rest_killed
+  for p in "${ctrl_pids[@]}"; do kill "$p" 2>/dev/null || true; done
+  for p in "${ctrl_pids[@]}"; do wait "$p" 2>/dev/null || true; done
+  kill "$robot_pid" 2>/dev/null || true; wait "$robot_pid" 2>/dev/null || true
+  kill "$dump_pid" 2>/dev/null || true; wait "$dump_pid" 2>/dev/null || true
   "$build/tools/candecode" "${auth_args[@]}" "$out/candump.log" > "$out/candump.decoded.txt" 2>/dev/null || true
   write_mcap  # tools/demo's
   local truths=()
@@ -178,8 +173,6 @@ run_fleet() {
   {
     echo "fleet run: $n robots on $(basename "$map"), planning host exit status $status"
     echo "link authentication: $( [ -n "$auth_key" ] && echo "on (key file $auth_key)" || echo off)"
-    # The last fleet plan's cost against its lower bound (fleet-serve's log line).
-    grep '^\[fleet\] plan [0-9]*: sum of arrivals' "$out/plan.log" | tail -n 1 | sed 's/^\[fleet\] /fleet /' || true
     for ((i = 0; i < n; i++)); do
       echo "robot ${names[i]} (node $((i + 1))): ${froms[i]} -> ${tos[i]}: $(grep "^\[fleet\] robot ${names[i]}: \(goal reached\|not at its goal\|left the fleet\)" "$out/plan.log" | tail -n 1 | sed 's/^\[fleet\] robot [^:]*: //')"
     done
@@ -187,6 +180,5 @@ run_fleet() {
     [ -s "$out/mcap.log" ] && echo "recording: $(tail -n 1 "$out/mcap.log")"
   } | tee "$out/report.txt"
   echo "demo: outputs in $out (run.mcap, run.png, report.txt, report.json, plan.log, control.NAME.log, truth.NAME.log, candump.log)"
-  planner_ended "$status"
   return "$status"
 }

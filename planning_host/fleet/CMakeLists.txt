@@ -2,7 +2,7 @@
 # time (prioritised planning, conflict-based search) and the execution dependencies that
 # keep them safe when timing drifts. See README.md.
 find_package(nlohmann_json 3 REQUIRED)  # the console's messages (fleet_console.cpp)
-add_library(rig_fleet fleet_plan.cpp space_time_search.cpp fleet_planner.cpp config_search.cpp lns_repair.cpp)
+add_library(rig_fleet fleet_plan.cpp space_time_search.cpp fleet_planner.cpp)
 rig_public_headers(rig_fleet)
 target_link_libraries(rig_fleet PUBLIC rig_planner PRIVATE rig_route_gen)
 
@@ -14,12 +14,6 @@ rig_add_gtest(fleet_test LABEL unit
   SOURCES tests/fleet_test.cpp
   LIBS rig_fleet rig_fleet_cli rig_route_gen)
 target_compile_definitions(fleet_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
-
-# The complete planner and plan_fleet, against an independent checker (tests/plan_checker.hpp).
-rig_add_gtest(config_search_test LABEL unit
-  SOURCES tests/config_search_test.cpp
-  LIBS rig_fleet rig_route_gen)
-target_compile_definitions(config_search_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
 
 # The planning host driving several robots over one FleetLink (fleet_serve.hpp).
 add_library(rig_fleet_serve fleet_serve.cpp fleet_report.cpp)
@@ -36,7 +30,7 @@ target_compile_definitions(fleet_serve_test PRIVATE RIG_MAPS_DIR="${PROJECT_SOUR
 rig_folder_headers(tests top_tests_headers)  # tests/action_source_support.hpp
 target_include_directories(fleet_serve_test PRIVATE ${top_tests_headers})
 
-# Benchmark (not a test): every fleet planner beside each robot alone, seeded instance families.
+# Benchmark (not a test): prioritised planning vs CBS vs each robot alone, 2..15 robots.
 add_executable(fleet_bench bench/fleet_bench.cpp)
 target_link_libraries(fleet_bench PRIVATE rig_fleet rig_route_gen rig_cli)
 

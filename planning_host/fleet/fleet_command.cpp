@@ -31,9 +31,8 @@ void add_options(CLI::App& app, Options& o) {
                  "Plans several robots on one route map so that no two ever hold one cell at one tick, and\n"
                  "prints each robot's steps (ticks: one per cell driven) and what each step waits for.\n",
                  "example: planning_host fleet --map maps/etl1975.map --robot a:3,3,E:15,15 --robot b:15,3,W:3,15\n"
-                 "planners: auto = fleet-serve's (complete: prioritised, else the configuration search, then\n"
-                 "anytime repair); cbs = optimal within --cbs-nodes; alone = each robot as if alone (the\n"
-                 "lower bound; may conflict). planning_host/fleet/README.md\n");
+                 "planners: auto = CBS (optimal sum of arrivals) within --cbs-nodes, else prioritised;\n"
+                 "alone = each robot as if alone (the lower bound; may conflict). planning_host/fleet/README.md\n");
   app.add_option("--map", o.map_path, "route map (maps/*.map format)")->type_name("FILE")->required();
   cli::add_repeated(app, "--robot", o.robots, robot_form(), "a robot: name, start, goal (repeatable)");
   cli::add_converted(app, "--robots", o.draw, cli::range_form<int>("N", 1, 15),

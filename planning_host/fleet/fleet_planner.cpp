@@ -5,11 +5,8 @@
 #include <queue>
 #include <set>
 
-#include <tuple>
-
-#include "planning_host/fleet/config_search.hpp"
-#include "planning_host/fleet/lns_repair.hpp"
 #include "route/map_generator.hpp"
+#include <tuple>
 
 namespace rig::planning::fleet {
 
@@ -100,8 +97,7 @@ FleetResult plan_prioritised(SpaceTimeSearch& search, const std::vector<RobotTas
   if (!horizon) return result;
   std::vector<int> order(tasks.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
-  const std::size_t rounds = options.max_prioritised_rounds > 0 ? options.max_prioritised_rounds : tasks.size() + 1;
-  for (std::size_t round = 0; round < rounds; ++round) {
+  for (std::size_t round = 0; round <= tasks.size(); ++round) {
     FleetPlan plan;
     ++result.high_level_nodes;
     const int failed = prioritised_round(search, tasks, order, *horizon, plan, result.low_level);
@@ -212,22 +208,14 @@ FleetResult plan_cbs(SpaceTimeSearch& search, const std::vector<RobotTask>& task
 }
 
 FleetResult plan_fleet(SpaceTimeSearch& search, const std::vector<RobotTask>& tasks, const FleetOptions& options) {
-  // Prioritised planning's plans are far cheaper than the configuration search's where it
-  // succeeds (fleet_bench), so one quick round of it comes first; the complete search
-  // covers what it cannot.
-  FleetOptions quick = options;
-  quick.max_prioritised_rounds = 2;
-  FleetResult result = plan_prioritised(search, tasks, quick);
-  if (!result.plan) {
-    const SearchStats before = result.low_level;
-    result = plan_configurations(search, tasks, options);
-    result.low_level.expansions += before.expansions;
-    result.low_level.searches += before.searches;
-  }
-  if (!result.plan) return result;
-  result.first_cost = result.plan->sum_of_costs();
-  result.repairs_accepted = repair_by_lns(search, tasks, *result.plan, options).accepted;
-  return result;
+  FleetResult cbs = plan_cbs(search, tasks, options);
+  if (cbs.plan) return cbs;
+  FleetResult prio = plan_prioritised(search, tasks, options);
+  prio.low_level.expansions += cbs.low_level.expansions;
+  prio.low_level.searches += cbs.low_level.searches;
+  prio.high_level_nodes += cbs.high_level_nodes;
+  if (!prio.plan) prio.error = cbs.error + "; prioritised planning: " + prio.error;
+  return prio;
 }
 
 }  // namespace rig::planning::fleet

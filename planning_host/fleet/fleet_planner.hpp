@@ -36,25 +36,13 @@ struct FleetOptions {
   // per motion-graph node, enough for every robot to wait out all the others).
   Tick horizon = 0;
   std::uint64_t max_cbs_nodes = 20000;  // CBS gives up after expanding this many nodes
-  std::size_t max_prioritised_rounds = 0;  // prioritised planning's rounds; 0: one per robot, plus one
-  // The complete planner (config_search.hpp) gives up after generating this many
-  // configurations (memory: about 32 bytes per robot each).
-  std::uint64_t max_configs = 2'000'000;
-  // Anytime repair (lns_repair.hpp) of plan_fleet's first plan: at most this many rounds,
-  // and (when > 0) no longer than repair_time_ms of wall time; 0 rounds: no repair.
-  int repair_rounds = 300;
-  double repair_time_ms = 0;  // [ms] 0: rounds only (deterministic)
-  std::uint64_t seed = 1;     // tie-breaking and neighbourhoods (reproducible)
 };
 
 struct FleetResult {
   std::optional<FleetPlan> plan;  // nullopt: see error
   std::string error;              // why there is no plan (names the robot)
   SearchStats low_level;          // single-robot searches and their expansions
-  std::uint64_t high_level_nodes = 0;  // CBS nodes expanded; prioritised: planning rounds;
-                                       // configurations: configurations generated
-  Tick first_cost = 0;       // [tick] plan_fleet: the first plan's sum of arrivals, before repair
-  int repairs_accepted = 0;  // plan_fleet: repair rounds that lowered the cost
+  std::uint64_t high_level_nodes = 0;  // CBS nodes expanded; prioritised: planning rounds
 };
 
 // `robots` tasks with distinct start cells and distinct goal cells drawn from the map's
@@ -69,10 +57,8 @@ std::optional<std::string> task_error(const SpaceTimeSearch& search, const std::
 
 FleetResult plan_prioritised(SpaceTimeSearch& search, const std::vector<RobotTask>& tasks, const FleetOptions& options = {});
 FleetResult plan_cbs(SpaceTimeSearch& search, const std::vector<RobotTask>& tasks, const FleetOptions& options = {});
-// The fleet planner fleet-serve uses: the complete configuration search
-// (config_search.hpp) for a first plan, then anytime repair by large neighbourhood search
-// (lns_repair.hpp) within options.repair_rounds / repair_time_ms. A plan whenever one
-// exists (within options.max_configs); "no plan" names why.
+// CBS within options.max_cbs_nodes, else prioritised planning: the optimum where it can be
+// found in time, a conflict-free plan otherwise. The result's error names both failures.
 FleetResult plan_fleet(SpaceTimeSearch& search, const std::vector<RobotTask>& tasks, const FleetOptions& options = {});
 // Each robot's lone cheapest plan, ignoring the others; may conflict.
 FleetResult plan_each_alone(SpaceTimeSearch& search, const std::vector<RobotTask>& tasks, const FleetOptions& options = {});

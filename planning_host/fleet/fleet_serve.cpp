@@ -127,22 +127,13 @@ std::optional<std::string> FleetServer::make_plan() {
   }
   SpaceTimeSearch search(model);
   if (auto why = task_error(search, tasks)) return why;
-  FleetOptions options;
-  options.repair_time_ms = kFleetRepair_ms;  // a cap; small fleets end by rounds (reproducible)
-  const FleetResult result = plan_fleet(search, tasks, options);
+  const FleetResult result = plan_prioritised(search, tasks);
   if (!result.plan) return "no fleet plan: " + result.error;
-  const FleetResult alone = plan_each_alone(search, tasks);
-  stats_.plan_cost = result.plan->sum_of_costs();
-  stats_.first_cost = result.first_cost;
-  stats_.lower_bound = alone.plan ? alone.plan->sum_of_costs() : 0;
   plan_.robots.assign(robots_.size(), RobotPlan{});
   for (std::size_t i = 0; i < robots_.size(); ++i) plan_.robots[i].start = robots_[i]->left_at;
   for (std::size_t k = 0; k < planned.size(); ++k) plan_.robots[planned[k]] = result.plan->robots[k];
   deps_ = execution_dependencies(plan_);
   ++stats_.plans;
-  logf("plan %llu: sum of arrivals %d ticks (first plan %d, repaired %d times), lower bound %d ticks (each robot alone)",
-       static_cast<unsigned long long>(stats_.plans), stats_.plan_cost, stats_.first_cost, result.repairs_accepted,
-       stats_.lower_bound);
   for (std::size_t i = 0; i < robots_.size(); ++i) {
     Robot& r = *robots_[i];
     if (r.phase == Robot::Phase::Left) {

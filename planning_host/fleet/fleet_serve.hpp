@@ -5,8 +5,8 @@
 // present state, failure -> estimate -> re-plan, history findings) and its own
 // PlannerLinkServer (requests, reports, cancellations, epochs and restarts of its node's
 // session). What the fleet adds on top, and nothing else:
-//   - the routes come from the fleet planner (plan_fleet: complete, repaired within
-//     kFleetRepair_ms, fleet_planner.hpp), not from each robot's planner alone: a robot's
+//   - the routes come from the fleet planner (plan_prioritised, a reservation table of
+//     cells in time, fleet_planner.hpp), not from each robot's planner alone: a robot's
 //     planner is given one step of its fleet plan at a time as its goal (a leg to the next
 //     decision point, a turn), and plans and hands out just that;
 //   - a step starts only when its execution dependencies (fleet_plan.hpp) have ended, i.e.
@@ -65,15 +65,7 @@ struct FleetServeStats {
   std::uint64_t findings_shared = 0;   // history findings entered into the shared map
   std::uint64_t leaves = 0;            // robots taken to have left (link down for leave_after)
   std::uint64_t rejoins = 0;           // robots back after leaving (or joining late)
-  Tick plan_cost = 0;    // [tick] the last fleet plan's sum of arrivals (from where the robots stood)
-  Tick lower_bound = 0;  // [tick] the same robots' sum of arrivals, each planned alone
-  Tick first_cost = 0;   // [tick] the last plan's cost before its anytime repair
 };
-
-// The anytime repair's cap per fleet plan (plan_fleet, lns_repair.hpp; its rounds are
-// FleetOptions' default): short against a leg's driving time. A fleet whose repair ends
-// by its rounds first (every small one) gets the same plan on any machine.
-constexpr double kFleetRepair_ms = 500;
 
 // How long a robot's link may be down before the fleet plans around it: longer than a
 // control host's restart from core memory takes (1-5 s on a loaded emulated machine), so a

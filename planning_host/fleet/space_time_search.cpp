@@ -17,20 +17,8 @@ ReservationTable::ReservationTable(int width, int height)
 
 void ReservationTable::hold(Cell c, Tick from, Tick to) {
   if (c.x < 0 || c.y < 0 || c.x >= width_ || c.y >= height_) return;
-  auto& cell = held_[static_cast<std::size_t>(c.y) * static_cast<std::size_t>(width_) + static_cast<std::size_t>(c.x)];
-  // A plan's consecutive steps on one cell (a robot waiting there tick after tick) become
-  // one interval: free() scans a cell's intervals, and a long wait would be hundreds.
-  if (!cell.empty() && cell.back().first <= from && from <= cell.back().second + 1 && cell.back().second != kForever)
-    cell.back().second = std::max(cell.back().second, to);
-  else
-    cell.emplace_back(from, to);
+  held_[static_cast<std::size_t>(c.y) * static_cast<std::size_t>(width_) + static_cast<std::size_t>(c.x)].emplace_back(from, to);
   if (to != kForever) latest_finite_end_ = std::max(latest_finite_end_, to);
-}
-
-void ReservationTable::release(Cell c, Tick from, Tick to) {
-  if (c.x < 0 || c.y < 0 || c.x >= width_ || c.y >= height_) return;
-  auto& cell = held_[static_cast<std::size_t>(c.y) * static_cast<std::size_t>(width_) + static_cast<std::size_t>(c.x)];
-  if (auto it = std::find(cell.begin(), cell.end(), std::pair{from, to}); it != cell.end()) cell.erase(it);
 }
 
 void ReservationTable::hold_plan(const RobotPlan& plan) {
@@ -148,7 +136,7 @@ std::optional<RobotPlan> SpaceTimeSearch::plan(State start, const Goal& goal, co
       for (std::int32_t i = index; records[static_cast<std::size_t>(i)].parent >= 0; i = records[static_cast<std::size_t>(i)].parent) {
         const Record& r = records[static_cast<std::size_t>(i)];
         const Record& p = records[static_cast<std::size_t>(r.parent)];
-        out.steps.push_back(step(p.node, r.via, p.tick));
+        out.steps.push_back({r.via.motion, graph_.state(p.node), graph_.state(r.node), p.tick, r.tick, r.via.cells});
       }
       std::reverse(out.steps.begin(), out.steps.end());
       return out;
@@ -157,7 +145,7 @@ std::optional<RobotPlan> SpaceTimeSearch::plan(State start, const Goal& goal, co
       const Tick next = rec.tick + e.ticks;
       if (next > horizon || h[e.to] == kForever || closed.count(key(e.to, next))) continue;
       bool clear = true;
-      const Step probe = step(rec.node, e, rec.tick);
+      Step probe{e.motion, graph_.state(rec.node), graph_.state(e.to), rec.tick, next, e.cells};
       for_each_held_cell(probe, [&](Cell c) { clear = clear && table.free(c, rec.tick, next); });
       if (!clear) continue;
       const std::int32_t turns = rec.turns + (e.motion == Motion::GoAhead || e.motion == Motion::Wait ? 0 : 1);

@@ -31,9 +31,6 @@ class ReservationTable {
   ReservationTable(int width, int height);
   void hold(route::Cell c, Tick from, Tick to);  // to may be kForever; ignored outside the map
   void hold_plan(const RobotPlan& plan);         // every step's cells and the parking
-  // Removes an interval held by hold(c, from, to) exactly and not merged since (each
-  // robot's start at tick 0, held before any plan).
-  void release(route::Cell c, Tick from, Tick to);
   bool free(route::Cell c, Tick from, Tick to) const;
   Tick latest_finite_end() const { return latest_finite_end_; }  // [tick] 0 when none
 
@@ -72,27 +69,16 @@ class SpaceTimeSearch {
   std::optional<RobotPlan> plan(route::State start, const Goal& goal, const ReservationTable& table, Tick horizon,
                                 SearchStats* stats = nullptr);
 
-  // The motion graph itself, for searches over every robot at once (config_search.hpp).
+ private:
   struct Edge {
     DecisionGraph::Node to = DecisionGraph::kNone;
     Motion motion = Motion::Wait;
     Tick ticks = 0;
     int cells = 0;  // go-ahead only
   };
-  const DecisionGraph& graph() const { return graph_; }
-  // The motions out of node n, the wait last. Precondition: n < graph().nodes().
-  const std::vector<Edge>& motions(DecisionGraph::Node n) const { return edges_[n]; }
-  DecisionGraph::Node node_of(route::State s) const { return DecisionGraph::node(graph_.dp_at(s.cell()), s.dir); }
-  // The step of motion e out of n started at `start`.
-  Step step(DecisionGraph::Node n, const Edge& e, Tick start) const {
-    return {e.motion, graph_.state(n), graph_.state(e.to), start, start + e.ticks, e.cells};
-  }
-  // Lone-robot ticks from every node to the goal (kForever: unreachable); computed once
-  // per goal and kept, so the reference stays valid while the search lives.
   const std::vector<Tick>& heuristic(const Goal& goal);
   bool at_goal(DecisionGraph::Node n, const Goal& goal) const;
 
- private:
   DecisionGraph graph_;
   std::vector<std::vector<Edge>> edges_;  // per node, in motion order
   std::map<std::pair<int, int>, std::vector<Tick>> heuristics_;  // (goal cell, dir or -1) -> ticks per node

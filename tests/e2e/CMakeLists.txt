@@ -287,10 +287,3 @@ rig_add_scenario(fleet_leave_join
   DEMO --map ${ETL} --robot b:9,15,N:9,3 --robot a:3,3,S:15,9 --block none --leave-after 5
        --at enter=9,12:leave-control:b --at a/enter=6,3:join-control:b
   CHECK --robot b:9,3 --robot a:15,9 --leave b:9,12)
-
-# A run ends when its planner ends (issue 30, point 4): fleet-serve refusing its tasks, serve
-# refusing its goal, fleet-serve SIGKILLed once it has made its first plan. Each time the
-# demo exits with the planner's status and its last line, the rest stopped within 5 s, and no
-# process the demo started outlives it (planner_exit.sh).
-add_test(NAME e2e_planner_exit COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/planner_exit.sh ${CMAKE_BINARY_DIR}/e2e/planner_exit)
-set_tests_properties(e2e_planner_exit PROPERTIES LABELS can TIMEOUT 900 ENVIRONMENT "RIG_BUILD_DIR=${CMAKE_BINARY_DIR}")

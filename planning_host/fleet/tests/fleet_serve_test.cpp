@@ -321,7 +321,7 @@ TEST(FleetServe, ALateRobotMakesTheOthersWaitRatherThanCollide) {
 // re-plans around the cell, and every robot reaches its goal, apart at all times.
 TEST(FleetServe, ABlockageOneRobotFindsIsSharedAndTheFleetReplansAroundIt) {
   const auto cases = crossing();
-  const Outcome out = run_fleet(cases, {{3, 6}}, 5, 0.05);  // on a's go-ahead S(3,3,S) -> (3,9)
+  const Outcome out = run_fleet(cases, {{7, 3}}, 5, 0.05);
   expect_every_robot_at_its_goal(out, cases);
   EXPECT_EQ(first_overlap(out.occupancy), "");
   EXPECT_EQ(out.shared_findings, 1u);
@@ -499,14 +499,14 @@ TEST(FleetOperator, ANewGoalForOneRobotIsReachedAfterTheFleetReplans) {
   EXPECT_EQ(out.stats.plans, 2u);
 }
 
-// The operator blocks (3,6), on robot a's first route, before any step starts: the fleet
+// The operator blocks (7,3), on robot a's first route, before any step starts: the fleet
 // re-plans around it and no robot ever stands on it (the world would let them: it is
 // the planner's model only).
 TEST(FleetOperator, AnOperatorsBlockIsTheFleetsAndNoRobotEntersTheCell) {
   const auto cases = crossing();
   const Outcome out = run_fleet(cases, {}, 3, 0.05, [&](Probe& p) {
     if (p.now_us == 1000) {
-      ASSERT_TRUE(p.fleet.operate(cmd("block 3,6")).accepted);
+      ASSERT_TRUE(p.fleet.operate(cmd("block 7,3")).accepted);
     }
   });
   expect_every_robot_at_its_goal(out, cases);
@@ -514,11 +514,11 @@ TEST(FleetOperator, AnOperatorsBlockIsTheFleetsAndNoRobotEntersTheCell) {
   EXPECT_EQ(out.stats.plans, 2u);
   EXPECT_EQ(out.shared_findings, 1u);
   for (const Occupancy& o : out.occupancy)
-    EXPECT_FALSE(o.cell == (route::Cell{3, 6})) << "robot " << o.robot << " on (3,6)";
-  // The oracle can fail: without the block, robot a's plan drives through (3,6).
+    EXPECT_FALSE(o.cell == (route::Cell{7, 3})) << "robot " << o.robot << " on (7,3)";
+  // The oracle can fail: without the block, robot a's plan drives through (7,3).
   const Outcome plain = run_fleet(cases, {}, 3, 0.05);
   EXPECT_TRUE(std::any_of(plain.occupancy.begin(), plain.occupancy.end(),
-                          [](const Occupancy& o) { return o.cell == route::Cell{3, 6}; }));
+                          [](const Occupancy& o) { return o.cell == route::Cell{7, 3}; }));
 }
 
 // What the console receives during a crossing run with a slow robot c: the map once with
@@ -645,16 +645,12 @@ struct NoSessions final : link::FleetSessions {
 };
 
 // What the report was before it was built with nlohmann, for the crossing fleet at its
-// start, byte for byte (the layout, not the content, has changed since: nlohmann's indentation;
-// the plan's cost, its first cost and its lower bound are issue 30's).
+// start, byte for byte (the layout, not the content, has changed since: nlohmann's indentation).
 const char* const kFleetReport = R"json({
   "outcome": "goal",
   "elapsed_s": 3.14159,
   "authenticated": true,
   "fleet_plans": 1,
-  "plan_cost_ticks": 70,
-  "plan_first_cost_ticks": 112,
-  "plan_lower_bound_ticks": 62,
   "steps_started": 0,
   "waits_for_others": 0,
   "findings_shared": 0,

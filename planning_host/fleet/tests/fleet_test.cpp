@@ -20,7 +20,6 @@
 #include "planning_host/fleet/fleet_command.hpp"
 #include "planning_host/fleet/fleet_planner.hpp"
 #include "route/map_generator.hpp"
-#include "planning_host/fleet/tests/test_maps.hpp"
 
 namespace rig::planning::fleet {
 namespace {
@@ -29,8 +28,17 @@ using route::Cell;
 using route::Dir;
 using route::State;
 
-using test::etl1975;
-using test::map_of;
+route::RouteMap map_of(const char* text) {
+  auto parsed = route::RouteMap::parse(text, "inline");
+  if (auto* e = std::get_if<route::MapError>(&parsed)) ADD_FAILURE() << e->to_string();
+  return std::get<route::RouteMap>(parsed);
+}
+
+route::RouteMap etl1975() {
+  auto loaded = route::RouteMap::load(std::string(RIG_MAPS_DIR) + "/etl1975.map");
+  if (auto* e = std::get_if<route::MapError>(&loaded)) ADD_FAILURE() << e->to_string();
+  return std::get<route::RouteMap>(loaded);
+}
 
 void expect_valid(const RouteModel& model, const FleetPlan& plan, const std::vector<RobotTask>& tasks) {
   ASSERT_EQ(plan.robots.size(), tasks.size());
